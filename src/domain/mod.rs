@@ -1,0 +1,11 @@
+//! The domain core of the TVI method: pure computation, no HTTP.
+
+pub mod bands;
+pub mod building;
+pub mod ground;
+pub mod level;
+pub mod profile;
+pub mod reference;
+pub mod spectrum;
+pub mod units;
+pub mod weighting;

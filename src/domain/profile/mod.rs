@@ -1,0 +1,66 @@
+//! Weighting profiles: the nominal track, soil, distance and building that turn a force density
+//! into the two indicators (method §6).
+
+mod nominal;
+
+pub use nominal::{NOMINAL_DISTANCE_M, nominal_v1};
+
+use std::time::Duration;
+
+use super::bands::Band;
+use super::reference::{NoiseWeighting, VibrationWeighting};
+use super::spectrum::BandSpectrum;
+
+/// The two weighting functions an assessment sums with (paper Eqs. 3 and 4). Each spectrum's
+/// bands are that indicator's range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WeightingSet {
+    /// W_F,1 in dB re 5e-8 (m/s)/(N/√m).
+    pub vibration: BandSpectrum<VibrationWeighting>,
+    /// W_F,2 in dB re 2e-5 Pa/(N/√m).
+    pub noise: BandSpectrum<NoiseWeighting>,
+}
+
+/// The components of a profile for one band, in dB.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProfileBand {
+    pub band: Band,
+    /// TM_L,nominal re 1 (m/s)/(N/√m).
+    pub line_transfer_mobility_db: f64,
+    /// C_b^vib: ground to floor vibration.
+    pub floor_coupling_db: f64,
+    /// C_b4: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
+    pub room_radiation_db: f64,
+    /// W_m for velocity.
+    pub wm_db: f64,
+    /// A-weighting.
+    pub a_weighting_db: f64,
+    /// W_F,1, where the band is in the vibration range.
+    pub vibration_weighting_db: Option<f64>,
+    /// W_F,2, where the band is in the noise range.
+    pub noise_weighting_db: Option<f64>,
+}
+
+/// Where a component of a profile comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Provenance {
+    /// Which component: "TM_L", "C_b^vib", …
+    pub component: &'static str,
+    pub unit: &'static str,
+    pub source: String,
+}
+
+/// A named, versioned set of weighting functions with its components and their provenance.
+#[derive(Clone, Debug)]
+pub struct WeightingProfile {
+    pub id: &'static str,
+    pub version: u32,
+    pub description: &'static str,
+    /// What the profile approximates and leaves out.
+    pub limitations: &'static str,
+    pub bands: Vec<ProfileBand>,
+    pub provenance: Vec<Provenance>,
+    pub weighting: WeightingSet,
+    /// Wall-clock time it took to compute the profile.
+    pub computation_time: Duration,
+}

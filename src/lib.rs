@@ -1,0 +1,3 @@
+//! tvi-service: the track-independent vehicle indicator (TVI) of railway vehicles.
+
+pub mod domain;

@@ -1,8 +1,12 @@
 //! The domain core of the TVI method: pure computation, no HTTP.
 
+pub mod assessment;
 pub mod bands;
 pub mod building;
+pub mod classification;
+pub mod force_density;
 pub mod ground;
+pub mod indicator;
 pub mod level;
 pub mod profile;
 pub mod reference;

@@ -138,7 +138,7 @@ mod tests {
     }
 
     #[test]
-    fn velocity_re_one_metre_per_second_is_146_dB_above_the_paper_reference() {
+    fn velocity_re_one_metre_per_second_is_146_db_above_the_paper_reference() {
         let one = Reference { label: "1 m/s", amplitude_si: 1.0 };
         assert!((one.offset_to_db(Velocity::canonical_reference()) - 146.0206).abs() < 1e-4);
     }

@@ -45,14 +45,6 @@ impl Rule {
             .map(|(&x, &w)| w * f(x))
             .sum()
     }
-
-    pub fn len(&self) -> usize {
-        self.nodes.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
-    }
 }
 
 #[cfg(test)]
@@ -63,7 +55,7 @@ mod tests {
     fn eight_point_rule_is_exact_to_degree_15() {
         let mut rule = Rule::default();
         rule.add_interval(0.0, 2.0, 10.0);
-        assert_eq!(rule.len(), 8);
+        assert_eq!(rule.nodes.len(), 8);
         let exact = 2f64.powi(16) / 16.0;
         assert!((rule.integrate(|x| x.powi(15)) - exact).abs() < 1e-10 * exact);
         assert!((rule.integrate(|_| 1.0) - 2.0).abs() < 1e-14);

@@ -1,3 +1,12 @@
-//! tvi-service: the track-independent vehicle indicator (TVI) of railway vehicles.
+//! tvi-service: the track-independent vehicle indicator (TVI) of railway vehicles over HTTP.
+//!
+//! [`domain`] is the method itself, pure Rust without HTTP; [`api`] is the HTTP edge.
 
+pub mod api;
+pub mod cli;
+pub mod configuration;
 pub mod domain;
+pub mod startup;
+pub mod state;
+pub mod telemetry;
+pub mod worker_pool;

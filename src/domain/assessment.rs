@@ -42,11 +42,11 @@ pub enum BandPolicy {
 
 /// A validated assessment.
 #[derive(Clone, Debug)]
-pub struct Assessment<'w> {
-    pub vehicles: Vec<Vehicle>,
+pub struct Assessment<'a> {
+    pub vehicles: &'a [Vehicle],
     /// Index into `vehicles`.
     pub reference_vehicle: usize,
-    pub weighting: &'w WeightingSet,
+    pub weighting: &'a WeightingSet,
     pub band_policy: BandPolicy,
     pub mean: MeanKind,
     pub thresholds: PerIndicator<Threshold>,
@@ -109,8 +109,15 @@ pub struct MissingBands {
 /// Where a non-finite number arose.
 #[derive(Clone, Debug, PartialEq)]
 pub enum NonFinite {
-    ForceDensity { vehicle: usize, measurement: Option<usize>, band: Band },
-    Indicator { vehicle: usize, indicator: Indicator },
+    ForceDensity {
+        vehicle: usize,
+        measurement: Option<usize>,
+        band: Band,
+    },
+    Indicator {
+        vehicle: usize,
+        indicator: Indicator,
+    },
 }
 
 impl Assessment<'_> {
@@ -123,16 +130,28 @@ impl Assessment<'_> {
         };
         let bands_left_out = ranges.map(|indicator, range| {
             let used = bands_used.get(indicator);
-            range.iter().copied().filter(|b| !used.contains(b)).collect()
+            range
+                .iter()
+                .copied()
+                .filter(|b| !used.contains(b))
+                .collect()
         });
 
         let tvi: Vec<PerIndicator<f64>> = force_densities
             .iter()
             .map(|lf| PerIndicator {
-                vibration: track_independent_vehicle_indicator(lf, &self.weighting.vibration, &bands_used.vibration)
-                    .expect("bands_to_sum never returns an empty set"),
-                noise: track_independent_vehicle_indicator(lf, &self.weighting.noise, &bands_used.noise)
-                    .expect("bands_to_sum never returns an empty set"),
+                vibration: track_independent_vehicle_indicator(
+                    lf,
+                    &self.weighting.vibration,
+                    &bands_used.vibration,
+                )
+                .expect("bands_to_sum never returns an empty set"),
+                noise: track_independent_vehicle_indicator(
+                    lf,
+                    &self.weighting.noise,
+                    &bands_used.noise,
+                )
+                .expect("bands_to_sum never returns an empty set"),
             })
             .collect();
         let reference = &tvi[self.reference_vehicle];
@@ -176,7 +195,10 @@ impl Assessment<'_> {
                     if index == self.reference_vehicle {
                         Class::Reference
                     } else {
-                        classify(*delta[index].get(indicator), *self.thresholds.get(indicator))
+                        classify(
+                            *delta[index].get(indicator),
+                            *self.thresholds.get(indicator),
+                        )
                     }
                 }),
                 rank: ranked.map(|_, (ranks, _)| ranks[index]),
@@ -207,30 +229,41 @@ impl Assessment<'_> {
                 ForceDensitySource::Measurements(measurements) => {
                     let mut per_measurement = Vec::with_capacity(measurements.len());
                     for (measurement_index, measurement) in measurements.iter().enumerate() {
-                        let measured = force_density(&measurement.velocity, &measurement.transfer_mobility);
-                        if !(measured.velocity_only.is_empty() && measured.transfer_mobility_only.is_empty()) {
+                        let measured =
+                            force_density(&measurement.velocity, &measurement.transfer_mobility);
+                        if !(measured.velocity_only.is_empty()
+                            && measured.transfer_mobility_only.is_empty())
+                        {
                             warnings.push(Warning::UnpairedBands {
                                 measurement: measurement_index,
                                 velocity_only: measured.velocity_only,
                                 transfer_mobility_only: measured.transfer_mobility_only,
                             });
                         }
-                        non_finite.extend(measured.force_density.iter().filter(|(_, l)| !l.is_finite()).map(
-                            |(band, _)| NonFinite::ForceDensity {
-                                vehicle: vehicle_index,
-                                measurement: Some(measurement_index),
-                                band,
-                            },
-                        ));
+                        non_finite.extend(
+                            measured
+                                .force_density
+                                .iter()
+                                .filter(|(_, l)| !l.is_finite())
+                                .map(|(band, _)| NonFinite::ForceDensity {
+                                    vehicle: vehicle_index,
+                                    measurement: Some(measurement_index),
+                                    band,
+                                }),
+                        );
                         per_measurement.push(measured.force_density);
                     }
                     let (mean, partial) = mean_force_density(&per_measurement, self.mean);
                     if !partial.is_empty() {
                         warnings.push(Warning::BandsNotInEveryMeasurement { bands: partial });
                     }
-                    non_finite.extend(mean.iter().filter(|(_, l)| !l.is_finite()).map(|(band, _)| {
-                        NonFinite::ForceDensity { vehicle: vehicle_index, measurement: None, band }
-                    }));
+                    non_finite.extend(mean.iter().filter(|(_, l)| !l.is_finite()).map(
+                        |(band, _)| NonFinite::ForceDensity {
+                            vehicle: vehicle_index,
+                            measurement: None,
+                            band,
+                        },
+                    ));
                     mean
                 }
             };
@@ -241,8 +274,16 @@ impl Assessment<'_> {
             // A measurement-level overflow also makes the mean non-finite; report the cause once.
             non_finite.dedup_by(|later, earlier| match (later, earlier) {
                 (
-                    NonFinite::ForceDensity { vehicle: v1, measurement: None, band: b1 },
-                    NonFinite::ForceDensity { vehicle: v2, band: b2, .. },
+                    NonFinite::ForceDensity {
+                        vehicle: v1,
+                        measurement: None,
+                        band: b1,
+                    },
+                    NonFinite::ForceDensity {
+                        vehicle: v2,
+                        band: b2,
+                        ..
+                    },
                 ) => v1 == v2 && b1 == b2,
                 _ => false,
             });
@@ -269,9 +310,15 @@ impl Assessment<'_> {
                     .enumerate()
                     .flat_map(|(vehicle, lf)| {
                         Indicator::BOTH.into_iter().filter_map(move |indicator| {
-                            let bands: Vec<Band> =
-                                range(indicator).into_iter().filter(|&b| !lf.contains(b)).collect();
-                            (!bands.is_empty()).then_some(MissingBands { vehicle, indicator, bands })
+                            let bands: Vec<Band> = range(indicator)
+                                .into_iter()
+                                .filter(|&b| !lf.contains(b))
+                                .collect();
+                            (!bands.is_empty()).then_some(MissingBands {
+                                vehicle,
+                                indicator,
+                                bands,
+                            })
                         })
                     })
                     .collect();
@@ -309,18 +356,28 @@ mod tests {
 
     fn weighting(range: usize) -> WeightingSet {
         WeightingSet {
-            vibration: BandSpectrum::<VibrationWeighting>::from_canonical(Band::all().take(range).map(|b| (b, 0.0))),
-            noise: BandSpectrum::<NoiseWeighting>::from_canonical(Band::all().take(range).map(|b| (b, -10.0))),
+            vibration: BandSpectrum::<VibrationWeighting>::from_canonical(
+                Band::all().take(range).map(|b| (b, 0.0)),
+            ),
+            noise: BandSpectrum::<NoiseWeighting>::from_canonical(
+                Band::all().take(range).map(|b| (b, -10.0)),
+            ),
         }
     }
 
     fn given(levels: &[f64]) -> Vehicle {
         Vehicle {
-            source: ForceDensitySource::Given(BandSpectrum::from_canonical(Band::all().zip(levels.iter().copied()))),
+            source: ForceDensitySource::Given(BandSpectrum::from_canonical(
+                Band::all().zip(levels.iter().copied()),
+            )),
         }
     }
 
-    fn assessment(weighting: &WeightingSet, vehicles: Vec<Vehicle>, policy: BandPolicy) -> Assessment<'_> {
+    fn assessment<'a>(
+        weighting: &'a WeightingSet,
+        vehicles: &'a [Vehicle],
+        policy: BandPolicy,
+    ) -> Assessment<'a> {
         Assessment {
             vehicles,
             reference_vehicle: 0,
@@ -337,9 +394,17 @@ mod tests {
     #[test]
     fn vehicles_are_classified_and_ranked_against_the_reference() {
         let w = weighting(2);
-        let result = assessment(&w, vec![given(&[50.0, 50.0]), given(&[48.0, 48.0]), given(&[50.5, 50.5])], BandPolicy::Strict)
-            .evaluate()
-            .unwrap();
+        let result = assessment(
+            &w,
+            &[
+                given(&[50.0, 50.0]),
+                given(&[48.0, 48.0]),
+                given(&[50.5, 50.5]),
+            ],
+            BandPolicy::Strict,
+        )
+        .evaluate()
+        .unwrap();
         let v = &result.vehicles;
         assert_eq!(v[0].class.vibration, Class::Reference);
         assert_eq!(v[1].class.vibration, Class::Lower);
@@ -353,10 +418,16 @@ mod tests {
     #[test]
     fn strict_policy_lists_missing_bands_per_vehicle() {
         let w = weighting(3);
-        let err = assessment(&w, vec![given(&[50.0, 50.0, 50.0]), given(&[50.0])], BandPolicy::Strict)
-            .evaluate()
-            .unwrap_err();
-        let AssessmentError::MissingBands(missing) = err else { panic!("{err:?}") };
+        let err = assessment(
+            &w,
+            &[given(&[50.0, 50.0, 50.0]), given(&[50.0])],
+            BandPolicy::Strict,
+        )
+        .evaluate()
+        .unwrap_err();
+        let AssessmentError::MissingBands(missing) = err else {
+            panic!("{err:?}")
+        };
         assert_eq!(missing.len(), 2);
         assert_eq!(missing[0].vehicle, 1);
         assert_eq!(missing[0].bands.len(), 2);
@@ -365,9 +436,13 @@ mod tests {
     #[test]
     fn common_policy_sums_every_vehicle_over_shared_bands() {
         let w = weighting(3);
-        let result = assessment(&w, vec![given(&[50.0, 50.0, 50.0]), given(&[50.0, 50.0])], BandPolicy::Common)
-            .evaluate()
-            .unwrap();
+        let result = assessment(
+            &w,
+            &[given(&[50.0, 50.0, 50.0]), given(&[50.0, 50.0])],
+            BandPolicy::Common,
+        )
+        .evaluate()
+        .unwrap();
         assert_eq!(result.bands_used.vibration.len(), 2);
         assert_eq!(result.bands_left_out.vibration.len(), 1);
         assert_eq!(result.vehicles[1].delta_tvi_db.vibration, 0.0);
@@ -377,9 +452,14 @@ mod tests {
     fn common_policy_without_shared_bands_is_an_error() {
         let w = weighting(3);
         let only_third = Vehicle {
-            source: ForceDensitySource::Given(BandSpectrum::from_canonical([(Band::from_index(2).unwrap(), 50.0)])),
+            source: ForceDensitySource::Given(BandSpectrum::from_canonical([(
+                Band::from_index(2).unwrap(),
+                50.0,
+            )])),
         };
-        let err = assessment(&w, vec![given(&[50.0]), only_third], BandPolicy::Common).evaluate().unwrap_err();
+        let err = assessment(&w, &[given(&[50.0]), only_third], BandPolicy::Common)
+            .evaluate()
+            .unwrap_err();
         assert_eq!(err, AssessmentError::NoCommonBands(Indicator::Vibration));
     }
 
@@ -391,8 +471,15 @@ mod tests {
             velocity: BandSpectrum::from_canonical([(band, 1e308)]),
             transfer_mobility: BandSpectrum::from_canonical([(band, -1e308)]),
         };
-        let vehicle = Vehicle { source: ForceDensitySource::Measurements(vec![measurement]) };
-        let err = assessment(&w, vec![vehicle], BandPolicy::Strict).evaluate().unwrap_err();
-        assert!(matches!(err, AssessmentError::NonFinite(ref v) if v.len() == 1), "{err:?}");
+        let vehicle = Vehicle {
+            source: ForceDensitySource::Measurements(vec![measurement]),
+        };
+        let err = assessment(&w, &[vehicle], BandPolicy::Strict)
+            .evaluate()
+            .unwrap_err();
+        assert!(
+            matches!(err, AssessmentError::NonFinite(ref v) if v.len() == 1),
+            "{err:?}"
+        );
     }
 }

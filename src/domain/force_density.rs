@@ -33,12 +33,20 @@ pub fn force_density(
 ) -> MeasuredForceDensity {
     let offset = reference_offset_db();
     let force_density = BandSpectrum::from_canonical(velocity.iter().filter_map(|(band, lv)| {
-        transfer_mobility.get(band).map(|tm| (band, lv - tm + offset))
+        transfer_mobility
+            .get(band)
+            .map(|tm| (band, lv - tm + offset))
     }));
     MeasuredForceDensity {
         force_density,
-        velocity_only: velocity.bands().filter(|&b| !transfer_mobility.contains(b)).collect(),
-        transfer_mobility_only: transfer_mobility.bands().filter(|&b| !velocity.contains(b)).collect(),
+        velocity_only: velocity
+            .bands()
+            .filter(|&b| !transfer_mobility.contains(b))
+            .collect(),
+        transfer_mobility_only: transfer_mobility
+            .bands()
+            .filter(|&b| !velocity.contains(b))
+            .collect(),
     }
 }
 
@@ -69,7 +77,9 @@ pub fn mean_force_density(
     partial.sort();
     partial.dedup();
     let mean = BandSpectrum::from_canonical(first.bands().filter(|&b| in_all(b)).map(|band| {
-        let levels = spectra.iter().map(move |s| s.get(band).expect("band in all"));
+        let levels = spectra
+            .iter()
+            .map(move |s| s.get(band).expect("band in all"));
         let mean = match kind {
             MeanKind::Arithmetic => arithmetic_mean(levels),
             MeanKind::Energetic => energetic_mean(levels),
@@ -109,7 +119,8 @@ mod tests {
 
     #[test]
     fn means_keep_only_bands_present_in_every_measurement() {
-        let a = BandSpectrum::<ForceDensity>::from_canonical([(band(10.0), 60.0), (band(12.5), 70.0)]);
+        let a =
+            BandSpectrum::<ForceDensity>::from_canonical([(band(10.0), 60.0), (band(12.5), 70.0)]);
         let b = BandSpectrum::<ForceDensity>::from_canonical([(band(10.0), 70.0)]);
         let (arith, partial) = mean_force_density(&[a.clone(), b.clone()], MeanKind::Arithmetic);
         assert_eq!(arith.get(band(10.0)), Some(65.0));

@@ -139,14 +139,20 @@ mod tests {
 
     #[test]
     fn velocity_re_one_metre_per_second_is_146_db_above_the_paper_reference() {
-        let one = Reference { label: "1 m/s", amplitude_si: 1.0 };
+        let one = Reference {
+            label: "1 m/s",
+            amplitude_si: 1.0,
+        };
         assert!((one.offset_to_db(Velocity::canonical_reference()) - 146.0206).abs() < 1e-4);
     }
 
     #[test]
     fn canonical_references_are_the_papers_and_convert_to_themselves() {
         assert_eq!(Velocity::canonical_reference().label, "5e-8 m/s");
-        assert_eq!(LineTransferMobility::canonical_reference().label, "1 (m/s)/(N/m^0.5)");
+        assert_eq!(
+            LineTransferMobility::canonical_reference().label,
+            "1 (m/s)/(N/m^0.5)"
+        );
         assert_eq!(ForceDensity::canonical_reference().label, "1 N/m^0.5");
         assert_eq!(offset::<Velocity>("5e-8 m/s"), 0.0);
         assert!(Velocity::parse_reference("5e-8 m/s ").is_none());

@@ -19,7 +19,11 @@ pub struct BandSpectrum<Q: Quantity> {
 pub enum SpectrumError {
     /// Index (in the caller's order) of the second occurrence, and of the first.
     #[error("band {band} is listed twice (first at index {first})")]
-    DuplicateBand { band: Band, index: usize, first: usize },
+    DuplicateBand {
+        band: Band,
+        index: usize,
+        first: usize,
+    },
     #[error("level {level_db} dB is not finite")]
     NonFiniteLevel { index: usize, level_db: f64 },
 }
@@ -56,7 +60,11 @@ impl<Q: Quantity> BandSpectrum<Q> {
             }
             spectrum.levels_db.insert(band, level_db + offset_db);
         }
-        if errors.is_empty() { Ok(spectrum) } else { Err(errors) }
+        if errors.is_empty() {
+            Ok(spectrum)
+        } else {
+            Err(errors)
+        }
     }
 
     /// A spectrum from canonical levels computed by the domain core; used where the bands are
@@ -78,7 +86,7 @@ impl<Q: Quantity> BandSpectrum<Q> {
         self.levels_db.iter().map(|(&band, &level)| (band, level))
     }
 
-    pub fn bands(&self) -> impl Iterator<Item = Band> + '_ {
+    pub fn bands(&self) -> impl DoubleEndedIterator<Item = Band> + Clone + '_ {
         self.levels_db.keys().copied()
     }
 
@@ -97,6 +105,7 @@ impl<Q: Quantity> BandSpectrum<Q> {
     /// Levels re another reference of the same quantity.
     pub fn levels_re(&self, reference: Reference) -> impl Iterator<Item = (Band, f64)> + '_ {
         let offset_db = Q::canonical_reference().offset_to_db(reference);
-        self.iter().map(move |(band, level)| (band, level + offset_db))
+        self.iter()
+            .map(move |(band, level)| (band, level + offset_db))
     }
 }

@@ -298,7 +298,11 @@ impl SurfaceGreen {
 
     /// Panels: fine around the branch points k_L, k_T and the Rayleigh pole, where the integrand
     /// varies on the scale of the damping; elsewhere fine enough for J₀(sρ) up to the far field.
-    fn wavenumber_rule(wavenumbers: &Wavenumbers, pole: Complex64, disc: LambDiscretisation) -> Rule {
+    fn wavenumber_rule(
+        wavenumbers: &Wavenumbers,
+        pole: Complex64,
+        disc: LambDiscretisation,
+    ) -> Rule {
         let half_width = pole.im.abs();
         let fine = disc.pole_panel_fraction * half_width;
         let coarse = (disc.oscillation_panel_fraction * std::f64::consts::PI
@@ -413,7 +417,10 @@ mod tests {
         assert!((w.limit() - Complex64::new(-2.0 / 3.0, 0.0)).norm() < 1e-12);
         for s in [30.0, 60.0] {
             let d_estimate = (w.integrand(s) - w.limit()) * s * s;
-            assert!((d_estimate - w.second_order()).norm() < 2.0 / (s * s), "{s}");
+            assert!(
+                (d_estimate - w.second_order()).norm() < 2.0 / (s * s),
+                "{s}"
+            );
         }
     }
 
@@ -427,7 +434,10 @@ mod tests {
             let numeric = green.displacement_m_per_n(r).norm();
             let boussinesq = (1.0 - soil.poisson_ratio())
                 / (2.0 * std::f64::consts::PI * soil.complex_shear_modulus_pa().norm() * r);
-            assert!((numeric / boussinesq - 1.0).abs() < 2e-3, "r {r}: {numeric} vs {boussinesq}");
+            assert!(
+                (numeric / boussinesq - 1.0).abs() < 2e-3,
+                "r {r}: {numeric} vs {boussinesq}"
+            );
         }
     }
 
@@ -442,17 +452,26 @@ mod tests {
         };
         let green = SurfaceGreen::new(&soil, 20.0, disc);
         let kappa = green.shear_wavenumber_rad_m();
-        let misfit = |rho: f64| {
-            let r = rho / kappa;
-            db(green.displacement_m_per_n(r).norm() / green.rayleigh_displacement_m_per_n(r).norm())
+        let misfit =
+            |rho: f64| {
+                let r = rho / kappa;
+                db(green.displacement_m_per_n(r).norm()
+                    / green.rayleigh_displacement_m_per_n(r).norm())
                 .abs()
-        };
+            };
         // Near the load the body waves interfere with the Rayleigh wave by up to about 1 dB; many
         // wavelengths out only the more slowly damped surface P wave is left, at a fifth of that.
-        let worst = |from: f64, to: f64| (0..=40).map(|i| misfit(from + (to - from) * f64::from(i) / 40.0)).fold(0.0, f64::max);
+        let worst = |from: f64, to: f64| {
+            (0..=40)
+                .map(|i| misfit(from + (to - from) * f64::from(i) / 40.0))
+                .fold(0.0, f64::max)
+        };
         let (near, far) = (worst(10.0, 30.0), worst(80.0, 130.0));
         assert!(near > 0.5, "{near}");
-        assert!(far < 0.3 && far < near / 4.0, "near {near} dB, far {far} dB");
+        assert!(
+            far < 0.3 && far < near / 4.0,
+            "near {near} dB, far {far} dB"
+        );
     }
 
     #[test]

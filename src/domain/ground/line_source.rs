@@ -34,7 +34,9 @@ pub fn line_transfer_mobility(green: &SurfaceGreen, distance_m: f64, line: LineL
     // and Rayleigh waves. Far field: smooth Rayleigh decay, panels a fraction of its decay length.
     let wavelength = 2.0 * std::f64::consts::PI / kappa;
     let near_end = if far_onset > distance_m {
-        (far_onset * far_onset - distance_m * distance_m).sqrt().min(half_length)
+        (far_onset * far_onset - distance_m * distance_m)
+            .sqrt()
+            .min(half_length)
     } else {
         0.0
     };
@@ -58,7 +60,12 @@ mod tests {
     use super::*;
     use crate::domain::ground::halfspace::{HalfSpace, LambDiscretisation};
 
-    fn tm_l_db(frequency_hz: f64, distance_m: f64, line: LineLength, disc: LambDiscretisation) -> f64 {
+    fn tm_l_db(
+        frequency_hz: f64,
+        distance_m: f64,
+        line: LineLength,
+        disc: LambDiscretisation,
+    ) -> f64 {
         let green = SurfaceGreen::new(&HalfSpace::medium_soil(), frequency_hz, disc);
         20.0 * line_transfer_mobility(&green, distance_m, line).log10()
     }
@@ -67,7 +74,11 @@ mod tests {
     #[test]
     fn nominal_soil_reproduces_the_method_spot_values() {
         let d = LambDiscretisation::default();
-        for (band_hz, expected) in [(10.0, -146.0), (10f64.powf(1.6), -133.7), (10f64.powf(1.9), -130.1)] {
+        for (band_hz, expected) in [
+            (10.0, -146.0),
+            (10f64.powf(1.6), -133.7),
+            (10f64.powf(1.9), -130.1),
+        ] {
             let value = tm_l_db(band_hz, 16.0, LineLength::Infinite, d);
             assert!((value - expected).abs() < 0.15, "{band_hz} Hz: {value} dB");
         }
@@ -79,7 +90,10 @@ mod tests {
         for band_hz in [1.0, 4.0, 10f64.powf(1.6), 10f64.powf(2.4)] {
             let coarse = tm_l_db(band_hz, 16.0, LineLength::Infinite, d);
             let fine = tm_l_db(band_hz, 16.0, LineLength::Infinite, d.refined());
-            assert!((coarse - fine).abs() < 0.05, "{band_hz} Hz: {coarse} vs {fine}");
+            assert!(
+                (coarse - fine).abs() < 0.05,
+                "{band_hz} Hz: {coarse} vs {fine}"
+            );
         }
     }
 
@@ -89,7 +103,8 @@ mod tests {
     fn finite_lines_lose_low_frequency_power_only() {
         let d = LambDiscretisation::default();
         let loss = |f: f64, length: f64| {
-            tm_l_db(f, 16.0, LineLength::Infinite, d) - tm_l_db(f, 16.0, LineLength::Finite(length), d)
+            tm_l_db(f, 16.0, LineLength::Infinite, d)
+                - tm_l_db(f, 16.0, LineLength::Finite(length), d)
         };
         let at_1hz_200 = loss(1.0, 200.0);
         let at_1hz_100 = loss(1.0, 100.0);

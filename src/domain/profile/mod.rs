@@ -1,7 +1,10 @@
 //! Weighting profiles: the nominal track, soil, distance and building that turn a force density
 //! into the two indicators (method §6).
 
+mod catalog;
 mod nominal;
+
+pub use catalog::ProfileCatalog;
 
 pub use nominal::{NOMINAL_DISTANCE_M, nominal_v1};
 

@@ -25,7 +25,9 @@ const NOISE_TOP_HZ: f64 = 250.0;
 /// centre frequencies; bands are shared out over the machine's cores.
 pub fn nominal_soil_line_transfer_mobility(bands: &[Band]) -> BandSpectrum<LineTransferMobility> {
     let soil = HalfSpace::medium_soil();
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(bands.len().max(1));
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(bands.len().max(1));
     let levels: Vec<(Band, f64)> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|worker| {
@@ -35,15 +37,26 @@ pub fn nominal_soil_line_transfer_mobility(bands: &[Band]) -> BandSpectrum<LineT
                         .skip(worker)
                         .step_by(workers)
                         .map(|&band| {
-                            let green = SurfaceGreen::new(&soil, band.centre_hz(), LambDiscretisation::default());
-                            let mobility = line_transfer_mobility(&green, NOMINAL_DISTANCE_M, LineLength::Infinite);
+                            let green = SurfaceGreen::new(
+                                &soil,
+                                band.centre_hz(),
+                                LambDiscretisation::default(),
+                            );
+                            let mobility = line_transfer_mobility(
+                                &green,
+                                NOMINAL_DISTANCE_M,
+                                LineLength::Infinite,
+                            );
                             (band, 20.0 * mobility.log10())
                         })
                         .collect::<Vec<_>>()
                 })
             })
             .collect();
-        handles.into_iter().flat_map(|h| h.join().expect("ground model does not panic")).collect()
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("ground model does not panic"))
+            .collect()
     });
     BandSpectrum::from_canonical(levels)
 }
@@ -85,10 +98,14 @@ pub fn nominal_v1() -> WeightingProfile {
 
     let weighting = WeightingSet {
         vibration: BandSpectrum::from_canonical(
-            profile_bands.iter().filter_map(|b| Some((b.band, b.vibration_weighting_db?))),
+            profile_bands
+                .iter()
+                .filter_map(|b| Some((b.band, b.vibration_weighting_db?))),
         ),
         noise: BandSpectrum::from_canonical(
-            profile_bands.iter().filter_map(|b| Some((b.band, b.noise_weighting_db?))),
+            profile_bands
+                .iter()
+                .filter_map(|b| Some((b.band, b.noise_weighting_db?))),
         ),
     };
 
@@ -172,11 +189,16 @@ mod tests {
         for band in &profile.bands {
             // Paper Eq. 3: W_F,1 = TM_L + 146.0206 + C_b^vib + W_m.
             if let Some(w1) = band.vibration_weighting_db {
-                let sum = band.line_transfer_mobility_db + 146.0206 + band.floor_coupling_db + band.wm_db;
+                let sum =
+                    band.line_transfer_mobility_db + 146.0206 + band.floor_coupling_db + band.wm_db;
                 assert!((w1 - sum).abs() < 1e-3);
             }
             let w2 = band.noise_weighting_db.unwrap();
-            let sum = band.line_transfer_mobility_db + 146.0206 + band.floor_coupling_db + 0.883 + band.a_weighting_db;
+            let sum = band.line_transfer_mobility_db
+                + 146.0206
+                + band.floor_coupling_db
+                + 0.883
+                + band.a_weighting_db;
             assert!((w2 - sum).abs() < 1e-3);
             assert!(w2.is_finite());
         }

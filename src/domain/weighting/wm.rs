@@ -52,7 +52,11 @@ mod tests {
     fn acceleration_form_reproduces_iso_8041_table_b9() {
         for (n, factor) in [(0, 0.8329), (10, 0.4941), (19, 0.06036)] {
             let value = acceleration_factor(exact(n));
-            assert!((value - factor).abs() / factor < 5e-4, "{} Hz: {value}", exact(n));
+            assert!(
+                (value - factor).abs() / factor < 5e-4,
+                "{} Hz: {value}",
+                exact(n)
+            );
         }
     }
 

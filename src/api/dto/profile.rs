@@ -1,0 +1,78 @@
+//! Weighting profiles as `GET /profiles` shows them.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileList {
+    pub profiles: Vec<ProfileSummary>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileSummary {
+    /// Name to use in `POST /tvi` (`profile`), with its version: e.g. `nominal@1`.
+    #[schema(example = "nominal@1")]
+    pub id: String,
+    #[schema(example = "nominal")]
+    pub name: String,
+    pub version: u32,
+    /// Whether `name` alone selects this version.
+    pub latest: bool,
+    pub description: String,
+}
+
+/// A profile with its per-band components, units, references and provenance.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileDetail {
+    #[schema(example = "nominal@1")]
+    pub id: String,
+    pub name: String,
+    pub version: u32,
+    pub latest: bool,
+    pub description: String,
+    /// What the profile approximates and leaves out.
+    pub limitations: String,
+    /// Receiver distance of the nominal situation in metres.
+    pub distance_m: f64,
+    /// Wall-clock time the service took to compute the profile at start-up, in milliseconds.
+    pub computation_time_ms: f64,
+    /// The components, their units and references, and where each comes from.
+    pub components: Vec<Component>,
+    /// Band range of each indicator, nominal centres in Hz.
+    pub vibration_range_hz: [f64; 2],
+    pub noise_range_hz: [f64; 2],
+    pub bands: Vec<ProfileBand>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Component {
+    /// Field name in `bands`.
+    #[schema(example = "line_transfer_mobility_db")]
+    pub field: String,
+    /// Symbol of the method.
+    #[schema(example = "TM_L")]
+    pub symbol: String,
+    #[schema(example = "dB re 1 (m/s)/(N/m^0.5)")]
+    pub unit: String,
+    pub provenance: String,
+}
+
+/// The components for one band, in dB (units in `components`).
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileBand {
+    /// Nominal centre.
+    pub frequency_hz: f64,
+    /// Exact centre 10^(n/10) Hz at which every component is evaluated.
+    pub exact_frequency_hz: f64,
+    pub line_transfer_mobility_db: f64,
+    pub floor_coupling_db: f64,
+    pub room_radiation_db: f64,
+    pub wm_db: f64,
+    pub a_weighting_db: f64,
+    /// W_F,1; absent outside the vibration range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration_weighting_db: Option<f64>,
+    /// W_F,2; absent outside the noise range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_weighting_db: Option<f64>,
+}

@@ -1,0 +1,23 @@
+//! One-third-octave spectra as they cross the API.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// Levels per one-third-octave band. Bands are named by nominal label (e.g. 31.5) or exact centre
+/// (e.g. 31.6228) between 1 and 315 Hz, each at most once, in any order.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"frequencies_hz": [10, 12.5, 16], "levels_db": [62.1, 64.0, 63.2], "reference": "5e-8 m/s"}))]
+pub struct Spectrum {
+    /// Band centre frequencies in Hz.
+    pub frequencies_hz: Vec<f64>,
+    /// Levels in dB re `reference`, one per frequency.
+    pub levels_db: Vec<f64>,
+    /// Reference of the levels. Optional on input, where it defaults to the paper's reference for
+    /// the quantity; always present on output. Accepted: velocity level `5e-8 m/s` (default),
+    /// `1e-9 m/s`, `1 uin/s` (VdB); line transfer mobility `1 (m/s)/(N/m^0.5)` (default),
+    /// `1 (uin/s)/(lbf/in^0.5)`; force density `1 N/m^0.5` (default), `1 lbf/in^0.5`; W_F,1
+    /// `5e-8 (m/s)/(N/m^0.5)`; W_F,2 `2e-5 Pa/(N/m^0.5)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<String>,
+}

@@ -1,0 +1,109 @@
+//! The body of `POST /tvi`.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::spectrum::Spectrum;
+
+/// Vehicles to compare, each with measurements or a force density, and how to weight them.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TviRequest {
+    /// At least one vehicle; ids unique.
+    pub vehicles: Vec<Vehicle>,
+    /// Id of the vehicle the others are compared with; default the first vehicle.
+    #[serde(default)]
+    pub reference_vehicle: Option<String>,
+    /// Weighting profile: `nominal` (its latest version) or `nominal@1`. Default `nominal`.
+    /// Not together with `weighting`.
+    #[serde(default)]
+    #[schema(example = "nominal")]
+    pub profile: Option<String>,
+    /// Weighting functions supplied by the caller instead of a profile; the response names the
+    /// profile `custom`. Each spectrum's bands are that indicator's range.
+    #[serde(default)]
+    pub weighting: Option<Weighting>,
+    #[serde(default)]
+    pub band_policy: BandPolicy,
+    #[serde(default)]
+    pub mean: Mean,
+    /// Classification thresholds; defaults 1.0 dB (vibration) and 1.5 dB (noise).
+    #[serde(default)]
+    pub thresholds_db: Option<Thresholds>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Vehicle {
+    /// Unique within the request.
+    #[schema(example = "T1")]
+    pub id: String,
+    #[serde(default)]
+    #[schema(example = "IC coach, 100 km/h")]
+    pub label: Option<String>,
+    /// Measured passages (one or more); exactly one of `measurements` and `force_density`.
+    #[serde(default)]
+    pub measurements: Option<Vec<Measurement>>,
+    /// Force density given directly (default reference 1 N/m^0.5).
+    #[serde(default)]
+    pub force_density: Option<Spectrum>,
+}
+
+/// One passage at one receiver.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Measurement {
+    /// Free-field vibration velocity level during the passage (default re 5e-8 m/s).
+    pub velocity_level: Spectrum,
+    /// Line-source transfer mobility to the same receiver (default re 1 (m/s)/(N/m^0.5)).
+    pub transfer_mobility: Spectrum,
+    /// Perpendicular receiver distance to the track in metres (informative).
+    #[serde(default)]
+    #[schema(example = 16)]
+    pub distance_m: Option<f64>,
+    /// When the passage was measured (informative, echoed nowhere, kept for the caller's records).
+    #[serde(default)]
+    #[schema(example = "2026-05-03T10:12Z")]
+    pub passage: Option<String>,
+}
+
+/// W_F,1 and W_F,2 in the references of the method (§2).
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Weighting {
+    /// W_F,1 in dB re 5e-8 (m/s)/(N/m^0.5).
+    pub vibration: Spectrum,
+    /// W_F,2 in dB re 2e-5 Pa/(N/m^0.5).
+    pub noise: Spectrum,
+}
+
+/// `strict`: every band of the weighting's range must be present. `common`: all vehicles are
+/// summed over the bands they all share within the range.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum BandPolicy {
+    #[default]
+    Strict,
+    Common,
+}
+
+/// How the force densities of several measurements of one vehicle are averaged per band.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Mean {
+    #[default]
+    Arithmetic,
+    Energetic,
+}
+
+/// Classification thresholds in dB, each finite and positive.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Thresholds {
+    #[serde(default)]
+    #[schema(example = 1.0)]
+    pub vibration: Option<f64>,
+    #[serde(default)]
+    #[schema(example = 1.5)]
+    pub noise: Option<f64>,
+}

@@ -1,0 +1,138 @@
+//! The body `POST /tvi` answers with.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::spectrum::Spectrum;
+use super::tvi_request::{BandPolicy, Mean};
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct TviResponse {
+    pub profile: ProfileRef,
+    /// Id of the reference vehicle.
+    pub reference_vehicle: String,
+    pub band_policy: BandPolicy,
+    pub mean: Mean,
+    /// Thresholds the classes were decided with.
+    pub thresholds_db: ThresholdsUsed,
+    /// Bands each indicator was summed over, and those of the weighting's range left out.
+    pub bands: PerIndicatorBands,
+    /// In request order.
+    pub vehicles: Vec<VehicleResult>,
+    /// Vehicle ids by ascending TVI (quietest first).
+    pub ranking: Ranking,
+}
+
+/// The weighting profile used.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileRef {
+    /// `nominal`, or `custom` for weighting supplied in the request.
+    #[schema(example = "nominal")]
+    pub id: String,
+    /// Version of a named profile; absent for `custom`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 1)]
+    pub version: Option<u32>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ThresholdsUsed {
+    pub vibration: f64,
+    pub noise: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct PerIndicatorBands {
+    pub vibration: BandsUsed,
+    pub noise: BandsUsed,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct BandsUsed {
+    /// Nominal band centres the indicator was summed over.
+    pub used_hz: Vec<f64>,
+    /// Bands of the weighting's range left out (only under `band_policy: common`).
+    pub left_out_hz: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct VehicleResult {
+    pub id: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// The vehicle's force density: mean over its measurements, or as given.
+    pub force_density: Spectrum,
+    /// Number of measurements the force density is the mean of (0 when given directly).
+    pub measurement_count: usize,
+    pub tvi: Tvi,
+    pub delta_tvi: DeltaTvi,
+    pub class: Classes,
+    pub rank: Ranks,
+    /// Band centres each indicator was summed over.
+    pub bands: PerIndicatorBandList,
+    /// What a careful engineer should know; never a silent change.
+    pub warnings: Vec<Warning>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Tvi {
+    /// TVI_1 in dB(W_m) re 5e-8 m/s.
+    #[schema(example = 51.6)]
+    pub vibration_db: f64,
+    /// TVI_2 in dB(A) re 2e-5 Pa.
+    #[schema(example = 46.1)]
+    pub noise_dba: f64,
+}
+
+/// TVI of the vehicle minus that of the reference vehicle.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct DeltaTvi {
+    pub vibration_db: f64,
+    pub noise_db: f64,
+}
+
+/// `lower` if ΔTVI ≤ −t, `higher` if ΔTVI ≥ +t, else `comparable`; `reference` for the reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Class {
+    Reference,
+    Lower,
+    Comparable,
+    Higher,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Classes {
+    pub vibration: Class,
+    pub noise: Class,
+}
+
+/// 1 = quietest; equal TVIs share a rank (1, 2, 2, 4).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Ranks {
+    pub vibration: usize,
+    pub noise: usize,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct PerIndicatorBandList {
+    pub vibration: Vec<f64>,
+    pub noise: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Ranking {
+    pub vibration: Vec<String>,
+    pub noise: Vec<String>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Warning {
+    /// `unpaired_bands` or `bands_not_in_every_measurement`.
+    pub code: String,
+    /// JSON pointer into the request.
+    pub pointer: String,
+    pub detail: String,
+    /// The bands concerned (nominal centres).
+    pub bands_hz: Vec<f64>,
+}

@@ -1,0 +1,142 @@
+//! The JSON body extractor: content type, size limit and deserialisation, each failure an
+//! [`ApiError`] that points at the offending field.
+
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
+use axum::http::{StatusCode, header};
+use serde::de::DeserializeOwned;
+
+use super::problem::{ApiError, escape_pointer_token};
+
+/// A JSON request body within the size limit, not yet parsed (parsing is CPU work for the
+/// worker pool), or a problem+json rejection.
+pub struct JsonBytes(pub Bytes);
+
+/// Whether a `Content-Type` value is JSON (`application/json` or `application/*+json`).
+fn is_json(content_type: &str) -> bool {
+    let essence = content_type
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_ascii_lowercase();
+    essence == "application/json"
+        || (essence.starts_with("application/") && essence.ends_with("+json"))
+}
+
+impl<S: Send + Sync> FromRequest<S> for JsonBytes {
+    type Rejection = ApiError;
+
+    async fn from_request(request: Request, state: &S) -> Result<Self, ApiError> {
+        let content_type = request
+            .headers()
+            .get(header::CONTENT_TYPE)
+            .map(|v| v.to_str().unwrap_or("(not visible ASCII)").to_string());
+        if !content_type.as_deref().is_some_and(is_json) {
+            return Err(ApiError::UnsupportedMediaType {
+                found: content_type,
+            });
+        }
+        let limit_bytes = request
+            .extensions()
+            .get::<BodyLimit>()
+            .map_or(usize::MAX, |limit| limit.0);
+        let bytes = Bytes::from_request(request, state)
+            .await
+            .map_err(|rejection| {
+                if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                    ApiError::PayloadTooLarge { limit_bytes }
+                } else {
+                    ApiError::MalformedJson {
+                        detail: rejection.body_text(),
+                        pointer: String::new(),
+                    }
+                }
+            })?;
+        Ok(JsonBytes(bytes))
+    }
+}
+
+/// The configured body limit, made visible to the extractor for its message.
+#[derive(Clone, Copy, Debug)]
+pub struct BodyLimit(pub usize);
+
+/// Deserialises JSON, mapping a failure to the JSON pointer of the field it happened at.
+pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    let mut deserializer = serde_json::Deserializer::from_slice(bytes);
+    let result: Result<T, _> = serde_path_to_error::deserialize(&mut deserializer);
+    let value = result.map_err(|error| {
+        let pointer = pointer_of(error.path());
+        let inner = error.into_inner();
+        let detail = inner.to_string();
+        match inner.classify() {
+            serde_json::error::Category::Data => ApiError::WrongType { detail, pointer },
+            _ => ApiError::MalformedJson { detail, pointer },
+        }
+    })?;
+    deserializer
+        .end()
+        .map_err(|error| ApiError::MalformedJson {
+            detail: error.to_string(),
+            pointer: String::new(),
+        })?;
+    Ok(value)
+}
+
+fn pointer_of(path: &serde_path_to_error::Path) -> String {
+    use serde_path_to_error::Segment;
+    path.iter()
+        .filter_map(|segment| match segment {
+            Segment::Seq { index } => Some(format!("/{index}")),
+            Segment::Map { key } => Some(format!("/{}", escape_pointer_token(key))),
+            Segment::Enum { variant } => Some(format!("/{}", escape_pointer_token(variant))),
+            Segment::Unknown => None,
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(serde::Deserialize, Debug)]
+    #[allow(dead_code)]
+    struct Outer {
+        items: Vec<Inner>,
+    }
+    #[derive(serde::Deserialize, Debug)]
+    #[allow(dead_code)]
+    struct Inner {
+        value: f64,
+    }
+
+    #[test]
+    fn wrong_types_point_at_the_field() {
+        let err = parse_json::<Outer>(br#"{"items": [{"value": 1}, {"value": "x"}]}"#).unwrap_err();
+        assert!(
+            matches!(err, ApiError::WrongType { ref pointer, .. } if pointer == "/items/1/value"),
+            "{err:?}"
+        );
+    }
+
+    #[test]
+    fn syntax_errors_and_trailing_garbage_are_malformed() {
+        assert!(matches!(
+            parse_json::<Outer>(b"{\"items\": ["),
+            Err(ApiError::MalformedJson { .. })
+        ));
+        assert!(matches!(
+            parse_json::<Outer>(b"{\"items\": []} x"),
+            Err(ApiError::MalformedJson { .. })
+        ));
+    }
+
+    #[test]
+    fn json_media_types_are_recognised() {
+        assert!(is_json("application/json"));
+        assert!(is_json("Application/JSON; charset=utf-8"));
+        assert!(is_json("application/vnd.tvi+json"));
+        assert!(!is_json("text/plain"));
+        assert!(!is_json("application/jsonx"));
+    }
+}

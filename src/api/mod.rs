@@ -1,0 +1,11 @@
+//! The HTTP edge: JSON shapes, parsing into domain types, errors, routes and the OpenAPI document.
+
+pub mod dto;
+pub mod examples;
+pub mod json_body;
+pub mod openapi;
+pub mod parse;
+pub mod problem;
+pub mod render;
+pub mod routes;
+pub mod tvi;

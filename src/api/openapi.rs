@@ -1,0 +1,52 @@
+//! The router with its OpenAPI document, assembled from one `OpenApiRouter` per resource.
+
+use axum::Router;
+use utoipa::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+
+use super::routes;
+use crate::state::AppState;
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "tvi-service",
+        description = "Classifies railway vehicles by the ground-borne vibration and noise they cause, \
+with the track-independent vehicle indicator (TVI) of SILVARSTAR (Ntotsios, Thompson, Reumers, Nélain, \
+Degrande, Bouvet). From one-third-octave velocity levels of train passages and line-source transfer \
+mobilities it computes force densities, TVI_1 (W_m-weighted vibration in a nominal building) and TVI_2 \
+(A-weighted ground-borne noise in it), and classifies and ranks vehicles by their differences to a \
+reference vehicle.\n\nEvery error is `application/problem+json` (RFC 9457) with `errors`, a list of \
+JSON pointers into the request and what is wrong at each.",
+        license(name = "MIT OR Apache-2.0"),
+    ),
+    tags(
+        (name = "tvi", description = "Force densities, indicators, classes and rankings"),
+        (name = "profiles", description = "Weighting profiles: nominal track, soil, distance and building"),
+        (name = "operations", description = "Health and problem types"),
+    )
+)]
+struct ApiDoc;
+
+/// Every route of the API, with the OpenAPI document describing them.
+pub fn api_router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::with_openapi(ApiDoc::openapi())
+        .merge(routes::tvi::router())
+        .merge(routes::profiles::router())
+        .merge(routes::health::router())
+}
+
+/// The routes and the OpenAPI document.
+pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
+    api_router().split_for_parts()
+}
+
+/// The OpenAPI document as committed in `openapi/openapi.json` (pretty-printed, trailing newline).
+pub fn document_json() -> String {
+    let (_, document) = split();
+    let mut json = document
+        .to_pretty_json()
+        .expect("the OpenAPI document serialises");
+    json.push('\n');
+    json
+}

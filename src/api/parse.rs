@@ -1,0 +1,338 @@
+//! Parsing API requests into validated domain types, collecting every offending field with its
+//! JSON pointer (parse, don't validate).
+
+use std::collections::HashMap;
+
+use crate::domain::assessment::{BandPolicy, ForceDensitySource, Measurement, Vehicle};
+use crate::domain::bands::Band;
+use crate::domain::classification::Threshold;
+use crate::domain::force_density::MeanKind;
+use crate::domain::indicator::PerIndicator;
+use crate::domain::profile::{ProfileCatalog, WeightingProfile, WeightingSet};
+use crate::domain::reference::{ForceDensity, LineTransferMobility, Quantity, Velocity};
+use crate::domain::spectrum::{BandSpectrum, SpectrumError};
+
+use super::dto::spectrum::Spectrum;
+use super::dto::tvi_request::{self as dto, TviRequest};
+use super::problem::{ApiError, FieldError};
+
+/// Where the weighting of an assessment comes from.
+pub enum WeightingChoice<'p> {
+    Profile(&'p WeightingProfile),
+    Custom(WeightingSet),
+}
+
+impl WeightingChoice<'_> {
+    pub fn weighting(&self) -> &WeightingSet {
+        match self {
+            WeightingChoice::Profile(profile) => &profile.weighting,
+            WeightingChoice::Custom(set) => set,
+        }
+    }
+}
+
+/// A `POST /tvi` request in domain terms.
+pub struct ParsedTviRequest<'p> {
+    pub vehicles: Vec<Vehicle>,
+    pub reference_vehicle: usize,
+    pub weighting: WeightingChoice<'p>,
+    pub band_policy: BandPolicy,
+    pub mean: MeanKind,
+    pub thresholds: PerIndicator<Threshold>,
+}
+
+/// Collects field errors while parsing.
+#[derive(Default)]
+pub struct Parser {
+    errors: Vec<FieldError>,
+}
+
+impl Parser {
+    pub fn error(&mut self, pointer: impl Into<String>, detail: impl Into<String>) {
+        self.errors.push(FieldError::new(pointer, detail));
+    }
+
+    /// `Ok(value)` when nothing was wrong, else every error found.
+    pub fn finish<T>(self, value: Option<T>) -> Result<T, ApiError> {
+        match value {
+            Some(value) if self.errors.is_empty() => Ok(value),
+            _ => Err(ApiError::Invalid(self.errors)),
+        }
+    }
+
+    /// A spectrum of quantity `Q` at `pointer`.
+    pub fn spectrum<Q: Quantity>(
+        &mut self,
+        spectrum: &Spectrum,
+        pointer: &str,
+    ) -> Option<BandSpectrum<Q>> {
+        let errors_before = self.errors.len();
+        let reference = match spectrum.reference.as_deref() {
+            None => Some(Q::canonical_reference()),
+            Some(label) => {
+                let parsed = Q::parse_reference(label);
+                if parsed.is_none() {
+                    let accepted: Vec<String> = Q::references()
+                        .iter()
+                        .map(|r| format!("\"{}\"", r.label))
+                        .collect();
+                    self.error(
+                        format!("{pointer}/reference"),
+                        format!(
+                            "unknown reference \"{label}\" for a {}; accepted: {}",
+                            Q::NAME,
+                            accepted.join(", ")
+                        ),
+                    );
+                }
+                parsed
+            }
+        };
+        if spectrum.frequencies_hz.is_empty() {
+            self.error(
+                format!("{pointer}/frequencies_hz"),
+                "must list at least one band",
+            );
+        }
+        if spectrum.frequencies_hz.len() != spectrum.levels_db.len() {
+            self.error(
+                format!("{pointer}/levels_db"),
+                format!(
+                    "has {} values but frequencies_hz has {}; give one level per band",
+                    spectrum.levels_db.len(),
+                    spectrum.frequencies_hz.len()
+                ),
+            );
+        }
+        let mut bands = Vec::with_capacity(spectrum.frequencies_hz.len());
+        for (index, &frequency) in spectrum.frequencies_hz.iter().enumerate() {
+            match Band::from_frequency(frequency) {
+                Ok(band) => bands.push(band),
+                Err(error) => self.error(
+                    format!("{pointer}/frequencies_hz/{index}"),
+                    error.to_string(),
+                ),
+            }
+        }
+        if self.errors.len() > errors_before {
+            return None;
+        }
+        let reference = reference?;
+        match BandSpectrum::from_levels(
+            bands.into_iter().zip(spectrum.levels_db.iter().copied()),
+            reference,
+        ) {
+            Ok(parsed) => Some(parsed),
+            Err(errors) => {
+                for error in errors {
+                    match error {
+                        SpectrumError::DuplicateBand { index, .. } => self.error(
+                            format!("{pointer}/frequencies_hz/{index}"),
+                            error.to_string(),
+                        ),
+                        SpectrumError::NonFiniteLevel { index, .. } => {
+                            self.error(format!("{pointer}/levels_db/{index}"), error.to_string())
+                        }
+                    }
+                }
+                None
+            }
+        }
+    }
+
+    fn vehicle(&mut self, vehicle: &dto::Vehicle, pointer: &str) -> Option<Vehicle> {
+        let source = match (&vehicle.measurements, &vehicle.force_density) {
+            (Some(_), Some(_)) => {
+                self.error(
+                    pointer,
+                    "give either measurements or force_density, not both",
+                );
+                return None;
+            }
+            (None, None) => {
+                self.error(
+                    pointer,
+                    "give one of measurements (one or more) or force_density",
+                );
+                return None;
+            }
+            (None, Some(force_density)) => ForceDensitySource::Given(
+                self.spectrum::<ForceDensity>(force_density, &format!("{pointer}/force_density"))?,
+            ),
+            (Some(measurements), None) => {
+                if measurements.is_empty() {
+                    self.error(
+                        format!("{pointer}/measurements"),
+                        "must hold at least one measurement",
+                    );
+                    return None;
+                }
+                let parsed: Vec<Option<Measurement>> = measurements
+                    .iter()
+                    .enumerate()
+                    .map(|(index, m)| {
+                        self.measurement(m, &format!("{pointer}/measurements/{index}"))
+                    })
+                    .collect();
+                ForceDensitySource::Measurements(parsed.into_iter().collect::<Option<Vec<_>>>()?)
+            }
+        };
+        Some(Vehicle { source })
+    }
+
+    fn measurement(
+        &mut self,
+        measurement: &dto::Measurement,
+        pointer: &str,
+    ) -> Option<Measurement> {
+        if let Some(distance) = measurement.distance_m
+            && !(distance.is_finite() && distance > 0.0)
+        {
+            self.error(
+                format!("{pointer}/distance_m"),
+                format!("must be a positive distance in metres, got {distance}"),
+            );
+        }
+        let velocity = self.spectrum::<Velocity>(
+            &measurement.velocity_level,
+            &format!("{pointer}/velocity_level"),
+        );
+        let transfer_mobility = self.spectrum::<LineTransferMobility>(
+            &measurement.transfer_mobility,
+            &format!("{pointer}/transfer_mobility"),
+        );
+        Some(Measurement {
+            velocity: velocity?,
+            transfer_mobility: transfer_mobility?,
+        })
+    }
+
+    fn threshold(&mut self, value: Option<f64>, default: Threshold, pointer: &str) -> Threshold {
+        match value {
+            None => default,
+            Some(db) => Threshold::new(db).unwrap_or_else(|| {
+                self.error(
+                    pointer,
+                    format!("must be a positive number of dB, got {db}"),
+                );
+                default
+            }),
+        }
+    }
+}
+
+/// Parses a `POST /tvi` request against the profiles of `catalog`.
+pub fn parse_tvi_request<'p>(
+    request: &TviRequest,
+    catalog: &'p ProfileCatalog,
+) -> Result<ParsedTviRequest<'p>, ApiError> {
+    let mut parser = Parser::default();
+
+    if request.vehicles.is_empty() {
+        parser.error("/vehicles", "must hold at least one vehicle");
+    }
+    let mut first_by_id: HashMap<&str, usize> = HashMap::new();
+    for (index, vehicle) in request.vehicles.iter().enumerate() {
+        if vehicle.id.trim().is_empty() {
+            parser.error(format!("/vehicles/{index}/id"), "must not be empty");
+        } else if let Some(first) = first_by_id.get(vehicle.id.as_str()) {
+            parser.error(
+                format!("/vehicles/{index}/id"),
+                format!(
+                    "duplicate vehicle id \"{}\" (first at /vehicles/{first}/id)",
+                    vehicle.id
+                ),
+            );
+        } else {
+            first_by_id.insert(&vehicle.id, index);
+        }
+    }
+    let vehicles: Vec<Option<Vehicle>> = request
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(index, vehicle)| parser.vehicle(vehicle, &format!("/vehicles/{index}")))
+        .collect();
+
+    let reference_vehicle = match &request.reference_vehicle {
+        None => Some(0),
+        Some(id) => {
+            let found = request.vehicles.iter().position(|v| &v.id == id);
+            if found.is_none() {
+                parser.error("/reference_vehicle", format!("no vehicle has id \"{id}\""));
+            }
+            found
+        }
+    };
+
+    let weighting = match (&request.profile, &request.weighting) {
+        (Some(_), Some(_)) => {
+            parser.error(
+                "/weighting",
+                "profile and weighting are alternatives: give one of them",
+            );
+            None
+        }
+        (_, Some(weighting)) => {
+            let vibration = parser.spectrum(&weighting.vibration, "/weighting/vibration");
+            let noise = parser.spectrum(&weighting.noise, "/weighting/noise");
+            match (vibration, noise) {
+                (Some(vibration), Some(noise)) => {
+                    Some(WeightingChoice::Custom(WeightingSet { vibration, noise }))
+                }
+                _ => None,
+            }
+        }
+        (selector, None) => {
+            let selector = selector.as_deref().unwrap_or("nominal");
+            let profile = catalog.resolve(selector);
+            if profile.is_none() {
+                parser.error(
+                    "/profile",
+                    format!(
+                        "unknown profile \"{selector}\"; known: {}",
+                        catalog.selectors().join(", ")
+                    ),
+                );
+            }
+            profile.map(WeightingChoice::Profile)
+        }
+    };
+
+    let thresholds = request.thresholds_db.unwrap_or(dto::Thresholds {
+        vibration: None,
+        noise: None,
+    });
+    let thresholds = PerIndicator {
+        vibration: parser.threshold(
+            thresholds.vibration,
+            Threshold::VIBRATION_DEFAULT,
+            "/thresholds_db/vibration",
+        ),
+        noise: parser.threshold(
+            thresholds.noise,
+            Threshold::NOISE_DEFAULT,
+            "/thresholds_db/noise",
+        ),
+    };
+
+    let vehicles: Option<Vec<Vehicle>> = vehicles.into_iter().collect();
+    let parsed = match (vehicles, reference_vehicle, weighting) {
+        (Some(vehicles), Some(reference_vehicle), Some(weighting)) => Some(ParsedTviRequest {
+            vehicles,
+            reference_vehicle,
+            weighting,
+            band_policy: match request.band_policy {
+                dto::BandPolicy::Strict => BandPolicy::Strict,
+                dto::BandPolicy::Common => BandPolicy::Common,
+            },
+            mean: match request.mean {
+                dto::Mean::Arithmetic => MeanKind::Arithmetic,
+                dto::Mean::Energetic => MeanKind::Energetic,
+            },
+            thresholds,
+        }),
+        _ => None,
+    };
+    parser.finish(parsed)
+}

@@ -1,0 +1,262 @@
+//! The service's one error type and its mapping to HTTP: every error is
+//! `application/problem+json` (RFC 9457) and names the offending fields as JSON pointers.
+
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use utoipa::ToSchema;
+
+/// Media type of every error body (RFC 9457 §3).
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+/// One offending field.
+#[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
+pub struct FieldError {
+    /// JSON pointer (RFC 6901) into the request body; `""` for the whole body.
+    #[schema(example = "/vehicles/2/measurements/0/velocity_level/frequencies_hz/5")]
+    pub pointer: String,
+    /// What is wrong with it.
+    #[schema(
+        example = "11 Hz is not a one-third-octave band centre (nearest: 10 Hz, exact 10.0000 Hz; tolerance ±3 %)"
+    )]
+    pub detail: String,
+}
+
+impl FieldError {
+    pub fn new(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self {
+            pointer: pointer.into(),
+            detail: detail.into(),
+        }
+    }
+}
+
+/// Everything that can go wrong with a request.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ApiError {
+    #[error("the body is not valid JSON: {detail}")]
+    MalformedJson { detail: String, pointer: String },
+    #[error("a field has the wrong type or an unknown name: {detail}")]
+    WrongType { detail: String, pointer: String },
+    #[error("the body must be application/json")]
+    UnsupportedMediaType { found: Option<String> },
+    #[error("the body exceeds the limit of {limit_bytes} bytes")]
+    PayloadTooLarge { limit_bytes: usize },
+    #[error("the request is well-formed but cannot be computed")]
+    Invalid(Vec<FieldError>),
+    #[error("all workers are busy and the queue is full")]
+    Overloaded { retry_after_seconds: u64 },
+    #[error("no resource at {path}")]
+    NotFound { path: String },
+    #[error("method not allowed for this resource")]
+    MethodNotAllowed,
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+/// The problem details document (RFC 9457 §3.1) with the service's `errors` extension.
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, ToSchema)]
+pub struct Problem {
+    /// URI reference naming the problem type; `GET` it for a description.
+    #[serde(rename = "type")]
+    #[schema(example = "/problems/invalid-input")]
+    pub problem_type: String,
+    #[schema(example = "Invalid input")]
+    pub title: String,
+    #[schema(example = 422)]
+    pub status: u16,
+    pub detail: String,
+    /// The offending fields (empty when the problem concerns the whole request).
+    pub errors: Vec<ProblemField>,
+}
+
+/// A field of [`Problem::errors`].
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize, ToSchema)]
+pub struct ProblemField {
+    pub pointer: String,
+    pub detail: String,
+}
+
+/// The problem types of the service, with their documentation.
+pub const PROBLEM_TYPES: [(&str, &str, &str); 9] = [
+    (
+        "malformed-json",
+        "Malformed JSON",
+        "The body is not syntactically valid JSON.",
+    ),
+    (
+        "wrong-type",
+        "Wrong type",
+        "A field has the wrong JSON type, an unknown enumeration value, or is not a field of the schema; `errors` points at it.",
+    ),
+    (
+        "unsupported-media-type",
+        "Unsupported media type",
+        "Send the body with `Content-Type: application/json`.",
+    ),
+    (
+        "payload-too-large",
+        "Payload too large",
+        "The body exceeds the configured limit (`--max-body-bytes`, default 32 MiB).",
+    ),
+    (
+        "invalid-input",
+        "Invalid input",
+        "The body is well-formed JSON of the right shape but its values cannot be computed; every offending field is listed in `errors`.",
+    ),
+    (
+        "overloaded",
+        "Service overloaded",
+        "All workers are busy and the queue is full; retry after the number of seconds in `Retry-After`.",
+    ),
+    (
+        "not-found",
+        "Not found",
+        "There is no resource at this path.",
+    ),
+    (
+        "method-not-allowed",
+        "Method not allowed",
+        "The resource does not support this HTTP method.",
+    ),
+    (
+        "internal",
+        "Internal error",
+        "A bug in the service; the request id identifies it in the logs.",
+    ),
+];
+
+impl ApiError {
+    pub fn status(&self) -> StatusCode {
+        match self {
+            ApiError::MalformedJson { .. } | ApiError::WrongType { .. } => StatusCode::BAD_REQUEST,
+            ApiError::UnsupportedMediaType { .. } => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            ApiError::PayloadTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
+            ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
+            ApiError::Overloaded { .. } => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::NotFound { .. } => StatusCode::NOT_FOUND,
+            ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
+            ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    fn slug(&self) -> &'static str {
+        match self {
+            ApiError::MalformedJson { .. } => "malformed-json",
+            ApiError::WrongType { .. } => "wrong-type",
+            ApiError::UnsupportedMediaType { .. } => "unsupported-media-type",
+            ApiError::PayloadTooLarge { .. } => "payload-too-large",
+            ApiError::Invalid(_) => "invalid-input",
+            ApiError::Overloaded { .. } => "overloaded",
+            ApiError::NotFound { .. } => "not-found",
+            ApiError::MethodNotAllowed => "method-not-allowed",
+            ApiError::Internal(_) => "internal",
+        }
+    }
+
+    /// The problem document for this error.
+    pub fn problem(&self) -> Problem {
+        let slug = self.slug();
+        let title = PROBLEM_TYPES
+            .iter()
+            .find(|(s, _, _)| *s == slug)
+            .map_or("Error", |(_, title, _)| title);
+        let errors = match self {
+            ApiError::MalformedJson { detail, pointer }
+            | ApiError::WrongType { detail, pointer } => {
+                vec![ProblemField {
+                    pointer: pointer.clone(),
+                    detail: detail.clone(),
+                }]
+            }
+            ApiError::Invalid(fields) => fields
+                .iter()
+                .map(|f| ProblemField {
+                    pointer: f.pointer.clone(),
+                    detail: f.detail.clone(),
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        let detail = match self {
+            ApiError::Invalid(fields) if fields.len() == 1 => fields[0].detail.clone(),
+            ApiError::Invalid(fields) => {
+                format!("{} fields cannot be computed; see errors", fields.len())
+            }
+            ApiError::UnsupportedMediaType { found: Some(found) } => {
+                format!("the body must be application/json, not {found}")
+            }
+            other => other.to_string(),
+        };
+        Problem {
+            problem_type: format!("/problems/{slug}"),
+            title: title.to_string(),
+            status: self.status().as_u16(),
+            detail,
+            errors,
+        }
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        if let ApiError::Internal(message) = &self {
+            tracing::error!(%message, "internal error");
+        }
+        let status = self.status();
+        let body = serde_json::to_vec(&self.problem()).expect("problem serialises");
+        let mut response = (status, body).into_response();
+        let headers = response.headers_mut();
+        headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+        if let ApiError::Overloaded {
+            retry_after_seconds,
+        } = self
+        {
+            headers.insert(header::RETRY_AFTER, HeaderValue::from(retry_after_seconds));
+        }
+        response
+    }
+}
+
+/// Escapes a JSON pointer reference token (RFC 6901 §3).
+pub fn escape_pointer_token(token: &str) -> String {
+    token.replace('~', "~0").replace('/', "~1")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_error_has_a_documented_problem_type_and_matching_status() {
+        let errors = [
+            ApiError::MalformedJson {
+                detail: "x".into(),
+                pointer: "".into(),
+            },
+            ApiError::WrongType {
+                detail: "x".into(),
+                pointer: "/a".into(),
+            },
+            ApiError::UnsupportedMediaType { found: None },
+            ApiError::PayloadTooLarge { limit_bytes: 1 },
+            ApiError::Invalid(vec![FieldError::new("/a", "b")]),
+            ApiError::Overloaded {
+                retry_after_seconds: 1,
+            },
+            ApiError::NotFound { path: "/x".into() },
+            ApiError::MethodNotAllowed,
+            ApiError::Internal("x".into()),
+        ];
+        for error in errors {
+            let problem = error.problem();
+            assert_eq!(problem.status, error.status().as_u16());
+            assert_ne!(problem.title, "Error", "{error:?}");
+        }
+    }
+
+    #[test]
+    fn pointer_tokens_are_escaped() {
+        assert_eq!(escape_pointer_token("a/b~c"), "a~1b~0c");
+    }
+}

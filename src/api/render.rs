@@ -1,0 +1,244 @@
+//! Domain results to API responses, and domain errors to field errors.
+
+use crate::domain::assessment::{
+    AssessmentError, AssessmentResult, ForceDensitySource, NonFinite, Warning,
+};
+use crate::domain::bands::Band;
+use crate::domain::classification::Class;
+use crate::domain::indicator::Indicator;
+use crate::domain::profile::WeightingProfile;
+use crate::domain::reference::Quantity;
+use crate::domain::spectrum::BandSpectrum;
+
+use super::dto::spectrum::Spectrum;
+use super::dto::tvi_request::TviRequest;
+use super::dto::tvi_response as out;
+use super::parse::{ParsedTviRequest, WeightingChoice};
+use super::problem::{ApiError, FieldError};
+
+pub fn nominal_hz(bands: &[Band]) -> Vec<f64> {
+    bands.iter().map(|b| b.nominal_hz()).collect()
+}
+
+/// A spectrum re the canonical reference of its quantity, bands by nominal label.
+pub fn spectrum<Q: Quantity>(spectrum: &BandSpectrum<Q>) -> Spectrum {
+    let (frequencies_hz, levels_db) = spectrum.iter().map(|(b, l)| (b.nominal_hz(), l)).unzip();
+    Spectrum {
+        frequencies_hz,
+        levels_db,
+        reference: Some(Q::canonical_reference().label.to_string()),
+    }
+}
+
+fn class(class: Class) -> out::Class {
+    match class {
+        Class::Reference => out::Class::Reference,
+        Class::Lower => out::Class::Lower,
+        Class::Comparable => out::Class::Comparable,
+        Class::Higher => out::Class::Higher,
+    }
+}
+
+fn range_text(weighting: &ParsedTviRequest<'_>, indicator: Indicator) -> String {
+    let set = weighting.weighting.weighting();
+    let bands: Vec<Band> = match indicator {
+        Indicator::Vibration => set.vibration.bands().collect(),
+        Indicator::Noise => set.noise.bands().collect(),
+    };
+    match (bands.first(), bands.last()) {
+        (Some(first), Some(last)) => format!("{}–{} Hz", first.nominal_hz(), last.nominal_hz()),
+        _ => "empty".to_string(),
+    }
+}
+
+fn band_list(bands: &[Band]) -> String {
+    bands
+        .iter()
+        .map(|b| b.nominal_hz().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The pointer to where a vehicle's force density comes from.
+fn source_pointer(parsed: &ParsedTviRequest<'_>, vehicle: usize) -> String {
+    match parsed.vehicles[vehicle].source {
+        ForceDensitySource::Given(_) => format!("/vehicles/{vehicle}/force_density"),
+        ForceDensitySource::Measurements(_) => format!("/vehicles/{vehicle}/measurements"),
+    }
+}
+
+/// An assessment error as field errors.
+pub fn assessment_error(
+    error: AssessmentError,
+    request: &TviRequest,
+    parsed: &ParsedTviRequest<'_>,
+) -> ApiError {
+    let fields = match error {
+        AssessmentError::MissingBands(missing) => missing
+            .into_iter()
+            .map(|m| {
+                FieldError::new(
+                    source_pointer(parsed, m.vehicle),
+                    format!(
+                        "vehicle \"{}\" lacks bands of the {} range ({}): {} Hz; give them, or use band_policy \"common\"",
+                        request.vehicles[m.vehicle].id,
+                        m.indicator.name(),
+                        range_text(parsed, m.indicator),
+                        band_list(&m.bands)
+                    ),
+                )
+            })
+            .collect(),
+        AssessmentError::NoCommonBands(indicator) => vec![FieldError::new(
+            "/vehicles",
+            format!(
+                "no band of the {} range ({}) is shared by all vehicles' force densities",
+                indicator.name(),
+                range_text(parsed, indicator)
+            ),
+        )],
+        AssessmentError::NonFinite(places) => places
+            .into_iter()
+            .map(|place| match place {
+                NonFinite::ForceDensity { vehicle, measurement: Some(m), band } => FieldError::new(
+                    format!("/vehicles/{vehicle}/measurements/{m}"),
+                    format!("the force density at {band} is not a finite number; check the levels"),
+                ),
+                NonFinite::ForceDensity { vehicle, measurement: None, band } => FieldError::new(
+                    source_pointer(parsed, vehicle),
+                    format!("the mean force density at {band} is not a finite number; check the levels"),
+                ),
+                NonFinite::Indicator { vehicle, indicator } => FieldError::new(
+                    source_pointer(parsed, vehicle),
+                    format!("the {} indicator or its difference is not a finite number; check the levels", indicator.name()),
+                ),
+            })
+            .collect(),
+    };
+    ApiError::Invalid(fields)
+}
+
+fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
+    match warning {
+        Warning::UnpairedBands {
+            measurement,
+            velocity_only,
+            transfer_mobility_only,
+        } => {
+            let pointer = format!("/vehicles/{vehicle}/measurements/{measurement}");
+            let mut warnings = Vec::new();
+            if !velocity_only.is_empty() {
+                warnings.push(out::Warning {
+                    code: "unpaired_bands".into(),
+                    pointer: format!("{pointer}/velocity_level"),
+                    detail: format!(
+                        "bands without transfer mobility, left out of this measurement's force density: {} Hz",
+                        band_list(velocity_only)
+                    ),
+                    bands_hz: nominal_hz(velocity_only),
+                });
+            }
+            if !transfer_mobility_only.is_empty() {
+                warnings.push(out::Warning {
+                    code: "unpaired_bands".into(),
+                    pointer: format!("{pointer}/transfer_mobility"),
+                    detail: format!(
+                        "bands without velocity level, left out of this measurement's force density: {} Hz",
+                        band_list(transfer_mobility_only)
+                    ),
+                    bands_hz: nominal_hz(transfer_mobility_only),
+                });
+            }
+            warnings
+        }
+        Warning::BandsNotInEveryMeasurement { bands } => vec![out::Warning {
+            code: "bands_not_in_every_measurement".into(),
+            pointer: format!("/vehicles/{vehicle}/measurements"),
+            detail: format!(
+                "bands some measurements lack, left out of the vehicle's mean force density: {} Hz",
+                band_list(bands)
+            ),
+            bands_hz: nominal_hz(bands),
+        }],
+    }
+}
+
+fn profile_ref(choice: &WeightingChoice<'_>) -> out::ProfileRef {
+    match choice {
+        WeightingChoice::Profile(WeightingProfile { id, version, .. }) => out::ProfileRef {
+            id: id.to_string(),
+            version: Some(*version),
+        },
+        WeightingChoice::Custom(_) => out::ProfileRef {
+            id: "custom".into(),
+            version: None,
+        },
+    }
+}
+
+/// The response for a computed assessment.
+pub fn tvi_response(
+    request: &TviRequest,
+    parsed: &ParsedTviRequest<'_>,
+    result: AssessmentResult,
+) -> out::TviResponse {
+    let id = |index: usize| request.vehicles[index].id.clone();
+    let vehicles = result
+        .vehicles
+        .into_iter()
+        .enumerate()
+        .map(|(index, v)| out::VehicleResult {
+            id: id(index),
+            label: request.vehicles[index].label.clone(),
+            force_density: spectrum(&v.force_density),
+            measurement_count: match &parsed.vehicles[index].source {
+                ForceDensitySource::Measurements(m) => m.len(),
+                ForceDensitySource::Given(_) => 0,
+            },
+            tvi: out::Tvi {
+                vibration_db: v.tvi_db.vibration,
+                noise_dba: v.tvi_db.noise,
+            },
+            delta_tvi: out::DeltaTvi {
+                vibration_db: v.delta_tvi_db.vibration,
+                noise_db: v.delta_tvi_db.noise,
+            },
+            class: out::Classes {
+                vibration: class(v.class.vibration),
+                noise: class(v.class.noise),
+            },
+            rank: out::Ranks {
+                vibration: v.rank.vibration,
+                noise: v.rank.noise,
+            },
+            bands: out::PerIndicatorBandList {
+                vibration: nominal_hz(&result.bands_used.vibration),
+                noise: nominal_hz(&result.bands_used.noise),
+            },
+            warnings: v.warnings.iter().flat_map(|w| warning(index, w)).collect(),
+        })
+        .collect();
+    let bands_used = |indicator: Indicator| out::BandsUsed {
+        used_hz: nominal_hz(result.bands_used.get(indicator)),
+        left_out_hz: nominal_hz(result.bands_left_out.get(indicator)),
+    };
+    out::TviResponse {
+        profile: profile_ref(&parsed.weighting),
+        reference_vehicle: id(parsed.reference_vehicle),
+        band_policy: request.band_policy,
+        mean: request.mean,
+        thresholds_db: out::ThresholdsUsed {
+            vibration: parsed.thresholds.vibration.db(),
+            noise: parsed.thresholds.noise.db(),
+        },
+        bands: out::PerIndicatorBands {
+            vibration: bands_used(Indicator::Vibration),
+            noise: bands_used(Indicator::Noise),
+        },
+        vehicles,
+        ranking: out::Ranking {
+            vibration: result.ranking.vibration.iter().map(|&i| id(i)).collect(),
+            noise: result.ranking.noise.iter().map(|&i| id(i)).collect(),
+        },
+    }
+}

@@ -1,0 +1,66 @@
+//! `GET /healthz` and the problem-type documentation.
+
+use axum::Json;
+use axum::extract::Path;
+use serde::Serialize;
+use utoipa::ToSchema;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use crate::api::problem::{ApiError, PROBLEM_TYPES, Problem};
+use crate::state::AppState;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new()
+        .routes(routes!(health))
+        .routes(routes!(problem_type))
+}
+
+#[derive(Serialize, ToSchema)]
+pub struct Health {
+    #[schema(example = "ok")]
+    pub status: &'static str,
+    #[schema(example = "0.1.0")]
+    pub version: &'static str,
+}
+
+/// Liveness: the process serves requests.
+#[utoipa::path(get, path = "/healthz", tag = "operations",
+    responses((status = 200, description = "Alive", body = Health)))]
+pub async fn health() -> Json<Health> {
+    Json(Health {
+        status: "ok",
+        version: env!("CARGO_PKG_VERSION"),
+    })
+}
+
+#[derive(Serialize, ToSchema)]
+pub struct ProblemTypeDoc {
+    #[serde(rename = "type")]
+    pub problem_type: String,
+    pub title: &'static str,
+    pub description: &'static str,
+}
+
+/// What a problem type of this service means (the `type` of its problem+json documents).
+#[utoipa::path(get, path = "/problems/{slug}", tag = "operations",
+    params(("slug" = String, Path, description = "Problem type name", example = "invalid-input")),
+    responses(
+        (status = 200, description = "Description", body = ProblemTypeDoc),
+        (status = 404, description = "Unknown problem type", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn problem_type(Path(slug): Path<String>) -> Result<Json<ProblemTypeDoc>, ApiError> {
+    PROBLEM_TYPES
+        .iter()
+        .find(|(s, _, _)| *s == slug)
+        .map(|&(s, title, description)| {
+            Json(ProblemTypeDoc {
+                problem_type: format!("/problems/{s}"),
+                title,
+                description,
+            })
+        })
+        .ok_or(ApiError::NotFound {
+            path: format!("/problems/{slug}"),
+        })
+}

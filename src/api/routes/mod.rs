@@ -1,0 +1,5 @@
+//! HTTP routes, one module per resource.
+
+pub mod health;
+pub mod profiles;
+pub mod tvi;

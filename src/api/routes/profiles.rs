@@ -1,0 +1,126 @@
+//! `GET /profiles` and `GET /profiles/{id}`.
+
+use axum::Json;
+use axum::extract::{Path, State};
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use crate::api::dto::profile::{
+    Component, ProfileBand, ProfileDetail, ProfileList, ProfileSummary,
+};
+use crate::api::problem::{ApiError, Problem};
+use crate::domain::bands::Band;
+use crate::domain::profile::{NOMINAL_DISTANCE_M, ProfileCatalog, WeightingProfile};
+use crate::state::AppState;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new()
+        .routes(routes!(list_profiles))
+        .routes(routes!(get_profile))
+}
+
+fn selector(profile: &WeightingProfile) -> String {
+    format!("{}@{}", profile.id, profile.version)
+}
+
+/// The weighting profiles this service knows.
+#[utoipa::path(get, path = "/profiles", tag = "profiles",
+    responses((status = 200, description = "Known profiles", body = ProfileList)))]
+pub async fn list_profiles(State(state): State<AppState>) -> Json<ProfileList> {
+    let catalog = &state.catalog;
+    Json(ProfileList {
+        profiles: catalog
+            .all()
+            .iter()
+            .map(|p| ProfileSummary {
+                id: selector(p),
+                name: p.id.to_string(),
+                version: p.version,
+                latest: catalog.is_latest(p),
+                description: p.description.to_string(),
+            })
+            .collect(),
+    })
+}
+
+/// A profile's components per band (TM_L, C_b^vib, C_b4, W_m, W_A, W_F,1, W_F,2), with units,
+/// references and provenance.
+#[utoipa::path(get, path = "/profiles/{id}", tag = "profiles",
+    params(("id" = String, Path, description = "`nominal` (latest version) or `nominal@1`", example = "nominal")),
+    responses(
+        (status = 200, description = "The profile", body = ProfileDetail),
+        (status = 404, description = "No such profile", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn get_profile(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<ProfileDetail>, ApiError> {
+    let profile = state
+        .catalog
+        .resolve(&id)
+        .ok_or_else(|| ApiError::NotFound {
+            path: format!("/profiles/{id}"),
+        })?;
+    Ok(Json(profile_detail(&state.catalog, profile)))
+}
+
+/// Which field of [`ProfileBand`] each provenance component fills.
+const COMPONENT_FIELDS: [(&str, &str); 7] = [
+    ("TM_L", "line_transfer_mobility_db"),
+    ("C_b^vib", "floor_coupling_db"),
+    ("C_b4", "room_radiation_db"),
+    ("W_m", "wm_db"),
+    ("W_A", "a_weighting_db"),
+    ("W_F,1", "vibration_weighting_db"),
+    ("W_F,2", "noise_weighting_db"),
+];
+
+fn range(mut bands: impl DoubleEndedIterator<Item = Band> + Clone) -> [f64; 2] {
+    let first = bands.clone().next().map_or(0.0, |b| b.nominal_hz());
+    let last = bands.next_back().map_or(0.0, |b| b.nominal_hz());
+    [first, last]
+}
+
+pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> ProfileDetail {
+    ProfileDetail {
+        id: selector(profile),
+        name: profile.id.to_string(),
+        version: profile.version,
+        latest: catalog.is_latest(profile),
+        description: profile.description.to_string(),
+        limitations: profile.limitations.to_string(),
+        distance_m: NOMINAL_DISTANCE_M,
+        computation_time_ms: profile.computation_time.as_secs_f64() * 1e3,
+        components: profile
+            .provenance
+            .iter()
+            .map(|p| Component {
+                field: COMPONENT_FIELDS
+                    .iter()
+                    .find(|(symbol, _)| *symbol == p.component)
+                    .map_or("", |(_, field)| field)
+                    .to_string(),
+                symbol: p.component.to_string(),
+                unit: p.unit.to_string(),
+                provenance: p.source.clone(),
+            })
+            .collect(),
+        vibration_range_hz: range(profile.weighting.vibration.bands()),
+        noise_range_hz: range(profile.weighting.noise.bands()),
+        bands: profile
+            .bands
+            .iter()
+            .map(|b| ProfileBand {
+                frequency_hz: b.band.nominal_hz(),
+                exact_frequency_hz: b.band.centre_hz(),
+                line_transfer_mobility_db: b.line_transfer_mobility_db,
+                floor_coupling_db: b.floor_coupling_db,
+                room_radiation_db: b.room_radiation_db,
+                wm_db: b.wm_db,
+                a_weighting_db: b.a_weighting_db,
+                vibration_weighting_db: b.vibration_weighting_db,
+                noise_weighting_db: b.noise_weighting_db,
+            })
+            .collect(),
+    }
+}

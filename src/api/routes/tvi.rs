@@ -1,0 +1,69 @@
+//! `POST /tvi`.
+
+use axum::extract::State;
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use crate::api::dto::tvi_request::TviRequest;
+use crate::api::dto::tvi_response::TviResponse;
+use crate::api::json_body::JsonBytes;
+use crate::api::problem::{ApiError, Problem};
+use crate::api::tvi::compute_json;
+use crate::state::AppState;
+use crate::worker_pool::PoolError;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(compute_tvi))
+}
+
+/// Seconds a client is asked to wait when the worker queue is full.
+pub const RETRY_AFTER_SECONDS: u64 = 1;
+
+/// Force densities, both indicators, classes and rankings of the vehicles.
+///
+/// Each vehicle gives measurements (velocity level and line transfer mobility at the same
+/// receiver; one or more passages or receivers) or a force density. The force density
+/// L_F = L_v − TM_L − 146.0206 dB is weighted with the profile's W_F,1 (1–80 Hz) and W_F,2
+/// (1–250 Hz) and summed into TVI_1 (dB(W_m) re 5e-8 m/s) and TVI_2 (dB(A) re 2e-5 Pa); vehicles
+/// are classified by ΔTVI against the reference vehicle and ranked by ascending TVI.
+#[utoipa::path(
+    post,
+    path = "/tvi",
+    tag = "tvi",
+    request_body(content = TviRequest, content_type = "application/json", example = json!(crate::api::examples::tvi_request())),
+    responses(
+        (status = 200, description = "Indicators, classes and rankings", body = TviResponse),
+        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit (default 32 MiB)", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Values that cannot be computed: every offending field is listed", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Workers busy and queue full; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+    )
+)]
+pub async fn compute_tvi(
+    State(state): State<AppState>,
+    JsonBytes(body): JsonBytes,
+) -> Result<Response, ApiError> {
+    let catalog = state.catalog.clone();
+    let outcome = state.pool.run(move || compute_json(&body, &catalog)).await;
+    let json = match outcome {
+        Ok(result) => result?,
+        Err(PoolError::Saturated) => {
+            return Err(ApiError::Overloaded {
+                retry_after_seconds: RETRY_AFTER_SECONDS,
+            });
+        }
+        Err(PoolError::Panicked(message)) => return Err(ApiError::Internal(message)),
+    };
+    Ok((
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json"),
+        )],
+        json,
+    )
+        .into_response())
+}

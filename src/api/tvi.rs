@@ -1,0 +1,36 @@
+//! The `POST /tvi` use case, shared by the HTTP handler and the `compute` command.
+
+use crate::domain::assessment::Assessment;
+use crate::domain::profile::ProfileCatalog;
+
+use super::dto::tvi_request::TviRequest;
+use super::dto::tvi_response::TviResponse;
+use super::json_body::parse_json;
+use super::parse::parse_tvi_request;
+use super::problem::ApiError;
+use super::render::{assessment_error, tvi_response};
+
+/// Parses, validates and computes a request.
+pub fn compute(request: &TviRequest, catalog: &ProfileCatalog) -> Result<TviResponse, ApiError> {
+    let parsed = parse_tvi_request(request, catalog)?;
+    let assessment = Assessment {
+        vehicles: &parsed.vehicles,
+        reference_vehicle: parsed.reference_vehicle,
+        weighting: parsed.weighting.weighting(),
+        band_policy: parsed.band_policy,
+        mean: parsed.mean,
+        thresholds: parsed.thresholds.clone(),
+    };
+    match assessment.evaluate() {
+        Ok(result) => Ok(tvi_response(request, &parsed, result)),
+        Err(error) => Err(assessment_error(error, request, &parsed)),
+    }
+}
+
+/// From request body bytes to response body bytes: the whole CPU work of a request.
+pub fn compute_json(body: &[u8], catalog: &ProfileCatalog) -> Result<Vec<u8>, ApiError> {
+    let request: TviRequest = parse_json(body)?;
+    let response = compute(&request, catalog)?;
+    serde_json::to_vec(&response)
+        .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
+}

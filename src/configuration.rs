@@ -1,0 +1,75 @@
+//! Command line and environment: one flag and one variable for each setting.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+/// Default maximum body size: room for 10,000 vehicles with one measurement each over 26 bands.
+pub const DEFAULT_MAX_BODY_BYTES: usize = 32 * 1024 * 1024;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "tvi-service",
+    version,
+    about = "Track-independent vehicle indicator (TVI) service for railway ground-borne vibration and noise"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub serve: ServeSettings,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Serve the HTTP API (the default).
+    Serve,
+    /// Compute one POST /tvi request body from FILE (or standard input) and print the response.
+    Compute {
+        /// Request body file; standard input when absent or `-`.
+        file: Option<PathBuf>,
+    },
+    /// Print the OpenAPI document (as committed in openapi/openapi.json).
+    Openapi,
+}
+
+#[derive(Clone, Debug, clap::Args)]
+pub struct ServeSettings {
+    /// Address to listen on.
+    #[arg(
+        long,
+        env = "TVI_LISTEN",
+        default_value = "127.0.0.1:8080",
+        global = true
+    )]
+    pub listen: SocketAddr,
+    /// Worker threads for the CPU work of requests [default: the number of cores].
+    #[arg(long, env = "TVI_WORKERS", global = true)]
+    pub workers: Option<usize>,
+    /// Requests that may wait for a worker before further ones are refused with 503.
+    #[arg(long, env = "TVI_QUEUE_CAPACITY", default_value_t = 64, global = true)]
+    pub queue_capacity: usize,
+    /// Maximum request body size in bytes; larger bodies are refused with 413.
+    #[arg(long, env = "TVI_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES, global = true)]
+    pub max_body_bytes: usize,
+}
+
+impl ServeSettings {
+    pub fn worker_count(&self) -> usize {
+        self.workers
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+            .max(1)
+    }
+}
+
+impl Default for ServeSettings {
+    fn default() -> Self {
+        Self {
+            listen: "127.0.0.1:0".parse().expect("valid address"),
+            workers: None,
+            queue_capacity: 64,
+            max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+        }
+    }
+}

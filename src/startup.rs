@@ -1,0 +1,132 @@
+//! Builds the application and binds its listener, so that tests can bind port 0.
+
+use std::future::Future;
+use std::net::SocketAddr;
+use std::sync::Arc;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::{Request, Uri};
+use tokio::net::TcpListener;
+use tower_http::catch_panic::CatchPanicLayer;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::trace::TraceLayer;
+use utoipa_swagger_ui::SwaggerUi;
+
+use crate::api::json_body::BodyLimit;
+use crate::api::openapi;
+use crate::api::problem::ApiError;
+use crate::configuration::ServeSettings;
+use crate::domain::profile::ProfileCatalog;
+use crate::state::AppState;
+use crate::worker_pool::WorkerPool;
+
+/// The whole HTTP application for a state.
+pub fn app(state: AppState, max_body_bytes: usize) -> Router {
+    let (api, document) = openapi::split();
+    let request_id = axum::http::HeaderName::from_static("x-request-id");
+    api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
+        .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
+        .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
+        .with_state(state)
+        .layer(DefaultBodyLimit::max(max_body_bytes))
+        .layer(axum::Extension(BodyLimit(max_body_bytes)))
+        .layer(CatchPanicLayer::custom(|_panic| {
+            axum::response::IntoResponse::into_response(ApiError::Internal("the request handler panicked".into()))
+        }))
+        .layer(
+            TraceLayer::new_for_http().make_span_with(|request: &Request<_>| {
+                let id = request
+                    .headers()
+                    .get("x-request-id")
+                    .and_then(|v| v.to_str().ok())
+                    .unwrap_or("-");
+                tracing::info_span!("request", method = %request.method(), path = %request.uri().path(), request_id = %id)
+            }),
+        )
+        .layer(PropagateRequestIdLayer::new(request_id.clone()))
+        .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
+}
+
+/// A bound, ready-to-run service.
+pub struct Application {
+    listener: TcpListener,
+    router: Router,
+    state: AppState,
+}
+
+impl Application {
+    /// Computes the built-in profiles and binds the listener.
+    pub async fn build(settings: &ServeSettings) -> std::io::Result<Self> {
+        let catalog = tokio::task::spawn_blocking(ProfileCatalog::built_in)
+            .await
+            .expect("computing the built-in profiles does not panic");
+        for profile in catalog.all() {
+            tracing::info!(
+                profile = profile.id,
+                version = profile.version,
+                milliseconds = profile.computation_time.as_secs_f64() * 1e3,
+                "computed weighting profile"
+            );
+        }
+        Self::build_with_catalog(settings, Arc::new(catalog)).await
+    }
+
+    /// Binds the listener for an already computed catalogue (tests share one).
+    pub async fn build_with_catalog(
+        settings: &ServeSettings,
+        catalog: Arc<ProfileCatalog>,
+    ) -> std::io::Result<Self> {
+        let state = AppState {
+            catalog,
+            pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
+        };
+        let listener = TcpListener::bind(settings.listen).await?;
+        let router = app(state.clone(), settings.max_body_bytes);
+        Ok(Self {
+            listener,
+            router,
+            state,
+        })
+    }
+
+    pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
+        self.listener.local_addr()
+    }
+
+    pub fn state(&self) -> &AppState {
+        &self.state
+    }
+
+    /// Serves until `shutdown` completes, then finishes the requests in flight.
+    pub async fn run_until(
+        self,
+        shutdown: impl Future<Output = ()> + Send + 'static,
+    ) -> std::io::Result<()> {
+        axum::serve(self.listener, self.router)
+            .with_graceful_shutdown(shutdown)
+            .await
+    }
+}
+
+/// Completes on SIGINT or SIGTERM.
+pub async fn shutdown_signal() {
+    let interrupt = async {
+        tokio::signal::ctrl_c()
+            .await
+            .expect("installing the SIGINT handler");
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+            .expect("installing the SIGTERM handler")
+            .recv()
+            .await;
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        _ = interrupt => tracing::info!("SIGINT received, draining"),
+        _ = terminate => tracing::info!("SIGTERM received, draining"),
+    }
+}

@@ -1,0 +1,146 @@
+//! A bounded pool for the CPU work of requests: at most `workers` jobs run at once on blocking
+//! threads, at most `queue_capacity` more wait; beyond that a job is refused at once, so that
+//! overload is answered with 503 rather than queued without bound.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use tokio::sync::Semaphore;
+
+#[derive(Clone, Debug)]
+pub struct WorkerPool {
+    /// Permits for running and waiting jobs together.
+    admission: Arc<Semaphore>,
+    /// Permits for running jobs.
+    running: Arc<Semaphore>,
+    workers: usize,
+    queue_capacity: usize,
+    refused: Arc<AtomicU64>,
+}
+
+/// Why a job did not produce a value.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PoolError {
+    #[error("all workers are busy and the queue is full")]
+    Saturated,
+    #[error("the job panicked: {0}")]
+    Panicked(String),
+}
+
+impl WorkerPool {
+    /// `workers` ≥ 1 concurrent jobs and room for `queue_capacity` waiting ones.
+    pub fn new(workers: usize, queue_capacity: usize) -> Self {
+        let workers = workers.max(1);
+        Self {
+            admission: Arc::new(Semaphore::new(workers + queue_capacity)),
+            running: Arc::new(Semaphore::new(workers)),
+            workers,
+            queue_capacity,
+            refused: Arc::new(AtomicU64::new(0)),
+        }
+    }
+
+    /// Runs `job` on a worker thread, or refuses it when the pool and its queue are full.
+    pub async fn run<T, F>(&self, job: F) -> Result<T, PoolError>
+    where
+        T: Send + 'static,
+        F: FnOnce() -> T + Send + 'static,
+    {
+        let Ok(admitted) = self.admission.clone().try_acquire_owned() else {
+            self.refused.fetch_add(1, Ordering::Relaxed);
+            return Err(PoolError::Saturated);
+        };
+        let running = self
+            .running
+            .clone()
+            .acquire_owned()
+            .await
+            .expect("the semaphore is never closed");
+        let handle = tokio::task::spawn_blocking(move || {
+            let _permits = (admitted, running);
+            job()
+        });
+        handle.await.map_err(|error| {
+            let message = match error.try_into_panic() {
+                Ok(payload) => payload
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "non-string panic".into()),
+                Err(error) => error.to_string(),
+            };
+            PoolError::Panicked(message)
+        })
+    }
+
+    pub fn workers(&self) -> usize {
+        self.workers
+    }
+
+    pub fn queue_capacity(&self) -> usize {
+        self.queue_capacity
+    }
+
+    /// Jobs admitted but not yet running.
+    pub fn queue_depth(&self) -> usize {
+        let admitted = self.workers + self.queue_capacity - self.admission.available_permits();
+        admitted.saturating_sub(self.workers - self.running.available_permits())
+    }
+
+    /// Jobs refused since the pool was made.
+    pub fn refused(&self) -> u64 {
+        self.refused.load(Ordering::Relaxed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    #[tokio::test]
+    async fn runs_jobs_and_returns_their_values() {
+        let pool = WorkerPool::new(2, 2);
+        assert_eq!(pool.run(|| 6 * 7).await, Ok(42));
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn refuses_jobs_beyond_workers_plus_queue() {
+        let pool = WorkerPool::new(1, 1);
+        let (release, wait) = mpsc::channel::<()>();
+        let wait = Arc::new(std::sync::Mutex::new(wait));
+        let blocker = {
+            let pool = pool.clone();
+            let wait = wait.clone();
+            tokio::spawn(
+                async move { pool.run(move || wait.lock().unwrap().recv().unwrap()).await },
+            )
+        };
+        // Let the first job start, then queue a second.
+        while pool.running.available_permits() > 0 {
+            tokio::time::sleep(Duration::from_millis(1)).await;
+        }
+        let queued = {
+            let pool = pool.clone();
+            tokio::spawn(async move { pool.run(|| 1).await })
+        };
+        while pool.queue_depth() == 0 {
+            tokio::time::sleep(Duration::from_millis(1)).await;
+        }
+        assert_eq!(pool.run(|| 2).await, Err(PoolError::Saturated));
+        assert_eq!(pool.refused(), 1);
+        release.send(()).unwrap();
+        assert_eq!(blocker.await.unwrap(), Ok(()));
+        assert_eq!(queued.await.unwrap(), Ok(1));
+        assert_eq!(pool.queue_depth(), 0);
+    }
+
+    #[tokio::test]
+    async fn a_panicking_job_is_an_error_not_a_crash() {
+        let pool = WorkerPool::new(1, 0);
+        let result: Result<(), _> = pool.run(|| panic!("boom")).await;
+        assert_eq!(result, Err(PoolError::Panicked("boom".into())));
+        assert_eq!(pool.run(|| 3).await, Ok(3));
+    }
+}

@@ -1,0 +1,68 @@
+//! The `compute` command: the server's code path without a server.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+use serde_json::Value;
+
+use crate::helpers::{example_request, spawn_app};
+
+fn binary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tvi-service"))
+}
+
+#[tokio::test]
+async fn compute_prints_what_the_server_answers() {
+    let output = binary()
+        .args(["compute", "examples/tvi-request.json"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let app = spawn_app().await;
+    let served: Value = app.post_tvi(&example_request()).await.json().await.unwrap();
+    assert_eq!(printed, served);
+}
+
+#[test]
+fn compute_reads_standard_input_and_fails_with_the_problem_on_stderr() {
+    let mut child = binary()
+        .arg("compute")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(br#"{"vehicles": []}"#)
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(!output.status.success());
+    assert!(output.stdout.is_empty());
+    let problem: Value = serde_json::from_slice(&output.stderr).unwrap();
+    assert_eq!(problem["status"], 422);
+    assert_eq!(problem["errors"][0]["pointer"], "/vehicles");
+}
+
+#[test]
+fn help_lists_the_settings_and_their_variables() {
+    let output = binary().arg("--help").output().unwrap();
+    let help = String::from_utf8(output.stdout).unwrap();
+    for setting in [
+        "--listen",
+        "TVI_LISTEN",
+        "--workers",
+        "--queue-capacity",
+        "--max-body-bytes",
+        "compute",
+    ] {
+        assert!(help.contains(setting), "{setting} missing from --help");
+    }
+}

@@ -1,0 +1,291 @@
+//! Every kind of bad input answers problem+json pointing at the offending field; none answers 500.
+
+use serde_json::{Value, json};
+use tvi_service::configuration::ServeSettings;
+
+use crate::helpers::{flat, pointers, problem, spawn_app, spawn_app_with, vehicle};
+
+async fn invalid(body: Value) -> Value {
+    let app = spawn_app().await;
+    problem(app.post_tvi(&body).await, 422).await
+}
+
+#[tokio::test]
+async fn malformed_json_is_400() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("content-type", "application/json")
+        .body("{\"vehicles\": [")
+        .send()
+        .await
+        .unwrap();
+    let body = problem(response, 400).await;
+    assert_eq!(body["type"], "/problems/malformed-json");
+}
+
+#[tokio::test]
+async fn wrong_types_and_unknown_fields_are_400_with_a_pointer() {
+    let app = spawn_app().await;
+    let body = problem(
+        app.post_tvi(&json!({"vehicles": [{"id": "A", "force_density": {"frequencies_hz": [10], "levels_db": ["loud"]}}]}))
+            .await,
+        400,
+    )
+    .await;
+    assert_eq!(
+        pointers(&body),
+        vec!["/vehicles/0/force_density/levels_db/0"]
+    );
+    let body = problem(
+        app.post_tvi(&json!({"vehicles": [], "band_polcy": "common"}))
+            .await,
+        400,
+    )
+    .await;
+    assert_eq!(body["type"], "/problems/wrong-type");
+    assert!(body["detail"].as_str().unwrap().contains("band_polcy"));
+    let body = problem(
+        app.post_tvi(&json!({"vehicles": [], "band_policy": "lenient"}))
+            .await,
+        400,
+    )
+    .await;
+    assert_eq!(pointers(&body), vec!["/band_policy"]);
+}
+
+#[tokio::test]
+async fn a_body_over_the_limit_is_413() {
+    let app = spawn_app_with(ServeSettings {
+        max_body_bytes: 1024,
+        ..ServeSettings::default()
+    })
+    .await;
+    let vehicles: Vec<Value> = (0..20).map(|i| vehicle(&format!("V{i}"), 40.0)).collect();
+    let body = problem(app.post_tvi(&json!({"vehicles": vehicles})).await, 413).await;
+    assert!(body["detail"].as_str().unwrap().contains("1024"));
+}
+
+#[tokio::test]
+async fn a_body_that_is_not_json_is_415() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("content-type", "text/plain")
+        .body("{}")
+        .send()
+        .await
+        .unwrap();
+    problem(response, 415).await;
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .body("{}")
+        .send()
+        .await
+        .unwrap();
+    problem(response, 415).await;
+}
+
+#[tokio::test]
+async fn a_frequency_that_is_not_a_band_is_422_at_its_index() {
+    let body = invalid(json!({"vehicles": [vehicle("A", 40.0), {"id": "B", "measurements": [
+        {"velocity_level": {"frequencies_hz": [10, 11, 12.5, 400], "levels_db": [1, 2, 3, 4]}, "transfer_mobility": flat(-140.0, 25)}]}]}))
+    .await;
+    assert_eq!(
+        pointers(&body),
+        vec![
+            "/vehicles/1/measurements/0/velocity_level/frequencies_hz/1",
+            "/vehicles/1/measurements/0/velocity_level/frequencies_hz/3"
+        ]
+    );
+    assert!(
+        body["errors"][0]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("not a one-third-octave band")
+    );
+}
+
+#[tokio::test]
+async fn a_band_listed_twice_is_422() {
+    let body = invalid(json!({"vehicles": [{"id": "A", "force_density": {"frequencies_hz": [10, 12.5, 10.0], "levels_db": [1, 2, 3]}}]})).await;
+    assert_eq!(
+        pointers(&body),
+        vec!["/vehicles/0/force_density/frequencies_hz/2"]
+    );
+}
+
+#[tokio::test]
+async fn arrays_of_different_length_are_422() {
+    let body = invalid(json!({"vehicles": [{"id": "A", "force_density": {"frequencies_hz": [10, 12.5], "levels_db": [1]}}]})).await;
+    assert_eq!(pointers(&body), vec!["/vehicles/0/force_density/levels_db"]);
+}
+
+#[tokio::test]
+async fn an_unknown_reference_is_422() {
+    let body = invalid(json!({"vehicles": [{"id": "A", "measurements": [
+        {"velocity_level": {"frequencies_hz": [10], "levels_db": [1], "reference": "1 m/s"}, "transfer_mobility": flat(-140.0, 1)}]}]}))
+    .await;
+    assert_eq!(
+        pointers(&body),
+        vec!["/vehicles/0/measurements/0/velocity_level/reference"]
+    );
+    assert!(
+        body["errors"][0]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("\"5e-8 m/s\"")
+    );
+}
+
+#[tokio::test]
+async fn duplicate_and_unknown_vehicle_ids_are_422() {
+    let body = invalid(
+        json!({"vehicles": [vehicle("A", 40.0), vehicle("A", 41.0)], "reference_vehicle": "Z"}),
+    )
+    .await;
+    assert_eq!(
+        pointers(&body),
+        vec!["/vehicles/1/id", "/reference_vehicle"]
+    );
+}
+
+#[tokio::test]
+async fn a_vehicle_needs_exactly_one_source() {
+    let both = json!({"id": "A", "force_density": flat(40.0, 25), "measurements": [
+        {"velocity_level": flat(60.0, 25), "transfer_mobility": flat(-140.0, 25)}]});
+    let body =
+        invalid(json!({"vehicles": [both, {"id": "B"}, {"id": "C", "measurements": []}]})).await;
+    assert_eq!(
+        pointers(&body),
+        vec!["/vehicles/0", "/vehicles/1", "/vehicles/2/measurements"]
+    );
+}
+
+#[tokio::test]
+async fn profile_and_weighting_are_alternatives_and_profiles_must_exist() {
+    let weighting = json!({"vibration": flat(0.0, 3), "noise": flat(0.0, 3)});
+    let body = invalid(
+        json!({"vehicles": [vehicle("A", 40.0)], "profile": "nominal", "weighting": weighting}),
+    )
+    .await;
+    assert_eq!(pointers(&body), vec!["/weighting"]);
+    let body = invalid(json!({"vehicles": [vehicle("A", 40.0)], "profile": "nominal@9"})).await;
+    assert_eq!(pointers(&body), vec!["/profile"]);
+    assert!(
+        body["errors"][0]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("nominal@1")
+    );
+}
+
+#[tokio::test]
+async fn strict_policy_lists_the_missing_bands_per_vehicle() {
+    let body = invalid(
+        json!({"vehicles": [vehicle("A", 40.0), {"id": "B", "force_density": flat(40.0, 20)}]}),
+    )
+    .await;
+    assert_eq!(pointers(&body), vec!["/vehicles/1/force_density"]);
+    let detail = body["errors"][0]["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("noise") && detail.contains("100, 125, 160, 200, 250 Hz"),
+        "{detail}"
+    );
+}
+
+#[tokio::test]
+async fn common_policy_with_no_shared_band_is_422() {
+    let high = json!({"id": "B", "force_density": {"frequencies_hz": [250], "levels_db": [40]}});
+    let low = json!({"id": "A", "force_density": {"frequencies_hz": [1], "levels_db": [40]}});
+    let body = invalid(json!({"vehicles": [low, high], "band_policy": "common"})).await;
+    assert_eq!(pointers(&body), vec!["/vehicles"]);
+}
+
+#[tokio::test]
+async fn non_finite_results_are_422_never_nan_or_null() {
+    let huge = json!({"frequencies_hz": [1], "levels_db": [1e308]});
+    let tiny = json!({"frequencies_hz": [1], "levels_db": [-1e308]});
+    let body = invalid(json!({
+        "vehicles": [{"id": "A", "measurements": [{"velocity_level": huge, "transfer_mobility": tiny}]}],
+        "band_policy": "common"
+    }))
+    .await;
+    assert_eq!(pointers(&body), vec!["/vehicles/0/measurements/0"]);
+    // Finite levels whose difference between vehicles overflows.
+    let body = invalid(json!({
+        "vehicles": [
+            {"id": "A", "force_density": {"frequencies_hz": [1], "levels_db": [1e308]}},
+            {"id": "B", "force_density": {"frequencies_hz": [1], "levels_db": [-1e308]}}],
+        "band_policy": "common"
+    }))
+    .await;
+    assert!(
+        pointers(&body).contains(&"/vehicles/1/force_density".to_string()),
+        "{body}"
+    );
+}
+
+#[tokio::test]
+async fn bad_thresholds_and_distances_are_422() {
+    let body = invalid(json!({
+        "vehicles": [{"id": "A", "measurements": [{"velocity_level": flat(60.0, 25), "transfer_mobility": flat(-140.0, 25), "distance_m": -3}]}],
+        "thresholds_db": {"vibration": 0, "noise": -1}
+    }))
+    .await;
+    assert_eq!(
+        pointers(&body),
+        vec![
+            "/vehicles/0/measurements/0/distance_m",
+            "/thresholds_db/vibration",
+            "/thresholds_db/noise"
+        ]
+    );
+}
+
+#[tokio::test]
+async fn unknown_routes_and_methods_are_problems_too() {
+    let app = spawn_app().await;
+    problem(app.get("/nowhere").await, 404).await;
+    problem(app.get("/tvi").await, 405).await;
+    problem(app.get("/profiles/unknown").await, 404).await;
+}
+
+// A generated sweep of hostile variations of a valid request: whatever the input, the answer is
+// 200 or a 4xx problem, and a 200 never holds a null or non-number where a number belongs.
+#[tokio::test]
+async fn hostile_variations_never_answer_500_or_null_numbers() {
+    let app = spawn_app().await;
+    let levels = [
+        0.0,
+        -1e300,
+        1e300,
+        1e-300,
+        3000.0,
+        -3000.0,
+        1.7976931348623157e308,
+    ];
+    let frequencies = [0.0, -1.0, 1e-300, 1e300, 0.99, 1.0, 315.0, 316.2, 320.0];
+    for &level in &levels {
+        for &frequency in &frequencies {
+            let request = json!({"vehicles": [
+                vehicle("A", 40.0),
+                {"id": "B", "force_density": {"frequencies_hz": [frequency, 10.0], "levels_db": [level, level]}},
+            ], "band_policy": "common"});
+            let response = app.post_tvi(&request).await;
+            let status = response.status().as_u16();
+            let text = response.text().await.unwrap();
+            assert!(
+                status == 200 || (400..500).contains(&status),
+                "{status} for {request}: {text}"
+            );
+            assert!(
+                !text.contains("null") && !text.contains("NaN") && !text.contains("inf"),
+                "{text}"
+            );
+        }
+    }
+}

@@ -1,0 +1,110 @@
+use std::net::SocketAddr;
+use std::sync::{Arc, OnceLock};
+
+use serde_json::{Value, json};
+use tvi_service::configuration::ServeSettings;
+use tvi_service::domain::profile::ProfileCatalog;
+use tvi_service::startup::Application;
+
+/// The built-in profiles, computed once for the whole test binary.
+pub fn catalog() -> Arc<ProfileCatalog> {
+    static CATALOG: OnceLock<Arc<ProfileCatalog>> = OnceLock::new();
+    CATALOG
+        .get_or_init(|| Arc::new(ProfileCatalog::built_in()))
+        .clone()
+}
+
+pub struct TestApp {
+    pub address: SocketAddr,
+    pub client: reqwest::Client,
+}
+
+impl TestApp {
+    pub fn url(&self, path: &str) -> String {
+        format!("http://{}{}", self.address, path)
+    }
+
+    pub async fn post_tvi(&self, body: &Value) -> reqwest::Response {
+        self.client
+            .post(self.url("/tvi"))
+            .json(body)
+            .send()
+            .await
+            .expect("request sent")
+    }
+
+    pub async fn get(&self, path: &str) -> reqwest::Response {
+        self.client
+            .get(self.url(path))
+            .send()
+            .await
+            .expect("request sent")
+    }
+}
+
+/// Starts the service on a random port with default settings.
+pub async fn spawn_app() -> TestApp {
+    spawn_app_with(ServeSettings::default()).await
+}
+
+pub async fn spawn_app_with(settings: ServeSettings) -> TestApp {
+    let settings = ServeSettings {
+        listen: "127.0.0.1:0".parse().unwrap(),
+        ..settings
+    };
+    let application = Application::build_with_catalog(&settings, catalog())
+        .await
+        .expect("binds port 0");
+    let address = application.local_addr().unwrap();
+    tokio::spawn(application.run_until(std::future::pending()));
+    TestApp {
+        address,
+        client: reqwest::Client::new(),
+    }
+}
+
+/// All 26 band labels from 1 to 315 Hz.
+pub const LABELS_HZ: [f64; 26] = [
+    1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5, 40.0,
+    50.0, 63.0, 80.0, 100.0, 125.0, 160.0, 200.0, 250.0, 315.0,
+];
+
+/// A spectrum with the same level in the first `bands` bands.
+pub fn flat(level_db: f64, bands: usize) -> Value {
+    json!({"frequencies_hz": &LABELS_HZ[..bands], "levels_db": vec![level_db; bands]})
+}
+
+/// A vehicle with a flat force density over 1–250 Hz.
+pub fn vehicle(id: &str, level_db: f64) -> Value {
+    json!({"id": id, "force_density": flat(level_db, 25)})
+}
+
+/// The README's example request.
+pub fn example_request() -> Value {
+    serde_json::from_str(include_str!("../../examples/tvi-request.json")).unwrap()
+}
+
+/// Asserts a problem+json response with `status` and returns its body.
+pub async fn problem(response: reqwest::Response, status: u16) -> Value {
+    assert_eq!(response.status().as_u16(), status);
+    assert_eq!(
+        response.headers()["content-type"].to_str().unwrap(),
+        "application/problem+json"
+    );
+    let body: Value = response.json().await.unwrap();
+    for field in ["type", "title", "status", "detail", "errors"] {
+        assert!(body.get(field).is_some(), "{field} missing from {body}");
+    }
+    assert_eq!(body["status"], status);
+    body
+}
+
+/// The pointers of a problem's errors.
+pub fn pointers(problem: &Value) -> Vec<String> {
+    problem["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["pointer"].as_str().unwrap().to_string())
+        .collect()
+}

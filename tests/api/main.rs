@@ -1,0 +1,9 @@
+//! Integration tests over real HTTP on port 0: one binary, one module per concern.
+
+mod cli;
+mod errors;
+mod helpers;
+mod openapi;
+mod operations;
+mod profiles;
+mod tvi;

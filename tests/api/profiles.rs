@@ -1,0 +1,64 @@
+use serde_json::Value;
+
+use crate::helpers::spawn_app;
+
+#[tokio::test]
+async fn profiles_are_listed_with_versions() {
+    let app = spawn_app().await;
+    let body: Value = app.get("/profiles").await.json().await.unwrap();
+    let profiles = body["profiles"].as_array().unwrap();
+    assert_eq!(profiles[0]["id"], "nominal@1");
+    assert_eq!(profiles[0]["latest"], true);
+}
+
+// Method §6.3 spot values of TM_L at 16 m, and paper Eqs. 3 and 4 for W_F,1 and W_F,2.
+#[tokio::test]
+async fn nominal_profile_shows_every_component_with_provenance() {
+    let app = spawn_app().await;
+    let body: Value = app.get("/profiles/nominal").await.json().await.unwrap();
+    assert_eq!(
+        body,
+        app.get("/profiles/nominal@1")
+            .await
+            .json::<Value>()
+            .await
+            .unwrap()
+    );
+    assert_eq!(body["version"], 1);
+    assert_eq!(body["vibration_range_hz"], serde_json::json!([1.0, 80.0]));
+    assert_eq!(body["noise_range_hz"], serde_json::json!([1.0, 250.0]));
+    let components = body["components"].as_array().unwrap();
+    assert_eq!(components.len(), 7);
+    for component in components {
+        assert!(
+            !component["field"].as_str().unwrap().is_empty(),
+            "{component}"
+        );
+        assert!(component["provenance"].as_str().unwrap().len() > 20);
+    }
+    let bands = body["bands"].as_array().unwrap();
+    assert_eq!(bands.len(), 25);
+    let band = |hz: f64| bands.iter().find(|b| b["frequency_hz"] == hz).unwrap();
+    for (hz, tm_l) in [(10.0, -146.0), (40.0, -133.7), (80.0, -130.1)] {
+        let value = band(hz)["line_transfer_mobility_db"].as_f64().unwrap();
+        assert!((value - tm_l).abs() < 0.15, "{hz} Hz: {value}");
+    }
+    for b in bands {
+        let sum = b["line_transfer_mobility_db"].as_f64().unwrap()
+            + 146.0206
+            + b["floor_coupling_db"].as_f64().unwrap();
+        if let Some(w1) = b["vibration_weighting_db"].as_f64() {
+            assert!((w1 - sum - b["wm_db"].as_f64().unwrap()).abs() < 1e-3);
+        }
+        let w2 = b["noise_weighting_db"].as_f64().unwrap();
+        assert!(
+            (w2 - sum
+                - b["room_radiation_db"].as_f64().unwrap()
+                - b["a_weighting_db"].as_f64().unwrap())
+            .abs()
+                < 1e-3
+        );
+    }
+    assert!(band(100.0).get("vibration_weighting_db").is_none());
+    assert!(body["computation_time_ms"].as_f64().unwrap() > 0.0);
+}

@@ -1,1 +1,76 @@
-fn main() {}
+//! The core computation per vehicle, the nominal profile, and what the worker pool adds to a
+//! small request. Run: `cargo bench --bench core`.
+
+use std::hint::black_box;
+use std::sync::Arc;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use tvi_service::api::examples::TVI_REQUEST_JSON;
+use tvi_service::api::tvi::compute_json;
+use tvi_service::domain::profile::{ProfileCatalog, nominal_v1};
+use tvi_service::worker_pool::WorkerPool;
+
+/// A request of `count` vehicles, each with one measurement over 1–250 Hz.
+fn request_with_vehicles(count: usize) -> Vec<u8> {
+    let example: serde_json::Value = serde_json::from_str(TVI_REQUEST_JSON).unwrap();
+    let template = example["vehicles"][1].clone();
+    let vehicles: Vec<serde_json::Value> = (0..count)
+        .map(|i| {
+            let mut v = template.clone();
+            v["id"] = format!("V{i}").into();
+            v
+        })
+        .collect();
+    serde_json::to_vec(&serde_json::json!({"vehicles": vehicles})).unwrap()
+}
+
+fn per_vehicle(c: &mut Criterion) {
+    let catalog = ProfileCatalog::built_in();
+    let mut group = c.benchmark_group("post_tvi_body_to_body");
+    for count in [1usize, 10, 100, 1000] {
+        let body = request_with_vehicles(count);
+        group.throughput(Throughput::Elements(count as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(count), &body, |b, body| {
+            b.iter(|| compute_json(black_box(body), &catalog).unwrap())
+        });
+    }
+    group.finish();
+}
+
+fn nominal_profile(c: &mut Criterion) {
+    let mut group = c.benchmark_group("nominal_profile_v1");
+    group.sample_size(10);
+    group.bench_function("compute", |b| b.iter(nominal_v1));
+    group.finish();
+}
+
+/// The example request (6 vehicles) computed inline and through the pool, side by side.
+fn worker_pool_overhead(c: &mut Criterion) {
+    let catalog = Arc::new(ProfileCatalog::built_in());
+    let body = Arc::new(TVI_REQUEST_JSON.as_bytes().to_vec());
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap();
+    let pool = WorkerPool::new(2, 64);
+    let mut group = c.benchmark_group("small_request_6_vehicles");
+    group.bench_function("inline", |b| {
+        b.iter(|| compute_json(black_box(&body), &catalog).unwrap())
+    });
+    group.bench_function("worker_pool", |b| {
+        b.to_async(&runtime).iter(|| {
+            let (catalog, body) = (catalog.clone(), body.clone());
+            let pool = pool.clone();
+            async move {
+                pool.run(move || compute_json(&body, &catalog).unwrap())
+                    .await
+                    .unwrap()
+            }
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, per_vehicle, nominal_profile, worker_pool_overhead);
+criterion_main!(benches);

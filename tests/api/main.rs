@@ -6,4 +6,5 @@ mod helpers;
 mod openapi;
 mod operations;
 mod profiles;
+mod shutdown;
 mod tvi;

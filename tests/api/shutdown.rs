@@ -1,0 +1,69 @@
+//! SIGTERM stops accepting, finishes the request in flight, and exits 0.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use crate::helpers::example_request;
+
+#[test]
+#[cfg(unix)]
+fn sigterm_finishes_the_request_in_flight_then_exits_zero() {
+    let mut server = Command::new(env!("CARGO_BIN_EXE_tvi-service"))
+        .args(["--listen", "127.0.0.1:0"])
+        .env("RUST_LOG", "info")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The JSON log line "serving" names the bound address.
+    let mut log = BufReader::new(server.stderr.take().unwrap());
+    let address: SocketAddr = loop {
+        let mut line = String::new();
+        assert!(
+            log.read_line(&mut line).unwrap() > 0,
+            "server exited before serving"
+        );
+        if line.contains("\"serving\"") {
+            let entry: serde_json::Value = serde_json::from_str(&line).unwrap();
+            break entry["fields"]["address"]
+                .as_str()
+                .unwrap()
+                .parse()
+                .unwrap();
+        }
+    };
+    std::thread::spawn(move || std::io::copy(&mut log, &mut std::io::sink()));
+
+    // Headers and half the body, then SIGTERM, then the rest: the request was accepted before
+    // the signal and must be answered in full.
+    let body = serde_json::to_vec(&example_request()).unwrap();
+    let (first, rest) = body.split_at(body.len() / 2);
+    let mut stream = TcpStream::connect(address).unwrap();
+    write!(
+        stream,
+        "POST /tvi HTTP/1.1\r\nHost: test\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    )
+    .unwrap();
+    stream.write_all(first).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let killed = Command::new("kill")
+        .args(["-TERM", &server.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    std::thread::sleep(Duration::from_millis(300));
+    stream.write_all(rest).unwrap();
+    let mut response = String::new();
+    stream.read_to_string(&mut response).unwrap();
+    assert!(response.starts_with("HTTP/1.1 200"), "{response}");
+    assert!(response.contains("\"ranking\""));
+
+    let status = server.wait().unwrap();
+    assert!(status.success(), "{status}");
+    assert!(
+        TcpStream::connect(address).is_err(),
+        "still accepting after shutdown"
+    );
+}

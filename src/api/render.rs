@@ -119,6 +119,12 @@ pub fn assessment_error(
 }
 
 fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
+    let make = |code: &str, pointer: String, what: &str, bands: &[Band]| out::Warning {
+        code: code.into(),
+        pointer,
+        detail: format!("{what}: {} Hz", band_list(bands)),
+        bands_hz: nominal_hz(bands),
+    };
     match warning {
         Warning::UnpairedBands {
             measurement,
@@ -126,40 +132,31 @@ fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
             transfer_mobility_only,
         } => {
             let pointer = format!("/vehicles/{vehicle}/measurements/{measurement}");
-            let mut warnings = Vec::new();
-            if !velocity_only.is_empty() {
-                warnings.push(out::Warning {
-                    code: "unpaired_bands".into(),
-                    pointer: format!("{pointer}/velocity_level"),
-                    detail: format!(
-                        "bands without transfer mobility, left out of this measurement's force density: {} Hz",
-                        band_list(velocity_only)
-                    ),
-                    bands_hz: nominal_hz(velocity_only),
-                });
-            }
-            if !transfer_mobility_only.is_empty() {
-                warnings.push(out::Warning {
-                    code: "unpaired_bands".into(),
-                    pointer: format!("{pointer}/transfer_mobility"),
-                    detail: format!(
-                        "bands without velocity level, left out of this measurement's force density: {} Hz",
-                        band_list(transfer_mobility_only)
-                    ),
-                    bands_hz: nominal_hz(transfer_mobility_only),
-                });
-            }
-            warnings
+            [
+                (
+                    "velocity_level",
+                    "bands without transfer mobility, left out of this measurement's force density",
+                    velocity_only,
+                ),
+                (
+                    "transfer_mobility",
+                    "bands without velocity level, left out of this measurement's force density",
+                    transfer_mobility_only,
+                ),
+            ]
+            .into_iter()
+            .filter(|(_, _, bands)| !bands.is_empty())
+            .map(|(field, what, bands)| {
+                make("unpaired_bands", format!("{pointer}/{field}"), what, bands)
+            })
+            .collect()
         }
-        Warning::BandsNotInEveryMeasurement { bands } => vec![out::Warning {
-            code: "bands_not_in_every_measurement".into(),
-            pointer: format!("/vehicles/{vehicle}/measurements"),
-            detail: format!(
-                "bands some measurements lack, left out of the vehicle's mean force density: {} Hz",
-                band_list(bands)
-            ),
-            bands_hz: nominal_hz(bands),
-        }],
+        Warning::BandsNotInEveryMeasurement { bands } => vec![make(
+            "bands_not_in_every_measurement",
+            format!("/vehicles/{vehicle}/measurements"),
+            "bands some measurements lack, left out of the vehicle's mean force density",
+            bands,
+        )],
     }
 }
 

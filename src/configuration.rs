@@ -45,11 +45,17 @@ pub struct ServeSettings {
     )]
     pub listen: SocketAddr,
     /// Worker threads for the CPU work of requests [default: the number of cores].
-    #[arg(long, env = "TVI_WORKERS", global = true)]
+    #[arg(long, env = "TVI_WORKERS", global = true,
+          value_parser = parse_worker_count)]
     pub workers: Option<usize>,
     /// Requests that may wait for a worker before further ones are refused with 503.
-    #[arg(long, env = "TVI_QUEUE_CAPACITY", default_value_t = 64, global = true)]
+    #[arg(long, env = "TVI_QUEUE_CAPACITY", default_value_t = 64, global = true,
+          value_parser = parse_queue_capacity)]
     pub queue_capacity: usize,
+    /// Longest time a request may take before it is answered 503 (problem+json, Retry-After).
+    #[arg(long, env = "TVI_REQUEST_TIMEOUT_SECONDS", default_value_t = 30.0, global = true,
+          value_parser = parse_positive_seconds)]
+    pub request_timeout_seconds: f64,
     /// Maximum request body size in bytes; larger bodies are refused with 413.
     #[arg(long, env = "TVI_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES, global = true)]
     pub max_body_bytes: usize,
@@ -69,7 +75,34 @@ impl Default for ServeSettings {
             listen: "127.0.0.1:0".parse().expect("valid address"),
             workers: None,
             queue_capacity: 64,
+            request_timeout_seconds: 30.0,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
         }
     }
+}
+
+fn parse_positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(seconds) if seconds.is_finite() && seconds > 0.0 && seconds <= 86_400.0 => Ok(seconds),
+        _ => Err(format!("{text} is not a number of seconds in (0, 86400]")),
+    }
+}
+
+fn parse_count(text: &str, range: std::ops::RangeInclusive<usize>) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if range.contains(&n) => Ok(n),
+        _ => Err(format!(
+            "{text} is not a whole number from {} to {}",
+            range.start(),
+            range.end()
+        )),
+    }
+}
+
+fn parse_worker_count(text: &str) -> Result<usize, String> {
+    parse_count(text, 1..=4096)
+}
+
+fn parse_queue_capacity(text: &str) -> Result<usize, String> {
+    parse_count(text, 0..=1_000_000)
 }

@@ -3,6 +3,7 @@
 use std::future::Future;
 use std::net::SocketAddr;
 use std::sync::Arc;
+use std::time::Duration;
 
 use axum::Router;
 use axum::extract::DefaultBodyLimit;
@@ -21,14 +22,31 @@ use crate::domain::profile::ProfileCatalog;
 use crate::state::AppState;
 use crate::worker_pool::WorkerPool;
 
+/// Answers 503 problem+json when the inner service takes longer than `limit`.
+async fn request_timeout(
+    axum::extract::State(limit): axum::extract::State<Duration>,
+    request: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    match tokio::time::timeout(limit, next.run(request)).await {
+        Ok(response) => response,
+        Err(_) => axum::response::IntoResponse::into_response(ApiError::Timeout {
+            limit_seconds: limit.as_secs_f64(),
+        }),
+    }
+}
+
 /// The whole HTTP application for a state.
-pub fn app(state: AppState, max_body_bytes: usize) -> Router {
+pub fn app(state: AppState, settings: &ServeSettings) -> Router {
+    let max_body_bytes = settings.max_body_bytes;
+    let timeout = Duration::from_secs_f64(settings.request_timeout_seconds);
     let (api, document) = openapi::split();
     let request_id = axum::http::HeaderName::from_static("x-request-id");
     api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
         .with_state(state)
+        .layer(axum::middleware::from_fn_with_state(timeout, request_timeout))
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
         .layer(CatchPanicLayer::custom(|_panic| {
@@ -82,7 +100,7 @@ impl Application {
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
         };
         let listener = TcpListener::bind(settings.listen).await?;
-        let router = app(state.clone(), settings.max_body_bytes);
+        let router = app(state.clone(), settings);
         Ok(Self {
             listener,
             router,

@@ -30,7 +30,9 @@ pub enum PoolError {
 impl WorkerPool {
     /// `workers` ≥ 1 concurrent jobs and room for `queue_capacity` waiting ones.
     pub fn new(workers: usize, queue_capacity: usize) -> Self {
-        let workers = workers.max(1);
+        // Semaphores hold at most MAX_PERMITS; the configuration caps both far below.
+        let workers = workers.clamp(1, Semaphore::MAX_PERMITS / 2);
+        let queue_capacity = queue_capacity.min(Semaphore::MAX_PERMITS / 2);
         Self {
             admission: Arc::new(Semaphore::new(workers + queue_capacity)),
             running: Arc::new(Semaphore::new(workers)),
@@ -81,10 +83,15 @@ impl WorkerPool {
         self.queue_capacity
     }
 
+    /// Jobs running now.
+    pub fn running_jobs(&self) -> usize {
+        self.workers - self.running.available_permits()
+    }
+
     /// Jobs admitted but not yet running.
     pub fn queue_depth(&self) -> usize {
         let admitted = self.workers + self.queue_capacity - self.admission.available_permits();
-        admitted.saturating_sub(self.workers - self.running.available_permits())
+        admitted.saturating_sub(self.running_jobs())
     }
 
     /// Jobs refused since the pool was made.

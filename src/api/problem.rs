@@ -46,6 +46,8 @@ pub enum ApiError {
     Invalid(Vec<FieldError>),
     #[error("all workers are busy and the queue is full")]
     Overloaded { retry_after_seconds: u64 },
+    #[error("the request took longer than the limit of {limit_seconds} s")]
+    Timeout { limit_seconds: f64 },
     #[error("no resource at {path}")]
     NotFound { path: String },
     #[error("method not allowed for this resource")]
@@ -78,7 +80,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 9] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 10] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -110,6 +112,11 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 9] = [
         "All workers are busy and the queue is full; retry after the number of seconds in `Retry-After`.",
     ),
     (
+        "timeout",
+        "Request timeout",
+        "The request took longer than the configured limit (`--request-timeout-seconds`, default 30 s); retry after `Retry-After` seconds, or split the request.",
+    ),
+    (
         "not-found",
         "Not found",
         "There is no resource at this path.",
@@ -133,7 +140,9 @@ impl ApiError {
             ApiError::UnsupportedMediaType { .. } => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ApiError::PayloadTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
-            ApiError::Overloaded { .. } => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::Overloaded { .. } | ApiError::Timeout { .. } => {
+                StatusCode::SERVICE_UNAVAILABLE
+            }
             ApiError::NotFound { .. } => StatusCode::NOT_FOUND,
             ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
@@ -148,6 +157,7 @@ impl ApiError {
             ApiError::PayloadTooLarge { .. } => "payload-too-large",
             ApiError::Invalid(_) => "invalid-input",
             ApiError::Overloaded { .. } => "overloaded",
+            ApiError::Timeout { .. } => "timeout",
             ApiError::NotFound { .. } => "not-found",
             ApiError::MethodNotAllowed => "method-not-allowed",
             ApiError::Internal(_) => "internal",
@@ -215,6 +225,13 @@ impl IntoResponse for ApiError {
             headers.insert(header::RETRY_AFTER, HeaderValue::from(retry_after_seconds));
         }
         response
+    }
+}
+
+/// A path parameter axum could not decode (e.g. invalid UTF-8): no resource has that name.
+pub fn path_rejection(rejection: axum::extract::rejection::PathRejection) -> ApiError {
+    ApiError::NotFound {
+        path: format!("(undecodable path: {})", rejection.body_text()),
     }
 }
 

@@ -31,11 +31,12 @@ impl Threshold {
     }
 }
 
-/// Class of a non-reference vehicle from its ΔTVI.
+/// Class of a non-reference vehicle from its ΔTVI. A ΔTVI within [`TIE_TOLERANCE_DB`] of the
+/// threshold counts as reaching it: rounding must not flip a class.
 pub fn classify(delta_db: f64, threshold: Threshold) -> Class {
-    if delta_db <= -threshold.0 {
+    if delta_db <= -threshold.0 + TIE_TOLERANCE_DB {
         Class::Lower
-    } else if delta_db >= threshold.0 {
+    } else if delta_db >= threshold.0 - TIE_TOLERANCE_DB {
         Class::Higher
     } else {
         Class::Comparable
@@ -76,6 +77,9 @@ mod tests {
         assert_eq!(classify(0.0, t), Class::Comparable);
         assert_eq!(classify(1.0, t), Class::Higher);
         assert_eq!(classify(9.3, t), Class::Higher);
+        // 58.6 dB − 57.6 dB in floating point.
+        assert_eq!(classify(0.999_999_999_999_985_8, t), Class::Higher);
+        assert_eq!(classify(-0.999_999_999_999_985_8, t), Class::Lower);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Force density L_F = L_v − TM_L (paper Eq. 1, method §4), with the references handled
 //! explicitly, and the mean over several measurements of one vehicle.
 
-use super::bands::Band;
+use super::bands::{BAND_COUNT, Band};
 use super::level::{arithmetic_mean, energetic_mean};
 use super::reference::{ForceDensity, LineTransferMobility, Quantity, Velocity};
 use super::spectrum::BandSpectrum;
@@ -68,14 +68,17 @@ pub fn mean_force_density(
     let Some(first) = spectra.first() else {
         return (BandSpectrum::default(), Vec::new());
     };
-    let in_all = |band: Band| spectra.iter().all(|s| s.contains(band));
-    let mut partial: Vec<Band> = spectra
-        .iter()
-        .flat_map(|s| s.bands())
-        .filter(|&b| !in_all(b))
+    // One pass to count in how many spectra each band appears: linear in the input size.
+    let mut occurrences = [0usize; BAND_COUNT];
+    for spectrum in spectra {
+        for band in spectrum.bands() {
+            occurrences[band.position()] += 1;
+        }
+    }
+    let in_all = |band: Band| occurrences[band.position()] == spectra.len();
+    let partial: Vec<Band> = Band::all()
+        .filter(|&b| (1..spectra.len()).contains(&occurrences[b.position()]))
         .collect();
-    partial.sort();
-    partial.dedup();
     let mean = BandSpectrum::from_canonical(first.bands().filter(|&b| in_all(b)).map(|band| {
         let levels = spectra
             .iter()

@@ -254,8 +254,10 @@ async fn unknown_routes_and_methods_are_problems_too() {
     problem(app.get("/profiles/unknown").await, 404).await;
 }
 
-// A generated sweep of hostile variations of a valid request: whatever the input, the answer is
-// 200 or a 4xx problem, and a 200 never holds a null or non-number where a number belongs.
+// A generated sweep of hostile variations of valid requests — given force densities and
+// measurements, both band policies, profile and inline weighting, levels up to ±f64::MAX whose
+// sums overflow: whatever the input, the answer is 200 or a 4xx problem, and a 200 never holds a
+// null or a non-number where a number belongs.
 #[tokio::test]
 async fn hostile_variations_never_answer_500_or_null_numbers() {
     let app = spawn_app().await;
@@ -266,26 +268,86 @@ async fn hostile_variations_never_answer_500_or_null_numbers() {
         1e-300,
         3000.0,
         -3000.0,
-        1.7976931348623157e308,
+        f64::MAX,
+        f64::MIN,
     ];
     let frequencies = [0.0, -1.0, 1e-300, 1e300, 0.99, 1.0, 315.0, 316.2, 320.0];
+    let spectrum = |frequency: f64, level: f64| json!({"frequencies_hz": [frequency, 10.0], "levels_db": [level, level]});
+    let mut statuses = std::collections::BTreeMap::new();
     for &level in &levels {
         for &frequency in &frequencies {
-            let request = json!({"vehicles": [
-                vehicle("A", 40.0),
-                {"id": "B", "force_density": {"frequencies_hz": [frequency, 10.0], "levels_db": [level, level]}},
-            ], "band_policy": "common"});
-            let response = app.post_tvi(&request).await;
-            let status = response.status().as_u16();
-            let text = response.text().await.unwrap();
-            assert!(
-                status == 200 || (400..500).contains(&status),
-                "{status} for {request}: {text}"
-            );
-            assert!(
-                !text.contains("null") && !text.contains("NaN") && !text.contains("inf"),
-                "{text}"
-            );
+            for policy in ["strict", "common"] {
+                let requests = [
+                    json!({"vehicles": [vehicle("A", 40.0), {"id": "B", "force_density": spectrum(frequency, level)}],
+                           "band_policy": policy}),
+                    json!({"vehicles": [vehicle("A", level), {"id": "B", "measurements": [
+                            {"velocity_level": spectrum(frequency, level), "transfer_mobility": spectrum(frequency, -level)}]}],
+                           "band_policy": policy, "mean": "energetic"}),
+                    json!({"vehicles": [vehicle("A", level), vehicle("B", -level)],
+                           "weighting": {"vibration": spectrum(frequency, level), "noise": spectrum(10.0, level)},
+                           "band_policy": policy}),
+                ];
+                for request in requests {
+                    let response = app.post_tvi(&request).await;
+                    let status = response.status().as_u16();
+                    let text = response.text().await.unwrap();
+                    assert!(
+                        status == 200 || (400..500).contains(&status),
+                        "{status} for {request}: {text}"
+                    );
+                    if status == 200 {
+                        assert!(
+                            !text.contains("null")
+                                && !text.contains("NaN")
+                                && !text.contains("inf"),
+                            "{text}"
+                        );
+                    }
+                    *statuses.entry(status).or_insert(0) += 1;
+                }
+            }
         }
     }
+    // The sweep reaches both successes and refusals.
+    assert!(
+        statuses.contains_key(&200) && statuses.contains_key(&422),
+        "{statuses:?}"
+    );
+}
+
+// With the only worker busy and no queue, a request is refused at once with 503 and Retry-After
+// rather than queued.
+#[tokio::test]
+async fn a_full_worker_queue_answers_503_with_retry_after() {
+    let app = spawn_app_with(ServeSettings {
+        workers: Some(1),
+        queue_capacity: 0,
+        ..ServeSettings::default()
+    })
+    .await;
+    let (release, wait) = std::sync::mpsc::channel::<()>();
+    let pool = app.state.pool.clone();
+    let busy = tokio::spawn(async move { pool.run(move || wait.recv().unwrap()).await });
+    while app.state.pool.running_jobs() == 0 {
+        tokio::time::sleep(std::time::Duration::from_millis(2)).await;
+    }
+    let response = app
+        .post_tvi(&json!({"vehicles": [vehicle("A", 40.0)]}))
+        .await;
+    assert_eq!(response.headers()["retry-after"], "1");
+    let body = problem(response, 503).await;
+    assert_eq!(body["type"], "/problems/overloaded");
+    release.send(()).unwrap();
+    busy.await.unwrap().unwrap();
+    let response = app
+        .post_tvi(&json!({"vehicles": [vehicle("A", 40.0)]}))
+        .await;
+    assert_eq!(response.status(), 200);
+}
+
+#[tokio::test]
+async fn undecodable_path_parameters_are_problems() {
+    let app = spawn_app().await;
+    problem(app.get("/profiles/%FF").await, 404).await;
+    problem(app.get("/problems/%C3%28").await, 404).await;
 }

@@ -5,6 +5,7 @@ use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 use tvi_service::domain::profile::ProfileCatalog;
 use tvi_service::startup::Application;
+use tvi_service::state::AppState;
 
 /// The built-in profiles, computed once for the whole test binary.
 pub fn catalog() -> Arc<ProfileCatalog> {
@@ -17,6 +18,7 @@ pub fn catalog() -> Arc<ProfileCatalog> {
 pub struct TestApp {
     pub address: SocketAddr,
     pub client: reqwest::Client,
+    pub state: AppState,
 }
 
 impl TestApp {
@@ -56,10 +58,12 @@ pub async fn spawn_app_with(settings: ServeSettings) -> TestApp {
         .await
         .expect("binds port 0");
     let address = application.local_addr().unwrap();
+    let state = application.state().clone();
     tokio::spawn(application.run_until(std::future::pending()));
     TestApp {
         address,
         client: reqwest::Client::new(),
+        state,
     }
 }
 

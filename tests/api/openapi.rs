@@ -10,9 +10,9 @@ fn committed() -> Value {
 #[test]
 fn committed_document_matches_the_code() {
     let generated = tvi_service::api::openapi::document_json();
-    assert_eq!(
-        generated,
-        include_str!("../../openapi/openapi.json"),
+    // Not assert_eq!: the document is too long to be worth printing.
+    assert!(
+        generated == include_str!("../../openapi/openapi.json"),
         "openapi/openapi.json is stale: run `cargo run -- openapi > openapi/openapi.json`"
     );
 }

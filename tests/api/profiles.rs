@@ -60,5 +60,13 @@ async fn nominal_profile_shows_every_component_with_provenance() {
         );
     }
     assert!(band(100.0).get("vibration_weighting_db").is_none());
+    assert_eq!(body["infinite_line"], true);
+    assert_eq!(body["distance_m"], 16.0);
+    assert_eq!(band(2.0)["floor_coupling_source"], "held_from_lowest_band");
+    assert_eq!(band(31.5)["floor_coupling_source"], "tabulated");
+    assert_eq!(
+        band(125.0)["floor_coupling_source"],
+        "held_from_highest_band"
+    );
     assert!(body["computation_time_ms"].as_f64().unwrap() > 0.0);
 }

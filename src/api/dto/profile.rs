@@ -34,6 +34,11 @@ pub struct ProfileDetail {
     pub limitations: String,
     /// Receiver distance of the nominal situation in metres.
     pub distance_m: f64,
+    /// Whether TM_L is that of an infinite line of sources (else `line_length_m` gives its length).
+    pub infinite_line: bool,
+    /// Length of the line of sources TM_L represents, in metres; absent for an infinite line.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line_length_m: Option<f64>,
     /// Wall-clock time the service took to compute the profile at start-up, in milliseconds.
     pub computation_time_ms: f64,
     /// The components, their units and references, and where each comes from.
@@ -66,6 +71,8 @@ pub struct ProfileBand {
     pub exact_frequency_hz: f64,
     pub line_transfer_mobility_db: f64,
     pub floor_coupling_db: f64,
+    /// `tabulated`, `held_from_lowest_band` (below 4 Hz) or `held_from_highest_band` (above 80 Hz).
+    pub floor_coupling_source: FloorCouplingSource,
     pub room_radiation_db: f64,
     pub wm_db: f64,
     pub a_weighting_db: f64,
@@ -75,4 +82,13 @@ pub struct ProfileBand {
     /// W_F,2; absent outside the noise range.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_weighting_db: Option<f64>,
+}
+
+/// How C_b^vib was obtained for a band.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FloorCouplingSource {
+    Tabulated,
+    HeldFromLowestBand,
+    HeldFromHighestBand,
 }

@@ -2,12 +2,13 @@
 
 use axum::Json;
 use axum::extract::Path;
+use axum::extract::rejection::PathRejection;
 use serde::Serialize;
 use utoipa::ToSchema;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use crate::api::problem::{ApiError, PROBLEM_TYPES, Problem};
+use crate::api::problem::{ApiError, PROBLEM_TYPES, Problem, path_rejection};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -49,7 +50,10 @@ pub struct ProblemTypeDoc {
         (status = 200, description = "Description", body = ProblemTypeDoc),
         (status = 404, description = "Unknown problem type", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn problem_type(Path(slug): Path<String>) -> Result<Json<ProblemTypeDoc>, ApiError> {
+pub async fn problem_type(
+    slug: Result<Path<String>, PathRejection>,
+) -> Result<Json<ProblemTypeDoc>, ApiError> {
+    let Path(slug) = slug.map_err(path_rejection)?;
     PROBLEM_TYPES
         .iter()
         .find(|(s, _, _)| *s == slug)

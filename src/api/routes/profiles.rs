@@ -1,16 +1,19 @@
 //! `GET /profiles` and `GET /profiles/{id}`.
 
 use axum::Json;
+use axum::extract::rejection::PathRejection;
 use axum::extract::{Path, State};
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::dto::profile::{
-    Component, ProfileBand, ProfileDetail, ProfileList, ProfileSummary,
+    Component, FloorCouplingSource, ProfileBand, ProfileDetail, ProfileList, ProfileSummary,
 };
-use crate::api::problem::{ApiError, Problem};
+use crate::api::problem::{ApiError, Problem, path_rejection};
 use crate::domain::bands::Band;
-use crate::domain::profile::{NOMINAL_DISTANCE_M, ProfileCatalog, WeightingProfile};
+use crate::domain::building::CouplingSource;
+use crate::domain::ground::LineLength;
+use crate::domain::profile::{ProfileCatalog, WeightingProfile};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -53,8 +56,9 @@ pub async fn list_profiles(State(state): State<AppState>) -> Json<ProfileList> {
     ))]
 pub async fn get_profile(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    id: Result<Path<String>, PathRejection>,
 ) -> Result<Json<ProfileDetail>, ApiError> {
+    let Path(id) = id.map_err(path_rejection)?;
     let profile = state
         .catalog
         .resolve(&id)
@@ -89,7 +93,12 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
         latest: catalog.is_latest(profile),
         description: profile.description.to_string(),
         limitations: profile.limitations.to_string(),
-        distance_m: NOMINAL_DISTANCE_M,
+        distance_m: profile.distance_m,
+        infinite_line: profile.line_length == LineLength::Infinite,
+        line_length_m: match profile.line_length {
+            LineLength::Infinite => None,
+            LineLength::Finite(length) => Some(length),
+        },
         computation_time_ms: profile.computation_time.as_secs_f64() * 1e3,
         components: profile
             .provenance
@@ -115,6 +124,11 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
                 exact_frequency_hz: b.band.centre_hz(),
                 line_transfer_mobility_db: b.line_transfer_mobility_db,
                 floor_coupling_db: b.floor_coupling_db,
+                floor_coupling_source: match b.floor_coupling_source {
+                    CouplingSource::Tabulated => FloorCouplingSource::Tabulated,
+                    CouplingSource::HeldFromLowestBand => FloorCouplingSource::HeldFromLowestBand,
+                    CouplingSource::HeldFromHighestBand => FloorCouplingSource::HeldFromHighestBand,
+                },
                 room_radiation_db: b.room_radiation_db,
                 wm_db: b.wm_db,
                 a_weighting_db: b.a_weighting_db,

@@ -39,7 +39,7 @@ pub const RETRY_AFTER_SECONDS: u64 = 1;
         (status = 413, description = "Body over the size limit (default 32 MiB)", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Values that cannot be computed: every offending field is listed", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+        (status = 503, description = "Workers busy and queue full, or the request timeout (default 30 s) passed; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait"))),
     )
 )]

@@ -148,26 +148,27 @@ pub struct LambDiscretisation {
     pub max_wavenumber: f64,
     /// Panel width near branch points and pole, as a fraction of the pole's half-width Im(s_R).
     pub pole_panel_fraction: f64,
-    /// Panel width elsewhere, as a fraction of half a J₀ period at `far_field_onset`.
+    /// Panel width elsewhere, in half periods of J₀(sρ) at ρ = `far_field_onset`.
     pub oscillation_panel_fraction: f64,
 }
 
 impl Default for LambDiscretisation {
     fn default() -> Self {
         Self {
-            far_field_onset: 50.0,
+            far_field_onset: 150.0,
             max_wavenumber: 6.0,
             pole_panel_fraction: 0.33,
-            oscillation_panel_fraction: 1.0,
+            oscillation_panel_fraction: 2.0,
         }
     }
 }
 
 impl LambDiscretisation {
-    /// Twice as fine in every respect, for convergence checks.
+    /// Twice as fine in every respect and with the far field pushed beyond ρ = 400, for
+    /// convergence checks.
     pub fn refined(self) -> Self {
         Self {
-            far_field_onset: 2.0 * self.far_field_onset,
+            far_field_onset: (2.0 * self.far_field_onset).max(400.0),
             max_wavenumber: 2.0 * self.max_wavenumber,
             pole_panel_fraction: 0.5 * self.pole_panel_fraction,
             oscillation_panel_fraction: 0.5 * self.oscillation_panel_fraction,
@@ -439,6 +440,37 @@ mod tests {
                 "r {r}: {numeric} vs {boussinesq}"
             );
         }
+    }
+
+    // Near the load u_z·2πG*/κ = C/ρ + K + O(ρ), with K = ∫₀^∞ (I(s) − C) ds. K is computed here
+    // independently (no Bessel function, no subtracted D term, a far longer range) and checks the
+    // remainder quadrature, which the Boussinesq term alone does not.
+    #[test]
+    fn near_field_constant_matches_an_independent_integral() {
+        let soil = HalfSpace::medium_soil();
+        let green = SurfaceGreen::new(&soil, 1.0, LambDiscretisation::default());
+        let damping = Complex64::new(1.0, 2.0 * soil.damping_ratio());
+        let w = Wavenumbers {
+            l2: 0.25 / damping,
+            t2: 1.0 / damping,
+        };
+        let mut rule = Rule::default();
+        rule.add_interval(0.0, 3.0, 1e-3);
+        rule.add_interval(3.0, 400.0, 0.05);
+        let integrand =
+            |part: fn(Complex64) -> f64| rule.integrate(|s| part(w.integrand(s) - w.limit()));
+        // Beyond s = 400 the integrand is D/s² to 1e-6; its tail is D/400.
+        let independent =
+            Complex64::new(integrand(|z| z.re), integrand(|z| z.im)) + w.second_order() / 400.0;
+        let rho = 1e-3;
+        let r = rho / green.shear_wavenumber_rad_m();
+        let numeric = green.displacement_m_per_n(r) / (green.prefactor * green.shear_wavenumber)
+            - w.limit() / rho;
+        let misfit = (numeric - independent).norm() / independent.norm();
+        assert!(
+            misfit < 5e-3,
+            "numeric {numeric}, independent {independent}"
+        );
     }
 
     // Far from the load the Rayleigh wave dominates: body waves decay like r⁻² along the surface,

@@ -30,8 +30,8 @@ pub fn line_transfer_mobility(green: &SurfaceGreen, distance_m: f64, line: LineL
         LineLength::Finite(length) => (0.5 * length).min(infinite_end),
     };
 
-    // Near field: panels a fraction of a wavelength long, resolving the interference of body
-    // and Rayleigh waves. Far field: smooth Rayleigh decay, panels a fraction of its decay length.
+    // Near field: panels of a Rayleigh wavelength (8 nodes), resolving the interference of body
+    // and Rayleigh waves, whose beat is about 1.8 wavelengths long. Far field: smooth Rayleigh decay, panels a fraction of its decay length.
     let wavelength = 2.0 * std::f64::consts::PI / kappa;
     let near_end = if far_onset > distance_m {
         (far_onset * far_onset - distance_m * distance_m)
@@ -41,7 +41,7 @@ pub fn line_transfer_mobility(green: &SurfaceGreen, distance_m: f64, line: LineL
         0.0
     };
     let mut rule = Rule::default();
-    rule.add_interval(0.0, near_end, 0.25 * wavelength);
+    rule.add_interval(0.0, near_end, wavelength);
     rule.add_interval(
         near_end,
         half_length,
@@ -84,10 +84,13 @@ mod tests {
         }
     }
 
+    // Against a discretisation finer in every respect whose far-field onset lies beyond every
+    // distance that matters, so that the pole-only far field is itself checked.
     #[test]
     fn quadrature_is_converged_to_better_than_0_05_db() {
         let d = LambDiscretisation::default();
-        for band_hz in [1.0, 4.0, 10f64.powf(1.6), 10f64.powf(2.4)] {
+        for n in [0, 6, 16, 20, 21, 23, 24] {
+            let band_hz = 10f64.powf(f64::from(n) / 10.0);
             let coarse = tm_l_db(band_hz, 16.0, LineLength::Infinite, d);
             let fine = tm_l_db(band_hz, 16.0, LineLength::Infinite, d.refined());
             assert!(

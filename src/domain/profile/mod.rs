@@ -11,6 +11,8 @@ pub use nominal::{NOMINAL_DISTANCE_M, nominal_v1};
 use std::time::Duration;
 
 use super::bands::Band;
+use super::building::CouplingSource;
+use super::ground::LineLength;
 use super::reference::{NoiseWeighting, VibrationWeighting};
 use super::spectrum::BandSpectrum;
 
@@ -32,6 +34,8 @@ pub struct ProfileBand {
     pub line_transfer_mobility_db: f64,
     /// C_b^vib: ground to floor vibration.
     pub floor_coupling_db: f64,
+    /// Whether C_b^vib is tabulated for this band or held from a neighbour.
+    pub floor_coupling_source: CouplingSource,
     /// C_b4: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
     pub room_radiation_db: f64,
     /// W_m for velocity.
@@ -61,6 +65,10 @@ pub struct WeightingProfile {
     pub description: &'static str,
     /// What the profile approximates and leaves out.
     pub limitations: &'static str,
+    /// Receiver distance of the nominal situation in metres.
+    pub distance_m: f64,
+    /// Length of the line of sources TM_L represents.
+    pub line_length: LineLength,
     pub bands: Vec<ProfileBand>,
     pub provenance: Vec<Provenance>,
     pub weighting: WeightingSet,

@@ -79,7 +79,7 @@ pub fn nominal_v1() -> WeightingProfile {
         .map(|&band| {
             let f = band.centre_hz();
             let tm = tm_l.get(band).expect("computed for every band");
-            let (coupling, _) = ground_floor_coupling_db(band);
+            let (coupling, coupling_source) = ground_floor_coupling_db(band);
             let wm_db = wm::velocity_db(f);
             let a_db = a_weighting_db(f);
             let common = tm + reference_change_db + coupling;
@@ -87,6 +87,7 @@ pub fn nominal_v1() -> WeightingProfile {
                 band,
                 line_transfer_mobility_db: tm,
                 floor_coupling_db: coupling,
+                floor_coupling_source: coupling_source,
                 room_radiation_db: radiation,
                 wm_db,
                 a_weighting_db: a_db,
@@ -120,6 +121,8 @@ pub fn nominal_v1() -> WeightingProfile {
             track of the paper, whose database values are not public. Absolute TVIs therefore \
             differ from the paper's; differences between vehicles are what the method relies on. \
             C_b^vib is held constant below 4 Hz and above 80 Hz.",
+        distance_m: NOMINAL_DISTANCE_M,
+        line_length: LineLength::Infinite,
         bands: profile_bands,
         provenance: vec![
             Provenance {

@@ -91,6 +91,19 @@ quantity!(
 );
 
 quantity!(
+    /// Point-source transfer mobility, TM_P ((m/s)/N), from a hammer impact to a receiver.
+    PointTransferMobility, "point transfer mobility", "TM_P", "(m/s)/N",
+    references: [
+        Reference { label: "1 (m/s)/N", amplitude_si: 1.0 },
+        // FTA units: (µin/s)/lbf.
+        Reference {
+            label: "1 (uin/s)/lbf",
+            amplitude_si: METRES_PER_SECOND_PER_MICROINCH_PER_SECOND / NEWTONS_PER_POUND_FORCE,
+        },
+    ]
+);
+
+quantity!(
     /// Force density, L_F (N/√m).
     ForceDensity, "force density", "L_F", "N/m^0.5",
     references: [
@@ -133,6 +146,7 @@ mod tests {
         assert!((offset::<Velocity>("1 uin/s") - -5.883).abs() < 5e-4);
         assert!((offset::<LineTransferMobility>("1 (uin/s)/(lbf/in^0.5)") - -180.819).abs() < 5e-4);
         assert!((offset::<ForceDensity>("1 lbf/in^0.5") - 28.915).abs() < 5e-4);
+        assert!((offset::<PointTransferMobility>("1 (uin/s)/lbf") - -164.867).abs() < 5e-4);
         let lbf_per_root_inch = ForceDensity::parse_reference("1 lbf/in^0.5").unwrap();
         assert!((lbf_per_root_inch.amplitude_si - 27.911).abs() < 5e-4);
     }

@@ -22,7 +22,7 @@
 
 use num_complex::Complex64;
 
-use super::quadrature::Rule;
+use crate::domain::quadrature::Rule;
 
 /// Why half-space parameters are not physical.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -3,7 +3,7 @@
 //! its middle at perpendicular distance d.
 
 use super::halfspace::SurfaceGreen;
-use super::quadrature::Rule;
+use crate::domain::quadrature::Rule;
 
 /// Length of the line of sources.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,7 +2,7 @@
 
 pub mod halfspace;
 pub mod line_source;
-mod quadrature;
+
 
 pub use halfspace::{HalfSpace, HalfSpaceError, LambDiscretisation, SurfaceGreen};
 pub use line_source::{LineLength, line_transfer_mobility};

@@ -8,8 +8,13 @@ use crate::domain::bands::Band;
 use crate::domain::classification::Threshold;
 use crate::domain::force_density::MeanKind;
 use crate::domain::indicator::PerIndicator;
+use crate::domain::line_transfer_mobility::{
+    Impact, ImpactError, LineFromImpacts, line_from_impacts,
+};
 use crate::domain::profile::{ProfileCatalog, WeightingProfile, WeightingSet};
-use crate::domain::reference::{ForceDensity, LineTransferMobility, Quantity, Velocity};
+use crate::domain::reference::{
+    ForceDensity, LineTransferMobility, PointTransferMobility, Quantity, Velocity,
+};
 use crate::domain::spectrum::{BandSpectrum, SpectrumError};
 
 use super::dto::spectrum::Spectrum;
@@ -34,6 +39,8 @@ impl WeightingChoice<'_> {
 /// A `POST /tvi` request in domain terms.
 pub struct ParsedTviRequest<'p> {
     pub vehicles: Vec<Vehicle>,
+    /// Warnings found while parsing, each with a pointer under `/vehicles/{i}`.
+    pub notes: Vec<Note>,
     pub reference_vehicle: usize,
     pub weighting: WeightingChoice<'p>,
     pub band_policy: BandPolicy,
@@ -41,10 +48,20 @@ pub struct ParsedTviRequest<'p> {
     pub thresholds: PerIndicator<Threshold>,
 }
 
-/// Collects field errors while parsing.
+/// A warning found while parsing, passed on with the result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Note {
+    pub code: String,
+    pub pointer: String,
+    pub detail: String,
+    pub bands_hz: Vec<f64>,
+}
+
+/// Collects field errors, and warnings, while parsing.
 #[derive(Default)]
 pub struct Parser {
     errors: Vec<FieldError>,
+    pub notes: Vec<Note>,
 }
 
 impl Parser {
@@ -180,30 +197,141 @@ impl Parser {
         Some(Vehicle { source })
     }
 
+    /// A positive finite distance in metres, if given.
+    pub fn distance(&mut self, value: Option<f64>, pointer: &str) -> Option<f64> {
+        let distance = value?;
+        if distance.is_finite() && distance > 0.0 {
+            Some(distance)
+        } else {
+            self.error(
+                pointer,
+                format!("must be a positive distance in metres, got {distance}"),
+            );
+            None
+        }
+    }
+
+    /// TM_L from impacts along the line (`POST /transfer-mobility/line` and measurements).
+    pub fn impact_line(
+        &mut self,
+        line: &dto::ImpactLine,
+        pointer: &str,
+    ) -> Option<LineFromImpacts> {
+        let impacts: Vec<Option<Impact>> = line
+            .impacts
+            .iter()
+            .enumerate()
+            .map(|(index, impact)| {
+                let spectrum = self.spectrum::<PointTransferMobility>(
+                    &impact.point_transfer_mobility,
+                    &format!("{pointer}/impacts/{index}/point_transfer_mobility"),
+                )?;
+                Some(Impact {
+                    position_m: impact.position_m,
+                    point_transfer_mobility: spectrum,
+                })
+            })
+            .collect();
+        let impacts: Vec<Impact> = impacts.into_iter().collect::<Option<_>>()?;
+        match line_from_impacts(&impacts) {
+            Ok(line) => {
+                if !line.partial_bands.is_empty() {
+                    self.note(
+                        "partial_impact_bands",
+                        format!("{pointer}/impacts"),
+                        "bands some impacts lack, left out of the line transfer mobility",
+                        &line.partial_bands,
+                    );
+                }
+                Some(line)
+            }
+            Err(errors) => {
+                for error in errors {
+                    let at = match &error {
+                        ImpactError::NonFinitePosition { index, .. }
+                        | ImpactError::DuplicatePosition { index, .. } => {
+                            format!("{pointer}/impacts/{index}/position_m")
+                        }
+                        ImpactError::TooFewImpacts | ImpactError::NoCommonBand => {
+                            format!("{pointer}/impacts")
+                        }
+                    };
+                    self.error(at, error.to_string());
+                }
+                None
+            }
+        }
+    }
+
+    /// Records a warning to pass on with the result.
+    pub fn note(&mut self, code: &str, pointer: String, what: &str, bands: &[Band]) {
+        let list: Vec<String> = bands.iter().map(|b| b.nominal_hz().to_string()).collect();
+        self.notes.push(Note {
+            code: code.to_string(),
+            pointer,
+            detail: format!("{what}: {} Hz", list.join(", ")),
+            bands_hz: bands.iter().map(|b| b.nominal_hz()).collect(),
+        });
+    }
+
     fn measurement(
         &mut self,
         measurement: &dto::Measurement,
         pointer: &str,
     ) -> Option<Measurement> {
-        if let Some(distance) = measurement.distance_m
-            && !(distance.is_finite() && distance > 0.0)
-        {
-            self.error(
-                format!("{pointer}/distance_m"),
-                format!("must be a positive distance in metres, got {distance}"),
-            );
-        }
+        let velocity_distance_m =
+            self.distance(measurement.distance_m, &format!("{pointer}/distance_m"));
+        let mut transfer_mobility_distance_m = self.distance(
+            measurement.transfer_mobility_distance_m,
+            &format!("{pointer}/transfer_mobility_distance_m"),
+        );
         let velocity = self.spectrum::<Velocity>(
             &measurement.velocity_level,
             &format!("{pointer}/velocity_level"),
         );
-        let transfer_mobility = self.spectrum::<LineTransferMobility>(
+        let transfer_mobility = match (
             &measurement.transfer_mobility,
-            &format!("{pointer}/transfer_mobility"),
-        );
+            &measurement.point_transfer_mobilities,
+        ) {
+            (Some(_), Some(_)) => {
+                self.error(
+                    pointer,
+                    "give transfer_mobility or point_transfer_mobilities, not both",
+                );
+                None
+            }
+            (None, None) => {
+                self.error(pointer, "give transfer_mobility (a line transfer mobility) or point_transfer_mobilities (impacts along the line)");
+                None
+            }
+            (Some(spectrum), None) => self.spectrum::<LineTransferMobility>(
+                spectrum,
+                &format!("{pointer}/transfer_mobility"),
+            ),
+            (None, Some(line)) => {
+                let line_pointer = format!("{pointer}/point_transfer_mobilities");
+                let receiver = self.distance(
+                    line.receiver_distance_m,
+                    &format!("{line_pointer}/receiver_distance_m"),
+                );
+                transfer_mobility_distance_m = transfer_mobility_distance_m.or(receiver);
+                self.impact_line(line, &line_pointer)
+                    .map(|l| l.line_transfer_mobility)
+            }
+        };
+        let noise_floor = match &measurement.transfer_mobility_noise_floor {
+            None => None,
+            Some(floor) => Some(self.spectrum::<LineTransferMobility>(
+                floor,
+                &format!("{pointer}/transfer_mobility_noise_floor"),
+            )?),
+        };
         Some(Measurement {
             velocity: velocity?,
             transfer_mobility: transfer_mobility?,
+            velocity_distance_m,
+            transfer_mobility_distance_m,
+            transfer_mobility_noise_floor: noise_floor,
         })
     }
 
@@ -320,6 +448,7 @@ pub fn parse_tvi_request<'p>(
     let parsed = match (vehicles, reference_vehicle, weighting) {
         (Some(vehicles), Some(reference_vehicle), Some(weighting)) => Some(ParsedTviRequest {
             vehicles,
+            notes: std::mem::take(&mut parser.notes),
             reference_vehicle,
             weighting,
             band_policy: match request.band_policy {

@@ -1,7 +1,8 @@
 //! Domain results to API responses, and domain errors to field errors.
 
+use crate::domain::assessment::uncertainty::Interval;
 use crate::domain::assessment::{
-    AssessmentError, AssessmentResult, ForceDensitySource, NonFinite, Warning,
+    AssessmentError, AssessmentResult, Confidence, ForceDensitySource, NonFinite, Warning,
 };
 use crate::domain::bands::Band;
 use crate::domain::classification::Class;
@@ -151,12 +152,70 @@ fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
             })
             .collect()
         }
+        Warning::ForceDensityOutlier {
+            measurement,
+            band,
+            level_db,
+            others_mean_db,
+            others_std_db,
+        } => {
+            vec![out::Warning {
+                code: "force_density_outlier".into(),
+                pointer: format!("/vehicles/{vehicle}/measurements/{measurement}"),
+                detail: format!(
+                    "force density {level_db:.1} dB at {band} lies more than 3 standard deviations from the other measurements' mean {others_mean_db:.1} dB (s = {others_std_db:.2} dB)"
+                ),
+                bands_hz: vec![band.nominal_hz()],
+            }]
+        }
+        Warning::DistanceMismatch {
+            measurement,
+            velocity_distance_m,
+            transfer_mobility_distance_m,
+        } => {
+            vec![out::Warning {
+                code: "distance_mismatch".into(),
+                pointer: format!("/vehicles/{vehicle}/measurements/{measurement}"),
+                detail: format!(
+                    "velocity level at {velocity_distance_m} m but transfer mobility at {transfer_mobility_distance_m} m: L_v and TM_L must be for the same receiver"
+                ),
+                bands_hz: Vec::new(),
+            }]
+        }
+        Warning::BelowNoiseFloor { measurement, bands } => vec![make(
+            "below_noise_floor",
+            format!("/vehicles/{vehicle}/measurements/{measurement}/transfer_mobility"),
+            "transfer mobility below the given noise floor",
+            bands,
+        )],
         Warning::BandsNotInEveryMeasurement { bands } => vec![make(
             "bands_not_in_every_measurement",
             format!("/vehicles/{vehicle}/measurements"),
             "bands some measurements lack, left out of the vehicle's mean force density",
             bands,
         )],
+    }
+}
+
+fn interval(interval: &Option<Interval>) -> Option<[f64; 2]> {
+    interval.as_ref().and_then(|i| i.as_ref().ok().copied())
+}
+
+fn interval_reason(interval: &Option<Interval>) -> Option<String> {
+    match interval {
+        None => Some("the reference vehicle itself".into()),
+        Some(Err(reason)) => Some(reason.to_string()),
+        Some(Ok(_)) => None,
+    }
+}
+
+fn confidence(confidence: Confidence) -> out::Confidence {
+    match confidence {
+        Confidence::Reference => out::Confidence::Reference,
+        Confidence::BeyondThreshold => out::Confidence::BeyondThreshold,
+        Confidence::WithinComparable => out::Confidence::WithinComparable,
+        Confidence::StraddlesBoundary => out::Confidence::StraddlesBoundary,
+        Confidence::Undetermined => out::Confidence::Undetermined,
     }
 }
 
@@ -195,15 +254,48 @@ pub fn tvi_response(
             tvi: out::Tvi {
                 vibration_db: v.tvi_db.vibration,
                 noise_dba: v.tvi_db.noise,
+                vibration_mean_db: v.uncertainty.tvi.vibration.mean,
+                noise_mean_dba: v.uncertainty.tvi.noise.mean,
+                vibration_std_db: v.uncertainty.tvi.vibration.std_dev,
+                noise_std_db: v.uncertainty.tvi.noise.std_dev,
+                count: v.uncertainty.tvi.vibration.count,
             },
             delta_tvi: out::DeltaTvi {
                 vibration_db: v.delta_tvi_db.vibration,
                 noise_db: v.delta_tvi_db.noise,
+                vibration_ci95_db: interval(&v.uncertainty.delta_ci95_db.vibration),
+                noise_ci95_db: interval(&v.uncertainty.delta_ci95_db.noise),
+                vibration_ci95_reason: interval_reason(&v.uncertainty.delta_ci95_db.vibration),
+                noise_ci95_reason: interval_reason(&v.uncertainty.delta_ci95_db.noise),
             },
             class: out::Classes {
                 vibration: class(v.class.vibration),
                 noise: class(v.class.noise),
             },
+            confidence: out::Confidences {
+                vibration: confidence(v.uncertainty.confidence.vibration),
+                noise: confidence(v.uncertainty.confidence.noise),
+            },
+            force_density_statistics: v
+                .uncertainty
+                .force_density
+                .iter()
+                .map(|(band, s)| out::BandStatistics {
+                    frequency_hz: band.nominal_hz(),
+                    mean_db: s.mean,
+                    std_db: s.std_dev,
+                    count: s.count,
+                })
+                .collect(),
+            measurement_tvi: v
+                .uncertainty
+                .measurement_tvi_db
+                .iter()
+                .map(|t| out::MeasurementTvi {
+                    vibration_db: t.vibration,
+                    noise_dba: t.noise,
+                })
+                .collect(),
             rank: out::Ranks {
                 vibration: v.rank.vibration,
                 noise: v.rank.noise,
@@ -212,7 +304,18 @@ pub fn tvi_response(
                 vibration: nominal_hz(&result.bands_used.vibration),
                 noise: nominal_hz(&result.bands_used.noise),
             },
-            warnings: v.warnings.iter().flat_map(|w| warning(index, w)).collect(),
+            warnings: parsed
+                .notes
+                .iter()
+                .filter(|note| note.pointer.starts_with(&format!("/vehicles/{index}/")))
+                .map(|note| out::Warning {
+                    code: note.code.clone(),
+                    pointer: note.pointer.clone(),
+                    detail: note.detail.clone(),
+                    bands_hz: note.bands_hz.clone(),
+                })
+                .chain(v.warnings.iter().flat_map(|w| warning(index, w)))
+                .collect(),
         })
         .collect();
     let bands_used = |indicator: Indicator| out::BandsUsed {
@@ -233,6 +336,10 @@ pub fn tvi_response(
             noise: bands_used(Indicator::Noise),
         },
         vehicles,
+        ranking_neighbours_distinguishable: out::NeighboursDistinguishable {
+            vibration: result.distinguishable_from_next.vibration.clone(),
+            noise: result.distinguishable_from_next.noise.clone(),
+        },
         ranking: out::Ranking {
             vibration: result.ranking.vibration.iter().map(|&i| id(i)).collect(),
             noise: result.ranking.noise.iter().map(|&i| id(i)).collect(),

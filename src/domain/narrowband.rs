@@ -31,7 +31,10 @@ pub const MIN_LINES_PER_BAND: f64 = 2.0;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DropReason {
     /// The data does not reach the band's lower or upper edge.
-    NotCovered { lower_edge_hz: f64, upper_edge_hz: f64 },
+    NotCovered {
+        lower_edge_hz: f64,
+        upper_edge_hz: f64,
+    },
     /// Lines too far apart to resolve the band.
     TooCoarse { spacing_hz: f64, bandwidth_hz: f64 },
 }
@@ -46,7 +49,11 @@ pub enum NarrowbandError {
     #[error("frequency {frequency_hz} Hz is not finite and positive")]
     BadFrequency { index: usize, frequency_hz: f64 },
     #[error("frequencies must increase strictly: {frequency_hz} Hz follows {previous_hz} Hz")]
-    NotIncreasing { index: usize, frequency_hz: f64, previous_hz: f64 },
+    NotIncreasing {
+        index: usize,
+        frequency_hz: f64,
+        previous_hz: f64,
+    },
     #[error("value {value} is not a finite non-negative number")]
     BadValue { index: usize, value: f64 },
 }
@@ -64,16 +71,29 @@ pub struct BandValues {
 pub fn validate(frequencies_hz: &[f64], values: &[f64]) -> Vec<NarrowbandError> {
     let mut errors = Vec::new();
     if frequencies_hz.len() != values.len() {
-        errors.push(NarrowbandError::LengthMismatch { frequencies: frequencies_hz.len(), values: values.len() });
+        errors.push(NarrowbandError::LengthMismatch {
+            frequencies: frequencies_hz.len(),
+            values: values.len(),
+        });
     }
     if frequencies_hz.len() < 2 {
         errors.push(NarrowbandError::TooFewLines);
     }
     for (index, &f) in frequencies_hz.iter().enumerate() {
         if !(f.is_finite() && f > 0.0) {
-            errors.push(NarrowbandError::BadFrequency { index, frequency_hz: f });
-        } else if index > 0 && frequencies_hz[index - 1].is_finite() && f <= frequencies_hz[index - 1] {
-            errors.push(NarrowbandError::NotIncreasing { index, frequency_hz: f, previous_hz: frequencies_hz[index - 1] });
+            errors.push(NarrowbandError::BadFrequency {
+                index,
+                frequency_hz: f,
+            });
+        } else if index > 0
+            && frequencies_hz[index - 1].is_finite()
+            && f <= frequencies_hz[index - 1]
+        {
+            errors.push(NarrowbandError::NotIncreasing {
+                index,
+                frequency_hz: f,
+                previous_hz: frequencies_hz[index - 1],
+            });
         }
     }
     for (index, &v) in values.iter().enumerate() {
@@ -100,8 +120,16 @@ fn sum_bins(f: &[f64], power: &[f64], a: f64, b: f64) -> f64 {
     let n = f.len();
     (0..n)
         .map(|i| {
-            let lower = if i == 0 { f[0] - 0.5 * (f[1] - f[0]) } else { 0.5 * (f[i - 1] + f[i]) };
-            let upper = if i == n - 1 { f[n - 1] + 0.5 * (f[n - 1] - f[n - 2]) } else { 0.5 * (f[i] + f[i + 1]) };
+            let lower = if i == 0 {
+                f[0] - 0.5 * (f[1] - f[0])
+            } else {
+                0.5 * (f[i - 1] + f[i])
+            };
+            let upper = if i == n - 1 {
+                f[n - 1] + 0.5 * (f[n - 1] - f[n - 2])
+            } else {
+                0.5 * (f[i] + f[i + 1])
+            };
             let overlap = (upper.min(b) - lower.max(a)).max(0.0);
             power[i] * overlap / (upper - lower)
         })
@@ -114,16 +142,28 @@ pub fn to_bands(kind: NarrowbandKind, frequencies_hz: &[f64], values: &[f64]) ->
     let n = f.len();
     // Extent of the data: the line range for interpolated kinds, the bins for RMS lines.
     let (first, last) = match kind {
-        NarrowbandKind::VelocityRms => (f[0] - 0.5 * (f[1] - f[0]), f[n - 1] + 0.5 * (f[n - 1] - f[n - 2])),
+        NarrowbandKind::VelocityRms => (
+            f[0] - 0.5 * (f[1] - f[0]),
+            f[n - 1] + 0.5 * (f[n - 1] - f[n - 2]),
+        ),
         _ => (f[0], f[n - 1]),
     };
     let squared: Vec<f64> = values.iter().map(|v| v * v).collect();
-    let mut result = BandValues { bands: Vec::new(), dropped: Vec::new() };
+    let mut result = BandValues {
+        bands: Vec::new(),
+        dropped: Vec::new(),
+    };
     for band in Band::all() {
         let (a, b) = (band.lower_edge_hz(), band.upper_edge_hz());
         let bandwidth = b - a;
         if first > a || last < b {
-            result.dropped.push((band, DropReason::NotCovered { lower_edge_hz: a, upper_edge_hz: b }));
+            result.dropped.push((
+                band,
+                DropReason::NotCovered {
+                    lower_edge_hz: a,
+                    upper_edge_hz: b,
+                },
+            ));
             continue;
         }
         // Widest gap between consecutive lines that reaches into the band.
@@ -132,7 +172,13 @@ pub fn to_bands(kind: NarrowbandKind, frequencies_hz: &[f64], values: &[f64]) ->
             .map(|i| f[i + 1] - f[i])
             .fold(0.0, f64::max);
         if spacing > bandwidth / MIN_LINES_PER_BAND {
-            result.dropped.push((band, DropReason::TooCoarse { spacing_hz: spacing, bandwidth_hz: bandwidth }));
+            result.dropped.push((
+                band,
+                DropReason::TooCoarse {
+                    spacing_hz: spacing,
+                    bandwidth_hz: bandwidth,
+                },
+            ));
             continue;
         }
         let value = match kind {
@@ -187,7 +233,10 @@ mod tests {
         psd[tone] = rms * rms / step;
         let mut amplitudes = vec![0.0; f.len()];
         amplitudes[tone] = rms;
-        for (kind, values) in [(NarrowbandKind::VelocityPsd, &psd), (NarrowbandKind::VelocityRms, &amplitudes)] {
+        for (kind, values) in [
+            (NarrowbandKind::VelocityPsd, &psd),
+            (NarrowbandKind::VelocityRms, &amplitudes),
+        ] {
             let result = to_bands(kind, &f, values);
             for &(b, power) in &result.bands {
                 if b == band(31.5) {
@@ -205,9 +254,11 @@ mod tests {
     fn white_noise_sums_back_to_its_total_power() {
         let low = band(1.0).lower_edge_hz();
         let high = band(315.0).upper_edge_hz();
-        let step = 0.013; // not commensurate with any band edge
-        let f: Vec<f64> = (0..).map(|i| low + 0.5 * step + i as f64 * step).take_while(|&x| x < high).collect();
-        let line_power = 3e-10; // (m/s)² per line
+        // Bins that tile [low, high] exactly, their edges not commensurate with the band edges.
+        let lines = 27_001;
+        let step = (high - low) / lines as f64;
+        let f: Vec<f64> = (0..lines).map(|i| low + (i as f64 + 0.5) * step).collect();
+        let line_power: f64 = 3e-10; // (m/s)² per line
         let rms = vec![line_power.sqrt(); f.len()];
         let result = to_bands(NarrowbandKind::VelocityRms, &f, &rms);
         assert_eq!(result.bands.len(), 26, "{:?}", result.dropped);
@@ -229,27 +280,64 @@ mod tests {
     fn bands_beyond_the_data_or_its_resolution_are_dropped_with_a_reason() {
         let f = uniform(5.0, 100.0, 0.5);
         let result = to_bands(NarrowbandKind::VelocityPsd, &f, &vec![1.0; f.len()]);
-        let dropped = |hz: f64| result.dropped.iter().find(|(b, _)| *b == band(hz)).map(|(_, r)| *r);
+        let dropped = |hz: f64| {
+            result
+                .dropped
+                .iter()
+                .find(|(b, _)| *b == band(hz))
+                .map(|(_, r)| *r)
+        };
         assert!(matches!(dropped(1.0), Some(DropReason::NotCovered { .. })));
-        assert!(matches!(dropped(125.0), Some(DropReason::NotCovered { .. })));
+        assert!(matches!(
+            dropped(125.0),
+            Some(DropReason::NotCovered { .. })
+        ));
         // The 5 Hz band starts at 4.47 Hz, below the first line; the 6.3 Hz band (1.46 Hz wide)
         // is resolved by 0.5 Hz lines.
         assert!(matches!(dropped(5.0), Some(DropReason::NotCovered { .. })));
         assert_eq!(dropped(6.3), None);
         let coarse = uniform(0.5, 400.0, 1.0);
-        let result = to_bands(NarrowbandKind::VelocityPsd, &coarse, &vec![1.0; coarse.len()]);
-        assert!(result.dropped.iter().any(|(b, r)| *b == band(2.0) && matches!(r, DropReason::TooCoarse { .. })));
+        let result = to_bands(
+            NarrowbandKind::VelocityPsd,
+            &coarse,
+            &vec![1.0; coarse.len()],
+        );
+        assert!(
+            result
+                .dropped
+                .iter()
+                .any(|(b, r)| *b == band(2.0) && matches!(r, DropReason::TooCoarse { .. }))
+        );
         assert!(result.bands.iter().any(|(b, _)| *b == band(10.0)));
     }
 
     #[test]
     fn bad_lines_are_reported_each() {
         let errors = validate(&[1.0, 2.0, 2.0, -1.0], &[1.0, f64::NAN, -2.0]);
-        assert!(errors.contains(&NarrowbandError::LengthMismatch { frequencies: 4, values: 3 }));
-        assert!(errors.iter().any(|e| matches!(e, NarrowbandError::NotIncreasing { index: 2, .. })));
-        assert!(errors.iter().any(|e| matches!(e, NarrowbandError::BadFrequency { index: 3, .. })));
-        assert!(errors.iter().any(|e| matches!(e, NarrowbandError::BadValue { index: 1, .. })));
-        assert!(errors.iter().any(|e| matches!(e, NarrowbandError::BadValue { index: 2, .. })));
+        assert!(errors.contains(&NarrowbandError::LengthMismatch {
+            frequencies: 4,
+            values: 3
+        }));
+        assert!(
+            errors
+                .iter()
+                .any(|e| matches!(e, NarrowbandError::NotIncreasing { index: 2, .. }))
+        );
+        assert!(
+            errors
+                .iter()
+                .any(|e| matches!(e, NarrowbandError::BadFrequency { index: 3, .. }))
+        );
+        assert!(
+            errors
+                .iter()
+                .any(|e| matches!(e, NarrowbandError::BadValue { index: 1, .. }))
+        );
+        assert!(
+            errors
+                .iter()
+                .any(|e| matches!(e, NarrowbandError::BadValue { index: 2, .. }))
+        );
         assert_eq!(validate(&[1.0], &[1.0]), vec![NarrowbandError::TooFewLines]);
     }
 }

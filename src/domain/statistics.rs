@@ -22,7 +22,11 @@ pub fn summarise(values: &[f64]) -> Option<Summary> {
         let squares: f64 = values.iter().map(|v| (v - mean).powi(2)).sum();
         (squares / (count - 1) as f64).sqrt()
     });
-    Some(Summary { mean, std_dev, count })
+    Some(Summary {
+        mean,
+        std_dev,
+        count,
+    })
 }
 
 /// Why no interval can be given.
@@ -36,7 +40,11 @@ pub enum IntervalUnavailable {
 
 /// Welch's two-sided confidence interval for mean(a) − mean(b) at `confidence` (e.g. 0.95),
 /// with the Welch–Satterthwaite degrees of freedom.
-pub fn welch_interval(a: &Summary, b: &Summary, confidence: f64) -> Result<[f64; 2], IntervalUnavailable> {
+pub fn welch_interval(
+    a: &Summary,
+    b: &Summary,
+    confidence: f64,
+) -> Result<[f64; 2], IntervalUnavailable> {
     let (Some(sa), Some(sb)) = (a.std_dev, b.std_dev) else {
         return Err(IntervalUnavailable::TooFewMeasurements);
     };
@@ -46,8 +54,8 @@ pub fn welch_interval(a: &Summary, b: &Summary, confidence: f64) -> Result<[f64;
     if variance == 0.0 {
         return Err(IntervalUnavailable::NoSpread);
     }
-    let dof = variance * variance
-        / (va * va / (a.count - 1) as f64 + vb * vb / (b.count - 1) as f64);
+    let dof =
+        variance * variance / (va * va / (a.count - 1) as f64 + vb * vb / (b.count - 1) as f64);
     let t = StudentsT::new(0.0, 1.0, dof)
         .expect("positive degrees of freedom")
         .inverse_cdf(0.5 + confidence / 2.0);
@@ -85,8 +93,16 @@ mod tests {
     // With many measurements and equal spreads the interval tends to ±1.96·√(2s²/n).
     #[test]
     fn large_samples_tend_to_the_normal_interval() {
-        let a = Summary { mean: 1.0, std_dev: Some(1.0), count: 100_000 };
-        let b = Summary { mean: 0.0, std_dev: Some(1.0), count: 100_000 };
+        let a = Summary {
+            mean: 1.0,
+            std_dev: Some(1.0),
+            count: 100_000,
+        };
+        let b = Summary {
+            mean: 0.0,
+            std_dev: Some(1.0),
+            count: 100_000,
+        };
         let [low, high] = welch_interval(&a, &b, 0.95).unwrap();
         let expected = 1.959_964 * (2.0f64 / 100_000.0).sqrt();
         assert!(((high - low) / 2.0 - expected).abs() < 1e-5);
@@ -96,8 +112,14 @@ mod tests {
     fn no_interval_without_two_measurements_or_spread() {
         let one = summarise(&[1.0]).unwrap();
         let two = summarise(&[1.0, 2.0]).unwrap();
-        assert_eq!(welch_interval(&one, &two, 0.95), Err(IntervalUnavailable::TooFewMeasurements));
+        assert_eq!(
+            welch_interval(&one, &two, 0.95),
+            Err(IntervalUnavailable::TooFewMeasurements)
+        );
         let flat = summarise(&[1.0, 1.0]).unwrap();
-        assert_eq!(welch_interval(&flat, &flat, 0.95), Err(IntervalUnavailable::NoSpread));
+        assert_eq!(
+            welch_interval(&flat, &flat, 0.95),
+            Err(IntervalUnavailable::NoSpread)
+        );
     }
 }

@@ -3,7 +3,9 @@
 use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
-use crate::helpers::{flat, pointers, problem, spawn_app, spawn_app_with, vehicle};
+use crate::helpers::{
+    assert_no_stray_nulls, flat, pointers, problem, spawn_app, spawn_app_with, vehicle,
+};
 
 async fn invalid(body: Value) -> Value {
     let app = spawn_app().await;
@@ -257,7 +259,7 @@ async fn unknown_routes_and_methods_are_problems_too() {
 // A generated sweep of hostile variations of valid requests — given force densities and
 // measurements, both band policies, profile and inline weighting, levels up to ±f64::MAX whose
 // sums overflow: whatever the input, the answer is 200 or a 4xx problem, and a 200 never holds a
-// null or a non-number where a number belongs.
+// null outside the documented nullable fields, nor a non-number where a number belongs.
 #[tokio::test]
 async fn hostile_variations_never_answer_500_or_null_numbers() {
     let app = spawn_app().await;
@@ -296,12 +298,8 @@ async fn hostile_variations_never_answer_500_or_null_numbers() {
                         "{status} for {request}: {text}"
                     );
                     if status == 200 {
-                        assert!(
-                            !text.contains("null")
-                                && !text.contains("NaN")
-                                && !text.contains("inf"),
-                            "{text}"
-                        );
+                        assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+                        assert_no_stray_nulls(&serde_json::from_str(&text).unwrap());
                     }
                     *statuses.entry(status).or_insert(0) += 1;
                 }

@@ -112,3 +112,36 @@ pub fn pointers(problem: &Value) -> Vec<String> {
         .map(|e| e["pointer"].as_str().unwrap().to_string())
         .collect()
 }
+
+/// Fields the OpenAPI document declares nullable: a null anywhere else is a bug.
+const NULLABLE: [&str; 5] = [
+    "vibration_std_db",
+    "noise_std_db",
+    "vibration_ci95_db",
+    "noise_ci95_db",
+    "std_db",
+];
+
+/// Asserts that a response holds no null except in documented nullable fields.
+pub fn assert_no_stray_nulls(value: &Value) {
+    fn walk(value: &Value, key: &str, path: &str) {
+        match value {
+            Value::Null => assert!(
+                NULLABLE.contains(&key) || path.starts_with("/ranking_neighbours_distinguishable/"),
+                "null at {path}"
+            ),
+            Value::Array(items) => {
+                for (i, item) in items.iter().enumerate() {
+                    walk(item, key, &format!("{path}/{i}"));
+                }
+            }
+            Value::Object(map) => {
+                for (k, v) in map {
+                    walk(v, k, &format!("{path}/{k}"));
+                }
+            }
+            _ => {}
+        }
+    }
+    walk(value, "", "");
+}

@@ -21,7 +21,10 @@ fn committed_document_matches_the_code() {
 async fn served_document_is_the_committed_one() {
     let app = spawn_app().await;
     let served: Value = app.get("/openapi.json").await.json().await.unwrap();
-    assert_eq!(served, committed());
+    assert!(
+        served == committed(),
+        "GET /openapi.json differs from openapi/openapi.json"
+    );
     assert!(served["openapi"].as_str().unwrap().starts_with("3.1"));
 }
 

@@ -22,9 +22,11 @@ async fn example_request_is_classified_and_ranked() {
         t1["class"],
         json!({"vibration": "reference", "noise": "reference"})
     );
+    assert_eq!(t1["delta_tvi"]["vibration_db"], 0.0);
+    assert_eq!(t1["delta_tvi"]["noise_db"], 0.0);
     assert_eq!(
-        t1["delta_tvi"],
-        json!({"vibration_db": 0.0, "noise_db": 0.0})
+        t1["confidence"],
+        json!({"vibration": "reference", "noise": "reference"})
     );
     assert_eq!(t1["measurement_count"], 2);
     assert_eq!(t1["force_density"]["reference"], "1 N/m^0.5");

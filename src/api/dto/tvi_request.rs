@@ -56,11 +56,25 @@ pub struct Measurement {
     /// Free-field vibration velocity level during the passage (default re 5e-8 m/s).
     pub velocity_level: Spectrum,
     /// Line-source transfer mobility to the same receiver (default re 1 (m/s)/(N/m^0.5)).
-    pub transfer_mobility: Spectrum,
-    /// Perpendicular receiver distance to the track in metres (informative).
+    /// Exactly one of `transfer_mobility` and `point_transfer_mobilities`.
+    #[serde(default)]
+    pub transfer_mobility: Option<Spectrum>,
+    /// Hammer impacts along the line instead of `transfer_mobility`: TM_L is computed from them as
+    /// `POST /transfer-mobility/line` does.
+    #[serde(default)]
+    pub point_transfer_mobilities: Option<ImpactLine>,
+    /// Perpendicular distance of the velocity receiver to the track in metres.
     #[serde(default)]
     #[schema(example = 16)]
     pub distance_m: Option<f64>,
+    /// Receiver distance of the transfer mobility, if measured separately; a difference of more
+    /// than 1 % from `distance_m` is warned about.
+    #[serde(default)]
+    pub transfer_mobility_distance_m: Option<f64>,
+    /// Noise floor of the transfer-mobility measurement (same references as
+    /// `transfer_mobility`); bands below it are warned about.
+    #[serde(default)]
+    pub transfer_mobility_noise_floor: Option<Spectrum>,
     /// When the passage was measured (informative, echoed nowhere, kept for the caller's records).
     #[serde(default)]
     #[schema(example = "2026-05-03T10:12Z")]
@@ -106,4 +120,25 @@ pub struct Thresholds {
     #[serde(default)]
     #[schema(example = 1.5)]
     pub noise: Option<f64>,
+}
+
+/// Impacts along the track with the point transfer mobility from each to one receiver.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ImpactLine {
+    /// Perpendicular distance of the receiver to the track in metres.
+    #[schema(example = 16)]
+    pub receiver_distance_m: Option<f64>,
+    /// Two or more impacts at distinct positions, any spacing and order.
+    pub impacts: Vec<Impact>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Impact {
+    /// Position along the track in metres (0 opposite the receiver, or any origin).
+    #[schema(example = -12.0)]
+    pub position_m: f64,
+    /// TM_P from this impact to the receiver (default re 1 (m/s)/N; FTA `1 (uin/s)/lbf`).
+    pub point_transfer_mobility: Spectrum,
 }

@@ -21,6 +21,16 @@ pub struct TviResponse {
     pub vehicles: Vec<VehicleResult>,
     /// Vehicle ids by ascending TVI (quietest first).
     pub ranking: Ranking,
+    /// For each pair of neighbours in `ranking` (entry i: `ranking[i]` and `ranking[i+1]`),
+    /// whether the 95 % Welch interval of their difference in mean per-measurement TVI excludes
+    /// 0; null when either has fewer than two measurements.
+    pub ranking_neighbours_distinguishable: NeighboursDistinguishable,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct NeighboursDistinguishable {
+    pub vibration: Vec<Option<bool>>,
+    pub noise: Vec<Option<bool>>,
 }
 
 /// The weighting profile used.
@@ -67,28 +77,87 @@ pub struct VehicleResult {
     pub tvi: Tvi,
     pub delta_tvi: DeltaTvi,
     pub class: Classes,
+    /// Whether the 95 % interval of ΔTVI lies beyond the threshold, within the comparable band
+    /// or straddles a boundary.
+    pub confidence: Confidences,
     pub rank: Ranks,
     /// Band centres each indicator was summed over.
     pub bands: PerIndicatorBandList,
+    /// Per band: mean, sample standard deviation and count of the measurements' force densities
+    /// (empty for a force density given directly).
+    pub force_density_statistics: Vec<BandStatistics>,
+    /// TVIs of each measurement, in request order (empty for a force density given directly).
+    pub measurement_tvi: Vec<MeasurementTvi>,
     /// What a careful engineer should know; never a silent change.
     pub warnings: Vec<Warning>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
-pub struct Tvi {
-    /// TVI_1 in dB(W_m) re 5e-8 m/s.
-    #[schema(example = 51.6)]
+pub struct BandStatistics {
+    pub frequency_hz: f64,
+    pub mean_db: f64,
+    /// Sample standard deviation (n − 1); null for one measurement.
+    pub std_db: Option<f64>,
+    pub count: usize,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct MeasurementTvi {
     pub vibration_db: f64,
-    /// TVI_2 in dB(A) re 2e-5 Pa.
-    #[schema(example = 46.1)]
     pub noise_dba: f64,
 }
 
-/// TVI of the vehicle minus that of the reference vehicle.
+/// Where the interval of ΔTVI lies: `reference`, `beyond_threshold` (surely lower or higher),
+/// `within_comparable` (surely comparable), `straddles_boundary`, or `undetermined` (no interval).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Confidence {
+    Reference,
+    BeyondThreshold,
+    WithinComparable,
+    StraddlesBoundary,
+    Undetermined,
+}
+
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Confidences {
+    pub vibration: Confidence,
+    pub noise: Confidence,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Tvi {
+    /// TVI_1 of the vehicle's (mean) force density, in dB(W_m) re 5e-8 m/s.
+    #[schema(example = 51.6)]
+    pub vibration_db: f64,
+    /// TVI_2 of the vehicle's (mean) force density, in dB(A) re 2e-5 Pa.
+    #[schema(example = 46.1)]
+    pub noise_dba: f64,
+    /// Mean of the per-measurement TVI_1 (equal to `vibration_db` for one measurement).
+    pub vibration_mean_db: f64,
+    /// Mean of the per-measurement TVI_2.
+    pub noise_mean_dba: f64,
+    /// Sample standard deviation (n − 1) of the per-measurement TVI_1; null when `count` < 2.
+    pub vibration_std_db: Option<f64>,
+    /// Sample standard deviation (n − 1) of the per-measurement TVI_2; null when `count` < 2.
+    pub noise_std_db: Option<f64>,
+    /// Number of measurements (1 for a force density given directly).
+    pub count: usize,
+}
+
+/// TVI of the vehicle minus that of the reference vehicle, with 95 % intervals.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct DeltaTvi {
     pub vibration_db: f64,
     pub noise_db: f64,
+    /// Welch 95 % interval [low, high] of mean per-measurement TVI_1 minus the reference's;
+    /// null when it cannot be given (`vibration_ci95_reason` says why).
+    pub vibration_ci95_db: Option<[f64; 2]>,
+    pub noise_ci95_db: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration_ci95_reason: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_ci95_reason: Option<String>,
 }
 
 /// `lower` if ΔTVI ≤ −t, `higher` if ΔTVI ≥ +t, else `comparable`; `reference` for the reference.
@@ -128,7 +197,8 @@ pub struct Ranking {
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct Warning {
-    /// `unpaired_bands` or `bands_not_in_every_measurement`.
+    /// `unpaired_bands`, `bands_not_in_every_measurement`, `force_density_outlier`,
+    /// `distance_mismatch`, `below_noise_floor`, `partial_impact_bands`.
     pub code: String,
     /// JSON pointer into the request.
     pub pointer: String,

@@ -33,7 +33,11 @@ pub enum ImpactError {
     #[error("position {position_m} m is not a finite number")]
     NonFinitePosition { index: usize, position_m: f64 },
     #[error("position {position_m} m is given twice (first at index {first})")]
-    DuplicatePosition { index: usize, first: usize, position_m: f64 },
+    DuplicatePosition {
+        index: usize,
+        first: usize,
+        position_m: f64,
+    },
     #[error("no band is common to all impacts")]
     NoCommonBand,
 }
@@ -45,8 +49,16 @@ fn trapezoidal_weights(positions: &[f64]) -> Vec<f64> {
     order.sort_by(|&a, &b| positions[a].total_cmp(&positions[b]));
     let mut weights = vec![0.0; positions.len()];
     for (rank, &index) in order.iter().enumerate() {
-        let left = if rank == 0 { positions[index] } else { positions[order[rank - 1]] };
-        let right = if rank + 1 == order.len() { positions[index] } else { positions[order[rank + 1]] };
+        let left = if rank == 0 {
+            positions[index]
+        } else {
+            positions[order[rank - 1]]
+        };
+        let right = if rank + 1 == order.len() {
+            positions[index]
+        } else {
+            positions[order[rank + 1]]
+        };
         weights[index] = 0.5 * (right - left);
     }
     weights
@@ -56,9 +68,19 @@ pub fn line_from_impacts(impacts: &[Impact]) -> Result<LineFromImpacts, Vec<Impa
     let mut errors = Vec::new();
     for (index, impact) in impacts.iter().enumerate() {
         if !impact.position_m.is_finite() {
-            errors.push(ImpactError::NonFinitePosition { index, position_m: impact.position_m });
-        } else if let Some(first) = impacts[..index].iter().position(|other| other.position_m == impact.position_m) {
-            errors.push(ImpactError::DuplicatePosition { index, first, position_m: impact.position_m });
+            errors.push(ImpactError::NonFinitePosition {
+                index,
+                position_m: impact.position_m,
+            });
+        } else if let Some(first) = impacts[..index]
+            .iter()
+            .position(|other| other.position_m == impact.position_m)
+        {
+            errors.push(ImpactError::DuplicatePosition {
+                index,
+                first,
+                position_m: impact.position_m,
+            });
         }
     }
     if impacts.len() < 2 {
@@ -75,20 +97,34 @@ pub fn line_from_impacts(impacts: &[Impact]) -> Result<LineFromImpacts, Vec<Impa
             occurrences[band.position()] += 1;
         }
     }
-    let common: Vec<Band> = Band::all().filter(|b| occurrences[b.position()] == impacts.len()).collect();
-    let partial_bands = Band::all().filter(|b| (1..impacts.len()).contains(&occurrences[b.position()])).collect();
+    let common: Vec<Band> = Band::all()
+        .filter(|b| occurrences[b.position()] == impacts.len())
+        .collect();
+    let partial_bands = Band::all()
+        .filter(|b| (1..impacts.len()).contains(&occurrences[b.position()]))
+        .collect();
     if common.is_empty() {
         return Err(vec![ImpactError::NoCommonBand]);
     }
     let line = BandSpectrum::from_canonical(common.into_iter().map(|band| {
         // 10·lg(w·10^(TM/10)) = TM + 10·lg w: summed in log form, safe for any level.
         let terms = impacts.iter().zip(&weights_m).map(move |(impact, &w)| {
-            impact.point_transfer_mobility.get(band).expect("common band") + 10.0 * w.log10()
+            impact
+                .point_transfer_mobility
+                .get(band)
+                .expect("common band")
+                + 10.0 * w.log10()
         });
         (band, energetic_sum(terms).expect("two or more impacts"))
     }));
-    let line_length_m = positions.iter().copied().fold(f64::MIN, f64::max) - positions.iter().copied().fold(f64::MAX, f64::min);
-    Ok(LineFromImpacts { line_transfer_mobility: line, line_length_m, weights_m, partial_bands })
+    let line_length_m = positions.iter().copied().fold(f64::MIN, f64::max)
+        - positions.iter().copied().fold(f64::MAX, f64::min);
+    Ok(LineFromImpacts {
+        line_transfer_mobility: line,
+        line_length_m,
+        weights_m,
+        partial_bands,
+    })
 }
 
 #[cfg(test)]
@@ -99,17 +135,28 @@ mod tests {
         Impact {
             position_m,
             point_transfer_mobility: BandSpectrum::from_canonical(
-                levels.iter().map(|&(hz, l)| (Band::from_frequency(hz).unwrap(), l)),
+                levels
+                    .iter()
+                    .map(|&(hz, l)| (Band::from_frequency(hz).unwrap(), l)),
             ),
         }
     }
 
     #[test]
     fn trapezoidal_weights_follow_uneven_spacing_in_any_order() {
-        assert_eq!(trapezoidal_weights(&[0.0, 10.0, 30.0]), vec![5.0, 15.0, 10.0]);
-        assert_eq!(trapezoidal_weights(&[30.0, 0.0, 10.0]), vec![10.0, 5.0, 15.0]);
+        assert_eq!(
+            trapezoidal_weights(&[0.0, 10.0, 30.0]),
+            vec![5.0, 15.0, 10.0]
+        );
+        assert_eq!(
+            trapezoidal_weights(&[30.0, 0.0, 10.0]),
+            vec![10.0, 5.0, 15.0]
+        );
         let w = trapezoidal_weights(&[-12.0, -4.0, 0.0, 5.0, 13.0]);
-        assert!((w.iter().sum::<f64>() - 25.0).abs() < 1e-12, "weights sum to the line length");
+        assert!(
+            (w.iter().sum::<f64>() - 25.0).abs() < 1e-12,
+            "weights sum to the line length"
+        );
     }
 
     // An FTA-style worked example by hand: five impacts at −20, −10, 0, 10, 20 m with TM_P
@@ -125,7 +172,10 @@ mod tests {
             .map(|(&x, l)| impact(x, &[(10.0, l)]))
             .collect();
         let line = line_from_impacts(&impacts).unwrap();
-        let tm_l = line.line_transfer_mobility.get(Band::from_frequency(10.0).unwrap()).unwrap();
+        let tm_l = line
+            .line_transfer_mobility
+            .get(Band::from_frequency(10.0).unwrap())
+            .unwrap();
         assert!((tm_l - -77.6134).abs() < 1e-4, "{tm_l}");
         assert_eq!(line.line_length_m, 40.0);
         assert_eq!(line.weights_m, vec![5.0, 10.0, 10.0, 10.0, 5.0]);
@@ -134,7 +184,10 @@ mod tests {
     // Equal TM_P everywhere: TM_L = TM_P + 10·lg(line length).
     #[test]
     fn uniform_mobility_adds_ten_lg_of_the_length() {
-        let impacts: Vec<Impact> = [0.0, 3.0, 10.0, 12.0].iter().map(|&x| impact(x, &[(31.5, -110.0)])).collect();
+        let impacts: Vec<Impact> = [0.0, 3.0, 10.0, 12.0]
+            .iter()
+            .map(|&x| impact(x, &[(31.5, -110.0)]))
+            .collect();
         let line = line_from_impacts(&impacts).unwrap();
         let tm_l = line.line_transfer_mobility.iter().next().unwrap().1;
         assert!((tm_l - (-110.0 + 10.0 * 12f64.log10())).abs() < 1e-12);
@@ -142,18 +195,37 @@ mod tests {
 
     #[test]
     fn bad_impact_sets_are_refused() {
-        assert_eq!(line_from_impacts(&[impact(0.0, &[(10.0, -90.0)])]), Err(vec![ImpactError::TooFewImpacts]));
+        assert_eq!(
+            line_from_impacts(&[impact(0.0, &[(10.0, -90.0)])]),
+            Err(vec![ImpactError::TooFewImpacts])
+        );
         let duplicate = [impact(0.0, &[(10.0, -90.0)]), impact(0.0, &[(10.0, -91.0)])];
-        assert!(matches!(line_from_impacts(&duplicate).unwrap_err()[0], ImpactError::DuplicatePosition { index: 1, first: 0, .. }));
+        assert!(matches!(
+            line_from_impacts(&duplicate).unwrap_err()[0],
+            ImpactError::DuplicatePosition {
+                index: 1,
+                first: 0,
+                ..
+            }
+        ));
         let disjoint = [impact(0.0, &[(10.0, -90.0)]), impact(5.0, &[(12.5, -91.0)])];
-        assert_eq!(line_from_impacts(&disjoint), Err(vec![ImpactError::NoCommonBand]));
+        assert_eq!(
+            line_from_impacts(&disjoint),
+            Err(vec![ImpactError::NoCommonBand])
+        );
     }
 
     #[test]
     fn bands_some_impacts_lack_are_left_out_and_named() {
-        let impacts = [impact(0.0, &[(10.0, -90.0), (12.5, -91.0)]), impact(5.0, &[(10.0, -90.0)])];
+        let impacts = [
+            impact(0.0, &[(10.0, -90.0), (12.5, -91.0)]),
+            impact(5.0, &[(10.0, -90.0)]),
+        ];
         let line = line_from_impacts(&impacts).unwrap();
         assert_eq!(line.line_transfer_mobility.len(), 1);
-        assert_eq!(line.partial_bands, vec![Band::from_frequency(12.5).unwrap()]);
+        assert_eq!(
+            line.partial_bands,
+            vec![Band::from_frequency(12.5).unwrap()]
+        );
     }
 }

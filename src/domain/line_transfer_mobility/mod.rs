@@ -7,5 +7,6 @@ pub mod regression;
 
 pub use from_impacts::{Impact, ImpactError, LineFromImpacts, line_from_impacts};
 pub use regression::{
-    BandFit, RegressionError, RegressionLine, RegressionPoint, RegressionRequest, line_from_regression,
+    BandFit, RegressionError, RegressionLine, RegressionPoint, RegressionRequest,
+    line_from_regression,
 };

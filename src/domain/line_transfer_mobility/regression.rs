@@ -61,8 +61,15 @@ impl RegressionLine {
 pub enum RegressionError {
     #[error("degree must be 1 or 2, got {0}")]
     Degree(usize),
-    #[error("a fit of degree {degree} needs at least {needed} points at {distinct} or more distinct distances; {given} given")]
-    TooFewPoints { degree: usize, needed: usize, distinct: usize, given: usize },
+    #[error(
+        "a fit of degree {degree} needs at least {needed} points at {distinct} or more distinct distances; {given} given"
+    )]
+    TooFewPoints {
+        degree: usize,
+        needed: usize,
+        distinct: usize,
+        given: usize,
+    },
     #[error("distance {distance_m} m is not a finite positive number")]
     Distance { index: usize, distance_m: f64 },
     #[error("{name} must be a finite positive number of metres, got {value}")]
@@ -96,20 +103,28 @@ fn evaluate(coefficients: &[f64], r: f64) -> f64 {
     coefficients.iter().rev().fold(0.0, |acc, c| acc * x + c)
 }
 
-pub fn line_from_regression(request: &RegressionRequest) -> Result<RegressionLine, Vec<RegressionError>> {
+pub fn line_from_regression(
+    request: &RegressionRequest,
+) -> Result<RegressionLine, Vec<RegressionError>> {
     let mut errors = Vec::new();
     let degree = request.degree;
     if !(1..=2).contains(&degree) {
         errors.push(RegressionError::Degree(degree));
     }
-    for (name, value) in [("line_length_m", request.line_length_m), ("receiver_distance_m", request.receiver_distance_m)] {
+    for (name, value) in [
+        ("line_length_m", request.line_length_m),
+        ("receiver_distance_m", request.receiver_distance_m),
+    ] {
         if !(value.is_finite() && value > 0.0) {
             errors.push(RegressionError::Length { name, value });
         }
     }
     for (index, point) in request.points.iter().enumerate() {
         if !(point.distance_m.is_finite() && point.distance_m > 0.0) {
-            errors.push(RegressionError::Distance { index, distance_m: point.distance_m });
+            errors.push(RegressionError::Distance {
+                index,
+                distance_m: point.distance_m,
+            });
         }
     }
     // Residual spread needs one point more than coefficients; the fit needs p distinct distances.
@@ -119,7 +134,12 @@ pub fn line_from_regression(request: &RegressionRequest) -> Result<RegressionLin
         distances.sort_by(f64::total_cmp);
         distances.dedup();
         if request.points.len() < needed || distances.len() < distinct {
-            errors.push(RegressionError::TooFewPoints { degree, needed, distinct, given: request.points.len() });
+            errors.push(RegressionError::TooFewPoints {
+                degree,
+                needed,
+                distinct,
+                given: request.points.len(),
+            });
         }
     }
     if !errors.is_empty() {
@@ -138,23 +158,36 @@ pub fn line_from_regression(request: &RegressionRequest) -> Result<RegressionLin
         let (xs, ys): (Vec<f64>, Vec<f64>) = request
             .points
             .iter()
-            .filter_map(|p| p.point_transfer_mobility.get(band).map(|tm| (p.distance_m.log10(), tm)))
+            .filter_map(|p| {
+                p.point_transfer_mobility
+                    .get(band)
+                    .map(|tm| (p.distance_m.log10(), tm))
+            })
             .unzip();
         if xs.is_empty() {
             continue;
         }
-        let fitted = (xs.len() >= needed).then(|| fit(&xs, &ys, degree)).flatten();
+        let fitted = (xs.len() >= needed)
+            .then(|| fit(&xs, &ys, degree))
+            .flatten();
         let Some((coefficients, residual_std_db)) = fitted else {
             dropped.push((band, xs.len()));
             continue;
         };
-        let power = 2.0 * rule.integrate(|x| 10f64.powf(evaluate(&coefficients, (d * d + x * x).sqrt()) / 10.0));
+        let power = 2.0
+            * rule
+                .integrate(|x| 10f64.powf(evaluate(&coefficients, (d * d + x * x).sqrt()) / 10.0));
         let level = 10.0 * power.log10();
         if !level.is_finite() {
             return Err(vec![RegressionError::NonFinite(band)]);
         }
         levels.push((band, level));
-        fits.push(BandFit { band, coefficients_db: coefficients, residual_std_db, points: xs.len() });
+        fits.push(BandFit {
+            band,
+            coefficients_db: coefficients,
+            residual_std_db,
+            points: xs.len(),
+        });
     }
     if fits.is_empty() {
         return Err(vec![RegressionError::NoBandFits(degree)]);
@@ -164,7 +197,10 @@ pub fn line_from_regression(request: &RegressionRequest) -> Result<RegressionLin
         line_transfer_mobility: BandSpectrum::from_canonical(levels),
         fits,
         dropped,
-        measured_range_m: [measured.clone().fold(f64::MAX, f64::min), measured.fold(f64::MIN, f64::max)],
+        measured_range_m: [
+            measured.clone().fold(f64::MAX, f64::min),
+            measured.fold(f64::MIN, f64::max),
+        ],
         integrated_range_m: [d, (d * d + half * half).sqrt()],
     })
 }
@@ -176,7 +212,10 @@ mod tests {
     fn point(distance_m: f64, level: f64) -> RegressionPoint {
         RegressionPoint {
             distance_m,
-            point_transfer_mobility: BandSpectrum::from_canonical([(Band::from_frequency(10.0).unwrap(), level)]),
+            point_transfer_mobility: BandSpectrum::from_canonical([(
+                Band::from_frequency(10.0).unwrap(),
+                level,
+            )]),
         }
     }
 
@@ -185,15 +224,30 @@ mod tests {
     // an infinite-ish line is 1e-8·π/d, so TM_L = 10·lg(1e-8·(2/d)·atan(L/2d)).
     #[test]
     fn exact_power_law_is_recovered_and_integrated() {
-        let points: Vec<RegressionPoint> = [4.0, 8.0, 16.0, 32.0, 64.0].iter().map(|&r: &f64| point(r, -80.0 - 20.0 * r.log10())).collect();
+        let points: Vec<RegressionPoint> = [4.0, 8.0, 16.0, 32.0, 64.0]
+            .iter()
+            .map(|&r: &f64| point(r, -80.0 - 20.0 * r.log10()))
+            .collect();
         for degree in [1, 2] {
-            let line = line_from_regression(&RegressionRequest { points: points.clone(), degree, line_length_m: 100.0, receiver_distance_m: 16.0 }).unwrap();
+            let line = line_from_regression(&RegressionRequest {
+                points: points.clone(),
+                degree,
+                line_length_m: 100.0,
+                receiver_distance_m: 16.0,
+            })
+            .unwrap();
             let fit = &line.fits[0];
-            assert!((fit.coefficients_db[0] + 80.0).abs() < 1e-9 && (fit.coefficients_db[1] + 20.0).abs() < 1e-9);
+            assert!(
+                (fit.coefficients_db[0] + 80.0).abs() < 1e-9
+                    && (fit.coefficients_db[1] + 20.0).abs() < 1e-9
+            );
             assert!(fit.residual_std_db < 1e-9);
             let expected = 10.0 * (1e-8 * 2.0 / 16.0 * (50.0f64 / 16.0).atan()).log10();
             let tm_l = line.line_transfer_mobility.iter().next().unwrap().1;
-            assert!((tm_l - expected).abs() < 1e-6, "degree {degree}: {tm_l} vs {expected}");
+            assert!(
+                (tm_l - expected).abs() < 1e-6,
+                "degree {degree}: {tm_l} vs {expected}"
+            );
             assert!(!line.extrapolates());
         }
     }
@@ -203,8 +257,19 @@ mod tests {
     // −0.7, 0.4; Σ² = 0.7; s = √(0.7/2) = 0.5916.
     #[test]
     fn residual_spread_matches_a_hand_computation() {
-        let points = vec![point(1.0, 0.0), point(10.0, 1.0), point(100.0, 1.0), point(1000.0, 3.0)];
-        let line = line_from_regression(&RegressionRequest { points, degree: 1, line_length_m: 10.0, receiver_distance_m: 10.0 }).unwrap();
+        let points = vec![
+            point(1.0, 0.0),
+            point(10.0, 1.0),
+            point(100.0, 1.0),
+            point(1000.0, 3.0),
+        ];
+        let line = line_from_regression(&RegressionRequest {
+            points,
+            degree: 1,
+            line_length_m: 10.0,
+            receiver_distance_m: 10.0,
+        })
+        .unwrap();
         let fit = &line.fits[0];
         assert!((fit.coefficients_db[0] + 0.1).abs() < 1e-9);
         assert!((fit.coefficients_db[1] - 0.9).abs() < 1e-9);
@@ -215,18 +280,38 @@ mod tests {
     #[test]
     fn too_few_points_for_the_degree_are_refused() {
         let three = vec![point(4.0, -90.0), point(8.0, -95.0), point(16.0, -100.0)];
-        let request = |points: Vec<RegressionPoint>, degree| RegressionRequest { points, degree, line_length_m: 50.0, receiver_distance_m: 16.0 };
+        let request = |points: Vec<RegressionPoint>, degree| RegressionRequest {
+            points,
+            degree,
+            line_length_m: 50.0,
+            receiver_distance_m: 16.0,
+        };
         assert!(line_from_regression(&request(three.clone(), 1)).is_ok());
-        assert!(matches!(line_from_regression(&request(three, 2)).unwrap_err()[0], RegressionError::TooFewPoints { needed: 4, .. }));
+        assert!(matches!(
+            line_from_regression(&request(three, 2)).unwrap_err()[0],
+            RegressionError::TooFewPoints { needed: 4, .. }
+        ));
         let same_distance = vec![point(8.0, -90.0), point(8.0, -91.0), point(8.0, -92.0)];
-        assert!(matches!(line_from_regression(&request(same_distance, 1)).unwrap_err()[0], RegressionError::TooFewPoints { .. }));
-        assert!(matches!(line_from_regression(&request(vec![point(-1.0, 0.0)], 3)).unwrap_err()[..], [RegressionError::Degree(3), RegressionError::Distance { .. }]));
+        assert!(matches!(
+            line_from_regression(&request(same_distance, 1)).unwrap_err()[0],
+            RegressionError::TooFewPoints { .. }
+        ));
+        assert!(matches!(
+            line_from_regression(&request(vec![point(-1.0, 0.0)], 3)).unwrap_err()[..],
+            [RegressionError::Degree(3), RegressionError::Distance { .. }]
+        ));
     }
 
     #[test]
     fn integrating_beyond_the_measured_distances_is_flagged() {
         let points = vec![point(8.0, -90.0), point(16.0, -96.0), point(24.0, -99.0)];
-        let line = line_from_regression(&RegressionRequest { points, degree: 1, line_length_m: 100.0, receiver_distance_m: 16.0 }).unwrap();
+        let line = line_from_regression(&RegressionRequest {
+            points,
+            degree: 1,
+            line_length_m: 100.0,
+            receiver_distance_m: 16.0,
+        })
+        .unwrap();
         assert!(line.extrapolates());
         assert!((line.integrated_range_m[1] - (16.0f64 * 16.0 + 2500.0).sqrt()).abs() < 1e-12);
     }

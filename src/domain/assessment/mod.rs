@@ -9,11 +9,38 @@ use super::profile::WeightingSet;
 use super::reference::{ForceDensity, LineTransferMobility, Velocity};
 use super::spectrum::BandSpectrum;
 
+pub mod checks;
+pub mod uncertainty;
+
+pub use uncertainty::{Confidence, VehicleUncertainty};
+
 /// One passage measured at one receiver: velocity level and line transfer mobility there.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measurement {
     pub velocity: BandSpectrum<Velocity>,
     pub transfer_mobility: BandSpectrum<LineTransferMobility>,
+    /// Receiver distance of the velocity measurement, if given.
+    pub velocity_distance_m: Option<f64>,
+    /// Receiver distance of the transfer mobility, if given.
+    pub transfer_mobility_distance_m: Option<f64>,
+    /// Level below which the transfer mobility is not trusted, if given.
+    pub transfer_mobility_noise_floor: Option<BandSpectrum<LineTransferMobility>>,
+}
+
+impl Measurement {
+    /// A measurement without distances or noise floor.
+    pub fn new(
+        velocity: BandSpectrum<Velocity>,
+        transfer_mobility: BandSpectrum<LineTransferMobility>,
+    ) -> Self {
+        Self {
+            velocity,
+            transfer_mobility,
+            velocity_distance_m: None,
+            transfer_mobility_distance_m: None,
+            transfer_mobility_noise_floor: None,
+        }
+    }
 }
 
 /// Where a vehicle's force density comes from.
@@ -64,6 +91,26 @@ pub enum Warning {
     },
     /// Bands some but not all measurements of the vehicle have: left out of its mean.
     BandsNotInEveryMeasurement { bands: Vec<Band> },
+    /// A measurement's force density in a band lies more than three standard deviations from the
+    /// mean of the vehicle's other measurements there.
+    ForceDensityOutlier {
+        measurement: usize,
+        band: Band,
+        level_db: f64,
+        others_mean_db: f64,
+        others_std_db: f64,
+    },
+    /// The velocity level and the transfer mobility were measured at different distances.
+    DistanceMismatch {
+        measurement: usize,
+        velocity_distance_m: f64,
+        transfer_mobility_distance_m: f64,
+    },
+    /// Bands where the transfer mobility is below the noise floor the caller gave.
+    BelowNoiseFloor {
+        measurement: usize,
+        bands: Vec<Band>,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -75,6 +122,8 @@ pub struct VehicleResult {
     pub class: PerIndicator<Class>,
     pub rank: PerIndicator<usize>,
     pub warnings: Vec<Warning>,
+    /// Statistics over the vehicle's measurements (see [`uncertainty`]).
+    pub uncertainty: VehicleUncertainty,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -86,6 +135,9 @@ pub struct AssessmentResult {
     pub bands_used: PerIndicator<Vec<Band>>,
     /// Bands of the weighting's range left out under the `common` policy.
     pub bands_left_out: PerIndicator<Vec<Band>>,
+    /// For each vehicle in `ranking` but the last, whether it is distinguishable from the next
+    /// one: the 95 % interval of their difference excludes 0 (`None`: no interval).
+    pub distinguishable_from_next: PerIndicator<Vec<Option<bool>>>,
 }
 
 /// Why an assessment cannot be computed.
@@ -122,7 +174,7 @@ pub enum NonFinite {
 
 impl Assessment<'_> {
     pub fn evaluate(&self) -> Result<AssessmentResult, AssessmentError> {
-        let (force_densities, warnings) = self.force_densities()?;
+        let (force_densities, per_measurement, mut warnings) = self.force_densities()?;
         let bands_used = self.bands_to_sum(&force_densities)?;
         let ranges = PerIndicator {
             vibration: self.weighting.vibration.bands().collect::<Vec<_>>(),
@@ -183,27 +235,52 @@ impl Assessment<'_> {
             rank_ascending(&values)
         });
 
+        let uncertainties = uncertainty::vehicle_uncertainties(
+            &force_densities,
+            &per_measurement,
+            &tvi,
+            self.weighting,
+            &bands_used,
+            self.reference_vehicle,
+            &self.thresholds,
+        );
+        let distinguishable_from_next = ranked.map(|indicator, (_, order)| {
+            uncertainty::distinguishable_neighbours(&uncertainties, order, indicator)
+        });
+        for (vehicle, warnings) in warnings.iter_mut().enumerate() {
+            if let ForceDensitySource::Measurements(measurements) = &self.vehicles[vehicle].source {
+                warnings.extend(checks::measurement_checks(
+                    measurements,
+                    &per_measurement[vehicle],
+                ));
+            }
+        }
+
         let vehicles = force_densities
             .into_iter()
             .zip(warnings)
+            .zip(uncertainties)
             .enumerate()
-            .map(|(index, (force_density, warnings))| VehicleResult {
-                force_density,
-                tvi_db: tvi[index].clone(),
-                delta_tvi_db: delta[index].clone(),
-                class: PerIndicator::from_fn(|indicator| {
-                    if index == self.reference_vehicle {
-                        Class::Reference
-                    } else {
-                        classify(
-                            *delta[index].get(indicator),
-                            *self.thresholds.get(indicator),
-                        )
-                    }
-                }),
-                rank: ranked.map(|_, (ranks, _)| ranks[index]),
-                warnings,
-            })
+            .map(
+                |(index, ((force_density, warnings), uncertainty))| VehicleResult {
+                    force_density,
+                    tvi_db: tvi[index].clone(),
+                    delta_tvi_db: delta[index].clone(),
+                    class: PerIndicator::from_fn(|indicator| {
+                        if index == self.reference_vehicle {
+                            Class::Reference
+                        } else {
+                            classify(
+                                *delta[index].get(indicator),
+                                *self.thresholds.get(indicator),
+                            )
+                        }
+                    }),
+                    rank: ranked.map(|_, (ranks, _)| ranks[index]),
+                    warnings,
+                    uncertainty,
+                },
+            )
             .collect();
 
         Ok(AssessmentResult {
@@ -211,19 +288,30 @@ impl Assessment<'_> {
             ranking: ranked.map(|_, (_, order)| order.clone()),
             bands_used,
             bands_left_out,
+            distinguishable_from_next,
         })
     }
 
-    /// Each vehicle's force density (method §4), with the warnings its measurements raise.
+    /// Each vehicle's force density (method §4), the force densities of its measurements (none
+    /// for a given force density), and the warnings its measurements raise.
     #[allow(clippy::type_complexity)]
     fn force_densities(
         &self,
-    ) -> Result<(Vec<BandSpectrum<ForceDensity>>, Vec<Vec<Warning>>), AssessmentError> {
+    ) -> Result<
+        (
+            Vec<BandSpectrum<ForceDensity>>,
+            Vec<Vec<BandSpectrum<ForceDensity>>>,
+            Vec<Vec<Warning>>,
+        ),
+        AssessmentError,
+    > {
         let mut spectra = Vec::with_capacity(self.vehicles.len());
+        let mut all_measured = Vec::with_capacity(self.vehicles.len());
         let mut all_warnings = Vec::with_capacity(self.vehicles.len());
         let mut non_finite = Vec::new();
         for (vehicle_index, vehicle) in self.vehicles.iter().enumerate() {
             let mut warnings = Vec::new();
+            let mut measured_spectra = Vec::new();
             let spectrum = match &vehicle.source {
                 ForceDensitySource::Given(spectrum) => spectrum.clone(),
                 ForceDensitySource::Measurements(measurements) => {
@@ -254,6 +342,7 @@ impl Assessment<'_> {
                         per_measurement.push(measured.force_density);
                     }
                     let (mean, partial) = mean_force_density(&per_measurement, self.mean);
+                    measured_spectra = per_measurement;
                     if !partial.is_empty() {
                         warnings.push(Warning::BandsNotInEveryMeasurement { bands: partial });
                     }
@@ -268,6 +357,7 @@ impl Assessment<'_> {
                 }
             };
             spectra.push(spectrum);
+            all_measured.push(measured_spectra);
             all_warnings.push(warnings);
         }
         if !non_finite.is_empty() {
@@ -289,7 +379,7 @@ impl Assessment<'_> {
             });
             return Err(AssessmentError::NonFinite(non_finite));
         }
-        Ok((spectra, all_warnings))
+        Ok((spectra, all_measured, all_warnings))
     }
 
     /// The bands each indicator is summed over, by the band policy (method §5).
@@ -467,10 +557,10 @@ mod tests {
     fn overflowing_force_density_is_reported_not_returned() {
         let w = weighting(1);
         let band = Band::from_index(0).unwrap();
-        let measurement = Measurement {
-            velocity: BandSpectrum::from_canonical([(band, 1e308)]),
-            transfer_mobility: BandSpectrum::from_canonical([(band, -1e308)]),
-        };
+        let measurement = Measurement::new(
+            BandSpectrum::from_canonical([(band, 1e308)]),
+            BandSpectrum::from_canonical([(band, -1e308)]),
+        );
         let vehicle = Vehicle {
             source: ForceDensitySource::Measurements(vec![measurement]),
         };

@@ -58,6 +58,13 @@ pub fn confidence(interval: [f64; 2], threshold: Threshold) -> Confidence {
     }
 }
 
+/// What the measurements of one vehicle show, before comparing with the reference.
+struct Observed {
+    force_density: Vec<(Band, Summary)>,
+    measurement_tvi_db: Vec<PerIndicator<f64>>,
+    tvi: PerIndicator<Summary>,
+}
+
 #[allow(clippy::too_many_arguments)]
 pub fn vehicle_uncertainties(
     force_densities: &[BandSpectrum<ForceDensity>],
@@ -68,11 +75,7 @@ pub fn vehicle_uncertainties(
     reference: usize,
     thresholds: &PerIndicator<Threshold>,
 ) -> Vec<VehicleUncertainty> {
-    let partial: Vec<(
-        Vec<(Band, Summary)>,
-        Vec<PerIndicator<f64>>,
-        PerIndicator<Summary>,
-    )> = force_densities
+    let partial: Vec<Observed> = force_densities
         .iter()
         .zip(per_measurement)
         .zip(tvi)
@@ -109,38 +112,51 @@ pub fn vehicle_uncertainties(
                 };
                 summarise(&values).expect("at least one value")
             });
-            (band_stats, measurement_tvi, summary)
+            Observed {
+                force_density: band_stats,
+                measurement_tvi_db: measurement_tvi,
+                tvi: summary,
+            }
         })
         .collect();
 
-    let reference_summary = partial[reference].2.clone();
+    let reference_summary = partial[reference].tvi.clone();
     partial
         .into_iter()
         .enumerate()
-        .map(|(index, (force_density, measurement_tvi_db, tvi))| {
-            let delta_ci95_db = PerIndicator::from_fn(|indicator| {
-                (index != reference).then(|| {
-                    welch_interval(
-                        tvi.get(indicator),
-                        reference_summary.get(indicator),
-                        CONFIDENCE_LEVEL,
-                    )
-                })
-            });
-            let confidence =
-                PerIndicator::from_fn(|indicator| match delta_ci95_db.get(indicator) {
-                    None => Confidence::Reference,
-                    Some(Ok(interval)) => confidence(*interval, *thresholds.get(indicator)),
-                    Some(Err(_)) => Confidence::Undetermined,
+        .map(
+            |(
+                index,
+                Observed {
+                    force_density,
+                    measurement_tvi_db,
+                    tvi,
+                },
+            )| {
+                let delta_ci95_db = PerIndicator::from_fn(|indicator| {
+                    (index != reference).then(|| {
+                        welch_interval(
+                            tvi.get(indicator),
+                            reference_summary.get(indicator),
+                            CONFIDENCE_LEVEL,
+                        )
+                    })
                 });
-            VehicleUncertainty {
-                force_density,
-                measurement_tvi_db,
-                tvi,
-                delta_ci95_db,
-                confidence,
-            }
-        })
+                let confidence =
+                    PerIndicator::from_fn(|indicator| match delta_ci95_db.get(indicator) {
+                        None => Confidence::Reference,
+                        Some(Ok(interval)) => confidence(*interval, *thresholds.get(indicator)),
+                        Some(Err(_)) => Confidence::Undetermined,
+                    });
+                VehicleUncertainty {
+                    force_density,
+                    measurement_tvi_db,
+                    tvi,
+                    delta_ci95_db,
+                    confidence,
+                }
+            },
+        )
         .collect()
 }
 

@@ -7,3 +7,17 @@ pub const TVI_REQUEST_JSON: &str = include_str!("../../examples/tvi-request.json
 pub fn tvi_request() -> serde_json::Value {
     serde_json::from_str(TVI_REQUEST_JSON).expect("the example request is valid JSON")
 }
+
+/// `examples/line-impacts.json`: nine impacts at uneven positions along the track, receiver at 16 m.
+pub const LINE_IMPACTS_JSON: &str = include_str!("../../examples/line-impacts.json");
+
+/// `examples/line-regression.json`: TM_P at seven distances, degree-2 fit, 100 m line at 16 m.
+pub const LINE_REGRESSION_JSON: &str = include_str!("../../examples/line-regression.json");
+
+pub fn line_impacts_request() -> serde_json::Value {
+    serde_json::from_str(LINE_IMPACTS_JSON).expect("the example is valid JSON")
+}
+
+pub fn line_regression_request() -> serde_json::Value {
+    serde_json::from_str(LINE_REGRESSION_JSON).expect("the example is valid JSON")
+}

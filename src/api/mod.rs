@@ -3,9 +3,11 @@
 pub mod dto;
 pub mod examples;
 pub mod json_body;
+pub mod line_mobility;
 pub mod openapi;
 pub mod parse;
 pub mod problem;
 pub mod render;
 pub mod routes;
+pub mod third_octave;
 pub mod tvi;

@@ -22,6 +22,8 @@ JSON pointers into the request and what is wrong at each.",
     ),
     tags(
         (name = "tvi", description = "Force densities, indicators, classes and rankings"),
+        (name = "transfer mobility", description = "Line-source transfer mobilities from hammer impacts"),
+        (name = "spectra", description = "Narrowband data to one-third-octave bands"),
         (name = "profiles", description = "Weighting profiles: nominal track, soil, distance and building"),
         (name = "operations", description = "Health and problem types"),
     )
@@ -32,6 +34,8 @@ struct ApiDoc;
 pub fn api_router() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .merge(routes::tvi::router())
+        .merge(routes::transfer_mobility::router())
+        .merge(routes::spectra::router())
         .merge(routes::profiles::router())
         .merge(routes::health::router())
 }

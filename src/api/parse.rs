@@ -13,7 +13,7 @@ use crate::domain::line_transfer_mobility::{
 };
 use crate::domain::profile::{ProfileCatalog, WeightingProfile, WeightingSet};
 use crate::domain::reference::{
-    ForceDensity, LineTransferMobility, PointTransferMobility, Quantity, Velocity,
+    ForceDensity, LineTransferMobility, PointTransferMobility, Quantity, Reference, Velocity,
 };
 use crate::domain::spectrum::{BandSpectrum, SpectrumError};
 
@@ -77,6 +77,33 @@ impl Parser {
         }
     }
 
+    /// The reference a label names for quantity `Q` (its canonical one when absent).
+    pub fn reference<Q: Quantity>(
+        &mut self,
+        label: Option<&str>,
+        pointer: &str,
+    ) -> Option<Reference> {
+        let Some(label) = label else {
+            return Some(Q::canonical_reference());
+        };
+        let parsed = Q::parse_reference(label);
+        if parsed.is_none() {
+            let accepted: Vec<String> = Q::references()
+                .iter()
+                .map(|r| format!("\"{}\"", r.label))
+                .collect();
+            self.error(
+                pointer,
+                format!(
+                    "unknown reference \"{label}\" for a {}; accepted: {}",
+                    Q::NAME,
+                    accepted.join(", ")
+                ),
+            );
+        }
+        parsed
+    }
+
     /// A spectrum of quantity `Q` at `pointer`.
     pub fn spectrum<Q: Quantity>(
         &mut self,
@@ -84,27 +111,10 @@ impl Parser {
         pointer: &str,
     ) -> Option<BandSpectrum<Q>> {
         let errors_before = self.errors.len();
-        let reference = match spectrum.reference.as_deref() {
-            None => Some(Q::canonical_reference()),
-            Some(label) => {
-                let parsed = Q::parse_reference(label);
-                if parsed.is_none() {
-                    let accepted: Vec<String> = Q::references()
-                        .iter()
-                        .map(|r| format!("\"{}\"", r.label))
-                        .collect();
-                    self.error(
-                        format!("{pointer}/reference"),
-                        format!(
-                            "unknown reference \"{label}\" for a {}; accepted: {}",
-                            Q::NAME,
-                            accepted.join(", ")
-                        ),
-                    );
-                }
-                parsed
-            }
-        };
+        let reference = self.reference::<Q>(
+            spectrum.reference.as_deref(),
+            &format!("{pointer}/reference"),
+        );
         if spectrum.frequencies_hz.is_empty() {
             self.error(
                 format!("{pointer}/frequencies_hz"),

@@ -8,7 +8,7 @@ use crate::domain::bands::Band;
 use crate::domain::classification::Class;
 use crate::domain::indicator::Indicator;
 use crate::domain::profile::WeightingProfile;
-use crate::domain::reference::Quantity;
+use crate::domain::reference::{Quantity, Reference};
 use crate::domain::spectrum::BandSpectrum;
 
 use super::dto::spectrum::Spectrum;
@@ -23,11 +23,19 @@ pub fn nominal_hz(bands: &[Band]) -> Vec<f64> {
 
 /// A spectrum re the canonical reference of its quantity, bands by nominal label.
 pub fn spectrum<Q: Quantity>(spectrum: &BandSpectrum<Q>) -> Spectrum {
-    let (frequencies_hz, levels_db) = spectrum.iter().map(|(b, l)| (b.nominal_hz(), l)).unzip();
+    spectrum_re(spectrum, Q::canonical_reference())
+}
+
+/// A spectrum re `reference`, bands by nominal label.
+pub fn spectrum_re<Q: Quantity>(spectrum: &BandSpectrum<Q>, reference: Reference) -> Spectrum {
+    let (frequencies_hz, levels_db) = spectrum
+        .levels_re(reference)
+        .map(|(b, l)| (b.nominal_hz(), l))
+        .unzip();
     Spectrum {
         frequencies_hz,
         levels_db,
-        reference: Some(Q::canonical_reference().label.to_string()),
+        reference: Some(reference.label.to_string()),
     }
 }
 

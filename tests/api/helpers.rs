@@ -83,6 +83,12 @@ pub fn vehicle(id: &str, level_db: f64) -> Value {
     json!({"id": id, "force_density": flat(level_db, 25)})
 }
 
+/// `examples/{name}.json`.
+pub fn example(name: &str) -> Value {
+    let path = format!("{}/examples/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 /// The README's example request.
 pub fn example_request() -> Value {
     serde_json::from_str(include_str!("../../examples/tvi-request.json")).unwrap()

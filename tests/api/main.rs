@@ -7,4 +7,7 @@ mod openapi;
 mod operations;
 mod profiles;
 mod shutdown;
+mod spectra;
+mod transfer_mobility;
 mod tvi;
+mod uncertainty;

@@ -1,6 +1,8 @@
 //! Data transfer objects: the JSON shapes of the API, parsed into domain types at the edge.
 
+pub mod line_mobility;
 pub mod profile;
 pub mod spectrum;
+pub mod third_octave;
 pub mod tvi_request;
 pub mod tvi_response;

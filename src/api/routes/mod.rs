@@ -1,5 +1,8 @@
 //! HTTP routes, one module per resource.
 
 pub mod health;
+mod pooled;
 pub mod profiles;
+pub mod spectra;
+pub mod transfer_mobility;
 pub mod tvi;

@@ -1,25 +1,21 @@
 //! `POST /tvi`.
 
 use axum::extract::State;
-use axum::http::{HeaderValue, header};
-use axum::response::{IntoResponse, Response};
+use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
+use super::pooled::respond_json;
 use crate::api::dto::tvi_request::TviRequest;
 use crate::api::dto::tvi_response::TviResponse;
 use crate::api::json_body::JsonBytes;
 use crate::api::problem::{ApiError, Problem};
 use crate::api::tvi::compute_json;
 use crate::state::AppState;
-use crate::worker_pool::PoolError;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(compute_tvi))
 }
-
-/// Seconds a client is asked to wait when the worker queue is full.
-pub const RETRY_AFTER_SECONDS: u64 = 1;
 
 /// Force densities, both indicators, classes and rankings of the vehicles.
 ///
@@ -48,22 +44,5 @@ pub async fn compute_tvi(
     JsonBytes(body): JsonBytes,
 ) -> Result<Response, ApiError> {
     let catalog = state.catalog.clone();
-    let outcome = state.pool.run(move || compute_json(&body, &catalog)).await;
-    let json = match outcome {
-        Ok(result) => result?,
-        Err(PoolError::Saturated) => {
-            return Err(ApiError::Overloaded {
-                retry_after_seconds: RETRY_AFTER_SECONDS,
-            });
-        }
-        Err(PoolError::Panicked(message)) => return Err(ApiError::Internal(message)),
-    };
-    Ok((
-        [(
-            header::CONTENT_TYPE,
-            HeaderValue::from_static("application/json"),
-        )],
-        json,
-    )
-        .into_response())
+    respond_json(&state, move || compute_json(&body, &catalog)).await
 }

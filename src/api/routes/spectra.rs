@@ -1,0 +1,47 @@
+//! `POST /spectra/third-octave`.
+
+use axum::extract::State;
+use axum::response::Response;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use super::pooled::respond_json;
+use crate::api::dto::third_octave::{ThirdOctaveRequest, ThirdOctaveResponse};
+use crate::api::json_body::JsonBytes;
+use crate::api::problem::{ApiError, Problem};
+use crate::api::third_octave::compute_json;
+use crate::state::AppState;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(third_octave))
+}
+
+/// Narrowband data to one-third-octave band levels (1–315 Hz, exact IEC 61260-1 band edges).
+///
+/// `velocity_psd` ((m/s)²/Hz): band power is the integral over the band, linear between lines and
+/// interpolated at the edges. `velocity_rms` (m/s per line): line powers summed, a line's bin
+/// shared between bands in proportion to its overlap. `transfer_function` (|H| in `unit`): band
+/// mean of |H|². A band is returned only when the data covers its edges with at least two lines
+/// per bandwidth; `dropped` says why others were not.
+#[utoipa::path(
+    post,
+    path = "/spectra/third-octave",
+    tag = "spectra",
+    request_body(content = ThirdOctaveRequest, content_type = "application/json",
+        example = json!({"kind": "velocity_psd", "frequencies_hz": [8.0, 8.5, 9.0, 9.5, 10.0, 10.5, 11.0, 11.5, 12.0], "values": [1e-10, 1.2e-10, 1.5e-10, 2e-10, 2.2e-10, 2e-10, 1.6e-10, 1.3e-10, 1.1e-10]})),
+    responses(
+        (status = 200, description = "Band levels with their reference, and the bands dropped", body = ThirdOctaveResponse),
+        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Empty or mismatched arrays, non-increasing frequencies, negative values, no band resolved", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+    )
+)]
+pub async fn third_octave(
+    State(state): State<AppState>,
+    JsonBytes(body): JsonBytes,
+) -> Result<Response, ApiError> {
+    respond_json(&state, move || compute_json(&body)).await
+}

@@ -1,0 +1,50 @@
+//! `POST /transfer-mobility/line`.
+
+use axum::extract::State;
+use axum::response::Response;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use super::pooled::respond_json;
+use crate::api::dto::line_mobility::{LineMobilityRequest, LineMobilityResponse};
+use crate::api::json_body::JsonBytes;
+use crate::api::line_mobility::compute_json;
+use crate::api::problem::{ApiError, Problem};
+use crate::state::AppState;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(line_transfer_mobility))
+}
+
+/// Line-source transfer mobility TM_L from hammer impacts.
+///
+/// `impacts` (default): impacts along the track at any spacing; TM_L = 10·lg Σ w_i·10^(TM_P,i/10)
+/// with trapezoidal weights w_i (metres) from the impact positions, representing the line from the
+/// first to the last impact. `regression` (FTA/FRA detailed procedure): impacts at several
+/// distances; each band's TM_P is fitted against lg(distance) (degree 1 or 2, least squares) and
+/// the fit integrated over a line of `line_length_m` centred opposite the receiver.
+#[utoipa::path(
+    post,
+    path = "/transfer-mobility/line",
+    tag = "transfer mobility",
+    request_body(content = LineMobilityRequest, content_type = "application/json",
+        examples(
+            ("impacts" = (summary = "Impacts along the line", value = json!(crate::api::examples::line_impacts_request()))),
+            ("regression" = (summary = "Regression over distance", value = json!(crate::api::examples::line_regression_request()))),
+        )),
+    responses(
+        (status = 200, description = "TM_L per band, the length of line it represents, and the fit", body = LineMobilityResponse),
+        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Too few impacts or points, duplicate positions, bad distances, unknown references", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+    )
+)]
+pub async fn line_transfer_mobility(
+    State(state): State<AppState>,
+    JsonBytes(body): JsonBytes,
+) -> Result<Response, ApiError> {
+    respond_json(&state, move || compute_json(&body)).await
+}

@@ -171,7 +171,7 @@ fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
                 code: "force_density_outlier".into(),
                 pointer: format!("/vehicles/{vehicle}/measurements/{measurement}"),
                 detail: format!(
-                    "force density {level_db:.1} dB at {band} lies more than 3 standard deviations from the other measurements' mean {others_mean_db:.1} dB (s = {others_std_db:.2} dB)"
+                    "force density {level_db:.1} dB at {band} lies outside the 3σ (99.73 %) prediction interval of the other measurements: mean {others_mean_db:.1} dB, s = {others_std_db:.2} dB"
                 ),
                 bands_hz: vec![band.nominal_hz()],
             }]

@@ -29,6 +29,13 @@ pub fn summarise(values: &[f64]) -> Option<Summary> {
     })
 }
 
+/// The `p` quantile of Student's t distribution with `dof` degrees of freedom (dof > 0).
+pub fn student_t_quantile(p: f64, dof: f64) -> f64 {
+    StudentsT::new(0.0, 1.0, dof)
+        .expect("positive degrees of freedom")
+        .inverse_cdf(p)
+}
+
 /// Why no interval can be given.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum IntervalUnavailable {
@@ -56,9 +63,7 @@ pub fn welch_interval(
     }
     let dof =
         variance * variance / (va * va / (a.count - 1) as f64 + vb * vb / (b.count - 1) as f64);
-    let t = StudentsT::new(0.0, 1.0, dof)
-        .expect("positive degrees of freedom")
-        .inverse_cdf(0.5 + confidence / 2.0);
+    let t = student_t_quantile(0.5 + confidence / 2.0, dof);
     let half_width = t * variance.sqrt();
     Ok([difference - half_width, difference + half_width])
 }

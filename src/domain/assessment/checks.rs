@@ -4,20 +4,25 @@
 use super::{Measurement, Warning};
 use crate::domain::reference::ForceDensity;
 use crate::domain::spectrum::BandSpectrum;
-use crate::domain::statistics::summarise;
+use crate::domain::statistics::{student_t_quantile, summarise};
 
-/// A force density this many standard deviations from the others' mean is flagged.
-pub const OUTLIER_STANDARD_DEVIATIONS: f64 = 3.0;
+/// Two-sided coverage of "three standard deviations" of a normal distribution (99.73 %).
+pub const THREE_SIGMA_COVERAGE: f64 = 0.997_300_203_936_74;
 
 /// Velocity and transfer-mobility distances differing by more than this fraction are flagged.
 pub const DISTANCE_TOLERANCE: f64 = 0.01;
 
 /// Outliers, distance mismatches and bands below the noise floor, per measurement.
 ///
-/// The outlier test compares each measurement with the mean and sample standard deviation of the
-/// vehicle's *other* measurements (leave-one-out): including the value itself bounds its z-score
-/// by (n − 1)/√n, which cannot exceed 3 for fewer than 11 measurements. It needs at least three
-/// measurements, so that the others have a spread.
+/// The outlier test compares each measurement with the vehicle's *other* measurements
+/// (leave-one-out): including the value itself bounds its z-score by (n − 1)/√n, which cannot
+/// exceed 3 for fewer than 11 measurements. "More than three standard deviations" is taken as
+/// outside the 3σ-equivalent (99.73 %) prediction interval of the others,
+/// m ± t(0.99865; k − 1)·s·√(1 + 1/k) for k others with mean m and spread s: with many
+/// measurements that is m ± 3s, with few it widens, as a spread estimated from two or three
+/// values must (the factor t·√(1 + 1/k) is 289 for k = 2, 7.25 for k = 5, 3.33 for k = 30;
+/// scipy.stats.t.ppf). It needs at least three
+/// measurements.
 pub fn measurement_checks(
     measurements: &[Measurement],
     force_densities: &[BandSpectrum<ForceDensity>],
@@ -63,7 +68,10 @@ pub fn measurement_checks(
                     continue;
                 };
                 let Some(std) = summary.std_dev else { continue };
-                if (level - summary.mean).abs() > OUTLIER_STANDARD_DEVIATIONS * std && std > 0.0 {
+                let k = summary.count as f64;
+                let t = student_t_quantile(0.5 + THREE_SIGMA_COVERAGE / 2.0, k - 1.0);
+                let limit = t * std * (1.0 + 1.0 / k).sqrt();
+                if std > 0.0 && (level - summary.mean).abs() > limit {
                     warnings.push(Warning::ForceDensityOutlier {
                         measurement: index,
                         band,
@@ -85,6 +93,30 @@ mod tests {
 
     fn spectrum<Q: crate::domain::reference::Quantity>(level: f64) -> BandSpectrum<Q> {
         BandSpectrum::from_canonical([(Band::from_frequency(10.0).unwrap(), level)])
+    }
+
+    #[test]
+    fn the_prediction_factor_tends_to_three_standard_deviations() {
+        let factor = |k: f64| {
+            student_t_quantile(0.5 + THREE_SIGMA_COVERAGE / 2.0, k - 1.0) * (1.0 + 1.0 / k).sqrt()
+        };
+        assert!((factor(1e6) - 3.0).abs() < 1e-3);
+        assert!((factor(2.0) / 288.775 - 1.0).abs() < 1e-3, "{}", factor(2.0));
+        assert!((factor(5.0) - 7.2519).abs() < 1e-3);
+        assert!((factor(30.0) - 3.3346).abs() < 1e-3);
+    }
+
+    // Three passages that differ by their usual spread are not outliers.
+    #[test]
+    fn three_ordinary_measurements_raise_no_flag() {
+        let levels = [50.0, 50.9, 49.4];
+        let spectra: Vec<BandSpectrum<ForceDensity>> =
+            levels.iter().map(|&l| spectrum(l)).collect();
+        let measurements: Vec<Measurement> = levels
+            .iter()
+            .map(|_| Measurement::new(spectrum(0.0), spectrum(0.0)))
+            .collect();
+        assert!(measurement_checks(&measurements, &spectra).is_empty());
     }
 
     #[test]

@@ -101,7 +101,11 @@ mod tests {
             student_t_quantile(0.5 + THREE_SIGMA_COVERAGE / 2.0, k - 1.0) * (1.0 + 1.0 / k).sqrt()
         };
         assert!((factor(1e6) - 3.0).abs() < 1e-3);
-        assert!((factor(2.0) / 288.775 - 1.0).abs() < 1e-3, "{}", factor(2.0));
+        assert!(
+            (factor(2.0) / 288.775 - 1.0).abs() < 1e-3,
+            "{}",
+            factor(2.0)
+        );
         assert!((factor(5.0) - 7.2519).abs() < 1e-3);
         assert!((factor(30.0) - 3.3346).abs() < 1e-3);
     }

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use tvi_service::api::examples::TVI_REQUEST_JSON;
+use tvi_service::api::limits::RequestLimits;
 use tvi_service::api::tvi::compute_json;
 use tvi_service::domain::profile::{ProfileCatalog, nominal_v1};
 use tvi_service::worker_pool::WorkerPool;
@@ -31,7 +32,7 @@ fn per_vehicle(c: &mut Criterion) {
         let body = request_with_vehicles(count);
         group.throughput(Throughput::Elements(count as u64));
         group.bench_with_input(BenchmarkId::from_parameter(count), &body, |b, body| {
-            b.iter(|| compute_json(black_box(body), &catalog).unwrap())
+            b.iter(|| compute_json(black_box(body), &catalog, RequestLimits::default()).unwrap())
         });
     }
     group.finish();
@@ -56,14 +57,14 @@ fn worker_pool_overhead(c: &mut Criterion) {
     let pool = WorkerPool::new(2, 64);
     let mut group = c.benchmark_group("small_request_6_vehicles");
     group.bench_function("inline", |b| {
-        b.iter(|| compute_json(black_box(&body), &catalog).unwrap())
+        b.iter(|| compute_json(black_box(&body), &catalog, RequestLimits::default()).unwrap())
     });
     group.bench_function("worker_pool", |b| {
         b.to_async(&runtime).iter(|| {
             let (catalog, body) = (catalog.clone(), body.clone());
             let pool = pool.clone();
             async move {
-                pool.run(move || compute_json(&body, &catalog).unwrap())
+                pool.run(move || compute_json(&body, &catalog, RequestLimits::default()).unwrap())
                     .await
                     .unwrap()
             }

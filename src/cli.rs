@@ -3,11 +3,12 @@
 use std::io::{Read, Write};
 use std::path::Path;
 
+use crate::api::limits::RequestLimits;
 use crate::api::{openapi, tvi};
 use crate::domain::profile::ProfileCatalog;
 
 /// Computes one request body; the response JSON on success, the problem JSON on failure.
-pub fn compute(file: Option<&Path>) -> Result<String, String> {
+pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
     let body = match file {
         Some(path) if path != Path::new("-") => {
             std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?
@@ -21,7 +22,7 @@ pub fn compute(file: Option<&Path>) -> Result<String, String> {
         }
     };
     let catalog = ProfileCatalog::built_in();
-    match tvi::compute_json(&body, &catalog) {
+    match tvi::compute_json(&body, &catalog, limits) {
         Ok(json) => Ok(String::from_utf8(json).expect("serde_json writes UTF-8")),
         Err(error) => {
             Err(serde_json::to_string_pretty(&error.problem()).expect("problem serialises"))
@@ -31,8 +32,8 @@ pub fn compute(file: Option<&Path>) -> Result<String, String> {
 
 /// Runs `compute` as a command: exit status 0 with the response on stdout, 1 with the problem on
 /// stderr.
-pub fn run_compute(file: Option<&Path>) -> std::process::ExitCode {
-    match compute(file) {
+pub fn run_compute(file: Option<&Path>, limits: RequestLimits) -> std::process::ExitCode {
+    match compute(file, limits) {
         Ok(json) => {
             let mut stdout = std::io::stdout().lock();
             let _ = writeln!(stdout, "{json}");

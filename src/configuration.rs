@@ -5,6 +5,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
+use crate::api::limits::{DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES, RequestLimits};
+
 /// Default maximum body size: room for 10,000 vehicles with one measurement each over 26 bands.
 pub const DEFAULT_MAX_BODY_BYTES: usize = 32 * 1024 * 1024;
 
@@ -56,12 +58,29 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_REQUEST_TIMEOUT_SECONDS", default_value_t = 30.0, global = true,
           value_parser = parse_positive_seconds)]
     pub request_timeout_seconds: f64,
+    /// Maximum number of vehicles in one POST /tvi; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_VEHICLES", default_value_t = DEFAULT_MAX_VEHICLES, global = true)]
+    pub max_vehicles: usize,
+    /// Maximum number of measurements over all vehicles of one POST /tvi; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS, global = true)]
+    pub max_measurements: usize,
+    /// After SIGTERM/SIGINT, longest wait for requests in flight before exiting anyway.
+    #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0, global = true,
+          value_parser = parse_positive_seconds)]
+    pub shutdown_grace_seconds: f64,
     /// Maximum request body size in bytes; larger bodies are refused with 413.
     #[arg(long, env = "TVI_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES, global = true)]
     pub max_body_bytes: usize,
 }
 
 impl ServeSettings {
+    pub fn limits(&self) -> RequestLimits {
+        RequestLimits {
+            max_vehicles: self.max_vehicles,
+            max_measurements: self.max_measurements,
+        }
+    }
+
     pub fn worker_count(&self) -> usize {
         self.workers
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -76,6 +95,9 @@ impl Default for ServeSettings {
             workers: None,
             queue_capacity: 64,
             request_timeout_seconds: 30.0,
+            max_vehicles: DEFAULT_MAX_VEHICLES,
+            max_measurements: DEFAULT_MAX_MEASUREMENTS,
+            shutdown_grace_seconds: 30.0,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
         }
     }

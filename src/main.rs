@@ -8,7 +8,7 @@ use tvi_service::{cli, telemetry};
 fn main() -> ExitCode {
     let args = Cli::parse();
     match args.command {
-        Some(Command::Compute { file }) => cli::run_compute(file.as_deref()),
+        Some(Command::Compute { file }) => cli::run_compute(file.as_deref(), args.serve.limits()),
         Some(Command::Openapi) => cli::run_openapi(),
         Some(Command::Serve) | None => serve(args.serve),
     }
@@ -26,10 +26,21 @@ async fn serve(settings: tvi_service::configuration::ServeSettings) -> ExitCode 
     };
     tracing::info!(address = %application.local_addr().map_or_else(|e| e.to_string(), |a| a.to_string()),
         workers = settings.worker_count(), queue_capacity = settings.queue_capacity, "serving");
-    match application.run_until(shutdown_signal()).await {
-        Ok(()) => {
-            tracing::info!("stopped");
+    let grace = std::time::Duration::from_secs_f64(settings.shutdown_grace_seconds);
+    match application
+        .run_until_with_grace(shutdown_signal(), grace)
+        .await
+    {
+        Ok(true) => {
+            tracing::info!("stopped: every request finished");
             ExitCode::SUCCESS
+        }
+        Ok(false) => {
+            tracing::warn!(
+                grace_seconds = settings.shutdown_grace_seconds,
+                "stopped: drain time ran out with requests in flight"
+            );
+            ExitCode::FAILURE
         }
         Err(error) => {
             tracing::error!(%error, "server failed");

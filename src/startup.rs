@@ -2,7 +2,7 @@
 
 use std::future::Future;
 use std::net::SocketAddr;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 use axum::Router;
@@ -36,6 +36,17 @@ async fn request_timeout(
     }
 }
 
+/// Turns a panic in request handling into a 500 problem+json for that request only.
+pub fn panic_to_problem()
+-> CatchPanicLayer<fn(Box<dyn std::any::Any + Send + 'static>) -> axum::response::Response> {
+    fn respond(_panic: Box<dyn std::any::Any + Send + 'static>) -> axum::response::Response {
+        axum::response::IntoResponse::into_response(ApiError::Internal(
+            "the request handler panicked".into(),
+        ))
+    }
+    CatchPanicLayer::custom(respond)
+}
+
 /// The whole HTTP application for a state.
 pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let max_body_bytes = settings.max_body_bytes;
@@ -49,9 +60,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .layer(axum::middleware::from_fn_with_state(timeout, request_timeout))
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
-        .layer(CatchPanicLayer::custom(|_panic| {
-            axum::response::IntoResponse::into_response(ApiError::Internal("the request handler panicked".into()))
-        }))
+        .layer(panic_to_problem())
         .layer(
             TraceLayer::new_for_http().make_span_with(|request: &Request<_>| {
                 let id = request
@@ -74,20 +83,25 @@ pub struct Application {
 }
 
 impl Application {
-    /// Computes the built-in profiles and binds the listener.
+    /// Binds the listener and starts computing the built-in profiles in the background:
+    /// `/healthz` answers at once, `/readyz` and the computing endpoints once they are done.
     pub async fn build(settings: &ServeSettings) -> std::io::Result<Self> {
-        let catalog = tokio::task::spawn_blocking(ProfileCatalog::built_in)
-            .await
-            .expect("computing the built-in profiles does not panic");
-        for profile in catalog.all() {
-            tracing::info!(
-                profile = profile.id,
-                version = profile.version,
-                milliseconds = profile.computation_time.as_secs_f64() * 1e3,
-                "computed weighting profile"
-            );
-        }
-        Self::build_with_catalog(settings, Arc::new(catalog)).await
+        let application = Self::bind(settings, Arc::new(OnceLock::new())).await?;
+        let cell = application.state.catalog.clone();
+        tokio::task::spawn_blocking(move || {
+            let catalog = ProfileCatalog::built_in();
+            for profile in catalog.all() {
+                tracing::info!(
+                    profile = profile.id,
+                    version = profile.version,
+                    milliseconds = profile.computation_time.as_secs_f64() * 1e3,
+                    "computed weighting profile"
+                );
+            }
+            let _ = cell.set(Arc::new(catalog));
+            tracing::info!("ready");
+        });
+        Ok(application)
     }
 
     /// Binds the listener for an already computed catalogue (tests share one).
@@ -95,9 +109,17 @@ impl Application {
         settings: &ServeSettings,
         catalog: Arc<ProfileCatalog>,
     ) -> std::io::Result<Self> {
+        Self::bind(settings, Arc::new(OnceLock::from(catalog))).await
+    }
+
+    async fn bind(
+        settings: &ServeSettings,
+        catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
+    ) -> std::io::Result<Self> {
         let state = AppState {
             catalog,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
+            limits: settings.limits(),
         };
         let listener = TcpListener::bind(settings.listen).await?;
         let router = app(state.clone(), settings);
@@ -125,6 +147,32 @@ impl Application {
             .with_graceful_shutdown(shutdown)
             .await
     }
+
+    /// Serves until `shutdown` completes, then finishes the requests in flight for at most
+    /// `grace`. `Ok(true)` when every request finished, `Ok(false)` when the grace ran out.
+    pub async fn run_until_with_grace(
+        self,
+        shutdown: impl Future<Output = ()> + Send + 'static,
+        grace: Duration,
+    ) -> std::io::Result<bool> {
+        let (stopping, stopped) = tokio::sync::oneshot::channel::<()>();
+        let signal = async move {
+            shutdown.await;
+            let _ = stopping.send(());
+        };
+        let server = axum::serve(self.listener, self.router).with_graceful_shutdown(signal);
+        let deadline = async move {
+            if stopped.await.is_ok() {
+                tokio::time::sleep(grace).await;
+            } else {
+                std::future::pending::<()>().await;
+            }
+        };
+        tokio::select! {
+            result = server => result.map(|()| true),
+            () = deadline => Ok(false),
+        }
+    }
 }
 
 /// Completes on SIGINT or SIGTERM.
@@ -146,5 +194,40 @@ pub async fn shutdown_signal() {
     tokio::select! {
         _ = interrupt => tracing::info!("SIGINT received, draining"),
         _ = terminate => tracing::info!("SIGTERM received, draining"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use axum::body::Body;
+    use axum::routing::get;
+    use tower::ServiceExt;
+
+    async fn boom() -> &'static str {
+        panic!("boom")
+    }
+
+    // A panicking handler answers 500 problem+json, and the router keeps serving.
+    #[tokio::test]
+    async fn a_panic_becomes_a_500_problem_and_serving_goes_on() {
+        let router = Router::new()
+            .route("/boom", get(boom))
+            .route("/fine", get(|| async { "fine" }))
+            .layer(panic_to_problem());
+        let request = |path: &str| Request::builder().uri(path).body(Body::empty()).unwrap();
+        let response = router.clone().oneshot(request("/boom")).await.unwrap();
+        assert_eq!(response.status(), 500);
+        assert_eq!(
+            response.headers()["content-type"],
+            "application/problem+json"
+        );
+        let body = axum::body::to_bytes(response.into_body(), 1 << 16)
+            .await
+            .unwrap();
+        let problem: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        assert_eq!(problem["type"], "/problems/internal");
+        let response = router.oneshot(request("/fine")).await.unwrap();
+        assert_eq!(response.status(), 200);
     }
 }

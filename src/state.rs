@@ -1,12 +1,27 @@
 //! State shared by the request handlers.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
+use crate::api::limits::RequestLimits;
+use crate::api::problem::ApiError;
 use crate::domain::profile::ProfileCatalog;
 use crate::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug)]
 pub struct AppState {
-    pub catalog: Arc<ProfileCatalog>,
+    /// The built-in profiles, once computed (the service listens while it computes them).
+    pub catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
     pub pool: WorkerPool,
+    pub limits: RequestLimits,
+}
+
+impl AppState {
+    /// The profiles, or 503 while they are still being computed at start-up.
+    pub fn catalog(&self) -> Result<Arc<ProfileCatalog>, ApiError> {
+        self.catalog.get().cloned().ok_or(ApiError::NotReady)
+    }
+
+    pub fn is_ready(&self) -> bool {
+        self.catalog.get().is_some()
+    }
 }

@@ -3,6 +3,7 @@
 pub mod dto;
 pub mod examples;
 pub mod json_body;
+pub mod limits;
 pub mod line_mobility;
 pub mod openapi;
 pub mod parse;

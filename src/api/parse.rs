@@ -19,6 +19,7 @@ use crate::domain::spectrum::{BandSpectrum, SpectrumError};
 
 use super::dto::spectrum::Spectrum;
 use super::dto::tvi_request::{self as dto, TviRequest};
+use super::limits::RequestLimits;
 use super::problem::{ApiError, FieldError};
 
 /// Where the weighting of an assessment comes from.
@@ -363,8 +364,34 @@ impl Parser {
 pub fn parse_tvi_request<'p>(
     request: &TviRequest,
     catalog: &'p ProfileCatalog,
+    limits: RequestLimits,
 ) -> Result<ParsedTviRequest<'p>, ApiError> {
     let mut parser = Parser::default();
+    // Limits first: a request over them is refused before any work is done on it.
+    let measurements: usize = request
+        .vehicles
+        .iter()
+        .map(|v| v.measurements.as_ref().map_or(0, Vec::len))
+        .sum();
+    if request.vehicles.len() > limits.max_vehicles {
+        parser.error(
+            "/vehicles",
+            format!(
+                "{} vehicles exceed the limit of {} per request (--max-vehicles)",
+                request.vehicles.len(),
+                limits.max_vehicles
+            ),
+        );
+    }
+    if measurements > limits.max_measurements {
+        parser.error(
+            "/vehicles",
+            format!("{measurements} measurements exceed the limit of {} per request (--max-measurements)", limits.max_measurements),
+        );
+    }
+    if !parser.errors.is_empty() {
+        return Err(parser.finish::<()>(None).unwrap_err());
+    }
 
     if request.vehicles.is_empty() {
         parser.error("/vehicles", "must hold at least one vehicle");

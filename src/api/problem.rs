@@ -48,6 +48,8 @@ pub enum ApiError {
     Overloaded { retry_after_seconds: u64 },
     #[error("the request took longer than the limit of {limit_seconds} s")]
     Timeout { limit_seconds: f64 },
+    #[error("the service is starting: its weighting profiles are still being computed")]
+    NotReady,
     #[error("no resource at {path}")]
     NotFound { path: String },
     #[error("method not allowed for this resource")]
@@ -80,7 +82,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 10] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 11] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -117,6 +119,11 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 10] = [
         "The request took longer than the configured limit (`--request-timeout-seconds`, default 30 s); retry after `Retry-After` seconds, or split the request.",
     ),
     (
+        "not-ready",
+        "Not ready",
+        "The service has started but is still computing its weighting profiles; retry after `Retry-After` seconds (`GET /readyz` says when it is ready).",
+    ),
+    (
         "not-found",
         "Not found",
         "There is no resource at this path.",
@@ -140,7 +147,7 @@ impl ApiError {
             ApiError::UnsupportedMediaType { .. } => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ApiError::PayloadTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
-            ApiError::Overloaded { .. } | ApiError::Timeout { .. } => {
+            ApiError::Overloaded { .. } | ApiError::Timeout { .. } | ApiError::NotReady => {
                 StatusCode::SERVICE_UNAVAILABLE
             }
             ApiError::NotFound { .. } => StatusCode::NOT_FOUND,
@@ -158,6 +165,7 @@ impl ApiError {
             ApiError::Invalid(_) => "invalid-input",
             ApiError::Overloaded { .. } => "overloaded",
             ApiError::Timeout { .. } => "timeout",
+            ApiError::NotReady => "not-ready",
             ApiError::NotFound { .. } => "not-found",
             ApiError::MethodNotAllowed => "method-not-allowed",
             ApiError::Internal(_) => "internal",
@@ -218,11 +226,15 @@ impl IntoResponse for ApiError {
         let mut response = (status, body).into_response();
         let headers = response.headers_mut();
         headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
-        if let ApiError::Overloaded {
-            retry_after_seconds,
-        } = self
-        {
-            headers.insert(header::RETRY_AFTER, HeaderValue::from(retry_after_seconds));
+        let retry_after = match self {
+            ApiError::Overloaded {
+                retry_after_seconds,
+            } => Some(retry_after_seconds),
+            ApiError::Timeout { .. } | ApiError::NotReady => Some(1),
+            _ => None,
+        };
+        if let Some(seconds) = retry_after {
+            headers.insert(header::RETRY_AFTER, HeaderValue::from(seconds));
         }
         response
     }
@@ -261,6 +273,8 @@ mod tests {
             ApiError::Overloaded {
                 retry_after_seconds: 1,
             },
+            ApiError::Timeout { limit_seconds: 1.0 },
+            ApiError::NotReady,
             ApiError::NotFound { path: "/x".into() },
             ApiError::MethodNotAllowed,
             ApiError::Internal("x".into()),

@@ -6,13 +6,18 @@ use crate::domain::profile::ProfileCatalog;
 use super::dto::tvi_request::TviRequest;
 use super::dto::tvi_response::TviResponse;
 use super::json_body::parse_json;
+use super::limits::RequestLimits;
 use super::parse::parse_tvi_request;
 use super::problem::ApiError;
 use super::render::{assessment_error, tvi_response};
 
 /// Parses, validates and computes a request.
-pub fn compute(request: &TviRequest, catalog: &ProfileCatalog) -> Result<TviResponse, ApiError> {
-    let parsed = parse_tvi_request(request, catalog)?;
+pub fn compute(
+    request: &TviRequest,
+    catalog: &ProfileCatalog,
+    limits: RequestLimits,
+) -> Result<TviResponse, ApiError> {
+    let parsed = parse_tvi_request(request, catalog, limits)?;
     let assessment = Assessment {
         vehicles: &parsed.vehicles,
         reference_vehicle: parsed.reference_vehicle,
@@ -28,9 +33,13 @@ pub fn compute(request: &TviRequest, catalog: &ProfileCatalog) -> Result<TviResp
 }
 
 /// From request body bytes to response body bytes: the whole CPU work of a request.
-pub fn compute_json(body: &[u8], catalog: &ProfileCatalog) -> Result<Vec<u8>, ApiError> {
+pub fn compute_json(
+    body: &[u8],
+    catalog: &ProfileCatalog,
+    limits: RequestLimits,
+) -> Result<Vec<u8>, ApiError> {
     let request: TviRequest = parse_json(body)?;
-    let response = compute(&request, catalog)?;
+    let response = compute(&request, catalog, limits)?;
     serde_json::to_vec(&response)
         .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
 }

@@ -349,3 +349,26 @@ async fn undecodable_path_parameters_are_problems() {
     problem(app.get("/profiles/%FF").await, 404).await;
     problem(app.get("/problems/%C3%28").await, 404).await;
 }
+
+#[tokio::test]
+async fn requests_over_the_vehicle_or_measurement_limits_are_422() {
+    let app = spawn_app_with(ServeSettings {
+        max_vehicles: 2,
+        max_measurements: 3,
+        ..ServeSettings::default()
+    })
+    .await;
+    let three = json!({"vehicles": [vehicle("A", 40.0), vehicle("B", 40.0), vehicle("C", 40.0)]});
+    let body = problem(app.post_tvi(&three).await, 422).await;
+    assert_eq!(pointers(&body), vec!["/vehicles"]);
+    assert!(body["detail"].as_str().unwrap().contains("--max-vehicles"));
+    let m = json!({"velocity_level": flat(60.0, 25), "transfer_mobility": flat(-140.0, 25)});
+    let four = json!({"vehicles": [{"id": "A", "measurements": [m, m, m, m]}]});
+    let body = problem(app.post_tvi(&four).await, 422).await;
+    assert!(
+        body["detail"]
+            .as_str()
+            .unwrap()
+            .contains("--max-measurements")
+    );
+}

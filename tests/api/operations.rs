@@ -39,3 +39,45 @@ async fn request_ids_are_generated_or_echoed() {
         36
     );
 }
+
+#[tokio::test]
+async fn ready_once_the_profiles_are_computed() {
+    let app = spawn_app().await;
+    let body: Value = app.get("/readyz").await.json().await.unwrap();
+    assert_eq!(body["status"], "ready");
+}
+
+// Before the profiles are computed: alive, not ready, and computing endpoints answer 503.
+#[tokio::test]
+async fn not_ready_while_the_profiles_are_computed() {
+    use std::sync::{Arc, OnceLock};
+    use tvi_service::configuration::ServeSettings;
+    use tvi_service::state::AppState;
+    use tvi_service::worker_pool::WorkerPool;
+    let state = AppState {
+        catalog: Arc::new(OnceLock::new()),
+        pool: WorkerPool::new(1, 1),
+        limits: Default::default(),
+    };
+    let router = tvi_service::startup::app(state, &ServeSettings::default());
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let address = listener.local_addr().unwrap();
+    tokio::spawn(async move { axum::serve(listener, router).await });
+    let client = reqwest::Client::new();
+    let url = |path: &str| format!("http://{address}{path}");
+    assert_eq!(
+        client.get(url("/healthz")).send().await.unwrap().status(),
+        200
+    );
+    let not_ready = client.get(url("/readyz")).send().await.unwrap();
+    assert_eq!(not_ready.headers()["retry-after"], "1");
+    let body = crate::helpers::problem(not_ready, 503).await;
+    assert_eq!(body["type"], "/problems/not-ready");
+    let tvi = client
+        .post(url("/tvi"))
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    crate::helpers::problem(tvi, 503).await;
+}

@@ -16,23 +16,29 @@ fn sigterm_finishes_the_request_in_flight_then_exits_zero() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // The JSON log line "serving" names the bound address.
+    // The JSON log line "serving" names the bound address; "ready" says the profiles are computed.
     let mut log = BufReader::new(server.stderr.take().unwrap());
-    let address: SocketAddr = loop {
+    let (mut address, mut ready): (Option<SocketAddr>, bool) = (None, false);
+    while address.is_none() || !ready {
         let mut line = String::new();
         assert!(
             log.read_line(&mut line).unwrap() > 0,
             "server exited before serving"
         );
-        if line.contains("\"serving\"") {
-            let entry: serde_json::Value = serde_json::from_str(&line).unwrap();
-            break entry["fields"]["address"]
-                .as_str()
-                .unwrap()
-                .parse()
-                .unwrap();
+        let Ok(entry) = serde_json::from_str::<serde_json::Value>(&line) else {
+            continue;
+        };
+        match entry["fields"]["message"].as_str() {
+            Some("serving") => {
+                address = entry["fields"]["address"]
+                    .as_str()
+                    .and_then(|a| a.parse().ok())
+            }
+            Some("ready") => ready = true,
+            _ => {}
         }
-    };
+    }
+    let address = address.unwrap();
     std::thread::spawn(move || std::io::copy(&mut log, &mut std::io::sink()));
 
     // Headers and half the body, then SIGTERM, then the rest: the request was accepted before

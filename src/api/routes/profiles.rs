@@ -28,10 +28,13 @@ fn selector(profile: &WeightingProfile) -> String {
 
 /// The weighting profiles this service knows.
 #[utoipa::path(get, path = "/profiles", tag = "profiles",
-    responses((status = 200, description = "Known profiles", body = ProfileList)))]
-pub async fn list_profiles(State(state): State<AppState>) -> Json<ProfileList> {
-    let catalog = &state.catalog;
-    Json(ProfileList {
+    responses(
+        (status = 200, description = "Known profiles", body = ProfileList),
+        (status = 503, description = "Still computing the profiles at start-up", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn list_profiles(State(state): State<AppState>) -> Result<Json<ProfileList>, ApiError> {
+    let catalog = state.catalog()?;
+    Ok(Json(ProfileList {
         profiles: catalog
             .all()
             .iter()
@@ -43,7 +46,7 @@ pub async fn list_profiles(State(state): State<AppState>) -> Json<ProfileList> {
                 description: p.description.to_string(),
             })
             .collect(),
-    })
+    }))
 }
 
 /// A profile's components per band (TM_L, C_b^vib, C_b4, W_m, W_A, W_F,1, W_F,2), with units,
@@ -59,13 +62,11 @@ pub async fn get_profile(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Json<ProfileDetail>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
-    let profile = state
-        .catalog
-        .resolve(&id)
-        .ok_or_else(|| ApiError::NotFound {
-            path: format!("/profiles/{id}"),
-        })?;
-    Ok(Json(profile_detail(&state.catalog, profile)))
+    let catalog = state.catalog()?;
+    let profile = catalog.resolve(&id).ok_or_else(|| ApiError::NotFound {
+        path: format!("/profiles/{id}"),
+    })?;
+    Ok(Json(profile_detail(&catalog, profile)))
 }
 
 /// Which field of [`ProfileBand`] each provenance component fills.

@@ -43,6 +43,6 @@ pub async fn compute_tvi(
     State(state): State<AppState>,
     JsonBytes(body): JsonBytes,
 ) -> Result<Response, ApiError> {
-    let catalog = state.catalog.clone();
-    respond_json(&state, move || compute_json(&body, &catalog)).await
+    let (catalog, limits) = (state.catalog()?, state.limits);
+    respond_json(&state, move || compute_json(&body, &catalog, limits)).await
 }

@@ -3,7 +3,11 @@
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
+use axum::http::{HeaderName, HeaderValue, Method, header};
 use clap::{Parser, Subcommand};
+use tower_http::cors::CorsLayer;
+
+use crate::auth::{ApiKeys, load_keys};
 
 use crate::api::limits::{DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES, RequestLimits};
 
@@ -68,12 +72,48 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0, global = true,
           value_parser = parse_positive_seconds)]
     pub shutdown_grace_seconds: f64,
+    /// Comma-separated API keys. With keys (here or in --api-keys-file), every endpoint but
+    /// /healthz, /readyz, /docs, /openapi.json and /problems needs `Authorization: Bearer <key>`.
+    #[arg(long, env = "TVI_API_KEYS", hide_env_values = true, global = true)]
+    pub api_keys: Option<String>,
+    /// File of API keys, one per line (`#` starts a comment).
+    #[arg(long, env = "TVI_API_KEYS_FILE", global = true)]
+    pub api_keys_file: Option<PathBuf>,
+    /// Comma-separated origins allowed to call the API from browsers (CORS); off when absent.
+    #[arg(long, env = "TVI_CORS_ALLOW_ORIGINS", global = true)]
+    pub cors_allow_origins: Option<String>,
     /// Maximum request body size in bytes; larger bodies are refused with 413.
     #[arg(long, env = "TVI_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES, global = true)]
     pub max_body_bytes: usize,
 }
 
 impl ServeSettings {
+    /// The API keys from the list and the file.
+    pub fn api_keys(&self) -> std::io::Result<ApiKeys> {
+        load_keys(self.api_keys.as_deref(), self.api_keys_file.as_deref())
+    }
+
+    /// CORS for the configured origins; `None` (no CORS headers) without any.
+    pub fn cors_layer(&self) -> Option<CorsLayer> {
+        let origins: Vec<HeaderValue> = self
+            .cors_allow_origins
+            .as_deref()?
+            .split(',')
+            .filter_map(|o| HeaderValue::from_str(o.trim()).ok())
+            .collect();
+        (!origins.is_empty()).then(|| {
+            CorsLayer::new()
+                .allow_origin(origins)
+                .allow_methods([Method::GET, Method::POST])
+                .allow_headers([
+                    header::CONTENT_TYPE,
+                    header::AUTHORIZATION,
+                    HeaderName::from_static("x-request-id"),
+                ])
+                .expose_headers([HeaderName::from_static("x-request-id"), header::RETRY_AFTER])
+        })
+    }
+
     pub fn limits(&self) -> RequestLimits {
         RequestLimits {
             max_vehicles: self.max_vehicles,
@@ -98,6 +138,9 @@ impl Default for ServeSettings {
             max_vehicles: DEFAULT_MAX_VEHICLES,
             max_measurements: DEFAULT_MAX_MEASUREMENTS,
             shutdown_grace_seconds: 30.0,
+            api_keys: None,
+            api_keys_file: None,
+            cors_allow_origins: None,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
         }
     }

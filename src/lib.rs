@@ -3,9 +3,11 @@
 //! [`domain`] is the method itself, pure Rust without HTTP; [`api`] is the HTTP edge.
 
 pub mod api;
+pub mod auth;
 pub mod cli;
 pub mod configuration;
 pub mod domain;
+pub mod metrics;
 pub mod startup;
 pub mod state;
 pub mod telemetry;

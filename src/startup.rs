@@ -9,30 +9,43 @@ use axum::Router;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{Request, Uri};
 use tokio::net::TcpListener;
+use tower_http::LatencyUnit;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
-use tower_http::trace::TraceLayer;
+use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use utoipa_swagger_ui::SwaggerUi;
 
 use crate::api::json_body::BodyLimit;
 use crate::api::openapi;
 use crate::api::problem::ApiError;
+use crate::auth;
 use crate::configuration::ServeSettings;
 use crate::domain::profile::ProfileCatalog;
+use crate::metrics::{self, Metrics};
 use crate::state::AppState;
 use crate::worker_pool::WorkerPool;
 
-/// Answers 503 problem+json when the inner service takes longer than `limit`.
+/// The request timeout and where to count its expiries.
+#[derive(Clone)]
+struct TimeoutPolicy {
+    limit: Duration,
+    metrics: Arc<Metrics>,
+}
+
+/// Answers 503 problem+json when the inner service takes longer than the limit.
 async fn request_timeout(
-    axum::extract::State(limit): axum::extract::State<Duration>,
+    axum::extract::State(policy): axum::extract::State<TimeoutPolicy>,
     request: axum::extract::Request,
     next: axum::middleware::Next,
 ) -> axum::response::Response {
-    match tokio::time::timeout(limit, next.run(request)).await {
+    match tokio::time::timeout(policy.limit, next.run(request)).await {
         Ok(response) => response,
-        Err(_) => axum::response::IntoResponse::into_response(ApiError::Timeout {
-            limit_seconds: limit.as_secs_f64(),
-        }),
+        Err(_) => {
+            policy.metrics.record_timeout();
+            axum::response::IntoResponse::into_response(ApiError::Timeout {
+                limit_seconds: policy.limit.as_secs_f64(),
+            })
+        }
     }
 }
 
@@ -50,26 +63,30 @@ pub fn panic_to_problem()
 /// The whole HTTP application for a state.
 pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let max_body_bytes = settings.max_body_bytes;
-    let timeout = Duration::from_secs_f64(settings.request_timeout_seconds);
+    let timeout = TimeoutPolicy {
+        limit: Duration::from_secs_f64(settings.request_timeout_seconds),
+        metrics: state.metrics.clone(),
+    };
     let (api, document) = openapi::split();
     let request_id = axum::http::HeaderName::from_static("x-request-id");
     api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
+        .route_layer(axum::middleware::from_fn_with_state(state.metrics.clone(), metrics::track))
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
-        .with_state(state)
+        .with_state(state.clone())
         .layer(axum::middleware::from_fn_with_state(timeout, request_timeout))
+        .layer(axum::middleware::from_fn_with_state(state.api_keys.clone(), auth::require_key))
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
+        .layer(tower::util::option_layer(settings.cors_layer()))
         .layer(panic_to_problem())
         .layer(
-            TraceLayer::new_for_http().make_span_with(|request: &Request<_>| {
-                let id = request
-                    .headers()
-                    .get("x-request-id")
-                    .and_then(|v| v.to_str().ok())
-                    .unwrap_or("-");
-                tracing::info_span!("request", method = %request.method(), path = %request.uri().path(), request_id = %id)
-            }),
+            TraceLayer::new_for_http()
+                .make_span_with(|request: &Request<_>| {
+                    let id = request.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("-");
+                    tracing::info_span!("request", method = %request.method(), path = %request.uri().path(), request_id = %id)
+                })
+                .on_response(DefaultOnResponse::new().level(tracing::Level::INFO).latency_unit(LatencyUnit::Micros)),
         )
         .layer(PropagateRequestIdLayer::new(request_id.clone()))
         .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
@@ -120,6 +137,8 @@ impl Application {
             catalog,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
             limits: settings.limits(),
+            metrics: Arc::new(Metrics::new()),
+            api_keys: settings.api_keys()?,
         };
         let listener = TcpListener::bind(settings.listen).await?;
         let router = app(state.clone(), settings);

@@ -4,7 +4,9 @@ use std::sync::{Arc, OnceLock};
 
 use crate::api::limits::RequestLimits;
 use crate::api::problem::ApiError;
+use crate::auth::ApiKeys;
 use crate::domain::profile::ProfileCatalog;
+use crate::metrics::Metrics;
 use crate::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug)]
@@ -13,6 +15,9 @@ pub struct AppState {
     pub catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
     pub pool: WorkerPool,
     pub limits: RequestLimits,
+    pub metrics: Arc<Metrics>,
+    /// Keys for access control; empty: off.
+    pub api_keys: ApiKeys,
 }
 
 impl AppState {

@@ -38,6 +38,7 @@ pub fn api_router() -> OpenApiRouter<AppState> {
         .merge(routes::spectra::router())
         .merge(routes::profiles::router())
         .merge(routes::health::router())
+        .merge(routes::metrics::router())
 }
 
 /// The routes and the OpenAPI document.

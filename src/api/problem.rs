@@ -48,6 +48,10 @@ pub enum ApiError {
     Overloaded { retry_after_seconds: u64 },
     #[error("the request took longer than the limit of {limit_seconds} s")]
     Timeout { limit_seconds: f64 },
+    #[error("this endpoint needs `Authorization: Bearer <API key>`")]
+    Unauthorized,
+    #[error("the API key is not one this service accepts")]
+    Forbidden,
     #[error("the service is starting: its weighting profiles are still being computed")]
     NotReady,
     #[error("no resource at {path}")]
@@ -82,7 +86,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 11] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 13] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -124,6 +128,16 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 11] = [
         "The service has started but is still computing its weighting profiles; retry after `Retry-After` seconds (`GET /readyz` says when it is ready).",
     ),
     (
+        "unauthorized",
+        "Unauthorized",
+        "The service requires an API key: send `Authorization: Bearer <key>`.",
+    ),
+    (
+        "forbidden",
+        "Forbidden",
+        "The API key sent is not one the service accepts.",
+    ),
+    (
         "not-found",
         "Not found",
         "There is no resource at this path.",
@@ -150,6 +164,8 @@ impl ApiError {
             ApiError::Overloaded { .. } | ApiError::Timeout { .. } | ApiError::NotReady => {
                 StatusCode::SERVICE_UNAVAILABLE
             }
+            ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
+            ApiError::Forbidden => StatusCode::FORBIDDEN,
             ApiError::NotFound { .. } => StatusCode::NOT_FOUND,
             ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
@@ -166,6 +182,8 @@ impl ApiError {
             ApiError::Overloaded { .. } => "overloaded",
             ApiError::Timeout { .. } => "timeout",
             ApiError::NotReady => "not-ready",
+            ApiError::Unauthorized => "unauthorized",
+            ApiError::Forbidden => "forbidden",
             ApiError::NotFound { .. } => "not-found",
             ApiError::MethodNotAllowed => "method-not-allowed",
             ApiError::Internal(_) => "internal",
@@ -275,6 +293,8 @@ mod tests {
             },
             ApiError::Timeout { limit_seconds: 1.0 },
             ApiError::NotReady,
+            ApiError::Unauthorized,
+            ApiError::Forbidden,
             ApiError::NotFound { path: "/x".into() },
             ApiError::MethodNotAllowed,
             ApiError::Internal("x".into()),

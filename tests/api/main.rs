@@ -1,5 +1,6 @@
 //! Integration tests over real HTTP on port 0: one binary, one module per concern.
 
+mod access;
 mod cli;
 mod errors;
 mod helpers;

@@ -58,6 +58,8 @@ async fn not_ready_while_the_profiles_are_computed() {
         catalog: Arc::new(OnceLock::new()),
         pool: WorkerPool::new(1, 1),
         limits: Default::default(),
+        metrics: Default::default(),
+        api_keys: Default::default(),
     };
     let router = tvi_service::startup::app(state, &ServeSettings::default());
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
@@ -80,4 +82,27 @@ async fn not_ready_while_the_profiles_are_computed() {
         .await
         .unwrap();
     crate::helpers::problem(tvi, 503).await;
+}
+
+#[tokio::test]
+async fn metrics_count_requests_by_route_and_status_and_expose_the_queue() {
+    let app = spawn_app().await;
+    app.post_tvi(&example_request()).await;
+    app.post_tvi(&serde_json::json!({"vehicles": []})).await;
+    let response = app.get("/metrics").await;
+    assert!(
+        response.headers()["content-type"]
+            .to_str()
+            .unwrap()
+            .starts_with("application/openmetrics-text")
+    );
+    let text = response.text().await.unwrap();
+    assert!(
+        text.contains(r#"tvi_http_requests_total{route="/tvi",method="POST",status="200"} 1"#),
+        "{text}"
+    );
+    assert!(text.contains(r#"tvi_http_requests_total{route="/tvi",method="POST",status="422"} 1"#));
+    assert!(text.contains(r#"tvi_http_request_duration_seconds_count{route="/tvi"} 2"#));
+    assert!(text.contains("tvi_worker_queue_depth 0"));
+    assert!(text.contains("tvi_shed_requests_total 0"));
 }

@@ -1,6 +1,7 @@
 //! HTTP routes, one module per resource.
 
 pub mod health;
+pub mod metrics;
 mod pooled;
 pub mod profiles;
 pub mod spectra;

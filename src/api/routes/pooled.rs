@@ -18,6 +18,7 @@ where
     let json = match state.pool.run(job).await {
         Ok(result) => result?,
         Err(PoolError::Saturated) => {
+            state.metrics.record_shed();
             return Err(ApiError::Overloaded {
                 retry_after_seconds: RETRY_AFTER_SECONDS,
             });

@@ -1,0 +1,31 @@
+//! `GET /metrics`.
+
+use axum::extract::State;
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use crate::state::AppState;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(metrics))
+}
+
+/// Service metrics in the OpenMetrics text format (Prometheus scrapes it): `tvi_http_requests`
+/// by route, method and status; `tvi_http_request_duration_seconds` histograms by route;
+/// `tvi_worker_queue_depth`, `tvi_worker_running_jobs`, `tvi_shed_requests`,
+/// `tvi_timed_out_requests`.
+#[utoipa::path(get, path = "/metrics", tag = "operations",
+    responses((status = 200, description = "OpenMetrics text", body = String, content_type = "application/openmetrics-text")))]
+pub async fn metrics(State(state): State<AppState>) -> Response {
+    let text = state.metrics.render(&state.pool);
+    (
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/openmetrics-text; version=1.0.0; charset=utf-8"),
+        )],
+        text,
+    )
+        .into_response()
+}

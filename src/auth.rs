@@ -1,0 +1,111 @@
+//! Optional access control: with API keys configured, every endpoint but health, readiness,
+//! documentation and problem descriptions requires `Authorization: Bearer <key>`.
+
+use std::sync::Arc;
+
+use axum::extract::{Request, State};
+use axum::http::header;
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use subtle::ConstantTimeEq;
+
+use crate::api::problem::ApiError;
+
+/// The accepted keys; empty means access control is off.
+#[derive(Clone, Debug, Default)]
+pub struct ApiKeys(Arc<Vec<Vec<u8>>>);
+
+impl ApiKeys {
+    pub fn new(keys: impl IntoIterator<Item = String>) -> Self {
+        Self(Arc::new(
+            keys.into_iter()
+                .map(String::into_bytes)
+                .filter(|k| !k.is_empty())
+                .collect(),
+        ))
+    }
+
+    pub fn is_enabled(&self) -> bool {
+        !self.0.is_empty()
+    }
+
+    /// Compares with every key in constant time (per key; only the key lengths can leak).
+    pub fn accepts(&self, candidate: &[u8]) -> bool {
+        self.0.iter().fold(false, |found, key| {
+            found | bool::from(key.as_slice().ct_eq(candidate))
+        })
+    }
+}
+
+/// Keys from a comma-separated list and from a file of one key per line (`#` comments).
+pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io::Result<ApiKeys> {
+    let mut keys: Vec<String> = list
+        .into_iter()
+        .flat_map(|l| l.split(','))
+        .map(|k| k.trim().to_string())
+        .collect();
+    if let Some(path) = file {
+        let text = std::fs::read_to_string(path)?;
+        keys.extend(
+            text.lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && !l.starts_with('#'))
+                .map(String::from),
+        );
+    }
+    Ok(ApiKeys::new(keys))
+}
+
+/// Paths open without a key.
+fn is_public(path: &str) -> bool {
+    matches!(path, "/healthz" | "/readyz" | "/openapi.json" | "/docs")
+        || path.starts_with("/docs/")
+        || path.starts_with("/problems/")
+}
+
+pub async fn require_key(State(keys): State<ApiKeys>, request: Request, next: Next) -> Response {
+    if !keys.is_enabled() || is_public(request.uri().path()) {
+        return next.run(request).await;
+    }
+    let presented = request
+        .headers()
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "))
+        .map(str::trim);
+    match presented {
+        None => {
+            let mut response = ApiError::Unauthorized.into_response();
+            response.headers_mut().insert(
+                header::WWW_AUTHENTICATE,
+                header::HeaderValue::from_static("Bearer"),
+            );
+            response
+        }
+        Some(key) if keys.accepts(key.as_bytes()) => next.run(request).await,
+        Some(_) => ApiError::Forbidden.into_response(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_are_matched_exactly() {
+        let keys = ApiKeys::new(["alpha".to_string(), "beta-2".to_string()]);
+        assert!(keys.accepts(b"alpha") && keys.accepts(b"beta-2"));
+        assert!(!keys.accepts(b"alph") && !keys.accepts(b"alphaa") && !keys.accepts(b""));
+        assert!(!ApiKeys::default().is_enabled());
+    }
+
+    #[test]
+    fn keys_load_from_a_list_and_a_file() {
+        let path = std::env::temp_dir().join(format!("tvi-keys-{}", std::process::id()));
+        std::fs::write(&path, "# portal keys\nfile-key\n\n").unwrap();
+        let keys = load_keys(Some("a, b"), Some(&path)).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert!(keys.accepts(b"a") && keys.accepts(b"b") && keys.accepts(b"file-key"));
+        assert!(!keys.accepts(b"# portal keys"));
+    }
+}

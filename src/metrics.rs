@@ -1,0 +1,147 @@
+//! Service metrics for `GET /metrics` (OpenMetrics text, which Prometheus scrapes): requests by
+//! route and status, latency histograms by route, worker queue depth, shed and timed-out requests.
+
+use std::sync::Mutex;
+use std::time::Instant;
+
+use axum::extract::{MatchedPath, Request, State};
+use axum::middleware::Next;
+use axum::response::Response;
+use prometheus_client::encoding::EncodeLabelSet;
+use prometheus_client::encoding::text::encode;
+use prometheus_client::metrics::counter::Counter;
+use prometheus_client::metrics::family::Family;
+use prometheus_client::metrics::gauge::Gauge;
+use prometheus_client::metrics::histogram::{Histogram, exponential_buckets};
+use prometheus_client::registry::Registry;
+
+use crate::worker_pool::WorkerPool;
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+pub struct RequestLabels {
+    pub route: String,
+    pub method: String,
+    pub status: u16,
+}
+
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+pub struct RouteLabels {
+    pub route: String,
+}
+
+#[derive(Debug)]
+pub struct Metrics {
+    registry: Mutex<Registry>,
+    requests: Family<RequestLabels, Counter>,
+    latency: Family<RouteLabels, Histogram>,
+    queue_depth: Gauge,
+    running_jobs: Gauge,
+    shed: Counter,
+    timeouts: Counter,
+}
+
+impl Default for Metrics {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Metrics {
+    pub fn new() -> Self {
+        let mut registry = Registry::with_prefix("tvi");
+        let requests = Family::<RequestLabels, Counter>::default();
+        // 100 µs to about 13 s, doubling.
+        let latency = Family::<RouteLabels, Histogram>::new_with_constructor(|| {
+            Histogram::new(exponential_buckets(1e-4, 2.0, 18))
+        });
+        let (queue_depth, running_jobs) = (Gauge::default(), Gauge::default());
+        let (shed, timeouts) = (Counter::default(), Counter::default());
+        registry.register(
+            "http_requests",
+            "HTTP requests answered, by route, method and status",
+            requests.clone(),
+        );
+        registry.register(
+            "http_request_duration_seconds",
+            "Time to answer a request, by route",
+            latency.clone(),
+        );
+        registry.register(
+            "worker_queue_depth",
+            "Requests admitted and waiting for a worker",
+            queue_depth.clone(),
+        );
+        registry.register(
+            "worker_running_jobs",
+            "Requests being computed by workers",
+            running_jobs.clone(),
+        );
+        registry.register(
+            "shed_requests",
+            "Requests refused with 503 because the worker queue was full",
+            shed.clone(),
+        );
+        registry.register(
+            "timed_out_requests",
+            "Requests answered 503 because they exceeded the request timeout",
+            timeouts.clone(),
+        );
+        Self {
+            registry: Mutex::new(registry),
+            requests,
+            latency,
+            queue_depth,
+            running_jobs,
+            shed,
+            timeouts,
+        }
+    }
+
+    pub fn record_shed(&self) {
+        self.shed.inc();
+    }
+
+    pub fn record_timeout(&self) {
+        self.timeouts.inc();
+    }
+
+    /// The metrics as OpenMetrics text, with the pool's gauges read now.
+    pub fn render(&self, pool: &WorkerPool) -> String {
+        self.queue_depth.set(pool.queue_depth() as i64);
+        self.running_jobs.set(pool.running_jobs() as i64);
+        let mut text = String::new();
+        let registry = self.registry.lock().expect("metrics registry lock");
+        encode(&mut text, &registry).expect("writing to a String does not fail");
+        text
+    }
+}
+
+/// Route layer: counts each answered request and its latency under its route template.
+pub async fn track(
+    State(metrics): State<std::sync::Arc<Metrics>>,
+    request: Request,
+    next: Next,
+) -> Response {
+    let started = Instant::now();
+    let route = request
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| "unmatched".to_string(), |p| p.as_str().to_string());
+    let method = request.method().to_string();
+    let response = next.run(request).await;
+    metrics
+        .latency
+        .get_or_create(&RouteLabels {
+            route: route.clone(),
+        })
+        .observe(started.elapsed().as_secs_f64());
+    metrics
+        .requests
+        .get_or_create(&RequestLabels {
+            route,
+            method,
+            status: response.status().as_u16(),
+        })
+        .inc();
+    response
+}

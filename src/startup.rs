@@ -60,6 +60,20 @@ pub fn panic_to_problem()
     CatchPanicLayer::custom(respond)
 }
 
+/// The load-test baseline: parse a `POST /tvi` body and serialise it back, nothing else.
+#[cfg(feature = "bench-echo")]
+async fn echo(
+    crate::api::json_body::JsonBytes(body): crate::api::json_body::JsonBytes,
+) -> Result<axum::response::Response, ApiError> {
+    let request: crate::api::dto::tvi_request::TviRequest =
+        crate::api::json_body::parse_json(&body)?;
+    let json = serde_json::to_vec(&request).map_err(|e| ApiError::Internal(e.to_string()))?;
+    Ok(axum::response::IntoResponse::into_response((
+        [(axum::http::header::CONTENT_TYPE, "application/json")],
+        json,
+    )))
+}
+
 /// The whole HTTP application for a state.
 pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let max_body_bytes = settings.max_body_bytes;
@@ -69,6 +83,8 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     };
     let (api, document) = openapi::split();
     let request_id = axum::http::HeaderName::from_static("x-request-id");
+    #[cfg(feature = "bench-echo")]
+    let api = api.route("/_echo", axum::routing::post(echo));
     api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
         .route_layer(axum::middleware::from_fn_with_state(state.metrics.clone(), metrics::track))
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })

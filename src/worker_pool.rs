@@ -5,7 +5,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use tokio::sync::Semaphore;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
 #[derive(Clone, Debug)]
 pub struct WorkerPool {
@@ -16,6 +16,44 @@ pub struct WorkerPool {
     workers: usize,
     queue_capacity: usize,
     refused: Arc<AtomicU64>,
+}
+
+/// A place in the pool, held from admission until the job has run.
+#[derive(Debug)]
+pub struct Admission {
+    permit: OwnedSemaphorePermit,
+    running: Arc<Semaphore>,
+}
+
+impl Admission {
+    /// Waits for a worker and runs `job` on it.
+    pub async fn run<T, F>(self, job: F) -> Result<T, PoolError>
+    where
+        T: Send + 'static,
+        F: FnOnce() -> T + Send + 'static,
+    {
+        let running = self
+            .running
+            .acquire_owned()
+            .await
+            .expect("the semaphore is never closed");
+        let admitted = self.permit;
+        let handle = tokio::task::spawn_blocking(move || {
+            let _permits = (admitted, running);
+            job()
+        });
+        handle.await.map_err(|error| {
+            let message = match error.try_into_panic() {
+                Ok(payload) => payload
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "non-string panic".into()),
+                Err(error) => error.to_string(),
+            };
+            PoolError::Panicked(message)
+        })
+    }
 }
 
 /// Why a job did not produce a value.
@@ -48,31 +86,22 @@ impl WorkerPool {
         T: Send + 'static,
         F: FnOnce() -> T + Send + 'static,
     {
-        let Ok(admitted) = self.admission.clone().try_acquire_owned() else {
-            self.refused.fetch_add(1, Ordering::Relaxed);
-            return Err(PoolError::Saturated);
-        };
-        let running = self
-            .running
-            .clone()
-            .acquire_owned()
-            .await
-            .expect("the semaphore is never closed");
-        let handle = tokio::task::spawn_blocking(move || {
-            let _permits = (admitted, running);
-            job()
-        });
-        handle.await.map_err(|error| {
-            let message = match error.try_into_panic() {
-                Ok(payload) => payload
-                    .downcast_ref::<&str>()
-                    .map(|s| s.to_string())
-                    .or_else(|| payload.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "non-string panic".into()),
-                Err(error) => error.to_string(),
-            };
-            PoolError::Panicked(message)
-        })
+        self.try_admit()?.run(job).await
+    }
+
+    /// Takes a place among the running and waiting jobs, or refuses at once. Taking it before a
+    /// request's body is read keeps shedding cheap under overload.
+    pub fn try_admit(&self) -> Result<Admission, PoolError> {
+        match self.admission.clone().try_acquire_owned() {
+            Ok(permit) => Ok(Admission {
+                permit,
+                running: self.running.clone(),
+            }),
+            Err(_) => {
+                self.refused.fetch_add(1, Ordering::Relaxed);
+                Err(PoolError::Saturated)
+            }
+        }
     }
 
     pub fn workers(&self) -> usize {

@@ -1,8 +1,11 @@
 //! Running a request's CPU work in the worker pool and answering its JSON.
 
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 
+use crate::api::json_body::JsonBytes;
 use crate::api::problem::ApiError;
 use crate::state::AppState;
 use crate::worker_pool::PoolError;
@@ -10,19 +13,26 @@ use crate::worker_pool::PoolError;
 /// Seconds a client is asked to wait when the worker queue is full.
 pub const RETRY_AFTER_SECONDS: u64 = 1;
 
-/// Runs `job` (body bytes to response bytes) on a worker; 503 when the queue is full.
-pub async fn respond_json<F>(state: &AppState, job: F) -> Result<Response, ApiError>
+/// Admits the request to the worker pool (503 at once when the queue is full, before its body
+/// is read), reads its JSON body, and runs `job` on the body on a worker.
+pub async fn respond_json<F>(
+    state: &AppState,
+    request: Request,
+    job: F,
+) -> Result<Response, ApiError>
 where
-    F: FnOnce() -> Result<Vec<u8>, ApiError> + Send + 'static,
+    F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
 {
-    let json = match state.pool.run(job).await {
-        Ok(result) => result?,
-        Err(PoolError::Saturated) => {
-            state.metrics.record_shed();
-            return Err(ApiError::Overloaded {
-                retry_after_seconds: RETRY_AFTER_SECONDS,
-            });
+    let admission = state.pool.try_admit().map_err(|_| {
+        state.metrics.record_shed();
+        ApiError::Overloaded {
+            retry_after_seconds: RETRY_AFTER_SECONDS,
         }
+    })?;
+    let JsonBytes(body) = JsonBytes::from_request(request, state).await?;
+    let json = match admission.run(move || job(body)).await {
+        Ok(result) => result?,
+        Err(PoolError::Saturated) => unreachable!("admitted already"),
         Err(PoolError::Panicked(message)) => return Err(ApiError::Internal(message)),
     };
     Ok((

@@ -1,13 +1,12 @@
 //! `POST /spectra/third-octave`.
 
-use axum::extract::State;
+use axum::extract::{Request, State};
 use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::pooled::respond_json;
 use crate::api::dto::third_octave::{ThirdOctaveRequest, ThirdOctaveResponse};
-use crate::api::json_body::JsonBytes;
 use crate::api::problem::{ApiError, Problem};
 use crate::api::third_octave::compute_json;
 use crate::state::AppState;
@@ -41,7 +40,7 @@ pub fn router() -> OpenApiRouter<AppState> {
 )]
 pub async fn third_octave(
     State(state): State<AppState>,
-    JsonBytes(body): JsonBytes,
+    request: Request,
 ) -> Result<Response, ApiError> {
-    respond_json(&state, move || compute_json(&body)).await
+    respond_json(&state, request, move |body| compute_json(&body)).await
 }

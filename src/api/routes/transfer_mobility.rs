@@ -1,13 +1,12 @@
 //! `POST /transfer-mobility/line`.
 
-use axum::extract::State;
+use axum::extract::{Request, State};
 use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::pooled::respond_json;
 use crate::api::dto::line_mobility::{LineMobilityRequest, LineMobilityResponse};
-use crate::api::json_body::JsonBytes;
 use crate::api::line_mobility::compute_json;
 use crate::api::problem::{ApiError, Problem};
 use crate::state::AppState;
@@ -44,7 +43,7 @@ pub fn router() -> OpenApiRouter<AppState> {
 )]
 pub async fn line_transfer_mobility(
     State(state): State<AppState>,
-    JsonBytes(body): JsonBytes,
+    request: Request,
 ) -> Result<Response, ApiError> {
-    respond_json(&state, move || compute_json(&body)).await
+    respond_json(&state, request, move |body| compute_json(&body)).await
 }

@@ -1,6 +1,6 @@
 //! `POST /tvi`.
 
-use axum::extract::State;
+use axum::extract::{Request, State};
 use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
@@ -8,7 +8,6 @@ use utoipa_axum::routes;
 use super::pooled::respond_json;
 use crate::api::dto::tvi_request::TviRequest;
 use crate::api::dto::tvi_response::TviResponse;
-use crate::api::json_body::JsonBytes;
 use crate::api::problem::{ApiError, Problem};
 use crate::api::tvi::compute_json;
 use crate::state::AppState;
@@ -41,8 +40,11 @@ pub fn router() -> OpenApiRouter<AppState> {
 )]
 pub async fn compute_tvi(
     State(state): State<AppState>,
-    JsonBytes(body): JsonBytes,
+    request: Request,
 ) -> Result<Response, ApiError> {
     let (catalog, limits) = (state.catalog()?, state.limits);
-    respond_json(&state, move || compute_json(&body, &catalog, limits)).await
+    respond_json(&state, request, move |body| {
+        compute_json(&body, &catalog, limits)
+    })
+    .await
 }

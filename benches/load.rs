@@ -26,7 +26,7 @@ struct Server {
 impl Server {
     async fn start(port: u16, args: &[&str]) -> Server {
         let listen = format!("127.0.0.1:{port}");
-        let child = Command::new(binary())
+        let mut child = Command::new(binary())
             .args(["--listen", &listen])
             .args(args)
             .env("RUST_LOG", "warn")
@@ -46,6 +46,8 @@ impl Server {
             }
             tokio::time::sleep(Duration::from_millis(25)).await;
         }
+        let _ = child.kill();
+        let _ = child.wait();
         panic!("server did not become ready");
     }
 

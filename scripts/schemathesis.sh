@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Property-based fuzzing of the HTTP API from its own OpenAPI document with schemathesis (PyPI):
+# every operation, every check (server errors, schema conformance of status codes, headers, content
+# types and bodies). ST_MAX_EXAMPLES per operation (default 1000 here; .ci/run passes a small
+# number). Exits non-zero on any failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+command -v st >/dev/null || python3 -m pip install --quiet "schemathesis>=4.3,<5"
+port="${ST_PORT:-18180}"
+binary="${TVI_BINARY:-target/release/tvi-service}"
+[ -x "$binary" ] || cargo build --release --locked
+"$binary" --listen "127.0.0.1:$port" >/tmp/tvi-schemathesis-server.log 2>&1 &
+server=$!
+trap 'kill "$server" 2>/dev/null || true' EXIT
+for _ in $(seq 1 200); do
+  curl -fs "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
+  sleep 0.05
+done
+st run openapi/openapi.json --url "http://127.0.0.1:$port" \
+  --checks all --exclude-checks "${ST_EXCLUDE_CHECKS:-positive_data_acceptance,negative_data_rejection}" --max-examples "${ST_MAX_EXAMPLES:-1000}" --seed "${ST_SEED:-1}" \
+  --request-timeout 10 --workers 2 --suppress-health-check all

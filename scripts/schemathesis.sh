@@ -5,7 +5,9 @@
 # number). Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-command -v st >/dev/null || python3 -m pip install --quiet "schemathesis>=4.3,<5"
+python3 -c "import schemathesis" 2>/dev/null || python3 -m pip install --quiet --disable-pip-version-check "schemathesis>=4.3,<5"
+# Through the interpreter rather than the `st` entry point, which a fresh pyenv may not have on PATH.
+st() { python3 -c 'import sys; from schemathesis.cli import schemathesis; sys.exit(schemathesis())' "$@"; }
 port="${ST_PORT:-18180}"
 binary="${TVI_BINARY:-target/release/tvi-service}"
 [ -x "$binary" ] || cargo build --release --locked

@@ -61,6 +61,13 @@ fn help_lists_the_settings_and_their_variables() {
         "--workers",
         "--queue-capacity",
         "--max-body-bytes",
+        "--max-vehicles",
+        "--max-measurements",
+        "--request-timeout-seconds",
+        "--shutdown-grace-seconds",
+        "--api-keys",
+        "TVI_API_KEYS_FILE",
+        "--cors-allow-origins",
         "compute",
     ] {
         assert!(help.contains(setting), "{setting} missing from --help");

@@ -7,7 +7,7 @@ WORKDIR /src
 # Dependencies first, so that a change to the sources does not rebuild them.
 COPY Cargo.toml Cargo.lock ./
 RUN mkdir -p src benches && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
-    && echo 'fn main() {}' > benches/core.rs && cp benches/core.rs benches/http.rs \
+    && echo 'fn main() {}' > benches/core.rs && cp benches/core.rs benches/http.rs && cp benches/core.rs benches/load.rs \
     && cargo build --release --locked \
     && rm -rf src benches
 COPY src ./src

@@ -29,11 +29,14 @@ pub fn summarise(values: &[f64]) -> Option<Summary> {
     })
 }
 
-/// The `p` quantile of Student's t distribution with `dof` degrees of freedom (dof > 0).
-pub fn student_t_quantile(p: f64, dof: f64) -> f64 {
-    StudentsT::new(0.0, 1.0, dof)
-        .expect("positive degrees of freedom")
-        .inverse_cdf(p)
+/// The `p` quantile of Student's t distribution with `dof` degrees of freedom; `None` unless
+/// `dof` is positive and `p` in (0, 1).
+pub fn student_t_quantile(p: f64, dof: f64) -> Option<f64> {
+    if !(dof > 0.0 && p > 0.0 && p < 1.0) {
+        return None;
+    }
+    let t = StudentsT::new(0.0, 1.0, dof).ok()?.inverse_cdf(p);
+    t.is_finite().then_some(t)
 }
 
 /// Why no interval can be given.
@@ -43,6 +46,8 @@ pub enum IntervalUnavailable {
     TooFewMeasurements,
     #[error("both samples have zero spread, so the interval is not defined")]
     NoSpread,
+    #[error("the spread of the measurements is beyond the range an interval can be computed in")]
+    OutOfRange,
 }
 
 /// Welch's two-sided confidence interval for mean(a) − mean(b) at `confidence` (e.g. 0.95),
@@ -63,9 +68,16 @@ pub fn welch_interval(
     }
     let dof =
         variance * variance / (va * va / (a.count - 1) as f64 + vb * vb / (b.count - 1) as f64);
-    let t = student_t_quantile(0.5 + confidence / 2.0, dof);
+    // Spreads of ±1e300 dB overflow the squares: no interval rather than a NaN or a panic.
+    let t =
+        student_t_quantile(0.5 + confidence / 2.0, dof).ok_or(IntervalUnavailable::OutOfRange)?;
     let half_width = t * variance.sqrt();
-    Ok([difference - half_width, difference + half_width])
+    let interval = [difference - half_width, difference + half_width];
+    if interval.iter().all(|v| v.is_finite()) {
+        Ok(interval)
+    } else {
+        Err(IntervalUnavailable::OutOfRange)
+    }
 }
 
 #[cfg(test)]
@@ -111,6 +123,22 @@ mod tests {
         let [low, high] = welch_interval(&a, &b, 0.95).unwrap();
         let expected = 1.959_964 * (2.0f64 / 100_000.0).sqrt();
         assert!(((high - low) / 2.0 - expected).abs() < 1e-5);
+    }
+
+    // Found by cargo-fuzz: squares of huge spreads overflow and the degrees of freedom become NaN.
+    #[test]
+    fn huge_spreads_give_no_interval_instead_of_a_panic() {
+        let huge = summarise(&[1e300, -1e300]).unwrap();
+        let small = summarise(&[1.0, 2.0]).unwrap();
+        assert_eq!(
+            welch_interval(&huge, &small, 0.95),
+            Err(IntervalUnavailable::OutOfRange)
+        );
+        assert_eq!(
+            welch_interval(&huge, &huge, 0.95),
+            Err(IntervalUnavailable::OutOfRange)
+        );
+        assert_eq!(student_t_quantile(0.975, f64::NAN), None);
     }
 
     #[test]

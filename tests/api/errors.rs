@@ -372,3 +372,22 @@ async fn requests_over_the_vehicle_or_measurement_limits_are_422() {
             .contains("--max-measurements")
     );
 }
+
+// Found by cargo-fuzz: measurements whose force densities spread over ±1e300 dB made the Welch
+// degrees of freedom NaN and the t quantile panic (a 500). Now no interval, with the reason.
+#[tokio::test]
+async fn the_fuzzers_huge_spread_body_is_answered_without_a_server_error() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("content-type", "application/json")
+        .body(include_str!("../fixtures/fuzz-crash-huge-spread.json"))
+        .send()
+        .await
+        .unwrap();
+    let status = response.status().as_u16();
+    let text = response.text().await.unwrap();
+    assert!(status < 500, "{status}: {text}");
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+}

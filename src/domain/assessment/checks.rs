@@ -69,7 +69,9 @@ pub fn measurement_checks(
                 };
                 let Some(std) = summary.std_dev else { continue };
                 let k = summary.count as f64;
-                let t = student_t_quantile(0.5 + THREE_SIGMA_COVERAGE / 2.0, k - 1.0);
+                let Some(t) = student_t_quantile(0.5 + THREE_SIGMA_COVERAGE / 2.0, k - 1.0) else {
+                    continue;
+                };
                 let limit = t * std * (1.0 + 1.0 / k).sqrt();
                 if std > 0.0 && (level - summary.mean).abs() > limit {
                     warnings.push(Warning::ForceDensityOutlier {
@@ -98,7 +100,8 @@ mod tests {
     #[test]
     fn the_prediction_factor_tends_to_three_standard_deviations() {
         let factor = |k: f64| {
-            student_t_quantile(0.5 + THREE_SIGMA_COVERAGE / 2.0, k - 1.0) * (1.0 + 1.0 / k).sqrt()
+            student_t_quantile(0.5 + THREE_SIGMA_COVERAGE / 2.0, k - 1.0).unwrap()
+                * (1.0 + 1.0 / k).sqrt()
         };
         assert!((factor(1e6) - 3.0).abs() < 1e-3);
         assert!(

@@ -158,7 +158,7 @@ impl Parser {
                             format!("{pointer}/frequencies_hz/{index}"),
                             error.to_string(),
                         ),
-                        SpectrumError::NonFiniteLevel { index, .. } => {
+                        SpectrumError::LevelOutOfRange { index, .. } => {
                             self.error(format!("{pointer}/levels_db/{index}"), error.to_string())
                         }
                     }

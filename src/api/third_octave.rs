@@ -105,14 +105,6 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
             },
         })
         .collect();
-    if result.bands.is_empty() {
-        let mut parser = Parser::default();
-        parser.error(
-            "/frequencies_hz",
-            "the data covers and resolves no one-third-octave band from 1 to 315 Hz",
-        );
-        return Err(parser.finish::<()>(None).unwrap_err());
-    }
     // Zero power would be −∞ dB: leave such bands out and say so.
     let (bands, silent): (Vec<_>, Vec<_>) =
         result.bands.iter().partition(|(_, value)| *value > 0.0);
@@ -122,6 +114,11 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
         reason: "zero".into(),
         detail: "no power in the band: its level would be −∞ dB".into(),
     }));
+    if bands.is_empty() {
+        let mut parser = Parser::default();
+        parser.error("/frequencies_hz", "the data covers and resolves no one-third-octave band from 1 to 315 Hz with non-zero power");
+        return Err(parser.finish::<()>(None).unwrap_err());
+    }
     dropped.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     let (quantity, spectrum) = match unit {
         None => (Velocity::NAME, levels::<Velocity>(&bands, reference)),

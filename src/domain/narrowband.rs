@@ -27,6 +27,12 @@ pub enum NarrowbandKind {
 /// divided by this.
 pub const MIN_LINES_PER_BAND: f64 = 2.0;
 
+/// Highest line frequency accepted, in Hz.
+pub const MAX_FREQUENCY_HZ: f64 = 1e6;
+/// Largest value accepted, in SI units: squares and band integrals of it stay finite (1e100 is
+/// beyond any physical velocity, PSD or mobility by a hundred orders of magnitude).
+pub const MAX_VALUE: f64 = 1e100;
+
 /// Why a band was not returned.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DropReason {
@@ -46,7 +52,7 @@ pub enum NarrowbandError {
     TooFewLines,
     #[error("{values} values for {frequencies} frequencies")]
     LengthMismatch { frequencies: usize, values: usize },
-    #[error("frequency {frequency_hz} Hz is not finite and positive")]
+    #[error("frequency {frequency_hz} Hz is not a positive number up to 1 MHz")]
     BadFrequency { index: usize, frequency_hz: f64 },
     #[error("frequencies must increase strictly: {frequency_hz} Hz follows {previous_hz} Hz")]
     NotIncreasing {
@@ -54,7 +60,7 @@ pub enum NarrowbandError {
         frequency_hz: f64,
         previous_hz: f64,
     },
-    #[error("value {value} is not a finite non-negative number")]
+    #[error("value {value} is not a non-negative number up to 1e100")]
     BadValue { index: usize, value: f64 },
 }
 
@@ -80,7 +86,7 @@ pub fn validate(frequencies_hz: &[f64], values: &[f64]) -> Vec<NarrowbandError> 
         errors.push(NarrowbandError::TooFewLines);
     }
     for (index, &f) in frequencies_hz.iter().enumerate() {
-        if !(f.is_finite() && f > 0.0) {
+        if !(f.is_finite() && f > 0.0 && f <= MAX_FREQUENCY_HZ) {
             errors.push(NarrowbandError::BadFrequency {
                 index,
                 frequency_hz: f,
@@ -97,7 +103,7 @@ pub fn validate(frequencies_hz: &[f64], values: &[f64]) -> Vec<NarrowbandError> 
         }
     }
     for (index, &v) in values.iter().enumerate() {
-        if !(v.is_finite() && v >= 0.0) {
+        if !(v.is_finite() && (0.0..=MAX_VALUE).contains(&v)) {
             errors.push(NarrowbandError::BadValue { index, value: v });
         }
     }

@@ -7,6 +7,10 @@ use std::marker::PhantomData;
 use super::bands::Band;
 use super::reference::{Quantity, Reference};
 
+/// Largest level magnitude accepted, in dB. Real levels lie within ±300 dB of any reference the
+/// service knows; the bound keeps every sum, difference and spread of levels finite.
+pub const MAX_LEVEL_DB: f64 = 1000.0;
+
 /// Levels of quantity `Q` per band, in dB re `Q::canonical_reference()`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BandSpectrum<Q: Quantity> {
@@ -24,8 +28,8 @@ pub enum SpectrumError {
         index: usize,
         first: usize,
     },
-    #[error("level {level_db} dB is not finite")]
-    NonFiniteLevel { index: usize, level_db: f64 },
+    #[error("level {level_db} dB is beyond ±1000 dB, the range of physical levels")]
+    LevelOutOfRange { index: usize, level_db: f64 },
 }
 
 impl<Q: Quantity> Default for BandSpectrum<Q> {
@@ -54,8 +58,8 @@ impl<Q: Quantity> BandSpectrum<Q> {
                 continue;
             }
             first_index.insert(band, index);
-            if !level_db.is_finite() {
-                errors.push(SpectrumError::NonFiniteLevel { index, level_db });
+            if !(level_db.is_finite() && level_db.abs() <= MAX_LEVEL_DB) {
+                errors.push(SpectrumError::LevelOutOfRange { index, level_db });
                 continue;
             }
             spectrum.levels_db.insert(band, level_db + offset_db);

@@ -208,26 +208,44 @@ async fn common_policy_with_no_shared_band_is_422() {
 }
 
 #[tokio::test]
-async fn non_finite_results_are_422_never_nan_or_null() {
+async fn levels_beyond_the_physical_range_are_422_so_no_result_overflows() {
+    // ±1e308 dB would overflow L_v − TM_L and the spread of TVIs: refused at the field.
     let huge = json!({"frequencies_hz": [1], "levels_db": [1e308]});
-    let tiny = json!({"frequencies_hz": [1], "levels_db": [-1e308]});
+    let tiny = json!({"frequencies_hz": [1, 10], "levels_db": [-20.0, -1001.0]});
     let body = invalid(json!({
         "vehicles": [{"id": "A", "measurements": [{"velocity_level": huge, "transfer_mobility": tiny}]}],
         "band_policy": "common"
     }))
     .await;
-    assert_eq!(pointers(&body), vec!["/vehicles/0/measurements/0"]);
-    // Finite levels whose difference between vehicles overflows.
-    let body = invalid(json!({
-        "vehicles": [
-            {"id": "A", "force_density": {"frequencies_hz": [1], "levels_db": [1e308]}},
-            {"id": "B", "force_density": {"frequencies_hz": [1], "levels_db": [-1e308]}}],
-        "band_policy": "common"
-    }))
-    .await;
+    assert_eq!(
+        pointers(&body),
+        vec![
+            "/vehicles/0/measurements/0/velocity_level/levels_db/0",
+            "/vehicles/0/measurements/0/transfer_mobility/levels_db/1"
+        ]
+    );
+    // At the edge of the range every number stays finite.
+    let body: Value = spawn_app()
+        .await
+        .post_tvi(&json!({
+            "vehicles": [
+                {"id": "A", "measurements": [
+                    {"velocity_level": {"frequencies_hz": [1], "levels_db": [1000.0]}, "transfer_mobility": {"frequencies_hz": [1], "levels_db": [-1000.0]}},
+                    {"velocity_level": {"frequencies_hz": [1], "levels_db": [-1000.0]}, "transfer_mobility": {"frequencies_hz": [1], "levels_db": [1000.0]}}]},
+                {"id": "B", "force_density": {"frequencies_hz": [1], "levels_db": [-1000.0]}}],
+            "weighting": {"vibration": {"frequencies_hz": [1], "levels_db": [1000.0]}, "noise": {"frequencies_hz": [1], "levels_db": [-1000.0]}},
+            "band_policy": "common"
+        }))
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_no_stray_nulls(&body);
     assert!(
-        pointers(&body).contains(&"/vehicles/1/force_density".to_string()),
-        "{body}"
+        body["vehicles"][0]["tvi"]["vibration_std_db"]
+            .as_f64()
+            .unwrap()
+            .is_finite()
     );
 }
 

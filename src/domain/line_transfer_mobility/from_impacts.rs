@@ -7,6 +7,11 @@ use crate::domain::level::energetic_sum;
 use crate::domain::reference::{LineTransferMobility, PointTransferMobility};
 use crate::domain::spectrum::BandSpectrum;
 
+/// Positions along the track are accepted up to 100 km from the origin.
+pub const MAX_POSITION_M: f64 = 100_000.0;
+/// Impacts closer than this are the same position.
+pub const MIN_SPACING_M: f64 = 1e-3;
+
 /// One hammer impact: its position along the track and TM_P from it to the receiver.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Impact {
@@ -30,9 +35,9 @@ pub struct LineFromImpacts {
 pub enum ImpactError {
     #[error("needs impacts at two or more positions along the line")]
     TooFewImpacts,
-    #[error("position {position_m} m is not a finite number")]
+    #[error("position {position_m} m is not a finite number within 100 km")]
     NonFinitePosition { index: usize, position_m: f64 },
-    #[error("position {position_m} m is given twice (first at index {first})")]
+    #[error("position {position_m} m is given twice (within 1 mm of index {first})")]
     DuplicatePosition {
         index: usize,
         first: usize,
@@ -67,22 +72,39 @@ fn trapezoidal_weights(positions: &[f64]) -> Vec<f64> {
 pub fn line_from_impacts(impacts: &[Impact]) -> Result<LineFromImpacts, Vec<ImpactError>> {
     let mut errors = Vec::new();
     for (index, impact) in impacts.iter().enumerate() {
-        if !impact.position_m.is_finite() {
+        if !(impact.position_m.is_finite() && impact.position_m.abs() <= MAX_POSITION_M) {
             errors.push(ImpactError::NonFinitePosition {
                 index,
                 position_m: impact.position_m,
             });
-        } else if let Some(first) = impacts[..index]
-            .iter()
-            .position(|other| other.position_m == impact.position_m)
-        {
+        }
+    }
+    // Duplicates by sorting, linear after the sort: positions closer than a millimetre are one.
+    let mut order: Vec<usize> = (0..impacts.len())
+        .filter(|&i| impacts[i].position_m.is_finite())
+        .collect();
+    order.sort_by(|&a, &b| {
+        impacts[a]
+            .position_m
+            .total_cmp(&impacts[b].position_m)
+            .then(a.cmp(&b))
+    });
+    for pair in order.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if impacts[b].position_m - impacts[a].position_m < MIN_SPACING_M {
+            let (first, index) = (a.min(b), a.max(b));
             errors.push(ImpactError::DuplicatePosition {
                 index,
                 first,
-                position_m: impact.position_m,
+                position_m: impacts[index].position_m,
             });
         }
     }
+    errors.sort_by_key(|e| match e {
+        ImpactError::NonFinitePosition { index, .. }
+        | ImpactError::DuplicatePosition { index, .. } => *index,
+        _ => usize::MAX,
+    });
     if impacts.len() < 2 {
         errors.push(ImpactError::TooFewImpacts);
     }

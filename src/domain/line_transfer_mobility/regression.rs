@@ -11,6 +11,9 @@ use crate::domain::quadrature::Rule;
 use crate::domain::reference::{LineTransferMobility, PointTransferMobility};
 use crate::domain::spectrum::BandSpectrum;
 
+/// Longest line or distance accepted, in metres: far beyond any hammer test.
+pub const MAX_LENGTH_M: f64 = 100_000.0;
+
 /// TM_P measured at one distance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegressionPoint {
@@ -72,7 +75,7 @@ pub enum RegressionError {
     },
     #[error("distance {distance_m} m is not a finite positive number")]
     Distance { index: usize, distance_m: f64 },
-    #[error("{name} must be a finite positive number of metres, got {value}")]
+    #[error("{name} must be a positive number of metres up to 100 km, got {value}")]
     Length { name: &'static str, value: f64 },
     #[error("no band has enough points for a fit of degree {0}")]
     NoBandFits(usize),
@@ -115,12 +118,15 @@ pub fn line_from_regression(
         ("line_length_m", request.line_length_m),
         ("receiver_distance_m", request.receiver_distance_m),
     ] {
-        if !(value.is_finite() && value > 0.0) {
+        if !(value.is_finite() && value > 0.0 && value <= MAX_LENGTH_M) {
             errors.push(RegressionError::Length { name, value });
         }
     }
     for (index, point) in request.points.iter().enumerate() {
-        if !(point.distance_m.is_finite() && point.distance_m > 0.0) {
+        if !(point.distance_m.is_finite()
+            && point.distance_m > 0.0
+            && point.distance_m <= MAX_LENGTH_M)
+        {
             errors.push(RegressionError::Distance {
                 index,
                 distance_m: point.distance_m,
@@ -128,7 +134,7 @@ pub fn line_from_regression(
         }
     }
     // Residual spread needs one point more than coefficients; the fit needs p distinct distances.
-    let (needed, distinct) = (degree + 2, degree + 1);
+    let (needed, distinct) = (degree.saturating_add(2), degree.saturating_add(1));
     if errors.is_empty() {
         let mut distances: Vec<f64> = request.points.iter().map(|p| p.distance_m).collect();
         distances.sort_by(f64::total_cmp);
@@ -148,8 +154,11 @@ pub fn line_from_regression(
 
     let d = request.receiver_distance_m;
     let half = 0.5 * request.line_length_m;
+    // x = d·tan θ: the integrand 10^(TM_P/10)·d·sec²θ is smooth in θ for any L/d, so a fixed
+    // number of nodes (64 panels of 8) serves every line length and distance.
+    let theta_end = (half / d).atan();
     let mut rule = Rule::default();
-    rule.add_interval(0.0, half, (half / 64.0).min(0.25 * d));
+    rule.add_interval(0.0, theta_end, theta_end / 64.0);
 
     let mut fits = Vec::new();
     let mut dropped = Vec::new();
@@ -175,8 +184,10 @@ pub fn line_from_regression(
             continue;
         };
         let power = 2.0
-            * rule
-                .integrate(|x| 10f64.powf(evaluate(&coefficients, (d * d + x * x).sqrt()) / 10.0));
+            * rule.integrate(|theta| {
+                let secant = 1.0 / theta.cos();
+                10f64.powf(evaluate(&coefficients, d * secant) / 10.0) * d * secant * secant
+            });
         let level = 10.0 * power.log10();
         if !level.is_finite() {
             return Err(vec![RegressionError::NonFinite(band)]);

@@ -37,12 +37,14 @@ impl ApiKeys {
     }
 }
 
-/// Keys from a comma-separated list and from a file of one key per line (`#` comments).
+/// Keys from a comma-separated list and from a file of one key per line (`#` comments). Fails
+/// closed: when a list or a file is given but holds no key, that is an error, never open access.
 pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io::Result<ApiKeys> {
     let mut keys: Vec<String> = list
         .into_iter()
         .flat_map(|l| l.split(','))
         .map(|k| k.trim().to_string())
+        .filter(|k| !k.is_empty())
         .collect();
     if let Some(path) = file {
         let text = std::fs::read_to_string(path)?;
@@ -52,6 +54,12 @@ pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io:
                 .filter(|l| !l.is_empty() && !l.starts_with('#'))
                 .map(String::from),
         );
+    }
+    if (list.is_some() || file.is_some()) && keys.is_empty() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "API keys were configured (--api-keys or --api-keys-file) but none could be read; refusing to start without access control",
+        ));
     }
     Ok(ApiKeys::new(keys))
 }
@@ -107,5 +115,11 @@ mod tests {
         std::fs::remove_file(&path).unwrap();
         assert!(keys.accepts(b"a") && keys.accepts(b"b") && keys.accepts(b"file-key"));
         assert!(!keys.accepts(b"# portal keys"));
+    }
+
+    #[test]
+    fn configured_but_empty_keys_fail_closed() {
+        assert!(load_keys(Some(" , "), None).is_err());
+        assert!(!load_keys(None, None).unwrap().is_enabled());
     }
 }

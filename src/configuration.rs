@@ -5,11 +5,14 @@ use std::path::PathBuf;
 
 use axum::http::{HeaderName, HeaderValue, Method, header};
 use clap::{Parser, Subcommand};
-use tower_http::cors::CorsLayer;
+use tower_http::cors::{AllowOrigin, CorsLayer};
 
 use crate::auth::{ApiKeys, load_keys};
 
-use crate::api::limits::{DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES, RequestLimits};
+use crate::api::limits::{
+    DEFAULT_BODY_READ_TIMEOUT_SECONDS, DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES,
+    RequestLimits,
+};
 
 /// Default maximum body size: room for 10,000 vehicles with one measurement each over 26 bands.
 pub const DEFAULT_MAX_BODY_BYTES: usize = 32 * 1024 * 1024;
@@ -68,6 +71,11 @@ pub struct ServeSettings {
     /// Maximum number of measurements over all vehicles of one POST /tvi; more are refused with 422.
     #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS, global = true)]
     pub max_measurements: usize,
+    /// Longest time to receive a request body once admitted to the worker queue; slower uploads
+    /// are answered 408 and give their place back.
+    #[arg(long, env = "TVI_BODY_READ_TIMEOUT_SECONDS", default_value_t = DEFAULT_BODY_READ_TIMEOUT_SECONDS,
+          global = true, value_parser = parse_positive_seconds)]
+    pub body_read_timeout_seconds: f64,
     /// After SIGTERM/SIGINT, longest wait for requests in flight before exiting anyway.
     #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0, global = true,
           value_parser = parse_positive_seconds)]
@@ -93,31 +101,55 @@ impl ServeSettings {
         load_keys(self.api_keys.as_deref(), self.api_keys_file.as_deref())
     }
 
-    /// CORS for the configured origins; `None` (no CORS headers) without any.
-    pub fn cors_layer(&self) -> Option<CorsLayer> {
-        let origins: Vec<HeaderValue> = self
-            .cors_allow_origins
-            .as_deref()?
+    /// CORS for the configured origins (`*` for any); `Ok(None)` (no CORS headers) without any,
+    /// an error for an origin that is not a valid header value.
+    pub fn cors_layer(&self) -> std::io::Result<Option<CorsLayer>> {
+        let Some(list) = self.cors_allow_origins.as_deref() else {
+            return Ok(None);
+        };
+        let origins: Vec<&str> = list
             .split(',')
-            .filter_map(|o| HeaderValue::from_str(o.trim()).ok())
+            .map(str::trim)
+            .filter(|o| !o.is_empty())
             .collect();
-        (!origins.is_empty()).then(|| {
+        if origins.is_empty() {
+            return Ok(None);
+        }
+        let allow = if origins == ["*"] {
+            AllowOrigin::any()
+        } else {
+            let values = origins
+                .iter()
+                .map(|o| {
+                    if *o == "*" {
+                        return Err(invalid(format!(
+                            "CORS origin \"*\" cannot be combined with others: {list}"
+                        )));
+                    }
+                    HeaderValue::from_str(o)
+                        .map_err(|_| invalid(format!("{o} is not a valid CORS origin")))
+                })
+                .collect::<std::io::Result<Vec<_>>>()?;
+            AllowOrigin::list(values)
+        };
+        Ok(Some(
             CorsLayer::new()
-                .allow_origin(origins)
+                .allow_origin(allow)
                 .allow_methods([Method::GET, Method::POST])
                 .allow_headers([
                     header::CONTENT_TYPE,
                     header::AUTHORIZATION,
                     HeaderName::from_static("x-request-id"),
                 ])
-                .expose_headers([HeaderName::from_static("x-request-id"), header::RETRY_AFTER])
-        })
+                .expose_headers([HeaderName::from_static("x-request-id"), header::RETRY_AFTER]),
+        ))
     }
 
     pub fn limits(&self) -> RequestLimits {
         RequestLimits {
             max_vehicles: self.max_vehicles,
             max_measurements: self.max_measurements,
+            body_read_timeout: std::time::Duration::from_secs_f64(self.body_read_timeout_seconds),
         }
     }
 
@@ -138,6 +170,7 @@ impl Default for ServeSettings {
             max_vehicles: DEFAULT_MAX_VEHICLES,
             max_measurements: DEFAULT_MAX_MEASUREMENTS,
             shutdown_grace_seconds: 30.0,
+            body_read_timeout_seconds: DEFAULT_BODY_READ_TIMEOUT_SECONDS,
             api_keys: None,
             api_keys_file: None,
             cors_allow_origins: None,
@@ -170,4 +203,8 @@ fn parse_worker_count(text: &str) -> Result<usize, String> {
 
 fn parse_queue_capacity(text: &str) -> Result<usize, String> {
     parse_count(text, 0..=1_000_000)
+}
+
+fn invalid(message: String) -> std::io::Error {
+    std::io::Error::new(std::io::ErrorKind::InvalidInput, message)
 }

@@ -14,13 +14,23 @@ fn main() -> ExitCode {
     }
 }
 
-#[tokio::main]
-async fn serve(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
+fn serve(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .expect("the async runtime starts");
+    let code = runtime.block_on(run(settings));
+    // A worker job whose request timed out may still be computing: do not wait for it.
+    runtime.shutdown_timeout(std::time::Duration::from_millis(100));
+    code
+}
+
+async fn run(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
     telemetry::init();
     let application = match Application::build(&settings).await {
         Ok(application) => application,
         Err(error) => {
-            tracing::error!(%error, listen = %settings.listen, "cannot bind");
+            tracing::error!(%error, listen = %settings.listen, "cannot start");
             return ExitCode::FAILURE;
         }
     };

@@ -77,6 +77,8 @@ async fn echo(
 /// The whole HTTP application for a state.
 pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let max_body_bytes = settings.max_body_bytes;
+    // Application::bind has already refused invalid origins with an error.
+    let cors = settings.cors_layer().unwrap_or(None);
     let timeout = TimeoutPolicy {
         limit: Duration::from_secs_f64(settings.request_timeout_seconds),
         metrics: state.metrics.clone(),
@@ -94,7 +96,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .layer(axum::middleware::from_fn_with_state(state.api_keys.clone(), auth::require_key))
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
-        .layer(tower::util::option_layer(settings.cors_layer()))
+        .layer(tower::util::option_layer(cors))
         .layer(panic_to_problem())
         .layer(
             TraceLayer::new_for_http()
@@ -156,6 +158,7 @@ impl Application {
             metrics: Arc::new(Metrics::new()),
             api_keys: settings.api_keys()?,
         };
+        settings.cors_layer()?;
         let listener = TcpListener::bind(settings.listen).await?;
         let router = app(state.clone(), settings);
         Ok(Self {

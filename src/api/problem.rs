@@ -48,6 +48,8 @@ pub enum ApiError {
     Overloaded { retry_after_seconds: u64 },
     #[error("the request took longer than the limit of {limit_seconds} s")]
     Timeout { limit_seconds: f64 },
+    #[error("the request body did not arrive within {limit_seconds} s")]
+    SlowBody { limit_seconds: f64 },
     #[error("this endpoint needs `Authorization: Bearer <API key>`")]
     Unauthorized,
     #[error("the API key is not one this service accepts")]
@@ -86,7 +88,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 13] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 14] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -128,6 +130,11 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 13] = [
         "The service has started but is still computing its weighting profiles; retry after `Retry-After` seconds (`GET /readyz` says when it is ready).",
     ),
     (
+        "slow-body",
+        "Request body too slow",
+        "The body did not arrive within `--body-read-timeout-seconds` (default 10 s) of the request being admitted to the worker queue.",
+    ),
+    (
         "unauthorized",
         "Unauthorized",
         "The service requires an API key: send `Authorization: Bearer <key>`.",
@@ -164,6 +171,7 @@ impl ApiError {
             ApiError::Overloaded { .. } | ApiError::Timeout { .. } | ApiError::NotReady => {
                 StatusCode::SERVICE_UNAVAILABLE
             }
+            ApiError::SlowBody { .. } => StatusCode::REQUEST_TIMEOUT,
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
             ApiError::Forbidden => StatusCode::FORBIDDEN,
             ApiError::NotFound { .. } => StatusCode::NOT_FOUND,
@@ -182,6 +190,7 @@ impl ApiError {
             ApiError::Overloaded { .. } => "overloaded",
             ApiError::Timeout { .. } => "timeout",
             ApiError::NotReady => "not-ready",
+            ApiError::SlowBody { .. } => "slow-body",
             ApiError::Unauthorized => "unauthorized",
             ApiError::Forbidden => "forbidden",
             ApiError::NotFound { .. } => "not-found",
@@ -293,6 +302,7 @@ mod tests {
             },
             ApiError::Timeout { limit_seconds: 1.0 },
             ApiError::NotReady,
+            ApiError::SlowBody { limit_seconds: 1.0 },
             ApiError::Unauthorized,
             ApiError::Forbidden,
             ApiError::NotFound { path: "/x".into() },

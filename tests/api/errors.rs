@@ -409,3 +409,34 @@ async fn the_fuzzers_huge_spread_body_is_answered_without_a_server_error() {
     assert!(status < 500, "{status}: {text}");
     assert!(!text.contains("NaN") && !text.contains("inf"));
 }
+
+// A body that trickles in holds a queue place only for the body-read timeout, then gets 408.
+#[tokio::test]
+async fn a_body_that_does_not_arrive_in_time_is_408() {
+    use tokio::io::{AsyncReadExt, AsyncWriteExt};
+    let app = spawn_app_with(ServeSettings {
+        body_read_timeout_seconds: 0.3,
+        ..ServeSettings::default()
+    })
+    .await;
+    let mut stream = tokio::net::TcpStream::connect(app.address).await.unwrap();
+    stream
+        .write_all(b"POST /tvi HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: 100\r\nConnection: close\r\n\r\n{\"vehi")
+        .await
+        .unwrap();
+    let mut response = String::new();
+    tokio::time::timeout(
+        std::time::Duration::from_secs(5),
+        stream.read_to_string(&mut response),
+    )
+    .await
+    .expect("answered before the client gave up")
+    .unwrap();
+    assert!(response.starts_with("HTTP/1.1 408"), "{response}");
+    assert!(response.contains("/problems/slow-body"));
+    assert_eq!(
+        app.state.pool.queue_depth() + app.state.pool.running_jobs(),
+        0,
+        "the place was given back"
+    );
+}

@@ -29,7 +29,12 @@ where
             retry_after_seconds: RETRY_AFTER_SECONDS,
         }
     })?;
-    let JsonBytes(body) = JsonBytes::from_request(request, state).await?;
+    let limit = state.limits.body_read_timeout;
+    let JsonBytes(body) = tokio::time::timeout(limit, JsonBytes::from_request(request, state))
+        .await
+        .map_err(|_| ApiError::SlowBody {
+            limit_seconds: limit.as_secs_f64(),
+        })??;
     let json = match admission.run(move || job(body)).await {
         Ok(result) => result?,
         Err(PoolError::Saturated) => unreachable!("admitted already"),

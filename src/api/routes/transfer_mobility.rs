@@ -34,6 +34,7 @@ pub fn router() -> OpenApiRouter<AppState> {
     responses(
         (status = 200, description = "TM_L per band, the length of line it represents, and the fit", body = LineMobilityResponse),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Too few impacts or points, duplicate positions, bad distances, unknown references", body = Problem, content_type = "application/problem+json"),

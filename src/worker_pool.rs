@@ -26,8 +26,8 @@ pub struct Admission {
 }
 
 impl Admission {
-    /// Waits for a worker and runs `job` on it.
-    pub async fn run<T, F>(self, job: F) -> Result<T, PoolError>
+    /// Waits for a worker and runs `job` on it; admitted already, it can only fail by panicking.
+    pub async fn run<T, F>(self, job: F) -> Result<T, JobPanicked>
     where
         T: Send + 'static,
         F: FnOnce() -> T + Send + 'static,
@@ -51,10 +51,15 @@ impl Admission {
                     .unwrap_or_else(|| "non-string panic".into()),
                 Err(error) => error.to_string(),
             };
-            PoolError::Panicked(message)
+            JobPanicked(message)
         })
     }
 }
+
+/// A job's panic message.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the job panicked: {0}")]
+pub struct JobPanicked(pub String);
 
 /// Why a job did not produce a value.
 #[derive(Debug, PartialEq, Eq, thiserror::Error)]
@@ -86,7 +91,11 @@ impl WorkerPool {
         T: Send + 'static,
         F: FnOnce() -> T + Send + 'static,
     {
-        self.try_admit()?.run(job).await
+        let admission = self.try_admit()?;
+        admission
+            .run(job)
+            .await
+            .map_err(|JobPanicked(message)| PoolError::Panicked(message))
     }
 
     /// Takes a place among the running and waiting jobs, or refuses at once. Taking it before a

@@ -61,6 +61,18 @@ impl<S: Send + Sync> FromRequest<S> for JsonBytes {
 #[derive(Clone, Copy, Debug)]
 pub struct BodyLimit(pub usize);
 
+/// Parses a request body as `Req`, runs `compute` on it and serialises its answer: the shape of
+/// every computing endpoint's CPU work.
+pub fn json_to_json<Req: DeserializeOwned, Resp: serde::Serialize>(
+    body: &[u8],
+    compute: impl FnOnce(&Req) -> Result<Resp, ApiError>,
+) -> Result<Vec<u8>, ApiError> {
+    let request: Req = parse_json(body)?;
+    let response = compute(&request)?;
+    serde_json::to_vec(&response)
+        .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
+}
+
 /// Deserialises JSON, mapping a failure to the JSON pointer of the field it happened at.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);

@@ -10,7 +10,7 @@ use super::dto::line_mobility::{
 };
 use super::dto::tvi_request::ImpactLine;
 use super::dto::tvi_response::Warning;
-use super::json_body::parse_json;
+use super::json_body::json_to_json;
 use super::parse::Parser;
 use super::problem::ApiError;
 use super::render::spectrum_re;
@@ -196,8 +196,5 @@ fn regression_errors(errors: Vec<RegressionError>) -> ApiError {
 }
 
 pub fn compute_json(body: &[u8]) -> Result<Vec<u8>, ApiError> {
-    let request: LineMobilityRequest = parse_json(body)?;
-    let response = compute(&request)?;
-    serde_json::to_vec(&response)
-        .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
+    json_to_json::<LineMobilityRequest, _>(body, compute)
 }

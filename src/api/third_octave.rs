@@ -11,7 +11,7 @@ use super::dto::spectrum::Spectrum;
 use super::dto::third_octave::{
     NarrowbandKind, ThirdOctaveRequest, ThirdOctaveResponse, TransferFunctionUnit,
 };
-use super::json_body::parse_json;
+use super::json_body::json_to_json;
 use super::parse::Parser;
 use super::problem::ApiError;
 use super::render::spectrum_re;
@@ -139,8 +139,5 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
 }
 
 pub fn compute_json(body: &[u8]) -> Result<Vec<u8>, ApiError> {
-    let request: ThirdOctaveRequest = parse_json(body)?;
-    let response = compute(&request)?;
-    serde_json::to_vec(&response)
-        .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
+    json_to_json::<ThirdOctaveRequest, _>(body, compute)
 }

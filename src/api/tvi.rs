@@ -5,7 +5,7 @@ use crate::domain::profile::ProfileCatalog;
 
 use super::dto::tvi_request::TviRequest;
 use super::dto::tvi_response::TviResponse;
-use super::json_body::parse_json;
+use super::json_body::json_to_json;
 use super::limits::RequestLimits;
 use super::parse::parse_tvi_request;
 use super::problem::ApiError;
@@ -38,8 +38,7 @@ pub fn compute_json(
     catalog: &ProfileCatalog,
     limits: RequestLimits,
 ) -> Result<Vec<u8>, ApiError> {
-    let request: TviRequest = parse_json(body)?;
-    let response = compute(&request, catalog, limits)?;
-    serde_json::to_vec(&response)
-        .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
+    json_to_json(body, |request: &TviRequest| {
+        compute(request, catalog, limits)
+    })
 }

@@ -8,7 +8,7 @@ use axum::response::{IntoResponse, Response};
 use crate::api::json_body::JsonBytes;
 use crate::api::problem::ApiError;
 use crate::state::AppState;
-use crate::worker_pool::PoolError;
+use crate::worker_pool::JobPanicked;
 
 /// Seconds a client is asked to wait when the worker queue is full.
 pub const RETRY_AFTER_SECONDS: u64 = 1;
@@ -35,11 +35,10 @@ where
         .map_err(|_| ApiError::SlowBody {
             limit_seconds: limit.as_secs_f64(),
         })??;
-    let json = match admission.run(move || job(body)).await {
-        Ok(result) => result?,
-        Err(PoolError::Saturated) => unreachable!("admitted already"),
-        Err(PoolError::Panicked(message)) => return Err(ApiError::Internal(message)),
-    };
+    let json = admission
+        .run(move || job(body))
+        .await
+        .map_err(|JobPanicked(message)| ApiError::Internal(message))??;
     Ok((
         [(
             header::CONTENT_TYPE,

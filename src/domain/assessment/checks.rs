@@ -192,29 +192,26 @@ mod tests {
         );
     }
 
-    // Three passages that differ by their usual spread are not outliers.
-    #[test]
-    fn three_ordinary_measurements_raise_no_flag() {
-        let levels = [50.0, 50.9, 49.4];
+    /// The checks of measurements whose force densities are `levels` in one band.
+    fn outlier_checks(levels: &[f64]) -> Vec<Warning> {
         let spectra: Vec<BandSpectrum<ForceDensity>> =
             levels.iter().map(|&l| spectrum(l)).collect();
         let measurements: Vec<Measurement> = levels
             .iter()
             .map(|_| Measurement::new(spectrum(0.0), spectrum(0.0)))
             .collect();
-        assert!(measurement_checks(&measurements, &spectra).is_empty());
+        measurement_checks(&measurements, &spectra)
+    }
+
+    // Three passages that differ by their usual spread are not outliers.
+    #[test]
+    fn three_ordinary_measurements_raise_no_flag() {
+        assert!(outlier_checks(&[50.0, 50.9, 49.4]).is_empty());
     }
 
     #[test]
     fn a_measurement_far_from_the_others_is_flagged() {
-        let levels = [50.0, 50.5, 49.5, 50.2, 49.8, 58.0];
-        let spectra: Vec<BandSpectrum<ForceDensity>> =
-            levels.iter().map(|&l| spectrum(l)).collect();
-        let measurements: Vec<Measurement> = levels
-            .iter()
-            .map(|_| Measurement::new(spectrum(0.0), spectrum(0.0)))
-            .collect();
-        let warnings = measurement_checks(&measurements, &spectra);
+        let warnings = outlier_checks(&[50.0, 50.5, 49.5, 50.2, 49.8, 58.0]);
         assert_eq!(warnings.len(), 1, "{warnings:?}");
         assert!(matches!(
             warnings[0],

@@ -15,5 +15,7 @@ pub mod quadrature;
 pub mod reference;
 pub mod spectrum;
 pub mod statistics;
+pub mod track;
+pub mod track_ground;
 pub mod units;
 pub mod weighting;

@@ -47,6 +47,151 @@ impl Rule {
     }
 }
 
+/// Abscissae and weights of the 15-point Kronrod rule on [−1, 1] and of the 7-point Gauss rule it
+/// extends (Piessens et al., QUADPACK, 1983, routine QK15). Odd entries of the Kronrod abscissae
+/// (1, 3, 5, 7) are the Gauss nodes.
+const KRONROD_15_NODES: [f64; 8] = [
+    0.991_455_371_120_812_6,
+    0.949_107_912_342_758_5,
+    0.864_864_423_359_769_1,
+    0.741_531_185_599_394_4,
+    0.586_087_235_467_691_1,
+    0.405_845_151_377_397_2,
+    0.207_784_955_007_898_5,
+    0.0,
+];
+const KRONROD_15_WEIGHTS: [f64; 8] = [
+    0.022_935_322_010_529_22,
+    0.063_092_092_629_978_55,
+    0.104_790_010_322_250_2,
+    0.140_653_259_715_525_9,
+    0.169_004_726_639_267_9,
+    0.190_350_578_064_785_4,
+    0.204_432_940_075_298_9,
+    0.209_482_141_084_727_8,
+];
+const GAUSS_7_WEIGHTS: [f64; 4] = [
+    0.129_484_966_168_869_7,
+    0.279_705_391_489_276_7,
+    0.381_830_050_505_118_9,
+    0.417_959_183_673_469_4,
+];
+
+/// What an adaptive integration returned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Adaptive {
+    /// One integral per component of the integrand.
+    pub values: Vec<f64>,
+    /// Kronrod–Gauss error estimate per component.
+    pub errors: Vec<f64>,
+    pub evaluations: usize,
+    /// Whether every component met the tolerance within the interval budget.
+    pub converged: bool,
+}
+
+struct Interval {
+    a: f64,
+    b: f64,
+    values: Vec<f64>,
+    errors: Vec<f64>,
+}
+
+fn kronrod_interval(
+    a: f64,
+    b: f64,
+    components: usize,
+    f: &mut impl FnMut(f64, &mut [f64]),
+) -> Interval {
+    let mid = 0.5 * (a + b);
+    let half = 0.5 * (b - a);
+    let mut kronrod = vec![0.0; components];
+    let mut gauss = vec![0.0; components];
+    let mut sample = vec![0.0; components];
+    for (i, (&x, &wk)) in KRONROD_15_NODES.iter().zip(&KRONROD_15_WEIGHTS).enumerate() {
+        let gauss_weight = (i % 2 == 1).then(|| GAUSS_7_WEIGHTS[i / 2]);
+        let points: &[f64] = if x == 0.0 { &[0.0] } else { &[-x, x] };
+        for &p in points {
+            f(mid + p * half, &mut sample);
+            for c in 0..components {
+                kronrod[c] += wk * sample[c];
+                if let Some(wg) = gauss_weight {
+                    gauss[c] += wg * sample[c];
+                }
+            }
+        }
+    }
+    let values: Vec<f64> = kronrod.iter().map(|k| k * half).collect();
+    let errors = kronrod
+        .iter()
+        .zip(&gauss)
+        .map(|(k, g)| ((k - g) * half).abs())
+        .collect();
+    Interval {
+        a,
+        b,
+        values,
+        errors,
+    }
+}
+
+/// Adaptive Gauss–Kronrod (7, 15) integration of a vector-valued integrand over the intervals
+/// between consecutive `breakpoints`, bisecting the interval with the largest relative error until
+/// every component's summed error is below `relative_tolerance` times its integral's magnitude
+/// plus `absolute_tolerance[c]`, or `max_intervals` is reached. The breakpoints are where the
+/// caller knows the integrand changes scale.
+pub fn integrate_adaptive(
+    mut f: impl FnMut(f64, &mut [f64]),
+    components: usize,
+    breakpoints: &[f64],
+    relative_tolerance: f64,
+    absolute_tolerance: &[f64],
+    max_intervals: usize,
+) -> Adaptive {
+    let mut intervals: Vec<Interval> = breakpoints
+        .windows(2)
+        .filter(|w| w[1] > w[0])
+        .map(|w| kronrod_interval(w[0], w[1], components, &mut f))
+        .collect();
+    let mut evaluations = 15 * intervals.len();
+    loop {
+        let totals = |pick: fn(&Interval) -> &Vec<f64>| {
+            (0..components)
+                .map(|c| intervals.iter().map(|i| pick(i)[c]).sum::<f64>())
+                .collect::<Vec<f64>>()
+        };
+        let values = totals(|i| &i.values);
+        let errors = totals(|i| &i.errors);
+        let allowed: Vec<f64> = (0..components)
+            .map(|c| relative_tolerance * values[c].abs() + absolute_tolerance[c])
+            .collect();
+        let converged = (0..components).all(|c| errors[c] <= allowed[c]);
+        if converged || intervals.len() >= max_intervals || intervals.is_empty() {
+            return Adaptive {
+                values,
+                errors,
+                evaluations,
+                converged,
+            };
+        }
+        // The interval contributing most to the worst-off component's excess.
+        let worst = (0..intervals.len())
+            .max_by(|&i, &j| {
+                let score = |n: usize| {
+                    (0..components)
+                        .map(|c| intervals[n].errors[c] / allowed[c].max(f64::MIN_POSITIVE))
+                        .fold(0.0, f64::max)
+                };
+                score(i).total_cmp(&score(j))
+            })
+            .expect("at least one interval");
+        let Interval { a, b, .. } = intervals.swap_remove(worst);
+        let mid = 0.5 * (a + b);
+        intervals.push(kronrod_interval(a, mid, components, &mut f));
+        intervals.push(kronrod_interval(mid, b, components, &mut f));
+        evaluations += 30;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -59,6 +204,43 @@ mod tests {
         let exact = 2f64.powi(16) / 16.0;
         assert!((rule.integrate(|x| x.powi(15)) - exact).abs() < 1e-10 * exact);
         assert!((rule.integrate(|_| 1.0) - 2.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn kronrod_rule_is_exact_to_degree_22_and_gauss_to_13() {
+        // One interval: the Kronrod value is exact for x²², the Gauss–Kronrod difference for x¹²
+        // vanishes, so the error estimate is zero there.
+        let result = integrate_adaptive(
+            |x, out| {
+                out[0] = x.powi(22);
+                out[1] = x.powi(12);
+            },
+            2,
+            &[0.0, 1.0],
+            1e-15,
+            &[0.0, 0.0],
+            1,
+        );
+        assert!((result.values[0] - 1.0 / 23.0).abs() < 1e-15);
+        assert!(result.errors[1] < 1e-15);
+        assert_eq!(result.evaluations, 15);
+    }
+
+    #[test]
+    fn adaptive_rule_resolves_a_narrow_peak() {
+        // A Lorentzian of half-width 1e-4: ∫ over [−1, 1] = 2·atan(1e4).
+        let width = 1e-4;
+        let result = integrate_adaptive(
+            |x, out| out[0] = width / (x * x + width * width),
+            1,
+            &[-1.0, 0.3, 1.0],
+            1e-8,
+            &[0.0],
+            500,
+        );
+        let exact = 2.0 * (1.0 / width).atan();
+        assert!(result.converged);
+        assert!((result.values[0] - exact).abs() < 1e-7 * exact);
     }
 
     #[test]

@@ -225,6 +225,19 @@ impl Wavenumbers {
     }
 }
 
+/// Coefficients (c₁, c₃) of the large-wavenumber expansion of the dimensionless vertical surface
+/// compliance h(s) = G*·κ·H(k) = c₁/s + c₃/s³ + O(s⁻⁵), s = k/κ, κ = ω/c_s: the Hankel
+/// integrand's terms C and D above, divided by s and with the sign of a compliance (the
+/// track–ground model subtracts them and adds their transforms back in closed form).
+pub(crate) fn compliance_asymptote(half_space: &HalfSpace) -> (Complex64, Complex64) {
+    let damping = Complex64::new(1.0, 2.0 * half_space.damping_ratio);
+    let wavenumbers = Wavenumbers {
+        l2: (half_space.s_wave_m_s / half_space.p_wave_m_s).powi(2) / damping,
+        t2: 1.0 / damping,
+    };
+    (-wavenumbers.limit(), -wavenumbers.second_order())
+}
+
 /// The surface Green's function of a half-space at one frequency: vertical displacement per unit
 /// vertical force at any distance, evaluated from precomputed quadrature nodes.
 #[derive(Clone, Debug)]

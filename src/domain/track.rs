@@ -1,0 +1,367 @@
+//! Railway tracks as layers continuous along x (docs/ground-model.md §C): the equations of motion
+//! of each track type in the along-track wavenumber domain, for a unit vertical load on the rails.
+//!
+//! Both rails are one Euler–Bernoulli beam (twice the stiffness and mass of one rail) loaded at
+//! the track centre; discrete railpads, fasteners and sleepers are smeared over their spacing.
+//! Time convention e^{+iωt}; hysteretic loss factors multiply stiffnesses by (1 + iη).
+
+use num_complex::Complex64;
+
+/// One rail (the model doubles it for both rails). Paper Table 2: UIC 60.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rail {
+    /// Bending stiffness of one rail, EI, in N·m².
+    pub bending_stiffness_n_m2: f64,
+    /// Mass of one rail per metre.
+    pub mass_kg_m: f64,
+    pub loss_factor: f64,
+}
+
+/// Ballasted track: rail, railpads, sleepers, ballast on a strip of the ground.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BallastedTrack {
+    pub rail: Rail,
+    /// Stiffness of one railpad in N/m.
+    pub railpad_stiffness_n_m: f64,
+    pub railpad_loss_factor: f64,
+    /// Spacing of fasteners and sleepers in m.
+    pub sleeper_spacing_m: f64,
+    /// Mass of one sleeper in kg.
+    pub sleeper_mass_kg: f64,
+    /// Ballast mass per metre of track.
+    pub ballast_mass_kg_m: f64,
+    /// Ballast stiffness under one sleeper in N/m.
+    pub ballast_stiffness_n_m: f64,
+    pub ballast_loss_factor: f64,
+    /// Width of the ballast's foot: the strip of ground the track loads.
+    pub ballast_bottom_width_m: f64,
+}
+
+/// Slab track: rail, fasteners, a concrete slab as a beam on a strip of the ground.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlabTrack {
+    pub rail: Rail,
+    /// Stiffness of one fastener (rail pad included) in N/m.
+    pub fastener_stiffness_n_m: f64,
+    pub fastener_loss_factor: f64,
+    pub fastener_spacing_m: f64,
+    pub slab_mass_kg_m: f64,
+    /// Width of the slab: the strip of ground the track loads.
+    pub slab_width_m: f64,
+    pub slab_bending_stiffness_n_m2: f64,
+    pub slab_loss_factor: f64,
+}
+
+/// A track, or none: a vertical point load on the bare ground (the soil-only case of profile v1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Track {
+    None,
+    Ballasted(BallastedTrack),
+    Slab(SlabTrack),
+}
+
+/// Rail pads of the paper's site S2 ("about 70 % softer"), N/m per pad.
+pub const SOFT_RAILPAD_STIFFNESS_N_M: f64 = 40e6;
+
+impl Rail {
+    /// Paper Table 2: EI 6.4 MN·m², 60 kg/m, loss factor 0.01 (per rail).
+    pub const fn table2() -> Self {
+        Self {
+            bending_stiffness_n_m2: 6.4e6,
+            mass_kg_m: 60.0,
+            loss_factor: 0.01,
+        }
+    }
+}
+
+impl BallastedTrack {
+    /// Paper Table 2, ballasted track: railpad 150 MN/m, η 0.3, spacing 0.6 m; sleeper 325 kg
+    /// (2.6 × 0.25 × 0.2 m); ballast 1485 kg/m, 500 MN/m per sleeper, η 0.15, 0.3 m high, 3.0 m
+    /// wide at the top and 3.6 m at the bottom. The gauge (1.5 m), the sleeper's dimensions and the
+    /// ballast's height and top width do not enter a model with both rails at the centre line;
+    /// they are what the mass per metre (1485 kg/m ≈ 1500 kg/m³ × 0.99 m²) was derived from.
+    pub const fn table2() -> Self {
+        Self {
+            rail: Rail::table2(),
+            railpad_stiffness_n_m: 150e6,
+            railpad_loss_factor: 0.3,
+            sleeper_spacing_m: 0.6,
+            sleeper_mass_kg: 325.0,
+            ballast_mass_kg_m: 1485.0,
+            ballast_stiffness_n_m: 500e6,
+            ballast_loss_factor: 0.15,
+            ballast_bottom_width_m: 3.6,
+        }
+    }
+}
+
+impl SlabTrack {
+    /// Paper Table 2, slab track: the same rail; fastener 120 MN/m, η 0.15, spacing 0.6 m; slab
+    /// 3720 kg/m, 3.4 m wide, EI 233 MN·m², η 0.015. (The slab's torsion and mass moment of inertia
+    /// do not enter a vertical model with a centred load.)
+    pub const fn table2() -> Self {
+        Self {
+            rail: Rail::table2(),
+            fastener_stiffness_n_m: 120e6,
+            fastener_loss_factor: 0.15,
+            fastener_spacing_m: 0.6,
+            slab_mass_kg_m: 3720.0,
+            slab_width_m: 3.4,
+            slab_bending_stiffness_n_m2: 233e6,
+            slab_loss_factor: 0.015,
+        }
+    }
+}
+
+/// A track parameter that is not physical, named as in the API.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{parameter} {reason}, got {value}")]
+pub struct TrackError {
+    pub parameter: &'static str,
+    pub reason: &'static str,
+    pub value: f64,
+}
+
+fn positive(parameter: &'static str, value: f64) -> Result<(), TrackError> {
+    if value.is_finite() && value > 0.0 && value < 1e15 {
+        Ok(())
+    } else {
+        Err(TrackError {
+            parameter,
+            reason: "must be a finite positive number below 1e15",
+            value,
+        })
+    }
+}
+
+fn loss_factor(parameter: &'static str, value: f64) -> Result<(), TrackError> {
+    if (0.0..=2.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(TrackError {
+            parameter,
+            reason: "must lie in [0, 2]",
+            value,
+        })
+    }
+}
+
+impl Rail {
+    fn validate(&self) -> Result<(), TrackError> {
+        positive("rail_bending_stiffness_n_m2", self.bending_stiffness_n_m2)?;
+        positive("rail_mass_kg_m", self.mass_kg_m)?;
+        loss_factor("rail_loss_factor", self.loss_factor)
+    }
+    /// Both rails: EI*(1 + iη)·k⁴ − mω² per metre.
+    fn dynamic_stiffness(&self, k: f64, omega: f64) -> Complex64 {
+        2.0 * (self.bending_stiffness_n_m2 * Complex64::new(1.0, self.loss_factor) * k.powi(4)
+            - self.mass_kg_m * omega * omega)
+    }
+}
+
+/// Widest strip a track may load, and the spacing bounds of discrete supports, in m.
+const MAX_WIDTH_M: f64 = 20.0;
+
+impl Track {
+    /// Checks every parameter; the first offending one is named.
+    pub fn validate(&self) -> Result<(), TrackError> {
+        let width = |parameter, value: f64| {
+            positive(parameter, value)?;
+            if value > MAX_WIDTH_M {
+                return Err(TrackError {
+                    parameter,
+                    reason: "must not exceed 20 m",
+                    value,
+                });
+            }
+            Ok(())
+        };
+        match self {
+            Track::None => Ok(()),
+            Track::Ballasted(t) => {
+                t.rail.validate()?;
+                positive("railpad_stiffness_n_m", t.railpad_stiffness_n_m)?;
+                loss_factor("railpad_loss_factor", t.railpad_loss_factor)?;
+                width("sleeper_spacing_m", t.sleeper_spacing_m)?;
+                positive("sleeper_mass_kg", t.sleeper_mass_kg)?;
+                positive("ballast_mass_kg_m", t.ballast_mass_kg_m)?;
+                positive("ballast_stiffness_n_m", t.ballast_stiffness_n_m)?;
+                loss_factor("ballast_loss_factor", t.ballast_loss_factor)?;
+                width("ballast_bottom_width_m", t.ballast_bottom_width_m)
+            }
+            Track::Slab(t) => {
+                t.rail.validate()?;
+                positive("fastener_stiffness_n_m", t.fastener_stiffness_n_m)?;
+                loss_factor("fastener_loss_factor", t.fastener_loss_factor)?;
+                width("fastener_spacing_m", t.fastener_spacing_m)?;
+                positive("slab_mass_kg_m", t.slab_mass_kg_m)?;
+                width("slab_width_m", t.slab_width_m)?;
+                positive("slab_bending_stiffness_n_m2", t.slab_bending_stiffness_n_m2)?;
+                loss_factor("slab_loss_factor", t.slab_loss_factor)
+            }
+        }
+    }
+
+    pub fn rail(&self) -> Option<&Rail> {
+        match self {
+            Track::None => None,
+            Track::Ballasted(t) => Some(&t.rail),
+            Track::Slab(t) => Some(&t.rail),
+        }
+    }
+
+    /// Width of the strip of ground the track loads; 0 for a point load.
+    pub fn strip_width_m(&self) -> f64 {
+        match self {
+            Track::None => 0.0,
+            Track::Ballasted(t) => t.ballast_bottom_width_m,
+            Track::Slab(t) => t.slab_width_m,
+        }
+    }
+
+    /// Wavenumber in rad/m beyond which the rails' bending dominates their support: the decay
+    /// wavenumber of the rail on its pads, or its free bending wavenumber, whichever is larger.
+    /// The along-track integral must reach well beyond it.
+    pub fn rail_wavenumber_rad_m(&self, omega: f64) -> f64 {
+        let (rail, support_per_m) = match self {
+            Track::None => return 0.0,
+            Track::Ballasted(t) => (t.rail, 2.0 * t.railpad_stiffness_n_m / t.sleeper_spacing_m),
+            Track::Slab(t) => (
+                t.rail,
+                2.0 * t.fastener_stiffness_n_m / t.fastener_spacing_m,
+            ),
+        };
+        let ei = 2.0 * rail.bending_stiffness_n_m2;
+        let support = (support_per_m / ei).powf(0.25);
+        let free = (2.0 * rail.mass_kg_m * omega * omega / ei).powf(0.25);
+        support.max(free)
+    }
+
+    /// Response at along-track wavenumber `k` to a unit load on the rails, given the compliance
+    /// `ground` (m²/N) of the loaded strip for a unit force per metre (0 for a rigid foundation).
+    pub fn respond(&self, k: f64, omega: f64, ground: Complex64) -> TrackResponse {
+        let w2 = omega * omega;
+        match self {
+            Track::None => TrackResponse {
+                rail_displacement: None,
+                ground_force: Complex64::ONE,
+            },
+            Track::Ballasted(t) => {
+                let pad = 2.0 * t.railpad_stiffness_n_m / t.sleeper_spacing_m
+                    * Complex64::new(1.0, t.railpad_loss_factor);
+                let ballast = t.ballast_stiffness_n_m / t.sleeper_spacing_m
+                    * Complex64::new(1.0, t.ballast_loss_factor);
+                let sleeper_mass = t.sleeper_mass_kg / t.sleeper_spacing_m;
+                // Ballast as a column with consistent mass: M/6·[2 1; 1 2] (Sheng et al. 1999).
+                let coupling = ballast + t.ballast_mass_kg_m * w2 / 6.0;
+                let ballast_diagonal = ballast - t.ballast_mass_kg_m * w2 / 3.0;
+                // Force into the ground per sleeper displacement, with the foot on the ground:
+                // F = coupling·w_s / (1 + G·ballast_diagonal), finite for a rigid ground (G = 0).
+                let foot = 1.0 + ground * ballast_diagonal;
+                let ground_force_per_sleeper = coupling / foot;
+                let sleeper_stiffness = pad + ballast_diagonal
+                    - sleeper_mass * w2
+                    - coupling * ground * coupling / foot;
+                let rail = t.rail.dynamic_stiffness(k, omega) + pad - pad * pad / sleeper_stiffness;
+                let rail_displacement = 1.0 / rail;
+                let sleeper_displacement = pad * rail_displacement / sleeper_stiffness;
+                TrackResponse {
+                    rail_displacement: Some(rail_displacement),
+                    ground_force: ground_force_per_sleeper * sleeper_displacement,
+                }
+            }
+            Track::Slab(t) => {
+                let fastener = 2.0 * t.fastener_stiffness_n_m / t.fastener_spacing_m
+                    * Complex64::new(1.0, t.fastener_loss_factor);
+                let slab = t.slab_bending_stiffness_n_m2
+                    * Complex64::new(1.0, t.slab_loss_factor)
+                    * k.powi(4)
+                    - t.slab_mass_kg_m * w2
+                    + fastener;
+                // Slab on the ground: F = w_slab/G = fastener·w_r / (1 + G·slab).
+                let foot = 1.0 + ground * slab;
+                let rail = t.rail.dynamic_stiffness(k, omega) + fastener
+                    - fastener * fastener * ground / foot;
+                let rail_displacement = 1.0 / rail;
+                TrackResponse {
+                    rail_displacement: Some(rail_displacement),
+                    ground_force: fastener * rail_displacement / foot,
+                }
+            }
+        }
+    }
+}
+
+/// What a unit rail load produces at one along-track wavenumber.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackResponse {
+    /// Rail displacement per unit load in m (per rad/m); none without a track.
+    pub rail_displacement: Option<Complex64>,
+    /// Force per metre the track puts on the ground strip, per unit load.
+    pub ground_force: Complex64,
+}
+
+/// Receptance at the load of an infinite Euler beam, EI·w'''' − mω²w + s·w = δ(x), on a
+/// foundation of complex stiffness `foundation_n_m2` per metre, by residues:
+/// (1/2π)∫dk/(EI k⁴ + q) = (i/4EI) Σ k_j⁻³ over the roots of k⁴ = −q/EI in the upper half plane,
+/// q = s − mω². The analytic oracle of the rigid-foundation tests.
+pub fn winkler_beam_receptance(
+    bending_stiffness: Complex64,
+    mass_kg_m: f64,
+    foundation_n_m2: Complex64,
+    omega: f64,
+) -> Complex64 {
+    let q = (foundation_n_m2 - mass_kg_m * omega * omega) / bending_stiffness;
+    let root = (-q).powf(0.25);
+    let mut sum = Complex64::ZERO;
+    for j in 0..4 {
+        let k = root * Complex64::from_polar(1.0, std::f64::consts::FRAC_PI_2 * j as f64);
+        if k.im > 0.0 {
+            sum += k.powi(-3);
+        }
+    }
+    Complex64::new(0.0, 0.25) * sum / bending_stiffness
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table2_tracks_are_valid_and_a_bad_parameter_is_named() {
+        assert!(
+            Track::Ballasted(BallastedTrack::table2())
+                .validate()
+                .is_ok()
+        );
+        assert!(Track::Slab(SlabTrack::table2()).validate().is_ok());
+        let mut track = BallastedTrack::table2();
+        track.ballast_loss_factor = -0.1;
+        let err = Track::Ballasted(track).validate().unwrap_err();
+        assert_eq!(err.parameter, "ballast_loss_factor");
+    }
+
+    #[test]
+    fn static_winkler_beam_receptance_is_the_textbook_one() {
+        // Static: w(0) = 1/(8 EI β³), β = (s/4EI)^{1/4} (Hetényi 1946).
+        let (ei, s): (f64, f64) = (12.8e6, 500e6);
+        let beta = (s / (4.0 * ei)).powf(0.25);
+        let expected = 1.0 / (8.0 * ei * beta.powi(3));
+        let got =
+            winkler_beam_receptance(Complex64::new(ei, 0.0), 0.0, Complex64::new(s, 0.0), 0.0);
+        assert!((got.re - expected).abs() < 1e-12 * expected && got.im.abs() < 1e-12 * expected);
+    }
+
+    #[test]
+    fn a_rigid_ground_takes_the_whole_load_statically() {
+        // At ω = 0 and k = 0 the track is springs in series on a rigid base: all of the unit
+        // load reaches the ground.
+        for track in [
+            Track::Ballasted(BallastedTrack::table2()),
+            Track::Slab(SlabTrack::table2()),
+        ] {
+            let response = track.respond(0.0, 0.0, Complex64::ZERO);
+            assert!((response.ground_force - 1.0).norm() < 1e-12, "{track:?}");
+        }
+    }
+}

@@ -1,0 +1,388 @@
+//! The cross-track integrals of the 2.5-D model at one frequency (docs/ground-model.md §D):
+//! for an along-track wavenumber k_x, the ground displacement at distance y per unit force per
+//! metre on a strip of width b,
+//!
+//! ```text
+//! ũ(k_x, y) = (1/π) ∫₀^∞ H(√(k_x² + k_y²)) · W(k_y) · cos(k_y y) dk_y,   W = sinc(k_y b/2),
+//! ```
+//!
+//! and the strip's own compliance (W = sinc, y = 0, for the centre; W = sinc², y = 0, for the
+//! width average). H is split into its two-term large-wavenumber asymptote A, whose cosine
+//! transforms are Bessel K functions, and a remainder R = H − A decaying like k⁻⁵, integrated by
+//! Gauss–Legendre panels on a grid shared by every k_x. R is tabulated once per frequency on a
+//! fine uniform grid and interpolated (4-point Lagrange), so a layered ground costs no more per
+//! node than a half-space.
+
+use num_complex::Complex64;
+
+use crate::domain::ground::LayeredGround;
+use crate::domain::ground::halfspace::compliance_asymptote;
+use crate::domain::quadrature::Rule;
+
+use super::{Discretisation, StripCoupling};
+
+/// H(k) − A(k) on two uniform grids: fine up to just beyond the slowest surface wave, coarse to
+/// the largest wavenumber any integral reaches; zero beyond.
+struct RemainderTable {
+    fine_step: f64,
+    fine: Vec<Complex64>,
+    coarse_start: f64,
+    coarse_step: f64,
+    coarse: Vec<Complex64>,
+}
+
+fn lagrange4(values: &[Complex64], position: f64) -> Complex64 {
+    let last = values.len() - 1;
+    let i = (position.floor() as usize).clamp(1, last.saturating_sub(2).max(1));
+    if values.len() < 4 {
+        return values[(position.round() as usize).min(last)];
+    }
+    let t = position - i as f64;
+    let (p0, p1, p2, p3) = (values[i - 1], values[i], values[i + 1], values[i + 2]);
+    // Nodes at −1, 0, 1, 2.
+    let w0 = -t * (t - 1.0) * (t - 2.0) / 6.0;
+    let w1 = (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0;
+    let w2 = -(t + 1.0) * t * (t - 2.0) / 2.0;
+    let w3 = (t + 1.0) * t * (t - 1.0) / 6.0;
+    p0 * w0 + p1 * w1 + p2 * w2 + p3 * w3
+}
+
+impl RemainderTable {
+    fn eval(&self, k: f64) -> Complex64 {
+        if k < self.coarse_start {
+            lagrange4(&self.fine, k / self.fine_step)
+        } else {
+            let position = (k - self.coarse_start) / self.coarse_step;
+            if position > (self.coarse.len() - 1) as f64 {
+                Complex64::ZERO
+            } else {
+                lagrange4(&self.coarse, position)
+            }
+        }
+    }
+}
+
+/// Everything the k_x integrand needs at one frequency.
+pub(super) struct CrossTrack {
+    /// κ = ω/c_s of the surface material (real), the scale of the asymptote.
+    kappa: f64,
+    /// A(k) = a1/√(k² + κ²) + a3/(k² + κ²)^{3/2}, in m³/N·(rad/m) and m³/N·(rad/m)³.
+    a1: Complex64,
+    a3: Complex64,
+    table: RemainderTable,
+    /// k_y nodes, and per node the weight w_j·W(k_y)/π for the receivers and for the coupling.
+    nodes: Vec<f64>,
+    receiver_weights: Vec<Vec<f64>>,
+    coupling_weights: Vec<f64>,
+    distances_m: Vec<f64>,
+    strip_width_m: f64,
+    coupling: StripCoupling,
+}
+
+fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-8 { 1.0 } else { x.sin() / x }
+}
+
+/// Gauss–Legendre nodes and weights on [0, 1] (8 points), reused for the strip integrals.
+fn unit_rule(panels: usize) -> Rule {
+    let mut rule = Rule::default();
+    rule.add_interval(0.0, 1.0, 1.0 / panels as f64);
+    rule
+}
+
+impl CrossTrack {
+    /// `max_along_track` is the largest k_x the caller will ask for.
+    pub(super) fn new(
+        ground: &LayeredGround,
+        omega: f64,
+        strip_width_m: f64,
+        coupling: StripCoupling,
+        distances_m: &[f64],
+        max_along_track: f64,
+        disc: &Discretisation,
+    ) -> Self {
+        let surface = ground.surface_soil();
+        let kappa = omega / surface.s_wave_m_s();
+        let (c1, c3) = compliance_asymptote(surface);
+        let shear = surface.complex_shear_modulus_pa();
+        let a1 = c1 / shear;
+        let a3 = (c3 + 0.5 * c1) * kappa * kappa / shear;
+
+        let k_slow = omega / ground.slowest_s_wave_m_s();
+        let k_fast = omega / ground.fastest_s_wave_m_s();
+        let damping = ground.least_damping_ratio();
+        // Surface-wave poles have half-widths of about β·k; the fastest sets the smallest.
+        let pole_width = damping * 0.9 * k_fast;
+        let fine_end = 1.5 * k_slow;
+        let layer_reach = ground
+            .thinnest_layer_m()
+            .map_or(0.0, |h| disc.layer_decay_lengths / h);
+        let cross_max = (disc.max_wavenumber_factor * k_slow).max(layer_reach);
+        let max_wavenumber = (cross_max * cross_max + max_along_track * max_along_track).sqrt();
+
+        let fine_step = pole_width / disc.table_points_per_pole_width;
+        let fine_count = (fine_end / fine_step).ceil() as usize + 4;
+        let fine: Vec<Complex64> = (0..fine_count)
+            .map(|i| remainder(ground, i as f64 * fine_step, omega, kappa, a1, a3))
+            .collect();
+        let coarse_start = (fine_count - 3) as f64 * fine_step;
+        let coarse_step = (k_slow / disc.table_points_per_pole_width).max(fine_step);
+        let coarse_count = ((max_wavenumber - coarse_start) / coarse_step)
+            .ceil()
+            .max(0.0) as usize
+            + 4;
+        let coarse: Vec<Complex64> = (0..coarse_count)
+            .map(|i| {
+                remainder(
+                    ground,
+                    coarse_start + i as f64 * coarse_step,
+                    omega,
+                    kappa,
+                    a1,
+                    a3,
+                )
+            })
+            .collect();
+        let table = RemainderTable {
+            fine_step,
+            fine,
+            coarse_start,
+            coarse_step,
+            coarse,
+        };
+
+        // k_y panels: fine over the poles and branch points, then fine enough for cos(k_y y) at
+        // the farthest receiver and for the strip's sinc.
+        let farthest = distances_m.iter().copied().fold(strip_width_m, f64::max);
+        let period = 2.0 * std::f64::consts::PI / farthest.max(1e-9);
+        let oscillation_panel = period / disc.panels_per_period;
+        let mut rule = Rule::default();
+        rule.add_interval(
+            0.0,
+            fine_end,
+            (pole_width / disc.panels_per_pole_width).min(oscillation_panel),
+        );
+        rule.add_interval(fine_end, cross_max, oscillation_panel.min(0.25 * k_slow));
+        let b = strip_width_m;
+        let strip = |k: f64| sinc(0.5 * k * b);
+        let receiver_weights = distances_m
+            .iter()
+            .map(|&y| {
+                rule.nodes
+                    .iter()
+                    .zip(&rule.weights)
+                    .map(|(&k, &w)| w * strip(k) * (k * y).cos() / std::f64::consts::PI)
+                    .collect()
+            })
+            .collect();
+        let coupling_weights = rule
+            .nodes
+            .iter()
+            .zip(&rule.weights)
+            .map(|(&k, &w)| {
+                let shape = match coupling {
+                    StripCoupling::Centre => strip(k),
+                    StripCoupling::Average => strip(k).powi(2),
+                };
+                w * shape / std::f64::consts::PI
+            })
+            .collect();
+
+        Self {
+            kappa,
+            a1,
+            a3,
+            table,
+            nodes: rule.nodes,
+            receiver_weights,
+            coupling_weights,
+            distances_m: distances_m.to_vec(),
+            strip_width_m,
+            coupling,
+        }
+    }
+
+    /// The direct compliance H(k) as the table represents it (for tests).
+    #[cfg(test)]
+    pub(super) fn compliance(&self, k: f64) -> Complex64 {
+        let q = k * k + self.kappa * self.kappa;
+        self.table.eval(k) + self.a1 / q.sqrt() + self.a3 / (q * q.sqrt())
+    }
+
+    /// (strip compliance in m²/N, receiver displacements in m²/N per distance) at k_x.
+    pub(super) fn evaluate(&self, k_x: f64, receivers: &mut [Complex64]) -> Complex64 {
+        receivers.fill(Complex64::ZERO);
+        let mut strip = Complex64::ZERO;
+        let kx2 = k_x * k_x;
+        for (j, &k_y) in self.nodes.iter().enumerate() {
+            let r = self.table.eval((kx2 + k_y * k_y).sqrt());
+            strip += r * self.coupling_weights[j];
+            for (d, weights) in self.receiver_weights.iter().enumerate() {
+                receivers[d] += r * weights[j];
+            }
+        }
+        let a = (kx2 + self.kappa * self.kappa).sqrt();
+        let b = self.strip_width_m;
+        for (d, &y) in self.distances_m.iter().enumerate() {
+            receivers[d] += if b > 0.0 {
+                self.asymptote_over(a, y - 0.5 * b, y + 0.5 * b, |_| 1.0 / b)
+            } else {
+                self.asymptote_line(a, y)
+            };
+        }
+        if b > 0.0 {
+            strip += match self.coupling {
+                StripCoupling::Centre => 2.0 * self.asymptote_over(a, 0.0, 0.5 * b, |_| 1.0 / b),
+                StripCoupling::Average => {
+                    2.0 * self.asymptote_over(a, 0.0, b, |t| (b - t) / (b * b))
+                }
+            };
+        }
+        strip
+    }
+
+    /// Cosine transform of the asymptote at |t| > 0:
+    /// (1/π)[a1·K₀(a|t|) + a3·(|t|/a)·K₁(a|t|)], a = √(k_x² + κ²).
+    fn asymptote_line(&self, a: f64, t: f64) -> Complex64 {
+        let x = a * t.abs();
+        if x > 700.0 {
+            return Complex64::ZERO;
+        }
+        (self.a1 * pxfm::f_k0(x) + self.a3 * (t.abs() / a) * pxfm::f_k1(x)) / std::f64::consts::PI
+    }
+
+    /// ∫ weight(|t|)·(asymptote_line at t) dt over [t1, t2]. K₀ is log-singular at t = 0: a
+    /// piece starting at 0 is integrated in u with t = T u³, which makes the integrand smooth.
+    fn asymptote_over(&self, a: f64, t1: f64, t2: f64, weight: impl Fn(f64) -> f64) -> Complex64 {
+        // Beyond a·t = 40 the K functions are below e^{−40}: nothing to integrate.
+        let reach = 40.0 / a;
+        let from_zero = |end: f64| -> Complex64 {
+            let end = end.min(reach);
+            if end <= 0.0 {
+                return Complex64::ZERO;
+            }
+            let rule = unit_rule(4);
+            rule.nodes
+                .iter()
+                .zip(&rule.weights)
+                .map(|(&u, &w)| {
+                    let t = end * u * u * u;
+                    self.asymptote_line(a, t) * (weight(t) * w * 3.0 * end * u * u)
+                })
+                .sum()
+        };
+        if t1 < 0.0 {
+            // Both sides of the singularity, by symmetry of the weight in |t|.
+            return from_zero(-t1) + from_zero(t2);
+        }
+        if t1 >= reach {
+            return Complex64::ZERO;
+        }
+        let t2 = t2.min(reach.max(t1));
+        if t1 < t2 - t1 {
+            // Close to the singularity relative to the interval: difference of two pieces from 0.
+            return from_zero(t2) - from_zero(t1);
+        }
+        let panels = ((t2 - t1) * a / 2.0).ceil().clamp(1.0, 16.0) as usize;
+        let rule = unit_rule(panels);
+        rule.nodes
+            .iter()
+            .zip(&rule.weights)
+            .map(|(&u, &w)| {
+                let t = t1 + u * (t2 - t1);
+                self.asymptote_line(a, t) * (weight(t) * w * (t2 - t1))
+            })
+            .sum()
+    }
+}
+
+fn remainder(
+    ground: &LayeredGround,
+    k: f64,
+    omega: f64,
+    kappa: f64,
+    a1: Complex64,
+    a3: Complex64,
+) -> Complex64 {
+    let q = k * k + kappa * kappa;
+    ground.surface_compliance(k, omega) - a1 / q.sqrt() - a3 / (q * q.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::ground::{HalfSpace, halfspace_surface_compliance};
+
+    #[test]
+    fn tabulated_compliance_matches_the_closed_form_across_the_poles() {
+        let soil = HalfSpace::medium_soil();
+        let ground = LayeredGround::homogeneous(soil);
+        let omega = 2.0 * std::f64::consts::PI * 40.0;
+        let kappa = omega / soil.s_wave_m_s();
+        let cross = CrossTrack::new(
+            &ground,
+            omega,
+            3.6,
+            StripCoupling::Average,
+            &[16.0],
+            6.0 * kappa,
+            &Discretisation::default(),
+        );
+        let mut worst: f64 = 0.0;
+        for i in 0..4000 {
+            let k = i as f64 * 0.0013 * kappa + 1e-3;
+            let exact = halfspace_surface_compliance(&soil, k, omega);
+            worst = worst.max((cross.compliance(k) - exact).norm() / exact.norm());
+        }
+        assert!(worst < 1e-3, "worst relative interpolation error {worst}");
+    }
+
+    #[test]
+    fn asymptote_coefficients_match_the_closed_form_at_large_wavenumbers() {
+        // s³·(h(s) − c₁/s) → c₃.
+        let soil = HalfSpace::medium_soil();
+        let omega = 2.0 * std::f64::consts::PI * 10.0;
+        let kappa = omega / soil.s_wave_m_s();
+        let (c1, c3) = compliance_asymptote(&soil);
+        let s = 300.0;
+        let h = halfspace_surface_compliance(&soil, s * kappa, omega)
+            * soil.complex_shear_modulus_pa()
+            * kappa;
+        let estimate = (h - c1 / s) * s.powi(3);
+        assert!(
+            (estimate - c3).norm() < 1e-3 * c3.norm(),
+            "{estimate} vs {c3}"
+        );
+    }
+
+    #[test]
+    fn static_point_load_line_response_is_the_transform_of_boussinesq() {
+        // At very low frequency ũ(k_x, y) → (1 − ν)/(πG)·K₀(k_x y): the along-track transform of
+        // u_z = (1 − ν)/(2πG r).
+        let soil = HalfSpace::new(200.0, 400.0, 1800.0, 0.025).unwrap();
+        let ground = LayeredGround::homogeneous(soil);
+        let omega = 2.0 * std::f64::consts::PI * 0.01;
+        let y = 8.0;
+        let cross = CrossTrack::new(
+            &ground,
+            omega,
+            0.0,
+            StripCoupling::Centre,
+            &[y],
+            2.0,
+            &Discretisation::default(),
+        );
+        let g = soil.complex_shear_modulus_pa();
+        for k_x in [0.05, 0.2, 0.5] {
+            let mut u = [Complex64::ZERO];
+            cross.evaluate(k_x, &mut u);
+            let expected =
+                (1.0 - soil.poisson_ratio()) / (std::f64::consts::PI * g) * pxfm::f_k0(k_x * y);
+            assert!(
+                (u[0] - expected).norm() < 2e-3 * expected.norm(),
+                "{k_x}: {} vs {expected}",
+                u[0]
+            );
+        }
+    }
+}

@@ -1,0 +1,344 @@
+//! The 2.5-D track–ground model (Sheng, Jones & Thompson, J. Sound Vib. 1999 and 2003): a track
+//! invariant along x on the surface of layered ground, a harmonic vertical load on the rails, and
+//! the line-source transfer mobility by Parseval's theorem over the along-track wavenumber,
+//!
+//! ```text
+//! |TM_L(y)|² = (1/2π) ∫ |ṽ(k_x, y)|² dk_x,
+//! ```
+//!
+//! the continuous form of the incoherent line of method §6.3. `docs/ground-model.md` §C–E derives
+//! it and documents the convergence of each integral.
+
+mod cross_track;
+#[cfg(test)]
+mod tests;
+
+use std::time::{Duration, Instant};
+
+use num_complex::Complex64;
+
+use crate::domain::bands::Band;
+use crate::domain::ground::LayeredGround;
+use crate::domain::quadrature::integrate_adaptive;
+use crate::domain::track::Track;
+
+use cross_track::CrossTrack;
+
+/// How the track's strip and the ground are made to move together: the strip carries a uniform
+/// vertical stress; its displacement is matched to the track's either as the width average (the
+/// displacement the uniform stress does work on, so energy and reciprocity are kept; the default)
+/// or at the centre line (Sheng et al. 1999).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum StripCoupling {
+    #[default]
+    Average,
+    Centre,
+}
+
+/// How a band value is formed from single frequencies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BandAveraging {
+    /// Mean of |TM_L|² over this many frequencies, equally spaced in log f inside the band.
+    Energy { frequencies_per_band: usize },
+    /// The exact centre frequency only.
+    Centre,
+}
+
+impl BandAveraging {
+    pub const DEFAULT_FREQUENCIES_PER_BAND: usize = 5;
+    pub const MAX_FREQUENCIES_PER_BAND: usize = 16;
+
+    /// The frequencies in Hz a band is evaluated at.
+    pub fn frequencies_hz(self, band: Band) -> Vec<f64> {
+        match self {
+            BandAveraging::Centre => vec![band.centre_hz()],
+            BandAveraging::Energy {
+                frequencies_per_band: n,
+            } => {
+                let (low, high) = (band.lower_edge_hz(), band.upper_edge_hz());
+                (0..n)
+                    .map(|i| low * (high / low).powf((i as f64 + 0.5) / n as f64))
+                    .collect()
+            }
+        }
+    }
+}
+
+impl Default for BandAveraging {
+    fn default() -> Self {
+        BandAveraging::Energy {
+            frequencies_per_band: Self::DEFAULT_FREQUENCIES_PER_BAND,
+        }
+    }
+}
+
+/// A site: track, ground and how they are coupled.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Site {
+    pub track: Track,
+    pub ground: LayeredGround,
+    pub coupling: StripCoupling,
+}
+
+/// Discretisation of the model's integrals; the defaults converge TM_L to better than 0.05 dB
+/// against `refined()` (tested), and `docs/ground-model.md` §E lists the differences per band.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Discretisation {
+    /// k_y panels (8 Gauss points each) per half-width β·k of the sharpest surface-wave pole.
+    pub panels_per_pole_width: f64,
+    /// k_y panels per period of cos(k_y y) at the farthest receiver.
+    pub panels_per_period: f64,
+    /// Points of the compliance table per pole half-width.
+    pub table_points_per_pole_width: f64,
+    /// The cross-track integral of the remainder ends at this many slowest S wavenumbers.
+    pub max_wavenumber_factor: f64,
+    /// …and no earlier than this many over the thinnest layer's thickness (layer effects decay
+    /// like e^{−2kh}).
+    pub layer_decay_lengths: f64,
+    /// The along-track integral ends where e^{−k_x·d} has decayed by this many e-folds over the
+    /// nearest receiver's distance d to the strip…
+    pub decay_lengths: f64,
+    /// …and beyond this many rail wavenumbers.
+    pub rail_reach: f64,
+    /// Relative tolerance of the adaptive along-track integral.
+    pub along_track_tolerance: f64,
+    /// Interval budget of the adaptive along-track integral.
+    pub max_intervals: usize,
+}
+
+impl Default for Discretisation {
+    fn default() -> Self {
+        Self {
+            panels_per_pole_width: 2.5,
+            panels_per_period: 1.0,
+            table_points_per_pole_width: 16.0,
+            max_wavenumber_factor: 6.0,
+            layer_decay_lengths: 12.0,
+            decay_lengths: 15.0,
+            rail_reach: 8.0,
+            along_track_tolerance: 1e-4,
+            max_intervals: 400,
+        }
+    }
+}
+
+impl Discretisation {
+    /// Twice as fine in every respect, integrals reaching 1.5 times as far and a tolerance ten
+    /// times tighter: the convergence check.
+    pub fn refined(self) -> Self {
+        Self {
+            panels_per_pole_width: 2.0 * self.panels_per_pole_width,
+            panels_per_period: 2.0 * self.panels_per_period,
+            table_points_per_pole_width: 2.0 * self.table_points_per_pole_width,
+            max_wavenumber_factor: 1.5 * self.max_wavenumber_factor,
+            layer_decay_lengths: 1.5 * self.layer_decay_lengths,
+            decay_lengths: 1.5 * self.decay_lengths,
+            rail_reach: 1.5 * self.rail_reach,
+            along_track_tolerance: 0.1 * self.along_track_tolerance,
+            max_intervals: 4 * self.max_intervals,
+        }
+    }
+}
+
+/// The model's answer at one frequency.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrequencyResponse {
+    pub frequency_hz: f64,
+    /// |TM_L| in (m/s)/(N/√m), one per receiver distance.
+    pub line_transfer_mobility: Vec<f64>,
+    /// Rail displacement at the load per unit load, m/N; none without a track.
+    pub rail_receptance_m_per_n: Option<Complex64>,
+    /// Whether the adaptive along-track integral met its tolerance.
+    pub converged: bool,
+    pub integrand_evaluations: usize,
+}
+
+impl Site {
+    /// Solves the model at one frequency for receivers at `distances_m` (perpendicular to the
+    /// track centre line, on the surface).
+    pub fn respond(
+        &self,
+        frequency_hz: f64,
+        distances_m: &[f64],
+        disc: &Discretisation,
+    ) -> FrequencyResponse {
+        let omega = 2.0 * std::f64::consts::PI * frequency_hz;
+        let k_slow = omega / self.ground.slowest_s_wave_m_s();
+        let k_fast = omega / self.ground.fastest_s_wave_m_s();
+        let half_width = 0.5 * self.track.strip_width_m();
+        let nearest = distances_m
+            .iter()
+            .map(|&y| (y - half_width).max(1.0))
+            .fold(f64::INFINITY, f64::min);
+        let rail_k = self.track.rail_wavenumber_rad_m(omega);
+        let max_along = (disc.max_wavenumber_factor * k_slow)
+            .max(disc.decay_lengths / nearest)
+            .max(disc.rail_reach * rail_k);
+        let cross = CrossTrack::new(
+            &self.ground,
+            omega,
+            self.track.strip_width_m(),
+            self.coupling,
+            distances_m,
+            max_along,
+            disc,
+        );
+
+        let receivers = distances_m.len();
+        let has_rail = !matches!(self.track, Track::None);
+        let components = receivers + if has_rail { 2 } else { 0 };
+        let mut displacement = vec![Complex64::ZERO; receivers];
+        let mut integrand = |k_x: f64, out: &mut [f64]| {
+            let strip = cross.evaluate(k_x, &mut displacement);
+            let response = self.track.respond(k_x, omega, strip);
+            for (d, u) in displacement.iter().enumerate() {
+                // ṽ = iω·F·ũ; the 1/π is (1/2π) times the two symmetric halves of the k_x axis.
+                out[d] = (omega * response.ground_force * u).norm_sqr() / std::f64::consts::PI;
+            }
+            if let Some(w) = response.rail_displacement {
+                out[receivers] = w.re / std::f64::consts::PI;
+                out[receivers + 1] = w.im / std::f64::consts::PI;
+            }
+        };
+        // A scale for the receptance's absolute tolerance: its k_x = 0 value over the rail's reach.
+        let mut at_zero = vec![0.0; components];
+        integrand(0.0, &mut at_zero);
+        let receptance_scale = if has_rail {
+            (at_zero[receivers].hypot(at_zero[receivers + 1])) * rail_k.max(k_slow)
+        } else {
+            0.0
+        };
+        let absolute: Vec<f64> = (0..components)
+            .map(|c| {
+                if c < receivers {
+                    0.0
+                } else {
+                    disc.along_track_tolerance * receptance_scale
+                }
+            })
+            .collect();
+        let mut breakpoints: Vec<f64> = vec![
+            0.0,
+            0.8 * k_fast,
+            1.2 * k_slow,
+            2.0 * k_slow,
+            rail_k,
+            2.0 * rail_k,
+            max_along,
+        ]
+        .into_iter()
+        .filter(|&k| k >= 0.0 && k <= max_along)
+        .collect();
+        breakpoints.sort_by(f64::total_cmp);
+        breakpoints.dedup_by(|a, b| (*a - *b).abs() < 1e-12 * max_along);
+        let result = integrate_adaptive(
+            integrand,
+            components,
+            &breakpoints,
+            disc.along_track_tolerance,
+            &absolute,
+            disc.max_intervals,
+        );
+
+        let rail_receptance_m_per_n = self.track.rail().map(|rail| {
+            // Beyond max_along the rail is a free beam: ∫_K^∞ dk/(EI k⁴) = 1/(3 EI K³).
+            let ei = 2.0 * rail.bending_stiffness_n_m2 * Complex64::new(1.0, rail.loss_factor);
+            let tail = 1.0 / (3.0 * ei * max_along.powi(3)) / std::f64::consts::PI;
+            Complex64::new(result.values[receivers], result.values[receivers + 1]) + tail
+        });
+        FrequencyResponse {
+            frequency_hz,
+            line_transfer_mobility: result.values[..receivers]
+                .iter()
+                .map(|p| p.max(0.0).sqrt())
+                .collect(),
+            rail_receptance_m_per_n,
+            converged: result.converged,
+            integrand_evaluations: result.evaluations + 1,
+        }
+    }
+
+    /// TM_L in dB re 1 (m/s)/(N/√m) per band and distance, with every frequency's response,
+    /// spread over `threads` threads (frequencies are independent).
+    pub fn predict(
+        &self,
+        bands: &[Band],
+        distances_m: &[f64],
+        averaging: BandAveraging,
+        disc: &Discretisation,
+        threads: usize,
+    ) -> Prediction {
+        let started = Instant::now();
+        let plan: Vec<(usize, f64)> = bands
+            .iter()
+            .enumerate()
+            .flat_map(|(b, &band)| {
+                averaging
+                    .frequencies_hz(band)
+                    .into_iter()
+                    .map(move |f| (b, f))
+            })
+            .collect();
+        // Costlier high frequencies are dealt out round-robin, so threads finish together.
+        let threads = threads.clamp(1, plan.len().max(1));
+        let mut responses: Vec<(usize, FrequencyResponse)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..threads)
+                .map(|worker| {
+                    let plan = &plan;
+                    scope.spawn(move || {
+                        plan.iter()
+                            .enumerate()
+                            .skip(worker)
+                            .step_by(threads)
+                            .map(|(i, &(_, f))| (i, self.respond(f, distances_m, disc)))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("the track–ground model does not panic"))
+                .collect()
+        });
+        responses.sort_by_key(|(i, _)| *i);
+        let responses: Vec<FrequencyResponse> = responses.into_iter().map(|(_, r)| r).collect();
+
+        let band_levels = bands
+            .iter()
+            .enumerate()
+            .map(|(b, &band)| {
+                let members: Vec<&FrequencyResponse> = plan
+                    .iter()
+                    .zip(&responses)
+                    .filter(|((owner, _), _)| *owner == b)
+                    .map(|(_, r)| r)
+                    .collect();
+                let levels_db = (0..distances_m.len())
+                    .map(|d| {
+                        let power = members
+                            .iter()
+                            .map(|r| r.line_transfer_mobility[d].powi(2))
+                            .sum::<f64>()
+                            / members.len() as f64;
+                        10.0 * power.log10()
+                    })
+                    .collect();
+                (band, levels_db)
+            })
+            .collect();
+        Prediction {
+            band_levels,
+            responses,
+            computation_time: started.elapsed(),
+        }
+    }
+}
+
+/// TM_L per band and receiver, and the single-frequency responses they were formed from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prediction {
+    /// Per band: TM_L in dB re 1 (m/s)/(N/√m), one per receiver distance.
+    pub band_levels: Vec<(Band, Vec<f64>)>,
+    pub responses: Vec<FrequencyResponse>,
+    pub computation_time: Duration,
+}

@@ -1,0 +1,247 @@
+//! Verification of the track–ground model (docs/ground-model.md §F).
+
+use super::*;
+use crate::domain::ground::{
+    HalfSpace, LambDiscretisation, Layer, LineLength, SurfaceGreen, line_transfer_mobility,
+};
+use crate::domain::track::{BallastedTrack, SlabTrack, winkler_beam_receptance};
+
+fn db(x: f64) -> f64 {
+    20.0 * x.log10()
+}
+
+fn medium_site(track: Track) -> Site {
+    Site {
+        track,
+        ground: LayeredGround::homogeneous(HalfSpace::medium_soil()),
+        coupling: StripCoupling::Average,
+    }
+}
+
+/// Third-octave centres from 1 to 250 Hz, every other band (the test's cost).
+fn probe_frequencies() -> Vec<f64> {
+    Band::all()
+        .filter(|b| b.centre_hz() <= 260.0)
+        .step_by(2)
+        .map(Band::centre_hz)
+        .collect()
+}
+
+#[test]
+fn bare_ground_agrees_with_the_lamb_problem_of_profile_v1() {
+    // Two independent methods: a Hankel integral over point loads plus an incoherent line
+    // (profile v1) and the 2.5-D wavenumber model with Parseval's theorem.
+    let site = medium_site(Track::None);
+    let disc = Discretisation::default();
+    for f in probe_frequencies() {
+        let green = SurfaceGreen::new(&HalfSpace::medium_soil(), f, LambDiscretisation::default());
+        let v1 = db(line_transfer_mobility(&green, 16.0, LineLength::Infinite));
+        let v2 = db(site.respond(f, &[16.0], &disc).line_transfer_mobility[0]);
+        assert!(
+            (v1 - v2).abs() < 0.03,
+            "{f} Hz: Lamb {v1:.3} dB, 2.5-D {v2:.3} dB"
+        );
+    }
+}
+
+#[test]
+fn layers_of_the_half_space_material_reproduce_the_half_space() {
+    let soil = HalfSpace::medium_soil();
+    let layers = [1.0, 2.0, 5.0]
+        .map(|thickness_m| Layer { thickness_m, soil })
+        .to_vec();
+    let track = Track::Ballasted(BallastedTrack::table2());
+    let layered = Site {
+        track,
+        ground: LayeredGround::new(layers, soil).unwrap(),
+        coupling: StripCoupling::Average,
+    };
+    let homogeneous = medium_site(track);
+    let disc = Discretisation::default();
+    for f in [2.0, 16.0, 63.0, 200.0] {
+        let a = layered.respond(f, &[8.0, 32.0], &disc);
+        let b = homogeneous.respond(f, &[8.0, 32.0], &disc);
+        for d in 0..2 {
+            let diff = db(a.line_transfer_mobility[d]) - db(b.line_transfer_mobility[d]);
+            assert!(diff.abs() < 0.02, "{f} Hz receiver {d}: {diff:.4} dB");
+        }
+    }
+}
+
+#[test]
+fn defaults_are_converged_against_a_refined_discretisation() {
+    let disc = Discretisation::default();
+    let fine = disc.refined();
+    for track in [
+        Track::None,
+        Track::Ballasted(BallastedTrack::table2()),
+        Track::Slab(SlabTrack::table2()),
+    ] {
+        let site = medium_site(track);
+        for f in [1.0, 5.0, 25.0, 100.0, 250.0] {
+            let a = site.respond(f, &[8.0, 32.0], &disc);
+            let b = site.respond(f, &[8.0, 32.0], &fine);
+            assert!(a.converged && b.converged);
+            for d in 0..2 {
+                let diff = db(a.line_transfer_mobility[d]) - db(b.line_transfer_mobility[d]);
+                assert!(
+                    diff.abs() < 0.05,
+                    "{track:?} {f} Hz receiver {d}: {diff:.4} dB"
+                );
+            }
+            if let (Some(x), Some(y)) = (a.rail_receptance_m_per_n, b.rail_receptance_m_per_n) {
+                assert!((x - y).norm() < 1e-3 * y.norm(), "{f} Hz: {x} vs {y}");
+            }
+        }
+    }
+}
+
+/// The rail receptance of a track on a rigid foundation by the model's own along-track
+/// integration (track equations with zero ground compliance).
+fn rigid_receptance(track: Track, f: f64) -> Complex64 {
+    let omega = 2.0 * std::f64::consts::PI * f;
+    let disc = Discretisation::default();
+    let reach = disc.rail_reach * track.rail_wavenumber_rad_m(omega);
+    let result = integrate_adaptive(
+        |k, out| {
+            let w = track
+                .respond(k, omega, Complex64::ZERO)
+                .rail_displacement
+                .unwrap();
+            out[0] = w.re / std::f64::consts::PI;
+            out[1] = w.im / std::f64::consts::PI;
+        },
+        2,
+        &[0.0, reach / 8.0, reach / 4.0, reach],
+        1e-9,
+        &[0.0, 0.0],
+        2000,
+    );
+    let rail = track.rail().unwrap();
+    let ei = 2.0 * rail.bending_stiffness_n_m2 * Complex64::new(1.0, rail.loss_factor);
+    Complex64::new(result.values[0], result.values[1])
+        + 1.0 / (3.0 * ei * reach.powi(3)) / std::f64::consts::PI
+}
+
+#[test]
+fn on_a_rigid_foundation_the_track_is_a_winkler_beam_with_its_resonance() {
+    let slab = SlabTrack::table2();
+    let ballasted = BallastedTrack::table2();
+    let rail = slab.rail;
+    let ei = 2.0 * rail.bending_stiffness_n_m2 * Complex64::new(1.0, rail.loss_factor);
+    let mass = 2.0 * rail.mass_kg_m;
+    // Slab on rigid ground: the rail on its fasteners. Ballasted: the rail on pads in series with
+    // the sleeper mass and the ballast column on a rigid base.
+    let fastener = 2.0 * slab.fastener_stiffness_n_m / slab.fastener_spacing_m
+        * Complex64::new(1.0, slab.fastener_loss_factor);
+    let ballasted_foundation = |omega: f64| {
+        let pad = 2.0 * ballasted.railpad_stiffness_n_m / ballasted.sleeper_spacing_m
+            * Complex64::new(1.0, ballasted.railpad_loss_factor);
+        let ballast = ballasted.ballast_stiffness_n_m / ballasted.sleeper_spacing_m
+            * Complex64::new(1.0, ballasted.ballast_loss_factor);
+        let sleeper = pad + ballast
+            - (ballasted.sleeper_mass_kg / ballasted.sleeper_spacing_m
+                + ballasted.ballast_mass_kg_m / 3.0)
+                * omega
+                * omega;
+        pad - pad * pad / sleeper
+    };
+    let mut peak = (0.0, 0.0);
+    for i in 0..60 {
+        let f = 100.0 * 1.02f64.powi(i);
+        let omega = 2.0 * std::f64::consts::PI * f;
+        let numeric = rigid_receptance(Track::Slab(slab), f);
+        let analytic = winkler_beam_receptance(ei, mass, fastener, omega);
+        assert!(
+            (numeric - analytic).norm() < 1e-6 * analytic.norm(),
+            "slab {f} Hz"
+        );
+        if analytic.norm() > peak.1 {
+            peak = (f, analytic.norm());
+        }
+        let numeric = rigid_receptance(Track::Ballasted(ballasted), f / 4.0);
+        let analytic =
+            winkler_beam_receptance(ei, mass, ballasted_foundation(omega / 4.0), omega / 4.0);
+        assert!(
+            (numeric - analytic).norm() < 1e-6 * analytic.norm(),
+            "ballasted {f} Hz"
+        );
+    }
+    // The receptance of a beam on a Winkler foundation peaks at the cut-on frequency
+    // √(s/m)/2π (the rail bouncing on its fasteners): 291 Hz here.
+    let cut_on = (2.0 * slab.fastener_stiffness_n_m / slab.fastener_spacing_m / mass).sqrt()
+        / (2.0 * std::f64::consts::PI);
+    assert!(
+        (peak.0 / cut_on - 1.0).abs() < 0.03,
+        "peak {} Hz, cut-on {cut_on} Hz",
+        peak.0
+    );
+}
+
+#[test]
+fn static_deflection_on_the_soil_matches_a_direct_static_calculation() {
+    // Quasi-static: the rails as one beam on pads, ballast and the static ground stiffness of a
+    // uniformly loaded strip, 1/G(k) with G(k) = (1/π)∫(1 − ν)/(G*√(k² + k_y²))·sinc²(k_y b/2)dk_y
+    // (Boussinesq's kernel), evaluated by plain quadrature: no waves, no tables, no Bessel K.
+    let soil = HalfSpace::medium_soil();
+    let track = BallastedTrack::table2();
+    let b = track.ballast_bottom_width_m;
+    let shear = soil.complex_shear_modulus_pa();
+    let nu = soil.poisson_ratio();
+    let strip_compliance = |k: f64| {
+        let mut rule = crate::domain::quadrature::Rule::default();
+        rule.add_interval(0.0, 400.0, 0.05);
+        let re: f64 = rule.integrate(|ky| {
+            let s = if ky == 0.0 {
+                1.0
+            } else {
+                (0.5 * ky * b).sin() / (0.5 * ky * b)
+            };
+            s * s / (k * k + ky * ky).sqrt()
+        });
+        (1.0 - nu) * re / (std::f64::consts::PI * shear)
+    };
+    let pad = 2.0 * track.railpad_stiffness_n_m / track.sleeper_spacing_m
+        * Complex64::new(1.0, track.railpad_loss_factor);
+    let ballast = track.ballast_stiffness_n_m / track.sleeper_spacing_m
+        * Complex64::new(1.0, track.ballast_loss_factor);
+    let ei = 2.0 * track.rail.bending_stiffness_n_m2 * Complex64::new(1.0, track.rail.loss_factor);
+    let mut rule = crate::domain::quadrature::Rule::default();
+    rule.add_interval(0.0, 1e-3, 1e-4);
+    rule.add_interval(1e-3, 0.1, 0.005);
+    rule.add_interval(0.1, 20.0, 0.1);
+    let integrand = |k: f64| {
+        let support = 1.0 / (1.0 / pad + 1.0 / ballast + strip_compliance(k));
+        1.0 / (ei * k.powi(4) + support) / std::f64::consts::PI
+    };
+    let re = rule.integrate(|k| integrand(k).re);
+    let im = rule.integrate(|k| integrand(k).im);
+    let direct = Complex64::new(re, im);
+
+    let model = medium_site(Track::Ballasted(track))
+        .respond(0.05, &[16.0], &Discretisation::default())
+        .rail_receptance_m_per_n
+        .unwrap();
+    assert!(
+        (model - direct).norm() < 0.005 * direct.norm(),
+        "model {model}, direct {direct}"
+    );
+}
+
+#[test]
+fn energy_band_average_of_a_constant_is_the_constant_and_centre_is_one_frequency() {
+    let band = Band::from_frequency(31.5).unwrap();
+    let freqs = BandAveraging::default().frequencies_hz(band);
+    assert_eq!(freqs.len(), 5);
+    assert!(
+        freqs
+            .iter()
+            .all(|&f| f > band.lower_edge_hz() && f < band.upper_edge_hz())
+    );
+    let geometric_mean = freqs.iter().map(|f| f.ln()).sum::<f64>() / 5.0;
+    assert!((geometric_mean.exp() / band.centre_hz() - 1.0).abs() < 1e-12);
+    assert_eq!(
+        BandAveraging::Centre.frequencies_hz(band),
+        vec![band.centre_hz()]
+    );
+}

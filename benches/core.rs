@@ -7,9 +7,22 @@ use std::sync::Arc;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use tvi_service::api::examples::TVI_REQUEST_JSON;
 use tvi_service::api::limits::RequestLimits;
-use tvi_service::api::tvi::compute_json;
-use tvi_service::domain::profile::{ProfileCatalog, nominal_v1};
+use tvi_service::api::parse::ProfileSources;
+use tvi_service::api::tvi;
+use tvi_service::domain::profile::{ProfileCatalog, nominal_v1, nominal_v2};
+use tvi_service::model_cache::ModelCache;
 use tvi_service::worker_pool::WorkerPool;
+
+/// `POST /tvi`'s body-to-body computation against the built-in profiles.
+fn compute_json(body: &[u8], catalog: &ProfileCatalog, limits: RequestLimits) -> Option<Vec<u8>> {
+    let model_cache = ModelCache::new(0);
+    let sources = ProfileSources {
+        catalog,
+        model_cache: &model_cache,
+        model_threads: 1,
+    };
+    tvi::compute_json(body, sources, limits).ok()
+}
 
 /// A request of `count` vehicles, each with one measurement over 1–250 Hz.
 fn request_with_vehicles(count: usize) -> Vec<u8> {
@@ -39,9 +52,10 @@ fn per_vehicle(c: &mut Criterion) {
 }
 
 fn nominal_profile(c: &mut Criterion) {
-    let mut group = c.benchmark_group("nominal_profile_v1");
+    let mut group = c.benchmark_group("nominal_profile");
     group.sample_size(10);
-    group.bench_function("compute", |b| b.iter(nominal_v1));
+    group.bench_function("v1", |b| b.iter(nominal_v1));
+    group.bench_function("v2", |b| b.iter(nominal_v2));
     group.finish();
 }
 

@@ -1,5 +1,7 @@
 //! The `compute` and `openapi` commands: the server's code paths without a server.
 
+use crate::api::parse::ProfileSources;
+use crate::model_cache::ModelCache;
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -22,7 +24,13 @@ pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, Str
         }
     };
     let catalog = ProfileCatalog::built_in();
-    match tvi::compute_json(&body, &catalog, limits) {
+    let model_cache = ModelCache::new(1);
+    let sources = ProfileSources {
+        catalog: &catalog,
+        model_cache: &model_cache,
+        model_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    match tvi::compute_json(&body, sources, limits) {
         Ok(json) => Ok(String::from_utf8(json).expect("serde_json writes UTF-8")),
         Err(error) => {
             Err(serde_json::to_string_pretty(&error.problem()).expect("problem serialises"))

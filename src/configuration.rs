@@ -1,5 +1,6 @@
 //! Command line and environment: one flag and one variable for each setting.
 
+use crate::model_cache::DEFAULT_MODEL_CACHE_ENTRIES;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
@@ -93,6 +94,10 @@ pub struct ServeSettings {
     /// Maximum request body size in bytes; larger bodies are refused with 413.
     #[arg(long, env = "TVI_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES, global = true)]
     pub max_body_bytes: usize,
+    /// Entries of the cache of track–ground model results (of predictions and of site profiles
+    /// each); 0 turns it off.
+    #[arg(long, env = "TVI_MODEL_CACHE_ENTRIES", default_value_t = DEFAULT_MODEL_CACHE_ENTRIES, global = true)]
+    pub model_cache_entries: usize,
 }
 
 impl ServeSettings {
@@ -175,6 +180,7 @@ impl Default for ServeSettings {
             api_keys_file: None,
             cors_allow_origins: None,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
+            model_cache_entries: DEFAULT_MODEL_CACHE_ENTRIES,
         }
     }
 }

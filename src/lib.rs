@@ -8,6 +8,7 @@ pub mod cli;
 pub mod configuration;
 pub mod domain;
 pub mod metrics;
+pub mod model_cache;
 pub mod startup;
 pub mod state;
 pub mod telemetry;

@@ -22,6 +22,7 @@ use crate::auth;
 use crate::configuration::ServeSettings;
 use crate::domain::profile::ProfileCatalog;
 use crate::metrics::{self, Metrics};
+use crate::model_cache::ModelCache;
 use crate::state::AppState;
 use crate::worker_pool::WorkerPool;
 
@@ -157,6 +158,7 @@ impl Application {
             limits: settings.limits(),
             metrics: Arc::new(Metrics::new()),
             api_keys: settings.api_keys()?,
+            model_cache: Arc::new(ModelCache::new(settings.model_cache_entries)),
         };
         settings.cors_layer()?;
         let listener = TcpListener::bind(settings.listen).await?;

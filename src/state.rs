@@ -7,6 +7,7 @@ use crate::api::problem::ApiError;
 use crate::auth::ApiKeys;
 use crate::domain::profile::ProfileCatalog;
 use crate::metrics::Metrics;
+use crate::model_cache::ModelCache;
 use crate::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug)]
@@ -18,6 +19,8 @@ pub struct AppState {
     pub metrics: Arc<Metrics>,
     /// Keys for access control; empty: off.
     pub api_keys: ApiKeys,
+    /// Results of the track–ground model, by their parameters.
+    pub model_cache: Arc<ModelCache>,
 }
 
 impl AppState {

@@ -7,7 +7,9 @@ use std::sync::OnceLock;
 use libfuzzer_sys::fuzz_target;
 use tvi_service::api::limits::RequestLimits;
 use tvi_service::api::{line_mobility, third_octave, tvi};
+use tvi_service::api::parse::ProfileSources;
 use tvi_service::domain::profile::ProfileCatalog;
+use tvi_service::model_cache::ModelCache;
 
 fn catalog() -> &'static ProfileCatalog {
     static CATALOG: OnceLock<ProfileCatalog> = OnceLock::new();
@@ -22,7 +24,13 @@ fn check(result: Result<Vec<u8>, tvi_service::api::problem::ApiError>) {
 }
 
 fuzz_target!(|body: &[u8]| {
-    check(tvi::compute_json(body, catalog(), RequestLimits::default()));
+    static MODEL_CACHE: OnceLock<ModelCache> = OnceLock::new();
+    let sources = ProfileSources {
+        catalog: catalog(),
+        model_cache: MODEL_CACHE.get_or_init(ModelCache::default),
+        model_threads: 1,
+    };
+    check(tvi::compute_json(body, sources, RequestLimits::default()));
     check(line_mobility::compute_json(body));
     check(third_octave::compute_json(body));
 });

@@ -21,3 +21,26 @@ pub fn line_impacts_request() -> serde_json::Value {
 pub fn line_regression_request() -> serde_json::Value {
     serde_json::from_str(LINE_REGRESSION_JSON).expect("the example is valid JSON")
 }
+
+/// `examples/predict-ballasted.json`: the ballasted track of Table 2 on the medium soil at 8, 16
+/// and 32 m, 1–250 Hz.
+pub const PREDICT_JSON: &str = include_str!("../../examples/predict-ballasted.json");
+
+/// `examples/predict-layered.json`: a slab track with soft fasteners on a soft 3 m layer over
+/// stiffer ground, 10–80 Hz at the band centres.
+pub const PREDICT_LAYERED_JSON: &str = include_str!("../../examples/predict-layered.json");
+
+/// `examples/tvi-site.json`: two vehicles weighted with a site profile (slab track, soft soil).
+pub const TVI_SITE_JSON: &str = include_str!("../../examples/tvi-site.json");
+
+pub fn predict_request() -> serde_json::Value {
+    serde_json::from_str(PREDICT_JSON).expect("the example is valid JSON")
+}
+
+pub fn predict_layered_request() -> serde_json::Value {
+    serde_json::from_str(PREDICT_LAYERED_JSON).expect("the example is valid JSON")
+}
+
+pub fn tvi_site_request() -> serde_json::Value {
+    serde_json::from_str(TVI_SITE_JSON).expect("the example is valid JSON")
+}

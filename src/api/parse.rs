@@ -2,6 +2,7 @@
 //! JSON pointer (parse, don't validate).
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use crate::domain::assessment::{BandPolicy, ForceDensitySource, Measurement, Vehicle};
 use crate::domain::bands::Band;
@@ -11,12 +12,14 @@ use crate::domain::indicator::PerIndicator;
 use crate::domain::line_transfer_mobility::{
     Impact, ImpactError, LineFromImpacts, line_from_impacts,
 };
-use crate::domain::profile::{ProfileCatalog, WeightingProfile, WeightingSet};
+use crate::domain::profile::{ProfileCatalog, WeightingProfile, WeightingSet, site_profile};
 use crate::domain::reference::{
     ForceDensity, LineTransferMobility, PointTransferMobility, Quantity, Reference, Velocity,
 };
 use crate::domain::spectrum::{BandSpectrum, SpectrumError};
+use crate::model_cache::ModelCache;
 
+use super::dto::site::SiteInput;
 use super::dto::spectrum::Spectrum;
 use super::dto::tvi_request::{self as dto, TviRequest};
 use super::limits::RequestLimits;
@@ -26,6 +29,11 @@ use super::problem::{ApiError, FieldError};
 pub enum WeightingChoice<'p> {
     Profile(&'p WeightingProfile),
     Custom(WeightingSet),
+    /// A site profile computed (or cached) for the request, with its parameters as used.
+    Site {
+        profile: Arc<WeightingProfile>,
+        echo: SiteInput,
+    },
 }
 
 impl WeightingChoice<'_> {
@@ -33,8 +41,19 @@ impl WeightingChoice<'_> {
         match self {
             WeightingChoice::Profile(profile) => &profile.weighting,
             WeightingChoice::Custom(set) => set,
+            WeightingChoice::Site { profile, .. } => &profile.weighting,
         }
     }
+}
+
+/// Where the profiles of `POST /tvi` come from: the built-in catalogue, and the track–ground
+/// model (through its cache) for site profiles.
+#[derive(Clone, Copy)]
+pub struct ProfileSources<'p> {
+    pub catalog: &'p ProfileCatalog,
+    pub model_cache: &'p ModelCache,
+    /// Threads a site profile's computation may use.
+    pub model_threads: usize,
 }
 
 /// A `POST /tvi` request in domain terms.
@@ -68,6 +87,11 @@ pub struct Parser {
 impl Parser {
     pub fn error(&mut self, pointer: impl Into<String>, detail: impl Into<String>) {
         self.errors.push(FieldError::new(pointer, detail));
+    }
+
+    /// How many errors have been found so far.
+    pub fn error_count(&self) -> usize {
+        self.errors.len()
     }
 
     /// `Ok(value)` when nothing was wrong, else every error found.
@@ -360,12 +384,14 @@ impl Parser {
     }
 }
 
-/// Parses a `POST /tvi` request against the profiles of `catalog`.
+/// Parses a `POST /tvi` request against the profiles of `sources`; a site profile is computed
+/// (or taken from the cache) only once everything else in the request is valid.
 pub fn parse_tvi_request<'p>(
     request: &TviRequest,
-    catalog: &'p ProfileCatalog,
+    sources: ProfileSources<'p>,
     limits: RequestLimits,
 ) -> Result<ParsedTviRequest<'p>, ApiError> {
+    let catalog = sources.catalog;
     let mut parser = Parser::default();
     // Limits first: a request over them is refused before any work is done on it.
     let measurements: usize = request
@@ -430,12 +456,30 @@ pub fn parse_tvi_request<'p>(
         }
     };
 
+    let alternatives = [
+        request.profile.is_some(),
+        request.weighting.is_some(),
+        request.site.is_some(),
+    ];
+    let mut pending_site = None;
     let weighting = match (&request.profile, &request.weighting) {
-        (Some(_), Some(_)) => {
+        _ if alternatives.iter().filter(|&&given| given).count() > 1 => {
+            let pointer = if request.site.is_some() {
+                "/site"
+            } else {
+                "/weighting"
+            };
             parser.error(
-                "/weighting",
-                "profile and weighting are alternatives: give one of them",
+                pointer,
+                "profile, weighting and site are alternatives: give one of them",
             );
+            None
+        }
+        _ if request.site.is_some() => {
+            pending_site = request
+                .site
+                .as_ref()
+                .and_then(|given| super::site::site(&mut parser, given, "/site"));
             None
         }
         (_, Some(weighting)) => {
@@ -479,6 +523,32 @@ pub fn parse_tvi_request<'p>(
             Threshold::NOISE_DEFAULT,
             "/thresholds_db/noise",
         ),
+    };
+
+    // The costly part last, and only for an otherwise valid request.
+    let weighting = match pending_site {
+        Some(site) if parser.error_count() == 0 => {
+            let key = serde_json::to_string(&site.echo).expect("site parameters serialise");
+            let computed = sources.model_cache.site_profile(key, || {
+                site_profile(
+                    &site.model,
+                    site.distance_m,
+                    &site.building,
+                    sources.model_threads,
+                )
+            });
+            match computed {
+                Ok(profile) => Some(WeightingChoice::Site {
+                    profile,
+                    echo: site.echo,
+                }),
+                Err(error) => {
+                    parser.error("/site/building", error.to_string());
+                    None
+                }
+            }
+        }
+        _ => weighting,
     };
 
     let vehicles: Option<Vec<Vehicle>> = vehicles.into_iter().collect();

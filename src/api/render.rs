@@ -232,10 +232,17 @@ fn profile_ref(choice: &WeightingChoice<'_>) -> out::ProfileRef {
         WeightingChoice::Profile(WeightingProfile { id, version, .. }) => out::ProfileRef {
             id: id.to_string(),
             version: Some(*version),
+            site: None,
         },
         WeightingChoice::Custom(_) => out::ProfileRef {
             id: "custom".into(),
             version: None,
+            site: None,
+        },
+        WeightingChoice::Site { profile, echo } => out::ProfileRef {
+            id: profile.id.to_string(),
+            version: Some(profile.version),
+            site: Some(echo.clone()),
         },
     }
 }

@@ -1,23 +1,22 @@
 //! The `POST /tvi` use case, shared by the HTTP handler and the `compute` command.
 
 use crate::domain::assessment::Assessment;
-use crate::domain::profile::ProfileCatalog;
 
 use super::dto::tvi_request::TviRequest;
 use super::dto::tvi_response::TviResponse;
 use super::json_body::json_to_json;
 use super::limits::RequestLimits;
-use super::parse::parse_tvi_request;
+use super::parse::{ProfileSources, parse_tvi_request};
 use super::problem::ApiError;
 use super::render::{assessment_error, tvi_response};
 
 /// Parses, validates and computes a request.
 pub fn compute(
     request: &TviRequest,
-    catalog: &ProfileCatalog,
+    sources: ProfileSources<'_>,
     limits: RequestLimits,
 ) -> Result<TviResponse, ApiError> {
-    let parsed = parse_tvi_request(request, catalog, limits)?;
+    let parsed = parse_tvi_request(request, sources, limits)?;
     let assessment = Assessment {
         vehicles: &parsed.vehicles,
         reference_vehicle: parsed.reference_vehicle,
@@ -35,10 +34,10 @@ pub fn compute(
 /// From request body bytes to response body bytes: the whole CPU work of a request.
 pub fn compute_json(
     body: &[u8],
-    catalog: &ProfileCatalog,
+    sources: ProfileSources<'_>,
     limits: RequestLimits,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &TviRequest| {
-        compute(request, catalog, limits)
+        compute(request, sources, limits)
     })
 }

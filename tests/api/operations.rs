@@ -60,6 +60,7 @@ async fn not_ready_while_the_profiles_are_computed() {
         limits: Default::default(),
         metrics: Default::default(),
         api_keys: Default::default(),
+        model_cache: Default::default(),
     };
     let router = tvi_service::startup::app(state, &ServeSettings::default());
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();

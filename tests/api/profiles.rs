@@ -8,22 +8,54 @@ async fn profiles_are_listed_with_versions() {
     let body: Value = app.get("/profiles").await.json().await.unwrap();
     let profiles = body["profiles"].as_array().unwrap();
     assert_eq!(profiles[0]["id"], "nominal@1");
-    assert_eq!(profiles[0]["latest"], true);
+    assert_eq!(profiles[0]["latest"], false);
+    assert_eq!(profiles[1]["id"], "nominal@2");
+    assert_eq!(profiles[1]["latest"], true);
+}
+
+// Version 2 puts the ballasted track of paper Table 2 on the soil of version 1: the same at low
+// frequencies, where the track moves with the ground, and well below it where the track's
+// spreading and the 3.6 m strip filter the short waves; the change is listed per band.
+#[tokio::test]
+async fn nominal_is_version_2_with_its_track_and_its_change_from_version_1() {
+    let app = spawn_app().await;
+    let v2: Value = app.get("/profiles/nominal").await.json().await.unwrap();
+    let v1: Value = app.get("/profiles/nominal@1").await.json().await.unwrap();
+    assert_eq!(v2["id"], "nominal@2");
+    assert_eq!(v2["site"]["track"]["type"], "ballasted");
+    assert_eq!(v2["site"]["track"]["railpad_stiffness_n_m"], 150e6);
+    assert_eq!(v2["site"]["ground"]["s_wave_m_s"], 200.0);
+    assert_eq!(v2["site"]["band_averaging"], "energy");
+    assert!(v1.get("site").is_none() && v1.get("change_from_previous").is_none());
+    let change = &v2["change_from_previous"];
+    assert_eq!(change["from_version"], 1);
+    let deltas = change["line_transfer_mobility_db"]["values_db"]
+        .as_array()
+        .unwrap();
+    assert_eq!(deltas.len(), 25);
+    let level = |profile: &Value, i: usize| {
+        profile["bands"][i]["line_transfer_mobility_db"]
+            .as_f64()
+            .unwrap()
+    };
+    for (i, delta) in deltas.iter().enumerate() {
+        let delta = delta.as_f64().unwrap();
+        assert!((delta - (level(&v2, i) - level(&v1, i))).abs() < 1e-9);
+        let hz = v2["bands"][i]["frequency_hz"].as_f64().unwrap();
+        if hz <= 4.0 {
+            assert!(delta.abs() < 0.3, "{hz} Hz: {delta}");
+        }
+        if hz >= 63.0 {
+            assert!(delta < -5.0, "{hz} Hz: {delta}");
+        }
+    }
 }
 
 // Method §6.3 spot values of TM_L at 16 m, and paper Eqs. 3 and 4 for W_F,1 and W_F,2.
 #[tokio::test]
 async fn nominal_profile_shows_every_component_with_provenance() {
     let app = spawn_app().await;
-    let body: Value = app.get("/profiles/nominal").await.json().await.unwrap();
-    assert_eq!(
-        body,
-        app.get("/profiles/nominal@1")
-            .await
-            .json::<Value>()
-            .await
-            .unwrap()
-    );
+    let body: Value = app.get("/profiles/nominal@1").await.json().await.unwrap();
     assert_eq!(body["version"], 1);
     assert_eq!(body["vibration_range_hz"], serde_json::json!([1.0, 80.0]));
     assert_eq!(body["noise_range_hz"], serde_json::json!([1.0, 250.0]));

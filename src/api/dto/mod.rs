@@ -1,7 +1,9 @@
 //! Data transfer objects: the JSON shapes of the API, parsed into domain types at the edge.
 
 pub mod line_mobility;
+pub mod predict;
 pub mod profile;
+pub mod site;
 pub mod spectrum;
 pub mod third_octave;
 pub mod tvi_request;

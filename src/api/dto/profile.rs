@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::site::SiteInput;
+
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct ProfileList {
     pub profiles: Vec<ProfileSummary>,
@@ -46,7 +48,30 @@ pub struct ProfileDetail {
     /// Band range of each indicator, nominal centres in Hz.
     pub vibration_range_hz: [f64; 2],
     pub noise_range_hz: [f64; 2],
+    /// The track–ground site TM_L was computed for (version 2 on); absent for the soil-only
+    /// version 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub site: Option<SiteInput>,
+    /// How TM_L changed from the previous version, per band.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub change_from_previous: Option<ProfileChange>,
     pub bands: Vec<ProfileBand>,
+}
+
+/// TM_L of this version minus that of `from_version`, per band.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileChange {
+    #[schema(example = 1)]
+    pub from_version: u32,
+    /// Level differences in dB (no reference).
+    pub line_transfer_mobility_db: BandValues,
+}
+
+/// Values in dB per band.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct BandValues {
+    pub frequencies_hz: Vec<f64>,
+    pub values_db: Vec<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
@@ -91,4 +116,6 @@ pub enum FloorCouplingSource {
     Tabulated,
     HeldFromLowestBand,
     HeldFromHighestBand,
+    /// Given in the request (site profiles).
+    Given,
 }

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::site::SiteInput;
 use super::spectrum::Spectrum;
 
 /// Vehicles to compare, each with measurements or a force density, and how to weight them.
@@ -23,6 +24,11 @@ pub struct TviRequest {
     /// profile `custom`. Each spectrum's bands are that indicator's range.
     #[serde(default)]
     pub weighting: Option<Weighting>,
+    /// A site of the caller's own (track, ground, distance, building terms) instead of a named
+    /// profile: its profile is computed with the track–ground model on demand (seconds) and
+    /// cached; the response names it `site` with the parameters used.
+    #[serde(default)]
+    pub site: Option<SiteInput>,
     #[serde(default)]
     pub band_policy: BandPolicy,
     #[serde(default)]

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::site::SiteInput;
+
 use super::spectrum::Spectrum;
 use super::tvi_request::{BandPolicy, Mean};
 
@@ -36,13 +38,17 @@ pub struct NeighboursDistinguishable {
 /// The weighting profile used.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct ProfileRef {
-    /// `nominal`, or `custom` for weighting supplied in the request.
+    /// `nominal`, `custom` for weighting supplied in the request, or `site` for a site profile
+    /// (its version is that of the track–ground model).
     #[schema(example = "nominal")]
     pub id: String,
     /// Version of a named profile; absent for `custom`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(example = 1)]
     pub version: Option<u32>,
+    /// For `site`: every parameter of the site as used, defaults filled in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub site: Option<SiteInput>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]

@@ -7,9 +7,11 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::dto::profile::{
-    Component, FloorCouplingSource, ProfileBand, ProfileDetail, ProfileList, ProfileSummary,
+    BandValues, Component, FloorCouplingSource, ProfileBand, ProfileChange, ProfileDetail,
+    ProfileList, ProfileSummary,
 };
 use crate::api::problem::{ApiError, Problem, path_rejection};
+use crate::api::site::site_echo;
 use crate::domain::bands::Band;
 use crate::domain::building::CouplingSource;
 use crate::domain::ground::LineLength;
@@ -117,6 +119,28 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
             .collect(),
         vibration_range_hz: range(profile.weighting.vibration.bands()),
         noise_range_hz: range(profile.weighting.noise.bands()),
+        site: profile
+            .site
+            .as_ref()
+            .map(|model| site_echo(model, profile.distance_m)),
+        change_from_previous: profile
+            .change_from_previous
+            .as_ref()
+            .map(|c| ProfileChange {
+                from_version: c.from_version,
+                line_transfer_mobility_db: BandValues {
+                    frequencies_hz: c
+                        .line_transfer_mobility_db
+                        .iter()
+                        .map(|(b, _)| b.nominal_hz())
+                        .collect(),
+                    values_db: c
+                        .line_transfer_mobility_db
+                        .iter()
+                        .map(|(_, v)| *v)
+                        .collect(),
+                },
+            }),
         bands: profile
             .bands
             .iter()
@@ -129,6 +153,7 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
                     CouplingSource::Tabulated => FloorCouplingSource::Tabulated,
                     CouplingSource::HeldFromLowestBand => FloorCouplingSource::HeldFromLowestBand,
                     CouplingSource::HeldFromHighestBand => FloorCouplingSource::HeldFromHighestBand,
+                    CouplingSource::Given => FloorCouplingSource::Given,
                 },
                 room_radiation_db: b.room_radiation_db,
                 wm_db: b.wm_db,

@@ -7,12 +7,16 @@ use utoipa_axum::routes;
 
 use super::pooled::respond_json;
 use crate::api::dto::line_mobility::{LineMobilityRequest, LineMobilityResponse};
+use crate::api::dto::predict::{PredictRequest, PredictResponse};
 use crate::api::line_mobility::compute_json;
+use crate::api::predict;
 use crate::api::problem::{ApiError, Problem};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
-    OpenApiRouter::new().routes(routes!(line_transfer_mobility))
+    OpenApiRouter::new()
+        .routes(routes!(line_transfer_mobility))
+        .routes(routes!(predict_transfer_mobility))
 }
 
 /// Line-source transfer mobility TM_L from hammer impacts.
@@ -47,4 +51,44 @@ pub async fn line_transfer_mobility(
     request: Request,
 ) -> Result<Response, ApiError> {
     respond_json(&state, request, move |body| compute_json(&body)).await
+}
+
+/// Line-source transfer mobility TM_L predicted by the 2.5-D track–ground model.
+///
+/// A track (`ballasted` or `slab` with any paper Table 2 parameter overridden, or `none`: a load on
+/// the bare ground) on a homogeneous or layered visco-elastic ground; a harmonic vertical load on
+/// the rails; |TM_L(y)|² = (1/2π)∫|ṽ(k_x, y)|²dk_x at each receiver distance y. Band values are
+/// energy means over several frequencies per band (or the centre only). Also returns the rail
+/// receptance and every parameter used. Identical requests are answered from a cache (`cached`).
+/// Seconds of CPU for a full 1–250 Hz spectrum; the work runs in the worker pool.
+#[utoipa::path(
+    post,
+    path = "/transfer-mobility/predict",
+    tag = "transfer mobility",
+    request_body(content = PredictRequest, content_type = "application/json",
+        examples(
+            ("ballasted" = (summary = "Ballasted track of Table 2 on the medium soil, three distances", value = json!(crate::api::examples::predict_request()))),
+            ("layered" = (summary = "Slab track on a soft layer over stiffer ground, 10–80 Hz", value = json!(crate::api::examples::predict_layered_request()))),
+        )),
+    responses(
+        (status = 200, description = "TM_L per band per distance, rail receptance, the parameters used", body = PredictResponse),
+        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Unphysical or out-of-range parameters, parameters of another track type, bad distances or bands", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+    )
+)]
+pub async fn predict_transfer_mobility(
+    State(state): State<AppState>,
+    request: Request,
+) -> Result<Response, ApiError> {
+    let cache = state.model_cache.clone();
+    let threads = state.pool.workers();
+    respond_json(&state, request, move |body| {
+        predict::compute_json(&body, &cache, threads)
+    })
+    .await
 }

@@ -8,6 +8,7 @@ use utoipa_axum::routes;
 use super::pooled::respond_json;
 use crate::api::dto::tvi_request::TviRequest;
 use crate::api::dto::tvi_response::TviResponse;
+use crate::api::parse::ProfileSources;
 use crate::api::problem::{ApiError, Problem};
 use crate::api::tvi::compute_json;
 use crate::state::AppState;
@@ -44,8 +45,14 @@ pub async fn compute_tvi(
     request: Request,
 ) -> Result<Response, ApiError> {
     let (catalog, limits) = (state.catalog()?, state.limits);
+    let (model_cache, model_threads) = (state.model_cache.clone(), state.pool.workers());
     respond_json(&state, request, move |body| {
-        compute_json(&body, &catalog, limits)
+        let sources = ProfileSources {
+            catalog: &catalog,
+            model_cache: &model_cache,
+            model_threads,
+        };
+        compute_json(&body, sources, limits)
     })
     .await
 }

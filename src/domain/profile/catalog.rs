@@ -1,6 +1,6 @@
 //! The profiles a service instance knows, by name and version.
 
-use super::{WeightingProfile, nominal_v1};
+use super::{ProfileChange, WeightingProfile, nominal_v1, nominal_v2};
 
 /// Profiles by name and version; `name` alone selects the latest version.
 #[derive(Debug)]
@@ -9,11 +9,46 @@ pub struct ProfileCatalog {
 }
 
 impl ProfileCatalog {
-    /// The built-in profiles, computed now.
+    /// The built-in profiles, computed now (v1 and v2 side by side; a few seconds).
     pub fn built_in() -> Self {
-        Self {
-            profiles: vec![nominal_v1()],
+        let (v1, v2) = std::thread::scope(|scope| {
+            let v1 = scope.spawn(nominal_v1);
+            let v2 = nominal_v2();
+            (v1.join().expect("profile v1 does not panic"), v2)
+        });
+        Self::from_profiles(vec![v1, v2])
+    }
+
+    /// A catalog of these profiles; each version's change from the previous one of its name is
+    /// filled in.
+    pub fn from_profiles(mut profiles: Vec<WeightingProfile>) -> Self {
+        let changes: Vec<Option<ProfileChange>> = profiles
+            .iter()
+            .map(|p| {
+                let previous = profiles
+                    .iter()
+                    .filter(|q| q.id == p.id && q.version < p.version)
+                    .max_by_key(|q| q.version)?;
+                Some(ProfileChange {
+                    from_version: previous.version,
+                    line_transfer_mobility_db: p
+                        .bands
+                        .iter()
+                        .filter_map(|b| {
+                            let old = previous.bands.iter().find(|o| o.band == b.band)?;
+                            Some((
+                                b.band,
+                                b.line_transfer_mobility_db - old.line_transfer_mobility_db,
+                            ))
+                        })
+                        .collect(),
+                })
+            })
+            .collect();
+        for (profile, change) in profiles.iter_mut().zip(changes) {
+            profile.change_from_previous = change;
         }
+        Self { profiles }
     }
 
     pub fn all(&self) -> &[WeightingProfile] {

@@ -1,12 +1,17 @@
 //! Weighting profiles: the nominal track, soil, distance and building that turn a force density
 //! into the two indicators (method §6).
 
+mod builder;
 mod catalog;
 mod nominal;
+mod site;
 
+pub use builder::{
+    MissingBuildingBand, ProfileIdentity, SITE_MODEL_VERSION, SiteModel, assemble, profile_bands,
+};
 pub use catalog::ProfileCatalog;
-
-pub use nominal::{NOMINAL_DISTANCE_M, nominal_v1};
+pub use nominal::{NOMINAL_DISTANCE_M, nominal_v1, nominal_v2, nominal_v2_site};
+pub use site::site_profile;
 
 use std::time::Duration;
 
@@ -72,6 +77,17 @@ pub struct WeightingProfile {
     pub bands: Vec<ProfileBand>,
     pub provenance: Vec<Provenance>,
     pub weighting: WeightingSet,
+    /// The track–ground site TM_L was computed for; none for the soil-only version 1.
+    pub site: Option<SiteModel>,
+    /// How TM_L differs from the previous version of the same name, per band.
+    pub change_from_previous: Option<ProfileChange>,
     /// Wall-clock time it took to compute the profile.
     pub computation_time: Duration,
+}
+
+/// TM_L of a profile version minus that of the previous version, per band, in dB.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProfileChange {
+    pub from_version: u32,
+    pub line_transfer_mobility_db: Vec<(Band, f64)>,
 }

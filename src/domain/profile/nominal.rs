@@ -1,25 +1,23 @@
-//! Profile `nominal` version 1 (method §6): soil-only line transfer mobility of the paper's medium
-//! soil at 16 m, the ground floor of a large building, W_m and A-weighting.
+//! Profile `nominal` (method §6): version 1 with the soil-only line transfer mobility of the
+//! paper's medium soil at 16 m, version 2 with the ballasted track on it; both with the ground
+//! floor of a large building, W_m and A-weighting.
 
 use std::time::Instant;
 
-use super::{ProfileBand, Provenance, WeightingProfile, WeightingSet};
+use super::WeightingProfile;
+use super::builder::{ProfileIdentity, SiteModel, assemble, profile_bands};
 use crate::domain::bands::Band;
-use crate::domain::building::{ground_floor_coupling_db, room_radiation_db};
+use crate::domain::building::BuildingTerms;
 use crate::domain::ground::{
-    HalfSpace, LambDiscretisation, LineLength, SurfaceGreen, line_transfer_mobility,
+    HalfSpace, LambDiscretisation, LayeredGround, LineLength, SurfaceGreen, line_transfer_mobility,
 };
-use crate::domain::reference::{LineTransferMobility, Quantity, VibrationWeighting};
+use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
-use crate::domain::weighting::{a_weighting_db, wm};
+use crate::domain::track::{BallastedTrack, Track};
+use crate::domain::track_ground::{BandAveraging, Discretisation, Site, StripCoupling};
 
 /// Receiver distance of the nominal situation (paper §3: x_rec = 16 m).
 pub const NOMINAL_DISTANCE_M: f64 = 16.0;
-
-/// Highest band of W_F,1 (paper §3: 1–80 Hz).
-const VIBRATION_TOP_HZ: f64 = 80.0;
-/// Highest band of W_F,2 (method §5: 1–250 Hz in the nominal profile).
-const NOISE_TOP_HZ: f64 = 250.0;
 
 /// TM_L of the nominal soil at 16 m for each band, in dB re 1 (m/s)/(N/√m), computed at the exact
 /// centre frequencies; bands are shared out over the machine's cores.
@@ -65,118 +63,97 @@ pub fn nominal_soil_line_transfer_mobility(bands: &[Band]) -> BandSpectrum<LineT
 /// does it once at start-up.
 pub fn nominal_v1() -> WeightingProfile {
     let started = Instant::now();
-    let top = Band::from_frequency(NOISE_TOP_HZ).expect("band");
-    let vibration_top = Band::from_frequency(VIBRATION_TOP_HZ).expect("band");
-    let bands: Vec<Band> = Band::all().filter(|&b| b <= top).collect();
+    let bands = profile_bands();
     let tm_l = nominal_soil_line_transfer_mobility(&bands);
-    // TM_L re 1 (m/s)/(N/√m) re-expressed re 5e-8: the +146.0206 dB of paper Eqs. 3 and 4.
-    let reference_change_db = LineTransferMobility::canonical_reference()
-        .offset_to_db(VibrationWeighting::canonical_reference());
-    let radiation = room_radiation_db();
+    assemble(
+        ProfileIdentity {
+            id: "nominal",
+            version: 1,
+            description: "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.), soil only: medium \
+                soil (S 200 m/s, P 400 m/s, 1800 kg/m³, damping ratio 0.025) without a track, \
+                receiver at 16 m, ground floor of a large building, W_m (ISO 2631-2) for vibration \
+                and A-weighting for noise.",
+            limitations: "Version 1 leaves the track out: TM_L is that of the bare soil (vertical \
+                point loads on a homogeneous half-space, incoherent infinite line), not of the \
+                ballasted track of the paper. Version 2 puts the track in. C_b^vib is held \
+                constant below 4 Hz and above 80 Hz.",
+            distance_m: NOMINAL_DISTANCE_M,
+            line_length: LineLength::Infinite,
+            site: None,
+        },
+        &tm_l,
+        "Computed by this service: Lamb's problem for a vertical harmonic point load on a \
+            homogeneous visco-elastic half-space (Hankel transform, complex wave speeds \
+            c·√(1+2iβ)), medium soil of the paper §4, incoherent infinite line source, receiver \
+            at 16 m, exact band centres (method §6.3)."
+            .into(),
+        &BuildingTerms::NominalGroundFloor,
+        started,
+    )
+    .expect("the nominal building covers every band")
+}
 
-    let profile_bands: Vec<ProfileBand> = bands
-        .iter()
-        .map(|&band| {
-            let f = band.centre_hz();
-            let tm = tm_l.get(band).expect("computed for every band");
-            let (coupling, coupling_source) = ground_floor_coupling_db(band);
-            let wm_db = wm::velocity_db(f);
-            let a_db = a_weighting_db(f);
-            let common = tm + reference_change_db + coupling;
-            ProfileBand {
-                band,
-                line_transfer_mobility_db: tm,
-                floor_coupling_db: coupling,
-                floor_coupling_source: coupling_source,
-                room_radiation_db: radiation,
-                wm_db,
-                a_weighting_db: a_db,
-                vibration_weighting_db: (band <= vibration_top).then_some(common + wm_db),
-                noise_weighting_db: Some(common + radiation + a_db),
-            }
-        })
-        .collect();
-
-    let weighting = WeightingSet {
-        vibration: BandSpectrum::from_canonical(
-            profile_bands
-                .iter()
-                .filter_map(|b| Some((b.band, b.vibration_weighting_db?))),
-        ),
-        noise: BandSpectrum::from_canonical(
-            profile_bands
-                .iter()
-                .filter_map(|b| Some((b.band, b.noise_weighting_db?))),
-        ),
-    };
-
-    WeightingProfile {
-        id: "nominal",
-        version: 1,
-        description: "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.): medium soil \
-            (S 200 m/s, P 400 m/s, 1800 kg/m³, damping ratio 0.025), receiver at 16 m, ground floor \
-            of a large building, W_m (ISO 2631-2) for vibration and A-weighting for noise.",
-        limitations: "Version 1 leaves the track out: TM_L is that of the bare soil (vertical point \
-            loads on a homogeneous half-space, incoherent infinite line), not of the ballasted \
-            track of the paper, whose database values are not public. Absolute TVIs therefore \
-            differ from the paper's; differences between vehicles are what the method relies on. \
-            C_b^vib is held constant below 4 Hz and above 80 Hz.",
-        distance_m: NOMINAL_DISTANCE_M,
-        line_length: LineLength::Infinite,
-        bands: profile_bands,
-        provenance: vec![
-            Provenance {
-                component: "TM_L",
-                unit: "dB re 1 (m/s)/(N/m^0.5)",
-                source: "Computed by this service: Lamb's problem for a vertical harmonic point load on a \
-                    homogeneous visco-elastic half-space (Hankel transform, complex wave speeds \
-                    c·√(1+2iβ)), medium soil of the paper §4, incoherent infinite line source, \
-                    receiver at 16 m, exact band centres (method §6.3)."
-                    .into(),
-            },
-            Provenance {
-                component: "C_b^vib",
-                unit: "dB",
-                source: "E DIN 45672-3:2023-02 Table A.4, ground floor without basement, mean over \
-                    the measured buildings, 4–80 Hz; 4 Hz value held below, 80 Hz value held above \
-                    (assumption of this profile)."
-                    .into(),
-            },
-            Provenance {
-                component: "C_b4",
-                unit: "dB (re 5e-8 m/s to re 2e-5 Pa)",
-                source: format!(
-                    "FTA Transit Noise and Vibration Impact Assessment Manual (2018) §6.5, radiation \
-                     adjustment K_rad = −5 dB for levels in VdB; in the references of this service \
-                     20·lg(5e-8/2.54e-8) − 5 = {radiation:.4} dB, flat."
-                ),
-            },
-            Provenance {
-                component: "W_m",
-                unit: "dB",
-                source: "ISO 2631-2:2003 Annex A, filter of ISO 8041-1:2017 Table 3, applied to \
-                    velocity (|W_m,acc|·f/f3), at exact band centres."
-                    .into(),
-            },
-            Provenance {
-                component: "W_A",
-                unit: "dB",
-                source: "IEC 61672-1:2013 Annex E, Eq. E.6, at exact band centres.".into(),
-            },
-            Provenance {
-                component: "W_F,1",
-                unit: "dB re 5e-8 (m/s)/(N/m^0.5)",
-                source: "Paper Eq. 3: TM_L + 146.0206 + C_b^vib + W_m, 1–80 Hz.".into(),
-            },
-            Provenance {
-                component: "W_F,2",
-                unit: "dB re 2e-5 Pa/(N/m^0.5)",
-                source: "Paper Eq. 4: TM_L + 146.0206 + C_b^vib + C_b4 + W_A, 1–250 Hz.".into(),
-            },
-        ],
-        weighting,
-        computation_time: started.elapsed(),
+/// The site of profile `nominal` v2: the ballasted track of paper Table 2 on the medium soil.
+pub fn nominal_v2_site() -> SiteModel {
+    SiteModel {
+        site: Site {
+            track: Track::Ballasted(BallastedTrack::table2()),
+            ground: LayeredGround::homogeneous(HalfSpace::medium_soil()),
+            coupling: StripCoupling::Average,
+        },
+        averaging: BandAveraging::default(),
     }
+}
+
+/// Computes profile `nominal` v2: the track–ground model with the ballasted track of paper
+/// Table 2 on the medium soil at 16 m, band values as energy means over five frequencies; the same
+/// building terms and weightings as v1. Takes a few seconds on two cores.
+pub fn nominal_v2() -> WeightingProfile {
+    let started = Instant::now();
+    let bands = profile_bands();
+    let model = nominal_v2_site();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let prediction = model.site.predict(
+        &bands,
+        &[NOMINAL_DISTANCE_M],
+        model.averaging,
+        &Discretisation::default(),
+        threads,
+    );
+    let tm_l = BandSpectrum::from_canonical(
+        prediction
+            .band_levels
+            .iter()
+            .map(|(band, levels)| (*band, levels[0])),
+    );
+    assemble(
+        ProfileIdentity {
+            id: "nominal",
+            version: 2,
+            description: "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.): the ballasted \
+                track of the paper's Table 2 on the medium soil (S 200 m/s, P 400 m/s, 1800 kg/m³, \
+                damping ratio 0.025), receiver at 16 m, ground floor of a large building, W_m \
+                (ISO 2631-2) for vibration and A-weighting for noise.",
+            limitations: "TM_L comes from this service's 2.5-D track–ground model (rails as one \
+                beam at the track centre, smeared sleepers, a uniform stress across the ballast's \
+                foot), not from the paper's database, so absolute TVIs differ from the paper's; \
+                differences between vehicles are what the method relies on. C_b^vib is held \
+                constant below 4 Hz and above 80 Hz.",
+            distance_m: NOMINAL_DISTANCE_M,
+            line_length: LineLength::Infinite,
+            site: Some(model),
+        },
+        &tm_l,
+        "Computed by this service: 2.5-D track–ground model (Sheng, Jones & Thompson 1999) with \
+            the ballasted track of paper Table 2 on the medium soil of paper §4 (homogeneous \
+            half-space), strip coupling averaged over the ballast's 3.6 m foot, vertical load on \
+            the rails, |TM_L|² = (1/2π)∫|ṽ(k_x, 16 m)|²dk_x, energy mean over five frequencies per \
+            band (docs/ground-model.md)."
+            .into(),
+        &BuildingTerms::NominalGroundFloor,
+        started,
+    )
+    .expect("the nominal building covers every band")
 }
 
 #[cfg(test)]

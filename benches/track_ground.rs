@@ -1,0 +1,79 @@
+//! The track–ground model: one TM_L spectrum over 1–250 Hz (25 bands, band centres) at three
+//! distances, for the half-space and a three-layer ground, on one thread and on two; and how the
+//! cost grows with the number of frequencies and of layers. Run: `cargo bench --bench track_ground`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use tvi_service::domain::bands::Band;
+use tvi_service::domain::ground::{HalfSpace, Layer, LayeredGround};
+use tvi_service::domain::profile::profile_bands;
+use tvi_service::domain::track::{BallastedTrack, Track};
+use tvi_service::domain::track_ground::{BandAveraging, Discretisation, Site, StripCoupling};
+
+const DISTANCES_M: [f64; 3] = [8.0, 16.0, 32.0];
+
+fn site(layers: usize) -> Site {
+    let medium = HalfSpace::medium_soil();
+    let soft = HalfSpace::new(150.0, 300.0, 1800.0, 0.03).unwrap();
+    let stiff = HalfSpace::new(300.0, 600.0, 2000.0, 0.02).unwrap();
+    let layers: Vec<Layer> = [soft, medium, stiff]
+        .into_iter()
+        .cycle()
+        .take(layers)
+        .map(|soil| Layer {
+            thickness_m: 2.0,
+            soil,
+        })
+        .collect();
+    let halfspace = HalfSpace::new(400.0, 800.0, 2100.0, 0.02).unwrap();
+    Site {
+        track: Track::Ballasted(BallastedTrack::table2()),
+        ground: if layers.is_empty() {
+            LayeredGround::homogeneous(medium)
+        } else {
+            LayeredGround::new(layers, halfspace).unwrap()
+        },
+        coupling: StripCoupling::Average,
+    }
+}
+
+fn spectrum(c: &mut Criterion) {
+    let bands = profile_bands();
+    let disc = Discretisation::default();
+    let mut group = c.benchmark_group("tm_l_1_to_250_hz_3_distances");
+    group.sample_size(10);
+    for (name, layers) in [("halfspace", 0), ("three_layers", 3)] {
+        let site = site(layers);
+        for threads in [1usize, 2] {
+            group.bench_function(BenchmarkId::new(name, format!("{threads}_threads")), |b| {
+                b.iter(|| site.predict(&bands, &DISTANCES_M, BandAveraging::Centre, &disc, threads))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn growth(c: &mut Criterion) {
+    let disc = Discretisation::default();
+    let band = Band::from_frequency(40.0).unwrap();
+    let mut group = c.benchmark_group("tm_l_40_hz_band_3_distances");
+    group.sample_size(10);
+    for per_band in [1usize, 3, 5, 9] {
+        let site = site(0);
+        let averaging = BandAveraging::Energy {
+            frequencies_per_band: per_band,
+        };
+        group.bench_function(BenchmarkId::new("frequencies", per_band), |b| {
+            b.iter(|| site.predict(&[band], &DISTANCES_M, averaging, &disc, 1))
+        });
+    }
+    for layers in [0usize, 1, 3, 6, 10] {
+        let site = site(layers);
+        group.bench_function(BenchmarkId::new("layers", layers), |b| {
+            b.iter(|| site.predict(&[band], &DISTANCES_M, BandAveraging::Centre, &disc, 1))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, spectrum, growth);
+criterion_main!(benches);

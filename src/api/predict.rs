@@ -1,0 +1,172 @@
+//! The `POST /transfer-mobility/predict` use case: a site through the track–ground model.
+
+use num_complex::Complex64;
+
+use crate::domain::bands::Band;
+use crate::domain::profile::{SITE_MODEL_VERSION, profile_bands};
+use crate::domain::track_ground::{Discretisation, Site};
+use crate::model_cache::ModelCache;
+
+use super::dto::predict::{
+    DistanceMobility, ParametersUsed, PredictRequest, PredictResponse, Receptance,
+};
+use super::dto::spectrum::Spectrum;
+use super::json_body::json_to_json;
+use super::parse::Parser;
+use super::problem::ApiError;
+use super::site;
+
+/// Most receiver distances in one request.
+pub const MAX_DISTANCES: usize = 10;
+
+struct ParsedPredict {
+    site: Site,
+    bands: Vec<Band>,
+    averaging: crate::domain::track_ground::BandAveraging,
+    used: ParametersUsed,
+}
+
+fn parse(request: &PredictRequest) -> Result<ParsedPredict, ApiError> {
+    let mut parser = Parser::default();
+    let track = site::track(&mut parser, request.track.as_ref(), "/track");
+    let ground = site::ground(&mut parser, request.ground.as_ref(), "/ground");
+    let averaging = site::averaging(
+        &mut parser,
+        request.band_averaging,
+        request.frequencies_per_band,
+        "/",
+    );
+    if request.distances_m.is_empty() || request.distances_m.len() > MAX_DISTANCES {
+        parser.error(
+            "/distances_m",
+            format!(
+                "give 1 to {MAX_DISTANCES} distances, got {}",
+                request.distances_m.len()
+            ),
+        );
+    }
+    for (i, &d) in request.distances_m.iter().take(MAX_DISTANCES).enumerate() {
+        let pointer = format!("/distances_m/{i}");
+        if site::receiver_distance(&mut parser, d, &pointer).is_some()
+            && request.distances_m[..i].contains(&d)
+        {
+            parser.error(pointer, format!("{d} m is listed twice"));
+        }
+    }
+    let bands = match &request.bands_hz {
+        None => profile_bands(),
+        Some(list) => {
+            if list.is_empty() {
+                parser.error("/bands_hz", "list at least one band, or leave it out");
+            }
+            let mut bands = Vec::new();
+            for (i, &f) in list.iter().enumerate() {
+                match Band::from_frequency(f) {
+                    Ok(band) if bands.contains(&band) => {
+                        parser.error(format!("/bands_hz/{i}"), format!("{band} is listed twice"))
+                    }
+                    Ok(band) => bands.push(band),
+                    Err(error) => parser.error(format!("/bands_hz/{i}"), error.to_string()),
+                }
+            }
+            bands.sort();
+            bands
+        }
+    };
+    let coupling_used = request.coupling.unwrap_or_default();
+    let parsed = match (track, ground, averaging) {
+        (Some((track, track_used)), Some((ground, ground_used)), Some((averaging, per_band))) => {
+            Some(ParsedPredict {
+                site: Site {
+                    track,
+                    ground,
+                    coupling: site::coupling(Some(coupling_used)),
+                },
+                used: ParametersUsed {
+                    track: track_used,
+                    ground: ground_used,
+                    distances_m: request.distances_m.clone(),
+                    bands_hz: bands.iter().map(|b| b.nominal_hz()).collect(),
+                    band_averaging: request.band_averaging.unwrap_or_default(),
+                    frequencies_per_band: per_band,
+                    coupling: coupling_used,
+                },
+                bands,
+                averaging,
+            })
+        }
+        _ => None,
+    };
+    parser.finish(parsed)
+}
+
+fn receptance(frequency_hz: f64, value: Complex64) -> Receptance {
+    Receptance {
+        frequency_hz,
+        real_m_per_n: value.re,
+        imaginary_m_per_n: value.im,
+        magnitude_m_per_n: value.norm(),
+        phase_deg: value.arg().to_degrees(),
+    }
+}
+
+fn run(parsed: &ParsedPredict, threads: usize) -> PredictResponse {
+    let distances = &parsed.used.distances_m;
+    let prediction = parsed.site.predict(
+        &parsed.bands,
+        distances,
+        parsed.averaging,
+        &Discretisation::default(),
+        threads,
+    );
+    let transfer_mobilities = distances
+        .iter()
+        .enumerate()
+        .map(|(d, &distance_m)| DistanceMobility {
+            distance_m,
+            line_transfer_mobility: Spectrum {
+                frequencies_hz: prediction
+                    .band_levels
+                    .iter()
+                    .map(|(b, _)| b.nominal_hz())
+                    .collect(),
+                levels_db: prediction.band_levels.iter().map(|(_, l)| l[d]).collect(),
+                reference: Some("1 (m/s)/(N/m^0.5)".into()),
+            },
+        })
+        .collect();
+    let track_receptance = prediction
+        .responses
+        .iter()
+        .map(|r| Some(receptance(r.frequency_hz, r.rail_receptance_m_per_n?)))
+        .collect();
+    PredictResponse {
+        transfer_mobilities,
+        track_receptance,
+        parameters_used: parsed.used.clone(),
+        converged: prediction.responses.iter().all(|r| r.converged),
+        computation_time_ms: prediction.computation_time.as_secs_f64() * 1e3,
+        cached: false,
+        model_version: SITE_MODEL_VERSION,
+    }
+}
+
+/// Parses and computes a request, or answers it from the cache.
+pub fn compute(
+    request: &PredictRequest,
+    cache: &ModelCache,
+    threads: usize,
+) -> Result<PredictResponse, ApiError> {
+    let parsed = parse(request)?;
+    let key = serde_json::to_string(&parsed.used).expect("parameters serialise");
+    let (answer, hit) = cache.prediction(key, || run(&parsed, threads));
+    let mut answer = (*answer).clone();
+    answer.cached = hit;
+    Ok(answer)
+}
+
+pub fn compute_json(body: &[u8], cache: &ModelCache, threads: usize) -> Result<Vec<u8>, ApiError> {
+    json_to_json(body, |request: &PredictRequest| {
+        compute(request, cache, threads)
+    })
+}

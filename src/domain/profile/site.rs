@@ -1,0 +1,55 @@
+//! Site profiles: a caller's own track, ground, distance and building, computed on demand with
+//! the track–ground model.
+
+use std::time::Instant;
+
+use super::builder::{MissingBuildingBand, ProfileIdentity, SiteModel, assemble, profile_bands};
+use super::{SITE_MODEL_VERSION, WeightingProfile};
+use crate::domain::building::BuildingTerms;
+use crate::domain::ground::LineLength;
+use crate::domain::spectrum::BandSpectrum;
+use crate::domain::track_ground::Discretisation;
+
+/// The profile `site@1` for a site model, receiver distance and building terms, over 1–250 Hz.
+pub fn site_profile(
+    model: &SiteModel,
+    distance_m: f64,
+    building: &BuildingTerms,
+    threads: usize,
+) -> Result<WeightingProfile, MissingBuildingBand> {
+    let started = Instant::now();
+    let bands = profile_bands();
+    let prediction = model.site.predict(
+        &bands,
+        &[distance_m],
+        model.averaging,
+        &Discretisation::default(),
+        threads,
+    );
+    let tm_l = BandSpectrum::from_canonical(
+        prediction
+            .band_levels
+            .iter()
+            .map(|(band, levels)| (*band, levels[0])),
+    );
+    assemble(
+        ProfileIdentity {
+            id: "site",
+            version: SITE_MODEL_VERSION,
+            description: "A site described in the request: its track and ground through the \
+                track–ground model, its receiver distance and building terms; W_m and A-weighting.",
+            limitations: "TM_L comes from this service's 2.5-D track–ground model (rails as one \
+                beam at the track centre, smeared supports, uniform stress across the loaded \
+                strip). Outside 4–80 Hz the nominal C_b^vib is held, unless given.",
+            distance_m,
+            line_length: LineLength::Infinite,
+            site: Some(model.clone()),
+        },
+        &tm_l,
+        "Computed by this service's 2.5-D track–ground model for the site of the request \
+            (docs/ground-model.md)."
+            .into(),
+        building,
+        started,
+    )
+}

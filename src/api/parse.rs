@@ -32,7 +32,7 @@ pub enum WeightingChoice<'p> {
     /// A site profile computed (or cached) for the request, with its parameters as used.
     Site {
         profile: Arc<WeightingProfile>,
-        echo: SiteInput,
+        echo: Box<SiteInput>,
     },
 }
 
@@ -540,7 +540,7 @@ pub fn parse_tvi_request<'p>(
             match computed {
                 Ok(profile) => Some(WeightingChoice::Site {
                     profile,
-                    echo: site.echo,
+                    echo: Box::new(site.echo),
                 }),
                 Err(error) => {
                     parser.error("/site/building", error.to_string());

@@ -242,7 +242,7 @@ fn profile_ref(choice: &WeightingChoice<'_>) -> out::ProfileRef {
         WeightingChoice::Site { profile, echo } => out::ProfileRef {
             id: profile.id.to_string(),
             version: Some(profile.version),
-            site: Some(echo.clone()),
+            site: Some(echo.as_ref().clone()),
         },
     }
 }

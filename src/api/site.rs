@@ -124,6 +124,7 @@ pub fn ground(
         );
         return None;
     }
+    let before = parser.error_count();
     let mut layers = Vec::new();
     let mut layers_used = Vec::new();
     for (i, layer) in layers_in.iter().enumerate() {
@@ -161,7 +162,7 @@ pub fn ground(
         &format!("{pointer}/halfspace"),
     );
     let (halfspace, halfspace_used) = halfspace?;
-    if layers.len() != layers_in.len() {
+    if layers.len() != layers_in.len() || parser.error_count() > before {
         return None;
     }
     let ground = match LayeredGround::new(layers, halfspace) {

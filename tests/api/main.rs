@@ -6,6 +6,7 @@ mod errors;
 mod helpers;
 mod openapi;
 mod operations;
+mod predict;
 mod profiles;
 mod shutdown;
 mod spectra;

@@ -37,10 +37,17 @@ async fn example_site_falls_with_distance_and_is_cached() {
     assert_eq!(first["converged"], true);
     let mobilities = first["transfer_mobilities"].as_array().unwrap();
     assert_eq!(mobilities.len(), 3);
-    let (near, mid, far) = (levels(&mobilities[0]), levels(&mobilities[1]), levels(&mobilities[2]));
+    let (near, mid, far) = (
+        levels(&mobilities[0]),
+        levels(&mobilities[1]),
+        levels(&mobilities[2]),
+    );
     assert_eq!(near.len(), 25);
     for band in 0..25 {
-        assert!(near[band] > mid[band] && mid[band] > far[band], "band {band}");
+        assert!(
+            near[band] > mid[band] && mid[band] > far[band],
+            "band {band}"
+        );
     }
     // Five frequencies per band by default.
     assert_eq!(first["track_receptance"].as_array().unwrap().len(), 125);
@@ -73,7 +80,11 @@ async fn bare_ground_reproduces_profile_v1() {
             .find(|b| b["frequency_hz"] == *hz)
             .unwrap();
         let expected = band["line_transfer_mobility_db"].as_f64().unwrap();
-        assert!((predicted[i] - expected).abs() < 0.05, "{hz} Hz: {} vs {expected}", predicted[i]);
+        assert!(
+            (predicted[i] - expected).abs() < 0.05,
+            "{hz} Hz: {} vs {expected}",
+            predicted[i]
+        );
     }
 }
 
@@ -86,8 +97,14 @@ async fn a_layered_ground_and_a_slab_track_are_computed() {
         .await
         .unwrap();
     assert_eq!(body["parameters_used"]["track"]["type"], "slab");
-    assert_eq!(body["parameters_used"]["track"]["fastener_stiffness_n_m"], 60e6);
-    assert_eq!(body["parameters_used"]["ground"]["layers"][0]["thickness_m"], 3.0);
+    assert_eq!(
+        body["parameters_used"]["track"]["fastener_stiffness_n_m"],
+        60e6
+    );
+    assert_eq!(
+        body["parameters_used"]["ground"]["layers"][0]["thickness_m"],
+        3.0
+    );
     assert_eq!(levels(&body["transfer_mobilities"][0]).len(), 10);
     assert_eq!(body["track_receptance"].as_array().unwrap().len(), 10);
 }
@@ -111,8 +128,14 @@ async fn unphysical_or_misplaced_parameters_point_at_their_fields() {
         (json!({"distances_m": [0.5]}), "/distances_m/0"),
         (json!({"distances_m": [16, 16]}), "/distances_m/1"),
         (json!({"distances_m": []}), "/distances_m"),
-        (json!({"ground": {"damping_ratio": 0}, "distances_m": [16]}), "/ground/damping_ratio"),
-        (json!({"ground": {"p_wave_m_s": 210}, "distances_m": [16]}), "/ground/p_wave_m_s"),
+        (
+            json!({"ground": {"damping_ratio": 0}, "distances_m": [16]}),
+            "/ground/damping_ratio",
+        ),
+        (
+            json!({"ground": {"p_wave_m_s": 210}, "distances_m": [16]}),
+            "/ground/p_wave_m_s",
+        ),
         (
             json!({"ground": {"s_wave_m_s": 200, "halfspace": {}}, "distances_m": [16]}),
             "/ground",
@@ -129,14 +152,21 @@ async fn unphysical_or_misplaced_parameters_point_at_their_fields() {
             json!({"band_averaging": "centre", "frequencies_per_band": 3, "distances_m": [16]}),
             "/frequencies_per_band",
         ),
-        (json!({"bands_hz": [10, 10], "distances_m": [16]}), "/bands_hz/1"),
+        (
+            json!({"bands_hz": [10, 10], "distances_m": [16]}),
+            "/bands_hz/1",
+        ),
     ];
     for (body, pointer) in cases {
         let problem = problem(post(&app, &body).await, 422).await;
         assert_eq!(pointers(&problem), vec![pointer.to_string()], "{body}");
     }
     // Unknown fields are a 400 like everywhere else.
-    let problem = problem(post(&app, &json!({"distances_m": [16], "tracks": {}})).await, 400).await;
+    let problem = problem(
+        post(&app, &json!({"distances_m": [16], "tracks": {}})).await,
+        400,
+    )
+    .await;
     assert!(problem["detail"].as_str().unwrap().contains("tracks"));
 }
 
@@ -149,8 +179,14 @@ async fn a_default_site_profile_weights_like_nominal_v2() {
     assert_eq!(site_response["profile"]["id"], "site");
     assert_eq!(site_response["profile"]["version"], 1);
     assert_eq!(site_response["profile"]["site"]["track"]["type"], "slab");
-    assert_eq!(site_response["profile"]["site"]["ground"]["s_wave_m_s"], 100.0);
-    assert_eq!(site_response["profile"]["site"]["ground"]["density_kg_m3"], 1800.0);
+    assert_eq!(
+        site_response["profile"]["site"]["ground"]["s_wave_m_s"],
+        100.0
+    );
+    assert_eq!(
+        site_response["profile"]["site"]["ground"]["density_kg_m3"],
+        1800.0
+    );
 
     request["site"] = json!({});
     let default_site: Value = app.post_tvi(&request).await.json().await.unwrap();
@@ -159,7 +195,9 @@ async fn a_default_site_profile_weights_like_nominal_v2() {
     let nominal: Value = app.post_tvi(&request).await.json().await.unwrap();
     for i in 0..2 {
         for indicator in ["vibration_db", "noise_dba"] {
-            let a = default_site["vehicles"][i]["tvi"][indicator].as_f64().unwrap();
+            let a = default_site["vehicles"][i]["tvi"][indicator]
+                .as_f64()
+                .unwrap();
             let b = nominal["vehicles"][i]["tvi"][indicator].as_f64().unwrap();
             assert!((a - b).abs() < 1e-9, "vehicle {i} {indicator}: {a} vs {b}");
         }

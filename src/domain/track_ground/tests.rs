@@ -245,3 +245,86 @@ fn energy_band_average_of_a_constant_is_the_constant_and_centre_is_one_frequency
         vec![band.centre_hz()]
     );
 }
+
+/// TM_L in dB at 16 m (unless given) at band centres, for the paper's site variations.
+fn centre_levels(site: &Site, bands_hz: &[f64], distance_m: f64) -> Vec<f64> {
+    let bands: Vec<Band> = bands_hz
+        .iter()
+        .map(|&f| Band::from_frequency(f).unwrap())
+        .collect();
+    site.predict(
+        &bands,
+        &[distance_m],
+        BandAveraging::Centre,
+        &Discretisation::default(),
+        2,
+    )
+    .band_levels
+    .iter()
+    .map(|(_, l)| l[0])
+    .collect()
+}
+
+#[test]
+fn the_papers_site_trends_hold() {
+    let bands = [2.0, 5.0, 10.0, 20.0, 40.0, 50.0, 63.0, 100.0, 160.0];
+    let reference = medium_site(Track::Ballasted(BallastedTrack::table2()));
+    let s1 = centre_levels(&reference, &bands, 16.0);
+
+    // S2: softer rail pads change nothing below 30 Hz and lower TM_L at 40–63 Hz. (Above 80 Hz
+    // this model finds them raising TM_L by up to 3.5 dB around the resonance of the rails on
+    // the soft pads; docs/ground-model.md §F.)
+    let mut soft_pads = BallastedTrack::table2();
+    soft_pads.railpad_stiffness_n_m = crate::domain::track::SOFT_RAILPAD_STIFFNESS_N_M;
+    let s2 = centre_levels(&medium_site(Track::Ballasted(soft_pads)), &bands, 16.0);
+    for (i, &f) in bands.iter().enumerate() {
+        if (40.0..=63.0).contains(&f) {
+            assert!(
+                s2[i] < s1[i] - 0.25,
+                "soft pads at {f} Hz: {} vs {}",
+                s2[i],
+                s1[i]
+            );
+        } else if f <= 20.0 {
+            assert!((s2[i] - s1[i]).abs() < 0.1, "soft pads at {f} Hz");
+        }
+    }
+
+    // S3: slab and ballasted track differ mainly above 30 Hz.
+    let s3 = centre_levels(&medium_site(Track::Slab(SlabTrack::table2())), &bands, 16.0);
+    let below = bands
+        .iter()
+        .zip(s3.iter().zip(&s1))
+        .filter(|(f, _)| **f < 30.0);
+    let above = bands
+        .iter()
+        .zip(s3.iter().zip(&s1))
+        .filter(|(f, _)| **f > 30.0);
+    let worst_below = below.map(|(_, (a, b))| (a - b).abs()).fold(0.0, f64::max);
+    let worst_above = above.map(|(_, (a, b))| (a - b).abs()).fold(0.0, f64::max);
+    assert!(
+        worst_below < 1.0 && worst_above > 2.0,
+        "{worst_below} below, {worst_above} above"
+    );
+
+    // S4: a softer soil raises TM_L at low frequencies.
+    let soft_soil = Site {
+        ground: LayeredGround::homogeneous(HalfSpace::new(100.0, 200.0, 1800.0, 0.025).unwrap()),
+        ..reference.clone()
+    };
+    let s4 = centre_levels(&soft_soil, &bands, 16.0);
+    for i in 0..3 {
+        assert!(s4[i] > s1[i] + 3.0, "soft soil at {} Hz", bands[i]);
+    }
+
+    // TM_L falls with distance: 12, 16, 32 m.
+    let s6 = centre_levels(&reference, &bands, 12.0);
+    let far = centre_levels(&reference, &bands, 32.0);
+    for i in 0..bands.len() {
+        assert!(
+            s6[i] > s1[i] && s1[i] > far[i],
+            "distance at {} Hz",
+            bands[i]
+        );
+    }
+}

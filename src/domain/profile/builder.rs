@@ -9,7 +9,7 @@ use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;
 use crate::domain::reference::{LineTransferMobility, Quantity, VibrationWeighting};
 use crate::domain::spectrum::BandSpectrum;
-use crate::domain::track_ground::{BandAveraging, Site};
+use crate::domain::track_ground::{BandAveraging, Discretisation, Site};
 use crate::domain::weighting::{a_weighting_db, wm};
 
 /// Highest band of W_F,1 (paper §3: 1–80 Hz).
@@ -31,6 +31,29 @@ pub fn profile_bands() -> Vec<Band> {
 pub struct SiteModel {
     pub site: Site,
     pub averaging: BandAveraging,
+}
+
+impl SiteModel {
+    /// TM_L over the profile bands (1–250 Hz) at one receiver distance, in dB re 1 (m/s)/(N/√m).
+    pub fn line_transfer_mobility(
+        &self,
+        distance_m: f64,
+        threads: usize,
+    ) -> BandSpectrum<LineTransferMobility> {
+        let prediction = self.site.predict(
+            &profile_bands(),
+            &[distance_m],
+            self.averaging,
+            &Discretisation::default(),
+            threads,
+        );
+        BandSpectrum::from_canonical(
+            prediction
+                .band_levels
+                .iter()
+                .map(|(band, levels)| (*band, levels[0])),
+        )
+    }
 }
 
 /// What names and describes a profile.

@@ -14,7 +14,7 @@ use crate::domain::ground::{
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track::{BallastedTrack, Track};
-use crate::domain::track_ground::{BandAveraging, Discretisation, Site, StripCoupling};
+use crate::domain::track_ground::{BandAveraging, Site, StripCoupling};
 
 /// Receiver distance of the nominal situation (paper §3: x_rec = 16 m).
 pub const NOMINAL_DISTANCE_M: f64 = 16.0;
@@ -110,22 +110,9 @@ pub fn nominal_v2_site() -> SiteModel {
 /// building terms and weightings as v1. Takes a few seconds on two cores.
 pub fn nominal_v2() -> WeightingProfile {
     let started = Instant::now();
-    let bands = profile_bands();
     let model = nominal_v2_site();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let prediction = model.site.predict(
-        &bands,
-        &[NOMINAL_DISTANCE_M],
-        model.averaging,
-        &Discretisation::default(),
-        threads,
-    );
-    let tm_l = BandSpectrum::from_canonical(
-        prediction
-            .band_levels
-            .iter()
-            .map(|(band, levels)| (*band, levels[0])),
-    );
+    let tm_l = model.line_transfer_mobility(NOMINAL_DISTANCE_M, threads);
     assemble(
         ProfileIdentity {
             id: "nominal",

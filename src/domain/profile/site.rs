@@ -3,12 +3,10 @@
 
 use std::time::Instant;
 
-use super::builder::{MissingBuildingBand, ProfileIdentity, SiteModel, assemble, profile_bands};
+use super::builder::{MissingBuildingBand, ProfileIdentity, SiteModel, assemble};
 use super::{SITE_MODEL_VERSION, WeightingProfile};
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;
-use crate::domain::spectrum::BandSpectrum;
-use crate::domain::track_ground::Discretisation;
 
 /// The profile `site@1` for a site model, receiver distance and building terms, over 1–250 Hz.
 pub fn site_profile(
@@ -18,20 +16,7 @@ pub fn site_profile(
     threads: usize,
 ) -> Result<WeightingProfile, MissingBuildingBand> {
     let started = Instant::now();
-    let bands = profile_bands();
-    let prediction = model.site.predict(
-        &bands,
-        &[distance_m],
-        model.averaging,
-        &Discretisation::default(),
-        threads,
-    );
-    let tm_l = BandSpectrum::from_canonical(
-        prediction
-            .band_levels
-            .iter()
-            .map(|(band, levels)| (*band, levels[0])),
-    );
+    let tm_l = model.line_transfer_mobility(distance_m, threads);
     assemble(
         ProfileIdentity {
             id: "site",

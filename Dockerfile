@@ -8,6 +8,7 @@ WORKDIR /src
 COPY Cargo.toml Cargo.lock ./
 RUN mkdir -p src benches && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
     && echo 'fn main() {}' > benches/core.rs && cp benches/core.rs benches/http.rs && cp benches/core.rs benches/load.rs \
+    && cp benches/core.rs benches/track_ground.rs \
     && cargo build --release --locked \
     && rm -rf src benches
 COPY src ./src

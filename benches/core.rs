@@ -19,7 +19,7 @@ fn compute_json(body: &[u8], catalog: &ProfileCatalog, limits: RequestLimits) ->
     let sources = ProfileSources {
         catalog,
         model_cache: &model_cache,
-        model_threads: 1,
+        model_budget: tvi_service::api::limits::ModelBudget::unlimited(),
     };
     tvi::compute_json(body, sources, limits).ok()
 }

@@ -45,7 +45,16 @@ fn spectrum(c: &mut Criterion) {
         let site = site(layers);
         for threads in [1usize, 2] {
             group.bench_function(BenchmarkId::new(name, format!("{threads}_threads")), |b| {
-                b.iter(|| site.predict(&bands, &DISTANCES_M, BandAveraging::Centre, &disc, threads))
+                b.iter(|| {
+                    site.predict(
+                        &bands,
+                        &DISTANCES_M,
+                        BandAveraging::Centre,
+                        &disc,
+                        threads,
+                        None,
+                    )
+                })
             });
         }
     }
@@ -63,13 +72,13 @@ fn growth(c: &mut Criterion) {
             frequencies_per_band: per_band,
         };
         group.bench_function(BenchmarkId::new("frequencies", per_band), |b| {
-            b.iter(|| site.predict(&[band], &DISTANCES_M, averaging, &disc, 1))
+            b.iter(|| site.predict(&[band], &DISTANCES_M, averaging, &disc, 1, None))
         });
     }
     for layers in [0usize, 1, 3, 6, 10] {
         let site = site(layers);
         group.bench_function(BenchmarkId::new("layers", layers), |b| {
-            b.iter(|| site.predict(&[band], &DISTANCES_M, BandAveraging::Centre, &disc, 1))
+            b.iter(|| site.predict(&[band], &DISTANCES_M, BandAveraging::Centre, &disc, 1, None))
         });
     }
     group.finish();

@@ -60,13 +60,16 @@ fn main() {
     println!("| site | {} |", header.join(" | "));
     println!("|---|{}|", vec!["---:"; bands.len()].join("|"));
     for (name, site, distance) in cases {
-        let prediction = site.predict(
-            &bands,
-            &[distance],
-            BandAveraging::default(),
-            &Discretisation::default(),
-            2,
-        );
+        let prediction = site
+            .predict(
+                &bands,
+                &[distance],
+                BandAveraging::default(),
+                &Discretisation::default(),
+                2,
+                None,
+            )
+            .expect("no deadline");
         let row: Vec<String> = prediction
             .band_levels
             .iter()

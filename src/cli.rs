@@ -5,7 +5,7 @@ use crate::model_cache::ModelCache;
 use std::io::{Read, Write};
 use std::path::Path;
 
-use crate::api::limits::RequestLimits;
+use crate::api::limits::{ModelBudget, RequestLimits};
 use crate::api::{openapi, tvi};
 use crate::domain::profile::ProfileCatalog;
 
@@ -28,7 +28,7 @@ pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, Str
     let sources = ProfileSources {
         catalog: &catalog,
         model_cache: &model_cache,
-        model_threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        model_budget: ModelBudget::unlimited(),
     };
     match tvi::compute_json(&body, sources, limits) {
         Ok(json) => Ok(String::from_utf8(json).expect("serde_json writes UTF-8")),

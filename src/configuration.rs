@@ -155,6 +155,9 @@ impl ServeSettings {
             max_vehicles: self.max_vehicles,
             max_measurements: self.max_measurements,
             body_read_timeout: std::time::Duration::from_secs_f64(self.body_read_timeout_seconds),
+            request_timeout: Some(std::time::Duration::from_secs_f64(
+                self.request_timeout_seconds,
+            )),
         }
     }
 

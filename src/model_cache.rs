@@ -54,20 +54,20 @@ impl ModelCache {
 
     /// The cached answer for `key`, else `compute`'s, which is stored. Concurrent misses of the
     /// same key may both compute (the cache does not hold its lock while computing).
-    pub fn prediction(
+    pub fn prediction<E>(
         &self,
         key: String,
-        compute: impl FnOnce() -> PredictResponse,
-    ) -> (Arc<PredictResponse>, bool) {
+        compute: impl FnOnce() -> Result<PredictResponse, E>,
+    ) -> Result<(Arc<PredictResponse>, bool), E> {
         if !self.enabled {
-            return (Arc::new(compute()), false);
+            return Ok((Arc::new(compute()?), false));
         }
         if let Some(hit) = lookup(&self.predictions, &key) {
-            return (hit, true);
+            return Ok((hit, true));
         }
-        let value = Arc::new(compute());
+        let value = Arc::new(compute()?);
         store(&self.predictions, key, value.clone());
-        (value, false)
+        Ok((value, false))
     }
 
     pub fn site_profile<E>(
@@ -112,9 +112,9 @@ mod tests {
         let cache = ModelCache::new(2);
         let mut computed = 0;
         for key in ["a", "b", "a", "c", "b"] {
-            cache.prediction(key.into(), || {
+            let _ = cache.prediction(key.into(), || {
                 computed += 1;
-                answer(1.0)
+                Ok::<_, ()>(answer(1.0))
             });
         }
         // a, b computed; a hit; c evicts b (a was used more recently); b again computed.
@@ -124,8 +124,12 @@ mod tests {
     #[test]
     fn zero_entries_turn_the_cache_off() {
         let cache = ModelCache::new(0);
-        let (_, hit1) = cache.prediction("a".into(), || answer(1.0));
-        let (_, hit2) = cache.prediction("a".into(), || answer(1.0));
+        let (_, hit1) = cache
+            .prediction("a".into(), || Ok::<_, ()>(answer(1.0)))
+            .unwrap();
+        let (_, hit2) = cache
+            .prediction("a".into(), || Ok::<_, ()>(answer(1.0)))
+            .unwrap();
         assert!(!hit1 && !hit2);
     }
 }

@@ -2,7 +2,7 @@
 
 use std::sync::{Arc, OnceLock};
 
-use crate::api::limits::RequestLimits;
+use crate::api::limits::{ModelBudget, RequestLimits};
 use crate::api::problem::ApiError;
 use crate::auth::ApiKeys;
 use crate::domain::profile::ProfileCatalog;
@@ -24,6 +24,15 @@ pub struct AppState {
 }
 
 impl AppState {
+    /// What one request's track–ground computation may use: every worker's thread (a model
+    /// request holds one place in the pool) and the request timeout.
+    pub fn model_budget(&self) -> ModelBudget {
+        ModelBudget {
+            threads: self.pool.workers(),
+            time_limit: self.limits.request_timeout,
+        }
+    }
+
     /// The profiles, or 503 while they are still being computed at start-up.
     pub fn catalog(&self) -> Result<Arc<ProfileCatalog>, ApiError> {
         self.catalog.get().cloned().ok_or(ApiError::NotReady)

@@ -28,7 +28,7 @@ fuzz_target!(|body: &[u8]| {
     let sources = ProfileSources {
         catalog: catalog(),
         model_cache: MODEL_CACHE.get_or_init(ModelCache::default),
-        model_threads: 1,
+        model_budget: tvi_service::api::limits::ModelBudget::unlimited(),
     };
     check(tvi::compute_json(body, sources, RequestLimits::default()));
     check(line_mobility::compute_json(body));

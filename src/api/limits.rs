@@ -1,6 +1,6 @@
 //! Per-request limits beyond the body size.
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Default maximum number of vehicles in one `POST /tvi`.
 pub const DEFAULT_MAX_VEHICLES: usize = 10_000;
@@ -16,6 +16,9 @@ pub struct RequestLimits {
     /// Longest time to receive a request body once the request holds a place in the worker
     /// queue: a slow upload must not keep others out.
     pub body_read_timeout: Duration,
+    /// The request timeout, which also bounds track–ground computations; none for the
+    /// `compute` command.
+    pub request_timeout: Option<Duration>,
 }
 
 impl Default for RequestLimits {
@@ -24,6 +27,44 @@ impl Default for RequestLimits {
             max_vehicles: DEFAULT_MAX_VEHICLES,
             max_measurements: DEFAULT_MAX_MEASUREMENTS,
             body_read_timeout: Duration::from_secs_f64(DEFAULT_BODY_READ_TIMEOUT_SECONDS),
+            request_timeout: Some(Duration::from_secs(30)),
         }
+    }
+}
+
+/// What the track–ground computation of one request may use.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelBudget {
+    pub threads: usize,
+    /// Wall-clock time from the start of the computation (the request timeout).
+    pub time_limit: Option<Duration>,
+}
+
+impl ModelBudget {
+    /// All the machine's cores, no time limit (the `compute` command, benches).
+    pub fn unlimited() -> Self {
+        Self {
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            time_limit: None,
+        }
+    }
+
+    pub fn deadline(&self, started: Instant) -> Option<Instant> {
+        self.time_limit.map(|limit| started + limit)
+    }
+
+    /// Why a computation estimated at `single_thread_seconds` does not fit, if it does not.
+    pub fn refusal(&self, single_thread_seconds: f64) -> Option<String> {
+        let limit = self.time_limit?.as_secs_f64();
+        let expected = single_thread_seconds / self.threads.max(1) as f64;
+        (expected > limit).then(|| {
+            format!(
+                "this site would take about {expected:.0} s on {} worker thread(s), more than the \
+                 request timeout of {limit:.0} s; ask for fewer bands, frequencies per band or \
+                 distances, nearer receivers, a stiffer or more damped ground, or a smaller wave-speed \
+                 contrast",
+                self.threads
+            )
+        })
     }
 }

@@ -12,7 +12,9 @@ use crate::domain::indicator::PerIndicator;
 use crate::domain::line_transfer_mobility::{
     Impact, ImpactError, LineFromImpacts, line_from_impacts,
 };
-use crate::domain::profile::{ProfileCatalog, WeightingProfile, WeightingSet, site_profile};
+use crate::domain::profile::{
+    ProfileCatalog, SiteProfileError, WeightingProfile, WeightingSet, site_profile,
+};
 use crate::domain::reference::{
     ForceDensity, LineTransferMobility, PointTransferMobility, Quantity, Reference, Velocity,
 };
@@ -22,7 +24,7 @@ use crate::model_cache::ModelCache;
 use super::dto::site::SiteInput;
 use super::dto::spectrum::Spectrum;
 use super::dto::tvi_request::{self as dto, TviRequest};
-use super::limits::RequestLimits;
+use super::limits::{ModelBudget, RequestLimits};
 use super::problem::{ApiError, FieldError};
 
 /// Where the weighting of an assessment comes from.
@@ -52,8 +54,8 @@ impl WeightingChoice<'_> {
 pub struct ProfileSources<'p> {
     pub catalog: &'p ProfileCatalog,
     pub model_cache: &'p ModelCache,
-    /// Threads a site profile's computation may use.
-    pub model_threads: usize,
+    /// What a site profile's computation may use.
+    pub model_budget: ModelBudget,
 }
 
 /// A `POST /tvi` request in domain terms.
@@ -525,16 +527,25 @@ pub fn parse_tvi_request<'p>(
         ),
     };
 
-    // The costly part last, and only for an otherwise valid request.
+    // The costly part last, and only for an otherwise valid request that fits its budget.
+    let budget = sources.model_budget;
+    if let Some(refusal) = pending_site
+        .as_ref()
+        .and_then(|site| budget.refusal(site.model.estimated_seconds(site.distance_m)))
+    {
+        parser.error("/site", refusal);
+    }
     let weighting = match pending_site {
         Some(site) if parser.error_count() == 0 => {
             let key = serde_json::to_string(&site.echo).expect("site parameters serialise");
+            let deadline = budget.deadline(std::time::Instant::now());
             let computed = sources.model_cache.site_profile(key, || {
                 site_profile(
                     &site.model,
                     site.distance_m,
                     &site.building,
-                    sources.model_threads,
+                    budget.threads,
+                    deadline,
                 )
             });
             match computed {
@@ -542,6 +553,11 @@ pub fn parse_tvi_request<'p>(
                     profile,
                     echo: Box::new(site.echo),
                 }),
+                Err(SiteProfileError::DeadlinePassed(_)) => {
+                    return Err(ApiError::Timeout {
+                        limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
+                    });
+                }
                 Err(error) => {
                     parser.error("/site/building", error.to_string());
                     None

@@ -1,10 +1,12 @@
 //! The `POST /transfer-mobility/predict` use case: a site through the track–ground model.
 
+use std::time::Instant;
+
 use num_complex::Complex64;
 
 use crate::domain::bands::Band;
 use crate::domain::profile::{SITE_MODEL_VERSION, profile_bands};
-use crate::domain::track_ground::{Discretisation, Site};
+use crate::domain::track_ground::{DeadlinePassed, Discretisation, Site};
 use crate::model_cache::ModelCache;
 
 use super::dto::predict::{
@@ -12,8 +14,9 @@ use super::dto::predict::{
 };
 use super::dto::spectrum::Spectrum;
 use super::json_body::json_to_json;
+use super::limits::ModelBudget;
 use super::parse::Parser;
-use super::problem::ApiError;
+use super::problem::{ApiError, FieldError};
 use super::site;
 
 /// Most receiver distances in one request.
@@ -110,15 +113,16 @@ fn receptance(frequency_hz: f64, value: Complex64) -> Receptance {
     }
 }
 
-fn run(parsed: &ParsedPredict, threads: usize) -> PredictResponse {
+fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, DeadlinePassed> {
     let distances = &parsed.used.distances_m;
     let prediction = parsed.site.predict(
         &parsed.bands,
         distances,
         parsed.averaging,
         &Discretisation::default(),
-        threads,
-    );
+        budget.threads,
+        budget.deadline(Instant::now()),
+    )?;
     let transfer_mobilities = distances
         .iter()
         .enumerate()
@@ -140,7 +144,7 @@ fn run(parsed: &ParsedPredict, threads: usize) -> PredictResponse {
         .iter()
         .map(|r| Some(receptance(r.frequency_hz, r.rail_receptance_m_per_n?)))
         .collect();
-    PredictResponse {
+    Ok(PredictResponse {
         transfer_mobilities,
         track_receptance,
         parameters_used: parsed.used.clone(),
@@ -148,25 +152,49 @@ fn run(parsed: &ParsedPredict, threads: usize) -> PredictResponse {
         computation_time_ms: prediction.computation_time.as_secs_f64() * 1e3,
         cached: false,
         model_version: SITE_MODEL_VERSION,
-    }
+    })
 }
 
-/// Parses and computes a request, or answers it from the cache.
+/// Parses and computes a request, or answers it from the cache. A request estimated to take
+/// longer than the budget's time limit is refused before any work (422); one that passes the
+/// limit anyway stops at its next frequency (503 timeout).
 pub fn compute(
     request: &PredictRequest,
     cache: &ModelCache,
-    threads: usize,
+    budget: ModelBudget,
 ) -> Result<PredictResponse, ApiError> {
     let parsed = parse(request)?;
+    let frequencies: Vec<f64> = parsed
+        .bands
+        .iter()
+        .flat_map(|&b| parsed.averaging.frequencies_hz(b))
+        .collect();
+    let estimate = parsed.site.estimated_seconds(
+        &frequencies,
+        &parsed.used.distances_m,
+        &Discretisation::default(),
+    );
+    if let Some(refusal) = budget.refusal(estimate) {
+        return Err(ApiError::Invalid(vec![FieldError::new("", refusal)]));
+    }
     let key = serde_json::to_string(&parsed.used).expect("parameters serialise");
-    let (answer, hit) = cache.prediction(key, || run(&parsed, threads));
+    let (answer, hit) =
+        cache
+            .prediction(key, || run(&parsed, budget))
+            .map_err(|DeadlinePassed| ApiError::Timeout {
+                limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
+            })?;
     let mut answer = (*answer).clone();
     answer.cached = hit;
     Ok(answer)
 }
 
-pub fn compute_json(body: &[u8], cache: &ModelCache, threads: usize) -> Result<Vec<u8>, ApiError> {
+pub fn compute_json(
+    body: &[u8],
+    cache: &ModelCache,
+    budget: ModelBudget,
+) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &PredictRequest| {
-        compute(request, cache, threads)
+        compute(request, cache, budget)
     })
 }

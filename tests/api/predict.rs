@@ -214,3 +214,25 @@ async fn a_default_site_profile_weights_like_nominal_v2() {
 async fn problem_of(app: &crate::helpers::TestApp, request: &Value) -> Value {
     problem(app.post_tvi(request).await, 422).await
 }
+
+// The softest, farthest, finest request the parameter bounds allow would run for minutes: it is
+// refused before any work, saying why and what to change.
+#[tokio::test]
+async fn a_request_that_would_outlast_the_timeout_is_refused_up_front() {
+    let app = spawn_app().await;
+    let request = json!({"ground": {"s_wave_m_s": 20, "p_wave_m_s": 60, "damping_ratio": 0.005},
+        "distances_m": [10, 20, 30, 40, 50, 60, 70, 80, 90, 100], "frequencies_per_band": 16});
+    let started = std::time::Instant::now();
+    let problem = problem(post(&app, &request).await, 422).await;
+    assert!(
+        started.elapsed() < std::time::Duration::from_secs(5),
+        "refused without computing"
+    );
+    assert_eq!(pointers(&problem), vec![String::new()]);
+    assert!(
+        problem["errors"][0]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("request timeout")
+    );
+}

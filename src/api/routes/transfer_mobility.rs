@@ -86,9 +86,9 @@ pub async fn predict_transfer_mobility(
     request: Request,
 ) -> Result<Response, ApiError> {
     let cache = state.model_cache.clone();
-    let threads = state.pool.workers();
+    let budget = state.model_budget();
     respond_json(&state, request, move |body| {
-        predict::compute_json(&body, &cache, threads)
+        predict::compute_json(&body, &cache, budget)
     })
     .await
 }

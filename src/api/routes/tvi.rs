@@ -45,12 +45,12 @@ pub async fn compute_tvi(
     request: Request,
 ) -> Result<Response, ApiError> {
     let (catalog, limits) = (state.catalog()?, state.limits);
-    let (model_cache, model_threads) = (state.model_cache.clone(), state.pool.workers());
+    let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
     respond_json(&state, request, move |body| {
         let sources = ProfileSources {
             catalog: &catalog,
             model_cache: &model_cache,
-            model_threads,
+            model_budget,
         };
         compute_json(&body, sources, limits)
     })

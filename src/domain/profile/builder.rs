@@ -9,7 +9,7 @@ use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;
 use crate::domain::reference::{LineTransferMobility, Quantity, VibrationWeighting};
 use crate::domain::spectrum::BandSpectrum;
-use crate::domain::track_ground::{BandAveraging, Discretisation, Site};
+use crate::domain::track_ground::{BandAveraging, DeadlinePassed, Discretisation, Site};
 use crate::domain::weighting::{a_weighting_db, wm};
 
 /// Highest band of W_F,1 (paper §3: 1–80 Hz).
@@ -39,20 +39,32 @@ impl SiteModel {
         &self,
         distance_m: f64,
         threads: usize,
-    ) -> BandSpectrum<LineTransferMobility> {
+        deadline: Option<Instant>,
+    ) -> Result<BandSpectrum<LineTransferMobility>, DeadlinePassed> {
         let prediction = self.site.predict(
             &profile_bands(),
             &[distance_m],
             self.averaging,
             &Discretisation::default(),
             threads,
-        );
-        BandSpectrum::from_canonical(
+            deadline,
+        )?;
+        Ok(BandSpectrum::from_canonical(
             prediction
                 .band_levels
                 .iter()
                 .map(|(band, levels)| (*band, levels[0])),
-        )
+        ))
+    }
+
+    /// `Site::estimated_seconds` for a profile at one distance.
+    pub fn estimated_seconds(&self, distance_m: f64) -> f64 {
+        let frequencies: Vec<f64> = profile_bands()
+            .into_iter()
+            .flat_map(|b| self.averaging.frequencies_hz(b))
+            .collect();
+        self.site
+            .estimated_seconds(&frequencies, &[distance_m], &Discretisation::default())
     }
 }
 

@@ -11,7 +11,7 @@ pub use builder::{
 };
 pub use catalog::ProfileCatalog;
 pub use nominal::{NOMINAL_DISTANCE_M, nominal_v1, nominal_v2, nominal_v2_site};
-pub use site::site_profile;
+pub use site::{SiteProfileError, site_profile};
 
 use std::time::Duration;
 

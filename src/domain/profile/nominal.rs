@@ -112,7 +112,9 @@ pub fn nominal_v2() -> WeightingProfile {
     let started = Instant::now();
     let model = nominal_v2_site();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let tm_l = model.line_transfer_mobility(NOMINAL_DISTANCE_M, threads);
+    let tm_l = model
+        .line_transfer_mobility(NOMINAL_DISTANCE_M, threads, None)
+        .expect("no deadline");
     assemble(
         ProfileIdentity {
             id: "nominal",

@@ -7,6 +7,16 @@ use super::builder::{MissingBuildingBand, ProfileIdentity, SiteModel, assemble};
 use super::{SITE_MODEL_VERSION, WeightingProfile};
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;
+use crate::domain::track_ground::DeadlinePassed;
+
+/// Why a site profile was not made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SiteProfileError {
+    #[error(transparent)]
+    MissingBuildingBand(#[from] MissingBuildingBand),
+    #[error(transparent)]
+    DeadlinePassed(#[from] DeadlinePassed),
+}
 
 /// The profile `site@1` for a site model, receiver distance and building terms, over 1–250 Hz.
 pub fn site_profile(
@@ -14,9 +24,10 @@ pub fn site_profile(
     distance_m: f64,
     building: &BuildingTerms,
     threads: usize,
-) -> Result<WeightingProfile, MissingBuildingBand> {
+    deadline: Option<Instant>,
+) -> Result<WeightingProfile, SiteProfileError> {
     let started = Instant::now();
-    let tm_l = model.line_transfer_mobility(distance_m, threads);
+    let tm_l = model.line_transfer_mobility(distance_m, threads, deadline)?;
     assemble(
         ProfileIdentity {
             id: "site",
@@ -37,4 +48,5 @@ pub fn site_profile(
         building,
         started,
     )
+    .map_err(SiteProfileError::from)
 }

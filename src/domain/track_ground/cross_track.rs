@@ -62,6 +62,83 @@ impl RemainderTable {
     }
 }
 
+/// The wavenumber grids at one frequency: the remainder table (fine, then coarse) and the k_y
+/// panels (fine over the poles and branch points, then fine enough for cos(k_y y) at the farthest
+/// receiver).
+pub(super) struct Grids {
+    fine_end: f64,
+    cross_max: f64,
+    fine_step: f64,
+    fine_count: usize,
+    coarse_start: f64,
+    coarse_step: f64,
+    coarse_count: usize,
+    fine_panel: f64,
+    coarse_panel: f64,
+}
+
+impl Grids {
+    pub(super) fn new(
+        ground: &LayeredGround,
+        omega: f64,
+        strip_width_m: f64,
+        distances_m: &[f64],
+        max_along_track: f64,
+        disc: &Discretisation,
+    ) -> Self {
+        let k_slow = omega / ground.slowest_s_wave_m_s();
+        let k_fast = omega / ground.fastest_s_wave_m_s();
+        // Surface-wave poles have half-widths of about β·k; the fastest sets the smallest.
+        let pole_width = ground.least_damping_ratio() * 0.9 * k_fast;
+        let fine_end = 1.5 * k_slow;
+        let layer_reach = ground
+            .thinnest_layer_m()
+            .map_or(0.0, |h| disc.layer_decay_lengths / h);
+        let cross_max = (disc.max_wavenumber_factor * k_slow).max(layer_reach);
+        let max_wavenumber = cross_max.hypot(max_along_track);
+        let fine_step = pole_width / disc.table_points_per_pole_width;
+        let fine_count = (fine_end / fine_step).ceil() as usize + 4;
+        let coarse_start = (fine_count - 3) as f64 * fine_step;
+        let coarse_step = (k_slow / disc.table_points_per_pole_width).max(fine_step);
+        let coarse_count = ((max_wavenumber - coarse_start) / coarse_step)
+            .ceil()
+            .max(0.0) as usize
+            + 4;
+        let farthest = distances_m.iter().copied().fold(strip_width_m, f64::max);
+        let period = 2.0 * std::f64::consts::PI / farthest.max(1e-9);
+        let oscillation_panel = period / disc.panels_per_period;
+        Self {
+            fine_end,
+            cross_max,
+            fine_step,
+            fine_count,
+            coarse_start,
+            coarse_step,
+            coarse_count,
+            fine_panel: (pole_width / disc.panels_per_pole_width).min(oscillation_panel),
+            coarse_panel: oscillation_panel.min(0.25 * k_slow),
+        }
+    }
+
+    /// Points of the remainder table (each one compliance evaluation).
+    pub(super) fn table_points(&self) -> usize {
+        self.fine_count + self.coarse_count
+    }
+
+    /// Gauss nodes of the k_y rule (8 per panel), as `Rule::add_interval` makes them.
+    pub(super) fn cross_track_nodes(&self) -> usize {
+        let panels = |a: f64, b: f64, width: f64| {
+            if b <= a {
+                0
+            } else {
+                ((b - a) / width).ceil().max(1.0) as usize
+            }
+        };
+        8 * (panels(0.0, self.fine_end, self.fine_panel)
+            + panels(self.fine_end, self.cross_max, self.coarse_panel))
+    }
+}
+
 /// Everything the k_x integrand needs at one frequency.
 pub(super) struct CrossTrack {
     /// κ = ω/c_s of the surface material (real), the scale of the asymptote.
@@ -108,29 +185,27 @@ impl CrossTrack {
         let a1 = c1 / shear;
         let a3 = (c3 + 0.5 * c1) * kappa * kappa / shear;
 
-        let k_slow = omega / ground.slowest_s_wave_m_s();
-        let k_fast = omega / ground.fastest_s_wave_m_s();
-        let damping = ground.least_damping_ratio();
-        // Surface-wave poles have half-widths of about β·k; the fastest sets the smallest.
-        let pole_width = damping * 0.9 * k_fast;
-        let fine_end = 1.5 * k_slow;
-        let layer_reach = ground
-            .thinnest_layer_m()
-            .map_or(0.0, |h| disc.layer_decay_lengths / h);
-        let cross_max = (disc.max_wavenumber_factor * k_slow).max(layer_reach);
-        let max_wavenumber = (cross_max * cross_max + max_along_track * max_along_track).sqrt();
-
-        let fine_step = pole_width / disc.table_points_per_pole_width;
-        let fine_count = (fine_end / fine_step).ceil() as usize + 4;
+        let Grids {
+            fine_end,
+            cross_max,
+            fine_step,
+            fine_count,
+            coarse_start,
+            coarse_step,
+            coarse_count,
+            fine_panel,
+            coarse_panel,
+        } = Grids::new(
+            ground,
+            omega,
+            strip_width_m,
+            distances_m,
+            max_along_track,
+            disc,
+        );
         let fine: Vec<Complex64> = (0..fine_count)
             .map(|i| remainder(ground, i as f64 * fine_step, omega, kappa, a1, a3))
             .collect();
-        let coarse_start = (fine_count - 3) as f64 * fine_step;
-        let coarse_step = (k_slow / disc.table_points_per_pole_width).max(fine_step);
-        let coarse_count = ((max_wavenumber - coarse_start) / coarse_step)
-            .ceil()
-            .max(0.0) as usize
-            + 4;
         let coarse: Vec<Complex64> = (0..coarse_count)
             .map(|i| {
                 remainder(
@@ -151,18 +226,9 @@ impl CrossTrack {
             coarse,
         };
 
-        // k_y panels: fine over the poles and branch points, then fine enough for cos(k_y y) at
-        // the farthest receiver and for the strip's sinc.
-        let farthest = distances_m.iter().copied().fold(strip_width_m, f64::max);
-        let period = 2.0 * std::f64::consts::PI / farthest.max(1e-9);
-        let oscillation_panel = period / disc.panels_per_period;
         let mut rule = Rule::default();
-        rule.add_interval(
-            0.0,
-            fine_end,
-            (pole_width / disc.panels_per_pole_width).min(oscillation_panel),
-        );
-        rule.add_interval(fine_end, cross_max, oscillation_panel.min(0.25 * k_slow));
+        rule.add_interval(0.0, fine_end, fine_panel);
+        rule.add_interval(fine_end, cross_max, coarse_panel);
         let b = strip_width_m;
         let strip = |k: f64| sinc(0.5 * k * b);
         let receiver_weights = distances_m

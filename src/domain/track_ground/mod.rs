@@ -153,7 +153,67 @@ pub struct FrequencyResponse {
     pub integrand_evaluations: usize,
 }
 
+/// Seconds per k_y node per receiver (and per strip) per along-track evaluation, and per point of
+/// the compliance table per layer, on the machine of BENCHMARKS.md (one thread), with the number
+/// of along-track evaluations a frequency typically takes; calibrated on the half-space and
+/// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`).
+const SECONDS_PER_NODE_EVALUATION: f64 = 7.7e-9;
+const SECONDS_PER_TABLE_POINT_PER_LAYER: f64 = 6.9e-7;
+const TYPICAL_ALONG_TRACK_EVALUATIONS: f64 = 250.0;
+
+/// The along-track integration was stopped because its deadline passed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the track–ground computation passed its deadline")]
+pub struct DeadlinePassed;
+
 impl Site {
+    /// Where the along-track integral ends: beyond the surface waves, the decay of e^{−k_x d} at
+    /// the nearest receiver's distance d to the strip, and the rail's wavenumbers.
+    fn along_track_reach(&self, omega: f64, distances_m: &[f64], disc: &Discretisation) -> f64 {
+        let k_slow = omega / self.ground.slowest_s_wave_m_s();
+        let half_width = 0.5 * self.track.strip_width_m();
+        let nearest = distances_m
+            .iter()
+            .map(|&y| (y - half_width).max(1.0))
+            .fold(f64::INFINITY, f64::min);
+        (disc.max_wavenumber_factor * k_slow)
+            .max(disc.decay_lengths / nearest)
+            .max(disc.rail_reach * self.track.rail_wavenumber_rad_m(omega))
+    }
+
+    /// A rough single-thread cost of `predict` at these frequencies, in seconds on the benchmark
+    /// machine, from the sizes of its grids (exact) and a typical number of along-track
+    /// evaluations (an average): for refusing requests that would run for minutes.
+    pub fn estimated_seconds(
+        &self,
+        frequencies_hz: &[f64],
+        distances_m: &[f64],
+        disc: &Discretisation,
+    ) -> f64 {
+        let layers = self.ground.layers().len() as f64;
+        frequencies_hz
+            .iter()
+            .map(|&f| {
+                let omega = 2.0 * std::f64::consts::PI * f;
+                let grids = cross_track::Grids::new(
+                    &self.ground,
+                    omega,
+                    self.track.strip_width_m(),
+                    distances_m,
+                    self.along_track_reach(omega, distances_m, disc),
+                    disc,
+                );
+                grids.cross_track_nodes() as f64
+                    * (distances_m.len() + 1) as f64
+                    * TYPICAL_ALONG_TRACK_EVALUATIONS
+                    * SECONDS_PER_NODE_EVALUATION
+                    + grids.table_points() as f64
+                        * (layers + 1.0)
+                        * SECONDS_PER_TABLE_POINT_PER_LAYER
+            })
+            .sum()
+    }
+
     /// Solves the model at one frequency for receivers at `distances_m` (perpendicular to the
     /// track centre line, on the surface).
     pub fn respond(
@@ -165,15 +225,8 @@ impl Site {
         let omega = 2.0 * std::f64::consts::PI * frequency_hz;
         let k_slow = omega / self.ground.slowest_s_wave_m_s();
         let k_fast = omega / self.ground.fastest_s_wave_m_s();
-        let half_width = 0.5 * self.track.strip_width_m();
-        let nearest = distances_m
-            .iter()
-            .map(|&y| (y - half_width).max(1.0))
-            .fold(f64::INFINITY, f64::min);
         let rail_k = self.track.rail_wavenumber_rad_m(omega);
-        let max_along = (disc.max_wavenumber_factor * k_slow)
-            .max(disc.decay_lengths / nearest)
-            .max(disc.rail_reach * rail_k);
+        let max_along = self.along_track_reach(omega, distances_m, disc);
         let cross = CrossTrack::new(
             &self.ground,
             omega,
@@ -259,7 +312,8 @@ impl Site {
     }
 
     /// TM_L in dB re 1 (m/s)/(N/√m) per band and distance, with every frequency's response,
-    /// spread over `threads` threads (frequencies are independent).
+    /// spread over `threads` threads (frequencies are independent). With a `deadline`, each thread
+    /// stops before its next frequency once it has passed, and the whole is an error.
     pub fn predict(
         &self,
         bands: &[Band],
@@ -267,7 +321,8 @@ impl Site {
         averaging: BandAveraging,
         disc: &Discretisation,
         threads: usize,
-    ) -> Prediction {
+        deadline: Option<Instant>,
+    ) -> Result<Prediction, DeadlinePassed> {
         let started = Instant::now();
         let plan: Vec<(usize, f64)> = bands
             .iter()
@@ -281,25 +336,33 @@ impl Site {
             .collect();
         // Costlier high frequencies are dealt out round-robin, so threads finish together.
         let threads = threads.clamp(1, plan.len().max(1));
-        let mut responses: Vec<(usize, FrequencyResponse)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..threads)
-                .map(|worker| {
-                    let plan = &plan;
-                    scope.spawn(move || {
-                        plan.iter()
-                            .enumerate()
-                            .skip(worker)
-                            .step_by(threads)
-                            .map(|(i, &(_, f))| (i, self.respond(f, distances_m, disc)))
-                            .collect::<Vec<_>>()
+        let responses: Result<Vec<Vec<(usize, FrequencyResponse)>>, DeadlinePassed> =
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = (0..threads)
+                    .map(|worker| {
+                        let plan = &plan;
+                        scope.spawn(move || {
+                            plan.iter()
+                                .enumerate()
+                                .skip(worker)
+                                .step_by(threads)
+                                .map(|(i, &(_, f))| {
+                                    if deadline.is_some_and(|d| Instant::now() > d) {
+                                        return Err(DeadlinePassed);
+                                    }
+                                    Ok((i, self.respond(f, distances_m, disc)))
+                                })
+                                .collect::<Result<Vec<_>, _>>()
+                        })
                     })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .flat_map(|h| h.join().expect("the track–ground model does not panic"))
-                .collect()
-        });
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().expect("the track–ground model does not panic"))
+                    .collect()
+            });
+        let mut responses: Vec<(usize, FrequencyResponse)> =
+            responses?.into_iter().flatten().collect();
         responses.sort_by_key(|(i, _)| *i);
         let responses: Vec<FrequencyResponse> = responses.into_iter().map(|(_, r)| r).collect();
 
@@ -326,11 +389,11 @@ impl Site {
                 (band, levels_db)
             })
             .collect();
-        Prediction {
+        Ok(Prediction {
             band_levels,
             responses,
             computation_time: started.elapsed(),
-        }
+        })
     }
 }
 

@@ -258,7 +258,9 @@ fn centre_levels(site: &Site, bands_hz: &[f64], distance_m: f64) -> Vec<f64> {
         BandAveraging::Centre,
         &Discretisation::default(),
         2,
+        None,
     )
+    .unwrap()
     .band_levels
     .iter()
     .map(|(_, l)| l[0])
@@ -327,4 +329,57 @@ fn the_papers_site_trends_hold() {
             bands[i]
         );
     }
+}
+
+/// The cost estimate against the figures of BENCHMARKS.md (criterion medians, one thread, 1–250 Hz
+/// band centres at 8, 16 and 32 m): within a factor of two, which is all a refusal threshold needs.
+#[test]
+fn estimate_is_calibrated_on_the_benchmarks() {
+    let centres: Vec<f64> = crate::domain::profile::profile_bands()
+        .iter()
+        .map(|b| b.centre_hz())
+        .collect();
+    let distances = [8.0, 16.0, 32.0];
+    let disc = Discretisation::default();
+    let half_space = medium_site(Track::Ballasted(BallastedTrack::table2()));
+    let layered = Site {
+        ground: LayeredGround::new(
+            [
+                HalfSpace::new(150.0, 300.0, 1800.0, 0.03).unwrap(),
+                HalfSpace::medium_soil(),
+                HalfSpace::new(300.0, 600.0, 2000.0, 0.02).unwrap(),
+            ]
+            .map(|soil| Layer {
+                thickness_m: 2.0,
+                soil,
+            })
+            .to_vec(),
+            HalfSpace::new(400.0, 800.0, 2100.0, 0.02).unwrap(),
+        )
+        .unwrap(),
+        ..half_space.clone()
+    };
+    for (site, measured_seconds) in [(half_space, 0.374), (layered, 1.43)] {
+        let estimate = site.estimated_seconds(&centres, &distances, &disc);
+        assert!(
+            estimate > 0.5 * measured_seconds && estimate < 2.0 * measured_seconds,
+            "estimate {estimate} s, benchmark {measured_seconds} s"
+        );
+    }
+}
+
+#[test]
+fn a_passed_deadline_stops_the_computation() {
+    let site = medium_site(Track::Ballasted(BallastedTrack::table2()));
+    let bands = crate::domain::profile::profile_bands();
+    let past = Instant::now();
+    let result = site.predict(
+        &bands,
+        &[16.0],
+        BandAveraging::Centre,
+        &Discretisation::default(),
+        2,
+        Some(past),
+    );
+    assert_eq!(result.unwrap_err(), DeadlinePassed);
 }

@@ -1,9 +1,12 @@
 //! A bounded cache of track–ground model results: identical requests (the same parameters, with
-//! defaults filled in) are computed once. Least recently used entries go first.
+//! defaults filled in) are computed once. Least recently used entries go first. A request that
+//! arrives while an identical one is being computed waits for that result instead of computing
+//! it again.
 
+use std::collections::HashMap;
 use std::fmt;
 use std::num::NonZeroUsize;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use lru::LruCache;
 
@@ -13,47 +16,101 @@ use crate::domain::profile::WeightingProfile;
 /// Default number of entries of each kind.
 pub const DEFAULT_MODEL_CACHE_ENTRIES: usize = 128;
 
+/// The result of a computation in flight; `None` when it failed (waiters then compute their own).
+type InFlight<V> = Arc<OnceLock<Option<Arc<V>>>>;
+
+/// One kind of result: the LRU of finished ones and the computations in flight.
+struct Shelf<V> {
+    done: Mutex<LruCache<String, Arc<V>>>,
+    in_flight: Mutex<HashMap<String, InFlight<V>>>,
+}
+
+/// Locks, ignoring poisoning: a panic in another request cannot leave these maps in a state
+/// that matters (at worst an entry is missing and is computed again).
+fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+    mutex
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+impl<V> Shelf<V> {
+    fn new(capacity: NonZeroUsize) -> Self {
+        Self {
+            done: Mutex::new(LruCache::new(capacity)),
+            in_flight: Mutex::new(HashMap::new()),
+        }
+    }
+
+    /// The cached or shared value for `key` (with whether it was computed by someone else), or
+    /// the result of `compute`.
+    fn get_or_compute<E>(
+        &self,
+        key: String,
+        compute: impl FnOnce() -> Result<V, E>,
+    ) -> Result<(Arc<V>, bool), E> {
+        if let Some(hit) = lock(&self.done).get(&key).cloned() {
+            return Ok((hit, true));
+        }
+        let slot = lock(&self.in_flight)
+            .entry(key.clone())
+            .or_default()
+            .clone();
+        let mut compute = Some(compute);
+        let mut own_error = None;
+        let shared = slot.get_or_init(|| {
+            let compute = compute.take().expect("get_or_init runs one closure once");
+            match compute() {
+                Ok(value) => Some(Arc::new(value)),
+                Err(error) => {
+                    own_error = Some(error);
+                    None
+                }
+            }
+        });
+        let computed_here = compute.is_none();
+        if computed_here {
+            // Publish, then retire the in-flight slot (in this order, so that no arrival in
+            // between misses both).
+            if let Some(value) = shared {
+                lock(&self.done).put(key.clone(), value.clone());
+            }
+            lock(&self.in_flight).remove(&key);
+        }
+        match (shared, compute) {
+            (Some(value), _) => Ok((value.clone(), !computed_here)),
+            // The computation this request waited for failed (its deadline passed): try alone.
+            (None, Some(compute)) => compute().map(|value| (Arc::new(value), false)),
+            (None, None) => Err(own_error.expect("a failed computation of ours left its error")),
+        }
+    }
+}
+
 pub struct ModelCache {
     enabled: bool,
-    predictions: Mutex<LruCache<String, Arc<PredictResponse>>>,
-    site_profiles: Mutex<LruCache<String, Arc<WeightingProfile>>>,
+    predictions: Shelf<PredictResponse>,
+    site_profiles: Shelf<WeightingProfile>,
 }
 
 impl fmt::Debug for ModelCache {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("ModelCache").finish_non_exhaustive()
+        f.debug_struct("ModelCache")
+            .field("enabled", &self.enabled)
+            .finish_non_exhaustive()
     }
 }
 
-fn lookup<V>(cache: &Mutex<LruCache<String, Arc<V>>>, key: &str) -> Option<Arc<V>> {
-    // A panic while holding the lock cannot leave an LRU list half-updated in a way that matters
-    // here; keep serving.
-    let mut guard = cache
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner());
-    guard.get(key).cloned()
-}
-
-fn store<V>(cache: &Mutex<LruCache<String, Arc<V>>>, key: String, value: Arc<V>) {
-    let mut guard = cache
-        .lock()
-        .unwrap_or_else(|poisoned| poisoned.into_inner());
-    guard.put(key, value);
-}
-
 impl ModelCache {
-    /// `entries` of each kind; 0 turns caching off.
+    /// `entries` of each kind; 0 turns caching (and the sharing of computations) off.
     pub fn new(entries: usize) -> Self {
         let capacity = NonZeroUsize::new(entries).unwrap_or(NonZeroUsize::MIN);
         ModelCache {
             enabled: entries > 0,
-            predictions: Mutex::new(LruCache::new(capacity)),
-            site_profiles: Mutex::new(LruCache::new(capacity)),
+            predictions: Shelf::new(capacity),
+            site_profiles: Shelf::new(capacity),
         }
     }
 
-    /// The cached answer for `key`, else `compute`'s, which is stored. Concurrent misses of the
-    /// same key may both compute (the cache does not hold its lock while computing).
+    /// The answer for `key` and whether it came from the cache or from an identical request.
     pub fn prediction<E>(
         &self,
         key: String,
@@ -62,12 +119,7 @@ impl ModelCache {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
-        if let Some(hit) = lookup(&self.predictions, &key) {
-            return Ok((hit, true));
-        }
-        let value = Arc::new(compute()?);
-        store(&self.predictions, key, value.clone());
-        Ok((value, false))
+        self.predictions.get_or_compute(key, compute)
     }
 
     pub fn site_profile<E>(
@@ -78,12 +130,9 @@ impl ModelCache {
         if !self.enabled {
             return compute().map(Arc::new);
         }
-        if let Some(hit) = lookup(&self.site_profiles, &key) {
-            return Ok(hit);
-        }
-        let value = Arc::new(compute()?);
-        store(&self.site_profiles, key, value.clone());
-        Ok(value)
+        self.site_profiles
+            .get_or_compute(key, compute)
+            .map(|(profile, _)| profile)
     }
 }
 
@@ -95,41 +144,75 @@ impl Default for ModelCache {
 
 #[cfg(test)]
 mod tests {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::time::Duration;
+
     use super::*;
 
-    fn answer(ms: f64) -> PredictResponse {
-        serde_json::from_value(serde_json::json!({
-            "transfer_mobilities": [], "converged": true, "computation_time_ms": ms,
-            "cached": false, "model_version": 1,
-            "parameters_used": {"track": {"type": "none"}, "ground": {}, "distances_m": [16],
-                "bands_hz": [], "band_averaging": "centre", "coupling": "average"}
-        }))
-        .unwrap()
+    fn shelf() -> Shelf<u32> {
+        Shelf::new(NonZeroUsize::new(2).unwrap())
     }
 
     #[test]
-    fn identical_keys_compute_once_and_the_oldest_entry_goes_first() {
-        let cache = ModelCache::new(2);
-        let mut computed = 0;
+    fn identical_keys_compute_once_and_the_least_recent_entry_goes_first() {
+        let shelf = shelf();
+        let computed = AtomicUsize::new(0);
         for key in ["a", "b", "a", "c", "b"] {
-            let _ = cache.prediction(key.into(), || {
-                computed += 1;
-                Ok::<_, ()>(answer(1.0))
+            let _ = shelf.get_or_compute(key.into(), || {
+                computed.fetch_add(1, Ordering::SeqCst);
+                Ok::<_, ()>(1)
             });
         }
-        // a, b computed; a hit; c evicts b (a was used more recently); b again computed.
-        assert_eq!(computed, 4);
+        // a, b computed; a a hit; c evicts b (a was used more recently); b computed again.
+        assert_eq!(computed.load(Ordering::SeqCst), 4);
+    }
+
+    #[test]
+    fn a_concurrent_identical_request_waits_for_the_first_instead_of_computing() {
+        let shelf = shelf();
+        let computed = AtomicUsize::new(0);
+        let results: Vec<(Arc<u32>, bool)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..4)
+                .map(|_| {
+                    scope.spawn(|| {
+                        shelf
+                            .get_or_compute("k".into(), || {
+                                computed.fetch_add(1, Ordering::SeqCst);
+                                std::thread::sleep(Duration::from_millis(200));
+                                Ok::<_, ()>(7)
+                            })
+                            .unwrap()
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        assert_eq!(computed.load(Ordering::SeqCst), 1);
+        assert!(results.iter().all(|(v, _)| **v == 7));
+        assert_eq!(results.iter().filter(|(_, shared)| !shared).count(), 1);
+    }
+
+    #[test]
+    fn a_failed_computation_is_not_cached() {
+        let shelf = shelf();
+        assert_eq!(
+            shelf.get_or_compute("k".into(), || Err::<u32, _>("late")),
+            Err("late")
+        );
+        assert_eq!(
+            shelf.get_or_compute("k".into(), || Ok::<_, &str>(3)),
+            Ok((Arc::new(3), false))
+        );
     }
 
     #[test]
     fn zero_entries_turn_the_cache_off() {
         let cache = ModelCache::new(0);
-        let (_, hit1) = cache
-            .prediction("a".into(), || Ok::<_, ()>(answer(1.0)))
-            .unwrap();
-        let (_, hit2) = cache
-            .prediction("a".into(), || Ok::<_, ()>(answer(1.0)))
-            .unwrap();
-        assert!(!hit1 && !hit2);
+        let profile = || Err::<WeightingProfile, &str>("computed");
+        assert_eq!(
+            cache.site_profile("a".into(), profile).unwrap_err(),
+            "computed"
+        );
+        assert!(!cache.enabled);
     }
 }

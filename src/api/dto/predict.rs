@@ -17,16 +17,17 @@ pub struct PredictRequest {
     #[serde(default)]
     pub ground: Option<GroundInput>,
     /// Receiver distances from the track centre line, m: 1 to 10 of them, each 1–100, distinct.
-    #[schema(example = json!([8, 16, 32]))]
+    #[schema(example = json!([8, 16, 32]), min_items = 1, max_items = 10)]
     pub distances_m: Vec<f64>,
     /// Bands by nominal centre, 1–315 Hz; default every band from 1 to 250 Hz.
     #[serde(default)]
-    #[schema(example = json!([10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80]))]
+    #[schema(example = json!([10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80]), min_items = 1, max_items = 26)]
     pub bands_hz: Option<Vec<f64>>,
     #[serde(default)]
     pub band_averaging: Option<BandAveragingInput>,
     /// With `energy` averaging: frequencies per band, 1–16, default 5.
     #[serde(default)]
+    #[schema(minimum = 1, maximum = 16)]
     pub frequencies_per_band: Option<usize>,
     #[serde(default)]
     pub coupling: Option<CouplingInput>,

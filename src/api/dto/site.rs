@@ -18,57 +18,75 @@ pub struct TrackInput {
     pub kind: TrackType,
     /// Rail bending stiffness EI per rail, N·m² (Table 2: 6.4e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub rail_bending_stiffness_n_m2: Option<f64>,
     /// Rail mass per rail, kg/m (Table 2: 60).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub rail_mass_kg_m: Option<f64>,
     /// Rail loss factor (Table 2: 0.01).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 2.0)]
     pub rail_loss_factor: Option<f64>,
     /// Ballasted: stiffness of one railpad, N/m (Table 2: 150e6; site S2 of the paper: 40e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub railpad_stiffness_n_m: Option<f64>,
     /// Ballasted: railpad loss factor (Table 2: 0.3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 2.0)]
     pub railpad_loss_factor: Option<f64>,
     /// Ballasted: sleeper and fastener spacing, m (Table 2: 0.6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
     pub sleeper_spacing_m: Option<f64>,
     /// Ballasted: mass of one sleeper, kg (Table 2: 325).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub sleeper_mass_kg: Option<f64>,
     /// Ballasted: ballast mass per metre of track, kg/m (Table 2: 1485).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub ballast_mass_kg_m: Option<f64>,
     /// Ballasted: ballast stiffness per sleeper, N/m (Table 2: 500e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub ballast_stiffness_n_m: Option<f64>,
     /// Ballasted: ballast loss factor (Table 2: 0.15).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 2.0)]
     pub ballast_loss_factor: Option<f64>,
     /// Ballasted: width of the ballast's foot, the loaded strip of ground, m (Table 2: 3.6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
     pub ballast_bottom_width_m: Option<f64>,
     /// Slab: stiffness of one fastener, N/m (Table 2: 120e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub fastener_stiffness_n_m: Option<f64>,
     /// Slab: fastener loss factor (Table 2: 0.15).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 2.0)]
     pub fastener_loss_factor: Option<f64>,
     /// Slab: fastener spacing, m (Table 2: 0.6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
     pub fastener_spacing_m: Option<f64>,
     /// Slab: mass per metre, kg/m (Table 2: 3720).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub slab_mass_kg_m: Option<f64>,
     /// Slab: width, the loaded strip of ground, m (Table 2: 3.4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
     pub slab_width_m: Option<f64>,
     /// Slab: bending stiffness, N·m² (Table 2: 233e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
     pub slab_bending_stiffness_n_m2: Option<f64>,
     /// Slab: loss factor (Table 2: 0.015).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.0, maximum = 2.0)]
     pub slab_loss_factor: Option<f64>,
 }
 
@@ -88,15 +106,19 @@ pub enum TrackType {
 pub struct Material {
     /// S-wave speed, m/s (20–5000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 20.0, maximum = 5000.0)]
     pub s_wave_m_s: Option<f64>,
     /// P-wave speed, m/s; above √(4/3) times the S-wave speed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
     pub p_wave_m_s: Option<f64>,
     /// Density, kg/m³ (500–5000).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 500.0, maximum = 5000.0)]
     pub density_kg_m3: Option<f64>,
     /// Hysteretic damping ratio of P and S waves (0.005–0.3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.005, maximum = 0.3)]
     pub damping_ratio: Option<f64>,
 }
 
@@ -107,15 +129,20 @@ pub struct Material {
 #[schema(example = json!({"layers": [{"thickness_m": 2.0, "s_wave_m_s": 150, "p_wave_m_s": 300}], "halfspace": {"s_wave_m_s": 300, "p_wave_m_s": 600}}))]
 pub struct GroundInput {
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 20.0, maximum = 5000.0)]
     pub s_wave_m_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
     pub p_wave_m_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 500.0, maximum = 5000.0)]
     pub density_kg_m3: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.005, maximum = 0.3)]
     pub damping_ratio: Option<f64>,
     /// Layers from the surface down (at most 10).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(max_items = 10)]
     pub layers: Option<Vec<LayerInput>>,
     /// The half-space under the layers.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -126,14 +153,19 @@ pub struct GroundInput {
 #[serde(deny_unknown_fields)]
 pub struct LayerInput {
     /// Thickness, m (0.1–100).
+    #[schema(minimum = 0.1, maximum = 100.0)]
     pub thickness_m: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 20.0, maximum = 5000.0)]
     pub s_wave_m_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0)]
     pub p_wave_m_s: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 500.0, maximum = 5000.0)]
     pub density_kg_m3: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0.005, maximum = 0.3)]
     pub damping_ratio: Option<f64>,
 }
 
@@ -166,7 +198,7 @@ pub struct BuildingInput {
     /// C_b^vib in dB for every band from 1 to 250 Hz, without a `reference` (a level difference).
     pub floor_coupling: Spectrum,
     /// C_b4 in dB: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
-    #[schema(example = 0.883)]
+    #[schema(minimum = -100.0, maximum = 100.0, example = 0.883)]
     pub room_radiation_db: f64,
 }
 
@@ -181,6 +213,7 @@ pub struct SiteInput {
     pub ground: Option<GroundInput>,
     /// Receiver distance from the track centre line, m (1–100; default 16).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1.0, maximum = 100.0)]
     pub distance_m: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coupling: Option<CouplingInput>,
@@ -188,6 +221,7 @@ pub struct SiteInput {
     pub band_averaging: Option<BandAveragingInput>,
     /// With `energy` averaging: 1–16, default 5.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 1, maximum = 16)]
     pub frequencies_per_band: Option<usize>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub building: Option<BuildingInput>,

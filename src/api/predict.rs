@@ -76,7 +76,12 @@ fn parse(request: &PredictRequest) -> Result<ParsedPredict, ApiError> {
             bands
         }
     };
-    let coupling_used = request.coupling.unwrap_or_default();
+    let coupling_used = site::coupling_for(
+        &mut parser,
+        track.as_ref().map(|(t, _)| t),
+        request.coupling,
+        "/coupling",
+    );
     let parsed = match (track, ground, averaging) {
         (Some((track, track_used)), Some((ground, ground_used)), Some((averaging, per_band))) => {
             Some(ParsedPredict {
@@ -113,16 +118,34 @@ fn receptance(frequency_hz: f64, value: Complex64) -> Receptance {
     }
 }
 
-fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, DeadlinePassed> {
+fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, ApiError> {
     let distances = &parsed.used.distances_m;
-    let prediction = parsed.site.predict(
-        &parsed.bands,
-        distances,
-        parsed.averaging,
-        &Discretisation::default(),
-        budget.threads,
-        budget.deadline(Instant::now()),
-    )?;
+    let prediction = parsed
+        .site
+        .predict(
+            &parsed.bands,
+            distances,
+            parsed.averaging,
+            &Discretisation::default(),
+            budget.threads,
+            budget.deadline(Instant::now()),
+        )
+        .map_err(|DeadlinePassed| ApiError::Timeout {
+            limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
+        })?;
+    // Never a null in a 200: a level the model could not make finite is an error, not cached.
+    let bad: Vec<String> = prediction
+        .band_levels
+        .iter()
+        .filter(|(_, levels)| levels.iter().any(|l| !l.is_finite()))
+        .map(|(band, _)| band.to_string())
+        .collect();
+    if !bad.is_empty() {
+        return Err(ApiError::Invalid(vec![FieldError::new(
+            "",
+            format!("the model gives no finite TM_L at {}", bad.join(", ")),
+        )]));
+    }
     let transfer_mobilities = distances
         .iter()
         .enumerate()
@@ -178,12 +201,7 @@ pub fn compute(
         return Err(ApiError::Invalid(vec![FieldError::new("", refusal)]));
     }
     let key = serde_json::to_string(&parsed.used).expect("parameters serialise");
-    let (answer, hit) =
-        cache
-            .prediction(key, || run(&parsed, budget))
-            .map_err(|DeadlinePassed| ApiError::Timeout {
-                limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
-            })?;
+    let (answer, hit) = cache.prediction(key, || run(&parsed, budget))?;
     let mut answer = (*answer).clone();
     answer.cached = hit;
     Ok(answer)

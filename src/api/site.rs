@@ -16,13 +16,17 @@ use super::dto::site::{
 use super::parse::Parser;
 
 /// Bounds that keep a model request physical and its cost within seconds.
-const S_WAVE_RANGE_M_S: (f64, f64) = (20.0, 5000.0);
-const DENSITY_RANGE_KG_M3: (f64, f64) = (500.0, 5000.0);
-/// Below 0.005 the surface-wave poles get so sharp that the integrals need many times the nodes.
-const DAMPING_RANGE: (f64, f64) = (0.005, 0.3);
-const THICKNESS_RANGE_M: (f64, f64) = (0.1, 100.0);
-/// Fastest over slowest S wave: the wavenumber grids span this ratio.
-const MAX_S_WAVE_CONTRAST: f64 = 10.0;
+/// From very soft clay or peat to rock. The grids' cost grows as 1/c_s,min.
+const S_WAVE_RANGE_M_S: (f64, f64) = (50.0, 2000.0);
+const P_WAVE_MAX_M_S: f64 = 10_000.0;
+/// Saturated soils reach c_p/c_s ≈ 15; beyond 20 the stiffness matrices lose accuracy.
+const MAX_P_TO_S_RATIO: f64 = 20.0;
+const DENSITY_RANGE_KG_M3: (f64, f64) = (1000.0, 3000.0);
+/// Below 0.01 the surface-wave poles get so sharp that the integrals need many times the nodes.
+const DAMPING_RANGE: (f64, f64) = (0.01, 0.3);
+const THICKNESS_RANGE_M: (f64, f64) = (0.5, 100.0);
+/// Fastest over slowest S wave: the wavenumber grids span this ratio (soft soil over rock: ≈ 6).
+const MAX_S_WAVE_CONTRAST: f64 = 6.0;
 pub const DISTANCE_RANGE_M: (f64, f64) = (1.0, 100.0);
 
 fn in_range(parser: &mut Parser, value: f64, (low, high): (f64, f64), pointer: &str, unit: &str) {
@@ -34,12 +38,18 @@ fn in_range(parser: &mut Parser, value: f64, (low, high): (f64, f64), pointer: &
     }
 }
 
-/// A material at `pointer`, omitted fields from the medium soil; with the values used.
+/// A material at `pointer`, omitted fields from the medium soil (an omitted P-wave speed keeps
+/// its ratio to the S-wave speed, 2); with the values used.
 fn material(parser: &mut Parser, given: Material, pointer: &str) -> Option<(HalfSpace, Material)> {
     let medium = HalfSpace::medium_soil();
+    let s_wave = given.s_wave_m_s.unwrap_or(medium.s_wave_m_s());
     let used = Material {
-        s_wave_m_s: Some(given.s_wave_m_s.unwrap_or(medium.s_wave_m_s())),
-        p_wave_m_s: Some(given.p_wave_m_s.unwrap_or(medium.p_wave_m_s())),
+        s_wave_m_s: Some(s_wave),
+        p_wave_m_s: Some(
+            given
+                .p_wave_m_s
+                .unwrap_or(s_wave * medium.p_wave_m_s() / medium.s_wave_m_s()),
+        ),
         density_kg_m3: Some(given.density_kg_m3.unwrap_or(medium.density_kg_m3())),
         damping_ratio: Some(given.damping_ratio.unwrap_or(medium.damping_ratio())),
     };
@@ -71,6 +81,14 @@ fn material(parser: &mut Parser, given: Material, pointer: &str) -> Option<(Half
         &format!("{pointer}/damping_ratio"),
         "",
     );
+    if parser.error_count() == before && !(p <= P_WAVE_MAX_M_S && p <= MAX_P_TO_S_RATIO * s) {
+        parser.error(
+            format!("{pointer}/p_wave_m_s"),
+            format!(
+                "must not exceed {P_WAVE_MAX_M_S} m/s nor {MAX_P_TO_S_RATIO} times the S-wave speed, got {p}"
+            ),
+        );
+    }
     if parser.error_count() > before {
         return None;
     }
@@ -117,6 +135,13 @@ pub fn ground(
         return None;
     }
     let layers_in = given.layers.unwrap_or_default();
+    if layers_in.is_empty() {
+        parser.error(
+            format!("{pointer}/layers"),
+            "give at least one layer, or describe a half-space by the four material fields alone",
+        );
+        return None;
+    }
     if layers_in.len() > MAX_LAYERS {
         parser.error(
             format!("{pointer}/layers"),
@@ -174,8 +199,18 @@ pub fn ground(
     };
     let contrast = ground.fastest_s_wave_m_s() / ground.slowest_s_wave_m_s();
     if contrast > MAX_S_WAVE_CONTRAST {
+        // Point at the layer whose S-wave speed is farthest from the half-space's.
+        let halfspace_s = ground.halfspace().s_wave_m_s();
+        let distance = |l: &Layer| (l.soil.s_wave_m_s() / halfspace_s).ln().abs();
+        let (culprit, _) = ground
+            .layers()
+            .iter()
+            .enumerate()
+            .max_by(|(_, a), (_, b)| distance(a).total_cmp(&distance(b)))
+            .expect("a layered ground has layers");
+        let culprit = format!("{pointer}/layers/{culprit}");
         parser.error(
-            format!("{pointer}/layers"),
+            format!("{culprit}/s_wave_m_s"),
             format!(
                 "the fastest S wave may be at most {MAX_S_WAVE_CONTRAST} times the slowest, got {contrast:.3}"
             ),
@@ -364,6 +399,22 @@ pub fn track_echo(track: &Track) -> TrackInput {
     }
 }
 
+/// The coupling at `pointer`: refused for track `none`, which loads no strip.
+pub fn coupling_for(
+    parser: &mut Parser,
+    track: Option<&Track>,
+    given: Option<CouplingInput>,
+    pointer: &str,
+) -> CouplingInput {
+    if matches!(track, Some(Track::None)) && given.is_some() {
+        parser.error(
+            pointer,
+            "does not apply to track none, which loads no strip",
+        );
+    }
+    given.unwrap_or_default()
+}
+
 pub fn coupling(given: Option<CouplingInput>) -> StripCoupling {
     match given.unwrap_or_default() {
         CouplingInput::Average => StripCoupling::Average,
@@ -445,10 +496,15 @@ pub fn site(parser: &mut Parser, given: &SiteInput, pointer: &str) -> Option<Par
         None => Some(BuildingTerms::NominalGroundFloor),
         Some(building) => building_terms(parser, building, &format!("{pointer}/building")),
     };
+    let coupling_used = coupling_for(
+        parser,
+        track.as_ref().map(|(t, _)| t),
+        given.coupling,
+        &format!("{pointer}/coupling"),
+    );
     let ((track, track_used), (ground, ground_used)) = (track?, ground?);
     let (distance_m, (averaging, frequencies_per_band), building) =
         (distance?, averaging?, building?);
-    let coupling_used = given.coupling.unwrap_or_default();
     Some(ParsedSite {
         model: SiteModel {
             site: Site {

@@ -115,32 +115,40 @@ impl SlabTrack {
 
 /// A track parameter that is not physical, named as in the API.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{parameter} {reason}, got {value}")]
+#[error("{parameter} must lie between {min} and {max}, got {value}")]
 pub struct TrackError {
     pub parameter: &'static str,
-    pub reason: &'static str,
+    pub min: f64,
+    pub max: f64,
     pub value: f64,
 }
 
-fn positive(parameter: &'static str, value: f64) -> Result<(), TrackError> {
-    if value.is_finite() && value > 0.0 && value < 1e15 {
-        Ok(())
-    } else {
-        Err(TrackError {
-            parameter,
-            reason: "must be a finite positive number below 1e15",
-            value,
-        })
-    }
+/// Physical ranges of the track parameters, about two decades around the Table 2 values and
+/// covering real tracks (light rail to heavy haul, resilient to stiff fastenings). They also bound
+/// the model's wavenumber grids, which the rail's wavenumbers set.
+pub mod ranges {
+    pub const RAIL_BENDING_STIFFNESS_N_M2: (f64, f64) = (1e5, 1e8);
+    pub const RAIL_MASS_KG_M: (f64, f64) = (10.0, 200.0);
+    /// Loss factors: below 1e-3 the track's free waves are nearly undamped poles on the real
+    /// axis, which no finite quadrature resolves.
+    pub const LOSS_FACTOR: (f64, f64) = (1e-3, 1.0);
+    pub const SUPPORT_STIFFNESS_N_M: (f64, f64) = (1e6, 1e10);
+    pub const SPACING_M: (f64, f64) = (0.3, 1.0);
+    pub const SLEEPER_MASS_KG: (f64, f64) = (20.0, 1000.0);
+    pub const BALLAST_MASS_KG_M: (f64, f64) = (50.0, 10_000.0);
+    pub const STRIP_WIDTH_M: (f64, f64) = (0.5, 10.0);
+    pub const SLAB_MASS_KG_M: (f64, f64) = (200.0, 20_000.0);
+    pub const SLAB_BENDING_STIFFNESS_N_M2: (f64, f64) = (1e6, 1e11);
 }
 
-fn loss_factor(parameter: &'static str, value: f64) -> Result<(), TrackError> {
-    if (0.0..=2.0).contains(&value) {
+fn within(parameter: &'static str, value: f64, (min, max): (f64, f64)) -> Result<(), TrackError> {
+    if value.is_finite() && (min..=max).contains(&value) {
         Ok(())
     } else {
         Err(TrackError {
             parameter,
-            reason: "must lie in [0, 2]",
+            min,
+            max,
             value,
         })
     }
@@ -148,9 +156,13 @@ fn loss_factor(parameter: &'static str, value: f64) -> Result<(), TrackError> {
 
 impl Rail {
     fn validate(&self) -> Result<(), TrackError> {
-        positive("rail_bending_stiffness_n_m2", self.bending_stiffness_n_m2)?;
-        positive("rail_mass_kg_m", self.mass_kg_m)?;
-        loss_factor("rail_loss_factor", self.loss_factor)
+        within(
+            "rail_bending_stiffness_n_m2",
+            self.bending_stiffness_n_m2,
+            ranges::RAIL_BENDING_STIFFNESS_N_M2,
+        )?;
+        within("rail_mass_kg_m", self.mass_kg_m, ranges::RAIL_MASS_KG_M)?;
+        within("rail_loss_factor", self.loss_factor, ranges::LOSS_FACTOR)
     }
     /// Both rails: EI*(1 + iη)·k⁴ − mω² per metre.
     fn dynamic_stiffness(&self, k: f64, omega: f64) -> Complex64 {
@@ -159,45 +171,52 @@ impl Rail {
     }
 }
 
-/// Widest strip a track may load, and the spacing bounds of discrete supports, in m.
-const MAX_WIDTH_M: f64 = 20.0;
-
 impl Track {
-    /// Checks every parameter; the first offending one is named.
+    /// Checks every parameter against `ranges`; the first offending one is named.
     pub fn validate(&self) -> Result<(), TrackError> {
-        let width = |parameter, value: f64| {
-            positive(parameter, value)?;
-            if value > MAX_WIDTH_M {
-                return Err(TrackError {
-                    parameter,
-                    reason: "must not exceed 20 m",
-                    value,
-                });
-            }
-            Ok(())
-        };
+        use ranges::*;
         match self {
             Track::None => Ok(()),
             Track::Ballasted(t) => {
                 t.rail.validate()?;
-                positive("railpad_stiffness_n_m", t.railpad_stiffness_n_m)?;
-                loss_factor("railpad_loss_factor", t.railpad_loss_factor)?;
-                width("sleeper_spacing_m", t.sleeper_spacing_m)?;
-                positive("sleeper_mass_kg", t.sleeper_mass_kg)?;
-                positive("ballast_mass_kg_m", t.ballast_mass_kg_m)?;
-                positive("ballast_stiffness_n_m", t.ballast_stiffness_n_m)?;
-                loss_factor("ballast_loss_factor", t.ballast_loss_factor)?;
-                width("ballast_bottom_width_m", t.ballast_bottom_width_m)
+                within(
+                    "railpad_stiffness_n_m",
+                    t.railpad_stiffness_n_m,
+                    SUPPORT_STIFFNESS_N_M,
+                )?;
+                within("railpad_loss_factor", t.railpad_loss_factor, LOSS_FACTOR)?;
+                within("sleeper_spacing_m", t.sleeper_spacing_m, SPACING_M)?;
+                within("sleeper_mass_kg", t.sleeper_mass_kg, SLEEPER_MASS_KG)?;
+                within("ballast_mass_kg_m", t.ballast_mass_kg_m, BALLAST_MASS_KG_M)?;
+                within(
+                    "ballast_stiffness_n_m",
+                    t.ballast_stiffness_n_m,
+                    SUPPORT_STIFFNESS_N_M,
+                )?;
+                within("ballast_loss_factor", t.ballast_loss_factor, LOSS_FACTOR)?;
+                within(
+                    "ballast_bottom_width_m",
+                    t.ballast_bottom_width_m,
+                    STRIP_WIDTH_M,
+                )
             }
             Track::Slab(t) => {
                 t.rail.validate()?;
-                positive("fastener_stiffness_n_m", t.fastener_stiffness_n_m)?;
-                loss_factor("fastener_loss_factor", t.fastener_loss_factor)?;
-                width("fastener_spacing_m", t.fastener_spacing_m)?;
-                positive("slab_mass_kg_m", t.slab_mass_kg_m)?;
-                width("slab_width_m", t.slab_width_m)?;
-                positive("slab_bending_stiffness_n_m2", t.slab_bending_stiffness_n_m2)?;
-                loss_factor("slab_loss_factor", t.slab_loss_factor)
+                within(
+                    "fastener_stiffness_n_m",
+                    t.fastener_stiffness_n_m,
+                    SUPPORT_STIFFNESS_N_M,
+                )?;
+                within("fastener_loss_factor", t.fastener_loss_factor, LOSS_FACTOR)?;
+                within("fastener_spacing_m", t.fastener_spacing_m, SPACING_M)?;
+                within("slab_mass_kg_m", t.slab_mass_kg_m, SLAB_MASS_KG_M)?;
+                within("slab_width_m", t.slab_width_m, STRIP_WIDTH_M)?;
+                within(
+                    "slab_bending_stiffness_n_m2",
+                    t.slab_bending_stiffness_n_m2,
+                    SLAB_BENDING_STIFFNESS_N_M2,
+                )?;
+                within("slab_loss_factor", t.slab_loss_factor, LOSS_FACTOR)
             }
         }
     }

@@ -145,8 +145,8 @@ async fn unphysical_or_misplaced_parameters_point_at_their_fields() {
             "/ground/layers/0/thickness_m",
         ),
         (
-            json!({"ground": {"layers": [{"thickness_m": 1, "s_wave_m_s": 30}], "halfspace": {"s_wave_m_s": 400, "p_wave_m_s": 800}}, "distances_m": [16]}),
-            "/ground/layers",
+            json!({"ground": {"layers": [{"thickness_m": 1, "s_wave_m_s": 60}], "halfspace": {"s_wave_m_s": 400, "p_wave_m_s": 800}}, "distances_m": [16]}),
+            "/ground/layers/0/s_wave_m_s",
         ),
         (
             json!({"band_averaging": "centre", "frequencies_per_band": 3, "distances_m": [16]}),
@@ -155,6 +155,18 @@ async fn unphysical_or_misplaced_parameters_point_at_their_fields() {
         (
             json!({"bands_hz": [10, 10], "distances_m": [16]}),
             "/bands_hz/1",
+        ),
+        (
+            json!({"ground": {"layers": []}, "distances_m": [16]}),
+            "/ground/layers",
+        ),
+        (
+            json!({"ground": {"s_wave_m_s": 300, "p_wave_m_s": 9000}, "distances_m": [16]}),
+            "/ground/p_wave_m_s",
+        ),
+        (
+            json!({"track": {"type": "none"}, "coupling": "centre", "distances_m": [16]}),
+            "/coupling",
         ),
     ];
     for (body, pointer) in cases {
@@ -220,8 +232,11 @@ async fn problem_of(app: &crate::helpers::TestApp, request: &Value) -> Value {
 #[tokio::test]
 async fn a_request_that_would_outlast_the_timeout_is_refused_up_front() {
     let app = spawn_app().await;
-    let request = json!({"ground": {"s_wave_m_s": 20, "p_wave_m_s": 60, "damping_ratio": 0.005},
-        "distances_m": [10, 20, 30, 40, 50, 60, 70, 80, 90, 100], "frequencies_per_band": 16});
+    let request = json!({"ground": {"layers": [{"thickness_m": 0.5, "s_wave_m_s": 50, "damping_ratio": 0.01}],
+            "halfspace": {"s_wave_m_s": 300, "damping_ratio": 0.01}},
+        "distances_m": [10, 20, 30, 40, 50, 60, 70, 80, 90, 100], "frequencies_per_band": 16,
+        "bands_hz": [1, 1.25, 1.6, 2, 2.5, 3.15, 4, 5, 6.3, 8, 10, 12.5, 16, 20, 25, 31.5, 40, 50,
+            63, 80, 100, 125, 160, 200, 250, 315]});
     let started = std::time::Instant::now();
     let problem = problem(post(&app, &request).await, 422).await;
     assert!(
@@ -234,5 +249,43 @@ async fn a_request_that_would_outlast_the_timeout_is_refused_up_front() {
             .as_str()
             .unwrap()
             .contains("request timeout")
+    );
+}
+
+// The edges of every accepted track range give finite numbers or a problem, never a null.
+#[tokio::test]
+async fn extreme_accepted_tracks_give_finite_answers() {
+    let app = spawn_app().await;
+    let tracks = [
+        json!({"type": "ballasted", "rail_bending_stiffness_n_m2": 1e5, "rail_mass_kg_m": 10,
+               "rail_loss_factor": 0.001, "railpad_stiffness_n_m": 1e6, "railpad_loss_factor": 0.001,
+               "sleeper_spacing_m": 1.0, "sleeper_mass_kg": 20, "ballast_mass_kg_m": 50,
+               "ballast_stiffness_n_m": 1e6, "ballast_loss_factor": 0.001, "ballast_bottom_width_m": 0.5}),
+        json!({"type": "slab", "rail_bending_stiffness_n_m2": 1e8, "rail_mass_kg_m": 200,
+               "fastener_stiffness_n_m": 1e10, "fastener_spacing_m": 0.3, "slab_mass_kg_m": 20000,
+               "slab_width_m": 10, "slab_bending_stiffness_n_m2": 1e11, "slab_loss_factor": 1.0}),
+    ];
+    for track in tracks {
+        let request = json!({"track": track, "distances_m": [1, 100], "bands_hz": [1, 31.5, 315],
+            "band_averaging": "centre"});
+        let response = post(&app, &request).await;
+        let status = response.status().as_u16();
+        let body: Value = response.json().await.unwrap();
+        assert!(status == 200 || status == 422, "{status}: {body}");
+        assert_no_stray_nulls(&body);
+    }
+    // Just outside a range: refused at the field.
+    let problem = problem(
+        post(
+            &app,
+            &json!({"track": {"rail_bending_stiffness_n_m2": 1e-300}, "distances_m": [16]}),
+        )
+        .await,
+        422,
+    )
+    .await;
+    assert_eq!(
+        pointers(&problem),
+        vec!["/track/rail_bending_stiffness_n_m2".to_string()]
     );
 }

@@ -37,8 +37,9 @@ pub struct PredictRequest {
 pub struct PredictResponse {
     /// One per requested distance, in the request's order.
     pub transfer_mobilities: Vec<DistanceMobility>,
-    /// Rail receptance at the load (both rails, unit vertical load) at every frequency computed;
-    /// absent for track `none`.
+    /// Rail receptance at the load at every frequency computed, for a unit vertical force shared by
+    /// both rails (a wheelset's total force, at the track centre): under symmetric loading the
+    /// receptance per wheel (per rail) is twice this. Absent for track `none`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track_receptance: Option<Vec<Receptance>>,
     pub parameters_used: ParametersUsed,
@@ -62,7 +63,7 @@ pub struct DistanceMobility {
     pub line_transfer_mobility: Spectrum,
 }
 
-/// Displacement of the rails at the load per unit load, m/N.
+/// Displacement of the rails at the load per unit total force on both rails, m/N.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct Receptance {
     pub frequency_hz: f64,

@@ -18,75 +18,75 @@ pub struct TrackInput {
     pub kind: TrackType,
     /// Rail bending stiffness EI per rail, N·m² (Table 2: 6.4e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 1e5, maximum = 1e8)]
     pub rail_bending_stiffness_n_m2: Option<f64>,
     /// Rail mass per rail, kg/m (Table 2: 60).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 10.0, maximum = 200.0)]
     pub rail_mass_kg_m: Option<f64>,
     /// Rail loss factor (Table 2: 0.01).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.0, maximum = 2.0)]
+    #[schema(minimum = 0.001, maximum = 1.0)]
     pub rail_loss_factor: Option<f64>,
     /// Ballasted: stiffness of one railpad, N/m (Table 2: 150e6; site S2 of the paper: 40e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 1e6, maximum = 1e10)]
     pub railpad_stiffness_n_m: Option<f64>,
     /// Ballasted: railpad loss factor (Table 2: 0.3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.0, maximum = 2.0)]
+    #[schema(minimum = 0.001, maximum = 1.0)]
     pub railpad_loss_factor: Option<f64>,
     /// Ballasted: sleeper and fastener spacing, m (Table 2: 0.6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
+    #[schema(minimum = 0.3, maximum = 1.0)]
     pub sleeper_spacing_m: Option<f64>,
     /// Ballasted: mass of one sleeper, kg (Table 2: 325).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 20.0, maximum = 1000.0)]
     pub sleeper_mass_kg: Option<f64>,
     /// Ballasted: ballast mass per metre of track, kg/m (Table 2: 1485).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 50.0, maximum = 10000.0)]
     pub ballast_mass_kg_m: Option<f64>,
     /// Ballasted: ballast stiffness per sleeper, N/m (Table 2: 500e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 1e6, maximum = 1e10)]
     pub ballast_stiffness_n_m: Option<f64>,
     /// Ballasted: ballast loss factor (Table 2: 0.15).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.0, maximum = 2.0)]
+    #[schema(minimum = 0.001, maximum = 1.0)]
     pub ballast_loss_factor: Option<f64>,
     /// Ballasted: width of the ballast's foot, the loaded strip of ground, m (Table 2: 3.6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
+    #[schema(minimum = 0.5, maximum = 10.0)]
     pub ballast_bottom_width_m: Option<f64>,
     /// Slab: stiffness of one fastener, N/m (Table 2: 120e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 1e6, maximum = 1e10)]
     pub fastener_stiffness_n_m: Option<f64>,
     /// Slab: fastener loss factor (Table 2: 0.15).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.0, maximum = 2.0)]
+    #[schema(minimum = 0.001, maximum = 1.0)]
     pub fastener_loss_factor: Option<f64>,
     /// Slab: fastener spacing, m (Table 2: 0.6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
+    #[schema(minimum = 0.3, maximum = 1.0)]
     pub fastener_spacing_m: Option<f64>,
     /// Slab: mass per metre, kg/m (Table 2: 3720).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 200.0, maximum = 20000.0)]
     pub slab_mass_kg_m: Option<f64>,
     /// Slab: width, the loaded strip of ground, m (Table 2: 3.4).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, maximum = 20.0)]
+    #[schema(minimum = 0.5, maximum = 10.0)]
     pub slab_width_m: Option<f64>,
     /// Slab: bending stiffness, N·m² (Table 2: 233e6).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, exclusive_maximum = 1e15)]
+    #[schema(minimum = 1e6, maximum = 1e11)]
     pub slab_bending_stiffness_n_m2: Option<f64>,
     /// Slab: loss factor (Table 2: 0.015).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.0, maximum = 2.0)]
+    #[schema(minimum = 0.001, maximum = 1.0)]
     pub slab_loss_factor: Option<f64>,
 }
 
@@ -170,7 +170,7 @@ pub struct LayerInput {
 }
 
 /// `energy` (default): each band is the mean of |TM_L|² over `frequencies_per_band` frequencies
-/// equally spaced in log f inside it. `centre`: the exact centre frequency only.
+/// at the midpoints of equal parts of its width (the band level of a white excitation). `centre`: the exact centre frequency only.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum BandAveragingInput {

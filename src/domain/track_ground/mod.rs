@@ -38,7 +38,8 @@ pub enum StripCoupling {
 /// How a band value is formed from single frequencies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BandAveraging {
-    /// Mean of |TM_L|² over this many frequencies, equally spaced in log f inside the band.
+    /// Mean of |TM_L|² over this many frequencies, the midpoints of equal parts of the band's
+    /// width: the band level a white (flat) excitation would give, ∫|TM_L|²df / Δf.
     Energy { frequencies_per_band: usize },
     /// The exact centre frequency only.
     Centre,
@@ -57,7 +58,7 @@ impl BandAveraging {
             } => {
                 let (low, high) = (band.lower_edge_hz(), band.upper_edge_hz());
                 (0..n)
-                    .map(|i| low * (high / low).powf((i as f64 + 0.5) / n as f64))
+                    .map(|i| low + (high - low) * (i as f64 + 0.5) / n as f64)
                     .collect()
             }
         }

@@ -156,8 +156,8 @@ fn on_a_rigid_foundation_the_track_is_a_winkler_beam_with_its_resonance() {
             (numeric - analytic).norm() < 1e-6 * analytic.norm(),
             "slab {f} Hz"
         );
-        if analytic.norm() > peak.1 {
-            peak = (f, analytic.norm());
+        if numeric.norm() > peak.1 {
+            peak = (f, numeric.norm());
         }
         let numeric = rigid_receptance(Track::Ballasted(ballasted), f / 4.0);
         let analytic =
@@ -229,21 +229,34 @@ fn static_deflection_on_the_soil_matches_a_direct_static_calculation() {
 }
 
 #[test]
-fn energy_band_average_of_a_constant_is_the_constant_and_centre_is_one_frequency() {
+fn an_energy_band_value_is_the_mean_square_over_the_band_and_centre_is_one_frequency() {
     let band = Band::from_frequency(31.5).unwrap();
-    let freqs = BandAveraging::default().frequencies_hz(band);
-    assert_eq!(freqs.len(), 5);
-    assert!(
-        freqs
-            .iter()
-            .all(|&f| f > band.lower_edge_hz() && f < band.upper_edge_hz())
-    );
-    let geometric_mean = freqs.iter().map(|f| f.ln()).sum::<f64>() / 5.0;
-    assert!((geometric_mean.exp() / band.centre_hz() - 1.0).abs() < 1e-12);
+    let averaging = BandAveraging::Energy {
+        frequencies_per_band: 3,
+    };
+    let freqs = averaging.frequencies_hz(band);
+    let width = band.upper_edge_hz() - band.lower_edge_hz();
+    for (i, f) in freqs.iter().enumerate() {
+        let expected = band.lower_edge_hz() + width * (i as f64 + 0.5) / 3.0;
+        assert!((f - expected).abs() < 1e-12);
+    }
     assert_eq!(
         BandAveraging::Centre.frequencies_hz(band),
         vec![band.centre_hz()]
     );
+    // The band value is 10·lg of the mean of |TM_L|² at those frequencies.
+    let site = medium_site(Track::Ballasted(BallastedTrack::table2()));
+    let disc = Discretisation::default();
+    let prediction = site
+        .predict(&[band], &[16.0], averaging, &disc, 1, None)
+        .unwrap();
+    let mean_square = freqs
+        .iter()
+        .map(|&f| site.respond(f, &[16.0], &disc).line_transfer_mobility[0].powi(2))
+        .sum::<f64>()
+        / 3.0;
+    assert_eq!(prediction.responses.len(), 3);
+    assert!((prediction.band_levels[0].1[0] - 10.0 * mean_square.log10()).abs() < 1e-9);
 }
 
 /// TM_L in dB at 16 m (unless given) at band centres, for the paper's site variations.
@@ -382,4 +395,33 @@ fn a_passed_deadline_stops_the_computation() {
         Some(past),
     );
     assert_eq!(result.unwrap_err(), DeadlinePassed);
+}
+
+#[test]
+fn a_contrasting_layered_ground_is_converged_too_even_beside_and_under_the_strip() {
+    // A soft, lightly damped layer over a six-times stiffer half-space (the largest contrast the
+    // API accepts), receivers under the ballast (1 m), at its edge (2.5 m) and beyond (20 m).
+    let soft = HalfSpace::new(60.0, 150.0, 1700.0, 0.01).unwrap();
+    let rock = HalfSpace::new(360.0, 900.0, 2200.0, 0.02).unwrap();
+    let site = Site {
+        track: Track::Ballasted(BallastedTrack::table2()),
+        ground: LayeredGround::new(
+            vec![Layer {
+                thickness_m: 4.0,
+                soil: soft,
+            }],
+            rock,
+        )
+        .unwrap(),
+        coupling: StripCoupling::Centre,
+    };
+    let disc = Discretisation::default();
+    for f in [2.0, 30.0, 120.0] {
+        let a = site.respond(f, &[1.0, 2.5, 20.0], &disc);
+        let b = site.respond(f, &[1.0, 2.5, 20.0], &disc.refined());
+        for d in 0..3 {
+            let diff = db(a.line_transfer_mobility[d]) - db(b.line_transfer_mobility[d]);
+            assert!(diff.abs() < 0.05, "{f} Hz receiver {d}: {diff:.4} dB");
+        }
+    }
 }

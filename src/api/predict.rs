@@ -172,6 +172,12 @@ fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, A
         track_receptance,
         parameters_used: parsed.used.clone(),
         converged: prediction.responses.iter().all(|r| r.converged),
+        unconverged_frequencies_hz: prediction
+            .responses
+            .iter()
+            .filter(|r| !r.converged)
+            .map(|r| r.frequency_hz)
+            .collect(),
         computation_time_ms: prediction.computation_time.as_secs_f64() * 1e3,
         cached: false,
         model_version: SITE_MODEL_VERSION,

@@ -43,8 +43,12 @@ pub struct PredictResponse {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track_receptance: Option<Vec<Receptance>>,
     pub parameters_used: ParametersUsed,
-    /// Whether every along-track integral met its tolerance; a `false` is also a note.
+    /// Whether every along-track integral met its tolerance.
     pub converged: bool,
+    /// The frequencies whose along-track integral did not meet its tolerance (the values are still
+    /// the best estimate within the interval budget); absent when all did.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unconverged_frequencies_hz: Vec<f64>,
     /// Wall-clock time the model took for this site (also for a cached answer: the time it took
     /// when computed), ms.
     pub computation_time_ms: f64,

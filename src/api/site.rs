@@ -15,7 +15,8 @@ use super::dto::site::{
 };
 use super::parse::Parser;
 
-/// Bounds that keep a model request physical and its cost within seconds.
+// Bounds that keep a model request physical and its cost within seconds.
+
 /// From very soft clay or peat to rock. The grids' cost grows as 1/c_s,min.
 const S_WAVE_RANGE_M_S: (f64, f64) = (50.0, 2000.0);
 const P_WAVE_MAX_M_S: f64 = 10_000.0;

@@ -216,13 +216,15 @@ impl Site {
     }
 
     /// Solves the model at one frequency for receivers at `distances_m` (perpendicular to the
-    /// track centre line, on the surface).
+    /// track centre line, on the surface; either side, the sign does not matter).
     pub fn respond(
         &self,
         frequency_hz: f64,
         distances_m: &[f64],
         disc: &Discretisation,
     ) -> FrequencyResponse {
+        let distances: Vec<f64> = distances_m.iter().map(|y| y.abs()).collect();
+        let distances_m = distances.as_slice();
         let omega = 2.0 * std::f64::consts::PI * frequency_hz;
         let k_slow = omega / self.ground.slowest_s_wave_m_s();
         let k_fast = omega / self.ground.fastest_s_wave_m_s();

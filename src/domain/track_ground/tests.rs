@@ -425,3 +425,11 @@ fn a_contrasting_layered_ground_is_converged_too_even_beside_and_under_the_strip
         }
     }
 }
+
+#[test]
+fn a_receiver_on_the_other_side_sees_the_same() {
+    let site = medium_site(Track::Ballasted(BallastedTrack::table2()));
+    let disc = Discretisation::default();
+    let r = site.respond(20.0, &[-16.0, 16.0], &disc);
+    assert_eq!(r.line_transfer_mobility[0], r.line_transfer_mobility[1]);
+}

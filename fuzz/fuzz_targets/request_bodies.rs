@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 use tvi_service::api::limits::RequestLimits;
-use tvi_service::api::{line_mobility, third_octave, tvi};
+use tvi_service::api::{line_mobility, predict, third_octave, tvi};
 use tvi_service::api::parse::ProfileSources;
 use tvi_service::domain::profile::ProfileCatalog;
 use tvi_service::model_cache::ModelCache;
@@ -33,4 +33,12 @@ fuzz_target!(|body: &[u8]| {
     check(tvi::compute_json(body, sources, RequestLimits::default()));
     check(line_mobility::compute_json(body));
     check(third_octave::compute_json(body));
+    // The track–ground model with a short time limit: costly sites are refused up front, the rest
+    // computed without the cache, so every accepted site is exercised.
+    static NO_CACHE: OnceLock<ModelCache> = OnceLock::new();
+    let budget = tvi_service::api::limits::ModelBudget {
+        threads: 1,
+        time_limit: Some(std::time::Duration::from_secs(2)),
+    };
+    check(predict::compute_json(body, NO_CACHE.get_or_init(|| ModelCache::new(0)), budget));
 });

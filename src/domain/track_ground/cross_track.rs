@@ -345,20 +345,34 @@ impl CrossTrack {
             return Complex64::ZERO;
         }
         let t2 = t2.min(reach.max(t1));
-        if t1 < t2 - t1 {
-            // Close to the singularity relative to the interval: difference of two pieces from 0.
-            return from_zero(t2) - from_zero(t1);
+        if t1 == 0.0 {
+            return from_zero(t2);
         }
-        let panels = ((t2 - t1) * a / 2.0).ceil().clamp(1.0, 16.0) as usize;
-        let rule = unit_rule(panels);
-        rule.nodes
-            .iter()
-            .zip(&rule.weights)
-            .map(|(&u, &w)| {
-                let t = t1 + u * (t2 - t1);
-                self.asymptote_line(a, t) * (weight(t) * w * (t2 - t1))
-            })
-            .sum()
+        let direct = |lo: f64, hi: f64| -> Complex64 {
+            let panels = ((hi - lo) * a / 2.0).ceil().clamp(1.0, 16.0) as usize;
+            let rule = unit_rule(panels);
+            rule.nodes
+                .iter()
+                .zip(&rule.weights)
+                .map(|(&u, &w)| {
+                    let t = lo + u * (hi - lo);
+                    self.asymptote_line(a, t) * (weight(t) * w * (hi - lo))
+                })
+                .sum()
+        };
+        if t1 < t2 - t1 {
+            // Near the singularity relative to the interval: panels [t1·2^k, t1·2^{k+1}], each as
+            // wide as its distance from t = 0, where K₀ is smooth enough for 8 Gauss points.
+            let mut sum = Complex64::ZERO;
+            let mut lo = t1;
+            while lo < t2 {
+                let hi = (2.0 * lo).min(t2);
+                sum += direct(lo, hi);
+                lo = hi;
+            }
+            return sum;
+        }
+        direct(t1, t2)
     }
 }
 
@@ -401,6 +415,64 @@ mod tests {
             worst = worst.max((cross.compliance(k) - exact).norm() / exact.norm());
         }
         assert!(worst < 1e-3, "worst relative interpolation error {worst}");
+    }
+
+    /// ∫ of the asymptote's transform over [0, T] by panels halving towards t = 0 down to 1e-16·T,
+    /// 10 Gauss panels each: a reference far finer than the model's rules.
+    fn reference_from_zero(cross: &CrossTrack, a: f64, end: f64) -> Complex64 {
+        let mut sum = Complex64::ZERO;
+        let mut hi = end;
+        for _ in 0..54 {
+            let lo = 0.5 * hi;
+            let mut rule = Rule::default();
+            rule.add_interval(lo, hi, (hi - lo) / 10.0);
+            for (&t, &w) in rule.nodes.iter().zip(&rule.weights) {
+                sum += cross.asymptote_line(a, t) * w;
+            }
+            hi = lo;
+        }
+        sum
+    }
+
+    #[test]
+    fn strip_integrals_of_the_asymptote_match_a_much_finer_reference() {
+        let soil = HalfSpace::medium_soil();
+        let ground = LayeredGround::homogeneous(soil);
+        let omega = 2.0 * std::f64::consts::PI * 20.0;
+        let cross = CrossTrack::new(
+            &ground,
+            omega,
+            3.6,
+            StripCoupling::Average,
+            &[16.0],
+            10.0,
+            &Discretisation::default(),
+        );
+        // Across the singularity (a receiver under the strip), from it (the centre coupling),
+        // just beside it (a receiver at the strip's edge) and away from it (16 m).
+        for a in [0.3, 1.0, 5.0] {
+            for (t1, t2) in [(-0.8f64, 2.8f64), (0.0, 1.8), (0.05, 3.65), (14.2, 17.8)] {
+                let got = cross.asymptote_over(a, t1, t2, |_| 1.0);
+                let reference = if t1 < 0.0 {
+                    reference_from_zero(&cross, a, -t1) + reference_from_zero(&cross, a, t2)
+                } else if t1 == 0.0 {
+                    reference_from_zero(&cross, a, t2)
+                } else {
+                    // Away from t = 0: 2000 panels, each far narrower than the distance to it.
+                    let mut rule = Rule::default();
+                    rule.add_interval(t1, t2, (t2 - t1) / 2000.0);
+                    rule.nodes
+                        .iter()
+                        .zip(&rule.weights)
+                        .map(|(&t, &w)| cross.asymptote_line(a, t) * w)
+                        .sum()
+                };
+                // Relative, except where e^{−a·t} makes the piece negligible (and truncated).
+                let scale = reference.norm() + 1e-12 * reference_from_zero(&cross, a, t2).norm();
+                let error = (got - reference).norm() / scale;
+                assert!(error < 1e-5, "a {a}, [{t1}, {t2}]: error {error:e}");
+            }
+        }
     }
 
     #[test]

@@ -1,17 +1,17 @@
-//! The `compute` and `openapi` commands: the server's code paths without a server.
+//! The `compute`, `predict` and `openapi` commands: the server's code paths without a server.
 
-use crate::api::parse::ProfileSources;
-use crate::model_cache::ModelCache;
 use std::io::{Read, Write};
 use std::path::Path;
 
 use crate::api::limits::{ModelBudget, RequestLimits};
-use crate::api::{openapi, tvi};
+use crate::api::parse::ProfileSources;
+use crate::api::problem::ApiError;
+use crate::api::{openapi, predict, tvi};
 use crate::domain::profile::ProfileCatalog;
+use crate::model_cache::ModelCache;
 
-/// Computes one request body; the response JSON on success, the problem JSON on failure.
-pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
-    let body = match file {
+fn read_body(file: Option<&Path>) -> Result<Vec<u8>, String> {
+    Ok(match file {
         Some(path) if path != Path::new("-") => {
             std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?
         }
@@ -22,15 +22,11 @@ pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, Str
                 .map_err(|e| format!("cannot read standard input: {e}"))?;
             body
         }
-    };
-    let catalog = ProfileCatalog::built_in();
-    let model_cache = ModelCache::new(1);
-    let sources = ProfileSources {
-        catalog: &catalog,
-        model_cache: &model_cache,
-        model_budget: ModelBudget::unlimited(),
-    };
-    match tvi::compute_json(&body, sources, limits) {
+    })
+}
+
+fn answer(result: Result<Vec<u8>, ApiError>) -> Result<String, String> {
+    match result {
         Ok(json) => Ok(String::from_utf8(json).expect("serde_json writes UTF-8")),
         Err(error) => {
             Err(serde_json::to_string_pretty(&error.problem()).expect("problem serialises"))
@@ -38,10 +34,9 @@ pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, Str
     }
 }
 
-/// Runs `compute` as a command: exit status 0 with the response on stdout, 1 with the problem on
-/// stderr.
-pub fn run_compute(file: Option<&Path>, limits: RequestLimits) -> std::process::ExitCode {
-    match compute(file, limits) {
+/// Prints the response on stdout (exit status 0) or the problem on stderr (exit status 1).
+fn report(result: Result<String, String>) -> std::process::ExitCode {
+    match result {
         Ok(json) => {
             let mut stdout = std::io::stdout().lock();
             let _ = writeln!(stdout, "{json}");
@@ -52,6 +47,39 @@ pub fn run_compute(file: Option<&Path>, limits: RequestLimits) -> std::process::
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// Computes one `POST /tvi` body; the response JSON on success, the problem JSON on failure.
+pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
+    let body = read_body(file)?;
+    let catalog = ProfileCatalog::built_in();
+    let model_cache = ModelCache::new(1);
+    let sources = ProfileSources {
+        catalog: &catalog,
+        model_cache: &model_cache,
+        model_budget: ModelBudget::unlimited(),
+    };
+    answer(tvi::compute_json(&body, sources, limits))
+}
+
+/// Runs `compute` as a command.
+pub fn run_compute(file: Option<&Path>, limits: RequestLimits) -> std::process::ExitCode {
+    report(compute(file, limits))
+}
+
+/// Computes one `POST /transfer-mobility/predict` body on all cores, without a time limit.
+pub fn predict(file: Option<&Path>) -> Result<String, String> {
+    let body = read_body(file)?;
+    answer(predict::compute_json(
+        &body,
+        &ModelCache::new(0),
+        ModelBudget::unlimited(),
+    ))
+}
+
+/// Runs `predict` as a command.
+pub fn run_predict(file: Option<&Path>) -> std::process::ExitCode {
+    report(predict(file))
 }
 
 pub fn run_openapi() -> std::process::ExitCode {

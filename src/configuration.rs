@@ -40,6 +40,12 @@ pub enum Command {
         /// Request body file; standard input when absent or `-`.
         file: Option<PathBuf>,
     },
+    /// Compute one POST /transfer-mobility/predict request body from FILE (or standard input)
+    /// with the track–ground model and print the response.
+    Predict {
+        /// Request body file; standard input when absent or `-`.
+        file: Option<PathBuf>,
+    },
     /// Print the OpenAPI document (as committed in openapi/openapi.json).
     Openapi,
 }

@@ -9,6 +9,7 @@ fn main() -> ExitCode {
     let args = Cli::parse();
     match args.command {
         Some(Command::Compute { file }) => cli::run_compute(file.as_deref(), args.serve.limits()),
+        Some(Command::Predict { file }) => cli::run_predict(file.as_deref()),
         Some(Command::Openapi) => cli::run_openapi(),
         Some(Command::Serve) | None => serve(args.serve),
     }

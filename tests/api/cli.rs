@@ -73,3 +73,39 @@ fn help_lists_the_settings_and_their_variables() {
         assert!(help.contains(setting), "{setting} missing from --help");
     }
 }
+
+// `predict` is the same computation as `POST /transfer-mobility/predict`.
+#[tokio::test]
+async fn predict_prints_what_the_server_answers() {
+    let request = serde_json::json!({"track": {"type": "slab"}, "distances_m": [8, 16],
+        "bands_hz": [5, 50], "band_averaging": "centre"});
+    let mut child = binary()
+        .arg("predict")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(request.to_string().as_bytes())
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(output.status.success());
+    let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let app = spawn_app().await;
+    let served: Value = app
+        .client
+        .post(app.url("/transfer-mobility/predict"))
+        .json(&request)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    for field in ["transfer_mobilities", "track_receptance", "parameters_used"] {
+        assert_eq!(printed[field], served[field], "{field}");
+    }
+}

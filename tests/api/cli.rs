@@ -11,6 +11,19 @@ fn binary() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tvi-service"))
 }
 
+/// Runs `tvi-service <command>` with `input` on standard input.
+fn run_with_input(command: &str, input: &[u8]) -> std::process::Output {
+    let mut child = binary()
+        .arg(command)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
 #[tokio::test]
 async fn compute_prints_what_the_server_answers() {
     let output = binary()
@@ -30,20 +43,7 @@ async fn compute_prints_what_the_server_answers() {
 
 #[test]
 fn compute_reads_standard_input_and_fails_with_the_problem_on_stderr() {
-    let mut child = binary()
-        .arg("compute")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(br#"{"vehicles": []}"#)
-        .unwrap();
-    let output = child.wait_with_output().unwrap();
+    let output = run_with_input("compute", br#"{"vehicles": []}"#);
     assert!(!output.status.success());
     assert!(output.stdout.is_empty());
     let problem: Value = serde_json::from_slice(&output.stderr).unwrap();
@@ -79,19 +79,7 @@ fn help_lists_the_settings_and_their_variables() {
 async fn predict_prints_what_the_server_answers() {
     let request = serde_json::json!({"track": {"type": "slab"}, "distances_m": [8, 16],
         "bands_hz": [5, 50], "band_averaging": "centre"});
-    let mut child = binary()
-        .arg("predict")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(request.to_string().as_bytes())
-        .unwrap();
-    let output = child.wait_with_output().unwrap();
+    let output = run_with_input("predict", request.to_string().as_bytes());
     assert!(output.status.success());
     let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
     let app = spawn_app().await;

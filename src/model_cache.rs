@@ -205,14 +205,28 @@ mod tests {
         );
     }
 
+    fn answer() -> PredictResponse {
+        serde_json::from_value(serde_json::json!({
+            "transfer_mobilities": [], "converged": true, "computation_time_ms": 1.0,
+            "cached": false, "model_version": 1,
+            "parameters_used": {"track": {"type": "none"}, "ground": {}, "distances_m": [16],
+                "bands_hz": [10], "band_averaging": "centre", "coupling": "average"}
+        }))
+        .unwrap()
+    }
+
     #[test]
     fn zero_entries_turn_the_cache_off() {
-        let cache = ModelCache::new(0);
-        let profile = || Err::<WeightingProfile, &str>("computed");
-        assert_eq!(
-            cache.site_profile("a".into(), profile).unwrap_err(),
-            "computed"
-        );
-        assert!(!cache.enabled);
+        for (entries, expected_computations) in [(0, 2), (1, 1)] {
+            let cache = ModelCache::new(entries);
+            let mut computed = 0;
+            for _ in 0..2 {
+                let _ = cache.prediction("a".into(), || {
+                    computed += 1;
+                    Ok::<_, ()>(answer())
+                });
+            }
+            assert_eq!(computed, expected_computations, "{entries} entries");
+        }
     }
 }

@@ -76,28 +76,24 @@ fn parse(request: &PredictRequest) -> Result<ParsedPredict, ApiError> {
             bands
         }
     };
-    let coupling_used = site::coupling_for(
-        &mut parser,
-        track.as_ref().map(|(t, _)| t),
-        request.coupling,
-        "/coupling",
-    );
+    let coupling = site::coupling(&mut parser, track.as_ref(), request.coupling, "/coupling");
     let parsed = match (track, ground, averaging) {
-        (Some((track, track_used)), Some((ground, ground_used)), Some((averaging, per_band))) => {
+        (Some(track), Some(ground), Some(averaging)) => {
+            let (band_averaging, frequencies_per_band) = site::averaging_echo(averaging);
             Some(ParsedPredict {
+                used: ParametersUsed {
+                    track: site::track_echo(&track),
+                    ground: site::ground_echo(&ground),
+                    distances_m: request.distances_m.clone(),
+                    bands_hz: bands.iter().map(|b| b.nominal_hz()).collect(),
+                    band_averaging,
+                    frequencies_per_band,
+                    coupling: site::coupling_echo(coupling),
+                },
                 site: Site {
                     track,
                     ground,
-                    coupling: site::coupling(Some(coupling_used)),
-                },
-                used: ParametersUsed {
-                    track: track_used,
-                    ground: ground_used,
-                    distances_m: request.distances_m.clone(),
-                    bands_hz: bands.iter().map(|b| b.nominal_hz()).collect(),
-                    band_averaging: request.band_averaging.unwrap_or_default(),
-                    frequencies_per_band: per_band,
-                    coupling: coupling_used,
+                    coupling,
                 },
                 bands,
                 averaging,
@@ -193,14 +189,10 @@ pub fn compute(
     budget: ModelBudget,
 ) -> Result<PredictResponse, ApiError> {
     let parsed = parse(request)?;
-    let frequencies: Vec<f64> = parsed
-        .bands
-        .iter()
-        .flat_map(|&b| parsed.averaging.frequencies_hz(b))
-        .collect();
     let estimate = parsed.site.estimated_seconds(
-        &frequencies,
+        &parsed.bands,
         &parsed.used.distances_m,
+        parsed.averaging,
         &Discretisation::default(),
     );
     if let Some(refusal) = budget.refusal(estimate) {

@@ -40,26 +40,15 @@ fn in_range(parser: &mut Parser, value: f64, (low, high): (f64, f64), pointer: &
 }
 
 /// A material at `pointer`, omitted fields from the medium soil (an omitted P-wave speed keeps
-/// its ratio to the S-wave speed, 2); with the values used.
-fn material(parser: &mut Parser, given: Material, pointer: &str) -> Option<(HalfSpace, Material)> {
+/// its ratio to the S-wave speed, 2).
+fn material(parser: &mut Parser, given: Material, pointer: &str) -> Option<HalfSpace> {
     let medium = HalfSpace::medium_soil();
-    let s_wave = given.s_wave_m_s.unwrap_or(medium.s_wave_m_s());
-    let used = Material {
-        s_wave_m_s: Some(s_wave),
-        p_wave_m_s: Some(
-            given
-                .p_wave_m_s
-                .unwrap_or(s_wave * medium.p_wave_m_s() / medium.s_wave_m_s()),
-        ),
-        density_kg_m3: Some(given.density_kg_m3.unwrap_or(medium.density_kg_m3())),
-        damping_ratio: Some(given.damping_ratio.unwrap_or(medium.damping_ratio())),
-    };
-    let (s, p, rho, damping) = (
-        used.s_wave_m_s?,
-        used.p_wave_m_s?,
-        used.density_kg_m3?,
-        used.damping_ratio?,
-    );
+    let s = given.s_wave_m_s.unwrap_or(medium.s_wave_m_s());
+    let p = given
+        .p_wave_m_s
+        .unwrap_or(s * medium.p_wave_m_s() / medium.s_wave_m_s());
+    let rho = given.density_kg_m3.unwrap_or(medium.density_kg_m3());
+    let damping = given.damping_ratio.unwrap_or(medium.damping_ratio());
     let before = parser.error_count();
     in_range(
         parser,
@@ -94,7 +83,7 @@ fn material(parser: &mut Parser, given: Material, pointer: &str) -> Option<(Half
         return None;
     }
     match HalfSpace::new(s, p, rho, damping) {
-        Ok(soil) => Some((soil, used)),
+        Ok(soil) => Some(soil),
         Err(error) => {
             parser.error(format!("{pointer}/p_wave_m_s"), error.to_string());
             None
@@ -102,12 +91,12 @@ fn material(parser: &mut Parser, given: Material, pointer: &str) -> Option<(Half
     }
 }
 
-/// The ground at `pointer` (default: the medium soil), with the values used.
+/// The ground at `pointer` (default: the medium soil); `ground_echo` names what was used.
 pub fn ground(
     parser: &mut Parser,
     given: Option<&GroundInput>,
     pointer: &str,
-) -> Option<(LayeredGround, GroundInput)> {
+) -> Option<LayeredGround> {
     let given = given.cloned().unwrap_or_default();
     let top_level = Material {
         s_wave_m_s: given.s_wave_m_s,
@@ -117,16 +106,7 @@ pub fn ground(
     };
     let layered = given.layers.is_some() || given.halfspace.is_some();
     if !layered {
-        let (soil, used) = material(parser, top_level, pointer)?;
-        let echo = GroundInput {
-            s_wave_m_s: used.s_wave_m_s,
-            p_wave_m_s: used.p_wave_m_s,
-            density_kg_m3: used.density_kg_m3,
-            damping_ratio: used.damping_ratio,
-            layers: None,
-            halfspace: None,
-        };
-        return Some((LayeredGround::homogeneous(soil), echo));
+        return material(parser, top_level, pointer).map(LayeredGround::homogeneous);
     }
     if top_level != Material::default() {
         parser.error(
@@ -152,7 +132,6 @@ pub fn ground(
     }
     let before = parser.error_count();
     let mut layers = Vec::new();
-    let mut layers_used = Vec::new();
     for (i, layer) in layers_in.iter().enumerate() {
         let at = format!("{pointer}/layers/{i}");
         in_range(
@@ -168,17 +147,10 @@ pub fn ground(
             density_kg_m3: layer.density_kg_m3,
             damping_ratio: layer.damping_ratio,
         };
-        if let Some((soil, used)) = material(parser, given, &at) {
+        if let Some(soil) = material(parser, given, &at) {
             layers.push(Layer {
                 thickness_m: layer.thickness_m,
                 soil,
-            });
-            layers_used.push(LayerInput {
-                thickness_m: layer.thickness_m,
-                s_wave_m_s: used.s_wave_m_s,
-                p_wave_m_s: used.p_wave_m_s,
-                density_kg_m3: used.density_kg_m3,
-                damping_ratio: used.damping_ratio,
             });
         }
     }
@@ -187,7 +159,7 @@ pub fn ground(
         given.halfspace.unwrap_or_default(),
         &format!("{pointer}/halfspace"),
     );
-    let (halfspace, halfspace_used) = halfspace?;
+    let halfspace = halfspace?;
     if layers.len() != layers_in.len() || parser.error_count() > before {
         return None;
     }
@@ -218,22 +190,11 @@ pub fn ground(
         );
         return None;
     }
-    Some((
-        ground,
-        GroundInput {
-            layers: Some(layers_used),
-            halfspace: Some(halfspace_used),
-            ..GroundInput::default()
-        },
-    ))
+    Some(ground)
 }
 
-/// The track at `pointer` (default: ballasted, Table 2), with every parameter used.
-pub fn track(
-    parser: &mut Parser,
-    given: Option<&TrackInput>,
-    pointer: &str,
-) -> Option<(Track, TrackInput)> {
+/// The track at `pointer` (default: ballasted, Table 2); `track_echo` names every parameter used.
+pub fn track(parser: &mut Parser, given: Option<&TrackInput>, pointer: &str) -> Option<Track> {
     let given = given.cloned().unwrap_or_default();
     let before = parser.error_count();
     let refuse = |parser: &mut Parser, name: &str, present: bool, kind: &str| {
@@ -358,7 +319,7 @@ pub fn track(
         parser.error(format!("{pointer}/{}", error.parameter), error.to_string());
         return None;
     }
-    Some((track, track_echo(&track)))
+    Some(track)
 }
 
 /// Every parameter of a track, as the API names them.
@@ -401,35 +362,31 @@ pub fn track_echo(track: &Track) -> TrackInput {
 }
 
 /// The coupling at `pointer`: refused for track `none`, which loads no strip.
-pub fn coupling_for(
+pub fn coupling(
     parser: &mut Parser,
     track: Option<&Track>,
     given: Option<CouplingInput>,
     pointer: &str,
-) -> CouplingInput {
+) -> StripCoupling {
     if matches!(track, Some(Track::None)) && given.is_some() {
         parser.error(
             pointer,
             "does not apply to track none, which loads no strip",
         );
     }
-    given.unwrap_or_default()
-}
-
-pub fn coupling(given: Option<CouplingInput>) -> StripCoupling {
     match given.unwrap_or_default() {
         CouplingInput::Average => StripCoupling::Average,
         CouplingInput::Centre => StripCoupling::Centre,
     }
 }
 
-/// Band averaging and, for `energy`, the frequencies per band; the second value is what to echo.
+/// Band averaging at `pointer` (the prefix of `frequencies_per_band`).
 pub fn averaging(
     parser: &mut Parser,
     kind: Option<BandAveragingInput>,
     frequencies_per_band: Option<usize>,
     pointer: &str,
-) -> Option<(BandAveraging, Option<usize>)> {
+) -> Option<BandAveraging> {
     match kind.unwrap_or_default() {
         BandAveragingInput::Centre => {
             if frequencies_per_band.is_some() {
@@ -439,7 +396,7 @@ pub fn averaging(
                 );
                 return None;
             }
-            Some((BandAveraging::Centre, None))
+            Some(BandAveraging::Centre)
         }
         BandAveragingInput::Energy => {
             let n = frequencies_per_band.unwrap_or(BandAveraging::DEFAULT_FREQUENCIES_PER_BAND);
@@ -453,12 +410,9 @@ pub fn averaging(
                 );
                 return None;
             }
-            Some((
-                BandAveraging::Energy {
-                    frequencies_per_band: n,
-                },
-                Some(n),
-            ))
+            Some(BandAveraging::Energy {
+                frequencies_per_band: n,
+            })
         }
     }
 }
@@ -497,35 +451,30 @@ pub fn site(parser: &mut Parser, given: &SiteInput, pointer: &str) -> Option<Par
         None => Some(BuildingTerms::NominalGroundFloor),
         Some(building) => building_terms(parser, building, &format!("{pointer}/building")),
     };
-    let coupling_used = coupling_for(
+    let coupling = coupling(
         parser,
-        track.as_ref().map(|(t, _)| t),
+        track.as_ref(),
         given.coupling,
         &format!("{pointer}/coupling"),
     );
-    let ((track, track_used), (ground, ground_used)) = (track?, ground?);
-    let (distance_m, (averaging, frequencies_per_band), building) =
-        (distance?, averaging?, building?);
+    let model = SiteModel {
+        site: Site {
+            track: track?,
+            ground: ground?,
+            coupling,
+        },
+        averaging: averaging?,
+    };
+    let distance_m = distance?;
+    let echo = SiteInput {
+        building: given.building.clone(),
+        ..site_echo(&model, distance_m)
+    };
     Some(ParsedSite {
-        model: SiteModel {
-            site: Site {
-                track,
-                ground,
-                coupling: coupling(Some(coupling_used)),
-            },
-            averaging,
-        },
+        model,
         distance_m,
-        echo: SiteInput {
-            track: Some(track_used),
-            ground: Some(ground_used),
-            distance_m: Some(distance_m),
-            coupling: Some(coupling_used),
-            band_averaging: Some(given.band_averaging.unwrap_or_default()),
-            frequencies_per_band,
-            building: given.building.clone(),
-        },
-        building,
+        building: building?,
+        echo,
     })
 }
 
@@ -619,22 +568,32 @@ pub fn ground_echo(ground: &LayeredGround) -> GroundInput {
     }
 }
 
-/// A site model at a distance as the API names it (building terms not included).
-pub fn site_echo(model: &SiteModel, distance_m: f64) -> SiteInput {
-    let (band_averaging, frequencies_per_band) = match model.averaging {
+/// Band averaging as the API names it: the kind and, for `energy`, the frequencies per band.
+pub fn averaging_echo(averaging: BandAveraging) -> (BandAveragingInput, Option<usize>) {
+    match averaging {
         BandAveraging::Centre => (BandAveragingInput::Centre, None),
         BandAveraging::Energy {
             frequencies_per_band,
         } => (BandAveragingInput::Energy, Some(frequencies_per_band)),
-    };
+    }
+}
+
+pub fn coupling_echo(coupling: StripCoupling) -> CouplingInput {
+    match coupling {
+        StripCoupling::Average => CouplingInput::Average,
+        StripCoupling::Centre => CouplingInput::Centre,
+    }
+}
+
+/// A site model at a distance as the API names it (building terms not included): what the
+/// responses echo, and what identical requests are recognised by.
+pub fn site_echo(model: &SiteModel, distance_m: f64) -> SiteInput {
+    let (band_averaging, frequencies_per_band) = averaging_echo(model.averaging);
     SiteInput {
         track: Some(track_echo(&model.site.track)),
         ground: Some(ground_echo(&model.site.ground)),
         distance_m: Some(distance_m),
-        coupling: Some(match model.site.coupling {
-            StripCoupling::Average => CouplingInput::Average,
-            StripCoupling::Centre => CouplingInput::Centre,
-        }),
+        coupling: Some(coupling_echo(model.site.coupling)),
         band_averaging: Some(band_averaging),
         frequencies_per_band,
         building: None,

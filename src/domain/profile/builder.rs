@@ -59,12 +59,12 @@ impl SiteModel {
 
     /// `Site::estimated_seconds` for a profile at one distance.
     pub fn estimated_seconds(&self, distance_m: f64) -> f64 {
-        let frequencies: Vec<f64> = profile_bands()
-            .into_iter()
-            .flat_map(|b| self.averaging.frequencies_hz(b))
-            .collect();
-        self.site
-            .estimated_seconds(&frequencies, &[distance_m], &Discretisation::default())
+        self.site.estimated_seconds(
+            &profile_bands(),
+            &[distance_m],
+            self.averaging,
+            &Discretisation::default(),
+        )
     }
 }
 

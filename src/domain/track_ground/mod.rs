@@ -187,14 +187,16 @@ impl Site {
     /// evaluations (an average): for refusing requests that would run for minutes.
     pub fn estimated_seconds(
         &self,
-        frequencies_hz: &[f64],
+        bands: &[Band],
         distances_m: &[f64],
+        averaging: BandAveraging,
         disc: &Discretisation,
     ) -> f64 {
         let layers = self.ground.layers().len() as f64;
-        frequencies_hz
+        bands
             .iter()
-            .map(|&f| {
+            .flat_map(|&band| averaging.frequencies_hz(band))
+            .map(|f| {
                 let omega = 2.0 * std::f64::consts::PI * f;
                 let grids = cross_track::Grids::new(
                     &self.ground,

@@ -348,10 +348,7 @@ fn the_papers_site_trends_hold() {
 /// band centres at 8, 16 and 32 m): within a factor of two, which is all a refusal threshold needs.
 #[test]
 fn estimate_is_calibrated_on_the_benchmarks() {
-    let centres: Vec<f64> = crate::domain::profile::profile_bands()
-        .iter()
-        .map(|b| b.centre_hz())
-        .collect();
+    let bands = crate::domain::profile::profile_bands();
     let distances = [8.0, 16.0, 32.0];
     let disc = Discretisation::default();
     let half_space = medium_site(Track::Ballasted(BallastedTrack::table2()));
@@ -373,7 +370,7 @@ fn estimate_is_calibrated_on_the_benchmarks() {
         ..half_space.clone()
     };
     for (site, measured_seconds) in [(half_space, 0.374), (layered, 1.43)] {
-        let estimate = site.estimated_seconds(&centres, &distances, &disc);
+        let estimate = site.estimated_seconds(&bands, &distances, BandAveraging::Centre, &disc);
         assert!(
             estimate > 0.5 * measured_seconds && estimate < 2.0 * measured_seconds,
             "estimate {estimate} s, benchmark {measured_seconds} s"

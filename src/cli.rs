@@ -1,4 +1,4 @@
-//! The `compute`, `predict`, `force-density` and `openapi` commands: the server's code paths without a server.
+//! The `compute`, `predict`, `force-density`, `levels` and `openapi` commands: the server's code paths without a server.
 
 use std::io::{Read, Write};
 use std::path::Path;
@@ -6,7 +6,7 @@ use std::path::Path;
 use crate::api::limits::{ModelBudget, RequestLimits};
 use crate::api::parse::ProfileSources;
 use crate::api::problem::ApiError;
-use crate::api::{force_density, openapi, predict, tvi};
+use crate::api::{force_density, levels, openapi, predict, tvi};
 use crate::domain::profile::ProfileCatalog;
 use crate::model_cache::ModelCache;
 
@@ -95,6 +95,24 @@ pub fn force_density(file: Option<&Path>) -> Result<String, String> {
 /// Runs `force-density` as a command.
 pub fn run_force_density(file: Option<&Path>) -> std::process::ExitCode {
     report(force_density(file))
+}
+
+/// Computes one `POST /levels` body on all cores, without a time limit.
+pub fn levels(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
+    let body = read_body(file)?;
+    let catalog = ProfileCatalog::built_in();
+    answer(levels::compute_json(
+        &body,
+        &catalog,
+        &ModelCache::default(),
+        ModelBudget::unlimited(),
+        limits,
+    ))
+}
+
+/// Runs `levels` as a command.
+pub fn run_levels(file: Option<&Path>, limits: RequestLimits) -> std::process::ExitCode {
+    report(levels(file, limits))
 }
 
 pub fn run_openapi() -> std::process::ExitCode {

@@ -11,8 +11,8 @@ use tower_http::cors::{AllowOrigin, CorsLayer};
 use crate::auth::{ApiKeys, load_keys};
 
 use crate::api::limits::{
-    DEFAULT_BODY_READ_TIMEOUT_SECONDS, DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES,
-    RequestLimits,
+    DEFAULT_BODY_READ_TIMEOUT_SECONDS, DEFAULT_MAX_LEVEL_DISTANCES, DEFAULT_MAX_LEVEL_SITUATIONS,
+    DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES, RequestLimits,
 };
 
 /// Default maximum body size: room for 10,000 vehicles with one measurement each over 26 bands.
@@ -52,6 +52,12 @@ pub enum Command {
         /// Request body file; standard input when absent or `-`.
         file: Option<PathBuf>,
     },
+    /// Compute one POST /levels request body from FILE (or standard input): vibration and noise
+    /// in buildings at the given situations, and print the response.
+    Levels {
+        /// Request body file; standard input when absent or `-`.
+        file: Option<PathBuf>,
+    },
     /// Print the OpenAPI document (as committed in openapi/openapi.json).
     Openapi,
 }
@@ -84,6 +90,14 @@ pub struct ServeSettings {
     /// Maximum number of measurements over all vehicles of one POST /tvi; more are refused with 422.
     #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS, global = true)]
     pub max_measurements: usize,
+    /// Maximum number of situations in one POST /levels; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_LEVEL_SITUATIONS", default_value_t = DEFAULT_MAX_LEVEL_SITUATIONS, global = true,
+          value_parser = parse_level_count)]
+    pub max_level_situations: usize,
+    /// Maximum number of receiver distances of one situation of POST /levels; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_LEVEL_DISTANCES", default_value_t = DEFAULT_MAX_LEVEL_DISTANCES, global = true,
+          value_parser = parse_level_count)]
+    pub max_level_distances: usize,
     /// Longest time to receive a request body once admitted to the worker queue; slower uploads
     /// are answered 408 and give their place back.
     #[arg(long, env = "TVI_BODY_READ_TIMEOUT_SECONDS", default_value_t = DEFAULT_BODY_READ_TIMEOUT_SECONDS,
@@ -171,6 +185,8 @@ impl ServeSettings {
         RequestLimits {
             max_vehicles: self.max_vehicles,
             max_measurements: self.max_measurements,
+            max_level_situations: self.max_level_situations,
+            max_level_distances: self.max_level_distances,
             body_read_timeout: std::time::Duration::from_secs_f64(self.body_read_timeout_seconds),
             request_timeout: Some(std::time::Duration::from_secs_f64(
                 self.request_timeout_seconds,
@@ -194,6 +210,8 @@ impl Default for ServeSettings {
             request_timeout_seconds: 30.0,
             max_vehicles: DEFAULT_MAX_VEHICLES,
             max_measurements: DEFAULT_MAX_MEASUREMENTS,
+            max_level_situations: DEFAULT_MAX_LEVEL_SITUATIONS,
+            max_level_distances: DEFAULT_MAX_LEVEL_DISTANCES,
             shutdown_grace_seconds: 30.0,
             body_read_timeout_seconds: DEFAULT_BODY_READ_TIMEOUT_SECONDS,
             api_keys: None,
@@ -226,6 +244,10 @@ fn parse_count(text: &str, range: std::ops::RangeInclusive<usize>) -> Result<usi
 
 fn parse_worker_count(text: &str) -> Result<usize, String> {
     parse_count(text, 1..=4096)
+}
+
+fn parse_level_count(text: &str) -> Result<usize, String> {
+    parse_count(text, 1..=1000)
 }
 
 fn parse_queue_capacity(text: &str) -> Result<usize, String> {

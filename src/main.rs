@@ -11,6 +11,7 @@ fn main() -> ExitCode {
         Some(Command::Compute { file }) => cli::run_compute(file.as_deref(), args.serve.limits()),
         Some(Command::Predict { file }) => cli::run_predict(file.as_deref()),
         Some(Command::ForceDensity { file }) => cli::run_force_density(file.as_deref()),
+        Some(Command::Levels { file }) => cli::run_levels(file.as_deref(), args.serve.limits()),
         Some(Command::Openapi) => cli::run_openapi(),
         Some(Command::Serve) | None => serve(args.serve),
     }

@@ -12,7 +12,12 @@ use lru::LruCache;
 
 use crate::api::dto::predict::PredictResponse;
 use crate::domain::profile::WeightingProfile;
+use crate::domain::reference::LineTransferMobility;
+use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::RailReceptanceTable;
+
+/// A site's TM_L over the profile bands at each of a set of distances.
+pub type SiteLineTransferMobilities = Vec<BandSpectrum<LineTransferMobility>>;
 
 /// Default number of entries of each kind.
 pub const DEFAULT_MODEL_CACHE_ENTRIES: usize = 128;
@@ -100,6 +105,7 @@ pub struct ModelCache {
     predictions: Shelf<PredictResponse>,
     site_profiles: Shelf<WeightingProfile>,
     rail_receptances: Shelf<RailReceptanceTable>,
+    line_transfer_mobilities: Shelf<SiteLineTransferMobilities>,
 }
 
 impl fmt::Debug for ModelCache {
@@ -119,6 +125,7 @@ impl ModelCache {
             predictions: Shelf::new(capacity),
             site_profiles: Shelf::new(capacity),
             rail_receptances: Shelf::new(capacity.min(RAIL_RECEPTANCE_ENTRIES)),
+            line_transfer_mobilities: Shelf::new(capacity),
         }
     }
 
@@ -167,6 +174,26 @@ impl ModelCache {
             return Ok((Arc::new(compute()?), false));
         }
         self.rail_receptances.get_or_compute(key, compute)
+    }
+}
+
+impl ModelCache {
+    /// Whether a site's TM_L at a set of distances is cached.
+    pub fn has_line_transfer_mobilities(&self, key: &str) -> bool {
+        self.enabled && self.line_transfer_mobilities.get(key).is_some()
+    }
+
+    /// A site's TM_L at a set of distances (`POST /levels`), and whether it came from the cache
+    /// or from an identical request.
+    pub fn line_transfer_mobilities<E>(
+        &self,
+        key: String,
+        compute: impl FnOnce() -> Result<SiteLineTransferMobilities, E>,
+    ) -> Result<(Arc<SiteLineTransferMobilities>, bool), E> {
+        if !self.enabled {
+            return Ok((Arc::new(compute()?), false));
+        }
+        self.line_transfer_mobilities.get_or_compute(key, compute)
     }
 }
 

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 use tvi_service::api::limits::RequestLimits;
-use tvi_service::api::{force_density, line_mobility, predict, third_octave, tvi};
+use tvi_service::api::{force_density, levels, line_mobility, predict, third_octave, tvi};
 use tvi_service::api::parse::ProfileSources;
 use tvi_service::domain::profile::ProfileCatalog;
 use tvi_service::model_cache::ModelCache;
@@ -44,4 +44,12 @@ fuzz_target!(|body: &[u8]| {
     // The vehicle model on the sites the shared cache holds (the nominal one after the first
     // run), others refused or stopped by the same short limit.
     check(force_density::compute_json(body, MODEL_CACHE.get_or_init(ModelCache::default), budget));
+    // Building levels under the same short limit.
+    check(levels::compute_json(
+        body,
+        catalog(),
+        MODEL_CACHE.get_or_init(ModelCache::default),
+        budget,
+        RequestLimits::default(),
+    ));
 });

@@ -68,3 +68,9 @@ pub const PAPER_TABLE_5_JSON: &str = include_str!("../../examples/paper-table-5.
 pub fn paper_table_5_request() -> serde_json::Value {
     serde_json::from_str(PAPER_TABLE_5_JSON).expect("the example is valid JSON")
 }
+
+pub const PAPER_TABLE_6_JSON: &str = include_str!("../../examples/paper-table-6.json");
+
+pub fn paper_table_6_request() -> serde_json::Value {
+    serde_json::from_str(PAPER_TABLE_6_JSON).expect("the example is valid JSON")
+}

@@ -6,6 +6,10 @@ use std::time::{Duration, Instant};
 pub const DEFAULT_MAX_VEHICLES: usize = 10_000;
 /// Default maximum number of measurements over all vehicles of one `POST /tvi`.
 pub const DEFAULT_MAX_MEASUREMENTS: usize = 100_000;
+/// Default maximum number of situations in one `POST /levels`.
+pub const DEFAULT_MAX_LEVEL_SITUATIONS: usize = 10;
+/// Default maximum number of distances of one situation of `POST /levels`.
+pub const DEFAULT_MAX_LEVEL_DISTANCES: usize = 10;
 /// Default for [`RequestLimits::body_read_timeout`].
 pub const DEFAULT_BODY_READ_TIMEOUT_SECONDS: f64 = 10.0;
 
@@ -13,6 +17,10 @@ pub const DEFAULT_BODY_READ_TIMEOUT_SECONDS: f64 = 10.0;
 pub struct RequestLimits {
     pub max_vehicles: usize,
     pub max_measurements: usize,
+    /// Situations in one `POST /levels`.
+    pub max_level_situations: usize,
+    /// Distances of one situation of `POST /levels`.
+    pub max_level_distances: usize,
     /// Longest time to receive a request body once the request holds a place in the worker
     /// queue: a slow upload must not keep others out.
     pub body_read_timeout: Duration,
@@ -26,6 +34,8 @@ impl Default for RequestLimits {
         Self {
             max_vehicles: DEFAULT_MAX_VEHICLES,
             max_measurements: DEFAULT_MAX_MEASUREMENTS,
+            max_level_situations: DEFAULT_MAX_LEVEL_SITUATIONS,
+            max_level_distances: DEFAULT_MAX_LEVEL_DISTANCES,
             body_read_timeout: Duration::from_secs_f64(DEFAULT_BODY_READ_TIMEOUT_SECONDS),
             request_timeout: Some(Duration::from_secs(30)),
         }

@@ -4,6 +4,7 @@ pub mod dto;
 pub mod examples;
 pub mod force_density;
 pub mod json_body;
+pub mod levels;
 pub mod limits;
 pub mod line_mobility;
 pub mod openapi;

@@ -26,6 +26,7 @@ JSON pointers into the request and what is wrong at each.",
         (name = "transfer mobility", description = "Line-source transfer mobilities from hammer impacts"),
         (name = "spectra", description = "Narrowband data to one-third-octave bands"),
         (name = "vehicles", description = "Force densities predicted from vehicle parameters; vehicle and unevenness presets"),
+        (name = "buildings", description = "Vibration and noise in buildings at any site; the building catalogue"),
         (name = "profiles", description = "Weighting profiles: nominal track, soil, distance and building"),
         (name = "operations", description = "Health and problem types"),
     )
@@ -42,6 +43,8 @@ pub fn api_router() -> OpenApiRouter<AppState> {
         .merge(routes::force_density::router())
         .merge(routes::vehicles::router())
         .merge(routes::studies::router())
+        .merge(routes::levels::router())
+        .merge(routes::buildings::router())
         .merge(routes::health::router())
         .merge(routes::metrics::router())
 }

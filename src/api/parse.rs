@@ -81,7 +81,7 @@ pub struct ParsedTviRequest<'p> {
 pub const MAX_MODEL_VEHICLES: usize = 200;
 
 /// A vehicle as parsed: ready, or a model whose force density needs the weighting's site.
-enum ParsedVehicle {
+pub enum ParsedVehicle {
     Ready(Vehicle),
     Model(Box<ParsedVehicleModel>),
 }
@@ -210,7 +210,7 @@ impl Parser {
         }
     }
 
-    fn vehicle(&mut self, vehicle: &dto::Vehicle, pointer: &str) -> Option<ParsedVehicle> {
+    pub fn vehicle(&mut self, vehicle: &dto::Vehicle, pointer: &str) -> Option<ParsedVehicle> {
         let given = [
             vehicle.measurements.is_some(),
             vehicle.force_density.is_some(),
@@ -407,6 +407,23 @@ impl Parser {
         })
     }
 
+    /// An error at `{prefix}/{i}/id` for every empty id and every repeat of an earlier one.
+    pub fn unique_ids<'a>(&mut self, ids: impl Iterator<Item = &'a str>, prefix: &str) {
+        let mut first_by_id: HashMap<&str, usize> = HashMap::new();
+        for (index, id) in ids.enumerate() {
+            if id.trim().is_empty() {
+                self.error(format!("{prefix}/{index}/id"), "must not be empty");
+            } else if let Some(first) = first_by_id.get(id) {
+                self.error(
+                    format!("{prefix}/{index}/id"),
+                    format!("duplicate id \"{id}\" (first at {prefix}/{first}/id)"),
+                );
+            } else {
+                first_by_id.insert(id, index);
+            }
+        }
+    }
+
     /// The index of the vehicle `given` names among `ids` (method §7: default the first).
     pub fn reference_vehicle<'a>(
         &mut self,
@@ -472,15 +489,14 @@ fn predict_models(
         .iter()
         .position(|v| matches!(v, ParsedVehicle::Model(_)))
     else {
-        return Ok(Some(
-            vehicles
-                .into_iter()
-                .filter_map(|v| match v {
-                    ParsedVehicle::Ready(v) => Some(v),
-                    ParsedVehicle::Model(_) => None,
-                })
-                .collect(),
-        ));
+        return vehicles_on_site(
+            &vehicles,
+            None,
+            sources.model_cache,
+            budget,
+            model_parameters,
+        )
+        .map(Some);
     };
     let site = match weighting {
         WeightingChoice::Profile(profile) => profile.site.as_ref().ok_or_else(|| {
@@ -500,18 +516,54 @@ fn predict_models(
     };
     let pointer = format!("/vehicles/{first_model}/model");
     let site = site.map_err(|detail| ApiError::Invalid(vec![FieldError::new(&pointer, detail)]))?;
-    let (table, _) = rail_receptance_table(site, sources.model_cache, budget, &pointer)?;
+    vehicles_on_site(
+        &vehicles,
+        Some((site, &pointer)),
+        sources.model_cache,
+        budget,
+        model_parameters,
+    )
+    .map(Some)
+}
+
+/// The vehicles ready for an assessment: every `model` vehicle's force density predicted on
+/// `site` (identical models once; `site_pointer` is where a site without a track is reported),
+/// its parameters put in `model_parameters`.
+pub fn vehicles_on_site(
+    vehicles: &[ParsedVehicle],
+    site: Option<(&crate::domain::profile::SiteModel, &str)>,
+    cache: &ModelCache,
+    budget: ModelBudget,
+    model_parameters: &mut [Option<VehicleModelUsed>],
+) -> Result<Vec<Vehicle>, ApiError> {
+    let table = match site {
+        Some((site, pointer))
+            if vehicles
+                .iter()
+                .any(|v| matches!(v, ParsedVehicle::Model(_))) =>
+        {
+            Some(rail_receptance_table(site, cache, budget, pointer)?.0)
+        }
+        _ => None,
+    };
     // Identical models (the same parameters, speed and spectrum, compared as domain values) are
     // computed once.
-    let mut computed: Vec<(Box<ParsedVehicleModel>, BandSpectrum<ForceDensity>)> = Vec::new();
+    let mut computed: Vec<(&ParsedVehicleModel, BandSpectrum<ForceDensity>)> = Vec::new();
     let mut ready = Vec::with_capacity(vehicles.len());
-    for (index, vehicle) in vehicles.into_iter().enumerate() {
+    for (index, vehicle) in vehicles.iter().enumerate() {
         let model = match vehicle {
             ParsedVehicle::Ready(v) => {
-                ready.push(v);
+                ready.push(v.clone());
                 continue;
             }
-            ParsedVehicle::Model(model) => model,
+            ParsedVehicle::Model(model) => model.as_ref(),
+        };
+        let pointer = format!("/vehicles/{index}/model");
+        let Some(table) = &table else {
+            return Err(ApiError::Invalid(vec![FieldError::new(
+                pointer,
+                "no site to predict this force density on",
+            )]));
         };
         let same = |other: &ParsedVehicleModel| {
             other.vehicle == model.vehicle
@@ -521,18 +573,17 @@ fn predict_models(
         let spectrum = match computed.iter().find(|(other, _)| same(other)) {
             Some((_, spectrum)) => spectrum.clone(),
             None => {
-                let spectrum =
-                    predicted_force_density(&model, &table, &format!("/vehicles/{index}/model"))?;
-                computed.push((model.clone(), spectrum.clone()));
+                let spectrum = predicted_force_density(model, table, &pointer)?;
+                computed.push((model, spectrum.clone()));
                 spectrum
             }
         };
-        model_parameters[index] = Some(model.used);
+        model_parameters[index] = Some(model.used.clone());
         ready.push(Vehicle {
             source: ForceDensitySource::Predicted(spectrum),
         });
     }
-    Ok(Some(ready))
+    Ok(ready)
 }
 
 /// Parses a `POST /tvi` request against the profiles of `sources`; a site profile is computed
@@ -585,22 +636,7 @@ pub fn parse_tvi_request<'p>(
     if request.vehicles.is_empty() {
         parser.error("/vehicles", "must hold at least one vehicle");
     }
-    let mut first_by_id: HashMap<&str, usize> = HashMap::new();
-    for (index, vehicle) in request.vehicles.iter().enumerate() {
-        if vehicle.id.trim().is_empty() {
-            parser.error(format!("/vehicles/{index}/id"), "must not be empty");
-        } else if let Some(first) = first_by_id.get(vehicle.id.as_str()) {
-            parser.error(
-                format!("/vehicles/{index}/id"),
-                format!(
-                    "duplicate vehicle id \"{}\" (first at /vehicles/{first}/id)",
-                    vehicle.id
-                ),
-            );
-        } else {
-            first_by_id.insert(&vehicle.id, index);
-        }
-    }
+    parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
     let vehicles: Vec<Option<ParsedVehicle>> = request
         .vehicles
         .iter()

@@ -5,12 +5,14 @@ use crate::domain::assessment::{
     AssessmentError, AssessmentResult, Confidence, ForceDensitySource, NonFinite, Warning,
 };
 use crate::domain::bands::Band;
+use crate::domain::building::CouplingSource;
 use crate::domain::classification::Class;
 use crate::domain::indicator::Indicator;
 use crate::domain::profile::WeightingProfile;
 use crate::domain::reference::{Quantity, Reference};
 use crate::domain::spectrum::BandSpectrum;
 
+use super::dto::profile::FloorCouplingSource;
 use super::dto::spectrum::Spectrum;
 use super::dto::tvi_request::TviRequest;
 use super::dto::tvi_response as out;
@@ -36,6 +38,15 @@ pub fn spectrum_re<Q: Quantity>(spectrum: &BandSpectrum<Q>, reference: Reference
         frequencies_hz,
         levels_db,
         reference: Some(reference.label.to_string()),
+    }
+}
+
+pub fn floor_coupling_source(source: CouplingSource) -> FloorCouplingSource {
+    match source {
+        CouplingSource::Tabulated => FloorCouplingSource::Tabulated,
+        CouplingSource::HeldFromLowestBand => FloorCouplingSource::HeldFromLowestBand,
+        CouplingSource::HeldFromHighestBand => FloorCouplingSource::HeldFromHighestBand,
+        CouplingSource::Given => FloorCouplingSource::Given,
     }
 }
 
@@ -128,7 +139,7 @@ pub fn assessment_error(
     ApiError::Invalid(fields)
 }
 
-fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
+pub fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
     let make = |code: &str, pointer: String, what: &str, bands: &[Band]| out::Warning {
         code: code.into(),
         pointer,

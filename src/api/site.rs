@@ -478,7 +478,7 @@ pub fn site(parser: &mut Parser, given: &SiteInput, pointer: &str) -> Option<Par
     })
 }
 
-fn building_terms(
+pub fn building_terms(
     parser: &mut Parser,
     given: &BuildingInput,
     pointer: &str,
@@ -491,17 +491,17 @@ fn building_terms(
         );
         return None;
     }
-    if given.floor_coupling.reference.is_some() {
+    if given.floor_coupling_db.reference.is_some() {
         parser.error(
-            format!("{pointer}/floor_coupling/reference"),
+            format!("{pointer}/floor_coupling_db/reference"),
             "C_b^vib is a level difference in dB: give no reference",
         );
         return None;
     }
     // Plain dB: parsed as a spectrum of any quantity for the band checks.
     let spectrum = parser.spectrum::<LineTransferMobility>(
-        &given.floor_coupling,
-        &format!("{pointer}/floor_coupling"),
+        &given.floor_coupling_db,
+        &format!("{pointer}/floor_coupling_db"),
     )?;
     let bands: Vec<(Band, f64)> = spectrum.iter().collect();
     let missing: Vec<String> = profile_bands()
@@ -511,7 +511,7 @@ fn building_terms(
         .collect();
     if !missing.is_empty() {
         parser.error(
-            format!("{pointer}/floor_coupling/frequencies_hz"),
+            format!("{pointer}/floor_coupling_db/frequencies_hz"),
             format!(
                 "must cover every band from 1 to 250 Hz; missing {}",
                 missing.join(", ")

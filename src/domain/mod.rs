@@ -4,6 +4,7 @@ pub mod assessment;
 pub mod bands;
 pub mod building;
 pub mod classification;
+pub mod criteria;
 pub mod force_density;
 pub mod ground;
 pub mod indicator;

@@ -129,6 +129,13 @@ quantity!(
     references: [Reference { label: "2e-5 Pa/(N/m^0.5)", amplitude_si: 2e-5 }]
 );
 
+quantity!(
+    /// Sound pressure in a room, L_p (Pa): ground-borne noise.
+    SoundPressure, "sound pressure level", "L_p", "Pa",
+    // IEC 61672-1 / ISO 1683:2015: 20 µPa in air.
+    references: [Reference { label: "2e-5 Pa", amplitude_si: 2e-5 }]
+);
+
 #[cfg(test)]
 mod tests {
     use super::*;

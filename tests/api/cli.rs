@@ -133,3 +133,29 @@ async fn force_density_prints_the_servers_prediction() {
     let problem: Value = serde_json::from_slice(&bad.stderr).unwrap();
     assert_eq!(problem["errors"][0]["pointer"], "/speed_km_h");
 }
+
+#[tokio::test]
+async fn levels_prints_the_servers_building_levels() {
+    let body = serde_json::json!({
+        "vehicles": [crate::helpers::vehicle("A", 60.0), crate::helpers::vehicle("B", 63.0)],
+        "situations": [{"id": "X", "site": {"track": {"type": "none"}, "band_averaging": "centre"},
+                        "distances_m": [12], "building": "concrete-floors-fe-25"}]
+    });
+    let output = run_with_input("levels", body.to_string().as_bytes());
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let app = crate::helpers::spawn_app_sharing_models().await;
+    let served: Value = app.post("/levels", &body).await.json().await.unwrap();
+    assert_eq!(printed["situations"], served["situations"]);
+    // B's force density is 3 dB above A's in every band: so are its levels.
+    let b = &printed["situations"][0]["distances"][0]["vehicles"][1];
+    assert!((b["delta_vibration_db"].as_f64().unwrap() - 3.0).abs() < 1e-9);
+    let bad = run_with_input("levels", br#"{"vehicles": [], "situations": []}"#);
+    assert!(!bad.status.success());
+    let problem: Value = serde_json::from_slice(&bad.stderr).unwrap();
+    assert_eq!(problem["errors"][0]["pointer"], "/vehicles");
+}

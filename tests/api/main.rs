@@ -4,6 +4,7 @@ mod access;
 mod cli;
 mod errors;
 mod helpers;
+mod levels;
 mod openapi;
 mod operations;
 mod predict;

@@ -1,5 +1,7 @@
 //! Data transfer objects: the JSON shapes of the API, parsed into domain types at the edge.
 
+pub mod building;
+pub mod levels;
 pub mod line_mobility;
 pub mod predict;
 pub mod profile;

@@ -198,7 +198,9 @@ pub enum CouplingInput {
 #[serde(deny_unknown_fields)]
 pub struct BuildingInput {
     /// C_b^vib in dB for every band from 1 to 250 Hz, without a `reference` (a level difference).
-    pub floor_coupling: Spectrum,
+    /// Also accepted under its former name `floor_coupling`.
+    #[serde(alias = "floor_coupling")]
+    pub floor_coupling_db: Spectrum,
     /// C_b4 in dB: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
     #[schema(minimum = -100.0, maximum = 100.0, example = 0.883)]
     pub room_radiation_db: f64,

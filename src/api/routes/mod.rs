@@ -1,7 +1,9 @@
 //! HTTP routes, one module per resource.
 
+pub mod buildings;
 pub mod force_density;
 pub mod health;
+pub mod levels;
 pub mod metrics;
 mod pooled;
 pub mod profiles;

@@ -7,13 +7,12 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::dto::profile::{
-    BandValues, Component, FloorCouplingSource, ProfileBand, ProfileChange, ProfileDetail,
-    ProfileList, ProfileSummary,
+    BandValues, Component, ProfileBand, ProfileChange, ProfileDetail, ProfileList, ProfileSummary,
 };
 use crate::api::problem::{ApiError, Problem, path_rejection};
+use crate::api::render::floor_coupling_source;
 use crate::api::site::site_echo;
 use crate::domain::bands::Band;
-use crate::domain::building::CouplingSource;
 use crate::domain::ground::LineLength;
 use crate::domain::profile::{ProfileCatalog, WeightingProfile};
 use crate::state::AppState;
@@ -149,12 +148,7 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
                 exact_frequency_hz: b.band.centre_hz(),
                 line_transfer_mobility_db: b.line_transfer_mobility_db,
                 floor_coupling_db: b.floor_coupling_db,
-                floor_coupling_source: match b.floor_coupling_source {
-                    CouplingSource::Tabulated => FloorCouplingSource::Tabulated,
-                    CouplingSource::HeldFromLowestBand => FloorCouplingSource::HeldFromLowestBand,
-                    CouplingSource::HeldFromHighestBand => FloorCouplingSource::HeldFromHighestBand,
-                    CouplingSource::Given => FloorCouplingSource::Given,
-                },
+                floor_coupling_source: floor_coupling_source(b.floor_coupling_source),
                 room_radiation_db: b.room_radiation_db,
                 wm_db: b.wm_db,
                 a_weighting_db: b.a_weighting_db,

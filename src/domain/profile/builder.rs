@@ -7,7 +7,7 @@ use super::{ProfileBand, Provenance, WeightingProfile, WeightingSet};
 use crate::domain::bands::Band;
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;
-use crate::domain::reference::{LineTransferMobility, Quantity, VibrationWeighting};
+use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::{BandAveraging, DeadlinePassed, Discretisation, Site};
 use crate::domain::weighting::{a_weighting_db, wm};
@@ -41,27 +41,50 @@ impl SiteModel {
         threads: usize,
         deadline: Option<Instant>,
     ) -> Result<BandSpectrum<LineTransferMobility>, DeadlinePassed> {
+        let mut at = self.line_transfer_mobilities(&[distance_m], threads, deadline)?;
+        Ok(at.remove(0))
+    }
+
+    /// TM_L over the profile bands at each of `distances_m`, solved together (one along-track
+    /// integral per frequency for all receivers; its adaptive refinement serves them all, so a
+    /// distance's values may differ from a single-distance solution within the integration
+    /// tolerance).
+    pub fn line_transfer_mobilities(
+        &self,
+        distances_m: &[f64],
+        threads: usize,
+        deadline: Option<Instant>,
+    ) -> Result<Vec<BandSpectrum<LineTransferMobility>>, DeadlinePassed> {
         let prediction = self.site.predict(
             &profile_bands(),
-            &[distance_m],
+            distances_m,
             self.averaging,
             &Discretisation::default(),
             threads,
             deadline,
         )?;
-        Ok(BandSpectrum::from_canonical(
-            prediction
-                .band_levels
-                .iter()
-                .map(|(band, levels)| (*band, levels[0])),
-        ))
+        Ok((0..distances_m.len())
+            .map(|d| {
+                BandSpectrum::from_canonical(
+                    prediction
+                        .band_levels
+                        .iter()
+                        .map(|(band, levels)| (*band, levels[d])),
+                )
+            })
+            .collect())
     }
 
     /// `Site::estimated_seconds` for a profile at one distance.
     pub fn estimated_seconds(&self, distance_m: f64) -> f64 {
+        self.estimated_seconds_at(&[distance_m])
+    }
+
+    /// `Site::estimated_seconds` for profiles at `distances_m` solved together.
+    pub fn estimated_seconds_at(&self, distances_m: &[f64]) -> f64 {
         self.site.estimated_seconds(
             &profile_bands(),
-            &[distance_m],
+            distances_m,
             self.averaging,
             &Discretisation::default(),
         )
@@ -95,9 +118,7 @@ pub fn assemble(
     started: Instant,
 ) -> Result<WeightingProfile, MissingBuildingBand> {
     let vibration_top = Band::from_frequency(VIBRATION_TOP_HZ).expect("band");
-    // TM_L re 1 (m/s)/(N/√m) re-expressed re 5e-8: the +146.0206 dB of paper Eqs. 3 and 4.
-    let reference_change_db = LineTransferMobility::canonical_reference()
-        .offset_to_db(VibrationWeighting::canonical_reference());
+    let reference_change_db = super::levels::reference_change_db();
     let radiation = building.room_radiation_db();
 
     let mut profile_bands = Vec::with_capacity(tm_l.len());
@@ -163,6 +184,15 @@ fn provenance(tm_l_source: String, building: &BuildingTerms, radiation: f64) -> 
                  adjustment K_rad = −5 dB for levels in VdB; in the references of this service \
                  20·lg(5e-8/2.54e-8) − 5 = {radiation:.4} dB, flat."
             ),
+        ),
+        BuildingTerms::Catalogued(building) => (
+            building
+                .components
+                .iter()
+                .map(|c| format!("{}: {}", c.name, c.source))
+                .collect::<Vec<_>>()
+                .join(" Plus "),
+            building.room_radiation_source.to_string(),
         ),
         BuildingTerms::Given { .. } => (
             "Given by the caller, per band.".to_string(),

@@ -3,6 +3,7 @@
 
 mod builder;
 mod catalog;
+pub mod levels;
 mod nominal;
 mod site;
 
@@ -10,6 +11,7 @@ pub use builder::{
     MissingBuildingBand, ProfileIdentity, SITE_MODEL_VERSION, SiteModel, assemble, profile_bands,
 };
 pub use catalog::ProfileCatalog;
+pub use levels::{BuildingLevels, building_levels};
 pub use nominal::{NOMINAL_DISTANCE_M, nominal_v1, nominal_v2, nominal_v2_site};
 pub use site::{SiteProfileError, site_profile};
 

@@ -1,6 +1,7 @@
-//! Frequency weightings for human perception: W_m for vibration, A for noise.
+//! Frequency weightings for human perception: W_m for vibration, A for noise, KB for DIN 4150-2.
 
 pub mod a_weighting;
+pub mod kb;
 pub mod wm;
 
 pub use a_weighting::a_weighting_db;

@@ -1,4 +1,8 @@
-//! Building terms of the nominal profile (method §6.4).
+//! Building terms: those of the nominal profile (method §6.4) and a catalogue of others.
+
+pub mod catalogue;
+
+pub use catalogue::{CatalogueBuilding, NOMINAL_BUILDING_ID, building, buildings};
 
 use super::bands::Band;
 use super::reference::{Quantity, Velocity};
@@ -27,11 +31,13 @@ pub const GROUND_FLOOR_COUPLING_DIN_45672_3_TABLE_A4: [(f64, f64); 14] = [
 /// How a building term was obtained for a band.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum CouplingSource {
-    /// Tabulated in E DIN 45672-3:2023-02 Table A.4.
+    /// Tabulated in the term's source (for the nominal building E DIN 45672-3:2023-02 Table A.4).
     Tabulated,
-    /// Below 4 Hz the 4 Hz value is held: an assumption of profile `nominal` v1.
+    /// Below the table's first band its value is held (nominal building: the 4 Hz value below
+    /// 4 Hz, an assumption of profile `nominal` v1).
     HeldFromLowestBand,
-    /// Above 80 Hz the 80 Hz value is held: an assumption of profile `nominal` v1.
+    /// Above the table's last band its value is held (nominal building: the 80 Hz value above
+    /// 80 Hz).
     HeldFromHighestBand,
     /// Given by the caller of a site profile.
     Given,
@@ -43,6 +49,8 @@ pub enum BuildingTerms {
     /// The nominal building of method §6.4: ground floor of a large building (E DIN 45672-3
     /// Table A.4) and the FTA radiation adjustment.
     NominalGroundFloor,
+    /// A building of the catalogue other than the nominal one.
+    Catalogued(&'static CatalogueBuilding),
     /// Given by the caller: C_b^vib for every band of the profile, and C_b4 in dB.
     Given {
         floor_coupling_db: Vec<(Band, f64)>,
@@ -55,6 +63,7 @@ impl BuildingTerms {
     pub fn floor_coupling_db(&self, band: Band) -> Option<(f64, CouplingSource)> {
         match self {
             BuildingTerms::NominalGroundFloor => Some(ground_floor_coupling_db(band)),
+            BuildingTerms::Catalogued(building) => Some(building.floor_coupling_db(band)),
             BuildingTerms::Given {
                 floor_coupling_db, ..
             } => floor_coupling_db
@@ -67,6 +76,7 @@ impl BuildingTerms {
     pub fn room_radiation_db(&self) -> f64 {
         match self {
             BuildingTerms::NominalGroundFloor => room_radiation_db(),
+            BuildingTerms::Catalogued(building) => building.room_radiation_db,
             BuildingTerms::Given {
                 room_radiation_db, ..
             } => *room_radiation_db,

@@ -1,0 +1,69 @@
+//! The building catalogue (`GET /buildings`) and a building as a request names it.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::profile::FloorCouplingSource;
+use super::site::BuildingInput;
+use super::spectrum::Spectrum;
+
+/// A building: the id of one in the catalogue (`GET /buildings`), or its terms given.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum BuildingChoice {
+    #[schema(example = "nominal")]
+    Catalogue(String),
+    Given(BuildingInput),
+}
+
+impl Default for BuildingChoice {
+    fn default() -> Self {
+        BuildingChoice::Catalogue("nominal".into())
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingList {
+    pub buildings: Vec<BuildingSummary>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingSummary {
+    #[schema(example = "nominal")]
+    pub id: String,
+    pub name: String,
+    pub description: String,
+}
+
+/// A building's terms: C_b^vib per band as the sum of its components, and C_b4.
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingDetail {
+    pub id: String,
+    pub name: String,
+    pub description: String,
+    /// C_b^vib in dB per band, 1–250 Hz (a level difference, no reference): ground (free field)
+    /// to floor velocity.
+    pub floor_coupling_db: Spectrum,
+    /// The terms C_b^vib sums, each per band with its source.
+    pub components: Vec<BuildingComponent>,
+    /// C_b4 in dB: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
+    pub room_radiation_db: f64,
+    pub room_radiation_source: String,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingComponent {
+    pub name: String,
+    pub source: String,
+    pub bands: Vec<ComponentBand>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct ComponentBand {
+    /// Nominal band centre, Hz.
+    pub frequency_hz: f64,
+    /// Level difference in dB (negative: attenuation).
+    pub level_difference_db: f64,
+    /// Tabulated in the source, or held from its first or last band.
+    pub how: FloorCouplingSource,
+}

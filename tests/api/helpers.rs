@@ -189,3 +189,34 @@ pub fn assert_no_stray_nulls(value: &Value) {
     }
     walk(value, "", "");
 }
+
+/// The rows of the README's section `heading` (up to the next heading) whose first cell starts
+/// with `prefix`.
+pub fn readme_rows(heading: &str, prefix: &str) -> Vec<&'static str> {
+    include_str!("../../README.md")
+        .split(heading)
+        .nth(1)
+        .unwrap_or_else(|| panic!("the README has {heading}"))
+        .lines()
+        .take_while(|l| !l.starts_with('#'))
+        .filter(|l| l.starts_with(prefix))
+        .collect()
+}
+
+/// Asserts that each row's bold cells (this service's figures, `−` for minus) are `computed(n)`
+/// for the row's index, to the table's 0.1 dB rounding.
+pub fn assert_bold_cells(rows: &[&str], computed: impl Fn(usize) -> Vec<f64>) {
+    for (n, row) in rows.iter().enumerate() {
+        let bold: Vec<f64> = row
+            .split("**")
+            .skip(1)
+            .step_by(2)
+            .map(|cell| cell.replace('−', "-").parse().unwrap())
+            .collect();
+        let expected = computed(n);
+        assert_eq!(bold.len(), expected.len(), "{row}");
+        for (shown, got) in bold.iter().zip(&expected) {
+            assert!((shown - got).abs() <= 0.051, "{row}: {got}");
+        }
+    }
+}

@@ -5,8 +5,8 @@ use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
 use crate::helpers::{
-    example, example_request, pointers, problem, spawn_app, spawn_app_sharing_models,
-    spawn_app_sharing_models_with, spawn_app_with, vehicle,
+    assert_bold_cells, example, example_request, pointers, problem, readme_rows, spawn_app,
+    spawn_app_sharing_models, spawn_app_sharing_models_with, spawn_app_with, vehicle,
 };
 
 /// The vehicles of the README's example: measured passages and given force densities.
@@ -342,44 +342,25 @@ async fn bad_situations_are_refused_with_pointers() {
 async fn the_readme_s_table_6_is_what_the_levels_compute() {
     // The README's Table 6 lists this service's T1 level and ΔT per situation and distance in
     // bold: vibration table first, then noise; rows W1 8 m, 16 m, 32 m, W2 8 m, …
-    let readme = include_str!("../../README.md");
-    let section = readme
-        .split("### The paper's building levels (Table 6)")
-        .nth(1)
-        .expect("the README has the table");
+    let rows = readme_rows("### The paper's building levels (Table 6)", "| W");
     let app = spawn_app_sharing_models_with(ServeSettings {
         request_timeout_seconds: 600.0,
         ..ServeSettings::default()
     })
     .await;
     let answer = levels(&app, &example("paper-table-6")).await;
-    let rows: Vec<&str> = section
-        .lines()
-        .filter(|l| l.starts_with("| W"))
-        .take(36)
-        .collect();
     assert_eq!(rows.len(), 36);
-    for (n, row) in rows.iter().enumerate() {
+    assert_bold_cells(&rows, |n| {
         let (level, delta) = if n < 18 {
             ("vibration_db", "delta_vibration_db")
         } else {
             ("noise_dba", "delta_noise_db")
         };
         let at = &answer["situations"][(n % 18) / 3]["distances"][n % 3];
-        let bold: Vec<f64> = row
-            .split("**")
-            .skip(1)
-            .step_by(2)
-            .map(|cell| cell.replace('−', "-").parse().unwrap())
-            .collect();
-        assert_eq!(bold.len(), 6, "{row}");
-        let computed: Vec<f64> = std::iter::once(at["vehicles"][0][level].as_f64().unwrap())
+        std::iter::once(at["vehicles"][0][level].as_f64().unwrap())
             .chain((1..6).map(|i| at["vehicles"][i][delta].as_f64().unwrap()))
-            .collect();
-        for (shown, got) in bold.iter().zip(&computed) {
-            assert!((shown - got).abs() <= 0.051, "{row}: {got}");
-        }
-    }
+            .collect()
+    });
     // W6 differs from W1 only in its building: the same TM_L, a louder small building.
     let w1 = &answer["situations"][0];
     let w6 = &answer["situations"][5];

@@ -5,7 +5,8 @@ use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
 use crate::helpers::{
-    example, pointers, problem, spawn_app, spawn_app_sharing_models, spawn_app_sharing_models_with,
+    assert_bold_cells, example, pointers, problem, readme_rows, spawn_app,
+    spawn_app_sharing_models, spawn_app_sharing_models_with,
 };
 
 fn site<'a>(answer: &'a Value, id: &str) -> &'a Value {
@@ -128,11 +129,7 @@ async fn a_bad_study_is_refused_with_pointers() {
 async fn the_readme_s_table_5_is_what_the_study_computes() {
     // The README's Table 5 lists this service's T1 TVI and ΔTVI per site in bold, vibration
     // table first, then noise.
-    let readme = include_str!("../../README.md");
-    let section = readme
-        .split("### The paper's robustness study (Table 5)")
-        .nth(1)
-        .expect("the README has the table");
+    let rows = readme_rows("### The paper's robustness study (Table 5)", "| S");
     let app = spawn_app_sharing_models_with(ServeSettings {
         request_timeout_seconds: 600.0,
         ..ServeSettings::default()
@@ -144,33 +141,18 @@ async fn the_readme_s_table_5_is_what_the_study_computes() {
         .json()
         .await
         .unwrap();
-    let rows: Vec<&str> = section
-        .lines()
-        .filter(|l| l.starts_with("| S"))
-        .take(12)
-        .collect();
     assert_eq!(rows.len(), 12);
-    for (n, row) in rows.iter().enumerate() {
+    assert_bold_cells(&rows, |n| {
         let (tvi, delta) = if n < 6 {
             ("vibration_db", "delta_vibration_db")
         } else {
             ("noise_dba", "delta_noise_db")
         };
         let site = &answer["sites"][n % 6];
-        let bold: Vec<f64> = row
-            .split("**")
-            .skip(1)
-            .step_by(2)
-            .map(|cell| cell.replace('−', "-").parse().unwrap())
-            .collect();
-        assert_eq!(bold.len(), 6, "{row}");
-        let computed: Vec<f64> = std::iter::once(site["vehicles"][0][tvi].as_f64().unwrap())
+        std::iter::once(site["vehicles"][0][tvi].as_f64().unwrap())
             .chain((1..6).map(|i| site["vehicles"][i][delta].as_f64().unwrap()))
-            .collect();
-        for (shown, got) in bold.iter().zip(&computed) {
-            assert!((shown - got).abs() <= 0.051, "{row}: {got}");
-        }
-    }
+            .collect()
+    });
 }
 
 #[tokio::test]

@@ -103,6 +103,30 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_BODY_READ_TIMEOUT_SECONDS", default_value_t = DEFAULT_BODY_READ_TIMEOUT_SECONDS,
           global = true, value_parser = parse_positive_seconds)]
     pub body_read_timeout_seconds: f64,
+    /// Open connections at most; one more is answered 503 and closed [default: the
+    /// file-descriptor limit less 64, between 16 and 4096].
+    #[arg(long, env = "TVI_MAX_CONNECTIONS", global = true, value_parser = parse_connection_count)]
+    pub max_connections: Option<usize>,
+    /// Longest time for a request head (request line and headers) to arrive, from the connection's
+    /// start or the first byte of a later request; slower connections are closed.
+    #[arg(long, env = "TVI_HEADER_READ_TIMEOUT_SECONDS", default_value_t = 10.0, global = true,
+          value_parser = parse_positive_seconds)]
+    pub header_read_timeout_seconds: f64,
+    /// Longest wait for the next request on an idle keep-alive connection before closing it
+    /// (idle connections are closed at once while more than 3/4 of --max-connections are open).
+    #[arg(long, env = "TVI_IDLE_TIMEOUT_SECONDS", default_value_t = 30.0, global = true,
+          value_parser = parse_positive_seconds)]
+    pub idle_timeout_seconds: f64,
+    /// Longest a write of an answer may wait for a client that does not read it; then the
+    /// connection is closed.
+    #[arg(long, env = "TVI_WRITE_TIMEOUT_SECONDS", default_value_t = 10.0, global = true,
+          value_parser = parse_positive_seconds)]
+    pub write_timeout_seconds: f64,
+    /// Bytes of request bodies being received at once, in MiB; an upload that does not fit
+    /// (its Content-Length, or the body limit when chunked) is answered 503 at once.
+    #[arg(long, env = "TVI_UPLOAD_BUFFER_MIB", default_value_t = DEFAULT_UPLOAD_BUFFER_MIB, global = true,
+          value_parser = parse_upload_mib)]
+    pub upload_buffer_mib: usize,
     /// After SIGTERM/SIGINT, longest wait for requests in flight before exiting anyway.
     #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0, global = true,
           value_parser = parse_positive_seconds)]
@@ -194,6 +218,18 @@ impl ServeSettings {
         }
     }
 
+    /// The connection layer's limits, the connection cap from the file-descriptor limit unless set.
+    pub fn connection_limits(&self) -> crate::server::ConnectionLimits {
+        crate::server::ConnectionLimits {
+            max_connections: self.max_connections.unwrap_or_else(default_max_connections),
+            header_read_timeout: std::time::Duration::from_secs_f64(
+                self.header_read_timeout_seconds,
+            ),
+            idle_timeout: std::time::Duration::from_secs_f64(self.idle_timeout_seconds),
+            write_timeout: std::time::Duration::from_secs_f64(self.write_timeout_seconds),
+        }
+    }
+
     pub fn worker_count(&self) -> usize {
         self.workers
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -213,6 +249,11 @@ impl Default for ServeSettings {
             max_level_situations: DEFAULT_MAX_LEVEL_SITUATIONS,
             max_level_distances: DEFAULT_MAX_LEVEL_DISTANCES,
             shutdown_grace_seconds: 30.0,
+            max_connections: None,
+            header_read_timeout_seconds: 10.0,
+            idle_timeout_seconds: 30.0,
+            write_timeout_seconds: 10.0,
+            upload_buffer_mib: DEFAULT_UPLOAD_BUFFER_MIB,
             body_read_timeout_seconds: DEFAULT_BODY_READ_TIMEOUT_SECONDS,
             api_keys: None,
             api_keys_file: None,
@@ -248,6 +289,35 @@ fn parse_worker_count(text: &str) -> Result<usize, String> {
 
 fn parse_level_count(text: &str) -> Result<usize, String> {
     parse_count(text, 1..=1000)
+}
+
+/// Default request-body buffer, MiB: 32 bodies at the default 32 MiB limit.
+pub const DEFAULT_UPLOAD_BUFFER_MIB: usize = 1024;
+
+fn parse_upload_mib(text: &str) -> Result<usize, String> {
+    parse_count(text, 1..=1_048_576)
+}
+
+fn parse_connection_count(text: &str) -> Result<usize, String> {
+    parse_count(text, 1..=1_000_000)
+}
+
+/// The file-descriptor limit less 64 (the listener, logs, worker threads' files), kept within
+/// 16–4096; 1024 where the limit cannot be read.
+fn default_max_connections() -> usize {
+    #[cfg(unix)]
+    {
+        let mut limit = libc::rlimit {
+            rlim_cur: 0,
+            rlim_max: 0,
+        };
+        // SAFETY: getrlimit writes one rlimit through a valid pointer.
+        if unsafe { libc::getrlimit(libc::RLIMIT_NOFILE, &mut limit) } == 0 {
+            let soft = usize::try_from(limit.rlim_cur).unwrap_or(usize::MAX);
+            return soft.saturating_sub(64).clamp(16, 4096);
+        }
+    }
+    1024
 }
 
 fn parse_queue_capacity(text: &str) -> Result<usize, String> {

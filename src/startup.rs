@@ -109,6 +109,29 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         )
         .layer(PropagateRequestIdLayer::new(request_id.clone()))
         .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
+        .layer(tower::util::MapRequestLayer::new(drop_unusable_request_id))
+}
+
+/// Longest request id taken from a client; longer ones (or ones with other characters than
+/// letters, digits and `-_.:`) are replaced by a generated one, so that ids cannot bloat logs.
+pub const MAX_REQUEST_ID_BYTES: usize = 128;
+
+/// Removes a client's `x-request-id` that is empty, too long or not of a plain character set.
+fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
+    let usable = |value: &axum::http::HeaderValue| {
+        let bytes = value.as_bytes();
+        !bytes.is_empty()
+            && bytes.len() <= MAX_REQUEST_ID_BYTES
+            && bytes
+                .iter()
+                .all(|b| b.is_ascii_alphanumeric() || b"-_.:".contains(b))
+    };
+    let headers = request.headers_mut();
+    let values: Vec<_> = headers.get_all("x-request-id").iter().collect();
+    if values.len() != 1 || !usable(values[0]) {
+        headers.remove("x-request-id");
+    }
+    request
 }
 
 /// Puts the nominal site's rail receptance into the model cache (seconds of CPU on the worker
@@ -141,6 +164,7 @@ pub struct Application {
     listener: TcpListener,
     router: Router,
     state: AppState,
+    connection_limits: crate::server::ConnectionLimits,
 }
 
 impl Application {
@@ -202,6 +226,9 @@ impl Application {
         let state = AppState {
             catalog,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
+            uploads: crate::upload_buffer::UploadBuffer::new(
+                settings.upload_buffer_mib.saturating_mul(1 << 20),
+            ),
             limits: settings.limits(),
             metrics: Arc::new(Metrics::new()),
             api_keys: settings.api_keys()?,
@@ -215,6 +242,7 @@ impl Application {
             listener,
             router,
             state,
+            connection_limits: settings.connection_limits(),
         })
     }
 
@@ -226,40 +254,39 @@ impl Application {
         &self.state
     }
 
-    /// Serves until `shutdown` completes, then finishes the requests in flight.
+    /// Serves until `shutdown` completes, then closes idle connections and finishes the
+    /// requests in flight.
     pub async fn run_until(
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
-        axum::serve(self.listener, self.router)
-            .with_graceful_shutdown(shutdown)
-            .await
+        crate::server::serve(
+            self.listener,
+            self.router,
+            self.connection_limits,
+            shutdown,
+            None,
+        )
+        .await
+        .map(|_| ())
     }
 
-    /// Serves until `shutdown` completes, then finishes the requests in flight for at most
-    /// `grace`. `Ok(true)` when every request finished, `Ok(false)` when the grace ran out.
+    /// Serves until `shutdown` completes, then closes idle connections at once and finishes the
+    /// requests in flight for at most `grace`. `Ok(true)` when every request finished,
+    /// `Ok(false)` when the grace ran out.
     pub async fn run_until_with_grace(
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
         grace: Duration,
     ) -> std::io::Result<bool> {
-        let (stopping, stopped) = tokio::sync::oneshot::channel::<()>();
-        let signal = async move {
-            shutdown.await;
-            let _ = stopping.send(());
-        };
-        let server = axum::serve(self.listener, self.router).with_graceful_shutdown(signal);
-        let deadline = async move {
-            if stopped.await.is_ok() {
-                tokio::time::sleep(grace).await;
-            } else {
-                std::future::pending::<()>().await;
-            }
-        };
-        tokio::select! {
-            result = server => result.map(|()| true),
-            () = deadline => Ok(false),
-        }
+        crate::server::serve(
+            self.listener,
+            self.router,
+            self.connection_limits,
+            shutdown,
+            Some(grace),
+        )
+        .await
     }
 }
 

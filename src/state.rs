@@ -8,6 +8,7 @@ use crate::auth::ApiKeys;
 use crate::domain::profile::ProfileCatalog;
 use crate::metrics::Metrics;
 use crate::model_cache::ModelCache;
+use crate::upload_buffer::UploadBuffer;
 use crate::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug)]
@@ -15,6 +16,8 @@ pub struct AppState {
     /// The built-in profiles, once computed (the service listens while it computes them).
     pub catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
     pub pool: WorkerPool,
+    /// Room for the request bodies being received.
+    pub uploads: UploadBuffer,
     pub limits: RequestLimits,
     pub metrics: Arc<Metrics>,
     /// Keys for access control; empty: off.

@@ -52,7 +52,7 @@ pub fn ensure_finite(forces: &[BandForces], pointer: &str) -> Result<(), ApiErro
     if bad.is_empty() {
         Ok(())
     } else {
-        Err(ApiError::Invalid(vec![FieldError::new(
+        Err(ApiError::invalid(vec![FieldError::new(
             pointer,
             format!("the model gives no finite force at {}", bad.join(", ")),
         )]))
@@ -152,7 +152,7 @@ pub fn compute(
     let model = &parsed.model;
     let forces = predict_forces(&model.vehicle, model.speed_m_s, &model.unevenness, &table)
         .map_err(|error| {
-            ApiError::Invalid(vec![FieldError::new(
+            ApiError::invalid(vec![FieldError::new(
                 &model.unevenness_pointer,
                 error.to_string(),
             )])

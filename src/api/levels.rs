@@ -343,7 +343,7 @@ fn refuse_if_too_long(
     }
     match budget.refusal(total) {
         None => Ok(()),
-        Some(refusal) => Err(ApiError::Invalid(vec![FieldError::new(
+        Some(refusal) => Err(ApiError::invalid(vec![FieldError::new(
             "/situations",
             format!(
                 "the sites not yet cached together: {refusal}; or send fewer situations or \
@@ -373,7 +373,7 @@ fn line_transfer_mobilities(
             .iter()
             .any(|s| s.iter().any(|(_, l)| !l.is_finite()))
         {
-            return Err(ApiError::Invalid(vec![FieldError::new(
+            return Err(ApiError::invalid(vec![FieldError::new(
                 format!("/situations/{j}/site"),
                 "the track–ground model gave a TM_L that is not finite for this site",
             )]));
@@ -404,7 +404,7 @@ fn profile_at(
         Instant::now(),
     )
     .map_err(|e| {
-        ApiError::Invalid(vec![FieldError::new(
+        ApiError::invalid(vec![FieldError::new(
             format!("/situations/{j}/building"),
             e.to_string(),
         )])
@@ -454,7 +454,7 @@ fn assessment_error(error: AssessmentError, parsed: &ParsedLevels<'_>) -> ApiErr
             })
             .collect(),
     };
-    ApiError::Invalid(fields)
+    ApiError::invalid(fields)
 }
 
 /// Every check of one vehicle's levels, DIN 4150-2's verdict and the names of those exceeded.

@@ -26,7 +26,7 @@ use super::dto::spectrum::Spectrum;
 use super::dto::tvi_request::{self as dto, TviRequest};
 use super::dto::vehicle::VehicleModelUsed;
 use super::limits::{ModelBudget, RequestLimits};
-use super::problem::{ApiError, FieldError};
+use super::problem::{ApiError, FieldError, FieldErrors};
 use super::vehicle_model::{
     ParsedVehicleModel, predicted_force_density, rail_receptance_table, vehicle_model,
 };
@@ -76,6 +76,9 @@ pub struct ParsedTviRequest<'p> {
     pub model_parameters: Vec<Option<VehicleModelUsed>>,
 }
 
+/// Longest id of a vehicle, site or situation: ids are echoed in every answer and in logs.
+pub const MAX_ID_CHARS: usize = 128;
+
 /// Most `model` vehicles in one `POST /tvi`: each takes a few milliseconds once the site's
 /// receptance is known; identical ones are computed once.
 pub const MAX_MODEL_VEHICLES: usize = 200;
@@ -98,7 +101,7 @@ pub struct Note {
 /// Collects field errors, and warnings, while parsing.
 #[derive(Default)]
 pub struct Parser {
-    errors: Vec<FieldError>,
+    errors: FieldErrors,
     pub notes: Vec<Note>,
 }
 
@@ -407,12 +410,26 @@ impl Parser {
         })
     }
 
-    /// An error at `{prefix}/{i}/id` for every empty id and every repeat of an earlier one.
+    /// An error at `{prefix}/{i}/id` for every empty, over-long or control-character id and
+    /// every repeat of an earlier one.
     pub fn unique_ids<'a>(&mut self, ids: impl Iterator<Item = &'a str>, prefix: &str) {
         let mut first_by_id: HashMap<&str, usize> = HashMap::new();
         for (index, id) in ids.enumerate() {
             if id.trim().is_empty() {
                 self.error(format!("{prefix}/{index}/id"), "must not be empty");
+            } else if id.chars().count() > MAX_ID_CHARS {
+                self.error(
+                    format!("{prefix}/{index}/id"),
+                    format!(
+                        "must be at most {MAX_ID_CHARS} characters, got {}",
+                        id.chars().count()
+                    ),
+                );
+            } else if id.chars().any(char::is_control) {
+                self.error(
+                    format!("{prefix}/{index}/id"),
+                    "must not contain control characters (line breaks, tabs, escapes)",
+                );
             } else if let Some(first) = first_by_id.get(id) {
                 self.error(
                     format!("{prefix}/{index}/id"),
@@ -515,7 +532,7 @@ fn predict_models(
             .to_string()),
     };
     let pointer = format!("/vehicles/{first_model}/model");
-    let site = site.map_err(|detail| ApiError::Invalid(vec![FieldError::new(&pointer, detail)]))?;
+    let site = site.map_err(|detail| ApiError::invalid(vec![FieldError::new(&pointer, detail)]))?;
     vehicles_on_site(
         &vehicles,
         Some((site, &pointer)),
@@ -560,7 +577,7 @@ pub fn vehicles_on_site(
         };
         let pointer = format!("/vehicles/{index}/model");
         let Some(table) = &table else {
-            return Err(ApiError::Invalid(vec![FieldError::new(
+            return Err(ApiError::invalid(vec![FieldError::new(
                 pointer,
                 "no site to predict this force density on",
             )]));

@@ -137,7 +137,7 @@ fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, A
         .map(|(band, _)| band.to_string())
         .collect();
     if !bad.is_empty() {
-        return Err(ApiError::Invalid(vec![FieldError::new(
+        return Err(ApiError::invalid(vec![FieldError::new(
             "",
             format!("the model gives no finite TM_L at {}", bad.join(", ")),
         )]));
@@ -196,7 +196,7 @@ pub fn compute(
         &Discretisation::default(),
     );
     if let Some(refusal) = budget.refusal(estimate) {
-        return Err(ApiError::Invalid(vec![FieldError::new("", refusal)]));
+        return Err(ApiError::invalid(vec![FieldError::new("", refusal)]));
     }
     let key = serde_json::to_string(&parsed.used).expect("parameters serialise");
     let (answer, hit) = cache.prediction(key, || run(&parsed, budget))?;

@@ -31,6 +31,52 @@ impl FieldError {
     }
 }
 
+/// Most offending fields a problem lists: one answer must not grow with a hostile request (three
+/// million bad frequencies once made a 356 MB problem).
+pub const MAX_LISTED_ERRORS: usize = 100;
+
+/// The offending fields of a request: the first [`MAX_LISTED_ERRORS`], and how many more.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FieldErrors {
+    listed: Vec<FieldError>,
+    omitted: usize,
+}
+
+impl FieldErrors {
+    pub fn push(&mut self, error: FieldError) {
+        if self.listed.len() < MAX_LISTED_ERRORS {
+            self.listed.push(error);
+        } else {
+            self.omitted += 1;
+        }
+    }
+
+    /// Listed and omitted together.
+    pub fn len(&self) -> usize {
+        self.listed.len() + self.omitted
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn listed(&self) -> &[FieldError] {
+        &self.listed
+    }
+
+    pub fn omitted(&self) -> usize {
+        self.omitted
+    }
+}
+
+impl From<Vec<FieldError>> for FieldErrors {
+    fn from(errors: Vec<FieldError>) -> Self {
+        let mut collected = FieldErrors::default();
+        errors.into_iter().for_each(|e| collected.push(e));
+        collected
+    }
+}
+
 /// Everything that can go wrong with a request.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ApiError {
@@ -43,7 +89,7 @@ pub enum ApiError {
     #[error("the body exceeds the limit of {limit_bytes} bytes")]
     PayloadTooLarge { limit_bytes: usize },
     #[error("the request is well-formed but cannot be computed")]
-    Invalid(Vec<FieldError>),
+    Invalid(FieldErrors),
     #[error("all workers are busy and the queue is full")]
     Overloaded { retry_after_seconds: u64 },
     #[error("the request took longer than the limit of {limit_seconds} s")]
@@ -76,8 +122,16 @@ pub struct Problem {
     #[schema(example = 422)]
     pub status: u16,
     pub detail: String,
-    /// The offending fields (empty when the problem concerns the whole request).
+    /// The offending fields (empty when the problem concerns the whole request): at most the
+    /// first 100.
     pub errors: Vec<ProblemField>,
+    /// How many more offending fields there are than `errors` lists.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub errors_omitted: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// A field of [`Problem::errors`].
@@ -162,6 +216,11 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 14] = [
 ];
 
 impl ApiError {
+    /// 422 for these fields (the first [`MAX_LISTED_ERRORS`] listed).
+    pub fn invalid(errors: Vec<FieldError>) -> Self {
+        ApiError::Invalid(errors.into())
+    }
+
     pub fn status(&self) -> StatusCode {
         match self {
             ApiError::MalformedJson { .. } | ApiError::WrongType { .. } => StatusCode::BAD_REQUEST,
@@ -215,6 +274,7 @@ impl ApiError {
                 }]
             }
             ApiError::Invalid(fields) => fields
+                .listed()
                 .iter()
                 .map(|f| ProblemField {
                     pointer: f.pointer.clone(),
@@ -224,7 +284,11 @@ impl ApiError {
             _ => Vec::new(),
         };
         let detail = match self {
-            ApiError::Invalid(fields) if fields.len() == 1 => fields[0].detail.clone(),
+            ApiError::Invalid(fields) if fields.len() == 1 => fields.listed()[0].detail.clone(),
+            ApiError::Invalid(fields) if fields.omitted() > 0 => format!(
+                "{} fields cannot be computed; errors lists the first {MAX_LISTED_ERRORS}",
+                fields.len()
+            ),
             ApiError::Invalid(fields) => {
                 format!("{} fields cannot be computed; see errors", fields.len())
             }
@@ -239,6 +303,10 @@ impl ApiError {
             status: self.status().as_u16(),
             detail,
             errors,
+            errors_omitted: match self {
+                ApiError::Invalid(fields) => fields.omitted(),
+                _ => 0,
+            },
         }
     }
 }
@@ -296,7 +364,7 @@ mod tests {
             },
             ApiError::UnsupportedMediaType { found: None },
             ApiError::PayloadTooLarge { limit_bytes: 1 },
-            ApiError::Invalid(vec![FieldError::new("/a", "b")]),
+            ApiError::invalid(vec![FieldError::new("/a", "b")]),
             ApiError::Overloaded {
                 retry_after_seconds: 1,
             },

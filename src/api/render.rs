@@ -136,7 +136,7 @@ pub fn assessment_error(
             })
             .collect(),
     };
-    ApiError::Invalid(fields)
+    ApiError::invalid(fields)
 }
 
 pub fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {

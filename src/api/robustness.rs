@@ -1,7 +1,7 @@
 //! The `POST /studies/robustness` use case (paper §6, Table 5): the vehicles' force densities
 //! predicted at each site, weighted with one profile, and how much their ΔTVI and classes move.
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use crate::domain::assessment::{
@@ -77,16 +77,14 @@ fn parse<'p>(
     if parser.error_count() > 0 {
         return Err(parser.finish::<()>(None).unwrap_err());
     }
-    let mut ids = HashSet::new();
+    parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
+    parser.unique_ids(request.sites.iter().map(|s| s.id.as_str()), "/sites");
     let site_index: Vec<&str> = request.sites.iter().map(|s| s.id.as_str()).collect();
     let vehicles: Vec<Option<(String, StudySource)>> = request
         .vehicles
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            if v.id.trim().is_empty() || !ids.insert(v.id.as_str()) {
-                parser.error(format!("/vehicles/{i}/id"), "must be non-empty and unique");
-            }
             let pointer = format!("/vehicles/{i}");
             let source = match (&v.model, &v.force_densities) {
                 (Some(m), None) => vehicle_model(
@@ -116,16 +114,12 @@ fn parse<'p>(
         request.reference_vehicle.as_deref(),
         request.vehicles.iter().map(|v| v.id.as_str()),
     );
-    let mut site_ids = HashSet::new();
     let sites: Vec<Option<(String, ParsedSite)>> = request
         .sites
         .iter()
         .enumerate()
         .map(|(j, s)| {
             let pointer = format!("/sites/{j}");
-            if s.id.trim().is_empty() || !site_ids.insert(s.id.as_str()) {
-                parser.error(format!("{pointer}/id"), "must be non-empty and unique");
-            }
             let parsed = site::site(&mut parser, &s.site_input(), &pointer)?;
             if parsed.model.site.track.rail().is_none() {
                 parser.error(
@@ -285,7 +279,7 @@ fn force_densities(
                 }
                 // `needs_model` holds whenever a vehicle is a model, so the table is there.
                 (StudySource::Model(_), None) => {
-                    return Err(ApiError::Invalid(vec![FieldError::new(
+                    return Err(ApiError::invalid(vec![FieldError::new(
                         pointer,
                         "no receptance table for this site",
                     )]));
@@ -337,7 +331,7 @@ fn site_result(
                 .unwrap_or_default(),
             _ => format!("/sites/{j}"),
         };
-        ApiError::Invalid(vec![FieldError::new(
+        ApiError::invalid(vec![FieldError::new(
             pointer,
             format!("{error} at site {id}"),
         )])
@@ -425,7 +419,7 @@ pub fn compute(
             .map(|(_, site)| uncached_receptance_seconds(&site.model, cache))
             .sum();
         if let Some(refusal) = budget.refusal(total) {
-            return Err(ApiError::Invalid(vec![FieldError::new(
+            return Err(ApiError::invalid(vec![FieldError::new(
                 "/sites",
                 format!(
                     "the sites not yet cached together: {refusal}; or send fewer sites at once (computed sites stay cached)"

@@ -487,7 +487,7 @@ pub fn rail_receptance_table(
     let bands = profile_bands();
     let disc = Discretisation::default();
     let no_track = || {
-        ApiError::Invalid(vec![FieldError::new(
+        ApiError::invalid(vec![FieldError::new(
             site_pointer,
             "a vehicle needs a track to run on: this site has track `none`",
         )])
@@ -505,7 +505,7 @@ pub fn rail_receptance_table(
         model.averaging,
         &disc,
     )) {
-        return Err(ApiError::Invalid(vec![FieldError::new(
+        return Err(ApiError::invalid(vec![FieldError::new(
             site_pointer,
             refusal,
         )]));
@@ -531,7 +531,7 @@ pub fn predicted_force_density(
 ) -> Result<BandSpectrum<ForceDensity>, ApiError> {
     let forces = predict_forces(&model.vehicle, model.speed_m_s, &model.unevenness, table)
         .map_err(|e| {
-            ApiError::Invalid(vec![FieldError::new(
+            ApiError::invalid(vec![FieldError::new(
                 &model.unevenness_pointer,
                 e.to_string(),
             )])

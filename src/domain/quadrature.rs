@@ -156,13 +156,40 @@ fn kronrod_interval(
 /// plus `absolute_tolerance[c]`, or `max_intervals` is reached. The breakpoints are where the
 /// caller knows the integrand changes scale.
 pub fn integrate_adaptive(
-    mut f: impl FnMut(f64, &mut [f64]),
+    f: impl FnMut(f64, &mut [f64]),
     components: usize,
     breakpoints: &[f64],
     relative_tolerance: f64,
     absolute_tolerance: &[f64],
     max_intervals: usize,
 ) -> Adaptive {
+    integrate_adaptive_until(
+        f,
+        components,
+        breakpoints,
+        relative_tolerance,
+        absolute_tolerance,
+        max_intervals,
+        None,
+    )
+    .expect("no deadline")
+}
+
+/// Bisections between two looks at the clock: a bisection costs 30 evaluations.
+const BISECTIONS_PER_DEADLINE_CHECK: usize = 8;
+
+/// [`integrate_adaptive`] that gives up (`None`) once `deadline` has passed, looking at the
+/// clock every few bisections: one integral of a costly site can take seconds.
+pub fn integrate_adaptive_until(
+    mut f: impl FnMut(f64, &mut [f64]),
+    components: usize,
+    breakpoints: &[f64],
+    relative_tolerance: f64,
+    absolute_tolerance: &[f64],
+    max_intervals: usize,
+    deadline: Option<std::time::Instant>,
+) -> Option<Adaptive> {
+    let mut bisections = 0usize;
     let mut intervals: Vec<Interval> = breakpoints
         .windows(2)
         .filter(|w| w[1] > w[0])
@@ -184,13 +211,19 @@ pub fn integrate_adaptive(
         if converged || intervals.len() >= max_intervals || intervals.is_empty() {
             let mut bounds: Vec<(f64, f64)> = intervals.iter().map(|i| (i.a, i.b)).collect();
             bounds.sort_by(|x, y| x.0.total_cmp(&y.0));
-            return Adaptive {
+            return Some(Adaptive {
                 values,
                 errors,
                 evaluations,
                 converged,
                 intervals: bounds,
-            };
+            });
+        }
+        bisections += 1;
+        if bisections % BISECTIONS_PER_DEADLINE_CHECK == 0
+            && deadline.is_some_and(|d| std::time::Instant::now() > d)
+        {
+            return None;
         }
         // The interval contributing most to the worst-off component's excess.
         let worst = (0..intervals.len())

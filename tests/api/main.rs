@@ -3,6 +3,7 @@
 mod access;
 mod cli;
 mod errors;
+mod hardening;
 mod helpers;
 mod levels;
 mod openapi;

@@ -57,6 +57,7 @@ async fn not_ready_while_the_profiles_are_computed() {
     let state = AppState {
         catalog: Arc::new(OnceLock::new()),
         pool: WorkerPool::new(1, 1),
+        uploads: tvi_service::upload_buffer::UploadBuffer::new(1 << 20),
         limits: Default::default(),
         metrics: Default::default(),
         api_keys: Default::default(),

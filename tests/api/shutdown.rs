@@ -1,4 +1,5 @@
-//! SIGTERM stops accepting, finishes the request in flight, and exits 0.
+//! SIGTERM stops accepting, closes connections without a request at once, finishes the request
+//! in flight, and exits 0.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -7,11 +8,12 @@ use std::time::Duration;
 
 use crate::helpers::example_request;
 
-#[test]
-#[cfg(unix)]
-fn sigterm_finishes_the_request_in_flight_then_exits_zero() {
+/// Starts the release binary on port 0 with `args` and waits until it is ready; its log is
+/// drained in the background.
+fn start_server(args: &[&str]) -> (std::process::Child, SocketAddr) {
     let mut server = Command::new(env!("CARGO_BIN_EXE_tvi-service"))
         .args(["--listen", "127.0.0.1:0"])
+        .args(args)
         .env("RUST_LOG", "info")
         .stderr(Stdio::piped())
         .spawn()
@@ -40,6 +42,21 @@ fn sigterm_finishes_the_request_in_flight_then_exits_zero() {
     }
     let address = address.unwrap();
     std::thread::spawn(move || std::io::copy(&mut log, &mut std::io::sink()));
+    (server, address)
+}
+
+fn terminate(server: &std::process::Child) {
+    let killed = Command::new("kill")
+        .args(["-TERM", &server.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+}
+
+#[test]
+#[cfg(unix)]
+fn sigterm_finishes_the_request_in_flight_then_exits_zero() {
+    let (mut server, address) = start_server(&[]);
 
     // Headers and half the body, then SIGTERM, then the rest: the request was accepted before
     // the signal and must be answered in full.
@@ -54,11 +71,7 @@ fn sigterm_finishes_the_request_in_flight_then_exits_zero() {
     .unwrap();
     stream.write_all(first).unwrap();
     std::thread::sleep(Duration::from_millis(300));
-    let killed = Command::new("kill")
-        .args(["-TERM", &server.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
+    terminate(&server);
     std::thread::sleep(Duration::from_millis(300));
     stream.write_all(rest).unwrap();
     let mut response = String::new();
@@ -72,4 +85,28 @@ fn sigterm_finishes_the_request_in_flight_then_exits_zero() {
         TcpStream::connect(address).is_err(),
         "still accepting after shutdown"
     );
+}
+
+#[test]
+#[cfg(unix)]
+fn sigterm_closes_connections_without_a_request_at_once() {
+    // Finding 4 of the hardening review: one half-sent request head made SIGTERM wait the whole
+    // grace period and exit 1 although no request was running.
+    let (mut server, address) = start_server(&["--shutdown-grace-seconds", "20"]);
+    let mut half_sent = TcpStream::connect(address).unwrap();
+    half_sent
+        .write_all(b"POST /tvi HTTP/1.1\r\nHost: test\r\nContent-Type: applic")
+        .unwrap();
+    let mut idle = TcpStream::connect(address).unwrap();
+    idle.write_all(b"GET /healthz HTTP/1.1\r\nHost: test\r\n\r\n")
+        .unwrap();
+    let mut answer = [0u8; 12];
+    idle.read_exact(&mut answer).unwrap();
+    assert_eq!(&answer, b"HTTP/1.1 200");
+    let _silent = TcpStream::connect(address).unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    terminate(&server);
+    // Exit status 0: every connection was closed before the grace period ran out.
+    let status = server.wait().unwrap();
+    assert!(status.success(), "{status}");
 }

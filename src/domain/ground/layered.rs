@@ -92,6 +92,13 @@ impl LayeredGround {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// Largest damping ratio of all materials.
+    pub fn largest_damping_ratio(&self) -> f64 {
+        self.materials()
+            .map(HalfSpace::damping_ratio)
+            .fold(0.0, f64::max)
+    }
+
     /// Fastest S-wave speed of all materials: it sets the smallest wavenumber of surface waves.
     pub fn fastest_s_wave_m_s(&self) -> f64 {
         self.materials()

@@ -20,7 +20,7 @@ use num_complex::Complex64;
 
 use crate::domain::bands::Band;
 use crate::domain::ground::LayeredGround;
-use crate::domain::quadrature::integrate_adaptive;
+use crate::domain::quadrature::integrate_adaptive_until;
 use crate::domain::track::Track;
 
 use cross_track::CrossTrack;
@@ -163,6 +163,12 @@ pub struct FrequencyResponse {
 const SECONDS_PER_NODE_EVALUATION: f64 = 7.7e-9;
 const SECONDS_PER_TABLE_POINT_PER_LAYER: f64 = 6.9e-7;
 const TYPICAL_ALONG_TRACK_EVALUATIONS: f64 = 250.0;
+/// Attenuation exponent of the farthest receiver (ζ·ω·y/c_s) up to which the typical count holds.
+const ATTENUATION_BEFORE_GROWTH: f64 = 8.0;
+/// Growth of the evaluations beyond it: e-fold per this much attenuation.
+const ATTENUATION_PER_E_FOLD: f64 = 2.0;
+/// A bisection evaluates two 15-node intervals.
+const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 
 /// The along-track integration was stopped because its deadline passed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -194,29 +200,54 @@ impl Site {
         averaging: BandAveraging,
         disc: &Discretisation,
     ) -> f64 {
-        let layers = self.ground.layers().len() as f64;
         bands
             .iter()
             .flat_map(|&band| averaging.frequencies_hz(band))
-            .map(|f| {
-                let omega = 2.0 * std::f64::consts::PI * f;
-                let grids = cross_track::Grids::new(
-                    &self.ground,
-                    omega,
-                    self.track.strip_width_m(),
-                    distances_m,
-                    self.along_track_reach(omega, distances_m, disc),
-                    disc,
-                );
-                grids.cross_track_nodes() as f64
-                    * (distances_m.len() + 1) as f64
-                    * TYPICAL_ALONG_TRACK_EVALUATIONS
-                    * SECONDS_PER_NODE_EVALUATION
-                    + grids.table_points() as f64
-                        * (layers + 1.0)
-                        * SECONDS_PER_TABLE_POINT_PER_LAYER
-            })
+            .map(|f| self.frequency_estimated_seconds(f, distances_m, disc))
             .sum()
+    }
+
+    /// The along-track integrand evaluations one frequency is expected to need: a typical 250
+    /// until the farthest receiver's field is attenuated by more than e^−8 (A = ζ·ω·y/c_s > 8),
+    /// then growing exponentially in A up to the interval budget, as measured on soils of
+    /// 50–400 m/s and damping ratios 0.01–0.1 at 16–98 m (`BENCHMARKS.md`): the integral of a
+    /// field 70 dB down needs ever finer resolution of its cancellations.
+    fn along_track_evaluations(
+        &self,
+        omega: f64,
+        distances_m: &[f64],
+        disc: &Discretisation,
+    ) -> f64 {
+        let farthest = distances_m.iter().fold(0.0f64, |a, &y| a.max(y.abs()));
+        let damping = self.ground.largest_damping_ratio();
+        let attenuation = damping * omega * farthest / self.ground.slowest_s_wave_m_s();
+        let growth = ((attenuation - ATTENUATION_BEFORE_GROWTH) / ATTENUATION_PER_E_FOLD).exp();
+        (TYPICAL_ALONG_TRACK_EVALUATIONS * growth.max(1.0))
+            .min(EVALUATIONS_PER_INTERVAL * disc.max_intervals as f64)
+    }
+
+    /// [`Site::estimated_seconds`] at one frequency.
+    fn frequency_estimated_seconds(
+        &self,
+        frequency_hz: f64,
+        distances_m: &[f64],
+        disc: &Discretisation,
+    ) -> f64 {
+        let layers = self.ground.layers().len() as f64;
+        let omega = 2.0 * std::f64::consts::PI * frequency_hz;
+        let grids = cross_track::Grids::new(
+            &self.ground,
+            omega,
+            self.track.strip_width_m(),
+            distances_m,
+            self.along_track_reach(omega, distances_m, disc),
+            disc,
+        );
+        grids.cross_track_nodes() as f64
+            * (distances_m.len() + 1) as f64
+            * self.along_track_evaluations(omega, distances_m, disc)
+            * SECONDS_PER_NODE_EVALUATION
+            + grids.table_points() as f64 * (layers + 1.0) * SECONDS_PER_TABLE_POINT_PER_LAYER
     }
 
     /// Solves the model at one frequency for receivers at `distances_m` (perpendicular to the
@@ -227,6 +258,19 @@ impl Site {
         distances_m: &[f64],
         disc: &Discretisation,
     ) -> FrequencyResponse {
+        self.respond_until(frequency_hz, distances_m, disc, None)
+            .expect("no deadline")
+    }
+
+    /// [`Site::respond`] that gives up (`None`) once `deadline` has passed, also in the middle of
+    /// the frequency's along-track integral.
+    pub fn respond_until(
+        &self,
+        frequency_hz: f64,
+        distances_m: &[f64],
+        disc: &Discretisation,
+        deadline: Option<Instant>,
+    ) -> Option<FrequencyResponse> {
         let distances: Vec<f64> = distances_m.iter().map(|y| y.abs()).collect();
         let distances_m = distances.as_slice();
         let omega = 2.0 * std::f64::consts::PI * frequency_hz;
@@ -291,14 +335,15 @@ impl Site {
         .collect();
         breakpoints.sort_by(f64::total_cmp);
         breakpoints.dedup_by(|a, b| (*a - *b).abs() < 1e-12 * max_along);
-        let result = integrate_adaptive(
+        let result = integrate_adaptive_until(
             integrand,
             components,
             &breakpoints,
             disc.along_track_tolerance,
             &absolute,
             disc.max_intervals,
-        );
+            deadline,
+        )?;
 
         let rail_receptance_m_per_n = self.track.rail().map(|rail| {
             // Beyond max_along the rail is a free beam: ∫_K^∞ dk/(EI k⁴) = 1/(3 EI K³).
@@ -306,7 +351,7 @@ impl Site {
             let tail = 1.0 / (3.0 * ei * max_along.powi(3)) / std::f64::consts::PI;
             Complex64::new(result.values[receivers], result.values[receivers + 1]) + tail
         });
-        FrequencyResponse {
+        Some(FrequencyResponse {
             frequency_hz,
             line_transfer_mobility: result.values[..receivers]
                 .iter()
@@ -315,7 +360,7 @@ impl Site {
             rail_receptance_m_per_n,
             converged: result.converged,
             integrand_evaluations: result.evaluations + 1,
-        }
+        })
     }
 
     /// TM_L in dB re 1 (m/s)/(N/√m) per band and distance, with every frequency's response,
@@ -343,7 +388,7 @@ impl Site {
             .collect();
         let frequencies: Vec<f64> = plan.iter().map(|&(_, f)| f).collect();
         let responses = map_frequencies(&frequencies, threads, deadline, |f| {
-            self.respond(f, distances_m, disc)
+            self.respond_until(f, distances_m, disc, deadline)
         })?;
 
         let band_levels = bands
@@ -379,12 +424,13 @@ impl Site {
 
 /// `compute` at every frequency, in their order, spread over `threads` threads. Costlier high
 /// frequencies are dealt out round-robin, so threads finish together. With a `deadline`, each
-/// thread stops before its next frequency once it has passed, and the whole is an error.
+/// thread stops before its next frequency once it has passed (and `compute` may give up within
+/// one, answering `None`), and the whole is an error.
 pub(crate) fn map_frequencies<T: Send>(
     frequencies: &[f64],
     threads: usize,
     deadline: Option<Instant>,
-    compute: impl Fn(f64) -> T + Sync,
+    compute: impl Fn(f64) -> Option<T> + Sync,
 ) -> Result<Vec<T>, DeadlinePassed> {
     let threads = threads.clamp(1, frequencies.len().max(1));
     let compute = &compute;
@@ -401,7 +447,7 @@ pub(crate) fn map_frequencies<T: Send>(
                             if deadline.is_some_and(|d| Instant::now() > d) {
                                 return Err(DeadlinePassed);
                             }
-                            Ok((i, compute(f)))
+                            compute(f).map(|r| (i, r)).ok_or(DeadlinePassed)
                         })
                         .collect::<Result<Vec<_>, _>>()
                 })

@@ -200,7 +200,7 @@ impl Site {
             .collect();
         let plan: Vec<f64> = frequencies.iter().map(|&(_, f)| f).collect();
         let rows = map_frequencies(&plan, threads, deadline, |f| {
-            self.receptance_row(f, bending_stiffness, disc)
+            Some(self.receptance_row(f, bending_stiffness, disc))
         })?;
         let (values, converged) = rows.into_iter().unzip();
         Ok(Some(RailReceptanceTable {

@@ -4,6 +4,7 @@ use super::*;
 use crate::domain::ground::{
     HalfSpace, LambDiscretisation, Layer, LineLength, SurfaceGreen, line_transfer_mobility,
 };
+use crate::domain::quadrature::integrate_adaptive;
 use crate::domain::track::{BallastedTrack, SlabTrack, winkler_beam_receptance};
 
 fn db(x: f64) -> f64 {
@@ -429,4 +430,36 @@ fn a_receiver_on_the_other_side_sees_the_same() {
     let disc = Discretisation::default();
     let r = site.respond(20.0, &[-16.0, 16.0], &disc);
     assert_eq!(r.line_transfer_mobility[0], r.line_transfer_mobility[1]);
+}
+
+#[test]
+fn a_passed_deadline_stops_a_frequency_inside_its_along_track_integral() {
+    // A far receiver on the medium soil needs thousands of evaluations at 200 Hz: the integral
+    // looks at the clock between bisections, so a computation past its deadline ends there
+    // rather than at the next frequency (hardening review, finding 5).
+    let site = medium_site(Track::Ballasted(BallastedTrack::table2()));
+    let disc = Discretisation::default();
+    let passed = Some(Instant::now() - Duration::from_secs(1));
+    assert!(site.respond_until(200.0, &[98.0], &disc, passed).is_none());
+    let done = site.respond_until(200.0, &[98.0], &disc, None).unwrap();
+    assert!(
+        done.integrand_evaluations > 1000,
+        "{}",
+        done.integrand_evaluations
+    );
+}
+
+#[test]
+fn the_cost_estimate_grows_where_far_receivers_need_more_evaluations() {
+    // Measured (examples/cost_estimate.rs): 232 evaluations per frequency at 16 m, 1412 at 98 m
+    // on the medium soil; the estimate follows (it multiplied only the grid sizes before).
+    let site = medium_site(Track::Ballasted(BallastedTrack::table2()));
+    let bands = crate::domain::profile::profile_bands();
+    let disc = Discretisation::default();
+    let averaging = BandAveraging::Energy {
+        frequencies_per_band: 2,
+    };
+    let near = site.estimated_seconds(&bands, &[16.0], averaging, &disc);
+    let far = site.estimated_seconds(&bands, &[98.0], averaging, &disc);
+    assert!(far > 4.0 * near, "{far} vs {near}");
 }

@@ -1,0 +1,239 @@
+//! What a hostile or careless client can do to the service, and what it gets: each test is one
+//! finding of the hardening review (issue 11), failing before its fix.
+
+use std::time::Duration;
+
+use serde_json::{Value, json};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::TcpStream;
+
+use tvi_service::configuration::ServeSettings;
+
+use crate::helpers::{LABELS_HZ, TestApp, pointers, problem, spawn_app, spawn_app_with, vehicle};
+
+/// Reads until the server closes the connection (or `limit` passes: then `None`).
+async fn read_until_closed(stream: &mut TcpStream, limit: Duration) -> Option<String> {
+    let mut answer = Vec::new();
+    match tokio::time::timeout(limit, stream.read_to_end(&mut answer)).await {
+        Ok(Ok(_)) => Some(String::from_utf8_lossy(&answer).into_owned()),
+        // A reset also means closed.
+        Ok(Err(_)) => Some(String::from_utf8_lossy(&answer).into_owned()),
+        Err(_) => None,
+    }
+}
+
+#[tokio::test]
+async fn an_answer_lists_at_most_100_errors_and_counts_the_rest() {
+    // Finding 1: 3,000,000 bad frequencies made a 356 MB problem document.
+    let app = spawn_app().await;
+    let bad: Vec<f64> = (0..5000).map(|i| 1000.0 + i as f64).collect();
+    let body = json!({"vehicles": [{"id": "A", "force_density": {"frequencies_hz": bad, "levels_db": vec![60.0; 5000]}}]});
+    let response = app.post_tvi(&body).await;
+    let problem = problem(response, 422).await;
+    assert_eq!(problem["errors"].as_array().unwrap().len(), 100);
+    let omitted = problem["errors_omitted"].as_u64().unwrap();
+    assert!(omitted >= 4900, "{omitted}");
+    assert!(problem["detail"].as_str().unwrap().contains("first 100"));
+}
+
+#[tokio::test]
+async fn slow_uploads_do_not_keep_genuine_requests_out() {
+    // Finding 2: slow uploads held the worker queue's places for the body-read timeout.
+    let app = spawn_app_with(ServeSettings {
+        workers: Some(1),
+        queue_capacity: 1,
+        body_read_timeout_seconds: 20.0,
+        ..ServeSettings::default()
+    })
+    .await;
+    let mut slow = Vec::new();
+    for _ in 0..4 {
+        let mut stream = TcpStream::connect(app.address).await.unwrap();
+        stream
+            .write_all(b"POST /tvi HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: 1000\r\n\r\n{\"veh")
+            .await
+            .unwrap();
+        slow.push(stream);
+    }
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    let response = app
+        .post_tvi(&json!({"vehicles": [vehicle("A", 40.0)]}))
+        .await;
+    assert_eq!(response.status(), 200);
+    assert!(app.state.uploads.reserved_bytes() >= 4 * 1000);
+    drop(slow);
+}
+
+async fn app_with_short_timeouts(max_connections: usize) -> TestApp {
+    spawn_app_with(ServeSettings {
+        header_read_timeout_seconds: 0.3,
+        idle_timeout_seconds: 0.3,
+        max_connections: Some(max_connections),
+        ..ServeSettings::default()
+    })
+    .await
+}
+
+#[tokio::test]
+async fn a_request_head_that_does_not_arrive_in_time_closes_the_connection() {
+    // Finding 3: half-sent headers and silent connections stayed open indefinitely.
+    let app = app_with_short_timeouts(64).await;
+    let mut half_sent = TcpStream::connect(app.address).await.unwrap();
+    half_sent
+        .write_all(b"GET /healthz HTTP/1.1\r\nHost: t\r\n")
+        .await
+        .unwrap();
+    let mut silent = TcpStream::connect(app.address).await.unwrap();
+    for stream in [&mut half_sent, &mut silent] {
+        let closed = read_until_closed(stream, Duration::from_secs(5)).await;
+        assert!(closed.is_some(), "the connection is still open");
+    }
+}
+
+#[tokio::test]
+async fn an_idle_keep_alive_connection_is_closed() {
+    let app = app_with_short_timeouts(64).await;
+    let mut stream = TcpStream::connect(app.address).await.unwrap();
+    stream
+        .write_all(b"GET /healthz HTTP/1.1\r\nHost: t\r\n\r\n")
+        .await
+        .unwrap();
+    let answer = read_until_closed(&mut stream, Duration::from_secs(5))
+        .await
+        .expect("closed once idle");
+    assert!(answer.starts_with("HTTP/1.1 200"), "{answer}");
+}
+
+#[tokio::test]
+async fn connections_over_the_cap_are_answered_503_and_the_service_recovers() {
+    let app = app_with_short_timeouts(4).await;
+    let mut silent = Vec::new();
+    for _ in 0..4 {
+        silent.push(TcpStream::connect(app.address).await.unwrap());
+    }
+    tokio::time::sleep(Duration::from_millis(50)).await;
+    let mut over = TcpStream::connect(app.address).await.unwrap();
+    let answer = read_until_closed(&mut over, Duration::from_secs(5))
+        .await
+        .expect("closed at once");
+    assert!(answer.starts_with("HTTP/1.1 503"), "{answer}");
+    assert!(answer.contains("/problems/overloaded"), "{answer}");
+    // The silent ones are closed after the head timeout: /healthz is reachable again.
+    tokio::time::sleep(Duration::from_secs(1)).await;
+    let health = app.get("/healthz").await;
+    assert_eq!(health.status(), 200);
+}
+
+#[tokio::test]
+async fn a_client_that_does_not_read_its_answer_is_cut_off() {
+    // Finding 1, second half: clients that did not read their answers held them in memory.
+    let app = spawn_app_with(ServeSettings {
+        write_timeout_seconds: 0.5,
+        ..ServeSettings::default()
+    })
+    .await;
+    // About 30 MB of answer: far more than the socket buffers hold.
+    let vehicles: Vec<Value> = (0..6000)
+        .map(|i| json!({"id": format!("V{i}"), "force_density": {"frequencies_hz": &LABELS_HZ[..25], "levels_db": vec![60.0 + (i % 7) as f64; 25]}}))
+        .collect();
+    let body = serde_json::to_vec(&json!({"vehicles": vehicles})).unwrap();
+    let mut stream = TcpStream::connect(app.address).await.unwrap();
+    stream
+        .write_all(
+            format!(
+                "POST /tvi HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+                body.len()
+            )
+            .as_bytes(),
+        )
+        .await
+        .unwrap();
+    stream.write_all(&body).await.unwrap();
+    // Do not read for a while, then read what is left: the server gave up and closed.
+    tokio::time::sleep(Duration::from_secs(4)).await;
+    let answer = read_until_closed(&mut stream, Duration::from_secs(10))
+        .await
+        .expect("the connection was closed");
+    let declared: usize = answer
+        .lines()
+        .find_map(|l| l.strip_prefix("content-length: "))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or(usize::MAX);
+    assert!(
+        answer.len() < declared,
+        "the whole answer arrived ({} of {declared} bytes): the server waited",
+        answer.len()
+    );
+}
+
+#[tokio::test]
+async fn over_long_or_unprintable_request_ids_are_replaced_and_ids_are_bounded() {
+    // Finding 6: a 390 KB x-request-id was echoed and logged.
+    let app = spawn_app().await;
+    let long = "a".repeat(1000);
+    for sent in [long.as_str(), "line\tbreak", ""] {
+        let response = app
+            .client
+            .get(app.url("/healthz"))
+            .header("x-request-id", sent)
+            .send()
+            .await
+            .unwrap();
+        let echoed = response.headers()["x-request-id"]
+            .to_str()
+            .unwrap()
+            .to_string();
+        assert_ne!(echoed, sent);
+        assert_eq!(echoed.len(), 36, "a generated UUID: {echoed}");
+    }
+    let kept = app
+        .client
+        .get(app.url("/healthz"))
+        .header("x-request-id", "portal-42.run:7")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(kept.headers()["x-request-id"], "portal-42.run:7");
+    for id in ["x".repeat(129), "two\nlines".to_string()] {
+        let body = json!({"vehicles": [vehicle(&id, 40.0)]});
+        let problem = problem(app.post_tvi(&body).await, 422).await;
+        assert_eq!(pointers(&problem), vec!["/vehicles/0/id"], "{problem}");
+    }
+}
+
+#[tokio::test]
+async fn a_declared_body_over_the_limit_is_413_at_once() {
+    // Finding 7: it waited for the body-read timeout, then answered 408.
+    let app = spawn_app_with(ServeSettings {
+        body_read_timeout_seconds: 30.0,
+        ..ServeSettings::default()
+    })
+    .await;
+    let mut stream = TcpStream::connect(app.address).await.unwrap();
+    stream
+        .write_all(b"POST /tvi HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: 1000000000\r\nConnection: close\r\n\r\n")
+        .await
+        .unwrap();
+    let answer = read_until_closed(&mut stream, Duration::from_secs(10))
+        .await
+        .expect("answered before the body-read timeout");
+    assert!(answer.starts_with("HTTP/1.1 413"), "{answer}");
+}
+
+#[tokio::test]
+async fn a_site_that_cannot_finish_in_time_is_refused_before_any_work() {
+    // Finding 5: this was accepted and answered 503 at the 30 s timeout.
+    let app = spawn_app().await;
+    let body = json!({"track": {"type": "ballasted"},
+        "ground": {"s_wave_m_s": 50, "p_wave_m_s": 1000, "density_kg_m3": 1800, "damping_ratio": 0.01},
+        "distances_m": [10, 20, 30, 40, 50, 60, 70, 80, 90, 98],
+        "band_averaging": "energy", "frequencies_per_band": 4});
+    let problem = problem(app.post("/transfer-mobility/predict", &body).await, 422).await;
+    assert!(
+        problem["detail"]
+            .as_str()
+            .unwrap()
+            .contains("would take about"),
+        "{problem}"
+    );
+}

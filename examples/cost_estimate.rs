@@ -1,3 +1,8 @@
+//! The track–ground model's cost estimate against its measured single-thread time on sites from
+//! the nominal one to soft, stiff, lightly and heavily damped soils with receivers to 98 m:
+//! `cargo run --release --example cost_estimate` (about two minutes). BENCHMARKS.md and
+//! RELIABILITY.md quote its output.
+
 use tvi_service::domain::ground::{HalfSpace, LayeredGround};
 use tvi_service::domain::profile::profile_bands;
 use tvi_service::domain::track::{BallastedTrack, Track};
@@ -27,18 +32,16 @@ fn main() {
         };
         let disc = Discretisation::default();
         let est = site.estimated_seconds(&bands, &distances, avg, &disc);
-
         let t = std::time::Instant::now();
         let pred = site
             .predict(&bands, &distances, avg, &disc, 1, None)
             .unwrap();
         let took = t.elapsed().as_secs_f64();
         let evals: usize = pred.responses.iter().map(|r| r.integrand_evaluations).sum();
-        let ymax = distances.iter().cloned().fold(0.0, f64::max);
-        let _ = ymax;
         println!(
-            "cs {s} cp {p} damping {d} distances {} fpb {n}: estimate {est:.2} s, measured {took:.2} s (1 thread), ratio {:.2}, evaluations per frequency {:.0}",
+            "S {s} m/s, P {p} m/s, damping {d}, {} distances to {} m, {n} frequencies per band: estimate {est:.2} s, measured {took:.2} s (1 thread), ratio {:.2}, evaluations per frequency {:.0}",
             distances.len(),
+            distances.iter().cloned().fold(0.0, f64::max),
             took / est,
             evals as f64 / pred.responses.len() as f64
         );

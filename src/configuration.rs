@@ -98,8 +98,8 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_MAX_LEVEL_DISTANCES", default_value_t = DEFAULT_MAX_LEVEL_DISTANCES, global = true,
           value_parser = parse_level_count)]
     pub max_level_distances: usize,
-    /// Longest time to receive a request body once admitted to the worker queue; slower uploads
-    /// are answered 408 and give their place back.
+    /// Longest time to receive a request body after its headers; slower uploads are answered
+    /// 408 (they hold no worker place meanwhile).
     #[arg(long, env = "TVI_BODY_READ_TIMEOUT_SECONDS", default_value_t = DEFAULT_BODY_READ_TIMEOUT_SECONDS,
           global = true, value_parser = parse_positive_seconds)]
     pub body_read_timeout_seconds: f64,

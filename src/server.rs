@@ -36,8 +36,12 @@ pub struct ConnectionLimits {
     pub write_timeout: Duration,
 }
 
-/// Above this share of `max_connections` in use, idle keep-alive connections are closed at once.
+/// Above this share of `max_connections` in use, idle keep-alive connections are closed at once
+/// and silent ones after [`SILENT_UNDER_PRESSURE`].
 const PRESSURE_SHARE: f64 = 0.75;
+
+/// How long a connection that has sent nothing may stay while connections are scarce.
+const SILENT_UNDER_PRESSURE: Duration = Duration::from_secs(1);
 
 /// "No head started".
 const NONE: u64 = u64::MAX;
@@ -50,6 +54,8 @@ struct Activity {
     last_activity_ms: AtomicU64,
     /// Milliseconds since `epoch` at which an unfinished request head began, or `NONE`.
     head_started_ms: AtomicU64,
+    /// Whether the client has sent anything at all.
+    spoke: std::sync::atomic::AtomicBool,
 }
 
 impl Activity {
@@ -60,6 +66,7 @@ impl Activity {
             in_flight: AtomicUsize::new(0),
             last_activity_ms: AtomicU64::new(0),
             head_started_ms: AtomicU64::new(0),
+            spoke: std::sync::atomic::AtomicBool::new(false),
         }
     }
 
@@ -68,6 +75,7 @@ impl Activity {
     }
 
     fn bytes_read(&self) {
+        self.spoke.store(true, Ordering::Relaxed);
         let now = self.now_ms();
         self.last_activity_ms.store(now, Ordering::Relaxed);
         if self.in_flight.load(Ordering::Acquire) == 0 {
@@ -94,6 +102,13 @@ impl Activity {
         let head = self.head_started_ms.load(Ordering::Acquire);
         if head != NONE {
             let waited = Duration::from_millis(now.saturating_sub(head));
+            // While connections are scarce, one that has said nothing for a while goes first.
+            if under_pressure
+                && !self.spoke.load(Ordering::Relaxed)
+                && waited > SILENT_UNDER_PRESSURE
+            {
+                return Some("silent while connections are scarce");
+            }
             return (waited > limits.header_read_timeout).then_some("request head too slow");
         }
         let idle = Duration::from_millis(

@@ -98,8 +98,14 @@ impl WorkerPool {
             .map_err(|JobPanicked(message)| PoolError::Panicked(message))
     }
 
-    /// Takes a place among the running and waiting jobs, or refuses at once. Taking it before a
-    /// request's body is read keeps shedding cheap under overload.
+    /// Whether a job could be admitted now: a request checks it before reading its body, so that
+    /// shedding stays cheap under overload, and takes its place only once the body has arrived,
+    /// so that slow uploads cannot hold places.
+    pub fn has_room(&self) -> bool {
+        self.admission.available_permits() > 0
+    }
+
+    /// Takes a place among the running and waiting jobs, or refuses at once.
     pub fn try_admit(&self) -> Result<Admission, PoolError> {
         match self.admission.clone().try_acquire_owned() {
             Ok(permit) => Ok(Admission {

@@ -73,10 +73,13 @@ pub fn json_to_json<Req: DeserializeOwned, Resp: serde::Serialize>(
         .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
 }
 
-/// Deserialises JSON, mapping a failure to the JSON pointer of the field it happened at.
+/// Deserialises JSON, mapping a failure to the JSON pointer of the field it happened at; an
+/// array where the schema has an object is a type error.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
-    let result: Result<T, _> = serde_path_to_error::deserialize(&mut deserializer);
+    // Structs only from objects (`strict_json`), with the pointer of the first failure.
+    let result: Result<T, _> =
+        serde_path_to_error::deserialize(super::strict_json::Strict(&mut deserializer));
     let value = result.map_err(|error| {
         let pointer = pointer_of(error.path());
         let inner = error.into_inner();

@@ -15,6 +15,7 @@ pub mod render;
 pub mod robustness;
 pub mod routes;
 pub mod site;
+pub mod strict_json;
 pub mod third_octave;
 pub mod tvi;
 pub mod vehicle_model;

@@ -186,7 +186,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 14] = [
     (
         "slow-body",
         "Request body too slow",
-        "The body did not arrive within `--body-read-timeout-seconds` (default 10 s) of the request being admitted to the worker queue.",
+        "The body did not arrive within `--body-read-timeout-seconds` (default 10 s) of the request's headers.",
     ),
     (
         "unauthorized",

@@ -106,7 +106,15 @@ async fn an_idle_keep_alive_connection_is_closed() {
 
 #[tokio::test]
 async fn connections_over_the_cap_are_answered_503_and_the_service_recovers() {
-    let app = app_with_short_timeouts(4).await;
+    // Long head timeouts: the silent connections go because connections are scarce (3 of 4
+    // open), after a second without a byte.
+    let app = spawn_app_with(ServeSettings {
+        header_read_timeout_seconds: 60.0,
+        idle_timeout_seconds: 60.0,
+        max_connections: Some(4),
+        ..ServeSettings::default()
+    })
+    .await;
     let mut silent = Vec::new();
     for _ in 0..4 {
         silent.push(TcpStream::connect(app.address).await.unwrap());
@@ -118,8 +126,8 @@ async fn connections_over_the_cap_are_answered_503_and_the_service_recovers() {
         .expect("closed at once");
     assert!(answer.starts_with("HTTP/1.1 503"), "{answer}");
     assert!(answer.contains("/problems/overloaded"), "{answer}");
-    // The silent ones are closed after the head timeout: /healthz is reachable again.
-    tokio::time::sleep(Duration::from_secs(1)).await;
+    // The silent ones are closed: /healthz is reachable again.
+    tokio::time::sleep(Duration::from_secs(2)).await;
     let health = app.get("/healthz").await;
     assert_eq!(health.status(), 200);
 }
@@ -235,5 +243,27 @@ async fn a_site_that_cannot_finish_in_time_is_refused_before_any_work() {
             .unwrap()
             .contains("would take about"),
         "{problem}"
+    );
+}
+
+#[tokio::test]
+async fn an_array_where_the_schema_has_an_object_is_400() {
+    // Finding 8: `"thresholds_db": [0.1, 99]` was read by position and answered 200.
+    let app = spawn_app().await;
+    let body =
+        json!({"vehicles": [vehicle("A", 40.0), vehicle("B", 41.0)], "thresholds_db": [0.1, 99]});
+    let positional = problem(app.post_tvi(&body).await, 400).await;
+    assert_eq!(positional["type"], "/problems/wrong-type");
+    assert_eq!(
+        pointers(&positional),
+        vec!["/thresholds_db"],
+        "{positional}"
+    );
+    let nested = json!({"vehicles": [{"id": "A", "force_density": [[10], [60]]}]});
+    let nested = problem(app.post_tvi(&nested).await, 400).await;
+    assert_eq!(
+        pointers(&nested),
+        vec!["/vehicles/0/force_density"],
+        "{nested}"
     );
 }

@@ -24,10 +24,11 @@ fn content_length(request: &Request) -> Option<usize> {
         .ok()
 }
 
-/// Reads the request's JSON body under its own budget (a declared length over the limit is 413
-/// at once; room in the upload buffer or 503 at once; the body-read timeout), then admits the
-/// request to the worker pool (503 at once when its queue is full) and runs `job` on the body on a
-/// worker. A slow upload never holds a worker's place.
+/// Refuses at once what cannot be served (a declared length over the limit: 413; a full worker
+/// queue or upload buffer: 503), reads the JSON body under its own budget (room in the upload
+/// buffer, the body-read timeout), then admits the request to the worker pool (503 when its
+/// queue filled meanwhile) and runs `job` on the body on a worker. A slow upload never holds a
+/// worker's place.
 pub async fn respond_json<F>(
     state: &AppState,
     request: Request,
@@ -52,6 +53,10 @@ where
             retry_after_seconds: RETRY_AFTER_SECONDS,
         }
     };
+    // Overloaded already: refuse before reading a body that could not be worked on.
+    if !state.pool.has_room() {
+        return Err(overloaded());
+    }
     let reservation = state
         .uploads
         .try_reserve(declared.unwrap_or(body_limit))

@@ -20,5 +20,5 @@ for _ in $(seq 1 200); do
   sleep 0.05
 done
 st run openapi/openapi.json --url "http://127.0.0.1:$port" \
-  --checks all --exclude-checks "${ST_EXCLUDE_CHECKS:-positive_data_acceptance,negative_data_rejection}" --max-examples "${ST_MAX_EXAMPLES:-1000}" --seed "${ST_SEED:-1}" \
+  --checks all --exclude-checks "${ST_EXCLUDE_CHECKS:-positive_data_acceptance}" --max-examples "${ST_MAX_EXAMPLES:-1000}" --seed "${ST_SEED:-1}" \
   --request-timeout 45 --max-response-time 45 --workers 2 --suppress-health-check all

@@ -215,6 +215,41 @@ impl<'de, A: de::VariantAccess<'de>> de::VariantAccess<'de> for Access<A> {
     }
 }
 
+/// A name or an object of type `T` (what untagged enums of this API hold), deserialised so that
+/// the object is read strictly too: serde's untagged enums buffer their input and would otherwise
+/// read `T` from an array by position.
+pub enum NameOr<T> {
+    Name(String),
+    Object(T),
+}
+
+impl<'de, T: de::DeserializeOwned> NameOr<T> {
+    pub fn deserialize<D: Deserializer<'de>>(
+        deserializer: D,
+        expecting: &'static str,
+    ) -> Result<Self, D::Error> {
+        use serde::Deserialize;
+        match serde_json::Value::deserialize(deserializer)? {
+            serde_json::Value::String(name) => Ok(NameOr::Name(name)),
+            value @ serde_json::Value::Object(_) => T::deserialize(Strict(value))
+                .map(NameOr::Object)
+                .map_err(de::Error::custom),
+            other => Err(de::Error::invalid_type(unexpected(&other), &expecting)),
+        }
+    }
+}
+
+fn unexpected(value: &serde_json::Value) -> de::Unexpected<'_> {
+    match value {
+        serde_json::Value::Null => de::Unexpected::Unit,
+        serde_json::Value::Bool(b) => de::Unexpected::Bool(*b),
+        serde_json::Value::Number(_) => de::Unexpected::Other("a number"),
+        serde_json::Value::String(s) => de::Unexpected::Str(s),
+        serde_json::Value::Array(_) => de::Unexpected::Seq,
+        serde_json::Value::Object(_) => de::Unexpected::Map,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,12 +8,25 @@ use super::site::BuildingInput;
 use super::spectrum::Spectrum;
 
 /// A building: the id of one in the catalogue (`GET /buildings`), or its terms given.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum BuildingChoice {
     #[schema(example = "nominal")]
     Catalogue(String),
     Given(BuildingInput),
+}
+
+impl<'de> Deserialize<'de> for BuildingChoice {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use crate::api::strict_json::NameOr;
+        Ok(
+            match NameOr::deserialize(deserializer, "a building id or an object of building terms")?
+            {
+                NameOr::Name(id) => BuildingChoice::Catalogue(id),
+                NameOr::Object(terms) => BuildingChoice::Given(terms),
+            },
+        )
+    }
 }
 
 impl Default for BuildingChoice {

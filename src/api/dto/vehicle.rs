@@ -80,12 +80,24 @@ pub struct VehicleInput {
 /// one-third-octave band levels (`levels_db`, dB re 1 µm, centre wavelengths one third of an
 /// octave apart without gaps) or as a one-sided PSD (`psd_m3`, m²/(cycle/m), log-log
 /// interpolated between the points).
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum UnevennessInput {
     #[schema(example = "ballasted-normal")]
     Preset(String),
     Spectrum(WavelengthSpectrum),
+}
+
+impl<'de> Deserialize<'de> for UnevennessInput {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use crate::api::strict_json::NameOr;
+        Ok(
+            match NameOr::deserialize(deserializer, "a preset name or a wavelength spectrum")? {
+                NameOr::Name(preset) => UnevennessInput::Preset(preset),
+                NameOr::Object(spectrum) => UnevennessInput::Spectrum(spectrum),
+            },
+        )
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Property-based fuzzing of the HTTP API from its own OpenAPI document with schemathesis (PyPI):
-# every operation, every check (server errors, schema conformance of status codes, headers, content
-# types and bodies). ST_MAX_EXAMPLES per operation (default 1000 here; .ci/run passes a small
+# every operation, every check but positive_data_acceptance (schema-valid bodies whose values cannot
+# be computed are a documented 422; RELIABILITY.md lists why per operation): server errors, schema
+# conformance of status codes, headers, content types and bodies, and refusal of invalid data. ST_MAX_EXAMPLES per operation (default 1000 here; .ci/run passes a small
 # number). Exits non-zero on any failure. The client waits 45 s, longer than the server's 30 s request
 # timeout, so that a long model computation answers (200 or 503) instead of counting as an error.
 set -euo pipefail

@@ -303,17 +303,18 @@ pub fn tvi_response(
                 vibration: confidence(v.uncertainty.confidence.vibration),
                 noise: confidence(v.uncertainty.confidence.noise),
             },
-            force_density_statistics: v
-                .uncertainty
-                .force_density
-                .iter()
-                .map(|(band, s)| out::BandStatistics {
-                    frequency_hz: band.nominal_hz(),
-                    mean_db: s.mean,
-                    std_db: s.std_dev,
-                    count: s.count,
-                })
-                .collect(),
+            force_density_statistics: Some(
+                v.uncertainty
+                    .force_density
+                    .iter()
+                    .map(|(band, s)| out::BandStatistics {
+                        frequency_hz: band.nominal_hz(),
+                        mean_db: s.mean,
+                        std_db: s.std_dev,
+                        count: s.count,
+                    })
+                    .collect(),
+            ),
             measurement_tvi: v
                 .uncertainty
                 .measurement_tvi_db
@@ -351,6 +352,7 @@ pub fn tvi_response(
         left_out_hz: nominal_hz(result.bands_left_out.get(indicator)),
     };
     out::TviResponse {
+        detail: out::ResponseDetail::Full,
         profile: profile_ref(&parsed.weighting),
         reference_vehicle: id(parsed.reference_vehicle),
         band_policy: request.band_policy,

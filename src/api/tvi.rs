@@ -2,12 +2,12 @@
 
 use crate::domain::assessment::Assessment;
 
-use super::dto::tvi_request::TviRequest;
+use super::dto::tvi_request::{Detail, TviRequest};
 use super::dto::tvi_response::TviResponse;
 use super::json_body::json_to_json;
 use super::limits::RequestLimits;
 use super::parse::{ProfileSources, parse_tvi_request};
-use super::problem::ApiError;
+use super::problem::{ApiError, FieldError};
 use super::render::{assessment_error, tvi_response};
 
 /// Parses, validates and computes a request.
@@ -37,7 +37,29 @@ pub fn compute_json(
     sources: ProfileSources<'_>,
     limits: RequestLimits,
 ) -> Result<Vec<u8>, ApiError> {
+    compute_json_with_detail(body, sources, limits, None)
+}
+
+/// [`compute_json`] with the `detail` of the query string, if one was given.
+pub fn compute_json_with_detail(
+    body: &[u8],
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+    query_detail: Option<Detail>,
+) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &TviRequest| {
-        compute(request, sources, limits)
+        let detail = match (request.detail, query_detail) {
+            (Some(body), Some(query)) if body != query => {
+                return Err(ApiError::invalid(vec![FieldError::new(
+                    "/detail",
+                    format!(
+                        "the body asks for detail {body:?} and the query for {query:?}; give one, or the same"
+                    )
+                    .to_lowercase(),
+                )]));
+            }
+            (body, query) => body.or(query).unwrap_or_default(),
+        };
+        Ok(compute(request, sources, limits)?.shaped(detail))
     })
 }

@@ -259,3 +259,94 @@ async fn exact_centre_frequencies_name_the_same_bands_as_labels() {
     let body: Value = app.post_tvi(&request).await.json().await.unwrap();
     assert!(approx(&body["vehicles"][1]["delta_tvi"]["noise_db"], 0.0));
 }
+
+#[tokio::test]
+async fn detail_sizes_the_answer_in_the_body_or_the_query() {
+    let app = crate::helpers::spawn_app().await;
+    let request = crate::helpers::example_request();
+    let full: serde_json::Value = app.post_tvi(&request).await.json().await.unwrap();
+    assert_eq!(full["detail"], "full");
+    assert!(full["vehicles"][0]["force_density_statistics"].is_array());
+
+    let mut standard_request = request.clone();
+    standard_request["detail"] = "standard".into();
+    let standard: serde_json::Value = app.post_tvi(&standard_request).await.json().await.unwrap();
+    assert_eq!(standard["detail"], "standard");
+    assert!(
+        standard["vehicles"][0]
+            .get("force_density_statistics")
+            .is_none()
+    );
+    // Everything else is the full answer's.
+    let mut stripped = full.clone();
+    stripped["detail"] = "standard".into();
+    for v in stripped["vehicles"].as_array_mut().unwrap() {
+        v.as_object_mut()
+            .unwrap()
+            .remove("force_density_statistics");
+    }
+    assert_eq!(standard, stripped);
+
+    let summary: serde_json::Value = app
+        .client
+        .post(app.url("/tvi?detail=summary"))
+        .json(&request)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(summary["detail"], "summary");
+    let mut keys: Vec<&str> = summary
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        [
+            "detail",
+            "profile",
+            "ranking",
+            "reference_vehicle",
+            "vehicles"
+        ]
+    );
+    for (s, f) in summary["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(full["vehicles"].as_array().unwrap())
+    {
+        assert_eq!(s["tvi"]["vibration_db"], f["tvi"]["vibration_db"]);
+        assert_eq!(s["delta_tvi"]["noise_db"], f["delta_tvi"]["noise_db"]);
+        assert_eq!(s["class"], f["class"]);
+        assert_eq!(s["rank"], f["rank"]);
+        assert!(s.get("force_density").is_none());
+    }
+    assert_eq!(summary["ranking"], full["ranking"]);
+
+    // Body and query must agree; an unknown value or parameter is a 400.
+    let conflict = app
+        .client
+        .post(app.url("/tvi?detail=summary"))
+        .json(&standard_request)
+        .send()
+        .await
+        .unwrap();
+    let problem = crate::helpers::problem(conflict, 422).await;
+    assert_eq!(crate::helpers::pointers(&problem), vec!["/detail"]);
+    for query in ["detail=everything", "verbose=1"] {
+        let bad = app
+            .client
+            .post(app.url(&format!("/tvi?{query}")))
+            .json(&request)
+            .send()
+            .await
+            .unwrap();
+        crate::helpers::problem(bad, 400).await;
+    }
+}

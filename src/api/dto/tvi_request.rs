@@ -37,6 +37,31 @@ pub struct TviRequest {
     /// Classification thresholds; defaults 1.0 dB (vibration) and 1.5 dB (noise).
     #[serde(default)]
     pub thresholds_db: Option<Thresholds>,
+    /// How much the answer holds (default `full`); also the query parameter `detail`, which
+    /// must then agree.
+    #[serde(default)]
+    pub detail: Option<Detail>,
+}
+
+/// `full`: everything. `standard`: everything but the per-band statistics of each vehicle's
+/// measurements. `summary`: per vehicle id, label, TVIs, ΔTVI, classes and ranks, and the
+/// rankings.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Detail {
+    Summary,
+    Standard,
+    #[default]
+    Full,
+}
+
+/// The query parameters of `POST /tvi`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, utoipa::IntoParams)]
+#[serde(deny_unknown_fields)]
+#[into_params(parameter_in = Query)]
+pub struct TviQuery {
+    /// How much the answer holds: `summary`, `standard` or `full` (default).
+    pub detail: Option<Detail>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]

@@ -6,10 +6,74 @@ use utoipa::ToSchema;
 use super::site::SiteInput;
 
 use super::spectrum::Spectrum;
-use super::tvi_request::{BandPolicy, Mean};
+use super::tvi_request::{BandPolicy, Detail, Mean};
+
+/// The answer of `POST /tvi`: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary).
+#[derive(Clone, Debug, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum TviAnswer {
+    Response(Box<TviResponse>),
+    Summary(TviSummary),
+}
+
+/// What `detail: summary` answers: the classification and ranking without the spectra,
+/// statistics and intervals.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct TviSummary {
+    /// Always `summary`.
+    pub detail: SummaryDetail,
+    pub profile: ProfileRef,
+    pub reference_vehicle: String,
+    /// In request order.
+    pub vehicles: Vec<VehicleSummary>,
+    pub ranking: Ranking,
+}
+
+/// The `detail` of a summary.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum SummaryDetail {
+    #[default]
+    Summary,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct VehicleSummary {
+    pub id: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    pub tvi: TviPair,
+    pub delta_tvi: DeltaPair,
+    pub class: Classes,
+    pub rank: Ranks,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct TviPair {
+    /// TVI_1, dB(W_m) re 5e-8 m/s.
+    pub vibration_db: f64,
+    /// TVI_2, dB(A) re 2e-5 Pa.
+    pub noise_dba: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+pub struct DeltaPair {
+    pub vibration_db: f64,
+    pub noise_db: f64,
+}
+
+/// The `detail` of a full answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum ResponseDetail {
+    Standard,
+    Full,
+}
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct TviResponse {
+    /// `full`, or `standard` (without `force_density_statistics`).
+    pub detail: ResponseDetail,
     pub profile: ProfileRef,
     /// Id of the reference vehicle.
     pub reference_vehicle: String,
@@ -90,8 +154,9 @@ pub struct VehicleResult {
     /// Band centres each indicator was summed over.
     pub bands: PerIndicatorBandList,
     /// Per band: mean, sample standard deviation and count of the measurements' force densities
-    /// (empty for a force density given directly).
-    pub force_density_statistics: Vec<BandStatistics>,
+    /// (empty for a force density given directly); absent with `detail: standard`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_density_statistics: Option<Vec<BandStatistics>>,
     /// TVIs of each measurement, in request order (empty for a force density given directly).
     pub measurement_tvi: Vec<MeasurementTvi>,
     /// What a careful engineer should know; never a silent change.
@@ -214,4 +279,44 @@ pub struct Warning {
     pub detail: String,
     /// The bands concerned (nominal centres).
     pub bands_hz: Vec<f64>,
+}
+
+impl TviResponse {
+    /// The answer as `detail` asks for it.
+    pub fn shaped(mut self, detail: Detail) -> TviAnswer {
+        match detail {
+            Detail::Full => TviAnswer::Response(Box::new(self)),
+            Detail::Standard => {
+                self.detail = ResponseDetail::Standard;
+                for vehicle in &mut self.vehicles {
+                    vehicle.force_density_statistics = None;
+                }
+                TviAnswer::Response(Box::new(self))
+            }
+            Detail::Summary => TviAnswer::Summary(TviSummary {
+                detail: SummaryDetail::Summary,
+                vehicles: self
+                    .vehicles
+                    .into_iter()
+                    .map(|v| VehicleSummary {
+                        id: v.id,
+                        label: v.label,
+                        tvi: TviPair {
+                            vibration_db: v.tvi.vibration_db,
+                            noise_dba: v.tvi.noise_dba,
+                        },
+                        delta_tvi: DeltaPair {
+                            vibration_db: v.delta_tvi.vibration_db,
+                            noise_db: v.delta_tvi.noise_db,
+                        },
+                        class: v.class,
+                        rank: v.rank,
+                    })
+                    .collect(),
+                profile: self.profile,
+                reference_vehicle: self.reference_vehicle,
+                ranking: self.ranking,
+            }),
+        }
+    }
 }

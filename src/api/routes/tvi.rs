@@ -1,16 +1,16 @@
 //! `POST /tvi`.
 
-use axum::extract::{Request, State};
+use axum::extract::{Query, Request, State};
 use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use super::pooled::respond_json;
-use crate::api::dto::tvi_request::TviRequest;
-use crate::api::dto::tvi_response::TviResponse;
+use crate::api::dto::tvi_request::{TviQuery, TviRequest};
+use crate::api::dto::tvi_response::TviAnswer;
 use crate::api::parse::ProfileSources;
 use crate::api::problem::{ApiError, Problem};
-use crate::api::tvi::compute_json;
+use crate::api::tvi::compute_json_with_detail;
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -28,14 +28,15 @@ pub fn router() -> OpenApiRouter<AppState> {
     post,
     path = "/tvi",
     tag = "tvi",
+    params(TviQuery),
     request_body(content = TviRequest, content_type = "application/json", example = json!(crate::api::examples::tvi_request())),
     responses(
-        (status = 200, description = "Indicators, classes and rankings", body = TviResponse),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
+        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary)", body = TviAnswer),
+        (status = 400, description = "Malformed JSON, a wrong type or an unknown field; an unknown query parameter or `detail` value", body = Problem, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit (default 32 MiB)", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "Values that cannot be computed: every offending field is listed", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Values that cannot be computed: every offending field is listed; `detail` different in the body and the query", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "Workers busy and queue full, or the request timeout (default 30 s) passed; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait"))),
     )
@@ -44,6 +45,12 @@ pub async fn compute_tvi(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {
+    let Query(query) = Query::<TviQuery>::try_from_uri(request.uri()).map_err(|rejection| {
+        ApiError::WrongType {
+            detail: format!("query string: {}", rejection.body_text()),
+            pointer: String::new(),
+        }
+    })?;
     let (catalog, limits) = (state.catalog()?, state.limits);
     let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
     respond_json(&state, request, move |body| {
@@ -52,7 +59,7 @@ pub async fn compute_tvi(
             model_cache: &model_cache,
             model_budget,
         };
-        compute_json(&body, sources, limits)
+        compute_json_with_detail(&body, sources, limits, query.detail)
     })
     .await
 }

@@ -98,6 +98,8 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
         .layer(tower::util::option_layer(cors))
+        // gzip when the client accepts it (`Accept-Encoding`); bodies under 32 bytes stay as they are.
+        .layer(tower_http::compression::CompressionLayer::new().gzip(true))
         .layer(panic_to_problem())
         .layer(
             TraceLayer::new_for_http()

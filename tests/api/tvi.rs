@@ -350,3 +350,34 @@ async fn detail_sizes_the_answer_in_the_body_or_the_query() {
         crate::helpers::problem(bad, 400).await;
     }
 }
+
+#[tokio::test]
+async fn answers_are_gzip_compressed_when_the_client_accepts_it() {
+    use std::io::Read;
+    let app = crate::helpers::spawn_app().await;
+    let request = crate::helpers::example_request();
+    let plain = app.post_tvi(&request).await;
+    assert!(plain.headers().get("content-encoding").is_none());
+    let plain = plain.bytes().await.unwrap();
+    let compressed = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept-encoding", "gzip")
+        .json(&request)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(compressed.headers()["content-encoding"], "gzip");
+    let bytes = compressed.bytes().await.unwrap();
+    assert!(
+        bytes.len() * 3 < plain.len(),
+        "{} vs {}",
+        bytes.len(),
+        plain.len()
+    );
+    let mut decoded = Vec::new();
+    flate2::read::GzDecoder::new(&bytes[..])
+        .read_to_end(&mut decoded)
+        .unwrap();
+    assert_eq!(decoded, plain);
+}

@@ -13,7 +13,7 @@ use super::tvi_request::{BandPolicy, Detail, Mean};
 #[serde(untagged)]
 pub enum TviAnswer {
     Response(Box<TviResponse>),
-    Summary(TviSummary),
+    Summary(Box<TviSummary>),
 }
 
 /// What `detail: summary` answers: the classification and ranking without the spectra,
@@ -293,7 +293,7 @@ impl TviResponse {
                 }
                 TviAnswer::Response(Box::new(self))
             }
-            Detail::Summary => TviAnswer::Summary(TviSummary {
+            Detail::Summary => TviAnswer::Summary(Box::new(TviSummary {
                 detail: SummaryDetail::Summary,
                 vehicles: self
                     .vehicles
@@ -316,7 +316,7 @@ impl TviResponse {
                 profile: self.profile,
                 reference_vehicle: self.reference_vehicle,
                 ranking: self.ranking,
-            }),
+            })),
         }
     }
 }

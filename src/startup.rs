@@ -75,6 +75,9 @@ async fn echo(
     )))
 }
 
+/// Answers at most this long are sent uncompressed.
+pub const COMPRESS_ABOVE_BYTES: u64 = 32 * 1024;
+
 /// The whole HTTP application for a state.
 pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let max_body_bytes = settings.max_body_bytes;
@@ -98,8 +101,16 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
         .layer(tower::util::option_layer(cors))
-        // gzip when the client accepts it (`Accept-Encoding`); bodies under 32 bytes stay as they are.
-        .layer(tower_http::compression::CompressionLayer::new().gzip(true))
+        // gzip when the client accepts it (`Accept-Encoding`), for answers above 32 KiB: below,
+        // compressing costs more server CPU than it saves (0.43 against 0.25 ms for the README's
+        // 13 KB answer, BENCHMARKS.md).
+        .layer(
+            tower_http::compression::CompressionLayer::new()
+                .gzip(true)
+                .compress_when(tower_http::compression::predicate::SizeAbove::new(
+                    COMPRESS_ABOVE_BYTES,
+                )),
+        )
         .layer(panic_to_problem())
         .layer(
             TraceLayer::new_for_http()

@@ -355,7 +355,11 @@ async fn detail_sizes_the_answer_in_the_body_or_the_query() {
 async fn answers_are_gzip_compressed_when_the_client_accepts_it() {
     use std::io::Read;
     let app = crate::helpers::spawn_app().await;
-    let request = crate::helpers::example_request();
+    // 200 vehicles: an answer far above the 32 KiB from which answers are compressed.
+    let vehicles: Vec<serde_json::Value> = (0..200)
+        .map(|i| crate::helpers::vehicle(&format!("V{i}"), 50.0 + (i % 9) as f64))
+        .collect();
+    let request = serde_json::json!({"vehicles": vehicles});
     let plain = app.post_tvi(&request).await;
     assert!(plain.headers().get("content-encoding").is_none());
     let plain = plain.bytes().await.unwrap();
@@ -380,4 +384,14 @@ async fn answers_are_gzip_compressed_when_the_client_accepts_it() {
         .read_to_end(&mut decoded)
         .unwrap();
     assert_eq!(decoded, plain);
+    // A small answer is sent as it is.
+    let small = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept-encoding", "gzip")
+        .json(&crate::helpers::example_request())
+        .send()
+        .await
+        .unwrap();
+    assert!(small.headers().get("content-encoding").is_none());
 }

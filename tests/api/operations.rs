@@ -108,3 +108,35 @@ async fn metrics_count_requests_by_route_and_status_and_expose_the_queue() {
     assert!(text.contains("tvi_worker_queue_depth 0"));
     assert!(text.contains("tvi_shed_requests_total 0"));
 }
+
+// Two instances behind a client that spreads requests over them (a load balancer's job): the
+// service keeps no state but its model cache, so either instance gives the same answer, to the
+// bit, whichever served the previous request (BENCHMARKS.md, "what one core serves").
+#[tokio::test]
+async fn two_instances_answer_alike_whichever_serves_a_request() {
+    use crate::helpers::{example, example_request, spawn_app};
+    let instances = [spawn_app().await, spawn_app().await];
+    let site_request = example("tvi-site");
+    let bodies = [
+        example_request(),
+        site_request.clone(),
+        example_request(),
+        site_request,
+    ];
+    let mut answers: Vec<Vec<serde_json::Value>> = vec![Vec::new(); bodies.len()];
+    for round in 0..2 {
+        for (i, body) in bodies.iter().enumerate() {
+            // Round-robin: request i of round r goes to instance (i + r) mod 2.
+            let app = &instances[(i + round) % 2];
+            let response = app.post_tvi(body).await;
+            assert_eq!(response.status(), 200);
+            answers[i].push(response.json().await.unwrap());
+        }
+    }
+    for per_body in &answers {
+        assert!(
+            per_body.windows(2).all(|w| w[0] == w[1]),
+            "instances disagree"
+        );
+    }
+}

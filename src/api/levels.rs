@@ -5,10 +5,8 @@
 use std::collections::{BTreeMap, HashSet};
 use std::time::Instant;
 
-use crate::domain::assessment::{
-    Assessment, AssessmentError, AssessmentResult, BandPolicy, NonFinite, Vehicle,
-};
-use crate::domain::building::{self, BuildingTerms, NOMINAL_BUILDING_ID};
+use crate::domain::assessment::{Assessment, AssessmentResult, BandPolicy, Vehicle};
+use crate::domain::building::{self, BuildingTerms};
 use crate::domain::classification::Threshold;
 use crate::domain::criteria::din_4150_2::{self, DinCriterion, Verdict};
 use crate::domain::criteria::fta::{self, EventFrequency, FtaCriterion, LandUse};
@@ -35,7 +33,7 @@ use super::json_body::json_to_json;
 use super::limits::{ModelBudget, RequestLimits};
 use super::parse::{Note, ParsedVehicle, Parser, vehicles_on_site};
 use super::problem::{ApiError, FieldError};
-use super::render::{self, nominal_hz};
+use super::render;
 use super::site;
 use super::vehicle_model::uncached_receptance_seconds;
 
@@ -230,9 +228,6 @@ fn situation(
     let distances_ok = parser.error_count() == before;
     let building_pointer = format!("{pointer}/building");
     let (building, building_id) = match given.building.clone().unwrap_or_default() {
-        BuildingChoice::Catalogue(id) if id == NOMINAL_BUILDING_ID => {
-            (Some(BuildingTerms::NominalGroundFloor), id)
-        }
         BuildingChoice::Catalogue(id) => match building::building(&id) {
             Some(b) => (Some(BuildingTerms::Catalogued(b)), id),
             None => {
@@ -411,52 +406,6 @@ fn profile_at(
     })
 }
 
-fn assessment_error(error: AssessmentError, parsed: &ParsedLevels<'_>) -> ApiError {
-    let vehicle = |i: usize| format!("/vehicles/{i}");
-    let fields = match error {
-        AssessmentError::MissingBands(missing) => missing
-            .into_iter()
-            .map(|m| {
-                FieldError::new(
-                    vehicle(m.vehicle),
-                    format!(
-                        "vehicle \"{}\" lacks bands of the {} range: {} Hz; give them, or use \
-                         band_policy \"common\"",
-                        parsed.ids[m.vehicle],
-                        m.indicator.name(),
-                        nominal_hz(&m.bands)
-                            .iter()
-                            .map(f64::to_string)
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                )
-            })
-            .collect(),
-        AssessmentError::NoCommonBands(indicator) => vec![FieldError::new(
-            "/vehicles",
-            format!(
-                "no band of the {} range is shared by all vehicles' force densities",
-                indicator.name()
-            ),
-        )],
-        AssessmentError::NonFinite(places) => places
-            .into_iter()
-            .map(|place| {
-                let i = match place {
-                    NonFinite::ForceDensity { vehicle, .. } => vehicle,
-                    NonFinite::Indicator { vehicle, .. } => vehicle,
-                };
-                FieldError::new(
-                    vehicle(i),
-                    "a level is not a finite number; check the levels",
-                )
-            })
-            .collect(),
-    };
-    ApiError::invalid(fields)
-}
-
 /// Every check of one vehicle's levels, DIN 4150-2's verdict and the names of those exceeded.
 fn assess(
     criteria: &Criteria,
@@ -611,9 +560,10 @@ pub fn compute(
                     noise: Threshold::NOISE_DEFAULT,
                 },
             };
-            let result = assessment
-                .evaluate()
-                .map_err(|e| assessment_error(e, &parsed))?;
+            let result = assessment.evaluate().map_err(|error| {
+                let ids: Vec<&str> = parsed.ids.iter().map(String::as_str).collect();
+                render::vehicles_assessment_error(error, &ids, &vehicles, &profile.weighting)
+            })?;
             distances.push(DistanceLevels {
                 distance_m,
                 line_transfer_mobility: render::spectrum(&tm_ls[at]),

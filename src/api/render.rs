@@ -2,13 +2,13 @@
 
 use crate::domain::assessment::uncertainty::Interval;
 use crate::domain::assessment::{
-    AssessmentError, AssessmentResult, Confidence, ForceDensitySource, NonFinite, Warning,
+    AssessmentError, AssessmentResult, Confidence, ForceDensitySource, NonFinite, Vehicle, Warning,
 };
 use crate::domain::bands::Band;
 use crate::domain::building::CouplingSource;
 use crate::domain::classification::Class;
-use crate::domain::indicator::Indicator;
-use crate::domain::profile::WeightingProfile;
+use crate::domain::indicator::{Indicator, PerIndicator};
+use crate::domain::profile::{WeightingProfile, WeightingSet};
 use crate::domain::reference::{Quantity, Reference};
 use crate::domain::spectrum::BandSpectrum;
 
@@ -59,8 +59,7 @@ pub fn class(class: Class) -> out::Class {
     }
 }
 
-fn range_text(weighting: &ParsedTviRequest<'_>, indicator: Indicator) -> String {
-    let set = weighting.weighting.weighting();
+fn range_text(set: &WeightingSet, indicator: Indicator) -> String {
     let bands: Vec<Band> = match indicator {
         Indicator::Vibration => set.vibration.bands().collect(),
         Indicator::Noise => set.noise.bands().collect(),
@@ -80,31 +79,45 @@ fn band_list(bands: &[Band]) -> String {
 }
 
 /// The pointer to where a vehicle's force density comes from.
-fn source_pointer(parsed: &ParsedTviRequest<'_>, vehicle: usize) -> String {
-    match parsed.vehicles[vehicle].source {
+fn source_pointer(vehicles: &[Vehicle], vehicle: usize) -> String {
+    match vehicles[vehicle].source {
         ForceDensitySource::Given(_) => format!("/vehicles/{vehicle}/force_density"),
         ForceDensitySource::Predicted(_) => format!("/vehicles/{vehicle}/model"),
         ForceDensitySource::Measurements(_) => format!("/vehicles/{vehicle}/measurements"),
     }
 }
 
-/// An assessment error as field errors.
+/// An assessment error of `POST /tvi` as field errors.
 pub fn assessment_error(
     error: AssessmentError,
     request: &TviRequest,
     parsed: &ParsedTviRequest<'_>,
 ) -> ApiError {
+    let ids: Vec<&str> = request.vehicles.iter().map(|v| v.id.as_str()).collect();
+    vehicles_assessment_error(error, &ids, &parsed.vehicles, parsed.weighting.weighting())
+}
+
+/// An assessment error as field errors at the vehicles of the request (`/vehicles/{i}`, by id),
+/// weighted with `weighting`.
+pub fn vehicles_assessment_error(
+    error: AssessmentError,
+    ids: &[&str],
+    vehicles: &[Vehicle],
+    weighting: &WeightingSet,
+) -> ApiError {
+    let source_pointer = |vehicle: usize| source_pointer(vehicles, vehicle);
+    let range_text = |indicator: Indicator| range_text(weighting, indicator);
     let fields = match error {
         AssessmentError::MissingBands(missing) => missing
             .into_iter()
             .map(|m| {
                 FieldError::new(
-                    source_pointer(parsed, m.vehicle),
+                    source_pointer(m.vehicle),
                     format!(
                         "vehicle \"{}\" lacks bands of the {} range ({}): {} Hz; give them, or use band_policy \"common\"",
-                        request.vehicles[m.vehicle].id,
+                        ids[m.vehicle],
                         m.indicator.name(),
-                        range_text(parsed, m.indicator),
+                        range_text(m.indicator),
                         band_list(&m.bands)
                     ),
                 )
@@ -115,7 +128,7 @@ pub fn assessment_error(
             format!(
                 "no band of the {} range ({}) is shared by all vehicles' force densities",
                 indicator.name(),
-                range_text(parsed, indicator)
+                range_text(indicator)
             ),
         )],
         AssessmentError::NonFinite(places) => places
@@ -126,11 +139,11 @@ pub fn assessment_error(
                     format!("the force density at {band} is not a finite number; check the levels"),
                 ),
                 NonFinite::ForceDensity { vehicle, measurement: None, band } => FieldError::new(
-                    source_pointer(parsed, vehicle),
+                    source_pointer(vehicle),
                     format!("the mean force density at {band} is not a finite number; check the levels"),
                 ),
                 NonFinite::Indicator { vehicle, indicator } => FieldError::new(
-                    source_pointer(parsed, vehicle),
+                    source_pointer(vehicle),
                     format!("the {} indicator or its difference is not a finite number; check the levels", indicator.name()),
                 ),
             })
@@ -259,6 +272,54 @@ fn profile_ref(choice: &WeightingChoice<'_>) -> out::ProfileRef {
     }
 }
 
+/// The summary (`detail: summary`) of a computed assessment.
+pub fn tvi_summary(
+    request: &TviRequest,
+    parsed: &ParsedTviRequest<'_>,
+    result: &AssessmentResult,
+) -> out::TviSummary {
+    let id = |index: usize| request.vehicles[index].id.clone();
+    out::TviSummary {
+        detail: out::SummaryDetail::Summary,
+        profile: profile_ref(&parsed.weighting),
+        reference_vehicle: id(parsed.reference_vehicle),
+        vehicles: result
+            .vehicles
+            .iter()
+            .enumerate()
+            .map(|(index, v)| out::VehicleSummary {
+                id: id(index),
+                label: request.vehicles[index].label.clone(),
+                tvi: out::TviPair {
+                    vibration_db: v.tvi_db.vibration,
+                    noise_dba: v.tvi_db.noise,
+                },
+                delta_tvi: out::DeltaPair {
+                    vibration_db: v.delta_tvi_db.vibration,
+                    noise_db: v.delta_tvi_db.noise,
+                },
+                class: out::Classes {
+                    vibration: class(v.class.vibration),
+                    noise: class(v.class.noise),
+                },
+                rank: out::Ranks {
+                    vibration: v.rank.vibration,
+                    noise: v.rank.noise,
+                },
+            })
+            .collect(),
+        ranking: ranking(request, &result.ranking),
+    }
+}
+
+fn ranking(request: &TviRequest, ranking: &PerIndicator<Vec<usize>>) -> out::Ranking {
+    let id = |index: usize| request.vehicles[index].id.clone();
+    out::Ranking {
+        vibration: ranking.vibration.iter().map(|&i| id(i)).collect(),
+        noise: ranking.noise.iter().map(|&i| id(i)).collect(),
+    }
+}
+
 /// The response for a computed assessment.
 pub fn tvi_response(
     request: &TviRequest,
@@ -370,9 +431,6 @@ pub fn tvi_response(
             vibration: result.distinguishable_from_next.vibration.clone(),
             noise: result.distinguishable_from_next.noise.clone(),
         },
-        ranking: out::Ranking {
-            vibration: result.ranking.vibration.iter().map(|&i| id(i)).collect(),
-            noise: result.ranking.noise.iter().map(|&i| id(i)).collect(),
-        },
+        ranking: ranking(request, &result.ranking),
     }
 }

@@ -3,19 +3,21 @@
 use crate::domain::assessment::Assessment;
 
 use super::dto::tvi_request::{Detail, TviRequest};
-use super::dto::tvi_response::TviResponse;
+use super::dto::tvi_response::TviAnswer;
 use super::json_body::json_to_json;
 use super::limits::RequestLimits;
 use super::parse::{ProfileSources, parse_tvi_request};
 use super::problem::{ApiError, FieldError};
-use super::render::{assessment_error, tvi_response};
+use super::render::{assessment_error, tvi_response, tvi_summary};
 
-/// Parses, validates and computes a request.
+/// Parses, validates and computes a request, answering as much as `detail` asks for (a summary
+/// is made from the assessment directly, not from a full answer).
 pub fn compute(
     request: &TviRequest,
     sources: ProfileSources<'_>,
     limits: RequestLimits,
-) -> Result<TviResponse, ApiError> {
+    detail: Detail,
+) -> Result<TviAnswer, ApiError> {
     let parsed = parse_tvi_request(request, sources, limits)?;
     let assessment = Assessment {
         vehicles: &parsed.vehicles,
@@ -25,10 +27,15 @@ pub fn compute(
         mean: parsed.mean,
         thresholds: parsed.thresholds.clone(),
     };
-    match assessment.evaluate() {
-        Ok(result) => Ok(tvi_response(request, &parsed, result)),
-        Err(error) => Err(assessment_error(error, request, &parsed)),
-    }
+    let result = assessment
+        .evaluate()
+        .map_err(|error| assessment_error(error, request, &parsed))?;
+    Ok(match detail {
+        Detail::Summary => TviAnswer::Summary(Box::new(tvi_summary(request, &parsed, &result))),
+        Detail::Standard | Detail::Full => {
+            tvi_response(request, &parsed, result).with_detail(detail)
+        }
+    })
 }
 
 /// From request body bytes to response body bytes: the whole CPU work of a request.
@@ -60,6 +67,6 @@ pub fn compute_json_with_detail(
             }
             (body, query) => body.or(query).unwrap_or_default(),
         };
-        Ok(compute(request, sources, limits)?.shaped(detail))
+        compute(request, sources, limits, detail)
     })
 }

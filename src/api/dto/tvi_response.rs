@@ -282,41 +282,15 @@ pub struct Warning {
 }
 
 impl TviResponse {
-    /// The answer as `detail` asks for it.
-    pub fn shaped(mut self, detail: Detail) -> TviAnswer {
-        match detail {
-            Detail::Full => TviAnswer::Response(Box::new(self)),
-            Detail::Standard => {
-                self.detail = ResponseDetail::Standard;
-                for vehicle in &mut self.vehicles {
-                    vehicle.force_density_statistics = None;
-                }
-                TviAnswer::Response(Box::new(self))
+    /// The answer for `detail` `full` or `standard` (a summary is made elsewhere, from the
+    /// assessment).
+    pub fn with_detail(mut self, detail: Detail) -> TviAnswer {
+        if detail == Detail::Standard {
+            self.detail = ResponseDetail::Standard;
+            for vehicle in &mut self.vehicles {
+                vehicle.force_density_statistics = None;
             }
-            Detail::Summary => TviAnswer::Summary(Box::new(TviSummary {
-                detail: SummaryDetail::Summary,
-                vehicles: self
-                    .vehicles
-                    .into_iter()
-                    .map(|v| VehicleSummary {
-                        id: v.id,
-                        label: v.label,
-                        tvi: TviPair {
-                            vibration_db: v.tvi.vibration_db,
-                            noise_dba: v.tvi.noise_dba,
-                        },
-                        delta_tvi: DeltaPair {
-                            vibration_db: v.delta_tvi.vibration_db,
-                            noise_db: v.delta_tvi.noise_db,
-                        },
-                        class: v.class,
-                        rank: v.rank,
-                    })
-                    .collect(),
-                profile: self.profile,
-                reference_vehicle: self.reference_vehicle,
-                ranking: self.ranking,
-            })),
         }
+        TviAnswer::Response(Box::new(self))
     }
 }

@@ -5,78 +5,15 @@
 //! Every scenario runs a fixed number of concurrent clients for a fixed time; latencies are
 //! recorded per status, so that the accepted requests' percentiles are not diluted by fast 503s.
 
+mod support;
+
 use std::collections::BTreeMap;
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use support::{Server, many_vehicles_request};
 use tokio::sync::Mutex;
-
-/// The binary under test, built with the `bench-echo` feature into its own target directory
-/// (so that `cargo bench` does not overwrite it with a build without the feature).
-fn binary() -> String {
-    std::env::var("TVI_LOAD_BINARY").unwrap_or_else(|_| "target/load/release/tvi-service".into())
-}
-
-struct Server {
-    child: Child,
-    url: String,
-}
-
-impl Server {
-    async fn start(port: u16, args: &[&str]) -> Server {
-        let listen = format!("127.0.0.1:{port}");
-        let mut child = Command::new(binary())
-            .args(["--listen", &listen])
-            .args(args)
-            .env("RUST_LOG", "warn")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect(
-                "build first: cargo build --release --features bench-echo --target-dir target/load",
-            );
-        let url = format!("http://{listen}");
-        let client = reqwest::Client::new();
-        for _ in 0..200 {
-            if let Ok(r) = client.get(format!("{url}/readyz")).send().await
-                && r.status() == 200
-            {
-                return Server { child, url };
-            }
-            tokio::time::sleep(Duration::from_millis(25)).await;
-        }
-        let _ = child.kill();
-        let _ = child.wait();
-        panic!("server did not become ready");
-    }
-
-    /// Peak resident set size so far, in MiB (VmHWM).
-    fn peak_rss_mib(&self) -> f64 {
-        let status = std::fs::read_to_string(format!("/proc/{}/status", self.child.id()))
-            .unwrap_or_default();
-        status
-            .lines()
-            .find(|l| l.starts_with("VmHWM:"))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|kb| kb.parse::<f64>().ok())
-            .map_or(f64::NAN, |kb| kb / 1024.0)
-    }
-
-    fn terminate(&self) {
-        Command::new("kill")
-            .args(["-TERM", &self.child.id().to_string()])
-            .status()
-            .unwrap();
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
 
 #[derive(Default)]
 struct Stats {
@@ -170,20 +107,6 @@ fn median(mut values: Vec<f64>) -> f64 {
     values[values.len() / 2]
 }
 
-fn large_request(vehicles: usize) -> Vec<u8> {
-    let example: serde_json::Value =
-        serde_json::from_str(include_str!("../examples/tvi-request.json")).unwrap();
-    let template = example["vehicles"][1].clone();
-    let vehicles: Vec<serde_json::Value> = (0..vehicles)
-        .map(|i| {
-            let mut v = template.clone();
-            v["id"] = format!("V{i}").into();
-            v
-        })
-        .collect();
-    serde_json::to_vec(&serde_json::json!({"vehicles": vehicles})).unwrap()
-}
-
 #[tokio::main(flavor = "multi_thread", worker_threads = 2)]
 async fn main() {
     let seconds: u64 = std::env::var("LOAD_SECONDS")
@@ -196,7 +119,7 @@ async fn main() {
         .unwrap_or(3);
     let duration = Duration::from_secs(seconds);
     let small = Arc::new(include_bytes!("../examples/tvi-request.json").to_vec());
-    let large = Arc::new(large_request(1000));
+    let large = Arc::new(many_vehicles_request(1000));
     println!(
         "# load test: {seconds} s per run, {repeats} runs, medians; 2-core machine, client and server share it"
     );

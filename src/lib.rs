@@ -12,6 +12,7 @@ pub mod model_cache;
 pub mod server;
 pub mod startup;
 pub mod state;
+pub mod streamed_answer;
 pub mod telemetry;
 pub mod upload_buffer;
 pub mod worker_pool;

@@ -61,20 +61,6 @@ pub fn panic_to_problem()
     CatchPanicLayer::custom(respond)
 }
 
-/// The load-test baseline: parse a `POST /tvi` body and serialise it back, nothing else.
-#[cfg(feature = "bench-echo")]
-async fn echo(
-    crate::api::json_body::JsonBytes(body): crate::api::json_body::JsonBytes,
-) -> Result<axum::response::Response, ApiError> {
-    let request: crate::api::dto::tvi_request::TviRequest =
-        crate::api::json_body::parse_json(&body)?;
-    let json = serde_json::to_vec(&request).map_err(|e| ApiError::Internal(e.to_string()))?;
-    Ok(axum::response::IntoResponse::into_response((
-        [(axum::http::header::CONTENT_TYPE, "application/json")],
-        json,
-    )))
-}
-
 /// Answers at most this long are sent uncompressed.
 pub const COMPRESS_ABOVE_BYTES: u64 = 32 * 1024;
 
@@ -90,7 +76,10 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let (api, document) = openapi::split();
     let request_id = axum::http::HeaderName::from_static("x-request-id");
     #[cfg(feature = "bench-echo")]
-    let api = api.route("/_echo", axum::routing::post(echo));
+    let api = api.route(
+        "/_echo",
+        axum::routing::post(crate::api::routes::bench_echo::echo),
+    );
     api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
         .route_layer(axum::middleware::from_fn_with_state(state.metrics.clone(), metrics::track))
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
@@ -101,12 +90,14 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
         .layer(tower::util::option_layer(cors))
-        // gzip when the client accepts it (`Accept-Encoding`), for answers above 32 KiB: below,
-        // compressing costs more server CPU than it saves (0.43 against 0.25 ms for the README's
-        // 13 KB answer, BENCHMARKS.md).
+        // gzip, br or zstd as the client accepts (`Accept-Encoding`), for answers above 32 KiB:
+        // below, compressing costs more server CPU than it saves (0.43 against 0.25 ms for the
+        // README's 13 KB answer, BENCHMARKS.md).
         .layer(
             tower_http::compression::CompressionLayer::new()
                 .gzip(true)
+                .br(true)
+                .zstd(true)
                 .compress_when(tower_http::compression::predicate::SizeAbove::new(
                     COMPRESS_ABOVE_BYTES,
                 )),

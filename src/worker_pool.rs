@@ -44,16 +44,21 @@ impl Admission {
         });
         handle.await.map_err(|error| {
             let message = match error.try_into_panic() {
-                Ok(payload) => payload
-                    .downcast_ref::<&str>()
-                    .map(|s| s.to_string())
-                    .or_else(|| payload.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "non-string panic".into()),
+                Ok(payload) => panic_message(payload.as_ref()),
                 Err(error) => error.to_string(),
             };
             JobPanicked(message)
         })
     }
+}
+
+/// The message a panic was raised with.
+pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "non-string panic".into())
 }
 
 /// A job's panic message.

@@ -75,7 +75,23 @@ pub fn json_to_json<Req: DeserializeOwned, Resp: serde::Serialize>(
 
 /// Deserialises JSON, mapping a failure to the JSON pointer of the field it happened at; an
 /// array where the schema has an object is a type error.
+///
+/// Valid bodies are parsed once without tracking the path (tracking costs about a fifth of the
+/// parse); only a body that fails is parsed again, with tracking, to find the failure's pointer.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    let mut deserializer = serde_json::Deserializer::from_slice(bytes);
+    let parsed = T::deserialize(super::strict_json::Strict(&mut deserializer))
+        .and_then(|value| deserializer.end().map(|()| value));
+    match parsed {
+        Ok(value) => Ok(value),
+        Err(_) => Err(parse_json_tracked::<T>(bytes)
+            .err()
+            .unwrap_or_else(|| ApiError::Internal("a body failed once and parsed twice".into()))),
+    }
+}
+
+/// [`parse_json`] with the path of the first failure tracked.
+fn parse_json_tracked<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
     // Structs only from objects (`strict_json`), with the pointer of the first failure.
     let result: Result<T, _> =

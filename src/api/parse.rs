@@ -32,6 +32,8 @@ use super::vehicle_model::{
 };
 
 /// Where the weighting of an assessment comes from.
+// One per request: its size does not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum WeightingChoice<'p> {
     Profile(&'p WeightingProfile),
     Custom(WeightingSet),
@@ -84,6 +86,8 @@ pub const MAX_ID_CHARS: usize = 128;
 pub const MAX_MODEL_VEHICLES: usize = 200;
 
 /// A vehicle as parsed: ready, or a model whose force density needs the weighting's site.
+// A ready vehicle holds its spectra inline (no allocation); a model one is rarer and boxed.
+#[allow(clippy::large_enum_variant)]
 pub enum ParsedVehicle {
     Ready(Vehicle),
     Model(Box<ParsedVehicleModel>),

@@ -55,18 +55,35 @@ pub fn compute_json_with_detail(
     query_detail: Option<Detail>,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &TviRequest| {
-        let detail = match (request.detail, query_detail) {
-            (Some(body), Some(query)) if body != query => {
-                return Err(ApiError::invalid(vec![FieldError::new(
-                    "/detail",
-                    format!(
-                        "the body asks for detail {body:?} and the query for {query:?}; give one, or the same"
-                    )
-                    .to_lowercase(),
-                )]));
-            }
-            (body, query) => body.or(query).unwrap_or_default(),
-        };
-        compute(request, sources, limits, detail)
+        answer(request, sources, limits, query_detail)
     })
+}
+
+/// [`compute`] with the detail the body and the query ask for (422 when they differ).
+pub fn answer(
+    request: &TviRequest,
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+    query_detail: Option<Detail>,
+) -> Result<TviAnswer, ApiError> {
+    let detail = match (request.detail, query_detail) {
+        (Some(body), Some(query)) if body != query => {
+            return Err(ApiError::invalid(vec![FieldError::new(
+                "/detail",
+                format!(
+                    "the body asks for detail {body:?} and the query for {query:?}; give one, or the same"
+                )
+                .to_lowercase(),
+            )]));
+        }
+        (body, query) => body.or(query).unwrap_or_default(),
+    };
+    compute(request, sources, limits, detail)
+}
+
+/// Whether a request may need the track–ground or vehicle model (seconds of work on a cache
+/// miss): a site of its own or a vehicle given by its parameters. Every other request costs
+/// time in proportion to its size.
+pub fn may_need_models(request: &TviRequest) -> bool {
+    request.site.is_some() || request.vehicles.iter().any(|v| v.model.is_some())
 }

@@ -46,7 +46,7 @@ pub enum BandError {
 
 impl Band {
     /// All bands of the service, ascending.
-    pub fn all() -> impl DoubleEndedIterator<Item = Band> + ExactSizeIterator {
+    pub fn all() -> impl DoubleEndedIterator<Item = Band> + ExactSizeIterator + Clone {
         (0..BAND_COUNT as u8).map(Band)
     }
 

@@ -8,7 +8,8 @@ pub fn energetic_sum(levels: impl IntoIterator<Item = f64> + Clone) -> Option<f6
     let max = levels.clone().into_iter().reduce(f64::max)?;
     let sum: f64 = levels
         .into_iter()
-        .map(|level| 10f64.powf((level - max) / 10.0))
+        // 10^(x/10) as exp(x·ln10/10): the same value to a few ulp, at a third of powf's cost.
+        .map(|level| ((level - max) * (std::f64::consts::LN_10 / 10.0)).exp())
         .sum();
     Some(max + 10.0 * sum.log10())
 }

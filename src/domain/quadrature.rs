@@ -10,11 +10,26 @@ const GAUSS_LEGENDRE_8: [(f64, f64); 4] = [
     (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
 ];
 
+/// Nodes per panel of [`Rule::add_interval`].
+pub const NODES_PER_PANEL: usize = 8;
+
 /// Quadrature nodes with their weights.
 #[derive(Clone, Debug, Default)]
 pub struct Rule {
     pub nodes: Vec<f64>,
     pub weights: Vec<f64>,
+    /// The intervals the nodes were laid out in, in order.
+    pub intervals: Vec<UniformPanels>,
+}
+
+/// Equal panels over one interval: node `k` of panel `p` is `nodes[first_node + p·8 + k]`, and
+/// the same node of consecutive panels is `width` apart (which lets a caller step sines and
+/// cosines of the nodes by rotation instead of evaluating each).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniformPanels {
+    pub first_node: usize,
+    pub panels: usize,
+    pub width: f64,
 }
 
 impl Rule {
@@ -25,6 +40,11 @@ impl Rule {
         }
         let panels = ((b - a) / max_width).ceil().max(1.0) as usize;
         let width = (b - a) / panels as f64;
+        self.intervals.push(UniformPanels {
+            first_node: self.nodes.len(),
+            panels,
+            width,
+        });
         for p in 0..panels {
             let mid = a + (p as f64 + 0.5) * width;
             let half = 0.5 * width;

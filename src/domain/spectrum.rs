@@ -1,10 +1,9 @@
 //! Band spectra: one level per one-third-octave band, each band at most once, stored re the
 //! quantity's canonical reference (see [`super::reference`]).
 
-use std::collections::BTreeMap;
 use std::marker::PhantomData;
 
-use super::bands::Band;
+use super::bands::{BAND_COUNT, Band};
 use super::reference::{Quantity, Reference};
 
 /// Largest level magnitude accepted, in dB. Real levels lie within ±300 dB of any reference the
@@ -12,11 +11,23 @@ use super::reference::{Quantity, Reference};
 pub const MAX_LEVEL_DB: f64 = 1000.0;
 
 /// Levels of quantity `Q` per band, in dB re `Q::canonical_reference()`.
+///
+/// Stored densely, indexed by [`Band::position`], with a mask of the bands present: a spectrum is
+/// a few hundred bytes on the stack, cloned without allocating, and read without a search (a request of
+/// 10,000 vehicles builds about 100,000 of them).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BandSpectrum<Q: Quantity> {
-    levels_db: BTreeMap<Band, f64>,
+    /// Absent bands hold 0.0, so that the derived equality compares present bands only.
+    levels_db: [f64; BAND_COUNT],
+    /// Bit `position` set: that band is present.
+    present: u32,
     quantity: PhantomData<Q>,
 }
+
+const _: () = assert!(
+    BAND_COUNT <= u32::BITS as usize,
+    "the mask holds every band"
+);
 
 /// Why band levels do not make a spectrum.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -35,7 +46,8 @@ pub enum SpectrumError {
 impl<Q: Quantity> Default for BandSpectrum<Q> {
     fn default() -> Self {
         Self {
-            levels_db: BTreeMap::new(),
+            levels_db: [0.0; BAND_COUNT],
+            present: 0,
             quantity: PhantomData,
         }
     }
@@ -49,20 +61,21 @@ impl<Q: Quantity> BandSpectrum<Q> {
         reference: Reference,
     ) -> Result<Self, Vec<SpectrumError>> {
         let offset_db = reference.offset_to_db(Q::canonical_reference());
-        let mut first_index: BTreeMap<Band, usize> = BTreeMap::new();
+        let mut first_index = [usize::MAX; BAND_COUNT];
         let mut spectrum = Self::default();
         let mut errors = Vec::new();
         for (index, (band, level_db)) in levels.into_iter().enumerate() {
-            if let Some(&first) = first_index.get(&band) {
+            let first = first_index[band.position()];
+            if first != usize::MAX {
                 errors.push(SpectrumError::DuplicateBand { band, index, first });
                 continue;
             }
-            first_index.insert(band, index);
+            first_index[band.position()] = index;
             if !(level_db.is_finite() && level_db.abs() <= MAX_LEVEL_DB) {
                 errors.push(SpectrumError::LevelOutOfRange { index, level_db });
                 continue;
             }
-            spectrum.levels_db.insert(band, level_db + offset_db);
+            spectrum.insert(band, level_db + offset_db);
         }
         if errors.is_empty() {
             Ok(spectrum)
@@ -74,36 +87,45 @@ impl<Q: Quantity> BandSpectrum<Q> {
     /// A spectrum from canonical levels computed by the domain core; used where the bands are
     /// known to be distinct.
     pub fn from_canonical(levels: impl IntoIterator<Item = (Band, f64)>) -> Self {
-        Self {
-            levels_db: levels.into_iter().collect(),
-            quantity: PhantomData,
+        let mut spectrum = Self::default();
+        for (band, level_db) in levels {
+            spectrum.insert(band, level_db);
         }
+        spectrum
+    }
+
+    /// Sets (or replaces) a band's canonical level.
+    fn insert(&mut self, band: Band, level_db: f64) {
+        self.levels_db[band.position()] = level_db;
+        self.present |= 1 << band.position();
     }
 
     /// Level of a band re the canonical reference.
     pub fn get(&self, band: Band) -> Option<f64> {
-        self.levels_db.get(&band).copied()
+        self.contains(band).then(|| self.levels_db[band.position()])
     }
 
     /// Bands and canonical levels, ascending in frequency.
     pub fn iter(&self) -> impl Iterator<Item = (Band, f64)> + Clone + '_ {
-        self.levels_db.iter().map(|(&band, &level)| (band, level))
+        self.bands()
+            .map(|band| (band, self.levels_db[band.position()]))
     }
 
     pub fn bands(&self) -> impl DoubleEndedIterator<Item = Band> + Clone + '_ {
-        self.levels_db.keys().copied()
+        let present = self.present;
+        Band::all().filter(move |band| present & (1 << band.position()) != 0)
     }
 
     pub fn contains(&self, band: Band) -> bool {
-        self.levels_db.contains_key(&band)
+        self.present & (1 << band.position()) != 0
     }
 
     pub fn len(&self) -> usize {
-        self.levels_db.len()
+        self.present.count_ones() as usize
     }
 
     pub fn is_empty(&self) -> bool {
-        self.levels_db.is_empty()
+        self.present == 0
     }
 
     /// Levels re another reference of the same quantity.

@@ -351,47 +351,95 @@ async fn detail_sizes_the_answer_in_the_body_or_the_query() {
     }
 }
 
-#[tokio::test]
-async fn answers_are_gzip_compressed_when_the_client_accepts_it() {
-    use std::io::Read;
-    let app = crate::helpers::spawn_app().await;
-    // 200 vehicles: an answer far above the 32 KiB from which answers are compressed.
+/// 200 vehicles: an answer of several times 64 KiB, above the 32 KiB from which answers are
+/// compressed and the 64 KiB from which they are streamed.
+fn two_hundred_vehicles() -> serde_json::Value {
     let vehicles: Vec<serde_json::Value> = (0..200)
         .map(|i| crate::helpers::vehicle(&format!("V{i}"), 50.0 + (i % 9) as f64))
         .collect();
-    let request = serde_json::json!({"vehicles": vehicles});
+    serde_json::json!({"vehicles": vehicles})
+}
+
+#[tokio::test]
+async fn answers_are_compressed_as_the_client_accepts_gzip_br_or_zstd() {
+    use std::io::Read;
+    let app = crate::helpers::spawn_app().await;
+    let request = two_hundred_vehicles();
     let plain = app.post_tvi(&request).await;
     assert!(plain.headers().get("content-encoding").is_none());
     let plain = plain.bytes().await.unwrap();
-    let compressed = app
-        .client
-        .post(app.url("/tvi"))
-        .header("accept-encoding", "gzip")
-        .json(&request)
-        .send()
-        .await
-        .unwrap();
-    assert_eq!(compressed.headers()["content-encoding"], "gzip");
-    let bytes = compressed.bytes().await.unwrap();
-    assert!(
-        bytes.len() * 3 < plain.len(),
-        "{} vs {}",
-        bytes.len(),
-        plain.len()
-    );
-    let mut decoded = Vec::new();
-    flate2::read::GzDecoder::new(&bytes[..])
-        .read_to_end(&mut decoded)
-        .unwrap();
-    assert_eq!(decoded, plain);
+    for encoding in ["gzip", "br", "zstd"] {
+        let compressed = app
+            .client
+            .post(app.url("/tvi"))
+            .header("accept-encoding", encoding)
+            .json(&request)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(compressed.headers()["content-encoding"], encoding);
+        let bytes = compressed.bytes().await.unwrap();
+        assert!(
+            bytes.len() * 3 < plain.len(),
+            "{encoding}: {} vs {}",
+            bytes.len(),
+            plain.len()
+        );
+        let mut decoded = Vec::new();
+        match encoding {
+            "gzip" => {
+                flate2::read::GzDecoder::new(&bytes[..])
+                    .read_to_end(&mut decoded)
+                    .unwrap();
+            }
+            "br" => {
+                brotli::Decompressor::new(&bytes[..], 4096)
+                    .read_to_end(&mut decoded)
+                    .unwrap();
+            }
+            _ => decoded = zstd::decode_all(&bytes[..]).unwrap(),
+        }
+        assert_eq!(decoded, plain, "{encoding}");
+    }
     // A small answer is sent as it is.
     let small = app
         .client
         .post(app.url("/tvi"))
-        .header("accept-encoding", "gzip")
+        .header("accept-encoding", "gzip, br, zstd")
         .json(&crate::helpers::example_request())
         .send()
         .await
         .unwrap();
     assert!(small.headers().get("content-encoding").is_none());
+}
+
+#[tokio::test]
+async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
+    let app = crate::helpers::spawn_app().await;
+    let request = two_hundred_vehicles();
+    let response = app.post_tvi(&request).await;
+    assert_eq!(response.status(), 200);
+    // Streamed: no length known up front (chunked), unlike a short answer.
+    assert!(response.headers().get("content-length").is_none());
+    let streamed = response.bytes().await.unwrap();
+    let catalog = crate::helpers::catalog();
+    let cache = tvi_service::model_cache::ModelCache::default();
+    let whole = tvi_service::api::tvi::compute_json(
+        &serde_json::to_vec(&request).unwrap(),
+        tvi_service::api::parse::ProfileSources {
+            catalog: &catalog,
+            model_cache: &cache,
+            model_budget: tvi_service::api::limits::ModelBudget::unlimited(),
+        },
+        tvi_service::api::limits::RequestLimits::default(),
+    )
+    .unwrap();
+    assert!(
+        whole.len() > 2 * tvi_service::streamed_answer::CHUNK_BYTES,
+        "{} bytes",
+        whole.len()
+    );
+    assert_eq!(streamed.as_ref(), whole.as_slice());
+    let short = app.post_tvi(&crate::helpers::example_request()).await;
+    assert!(short.headers().get("content-length").is_some());
 }

@@ -1,5 +1,7 @@
 //! HTTP routes, one module per resource.
 
+#[cfg(feature = "bench-echo")]
+pub mod bench_echo;
 pub mod buildings;
 pub mod force_density;
 pub mod health;

@@ -5,10 +5,14 @@ use axum::extract::{FromRequest, Request};
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 
+use std::time::Duration;
+
 use crate::api::json_body::{BodyLimit, JsonBytes};
 use crate::api::problem::ApiError;
 use crate::state::AppState;
-use crate::worker_pool::JobPanicked;
+use crate::streamed_answer::{self, Head};
+use crate::upload_buffer::Reservation;
+use crate::worker_pool::{JobPanicked, panic_message};
 
 /// Seconds a client is asked to wait when the worker queue is full.
 pub const RETRY_AFTER_SECONDS: u64 = 1;
@@ -24,19 +28,16 @@ fn content_length(request: &Request) -> Option<usize> {
         .ok()
 }
 
+/// A request body that has arrived, with its room in the upload buffer.
+pub struct ReceivedBody {
+    pub bytes: Bytes,
+    reservation: Reservation,
+}
+
 /// Refuses at once what cannot be served (a declared length over the limit: 413; a full worker
-/// queue or upload buffer: 503), reads the JSON body under its own budget (room in the upload
-/// buffer, the body-read timeout), then admits the request to the worker pool (503 when its
-/// queue filled meanwhile) and runs `job` on the body on a worker. A slow upload never holds a
-/// worker's place.
-pub async fn respond_json<F>(
-    state: &AppState,
-    request: Request,
-    job: F,
-) -> Result<Response, ApiError>
-where
-    F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
-{
+/// queue or upload buffer: 503) and reads the JSON body under its own budget (room in the upload
+/// buffer, the body-read timeout). A slow upload never holds a worker's place.
+pub async fn receive_json(state: &AppState, request: Request) -> Result<ReceivedBody, ApiError> {
     let body_limit = request
         .extensions()
         .get::<BodyLimit>()
@@ -47,41 +48,106 @@ where
             limit_bytes: body_limit,
         });
     }
-    let overloaded = || {
-        state.metrics.record_shed();
-        ApiError::Overloaded {
-            retry_after_seconds: RETRY_AFTER_SECONDS,
-        }
-    };
     // Overloaded already: refuse before reading a body that could not be worked on.
     if !state.pool.has_room() {
-        return Err(overloaded());
+        return Err(overloaded(state));
     }
     let reservation = state
         .uploads
         .try_reserve(declared.unwrap_or(body_limit))
-        .ok_or_else(overloaded)?;
+        .ok_or_else(|| overloaded(state))?;
     let limit = state.limits.body_read_timeout;
-    let JsonBytes(body) = tokio::time::timeout(limit, JsonBytes::from_request(request, state))
+    let JsonBytes(bytes) = tokio::time::timeout(limit, JsonBytes::from_request(request, state))
         .await
         .map_err(|_| ApiError::SlowBody {
             limit_seconds: limit.as_secs_f64(),
         })??;
-    let admission = state.pool.try_admit().map_err(|_| overloaded())?;
+    Ok(ReceivedBody { bytes, reservation })
+}
+
+fn overloaded(state: &AppState) -> ApiError {
+    state.metrics.record_shed();
+    ApiError::Overloaded {
+        retry_after_seconds: RETRY_AFTER_SECONDS,
+    }
+}
+
+/// Reads the JSON body ([`receive_json`]), then admits the request to the worker pool (503 when
+/// its queue filled meanwhile) and runs `job` on the body on a worker.
+pub async fn respond_json<F>(
+    state: &AppState,
+    request: Request,
+    job: F,
+) -> Result<Response, ApiError>
+where
+    F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
+{
+    let ReceivedBody { bytes, reservation } = receive_json(state, request).await?;
+    let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;
     let json = admission
         .run(move || {
             // The body's room is given back once the job no longer holds the body.
             let _reservation = reservation;
-            job(body)
+            job(bytes)
         })
         .await
         .map_err(|JobPanicked(message)| ApiError::Internal(message))??;
-    Ok((
+    Ok(json_response(json))
+}
+
+/// How long a worker writing a streamed answer waits for a client that takes no more of it (as
+/// the server's default write timeout).
+const CLIENT_STALL_LIMIT: Duration = Duration::from_secs(10);
+
+/// Runs `job` on a worker for a body that has arrived; the job writes its JSON answer into the
+/// writer it is given, and the answer goes to the client as it is written
+/// ([`crate::streamed_answer`]). An error before the first 64 KiB is answered as a problem; a
+/// panic is caught and answered as one too (or cuts a streamed body, never ends it cleanly).
+pub async fn respond_streamed<F>(
+    state: &AppState,
+    body: ReceivedBody,
+    job: F,
+) -> Result<Response, ApiError>
+where
+    F: FnOnce(Bytes, &mut dyn std::io::Write) -> Result<(), ApiError> + Send + 'static,
+{
+    let ReceivedBody { bytes, reservation } = body;
+    let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;
+    let (writer, head) = streamed_answer::channel::<ApiError>(CLIENT_STALL_LIMIT);
+    let worker = tokio::spawn(admission.run(move || {
+        let _reservation = reservation;
+        let mut writer = writer;
+        let result =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(bytes, &mut writer)))
+                .unwrap_or_else(|payload| Err(ApiError::Internal(panic_message(payload.as_ref()))));
+        writer.finish(result);
+    }));
+    match head.await {
+        Ok(Head::Whole(result)) => Ok(json_response(result?)),
+        Ok(Head::Streamed(body)) => Ok((
+            [(
+                header::CONTENT_TYPE,
+                HeaderValue::from_static("application/json"),
+            )],
+            axum::body::Body::new(body),
+        )
+            .into_response()),
+        // The job ended without a head: it can only have panicked outside `job`.
+        Err(_) => Err(match worker.await {
+            Ok(Err(JobPanicked(message))) => ApiError::Internal(message),
+            _ => ApiError::Internal("the worker ended without an answer".into()),
+        }),
+    }
+}
+
+/// A whole JSON answer.
+pub fn json_response(json: Vec<u8>) -> Response {
+    (
         [(
             header::CONTENT_TYPE,
             HeaderValue::from_static("application/json"),
         )],
         json,
     )
-        .into_response())
+        .into_response()
 }

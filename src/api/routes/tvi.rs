@@ -5,12 +5,13 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::respond_json;
+use super::pooled::{json_response, receive_json, respond_streamed};
 use crate::api::dto::tvi_request::{TviQuery, TviRequest};
 use crate::api::dto::tvi_response::TviAnswer;
+use crate::api::json_body::parse_json;
 use crate::api::parse::ProfileSources;
 use crate::api::problem::{ApiError, Problem};
-use crate::api::tvi::compute_json_with_detail;
+use crate::api::tvi::{answer, may_need_models};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -53,13 +54,41 @@ pub async fn compute_tvi(
     })?;
     let (catalog, limits) = (state.catalog()?, state.limits);
     let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
-    respond_json(&state, request, move |body| {
+    let body = receive_json(&state, request).await?;
+    // A small request without models is computed here, on the I/O thread: it costs tens of
+    // microseconds, less than handing it to a worker and back (BENCHMARKS.md).
+    let parsed: Option<TviRequest> = if body.bytes.len() <= INLINE_BODY_BYTES {
+        Some(parse_json(&body.bytes)?)
+    } else {
+        None
+    };
+    if let Some(request) = parsed.as_ref().filter(|r| !may_need_models(r)) {
         let sources = ProfileSources {
             catalog: &catalog,
             model_cache: &model_cache,
             model_budget,
         };
-        compute_json_with_detail(&body, sources, limits, query.detail)
+        let answer = answer(request, sources, limits, query.detail)?;
+        return Ok(json_response(serde_json::to_vec(&answer).map_err(|e| {
+            ApiError::Internal(format!("serialising the response: {e}"))
+        })?));
+    }
+    respond_streamed(&state, body, move |bytes, out| {
+        let request = match parsed {
+            Some(request) => request,
+            None => parse_json(&bytes)?,
+        };
+        let sources = ProfileSources {
+            catalog: &catalog,
+            model_cache: &model_cache,
+            model_budget,
+        };
+        let answer = answer(&request, sources, limits, query.detail)?;
+        serde_json::to_writer(out, &answer)
+            .map_err(|e| ApiError::Internal(format!("writing the response: {e}")))
     })
     .await
 }
+
+/// Bodies up to this size, without models, are computed on the I/O thread.
+const INLINE_BODY_BYTES: usize = 32 * 1024;

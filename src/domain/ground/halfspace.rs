@@ -22,7 +22,8 @@
 
 use num_complex::Complex64;
 
-use crate::domain::quadrature::Rule;
+use super::bessel_j0;
+use crate::domain::quadrature::{NODES_PER_PANEL, Rule, UniformPanels};
 
 /// Why half-space parameters are not physical.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -249,9 +250,10 @@ pub struct SurfaceGreen {
     prefactor: Complex64,
     limit: Complex64,
     second_order: Complex64,
-    /// Nodes s_j and weights w_j·(integrand − subtracted terms)(s_j).
+    /// Nodes s_j and weights w_j·(integrand − subtracted terms)(s_j), laid out in `intervals`.
     nodes: Vec<f64>,
     weighted_remainder: Vec<Complex64>,
+    intervals: Vec<UniformPanels>,
     rayleigh_pole: Complex64,
     rayleigh_residue: Complex64,
     far_field_onset: f64,
@@ -304,6 +306,7 @@ impl SurfaceGreen {
             second_order,
             nodes: rule.nodes,
             weighted_remainder,
+            intervals: rule.intervals,
             rayleigh_pole: pole,
             rayleigh_residue: residue,
             far_field_onset: disc.far_field_onset,
@@ -356,14 +359,41 @@ impl SurfaceGreen {
         if rho > self.far_field_onset {
             return self.rayleigh_displacement_m_per_n(r_m);
         }
-        let remainder: Complex64 = self
-            .nodes
-            .iter()
-            .zip(&self.weighted_remainder)
-            .map(|(&s, &w)| w * libm::j0(s * rho))
-            .sum();
+        let remainder = self.remainder(rho);
         let integral = self.limit / rho + self.second_order * (-rho).exp() + remainder;
         self.prefactor * self.shear_wavenumber * integral
+    }
+
+    /// Σ_j w_j·(integrand − subtracted terms)(s_j)·J₀(s_j ρ): nearly all the time of a profile.
+    /// The same node of consecutive panels is a fixed step apart, so sin and cos of s_j ρ are
+    /// stepped by rotation (re-seeded every [`RESEED_PANELS`] panels, which keeps their drift
+    /// near 1e-14) and J₀ of large arguments is its Hankel expansion given them.
+    fn remainder(&self, rho: f64) -> Complex64 {
+        let mut total = Complex64::new(0.0, 0.0);
+        for interval in &self.intervals {
+            let (step_sin, step_cos) = (interval.width * rho).sin_cos();
+            for node in 0..NODES_PER_PANEL {
+                let (mut sin, mut cos) = (0.0, 0.0);
+                for panel in 0..interval.panels {
+                    let index = interval.first_node + panel * NODES_PER_PANEL + node;
+                    let x = self.nodes[index] * rho;
+                    if panel % RESEED_PANELS == 0 {
+                        (sin, cos) = x.sin_cos();
+                    }
+                    let j0 = if x < bessel_j0::ASYMPTOTIC_FROM {
+                        libm::j0(x)
+                    } else {
+                        bessel_j0::j0_asymptotic(x, sin, cos)
+                    };
+                    total += self.weighted_remainder[index] * j0;
+                    (sin, cos) = (
+                        sin * step_cos + cos * step_sin,
+                        cos * step_cos - sin * step_sin,
+                    );
+                }
+            }
+        }
+        total
     }
 
     /// The Rayleigh-pole contribution alone, −iπ·Res·H₀⁽²⁾(s_R ρ), in m/N.
@@ -379,6 +409,9 @@ impl SurfaceGreen {
         self.angular_frequency * self.displacement_m_per_n(r_m).norm()
     }
 }
+
+/// Panels between fresh evaluations of sin and cos in [`SurfaceGreen::remainder`].
+const RESEED_PANELS: usize = 32;
 
 /// H₀⁽²⁾(z) by its Hankel asymptotic expansion (Abramowitz & Stegun 9.2.8), accurate to about
 /// 1e-8 for |z| ≥ 20 with the terms kept here.

@@ -1,5 +1,6 @@
 //! Ground models: transfer mobilities from first principles.
 
+pub mod bessel_j0;
 pub mod halfspace;
 pub mod layered;
 pub mod line_source;

@@ -172,4 +172,38 @@ mod tests {
             assert!(w2.is_finite());
         }
     }
+
+    /// Every band of `profile` within 0.001 dB of the TM_L in `golden` (a fixture computed once
+    /// before the speed-ups of issue 12; any later change to the computation must keep to it).
+    fn assert_within_0_001_db_of(profile: &WeightingProfile, golden: &str) {
+        let golden: serde_json::Value = serde_json::from_str(golden).unwrap();
+        let expected = golden["line_transfer_mobility_db"].as_array().unwrap();
+        assert_eq!(profile.bands.len(), expected.len());
+        for (band, expected) in profile.bands.iter().zip(expected) {
+            let expected = expected.as_f64().unwrap();
+            let change = band.line_transfer_mobility_db - expected;
+            assert!(
+                change.abs() <= 1e-3,
+                "{} Hz: {} dB, was {expected} dB",
+                band.band.nominal_hz(),
+                band.line_transfer_mobility_db
+            );
+        }
+    }
+
+    #[test]
+    fn nominal_v1_stays_within_0_001_db_of_its_first_computation() {
+        assert_within_0_001_db_of(
+            &nominal_v1(),
+            include_str!("../../../tests/fixtures/nominal-v1-line-transfer-mobility.json"),
+        );
+    }
+
+    #[test]
+    fn nominal_v2_stays_within_0_001_db_of_its_first_computation() {
+        assert_within_0_001_db_of(
+            &nominal_v2(),
+            include_str!("../../../tests/fixtures/nominal-v2-line-transfer-mobility.json"),
+        );
+    }
 }

@@ -19,7 +19,7 @@ use crate::domain::ground::LayeredGround;
 use crate::domain::ground::halfspace::compliance_asymptote;
 use crate::domain::quadrature::Rule;
 
-use super::{Discretisation, StripCoupling};
+use super::{Discretisation, StripCoupling, bessel_k};
 
 /// H(k) − A(k) on two uniform grids: fine up to just beyond the slowest surface wave, coarse to
 /// the largest wavenumber any integral reaches; zero beyond.
@@ -33,17 +33,20 @@ struct RemainderTable {
 
 fn lagrange4(values: &[Complex64], position: f64) -> Complex64 {
     let last = values.len() - 1;
-    let i = (position.floor() as usize).clamp(1, last.saturating_sub(2).max(1));
     if values.len() < 4 {
         return values[(position.round() as usize).min(last)];
     }
+    // `as usize` truncates, which for the non-negative positions here is the floor, without a
+    // call to libm's `floor` (the baseline x86-64 target has no rounding instruction).
+    let i = (position.max(0.0) as usize).clamp(1, last - 2);
     let t = position - i as f64;
-    let (p0, p1, p2, p3) = (values[i - 1], values[i], values[i + 1], values[i + 2]);
+    let [p0, p1, p2, p3]: [Complex64; 4] = values[i - 1..i + 3].try_into().expect("four values");
     // Nodes at −1, 0, 1, 2.
-    let w0 = -t * (t - 1.0) * (t - 2.0) / 6.0;
-    let w1 = (t + 1.0) * (t - 1.0) * (t - 2.0) / 2.0;
-    let w2 = -(t + 1.0) * t * (t - 2.0) / 2.0;
-    let w3 = (t + 1.0) * t * (t - 1.0) / 6.0;
+    let (tm1, tm2, tp1) = (t - 1.0, t - 2.0, t + 1.0);
+    let w0 = -t * tm1 * tm2 * (1.0 / 6.0);
+    let w1 = tp1 * tm1 * tm2 * 0.5;
+    let w2 = -tp1 * t * tm2 * 0.5;
+    let w3 = tp1 * t * tm1 * (1.0 / 6.0);
     p0 * w0 + p1 * w1 + p2 * w2 + p3 * w3
 }
 
@@ -314,7 +317,8 @@ impl CrossTrack {
         if x > 700.0 {
             return Complex64::ZERO;
         }
-        (self.a1 * pxfm::f_k0(x) + self.a3 * (t.abs() / a) * pxfm::f_k1(x)) / std::f64::consts::PI
+        (self.a1 * bessel_k::k0(x) + self.a3 * (t.abs() / a) * bessel_k::k1(x))
+            / std::f64::consts::PI
     }
 
     /// ∫ weight(|t|)·(asymptote_line at t) dt over [t1, t2]. K₀ is log-singular at t = 0: a

@@ -9,6 +9,7 @@
 //! the continuous form of the incoherent line of method §6.3. `docs/ground-model.md` §C–E derives
 //! it and documents the convergence of each integral.
 
+mod bessel_k;
 mod cross_track;
 mod receptance;
 #[cfg(test)]

@@ -1,7 +1,9 @@
 //! An answer written to the socket while a worker serialises it: the worker writes into a
-//! [`ChunkWriter`], which holds the first 64 KiB; an answer that fits is sent whole (with its
-//! length); a longer one becomes a streamed body of 64 KiB chunks, at most
+//! [`ChunkWriter`], which holds the first [`WHOLE_UP_TO_BYTES`]; an answer that fits is sent whole
+//! (with its length); a longer one becomes a streamed body of 1 MiB chunks, at most
 //! [`CHUNKS_IN_FLIGHT`] ahead of the client, so that a 36 MB answer is never held whole in memory.
+//! (Streaming every answer above 64 KiB cost 15–20 % more server CPU for a 3.6 MB answer than
+//! sending it whole, BENCHMARKS.md: below 8 MiB, whole is cheaper and still bounded.)
 //!
 //! The answer's head (whole, streamed or failed) reaches the I/O side as soon as it is known;
 //! a failure before the first chunk left is the caller's to answer as an error, one after it
@@ -16,10 +18,12 @@ use axum::body::Bytes;
 use http_body::{Body, Frame, SizeHint};
 use tokio::sync::{mpsc, oneshot};
 
-/// Size of a chunk, and of the largest answer sent whole.
-pub const CHUNK_BYTES: usize = 64 * 1024;
+/// The largest answer sent whole, and so the first chunk of a streamed one.
+pub const WHOLE_UP_TO_BYTES: usize = 8 * 1024 * 1024;
+/// Size of the chunks after the first.
+pub const CHUNK_BYTES: usize = 1024 * 1024;
 /// Chunks a worker may be ahead of the client before it waits.
-pub const CHUNKS_IN_FLIGHT: usize = 8;
+pub const CHUNKS_IN_FLIGHT: usize = 4;
 
 /// What the I/O side learns first.
 #[derive(Debug)]
@@ -44,7 +48,7 @@ pub fn channel<E>(stall_limit: Duration) -> (ChunkWriter<E>, oneshot::Receiver<H
     let (head_tx, head_rx) = oneshot::channel();
     let writer = ChunkWriter {
         head: Some(head_tx),
-        buffer: Vec::with_capacity(CHUNK_BYTES),
+        buffer: Vec::with_capacity(64 * 1024),
         chunks: None,
         stall_limit,
     };
@@ -60,6 +64,7 @@ fn gone() -> io::Error {
 
 impl<E> ChunkWriter<E> {
     /// Sends the full buffer as a chunk, opening the stream with the first one.
+    #[cold]
     fn send_chunk(&mut self) -> io::Result<()> {
         let chunk = Bytes::from(std::mem::replace(
             &mut self.buffer,
@@ -125,15 +130,48 @@ fn send_within(
     }
 }
 
+impl<E> ChunkWriter<E> {
+    /// Bytes the buffer may hold before it is sent.
+    fn limit(&self) -> usize {
+        if self.chunks.is_some() {
+            CHUNK_BYTES
+        } else {
+            WHOLE_UP_TO_BYTES
+        }
+    }
+
+    #[cold]
+    fn write_all_across_chunks(&mut self, mut bytes: &[u8]) -> io::Result<()> {
+        while !bytes.is_empty() {
+            let taken = io::Write::write(self, bytes)?;
+            bytes = &bytes[taken..];
+        }
+        Ok(())
+    }
+}
+
 impl<E> io::Write for ChunkWriter<E> {
     fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
-        let room = CHUNK_BYTES - self.buffer.len();
-        let taken = bytes.len().min(room);
+        let limit = self.limit();
+        let taken = bytes.len().min(limit - self.buffer.len());
         self.buffer.extend_from_slice(&bytes[..taken]);
-        if self.buffer.len() == CHUNK_BYTES {
+        if self.buffer.len() == limit {
             self.send_chunk()?;
         }
         Ok(taken)
+    }
+
+    // serde_json writes token by token through `write_all`: the common case, a token that fits,
+    // must be an inlined copy (as `Vec<u8>`'s is), not a loop around `write` (measured: 12 % of a
+    // 1,000-vehicle request's CPU before).
+    #[inline]
+    fn write_all(&mut self, bytes: &[u8]) -> io::Result<()> {
+        if self.buffer.len() + bytes.len() < self.limit() {
+            self.buffer.extend_from_slice(bytes);
+            Ok(())
+        } else {
+            self.write_all_across_chunks(bytes)
+        }
     }
 
     fn flush(&mut self) -> io::Result<()> {
@@ -197,7 +235,7 @@ mod tests {
 
     #[tokio::test]
     async fn a_long_answer_streams_every_byte_in_order() {
-        let total = 10 * CHUNK_BYTES + 123;
+        let total = WHOLE_UP_TO_BYTES + 3 * CHUNK_BYTES + 123;
         let Head::Streamed(body) = run_job(total, false).await else {
             panic!("expected a stream");
         };
@@ -208,7 +246,7 @@ mod tests {
 
     #[tokio::test]
     async fn a_failure_after_the_first_chunk_cuts_the_body() {
-        let Head::Streamed(body) = run_job(3 * CHUNK_BYTES, true).await else {
+        let Head::Streamed(body) = run_job(WHOLE_UP_TO_BYTES + CHUNK_BYTES, true).await else {
             panic!("expected a stream");
         };
         assert!(body.collect().await.is_err());
@@ -218,7 +256,7 @@ mod tests {
     async fn a_client_that_goes_away_frees_the_worker() {
         let (mut writer, head) = channel::<&'static str>(Duration::from_secs(60));
         let job = tokio::task::spawn_blocking(move || {
-            let result = writer.write_all(&vec![0u8; 100 * CHUNK_BYTES]);
+            let result = writer.write_all(&vec![0u8; WHOLE_UP_TO_BYTES + 20 * CHUNK_BYTES]);
             writer.finish(Ok(()));
             result
         });

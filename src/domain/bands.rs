@@ -63,6 +63,13 @@ impl Band {
         if !(frequency_hz.is_finite() && frequency_hz > 0.0) {
             return Err(BandError::NotPositive(frequency_hz));
         }
+        // Most spectra name their bands by nominal label: found without a logarithm (a request
+        // of 10,000 vehicles names half a million bands).
+        if let Ok(position) =
+            NOMINAL_LABELS_HZ.binary_search_by(|label| label.total_cmp(&frequency_hz))
+        {
+            return Ok(Band(position as u8));
+        }
         let n = (10.0 * frequency_hz.log10()).round() as i32;
         let exact = 10f64.powf(f64::from(n) / 10.0);
         if ((frequency_hz - exact) / exact).abs() > CENTRE_TOLERANCE {

@@ -352,7 +352,7 @@ async fn detail_sizes_the_answer_in_the_body_or_the_query() {
 }
 
 /// 200 vehicles: an answer of several times 64 KiB, above the 32 KiB from which answers are
-/// compressed and the 64 KiB from which they are streamed.
+/// compressed.
 fn two_hundred_vehicles() -> serde_json::Value {
     let vehicles: Vec<serde_json::Value> = (0..200)
         .map(|i| crate::helpers::vehicle(&format!("V{i}"), 50.0 + (i % 9) as f64))
@@ -416,10 +416,20 @@ async fn answers_are_compressed_as_the_client_accepts_gzip_br_or_zstd() {
 #[tokio::test]
 async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
     let app = crate::helpers::spawn_app().await;
-    let request = two_hundred_vehicles();
+    // 2,500 copies of the README's second vehicle: an answer of about 9 MB, above the 8 MiB up
+    // to which answers are sent whole.
+    let example = crate::helpers::example_request();
+    let vehicles: Vec<serde_json::Value> = (0..2_500)
+        .map(|i| {
+            let mut vehicle = example["vehicles"][1].clone();
+            vehicle["id"] = format!("V{i}").into();
+            vehicle
+        })
+        .collect();
+    let request = serde_json::json!({"vehicles": vehicles});
     let response = app.post_tvi(&request).await;
     assert_eq!(response.status(), 200);
-    // Streamed: no length known up front (chunked), unlike a short answer.
+    // Streamed: no length known up front (chunked), unlike a shorter answer.
     assert!(response.headers().get("content-length").is_none());
     let streamed = response.bytes().await.unwrap();
     let catalog = crate::helpers::catalog();
@@ -435,11 +445,11 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
     )
     .unwrap();
     assert!(
-        whole.len() > 2 * tvi_service::streamed_answer::CHUNK_BYTES,
+        whole.len() > tvi_service::streamed_answer::WHOLE_UP_TO_BYTES,
         "{} bytes",
         whole.len()
     );
     assert_eq!(streamed.as_ref(), whole.as_slice());
-    let short = app.post_tvi(&crate::helpers::example_request()).await;
-    assert!(short.headers().get("content-length").is_some());
+    let shorter = app.post_tvi(&two_hundred_vehicles()).await;
+    assert!(shorter.headers().get("content-length").is_some());
 }

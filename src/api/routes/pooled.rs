@@ -10,7 +10,7 @@ use std::time::Duration;
 use crate::api::json_body::{BodyLimit, JsonBytes};
 use crate::api::problem::ApiError;
 use crate::state::AppState;
-use crate::streamed_answer::{self, Head};
+use crate::streamed_answer::{self, ChunkWriter, Head};
 use crate::upload_buffer::Reservation;
 use crate::worker_pool::{JobPanicked, panic_message};
 
@@ -101,7 +101,7 @@ const CLIENT_STALL_LIMIT: Duration = Duration::from_secs(10);
 
 /// Runs `job` on a worker for a body that has arrived; the job writes its JSON answer into the
 /// writer it is given, and the answer goes to the client as it is written
-/// ([`crate::streamed_answer`]). An error before the first 64 KiB is answered as a problem; a
+/// ([`crate::streamed_answer`]). An error before the first 8 MiB is answered as a problem; a
 /// panic is caught and answered as one too (or cuts a streamed body, never ends it cleanly).
 pub async fn respond_streamed<F>(
     state: &AppState,
@@ -109,7 +109,7 @@ pub async fn respond_streamed<F>(
     job: F,
 ) -> Result<Response, ApiError>
 where
-    F: FnOnce(Bytes, &mut dyn std::io::Write) -> Result<(), ApiError> + Send + 'static,
+    F: FnOnce(Bytes, &mut ChunkWriter<ApiError>) -> Result<(), ApiError> + Send + 'static,
 {
     let ReceivedBody { bytes, reservation } = body;
     let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;

@@ -1,12 +1,18 @@
-//! The `compute`, `predict`, `force-density`, `levels` and `openapi` commands: the server's code paths without a server.
+//! The `compute`, `predict`, `force-density`, `levels`, `openapi` and `healthcheck` commands: the
+//! server's code paths without a server.
 
 use std::io::{Read, Write};
 use std::path::Path;
+use std::time::Duration;
 
+use crate::api::dto::tvi_request::TviRequest;
+use crate::api::json_body::parse_json;
 use crate::api::limits::{ModelBudget, RequestLimits};
 use crate::api::parse::ProfileSources;
 use crate::api::problem::ApiError;
+use crate::api::tvi::AnswerFormat;
 use crate::api::{force_density, levels, openapi, predict, tvi};
+use crate::configuration::OutputArgs;
 use crate::domain::profile::ProfileCatalog;
 use crate::model_cache::ModelCache;
 
@@ -34,14 +40,38 @@ fn answer(result: Result<Vec<u8>, ApiError>) -> Result<String, String> {
     }
 }
 
-/// Prints the response on stdout (exit status 0) or the problem on stderr (exit status 1).
-fn report(result: Result<String, String>) -> std::process::ExitCode {
-    match result {
-        Ok(json) => {
-            let mut stdout = std::io::stdout().lock();
-            let _ = writeln!(stdout, "{json}");
-            std::process::ExitCode::SUCCESS
+/// Writes to standard output; a reader that went away (`| head`) ends the command quietly, as
+/// for any Unix filter, instead of a panic.
+fn print_stdout(text: &str) -> std::process::ExitCode {
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(error) if error.kind() != std::io::ErrorKind::BrokenPipe => {
+            eprintln!("cannot write the answer: {error}");
+            std::process::ExitCode::FAILURE
         }
+        _ => std::process::ExitCode::SUCCESS,
+    }
+}
+
+/// Whether to pretty-print: asked for, or a person is reading the terminal.
+fn pretty(output: OutputArgs) -> bool {
+    use std::io::IsTerminal;
+    output.pretty || std::io::stdout().is_terminal()
+}
+
+/// Prints the response on stdout (exit status 0), pretty when `pretty`, or the problem on stderr
+/// (exit status 1).
+fn report(result: Result<String, String>, output: OutputArgs) -> std::process::ExitCode {
+    match result {
+        Ok(json) if pretty(output) => {
+            let value: serde_json::Value = serde_json::from_str(&json).expect("the answer is JSON");
+            let text = serde_json::to_string_pretty(&value).expect("JSON serialises");
+            print_stdout(&format!("{text}\n"))
+        }
+        Ok(json) => print_stdout(&format!("{json}\n")),
         Err(problem) => {
             eprintln!("{problem}");
             std::process::ExitCode::FAILURE
@@ -51,6 +81,15 @@ fn report(result: Result<String, String>) -> std::process::ExitCode {
 
 /// Computes one `POST /tvi` body; the response JSON on success, the problem JSON on failure.
 pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
+    compute_as(file, limits, AnswerFormat::Json)
+}
+
+/// [`compute`] written as `format` (JSON, or the CSV ranking table).
+fn compute_as(
+    file: Option<&Path>,
+    limits: RequestLimits,
+    format: AnswerFormat,
+) -> Result<String, String> {
     let body = read_body(file)?;
     let catalog = ProfileCatalog::built_in();
     let model_cache = ModelCache::new(1);
@@ -59,12 +98,35 @@ pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, Str
         model_cache: &model_cache,
         model_budget: ModelBudget::unlimited(),
     };
-    answer(tvi::compute_json(&body, sources, limits))
+    answer(
+        parse_json::<TviRequest>(&body)
+            .and_then(|request| tvi::answer(&request, sources, limits, None))
+            .and_then(|answer| {
+                let mut bytes = Vec::new();
+                format.write(&answer, &mut bytes)?;
+                Ok(bytes)
+            }),
+    )
 }
 
-/// Runs `compute` as a command.
-pub fn run_compute(file: Option<&Path>, limits: RequestLimits) -> std::process::ExitCode {
-    report(compute(file, limits))
+/// Runs `compute` as a command: the JSON answer, or with `csv` the ranking table.
+pub fn run_compute(
+    file: Option<&Path>,
+    limits: RequestLimits,
+    output: OutputArgs,
+    csv: bool,
+) -> std::process::ExitCode {
+    if csv {
+        match compute_as(file, limits, AnswerFormat::Csv) {
+            Ok(table) => print_stdout(&table),
+            Err(problem) => {
+                eprintln!("{problem}");
+                std::process::ExitCode::FAILURE
+            }
+        }
+    } else {
+        report(compute(file, limits), output)
+    }
 }
 
 /// Computes one `POST /transfer-mobility/predict` body on all cores, without a time limit.
@@ -78,8 +140,8 @@ pub fn predict(file: Option<&Path>) -> Result<String, String> {
 }
 
 /// Runs `predict` as a command.
-pub fn run_predict(file: Option<&Path>) -> std::process::ExitCode {
-    report(predict(file))
+pub fn run_predict(file: Option<&Path>, output: OutputArgs) -> std::process::ExitCode {
+    report(predict(file), output)
 }
 
 /// Computes one `POST /force-density/predict` body on all cores, without a time limit.
@@ -93,8 +155,8 @@ pub fn force_density(file: Option<&Path>) -> Result<String, String> {
 }
 
 /// Runs `force-density` as a command.
-pub fn run_force_density(file: Option<&Path>) -> std::process::ExitCode {
-    report(force_density(file))
+pub fn run_force_density(file: Option<&Path>, output: OutputArgs) -> std::process::ExitCode {
+    report(force_density(file), output)
 }
 
 /// Computes one `POST /levels` body on all cores, without a time limit.
@@ -111,11 +173,61 @@ pub fn levels(file: Option<&Path>, limits: RequestLimits) -> Result<String, Stri
 }
 
 /// Runs `levels` as a command.
-pub fn run_levels(file: Option<&Path>, limits: RequestLimits) -> std::process::ExitCode {
-    report(levels(file, limits))
+pub fn run_levels(
+    file: Option<&Path>,
+    limits: RequestLimits,
+    output: OutputArgs,
+) -> std::process::ExitCode {
+    report(levels(file, limits), output)
 }
 
 pub fn run_openapi() -> std::process::ExitCode {
-    print!("{}", openapi::document_json());
-    std::process::ExitCode::SUCCESS
+    print_stdout(&openapi::document_json())
+}
+
+/// `GET /readyz` of a service at `listen` over plain HTTP/1.1 (std only: the container image has
+/// no curl). Exit status 0 for a 200 within `timeout`.
+pub fn run_healthcheck(listen: std::net::SocketAddr, timeout: Duration) -> std::process::ExitCode {
+    match readiness(listen, timeout) {
+        Ok(200) => std::process::ExitCode::SUCCESS,
+        Ok(status) => {
+            eprintln!("not ready: GET /readyz answered {status}");
+            std::process::ExitCode::FAILURE
+        }
+        Err(error) => {
+            eprintln!("not ready: {error}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// The status code of `GET /readyz`.
+fn readiness(listen: std::net::SocketAddr, timeout: Duration) -> std::io::Result<u16> {
+    use std::io::BufRead;
+    let mut address = listen;
+    if address.ip().is_unspecified() {
+        address.set_ip(match address {
+            std::net::SocketAddr::V4(_) => std::net::Ipv4Addr::LOCALHOST.into(),
+            std::net::SocketAddr::V6(_) => std::net::Ipv6Addr::LOCALHOST.into(),
+        });
+    }
+    let stream = std::net::TcpStream::connect_timeout(&address, timeout)?;
+    stream.set_read_timeout(Some(timeout))?;
+    stream.set_write_timeout(Some(timeout))?;
+    (&stream).write_all(
+        format!("GET /readyz HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\r\n").as_bytes(),
+    )?;
+    let mut status_line = String::new();
+    std::io::BufReader::new(&stream).read_line(&mut status_line)?;
+    // "HTTP/1.1 200 OK"
+    status_line
+        .split_whitespace()
+        .nth(1)
+        .and_then(|code| code.parse().ok())
+        .ok_or_else(|| {
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("not an HTTP answer: {status_line:?}"),
+            )
+        })
 }

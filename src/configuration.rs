@@ -22,7 +22,10 @@ pub const DEFAULT_MAX_BODY_BYTES: usize = 32 * 1024 * 1024;
 #[command(
     name = "tvi-service",
     version,
-    about = "Track-independent vehicle indicator (TVI) service for railway ground-borne vibration and noise"
+    about = "Track-independent vehicle indicator (TVI) service for railway ground-borne vibration and noise",
+    // The server's flags belong to serving (`tvi-service [FLAGS]` or `tvi-service serve [FLAGS]`);
+    // each other command takes only its own.
+    args_conflicts_with_subcommands = true
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -31,126 +34,185 @@ pub struct Cli {
     pub serve: ServeSettings,
 }
 
+/// How a command prints its JSON answer.
+#[derive(Clone, Copy, Debug, Default, clap::Args)]
+pub struct OutputArgs {
+    /// Pretty-print the JSON (the default when standard output is a terminal).
+    #[arg(long)]
+    pub pretty: bool,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Serve the HTTP API (the default).
-    Serve,
+    /// Serve the HTTP API (the default; the same flags are accepted without the command name).
+    Serve(ServeSettings),
     /// Compute one POST /tvi request body from FILE (or standard input) and print the response.
     Compute {
         /// Request body file; standard input when absent or `-`.
         file: Option<PathBuf>,
+        #[command(flatten)]
+        limits: BatchLimits,
+        #[command(flatten)]
+        output: OutputArgs,
+        /// Print the ranking as CSV (one row per vehicle), as `Accept: text/csv` answers.
+        #[arg(long, conflicts_with = "pretty")]
+        csv: bool,
     },
     /// Compute one POST /transfer-mobility/predict request body from FILE (or standard input)
     /// with the track–ground model and print the response.
     Predict {
         /// Request body file; standard input when absent or `-`.
         file: Option<PathBuf>,
+        #[command(flatten)]
+        output: OutputArgs,
     },
     /// Compute one POST /force-density/predict request body from FILE (or standard input) with
     /// the vehicle–track interaction model and print the response.
     ForceDensity {
         /// Request body file; standard input when absent or `-`.
         file: Option<PathBuf>,
+        #[command(flatten)]
+        output: OutputArgs,
     },
     /// Compute one POST /levels request body from FILE (or standard input): vibration and noise
     /// in buildings at the given situations, and print the response.
     Levels {
         /// Request body file; standard input when absent or `-`.
         file: Option<PathBuf>,
+        #[command(flatten)]
+        limits: BatchLimits,
+        #[command(flatten)]
+        output: OutputArgs,
     },
     /// Print the OpenAPI document (as committed in openapi/openapi.json).
     Openapi,
+    /// Ask a running service whether it is ready (`GET /readyz`): exit status 0 when it answers
+    /// 200 within the timeout, 1 otherwise. For container health checks (the image has no curl).
+    Healthcheck {
+        /// Address of the service; an unspecified address (0.0.0.0) is asked on loopback.
+        #[arg(long, env = "TVI_LISTEN", default_value = "127.0.0.1:8080")]
+        listen: SocketAddr,
+        /// Seconds to wait for the answer.
+        #[arg(long, default_value_t = 2.0, value_parser = parse_positive_seconds)]
+        timeout_seconds: f64,
+    },
+}
+
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct BatchLimits {
+    /// Maximum number of vehicles in one POST /tvi; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_VEHICLES", default_value_t = DEFAULT_MAX_VEHICLES)]
+    pub max_vehicles: usize,
+    /// Maximum number of measurements over all vehicles of one POST /tvi; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS)]
+    pub max_measurements: usize,
+    /// Maximum number of situations in one POST /levels; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_LEVEL_SITUATIONS", default_value_t = DEFAULT_MAX_LEVEL_SITUATIONS,
+          value_parser = parse_level_count)]
+    pub max_level_situations: usize,
+    /// Maximum number of receiver distances of one situation of POST /levels; more are refused with 422.
+    #[arg(long, env = "TVI_MAX_LEVEL_DISTANCES", default_value_t = DEFAULT_MAX_LEVEL_DISTANCES,
+          value_parser = parse_level_count)]
+    pub max_level_distances: usize,
+}
+
+impl Default for BatchLimits {
+    fn default() -> Self {
+        Self {
+            max_vehicles: DEFAULT_MAX_VEHICLES,
+            max_measurements: DEFAULT_MAX_MEASUREMENTS,
+            max_level_situations: DEFAULT_MAX_LEVEL_SITUATIONS,
+            max_level_distances: DEFAULT_MAX_LEVEL_DISTANCES,
+        }
+    }
+}
+
+impl BatchLimits {
+    /// The limits of a request computed without a server (no timeouts).
+    pub fn without_timeouts(self) -> RequestLimits {
+        RequestLimits {
+            max_vehicles: self.max_vehicles,
+            max_measurements: self.max_measurements,
+            max_level_situations: self.max_level_situations,
+            max_level_distances: self.max_level_distances,
+            request_timeout: None,
+            ..RequestLimits::default()
+        }
+    }
 }
 
 #[derive(Clone, Debug, clap::Args)]
 pub struct ServeSettings {
     /// Address to listen on.
-    #[arg(
-        long,
-        env = "TVI_LISTEN",
-        default_value = "127.0.0.1:8080",
-        global = true
-    )]
+    #[arg(long, env = "TVI_LISTEN", default_value = "127.0.0.1:8080")]
     pub listen: SocketAddr,
     /// Worker threads for the CPU work of requests [default: the number of cores].
-    #[arg(long, env = "TVI_WORKERS", global = true,
+    #[arg(long, env = "TVI_WORKERS",
           value_parser = parse_worker_count)]
     pub workers: Option<usize>,
     /// Requests that may wait for a worker before further ones are refused with 503.
-    #[arg(long, env = "TVI_QUEUE_CAPACITY", default_value_t = 64, global = true,
+    #[arg(long, env = "TVI_QUEUE_CAPACITY", default_value_t = 64,
           value_parser = parse_queue_capacity)]
     pub queue_capacity: usize,
     /// Longest time a request may take before it is answered 503 (problem+json, Retry-After).
-    #[arg(long, env = "TVI_REQUEST_TIMEOUT_SECONDS", default_value_t = 30.0, global = true,
+    #[arg(long, env = "TVI_REQUEST_TIMEOUT_SECONDS", default_value_t = 30.0,
           value_parser = parse_positive_seconds)]
     pub request_timeout_seconds: f64,
-    /// Maximum number of vehicles in one POST /tvi; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_VEHICLES", default_value_t = DEFAULT_MAX_VEHICLES, global = true)]
-    pub max_vehicles: usize,
-    /// Maximum number of measurements over all vehicles of one POST /tvi; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS, global = true)]
-    pub max_measurements: usize,
-    /// Maximum number of situations in one POST /levels; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_LEVEL_SITUATIONS", default_value_t = DEFAULT_MAX_LEVEL_SITUATIONS, global = true,
-          value_parser = parse_level_count)]
-    pub max_level_situations: usize,
-    /// Maximum number of receiver distances of one situation of POST /levels; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_LEVEL_DISTANCES", default_value_t = DEFAULT_MAX_LEVEL_DISTANCES, global = true,
-          value_parser = parse_level_count)]
-    pub max_level_distances: usize,
+    #[command(flatten)]
+    pub batch: BatchLimits,
     /// Longest time to receive a request body after its headers; slower uploads are answered
     /// 408 (they hold no worker place meanwhile).
     #[arg(long, env = "TVI_BODY_READ_TIMEOUT_SECONDS", default_value_t = DEFAULT_BODY_READ_TIMEOUT_SECONDS,
-          global = true, value_parser = parse_positive_seconds)]
+          value_parser = parse_positive_seconds)]
     pub body_read_timeout_seconds: f64,
     /// Open connections at most; one more is answered 503 and closed [default: the
     /// file-descriptor limit less 64, between 16 and 4096].
-    #[arg(long, env = "TVI_MAX_CONNECTIONS", global = true, value_parser = parse_connection_count)]
+    #[arg(long, env = "TVI_MAX_CONNECTIONS", value_parser = parse_connection_count)]
     pub max_connections: Option<usize>,
     /// Longest time for a request head (request line and headers) to arrive, from the connection's
     /// start or the first byte of a later request; slower connections are closed.
-    #[arg(long, env = "TVI_HEADER_READ_TIMEOUT_SECONDS", default_value_t = 10.0, global = true,
+    #[arg(long, env = "TVI_HEADER_READ_TIMEOUT_SECONDS", default_value_t = 10.0,
           value_parser = parse_positive_seconds)]
     pub header_read_timeout_seconds: f64,
     /// Longest wait for the next request on an idle keep-alive connection before closing it
     /// (idle connections are closed at once while more than 3/4 of --max-connections are open).
-    #[arg(long, env = "TVI_IDLE_TIMEOUT_SECONDS", default_value_t = 30.0, global = true,
+    #[arg(long, env = "TVI_IDLE_TIMEOUT_SECONDS", default_value_t = 30.0,
           value_parser = parse_positive_seconds)]
     pub idle_timeout_seconds: f64,
     /// Longest a write of an answer may wait for a client that does not read it; then the
     /// connection is closed.
-    #[arg(long, env = "TVI_WRITE_TIMEOUT_SECONDS", default_value_t = 10.0, global = true,
+    #[arg(long, env = "TVI_WRITE_TIMEOUT_SECONDS", default_value_t = 10.0,
           value_parser = parse_positive_seconds)]
     pub write_timeout_seconds: f64,
     /// Bytes of request bodies being received at once, in MiB; an upload that does not fit
     /// (its Content-Length, or the body limit when chunked) is answered 503 at once.
-    #[arg(long, env = "TVI_UPLOAD_BUFFER_MIB", default_value_t = DEFAULT_UPLOAD_BUFFER_MIB, global = true,
+    #[arg(long, env = "TVI_UPLOAD_BUFFER_MIB", default_value_t = DEFAULT_UPLOAD_BUFFER_MIB,
           value_parser = parse_upload_mib)]
     pub upload_buffer_mib: usize,
     /// After SIGTERM/SIGINT, longest wait for requests in flight before exiting anyway.
-    #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0, global = true,
+    #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0,
           value_parser = parse_positive_seconds)]
     pub shutdown_grace_seconds: f64,
     /// Comma-separated API keys. With keys (here or in --api-keys-file), every endpoint but
     /// /healthz, /readyz, /docs, /openapi.json and /problems needs `Authorization: Bearer <key>`.
-    #[arg(long, env = "TVI_API_KEYS", hide_env_values = true, global = true)]
+    #[arg(long, env = "TVI_API_KEYS", hide_env_values = true)]
     pub api_keys: Option<String>,
     /// File of API keys, one per line (`#` starts a comment).
-    #[arg(long, env = "TVI_API_KEYS_FILE", global = true)]
+    #[arg(long, env = "TVI_API_KEYS_FILE")]
     pub api_keys_file: Option<PathBuf>,
     /// Comma-separated origins allowed to call the API from browsers (CORS); off when absent.
-    #[arg(long, env = "TVI_CORS_ALLOW_ORIGINS", global = true)]
+    #[arg(long, env = "TVI_CORS_ALLOW_ORIGINS")]
     pub cors_allow_origins: Option<String>,
     /// Maximum request body size in bytes; larger bodies are refused with 413.
-    #[arg(long, env = "TVI_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES, global = true)]
+    #[arg(long, env = "TVI_MAX_BODY_BYTES", default_value_t = DEFAULT_MAX_BODY_BYTES)]
     pub max_body_bytes: usize,
     /// Entries of the cache of track–ground model results (of predictions and of site profiles
     /// each); 0 turns it off.
-    #[arg(long, env = "TVI_MODEL_CACHE_ENTRIES", default_value_t = DEFAULT_MODEL_CACHE_ENTRIES, global = true)]
+    #[arg(long, env = "TVI_MODEL_CACHE_ENTRIES", default_value_t = DEFAULT_MODEL_CACHE_ENTRIES)]
     pub model_cache_entries: usize,
     /// Compute the nominal site's rail receptance in the background once ready, so that the first
     /// force-density prediction on it (and `model` vehicles of POST /tvi) need not wait seconds.
-    #[arg(long, env = "TVI_WARM_VEHICLE_MODEL", default_value_t = true, global = true,
+    #[arg(long, env = "TVI_WARM_VEHICLE_MODEL", default_value_t = true,
           action = clap::ArgAction::Set)]
     pub warm_vehicle_model: bool,
 }
@@ -207,10 +269,10 @@ impl ServeSettings {
 
     pub fn limits(&self) -> RequestLimits {
         RequestLimits {
-            max_vehicles: self.max_vehicles,
-            max_measurements: self.max_measurements,
-            max_level_situations: self.max_level_situations,
-            max_level_distances: self.max_level_distances,
+            max_vehicles: self.batch.max_vehicles,
+            max_measurements: self.batch.max_measurements,
+            max_level_situations: self.batch.max_level_situations,
+            max_level_distances: self.batch.max_level_distances,
             body_read_timeout: std::time::Duration::from_secs_f64(self.body_read_timeout_seconds),
             request_timeout: Some(std::time::Duration::from_secs_f64(
                 self.request_timeout_seconds,
@@ -244,10 +306,7 @@ impl Default for ServeSettings {
             workers: None,
             queue_capacity: 64,
             request_timeout_seconds: 30.0,
-            max_vehicles: DEFAULT_MAX_VEHICLES,
-            max_measurements: DEFAULT_MAX_MEASUREMENTS,
-            max_level_situations: DEFAULT_MAX_LEVEL_SITUATIONS,
-            max_level_distances: DEFAULT_MAX_LEVEL_DISTANCES,
+            batch: BatchLimits::default(),
             shutdown_grace_seconds: 30.0,
             max_connections: None,
             header_read_timeout_seconds: 10.0,

@@ -8,12 +8,28 @@ use tvi_service::{cli, telemetry};
 fn main() -> ExitCode {
     let args = Cli::parse();
     match args.command {
-        Some(Command::Compute { file }) => cli::run_compute(file.as_deref(), args.serve.limits()),
-        Some(Command::Predict { file }) => cli::run_predict(file.as_deref()),
-        Some(Command::ForceDensity { file }) => cli::run_force_density(file.as_deref()),
-        Some(Command::Levels { file }) => cli::run_levels(file.as_deref(), args.serve.limits()),
+        Some(Command::Compute {
+            file,
+            limits,
+            output,
+            csv,
+        }) => cli::run_compute(file.as_deref(), limits.without_timeouts(), output, csv),
+        Some(Command::Predict { file, output }) => cli::run_predict(file.as_deref(), output),
+        Some(Command::ForceDensity { file, output }) => {
+            cli::run_force_density(file.as_deref(), output)
+        }
+        Some(Command::Levels {
+            file,
+            limits,
+            output,
+        }) => cli::run_levels(file.as_deref(), limits.without_timeouts(), output),
         Some(Command::Openapi) => cli::run_openapi(),
-        Some(Command::Serve) | None => serve(args.serve),
+        Some(Command::Healthcheck {
+            listen,
+            timeout_seconds,
+        }) => cli::run_healthcheck(listen, std::time::Duration::from_secs_f64(timeout_seconds)),
+        Some(Command::Serve(settings)) => serve(settings),
+        None => serve(args.serve),
     }
 }
 

@@ -4,6 +4,10 @@
 /// with measured passages at one site, four with force densities.
 pub const TVI_REQUEST_JSON: &str = include_str!("../../examples/tvi-request.json");
 
+/// `examples/tvi-request.csv`: the same six vehicles as CSV (`POST /tvi` with
+/// `Content-Type: text/csv`).
+pub const TVI_REQUEST_CSV: &str = include_str!("../../examples/tvi-request.csv");
+
 pub fn tvi_request() -> serde_json::Value {
     serde_json::from_str(TVI_REQUEST_JSON).expect("the example request is valid JSON")
 }

@@ -14,25 +14,67 @@ pub struct JsonBytes(pub Bytes);
 
 /// Whether a `Content-Type` value is JSON (`application/json` or `application/*+json`).
 fn is_json(content_type: &str) -> bool {
-    let essence = content_type
+    let essence = media_type(content_type);
+    essence == "application/json"
+        || (essence.starts_with("application/") && essence.ends_with("+json"))
+}
+
+/// Whether a `Content-Type` value is CSV (`text/csv`).
+pub fn is_csv(content_type: &str) -> bool {
+    media_type(content_type) == "text/csv"
+}
+
+fn media_type(content_type: &str) -> String {
+    content_type
         .split(';')
         .next()
         .unwrap_or("")
         .trim()
-        .to_ascii_lowercase();
-    essence == "application/json"
-        || (essence.starts_with("application/") && essence.ends_with("+json"))
+        .to_ascii_lowercase()
+}
+
+/// Whether the request's body is CSV.
+pub fn has_csv_body(request: &Request) -> bool {
+    request
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(is_csv)
+}
+
+/// A body within the size limit that is JSON or, where a route takes it, CSV (`text/csv`).
+pub struct JsonOrCsvBytes(pub Bytes);
+
+impl<S: Send + Sync> FromRequest<S> for JsonOrCsvBytes {
+    type Rejection = ApiError;
+
+    async fn from_request(request: Request, state: &S) -> Result<Self, ApiError> {
+        read_body(request, state, |media| is_json(media) || is_csv(media))
+            .await
+            .map(JsonOrCsvBytes)
+    }
 }
 
 impl<S: Send + Sync> FromRequest<S> for JsonBytes {
     type Rejection = ApiError;
 
     async fn from_request(request: Request, state: &S) -> Result<Self, ApiError> {
+        read_body(request, state, is_json).await.map(JsonBytes)
+    }
+}
+
+/// The body, when its content type is one `accepted` takes (415 otherwise).
+async fn read_body<S: Send + Sync>(
+    request: Request,
+    state: &S,
+    accepted: impl Fn(&str) -> bool,
+) -> Result<Bytes, ApiError> {
+    {
         let content_type = request
             .headers()
             .get(header::CONTENT_TYPE)
             .map(|v| v.to_str().unwrap_or("(not visible ASCII)").to_string());
-        if !content_type.as_deref().is_some_and(is_json) {
+        if !content_type.as_deref().is_some_and(&accepted) {
             return Err(ApiError::UnsupportedMediaType {
                 found: content_type,
             });
@@ -53,7 +95,7 @@ impl<S: Send + Sync> FromRequest<S> for JsonBytes {
                     }
                 }
             })?;
-        Ok(JsonBytes(bytes))
+        Ok(bytes)
     }
 }
 

@@ -1,5 +1,7 @@
 //! The HTTP edge: JSON shapes, parsing into domain types, errors, routes and the OpenAPI document.
 
+pub mod csv_input;
+pub mod csv_output;
 pub mod dto;
 pub mod examples;
 pub mod force_density;

@@ -43,6 +43,15 @@ pub struct FieldErrors {
 }
 
 impl FieldErrors {
+    /// The same errors with their pointers rewritten (e.g. from JSON pointers into a body made
+    /// from CSV to the CSV's lines).
+    pub fn map_pointers(mut self, mut f: impl FnMut(&str) -> String) -> Self {
+        for error in &mut self.listed {
+            error.pointer = f(&error.pointer);
+        }
+        self
+    }
+
     pub fn push(&mut self, error: FieldError) {
         if self.listed.len() < MAX_LISTED_ERRORS {
             self.listed.push(error);
@@ -216,6 +225,22 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 14] = [
 ];
 
 impl ApiError {
+    /// The same error with its pointers rewritten by `f`.
+    pub fn map_pointers(self, mut f: impl FnMut(&str) -> String) -> Self {
+        match self {
+            ApiError::Invalid(errors) => ApiError::Invalid(errors.map_pointers(f)),
+            ApiError::WrongType { detail, pointer } => ApiError::WrongType {
+                detail,
+                pointer: f(&pointer),
+            },
+            ApiError::MalformedJson { detail, pointer } => ApiError::MalformedJson {
+                detail,
+                pointer: f(&pointer),
+            },
+            other => other,
+        }
+    }
+
     /// 422 for these fields (the first [`MAX_LISTED_ERRORS`] listed).
     pub fn invalid(errors: Vec<FieldError>) -> Self {
         ApiError::Invalid(errors.into())

@@ -309,6 +309,7 @@ pub fn tvi_summary(
             })
             .collect(),
         ranking: ranking(request, &result.ranking),
+        notes: Vec::new(),
     }
 }
 
@@ -432,5 +433,6 @@ pub fn tvi_response(
             noise: result.distinguishable_from_next.noise.clone(),
         },
         ranking: ranking(request, &result.ranking),
+        notes: Vec::new(),
     }
 }

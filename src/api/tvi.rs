@@ -2,9 +2,11 @@
 
 use crate::domain::assessment::Assessment;
 
-use super::dto::tvi_request::{Detail, TviRequest};
+use super::csv_input::{CsvRequest, parse_csv_request};
+use super::csv_output::tvi_ranking_csv;
+use super::dto::tvi_request::{Detail, TviQuery, TviRequest};
 use super::dto::tvi_response::TviAnswer;
-use super::json_body::json_to_json;
+use super::json_body::{json_to_json, parse_json};
 use super::limits::RequestLimits;
 use super::parse::{ProfileSources, parse_tvi_request};
 use super::problem::{ApiError, FieldError};
@@ -86,4 +88,92 @@ pub fn answer(
 /// time in proportion to its size.
 pub fn may_need_models(request: &TviRequest) -> bool {
     request.site.is_some() || request.vehicles.iter().any(|v| v.model.is_some())
+}
+
+/// A `POST /tvi` body as it came: JSON, or CSV (with where its parts came from, for errors).
+pub enum TviInput {
+    Json(Box<TviRequest>),
+    Csv(Box<CsvRequest>),
+}
+
+impl TviInput {
+    /// Parses a body; a CSV body takes its options from the query.
+    pub fn parse(body: &[u8], csv: bool, query: &TviQuery) -> Result<Self, ApiError> {
+        if csv {
+            parse_csv_request(body, query).map(|csv| TviInput::Csv(Box::new(csv)))
+        } else {
+            parse_json(body).map(|request| TviInput::Json(Box::new(request)))
+        }
+    }
+
+    pub fn request(&self) -> &TviRequest {
+        match self {
+            TviInput::Json(request) => request,
+            TviInput::Csv(csv) => &csv.request,
+        }
+    }
+
+    /// [`answer`] for this input: errors of a CSV body point at its lines, and what was left out
+    /// of it is noted.
+    pub fn answer(
+        &self,
+        sources: ProfileSources<'_>,
+        limits: RequestLimits,
+        query_detail: Option<Detail>,
+    ) -> Result<TviAnswer, ApiError> {
+        match self {
+            TviInput::Json(request) => answer(request, sources, limits, query_detail),
+            TviInput::Csv(csv) => answer(&csv.request, sources, limits, query_detail)
+                .map(|answer| answer.with_notes(csv.notes.clone()))
+                .map_err(|error| csv.locate(error)),
+        }
+    }
+}
+
+/// What a `POST /tvi` answer is written as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnswerFormat {
+    Json,
+    /// The ranking table ([`tvi_ranking_csv`]).
+    Csv,
+}
+
+impl AnswerFormat {
+    /// From an `Accept` header: CSV when `text/csv` is listed before any JSON or `*/*` (or
+    /// without them); JSON otherwise.
+    pub fn from_accept(accept: Option<&str>) -> Self {
+        let Some(accept) = accept else {
+            return AnswerFormat::Json;
+        };
+        for media in accept.split(',') {
+            let media = media
+                .split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase();
+            match media.as_str() {
+                "text/csv" => return AnswerFormat::Csv,
+                "application/json" | "*/*" | "application/*" => return AnswerFormat::Json,
+                _ => {}
+            }
+        }
+        AnswerFormat::Json
+    }
+
+    pub fn content_type(self) -> &'static str {
+        match self {
+            AnswerFormat::Json => "application/json",
+            AnswerFormat::Csv => "text/csv; charset=utf-8",
+        }
+    }
+
+    /// Writes the answer.
+    pub fn write(self, answer: &TviAnswer, out: &mut impl std::io::Write) -> Result<(), ApiError> {
+        let written = match self {
+            AnswerFormat::Json => serde_json::to_writer(out, answer).map_err(std::io::Error::from),
+            AnswerFormat::Csv => out.write_all(tvi_ranking_csv(answer).as_bytes()),
+        };
+        written.map_err(|e| ApiError::Internal(format!("writing the response: {e}")))
+    }
 }

@@ -159,3 +159,116 @@ async fn levels_prints_the_servers_building_levels() {
     let problem: Value = serde_json::from_slice(&bad.stderr).unwrap();
     assert_eq!(problem["errors"][0]["pointer"], "/vehicles");
 }
+
+#[test]
+fn each_command_takes_only_its_own_flags() {
+    let help = |args: &[&str]| {
+        let output = binary().args(args).output().unwrap();
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let compute = help(&["compute", "--help"]);
+    for own in ["--max-vehicles", "--pretty", "--csv"] {
+        assert!(compute.contains(own), "compute --help lacks {own}");
+    }
+    for server in ["--listen", "--workers", "--api-keys", "--max-connections"] {
+        assert!(!compute.contains(server), "compute --help lists {server}");
+    }
+    assert!(help(&["serve", "--help"]).contains("--listen"));
+    // A server flag with another command is refused, not silently ignored.
+    let mixed = binary()
+        .args(["--workers", "3", "compute", "examples/tvi-request.json"])
+        .output()
+        .unwrap();
+    assert!(!mixed.status.success());
+}
+
+#[test]
+fn a_reader_that_stops_early_ends_the_command_quietly() {
+    // `tvi-service openapi | head -c 10`: standard output closes after 10 bytes.
+    let mut child = binary()
+        .arg("openapi")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 10];
+    std::io::Read::read_exact(&mut stdout, &mut first).unwrap();
+    drop(stdout);
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(&first, b"{\n  \"opena");
+    assert!(output.status.success(), "exit status {:?}", output.status);
+    assert!(
+        !String::from_utf8_lossy(&output.stderr).contains("panicked"),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+#[test]
+fn compute_pretty_prints_on_request_and_prints_the_ranking_as_csv() {
+    let compact = binary()
+        .args(["compute", "examples/tvi-request.json"])
+        .output()
+        .unwrap();
+    let pretty = binary()
+        .args(["compute", "--pretty", "examples/tvi-request.json"])
+        .output()
+        .unwrap();
+    // Piped, the answer is one line; with --pretty it is indented, and the same JSON.
+    assert_eq!(String::from_utf8_lossy(&compact.stdout).lines().count(), 1);
+    assert!(String::from_utf8_lossy(&pretty.stdout).lines().count() > 100);
+    let compact: Value = serde_json::from_slice(&compact.stdout).unwrap();
+    assert_eq!(
+        compact,
+        serde_json::from_slice::<Value>(&pretty.stdout).unwrap()
+    );
+    let csv = binary()
+        .args(["compute", "--csv", "examples/tvi-request.json"])
+        .output()
+        .unwrap();
+    let table = String::from_utf8(csv.stdout).unwrap();
+    let lines: Vec<&str> = table.lines().collect();
+    assert!(lines[0].starts_with("vehicle_id,label,tvi_1_db,tvi_2_dba,"));
+    assert_eq!(lines.len(), 7, "{table}");
+    // Each row carries the JSON answer's TVI_1, as the JSON writes it (compared within an ulp
+    // or so: serde_json's default float parsing, used here, is not exact).
+    for (row, vehicle) in lines[1..]
+        .iter()
+        .zip(compact["vehicles"].as_array().unwrap())
+    {
+        let fields: Vec<&str> = row.rsplitn(9, ',').collect();
+        let tvi_1: f64 = fields[7].parse().unwrap();
+        let json = vehicle["tvi"]["vibration_db"].as_f64().unwrap();
+        assert!((tvi_1 - json).abs() < 1e-12, "{row}");
+    }
+}
+
+// Multi-threaded: the blocking command must not stop the server that answers it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn healthcheck_is_zero_for_a_ready_service_and_one_without_one() {
+    let app = spawn_app().await;
+    let address = app.address.to_string();
+    let ready = binary()
+        .args(["healthcheck", "--listen", &address])
+        .output()
+        .unwrap();
+    assert!(
+        ready.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ready.stderr)
+    );
+    // Nothing listens on port 9 of loopback.
+    let absent = binary()
+        .args([
+            "healthcheck",
+            "--listen",
+            "127.0.0.1:9",
+            "--timeout-seconds",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(!absent.status.success());
+    assert!(String::from_utf8_lossy(&absent.stderr).contains("not ready"));
+}

@@ -371,8 +371,11 @@ async fn undecodable_path_parameters_are_problems() {
 #[tokio::test]
 async fn requests_over_the_vehicle_or_measurement_limits_are_422() {
     let app = spawn_app_with(ServeSettings {
-        max_vehicles: 2,
-        max_measurements: 3,
+        batch: tvi_service::configuration::BatchLimits {
+            max_vehicles: 2,
+            max_measurements: 3,
+            ..Default::default()
+        },
         ..ServeSettings::default()
     })
     .await;

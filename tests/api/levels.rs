@@ -258,8 +258,11 @@ async fn criteria_say_which_limit_a_level_exceeds() {
 #[tokio::test]
 async fn bad_situations_are_refused_with_pointers() {
     let app = spawn_app_with(ServeSettings {
-        max_level_situations: 2,
-        max_level_distances: 3,
+        batch: tvi_service::configuration::BatchLimits {
+            max_level_situations: 2,
+            max_level_distances: 3,
+            ..Default::default()
+        },
         ..ServeSettings::default()
     })
     .await;

@@ -2,6 +2,7 @@
 
 mod access;
 mod cli;
+mod csv_bodies;
 mod errors;
 mod hardening;
 mod helpers;

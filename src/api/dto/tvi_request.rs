@@ -55,13 +55,49 @@ pub enum Detail {
     Full,
 }
 
-/// The query parameters of `POST /tvi`.
-#[derive(Clone, Copy, Debug, Default, Deserialize, utoipa::IntoParams)]
+/// The query parameters of `POST /tvi`. Besides `detail`, they are the options of a `text/csv`
+/// body (which has no room for them); a JSON body gives them in itself.
+#[derive(Clone, Debug, Default, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct TviQuery {
     /// How much the answer holds: `summary`, `standard` or `full` (default).
     pub detail: Option<Detail>,
+    /// CSV bodies only: the weighting profile, e.g. `nominal@1` (default `nominal`).
+    pub profile: Option<String>,
+    /// CSV bodies only: the id of the reference vehicle (default the first).
+    pub reference_vehicle: Option<String>,
+    /// CSV bodies only: `strict` (default) or `common`.
+    pub band_policy: Option<BandPolicy>,
+    /// CSV bodies only: `arithmetic` (default) or `energetic`.
+    pub mean: Option<Mean>,
+    /// CSV bodies only: rows of bands outside 1–315 Hz (analysers export 0.8–20,000 Hz) are
+    /// `refuse`d (default: 422 at their line) or `ignore`d (left out, and said so in `notes`).
+    pub outside_bands: Option<OutsideBands>,
+}
+
+impl TviQuery {
+    /// The first parameter given that only a CSV body may take.
+    pub fn csv_only_parameter(&self) -> Option<&'static str> {
+        [
+            ("profile", self.profile.is_some()),
+            ("reference_vehicle", self.reference_vehicle.is_some()),
+            ("band_policy", self.band_policy.is_some()),
+            ("mean", self.mean.is_some()),
+            ("outside_bands", self.outside_bands.is_some()),
+        ]
+        .into_iter()
+        .find_map(|(name, given)| given.then_some(name))
+    }
+}
+
+/// What to do with CSV rows of bands outside the service's 1–315 Hz.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum OutsideBands {
+    #[default]
+    Refuse,
+    Ignore,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]

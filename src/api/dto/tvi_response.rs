@@ -16,6 +16,17 @@ pub enum TviAnswer {
     Summary(Box<TviSummary>),
 }
 
+impl TviAnswer {
+    /// Adds notes on the input.
+    pub fn with_notes(mut self, notes: Vec<String>) -> Self {
+        match &mut self {
+            TviAnswer::Response(response) => response.notes.extend(notes),
+            TviAnswer::Summary(summary) => summary.notes.extend(notes),
+        }
+        self
+    }
+}
+
 /// What `detail: summary` answers: the classification and ranking without the spectra,
 /// statistics and intervals.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
@@ -27,6 +38,9 @@ pub struct TviSummary {
     /// In request order.
     pub vehicles: Vec<VehicleSummary>,
     pub ranking: Ranking,
+    /// Notes on the input, such as CSV rows left out with `outside_bands=ignore`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// The `detail` of a summary.
@@ -91,6 +105,9 @@ pub struct TviResponse {
     /// whether the 95 % Welch interval of their difference in mean per-measurement TVI excludes
     /// 0; null when either has fewer than two measurements.
     pub ranking_neighbours_distinguishable: NeighboursDistinguishable,
+    /// Notes on the input, such as CSV rows left out with `outside_bands=ignore`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]

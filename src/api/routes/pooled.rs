@@ -7,7 +7,7 @@ use axum::response::{IntoResponse, Response};
 
 use std::time::Duration;
 
-use crate::api::json_body::{BodyLimit, JsonBytes};
+use crate::api::json_body::{BodyLimit, JsonBytes, JsonOrCsvBytes};
 use crate::api::problem::ApiError;
 use crate::state::AppState;
 use crate::streamed_answer::{self, ChunkWriter, Head};
@@ -38,6 +38,22 @@ pub struct ReceivedBody {
 /// queue or upload buffer: 503) and reads the JSON body under its own budget (room in the upload
 /// buffer, the body-read timeout). A slow upload never holds a worker's place.
 pub async fn receive_json(state: &AppState, request: Request) -> Result<ReceivedBody, ApiError> {
+    receive(state, request, false).await
+}
+
+/// [`receive_json`] for a route that also takes `text/csv`.
+pub async fn receive_json_or_csv(
+    state: &AppState,
+    request: Request,
+) -> Result<ReceivedBody, ApiError> {
+    receive(state, request, true).await
+}
+
+async fn receive(
+    state: &AppState,
+    request: Request,
+    csv_too: bool,
+) -> Result<ReceivedBody, ApiError> {
     let body_limit = request
         .extensions()
         .get::<BodyLimit>()
@@ -57,7 +73,18 @@ pub async fn receive_json(state: &AppState, request: Request) -> Result<Received
         .try_reserve(declared.unwrap_or(body_limit))
         .ok_or_else(|| overloaded(state))?;
     let limit = state.limits.body_read_timeout;
-    let JsonBytes(bytes) = tokio::time::timeout(limit, JsonBytes::from_request(request, state))
+    let read = async {
+        if csv_too {
+            JsonOrCsvBytes::from_request(request, state)
+                .await
+                .map(|JsonOrCsvBytes(bytes)| bytes)
+        } else {
+            JsonBytes::from_request(request, state)
+                .await
+                .map(|JsonBytes(bytes)| bytes)
+        }
+    };
+    let bytes = tokio::time::timeout(limit, read)
         .await
         .map_err(|_| ApiError::SlowBody {
             limit_seconds: limit.as_secs_f64(),
@@ -106,6 +133,7 @@ const CLIENT_STALL_LIMIT: Duration = Duration::from_secs(10);
 pub async fn respond_streamed<F>(
     state: &AppState,
     body: ReceivedBody,
+    content_type: &'static str,
     job: F,
 ) -> Result<Response, ApiError>
 where
@@ -123,12 +151,9 @@ where
         writer.finish(result);
     }));
     match head.await {
-        Ok(Head::Whole(result)) => Ok(json_response(result?)),
+        Ok(Head::Whole(result)) => Ok(typed_response(content_type, result?)),
         Ok(Head::Streamed(body)) => Ok((
-            [(
-                header::CONTENT_TYPE,
-                HeaderValue::from_static("application/json"),
-            )],
+            [(header::CONTENT_TYPE, HeaderValue::from_static(content_type))],
             axum::body::Body::new(body),
         )
             .into_response()),
@@ -142,12 +167,14 @@ where
 
 /// A whole JSON answer.
 pub fn json_response(json: Vec<u8>) -> Response {
+    typed_response("application/json", json)
+}
+
+/// A whole answer of this media type.
+pub fn typed_response(content_type: &'static str, body: Vec<u8>) -> Response {
     (
-        [(
-            header::CONTENT_TYPE,
-            HeaderValue::from_static("application/json"),
-        )],
-        json,
+        [(header::CONTENT_TYPE, HeaderValue::from_static(content_type))],
+        body,
     )
         .into_response()
 }

@@ -1,17 +1,18 @@
 //! `POST /tvi`.
 
 use axum::extract::{Query, Request, State};
+use axum::http::header;
 use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::{json_response, receive_json, respond_streamed};
+use super::pooled::{receive_json_or_csv, respond_streamed, typed_response};
 use crate::api::dto::tvi_request::{TviQuery, TviRequest};
 use crate::api::dto::tvi_response::TviAnswer;
-use crate::api::json_body::parse_json;
+use crate::api::json_body::has_csv_body;
 use crate::api::parse::ProfileSources;
 use crate::api::problem::{ApiError, Problem};
-use crate::api::tvi::{answer, may_need_models};
+use crate::api::tvi::{AnswerFormat, TviInput, may_need_models};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -30,13 +31,23 @@ pub fn router() -> OpenApiRouter<AppState> {
     path = "/tvi",
     tag = "tvi",
     params(TviQuery),
-    request_body(content = TviRequest, content_type = "application/json", example = json!(crate::api::examples::tvi_request())),
+    request_body(
+        description = "A TviRequest as JSON, or as CSV (`text/csv`) in the long format `vehicle_id,source,measurement,frequency_hz,level_db` with optional `reference` and `label` columns (`source`: `velocity_level`, `transfer_mobility` or `force_density`; `measurement` pairs a velocity level with its transfer mobility; empty for a force density). A CSV body takes its options from the query; its errors point at `/csv/line/{line}/{column}` (line 1 is the header) or `/query/{parameter}`.",
+        content(
+            (TviRequest = "application/json", example = json!(crate::api::examples::tvi_request())),
+            (String = "text/csv", example = json!(crate::api::examples::TVI_REQUEST_CSV)),
+        )
+    ),
     responses(
-        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary)", body = TviAnswer),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field; an unknown query parameter or `detail` value", body = Problem, content_type = "application/problem+json"),
+        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary); with `Accept: text/csv`, the ranking table, one row per vehicle (`vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise`)",
+            content(
+                (TviAnswer = "application/json"),
+                (String = "text/csv", example = json!("vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise\nT1,IC coach,51.6,46.1,0,0,reference,reference,2,2\n")),
+            )),
+        (status = 400, description = "Malformed JSON or CSV, a wrong type or an unknown field; an unknown query parameter or `detail` value; a CSV-only query parameter with a JSON body", body = Problem, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit (default 32 MiB)", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Content type is neither JSON nor `text/csv`", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Values that cannot be computed: every offending field is listed; `detail` different in the body and the query", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "Workers busy and queue full, or the request timeout (default 30 s) passed; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait"))),
@@ -52,40 +63,52 @@ pub async fn compute_tvi(
             pointer: String::new(),
         }
     })?;
+    let csv_body = has_csv_body(&request);
+    if !csv_body && let Some(name) = query.csv_only_parameter() {
+        return Err(ApiError::WrongType {
+            detail: format!(
+                "query parameter {name} is an option of text/csv bodies; a JSON body gives it in itself"
+            ),
+            pointer: format!("/query/{name}"),
+        });
+    }
+    let format = AnswerFormat::from_accept(
+        request
+            .headers()
+            .get(header::ACCEPT)
+            .and_then(|v| v.to_str().ok()),
+    );
     let (catalog, limits) = (state.catalog()?, state.limits);
     let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
-    let body = receive_json(&state, request).await?;
+    let body = receive_json_or_csv(&state, request).await?;
     // A small request without models is computed here, on the I/O thread: it costs tens of
     // microseconds, less than handing it to a worker and back (BENCHMARKS.md).
-    let parsed: Option<TviRequest> = if body.bytes.len() <= INLINE_BODY_BYTES {
-        Some(parse_json(&body.bytes)?)
-    } else {
-        None
-    };
-    if let Some(request) = parsed.as_ref().filter(|r| !may_need_models(r)) {
+    let parsed = (body.bytes.len() <= INLINE_BODY_BYTES)
+        .then(|| TviInput::parse(&body.bytes, csv_body, &query))
+        .transpose()?;
+    if let Some(input) = parsed.as_ref().filter(|i| !may_need_models(i.request())) {
         let sources = ProfileSources {
             catalog: &catalog,
             model_cache: &model_cache,
             model_budget,
         };
-        let answer = answer(request, sources, limits, query.detail)?;
-        return Ok(json_response(serde_json::to_vec(&answer).map_err(|e| {
-            ApiError::Internal(format!("serialising the response: {e}"))
-        })?));
+        let answer = input.answer(sources, limits, query.detail)?;
+        let mut bytes = Vec::new();
+        format.write(&answer, &mut bytes)?;
+        return Ok(typed_response(format.content_type(), bytes));
     }
-    respond_streamed(&state, body, move |bytes, out| {
-        let request = match parsed {
-            Some(request) => request,
-            None => parse_json(&bytes)?,
+    respond_streamed(&state, body, format.content_type(), move |bytes, out| {
+        let input = match parsed {
+            Some(input) => input,
+            None => TviInput::parse(&bytes, csv_body, &query)?,
         };
         let sources = ProfileSources {
             catalog: &catalog,
             model_cache: &model_cache,
             model_budget,
         };
-        let answer = answer(&request, sources, limits, query.detail)?;
-        serde_json::to_writer(out, &answer)
-            .map_err(|e| ApiError::Internal(format!("writing the response: {e}")))
+        let answer = input.answer(sources, limits, query.detail)?;
+        format.write(&answer, out)
     })
     .await
 }

@@ -1,0 +1,175 @@
+//! `POST /tvi` with CSV bodies (`Content-Type: text/csv`) and CSV answers (`Accept: text/csv`).
+
+use serde_json::Value;
+
+use crate::helpers::{example_request, spawn_app};
+
+const EXAMPLE_CSV: &str = include_str!("../../examples/tvi-request.csv");
+
+async fn post_csv(app: &crate::helpers::TestApp, query: &str, body: &str) -> reqwest::Response {
+    app.client
+        .post(app.url(&format!("/tvi{query}")))
+        .header("content-type", "text/csv")
+        .body(body.to_string())
+        .send()
+        .await
+        .unwrap()
+}
+
+#[tokio::test]
+async fn the_example_csv_is_the_example_json_and_ranks_alike() {
+    // examples/tvi-request.csv holds the README's six vehicles row by row; with the JSON
+    // example's options as query parameters it must give the JSON example's answer.
+    let app = spawn_app().await;
+    let from_csv: Value = post_csv(&app, "?reference_vehicle=T1&profile=nominal", EXAMPLE_CSV)
+        .await
+        .json()
+        .await
+        .unwrap();
+    let from_json: Value = app.post_tvi(&example_request()).await.json().await.unwrap();
+    assert_eq!(from_csv["vehicles"].as_array().unwrap().len(), 6);
+    for field in ["ranking", "reference_vehicle", "profile", "bands"] {
+        assert_eq!(from_csv[field], from_json[field], "{field}");
+    }
+    for (csv, json) in from_csv["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(from_json["vehicles"].as_array().unwrap())
+    {
+        for field in [
+            "id",
+            "label",
+            "tvi",
+            "delta_tvi",
+            "class",
+            "rank",
+            "force_density",
+        ] {
+            assert_eq!(csv[field], json[field], "{} {field}", json["id"]);
+        }
+    }
+}
+
+#[tokio::test]
+async fn an_accept_of_text_csv_answers_the_ranking_table() {
+    let app = spawn_app().await;
+    let json: Value = app.post_tvi(&example_request()).await.json().await.unwrap();
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "text/csv")
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 200);
+    assert!(
+        response.headers()["content-type"]
+            .to_str()
+            .unwrap()
+            .starts_with("text/csv")
+    );
+    let table = response.text().await.unwrap();
+    let mut reader = csv::Reader::from_reader(table.as_bytes());
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(
+        header[..4],
+        ["vehicle_id", "label", "tvi_1_db", "tvi_2_dba"]
+    );
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 6);
+    for (row, vehicle) in rows.iter().zip(json["vehicles"].as_array().unwrap()) {
+        assert_eq!(&row[0], vehicle["id"].as_str().unwrap());
+        // As the JSON writes them (within an ulp or so: serde_json's default float parsing,
+        // used here, is not exact).
+        let close = |i: usize, json: &Value| {
+            (row[i].parse::<f64>().unwrap() - json.as_f64().unwrap()).abs() < 1e-12
+        };
+        assert!(close(2, &vehicle["tvi"]["vibration_db"]));
+        assert!(close(5, &vehicle["delta_tvi"]["noise_db"]));
+        assert_eq!(&row[6], vehicle["class"]["vibration"].as_str().unwrap());
+        assert_eq!(
+            row[9].parse::<u64>().unwrap(),
+            vehicle["rank"]["noise"].as_u64().unwrap()
+        );
+    }
+}
+
+#[tokio::test]
+async fn csv_errors_point_at_the_line_and_column() {
+    let app = spawn_app().await;
+    let header = "vehicle_id,source,measurement,frequency_hz,level_db\n";
+    // Line 3: not a number; line 4: 11 Hz is no band centre (found by the usual validation
+    // and pointed back at its line).
+    let body = format!("{header}A,force_density,,10,60\nA,force_density,,12.5,x\n");
+    let problem = crate::helpers::problem(post_csv(&app, "", &body).await, 422).await;
+    assert_eq!(crate::helpers::pointers(&problem), ["/csv/line/3/level_db"]);
+    let body = format!("{header}A,force_density,,10,60\nA,force_density,,11,61\n");
+    let problem =
+        crate::helpers::problem(post_csv(&app, "?band_policy=common", &body).await, 422).await;
+    assert_eq!(
+        crate::helpers::pointers(&problem),
+        ["/csv/line/3/frequency_hz"]
+    );
+    // An unknown reference vehicle is an option of the query.
+    let body = format!("{header}A,force_density,,10,60\n");
+    let problem = crate::helpers::problem(
+        post_csv(&app, "?reference_vehicle=Z&band_policy=common", &body).await,
+        422,
+    )
+    .await;
+    assert_eq!(
+        crate::helpers::pointers(&problem),
+        ["/query/reference_vehicle"]
+    );
+}
+
+#[tokio::test]
+async fn analyser_bands_outside_1_to_315_hz_are_refused_or_left_out_when_asked() {
+    let app = spawn_app().await;
+    let mut body = String::from("vehicle_id,source,measurement,frequency_hz,level_db\n");
+    for n in -1..=43 {
+        // 0.8 Hz … 20 kHz, as analysers export.
+        let frequency = 10f64.powf(f64::from(n) / 10.0);
+        body.push_str(&format!("A,force_density,,{frequency:.4},60\n"));
+        body.push_str(&format!("B,force_density,,{frequency:.4},62\n"));
+    }
+    let refused = crate::helpers::problem(post_csv(&app, "", &body).await, 422).await;
+    assert!(crate::helpers::pointers(&refused).contains(&"/csv/line/2/frequency_hz".to_string()));
+    let answer: Value = post_csv(&app, "?outside_bands=ignore", &body)
+        .await
+        .json()
+        .await
+        .unwrap();
+    // 45 bands per vehicle, 26 of them in 1–315 Hz: 19 rows of each vehicle left out.
+    assert!(
+        answer["notes"][0]
+            .as_str()
+            .unwrap()
+            .starts_with("38 CSV rows"),
+        "{}",
+        answer["notes"]
+    );
+    let delta = answer["vehicles"][1]["delta_tvi"]["vibration_db"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (delta - 2.0).abs() < 1e-9,
+        "B is 2 dB above A in every band: {delta}"
+    );
+}
+
+#[tokio::test]
+async fn csv_options_in_the_query_are_refused_with_a_json_body() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .post(app.url("/tvi?band_policy=common"))
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    let problem = crate::helpers::problem(response, 400).await;
+    assert_eq!(crate::helpers::pointers(&problem), ["/query/band_policy"]);
+}

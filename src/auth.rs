@@ -65,9 +65,11 @@ pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io:
 }
 
 /// Paths open without a key.
-fn is_public(path: &str) -> bool {
-    matches!(path, "/healthz" | "/readyz" | "/openapi.json" | "/docs")
-        || path.starts_with("/docs/")
+pub fn is_public(path: &str) -> bool {
+    matches!(
+        path,
+        "/healthz" | "/readyz" | "/openapi.json" | "/docs" | "/problems"
+    ) || path.starts_with("/docs/")
         || path.starts_with("/problems/")
 }
 

@@ -113,6 +113,13 @@ pub enum ApiError {
     NotReady,
     #[error("no resource at {path}")]
     NotFound { path: String },
+    /// A resource named by an id that is not one of `known`.
+    #[error("no {what} at {path}; the known ids are {}", known.join(", "))]
+    UnknownId {
+        path: String,
+        what: &'static str,
+        known: Vec<String>,
+    },
     #[error("method not allowed for this resource")]
     MethodNotAllowed,
     #[error("internal error: {0}")]
@@ -258,7 +265,7 @@ impl ApiError {
             ApiError::SlowBody { .. } => StatusCode::REQUEST_TIMEOUT,
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
             ApiError::Forbidden => StatusCode::FORBIDDEN,
-            ApiError::NotFound { .. } => StatusCode::NOT_FOUND,
+            ApiError::NotFound { .. } | ApiError::UnknownId { .. } => StatusCode::NOT_FOUND,
             ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -277,7 +284,7 @@ impl ApiError {
             ApiError::SlowBody { .. } => "slow-body",
             ApiError::Unauthorized => "unauthorized",
             ApiError::Forbidden => "forbidden",
-            ApiError::NotFound { .. } => "not-found",
+            ApiError::NotFound { .. } | ApiError::UnknownId { .. } => "not-found",
             ApiError::MethodNotAllowed => "method-not-allowed",
             ApiError::Internal(_) => "internal",
         }
@@ -399,6 +406,11 @@ mod tests {
             ApiError::Unauthorized,
             ApiError::Forbidden,
             ApiError::NotFound { path: "/x".into() },
+            ApiError::UnknownId {
+                path: "/x/y".into(),
+                what: "thing",
+                known: vec!["a".into()],
+            },
             ApiError::MethodNotAllowed,
             ApiError::Internal("x".into()),
         ];

@@ -89,8 +89,10 @@ pub async fn get_building(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Json<BuildingDetail>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
-    let found = building(&id).ok_or_else(|| ApiError::NotFound {
+    let found = building(&id).ok_or_else(|| ApiError::UnknownId {
         path: format!("/buildings/{id}"),
+        what: "building",
+        known: buildings().iter().map(|b| b.id.to_string()).collect(),
     })?;
     Ok(Json(detail(found)))
 }

@@ -15,6 +15,7 @@ pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
         .routes(routes!(health))
         .routes(routes!(ready))
+        .routes(routes!(problem_types))
         .routes(routes!(problem_type))
 }
 
@@ -58,6 +59,22 @@ pub struct ProblemTypeDoc {
     pub problem_type: String,
     pub title: &'static str,
     pub description: &'static str,
+}
+
+/// Every problem type of this service: what the `type` of its problem+json documents means.
+#[utoipa::path(get, path = "/problems", tag = "operations",
+    responses((status = 200, description = "The problem types", body = [ProblemTypeDoc])))]
+pub async fn problem_types() -> Json<Vec<ProblemTypeDoc>> {
+    Json(
+        PROBLEM_TYPES
+            .iter()
+            .map(|&(slug, title, description)| ProblemTypeDoc {
+                problem_type: format!("/problems/{slug}"),
+                title,
+                description,
+            })
+            .collect(),
+    )
 }
 
 /// What a problem type of this service means (the `type` of its problem+json documents).

@@ -64,8 +64,21 @@ pub async fn get_profile(
 ) -> Result<Json<ProfileDetail>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
     let catalog = state.catalog()?;
-    let profile = catalog.resolve(&id).ok_or_else(|| ApiError::NotFound {
-        path: format!("/profiles/{id}"),
+    let profile = catalog.resolve(&id).ok_or_else(|| {
+        let mut known: Vec<String> = catalog
+            .all()
+            .iter()
+            .map(|p| format!("{}@{}", p.id, p.version))
+            .collect();
+        known.sort();
+        known.dedup();
+        let names: std::collections::BTreeSet<String> =
+            catalog.all().iter().map(|p| p.id.to_string()).collect();
+        ApiError::UnknownId {
+            path: format!("/profiles/{id}"),
+            what: "profile",
+            known: names.into_iter().chain(known).collect(),
+        }
     })?;
     Ok(Json(profile_detail(&catalog, profile)))
 }

@@ -106,8 +106,10 @@ pub async fn get_preset(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Json<VehiclePreset>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
-    let which = Preset::from_id(&id).ok_or_else(|| ApiError::NotFound {
+    let which = Preset::from_id(&id).ok_or_else(|| ApiError::UnknownId {
         path: format!("/vehicles/presets/{id}"),
+        what: "vehicle preset",
+        known: Preset::ALL.iter().map(|p| p.id().to_string()).collect(),
     })?;
     Ok(Json(vehicle_preset(&preset(which))))
 }

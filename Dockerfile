@@ -1,14 +1,26 @@
 # syntax=docker/dockerfile:1
 # Build: docker build -t tvi-service .
 # Run:   docker run --rm -p 8080:8080 tvi-service
+#
+# Base images: pin them by digest for reproducible builds, e.g.
+#   docker build --build-arg RUST_IMAGE=rust:1.95-slim-bookworm@sha256:<digest> \
+#                --build-arg RUNTIME_IMAGE=debian:bookworm-slim@sha256:<digest> .
+# with the digests of `docker buildx imagetools inspect rust:1.95-slim-bookworm` and
+# `… debian:bookworm-slim` (this repository's build machines cannot reach Docker Hub to fill
+# them in; the tags below are the fallback).
+ARG RUST_IMAGE=rust:1.95-slim-bookworm
+ARG RUNTIME_IMAGE=debian:bookworm-slim
 
-FROM rust:1.95-slim-bookworm AS build
+FROM ${RUST_IMAGE} AS build
 WORKDIR /src
+# A stripped binary without debug line tables: about a fifth of the size of the default release
+# build (BENCHMARKS.md), which keeps its line tables for backtraces in development.
+ENV CARGO_PROFILE_RELEASE_STRIP=symbols \
+    CARGO_PROFILE_RELEASE_DEBUG=false
 # Dependencies first, so that a change to the sources does not rebuild them.
 COPY Cargo.toml Cargo.lock ./
 RUN mkdir -p src benches && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
-    && echo 'fn main() {}' > benches/core.rs && cp benches/core.rs benches/http.rs && cp benches/core.rs benches/load.rs \
-    && cp benches/core.rs benches/track_ground.rs \
+    && for bench in core http load track_ground server_cpu; do echo 'fn main() {}' > benches/$bench.rs; done \
     && cargo build --release --locked \
     && rm -rf src benches
 COPY src ./src
@@ -17,12 +29,16 @@ COPY benches ./benches
 # Make sure the placeholder build above is not taken for the real one.
 RUN touch src/main.rs src/lib.rs && cargo build --release --locked --bin tvi-service
 
-FROM debian:bookworm-slim AS runtime
+FROM ${RUNTIME_IMAGE} AS runtime
 RUN useradd --system --uid 10001 --no-create-home tvi
 COPY --from=build /src/target/release/tvi-service /usr/local/bin/tvi-service
 USER tvi
 ENV TVI_LISTEN=0.0.0.0:8080
 EXPOSE 8080
+# Ready once the built-in profiles are computed (about 0.5 s); the image has no curl, so the
+# binary asks `/readyz` itself (exit status 0 for a 200).
+HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
+    CMD ["/usr/local/bin/tvi-service", "healthcheck", "--timeout-seconds", "3"]
 # SIGTERM drains requests in flight before the process exits.
 STOPSIGNAL SIGTERM
 ENTRYPOINT ["/usr/local/bin/tvi-service"]

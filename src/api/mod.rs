@@ -11,6 +11,7 @@ pub mod limits;
 pub mod line_mobility;
 pub mod openapi;
 pub mod parse;
+pub mod plots;
 pub mod predict;
 pub mod problem;
 pub mod render;

@@ -1,6 +1,6 @@
 //! The `POST /tvi` use case, shared by the HTTP handler and the `compute` command.
 
-use crate::domain::assessment::Assessment;
+use crate::domain::assessment::{Assessment, AssessmentResult};
 
 use super::csv_input::{CsvRequest, parse_csv_request};
 use super::csv_output::tvi_ranking_csv;
@@ -8,7 +8,8 @@ use super::dto::tvi_request::{Detail, TviQuery, TviRequest};
 use super::dto::tvi_response::TviAnswer;
 use super::json_body::{json_to_json, parse_json};
 use super::limits::RequestLimits;
-use super::parse::{ProfileSources, parse_tvi_request};
+use super::parse::{ParsedTviRequest, ProfileSources, parse_tvi_request};
+use super::plots;
 use super::problem::{ApiError, FieldError};
 use super::render::{assessment_error, tvi_response, tvi_summary};
 
@@ -20,6 +21,21 @@ pub fn compute(
     limits: RequestLimits,
     detail: Detail,
 ) -> Result<TviAnswer, ApiError> {
+    let (parsed, result) = assess(request, sources, limits)?;
+    Ok(match detail {
+        Detail::Summary => TviAnswer::Summary(Box::new(tvi_summary(request, &parsed, &result))),
+        Detail::Standard | Detail::Full => {
+            tvi_response(request, &parsed, result).with_detail(detail)
+        }
+    })
+}
+
+/// The request parsed into domain terms and assessed.
+fn assess<'p>(
+    request: &TviRequest,
+    sources: ProfileSources<'p>,
+    limits: RequestLimits,
+) -> Result<(ParsedTviRequest<'p>, AssessmentResult), ApiError> {
     let parsed = parse_tvi_request(request, sources, limits)?;
     let assessment = Assessment {
         vehicles: &parsed.vehicles,
@@ -32,12 +48,24 @@ pub fn compute(
     let result = assessment
         .evaluate()
         .map_err(|error| assessment_error(error, request, &parsed))?;
-    Ok(match detail {
-        Detail::Summary => TviAnswer::Summary(Box::new(tvi_summary(request, &parsed, &result))),
-        Detail::Standard | Detail::Full => {
-            tvi_response(request, &parsed, result).with_detail(detail)
-        }
-    })
+    Ok((parsed, result))
+}
+
+/// The paper's Figure 4 for a request: each vehicle's L_F + W_F,1 and L_F + W_F,2, as SVG.
+pub fn figure(
+    request: &TviRequest,
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+) -> Result<String, ApiError> {
+    let (parsed, result) = assess(request, sources, limits)?;
+    let vehicles: Vec<_> = (request.vehicles.iter().zip(&result.vehicles))
+        .map(|(given, assessed)| (given.id.clone(), assessed.force_density.clone()))
+        .collect();
+    plots::render_svg(&plots::weighted_force_densities(
+        &vehicles,
+        parsed.weighting.weighting(),
+    ))
+    .map_err(|e| ApiError::Internal(format!("drawing the figure: {e}")))
 }
 
 /// From request body bytes to response body bytes: the whole CPU work of a request.
@@ -130,17 +158,47 @@ impl TviInput {
     }
 }
 
+impl TviInput {
+    /// Writes the answer in `format`: JSON, the CSV ranking table, or the SVG figure.
+    pub fn respond(
+        &self,
+        format: AnswerFormat,
+        sources: ProfileSources<'_>,
+        limits: RequestLimits,
+        query_detail: Option<Detail>,
+        out: &mut impl std::io::Write,
+    ) -> Result<(), ApiError> {
+        if format == AnswerFormat::Svg {
+            let svg = figure(self.request(), sources, limits).map_err(|e| self.locate(e))?;
+            return out
+                .write_all(svg.as_bytes())
+                .map_err(|e| ApiError::Internal(format!("writing the response: {e}")));
+        }
+        let answer = self.answer(sources, limits, query_detail)?;
+        format.write(&answer, out)
+    }
+
+    fn locate(&self, error: ApiError) -> ApiError {
+        match self {
+            TviInput::Json(_) => error,
+            TviInput::Csv(csv) => csv.locate(error),
+        }
+    }
+}
+
 /// What a `POST /tvi` answer is written as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AnswerFormat {
     Json,
     /// The ranking table ([`tvi_ranking_csv`]).
     Csv,
+    /// The figure of the weighted force densities ([`figure`]).
+    Svg,
 }
 
 impl AnswerFormat {
-    /// From an `Accept` header: CSV when `text/csv` is listed before any JSON or `*/*` (or
-    /// without them); JSON otherwise.
+    /// From an `Accept` header: CSV (`text/csv`) or SVG (`image/svg+xml`) when listed before any
+    /// JSON or `*/*` (or without them); JSON otherwise.
     pub fn from_accept(accept: Option<&str>) -> Self {
         let Some(accept) = accept else {
             return AnswerFormat::Json;
@@ -154,6 +212,7 @@ impl AnswerFormat {
                 .to_ascii_lowercase();
             match media.as_str() {
                 "text/csv" => return AnswerFormat::Csv,
+                "image/svg+xml" => return AnswerFormat::Svg,
                 "application/json" | "*/*" | "application/*" => return AnswerFormat::Json,
                 _ => {}
             }
@@ -165,13 +224,16 @@ impl AnswerFormat {
         match self {
             AnswerFormat::Json => "application/json",
             AnswerFormat::Csv => "text/csv; charset=utf-8",
+            AnswerFormat::Svg => "image/svg+xml",
         }
     }
 
-    /// Writes the answer.
+    /// Writes an answer as JSON or CSV (a figure is drawn from the assessment, [`figure`]).
     pub fn write(self, answer: &TviAnswer, out: &mut impl std::io::Write) -> Result<(), ApiError> {
         let written = match self {
-            AnswerFormat::Json => serde_json::to_writer(out, answer).map_err(std::io::Error::from),
+            AnswerFormat::Json | AnswerFormat::Svg => {
+                serde_json::to_writer(out, answer).map_err(std::io::Error::from)
+            }
             AnswerFormat::Csv => out.write_all(tvi_ranking_csv(answer).as_bytes()),
         };
         written.map_err(|e| ApiError::Internal(format!("writing the response: {e}")))

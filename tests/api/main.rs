@@ -4,6 +4,7 @@ mod access;
 mod cli;
 mod csv_bodies;
 mod errors;
+mod figures;
 mod hardening;
 mod helpers;
 mod levels;

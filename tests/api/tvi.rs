@@ -453,3 +453,55 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
     let shorter = app.post_tvi(&two_hundred_vehicles()).await;
     assert!(shorter.headers().get("content-length").is_some());
 }
+
+#[tokio::test]
+async fn the_readmes_quick_start_output_is_current() {
+    // The README shows what its first curl | jq command prints: TVI_1 and TVI_2 rounded to
+    // 0.1 dB, classes and ranks of the six example vehicles.
+    let readme = include_str!("../../README.md");
+    let block = readme
+        .split("<!-- quick-start output: checked by tests/api/tvi.rs -->\n```text\n")
+        .nth(1)
+        .and_then(|rest| rest.split("```").next())
+        .expect("the README's quick-start output block");
+    let app = crate::helpers::spawn_app().await;
+    let answer: serde_json::Value = app
+        .post_tvi(&crate::helpers::example_request())
+        .await
+        .json()
+        .await
+        .unwrap();
+    let round = |v: &serde_json::Value| (v.as_f64().unwrap() * 10.0).round() / 10.0;
+    let lines: Vec<serde_json::Value> = answer["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| {
+            serde_json::json!({"id": v["id"], "tvi": [round(&v["tvi"]["vibration_db"]), round(&v["tvi"]["noise_dba"])],
+                "class": v["class"], "rank": v["rank"]})
+        })
+        .collect();
+    let shown: Vec<serde_json::Value> = block
+        .lines()
+        .map(|line| serde_json::from_str(line).unwrap())
+        .collect();
+    assert_eq!(shown.len(), lines.len());
+    for (shown, computed) in shown.iter().zip(&lines) {
+        for field in ["id", "class", "rank"] {
+            assert_eq!(
+                shown[field], computed[field],
+                "{field} of {}",
+                computed["id"]
+            );
+        }
+        // jq prints 45.0 as 45: compare the numbers, not their spelling.
+        for i in 0..2 {
+            assert_eq!(
+                shown["tvi"][i].as_f64(),
+                computed["tvi"][i].as_f64(),
+                "{}",
+                computed["id"]
+            );
+        }
+    }
+}

@@ -3,15 +3,18 @@
 use axum::Json;
 use axum::extract::rejection::PathRejection;
 use axum::extract::{Path, State};
+use axum::response::IntoResponse;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::dto::profile::{
     BandValues, Component, ProfileBand, ProfileChange, ProfileDetail, ProfileList, ProfileSummary,
 };
+use crate::api::plots;
 use crate::api::problem::{ApiError, Problem, path_rejection};
 use crate::api::render::floor_coupling_source;
 use crate::api::site::site_echo;
+use crate::api::tvi::AnswerFormat;
 use crate::domain::bands::Band;
 use crate::domain::ground::LineLength;
 use crate::domain::profile::{ProfileCatalog, WeightingProfile};
@@ -55,13 +58,18 @@ pub async fn list_profiles(State(state): State<AppState>) -> Result<Json<Profile
 #[utoipa::path(get, path = "/profiles/{id}", tag = "profiles",
     params(("id" = String, Path, description = "`nominal` (latest version) or `nominal@1`", example = "nominal")),
     responses(
-        (status = 200, description = "The profile", body = ProfileDetail),
+        (status = 200, description = "The profile; with `Accept: image/svg+xml`, the figure of its W_F,1 and W_F,2 (paper Figure 1)",
+            content(
+                (ProfileDetail = "application/json"),
+                (String = "image/svg+xml", example = json!("<svg …>: W_F,1 and W_F,2 over frequency")),
+            )),
         (status = 404, description = "No such profile", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn get_profile(
     State(state): State<AppState>,
+    headers: axum::http::HeaderMap,
     id: Result<Path<String>, PathRejection>,
-) -> Result<Json<ProfileDetail>, ApiError> {
+) -> Result<axum::response::Response, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
     let catalog = state.catalog()?;
     let profile = catalog.resolve(&id).ok_or_else(|| {
@@ -80,7 +88,16 @@ pub async fn get_profile(
             known: names.into_iter().chain(known).collect(),
         }
     })?;
-    Ok(Json(profile_detail(&catalog, profile)))
+    let accept = headers
+        .get(axum::http::header::ACCEPT)
+        .and_then(|v| v.to_str().ok());
+    if AnswerFormat::from_accept(accept) == AnswerFormat::Svg {
+        let name = format!("{}@{}", profile.id, profile.version);
+        let svg = plots::render_svg(&plots::profile_weightings(&name, &profile.weighting))
+            .map_err(|e| ApiError::Internal(format!("drawing the figure: {e}")))?;
+        return Ok(([(axum::http::header::CONTENT_TYPE, "image/svg+xml")], svg).into_response());
+    }
+    Ok(Json(profile_detail(&catalog, profile)).into_response())
 }
 
 /// Which field of [`ProfileBand`] each provenance component fills.

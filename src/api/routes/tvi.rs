@@ -39,9 +39,10 @@ pub fn router() -> OpenApiRouter<AppState> {
         )
     ),
     responses(
-        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary); with `Accept: text/csv`, the ranking table, one row per vehicle (`vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise`)",
+        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary); with `Accept: image/svg+xml`, the figure of the weighted force densities (paper Figure 4); with `Accept: text/csv`, the ranking table, one row per vehicle (`vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise`)",
             content(
                 (TviAnswer = "application/json"),
+                (String = "image/svg+xml", example = json!("<svg …>: the weighted force densities L_F + W_F,1 and L_F + W_F,2 of every vehicle over frequency (the paper's Figure 4)")),
                 (String = "text/csv", example = json!("vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise\nT1,IC coach,51.6,46.1,0,0,reference,reference,2,2\n")),
             )),
         (status = 400, description = "Malformed JSON or CSV, a wrong type or an unknown field; an unknown query parameter or `detail` value; a CSV-only query parameter with a JSON body", body = Problem, content_type = "application/problem+json"),
@@ -92,9 +93,8 @@ pub async fn compute_tvi(
             model_cache: &model_cache,
             model_budget,
         };
-        let answer = input.answer(sources, limits, query.detail)?;
         let mut bytes = Vec::new();
-        format.write(&answer, &mut bytes)?;
+        input.respond(format, sources, limits, query.detail, &mut bytes)?;
         return Ok(typed_response(format.content_type(), bytes));
     }
     respond_streamed(&state, body, format.content_type(), move |bytes, out| {
@@ -107,8 +107,7 @@ pub async fn compute_tvi(
             model_cache: &model_cache,
             model_budget,
         };
-        let answer = input.answer(sources, limits, query.detail)?;
-        format.write(&answer, out)
+        input.respond(format, sources, limits, query.detail, out)
     })
     .await
 }

@@ -1,0 +1,82 @@
+//! SVG figures: `Accept: image/svg+xml` on `POST /tvi` and `GET /profiles/{id}`; the two the
+//! README shows are committed under `docs/figures/` and must stay what the service draws
+//! (`UPDATE_FIGURES=1 cargo test figures` rewrites them).
+
+use crate::helpers::{example_request, spawn_app};
+
+async fn svg(response: reqwest::Response) -> String {
+    assert_eq!(response.status(), 200);
+    assert_eq!(response.headers()["content-type"], "image/svg+xml");
+    response.text().await.unwrap()
+}
+
+fn assert_committed(path: &str, drawn: &str) {
+    let full = format!("{}/{path}", env!("CARGO_MANIFEST_DIR"));
+    if std::env::var_os("UPDATE_FIGURES").is_some() {
+        std::fs::write(&full, drawn).unwrap();
+    }
+    let committed = std::fs::read_to_string(&full).unwrap_or_default();
+    assert!(
+        committed == drawn,
+        "{path} is not what the service draws; rerun with UPDATE_FIGURES=1 and commit it"
+    );
+}
+
+#[tokio::test]
+async fn the_tvi_figure_shows_every_vehicles_weighted_force_density() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "image/svg+xml")
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    let drawn = svg(response).await;
+    assert!(drawn.starts_with("<svg"));
+    for text in ["L_F + W_F,1", "L_F + W_F,2", "Frequency (Hz)", "T1", "T6"] {
+        assert!(drawn.contains(text), "{text} missing");
+    }
+    assert_committed("docs/figures/tvi-example.svg", &drawn);
+}
+
+#[tokio::test]
+async fn the_profile_figure_shows_both_weightings() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .get(app.url("/profiles/nominal@2"))
+        .header("accept", "image/svg+xml")
+        .send()
+        .await
+        .unwrap();
+    let drawn = svg(response).await;
+    for text in ["W_F,1 (vibration)", "W_F,2 (noise)", "nominal@2"] {
+        assert!(drawn.contains(text), "{text} missing");
+    }
+    assert_committed("docs/figures/profile-nominal-2.svg", &drawn);
+    // JSON stays the default.
+    let json = app.get("/profiles/nominal@2").await;
+    assert!(
+        json.headers()["content-type"]
+            .to_str()
+            .unwrap()
+            .contains("json")
+    );
+}
+
+#[tokio::test]
+async fn a_figure_of_a_bad_request_is_the_usual_problem() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "image/svg+xml")
+        .json(&serde_json::json!({"vehicles": []}))
+        .send()
+        .await
+        .unwrap();
+    let problem = crate::helpers::problem(response, 422).await;
+    assert_eq!(crate::helpers::pointers(&problem), ["/vehicles"]);
+}

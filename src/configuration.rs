@@ -269,14 +269,11 @@ impl ServeSettings {
 
     pub fn limits(&self) -> RequestLimits {
         RequestLimits {
-            max_vehicles: self.batch.max_vehicles,
-            max_measurements: self.batch.max_measurements,
-            max_level_situations: self.batch.max_level_situations,
-            max_level_distances: self.batch.max_level_distances,
             body_read_timeout: std::time::Duration::from_secs_f64(self.body_read_timeout_seconds),
             request_timeout: Some(std::time::Duration::from_secs_f64(
                 self.request_timeout_seconds,
             )),
+            ..self.batch.without_timeouts()
         }
     }
 

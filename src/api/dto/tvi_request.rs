@@ -73,6 +73,7 @@ pub struct TviQuery {
     pub mean: Option<Mean>,
     /// CSV bodies only: rows of bands outside 1–315 Hz (analysers export 0.8–20,000 Hz) are
     /// `refuse`d (default: 422 at their line) or `ignore`d (left out, and said so in `notes`).
+    #[param(inline)]
     pub outside_bands: Option<OutsideBands>,
 }
 

@@ -62,6 +62,25 @@ pub struct VehicleSummary {
     pub rank: Ranks,
 }
 
+impl From<&VehicleResult> for VehicleSummary {
+    fn from(vehicle: &VehicleResult) -> Self {
+        VehicleSummary {
+            id: vehicle.id.clone(),
+            label: vehicle.label.clone(),
+            tvi: TviPair {
+                vibration_db: vehicle.tvi.vibration_db,
+                noise_dba: vehicle.tvi.noise_dba,
+            },
+            delta_tvi: DeltaPair {
+                vibration_db: vehicle.delta_tvi.vibration_db,
+                noise_db: vehicle.delta_tvi.noise_db,
+            },
+            class: vehicle.class,
+            rank: vehicle.rank,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
 pub struct TviPair {
     /// TVI_1, dB(W_m) re 5e-8 m/s.

@@ -68,7 +68,7 @@ pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io:
 pub fn is_public(path: &str) -> bool {
     matches!(
         path,
-        "/healthz" | "/readyz" | "/openapi.json" | "/docs" | "/problems"
+        "/" | "/healthz" | "/readyz" | "/openapi.json" | "/docs" | "/problems"
     ) || path.starts_with("/docs/")
         || path.starts_with("/problems/")
 }

@@ -81,6 +81,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         axum::routing::post(crate::api::routes::bench_echo::echo),
     );
     api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
+        .merge(crate::api::routes::page::router())
         .route_layer(axum::middleware::from_fn_with_state(state.metrics.clone(), metrics::track))
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })

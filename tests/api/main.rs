@@ -10,6 +10,7 @@ mod helpers;
 mod levels;
 mod openapi;
 mod operations;
+mod page;
 mod predict;
 mod profiles;
 mod shutdown;

@@ -7,6 +7,7 @@ pub mod force_density;
 pub mod health;
 pub mod levels;
 pub mod metrics;
+pub mod page;
 mod pooled;
 pub mod profiles;
 pub mod spectra;

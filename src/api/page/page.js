@@ -1,0 +1,133 @@
+// The page for engineers: reads a CSV or JSON body, calls POST /tvi (JSON for the table, SVG
+// for the figure) and GET /profiles/{id} (SVG), as any client would. No framework, no build.
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+
+function authorization() {
+  const key = $("key").value.trim();
+  return key ? { authorization: `Bearer ${key}` } : {};
+}
+
+function looksLikeCsv(text) {
+  return !text.trimStart().startsWith("{");
+}
+
+async function loadProfiles() {
+  const response = await fetch("profiles", { headers: authorization() });
+  if (!response.ok) return;
+  for (const profile of await response.json()) {
+    const option = document.createElement("option");
+    option.value = profile.id;
+    option.textContent = profile.id + (profile.latest ? " (latest)" : "");
+    $("profile").append(option);
+  }
+}
+
+/// The request for the chosen options: a CSV body takes them in the query, a JSON body in itself.
+function request(text) {
+  const profile = $("profile").value;
+  const reference = $("reference").value.trim();
+  if (looksLikeCsv(text)) {
+    const query = new URLSearchParams();
+    if (profile) query.set("profile", profile);
+    if (reference) query.set("reference_vehicle", reference);
+    if ($("ignore-outside").checked) query.set("outside_bands", "ignore");
+    return { url: `tvi?${query}`, type: "text/csv", body: text };
+  }
+  const body = JSON.parse(text);
+  if (profile) body.profile = profile;
+  if (reference) body.reference_vehicle = reference;
+  return { url: "tvi", type: "application/json", body: JSON.stringify(body) };
+}
+
+function showProblem(problem) {
+  $("results").hidden = true;
+  $("problem").hidden = false;
+  $("problem-detail").textContent = `${problem.title ?? "Error"}: ${problem.detail ?? ""}`;
+  const list = $("problem-errors");
+  list.replaceChildren();
+  for (const error of problem.errors ?? []) {
+    const item = document.createElement("li");
+    item.textContent = `${error.pointer || "(the whole body)"}: ${error.detail}`;
+    list.append(item);
+  }
+}
+
+function cell(row, text, className) {
+  const td = document.createElement("td");
+  td.textContent = text;
+  if (className) td.className = className;
+  row.append(td);
+}
+
+function showRanking(answer) {
+  const vehicles = [...answer.vehicles].sort(
+    (a, b) => a.rank.vibration - b.rank.vibration || a.id.localeCompare(b.id));
+  const body = $("ranking").querySelector("tbody");
+  body.replaceChildren();
+  for (const v of vehicles) {
+    const row = document.createElement("tr");
+    if (v.id === answer.reference_vehicle) row.className = "reference";
+    cell(row, v.rank.vibration);
+    cell(row, v.id);
+    cell(row, v.label ?? "");
+    cell(row, v.tvi.vibration_db.toFixed(1));
+    cell(row, v.delta_tvi.vibration_db.toFixed(1));
+    cell(row, v.class.vibration, v.class.vibration);
+    cell(row, v.tvi.noise_dba.toFixed(1));
+    cell(row, v.delta_tvi.noise_db.toFixed(1));
+    cell(row, v.class.noise, v.class.noise);
+    cell(row, v.rank.noise);
+    body.append(row);
+  }
+  const profile = answer.profile?.id ?? "";
+  $("summary").textContent =
+    `${vehicles.length} vehicles, profile ${profile}, reference ${answer.reference_vehicle}.`;
+  $("problem").hidden = true;
+  $("results").hidden = false;
+}
+
+/// An SVG answer shown as an image (an image runs no script, whatever the labels hold).
+async function showFigure(img, response) {
+  if (!response.ok) return;
+  const blob = new Blob([await response.text()], { type: "image/svg+xml" });
+  if (img.src) URL.revokeObjectURL(img.src);
+  img.src = URL.createObjectURL(blob);
+}
+
+async function compute() {
+  $("status").textContent = "computing…";
+  try {
+    let text = $("body").value;
+    const file = $("file").files[0];
+    if (!text.trim() && file) text = await file.text();
+    if (!text.trim()) throw new Error("give a CSV or JSON body first");
+    const { url, type, body } = request(text);
+    const headers = { "content-type": type, ...authorization() };
+    const response = await fetch(url, { method: "POST", headers, body });
+    const answer = await response.json();
+    if (!response.ok) {
+      showProblem(answer);
+      $("status").textContent = "";
+      return;
+    }
+    showRanking(answer);
+    $("status").textContent = "";
+    const svg = { ...headers, accept: "image/svg+xml" };
+    await showFigure($("figure"), await fetch(url, { method: "POST", headers: svg, body }));
+    const profile = $("profile").value || `${answer.profile.id}@${answer.profile.version}`;
+    await showFigure($("profile-figure"),
+      await fetch(`profiles/${encodeURIComponent(profile)}`,
+        { headers: { accept: "image/svg+xml", ...authorization() } }));
+  } catch (error) {
+    $("status").textContent = String(error.message ?? error);
+  }
+}
+
+$("file").addEventListener("change", async () => {
+  const file = $("file").files[0];
+  if (file) $("body").value = await file.text();
+});
+$("compute").addEventListener("click", compute);
+loadProfiles();

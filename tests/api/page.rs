@@ -1,0 +1,217 @@
+//! `GET /`, the page for engineers, driven end to end in a real browser: headless Chromium
+//! through ChromeDriver (W3C WebDriver, spoken here with reqwest), uploading
+//! `examples/tvi-request.csv` and reading the ranking table. Skipped, saying so, where no
+//! Chromium and ChromeDriver are installed, unless `TVI_REQUIRE_BROWSER` is set (`.ci/run` sets
+//! it once it has installed them).
+
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+
+use crate::helpers::spawn_app;
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
+/// W3C WebDriver's key of an element reference.
+const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
+
+struct Driver {
+    process: Child,
+    url: String,
+    client: reqwest::Client,
+}
+
+impl Drop for Driver {
+    fn drop(&mut self) {
+        let _ = self.process.kill();
+        let _ = self.process.wait();
+    }
+}
+
+impl Driver {
+    async fn start() -> Driver {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let process = Command::new(CHROMEDRIVER)
+            .arg(format!("--port={port}"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("chromedriver starts");
+        let driver = Driver {
+            process,
+            url: format!("http://127.0.0.1:{port}"),
+            client: reqwest::Client::new(),
+        };
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_secs(20) {
+            if let Ok(response) = driver
+                .client
+                .get(format!("{}/status", driver.url))
+                .send()
+                .await
+                && response.status() == 200
+            {
+                return driver;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+        panic!("chromedriver did not start");
+    }
+
+    async fn call(&self, method: reqwest::Method, path: &str, body: Option<Value>) -> Value {
+        let mut request = self.client.request(method, format!("{}{path}", self.url));
+        if let Some(body) = body {
+            request = request.json(&body);
+        }
+        let answer: Value = request.send().await.unwrap().json().await.unwrap();
+        answer["value"].clone()
+    }
+
+    async fn session(&self) -> String {
+        // The flags a root, offline, display-less machine needs (env/machines/rust.md).
+        let capabilities = json!({"capabilities": {"alwaysMatch": {
+            "browserName": "chrome",
+            "goog:chromeOptions": {"binary": CHROMIUM, "args": [
+                "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--disable-quic", "--no-first-run", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync"]}
+        }}});
+        let value = self
+            .call(reqwest::Method::POST, "/session", Some(capabilities))
+            .await;
+        value["sessionId"]
+            .as_str()
+            .unwrap_or_else(|| panic!("no session: {value}"))
+            .to_string()
+    }
+}
+
+fn installed() -> bool {
+    std::path::Path::new(CHROMIUM).exists() && std::path::Path::new(CHROMEDRIVER).exists()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_engineer_uploads_the_example_csv_and_sees_the_ranking() {
+    if !installed() {
+        assert!(
+            std::env::var_os("TVI_REQUIRE_BROWSER").is_none(),
+            "TVI_REQUIRE_BROWSER is set but {CHROMIUM} or {CHROMEDRIVER} is missing"
+        );
+        eprintln!(
+            "SKIPPED: no browser here ({CHROMIUM} and {CHROMEDRIVER}; apt-get install chromium chromium-driver)"
+        );
+        return;
+    }
+    let app = spawn_app().await;
+    let driver = Driver::start().await;
+    let session = driver.session().await;
+    let at = |path: &str| format!("/session/{session}{path}");
+    let post = reqwest::Method::POST;
+    driver
+        .call(
+            post.clone(),
+            &at("/url"),
+            Some(json!({"url": app.url("/")})),
+        )
+        .await;
+    let find = |selector: &'static str| {
+        let (driver, at) = (&driver, at.clone());
+        async move {
+            let found = driver
+                .call(
+                    reqwest::Method::POST,
+                    &at("/element"),
+                    Some(json!({"using": "css selector", "value": selector})),
+                )
+                .await;
+            found[ELEMENT]
+                .as_str()
+                .unwrap_or_else(|| panic!("{selector}: {found}"))
+                .to_string()
+        }
+    };
+    let file = find("#file").await;
+    let csv = format!("{}/examples/tvi-request.csv", env!("CARGO_MANIFEST_DIR"));
+    driver
+        .call(
+            post.clone(),
+            &at(&format!("/element/{file}/value")),
+            Some(json!({"text": csv})),
+        )
+        .await;
+    let compute = find("#compute").await;
+    driver
+        .call(
+            post.clone(),
+            &at(&format!("/element/{compute}/click")),
+            Some(json!({})),
+        )
+        .await;
+    // The table fills once the answer has come: wait for it, then read the vehicle column.
+    let started = Instant::now();
+    let vehicles = loop {
+        let script = json!({"script": "return [...document.querySelectorAll('#ranking tbody tr')].map(r => r.cells[1].textContent)", "args": []});
+        let rows = driver
+            .call(post.clone(), &at("/execute/sync"), Some(script))
+            .await;
+        let rows: Vec<String> = serde_json::from_value(rows).unwrap_or_default();
+        if rows.len() == 6 || started.elapsed() > Duration::from_secs(20) {
+            break rows;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    // The README's ranking by TVI_1: T4 quietest, then T1 (the reference), T2, T5, T3, T6.
+    assert_eq!(vehicles, ["T4", "T1", "T2", "T5", "T3", "T6"]);
+    let figure = json!({"script": "return document.getElementById('figure').src", "args": []});
+    let started = Instant::now();
+    loop {
+        let src = driver
+            .call(post.clone(), &at("/execute/sync"), Some(figure.clone()))
+            .await;
+        if src.as_str().is_some_and(|s| s.starts_with("blob:")) {
+            break;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "no figure: {src}"
+        );
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    driver
+        .call(
+            reqwest::Method::DELETE,
+            &format!("/session/{session}"),
+            None,
+        )
+        .await;
+}
+
+#[tokio::test]
+async fn the_page_and_its_assets_are_served_with_a_strict_policy() {
+    let app = spawn_app().await;
+    for (path, kind) in [
+        ("/", "text/html"),
+        ("/assets/page.js", "text/javascript"),
+        ("/assets/page.css", "text/css"),
+    ] {
+        let response = app.get(path).await;
+        assert_eq!(response.status(), 200, "{path}");
+        let headers = response.headers();
+        assert!(
+            headers["content-type"].to_str().unwrap().starts_with(kind),
+            "{path}"
+        );
+        let policy = headers["content-security-policy"].to_str().unwrap();
+        assert!(policy.contains("script-src 'self'"), "{path}: {policy}");
+    }
+    let page = app.get("/").await.text().await.unwrap();
+    assert!(
+        page.contains("href=\"docs\""),
+        "the page links to the API documentation"
+    );
+}

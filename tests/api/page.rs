@@ -120,7 +120,7 @@ async fn an_engineer_uploads_the_example_csv_and_sees_the_ranking() {
         )
         .await;
     let find = |selector: &'static str| {
-        let (driver, at) = (&driver, at.clone());
+        let driver = &driver;
         async move {
             let found = driver
                 .call(

@@ -115,6 +115,16 @@ pub fn json_to_json<Req: DeserializeOwned, Resp: serde::Serialize>(
         .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
 }
 
+/// [`json_to_json`] with the answer written by `render` (e.g. as a CSV table).
+pub fn json_to_rendered<Req: DeserializeOwned, Resp>(
+    body: &[u8],
+    compute: impl FnOnce(&Req) -> Result<Resp, ApiError>,
+    render: impl FnOnce(&Resp) -> String,
+) -> Result<Vec<u8>, ApiError> {
+    let request: Req = parse_json(body)?;
+    Ok(render(&compute(&request)?).into_bytes())
+}
+
 /// Deserialises JSON, mapping a failure to the JSON pointer of the field it happened at; an
 /// array where the schema has an object is a type error.
 ///

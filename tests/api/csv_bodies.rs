@@ -173,3 +173,69 @@ async fn csv_options_in_the_query_are_refused_with_a_json_body() {
     let problem = crate::helpers::problem(response, 400).await;
     assert_eq!(crate::helpers::pointers(&problem), ["/query/band_policy"]);
 }
+
+/// The rows of a CSV answer, by column name.
+fn table(text: &str) -> (Vec<String>, Vec<csv::StringRecord>) {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().unwrap().iter().map(String::from).collect();
+    (header, reader.records().map(Result::unwrap).collect())
+}
+
+#[tokio::test]
+async fn spectra_endpoints_answer_their_bands_as_csv_too() {
+    let app = spawn_app().await;
+    let third_octave = serde_json::json!({"kind": "velocity_psd",
+        "frequencies_hz": [8.0, 8.5, 9.0, 9.5, 10.0, 10.5, 11.0, 11.5, 12.0],
+        "values": [1e-10, 1.2e-10, 1.5e-10, 2e-10, 2.2e-10, 2e-10, 1.6e-10, 1.3e-10, 1.1e-10]});
+    let cases = [
+        ("/spectra/third-octave", third_octave, "/spectrum"),
+        (
+            "/transfer-mobility/line",
+            crate::helpers::example("line-impacts"),
+            "/line_transfer_mobility",
+        ),
+        (
+            "/transfer-mobility/predict",
+            serde_json::json!({"track": {"type": "none"}, "distances_m": [8, 16],
+                "bands_hz": [10, 20], "band_averaging": "centre"}),
+            "/transfer_mobilities/1/line_transfer_mobility",
+        ),
+    ];
+    for (path, body, spectrum_at) in cases {
+        let json: Value = app.post(path, &body).await.json().await.unwrap();
+        let response = app
+            .client
+            .post(app.url(path))
+            .header("accept", "text/csv")
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(response.status(), 200, "{path}");
+        assert!(
+            response.headers()["content-type"]
+                .to_str()
+                .unwrap()
+                .starts_with("text/csv")
+        );
+        let (header, rows) = table(&response.text().await.unwrap());
+        let spectrum = json.pointer(spectrum_at).unwrap();
+        let levels = spectrum["levels_db"].as_array().unwrap();
+        // predict: two distances, rows of the second after those of the first.
+        let rows: Vec<_> = if header[0] == "distance_m" {
+            rows.into_iter().filter(|r| &r[0] == "16.0").collect()
+        } else {
+            rows
+        };
+        assert_eq!(rows.len(), levels.len(), "{path}");
+        let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+        for (row, level) in rows.iter().zip(levels) {
+            let csv_level: f64 = row[column("level_db")].parse().unwrap();
+            assert!((csv_level - level.as_f64().unwrap()).abs() < 1e-9, "{path}");
+            assert_eq!(
+                &row[column("reference")],
+                spectrum["reference"].as_str().unwrap()
+            );
+        }
+    }
+}

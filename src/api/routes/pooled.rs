@@ -28,6 +28,18 @@ fn content_length(request: &Request) -> Option<usize> {
         .ok()
 }
 
+/// Whether the client asks for a CSV answer (`Accept: text/csv` before any JSON).
+pub fn wants_csv(request: &Request) -> bool {
+    let accept = request
+        .headers()
+        .get(header::ACCEPT)
+        .and_then(|v| v.to_str().ok());
+    crate::api::tvi::AnswerFormat::from_accept(accept) == crate::api::tvi::AnswerFormat::Csv
+}
+
+/// The media type of a CSV answer.
+pub const CSV: &str = "text/csv; charset=utf-8";
+
 /// A request body that has arrived, with its room in the upload buffer.
 pub struct ReceivedBody {
     pub bytes: Bytes,
@@ -109,6 +121,19 @@ pub async fn respond_json<F>(
 where
     F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
 {
+    respond_typed(state, request, "application/json", job).await
+}
+
+/// [`respond_json`] for an answer of another media type (a CSV table).
+pub async fn respond_typed<F>(
+    state: &AppState,
+    request: Request,
+    content_type: &'static str,
+    job: F,
+) -> Result<Response, ApiError>
+where
+    F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
+{
     let ReceivedBody { bytes, reservation } = receive_json(state, request).await?;
     let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;
     let json = admission
@@ -119,7 +144,7 @@ where
         })
         .await
         .map_err(|JobPanicked(message)| ApiError::Internal(message))??;
-    Ok(json_response(json))
+    Ok(typed_response(content_type, json))
 }
 
 /// How long a worker writing a streamed answer waits for a client that takes no more of it (as
@@ -163,11 +188,6 @@ where
             _ => ApiError::Internal("the worker ended without an answer".into()),
         }),
     }
-}
-
-/// A whole JSON answer.
-pub fn json_response(json: Vec<u8>) -> Response {
-    typed_response("application/json", json)
 }
 
 /// A whole answer of this media type.

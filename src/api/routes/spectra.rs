@@ -5,9 +5,12 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::respond_json;
+use super::pooled::{CSV, respond_json, respond_typed, wants_csv};
+use crate::api::csv_output::spectra_csv;
 use crate::api::dto::third_octave::{ThirdOctaveRequest, ThirdOctaveResponse};
+use crate::api::json_body::json_to_rendered;
 use crate::api::problem::{ApiError, Problem};
+use crate::api::third_octave;
 use crate::api::third_octave::compute_json;
 use crate::state::AppState;
 
@@ -29,7 +32,8 @@ pub fn router() -> OpenApiRouter<AppState> {
     request_body(content = ThirdOctaveRequest, content_type = "application/json",
         example = json!({"kind": "velocity_psd", "frequencies_hz": [8.0, 8.5, 9.0, 9.5, 10.0, 10.5, 11.0, 11.5, 12.0], "values": [1e-10, 1.2e-10, 1.5e-10, 2e-10, 2.2e-10, 2e-10, 1.6e-10, 1.3e-10, 1.1e-10]})),
     responses(
-        (status = 200, description = "Band levels with their reference, and the bands dropped", body = ThirdOctaveResponse),
+        (status = 200, description = "Band levels with their reference, and the bands dropped; with `Accept: text/csv`, the bands as a table (`frequency_hz,level_db,reference`)",
+            content((ThirdOctaveResponse = "application/json"), (String = "text/csv"))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
@@ -43,5 +47,13 @@ pub async fn third_octave(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {
-    respond_json(&state, request, move |body| compute_json(&body)).await
+    if !wants_csv(&request) {
+        return respond_json(&state, request, move |body| compute_json(&body)).await;
+    }
+    respond_typed(&state, request, CSV, move |body| {
+        json_to_rendered(&body, third_octave::compute, |answer| {
+            spectra_csv(&[], &[(Vec::new(), &answer.spectrum)])
+        })
+    })
+    .await
 }

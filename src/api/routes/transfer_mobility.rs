@@ -5,9 +5,12 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::respond_json;
+use super::pooled::{CSV, respond_json, respond_typed, wants_csv};
+use crate::api::csv_output::{json_number, spectra_csv};
 use crate::api::dto::line_mobility::{LineMobilityRequest, LineMobilityResponse};
 use crate::api::dto::predict::{PredictRequest, PredictResponse};
+use crate::api::json_body::json_to_rendered;
+use crate::api::line_mobility;
 use crate::api::line_mobility::compute_json;
 use crate::api::predict;
 use crate::api::problem::{ApiError, Problem};
@@ -36,7 +39,8 @@ pub fn router() -> OpenApiRouter<AppState> {
             ("regression" = (summary = "Regression over distance", value = json!(crate::api::examples::line_regression_request()))),
         )),
     responses(
-        (status = 200, description = "TM_L per band, the length of line it represents, and the fit", body = LineMobilityResponse),
+        (status = 200, description = "TM_L per band, the length of line it represents, and the fit; with `Accept: text/csv`, the bands as a table (`frequency_hz,level_db,reference`)",
+            content((LineMobilityResponse = "application/json"), (String = "text/csv"))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
@@ -50,7 +54,15 @@ pub async fn line_transfer_mobility(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {
-    respond_json(&state, request, move |body| compute_json(&body)).await
+    if !wants_csv(&request) {
+        return respond_json(&state, request, move |body| compute_json(&body)).await;
+    }
+    respond_typed(&state, request, CSV, move |body| {
+        json_to_rendered(&body, line_mobility::compute, |answer| {
+            spectra_csv(&[], &[(Vec::new(), &answer.line_transfer_mobility)])
+        })
+    })
+    .await
 }
 
 /// Line-source transfer mobility TM_L predicted by the 2.5-D track–ground model.
@@ -71,7 +83,8 @@ pub async fn line_transfer_mobility(
             ("layered" = (summary = "Slab track on a soft layer over stiffer ground, 10–80 Hz", value = json!(crate::api::examples::predict_layered_request()))),
         )),
     responses(
-        (status = 200, description = "TM_L per band per distance, rail receptance, the parameters used", body = PredictResponse),
+        (status = 200, description = "TM_L per band per distance, rail receptance, the parameters used; with `Accept: text/csv`, the bands as a table (`distance_m,frequency_hz,level_db,reference`)",
+            content((PredictResponse = "application/json"), (String = "text/csv"))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
@@ -87,8 +100,23 @@ pub async fn predict_transfer_mobility(
 ) -> Result<Response, ApiError> {
     let cache = state.model_cache.clone();
     let budget = state.model_budget();
-    respond_json(&state, request, move |body| {
-        predict::compute_json(&body, &cache, budget)
+    if !wants_csv(&request) {
+        return respond_json(&state, request, move |body| {
+            predict::compute_json(&body, &cache, budget)
+        })
+        .await;
+    }
+    respond_typed(&state, request, CSV, move |body| {
+        json_to_rendered(
+            &body,
+            |request: &PredictRequest| predict::compute(request, &cache, budget),
+            |answer| {
+                let spectra: Vec<_> = (answer.transfer_mobilities.iter())
+                    .map(|d| (vec![json_number(d.distance_m)], &d.line_transfer_mobility))
+                    .collect();
+                spectra_csv(&["distance_m"], &spectra)
+            },
+        )
     })
     .await
 }

@@ -136,6 +136,27 @@ quantity!(
     references: [Reference { label: "2e-5 Pa", amplitude_si: 2e-5 }]
 );
 
+/// Every reference label some quantity accepts, each once, in the order of the quantities: the
+/// values a spectrum's `reference` may take (which ones fit depends on the spectrum's quantity).
+pub fn all_reference_labels() -> Vec<&'static str> {
+    let mut labels: Vec<&'static str> = Vec::new();
+    let all = [
+        Velocity::references(),
+        LineTransferMobility::references(),
+        PointTransferMobility::references(),
+        ForceDensity::references(),
+        VibrationWeighting::references(),
+        NoiseWeighting::references(),
+        SoundPressure::references(),
+    ];
+    for reference in all.into_iter().flatten() {
+        if !labels.contains(&reference.label) {
+            labels.push(reference.label);
+        }
+    }
+    labels
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -19,5 +19,30 @@ pub struct Spectrum {
     /// `1 (uin/s)/(lbf/in^0.5)`; force density `1 N/m^0.5` (default), `1 lbf/in^0.5`; W_F,1
     /// `5e-8 (m/s)/(N/m^0.5)`; W_F,2 `2e-5 Pa/(N/m^0.5)`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = reference_schema)]
     pub reference: Option<String>,
+}
+
+/// References that only answers carry: the axle forces, receptances and unevenness of
+/// `POST /force-density/predict` (`api::force_density`).
+pub const ANSWER_ONLY_REFERENCES: [&str; 3] = ["1 N", "1 m/N", "1 um"];
+
+/// `reference` as the enum of every label the domain accepts (`domain::reference`), so that the
+/// document cannot drift from what is parsed, and of those only answers carry.
+fn reference_schema() -> utoipa::openapi::Object {
+    let mut labels = crate::domain::reference::all_reference_labels();
+    labels.extend(ANSWER_ONLY_REFERENCES);
+    utoipa::openapi::ObjectBuilder::new()
+        .schema_type(utoipa::openapi::schema::Type::String)
+        .description(Some(
+            "Reference of the levels. Optional on input, where it defaults to the paper's \
+             reference for the quantity; always present on output. Accepted: velocity level \
+             `5e-8 m/s` (default), `1e-9 m/s`, `1 uin/s` (VdB); line transfer mobility \
+             `1 (m/s)/(N/m^0.5)` (default), `1 (uin/s)/(lbf/in^0.5)`; point transfer mobility \
+             `1 (m/s)/N`, `1 (uin/s)/lbf`; force density `1 N/m^0.5` (default), `1 lbf/in^0.5`; \
+             W_F,1 `5e-8 (m/s)/(N/m^0.5)`; W_F,2 `2e-5 Pa/(N/m^0.5)`; sound pressure `2e-5 Pa`. \
+             Answers of the vehicle model also carry `1 N`, `1 m/N` and `1 um`.",
+        ))
+        .enum_values(Some(labels))
+        .build()
 }

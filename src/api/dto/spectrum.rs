@@ -32,8 +32,14 @@ pub const ANSWER_ONLY_REFERENCES: [&str; 3] = ["1 N", "1 m/N", "1 um"];
 fn reference_schema() -> utoipa::openapi::Object {
     let mut labels = crate::domain::reference::all_reference_labels();
     labels.extend(ANSWER_ONLY_REFERENCES);
+    // null is accepted as "not given", as for any optional field.
+    let values = labels
+        .into_iter()
+        .map(serde_json::Value::from)
+        .chain([serde_json::Value::Null]);
+    use utoipa::openapi::schema::{SchemaType, Type};
     utoipa::openapi::ObjectBuilder::new()
-        .schema_type(utoipa::openapi::schema::Type::String)
+        .schema_type(SchemaType::from_iter([Type::String, Type::Null]))
         .description(Some(
             "Reference of the levels. Optional on input, where it defaults to the paper's \
              reference for the quantity; always present on output. Accepted: velocity level \
@@ -43,6 +49,6 @@ fn reference_schema() -> utoipa::openapi::Object {
              W_F,1 `5e-8 (m/s)/(N/m^0.5)`; W_F,2 `2e-5 Pa/(N/m^0.5)`; sound pressure `2e-5 Pa`. \
              Answers of the vehicle model also carry `1 N`, `1 m/N` and `1 um`.",
         ))
-        .enum_values(Some(labels))
+        .enum_values(Some(values))
         .build()
 }

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# A Python client generated from the committed OpenAPI document (openapi-python-client) calls
+# POST /tvi against the release service started with an API key. Needs the release binary
+# (cargo build --release) and PyPI.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+python3 -m pip install --quiet --disable-pip-version-check "openapi-python-client>=0.26,<1"
+work="$(mktemp -d)"
+server=""
+trap '[ -n "$server" ] && kill "$server" 2>/dev/null; rm -rf "$work"' EXIT
+openapi-python-client generate --path openapi/openapi.json --meta none \
+  --config scripts/openapi-python-client.yaml --output-path "$work/tvi_client" \
+  > "$work/generate.log" 2>&1 || { cat "$work/generate.log"; exit 1; }
+port="${PYTHON_CLIENT_PORT:-18280}"
+RUST_LOG=warn target/release/tvi-service --listen "127.0.0.1:$port" --api-keys ci-key \
+  --warm-vehicle-model false &
+server=$!
+for _ in $(seq 1 100); do
+  if python3 -c "import urllib.request,sys; urllib.request.urlopen('http://127.0.0.1:$port/readyz')" 2>/dev/null; then
+    break
+  fi
+  sleep 0.1
+done
+PYTHONPATH="$work" python3 scripts/python_client_check.py "http://127.0.0.1:$port" ci-key

@@ -1,0 +1,24 @@
+"""Calls POST /tvi through a Python client generated from openapi/openapi.json
+(scripts/python-client.sh generates it and starts the service with an API key)."""
+import json
+import sys
+
+from tvi_client import AuthenticatedClient, Client
+from tvi_client.api.tvi import compute_tvi
+from tvi_client.models import Problem, TviRequest, TviResponse
+
+url, key = sys.argv[1], sys.argv[2]
+with open("examples/tvi-request.json") as f:
+    request = TviRequest.from_dict(json.load(f))
+
+answer = compute_tvi.sync(client=AuthenticatedClient(base_url=url, token=key), body=request)
+assert isinstance(answer, TviResponse), f"expected a TviResponse, got {answer!r}"
+ranking = [v.id for v in sorted(answer.vehicles, key=lambda v: v.rank.vibration)]
+assert ranking == ["T4", "T1", "T2", "T5", "T3", "T6"], ranking
+print(f"generated client: POST /tvi ranked {ranking}")
+
+# Without the key the same call is a 401 problem, which the client parses too.
+refused = compute_tvi.sync_detailed(client=Client(base_url=url), body=request)
+assert refused.status_code == 401, refused.status_code
+assert isinstance(refused.parsed, Problem), refused.parsed
+print("generated client: without the key, 401", refused.parsed.type_)

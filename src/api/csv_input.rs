@@ -101,6 +101,8 @@ struct Row {
 
 /// Parses a CSV body with the options of its query string.
 pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, ApiError> {
+    // Spreadsheets (Excel's "CSV UTF-8") start the file with a byte-order mark.
+    let body = body.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(body);
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .flexible(false)
@@ -536,6 +538,13 @@ mod tests {
             pointers.contains(&"/csv/line/1".to_string()),
             "{pointers:?}"
         );
+    }
+
+    #[test]
+    fn a_spreadsheets_byte_order_mark_is_not_part_of_the_header() {
+        let body = format!("\u{feff}{HEADER}T1,force_density,,10,60\n");
+        let parsed = parse(&body, TviQuery::default()).unwrap();
+        assert_eq!(parsed.request.vehicles[0].id, "T1");
     }
 
     #[test]

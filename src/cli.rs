@@ -5,13 +5,12 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::time::Duration;
 
-use crate::api::dto::tvi_request::TviRequest;
-use crate::api::json_body::parse_json;
+use crate::api::dto::tvi_request::TviQuery;
 use crate::api::limits::{ModelBudget, RequestLimits};
 use crate::api::parse::ProfileSources;
 use crate::api::problem::ApiError;
-use crate::api::tvi::AnswerFormat;
-use crate::api::{force_density, levels, openapi, predict, tvi};
+use crate::api::tvi::{AnswerFormat, TviInput};
+use crate::api::{force_density, levels, openapi, predict};
 use crate::configuration::OutputArgs;
 use crate::domain::profile::ProfileCatalog;
 use crate::model_cache::ModelCache;
@@ -99,13 +98,11 @@ fn compute_as(
         model_budget: ModelBudget::unlimited(),
     };
     answer(
-        parse_json::<TviRequest>(&body)
-            .and_then(|request| tvi::answer(&request, sources, limits, None))
-            .and_then(|answer| {
-                let mut bytes = Vec::new();
-                format.write(&answer, &mut bytes)?;
-                Ok(bytes)
-            }),
+        TviInput::parse(&body, false, &TviQuery::default()).and_then(|input| {
+            let mut bytes = Vec::new();
+            input.respond(format, sources, limits, None, &mut bytes)?;
+            Ok(bytes)
+        }),
     )
 }
 

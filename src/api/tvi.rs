@@ -149,17 +149,16 @@ impl TviInput {
         limits: RequestLimits,
         query_detail: Option<Detail>,
     ) -> Result<TviAnswer, ApiError> {
-        match self {
-            TviInput::Json(request) => answer(request, sources, limits, query_detail),
-            TviInput::Csv(csv) => answer(&csv.request, sources, limits, query_detail)
-                .map(|answer| answer.with_notes(csv.notes.clone()))
-                .map_err(|error| csv.locate(error)),
-        }
+        let answer = answer(self.request(), sources, limits, query_detail)
+            .map_err(|error| self.locate(error))?;
+        Ok(match self {
+            TviInput::Json(_) => answer,
+            TviInput::Csv(csv) => answer.with_notes(csv.notes.clone()),
+        })
     }
-}
 
-impl TviInput {
-    /// Writes the answer in `format`: JSON, the CSV ranking table, or the SVG figure.
+    /// Writes the answer in `format`: JSON, the CSV ranking table, or the SVG figure (the one
+    /// path of the server and of `tvi-service compute`).
     pub fn respond(
         &self,
         format: AnswerFormat,
@@ -168,14 +167,21 @@ impl TviInput {
         query_detail: Option<Detail>,
         out: &mut impl std::io::Write,
     ) -> Result<(), ApiError> {
-        if format == AnswerFormat::Svg {
-            let svg = figure(self.request(), sources, limits).map_err(|e| self.locate(e))?;
-            return out
-                .write_all(svg.as_bytes())
-                .map_err(|e| ApiError::Internal(format!("writing the response: {e}")));
-        }
-        let answer = self.answer(sources, limits, query_detail)?;
-        format.write(&answer, out)
+        let written = match format {
+            AnswerFormat::Svg => {
+                let svg = figure(self.request(), sources, limits).map_err(|e| self.locate(e))?;
+                out.write_all(svg.as_bytes())
+            }
+            AnswerFormat::Json => {
+                let answer = self.answer(sources, limits, query_detail)?;
+                serde_json::to_writer(out, &answer).map_err(std::io::Error::from)
+            }
+            AnswerFormat::Csv => {
+                let answer = self.answer(sources, limits, query_detail)?;
+                out.write_all(tvi_ranking_csv(&answer).as_bytes())
+            }
+        };
+        written.map_err(|e| ApiError::Internal(format!("writing the response: {e}")))
     }
 
     fn locate(&self, error: ApiError) -> ApiError {
@@ -226,16 +232,5 @@ impl AnswerFormat {
             AnswerFormat::Csv => "text/csv; charset=utf-8",
             AnswerFormat::Svg => "image/svg+xml",
         }
-    }
-
-    /// Writes an answer as JSON or CSV (a figure is drawn from the assessment, [`figure`]).
-    pub fn write(self, answer: &TviAnswer, out: &mut impl std::io::Write) -> Result<(), ApiError> {
-        let written = match self {
-            AnswerFormat::Json | AnswerFormat::Svg => {
-                serde_json::to_writer(out, answer).map_err(std::io::Error::from)
-            }
-            AnswerFormat::Csv => out.write_all(tvi_ranking_csv(answer).as_bytes()),
-        };
-        written.map_err(|e| ApiError::Internal(format!("writing the response: {e}")))
     }
 }

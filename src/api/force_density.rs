@@ -84,7 +84,14 @@ fn parse(request: &ForceDensityRequest) -> Result<ParsedRequest, ApiError> {
              in a building",
         );
     }
-    // Every field left out is the nominal site's (profile `nominal` v2).
+    if given_site.vibration_weighting.is_some() {
+        parser.error(
+            "/site/vibration_weighting",
+            "a W_m convention does not enter a force density; use POST /tvi with a site, or \
+             POST /levels, for weighted levels",
+        );
+    }
+    // Every field left out is the nominal site's (profile `nominal` v3).
     let site = site::site(&mut parser, &given_site, "/site");
     let parsed = match (model, site) {
         (Some(model), Some(site)) => {
@@ -93,6 +100,7 @@ fn parse(request: &ForceDensityRequest) -> Result<ParsedRequest, ApiError> {
                 model,
                 site_echo: SiteInput {
                     distance_m,
+                    vibration_weighting: None,
                     ..site.echo
                 },
                 site: site.model,

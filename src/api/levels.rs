@@ -17,6 +17,7 @@ use crate::domain::profile::{
     ProfileCatalog, ProfileIdentity, SITE_MODEL_VERSION, SiteModel, WeightingProfile, assemble,
     building_levels,
 };
+use crate::domain::weighting::WmConvention;
 use crate::model_cache::{ModelCache, SiteLineTransferMobilities};
 
 use super::dto::building::BuildingChoice;
@@ -83,6 +84,7 @@ struct ParsedLevels<'p> {
     band_policy: BandPolicy,
     mean: MeanKind,
     criteria: Criteria,
+    wm_convention: WmConvention,
     notes: Vec<Note>,
 }
 
@@ -187,6 +189,7 @@ fn parse<'p>(
                     tvi_dto::Mean::Energetic => MeanKind::Energetic,
                 },
                 criteria,
+                wm_convention: site::wm_convention(request.vibration_weighting),
                 notes: std::mem::take(&mut parser.notes),
             })
         }
@@ -379,6 +382,7 @@ fn line_transfer_mobilities(
 
 fn profile_at(
     situation: &ParsedSituation,
+    wm_convention: WmConvention,
     j: usize,
     distance_m: f64,
     tm_l: &crate::domain::spectrum::BandSpectrum<crate::domain::reference::LineTransferMobility>,
@@ -392,6 +396,7 @@ fn profile_at(
             distance_m,
             line_length: LineLength::Infinite,
             site: Some(situation.model.clone()),
+            wm_convention,
         },
         tm_l,
         String::new(),
@@ -466,6 +471,8 @@ fn vehicle_levels(
                 delta_noise_db: v.delta_tvi_db.noise,
                 floor_velocity: render::spectrum(&levels.floor_velocity),
                 room_noise: render::spectrum(&levels.room_noise),
+                weighted_floor_velocity: render::spectrum(&levels.weighted_floor_velocity),
+                weighted_room_noise: render::spectrum(&levels.weighted_room_noise),
                 criteria,
                 din_4150_2,
                 exceeds,
@@ -548,7 +555,7 @@ pub fn compute(
                 .iter()
                 .position(|&d| d == distance_m)
                 .expect("a given distance is among the sorted ones");
-            let profile = profile_at(situation, j, distance_m, &tm_ls[at])?;
+            let profile = profile_at(situation, parsed.wm_convention, j, distance_m, &tm_ls[at])?;
             let assessment = Assessment {
                 vehicles: &vehicles,
                 reference_vehicle: parsed.reference,
@@ -604,6 +611,7 @@ pub fn compute(
             .filter_map(|(id, used)| Some((id.clone(), used?)))
             .collect::<BTreeMap<_, _>>(),
         model_force_density: parsed.model_site,
+        vibration_weighting: site::wm_convention_echo(parsed.wm_convention),
         criteria_sources,
         computation_time_ms: started.elapsed().as_secs_f64() * 1e3,
     })

@@ -809,6 +809,7 @@ pub fn parse_tvi_request<'p>(
                     &site.model,
                     site.distance_m,
                     &site.building,
+                    site.wm_convention,
                     budget.threads,
                     deadline,
                 )

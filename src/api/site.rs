@@ -4,11 +4,13 @@
 use crate::domain::bands::Band;
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::{HalfSpace, Layer, LayeredGround, MAX_LAYERS};
-use crate::domain::profile::{SiteModel, profile_bands};
+use crate::domain::profile::{DEFAULT_WM_CONVENTION, SiteModel, profile_bands};
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::track::{BallastedTrack, Rail, SlabTrack, Track};
 use crate::domain::track_ground::{BandAveraging, Site, StripCoupling};
+use crate::domain::weighting::WmConvention;
 
+use super::dto::profile::WmConventionInput;
 use super::dto::site::{
     BandAveragingInput, BuildingInput, CouplingInput, GroundInput, LayerInput, Material, SiteInput,
     TrackInput, TrackType,
@@ -444,6 +446,7 @@ pub struct ParsedSite {
     pub model: SiteModel,
     pub distance_m: f64,
     pub building: BuildingTerms,
+    pub wm_convention: WmConvention,
     pub echo: SiteInput,
 }
 
@@ -481,16 +484,35 @@ pub fn site(parser: &mut Parser, given: &SiteInput, pointer: &str) -> Option<Par
         averaging: averaging?,
     };
     let distance_m = distance?;
+    let wm_convention = wm_convention(given.vibration_weighting);
     let echo = SiteInput {
         building: given.building.clone(),
+        vibration_weighting: Some(wm_convention_echo(wm_convention)),
         ..site_echo(&model, distance_m)
     };
     Some(ParsedSite {
         model,
         distance_m,
         building: building?,
+        wm_convention,
         echo,
     })
+}
+
+/// The W_m convention a caller picked, else the default of site profiles and `POST /levels`.
+pub fn wm_convention(given: Option<WmConventionInput>) -> WmConvention {
+    match given {
+        None => DEFAULT_WM_CONVENTION,
+        Some(WmConventionInput::WmCurve) => WmConvention::Curve,
+        Some(WmConventionInput::WmVelocity) => WmConvention::VelocityForm,
+    }
+}
+
+pub fn wm_convention_echo(convention: WmConvention) -> WmConventionInput {
+    match convention {
+        WmConvention::Curve => WmConventionInput::WmCurve,
+        WmConvention::VelocityForm => WmConventionInput::WmVelocity,
+    }
 }
 
 pub fn building_terms(
@@ -614,5 +636,6 @@ pub fn site_echo(model: &SiteModel, distance_m: f64) -> SiteInput {
         band_averaging: Some(band_averaging),
         frequencies_per_band,
         building: None,
+        vibration_weighting: None,
     }
 }

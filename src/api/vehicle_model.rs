@@ -15,7 +15,7 @@ use crate::domain::track_ground::{DeadlinePassed, Discretisation, RailReceptance
 use crate::domain::unevenness::{
     TRACK_PRESETS, Unevenness, UnevennessError, WHEEL_PRESETS, track_preset, wheel_preset,
 };
-use crate::domain::vehicle::presets::{Preset, preset};
+use crate::domain::vehicle::presets::{Preset, all_presets, resolve_preset};
 use crate::domain::vehicle::{
     Layout, STANDARD_GRAVITY_M_S2, VehicleError, VehicleModel, VehicleParameters,
 };
@@ -71,10 +71,14 @@ fn preset_and_model(
     parser: &mut Parser,
     given: &VehicleInput,
     pointer: &str,
-) -> Option<(Preset, VehicleParameters)> {
+) -> Option<(String, VehicleParameters)> {
     let preset_id = given.preset.as_deref().unwrap_or(Preset::Intercity.id());
-    let Some(which) = Preset::from_id(preset_id) else {
-        let known: Vec<&str> = Preset::ALL.iter().map(|p| p.id()).collect();
+    let Some(definition) = resolve_preset(preset_id) else {
+        let known: Vec<String> = Preset::ALL
+            .iter()
+            .map(|p| p.id().to_string())
+            .chain(all_presets().iter().map(|d| d.selector()))
+            .collect();
         parser.error(
             format!("{pointer}/preset"),
             format!(
@@ -84,7 +88,9 @@ fn preset_and_model(
         );
         return None;
     };
-    let mut p = preset(which).parameters;
+    // The echo names the version used, so that a later default cannot change what it means.
+    let which = definition.selector();
+    let mut p = definition.parameters;
     if let Some(name) = &given.model {
         match VehicleModel::from_name(name) {
             Some(model) => p.model = model,
@@ -111,7 +117,7 @@ fn vehicle(
     parser: &mut Parser,
     given: &VehicleInput,
     pointer: &str,
-) -> Option<(Preset, VehicleParameters)> {
+) -> Option<(String, VehicleParameters)> {
     let (which, mut p) = preset_and_model(parser, given, pointer)?;
     let preset_carried_kg = p.carried_mass_per_axle_kg();
     let refused = not_entering(p.model, p.layout);
@@ -339,9 +345,10 @@ struct Excitation {
 }
 
 /// The full parameter echo of a vehicle.
-pub fn vehicle_echo(which: Preset, p: &VehicleParameters) -> VehicleParametersOut {
+/// `preset` is the selector the parameters started from, with its version (`intercity@2`).
+pub fn vehicle_echo(preset: &str, p: &VehicleParameters) -> VehicleParametersOut {
     VehicleParametersOut {
-        preset: which.id().to_string(),
+        preset: preset.to_string(),
         model: p.model.name().to_string(),
         layout: p.layout.name().to_string(),
         body_mass_kg: p.body_mass_kg,
@@ -434,7 +441,7 @@ pub fn vehicle_model(
     let (shortest, longest) = unevenness.wavelength_range_m();
     Some(ParsedVehicleModel {
         used: VehicleModelUsed {
-            vehicle: vehicle_echo(which, &vehicle),
+            vehicle: vehicle_echo(&which, &vehicle),
             speed_km_h,
             unevenness: ExcitationUsed {
                 track: track_name,

@@ -35,6 +35,12 @@ pub struct LevelsRequest {
     /// Criteria to assess every level against.
     #[serde(default)]
     pub criteria: Option<CriteriaInput>,
+    /// How W_m enters `vibration_db` and `weighted_floor_velocity`: `wm_curve` (default, as paper
+    /// Eq. 3 and profile `nominal` v4) or `wm_velocity` (as `nominal` v1–v3; the W_m-weighted
+    /// acceleration level of ISO 2631-2 re-expressed for velocity). The FTA and DIN 4150-2
+    /// criteria keep their own weightings.
+    #[serde(default)]
+    pub vibration_weighting: Option<super::profile::WmConventionInput>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
@@ -89,6 +95,7 @@ impl SituationSite {
             band_averaging: self.band_averaging,
             frequencies_per_band: self.frequencies_per_band,
             building: None,
+            vibration_weighting: None,
         }
     }
 }
@@ -168,6 +175,8 @@ pub struct LevelsResponse {
     pub model_parameters: BTreeMap<String, VehicleModelUsed>,
     /// Where the `model` vehicles' force densities were predicted.
     pub model_force_density: ModelForceDensitySite,
+    /// How W_m entered the vibration levels.
+    pub vibration_weighting: super::profile::WmConventionInput,
     /// Warnings found in the vehicles' measurements.
     pub warnings: Vec<Warning>,
     /// The source of every criterion assessed.
@@ -227,6 +236,12 @@ pub struct VehicleLevels {
     pub floor_velocity: Spectrum,
     /// Room sound pressure per band, unweighted, dB re 2e-5 Pa.
     pub room_noise: Spectrum,
+    /// Floor velocity plus W_m (in `vibration_weighting`'s convention) per band, 1–80 Hz,
+    /// dB(W_m) re 5e-8 m/s: its energetic sum is `vibration_db`.
+    pub weighted_floor_velocity: Spectrum,
+    /// Room sound pressure plus A per band, 1–250 Hz, dB(A) re 2e-5 Pa: its energetic sum is
+    /// `noise_dba`.
+    pub weighted_room_noise: Spectrum,
     /// Every check against the request's criteria.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub criteria: Vec<CriterionResult>,

@@ -5,6 +5,25 @@ use utoipa::ToSchema;
 
 use super::site::SiteInput;
 
+/// How W_m enters the vibration weighting W_F,1 (paper Eq. 3). `wm_curve`: the W_m curve of
+/// ISO 2631-2 as ISO 8041-1 Table B.9 tabulates it, added to velocity levels as the paper writes
+/// it; reproduces the paper's TVI_1 (profile `nominal` v4 on, the default). `wm_velocity`: W_m
+/// converted to a velocity weighting (|W_m,acc|·f/f3), the level an ISO 2631-2 acceleration
+/// evaluation gives up to a constant; profiles `nominal` v1–v3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WmConventionInput {
+    WmCurve,
+    WmVelocity,
+}
+
+/// A profile's W_m convention, with what it means.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct WmConventionUsed {
+    pub id: WmConventionInput,
+    pub description: String,
+}
+
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct ProfileList {
     pub profiles: Vec<ProfileSummary>,
@@ -43,6 +62,8 @@ pub struct ProfileDetail {
     pub line_length_m: Option<f64>,
     /// Wall-clock time the service took to compute the profile at start-up, in milliseconds.
     pub computation_time_ms: f64,
+    /// How W_m enters W_F,1: its values per band are `bands[].wm_db`.
+    pub vibration_weighting: WmConventionUsed,
     /// The components, their units and references, and where each comes from.
     pub components: Vec<Component>,
     /// Band range of each indicator, nominal centres in Hz.
@@ -65,6 +86,8 @@ pub struct ProfileChange {
     pub from_version: u32,
     /// Level differences in dB (no reference).
     pub line_transfer_mobility_db: BandValues,
+    /// W_m of this version minus that of `from_version` (a change of convention), dB.
+    pub wm_db: BandValues,
 }
 
 /// Values in dB per band.
@@ -99,6 +122,7 @@ pub struct ProfileBand {
     /// `tabulated`, `held_from_lowest_band` (below 4 Hz) or `held_from_highest_band` (above 80 Hz).
     pub floor_coupling_source: FloorCouplingSource,
     pub room_radiation_db: f64,
+    /// W_m as the profile's `vibration_weighting` convention adds it to velocity levels.
     pub wm_db: f64,
     pub a_weighting_db: f64,
     /// W_F,1; absent outside the vibration range.

@@ -255,4 +255,8 @@ pub struct SiteInput {
     pub frequencies_per_band: Option<usize>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub building: Option<BuildingInput>,
+    /// How W_m enters the site profile's W_F,1: `wm_curve` (default since `site@3`, as paper
+    /// Eq. 3 and profile `nominal` v4) or `wm_velocity` (as `site@2` and `nominal` v1–v3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration_weighting: Option<super::profile::WmConventionInput>,
 }

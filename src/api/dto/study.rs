@@ -102,6 +102,7 @@ impl StudySite {
             band_averaging: self.band_averaging,
             frequencies_per_band: self.frequencies_per_band,
             building: None,
+            vibration_weighting: None,
         }
     }
 }

@@ -289,6 +289,17 @@ pub struct PresetParameter {
     pub value: ParameterValue,
     pub unit: String,
     pub source: String,
+    /// `sourced`: taken from the public source named (or computed from such values);
+    /// `calibrated`: chosen against the paper's published results within the range `source`
+    /// cites (docs/calc/calibrate_presets.py).
+    pub basis: ValueBasisOut,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ValueBasisOut {
+    Sourced,
+    Calibrated,
 }
 
 /// A number, or a name for `model` and `layout`.
@@ -301,7 +312,15 @@ pub enum ParameterValue {
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct VehiclePreset {
+    /// The name alone (`intercity`) selects the latest version.
+    #[schema(example = "intercity")]
     pub id: String,
+    pub version: u32,
+    /// The name of exactly this version, as `model_parameters` echo it.
+    #[schema(example = "intercity@2")]
+    pub selector: String,
+    /// Whether `id` alone selects this version.
+    pub latest: bool,
     pub description: String,
     /// The case of the paper's Table 3 it stands for.
     pub paper_case: String,

@@ -9,11 +9,12 @@ use utoipa_axum::routes;
 
 use crate::api::dto::profile::{
     BandValues, Component, ProfileBand, ProfileChange, ProfileDetail, ProfileList, ProfileSummary,
+    WmConventionUsed,
 };
 use crate::api::plots;
 use crate::api::problem::{ApiError, Problem, path_rejection};
 use crate::api::render::floor_coupling_source;
-use crate::api::site::site_echo;
+use crate::api::site::{site_echo, wm_convention_echo};
 use crate::api::tvi::AnswerFormat;
 use crate::domain::bands::Band;
 use crate::domain::ground::LineLength;
@@ -117,6 +118,13 @@ fn range(mut bands: impl DoubleEndedIterator<Item = Band> + Clone) -> [f64; 2] {
     [first, last]
 }
 
+fn band_values(values: &[(Band, f64)]) -> BandValues {
+    BandValues {
+        frequencies_hz: values.iter().map(|(b, _)| b.nominal_hz()).collect(),
+        values_db: values.iter().map(|(_, v)| *v).collect(),
+    }
+}
+
 pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> ProfileDetail {
     ProfileDetail {
         id: selector(profile),
@@ -132,6 +140,10 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
             LineLength::Finite(length) => Some(length),
         },
         computation_time_ms: profile.computation_time.as_secs_f64() * 1e3,
+        vibration_weighting: WmConventionUsed {
+            id: wm_convention_echo(profile.wm_convention),
+            description: profile.wm_convention.description().to_string(),
+        },
         components: profile
             .provenance
             .iter()
@@ -157,18 +169,8 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
             .as_ref()
             .map(|c| ProfileChange {
                 from_version: c.from_version,
-                line_transfer_mobility_db: BandValues {
-                    frequencies_hz: c
-                        .line_transfer_mobility_db
-                        .iter()
-                        .map(|(b, _)| b.nominal_hz())
-                        .collect(),
-                    values_db: c
-                        .line_transfer_mobility_db
-                        .iter()
-                        .map(|(_, v)| *v)
-                        .collect(),
-                },
+                line_transfer_mobility_db: band_values(&c.line_transfer_mobility_db),
+                wm_db: band_values(&c.wm_db),
             }),
         bands: profile
             .bands

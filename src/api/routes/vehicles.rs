@@ -7,14 +7,16 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::dto::vehicle::{
-    ParameterValue, PresetParameter, UnevennessPreset, VehiclePreset, VehiclePresets,
+    ParameterValue, PresetParameter, UnevennessPreset, ValueBasisOut, VehiclePreset, VehiclePresets,
 };
 use crate::api::problem::{ApiError, Problem, path_rejection};
 use crate::api::vehicle_model::vehicle_echo;
 use crate::domain::unevenness::{
     PresetInfo, track_preset, track_presets, wheel_preset, wheel_presets,
 };
-use crate::domain::vehicle::presets::{Preset, PresetDefinition, preset};
+use crate::domain::vehicle::presets::{
+    LATEST_PRESET_VERSION, Preset, PresetDefinition, ValueBasis, all_presets, resolve_preset,
+};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -25,8 +27,7 @@ pub fn router() -> OpenApiRouter<AppState> {
 
 /// Units of the numeric parameters, as `VehicleParametersOut` names them.
 fn parameter_rows(definition: &PresetDefinition) -> Vec<PresetParameter> {
-    let which = Preset::from_id(definition.id).expect("a preset's id names it");
-    let echo = serde_json::to_value(vehicle_echo(which, &definition.parameters))
+    let echo = serde_json::to_value(vehicle_echo(&definition.selector(), &definition.parameters))
         .expect("parameters serialise");
     definition
         .sources
@@ -42,6 +43,10 @@ fn parameter_rows(definition: &PresetDefinition) -> Vec<PresetParameter> {
                 value,
                 unit: source.unit.to_string(),
                 source: source.source.to_string(),
+                basis: match source.basis {
+                    ValueBasis::Sourced => ValueBasisOut::Sourced,
+                    ValueBasis::Calibrated => ValueBasisOut::Calibrated,
+                },
             })
         })
         .chain([PresetParameter {
@@ -49,6 +54,7 @@ fn parameter_rows(definition: &PresetDefinition) -> Vec<PresetParameter> {
             value: ParameterValue::Name(definition.parameters.layout.name().into()),
             unit: String::new(),
             source: "Paper Table 3 (T4 articulated; the others four-axle bogie vehicles).".into(),
+            basis: ValueBasisOut::Sourced,
         }])
         .collect()
 }
@@ -56,6 +62,9 @@ fn parameter_rows(definition: &PresetDefinition) -> Vec<PresetParameter> {
 fn vehicle_preset(definition: &PresetDefinition) -> VehiclePreset {
     VehiclePreset {
         id: definition.id.to_string(),
+        version: definition.version,
+        selector: definition.selector(),
+        latest: definition.version == LATEST_PRESET_VERSION,
         description: definition.description.to_string(),
         paper_case: definition.paper_case.to_string(),
         parameters: parameter_rows(definition),
@@ -80,10 +89,7 @@ pub async fn list_presets() -> Json<VehiclePresets> {
         u.map_or((0.0, 0.0), |u| u.wavelength_range_m())
     };
     Json(VehiclePresets {
-        vehicles: Preset::ALL
-            .into_iter()
-            .map(|p| vehicle_preset(&preset(p)))
-            .collect(),
+        vehicles: all_presets().iter().map(vehicle_preset).collect(),
         track_unevenness: track_presets()
             .iter()
             .map(|info| unevenness_preset(info, range(track_preset(info.id))))
@@ -97,7 +103,7 @@ pub async fn list_presets() -> Json<VehiclePresets> {
 
 /// One vehicle preset, every parameter with its unit and source.
 #[utoipa::path(get, path = "/vehicles/presets/{id}", tag = "vehicles",
-    params(("id" = String, Path, description = "`intercity`, `intercity-articulated` or `freight`", example = "intercity")),
+    params(("id" = String, Path, description = "`intercity`, `intercity-articulated` or `freight` (the latest version), or one version of them: `intercity@1`", example = "intercity")),
     responses(
         (status = 200, description = "The preset", body = VehiclePreset, example = json!(crate::api::examples::answers::vehicle_preset_intercity())),
         (status = 404, description = "No such preset", body = Problem, content_type = "application/problem+json"),
@@ -106,10 +112,14 @@ pub async fn get_preset(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Json<VehiclePreset>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
-    let which = Preset::from_id(&id).ok_or_else(|| ApiError::UnknownId {
+    let definition = resolve_preset(&id).ok_or_else(|| ApiError::UnknownId {
         path: format!("/vehicles/presets/{id}"),
         what: "vehicle preset",
-        known: Preset::ALL.iter().map(|p| p.id().to_string()).collect(),
+        known: Preset::ALL
+            .iter()
+            .map(|p| p.id().to_string())
+            .chain(all_presets().iter().map(|d| d.selector()))
+            .collect(),
     })?;
-    Ok(Json(vehicle_preset(&preset(which))))
+    Ok(Json(vehicle_preset(&definition)))
 }

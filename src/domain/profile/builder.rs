@@ -10,7 +10,7 @@ use crate::domain::ground::LineLength;
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::{BandAveraging, DeadlinePassed, Discretisation, Site};
-use crate::domain::weighting::{a_weighting_db, wm};
+use crate::domain::weighting::{WmConvention, a_weighting_db};
 
 /// Highest band of W_F,1 (paper §3: 1–80 Hz).
 const VIBRATION_TOP_HZ: f64 = 80.0;
@@ -19,8 +19,13 @@ const NOISE_TOP_HZ: f64 = 250.0;
 
 /// Version of the track–ground model that computes site profiles; part of their name (`site@2`).
 /// 2 since issue 15: a site's coupling defaults to `rigid_strip` (profile `nominal` v3), where it
-/// was `average`.
-pub const SITE_MODEL_VERSION: u32 = 2;
+/// was `average`. 3 since issue 22: W_m defaults to the curve on velocity levels (`wm_curve`,
+/// profile `nominal` v4), where it was the velocity form.
+pub const SITE_MODEL_VERSION: u32 = 3;
+
+/// The W_m convention of site profiles and of `POST /levels` unless a caller picks one: the
+/// paper's (Eq. 3), as profile `nominal` v4.
+pub const DEFAULT_WM_CONVENTION: WmConvention = WmConvention::Curve;
 
 /// The bands of a profile: 1–250 Hz.
 pub fn profile_bands() -> Vec<Band> {
@@ -103,6 +108,8 @@ pub struct ProfileIdentity {
     pub line_length: LineLength,
     /// The track–ground site TM_L was computed for, if it was.
     pub site: Option<SiteModel>,
+    /// How W_m enters W_F,1.
+    pub wm_convention: WmConvention,
 }
 
 /// A band the building terms do not cover.
@@ -110,7 +117,7 @@ pub struct ProfileIdentity {
 #[error("the building terms give no C_b^vib for the {0} Hz band")]
 pub struct MissingBuildingBand(pub Band);
 
-/// W_F,1 = TM_L + 146.0206 + C_b^vib + W_m (1–80 Hz) and W_F,2 = TM_L + 146.0206 + C_b^vib + C_b4
+/// W_F,1 = TM_L + 146.0206 + C_b^vib + W_m (1–80 Hz, W_m in the identity's convention) and W_F,2 = TM_L + 146.0206 + C_b^vib + C_b4
 /// + W_A (1–250 Hz), with every component and its provenance.
 pub fn assemble(
     identity: ProfileIdentity,
@@ -129,7 +136,7 @@ pub fn assemble(
         let (coupling, coupling_source) = building
             .floor_coupling_db(band)
             .ok_or(MissingBuildingBand(band))?;
-        let wm_db = wm::velocity_db(f);
+        let wm_db = identity.wm_convention.db(f);
         let a_db = a_weighting_db(f);
         let common = tm + reference_change_db + coupling;
         profile_bands.push(ProfileBand {
@@ -166,15 +173,21 @@ pub fn assemble(
         distance_m: identity.distance_m,
         line_length: identity.line_length,
         bands: profile_bands,
-        provenance: provenance(tm_l_source, building, radiation),
+        provenance: provenance(tm_l_source, building, radiation, identity.wm_convention),
         weighting,
         site: identity.site,
+        wm_convention: identity.wm_convention,
         change_from_previous: None,
         computation_time: started.elapsed(),
     })
 }
 
-fn provenance(tm_l_source: String, building: &BuildingTerms, radiation: f64) -> Vec<Provenance> {
+fn provenance(
+    tm_l_source: String,
+    building: &BuildingTerms,
+    radiation: f64,
+    wm_convention: WmConvention,
+) -> Vec<Provenance> {
     let (coupling_source, radiation_source) = match building {
         BuildingTerms::NominalGroundFloor => (
             "E DIN 45672-3:2023-02 Table A.4, ground floor without basement, mean over the \
@@ -220,9 +233,7 @@ fn provenance(tm_l_source: String, building: &BuildingTerms, radiation: f64) -> 
         Provenance {
             component: "W_m",
             unit: "dB",
-            source: "ISO 2631-2:2003 Annex A, filter of ISO 8041-1:2017 Table 3, applied to \
-                velocity (|W_m,acc|·f/f3), at exact band centres."
-                .into(),
+            source: wm_convention.source().into(),
         },
         Provenance {
             component: "W_A",

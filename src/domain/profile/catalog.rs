@@ -1,6 +1,6 @@
 //! The profiles a service instance knows, by name and version.
 
-use super::{ProfileChange, WeightingProfile, nominal_v1, nominal_v2, nominal_v3};
+use super::{ProfileChange, WeightingProfile, nominal_v1, nominal_v2, nominal_v3, nominal_v4};
 
 /// Profiles by name and version; `name` alone selects the latest version.
 #[derive(Debug)]
@@ -21,7 +21,9 @@ impl ProfileCatalog {
                 v3,
             )
         });
-        Self::from_profiles(vec![v1, v2, v3])
+        // v4 is v3's TM_L and building with the paper's W_m: assembled, not recomputed.
+        let v4 = nominal_v4(&v3);
+        Self::from_profiles(vec![v1, v2, v3, v4])
     }
 
     /// A catalog of these profiles; each version's change from the previous one of its name is
@@ -34,19 +36,19 @@ impl ProfileCatalog {
                     .iter()
                     .filter(|q| q.id == p.id && q.version < p.version)
                     .max_by_key(|q| q.version)?;
-                Some(ProfileChange {
-                    from_version: previous.version,
-                    line_transfer_mobility_db: p
-                        .bands
+                let change = |component: fn(&super::ProfileBand) -> f64| {
+                    p.bands
                         .iter()
                         .filter_map(|b| {
                             let old = previous.bands.iter().find(|o| o.band == b.band)?;
-                            Some((
-                                b.band,
-                                b.line_transfer_mobility_db - old.line_transfer_mobility_db,
-                            ))
+                            Some((b.band, component(b) - component(old)))
                         })
-                        .collect(),
+                        .collect()
+                };
+                Some(ProfileChange {
+                    from_version: previous.version,
+                    line_transfer_mobility_db: change(|b| b.line_transfer_mobility_db),
+                    wm_db: change(|b| b.wm_db),
                 })
             })
             .collect();

@@ -4,7 +4,6 @@
 //! the TVIs of that profile: Eqs. 2–4 are the nominal special case.
 
 use super::{ProfileBand, WeightingProfile};
-use crate::domain::bands::Band;
 use crate::domain::reference::{
     ForceDensity, LineTransferMobility, Quantity, SoundPressure, Velocity, VibrationWeighting,
 };
@@ -17,6 +16,11 @@ pub struct BuildingLevels {
     pub floor_velocity: BandSpectrum<Velocity>,
     /// Room sound pressure, dB re 2e-5 Pa.
     pub room_noise: BandSpectrum<SoundPressure>,
+    /// Floor velocity plus the profile's W_m over its vibration range (1–80 Hz), dB(W_m) re
+    /// 5e-8 m/s: the spectrum whose energetic sum is the overall vibration level (paper Fig. 4a).
+    pub weighted_floor_velocity: BandSpectrum<Velocity>,
+    /// Room sound pressure plus A over the noise range, dB(A) re 2e-5 Pa (paper Fig. 4b).
+    pub weighted_room_noise: BandSpectrum<SoundPressure>,
 }
 
 /// TM_L re 1 (m/s)/(N/√m) plus L_F re 1 N/√m re-expressed re 5e-8 m/s: the +146.0206 dB of
@@ -40,20 +44,33 @@ pub fn building_levels(
             l_f + (b.line_transfer_mobility_db + offset + b.floor_coupling_db),
         ))
     };
-    let bands: Vec<(Band, f64, f64)> = profile
+    let bands: Vec<(&ProfileBand, f64, f64)> = profile
         .bands
         .iter()
-        .filter_map(|b| floor(b).map(|(band, l_v)| (band, l_v, l_v + b.room_radiation_db)))
+        .filter_map(|b| floor(b).map(|(_, l_v)| (b, l_v, l_v + b.room_radiation_db)))
         .collect();
     BuildingLevels {
-        floor_velocity: BandSpectrum::from_canonical(bands.iter().map(|&(b, v, _)| (b, v))),
-        room_noise: BandSpectrum::from_canonical(bands.iter().map(|&(b, _, p)| (b, p))),
+        floor_velocity: BandSpectrum::from_canonical(bands.iter().map(|&(b, v, _)| (b.band, v))),
+        room_noise: BandSpectrum::from_canonical(bands.iter().map(|&(b, _, p)| (b.band, p))),
+        weighted_floor_velocity: BandSpectrum::from_canonical(
+            bands
+                .iter()
+                .filter(|(b, _, _)| b.vibration_weighting_db.is_some())
+                .map(|&(b, v, _)| (b.band, v + b.wm_db)),
+        ),
+        weighted_room_noise: BandSpectrum::from_canonical(
+            bands
+                .iter()
+                .filter(|(b, _, _)| b.noise_weighting_db.is_some())
+                .map(|&(b, _, p)| (b.band, p + b.a_weighting_db)),
+        ),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::bands::Band;
     use crate::domain::indicator::track_independent_vehicle_indicator;
     use crate::domain::level::energetic_sum;
     use crate::domain::profile::nominal_v1;
@@ -100,6 +117,13 @@ mod tests {
         .unwrap();
         assert!((vibration - tvi_1).abs() < 1e-9, "{vibration} vs {tvi_1}");
         assert!((noise - tvi_2).abs() < 1e-9, "{noise} vs {tvi_2}");
+        // The weighted spectra are the terms of those sums.
+        let weighted_vibration =
+            energetic_sum(levels.weighted_floor_velocity.iter().map(|(_, l)| l)).unwrap();
+        let weighted_noise =
+            energetic_sum(levels.weighted_room_noise.iter().map(|(_, l)| l)).unwrap();
+        assert!((weighted_vibration - tvi_1).abs() < 1e-9);
+        assert!((weighted_noise - tvi_2).abs() < 1e-9);
     }
 
     #[test]

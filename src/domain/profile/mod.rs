@@ -8,13 +8,14 @@ mod nominal;
 mod site;
 
 pub use builder::{
-    MissingBuildingBand, ProfileIdentity, SITE_MODEL_VERSION, SiteModel, assemble, profile_bands,
+    DEFAULT_WM_CONVENTION, MissingBuildingBand, ProfileIdentity, SITE_MODEL_VERSION, SiteModel,
+    assemble, profile_bands,
 };
 pub use catalog::ProfileCatalog;
 pub use levels::{BuildingLevels, building_levels};
 pub use nominal::{
     NOMINAL_DISTANCE_M, nominal_site, nominal_v1, nominal_v2, nominal_v2_site, nominal_v3,
-    nominal_v3_site,
+    nominal_v3_site, nominal_v4,
 };
 pub use site::{SiteProfileError, site_profile};
 
@@ -25,6 +26,7 @@ use super::building::CouplingSource;
 use super::ground::LineLength;
 use super::reference::{NoiseWeighting, VibrationWeighting};
 use super::spectrum::BandSpectrum;
+use super::weighting::WmConvention;
 
 /// The two weighting functions an assessment sums with (paper Eqs. 3 and 4). Each spectrum's
 /// bands are that indicator's range.
@@ -48,7 +50,7 @@ pub struct ProfileBand {
     pub floor_coupling_source: CouplingSource,
     /// C_b4: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
     pub room_radiation_db: f64,
-    /// W_m for velocity.
+    /// W_m as the profile's `wm_convention` adds it to velocity levels.
     pub wm_db: f64,
     /// A-weighting.
     pub a_weighting_db: f64,
@@ -84,15 +86,18 @@ pub struct WeightingProfile {
     pub weighting: WeightingSet,
     /// The track–ground site TM_L was computed for; none for the soil-only version 1.
     pub site: Option<SiteModel>,
+    /// How W_m enters W_F,1 (paper Eq. 3).
+    pub wm_convention: WmConvention,
     /// How TM_L differs from the previous version of the same name, per band.
     pub change_from_previous: Option<ProfileChange>,
     /// Wall-clock time it took to compute the profile.
     pub computation_time: Duration,
 }
 
-/// TM_L of a profile version minus that of the previous version, per band, in dB.
+/// TM_L and W_m of a profile version minus those of the previous version, per band, in dB.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProfileChange {
     pub from_version: u32,
     pub line_transfer_mobility_db: Vec<(Band, f64)>,
+    pub wm_db: Vec<(Band, f64)>,
 }

@@ -1,7 +1,8 @@
 //! Profile `nominal` (method §6): version 1 with the soil-only line transfer mobility of the
 //! paper's medium soil at 16 m, version 2 with the ballasted track on it (a uniform stress over
-//! the ballast's foot), version 3 with the same track coupled as a rigid strip (issue 15); all
-//! with the ground floor of a large building, W_m and A-weighting.
+//! the ballast's foot), version 3 with the same track coupled as a rigid strip (issue 15),
+//! version 4 with v3's TM_L and W_m as paper Eq. 3 adds it (issue 22); all with the ground floor
+//! of a large building, W_m and A-weighting.
 
 use std::time::Instant;
 
@@ -16,6 +17,7 @@ use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track::{BallastedTrack, Track};
 use crate::domain::track_ground::{BandAveraging, Site, StripCoupling};
+use crate::domain::weighting::WmConvention;
 
 /// Receiver distance of the nominal situation (paper §3: x_rec = 16 m).
 pub const NOMINAL_DISTANCE_M: f64 = 16.0;
@@ -81,6 +83,7 @@ pub fn nominal_v1() -> WeightingProfile {
             distance_m: NOMINAL_DISTANCE_M,
             line_length: LineLength::Infinite,
             site: None,
+            wm_convention: WmConvention::VelocityForm,
         },
         &tm_l,
         "Computed by this service: Lamb's problem for a vertical harmonic point load on a \
@@ -120,7 +123,7 @@ pub fn nominal_v3_site() -> SiteModel {
     }
 }
 
-/// The nominal site of the latest version of profile `nominal`.
+/// The nominal site of the latest version of profile `nominal` (v4 shares v3's).
 pub fn nominal_site() -> SiteModel {
     nominal_v3_site()
 }
@@ -167,6 +170,50 @@ pub fn nominal_v3() -> WeightingProfile {
     )
 }
 
+/// Profile `nominal` v4 (the default since issue 22): v3's site, TM_L and building, with the W_m
+/// curve added to the velocity levels as paper Eq. 3 writes it (`WmConvention::Curve`), where
+/// v1–v3 add W_m converted to a velocity weighting. Assembled from `v3`, so it costs nothing.
+pub fn nominal_v4(v3: &WeightingProfile) -> WeightingProfile {
+    let started = Instant::now();
+    let tm_l = BandSpectrum::<LineTransferMobility>::from_canonical(
+        v3.bands
+            .iter()
+            .map(|b| (b.band, b.line_transfer_mobility_db)),
+    );
+    let tm_l_source = v3
+        .provenance
+        .iter()
+        .find(|p| p.component == "TM_L")
+        .map_or_else(String::new, |p| p.source.clone());
+    assemble(
+        ProfileIdentity {
+            id: "nominal",
+            version: 4,
+            description: "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.): the ballasted \
+                track of the paper's Table 2 on the medium soil (S 200 m/s, P 400 m/s, 1800 kg/m³, \
+                damping ratio 0.025), the ballast's foot moving as a rigid strip, receiver at \
+                16 m, ground floor of a large building, the W_m curve of ISO 2631-2 added to the \
+                velocity levels as paper Eq. 3 writes it, A-weighting for noise.",
+            limitations: "TM_L is version 3's, from this service's 2.5-D track–ground model (rails \
+                as one beam at the track centre, smeared sleepers, the ballast's 3.6 m foot as a \
+                rigid strip), not from the paper's database. W_m is the curve as ISO 8041-1 \
+                Table B.9 tabulates it, on velocity levels (convention `wm_curve`): what \
+                reproduces the paper's TVI_1, not an ISO 2631-2 acceleration evaluation (for \
+                that, `wm_velocity`, as in versions 1–3). C_b^vib is held constant below 4 Hz \
+                and above 80 Hz.",
+            distance_m: v3.distance_m,
+            line_length: v3.line_length,
+            site: v3.site.clone(),
+            wm_convention: WmConvention::Curve,
+        },
+        &tm_l,
+        tm_l_source,
+        &BuildingTerms::NominalGroundFloor,
+        started,
+    )
+    .expect("the nominal building covers every band")
+}
+
 /// A version of profile `nominal` from the track–ground model at `model`'s site.
 fn track_profile(
     version: u32,
@@ -189,6 +236,7 @@ fn track_profile(
             distance_m: NOMINAL_DISTANCE_M,
             line_length: LineLength::Infinite,
             site: Some(model),
+            wm_convention: WmConvention::VelocityForm,
         },
         &tm_l,
         format!(
@@ -271,6 +319,43 @@ mod tests {
         assert_within_0_001_db_of(
             &nominal_v3(),
             include_str!("../../../tests/fixtures/nominal-v3-line-transfer-mobility.json"),
+        );
+    }
+
+    #[test]
+    fn v1_to_v3_keep_the_velocity_form_and_v4_adds_the_curve_to_v3_s_terms() {
+        use crate::domain::weighting::wm;
+        let v1 = nominal_v1();
+        let v3 = nominal_v3();
+        let v4 = nominal_v4(&v3);
+        // v1–v3 as they were: W_m converted to velocity, |W_m,acc|·f/f3.
+        for profile in [&v1, &v3] {
+            assert_eq!(profile.wm_convention, WmConvention::VelocityForm);
+            for b in &profile.bands {
+                assert_eq!(b.wm_db, wm::velocity_db(b.band.centre_hz()));
+            }
+        }
+        assert_eq!(v4.wm_convention, WmConvention::Curve);
+        assert_eq!(v4.version, 4);
+        assert_eq!(v4.site, v3.site);
+        for (old, new) in v3.bands.iter().zip(&v4.bands) {
+            // Everything but W_m (and so W_F,1) is v3's to the bit.
+            assert_eq!(new.line_transfer_mobility_db, old.line_transfer_mobility_db);
+            assert_eq!(new.floor_coupling_db, old.floor_coupling_db);
+            assert_eq!(new.noise_weighting_db, old.noise_weighting_db);
+            // Paper Eq. 3 with the curve: W_F,1 falls by 20·lg(f/f3) against the velocity form.
+            assert_eq!(new.wm_db, wm::curve_db(new.band.centre_hz()));
+            if let (Some(w_new), Some(w_old)) =
+                (new.vibration_weighting_db, old.vibration_weighting_db)
+            {
+                let expected = -20.0 * (new.band.centre_hz() / wm::transition_corner_hz()).log10();
+                assert!((w_new - w_old - expected).abs() < 1e-9);
+            }
+        }
+        assert_eq!(v4.weighting.noise, v3.weighting.noise);
+        assert_eq!(
+            v4.weighting.vibration.bands().count(),
+            v3.weighting.vibration.bands().count()
         );
     }
 }

@@ -8,6 +8,7 @@ use super::{SITE_MODEL_VERSION, WeightingProfile};
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;
 use crate::domain::track_ground::DeadlinePassed;
+use crate::domain::weighting::WmConvention;
 
 /// Why a site profile was not made.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -18,12 +19,13 @@ pub enum SiteProfileError {
     DeadlinePassed(#[from] DeadlinePassed),
 }
 
-/// The profile `site@2` (`SITE_MODEL_VERSION`) for a site model, receiver distance and building
-/// terms, over 1–250 Hz.
+/// The profile `site@3` (`SITE_MODEL_VERSION`) for a site model, receiver distance, building
+/// terms and W_m convention, over 1–250 Hz.
 pub fn site_profile(
     model: &SiteModel,
     distance_m: f64,
     building: &BuildingTerms,
+    wm_convention: WmConvention,
     threads: usize,
     deadline: Option<Instant>,
 ) -> Result<WeightingProfile, SiteProfileError> {
@@ -34,13 +36,15 @@ pub fn site_profile(
             id: "site",
             version: SITE_MODEL_VERSION,
             description: "A site described in the request: its track and ground through the \
-                track–ground model, its receiver distance and building terms; W_m and A-weighting.",
+                track–ground model, its receiver distance and building terms; W_m in the \
+                request's convention (default the W_m curve, as paper Eq. 3) and A-weighting.",
             limitations: "TM_L comes from this service's 2.5-D track–ground model (rails as one \
                 beam at the track centre, smeared supports, uniform stress across the loaded \
                 strip). Outside 4–80 Hz the nominal C_b^vib is held, unless given.",
             distance_m,
             line_length: LineLength::Infinite,
             site: Some(model.clone()),
+            wm_convention,
         },
         &tm_l,
         "Computed by this service's 2.5-D track–ground model for the site of the request \

@@ -22,7 +22,13 @@ pub const TRACK_PRESETS: &[&str] = &[
 
 /// Ids accepted by [`wheel_preset`]. A perfectly smooth wheel ("none") is not a preset: the caller
 /// leaves the wheel term out.
-pub const WHEEL_PRESETS: &[&str] = &["high", "composite-block", "disc-braked"];
+pub const WHEEL_PRESETS: &[&str] = &["high", "high@1", "composite-block", "disc-braked"];
+
+/// What preset `high` (version 2, the default since issue 22) adds to the CNOSSOS-EU cast-iron
+/// tread (EU3), calibrated on T2's ΔTVI of paper Table 4 (docs/calc/calibrate_presets.py): the
+/// paper's measured high roughness (its ref. [14]) is not public, and no published wheel
+/// roughness above EU3 was found, so this raise lies outside the published classes.
+pub const CALIBRATED_HIGH_WHEEL_RAISE_DB: f64 = 6.0;
 
 // ---------------------------------------------------------------------------------------------
 // ORE B176 / "German" vertical-level spectra
@@ -302,12 +308,23 @@ const TRACK_INFO: [PresetInfo; 4] = [
     },
 ];
 
-const WHEEL_INFO: [PresetInfo; 3] = [
+const WHEEL_INFO: [PresetInfo; 4] = [
     PresetInfo {
         id: "high",
-        description: "High wheel roughness: CNOSSOS-EU cast-iron block-braked tread (EU3), the \
-             roughest published wheel class, λ 0.71 mm–2.24 m. The T2 source of the SILVARSTAR \
-             case (RIVAS D2.4, Gratacos & Mora 2013) is not public, so this stands in for it.",
+        description: "High wheel roughness, version 2 (also `high@2`): the CNOSSOS-EU cast-iron \
+             block-braked tread (EU3) raised by 6 dB in every band, λ 0.71 mm–2.24 m, calibrated \
+             on the paper's T2 (ΔTVI_2 +2.0 to +2.4 dB in Table 4; EU3 alone gives +0.7 dB). The \
+             measured roughness the paper used (its ref. [14]) is not public and no published \
+             wheel roughness above EU3 was found: the raise is a calibration, outside the \
+             published classes (docs/calc/calibrate_presets.py).",
+        source: CNOSSOS_SOURCE,
+    },
+    PresetInfo {
+        id: "high@1",
+        description: "High wheel roughness, version 1: CNOSSOS-EU cast-iron block-braked tread \
+             (EU3), the roughest published wheel class, λ 0.71 mm–2.24 m. The T2 source of the \
+             SILVARSTAR case (RIVAS D2.4, Gratacos & Mora 2013) is not public, so this stood in \
+             for it.",
         source: CNOSSOS_SOURCE,
     },
     PresetInfo {
@@ -417,14 +434,17 @@ pub fn track_preset(id: &str) -> Option<Unevenness> {
 
 /// Wheel roughness preset by id (see [`WHEEL_PRESETS`] and [`wheel_presets`]).
 pub fn wheel_preset(id: &str) -> Option<Unevenness> {
+    let id = if id == "high@2" { "high" } else { id };
     let info = info(&WHEEL_INFO, id)?;
-    let levels = match id {
-        "high" => &CNOSSOS_WHEEL_CAST_IRON_DB,
-        "composite-block" => &CNOSSOS_WHEEL_COMPOSITE_DB,
-        "disc-braked" => &CNOSSOS_WHEEL_DISC_DB,
+    let (levels, raise_db) = match id {
+        "high" => (&CNOSSOS_WHEEL_CAST_IRON_DB, CALIBRATED_HIGH_WHEEL_RAISE_DB),
+        "high@1" => (&CNOSSOS_WHEEL_CAST_IRON_DB, 0.0),
+        "composite-block" => (&CNOSSOS_WHEEL_COMPOSITE_DB, 0.0),
+        "disc-braked" => (&CNOSSOS_WHEEL_DISC_DB, 0.0),
         _ => return None,
     };
-    Some(cnossos_spectrum(levels)?.with_description(preset_description(&info)))
+    let raised = levels.map(|level| level + raise_db);
+    Some(cnossos_spectrum(&raised)?.with_description(preset_description(&info)))
 }
 
 #[cfg(test)]
@@ -583,6 +603,24 @@ mod tests {
     /// rounding). Spreading each band's mean square evenly and interpolating log-log without the
     /// correction (the solver's start) would misstate the bands at the 8 dB step of the
     /// disc-braked row by more than 1 dB.
+    /// `high` (version 2) is EU3 raised by the calibrated 6 dB in every band: its PSD is EU3's
+    /// times 10^0.6 at every wavenumber, and `high@2` names it too.
+    #[test]
+    fn high_version_2_is_eu3_raised_by_the_calibrated_level() {
+        let v1 = preset("high@1");
+        let v2 = preset("high");
+        assert_eq!(preset("high@2").segments, v2.segments);
+        for wavelength_m in [1.5, 0.5, 0.1, 0.01, 0.002] {
+            let ratio =
+                v2.psd_m3(1.0 / wavelength_m).unwrap() / v1.psd_m3(1.0 / wavelength_m).unwrap();
+            let raise = 10.0 * ratio.log10();
+            assert!(
+                (raise - CALIBRATED_HIGH_WHEEL_RAISE_DB).abs() < 1e-6,
+                "{wavelength_m} m: {raise}"
+            );
+        }
+    }
+
     #[test]
     fn cnossos_presets_round_trip_their_tables() {
         let cases: [(Unevenness, &[f64; CNOSSOS_BANDS]); 4] = [
@@ -590,7 +628,7 @@ mod tests {
                 cnossos_spectrum(&CNOSSOS_RAIL_AVERAGE_NETWORK_DB).expect("valid"),
                 &CNOSSOS_RAIL_AVERAGE_NETWORK_DB,
             ),
-            (preset("high"), &CNOSSOS_WHEEL_CAST_IRON_DB),
+            (preset("high@1"), &CNOSSOS_WHEEL_CAST_IRON_DB),
             (preset("composite-block"), &CNOSSOS_WHEEL_COMPOSITE_DB),
             (preset("disc-braked"), &CNOSSOS_WHEEL_DISC_DB),
         ];

@@ -3,5 +3,7 @@
 pub mod a_weighting;
 pub mod kb;
 pub mod wm;
+mod wm_convention;
 
 pub use a_weighting::a_weighting_db;
+pub use wm_convention::WmConvention;

@@ -33,9 +33,15 @@ pub fn velocity_factor(frequency_hz: f64) -> f64 {
     (band_limiting_squared(frequency_hz) * transition).sqrt()
 }
 
-/// W_m for velocity in dB, the form that enters W_F,1.
+/// W_m for velocity in dB, the form profiles `nominal` v1–v3 add in W_F,1 (`WmConvention`).
 pub fn velocity_db(frequency_hz: f64) -> f64 {
     20.0 * velocity_factor(frequency_hz).log10()
+}
+
+/// The W_m curve in dB, 20·lg|W_m,acc| (ISO 8041-1 Table B.9 as a level): the form paper Eq. 3
+/// adds to velocity levels (`WmConvention::Curve`, profile `nominal` v4 on).
+pub fn curve_db(frequency_hz: f64) -> f64 {
+    20.0 * acceleration_factor(frequency_hz).log10()
 }
 
 #[cfg(test)]
@@ -57,6 +63,15 @@ mod tests {
                 "{} Hz: {value}",
                 exact(n)
             );
+        }
+    }
+
+    // Method §6.1: 20·lg|W_m,acc| at 1, 10, 31.5 and 80 Hz (exact centres).
+    #[test]
+    fn curve_spot_values_of_the_method() {
+        for (n, db) in [(0, -1.59), (10, -6.12), (15, -15.09), (19, -24.38)] {
+            let value = curve_db(exact(n));
+            assert!((value - db).abs() < 0.006, "{} Hz: {value}", exact(n));
         }
     }
 

@@ -46,18 +46,18 @@ async fn the_profile_figure_shows_both_weightings() {
     let app = spawn_app().await;
     let response = app
         .client
-        .get(app.url("/profiles/nominal@3"))
+        .get(app.url("/profiles/nominal@4"))
         .header("accept", "image/svg+xml")
         .send()
         .await
         .unwrap();
     let drawn = svg(response).await;
-    for text in ["W_F,1 (vibration)", "W_F,2 (noise)", "nominal@3"] {
+    for text in ["W_F,1 (vibration)", "W_F,2 (noise)", "nominal@4"] {
         assert!(drawn.contains(text), "{text} missing");
     }
-    assert_committed("docs/figures/profile-nominal-3.svg", &drawn);
+    assert_committed("docs/figures/profile-nominal-4.svg", &drawn);
     // JSON stays the default.
-    let json = app.get("/profiles/nominal@3").await;
+    let json = app.get("/profiles/nominal@4").await;
     assert!(
         json.headers()["content-type"]
             .to_str()

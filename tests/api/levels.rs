@@ -27,7 +27,7 @@ async fn at_the_nominal_site_16_m_and_nominal_building_the_levels_are_the_tvis_e
     // Paper Eqs. 2–4 are the nominal special case of §7's building levels.
     let app = spawn_app_sharing_models().await;
     let mut tvi_request = example_request();
-    tvi_request["profile"] = json!("nominal@3");
+    tvi_request["profile"] = json!("nominal@4");
     let tvi: Value = app.post_tvi(&tvi_request).await.json().await.unwrap();
     let answer = levels(
         &app,
@@ -35,6 +35,7 @@ async fn at_the_nominal_site_16_m_and_nominal_building_the_levels_are_the_tvis_e
                 "situations": [{"id": "N", "distances_m": [16], "building": "nominal"}]}),
     )
     .await;
+    assert_eq!(answer["vibration_weighting"], "wm_curve");
     let at_16 = &answer["situations"][0]["distances"][0];
     assert_eq!(at_16["distance_m"], 16.0);
     for (levels, indicator) in at_16["vehicles"]
@@ -51,6 +52,50 @@ async fn at_the_nominal_site_16_m_and_nominal_building_the_levels_are_the_tvis_e
             indicator["delta_tvi"]["vibration_db"]
         );
         assert_eq!(levels["delta_noise_db"], indicator["delta_tvi"]["noise_db"]);
+    }
+    // With the velocity form the levels are nominal@3's TVIs (v3's TM_L is v4's), to the bit.
+    let mut tvi_request = example_request();
+    tvi_request["profile"] = json!("nominal@3");
+    let v3: Value = app.post_tvi(&tvi_request).await.json().await.unwrap();
+    let velocity = levels(
+        &app,
+        &json!({"vehicles": measured_vehicles(), "reference_vehicle": "T1",
+                "vibration_weighting": "wm_velocity",
+                "situations": [{"id": "N", "distances_m": [16], "building": "nominal"}]}),
+    )
+    .await;
+    assert_eq!(velocity["vibration_weighting"], "wm_velocity");
+    for (levels, indicator) in velocity["situations"][0]["distances"][0]["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(v3["vehicles"].as_array().unwrap())
+    {
+        assert_eq!(levels["vibration_db"], indicator["tvi"]["vibration_db"]);
+        assert_eq!(levels["noise_dba"], indicator["tvi"]["noise_dba"]);
+    }
+    // The weighted spectra are the terms of the overall levels (paper Fig. 4): their energetic
+    // sums are vibration_db and noise_dba.
+    for v in at_16["vehicles"].as_array().unwrap() {
+        let sum = |spectrum: &Value| {
+            let levels = spectrum["levels_db"].as_array().unwrap();
+            10.0 * levels
+                .iter()
+                .map(|l| 10f64.powf(l.as_f64().unwrap() / 10.0))
+                .sum::<f64>()
+                .log10()
+        };
+        assert_eq!(
+            v["weighted_floor_velocity"]["frequencies_hz"]
+                .as_array()
+                .unwrap()
+                .len(),
+            20
+        );
+        assert!(
+            (sum(&v["weighted_floor_velocity"]) - v["vibration_db"].as_f64().unwrap()).abs() < 1e-9
+        );
+        assert!((sum(&v["weighted_room_noise"]) - v["noise_dba"].as_f64().unwrap()).abs() < 1e-9);
     }
     // The echo names the nominal site and building, C_b4 = +0.883 dB.
     let situation = &answer["situations"][0];

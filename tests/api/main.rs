@@ -12,6 +12,7 @@ mod openapi;
 mod openapi_examples;
 mod operations;
 mod page;
+mod paper;
 mod predict;
 mod profiles;
 mod shutdown;

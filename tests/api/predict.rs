@@ -196,14 +196,18 @@ async fn unphysical_or_misplaced_parameters_point_at_their_fields() {
     assert!(problem["detail"].as_str().unwrap().contains("tracks"));
 }
 
-// A site given in `POST /tvi` with every default is the nominal v3 situation: the same TVIs.
+// A site given in `POST /tvi` with every default is the nominal v4 situation: the same TVIs.
 #[tokio::test]
-async fn a_default_site_profile_weights_like_nominal_v3() {
+async fn a_default_site_profile_weights_like_nominal_v4() {
     let app = spawn_app().await;
     let mut request = example("tvi-site");
     let site_response: Value = app.post_tvi(&request).await.json().await.unwrap();
     assert_eq!(site_response["profile"]["id"], "site");
-    assert_eq!(site_response["profile"]["version"], 2);
+    assert_eq!(site_response["profile"]["version"], 3);
+    assert_eq!(
+        site_response["profile"]["site"]["vibration_weighting"],
+        "wm_curve"
+    );
     assert_eq!(site_response["profile"]["site"]["track"]["type"], "slab");
     assert_eq!(
         site_response["profile"]["site"]["ground"]["s_wave_m_s"],
@@ -214,20 +218,31 @@ async fn a_default_site_profile_weights_like_nominal_v3() {
         1800.0
     );
 
-    request["site"] = json!({});
-    let default_site: Value = app.post_tvi(&request).await.json().await.unwrap();
-    request.as_object_mut().unwrap().remove("site");
-    request["profile"] = json!("nominal@3");
-    let nominal: Value = app.post_tvi(&request).await.json().await.unwrap();
-    for i in 0..2 {
-        for indicator in ["vibration_db", "noise_dba"] {
-            let a = default_site["vehicles"][i]["tvi"][indicator]
-                .as_f64()
-                .unwrap();
-            let b = nominal["vehicles"][i]["tvi"][indicator].as_f64().unwrap();
-            assert!((a - b).abs() < 1e-9, "vehicle {i} {indicator}: {a} vs {b}");
+    // Every default: nominal@4; with `wm_velocity`: nominal@3 (site@2 as it was).
+    for (site, profile) in [
+        (json!({}), "nominal@4"),
+        (json!({"vibration_weighting": "wm_velocity"}), "nominal@3"),
+    ] {
+        request["site"] = site;
+        let default_site: Value = app.post_tvi(&request).await.json().await.unwrap();
+        request.as_object_mut().unwrap().remove("site");
+        request["profile"] = json!(profile);
+        let nominal: Value = app.post_tvi(&request).await.json().await.unwrap();
+        request.as_object_mut().unwrap().remove("profile");
+        for i in 0..2 {
+            for indicator in ["vibration_db", "noise_dba"] {
+                let a = default_site["vehicles"][i]["tvi"][indicator]
+                    .as_f64()
+                    .unwrap();
+                let b = nominal["vehicles"][i]["tvi"][indicator].as_f64().unwrap();
+                assert!(
+                    (a - b).abs() < 1e-9,
+                    "{profile}, vehicle {i} {indicator}: {a} vs {b}"
+                );
+            }
         }
     }
+    request["profile"] = json!("nominal@3");
 
     request["site"] = json!({"distance_m": 500});
     let problem = problem(app.post_tvi(&request).await, 422).await;

@@ -12,7 +12,9 @@ async fn profiles_are_listed_with_versions() {
     assert_eq!(profiles[1]["id"], "nominal@2");
     assert_eq!(profiles[1]["latest"], false);
     assert_eq!(profiles[2]["id"], "nominal@3");
-    assert_eq!(profiles[2]["latest"], true);
+    assert_eq!(profiles[2]["latest"], false);
+    assert_eq!(profiles[3]["id"], "nominal@4");
+    assert_eq!(profiles[3]["latest"], true);
 }
 
 // Version 2 puts the ballasted track of paper Table 2 on the soil of version 1: the same at low
@@ -60,13 +62,58 @@ fn changes(profile: &Value, previous: &Value, from_version: u32) -> Vec<f64> {
     deltas
 }
 
-// Version 3 (the latest) couples the same track to the same soil as a rigid strip: below 10 Hz,
+// Version 4 (the latest) is version 3 with the W_m curve on velocity levels (paper Eq. 3): the
+// same TM_L and W_F,2, W_m lower by 20·lg(f/f3), which its change from version 3 lists.
+#[tokio::test]
+async fn nominal_is_version_4_v3_with_the_papers_wm() {
+    let app = spawn_app().await;
+    let v4: Value = app.get("/profiles/nominal").await.json().await.unwrap();
+    let v3: Value = app.get("/profiles/nominal@3").await.json().await.unwrap();
+    assert_eq!(v4["id"], "nominal@4");
+    assert_eq!(v4["vibration_weighting"]["id"], "wm_curve");
+    assert_eq!(v3["vibration_weighting"]["id"], "wm_velocity");
+    assert_eq!(v4["site"], v3["site"]);
+    let change = &v4["change_from_previous"];
+    assert_eq!(change["from_version"], 3);
+    let f3 = 1.0 / (0.028 * 2.0 * std::f64::consts::PI);
+    for (i, (new, old)) in v4["bands"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(v3["bands"].as_array().unwrap())
+        .enumerate()
+    {
+        assert_eq!(
+            new["line_transfer_mobility_db"],
+            old["line_transfer_mobility_db"]
+        );
+        assert_eq!(new["noise_weighting_db"], old["noise_weighting_db"]);
+        let f = new["exact_frequency_hz"].as_f64().unwrap();
+        let expected = -20.0 * (f / f3).log10();
+        let wm_change = change["wm_db"]["values_db"][i].as_f64().unwrap();
+        assert!((wm_change - expected).abs() < 1e-9, "{f} Hz: {wm_change}");
+        assert_eq!(change["line_transfer_mobility_db"]["values_db"][i], 0.0);
+        // ISO 8041-1 Table B.9 at 10 Hz: factor 0.4941, i.e. −6.12 dB.
+        if new["frequency_hz"] == 10.0 {
+            assert!((new["wm_db"].as_f64().unwrap() + 6.12).abs() < 0.01);
+        }
+    }
+    let wm = v4["components"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["symbol"] == "W_m")
+        .unwrap();
+    assert!(wm["provenance"].as_str().unwrap().contains("wm_curve"));
+}
+
+// Version 3 couples the same track to the same soil as a rigid strip: below 10 Hz,
 // where the strip is short against the waves, within 0.2 dB of version 2; above, the solved
 // contact stress changes TM_L by a few decibels either way, no more.
 #[tokio::test]
-async fn nominal_is_version_3_the_rigid_strip_with_its_change_from_version_2() {
+async fn nominal_v3_is_the_rigid_strip_with_its_change_from_version_2() {
     let app = spawn_app().await;
-    let v3: Value = app.get("/profiles/nominal").await.json().await.unwrap();
+    let v3: Value = app.get("/profiles/nominal@3").await.json().await.unwrap();
     let v2: Value = app.get("/profiles/nominal@2").await.json().await.unwrap();
     assert_eq!(v3["id"], "nominal@3");
     assert_eq!(v3["site"]["coupling"], "rigid_strip");

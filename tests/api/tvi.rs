@@ -13,7 +13,7 @@ async fn example_request_is_classified_and_ranked() {
     assert_eq!(response.status(), 200);
     assert_eq!(response.headers()["content-type"], "application/json");
     let body: Value = response.json().await.unwrap();
-    assert_eq!(body["profile"], json!({"id": "nominal", "version": 3}));
+    assert_eq!(body["profile"], json!({"id": "nominal", "version": 4}));
     assert_eq!(body["reference_vehicle"], "T1");
     let vehicles = body["vehicles"].as_array().unwrap();
     assert_eq!(vehicles.len(), 6);

@@ -46,7 +46,10 @@ async fn the_intercity_example_gives_a_force_density_from_1_to_250_hz_made_of_it
             .sum();
         assert!((10.0 * (power / length).log10() - level).abs() < 1e-9);
     }
-    assert_eq!(answer["parameters_used"]["vehicle"]["preset"], "intercity");
+    assert_eq!(
+        answer["parameters_used"]["vehicle"]["preset"],
+        "intercity@2"
+    );
     assert_eq!(answer["parameters_used"]["vehicle"]["model"], "10-dof");
     assert_eq!(
         answer["parameters_used"]["unevenness"]["track"],
@@ -250,16 +253,81 @@ async fn presets_list_every_parameter_with_its_unit_and_source() {
     let app = spawn_app().await;
     let presets: Value = app.get("/vehicles/presets").await.json().await.unwrap();
     let vehicles = presets["vehicles"].as_array().unwrap();
-    let ids: Vec<&str> = vehicles.iter().map(|v| v["id"].as_str().unwrap()).collect();
-    assert_eq!(ids, ["intercity", "intercity-articulated", "freight"]);
+    let ids: Vec<&str> = vehicles
+        .iter()
+        .map(|v| v["selector"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        ids,
+        [
+            "intercity@1",
+            "intercity@2",
+            "intercity-articulated@1",
+            "intercity-articulated@2",
+            "freight@1",
+            "freight@2"
+        ]
+    );
     for vehicle in vehicles {
         let parameters = vehicle["parameters"].as_array().unwrap();
         assert!(parameters.len() >= 15, "{vehicle}");
+        assert_eq!(vehicle["latest"], vehicle["version"] == 2);
         for p in parameters {
             assert!(!p["source"].as_str().unwrap().is_empty(), "{p}");
             assert!(!p["value"].is_null(), "{p}");
+            // Version 1 is all published values; a calibrated value names its calibration.
+            if vehicle["version"] == 1 {
+                assert_eq!(p["basis"], "sourced", "{p}");
+            }
+            if p["basis"] == "calibrated" {
+                assert!(
+                    p["source"].as_str().unwrap().contains("calibrate_presets"),
+                    "{p}"
+                );
+            }
         }
     }
+    // What version 2 calibrates, and only that (the static loads follow the masses).
+    let calibrated = |selector: &str| -> Vec<String> {
+        let v = vehicles.iter().find(|v| v["selector"] == selector).unwrap();
+        v["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["basis"] == "calibrated")
+            .map(|p| p["name"].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(calibrated("intercity@2"), ["wheelset_mass_kg"]);
+    assert_eq!(calibrated("intercity-articulated@2"), ["wheelset_mass_kg"]);
+    assert_eq!(
+        calibrated("freight@2"),
+        ["body_mass_kg", "secondary_stiffness_n_m"]
+    );
+    let latest: Value = app
+        .get("/vehicles/presets/intercity")
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(latest["selector"], "intercity@2");
+    let first: Value = app
+        .get("/vehicles/presets/intercity@1")
+        .await
+        .json()
+        .await
+        .unwrap();
+    let wheelset = |v: &Value| {
+        v["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["name"] == "wheelset_mass_kg")
+            .unwrap()["value"]
+            .clone()
+    };
+    assert_eq!(wheelset(&first), 1700.0);
+    assert_eq!(wheelset(&latest), 1200.0);
     assert!(
         presets["track_unevenness"]
             .as_array()
@@ -273,6 +341,11 @@ async fn presets_list_every_parameter_with_its_unit_and_source() {
             .unwrap()
             .iter()
             .any(|u| u["id"] == "high")
+            && presets["wheel_roughness"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|u| u["id"] == "high@1")
     );
     let one: Value = app
         .get("/vehicles/presets/freight")
@@ -282,6 +355,7 @@ async fn presets_list_every_parameter_with_its_unit_and_source() {
         .unwrap();
     assert_eq!(one["paper_case"], "T6");
     problem(app.get("/vehicles/presets/tgv").await, 404).await;
+    problem(app.get("/vehicles/presets/intercity@9").await, 404).await;
 }
 
 #[tokio::test]
@@ -421,11 +495,14 @@ async fn the_static_axle_load_follows_the_masses_unless_given() {
         }
     };
     let base = load(&post(json!({"preset": "intercity"})).await);
+    // Version 2's wheelsets are 1200 kg: 1800 kg puts 600 kg more on each axle.
     let heavier = load(&post(json!({"preset": "intercity", "wheelset_mass_kg": 1800})).await);
     assert!(
-        (heavier - base - 100.0 * 9.80665).abs() < 1e-6,
+        (heavier - base - 600.0 * 9.80665).abs() < 1e-6,
         "{base} → {heavier}"
     );
+    let v1 = load(&post(json!({"preset": "intercity@1"})).await);
+    assert!((v1 - base - 500.0 * 9.80665).abs() < 1e-6, "{base} → {v1}");
     let given = load(
         &post(json!({"preset": "intercity", "wheelset_mass_kg": 1800,
         "static_axle_load_n": 120000}))

@@ -98,8 +98,8 @@ json_answer!(
     /// `GET /profiles/nominal`.
     profile_nominal = "profile-nominal.json"
 );
-/// `GET /profiles/nominal@3` with `Accept: image/svg+xml` (the README's figure).
-pub const PROFILE_SVG: &str = include_str!("../../../docs/figures/profile-nominal-3.svg");
+/// `GET /profiles/nominal@4` with `Accept: image/svg+xml` (the README's figure).
+pub const PROFILE_SVG: &str = include_str!("../../../docs/figures/profile-nominal-4.svg");
 json_answer!(
     /// `GET /vehicles/presets`.
     vehicle_presets = "vehicle-presets.json"

@@ -170,7 +170,7 @@ pub fn clamped_sprung_eigenfrequencies_hz(p: &VehicleParameters) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::vehicle::presets::{Preset, preset};
+    use crate::domain::vehicle::presets::{Preset, preset, preset_version};
 
     fn hz(omega_squared: f64) -> f64 {
         omega_squared.sqrt() / (2.0 * std::f64::consts::PI)
@@ -178,8 +178,11 @@ mod tests {
 
     #[test]
     fn sprung_eigenfrequencies_match_a_hand_calculation() {
+        // Version 1's vehicles: the estimates decouple body and bogies, which the calibrated
+        // wagon (a twice stiffer secondary under a lighter body) couples beyond the 5 % kept
+        // here (body pitch 4.97 Hz against the estimate's 4.69 Hz).
         for which in [Preset::Intercity, Preset::Freight] {
-            let p = preset(which).parameters;
+            let p = preset_version(which, 1).expect("version 1").parameters;
             let f = clamped_sprung_eigenfrequencies_hz(&p);
             let (k1, k2) = (p.primary_stiffness_n_m, p.secondary_stiffness_n_m);
             // Per bogie, the secondary spring in series with its two primaries.
@@ -244,9 +247,10 @@ mod tests {
                 "{expected} Hz in {f:?}"
             );
         }
-        // And STEM "freight loaded" (our `freight` preset): 1.85, 4.20, 11.2 (bogie pitch, both
+        // And STEM "freight loaded" (our `freight@1` preset): 1.85, 4.20, 11.2 (bogie pitch, both
         // bogies), 17.9 and 18.4 Hz (bogie bounce, in and out of phase).
-        let f = clamped_sprung_eigenfrequencies_hz(&preset(Preset::Freight).parameters);
+        let stem_freight = preset_version(Preset::Freight, 1).expect("version 1");
+        let f = clamped_sprung_eigenfrequencies_hz(&stem_freight.parameters);
         for expected in [1.85, 4.20, 11.2, 17.9, 18.4] {
             assert!(
                 f.iter().any(|&got| (got - expected).abs() < 0.05),

@@ -51,8 +51,8 @@ PARAMETERS = {
     ),
     "freight_secondary_n_m": dict(
         v1=1.2e7, grid=[6e6, 1.2e7, 2.4e7, 5e7, 1e8],
-        range="6e6–2.4e8 N/m per bogie: STEM freight 1.2e7, ROSE wagons Sgns 3.27e7, Tapps 2.4e7, "
-              "Falns 2.37e8 (as coded; per half model)",
+        range="published 1.2e7–2.37e8 N/m per bogie: STEM freight 1.2e7, ROSE wagons Tapps 2.4e7, "
+              "Sgns 3.27e7, Falns 2.37e8 (as coded); the grid also tries 6e6, below the range",
     ),
     "freight_body_kg": dict(
         v1=81000, grid=[30000, 50000, 65000, 81000],

@@ -17,7 +17,9 @@ use std::collections::HashMap;
 
 use super::dto::spectrum::Spectrum;
 use super::dto::tvi_request::{Measurement, OutsideBands, TviQuery, TviRequest, Vehicle};
-use super::problem::{ApiError, FieldError, escape_pointer_token};
+use super::problem::{
+    ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt,
+};
 use crate::domain::bands::{Band, BandError};
 
 /// The columns a CSV body must have.
@@ -109,47 +111,55 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
         .from_reader(body);
     let header = reader.headers().map_err(|e| malformed(&e))?.clone();
     let column = columns(&header)?;
-    let mut errors = Vec::new();
+    // Capped as it is collected: a body of empty rows must not hold an error per row.
+    let mut errors = FieldErrors::default();
     let mut rows = Vec::new();
     let mut left_out: Vec<(usize, f64)> = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| malformed(&e))?;
         let line = record.position().map_or(0, |p| p.line() as usize);
         let text = |name: &str| column.get(name).and_then(|&i| record.get(i)).unwrap_or("");
-        let number = |name: &str, errors: &mut Vec<FieldError>| match text(name).parse::<f64>() {
+        let number = |name: &str, errors: &mut FieldErrors| match text(name).parse::<f64>() {
             Ok(value) if value.is_finite() => Some(value),
             _ => {
-                errors.push(FieldError::new(
-                    at(line, name),
-                    format!("{:?} is not a finite number", text(name)),
-                ));
+                errors.push_with(|| {
+                    FieldError::new(
+                        at(line, name),
+                        format!(
+                            "{:?} is not a finite number",
+                            excerpt(text(name), MAX_EXCERPT_CHARS)
+                        ),
+                    )
+                });
                 None
             }
         };
         let source = Source::parse(text("source"));
         if source.is_none() {
-            errors.push(FieldError::new(
+            errors.push_with(|| FieldError::new(
                 at(line, "source"),
                 format!(
                     "{:?} is not a source: give velocity_level, transfer_mobility or force_density",
-                    text("source")
+                    excerpt(text("source"), MAX_EXCERPT_CHARS)
                 ),
             ));
         }
         let vehicle_id = text("vehicle_id").to_string();
         if vehicle_id.is_empty() {
-            errors.push(FieldError::new(at(line, "vehicle_id"), "must not be empty"));
+            errors.push_with(|| FieldError::new(at(line, "vehicle_id"), "must not be empty"));
         }
         let measurement = text("measurement").to_string();
         match source {
             Some(Source::ForceDensity) if !measurement.is_empty() => {
-                errors.push(FieldError::new(
-                    at(line, "measurement"),
-                    "a force density belongs to no measurement: leave it empty",
-                ));
+                errors.push_with(|| {
+                    FieldError::new(
+                        at(line, "measurement"),
+                        "a force density belongs to no measurement: leave it empty",
+                    )
+                });
             }
             Some(Source::VelocityLevel | Source::TransferMobility) if measurement.is_empty() => {
-                errors.push(FieldError::new(
+                errors.push_with(|| FieldError::new(
                     at(line, "measurement"),
                     "name the measurement this row belongs to (it pairs a velocity level with its transfer mobility)",
                 ));
@@ -169,7 +179,7 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
                 left_out.push((line, frequency_hz));
                 continue;
             }
-            errors.push(FieldError::new(
+            errors.push_with(|| FieldError::new(
                 at(line, "frequency_hz"),
                 format!(
                     "{frequency_hz} Hz is outside the service's 1–315 Hz; leave such rows out, or \
@@ -193,14 +203,11 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
         ));
     }
     if rows.is_empty() && errors.is_empty() {
-        errors.push(FieldError::new(
-            "/csv/line/2",
-            "no rows: give at least one vehicle",
-        ));
+        errors.push_with(|| FieldError::new("/csv/line/2", "no rows: give at least one vehicle"));
     }
     let (request, origins) = assemble(rows, query, &mut errors);
     if !errors.is_empty() {
-        return Err(ApiError::invalid(errors));
+        return Err(ApiError::Invalid(errors));
     }
     let notes = if left_out.is_empty() {
         Vec::new()
@@ -237,34 +244,38 @@ fn malformed(error: &csv::Error) -> ApiError {
 
 /// Column positions by name; every required column present, no unknown one.
 fn columns(header: &csv::StringRecord) -> Result<HashMap<String, usize>, ApiError> {
-    let mut errors = Vec::new();
+    let mut errors = FieldErrors::default();
     let mut positions = HashMap::new();
     for (index, name) in header.iter().enumerate() {
         if !(REQUIRED_COLUMNS.contains(&name) || OPTIONAL_COLUMNS.contains(&name)) {
-            errors.push(FieldError::new(
-                at(1, name),
-                format!(
-                    "unknown column; the columns are {} and optionally {}",
-                    REQUIRED_COLUMNS.join(","),
-                    OPTIONAL_COLUMNS.join(",")
-                ),
-            ));
+            errors.push_with(|| {
+                FieldError::new(
+                    at(1, name),
+                    format!(
+                        "unknown column; the columns are {} and optionally {}",
+                        REQUIRED_COLUMNS.join(","),
+                        OPTIONAL_COLUMNS.join(",")
+                    ),
+                )
+            });
         } else if positions.insert(name.to_string(), index).is_some() {
-            errors.push(FieldError::new(at(1, name), "this column is given twice"));
+            errors.push_with(|| FieldError::new(at(1, name), "this column is given twice"));
         }
     }
     for required in REQUIRED_COLUMNS {
         if !positions.contains_key(required) {
-            errors.push(FieldError::new(
-                "/csv/line/1",
-                format!("the header lacks the column {required}"),
-            ));
+            errors.push_with(|| {
+                FieldError::new(
+                    "/csv/line/1",
+                    format!("the header lacks the column {required}"),
+                )
+            });
         }
     }
     if errors.is_empty() {
         Ok(positions)
     } else {
-        Err(ApiError::invalid(errors))
+        Err(ApiError::Invalid(errors))
     }
 }
 
@@ -272,7 +283,7 @@ fn columns(header: &csv::StringRecord) -> Result<HashMap<String, usize>, ApiErro
 fn assemble(
     rows: Vec<(usize, Row)>,
     query: &TviQuery,
-    errors: &mut Vec<FieldError>,
+    errors: &mut FieldErrors,
 ) -> (TviRequest, Origins) {
     let mut vehicles: Vec<Vehicle> = Vec::new();
     let mut origins = Origins::default();
@@ -303,13 +314,16 @@ fn assemble(
         let (vehicle, origin) = (&mut vehicles[v], &mut origins.vehicles[v]);
         match (&row.label, &vehicle.label) {
             (Some(label), None) => vehicle.label = Some(label.clone()),
-            (Some(label), Some(first)) if label != first => errors.push(FieldError::new(
-                at(line, "label"),
-                format!(
-                    "vehicle {} is labelled {first:?} on an earlier line",
-                    row.vehicle_id
-                ),
-            )),
+            (Some(label), Some(first)) if label != first => errors.push_with(|| {
+                FieldError::new(
+                    at(line, "label"),
+                    format!(
+                        "vehicle {:?} is labelled {:?} on an earlier line",
+                        excerpt(&row.vehicle_id, MAX_EXCERPT_CHARS),
+                        excerpt(first, MAX_EXCERPT_CHARS)
+                    ),
+                )
+            }),
             _ => {}
         }
         let (spectrum, lines) = match row.source {
@@ -356,13 +370,15 @@ fn assemble(
             (Some(reference), None) if lines.is_empty() => {
                 spectrum.reference = Some(reference.clone());
             }
-            (given, first) if given != first => errors.push(FieldError::new(
-                at(line, "reference"),
-                format!(
-                    "the rows of one spectrum share one reference; an earlier row of it has {}",
-                    first.as_deref().unwrap_or("none (the default)")
-                ),
-            )),
+            (given, first) if given != first => errors.push_with(|| {
+                FieldError::new(
+                    at(line, "reference"),
+                    format!(
+                        "the rows of one spectrum share one reference; an earlier row of it has {}",
+                        first.as_deref().unwrap_or("none (the default)")
+                    ),
+                )
+            }),
             _ => {}
         }
         push_row(spectrum, lines, line, &row);

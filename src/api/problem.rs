@@ -23,11 +23,37 @@ pub struct FieldError {
 }
 
 impl FieldError {
+    /// The pointer and detail are cut to [`MAX_POINTER_CHARS`] and [`MAX_DETAIL_CHARS`]: an error
+    /// quotes at most a short excerpt of the input it is about (a 1 MB CSV label repeated in 300
+    /// errors once made a 600 MB answer).
     pub fn new(pointer: impl Into<String>, detail: impl Into<String>) -> Self {
         Self {
-            pointer: pointer.into(),
-            detail: detail.into(),
+            pointer: bounded(pointer.into(), MAX_POINTER_CHARS),
+            detail: bounded(detail.into(), MAX_DETAIL_CHARS),
         }
+    }
+}
+
+/// Longest `detail` of a problem or of one of its fields, in characters.
+pub const MAX_DETAIL_CHARS: usize = 600;
+/// Longest `pointer`, in characters (a CSV column name is part of its pointer).
+pub const MAX_POINTER_CHARS: usize = 200;
+/// Longest excerpt of the input an error message quotes, in characters.
+pub const MAX_EXCERPT_CHARS: usize = 60;
+
+/// The first `max_chars` characters of `text`, and how many bytes were left out.
+pub fn excerpt(text: &str, max_chars: usize) -> String {
+    match text.char_indices().nth(max_chars) {
+        None => text.to_string(),
+        Some((cut, _)) => format!("{}… ({} bytes more)", &text[..cut], text.len() - cut),
+    }
+}
+
+fn bounded(text: String, max_chars: usize) -> String {
+    if text.len() <= max_chars {
+        text
+    } else {
+        excerpt(&text, max_chars)
     }
 }
 
@@ -53,8 +79,14 @@ impl FieldErrors {
     }
 
     pub fn push(&mut self, error: FieldError) {
+        self.push_with(|| error);
+    }
+
+    /// Makes the error only if it will be listed: past the cap an error is only counted, so a
+    /// body of millions of bad rows costs no message per row.
+    pub fn push_with(&mut self, make: impl FnOnce() -> FieldError) {
         if self.listed.len() < MAX_LISTED_ERRORS {
-            self.listed.push(error);
+            self.listed.push(make());
         } else {
             self.omitted += 1;
         }
@@ -317,8 +349,8 @@ impl ApiError {
             | ApiError::MalformedBody { detail, pointer }
             | ApiError::WrongType { detail, pointer } => {
                 vec![ProblemField {
-                    pointer: pointer.clone(),
-                    detail: detail.clone(),
+                    pointer: excerpt(pointer, MAX_POINTER_CHARS),
+                    detail: excerpt(detail, MAX_DETAIL_CHARS),
                 }]
             }
             ApiError::Invalid(fields) => fields
@@ -345,6 +377,7 @@ impl ApiError {
             }
             other => other.to_string(),
         };
+        let detail = bounded(detail, MAX_DETAIL_CHARS);
         Problem {
             problem_type: format!("/problems/{slug}"),
             title: title.to_string(),
@@ -435,6 +468,33 @@ mod tests {
             assert_eq!(problem.status, error.status().as_u16());
             assert_ne!(problem.title, "Error", "{error:?}");
         }
+    }
+
+    #[test]
+    fn an_error_quotes_a_short_excerpt_of_its_input() {
+        let label = "é".repeat(1_000_000);
+        let error = FieldError::new(format!("/csv/line/1/{label}"), format!("{label:?} is bad"));
+        assert!(
+            error.pointer.chars().count() < MAX_POINTER_CHARS + 30,
+            "{}",
+            error.pointer.len()
+        );
+        assert!(error.detail.chars().count() < MAX_DETAIL_CHARS + 30);
+        assert!(
+            error.detail.ends_with("bytes more)"),
+            "{}",
+            &error.detail[error.detail.len() - 40..]
+        );
+        // Short texts are kept whole; a cut falls between characters.
+        assert_eq!(excerpt("10 Hz", 60), "10 Hz");
+        assert_eq!(excerpt("ééé", 2), "éé… (2 bytes more)");
+        // The same for a malformed body's detail, however it was made.
+        let problem = ApiError::MalformedBody {
+            detail: "x".repeat(5_000_000),
+            pointer: "/csv".into(),
+        }
+        .problem();
+        assert!(serde_json::to_vec(&problem).unwrap().len() < 3 * MAX_DETAIL_CHARS);
     }
 
     #[test]

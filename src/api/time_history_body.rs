@@ -6,7 +6,7 @@
 use super::dto::time_history::{
     IntervalInput, TimeHistoryQuery, TimeHistoryRequest, WindowInput, WindowName,
 };
-use super::problem::{ApiError, FieldError};
+use super::problem::{ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, excerpt};
 
 /// How far a `time_s` step may be from the mean step (relative) before the table is refused
 /// as not evenly sampled.
@@ -31,18 +31,22 @@ fn request(samples: Vec<f64>, rate_hz: f64, query: &TimeHistoryQuery) -> TimeHis
 }
 
 /// Query parameters that do not fit the body's format, and an interval given by halves.
-fn query_errors(query: &TimeHistoryQuery, wav: bool, errors: &mut Vec<FieldError>) {
+fn query_errors(query: &TimeHistoryQuery, wav: bool, errors: &mut FieldErrors) {
     if query.window.is_some() && (query.window_start_s.is_some() || query.window_end_s.is_some()) {
-        errors.push(FieldError::new(
-            "/query/window",
-            "give window, or window_start_s with window_end_s, not both",
-        ));
+        errors.push_with(|| {
+            FieldError::new(
+                "/query/window",
+                "give window, or window_start_s with window_end_s, not both",
+            )
+        });
     }
     if query.window_start_s.is_some() != query.window_end_s.is_some() {
-        errors.push(FieldError::new(
-            "/query/window_end_s",
-            "an interval needs both window_start_s and window_end_s",
-        ));
+        errors.push_with(|| {
+            FieldError::new(
+                "/query/window_end_s",
+                "an interval needs both window_start_s and window_end_s",
+            )
+        });
     }
     if !wav {
         for (given, name) in [
@@ -50,17 +54,15 @@ fn query_errors(query: &TimeHistoryQuery, wav: bool, errors: &mut Vec<FieldError
             (query.channel.is_some(), "channel"),
         ] {
             if given {
-                errors.push(FieldError::new(
-                    format!("/query/{name}"),
-                    "only a WAV body takes it",
-                ));
+                errors.push_with(|| {
+                    FieldError::new(format!("/query/{name}"), "only a WAV body takes it")
+                });
             }
         }
     } else if query.sampling_rate_hz.is_some() {
-        errors.push(FieldError::new(
-            "/query/sampling_rate_hz",
-            "a WAV file carries its own rate",
-        ));
+        errors.push_with(|| {
+            FieldError::new("/query/sampling_rate_hz", "a WAV file carries its own rate")
+        });
     }
 }
 
@@ -88,7 +90,7 @@ pub fn from_csv(
     query: &TimeHistoryQuery,
 ) -> Result<(TimeHistoryRequest, Vec<usize>), ApiError> {
     let body = body.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(body);
-    let mut errors = Vec::new();
+    let mut errors = FieldErrors::default();
     query_errors(query, false, &mut errors);
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -119,11 +121,14 @@ pub fn from_csv(
     if !(two_columns || one_column_header)
         && header.first().is_some_and(|h| h.parse::<f64>().is_err())
     {
-        errors.push(FieldError::new(
+        errors.push_with(|| FieldError::new(
             "/csv/line/1",
-            format!("the header must be time_s,value or value (or no header for one column of numbers), not {}", header.join(",")),
+            format!(
+                "the header must be time_s,value or value (or no header for one column of numbers), not {:?}",
+                excerpt(&header.join(","), MAX_EXCERPT_CHARS)
+            ),
         ));
-        return Err(ApiError::invalid(errors));
+        return Err(ApiError::Invalid(errors));
     }
     let data = if two_columns || one_column_header {
         &rows[1..]
@@ -136,20 +141,27 @@ pub fn from_csv(
     let mut lines = Vec::with_capacity(data.len());
     for (line, record) in data {
         if record.len() != columns {
-            errors.push(FieldError::new(
-                format!("/csv/line/{line}"),
-                format!("has {} fields; the table has {columns}", record.len()),
-            ));
+            errors.push_with(|| {
+                FieldError::new(
+                    format!("/csv/line/{line}"),
+                    format!("has {} fields; the table has {columns}", record.len()),
+                )
+            });
             continue;
         }
         let mut number = |index: usize, column: &str| -> Option<f64> {
             match record[index].parse::<f64>() {
                 Ok(value) if value.is_finite() => Some(value),
                 _ => {
-                    errors.push(FieldError::new(
-                        format!("/csv/line/{line}/{column}"),
-                        format!("{:?} is not a finite number", &record[index]),
-                    ));
+                    errors.push_with(|| {
+                        FieldError::new(
+                            format!("/csv/line/{line}/{column}"),
+                            format!(
+                                "{:?} is not a finite number",
+                                excerpt(&record[index], MAX_EXCERPT_CHARS)
+                            ),
+                        )
+                    });
                     None
                 }
             }
@@ -167,48 +179,54 @@ pub fn from_csv(
     }
     let rate_hz = if two_columns {
         if query.sampling_rate_hz.is_some() {
-            errors.push(FieldError::new(
-                "/query/sampling_rate_hz",
-                "a time_s,value table gives its rate by its times",
-            ));
+            errors.push_with(|| {
+                FieldError::new(
+                    "/query/sampling_rate_hz",
+                    "a time_s,value table gives its rate by its times",
+                )
+            });
         }
         rate_from_times(&times, &mut errors)
     } else {
         match query.sampling_rate_hz {
             Some(rate) => rate,
             None => {
-                errors.push(FieldError::new(
-                    "/query/sampling_rate_hz",
-                    "one column of values needs the sampling rate as ?sampling_rate_hz=",
-                ));
+                errors.push_with(|| {
+                    FieldError::new(
+                        "/query/sampling_rate_hz",
+                        "one column of values needs the sampling rate as ?sampling_rate_hz=",
+                    )
+                });
                 f64::NAN
             }
         }
     };
     if !errors.is_empty() {
-        return Err(ApiError::invalid(errors));
+        return Err(ApiError::Invalid(errors));
     }
     Ok((request(samples, rate_hz, query), lines))
 }
 
 /// The rate of evenly spaced times (increasing, each step within 0.1 % of the mean step).
-fn rate_from_times(times: &[(usize, f64)], errors: &mut Vec<FieldError>) -> f64 {
+fn rate_from_times(times: &[(usize, f64)], errors: &mut FieldErrors) -> f64 {
     if times.len() < 2 {
         return f64::NAN; // the record's own check says it is too short
     }
     let span = times[times.len() - 1].1 - times[0].1;
     let step = span / (times.len() - 1) as f64;
     if step.is_nan() || step <= 0.0 {
-        errors.push(FieldError::new(
-            format!("/csv/line/{}/time_s", times[times.len() - 1].0),
-            "times must increase",
-        ));
+        errors.push_with(|| {
+            FieldError::new(
+                format!("/csv/line/{}/time_s", times[times.len() - 1].0),
+                "times must increase",
+            )
+        });
         return f64::NAN;
     }
     for pair in times.windows(2) {
         let this_step = pair[1].1 - pair[0].1;
         if ((this_step - step) / step).abs() > STEP_TOLERANCE {
-            errors.push(FieldError::new(
+            errors.push_with(|| FieldError::new(
                 format!("/csv/line/{}/time_s", pair[1].0),
                 format!(
                     "the step from the line before is {this_step} s, the mean step {step} s: samples must be evenly spaced (within 0.1 %)"
@@ -239,7 +257,7 @@ pub fn csv_pointer(pointer: &str, lines: &[usize]) -> String {
 /// 0), integers scaled to ±1 at full scale, times `?calibration=` (the value in `unit` of full
 /// scale, default 1).
 pub fn from_wav(body: &[u8], query: &TimeHistoryQuery) -> Result<TimeHistoryRequest, ApiError> {
-    let mut errors = Vec::new();
+    let mut errors = FieldErrors::default();
     query_errors(query, true, &mut errors);
     let malformed = |e: hound::Error| ApiError::MalformedBody {
         detail: format!("not a WAV file this service reads (PCM 8–32 bit or 32-bit float): {e}"),
@@ -250,20 +268,24 @@ pub fn from_wav(body: &[u8], query: &TimeHistoryQuery) -> Result<TimeHistoryRequ
     let channels = usize::from(spec.channels);
     let channel = usize::from(query.channel.unwrap_or(0));
     if channel >= channels {
-        errors.push(FieldError::new(
-            "/query/channel",
-            format!("the file has {channels} channel(s), numbered from 0"),
-        ));
+        errors.push_with(|| {
+            FieldError::new(
+                "/query/channel",
+                format!("the file has {channels} channel(s), numbered from 0"),
+            )
+        });
     }
     let calibration = query.calibration.unwrap_or(1.0);
     if !(calibration.is_finite() && calibration > 0.0) {
-        errors.push(FieldError::new(
-            "/query/calibration",
-            "must be a finite number above 0 (the value of full scale in unit)",
-        ));
+        errors.push_with(|| {
+            FieldError::new(
+                "/query/calibration",
+                "must be a finite number above 0 (the value of full scale in unit)",
+            )
+        });
     }
     if !errors.is_empty() {
-        return Err(ApiError::invalid(errors));
+        return Err(ApiError::Invalid(errors));
     }
     let interleaved: Vec<f64> = match (spec.sample_format, spec.bits_per_sample) {
         (hound::SampleFormat::Float, 32) => reader

@@ -267,3 +267,69 @@ async fn an_array_where_the_schema_has_an_object_is_400() {
         "{nested}"
     );
 }
+
+async fn post_raw(app: &TestApp, path: &str, content_type: &str, body: Vec<u8>) -> (u16, Vec<u8>) {
+    let response = reqwest::Client::new()
+        .post(app.url(path))
+        .header("content-type", content_type)
+        .body(body)
+        .send()
+        .await
+        .unwrap();
+    let status = response.status().as_u16();
+    (status, response.bytes().await.unwrap().to_vec())
+}
+
+// Issue 23, items 1–3: an answer is a small multiple of the problem it reports, whatever the body
+// quotes. Each case once made an answer hundreds of megabytes long.
+#[tokio::test]
+async fn errors_about_huge_csv_cells_quote_short_excerpts_and_are_capped() {
+    let app = spawn_app().await;
+    let header = "vehicle_id,source,measurement,frequency_hz,level_db,label\n";
+    // A 1 MB label, then 300 rows labelling the same vehicle otherwise: 300 conflicts, each of
+    // which quoted the first label (a 600 MB answer).
+    let mut csv = format!("{header}A,force_density,,10,60,{}\n", "L".repeat(1 << 20));
+    for i in 0..300 {
+        csv.push_str(&format!("A,force_density,,10,60,x{i}\n"));
+    }
+    let (status, body) = post_raw(&app, "/tvi", "text/csv", csv.into_bytes()).await;
+    assert_eq!(status, 422);
+    assert!(body.len() < 100_000, "{} bytes", body.len());
+    let problem: Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(problem["errors"].as_array().unwrap().len(), 100);
+    assert_eq!(problem["errors_omitted"], 200);
+
+    // A 5 MB header and a 5 MB cell: each quoted, once as pointer and once as detail.
+    let column = "c".repeat(5 << 20);
+    let csv = format!("vehicle_id,source,measurement,frequency_hz,level_db,{column}\n");
+    let (status, body) = post_raw(&app, "/tvi", "text/csv", csv.into_bytes()).await;
+    assert_eq!(status, 422);
+    assert!(body.len() < 10_000, "{} bytes", body.len());
+    let csv = format!("{header}A,force_density,,{column},60,\n");
+    let (status, body) = post_raw(&app, "/tvi", "text/csv", csv.into_bytes()).await;
+    assert_eq!(status, 422);
+    assert!(body.len() < 10_000, "{} bytes", body.len());
+
+    // 200 000 rows of empty cells: every error counted, 100 listed, none held beyond that.
+    let csv = format!("{header}{}", ",,,,,\n".repeat(200_000));
+    let (status, body) = post_raw(&app, "/tvi", "text/csv", csv.into_bytes()).await;
+    assert_eq!(status, 422);
+    assert!(body.len() < 100_000, "{} bytes", body.len());
+    let problem: Value = serde_json::from_slice(&body).unwrap();
+    assert!(
+        problem["errors_omitted"].as_u64().unwrap() > 400_000,
+        "{}",
+        problem["detail"]
+    );
+
+    // 4 MB of control bytes as a time history's CSV: its header was echoed twice, escaped.
+    let (status, body) = post_raw(
+        &app,
+        "/spectra/time-history?sampling_rate_hz=1000",
+        "text/csv",
+        vec![1u8; 4 << 20],
+    )
+    .await;
+    assert!(status == 400 || status == 422, "{status}");
+    assert!(body.len() < 10_000, "{} bytes", body.len());
+}

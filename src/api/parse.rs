@@ -576,7 +576,7 @@ fn predict_models(
         WeightingChoice::Profile(profile) => profile.site.as_ref().ok_or_else(|| {
             format!(
                 "profile {}@{} has no track (soil only) to predict a force density on; use \
-                 profile nominal (version 3), nominal@2 or a site",
+                 profile nominal (version 4), nominal@3, nominal@2 or a site",
                 profile.id, profile.version
             )
         }),

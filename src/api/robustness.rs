@@ -120,7 +120,9 @@ fn parse<'p>(
         .enumerate()
         .map(|(j, s)| {
             let pointer = format!("/sites/{j}");
-            let parsed = site::site(&mut parser, &s.site_input(), &pointer)?;
+            let mut parsed = site::site(&mut parser, &s.site_input(), &pointer)?;
+            // A study weights with its profile, whose convention it reports.
+            parsed.echo.vibration_weighting = None;
             if parsed.model.site.track.rail().is_none() {
                 parser.error(
                     format!("{pointer}/track"),
@@ -146,7 +148,7 @@ fn parse<'p>(
             "/profile",
             format!(
                 "profile {}@{} has no track (soil only); a study weights force densities obtained \
-                 on tracks: use nominal (version 3) or nominal@2",
+                 on tracks: use nominal (version 4), nominal@3 or nominal@2",
                 p.id, p.version
             ),
         ),

@@ -14,6 +14,7 @@ use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::{DeadlinePassed, Discretisation, RailReceptanceTable};
 use crate::domain::unevenness::{
     TRACK_PRESETS, Unevenness, UnevennessError, WHEEL_PRESETS, track_preset, wheel_preset,
+    wheel_preset_selector,
 };
 use crate::domain::vehicle::presets::{Preset, all_presets, resolve_preset};
 use crate::domain::vehicle::{
@@ -306,12 +307,13 @@ fn excitation(parser: &mut Parser, given: &ExcitationInput, pointer: &str) -> Op
         None => Some(("none".to_string(), None)),
         Some(UnevennessInput::Preset(id)) if id == "none" => Some(("none".to_string(), None)),
         Some(UnevennessInput::Preset(id)) => match wheel_preset(id) {
-            Some(u) => Some((id.clone(), Some(u))),
+            // The echo names the version, as a vehicle preset's does.
+            Some(u) => Some((wheel_preset_selector(id).to_string(), Some(u))),
             None => {
                 parser.error(
                     &wheel_pointer,
                     format!(
-                        "unknown wheel roughness \"{id}\"; known: none, {}",
+                        "unknown wheel roughness \"{id}\"; known: none, {}, high@2",
                         WHEEL_PRESETS.join(", ")
                     ),
                 );

@@ -102,6 +102,8 @@ async fn at_the_nominal_site_16_m_and_nominal_building_the_levels_are_the_tvis_e
     assert_eq!(situation["site"]["track"]["type"], "ballasted");
     assert_eq!(situation["site"]["ground"]["s_wave_m_s"], 200.0);
     assert!(situation["site"].get("distance_m").is_none());
+    // The convention is the request's, reported once at the top, not per situation.
+    assert!(situation["site"].get("vibration_weighting").is_none());
     assert!((situation["building"]["room_radiation_db"].as_f64().unwrap() - 0.883).abs() < 5e-4);
 }
 

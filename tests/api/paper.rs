@@ -270,7 +270,21 @@ async fn table_6_situation_and_train_differences_agree_with_the_paper() {
 async fn table_5_delta_tvi_and_t1_s_site_differences_agree_with_the_paper() {
     let app = app().await;
     let study = answer(&app, "/studies/robustness", &example("paper-table-5")).await;
+    // The echo names the versions the defaults stood for, so that a later default cannot
+    // change what a stored answer means; a study's sites carry no W_m convention of their own.
+    let t2 = &study["model_parameters"]["T2"];
+    assert_eq!(t2["vehicle"]["preset"], "intercity@2");
+    assert_eq!(t2["unevenness"]["wheel_roughness"], "high@2");
+    assert_eq!(
+        study["model_parameters"]["T6"]["vehicle"]["preset"],
+        "freight@2"
+    );
     let sites = study["sites"].as_array().unwrap();
+    assert!(
+        sites
+            .iter()
+            .all(|s| s["site"].get("vibration_weighting").is_none())
+    );
     assert_eq!(sites.len(), 6);
     let ours: Vec<[[f64; 6]; 2]> = sites
         .iter()

@@ -7,7 +7,7 @@ use super::site::SiteInput;
 
 /// How W_m enters the vibration weighting W_F,1 (paper Eq. 3). `wm_curve`: the W_m curve of
 /// ISO 2631-2 as ISO 8041-1 Table B.9 tabulates it, added to velocity levels as the paper writes
-/// it; reproduces the paper's TVI_1 (profile `nominal` v4 on, the default). `wm_velocity`: W_m
+/// it; the paper's convention (profile `nominal` v4 on, the default). `wm_velocity`: W_m
 /// converted to a velocity weighting (|W_m,acc|·f/f3), the level an ISO 2631-2 acceleration
 /// evaluation gives up to a constant; profiles `nominal` v1–v3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
@@ -73,13 +73,13 @@ pub struct ProfileDetail {
     /// version 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub site: Option<SiteInput>,
-    /// How TM_L changed from the previous version, per band.
+    /// How TM_L and W_m changed from the previous version, per band.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub change_from_previous: Option<ProfileChange>,
     pub bands: Vec<ProfileBand>,
 }
 
-/// TM_L of this version minus that of `from_version`, per band.
+/// TM_L and W_m of this version minus those of `from_version`, per band.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct ProfileChange {
     #[schema(example = 1)]

@@ -120,7 +120,7 @@ pub struct Vehicle {
     #[serde(default)]
     pub force_density: Option<Spectrum>,
     /// Force density predicted from the vehicle's parameters (as `POST /force-density/predict`
-    /// does) on the track and ground of the profile's site: `nominal` (v3), `nominal@2` or a `site`; not with
+    /// does) on the track and ground of the profile's site: `nominal` (v4), `nominal@3`, `nominal@2` or a `site`; not with
     /// `nominal@1` (no track) or a custom `weighting` (no site).
     #[serde(default)]
     pub model: Option<VehicleModelInput>,

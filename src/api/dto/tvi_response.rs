@@ -139,7 +139,8 @@ pub struct NeighboursDistinguishable {
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct ProfileRef {
     /// `nominal`, `custom` for weighting supplied in the request, or `site` for a site profile
-    /// (its version is that of the track–ground model).
+    /// (its version is that of site profiles: the track–ground model's defaults and the W_m
+    /// convention's, 3 since the W_m curve became the default).
     #[schema(example = "nominal")]
     pub id: String,
     /// Version of a named profile; absent for `custom`.

@@ -17,7 +17,8 @@ use crate::api::openapi::exclusive_fields::{ExclusiveFields, Variant};
 #[serde(deny_unknown_fields)]
 #[schema(example = json!({"preset": "intercity", "wheelset_mass_kg": 1800}))]
 pub struct VehicleInput {
-    /// `intercity` (default; paper T1), `intercity-articulated` (T4) or `freight` (T6); see
+    /// `intercity` (default; paper T1), `intercity-articulated` (T4) or `freight` (T6), the latest
+    /// version (2, calibrated against the paper), or one version: `intercity@1`; see
     /// `GET /vehicles/presets`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preset: Option<String>,
@@ -143,7 +144,8 @@ pub struct ExcitationInput {
     /// or a spectrum.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track: Option<UnevennessInput>,
-    /// Wheel roughness: `none` (default), `high`, `composite-block`, `disc-braked`, or a spectrum.
+    /// Wheel roughness: `none` (default), `high` (= `high@2`, EU3 raised by 6 dB, calibrated),
+    /// `high@1` (EU3), `composite-block`, `disc-braked`, or a spectrum.
     /// Wheel tables stop at 2.24 m; beyond their range none is added.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wheel_roughness: Option<UnevennessInput>,
@@ -204,7 +206,7 @@ pub struct ExcitationUsed {
 /// A vehicle's parameters, all of them.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct VehicleParametersOut {
-    /// The preset the parameters started from.
+    /// The preset the parameters started from, with its version (`intercity@2`).
     pub preset: String,
     pub model: String,
     /// `bogies` or `articulated`.

@@ -24,7 +24,8 @@ pub fn router() -> OpenApiRouter<AppState> {
 /// and with its building's terms: floor velocity L_v = L_F + TM_L + 146.0206 + C_b^vib (dB re 5e-8
 /// m/s) and room noise L_p = L_v + C_b4 (dB re 2e-5 Pa). The overall levels are W_m-weighted over
 /// 1–80 Hz and A-weighted over 1–250 Hz, so at the nominal site, 16 m and building `nominal` they
-/// are TVI_1 and TVI_2 of profile `nominal` (v3). Differences are to the reference vehicle in the
+/// are TVI_1 and TVI_2 of profile `nominal` (v4; with `vibration_weighting` `wm_velocity`, of
+/// `nominal@3`). Differences are to the reference vehicle in the
 /// same situation and distance; with `criteria`, every level is checked against the FTA impact
 /// criteria and DIN 4150-2. Sites not yet cached are estimated together and refused up front
 /// when they would outlast the request timeout.

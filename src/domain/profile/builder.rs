@@ -17,7 +17,8 @@ const VIBRATION_TOP_HZ: f64 = 80.0;
 /// Highest band of W_F,2 (method §5: 1–250 Hz in the nominal profile).
 const NOISE_TOP_HZ: f64 = 250.0;
 
-/// Version of the track–ground model that computes site profiles; part of their name (`site@2`).
+/// Version of site profiles (the track–ground model's defaults and the W_m convention's); part of
+/// their name (`site@3`).
 /// 2 since issue 15: a site's coupling defaults to `rigid_strip` (profile `nominal` v3), where it
 /// was `average`. 3 since issue 22: W_m defaults to the curve on velocity levels (`wm_curve`,
 /// profile `nominal` v4), where it was the velocity form.

@@ -197,8 +197,8 @@ pub fn nominal_v4(v3: &WeightingProfile) -> WeightingProfile {
             limitations: "TM_L is version 3's, from this service's 2.5-D track–ground model (rails \
                 as one beam at the track centre, smeared sleepers, the ballast's 3.6 m foot as a \
                 rigid strip), not from the paper's database. W_m is the curve as ISO 8041-1 \
-                Table B.9 tabulates it, on velocity levels (convention `wm_curve`): what \
-                reproduces the paper's TVI_1, not an ISO 2631-2 acceleration evaluation (for \
+                Table B.9 tabulates it, on velocity levels (convention `wm_curve`): the \
+                paper's convention, not an ISO 2631-2 acceleration evaluation (for \
                 that, `wm_velocity`, as in versions 1–3). C_b^vib is held constant below 4 Hz \
                 and above 80 Hz.",
             distance_m: v3.distance_m,

@@ -20,7 +20,7 @@ mod presets;
 
 pub use presets::{
     PresetInfo, TRACK_PRESETS, WHEEL_PRESETS, track_preset, track_presets, wheel_preset,
-    wheel_presets,
+    wheel_preset_selector, wheel_presets,
 };
 
 use super::quadrature::Rule;

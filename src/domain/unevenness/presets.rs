@@ -432,6 +432,11 @@ pub fn track_preset(id: &str) -> Option<Unevenness> {
     }
 }
 
+/// The name of exactly the version `id` selects: `high` is `high@2`.
+pub fn wheel_preset_selector(id: &str) -> &str {
+    if id == "high" { "high@2" } else { id }
+}
+
 /// Wheel roughness preset by id (see [`WHEEL_PRESETS`] and [`wheel_presets`]).
 pub fn wheel_preset(id: &str) -> Option<Unevenness> {
     let id = if id == "high@2" { "high" } else { id };

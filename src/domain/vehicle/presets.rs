@@ -31,7 +31,7 @@ pub const CALIBRATED_INTERCITY_WHEELSET_KG: f64 = 1_200.0;
 /// T4's wheelsets, calibrated on T4's ΔTVI (the paper: the IC's vehicles).
 pub const CALIBRATED_ARTICULATED_WHEELSET_KG: f64 = 1_200.0;
 /// T6's secondary suspension per bogie, calibrated on T6's ΔTVI in Tables 4 and 6; published
-/// freight wagons span 1.2e7 (STEM) to 2.4e8 N/m (ROSE Falns).
+/// freight wagons span 1.2e7 (STEM) to 2.37e8 N/m (ROSE Falns).
 pub const CALIBRATED_FREIGHT_SECONDARY_N_M: f64 = 2.4e7;
 /// T6's body mass, calibrated with its secondary; published wagons span 29.5 t (ROSE Sgns) to
 /// 81 t (STEM freight loaded).
@@ -290,9 +290,10 @@ fn intercity_definition(version: u32) -> PresetDefinition {
             "Calibrated against the paper (docs/calc/calibrate_presets.py, output in \
              docs/calc/calibrate_presets.out.md, issue 22): T3 differs from T1 only in its \
              1800 kg wheelsets and raises TVI_1 by 3.9 dB in all three of the paper's models \
-             (Table 4); 1200 kg gives +4.0 dB here. Published passenger wheelsets span \
-             1184 kg (railFE EC EW4 Panorama coach) to 2200 kg (TTB-2D Pioneer M); STEM's \
-             1700 kg (version 1) gives +0.6 dB.",
+             (Table 4); 1200 kg gives +4.0 dB here, the least costly value searched (the grid's \
+             lowest: the cost still falls there). Published passenger wheelsets span 1184 kg \
+             (railFE EC EW4 Panorama coach) to 2200 kg (TTB-2D Pioneer M); STEM's 1700 kg \
+             (version 1) gives +0.6 dB.",
         );
         (
             CALIBRATED_INTERCITY_WHEELSET_KG,
@@ -342,12 +343,16 @@ fn articulated_definition(version: u32) -> PresetDefinition {
             "wheelset_mass_kg",
             "Calibrated against the paper (docs/calc/calibrate_presets.py, issue 22): T4's \
              ΔTVI of Table 4 (−3.2/−1.5 dB TRAFFIC, −2.4/−2.2 dB SILVARSTAR); the paper's T4 \
-             has the IC's properties, and the calibrated IC wheelset (1200 kg) is also T4's \
-             best value. Within the published passenger range (1184–2200 kg); the Eurostar \
-             trailer whose geometry this is has 1900 kg.",
+             has the IC's properties, and the calibrated IC wheelset (1200 kg) is also the \
+             least costly value searched here (the grid's lowest; the cost still falls there). \
+             Within the published passenger range (1184–2200 kg); the Eurostar trailer whose \
+             geometry this is has 1900 kg. The static axle load follows it (less 500 kg·g).",
         );
         CALIBRATED_ARTICULATED_WHEELSET_KG
     };
+    let mut parameters = intercity_articulated(wheelset_mass_kg);
+    // The load follows the wheelset as an override of version 1 would (its carried mass kept).
+    parameters.static_axle_load_n += (wheelset_mass_kg - 1_700.0) * STANDARD_GRAVITY_M_S2;
     PresetDefinition {
         which: Preset::IntercityArticulated,
         id: Preset::IntercityArticulated.id(),
@@ -356,7 +361,7 @@ fn articulated_definition(version: u32) -> PresetDefinition {
             (3 m wheelbase), two axles per vehicle, modelled by the wheelsets alone (1 DOF per \
             axle) as the paper does.",
         paper_case: "T4",
-        parameters: intercity_articulated(wheelset_mass_kg),
+        parameters,
         sources,
     }
 }

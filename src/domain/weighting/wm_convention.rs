@@ -5,14 +5,15 @@
 //!
 //! - [`WmConvention::Curve`], the curve as ISO 8041-1:2017 Table B.9 tabulates it (the factor for
 //!   acceleration, 20·lg|W_m,acc|), added to the velocity levels as printed. This is Eq. 3 read
-//!   literally, and it reproduces the paper: with the service's own model train T1 it gives
-//!   TVI_1 ≈ 50 dB (paper 51.0–53.5), the weighted peak at 16–50 Hz the paper describes, and
-//!   Table 6's soil and distance trends (method §6.1, issue 22). Profile `nominal` v4 on.
+//!   literally, and it reproduces the paper's structure: with the service's own model train T1
+//!   (version-1 presets) it gives TVI_1 ≈ 50 dB (paper 51.0–53.5), the weighted peak at 16–50 Hz
+//!   the paper describes, and Table 6's soil and distance trends (method §6.1, issue 22).
+//!   Profile `nominal` v4 on.
 //! - [`WmConvention::VelocityForm`], |W_m,acc|·f/f3: the same filter re-expressed for velocity, so
 //!   that a velocity level weighted with it equals the W_m-weighted acceleration level of ISO
 //!   2631-2 up to the constant 20·lg(2π f3). Physically consistent with an acceleration
-//!   evaluation, but not the paper's TVI: it weights 20–80 Hz about 15 dB more than the curve
-//!   does. Profiles `nominal` v1–v3 use it, and they keep it.
+//!   evaluation, but not the paper's TVI: it weights each band by 20·lg(f/f3) more than the curve
+//!   does (10.9 dB at 20 Hz, 22.9 dB at 80 Hz). Profiles `nominal` v1–v3 use it, and keep it.
 
 use super::wm;
 
@@ -68,7 +69,7 @@ impl WmConvention {
         match self {
             WmConvention::Curve => {
                 "The W_m curve of ISO 2631-2 (ISO 8041-1 Table B.9) added to velocity levels, as \
-                 paper Eq. 3 reads: reproduces the paper's TVI_1 (profile nominal v4 on)."
+                 paper Eq. 3 reads: the paper's convention (profile nominal v4 on)."
             }
             WmConvention::VelocityForm => {
                 "W_m converted to a velocity weighting (|W_m,acc|·f/f3, about flat from 10 to \

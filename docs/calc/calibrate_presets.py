@@ -60,7 +60,7 @@ PARAMETERS = {
               "81 t (22.5 t per axle, the European maximum for 4-axle wagons)",
     ),
     "t2_wheel_offset_db": dict(
-        v1=0.0, grid=[0, 3, 6, 9, 12, 15],
+        v1=0.0, grid=[0, 2, 3, 4, 5, 6, 7, 8, 9, 12, 15],
         range="EU3 (CNOSSOS cast-iron tread, the roughest published class) raised by 0–15 dB; no "
               "published wheel roughness above EU3 was found (the paper's ref. [14], RIVAS D2.4, is "
               "not public), so any raise is outside the published classes",

@@ -144,7 +144,7 @@ pub struct ExcitationInput {
     /// or a spectrum.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub track: Option<UnevennessInput>,
-    /// Wheel roughness: `none` (default), `high` (= `high@2`, EU3 raised by 6 dB, calibrated),
+    /// Wheel roughness: `none` (default), `high` (= `high@2`, EU3 raised by 5 dB, calibrated),
     /// `high@1` (EU3), `composite-block`, `disc-braked`, or a spectrum.
     /// Wheel tables stop at 2.24 m; beyond their range none is added.
     #[serde(default, skip_serializing_if = "Option::is_none")]

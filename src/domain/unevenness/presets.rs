@@ -28,7 +28,7 @@ pub const WHEEL_PRESETS: &[&str] = &["high", "high@1", "composite-block", "disc-
 /// tread (EU3), calibrated on T2's ΔTVI of paper Table 4 (docs/calc/calibrate_presets.py): the
 /// paper's measured high roughness (its ref. [14]) is not public, and no published wheel
 /// roughness above EU3 was found, so this raise lies outside the published classes.
-pub const CALIBRATED_HIGH_WHEEL_RAISE_DB: f64 = 6.0;
+pub const CALIBRATED_HIGH_WHEEL_RAISE_DB: f64 = 5.0;
 
 // ---------------------------------------------------------------------------------------------
 // ORE B176 / "German" vertical-level spectra
@@ -312,8 +312,9 @@ const WHEEL_INFO: [PresetInfo; 4] = [
     PresetInfo {
         id: "high",
         description: "High wheel roughness, version 2 (also `high@2`): the CNOSSOS-EU cast-iron \
-             block-braked tread (EU3) raised by 6 dB in every band, λ 0.71 mm–2.24 m, calibrated \
-             on the paper's T2 (ΔTVI_2 +2.0 to +2.4 dB in Table 4; EU3 alone gives +0.7 dB). The \
+             block-braked tread (EU3) raised by 5 dB in every band, λ 0.71 mm–2.24 m, calibrated \
+             on the paper's T2 (ΔTVI_2 +2.0 to +2.4 dB in Table 4; +2.3 dB here, EU3 alone gives \
+             +0.7 dB). The \
              measured roughness the paper used (its ref. [14]) is not public and no published \
              wheel roughness above EU3 was found: the raise is a calibration, outside the \
              published classes (docs/calc/calibrate_presets.py).",
@@ -608,8 +609,8 @@ mod tests {
     /// rounding). Spreading each band's mean square evenly and interpolating log-log without the
     /// correction (the solver's start) would misstate the bands at the 8 dB step of the
     /// disc-braked row by more than 1 dB.
-    /// `high` (version 2) is EU3 raised by the calibrated 6 dB in every band: its PSD is EU3's
-    /// times 10^0.6 at every wavenumber, and `high@2` names it too.
+    /// `high` (version 2) is EU3 raised by the calibrated 5 dB in every band: its PSD is EU3's
+    /// times 10^0.5 at every wavenumber, and `high@2` names it too.
     #[test]
     fn high_version_2_is_eu3_raised_by_the_calibrated_level() {
         let v1 = preset("high@1");

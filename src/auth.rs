@@ -73,6 +73,15 @@ pub fn is_public(path: &str) -> bool {
         || path.starts_with("/problems/")
 }
 
+/// The credentials of an `Authorization` value with the Bearer scheme, whose name is
+/// case-insensitive (RFC 9110 §11.1; RFC 6750 §2.1): `Bearer k`, `bearer k`, `BEARER  k`.
+fn bearer_credentials(value: &str) -> Option<&str> {
+    let (scheme, credentials) = value.trim_start().split_once(' ')?;
+    scheme
+        .eq_ignore_ascii_case("bearer")
+        .then(|| credentials.trim())
+}
+
 pub async fn require_key(State(keys): State<ApiKeys>, request: Request, next: Next) -> Response {
     if !keys.is_enabled() || is_public(request.uri().path()) {
         return next.run(request).await;
@@ -81,8 +90,7 @@ pub async fn require_key(State(keys): State<ApiKeys>, request: Request, next: Ne
         .headers()
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
-        .map(str::trim);
+        .and_then(bearer_credentials);
     match presented {
         None => {
             let mut response = ApiError::Unauthorized.into_response();
@@ -100,6 +108,16 @@ pub async fn require_key(State(keys): State<ApiKeys>, request: Request, next: Ne
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_bearer_scheme_is_matched_without_regard_to_case() {
+        for value in ["Bearer k1", "bearer k1", "BEARER k1", "Bearer   k1 "] {
+            assert_eq!(bearer_credentials(value), Some("k1"), "{value}");
+        }
+        assert_eq!(bearer_credentials("Basic k1"), None);
+        assert_eq!(bearer_credentials("Bearerk1"), None);
+        assert_eq!(bearer_credentials("Bearer"), None);
+    }
 
     #[test]
     fn keys_are_matched_exactly() {

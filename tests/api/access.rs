@@ -40,6 +40,16 @@ async fn with_keys_configured_the_api_needs_a_bearer_key() {
         .await
         .unwrap();
     assert_eq!(right.status(), 200);
+    // The scheme's name is case-insensitive (RFC 9110 §11.1): a lower-case `bearer` is accepted.
+    let lower_case = app
+        .client
+        .post(app.url("/tvi"))
+        .header("authorization", "bearer portal-key-2")
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(lower_case.status(), 200);
     problem(app.get("/profiles").await, 401).await;
     problem(app.get("/metrics").await, 401).await;
     // Health, readiness, documentation and problem types stay open.

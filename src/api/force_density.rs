@@ -100,7 +100,6 @@ fn parse(request: &ForceDensityRequest) -> Result<ParsedRequest, ApiError> {
                 model,
                 site_echo: SiteInput {
                     distance_m,
-                    vibration_weighting: None,
                     ..site.echo
                 },
                 site: site.model,

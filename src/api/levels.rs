@@ -254,10 +254,8 @@ fn situation(
     Some(ParsedSituation {
         id: given.id.clone(),
         model: site.model,
-        // The convention is the request's, reported once at the top of the answer.
         echo: SiteInput {
             distance_m: None,
-            vibration_weighting: None,
             ..site.echo
         },
         distances_m: distances_ok.then(|| given.distances_m.clone())?,

@@ -802,7 +802,8 @@ pub fn parse_tvi_request<'p>(
     }
     let weighting = match pending_site {
         Some(site) if parser.error_count() == 0 => {
-            let key = serde_json::to_string(&site.echo).expect("site parameters serialise");
+            let echo = site.profile_echo();
+            let key = serde_json::to_string(&echo).expect("site parameters serialise");
             let deadline = budget.deadline(std::time::Instant::now());
             let computed = sources.model_cache.site_profile(key, || {
                 site_profile(
@@ -817,7 +818,7 @@ pub fn parse_tvi_request<'p>(
             match computed {
                 Ok(profile) => Some(WeightingChoice::Site {
                     profile,
-                    echo: Box::new(site.echo),
+                    echo: Box::new(echo),
                 }),
                 Err(SiteProfileError::DeadlinePassed(_)) => {
                     return Err(ApiError::Timeout {

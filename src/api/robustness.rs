@@ -120,9 +120,7 @@ fn parse<'p>(
         .enumerate()
         .map(|(j, s)| {
             let pointer = format!("/sites/{j}");
-            let mut parsed = site::site(&mut parser, &s.site_input(), &pointer)?;
-            // A study weights with its profile, whose convention it reports.
-            parsed.echo.vibration_weighting = None;
+            let parsed = site::site(&mut parser, &s.site_input(), &pointer)?;
             if parsed.model.site.track.rail().is_none() {
                 parser.error(
                     format!("{pointer}/track"),

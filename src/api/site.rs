@@ -487,7 +487,6 @@ pub fn site(parser: &mut Parser, given: &SiteInput, pointer: &str) -> Option<Par
     let wm_convention = wm_convention(given.vibration_weighting);
     let echo = SiteInput {
         building: given.building.clone(),
-        vibration_weighting: Some(wm_convention_echo(wm_convention)),
         ..site_echo(&model, distance_m)
     };
     Some(ParsedSite {
@@ -497,6 +496,18 @@ pub fn site(parser: &mut Parser, given: &SiteInput, pointer: &str) -> Option<Par
         wm_convention,
         echo,
     })
+}
+
+impl ParsedSite {
+    /// The echo of the site as a profile of its own (`site` in `POST /tvi`): the site with its
+    /// W_m convention, which is also what identical site profiles are recognised by. Elsewhere
+    /// (levels, studies, force densities) the convention is not the site's and `echo` has none.
+    pub fn profile_echo(&self) -> SiteInput {
+        SiteInput {
+            vibration_weighting: Some(wm_convention_echo(self.wm_convention)),
+            ..self.echo.clone()
+        }
+    }
 }
 
 /// The W_m convention a caller picked, else the default of site profiles and `POST /levels`.

@@ -435,12 +435,15 @@ pub fn track_preset(id: &str) -> Option<Unevenness> {
 
 /// The name of exactly the version `id` selects: `high` is `high@2`.
 pub fn wheel_preset_selector(id: &str) -> &str {
-    if id == "high" { "high@2" } else { id }
+    if id == "high" { HIGH_VERSION_2 } else { id }
 }
+
+/// The name of `high`'s current version, accepted as an alias of `high`.
+const HIGH_VERSION_2: &str = "high@2";
 
 /// Wheel roughness preset by id (see [`WHEEL_PRESETS`] and [`wheel_presets`]).
 pub fn wheel_preset(id: &str) -> Option<Unevenness> {
-    let id = if id == "high@2" { "high" } else { id };
+    let id = if id == HIGH_VERSION_2 { "high" } else { id };
     let info = info(&WHEEL_INFO, id)?;
     let (levels, raise_db) = match id {
         "high" => (&CNOSSOS_WHEEL_CAST_IRON_DB, CALIBRATED_HIGH_WHEEL_RAISE_DB),

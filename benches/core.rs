@@ -19,7 +19,7 @@ fn compute_json(body: &[u8], catalog: &ProfileCatalog, limits: RequestLimits) ->
     let sources = ProfileSources {
         catalog,
         model_cache: &model_cache,
-        model_budget: tvi_service::api::limits::ModelBudget::unlimited(),
+        model_budget: &tvi_service::api::limits::ModelBudget::unlimited(),
     };
     tvi::compute_json(body, sources, limits).ok()
 }
@@ -126,7 +126,7 @@ fn vehicle_model(c: &mut Criterion) {
     let sources = ProfileSources {
         catalog: &catalog,
         model_cache: &model_cache,
-        model_budget: tvi_service::api::limits::ModelBudget::unlimited(),
+        model_budget: &tvi_service::api::limits::ModelBudget::unlimited(),
     };
     let body = std::fs::read(concat!(
         env!("CARGO_MANIFEST_DIR"),

@@ -3,8 +3,10 @@
 # every operation, every check but positive_data_acceptance (schema-valid bodies whose values cannot
 # be computed are a documented 422; RELIABILITY.md lists why per operation): server errors, schema
 # conformance of status codes, headers, content types and bodies, and refusal of invalid data. ST_MAX_EXAMPLES per operation (default 1000 here; .ci/run passes a small
-# number). Exits non-zero on any failure. The client waits 45 s, longer than the server's 30 s request
-# timeout, so that a long model computation answers (200 or 503) instead of counting as an error.
+# number). Exits non-zero on any failure. Schemathesis checks the contract, not speed, and counts
+# every 5xx as a failure: on a busy CI machine a legitimate model computation (the Table 5 study
+# example) can outlast the default 30 s request timeout and answer 503. So the server here gets a
+# 300 s timeout (ST_REQUEST_TIMEOUT_SECONDS) and the client waits a little longer than that.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -c "import schemathesis" 2>/dev/null || python3 -m pip install --quiet --disable-pip-version-check "schemathesis>=4.3,<5"
@@ -13,7 +15,9 @@ st() { python3 -c 'import sys; from schemathesis.cli import schemathesis; sys.ex
 port="${ST_PORT:-18180}"
 binary="${TVI_BINARY:-target/release/tvi-service}"
 [ -x "$binary" ] || cargo build --release --locked
-"$binary" --listen "127.0.0.1:$port" >/tmp/tvi-schemathesis-server.log 2>&1 &
+timeout_s="${ST_REQUEST_TIMEOUT_SECONDS:-300}"
+"$binary" --listen "127.0.0.1:$port" --request-timeout-seconds "$timeout_s" \
+  >/tmp/tvi-schemathesis-server.log 2>&1 &
 server=$!
 trap 'kill "$server" 2>/dev/null || true' EXIT
 for _ in $(seq 1 200); do
@@ -22,4 +26,5 @@ for _ in $(seq 1 200); do
 done
 st run openapi/openapi.json --url "http://127.0.0.1:$port" \
   --checks all --exclude-checks "${ST_EXCLUDE_CHECKS:-positive_data_acceptance}" --max-examples "${ST_MAX_EXAMPLES:-1000}" --seed "${ST_SEED:-1}" \
-  --request-timeout 45 --max-response-time 45 --workers 2 --suppress-health-check all
+  --request-timeout "$((timeout_s + 15))" --max-response-time "$((timeout_s + 15))" --workers 2 \
+  --suppress-health-check all

@@ -95,7 +95,7 @@ fn compute_as(
     let sources = ProfileSources {
         catalog: &catalog,
         model_cache: &model_cache,
-        model_budget: ModelBudget::unlimited(),
+        model_budget: &ModelBudget::unlimited(),
     };
     answer(
         TviInput::parse(&body, false, &TviQuery::default()).and_then(|input| {
@@ -132,7 +132,7 @@ pub fn predict(file: Option<&Path>) -> Result<String, String> {
     answer(predict::compute_json(
         &body,
         &ModelCache::new(0),
-        ModelBudget::unlimited(),
+        &ModelBudget::unlimited(),
     ))
 }
 
@@ -147,7 +147,7 @@ pub fn force_density(file: Option<&Path>) -> Result<String, String> {
     answer(force_density::compute_json(
         &body,
         &ModelCache::new(1),
-        ModelBudget::unlimited(),
+        &ModelBudget::unlimited(),
     ))
 }
 
@@ -164,7 +164,7 @@ pub fn levels(file: Option<&Path>, limits: RequestLimits) -> Result<String, Stri
         &body,
         &catalog,
         &ModelCache::default(),
-        ModelBudget::unlimited(),
+        &ModelBudget::unlimited(),
         limits,
     ))
 }

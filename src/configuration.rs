@@ -184,8 +184,9 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_WRITE_TIMEOUT_SECONDS", default_value_t = 10.0,
           value_parser = parse_positive_seconds)]
     pub write_timeout_seconds: f64,
-    /// Bytes of request bodies being received at once, in MiB; an upload that does not fit
-    /// (its Content-Length, or the body limit when chunked) is answered 503 at once.
+    /// Bytes of request bodies being received at once, in MiB: each body holds room for the
+    /// bytes that have arrived (a declared Content-Length reserves nothing before its bytes
+    /// come); one whose next bytes do not fit is answered 503 at once.
     #[arg(long, env = "TVI_UPLOAD_BUFFER_MIB", default_value_t = DEFAULT_UPLOAD_BUFFER_MIB,
           value_parser = parse_upload_mib)]
     pub upload_buffer_mib: usize,

@@ -15,4 +15,5 @@ pub mod state;
 pub mod streamed_answer;
 pub mod telemetry;
 pub mod upload_buffer;
+pub mod work_ledger;
 pub mod worker_pool;

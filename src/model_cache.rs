@@ -129,6 +129,11 @@ impl ModelCache {
         }
     }
 
+    /// Whether the answer for `key` is cached.
+    pub fn has_prediction(&self, key: &str) -> bool {
+        self.enabled && self.predictions.get(key).is_some()
+    }
+
     /// The answer for `key` and whether it came from the cache or from an identical request.
     pub fn prediction<E>(
         &self,

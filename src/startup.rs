@@ -74,6 +74,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         metrics: state.metrics.clone(),
     };
     let (api, document) = openapi::split();
+    let route_rules = crate::api::route_rules::RouteRules::from_document(&document);
     let request_id = axum::http::HeaderName::from_static("x-request-id");
     #[cfg(feature = "bench-echo")]
     let api = api.route(
@@ -82,10 +83,11 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     );
     api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
         .merge(crate::api::routes::page::router())
-        .route_layer(axum::middleware::from_fn_with_state(state.metrics.clone(), metrics::track))
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
         .with_state(state.clone())
+        // Router layers run once the route is matched: each sees its template (MatchedPath).
+        .layer(axum::middleware::from_fn_with_state(route_rules, crate::api::route_rules::enforce))
         .layer(axum::middleware::from_fn_with_state(timeout, request_timeout))
         .layer(axum::middleware::from_fn_with_state(state.api_keys.clone(), auth::require_key))
         .layer(DefaultBodyLimit::max(max_body_bytes))
@@ -104,6 +106,8 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
                 )),
         )
         .layer(panic_to_problem())
+        // Outside everything that answers (keys, timeout, a panic): every answer is counted.
+        .layer(axum::middleware::from_fn_with_state(state.metrics.clone(), metrics::track))
         .layer(
             TraceLayer::new_for_http()
                 .make_span_with(|request: &Request<_>| {
@@ -145,12 +149,12 @@ fn warm_vehicle_model(state: &AppState) {
     let started = std::time::Instant::now();
     let budget = crate::api::limits::ModelBudget {
         threads: state.pool.workers(),
-        time_limit: None,
+        ..crate::api::limits::ModelBudget::unlimited()
     };
     match crate::api::vehicle_model::rail_receptance_table(
         &crate::domain::profile::nominal_site(),
         &state.model_cache,
-        budget,
+        &budget,
         "",
     ) {
         Ok(_) => tracing::info!(

@@ -28,12 +28,14 @@ pub struct AppState {
 
 impl AppState {
     /// What one request's track–ground computation may use: every worker's thread (a model
-    /// request holds one place in the pool) and the request timeout.
+    /// request holds one place in the pool), the request timeout and the pool's ledger of model
+    /// work. Call it when the request arrives: its timeout counts from then.
     pub fn model_budget(&self) -> ModelBudget {
-        ModelBudget {
-            threads: self.pool.workers(),
-            time_limit: self.limits.request_timeout,
-        }
+        ModelBudget::new(
+            self.pool.workers(),
+            self.limits.request_timeout,
+            self.pool.ledger().clone(),
+        )
     }
 
     /// The profiles, or 503 while they are still being computed at start-up.

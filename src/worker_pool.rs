@@ -7,6 +7,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 
+use crate::work_ledger::WorkLedger;
+
 #[derive(Clone, Debug)]
 pub struct WorkerPool {
     /// Permits for running and waiting jobs together.
@@ -16,6 +18,8 @@ pub struct WorkerPool {
     workers: usize,
     queue_capacity: usize,
     refused: Arc<AtomicU64>,
+    /// The model work admitted to the pool's jobs, and the machine's pace at it.
+    ledger: Arc<WorkLedger>,
 }
 
 /// A place in the pool, held from admission until the job has run.
@@ -87,6 +91,7 @@ impl WorkerPool {
             workers,
             queue_capacity,
             refused: Arc::new(AtomicU64::new(0)),
+            ledger: Arc::new(WorkLedger::default()),
         }
     }
 
@@ -122,6 +127,10 @@ impl WorkerPool {
                 Err(PoolError::Saturated)
             }
         }
+    }
+
+    pub fn ledger(&self) -> &Arc<WorkLedger> {
+        &self.ledger
     }
 
     pub fn workers(&self) -> usize {

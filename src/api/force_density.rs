@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use crate::domain::force_density::reference_offset_db;
 use crate::domain::interaction::{BandForces, contact_receptance_db, predict_forces};
+use crate::domain::profile::profile_bands;
 use crate::model_cache::ModelCache;
 
 use super::dto::predict::PredictRequest;
@@ -16,7 +17,9 @@ use super::limits::ModelBudget;
 use super::parse::Parser;
 use super::problem::{ApiError, FieldError};
 use super::site;
-use super::vehicle_model::{ParsedVehicleModel, rail_receptance_table, vehicle_model};
+use super::vehicle_model::{
+    ParsedVehicleModel, rail_receptance_table, uncached_receptance_seconds, vehicle_model,
+};
 
 /// Version of the vehicle–track interaction model (vehicle models, Hertz contact, Bloch-summed
 /// track receptance, force density of incoherent axles).
@@ -111,28 +114,35 @@ fn parse(request: &ForceDensityRequest) -> Result<ParsedRequest, ApiError> {
     parser.finish(parsed)
 }
 
-/// The passage's velocity level at the receiver: L_F + TM_L, TM_L from the track–ground model
-/// (through the cache of `POST /transfer-mobility/predict`).
-fn velocity_level(
-    parsed: &ParsedRequest,
-    forces: &[BandForces],
-    cache: &ModelCache,
-    budget: ModelBudget,
-) -> Result<Option<Spectrum>, ApiError> {
-    let Some(distance_m) = parsed.distance_m else {
-        return Ok(None);
-    };
+/// The `POST /transfer-mobility/predict` request for the TM_L to the receiver, if the request
+/// asks for a velocity level: the site at its distance over the profile bands (those of the
+/// force density).
+fn receiver_request(parsed: &ParsedRequest) -> Option<PredictRequest> {
+    let distance_m = parsed.distance_m?;
     let echo = &parsed.site_echo;
-    let request = PredictRequest {
+    Some(PredictRequest {
         track: echo.track.clone(),
         ground: echo.ground.clone(),
         distances_m: vec![distance_m],
-        bands_hz: Some(forces.iter().map(|b| b.band.nominal_hz()).collect()),
+        bands_hz: Some(profile_bands().iter().map(|b| b.nominal_hz()).collect()),
         band_averaging: echo.band_averaging,
         frequencies_per_band: echo.frequencies_per_band,
         coupling: echo.coupling,
+    })
+}
+
+/// The passage's velocity level at the receiver: L_F + TM_L, TM_L from the track–ground model
+/// (through the cache of `POST /transfer-mobility/predict`).
+fn velocity_level(
+    receiver: Option<&PredictRequest>,
+    forces: &[BandForces],
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<Option<Spectrum>, ApiError> {
+    let Some(request) = receiver else {
+        return Ok(None);
     };
-    let prediction = super::predict::compute(&request, cache, budget)?;
+    let prediction = super::predict::compute(request, cache, budget)?;
     let tm_l = &prediction.transfer_mobilities[0].line_transfer_mobility;
     // L_v = L_F + TM_L − (the offset of L_F = L_v − TM_L + offset), +146.02 dB (method §2).
     let reference_change = -reference_offset_db();
@@ -150,10 +160,20 @@ fn velocity_level(
 pub fn compute(
     request: &ForceDensityRequest,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
 ) -> Result<ForceDensityResponse, ApiError> {
-    let request_started = Instant::now();
     let parsed = parse(request)?;
+    // Both stages, the receptance and the TM_L to the receiver, admitted together before either
+    // starts: one request timeout bounds them.
+    let receiver = receiver_request(&parsed);
+    let total = uncached_receptance_seconds(&parsed.site, cache)
+        + receiver
+            .as_ref()
+            .map_or(0.0, |r| super::predict::uncached_seconds(r, cache));
+    let claim = budget
+        .admit(total)
+        .map_err(|refusal| refusal.at("/site", |reason| reason))?;
+    let budget = &budget.admitted();
     let (table, cached) = rail_receptance_table(&parsed.site, cache, budget, "/site/track")?;
     let started = Instant::now();
     let model = &parsed.model;
@@ -182,9 +202,8 @@ pub fn compute(
             force: spectrum_of(&forces, |b| b.axle_force_db[j], "1 N"),
         })
         .collect();
-    // One request timeout for both stages: TM_L gets what the receptance left.
-    let velocity_level =
-        velocity_level(&parsed, &forces, cache, budget.remaining(request_started))?;
+    let velocity_level = velocity_level(receiver.as_ref(), &forces, cache, budget)?;
+    claim.completed();
     Ok(ForceDensityResponse {
         force_density: force_density_spectrum(&forces),
         axle_forces,
@@ -206,7 +225,7 @@ pub fn compute(
 pub fn compute_json(
     body: &[u8],
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &ForceDensityRequest| {
         compute(request, cache, budget)

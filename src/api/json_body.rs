@@ -6,7 +6,12 @@ use axum::extract::{FromRequest, Request};
 use axum::http::{StatusCode, header};
 use serde::de::DeserializeOwned;
 
+use std::pin::Pin;
+
+use http_body::Body as _;
+
 use super::problem::{ApiError, escape_pointer_token};
+use crate::upload_buffer::Reservation;
 
 /// A JSON request body within the size limit, not yet parsed (parsing is CPU work for the
 /// worker pool), or a problem+json rejection.
@@ -64,40 +69,87 @@ impl<S: Send + Sync> FromRequest<S> for JsonBytes {
     }
 }
 
+/// 415 unless the request's content type is one `accepted` takes.
+pub fn check_media_type(
+    request: &Request,
+    accepted: impl Fn(&str) -> bool,
+) -> Result<(), ApiError> {
+    let content_type = request
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .map(|v| v.to_str().unwrap_or("(not visible ASCII)").to_string());
+    if content_type.as_deref().is_some_and(&accepted) {
+        Ok(())
+    } else {
+        Err(ApiError::UnsupportedMediaType {
+            found: content_type,
+        })
+    }
+}
+
+fn body_limit(request: &Request) -> usize {
+    request
+        .extensions()
+        .get::<BodyLimit>()
+        .map_or(usize::MAX, |limit| limit.0)
+}
+
 /// The body, when its content type is one `accepted` takes (415 otherwise).
 pub async fn read_body<S: Send + Sync>(
     request: Request,
     state: &S,
     accepted: impl Fn(&str) -> bool,
 ) -> Result<Bytes, ApiError> {
-    {
-        let content_type = request
-            .headers()
-            .get(header::CONTENT_TYPE)
-            .map(|v| v.to_str().unwrap_or("(not visible ASCII)").to_string());
-        if !content_type.as_deref().is_some_and(&accepted) {
-            return Err(ApiError::UnsupportedMediaType {
-                found: content_type,
-            });
-        }
-        let limit_bytes = request
-            .extensions()
-            .get::<BodyLimit>()
-            .map_or(usize::MAX, |limit| limit.0);
-        let bytes = Bytes::from_request(request, state)
-            .await
-            .map_err(|rejection| {
-                if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                    ApiError::PayloadTooLarge { limit_bytes }
-                } else {
-                    ApiError::MalformedJson {
-                        detail: rejection.body_text(),
-                        pointer: String::new(),
-                    }
+    check_media_type(&request, accepted)?;
+    let limit_bytes = body_limit(&request);
+    Bytes::from_request(request, state)
+        .await
+        .map_err(|rejection| {
+            if rejection.status() == StatusCode::PAYLOAD_TOO_LARGE {
+                ApiError::PayloadTooLarge { limit_bytes }
+            } else {
+                ApiError::MalformedJson {
+                    detail: rejection.body_text(),
+                    pointer: String::new(),
                 }
-            })?;
-        Ok(bytes)
+            }
+        })
+}
+
+/// The body, read frame by frame: room in the upload buffer is taken for the bytes as they
+/// arrive (503 once it is full), more than the body limit is a 413 as soon as it arrives.
+/// Nothing is reserved for a declared length before its bytes come.
+pub async fn read_body_reserving(
+    request: Request,
+    reservation: &mut Reservation,
+    overloaded: impl Fn() -> ApiError,
+) -> Result<Bytes, ApiError> {
+    let limit_bytes = body_limit(&request);
+    let mut body = request.into_body();
+    let mut received: Vec<u8> = Vec::new();
+    while let Some(frame) = std::future::poll_fn(|cx| Pin::new(&mut body).poll_frame(cx)).await {
+        let frame = frame.map_err(|error| ApiError::MalformedJson {
+            detail: format!("reading the body: {error}"),
+            pointer: String::new(),
+        })?;
+        let Ok(data) = frame.into_data() else {
+            continue; // trailers
+        };
+        let total = received.len().saturating_add(data.len());
+        if total > limit_bytes {
+            return Err(ApiError::PayloadTooLarge { limit_bytes });
+        }
+        if !reservation.try_grow(total) {
+            return Err(overloaded());
+        }
+        if received.is_empty() && data.len() == total {
+            // A body in one frame is kept as it came, without a copy.
+            received = Vec::from(data);
+        } else {
+            received.extend_from_slice(&data);
+        }
     }
+    Ok(Bytes::from(received))
 }
 
 /// The configured body limit, made visible to the extractor for its message.

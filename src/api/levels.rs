@@ -19,6 +19,7 @@ use crate::domain::profile::{
 };
 use crate::domain::weighting::WmConvention;
 use crate::model_cache::{ModelCache, SiteLineTransferMobilities};
+use crate::work_ledger::WorkClaim;
 
 use super::dto::building::BuildingChoice;
 use super::dto::levels::{
@@ -308,12 +309,13 @@ fn criteria(parser: &mut Parser, given: CriteriaInput) -> Criteria {
     criteria
 }
 
-/// Everything not yet cached, estimated together against the request timeout before any work.
-fn refuse_if_too_long(
+/// Everything not yet cached, estimated together and admitted against the request timeout
+/// before any work; the claim holds the work as admitted until it is dropped.
+fn admit_whole_request(
     parsed: &ParsedLevels<'_>,
     cache: &ModelCache,
-    budget: ModelBudget,
-) -> Result<(), ApiError> {
+    budget: &ModelBudget,
+) -> Result<WorkClaim, ApiError> {
     let mut seen = HashSet::new();
     let mut total = 0.0;
     for situation in &parsed.situations {
@@ -339,16 +341,14 @@ fn refuse_if_too_long(
             }
         }
     }
-    match budget.refusal(total) {
-        None => Ok(()),
-        Some(refusal) => Err(ApiError::invalid(vec![FieldError::new(
-            "/situations",
+    budget.admit(total).map_err(|refusal| {
+        refusal.at("/situations", |reason| {
             format!(
-                "the sites not yet cached together: {refusal}; or send fewer situations or \
+                "the sites not yet cached together: {reason}; or send fewer situations or \
                  distances at once (computed sites stay cached)"
-            ),
-        )])),
-    }
+            )
+        })
+    })
 }
 
 /// The situation's TM_L at its sorted distances, from the cache or computed within the budget;
@@ -357,16 +357,14 @@ fn line_transfer_mobilities(
     situation: &ParsedSituation,
     j: usize,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
 ) -> Result<(std::sync::Arc<SiteLineTransferMobilities>, bool), ApiError> {
-    let deadline = budget.deadline(Instant::now());
+    let deadline = budget.deadline();
     cache.line_transfer_mobilities(situation.cache_key(), || {
         let spectra = situation
             .model
             .line_transfer_mobilities(&situation.sorted_distances(), budget.threads, deadline)
-            .map_err(|_| ApiError::Timeout {
-                limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
-            })?;
+            .map_err(|_| budget.timeout())?;
         if spectra
             .iter()
             .any(|s| s.iter().any(|(_, l)| !l.is_finite()))
@@ -515,12 +513,13 @@ pub fn compute(
     request: &LevelsRequest,
     catalog: &ProfileCatalog,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
     limits: RequestLimits,
 ) -> Result<LevelsResponse, ApiError> {
     let started = Instant::now();
     let parsed = parse(request, catalog, limits)?;
-    refuse_if_too_long(&parsed, cache, budget)?;
+    let claim = admit_whole_request(&parsed, cache, budget)?;
+    let budget = &budget.admitted();
     let mut model_parameters = vec![None; parsed.vehicles.len()];
     let on_nominal_site = match parsed.model_site {
         ModelForceDensitySite::Situation if parsed.has_models() => None,
@@ -528,7 +527,7 @@ pub fn compute(
             &parsed.vehicles,
             Some((parsed.nominal_site, "/model_force_density")),
             cache,
-            budget.remaining(started),
+            budget,
             &mut model_parameters,
         )?),
     };
@@ -541,12 +540,11 @@ pub fn compute(
                 &parsed.vehicles,
                 Some((&situation.model, &format!("/situations/{j}/site/track"))),
                 cache,
-                budget.remaining(started),
+                budget,
                 &mut model_parameters,
             )?,
         };
-        let (tm_ls, cached) =
-            line_transfer_mobilities(situation, j, cache, budget.remaining(started))?;
+        let (tm_ls, cached) = line_transfer_mobilities(situation, j, cache, budget)?;
         let sorted = situation.sorted_distances();
         let mut distances = Vec::with_capacity(sorted.len());
         let mut building = None;
@@ -600,6 +598,8 @@ pub fn compute(
             source: din_4150_2::SOURCE.into(),
         });
     }
+    // Only the uncached work was claimed; it is done.
+    claim.completed();
     Ok(LevelsResponse {
         reference_vehicle: parsed.ids[parsed.reference].clone(),
         warnings: warnings(&parsed, first_result.as_ref()),
@@ -621,7 +621,7 @@ pub fn compute_json(
     body: &[u8],
     catalog: &ProfileCatalog,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
     limits: RequestLimits,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &LevelsRequest| {

@@ -1,6 +1,10 @@
 //! Per-request limits beyond the body size.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
+
+use super::problem::{ApiError, FieldError};
+use crate::work_ledger::{WorkClaim, WorkLedger};
 
 /// Default maximum number of vehicles in one `POST /tvi`.
 pub const DEFAULT_MAX_VEHICLES: usize = 10_000;
@@ -43,49 +47,123 @@ impl Default for RequestLimits {
 }
 
 /// What the track–ground computation of one request may use.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct ModelBudget {
     pub threads: usize,
-    /// Wall-clock time from the start of the computation (the request timeout).
+    /// The request timeout, counted from `started`.
     pub time_limit: Option<Duration>,
+    /// When the request arrived: reading its body and waiting for a worker count against its
+    /// timeout like its computation.
+    pub started: Instant,
+    /// The model work admitted before this request, and the machine's pace; none: nothing is
+    /// accounted (no time limit).
+    pub ledger: Option<Arc<WorkLedger>>,
+}
+
+/// Why a computation is not started.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BudgetRefusal {
+    /// It would outlast the request timeout even on an idle machine (a 422: ask for less).
+    TooLong(String),
+    /// Behind the model work admitted before it, it would end after its deadline (a 503: retry).
+    Busy {
+        detail: String,
+        retry_after_seconds: u64,
+    },
+}
+
+impl BudgetRefusal {
+    /// The answer: a 422 at `pointer` with `context` around the reason, or a 503.
+    pub fn at(self, pointer: &str, context: impl FnOnce(String) -> String) -> ApiError {
+        match self {
+            BudgetRefusal::TooLong(reason) => {
+                ApiError::invalid(vec![FieldError::new(pointer, context(reason))])
+            }
+            BudgetRefusal::Busy {
+                detail,
+                retry_after_seconds,
+            } => ApiError::Busy {
+                detail,
+                retry_after_seconds,
+            },
+        }
+    }
 }
 
 impl ModelBudget {
+    /// A request arriving now with `threads` and the request timeout, accounted in `ledger`.
+    pub fn new(threads: usize, time_limit: Option<Duration>, ledger: Arc<WorkLedger>) -> Self {
+        Self {
+            threads,
+            time_limit,
+            started: Instant::now(),
+            ledger: Some(ledger),
+        }
+    }
+
     /// All the machine's cores, no time limit (the `compute` command, benches).
     pub fn unlimited() -> Self {
         Self {
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             time_limit: None,
+            started: Instant::now(),
+            ledger: None,
         }
     }
 
-    pub fn deadline(&self, started: Instant) -> Option<Instant> {
-        self.time_limit.map(|limit| started + limit)
-    }
-
-    /// What is left of this budget for a later stage of a request that started at `started`:
-    /// one request timeout bounds all its computations together.
-    pub fn remaining(&self, started: Instant) -> Self {
+    /// This budget for the stages of a request whose whole work was admitted already: the same
+    /// deadline, and nothing more to account or refuse.
+    pub fn admitted(&self) -> Self {
         Self {
-            threads: self.threads,
-            time_limit: self
-                .time_limit
-                .map(|limit| limit.saturating_sub(started.elapsed())),
+            ledger: None,
+            ..self.clone()
         }
     }
 
-    /// Why a computation estimated at `single_thread_seconds` does not fit, if it does not.
-    pub fn refusal(&self, single_thread_seconds: f64) -> Option<String> {
-        let limit = self.time_limit?.as_secs_f64();
-        let expected = single_thread_seconds / self.threads.max(1) as f64;
-        (expected > limit).then(|| {
-            format!(
-                "this site would take about {expected:.0} s on {} worker thread(s), more than the \
-                 {limit:.0} s left of the request timeout; ask for fewer bands, frequencies per band or \
-                 distances, nearer receivers, a stiffer or more damped ground, or a smaller wave-speed \
-                 contrast",
-                self.threads
-            )
-        })
+    /// The timeout's answer, when the deadline passes during a computation.
+    pub fn timeout(&self) -> ApiError {
+        ApiError::Timeout {
+            limit_seconds: self.time_limit.map_or(0.0, |t| t.as_secs_f64()),
+        }
+    }
+
+    /// When the request's time is up: one timeout bounds all its stages together.
+    pub fn deadline(&self) -> Option<Instant> {
+        self.time_limit.map(|limit| self.started + limit)
+    }
+
+    /// Admits a computation estimated at `single_thread_seconds` (on an idle machine), or says
+    /// why not: too long for the request timeout at the machine's pace (422), or ending after
+    /// the deadline behind the work admitted before it (503). The claim counts the work as
+    /// admitted until it is dropped.
+    pub fn admit(&self, single_thread_seconds: f64) -> Result<WorkClaim, BudgetRefusal> {
+        let (Some(limit), Some(ledger)) = (self.time_limit, &self.ledger) else {
+            return Ok(WorkClaim::unaccounted());
+        };
+        let limit_s = limit.as_secs_f64();
+        let left_s = limit.saturating_sub(self.started.elapsed()).as_secs_f64();
+        let forecast = ledger.forecast(single_thread_seconds, self.threads);
+        let threads = self.threads;
+        if forecast.own_s > limit_s {
+            return Err(BudgetRefusal::TooLong(format!(
+                "this site would take about {:.0} s on {threads} worker thread(s), more than the \
+                 {limit_s:.0} s of the request timeout; ask for fewer bands, frequencies per band \
+                 or distances, nearer receivers, a stiffer or more damped ground, or a smaller \
+                 wave-speed contrast",
+                forecast.own_s
+            )));
+        }
+        if forecast.own_s + forecast.ahead_s > left_s {
+            return Err(BudgetRefusal::Busy {
+                detail: format!(
+                    "the model work admitted before this request (about {:.0} s on {threads} \
+                     worker thread(s)) and its own (about {:.0} s) would end after the {left_s:.0} \
+                     s left of its request timeout; retry after Retry-After seconds",
+                    forecast.ahead_s, forecast.own_s
+                ),
+                retry_after_seconds: forecast.ahead_s.ceil().clamp(1.0, 3600.0) as u64,
+            });
+        }
+        Ok(ledger.claim(single_thread_seconds, forecast))
     }
 }

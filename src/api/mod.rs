@@ -16,6 +16,7 @@ pub mod predict;
 pub mod problem;
 pub mod render;
 pub mod robustness;
+pub mod route_rules;
 pub mod routes;
 pub mod site;
 pub mod strict_json;

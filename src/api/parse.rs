@@ -26,11 +26,12 @@ use super::dto::spectrum::Spectrum;
 use super::dto::time_history as dto_time_history;
 use super::dto::tvi_request::{self as dto, TviRequest};
 use super::dto::vehicle::VehicleModelUsed;
-use super::limits::{ModelBudget, RequestLimits};
+use super::limits::{BudgetRefusal, ModelBudget, RequestLimits};
 use super::problem::{ApiError, FieldError, FieldErrors};
 use super::time_history;
 use super::vehicle_model::{
-    ParsedVehicleModel, predicted_force_density, rail_receptance_table, vehicle_model,
+    ParsedVehicleModel, predicted_force_density, rail_receptance_table,
+    uncached_receptance_seconds, vehicle_model,
 };
 
 /// Where the weighting of an assessment comes from.
@@ -63,7 +64,7 @@ pub struct ProfileSources<'p> {
     pub catalog: &'p ProfileCatalog,
     pub model_cache: &'p ModelCache,
     /// What a site profile's computation may use.
-    pub model_budget: ModelBudget,
+    pub model_budget: &'p ModelBudget,
 }
 
 /// A `POST /tvi` request in domain terms.
@@ -552,7 +553,7 @@ fn predict_models(
     vehicles: Vec<Option<ParsedVehicle>>,
     weighting: &WeightingChoice<'_>,
     sources: ProfileSources<'_>,
-    budget: ModelBudget,
+    budget: &ModelBudget,
     model_parameters: &mut [Option<VehicleModelUsed>],
 ) -> Result<Option<Vec<Vehicle>>, ApiError> {
     let vehicles: Vec<ParsedVehicle> = match vehicles.into_iter().collect() {
@@ -607,7 +608,7 @@ pub fn vehicles_on_site(
     vehicles: &[ParsedVehicle],
     site: Option<(&crate::domain::profile::SiteModel, &str)>,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
     model_parameters: &mut [Option<VehicleModelUsed>],
 ) -> Result<Vec<Vehicle>, ApiError> {
     let table = match site {
@@ -667,7 +668,6 @@ pub fn parse_tvi_request<'p>(
     sources: ProfileSources<'p>,
     limits: RequestLimits,
 ) -> Result<ParsedTviRequest<'p>, ApiError> {
-    let started = std::time::Instant::now();
     let catalog = sources.catalog;
     let mut parser = Parser::default();
     // Limits first: a request over them is refused before any work is done on it.
@@ -792,19 +792,31 @@ pub fn parse_tvi_request<'p>(
         );
     }
 
-    // The costly part last, and only for an otherwise valid request that fits its budget.
+    // The costly part last, and only for an otherwise valid request that fits its budget: the
+    // site's TM_L and, for model vehicles, its rail receptance, admitted together.
     let budget = sources.model_budget;
-    if let Some(refusal) = pending_site
-        .as_ref()
-        .and_then(|site| budget.refusal(site.model.estimated_seconds(site.distance_m)))
-    {
-        parser.error("/site", refusal);
+    let mut claim = None;
+    if let Some(site) = pending_site.as_ref().filter(|_| parser.error_count() == 0) {
+        let receptance = if models_given {
+            uncached_receptance_seconds(&site.model, sources.model_cache)
+        } else {
+            0.0
+        };
+        match budget.admit(site.model.estimated_seconds(site.distance_m) + receptance) {
+            Ok(admitted) => claim = Some(admitted),
+            Err(BudgetRefusal::TooLong(reason)) => parser.error("/site", reason),
+            Err(busy) => return Err(busy.at("/site", |reason| reason)),
+        }
     }
+    let budget = &match claim {
+        Some(_) => budget.admitted(),
+        None => budget.clone(),
+    };
     let weighting = match pending_site {
         Some(site) if parser.error_count() == 0 => {
             let echo = site.profile_echo();
             let key = serde_json::to_string(&echo).expect("site parameters serialise");
-            let deadline = budget.deadline(std::time::Instant::now());
+            let deadline = budget.deadline();
             let computed = sources.model_cache.site_profile(key, || {
                 site_profile(
                     &site.model,
@@ -820,11 +832,7 @@ pub fn parse_tvi_request<'p>(
                     profile,
                     echo: Box::new(echo),
                 }),
-                Err(SiteProfileError::DeadlinePassed(_)) => {
-                    return Err(ApiError::Timeout {
-                        limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
-                    });
-                }
+                Err(SiteProfileError::DeadlinePassed(_)) => return Err(budget.timeout()),
                 Err(error) => {
                     parser.error("/site/building", error.to_string());
                     None
@@ -837,11 +845,13 @@ pub fn parse_tvi_request<'p>(
     let mut model_parameters = vec![None; request.vehicles.len()];
     let vehicles = match (&weighting, parser.error_count()) {
         (Some(weighting), 0) => {
-            let budget = sources.model_budget.remaining(started);
             predict_models(vehicles, weighting, sources, budget, &mut model_parameters)?
         }
         _ => None,
     };
+    if let Some(claim) = claim {
+        claim.completed();
+    }
     let parsed = match (vehicles, reference_vehicle, weighting) {
         (Some(vehicles), Some(reference_vehicle), Some(weighting)) => Some(ParsedTviRequest {
             model_parameters,

@@ -1,7 +1,5 @@
 //! The `POST /transfer-mobility/predict` use case: a site through the track–ground model.
 
-use std::time::Instant;
-
 use num_complex::Complex64;
 
 use crate::domain::bands::Band;
@@ -114,7 +112,7 @@ fn receptance(frequency_hz: f64, value: Complex64) -> Receptance {
     }
 }
 
-fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, ApiError> {
+fn run(parsed: &ParsedPredict, budget: &ModelBudget) -> Result<PredictResponse, ApiError> {
     let distances = &parsed.used.distances_m;
     let prediction = parsed
         .site
@@ -124,11 +122,9 @@ fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, A
             parsed.averaging,
             &Discretisation::default(),
             budget.threads,
-            budget.deadline(Instant::now()),
+            budget.deadline(),
         )
-        .map_err(|DeadlinePassed| ApiError::Timeout {
-            limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
-        })?;
+        .map_err(|DeadlinePassed| budget.timeout())?;
     // Never a null in a 200: a level the model could not make finite is an error, not cached.
     let bad: Vec<String> = prediction
         .band_levels
@@ -180,26 +176,51 @@ fn run(parsed: &ParsedPredict, budget: ModelBudget) -> Result<PredictResponse, A
     })
 }
 
-/// Parses and computes a request, or answers it from the cache. A request estimated to take
-/// longer than the budget's time limit is refused before any work (422); one that passes the
-/// limit anyway stops at its next frequency (503 timeout).
-pub fn compute(
-    request: &PredictRequest,
-    cache: &ModelCache,
-    budget: ModelBudget,
-) -> Result<PredictResponse, ApiError> {
-    let parsed = parse(request)?;
-    let estimate = parsed.site.estimated_seconds(
+fn estimated_seconds(parsed: &ParsedPredict) -> f64 {
+    parsed.site.estimated_seconds(
         &parsed.bands,
         &parsed.used.distances_m,
         parsed.averaging,
         &Discretisation::default(),
-    );
-    if let Some(refusal) = budget.refusal(estimate) {
-        return Err(ApiError::invalid(vec![FieldError::new("", refusal)]));
+    )
+}
+
+fn cache_key(parsed: &ParsedPredict) -> String {
+    serde_json::to_string(&parsed.used).expect("parameters serialise")
+}
+
+/// The single-thread seconds `request` would cost now: none when its answer is cached (or it
+/// does not parse, which its computation reports).
+pub fn uncached_seconds(request: &PredictRequest, cache: &ModelCache) -> f64 {
+    match parse(request) {
+        Ok(parsed) if !cache.has_prediction(&cache_key(&parsed)) => estimated_seconds(&parsed),
+        _ => 0.0,
     }
-    let key = serde_json::to_string(&parsed.used).expect("parameters serialise");
+}
+
+/// Parses and computes a request, or answers it from the cache. A request estimated not to
+/// finish within its budget is refused before any work (422 when it could not even on an idle
+/// machine, 503 behind the work admitted before it); one that passes its deadline anyway stops
+/// at its next frequency (503 timeout).
+pub fn compute(
+    request: &PredictRequest,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<PredictResponse, ApiError> {
+    let parsed = parse(request)?;
+    let key = cache_key(&parsed);
+    let estimate = if cache.has_prediction(&key) {
+        0.0
+    } else {
+        estimated_seconds(&parsed)
+    };
+    let claim = budget
+        .admit(estimate)
+        .map_err(|refusal| refusal.at("", |reason| reason))?;
     let (answer, hit) = cache.prediction(key, || run(&parsed, budget))?;
+    if !hit {
+        claim.completed();
+    }
     let mut answer = (*answer).clone();
     answer.cached = hit;
     Ok(answer)
@@ -208,7 +229,7 @@ pub fn compute(
 pub fn compute_json(
     body: &[u8],
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &PredictRequest| {
         compute(request, cache, budget)

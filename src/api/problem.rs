@@ -135,6 +135,12 @@ pub enum ApiError {
     Invalid(FieldErrors),
     #[error("all workers are busy and the queue is full")]
     Overloaded { retry_after_seconds: u64 },
+    /// Overloaded with model work: admitted, this request would run into its timeout.
+    #[error("{detail}")]
+    Busy {
+        detail: String,
+        retry_after_seconds: u64,
+    },
     #[error("the request took longer than the limit of {limit_seconds} s")]
     Timeout { limit_seconds: f64 },
     #[error("the request body did not arrive within {limit_seconds} s")]
@@ -156,6 +162,9 @@ pub enum ApiError {
     },
     #[error("method not allowed for this resource")]
     MethodNotAllowed,
+    /// The `Accept` header admits none of the media types the operation answers in.
+    #[error("this operation answers {}; the Accept header admits none of them", offered.join(", "))]
+    NotAcceptable { offered: Vec<String> },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -193,7 +202,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 15] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 16] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -227,7 +236,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 15] = [
     (
         "overloaded",
         "Service overloaded",
-        "All workers are busy and the queue is full; retry after the number of seconds in `Retry-After`.",
+        "All workers are busy and the queue is full, or the model work admitted before the request would not leave it time to finish within the request timeout; retry after the number of seconds in `Retry-After`.",
     ),
     (
         "timeout",
@@ -263,6 +272,11 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 15] = [
         "method-not-allowed",
         "Method not allowed",
         "The resource does not support this HTTP method.",
+    ),
+    (
+        "not-acceptable",
+        "Not acceptable",
+        "The `Accept` header admits none of the media types the operation answers in (`detail` names them); send one of them, or `*/*`.",
     ),
     (
         "internal",
@@ -305,14 +319,16 @@ impl ApiError {
             ApiError::UnsupportedMediaType { .. } => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ApiError::PayloadTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
             ApiError::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
-            ApiError::Overloaded { .. } | ApiError::Timeout { .. } | ApiError::NotReady => {
-                StatusCode::SERVICE_UNAVAILABLE
-            }
+            ApiError::Overloaded { .. }
+            | ApiError::Busy { .. }
+            | ApiError::Timeout { .. }
+            | ApiError::NotReady => StatusCode::SERVICE_UNAVAILABLE,
             ApiError::SlowBody { .. } => StatusCode::REQUEST_TIMEOUT,
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
             ApiError::Forbidden => StatusCode::FORBIDDEN,
             ApiError::NotFound { .. } | ApiError::UnknownId { .. } => StatusCode::NOT_FOUND,
             ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
+            ApiError::NotAcceptable { .. } => StatusCode::NOT_ACCEPTABLE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }
@@ -325,7 +341,7 @@ impl ApiError {
             ApiError::UnsupportedMediaType { .. } => "unsupported-media-type",
             ApiError::PayloadTooLarge { .. } => "payload-too-large",
             ApiError::Invalid(_) => "invalid-input",
-            ApiError::Overloaded { .. } => "overloaded",
+            ApiError::Overloaded { .. } | ApiError::Busy { .. } => "overloaded",
             ApiError::Timeout { .. } => "timeout",
             ApiError::NotReady => "not-ready",
             ApiError::SlowBody { .. } => "slow-body",
@@ -333,6 +349,7 @@ impl ApiError {
             ApiError::Forbidden => "forbidden",
             ApiError::NotFound { .. } | ApiError::UnknownId { .. } => "not-found",
             ApiError::MethodNotAllowed => "method-not-allowed",
+            ApiError::NotAcceptable { .. } => "not-acceptable",
             ApiError::Internal(_) => "internal",
         }
     }
@@ -405,6 +422,10 @@ impl IntoResponse for ApiError {
         let retry_after = match self {
             ApiError::Overloaded {
                 retry_after_seconds,
+            }
+            | ApiError::Busy {
+                retry_after_seconds,
+                ..
             } => Some(retry_after_seconds),
             ApiError::Timeout { .. } | ApiError::NotReady => Some(1),
             _ => None,

@@ -244,8 +244,7 @@ type SiteForceDensities = (
 fn force_densities(
     study: &ParsedStudy<'_>,
     cache: &ModelCache,
-    budget: ModelBudget,
-    started: Instant,
+    budget: &ModelBudget,
 ) -> Result<SiteForceDensities, ApiError> {
     let needs_model = study.transposition.is_some()
         || study
@@ -257,12 +256,8 @@ fn force_densities(
         let pointer = format!("/sites/{j}");
         // One request timeout for all sites: each gets what the previous ones left.
         let table = if needs_model {
-            let (table, hit) = rail_receptance_table(
-                &site.model,
-                cache,
-                budget.remaining(started),
-                &format!("{pointer}/track"),
-            )?;
+            let (table, hit) =
+                rail_receptance_table(&site.model, cache, budget, &format!("{pointer}/track"))?;
             cached.push(hit);
             Some(table)
         } else {
@@ -402,7 +397,7 @@ pub fn compute(
     request: &RobustnessRequest,
     catalog: &ProfileCatalog,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
 ) -> Result<RobustnessResponse, ApiError> {
     let started = Instant::now();
     let study = parse(request, catalog)?;
@@ -412,22 +407,26 @@ pub fn compute(
             .vehicles
             .iter()
             .any(|(_, source)| matches!(source, StudySource::Model(_)));
-    if needs_model {
-        let total: f64 = study
+    let total: f64 = if needs_model {
+        study
             .sites
             .iter()
             .map(|(_, site)| uncached_receptance_seconds(&site.model, cache))
-            .sum();
-        if let Some(refusal) = budget.refusal(total) {
-            return Err(ApiError::invalid(vec![FieldError::new(
-                "/sites",
-                format!(
-                    "the sites not yet cached together: {refusal}; or send fewer sites at once (computed sites stay cached)"
-                ),
-            )]));
-        }
-    }
-    let (spectra, transposition_spectra, cached) = force_densities(&study, cache, budget, started)?;
+            .sum()
+    } else {
+        0.0
+    };
+    let claim = budget.admit(total).map_err(|refusal| {
+        refusal.at("/sites", |reason| {
+            format!(
+                "the sites not yet cached together: {reason}; or send fewer sites at once \
+                 (computed sites stay cached)"
+            )
+        })
+    })?;
+    let (spectra, transposition_spectra, cached) =
+        force_densities(&study, cache, &budget.admitted())?;
+    claim.completed();
     let sites = (0..study.sites.len())
         .map(|j| site_result(&study, j, &spectra[j], cached[j]))
         .collect::<Result<Vec<_>, _>>()?;
@@ -476,7 +475,7 @@ pub fn compute_json(
     body: &[u8],
     catalog: &ProfileCatalog,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &RobustnessRequest| {
         compute(request, catalog, cache, budget)

@@ -118,6 +118,23 @@ pub fn may_need_models(request: &TviRequest) -> bool {
     request.site.is_some() || request.vehicles.iter().any(|v| v.model.is_some())
 }
 
+/// Whether answering `request` as `format` is cheap by construction, so that it may skip the
+/// worker pool: levels and transfer mobilities given as spectra (no model, no time history to
+/// filter, no hammer impacts to regress) and no figure to draw. Its cost is then proportional
+/// to its (small) body; anything else waits for a worker like every other computation.
+pub fn is_cheap_by_construction(request: &TviRequest, format: AnswerFormat) -> bool {
+    let measured_as_spectra = |m: &crate::api::dto::tvi_request::Measurement| {
+        m.velocity_time_history.is_none() && m.point_transfer_mobilities.is_none()
+    };
+    format != AnswerFormat::Svg
+        && !may_need_models(request)
+        && request
+            .vehicles
+            .iter()
+            .flat_map(|v| v.measurements.iter().flatten())
+            .all(measured_as_spectra)
+}
+
 /// A `POST /tvi` body as it came: JSON, or CSV (with where its parts came from, for errors).
 pub enum TviInput {
     Json(Box<TviRequest>),

@@ -3,7 +3,6 @@
 //! receptance table through the cache.
 
 use std::sync::Arc;
-use std::time::Instant;
 
 use crate::domain::interaction::{
     InteractionError, SPEED_RANGE_M_S, check_excitation, predict_forces,
@@ -490,7 +489,7 @@ pub fn uncached_receptance_seconds(model: &SiteModel, cache: &ModelCache) -> f64
 pub fn rail_receptance_table(
     model: &SiteModel,
     cache: &ModelCache,
-    budget: ModelBudget,
+    budget: &ModelBudget,
     site_pointer: &str,
 ) -> Result<(Arc<RailReceptanceTable>, bool), ApiError> {
     let bands = profile_bands();
@@ -509,26 +508,25 @@ pub fn rail_receptance_table(
     if let Some(table) = cache.cached_rail_receptance(&key) {
         return Ok((table, true));
     }
-    if let Some(refusal) = budget.refusal(model.site.estimated_receptance_seconds(
-        &bands,
-        model.averaging,
-        &disc,
-    )) {
-        return Err(ApiError::invalid(vec![FieldError::new(
-            site_pointer,
-            refusal,
-        )]));
-    }
-    let deadline = budget.deadline(Instant::now());
-    cache.rail_receptance(key, || {
+    let claim = budget
+        .admit(
+            model
+                .site
+                .estimated_receptance_seconds(&bands, model.averaging, &disc),
+        )
+        .map_err(|refusal| refusal.at(site_pointer, |reason| reason))?;
+    let deadline = budget.deadline();
+    let (table, hit) = cache.rail_receptance(key, || {
         model
             .site
             .rail_receptance_table(&bands, model.averaging, &disc, budget.threads, deadline)
-            .map_err(|DeadlinePassed| ApiError::Timeout {
-                limit_seconds: budget.time_limit.map_or(0.0, |t| t.as_secs_f64()),
-            })?
+            .map_err(|DeadlinePassed| budget.timeout())?
             .ok_or_else(no_track)
-    })
+    })?;
+    if !hit {
+        claim.completed();
+    }
+    Ok((table, hit))
 }
 
 /// A model's predicted force density on a site's receptance table; a band the model could not

@@ -60,8 +60,64 @@ async fn slow_uploads_do_not_keep_genuine_requests_out() {
         .post_tvi(&json!({"vehicles": [vehicle("A", 40.0)]}))
         .await;
     assert_eq!(response.status(), 200);
-    assert!(app.state.uploads.reserved_bytes() >= 4 * 1000);
+    // Each slow body holds room for the 5 bytes it sent (one 64 KiB step), no more.
+    let reserved = app.state.uploads.reserved_bytes();
+    assert!((4..=4 * 64 * 1024).contains(&reserved), "{reserved}");
     drop(slow);
+}
+
+#[tokio::test]
+async fn heads_without_bodies_reserve_nothing_in_the_upload_buffer() {
+    // Issue 23, item 5: 32 connections sending only a chunked head (or a Content-Length of the
+    // body limit) reserved the whole upload buffer, and genuine requests got 503.
+    let app = spawn_app_with(ServeSettings {
+        upload_buffer_mib: 1,
+        body_read_timeout_seconds: 20.0,
+        ..ServeSettings::default()
+    })
+    .await;
+    let mut holders = Vec::new();
+    for i in 0..32 {
+        let framing = if i % 2 == 0 {
+            "Transfer-Encoding: chunked"
+        } else {
+            "Content-Length: 33554432"
+        };
+        let mut stream = TcpStream::connect(app.address).await.unwrap();
+        stream
+            .write_all(
+                format!("POST /tvi HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\n{framing}\r\n\r\n")
+                    .as_bytes(),
+            )
+            .await
+            .unwrap();
+        holders.push(stream);
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let vehicles: Vec<Value> = (0..40)
+        .map(|i| vehicle(&format!("V{i}"), 40.0 + f64::from(i % 7)))
+        .collect();
+    let body = json!({ "vehicles": vehicles });
+    assert!(body.to_string().len() > 10_000);
+    for _ in 0..5 {
+        let response = app.post_tvi(&body).await;
+        assert_eq!(response.status(), 200);
+    }
+    assert_eq!(app.state.uploads.reserved_bytes(), 0);
+    // Bytes that arrive take room as they come: with 600 KiB of a slow body held, a 700 KiB
+    // body does not fit the 1 MiB buffer and is refused with 503.
+    let mut slow = TcpStream::connect(app.address).await.unwrap();
+    slow.write_all(b"POST /tvi HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: 1000000\r\n\r\n")
+        .await
+        .unwrap();
+    slow.write_all(&vec![b' '; 600 << 10]).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert!(app.state.uploads.reserved_bytes() >= 600 << 10);
+    let big = json!({"vehicles": [{"id": "A", "label": "x".repeat(700 << 10), "force_density": {"frequencies_hz": [10.0], "levels_db": [60.0]}}]});
+    let response = app.post_tvi(&big).await;
+    problem(response, 503).await;
+    drop(slow);
+    drop(holders);
 }
 
 async fn app_with_short_timeouts(max_connections: usize) -> TestApp {
@@ -332,4 +388,66 @@ async fn errors_about_huge_csv_cells_quote_short_excerpts_and_are_capped() {
     .await;
     assert!(status == 400 || status == 422, "{status}");
     assert!(body.len() < 10_000, "{} bytes", body.len());
+}
+
+#[tokio::test]
+async fn a_force_density_with_a_receiver_is_estimated_whole_before_any_work() {
+    // Issue 23, item 8: the receptance and the TM_L to the receiver were estimated apart; this
+    // ran 28.6 s and then answered 422 for the second stage.
+    let app = spawn_app().await;
+    let body = json!({"speed_km_h": 100,
+        "site": {"ground": {"s_wave_m_s": 50, "p_wave_m_s": 1000, "density_kg_m3": 1800,
+                            "damping_ratio": 0.01},
+                 "distance_m": 100}});
+    let started = std::time::Instant::now();
+    let problem = problem(app.post("/force-density/predict", &body).await, 422).await;
+    // A generous bound: refused on its estimate, not after computing the first stage.
+    assert!(
+        started.elapsed() < Duration::from_secs(10),
+        "computed first"
+    );
+    assert_eq!(pointers(&problem), vec!["/site".to_string()], "{problem}");
+    assert!(
+        problem["detail"]
+            .as_str()
+            .unwrap()
+            .contains("would take about"),
+        "{problem}"
+    );
+}
+
+#[tokio::test]
+async fn model_work_admitted_before_a_request_is_accounted_for() {
+    // Issue 23, item 9: a model request admitted behind other model work ran into the timeout
+    // after burning its CPU. Behind 1000 s of admitted work it is refused at once with 503 and
+    // the wait; once that work is done, the same request is computed.
+    let app = spawn_app_with(ServeSettings {
+        model_cache_entries: 0,
+        ..ServeSettings::default()
+    })
+    .await;
+    let body = json!({"distances_m": [8], "bands_hz": [10, 20]});
+    let ledger = app.state.pool.ledger().clone();
+    let ahead = ledger.claim(1000.0, ledger.forecast(1000.0, app.state.pool.workers()));
+    let response = app.post("/transfer-mobility/predict", &body).await;
+    let retry_after: u64 = response.headers()["retry-after"]
+        .to_str()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let busy = problem(response, 503).await;
+    assert_eq!(busy["type"], "/problems/overloaded");
+    assert!(
+        busy["detail"].as_str().unwrap().contains("admitted before"),
+        "{busy}"
+    );
+    assert!(retry_after >= 100, "{retry_after}");
+    drop(ahead);
+    let response = app.post("/transfer-mobility/predict", &body).await;
+    assert_eq!(response.status(), 200);
+    assert_eq!(
+        ledger.committed_seconds(),
+        0.0,
+        "claims end with their requests"
+    );
 }

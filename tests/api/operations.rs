@@ -109,6 +109,129 @@ async fn metrics_count_requests_by_route_and_status_and_expose_the_queue() {
     assert!(text.contains("tvi_shed_requests_total 0"));
 }
 
+#[tokio::test]
+async fn every_answer_is_counted_by_route_and_status() {
+    // Issue 23, item 11: 401, 403 and 503 answers (given before the route's handler) had no line.
+    let app = crate::helpers::spawn_app_with(tvi_service::configuration::ServeSettings {
+        api_keys: Some("k1".into()),
+        request_timeout_seconds: 0.001,
+        ..Default::default()
+    })
+    .await;
+    let post = |key: Option<&str>| {
+        let request = app.client.post(app.url("/tvi")).json(&example_request());
+        match key {
+            Some(key) => request.bearer_auth(key),
+            None => request,
+        }
+    };
+    assert_eq!(post(None).send().await.unwrap().status(), 401);
+    assert_eq!(post(Some("wrong")).send().await.unwrap().status(), 403);
+    // A body that does not arrive within the 1 ms request timeout: the timeout layer's 503.
+    {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        let mut stream = tokio::net::TcpStream::connect(app.address).await.unwrap();
+        stream
+            .write_all(b"POST /tvi HTTP/1.1\r\nHost: t\r\nAuthorization: Bearer k1\r\nContent-Type: application/json\r\nContent-Length: 100\r\nConnection: close\r\n\r\n{")
+            .await
+            .unwrap();
+        let mut answer = Vec::new();
+        let _ = tokio::time::timeout(
+            std::time::Duration::from_secs(10),
+            stream.read_to_end(&mut answer),
+        )
+        .await;
+        let answer = String::from_utf8_lossy(&answer);
+        assert!(answer.starts_with("HTTP/1.1 503"), "{answer}");
+    }
+    let nowhere = app.client.get(app.url("/nowhere")).bearer_auth("k1").send();
+    assert_eq!(nowhere.await.unwrap().status(), 404);
+    let text = app
+        .client
+        .get(app.url("/metrics"))
+        .bearer_auth("k1")
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    for status in [401, 403, 503] {
+        let line =
+            format!(r#"tvi_http_requests_total{{route="/tvi",method="POST",status="{status}"}} 1"#);
+        assert!(text.contains(&line), "{line} in {text}");
+    }
+    assert!(
+        text.contains(r#"tvi_http_requests_total{route="unmatched",method="GET",status="404"} 1"#),
+        "{text}"
+    );
+}
+
+#[tokio::test]
+async fn every_operation_refuses_undeclared_query_parameters_and_unacceptable_types() {
+    // Issue 23, item 11: GET routes ignored unknown query parameters and `Accept` while POST
+    // routes refused unknown parameters; one rule now, from the OpenAPI document.
+    let app = spawn_app().await;
+    let get_with = |path: &str, accept: &str| {
+        app.client
+            .get(app.url(path))
+            .header("accept", accept)
+            .send()
+    };
+    let unknown = crate::helpers::problem(app.get("/buildings?colour=red").await, 400).await;
+    assert_eq!(
+        crate::helpers::pointers(&unknown),
+        vec!["/query/colour".to_string()]
+    );
+    let post = app
+        .client
+        .post(app.url("/tvi?colour=red"))
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    let unknown = crate::helpers::problem(post, 400).await;
+    assert_eq!(
+        crate::helpers::pointers(&unknown),
+        vec!["/query/colour".to_string()]
+    );
+    let svg = get_with("/buildings", "image/svg+xml").await.unwrap();
+    let refused = crate::helpers::problem(svg, 406).await;
+    assert_eq!(refused["type"], "/problems/not-acceptable");
+    assert!(
+        refused["detail"]
+            .as_str()
+            .unwrap()
+            .contains("application/json")
+    );
+    let svg = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "image/png")
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    crate::helpers::problem(svg, 406).await;
+    // What a browser or a probe sends is fine, and so are declared parameters.
+    for accept in [
+        "text/html,application/xhtml+xml,*/*;q=0.8",
+        "application/*",
+        "*/*",
+    ] {
+        assert_eq!(get_with("/buildings", accept).await.unwrap().status(), 200);
+    }
+    let csv = app
+        .client
+        .post(app.url("/tvi?detail=summary"))
+        .header("accept", "text/csv")
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(csv.status(), 200);
+}
+
 // Two instances behind a client that spreads requests over them (a load balancer's job): the
 // service keeps no state but its model cache, so either instance gives the same answer, to the
 // bit, whichever served the previous request (BENCHMARKS.md, "what one core serves").

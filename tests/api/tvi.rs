@@ -439,7 +439,7 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
         tvi_service::api::parse::ProfileSources {
             catalog: &catalog,
             model_cache: &cache,
-            model_budget: tvi_service::api::limits::ModelBudget::unlimited(),
+            model_budget: &tvi_service::api::limits::ModelBudget::unlimited(),
         },
         tvi_service::api::limits::RequestLimits::default(),
     )

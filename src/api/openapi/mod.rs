@@ -8,6 +8,7 @@ use super::{dto, routes};
 
 mod api_keys;
 pub mod exclusive_fields;
+mod negotiation;
 use crate::state::AppState;
 
 #[derive(OpenApi)]
@@ -56,6 +57,7 @@ pub fn api_router() -> OpenApiRouter<AppState> {
 pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let (router, mut document) = api_router().split_for_parts();
     api_keys::declare(&mut document);
+    negotiation::declare(&mut document);
     exclusive_fields::declare(
         &mut document,
         &[

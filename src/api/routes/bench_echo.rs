@@ -45,10 +45,11 @@ pub async fn echo(
         Some(answer) => answer,
         None => {
             let catalog = state.catalog()?;
+            let model_budget = state.model_budget();
             let sources = ProfileSources {
                 catalog: &catalog,
                 model_cache: &state.model_cache,
-                model_budget: state.model_budget(),
+                model_budget: &model_budget,
             };
             let bytes = compute_json_with_detail(&body, sources, state.limits, query.detail)?;
             let value: serde_json::Value =

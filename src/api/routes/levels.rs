@@ -58,7 +58,7 @@ pub async fn building_levels(
     let budget = state.model_budget();
     let limits = state.limits;
     respond_json(&state, request, move |body| {
-        compute_json(&body, &catalog, &cache, budget, limits)
+        compute_json(&body, &catalog, &cache, &budget, limits)
     })
     .await
 }

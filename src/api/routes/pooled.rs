@@ -7,7 +7,7 @@ use axum::response::{IntoResponse, Response};
 
 use std::time::Duration;
 
-use crate::api::json_body::{BodyLimit, is_csv, is_json, read_body};
+use crate::api::json_body::{BodyLimit, check_media_type, is_csv, is_json, read_body_reserving};
 use crate::api::problem::ApiError;
 use crate::state::AppState;
 use crate::streamed_answer::{self, ChunkWriter, Head};
@@ -57,8 +57,8 @@ pub struct ReceivedBody {
 }
 
 /// Refuses at once what cannot be served (a declared length over the limit: 413; a full worker
-/// queue or upload buffer: 503) and reads the JSON body under its own budget (room in the upload
-/// buffer, the body-read timeout). A slow upload never holds a worker's place.
+/// queue: 503) and reads the JSON body under its own budget (room in the upload buffer for the
+/// bytes that have arrived, the body-read timeout). A slow upload never holds a worker's place.
 pub async fn receive_json(state: &AppState, request: Request) -> Result<ReceivedBody, ApiError> {
     receive(state, request, is_json).await
 }
@@ -91,16 +91,19 @@ pub async fn receive(
     if !state.pool.has_room() {
         return Err(overloaded(state));
     }
-    let reservation = state
-        .uploads
-        .try_reserve(declared.unwrap_or(body_limit))
-        .ok_or_else(|| overloaded(state))?;
+    check_media_type(&request, accepted)?;
+    // Room is taken for the bytes as they come, not for the declared length: a head alone
+    // holds nothing.
+    let mut reservation = state.uploads.empty();
     let limit = state.limits.body_read_timeout;
-    let bytes = tokio::time::timeout(limit, read_body(request, state, accepted))
-        .await
-        .map_err(|_| ApiError::SlowBody {
-            limit_seconds: limit.as_secs_f64(),
-        })??;
+    let bytes = tokio::time::timeout(
+        limit,
+        read_body_reserving(request, &mut reservation, || overloaded(state)),
+    )
+    .await
+    .map_err(|_| ApiError::SlowBody {
+        limit_seconds: limit.as_secs_f64(),
+    })??;
     Ok(ReceivedBody { bytes, reservation })
 }
 

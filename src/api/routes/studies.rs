@@ -55,7 +55,7 @@ pub async fn robustness_study(
     let cache = state.model_cache.clone();
     let budget = state.model_budget();
     respond_json(&state, request, move |body| {
-        compute_json(&body, &catalog, &cache, budget)
+        compute_json(&body, &catalog, &cache, &budget)
     })
     .await
 }

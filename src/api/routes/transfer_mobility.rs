@@ -110,14 +110,14 @@ pub async fn predict_transfer_mobility(
     let budget = state.model_budget();
     if !wants_csv(&request) {
         return respond_json(&state, request, move |body| {
-            predict::compute_json(&body, &cache, budget)
+            predict::compute_json(&body, &cache, &budget)
         })
         .await;
     }
     respond_typed(&state, request, CSV, move |body| {
         json_to_rendered(
             &body,
-            |request: &PredictRequest| predict::compute(request, &cache, budget),
+            |request: &PredictRequest| predict::compute(request, &cache, &budget),
             |answer| {
                 let spectra: Vec<_> = (answer.transfer_mobilities.iter())
                     .map(|d| (vec![json_number(d.distance_m)], &d.line_transfer_mobility))

@@ -12,7 +12,7 @@ use crate::api::dto::tvi_response::TviAnswer;
 use crate::api::json_body::has_csv_body;
 use crate::api::parse::ProfileSources;
 use crate::api::problem::{ApiError, Problem};
-use crate::api::tvi::{AnswerFormat, TviInput, may_need_models};
+use crate::api::tvi::{AnswerFormat, TviInput, is_cheap_by_construction};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -79,16 +79,20 @@ pub async fn compute_tvi(
     let (catalog, limits) = (state.catalog()?, state.limits);
     let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
     let body = receive_json_or_csv(&state, request).await?;
-    // A small request without models is computed here, on the I/O thread: it costs tens of
-    // microseconds, less than handing it to a worker and back (BENCHMARKS.md).
+    // A small request that is cheap by construction (spectra only) is computed here, on the I/O
+    // thread: it costs tens of microseconds, less than handing it to a worker and back
+    // (BENCHMARKS.md). Time histories, impacts, models and figures wait for a worker.
     let parsed = (body.bytes.len() <= INLINE_BODY_BYTES)
         .then(|| TviInput::parse(&body.bytes, csv_body, &query))
         .transpose()?;
-    if let Some(input) = parsed.as_ref().filter(|i| !may_need_models(i.request())) {
+    if let Some(input) = parsed
+        .as_ref()
+        .filter(|i| is_cheap_by_construction(i.request(), format))
+    {
         let sources = ProfileSources {
             catalog: &catalog,
             model_cache: &model_cache,
-            model_budget,
+            model_budget: &model_budget,
         };
         let mut bytes = Vec::new();
         input.respond(format, sources, limits, query.detail, &mut bytes)?;
@@ -102,7 +106,7 @@ pub async fn compute_tvi(
         let sources = ProfileSources {
             catalog: &catalog,
             model_cache: &model_cache,
-            model_budget,
+            model_budget: &model_budget,
         };
         input.respond(format, sources, limits, query.detail, out)
     })

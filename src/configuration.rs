@@ -189,6 +189,16 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_UPLOAD_BUFFER_MIB", default_value_t = DEFAULT_UPLOAD_BUFFER_MIB,
           value_parser = parse_upload_mib)]
     pub upload_buffer_mib: usize,
+    /// Also serve HTTP/2 with prior knowledge (h2c; off: HTTP/1.1 only, an HTTP/2 preface closes
+    /// the connection). Bounded: 16 streams a connection, streams in flight over all connections
+    /// at most --max-connections (more are answered 503), a stream whose answer waits for the
+    /// client's flow-control window longer than --write-timeout-seconds (1 s while shutting
+    /// down) is reset. Not bounded: a client that opens its window a byte at a time keeps its
+    /// stream, as a slow reader does on HTTP/1.1.
+    #[arg(long, env = "TVI_HTTP2", default_value_t = false, action = clap::ArgAction::Set,
+          num_args = 0..=1, default_missing_value = "true",
+          value_parser = clap::builder::BoolishValueParser::new())]
+    pub http2: bool,
     /// After SIGTERM/SIGINT, longest wait for requests in flight before exiting anyway.
     #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0,
           value_parser = parse_positive_seconds)]
@@ -286,6 +296,7 @@ impl ServeSettings {
             ),
             idle_timeout: std::time::Duration::from_secs_f64(self.idle_timeout_seconds),
             write_timeout: std::time::Duration::from_secs_f64(self.write_timeout_seconds),
+            http2: self.http2,
         }
     }
 
@@ -309,6 +320,7 @@ impl Default for ServeSettings {
             header_read_timeout_seconds: 10.0,
             idle_timeout_seconds: 30.0,
             write_timeout_seconds: 10.0,
+            http2: false,
             upload_buffer_mib: DEFAULT_UPLOAD_BUFFER_MIB,
             body_read_timeout_seconds: DEFAULT_BODY_READ_TIMEOUT_SECONDS,
             api_keys: None,

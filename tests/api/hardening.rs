@@ -105,9 +105,50 @@ async fn an_idle_keep_alive_connection_is_closed() {
 }
 
 #[tokio::test]
-async fn connections_over_the_cap_are_answered_503_and_the_service_recovers() {
-    // Long head timeouts: the silent connections go because connections are scarce (3 of 4
-    // open), after a second without a byte.
+async fn connections_over_the_cap_each_with_a_request_in_flight_are_answered_503() {
+    // Long timeouts: the four uploads stay in flight until they are dropped.
+    let app = spawn_app_with(ServeSettings {
+        header_read_timeout_seconds: 60.0,
+        idle_timeout_seconds: 60.0,
+        body_read_timeout_seconds: 60.0,
+        max_connections: Some(4),
+        ..ServeSettings::default()
+    })
+    .await;
+    let mut uploading = Vec::new();
+    for _ in 0..4 {
+        let mut stream = TcpStream::connect(app.address).await.unwrap();
+        stream
+            .write_all(b"POST /tvi HTTP/1.1\r\nHost: t\r\nContent-Type: application/json\r\nContent-Length: 1000\r\n\r\n{")
+            .await
+            .unwrap();
+        uploading.push(stream);
+    }
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    let mut over = TcpStream::connect(app.address).await.unwrap();
+    let answer = read_until_closed(&mut over, Duration::from_secs(5))
+        .await
+        .expect("closed at once");
+    assert!(answer.starts_with("HTTP/1.1 503"), "{answer}");
+    assert!(answer.contains("/problems/overloaded"), "{answer}");
+    // The uploads end: /healthz is reachable again.
+    drop(uploading);
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    assert_eq!(app.get("/healthz").await.status(), 200);
+}
+
+/// A client without a connection pool: each request on a new connection.
+fn fresh_client() -> reqwest::Client {
+    reqwest::Client::builder()
+        .pool_max_idle_per_host(0)
+        .build()
+        .unwrap()
+}
+
+#[tokio::test]
+async fn at_the_cap_silent_and_one_byte_clients_give_way_to_a_genuine_request() {
+    // Issue 23, item 7: with the cap held by clients that sent one byte (and reconnected when
+    // closed), /healthz answered 0 of 149 tries.
     let app = spawn_app_with(ServeSettings {
         header_read_timeout_seconds: 60.0,
         idle_timeout_seconds: 60.0,
@@ -115,21 +156,46 @@ async fn connections_over_the_cap_are_answered_503_and_the_service_recovers() {
         ..ServeSettings::default()
     })
     .await;
-    let mut silent = Vec::new();
-    for _ in 0..4 {
-        silent.push(TcpStream::connect(app.address).await.unwrap());
+    let mut holding = Vec::new();
+    for i in 0..4 {
+        let mut stream = TcpStream::connect(app.address).await.unwrap();
+        if i % 2 == 0 {
+            stream.write_all(b"G").await.unwrap();
+        }
+        holding.push(stream);
     }
-    tokio::time::sleep(Duration::from_millis(50)).await;
-    let mut over = TcpStream::connect(app.address).await.unwrap();
-    let answer = read_until_closed(&mut over, Duration::from_secs(5))
-        .await
-        .expect("closed at once");
-    assert!(answer.starts_with("HTTP/1.1 503"), "{answer}");
-    assert!(answer.contains("/problems/overloaded"), "{answer}");
-    // The silent ones are closed: /healthz is reachable again.
-    tokio::time::sleep(Duration::from_secs(2)).await;
-    let health = app.get("/healthz").await;
-    assert_eq!(health.status(), 200);
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    let client = fresh_client();
+    for _ in 0..3 {
+        let health = client.get(app.url("/healthz")).send().await.unwrap();
+        assert_eq!(health.status(), 200);
+    }
+    // Now with four clients that send one byte and reconnect as soon as they are closed.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let address = app.address;
+    let attackers: Vec<_> = (0..4)
+        .map(|_| {
+            let stop = stop.clone();
+            tokio::spawn(async move {
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    let Ok(mut stream) = TcpStream::connect(address).await else {
+                        continue;
+                    };
+                    let _ = stream.write_all(b"G").await;
+                    let _ = read_until_closed(&mut stream, Duration::from_millis(500)).await;
+                }
+            })
+        })
+        .collect();
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    for _ in 0..10 {
+        let health = client.get(app.url("/healthz")).send().await.unwrap();
+        assert_eq!(health.status(), 200);
+    }
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    for attacker in attackers {
+        attacker.await.unwrap();
+    }
 }
 
 #[tokio::test]

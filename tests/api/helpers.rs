@@ -220,3 +220,106 @@ pub fn assert_bold_cells(rows: &[&str], computed: impl Fn(usize) -> Vec<f64>) {
         }
     }
 }
+
+/// A hand-written HTTP/2 client with prior knowledge that never opens any stream's
+/// flow-control window (SETTINGS_INITIAL_WINDOW_SIZE = 0), blocking: from async tests, use it
+/// inside `spawn_blocking`.
+pub struct StalledHttp2 {
+    stream: std::net::TcpStream,
+    buffer: Vec<u8>,
+}
+
+/// One frame from the server.
+#[derive(Debug)]
+pub struct Http2Frame {
+    pub kind: u8,
+    pub payload: Vec<u8>,
+}
+
+pub const HTTP2_HEADERS: u8 = 0x1;
+pub const HTTP2_RST_STREAM: u8 = 0x3;
+pub const HTTP2_SETTINGS: u8 = 0x4;
+pub const HTTP2_REFUSED_STREAM: u32 = 0x7;
+pub const HTTP2_CANCEL: u32 = 0x8;
+
+pub enum Http2Next {
+    Frame(Http2Frame),
+    Closed,
+    TimedOut,
+}
+
+fn http2_frame(kind: u8, flags: u8, stream_id: u32, payload: &[u8]) -> Vec<u8> {
+    let mut frame = (payload.len() as u32).to_be_bytes()[1..].to_vec();
+    frame.extend([kind, flags]);
+    frame.extend(stream_id.to_be_bytes());
+    frame.extend(payload);
+    frame
+}
+
+impl StalledHttp2 {
+    /// Connects and sends the preface, its SETTINGS and `streams` requests `GET path`.
+    pub fn open(address: SocketAddr, path: &str, streams: u32) -> std::io::Result<Self> {
+        use std::io::Write;
+        let mut stream = std::net::TcpStream::connect(address)?;
+        let authority = address.to_string();
+        // :method GET and :scheme http indexed, :path and :authority literal without indexing.
+        let mut block = vec![0x82, 0x86, 0x04, path.len() as u8];
+        block.extend(path.as_bytes());
+        block.extend([0x01, authority.len() as u8]);
+        block.extend(authority.as_bytes());
+        let mut data = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n".to_vec();
+        data.extend(http2_frame(HTTP2_SETTINGS, 0, 0, &[0, 4, 0, 0, 0, 0]));
+        for i in 0..streams {
+            // END_STREAM | END_HEADERS
+            data.extend(http2_frame(HTTP2_HEADERS, 0x5, 1 + 2 * i, &block));
+        }
+        stream.write_all(&data)?;
+        Ok(Self {
+            stream,
+            buffer: Vec::new(),
+        })
+    }
+
+    /// The next frame before `deadline`; the server's SETTINGS are acknowledged on the way.
+    pub fn next(&mut self, deadline: std::time::Instant) -> Http2Next {
+        use std::io::{Read, Write};
+        loop {
+            if self.buffer.len() >= 9 {
+                let length = u32::from_be_bytes([0, self.buffer[0], self.buffer[1], self.buffer[2]])
+                    as usize;
+                if self.buffer.len() >= 9 + length {
+                    let frame: Vec<u8> = self.buffer.drain(..9 + length).collect();
+                    let (kind, flags) = (frame[3], frame[4]);
+                    if kind == HTTP2_SETTINGS && flags & 0x1 == 0 {
+                        let _ = self
+                            .stream
+                            .write_all(&http2_frame(HTTP2_SETTINGS, 0x1, 0, &[]));
+                    }
+                    return Http2Next::Frame(Http2Frame {
+                        kind,
+                        payload: frame[9..].to_vec(),
+                    });
+                }
+            }
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            if left.is_zero() {
+                return Http2Next::TimedOut;
+            }
+            self.stream.set_read_timeout(Some(left)).unwrap();
+            let mut chunk = [0u8; 16384];
+            match self.stream.read(&mut chunk) {
+                Ok(0) => return Http2Next::Closed,
+                Ok(n) => self.buffer.extend(&chunk[..n]),
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                    ) =>
+                {
+                    return Http2Next::TimedOut;
+                }
+                Err(_) => return Http2Next::Closed,
+            }
+        }
+    }
+}

@@ -7,6 +7,7 @@ mod errors;
 mod figures;
 mod hardening;
 mod helpers;
+mod http2;
 mod levels;
 mod openapi;
 mod openapi_examples;

@@ -110,3 +110,37 @@ fn sigterm_closes_connections_without_a_request_at_once() {
     let status = server.wait().unwrap();
     assert!(status.success(), "{status}");
 }
+
+#[test]
+#[cfg(unix)]
+fn sigterm_resets_an_http2_stream_without_window_and_exits_zero() {
+    // Issue 23, item 6: one stream that never got window held SIGTERM for the whole grace and
+    // exit status 1.
+    let (mut server, address) = start_server(&["--http2", "--shutdown-grace-seconds", "20"]);
+    let mut client = crate::helpers::StalledHttp2::open(address, "/openapi.json", 1).unwrap();
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    loop {
+        match client.next(deadline) {
+            crate::helpers::Http2Next::Frame(frame)
+                if frame.kind == crate::helpers::HTTP2_HEADERS =>
+            {
+                break;
+            }
+            crate::helpers::Http2Next::Frame(_) => {}
+            _ => panic!("no answer head"),
+        }
+    }
+    let signalled = std::time::Instant::now();
+    terminate(&server);
+    let status = loop {
+        if let Some(status) = server.try_wait().unwrap() {
+            break status;
+        }
+        assert!(
+            signalled.elapsed() < Duration::from_secs(15),
+            "still running"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(status.success(), "{status}");
+}

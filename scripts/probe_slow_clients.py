@@ -1,5 +1,5 @@
 """Probes of issue 23, items 6 and 7: one-byte clients against the connection cap, and HTTP/2
-streams that never get flow-control window. Bounded in time (about 90 s in all).
+streams that never get flow-control window. Bounded in time (about two minutes in all).
 
 Starts the release binary (`TVI_BINARY`, default `target/release/tvi-service`) on a free
 loopback port for each case and prints one table row per case: genuine `GET /healthz` answers
@@ -46,20 +46,22 @@ def peak_rss_mib(pid):
 
 def start(args):
     port = free_port()
-    server = subprocess.Popen([BINARY, "--listen", f"127.0.0.1:{port}", *args],
+    server = subprocess.Popen([BINARY, "--listen", f"127.0.0.1:{port}",
+                               "--warm-vehicle-model", "false", *args],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    for _ in range(200):
-        if healthz(port) == "200":
+    # Ready: the profiles are computed, so that the CPU seconds below are the attack's.
+    for _ in range(400):
+        if healthz(port, "/readyz") == "200":
             break
         time.sleep(0.05)
     return server, port
 
 
-def healthz(port, timeout=2.0):
-    """One GET /healthz on a new connection: its status, or what happened instead."""
+def healthz(port, path="/healthz", timeout=2.0):
+    """One GET on a new connection: its status, or what happened instead."""
     try:
         with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
-            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: probe\r\nConnection: close\r\n\r\n")
+            s.sendall(f"GET {path} HTTP/1.1\r\nHost: probe\r\nConnection: close\r\n\r\n".encode())
             answer = b""
             while not answer.endswith(b"\r\n") or b" " not in answer:
                 chunk = s.recv(64)
@@ -181,6 +183,8 @@ class StalledH2:
                         self.socket.sendall(frame(0x4, 0x1, 0))
                     except OSError:
                         pass
+                if kind == 0x3:  # RST_STREAM: 0x7 REFUSED_STREAM, 0x8 CANCEL
+                    kind = (0x3, int.from_bytes(buffer[9:13], "big"))
                 self.frames[kind] = self.frames.get(kind, 0) + 1
                 buffer = buffer[9 + length:]
 
@@ -198,7 +202,8 @@ def case_http2(label, args):
     watcher.join()
     still_open = sum(not c.closed for c in attack)
     answered = sum(c.frames.get(0x1, 0) for c in attack)
-    resets = sum(c.frames.get(0x3, 0) for c in attack)
+    refused = sum(c.frames.get((0x3, 0x7), 0) for c in attack)
+    cancelled = sum(c.frames.get((0x3, 0x8), 0) for c in attack)
     rss = peak_rss_mib(server.pid)
     # One more stalled connection, then SIGTERM: how long until the process exits.
     last = StalledH2(port, 16)
@@ -216,7 +221,8 @@ def case_http2(label, args):
     for c in attack + [last]:
         c.socket.close()
     return (label, describe(outcomes), rss, cpu,
-            f"{still_open} of 25 open after 12 s; {answered} HEADERS, {resets} RST_STREAM",
+            f"{still_open} of 25 open after 12 s; {answered} answer heads, {refused} streams "
+            f"refused, {cancelled} reset for want of window",
             exit_text)
 
 

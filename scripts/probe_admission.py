@@ -18,7 +18,8 @@ import urllib.request
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 BINARY = os.environ.get("TVI_BINARY", os.path.join(ROOT, "target", "release", "tvi-service"))
-BANDS = [4, 5, 6.3, 8, 10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80]
+BANDS = [1, 1.25, 1.6, 2, 2.5, 3.15, 4, 5, 6.3, 8, 10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80,
+         100, 125, 160, 200, 250]
 
 
 def free_port():
@@ -188,10 +189,8 @@ def case_small_time_histories():
     for i in range(200):
         rate = 2000 + 7 * i
         measurements.append({"velocity_time_history": {"sampling_rate_hz": rate,
-                                                       "samples": [1e-4 * ((k * 7919) % 13 - 6)
-                                                                   for k in range(8)]},
-                             "transfer_mobility": {"frequencies_hz": BANDS,
-                                                   "levels_db": [-60] * len(BANDS)}})
+                                                       "samples": [1e-4, -2e-4, 3e-4, -1e-4]},
+                             "transfer_mobility": {"frequencies_hz": [10], "levels_db": [-60]}})
     body = json.dumps({"vehicles": [{"id": "A", "measurements": measurements[:100]},
                                     {"id": "B", "measurements": measurements[100:]}]}).encode()
     stop = threading.Event()
@@ -213,7 +212,7 @@ def case_small_time_histories():
     _, health = healthz_while(server, load)
     cpu, rss = server.figures()
     server.stop()
-    counts = {s: statuses.count(s) for s in sorted(set(map(str, statuses)))}
+    counts = {s: statuses.count(s) for s in sorted(set(statuses), key=str)}
     return (f"10: 4 clients, {len(body) / 1e3:.0f} KB `/tvi` of 200 time histories, 8 s",
             f"answers {counts}", cpu, rss, summary(health))
 

@@ -157,10 +157,24 @@ fn warm_vehicle_model(state: &AppState) {
         &budget,
         "",
     ) {
-        Ok(_) => tracing::info!(
-            milliseconds = started.elapsed().as_secs_f64() * 1e3,
-            "computed the nominal site's rail receptance for the vehicle model"
-        ),
+        Ok(_) => {
+            // The first measurement of the machine's pace at model work: the estimate is
+            // calibrated on an idle machine, this one may be slower or busier.
+            let site = crate::domain::profile::nominal_site();
+            let estimate_s = site.site.estimated_receptance_seconds(
+                &crate::domain::profile::profile_bands(),
+                site.averaging,
+                &crate::domain::track_ground::Discretisation::default(),
+            ) / budget.threads as f64;
+            let took_s = started.elapsed().as_secs_f64();
+            state.pool.ledger().observe(estimate_s, took_s);
+            tracing::info!(
+                milliseconds = took_s * 1e3,
+                estimated_milliseconds = estimate_s * 1e3,
+                pace = state.pool.ledger().pace(),
+                "computed the nominal site's rail receptance for the vehicle model"
+            )
+        }
         Err(error) => tracing::warn!(
             ?error,
             "could not compute the nominal site's rail receptance"

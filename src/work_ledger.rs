@@ -87,8 +87,8 @@ impl WorkLedger {
     }
 
     /// Folds one finished computation into the pace: it took `actual_s` where `predicted_s`
-    /// was forecast at the pace then.
-    fn observe(&self, predicted_s: f64, actual_s: f64) {
+    /// was forecast at the pace then (the warm-up at start-up teaches it before any request).
+    pub fn observe(&self, predicted_s: f64, actual_s: f64) {
         if predicted_s < PACE_MIN_PREDICTED_S {
             return;
         }

@@ -133,33 +133,39 @@ impl ModelBudget {
     }
 
     /// Admits a computation estimated at `single_thread_seconds` (on an idle machine), or says
-    /// why not: too long for the request timeout at the machine's pace (422), or ending after
-    /// the deadline behind the work admitted before it (503). The claim counts the work as
-    /// admitted until it is dropped.
+    /// why not: longer than the request timeout even on an idle machine (422: a property of the
+    /// request), or ending after the deadline behind the work admitted before it at the pace the
+    /// machine has shown (503: a property of the moment). The claim counts the work as admitted
+    /// until it is dropped.
     pub fn admit(&self, single_thread_seconds: f64) -> Result<WorkClaim, BudgetRefusal> {
         let (Some(limit), Some(ledger)) = (self.time_limit, &self.ledger) else {
             return Ok(WorkClaim::unaccounted());
         };
+        let threads = self.threads.max(1);
         let limit_s = limit.as_secs_f64();
-        let left_s = limit.saturating_sub(self.started.elapsed()).as_secs_f64();
-        let forecast = ledger.forecast(single_thread_seconds, self.threads);
-        let threads = self.threads;
-        if forecast.own_s > limit_s {
+        let idle_s = single_thread_seconds / threads as f64;
+        if idle_s > limit_s {
             return Err(BudgetRefusal::TooLong(format!(
-                "this site would take about {:.0} s on {threads} worker thread(s), more than the \
-                 {limit_s:.0} s of the request timeout; ask for fewer bands, frequencies per band \
-                 or distances, nearer receivers, a stiffer or more damped ground, or a smaller \
-                 wave-speed contrast",
-                forecast.own_s
+                "this site would take about {idle_s:.0} s on {threads} worker thread(s), more \
+                 than the {limit_s:.0} s of the request timeout; ask for fewer bands, frequencies \
+                 per band or distances, nearer receivers, a stiffer or more damped ground, or a \
+                 smaller wave-speed contrast"
             )));
         }
+        let left_s = limit
+            .saturating_sub(self.started.elapsed())
+            .as_secs_f64();
+        let forecast = ledger.forecast(single_thread_seconds, threads);
         if forecast.own_s + forecast.ahead_s > left_s {
             return Err(BudgetRefusal::Busy {
                 detail: format!(
-                    "the model work admitted before this request (about {:.0} s on {threads} \
-                     worker thread(s)) and its own (about {:.0} s) would end after the {left_s:.0} \
-                     s left of its request timeout; retry after Retry-After seconds",
-                    forecast.ahead_s, forecast.own_s
+                    "behind the model work admitted before it (about {:.0} s), this request \
+                     (about {:.0} s at the pace the machine has shown, {:.2}× the estimates on \
+                     {threads} worker thread(s)) would end after the {left_s:.0} s left of its \
+                     request timeout; retry after Retry-After seconds",
+                    forecast.ahead_s,
+                    forecast.own_s,
+                    ledger.pace()
                 ),
                 retry_after_seconds: forecast.ahead_s.ceil().clamp(1.0, 3600.0) as u64,
             });

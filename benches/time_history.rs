@@ -1,11 +1,15 @@
 //! The time-history analysis of `POST /spectra/time-history`: 26 bands (1–315 Hz) of white noise
 //! at 4096 Hz, for records of 15 to 240 s. Prints one line per record length with the best and
 //! median of the runs; `scripts/time-history-bench.sh` runs it beside scipy's decimated `sosfilt`
-//! bank on the same machine. Run: `cargo bench --bench time_history`.
+//! bank on the same machine. Then the "cost" lines: per rate, weighting and window, the measured
+//! analysis time over the work [`cost::work`] counts, the figure
+//! [`cost::SECONDS_PER_SECTION_SAMPLE`] is fitted to. Run: `cargo bench --bench time_history`
+//! (`-- cost` for the cost lines only).
 
 use std::hint::black_box;
 use std::time::Instant;
 
+use tvi_service::domain::time_history::cost;
 use tvi_service::domain::time_history::filter_bank::FilterBank;
 use tvi_service::domain::time_history::{
     Options, Quantity, Record, TimeWeighting, Window, analyse,
@@ -40,7 +44,50 @@ fn time(runs: usize, mut work: impl FnMut()) -> (f64, f64) {
 }
 
 fn main() {
-    // `cargo bench` passes `--bench`; a filter argument is accepted and ignored.
+    // `cargo bench` passes `--bench`; a filter argument `cost` runs the cost lines only.
+    if !std::env::args().any(|a| a == "cost") {
+        speed();
+    }
+    costs();
+}
+
+/// Per rate (about 2.5 M samples each), weighting and window: the measured time of the analysis
+/// against the estimate, and the seconds per section-sample of work.
+fn costs() {
+    for (rate_hz, seconds) in [(127.0, 20_000.0), (4096.0, 600.0), (51_200.0, 50.0)] {
+        let samples = noise((rate_hz * seconds) as usize);
+        let bank = FilterBank::new(rate_hz);
+        let work = cost::work(&bank, samples.len());
+        let record = Record::new(rate_hz, samples, Quantity::Velocity).unwrap();
+        for (window, passes) in [
+            (Window::Whole, 1.0),
+            (Window::Passage { threshold_db: 10.0 }, 2.0),
+        ] {
+            for time_weighting in [
+                TimeWeighting::Leq,
+                TimeWeighting::Fast,
+                TimeWeighting::OneSecond,
+            ] {
+                let options = Options {
+                    window,
+                    time_weighting,
+                };
+                let (best, _) = time(3, || {
+                    black_box(analyse(black_box(&record), options).unwrap());
+                });
+                let estimate = cost::estimated_seconds(&bank, record.samples().len(), options);
+                println!(
+                    "cost {rate_hz:>7} Hz {time_weighting:?}/{window:?}: {:.3} s, estimate {estimate:.3} s, \
+                     {:.3e} s per section-sample",
+                    best / 1e3,
+                    best / 1e3 / (passes * work)
+                );
+            }
+        }
+    }
+}
+
+fn speed() {
     let bank = FilterBank::new(RATE_HZ);
     let (design_best, _) = time(20, || {
         black_box(FilterBank::new(RATE_HZ));

@@ -74,6 +74,20 @@ impl ModelBudget {
         }
     }
 
+    /// Why a time-history analysis estimated at `single_thread_seconds` does not fit, if it does
+    /// not: an analysis runs on one thread, whatever the budget's threads.
+    pub fn analysis_refusal(&self, single_thread_seconds: f64) -> Option<String> {
+        let limit = self.time_limit?.as_secs_f64();
+        (single_thread_seconds > limit).then(|| {
+            format!(
+                "analysing this record would take about {single_thread_seconds:.1} s on one worker \
+                 thread, more than the {limit:.1} s left of the request timeout; send a shorter \
+                 record, one at a lower sampling rate, or a window other than passage (which \
+                 filters the record twice)"
+            )
+        })
+    }
+
     /// Why a computation estimated at `single_thread_seconds` does not fit, if it does not.
     pub fn refusal(&self, single_thread_seconds: f64) -> Option<String> {
         let limit = self.time_limit?.as_secs_f64();

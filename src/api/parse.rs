@@ -109,9 +109,41 @@ pub struct Note {
 pub struct Parser {
     errors: FieldErrors,
     pub notes: Vec<Note>,
+    /// What the time-history analyses met while parsing may take: the budget of the request
+    /// and when it started (one request timeout bounds them all); none: no limit.
+    pub analysis_budget: Option<(ModelBudget, std::time::Instant)>,
+    /// The request timeout (s) an analysis ran past: the request is answered 503, not 422.
+    timed_out: Option<f64>,
 }
 
 impl Parser {
+    /// A parser whose time-history analyses share `budget` from `started` on.
+    pub fn with_budget(budget: ModelBudget, started: std::time::Instant) -> Self {
+        Self {
+            analysis_budget: Some((budget, started)),
+            ..Self::default()
+        }
+    }
+
+    /// What is left of the analysis budget now.
+    pub fn analysis_budget_left(&self) -> ModelBudget {
+        self.analysis_budget
+            .map_or_else(ModelBudget::unlimited, |(budget, started)| {
+                budget.remaining(started)
+            })
+    }
+
+    /// An analysis ran past the request timeout of `limit_seconds`.
+    pub fn time_out(&mut self, limit_seconds: f64) {
+        self.timed_out = Some(limit_seconds);
+    }
+
+    /// The timeout an analysis ran into, if one did.
+    pub fn timeout(&self) -> Option<ApiError> {
+        self.timed_out
+            .map(|limit_seconds| ApiError::Timeout { limit_seconds })
+    }
+
     pub fn error(&mut self, pointer: impl Into<String>, detail: impl Into<String>) {
         self.errors.push(FieldError::new(pointer, detail));
     }
@@ -121,8 +153,12 @@ impl Parser {
         self.errors.len()
     }
 
-    /// `Ok(value)` when nothing was wrong, else every error found.
+    /// `Ok(value)` when nothing was wrong, else every error found (or the timeout an analysis
+    /// ran into).
     pub fn finish<T>(self, value: Option<T>) -> Result<T, ApiError> {
+        if let Some(timeout) = self.timeout() {
+            return Err(timeout);
+        }
         match value {
             Some(value) if self.errors.is_empty() => Ok(value),
             _ => Err(ApiError::Invalid(self.errors)),
@@ -669,7 +705,7 @@ pub fn parse_tvi_request<'p>(
 ) -> Result<ParsedTviRequest<'p>, ApiError> {
     let started = std::time::Instant::now();
     let catalog = sources.catalog;
-    let mut parser = Parser::default();
+    let mut parser = Parser::with_budget(sources.model_budget, started);
     // Limits first: a request over them is refused before any work is done on it.
     let measurements: usize = request
         .vehicles
@@ -717,6 +753,9 @@ pub fn parse_tvi_request<'p>(
         .enumerate()
         .map(|(index, vehicle)| parser.vehicle(vehicle, &format!("/vehicles/{index}")))
         .collect();
+    if let Some(timeout) = parser.timeout() {
+        return Err(timeout);
+    }
 
     let reference_vehicle = parser.reference_vehicle(
         request.reference_vehicle.as_deref(),

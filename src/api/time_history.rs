@@ -5,10 +5,10 @@
 use crate::domain::bands::Band;
 use crate::domain::reference::{Quantity as _, Velocity};
 use crate::domain::spectrum::BandSpectrum;
+use crate::domain::time_history::filter_bank::{self, FilterBank};
 use crate::domain::time_history::{
     Analysis, AnalysisError, BandWarning, DroppedBand as DomainDropped, Options, Quantity, Record,
-    RecordError, TimeWeighting, Window, analyse, filter_bank,
-    running::DEFAULT_PASSAGE_THRESHOLD_DB,
+    RecordError, TimeWeighting, Window, analyse_until, cost, running::DEFAULT_PASSAGE_THRESHOLD_DB,
 };
 use crate::domain::units::METRES_PER_INCH;
 
@@ -19,8 +19,10 @@ use super::dto::time_history::{
     TimeHistoryRequest, TimeHistoryResponse, TimeWeightingInput, WindowInput, WindowName,
     WindowUsed,
 };
+use super::limits::ModelBudget;
 use super::parse::Parser;
 use super::problem::ApiError;
+use std::time::Instant;
 
 /// Standard gravity, m/s² (ISO 80000-3:2019, item 3-9.1 note; CGPM 1901).
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.806_65;
@@ -62,6 +64,17 @@ pub fn parse(
     input: &TimeHistoryRequest,
     pointer: &str,
 ) -> Option<ParsedTimeHistory> {
+    parse_with_samples(parser, input, input.samples.clone(), pointer)
+}
+
+/// As [`parse`] with the samples taken out of `input`: they become the record's, scaled to SI
+/// in place, without another copy of them.
+pub fn parse_with_samples(
+    parser: &mut Parser,
+    input: &TimeHistoryRequest,
+    mut samples: Vec<f64>,
+    pointer: &str,
+) -> Option<ParsedTimeHistory> {
     let unit = input.unit.unwrap_or(SignalUnit::si(input.quantity));
     let (to_si, unit_quantity) = unit.to_si();
     if unit_quantity != input.quantity {
@@ -80,18 +93,20 @@ pub fn parse(
         SignalQuantity::Acceleration => Quantity::Acceleration,
     };
     let mut bad = 0;
-    for index in Record::bad_samples(&input.samples) {
+    for index in Record::bad_samples(&samples) {
         parser.error(
             format!("{pointer}/samples/{index}"),
             "must be finite and at most 1e100 in magnitude",
         );
         bad += 1;
     }
-    let scaled: Vec<f64> = input.samples.iter().map(|x| x * to_si).collect();
+    for x in &mut samples {
+        *x *= to_si;
+    }
     let record = if bad > 0 {
         None
     } else {
-        match Record::new(input.sampling_rate_hz, scaled, quantity) {
+        match Record::new(input.sampling_rate_hz, samples, quantity) {
             Ok(record) => Some(record),
             Err(RecordError::Rate(_)) => {
                 parser.error(
@@ -172,11 +187,26 @@ pub fn parse(
     })
 }
 
-/// Analyses a parsed record found at `pointer`. An analysis that cannot be done, or one that
-/// leaves no band at all, is reported to `parser` at its field (a 422).
+/// Analyses a parsed record found at `pointer` within what is left of the parser's analysis
+/// budget. An analysis that cannot be done, one estimated to take longer than the time left
+/// (refused before it starts), or one that leaves no band at all, is reported to `parser` at its
+/// field (a 422); one that runs past the deadline stops there and makes the request a 503.
 pub fn run(parser: &mut Parser, parsed: &ParsedTimeHistory, pointer: &str) -> Option<Analysis> {
-    let analysis = match analyse(&parsed.record, parsed.options) {
+    let budget = parser.analysis_budget_left();
+    let bank = FilterBank::for_rate(parsed.record.rate_hz());
+    let estimate_s = cost::estimated_seconds(&bank, parsed.record.samples().len(), parsed.options);
+    if let Some(refusal) = budget.analysis_refusal(estimate_s) {
+        parser.error(format!("{pointer}/samples"), refusal);
+        return None;
+    }
+    let deadline = budget.deadline(Instant::now());
+    let analysis = match analyse_until(&bank, &parsed.record, parsed.options, deadline) {
         Ok(analysis) => analysis,
+        Err(AnalysisError::DeadlinePassed) => {
+            let limit = parser.analysis_budget.and_then(|(b, _)| b.time_limit);
+            parser.time_out(limit.map_or(0.0, |t| t.as_secs_f64()));
+            return None;
+        }
         Err(error) => {
             let field = match &error {
                 AnalysisError::WindowOutsideRecord { .. } => "/window",
@@ -184,6 +214,7 @@ pub fn run(parser: &mut Parser, parsed: &ParsedTimeHistory, pointer: &str) -> Op
                 AnalysisError::NoPassage => "/samples",
                 AnalysisError::WindowShorterThanAveraging { .. } => "/time_weighting",
                 AnalysisError::NoBandFits { .. } => "/sampling_rate_hz",
+                AnalysisError::DeadlinePassed => unreachable!("handled above"),
             };
             parser.error(format!("{pointer}{field}"), error.to_string());
             return None;
@@ -383,12 +414,17 @@ pub fn answer(analysis: &Analysis, parsed: &ParsedTimeHistory) -> TimeHistoryRes
     }
 }
 
-/// Parses, analyses and answers a JSON request.
-pub fn compute(request: &TimeHistoryRequest) -> Result<TimeHistoryResponse, ApiError> {
+/// Parses, analyses and answers a request within `budget` (from now on).
+pub fn compute(
+    mut request: TimeHistoryRequest,
+    budget: ModelBudget,
+) -> Result<TimeHistoryResponse, ApiError> {
+    let started = Instant::now();
     let mut parser = Parser::default();
-    let parsed = parse(&mut parser, request, "");
+    let samples = std::mem::take(&mut request.samples);
+    let parsed = parse_with_samples(&mut parser, &request, samples, "");
     let parsed = parser.finish(parsed)?;
-    let mut parser = Parser::default();
+    let mut parser = Parser::with_budget(budget, started);
     let analysis = run(&mut parser, &parsed, "");
     let analysis = parser.finish(analysis)?;
     Ok(answer(&analysis, &parsed))
@@ -402,27 +438,31 @@ pub enum BodyFormat {
     Wav,
 }
 
-/// Parses a body of any accepted format, analyses it and renders the answer (JSON, or with
-/// `csv` the spectrum as a table); errors point into the body's own format.
+/// Parses a body of any accepted format, analyses it within `budget` (from now on: reading the
+/// body counts) and renders the answer (JSON, or with `csv` the spectrum as a table); errors
+/// point into the body's own format.
 pub fn compute_body(
     body: &[u8],
     format: BodyFormat,
     query: &super::dto::time_history::TimeHistoryQuery,
     csv: bool,
+    budget: ModelBudget,
 ) -> Result<Vec<u8>, ApiError> {
     use super::time_history_body::{csv_pointer, from_csv, from_wav, wav_pointer};
+    let started = Instant::now();
     let answer = match format {
         BodyFormat::Json => {
             let request: TimeHistoryRequest = super::json_body::parse_json(body)?;
-            compute(&request)?
+            compute(request, budget.remaining(started))?
         }
         BodyFormat::Csv => {
             let (request, lines) = from_csv(body, query)?;
-            compute(&request).map_err(|e| e.map_pointers(|p| csv_pointer(p, &lines)))?
+            compute(request, budget.remaining(started))
+                .map_err(|e| e.map_pointers(|p| csv_pointer(p, &lines)))?
         }
         BodyFormat::Wav => {
             let request = from_wav(body, query)?;
-            compute(&request).map_err(|e| e.map_pointers(wav_pointer))?
+            compute(request, budget.remaining(started)).map_err(|e| e.map_pointers(wav_pointer))?
         }
     };
     if csv {
@@ -430,5 +470,60 @@ pub fn compute_body(
     } else {
         serde_json::to_vec(&answer)
             .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::dto::time_history::{SignalQuantity, WindowInput, WindowName};
+    use std::time::Duration;
+
+    fn request(seconds: f64) -> TimeHistoryRequest {
+        TimeHistoryRequest {
+            sampling_rate_hz: 1000.0,
+            samples: (0..(seconds * 1000.0) as usize)
+                .map(|i| (0.3 * i as f64).sin() * 1e-3)
+                .collect(),
+            quantity: SignalQuantity::Velocity,
+            unit: None,
+            window: WindowInput::Named(WindowName::Whole),
+            time_weighting: TimeWeightingInput::Fast,
+            passage_threshold_db: None,
+        }
+    }
+
+    /// A record whose estimated analysis exceeds the time left is refused before it runs, at
+    /// its samples, with the estimate and the limit; without a limit it is analysed.
+    #[test]
+    fn a_record_over_the_budget_is_refused_at_its_samples() {
+        let tight = ModelBudget {
+            threads: 2,
+            time_limit: Some(Duration::from_nanos(1)),
+        };
+        let Err(ApiError::Invalid(errors)) = compute(request(20.0), tight) else {
+            panic!("not refused");
+        };
+        let error = &errors.listed()[0];
+        assert_eq!(error.pointer, "/samples");
+        assert!(
+            error.detail.contains("one worker thread"),
+            "{}",
+            error.detail
+        );
+        assert!(compute(request(20.0), ModelBudget::unlimited()).is_ok());
+    }
+
+    /// An analysis that ran into its deadline makes the request a timeout (503), not a field
+    /// error (422), whatever else was found.
+    #[test]
+    fn a_timed_out_analysis_answers_as_a_timeout() {
+        let mut parser = Parser::default();
+        parser.error("/samples", "something else");
+        parser.time_out(30.0);
+        assert!(matches!(
+            parser.finish(Some(())),
+            Err(ApiError::Timeout { limit_seconds }) if limit_seconds == 30.0
+        ));
     }
 }

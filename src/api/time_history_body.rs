@@ -98,24 +98,14 @@ pub fn from_csv(
         .flexible(true)
         .comment(Some(b'#'))
         .from_reader(body);
-    let mut rows: Vec<(usize, csv::StringRecord)> = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| ApiError::MalformedBody {
-            detail: format!("not a CSV table: {e}"),
-            pointer: e
-                .position()
-                .map_or_else(|| "/csv".into(), |p| format!("/csv/line/{}", p.line())),
-        })?;
-        let line = record.position().map_or(0, |p| p.line() as usize);
-        if record.iter().all(str::is_empty) {
-            continue;
-        }
-        rows.push((line, record));
-    }
-    let header: Vec<String> = rows
-        .first()
-        .map(|(_, r)| r.iter().map(str::to_ascii_lowercase).collect())
-        .unwrap_or_default();
+    // Row by row into one reused record: a body of millions of short rows is never held as
+    // rows, only as the samples and their lines.
+    let mut record = csv::StringRecord::new();
+    let first_line = next_row(&mut reader, &mut record)?;
+    let header: Vec<String> = match first_line {
+        Some(_) => record.iter().map(str::to_ascii_lowercase).collect(),
+        None => Vec::new(),
+    };
     let two_columns = header == ["time_s", "value"];
     let one_column_header = header == ["value"];
     if !(two_columns || one_column_header)
@@ -130,53 +120,26 @@ pub fn from_csv(
         ));
         return Err(ApiError::Invalid(errors));
     }
-    let data = if two_columns || one_column_header {
-        &rows[1..]
-    } else {
-        &rows[..]
+    let mut table = Table {
+        columns: if two_columns { 2 } else { 1 },
+        times: Vec::new(),
+        samples: Vec::new(),
+        lines: Vec::new(),
     };
-    let columns = if two_columns { 2 } else { 1 };
-    let mut times = Vec::new();
-    let mut samples = Vec::with_capacity(data.len());
-    let mut lines = Vec::with_capacity(data.len());
-    for (line, record) in data {
-        if record.len() != columns {
-            errors.push_with(|| {
-                FieldError::new(
-                    format!("/csv/line/{line}"),
-                    format!("has {} fields; the table has {columns}", record.len()),
-                )
-            });
-            continue;
-        }
-        let mut number = |index: usize, column: &str| -> Option<f64> {
-            match record[index].parse::<f64>() {
-                Ok(value) if value.is_finite() => Some(value),
-                _ => {
-                    errors.push_with(|| {
-                        FieldError::new(
-                            format!("/csv/line/{line}/{column}"),
-                            format!(
-                                "{:?} is not a finite number",
-                                excerpt(&record[index], MAX_EXCERPT_CHARS)
-                            ),
-                        )
-                    });
-                    None
-                }
-            }
-        };
-        if two_columns {
-            if let (Some(t), Some(v)) = (number(0, "time_s"), number(1, "value")) {
-                times.push((*line, t));
-                samples.push(v);
-                lines.push(*line);
-            }
-        } else if let Some(v) = number(0, "value") {
-            samples.push(v);
-            lines.push(*line);
-        }
+    if let Some(line) = first_line
+        && !(two_columns || one_column_header)
+    {
+        table.row(line, &record, &mut errors);
     }
+    while let Some(line) = next_row(&mut reader, &mut record)? {
+        table.row(line, &record, &mut errors);
+    }
+    let Table {
+        times,
+        samples,
+        lines,
+        ..
+    } = table;
     let rate_hz = if two_columns {
         if query.sampling_rate_hz.is_some() {
             errors.push_with(|| {
@@ -205,6 +168,80 @@ pub fn from_csv(
         return Err(ApiError::Invalid(errors));
     }
     Ok((request(samples, rate_hz, query), lines))
+}
+
+/// Reads the next row that is not empty into `record`; its line, or none at the end.
+fn next_row(
+    reader: &mut csv::Reader<&[u8]>,
+    record: &mut csv::StringRecord,
+) -> Result<Option<usize>, ApiError> {
+    loop {
+        let more = reader
+            .read_record(record)
+            .map_err(|e| ApiError::MalformedBody {
+                detail: format!("not a CSV table: {e}"),
+                pointer: e
+                    .position()
+                    .map_or_else(|| "/csv".into(), |p| format!("/csv/line/{}", p.line())),
+            })?;
+        if !more {
+            return Ok(None);
+        }
+        if !record.iter().all(str::is_empty) {
+            return Ok(Some(record.position().map_or(0, |p| p.line() as usize)));
+        }
+    }
+}
+
+/// The data rows read so far: the times of a `time_s,value` table, the values and their lines.
+struct Table {
+    columns: usize,
+    times: Vec<(usize, f64)>,
+    samples: Vec<f64>,
+    lines: Vec<usize>,
+}
+
+impl Table {
+    /// A data row at `line`, or its errors.
+    fn row(&mut self, line: usize, record: &csv::StringRecord, errors: &mut FieldErrors) {
+        let columns = self.columns;
+        if record.len() != columns {
+            errors.push_with(|| {
+                FieldError::new(
+                    format!("/csv/line/{line}"),
+                    format!("has {} fields; the table has {columns}", record.len()),
+                )
+            });
+            return;
+        }
+        let mut number = |index: usize, column: &str| -> Option<f64> {
+            match record[index].parse::<f64>() {
+                Ok(value) if value.is_finite() => Some(value),
+                _ => {
+                    errors.push_with(|| {
+                        FieldError::new(
+                            format!("/csv/line/{line}/{column}"),
+                            format!(
+                                "{:?} is not a finite number",
+                                excerpt(&record[index], MAX_EXCERPT_CHARS)
+                            ),
+                        )
+                    });
+                    None
+                }
+            }
+        };
+        if columns == 2 {
+            if let (Some(t), Some(v)) = (number(0, "time_s"), number(1, "value")) {
+                self.times.push((line, t));
+                self.samples.push(v);
+                self.lines.push(line);
+            }
+        } else if let Some(v) = number(0, "value") {
+            self.samples.push(v);
+            self.lines.push(line);
+        }
+    }
 }
 
 /// The rate of evenly spaced times (increasing, each step within 0.1 % of the mean step).
@@ -287,19 +324,26 @@ pub fn from_wav(body: &[u8], query: &TimeHistoryQuery) -> Result<TimeHistoryRequ
     if !errors.is_empty() {
         return Err(ApiError::Invalid(errors));
     }
-    let interleaved: Vec<f64> = match (spec.sample_format, spec.bits_per_sample) {
-        (hound::SampleFormat::Float, 32) => reader
-            .samples::<f32>()
-            .map(|s| s.map(f64::from))
-            .collect::<Result<_, _>>()
-            .map_err(malformed)?,
+    // Only the channel's samples are kept, each read and scaled once: the record is the one
+    // copy of the samples besides the body.
+    let stride = channels.max(1);
+    let mut samples = Vec::with_capacity(reader.len() as usize / stride);
+    let mut keep = |i: usize, value: f64| {
+        if i % stride == channel {
+            samples.push(value * calibration);
+        }
+    };
+    match (spec.sample_format, spec.bits_per_sample) {
+        (hound::SampleFormat::Float, 32) => {
+            for (i, s) in reader.samples::<f32>().enumerate() {
+                keep(i, f64::from(s.map_err(malformed)?));
+            }
+        }
         (hound::SampleFormat::Int, bits @ 8..=32) => {
             let full_scale = f64::from(1u32 << (bits - 1));
-            reader
-                .samples::<i32>()
-                .map(|s| s.map(|v| f64::from(v) / full_scale))
-                .collect::<Result<_, _>>()
-                .map_err(malformed)?
+            for (i, s) in reader.samples::<i32>().enumerate() {
+                keep(i, f64::from(s.map_err(malformed)?) / full_scale);
+            }
         }
         (format, bits) => {
             return Err(ApiError::MalformedBody {
@@ -309,13 +353,7 @@ pub fn from_wav(body: &[u8], query: &TimeHistoryQuery) -> Result<TimeHistoryRequ
                 pointer: "/wav".into(),
             });
         }
-    };
-    let samples: Vec<f64> = interleaved
-        .iter()
-        .skip(channel)
-        .step_by(channels.max(1))
-        .map(|s| s * calibration)
-        .collect();
+    }
     Ok(request(samples, f64::from(spec.sample_rate), query))
 }
 

@@ -103,8 +103,8 @@ pub async fn third_octave(
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit (default 32 MiB: a minute at 51.2 kHz as JSON)", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON, CSV or WAV", body = Problem, content_type = "application/problem+json"),
-        (status = 422, description = "A sampling rate ≤ 0, a sample that is not finite, fewer than 2 samples, a window outside the record, a unit of the other quantity, a time weighting longer than the window, unevenly spaced CSV times, a WAV channel the file lacks", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+        (status = 422, description = "A sampling rate ≤ 0, a sample that is not finite, fewer than 2 samples, a window outside the record, a unit of the other quantity, a time weighting longer than the window, unevenly spaced CSV times, a WAV channel the file lacks; a record whose analysis is estimated to take longer than the request timeout (at `/samples`, `/csv` or `/wav`)", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Workers busy and queue full, or timeout (the analysis stops at the request timeout); retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait"))),
     )
 )]
@@ -136,12 +136,13 @@ pub async fn time_history(
         });
     }
     let csv = wants_csv(&request);
+    let budget = state.model_budget();
     let body = receive(&state, request, is_json_csv_or_wav).await?;
     respond_received(
         &state,
         body,
         if csv { CSV } else { "application/json" },
-        move |bytes| compute_body(&bytes, format, &query, csv),
+        move |bytes| compute_body(&bytes, format, &query, csv, budget),
     )
     .await
 }

@@ -8,11 +8,13 @@
 //! of 1/f² over f₁…f₂ is 1/(f₁f₂) = 1/f_m² (base-10 edges: f_m = √(f₁f₂)); for a spectrum
 //! sloping by ±6 dB per octave within the band it is off by less than 0.03 dB.
 
+use std::time::Instant;
+
 use super::filter_bank::{BandFilter, FilterBank};
 use super::record::{Quantity, Record};
-use super::running::{
-    Maximum, TimeWeighting, Window, exponential_mean_square, maximum, maximum_linear, passage,
-};
+use super::running::{Maximum, TimeWeighting, Window, passage};
+use super::stream::{BLOCK_SAMPLES, level_length, stream};
+use super::sums::{BandSums, BroadbandGrid, WindowSums};
 use crate::domain::bands::Band;
 use crate::domain::reference::{Quantity as _, Velocity};
 
@@ -109,6 +111,8 @@ pub enum AnalysisError {
         "at {rate_hz} Hz no band of 1–315 Hz fits: the 1 Hz band needs at least 2.5 Hz (its upper edge at 45 % of the rate)"
     )]
     NoBandFits { rate_hz: f64 },
+    #[error("the analysis did not finish before its deadline")]
+    DeadlinePassed,
 }
 
 /// Above this scatter a band's level is warned about (dB).
@@ -117,7 +121,7 @@ const WARN_STANDARD_DEVIATION_DB: f64 = 1.0;
 const WARN_BIAS_DB: f64 = 0.1;
 
 /// The velocity mean square of `mean_square` (of the record's quantity) in `band`.
-fn velocity_mean_square(mean_square: f64, quantity: Quantity, band: Band) -> f64 {
+pub(super) fn velocity_mean_square(mean_square: f64, quantity: Quantity, band: Band) -> f64 {
     match quantity {
         Quantity::Velocity => mean_square,
         Quantity::Acceleration => {
@@ -134,7 +138,12 @@ fn velocity_level_db(mean_square: f64) -> f64 {
 }
 
 /// Samples `from..to` of a band signal at `rate_hz` that fall in `start_s..end_s`.
-fn sample_range(rate_hz: f64, length: usize, start_s: f64, end_s: f64) -> (usize, usize) {
+pub(super) fn sample_range(
+    rate_hz: f64,
+    length: usize,
+    start_s: f64,
+    end_s: f64,
+) -> (usize, usize) {
     let index = |t: f64| ((t * rate_hz - 1e-9).ceil().max(0.0) as usize).min(length);
     (index(start_s), index(end_s))
 }
@@ -150,42 +159,40 @@ pub fn analyse_with(
     record: &Record,
     options: Options,
 ) -> Result<Analysis, AnalysisError> {
-    assert_eq!(bank.rate_hz(), record.rate_hz());
-    if bank.filters().is_empty() {
-        return Err(AnalysisError::NoBandFits {
-            rate_hz: record.rate_hz(),
-        });
-    }
-    let duration_s = record.duration_s();
-    if let Window::Interval { start_s, end_s } = options.window
-        && !(start_s.is_finite() && end_s.is_finite() && 0.0 <= start_s && start_s < end_s)
-    {
-        return Err(AnalysisError::WindowOutsideRecord {
-            start_s,
-            end_s,
-            duration_s,
-        });
-    }
-    if let Window::Interval { start_s, end_s } = options.window
-        && end_s > duration_s * (1.0 + 1e-12)
-    {
-        return Err(AnalysisError::WindowOutsideRecord {
-            start_s,
-            end_s,
-            duration_s,
-        });
-    }
-    if let Window::Passage { threshold_db } = options.window
-        && !(threshold_db.is_finite() && threshold_db > 0.0)
-    {
-        return Err(AnalysisError::Threshold(threshold_db));
-    }
-    let signals = bank.filter(record.samples());
+    analyse_until(bank, record, options, None)
+}
+
+/// As [`analyse_with`], stopping with [`AnalysisError::DeadlinePassed`] once `deadline` has
+/// passed (checked between blocks of [`BLOCK_SAMPLES`] record samples).
+///
+/// The record streams through the bank ([`super::stream`]) and each band keeps only its sums
+/// ([`super::sums`]): memory is the record's and O(block × levels + bands × 1 s), whatever the
+/// record's length. A passage window needs the broadband level before the band levels can be
+/// summed over it, so it streams the record twice: twice the filtering work of the other
+/// windows.
+pub fn analyse_until(
+    bank: &FilterBank,
+    record: &Record,
+    options: Options,
+    deadline: Option<Instant>,
+) -> Result<Analysis, AnalysisError> {
+    analyse_in_blocks(bank, record, options, deadline, BLOCK_SAMPLES)
+}
+
+/// As [`analyse_until`] in blocks of `block_samples`.
+pub(super) fn analyse_in_blocks(
+    bank: &FilterBank,
+    record: &Record,
+    options: Options,
+    deadline: Option<Instant>,
+    block_samples: usize,
+) -> Result<Analysis, AnalysisError> {
+    check(bank, record, options)?;
     let (start_s, end_s) = match options.window {
-        Window::Whole => (0.0, duration_s),
-        Window::Interval { start_s, end_s } => (start_s, end_s.min(duration_s)),
+        Window::Whole => (0.0, record.duration_s()),
+        Window::Interval { start_s, end_s } => (start_s, end_s.min(record.duration_s())),
         Window::Passage { threshold_db } => {
-            passage_window(bank, &signals, record.quantity(), threshold_db)
+            passage_window(bank, record, threshold_db, deadline, block_samples)?
                 .ok_or(AnalysisError::NoPassage)?
         }
     };
@@ -198,6 +205,66 @@ pub fn analyse_with(
             averaging_s,
         });
     }
+    let samples = record.samples().len();
+    let averaging_s = options.time_weighting.time_s().unwrap_or(0.0);
+    let mut sums = WindowSums(
+        bank.filters()
+            .iter()
+            .map(|f| {
+                let length = level_length(samples, f.level);
+                let (from, to) = sample_range(f.rate_hz, length, start_s, end_s);
+                BandSums::new(f.rate_hz, from, to, options.time_weighting, averaging_s)
+            })
+            .collect(),
+    );
+    stream(bank, record.samples(), block_samples, deadline, &mut sums)?;
+    let results: Vec<(f64, Option<Maximum>)> = sums
+        .0
+        .iter()
+        .map(|s| (s.mean_square(), s.maximum()))
+        .collect();
+    Ok(assemble(bank, record, start_s, end_s, &results))
+}
+
+/// The bank fits the record, and the window is one.
+fn check(bank: &FilterBank, record: &Record, options: Options) -> Result<(), AnalysisError> {
+    assert_eq!(bank.rate_hz(), record.rate_hz());
+    if bank.filters().is_empty() {
+        return Err(AnalysisError::NoBandFits {
+            rate_hz: record.rate_hz(),
+        });
+    }
+    let duration_s = record.duration_s();
+    if let Window::Interval { start_s, end_s } = options.window
+        && !(start_s.is_finite()
+            && end_s.is_finite()
+            && 0.0 <= start_s
+            && start_s < end_s
+            && end_s <= duration_s * (1.0 + 1e-12))
+    {
+        return Err(AnalysisError::WindowOutsideRecord {
+            start_s,
+            end_s,
+            duration_s,
+        });
+    }
+    if let Window::Passage { threshold_db } = options.window
+        && !(threshold_db.is_finite() && threshold_db > 0.0)
+    {
+        return Err(AnalysisError::Threshold(threshold_db));
+    }
+    Ok(())
+}
+
+/// The analysis over `start_s..end_s` from each band's mean square over it and the maximum of
+/// its running mean square (in the order of the bank's filters).
+pub(super) fn assemble(
+    bank: &FilterBank,
+    record: &Record,
+    start_s: f64,
+    end_s: f64,
+    results: &[(f64, Option<Maximum>)],
+) -> Analysis {
     let mut analysis = Analysis {
         start_s,
         end_s,
@@ -213,11 +280,11 @@ pub fn analyse_with(
         warnings: Vec::new(),
         halfband_taps: bank.halfband_length(),
     };
-    for (filter, signal) in bank.filters().iter().zip(&signals) {
-        band_level(filter, signal, record.quantity(), options, &mut analysis);
+    for (filter, &(mean_square, max)) in bank.filters().iter().zip(results) {
+        band_level(filter, mean_square, max, record.quantity(), &mut analysis);
     }
     analysis.dropped.sort_by_key(DroppedBand::band);
-    Ok(analysis)
+    analysis
 }
 
 impl DroppedBand {
@@ -244,9 +311,9 @@ impl BandWarning {
 /// One band's levels over the analysis window, or why it has none; with its warnings.
 fn band_level(
     filter: &BandFilter,
-    signal: &[f64],
+    mean_square: f64,
+    max: Option<Maximum>,
     quantity: Quantity,
-    options: Options,
     analysis: &mut Analysis,
 ) {
     let band = filter.band;
@@ -266,24 +333,12 @@ fn band_level(
         });
         return;
     }
-    let (from, to) = sample_range(filter.rate_hz, signal.len(), start_s, end_s);
-    let mean_square =
-        signal[from..to].iter().map(|x| x * x).sum::<f64>() / (to - from).max(1) as f64;
     let velocity = velocity_mean_square(mean_square, quantity, band);
     if velocity <= 0.0 {
         analysis.dropped.push(DroppedBand::NoSignal { band });
         return;
     }
-    let max = match options.time_weighting {
-        TimeWeighting::Leq => None,
-        TimeWeighting::OneSecond => maximum_linear(signal, filter.rate_hz, 1.0, from, to),
-        weighting => {
-            let tau = weighting.time_s().expect("an exponential weighting");
-            let running = exponential_mean_square(signal, filter.rate_hz, tau);
-            maximum(&running, filter.rate_hz, from, to)
-        }
-    }
-    .filter(|m: &Maximum| m.mean_square > 0.0);
+    let max = max.filter(|m| m.mean_square > 0.0);
     let bandwidth_hz = band.upper_edge_hz() - band.lower_edge_hz();
     let bandwidth_time_product = bandwidth_hz * (end_s - start_s);
     let standard_deviation_db = 10.0 / std::f64::consts::LN_10 / bandwidth_time_product.sqrt();
@@ -322,29 +377,37 @@ fn start_up_bias_db(filter: &BandFilter, start_s: f64, end_s: f64) -> f64 {
 }
 
 /// The passage window from the Fast running mean square of the velocity summed over the bands,
-/// on the grid of the slowest band rate.
+/// on the grid of the slowest band rate: a first pass of the record through the bank.
 fn passage_window(
     bank: &FilterBank,
-    signals: &[Vec<f64>],
-    quantity: Quantity,
+    record: &Record,
     threshold_db: f64,
-) -> Option<(f64, f64)> {
+    deadline: Option<Instant>,
+    block_samples: usize,
+) -> Result<Option<(f64, f64)>, AnalysisError> {
     let filters = bank.filters();
-    let deepest = filters.iter().map(|f| f.level).max()?;
+    let deepest = bank.deepest_level();
     let grid_rate = bank.rate_hz() / f64::from(1u32 << deepest);
-    let grid_length = signals
+    let samples = record.samples().len();
+    let grid_length = filters
         .iter()
-        .zip(filters)
-        .map(|(s, f)| s.len().div_ceil(1 << (deepest - f.level)))
-        .min()?;
-    let mut broadband = vec![0.0; grid_length];
-    for (filter, signal) in filters.iter().zip(signals) {
-        let running = exponential_mean_square(signal, filter.rate_hz, 0.125);
-        let step = 1 << (deepest - filter.level);
-        let scale = velocity_mean_square(1.0, quantity, filter.band);
-        for (g, sum) in broadband.iter_mut().enumerate() {
-            *sum += scale * running[g * step];
-        }
-    }
-    passage(&broadband, grid_rate, threshold_db)
+        .map(|f| level_length(samples, f.level).div_ceil(1 << (deepest - f.level)))
+        .min()
+        .unwrap_or(0);
+    let bands = filters.iter().map(|f| {
+        let scale = velocity_mean_square(1.0, record.quantity(), f.band);
+        (f.rate_hz, 1 << (deepest - f.level), scale)
+    });
+    let fast_s = TimeWeighting::Fast
+        .time_s()
+        .expect("an exponential weighting");
+    let mut broadband = BroadbandGrid::new(bands, grid_length, fast_s);
+    stream(
+        bank,
+        record.samples(),
+        block_samples,
+        deadline,
+        &mut broadband,
+    )?;
+    Ok(passage(&broadband.grid, grid_rate, threshold_db))
 }

@@ -195,6 +195,16 @@ impl FilterBank {
         &self.beyond_rate
     }
 
+    /// The half-band stage between levels.
+    pub fn halfband(&self) -> &Halfband {
+        &self.halfband
+    }
+
+    /// The deepest decimation level a band runs on.
+    pub fn deepest_level(&self) -> usize {
+        self.filters.iter().map(|f| f.level).max().unwrap_or(0)
+    }
+
     /// Taps of each half-band stage.
     pub fn halfband_length(&self) -> usize {
         self.halfband.length()

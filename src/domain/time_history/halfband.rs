@@ -84,6 +84,11 @@ impl Halfband {
         Halfband { odd_taps }
     }
 
+    /// Number of taps that are not zero, the centre's included.
+    pub fn nonzero_taps(&self) -> usize {
+        2 * self.odd_taps.len() + 1
+    }
+
     /// Number of taps, zeros included.
     pub fn length(&self) -> usize {
         4 * self.odd_taps.len() - 1
@@ -129,6 +134,94 @@ impl Halfband {
             }
         }
         output
+    }
+}
+
+/// A half-band decimation stage over a signal that arrives block by block. The filter is
+/// centred, so output m needs the input up to sample 2m + 2K − 1: the stage holds back what later
+/// outputs still need and, when the signal ends, pads it with zeros as
+/// [`Halfband::decimate`] does. Its outputs are those of one call on the whole signal, bit for
+/// bit (each output sums the same products in the same order).
+#[derive(Clone, Debug)]
+pub struct Decimator {
+    odd_taps: Vec<f64>,
+    /// Odd samples o[i] = x[2i + 1] from padded index `odd_base` on: padded index K + i holds
+    /// o[i], and K zeros stand before o[0].
+    odd: Vec<f64>,
+    odd_base: usize,
+    /// Even samples e[m] = x[2m] from e[next] on.
+    even: Vec<f64>,
+    /// Index of the next output.
+    next: usize,
+    /// Input samples taken so far.
+    received: usize,
+}
+
+impl Decimator {
+    pub fn new(stage: &Halfband) -> Self {
+        let k = stage.odd_taps.len();
+        Self {
+            odd_taps: stage.odd_taps.clone(),
+            odd: vec![0.0; k],
+            odd_base: 0,
+            even: Vec::new(),
+            next: 0,
+            received: 0,
+        }
+    }
+
+    /// Takes `input`, the next samples of the signal, and appends to `output` the outputs that
+    /// they complete.
+    pub fn push(&mut self, input: &[f64], output: &mut Vec<f64>) {
+        // The first sample of `input` is even if an even number came before it.
+        let (even, odd) = if self.received % 2 == 0 {
+            (&mut self.even, &mut self.odd)
+        } else {
+            (&mut self.odd, &mut self.even)
+        };
+        even.extend(input.iter().step_by(2));
+        odd.extend(input.iter().skip(1).step_by(2));
+        self.received += input.len();
+        let k = self.odd_taps.len();
+        // Output m needs o[m + K − 1]: the odd samples received are o[0..received / 2].
+        let complete = (self.received / 2 + 1).saturating_sub(k);
+        self.emit(complete.min(self.received.div_ceil(2)), output);
+    }
+
+    /// Appends to `output` the outputs still held back, the signal having ended.
+    pub fn finish(&mut self, output: &mut Vec<f64>) {
+        let k = self.odd_taps.len();
+        self.odd.extend(std::iter::repeat_n(0.0, k + 1));
+        self.emit(self.received.div_ceil(2), output);
+    }
+
+    /// Outputs `next..end`, in blocks that stay in the first-level cache, one pass per tap.
+    fn emit(&mut self, end: usize, output: &mut Vec<f64>) {
+        if end <= self.next {
+            return;
+        }
+        let count = end - self.next;
+        let k = self.odd_taps.len();
+        let first = output.len();
+        output.extend(self.even[..count].iter().map(|x| 0.5 * x));
+        const BLOCK: usize = 1024;
+        for start in (0..count).step_by(BLOCK) {
+            let block = &mut output[first + start..first + (start + BLOCK).min(count)];
+            // Buffer index of o[m] for the block's first m, as a padded index K + m.
+            let at = k + self.next + start - self.odd_base;
+            for (j, &tap) in self.odd_taps.iter().enumerate() {
+                let ahead = &self.odd[at + j..at + j + block.len()];
+                let behind = &self.odd[at - 1 - j..at - 1 - j + block.len()];
+                for ((y, a), b) in block.iter_mut().zip(ahead).zip(behind) {
+                    *y += tap * (a + b);
+                }
+            }
+        }
+        self.next = end;
+        self.even.drain(..count);
+        // Output m reaches back to o[m − K], at padded index m.
+        self.odd.drain(..self.next - self.odd_base);
+        self.odd_base = self.next;
     }
 }
 
@@ -185,5 +278,39 @@ mod tests {
         }
         let removed = stage.decimate(&sine(400.0));
         assert!(removed[100..1900].iter().all(|y| y.abs() < 2e-4));
+    }
+
+    /// The stage fed block by block gives the outputs of one call on the whole signal, bit for
+    /// bit, whatever the blocks' sizes (down to single samples, far below the filter's length)
+    /// and the signal's length (odd or even).
+    #[test]
+    fn a_decimator_fed_in_blocks_equals_decimating_the_whole_signal() {
+        let stage = Halfband::design(0.35, 80.0);
+        let mut state: u64 = 7;
+        let signal: Vec<f64> = (0..5001)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1);
+                (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect();
+        for length in [5001, 5000, 3, 40] {
+            let whole = stage.decimate(&signal[..length]);
+            for block in [1, 2, 7, 13, 64, 1000, 4096, 8000] {
+                let mut decimator = Decimator::new(&stage);
+                let mut streamed = Vec::new();
+                for chunk in signal[..length].chunks(block) {
+                    decimator.push(chunk, &mut streamed);
+                }
+                decimator.finish(&mut streamed);
+                assert_eq!(streamed.len(), whole.len(), "{length} in blocks of {block}");
+                let same = streamed
+                    .iter()
+                    .zip(&whole)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(same, "{length} in blocks of {block}");
+            }
+        }
     }
 }

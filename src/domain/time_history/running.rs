@@ -52,15 +52,27 @@ pub struct Maximum {
 /// The exponentially weighted running mean square of `signal` (at `rate_hz`) with time constant
 /// `time_constant_s`, from rest: m[n] = a·m[n−1] + (1 − a)·x[n]², a = exp(−1/(τ·rate)).
 pub fn exponential_mean_square(signal: &[f64], rate_hz: f64, time_constant_s: f64) -> Vec<f64> {
-    let a = (-1.0 / (time_constant_s * rate_hz)).exp();
+    let a = exponential_coefficient(rate_hz, time_constant_s);
     let mut m = 0.0;
     signal
         .iter()
-        .map(|x| {
-            m = a * m + (1.0 - a) * x * x;
+        .map(|&x| {
+            m = exponential_step(a, m, x);
             m
         })
         .collect()
+}
+
+/// The decay per sample a = exp(−1/(τ·rate)) of an exponential weighting.
+pub fn exponential_coefficient(rate_hz: f64, time_constant_s: f64) -> f64 {
+    (-1.0 / (time_constant_s * rate_hz)).exp()
+}
+
+/// One step of the exponential running mean square: a·m + (1 − a)·x² (one expression, so that
+/// every caller rounds alike).
+#[inline]
+pub fn exponential_step(a: f64, m: f64, x: f64) -> f64 {
+    a * m + (1.0 - a) * x * x
 }
 
 /// The largest value of `running` (at `rate_hz`) over samples `from..to`.

@@ -14,12 +14,14 @@ const SUMS_PER_BAND_SAMPLE: f64 = 1.0;
 /// the compiler packs into vector registers), in second-order sections of work.
 const SECTIONS_PER_HALFBAND_TAP: f64 = 0.25;
 /// Single-thread seconds per second-order section and sample. Fitted with
-/// `cargo bench --bench time_history` (its "cost" lines: the measured time of each analysis
-/// over its [`work`]) on this service's 2-core development machine (2026-12, x86-64, release
-/// build, the other core busy): 127 Hz (18 bands on one level, no half-band), 4096 Hz and
-/// 51.2 kHz (mostly half-band stages), leq, fast and 1 s weightings, whole and passage windows.
-/// The figure is the largest ratio measured, rounded up, so that the estimate errs long.
-pub const SECONDS_PER_SECTION_SAMPLE: f64 = 1.0e-9;
+/// `cargo bench --bench time_history -- cost` (the measured time of each analysis over its
+/// [`work`]) on the 2-core development machine (2026-12, x86-64, release build, both cores
+/// shared with two other builds): records of about 2.5 M samples of noise at 127 Hz (18 bands
+/// on one level, no half-band), 4096 Hz and 51.2 kHz (mostly half-band stages), with the leq,
+/// fast and 1 s weightings, whole and passage windows. The ratios were 1.2e-9 to 2.7e-9 s
+/// (one outlier at 3.4e-9 s); the figure is rounded up from the bulk, so that the estimate errs
+/// long, and the deadline stops what it underestimates.
+pub const SECONDS_PER_SECTION_SAMPLE: f64 = 3.0e-9;
 
 /// The work of streaming `samples` once through `bank`, in second-order section-samples.
 pub fn work(bank: &FilterBank, samples: usize) -> f64 {

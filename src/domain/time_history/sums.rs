@@ -188,10 +188,14 @@ struct GridBand {
 }
 
 impl BroadbandGrid {
-    /// Bands as (rate, grid step, scale) in the bank's order; `length` grid points.
+    /// Bands as (rate, grid step, scale) in the bank's order, each step a power of two;
+    /// `length` grid points.
     pub fn new(bands: impl Iterator<Item = (f64, usize, f64)>, length: usize, tau_s: f64) -> Self {
+        let bands: Vec<_> = bands.collect();
+        assert!(bands.iter().all(|(_, step, _)| step.is_power_of_two()));
         Self {
             bands: bands
+                .into_iter()
                 .map(|(rate_hz, step, scale)| GridBand {
                     a: exponential_coefficient(rate_hz, tau_s),
                     m: 0.0,
@@ -209,9 +213,11 @@ impl BroadbandGrid {
 impl BandSink for BroadbandGrid {
     fn take(&mut self, band: usize, first: usize, samples: &[f64]) {
         let this = &mut self.bands[band];
+        // Steps are powers of two: a mask, not a division per sample.
+        let mask = this.step - 1;
         for (n, &x) in (first..).zip(samples) {
             this.m = exponential_step(this.a, this.m, x);
-            if n % this.step == 0 {
+            if n & mask == 0 {
                 this.pending.push_back(this.m);
             }
         }

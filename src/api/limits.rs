@@ -152,9 +152,7 @@ impl ModelBudget {
                  smaller wave-speed contrast"
             )));
         }
-        let left_s = limit
-            .saturating_sub(self.started.elapsed())
-            .as_secs_f64();
+        let left_s = limit.saturating_sub(self.started.elapsed()).as_secs_f64();
         let forecast = ledger.forecast(single_thread_seconds, threads);
         if forecast.own_s + forecast.ahead_s > left_s {
             return Err(BudgetRefusal::Busy {
@@ -171,5 +169,23 @@ impl ModelBudget {
             });
         }
         Ok(ledger.claim(single_thread_seconds, forecast))
+    }
+
+    /// Why a time-history analysis estimated at `single_thread_seconds` does not fit, if it does
+    /// not: an analysis runs on one thread, whatever the budget's threads, and must end within
+    /// what is left of the request timeout.
+    pub fn analysis_refusal(&self, single_thread_seconds: f64) -> Option<String> {
+        let left = self
+            .time_limit?
+            .saturating_sub(self.started.elapsed())
+            .as_secs_f64();
+        (single_thread_seconds > left).then(|| {
+            format!(
+                "analysing this record would take about {single_thread_seconds:.1} s on one worker \
+                 thread, more than the {left:.1} s left of the request timeout; send a shorter \
+                 record, one at a lower sampling rate, or a window other than passage (which \
+                 filters the record twice)"
+            )
+        })
     }
 }

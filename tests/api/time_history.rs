@@ -252,6 +252,23 @@ async fn bad_records_are_answered_at_their_pointers() {
     )
     .await;
     assert_eq!(pointers(&refused), ["/query/sampling_rate_hz"]);
+    // A rate that comes from the times is wrong at the times, never at a query parameter the
+    // client did not send (issue 23, item 11).
+    for (csv, pointer) in [
+        ("time_s,value\n", "/csv"),
+        ("time_s,value\n0,0.1\n", "/csv"),
+        (
+            "time_s,value\n0,0.1\n1e-9,0.2\n2e-9,0.1\n",
+            "/csv/line/3/time_s",
+        ),
+    ] {
+        let refused = problem_of(
+            post_body(&app, "/spectra/time-history", "text/csv", csv.into()).await,
+            422,
+        )
+        .await;
+        assert_eq!(pointers(&refused), [pointer], "{csv:?}: {refused}");
+    }
     // A WAV that is not one, and a 64-bit float WAV (hound reads 32-bit float only).
     let response = post_body(
         &app,

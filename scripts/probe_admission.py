@@ -189,7 +189,7 @@ def case_small_time_histories():
     for i in range(200):
         rate = 2000 + 7 * i
         measurements.append({"velocity_time_history": {"sampling_rate_hz": rate,
-                                                       "samples": [1e-4, -2e-4, 3e-4, -1e-4]},
+                                                       "samples": [1e-4, -2e-4]},
                              "transfer_mobility": {"frequencies_hz": [10], "levels_db": [-60]}})
     body = json.dumps({"vehicles": [{"id": "A", "measurements": measurements[:100]},
                                     {"id": "B", "measurements": measurements[100:]}]}).encode()
@@ -231,8 +231,7 @@ def case_one_rule_and_metrics():
         request(server.base + "/tvi", {"vehicles": [vehicle(1)]})[0],
         request(server.base + "/tvi", {"vehicles": [vehicle(1)]},
                 headers={"authorization": "Bearer nope"})[0],
-        request(server.base + "/levels", {"situations": [{"site": {"distance_m": 30}}],
-                                          "vehicles": [vehicle(1)]}, headers=key)[0],
+        slow_body_status(server),
     ]
     _, text, _ = request(server.base + "/metrics", headers=key)
     counted = [s for s in ("401", "403", "503") if f'status="{s}"' in text.decode()]
@@ -240,6 +239,17 @@ def case_one_rule_and_metrics():
     server.stop()
     return ("11: unknown query / Accept on GET and POST; 401, 403, 503 in the metrics",
             f"{got}; counted: {', '.join(counted) or 'none'}", cpu, rss, "—")
+
+
+def slow_body_status(server):
+    """A body that does not arrive within the 1 ms request timeout: the timeout layer's answer."""
+    with socket.create_connection(("127.0.0.1", server.port)) as s:
+        s.sendall(b"POST /tvi HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer k1\r\n"
+                  b"Content-Type: application/json\r\nContent-Length: 100\r\n"
+                  b"Connection: close\r\n\r\n{")
+        s.settimeout(10)
+        answer = s.recv(200).decode(errors="replace")
+    return int(answer.split()[1]) if answer.startswith("HTTP/1.1") else answer[:20]
 
 
 def summary(latencies):

@@ -81,7 +81,20 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         "/_echo",
         axum::routing::post(crate::api::routes::bench_echo::echo),
     );
-    api.merge(SwaggerUi::new("/docs").url("/openapi.json", document))
+    // The document is serialised once: `/openapi.json` is public even with API keys, and
+    // serialising its 0.5 MB per request cost about 2 ms of CPU on the I/O threads each time.
+    let document_json =
+        axum::body::Bytes::from(document.to_json().expect("the OpenAPI document serialises"));
+    let swagger_ui =
+        SwaggerUi::new("/docs").config(utoipa_swagger_ui::Config::from("/openapi.json"));
+    api.merge(swagger_ui)
+        .route(
+            "/openapi.json",
+            axum::routing::get(move || {
+                let json = document_json.clone();
+                async move { ([(axum::http::header::CONTENT_TYPE, "application/json")], json) }
+            }),
+        )
         .merge(crate::api::routes::page::router())
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })

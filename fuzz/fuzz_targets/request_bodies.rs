@@ -27,10 +27,11 @@ fn check(result: Result<Vec<u8>, tvi_service::api::problem::ApiError>) {
 
 fuzz_target!(|body: &[u8]| {
     static MODEL_CACHE: OnceLock<ModelCache> = OnceLock::new();
+    let unlimited = tvi_service::api::limits::ModelBudget::unlimited();
     let sources = ProfileSources {
         catalog: catalog(),
         model_cache: MODEL_CACHE.get_or_init(ModelCache::default),
-        model_budget: tvi_service::api::limits::ModelBudget::unlimited(),
+        model_budget: &unlimited,
     };
     check(tvi::compute_json(body, sources, RequestLimits::default()));
     check(line_mobility::compute_json(body));
@@ -41,27 +42,29 @@ fuzz_target!(|body: &[u8]| {
         sampling_rate_hz: Some(1000.0),
         ..TimeHistoryQuery::default()
     };
-    check(compute_body(body, BodyFormat::Json, &no_query, false));
-    check(compute_body(body, BodyFormat::Csv, &no_query, false));
-    check(compute_body(body, BodyFormat::Csv, &at_1_khz, false));
-    check(compute_body(body, BodyFormat::Wav, &no_query, false));
+    check(compute_body(body, BodyFormat::Json, &no_query, false, &unlimited));
+    check(compute_body(body, BodyFormat::Csv, &no_query, false, &unlimited));
+    check(compute_body(body, BodyFormat::Csv, &at_1_khz, false, &unlimited));
+    check(compute_body(body, BodyFormat::Wav, &no_query, false, &unlimited));
     // The track–ground model with a short time limit: costly sites are refused up front, the rest
     // computed without the cache, so every accepted site is exercised.
     static NO_CACHE: OnceLock<ModelCache> = OnceLock::new();
-    let budget = tvi_service::api::limits::ModelBudget {
-        threads: 1,
-        time_limit: Some(std::time::Duration::from_secs(2)),
-    };
-    check(predict::compute_json(body, NO_CACHE.get_or_init(|| ModelCache::new(0)), budget));
+    // A ledger of its own per run: no work is ever ahead, so only the estimate refuses.
+    let budget = tvi_service::api::limits::ModelBudget::new(
+        1,
+        Some(std::time::Duration::from_secs(2)),
+        Default::default(),
+    );
+    check(predict::compute_json(body, NO_CACHE.get_or_init(|| ModelCache::new(0)), &budget));
     // The vehicle model on the sites the shared cache holds (the nominal one after the first
     // run), others refused or stopped by the same short limit.
-    check(force_density::compute_json(body, MODEL_CACHE.get_or_init(ModelCache::default), budget));
+    check(force_density::compute_json(body, MODEL_CACHE.get_or_init(ModelCache::default), &budget));
     // Building levels under the same short limit.
     check(levels::compute_json(
         body,
         catalog(),
         MODEL_CACHE.get_or_init(ModelCache::default),
-        budget,
+        &budget,
         RequestLimits::default(),
     ));
 });

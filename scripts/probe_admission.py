@@ -7,7 +7,6 @@ meanwhile. Every request waits at most 60 s; the whole run takes about two minut
 Run: `cargo build --release && python3 scripts/probe_admission.py`.
 """
 import json
-import os
 import socket
 import statistics
 import subprocess
@@ -16,28 +15,10 @@ import time
 import urllib.error
 import urllib.request
 
-ROOT = os.path.join(os.path.dirname(__file__), "..")
-BINARY = os.environ.get("TVI_BINARY", os.path.join(ROOT, "target", "release", "tvi-service"))
+from probe_common import BINARY, cpu_seconds, free_port, peak_rss_mib
+
 BANDS = [1, 1.25, 1.6, 2, 2.5, 3.15, 4, 5, 6.3, 8, 10, 12.5, 16, 20, 25, 31.5, 40, 50, 63, 80,
          100, 125, 160, 200, 250]
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def peak_rss_mib(pid):
-    for line in open(f"/proc/{pid}/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-    return float("nan")
 
 
 def request(url, body=None, headers=None, timeout=60):

@@ -5,34 +5,15 @@ per case the status, the answer's size, the server's CPU seconds for it and its 
 (VmHWM), and whether `/healthz` answered meanwhile. Each request waits at most 120 s; the whole
 run takes about a minute. Run: `cargo build --release && python3 scripts/probe_error_sizes.py`.
 """
-import os
-import socket
 import subprocess
 import threading
 import time
 import urllib.error
 import urllib.request
 
-ROOT = os.path.join(os.path.dirname(__file__), "..")
+from probe_common import BINARY, cpu_seconds, free_port, peak_rss_mib
+
 HEADER = "vehicle_id,source,measurement,frequency_hz,level_db,label\n"
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def peak_rss_mib(pid):
-    for line in open(f"/proc/{pid}/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-    return float("nan")
 
 
 def post(url, body, content_type="text/csv"):
@@ -64,7 +45,7 @@ CASES = [
 
 def main():
     port = free_port()
-    binary = os.path.join(ROOT, "target", "release", "tvi-service")
+    binary = BINARY
     server = subprocess.Popen([binary, "--listen", f"127.0.0.1:{port}"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     base = f"http://127.0.0.1:{port}"

@@ -14,34 +14,15 @@ HEADERS frames each for GET /openapi.json; after 12 s, SIGTERM while one more su
 holds streams waiting for window. On a build with `--http2` it runs twice: without the flag
 (HTTP/2 refused) and with it.
 """
-import os
 import socket
 import struct
 import subprocess
 import threading
 import time
 
-ROOT = os.path.join(os.path.dirname(__file__), "..")
-BINARY = os.environ.get("TVI_BINARY", os.path.join(ROOT, "target", "release", "tvi-service"))
+from probe_common import BINARY, cpu_seconds, free_port, peak_rss_mib
+
 PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n"
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def peak_rss_mib(pid):
-    for line in open(f"/proc/{pid}/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-    return float("nan")
 
 
 def start(args):

@@ -11,9 +11,7 @@ another 60 s to go idle; the whole run takes a few minutes.
 Run: `cargo build --release && python3 scripts/probe_time_history.py [binary]`.
 """
 import io
-import os
 import random
-import socket
 import subprocess
 import sys
 import threading
@@ -22,28 +20,11 @@ import urllib.error
 import urllib.request
 import wave
 
-ROOT = os.path.join(os.path.dirname(__file__), "..")
+from probe_common import BINARY, cpu_seconds, free_port, peak_rss_mib
+
 ROUTE = "/spectra/time-history"
 REQUEST_WAIT_S = 60
 IDLE_WAIT_S = 60
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def peak_rss_mib(pid):
-    for line in open(f"/proc/{pid}/status"):
-        if line.startswith("VmHWM:"):
-            return int(line.split()[1]) / 1024
-    return float("nan")
 
 
 def post(url, body, content_type):
@@ -174,8 +155,7 @@ def run_case(binary, name, posts):
 
 
 def main():
-    binary = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target", "release",
-                                                                "tvi-service")
+    binary = sys.argv[1] if len(sys.argv) > 1 else BINARY
     print("| case | body | status | answer | answered after | CPU idle after | server CPU-s "
           "| peak RSS | /healthz meanwhile |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---|")

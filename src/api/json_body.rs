@@ -43,7 +43,8 @@ pub fn is_json_csv_or_wav(content_type: &str) -> bool {
     is_json(content_type) || is_csv(content_type) || is_wav(content_type)
 }
 
-fn media_type(content_type: &str) -> String {
+/// The essence of a media type (RFC 9110 §8.3.1): type/subtype without parameters, lower case.
+pub fn media_type(content_type: &str) -> String {
     content_type
         .split(';')
         .next()

@@ -13,6 +13,7 @@ use axum::response::{IntoResponse, Response};
 use utoipa::openapi::OpenApi;
 use utoipa::openapi::path::{Operation, ParameterIn};
 
+use super::json_body::media_type;
 use super::problem::ApiError;
 
 /// What one operation takes and answers.
@@ -23,19 +24,11 @@ struct OperationRules {
     media_types: Vec<String>,
 }
 
-/// The rules of every documented operation, by method and path template.
+/// The rules of every documented operation, by path template and method (looked up by the
+/// matched path without allocating).
 #[derive(Clone, Debug, Default)]
 pub struct RouteRules {
-    operations: Arc<HashMap<(Method, String), OperationRules>>,
-}
-
-fn essence(media_type: &str) -> String {
-    media_type
-        .split(';')
-        .next()
-        .unwrap_or("")
-        .trim()
-        .to_ascii_lowercase()
+    operations: Arc<HashMap<String, Vec<(Method, OperationRules)>>>,
 }
 
 fn rules_of(operation: &Operation) -> OperationRules {
@@ -57,7 +50,7 @@ fn rules_of(operation: &Operation) -> OperationRules {
         .filter(|(status, _)| status.starts_with('2'))
         .flat_map(|(_, response)| match response {
             utoipa::openapi::RefOr::T(response) => {
-                response.content.keys().map(|k| essence(k)).collect()
+                response.content.keys().map(|k| media_type(k)).collect()
             }
             utoipa::openapi::RefOr::Ref(_) => Vec::new(),
         })
@@ -72,7 +65,7 @@ fn rules_of(operation: &Operation) -> OperationRules {
 
 impl RouteRules {
     pub fn from_document(document: &OpenApi) -> Self {
-        let mut operations = HashMap::new();
+        let mut operations: HashMap<String, Vec<(Method, OperationRules)>> = HashMap::new();
         for (path, item) in &document.paths.paths {
             let methods = [
                 (Method::GET, &item.get),
@@ -83,7 +76,10 @@ impl RouteRules {
             ];
             for (method, operation) in methods {
                 if let Some(operation) = operation {
-                    operations.insert((method, path.clone()), rules_of(operation));
+                    operations
+                        .entry(path.clone())
+                        .or_default()
+                        .push((method, rules_of(operation)));
                 }
             }
         }
@@ -99,7 +95,11 @@ impl RouteRules {
         } else {
             method
         };
-        self.operations.get(&(method.clone(), path.to_string()))
+        self.operations
+            .get(path)?
+            .iter()
+            .find(|(m, _)| m == method)
+            .map(|(_, rules)| rules)
     }
 }
 
@@ -113,37 +113,39 @@ fn unknown_query_parameter(rules: &OperationRules, query: Option<&str>) -> Optio
         .find(|name| !rules.query_parameters.contains(name))
 }
 
-/// Whether a media range of `Accept` admits `media_type` (an essence, lower case).
+/// Whether a media range of `Accept` (an essence, lower case) admits `media_type` (likewise).
 fn admits(range: &str, media_type: &str) -> bool {
-    let range = range.to_ascii_lowercase();
     let (kind, _) = media_type.split_once('/').unwrap_or((media_type, ""));
     range == "*/*" || range == media_type || range.strip_suffix("/*") == Some(kind)
 }
 
-/// Whether an `Accept` value admits one of `offered` (RFC 9110 §12.5.1: ranges with `q=0` admit
-/// nothing). A value that does not parse admits everything: it is the client's loss, not a
-/// reason to refuse.
-fn acceptable(accept: &str, offered: &[String]) -> bool {
-    let ranges: Vec<(String, f64)> = accept
+/// The media ranges of an `Accept` value in their order, each with its weight (RFC 9110
+/// §12.5.1; 1 when not given); a range whose weight does not parse is left out.
+pub fn media_ranges(accept: &str) -> Vec<(String, f64)> {
+    accept
         .split(',')
         .filter_map(|range| {
             let mut parts = range.split(';');
-            let media = parts.next()?.trim();
+            let media = media_type(parts.next()?);
             let weight = parts
                 .map(str::trim)
                 .find_map(|p| p.strip_prefix("q=").or(p.strip_prefix("Q=")))
-                .map_or(Some(1.0), |q| q.trim().parse::<f64>().ok());
-            Some((media.to_string(), weight?))
+                .map_or(Some(1.0), |q| q.trim().parse::<f64>().ok())?;
+            (!media.is_empty()).then_some((media, weight))
         })
-        .collect();
-    if ranges.is_empty() || ranges.iter().all(|(m, _)| m.is_empty()) {
-        return true;
-    }
-    offered.iter().any(|media_type| {
-        ranges
-            .iter()
-            .any(|(range, q)| *q > 0.0 && admits(range, media_type))
-    })
+        .collect()
+}
+
+/// Whether an `Accept` value admits one of `offered`: ranges with `q=0` admit nothing. A value
+/// without a usable range admits everything: it is the client's loss, not a reason to refuse.
+fn acceptable(accept: &str, offered: &[String]) -> bool {
+    let ranges = media_ranges(accept);
+    ranges.is_empty()
+        || offered.iter().any(|media_type| {
+            ranges
+                .iter()
+                .any(|(range, q)| *q > 0.0 && admits(range, media_type))
+        })
 }
 
 /// Middleware (a `Router::layer`, so that the matched route is known): the rule of the module.
@@ -209,6 +211,19 @@ mod tests {
         ));
         // Nothing usable in it: no reason to refuse.
         assert!(acceptable("", &json));
+        assert!(acceptable("text/csv;q=x", &json));
+    }
+
+    #[test]
+    fn media_ranges_keep_their_order_and_weights() {
+        assert_eq!(
+            media_ranges("Text/CSV;q=0.5, application/json ,*/*;Q=0, bad;q=x"),
+            vec![
+                ("text/csv".to_string(), 0.5),
+                ("application/json".to_string(), 1.0),
+                ("*/*".to_string(), 0.0)
+            ]
+        );
     }
 
     #[test]

@@ -12,6 +12,7 @@ use super::parse::{ParsedTviRequest, ProfileSources, parse_tvi_request};
 use super::plots;
 use super::problem::{ApiError, FieldError};
 use super::render::{assessment_error, tvi_response, tvi_summary};
+use super::route_rules::media_ranges;
 
 /// Parses, validates and computes a request, answering as much as `detail` asks for (a summary
 /// is made from the assessment directly, not from a full answer).
@@ -221,18 +222,10 @@ pub enum AnswerFormat {
 
 impl AnswerFormat {
     /// From an `Accept` header: CSV (`text/csv`) or SVG (`image/svg+xml`) when listed before any
-    /// JSON or `*/*` (or without them); JSON otherwise.
+    /// JSON or `*/*` (or without them); JSON otherwise. A range with `q=0` refuses its type.
     pub fn from_accept(accept: Option<&str>) -> Self {
-        let Some(accept) = accept else {
-            return AnswerFormat::Json;
-        };
-        for media in accept.split(',') {
-            let media = media
-                .split(';')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_ascii_lowercase();
+        let ranges = accept.map(media_ranges).unwrap_or_default();
+        for (media, _) in ranges.iter().filter(|(_, q)| *q > 0.0) {
             match media.as_str() {
                 "text/csv" => return AnswerFormat::Csv,
                 "image/svg+xml" => return AnswerFormat::Svg,
@@ -249,5 +242,22 @@ impl AnswerFormat {
             AnswerFormat::Csv => "text/csv; charset=utf-8",
             AnswerFormat::Svg => "image/svg+xml",
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AnswerFormat;
+
+    #[test]
+    fn the_answer_format_is_the_first_acceptable_range_of_accept() {
+        let format = |accept| AnswerFormat::from_accept(Some(accept));
+        assert_eq!(AnswerFormat::from_accept(None), AnswerFormat::Json);
+        assert_eq!(format("Text/CSV; charset=utf-8"), AnswerFormat::Csv);
+        assert_eq!(format("image/svg+xml, application/json"), AnswerFormat::Svg);
+        assert_eq!(format("application/json, text/csv"), AnswerFormat::Json);
+        // q=0 refuses a type (RFC 9110 §12.5.1): it is not the one answered.
+        assert_eq!(format("text/csv;q=0, application/json"), AnswerFormat::Json);
+        assert_eq!(format("image/svg+xml; q=0, text/csv"), AnswerFormat::Csv);
     }
 }

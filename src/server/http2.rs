@@ -186,14 +186,10 @@ impl Drop for StreamSlot {
 
 /// The answer to an HTTP/2 stream over the budget of [`StreamSlots`].
 pub(super) fn streams_exhausted() -> axum::response::Response {
-    let body = serde_json::json!({
-        "type": "/problems/overloaded",
-        "title": "Overloaded",
-        "status": 503,
-        "detail": "the service has as many HTTP/2 streams in flight as it allows (--max-connections); retry later",
-        "errors": []
-    })
-    .to_string();
+    let body = super::overloaded_problem(
+        "the service has as many HTTP/2 streams in flight as it allows (--max-connections); \
+         retry later",
+    );
     let mut response = axum::response::Response::new(Body::from(body));
     *response.status_mut() = StatusCode::SERVICE_UNAVAILABLE;
     let headers = response.headers_mut();

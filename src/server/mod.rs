@@ -55,17 +55,26 @@ pub struct ConnectionLimits {
 /// and those still waiting for a request head after a second.
 const PRESSURE_SHARE: f64 = 0.75;
 
+/// The body of the connection layer's 503s: the `overloaded` problem of `crate::api::problem`
+/// (same type and title), written here because the answer goes out before any router runs.
+fn overloaded_problem(detail: &str) -> String {
+    serde_json::json!({
+        "type": "/problems/overloaded",
+        "title": "Service overloaded",
+        "status": 503,
+        "detail": detail,
+        "errors": []
+    })
+    .to_string()
+}
+
 /// The answer to a connection over the cap, written once without waiting, then closed.
 fn over_capacity() -> &'static [u8] {
     static ANSWER: std::sync::LazyLock<Vec<u8>> = std::sync::LazyLock::new(|| {
-        let body = serde_json::json!({
-            "type": "/problems/overloaded",
-            "title": "Overloaded",
-            "status": 503,
-            "detail": "the service has as many connections open as it allows (--max-connections), each with a request in flight; retry later",
-            "errors": []
-        })
-        .to_string();
+        let body = overloaded_problem(
+            "the service has as many connections open as it allows (--max-connections), each \
+             with a request in flight; retry later",
+        );
         format!(
             "HTTP/1.1 503 Service Unavailable\r\ncontent-type: application/problem+json\r\n\
              retry-after: 1\r\nconnection: close\r\ncontent-length: {}\r\n\r\n{body}",
@@ -235,5 +244,22 @@ impl hyper::service::Service<hyper::Request<Incoming>> for RequestService {
             };
             Ok(response.map(|inner| CountedBody::new(inner, in_flight, stream, slot.flatten())))
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The connection layer's 503s are the service's `overloaded` problem, not a look-alike.
+    #[test]
+    fn the_connection_layers_problem_is_the_services_overloaded_type() {
+        let problem: serde_json::Value =
+            serde_json::from_str(&super::overloaded_problem("x")).unwrap();
+        let (_, title, _) = crate::api::problem::PROBLEM_TYPES
+            .iter()
+            .find(|(slug, _, _)| *slug == "overloaded")
+            .unwrap();
+        assert_eq!(problem["type"], "/problems/overloaded");
+        assert_eq!(problem["title"], *title);
+        assert_eq!(problem["status"], 503);
     }
 }

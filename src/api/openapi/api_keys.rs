@@ -8,7 +8,6 @@ pub fn declare(document: &mut utoipa::openapi::OpenApi) {
     use utoipa::openapi::security::{
         HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme,
     };
-    use utoipa::openapi::{Content, Ref, RefOr, ResponseBuilder};
     document
         .components
         .get_or_insert_with(Default::default)
@@ -25,17 +24,7 @@ pub fn declare(document: &mut utoipa::openapi::OpenApi) {
                     .build(),
             ),
         );
-    let problem = |description: &str| -> RefOr<utoipa::openapi::Response> {
-        RefOr::T(
-            ResponseBuilder::new()
-                .description(description)
-                .content(
-                    crate::api::problem::PROBLEM_JSON,
-                    Content::new(Some(Ref::from_schema_name("Problem"))),
-                )
-                .build(),
-        )
-    };
+    let problem = super::problem_response;
     for (path, item) in document.paths.paths.iter_mut() {
         if crate::auth::is_public(path) {
             continue;

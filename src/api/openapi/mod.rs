@@ -54,6 +54,20 @@ pub fn api_router() -> OpenApiRouter<AppState> {
 }
 
 /// The routes and the OpenAPI document.
+/// A problem+json answer of the document, described by `description`.
+fn problem_response(description: &str) -> utoipa::openapi::RefOr<utoipa::openapi::Response> {
+    use utoipa::openapi::{Content, Ref, RefOr, ResponseBuilder};
+    RefOr::T(
+        ResponseBuilder::new()
+            .description(description)
+            .content(
+                crate::api::problem::PROBLEM_JSON,
+                Content::new(Some(Ref::from_schema_name("Problem"))),
+            )
+            .build(),
+    )
+}
+
 pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let (router, mut document) = api_router().split_for_parts();
     api_keys::declare(&mut document);

@@ -1,19 +1,9 @@
 //! The answers of `route_rules` in the document: every operation may answer 400 for a query
 //! parameter it does not declare and 406 for an `Accept` that admits none of its media types.
 
-use utoipa::openapi::{Content, OpenApi, Ref, RefOr, Response, ResponseBuilder};
+use utoipa::openapi::OpenApi;
 
-fn problem(description: &str) -> RefOr<Response> {
-    RefOr::T(
-        ResponseBuilder::new()
-            .description(description)
-            .content(
-                crate::api::problem::PROBLEM_JSON,
-                Content::new(Some(Ref::from_schema_name("Problem"))),
-            )
-            .build(),
-    )
-}
+use super::problem_response as problem;
 
 pub fn declare(document: &mut OpenApi) {
     for item in document.paths.paths.values_mut() {

@@ -15,9 +15,9 @@
 
 use std::collections::HashMap;
 
-use super::dto::spectrum::Spectrum;
-use super::dto::tvi_request::{Measurement, OutsideBands, TviQuery, TviRequest, Vehicle};
-use super::problem::{
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_request::{Measurement, OutsideBands, TviQuery, TviRequest, Vehicle};
+use crate::api::problem::{
     ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt,
 };
 use crate::domain::bands::{Band, BandError};

@@ -2,8 +2,8 @@
 //! of a `POST /tvi` answer, in the order of the request; one row per band of the spectra of
 //! `/spectra/third-octave`, `/transfer-mobility/line` and `/transfer-mobility/predict`.
 
-use super::dto::spectrum::Spectrum;
-use super::dto::tvi_response::{Class, TviAnswer, VehicleSummary};
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_response::{Class, TviAnswer, VehicleSummary};
 
 /// The columns of the ranking table, in order.
 pub const TVI_COLUMNS: [&str; 10] = [

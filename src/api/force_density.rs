@@ -8,16 +8,18 @@ use crate::domain::interaction::{BandForces, contact_receptance_db, predict_forc
 use crate::domain::profile::profile_bands;
 use crate::model_cache::ModelCache;
 
-use super::dto::predict::PredictRequest;
-use super::dto::site::SiteInput;
-use super::dto::spectrum::Spectrum;
-use super::dto::vehicle::{AxleForce, ForceDensityRequest, ForceDensityResponse, ForceDensityUsed};
-use super::json_body::json_to_json;
-use super::limits::ModelBudget;
-use super::parse::Parser;
-use super::problem::{ApiError, FieldError};
-use super::site;
-use super::vehicle_model::{
+use crate::api::dto::predict::PredictRequest;
+use crate::api::dto::site::SiteInput;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::vehicle::{
+    AxleForce, ForceDensityRequest, ForceDensityResponse, ForceDensityUsed,
+};
+use crate::api::json_body::json_to_json;
+use crate::api::limits::ModelBudget;
+use crate::api::parse::Parser;
+use crate::api::problem::{ApiError, FieldError};
+use crate::api::site;
+use crate::api::vehicle_model::{
     ParsedVehicleModel, rail_receptance_table, uncached_receptance_seconds, vehicle_model,
 };
 
@@ -142,7 +144,7 @@ fn velocity_level(
     let Some(request) = receiver else {
         return Ok(None);
     };
-    let prediction = super::predict::compute(request, cache, budget)?;
+    let prediction = crate::api::predict::compute(request, cache, budget)?;
     let tm_l = &prediction.transfer_mobilities[0].line_transfer_mobility;
     // L_v = L_F + TM_L − (the offset of L_F = L_v − TM_L + offset), +146.02 dB (method §2).
     let reference_change = -reference_offset_db();
@@ -169,7 +171,7 @@ pub fn compute(
     let total = uncached_receptance_seconds(&parsed.site, cache)
         + receiver
             .as_ref()
-            .map_or(0.0, |r| super::predict::uncached_seconds(r, cache));
+            .map_or(0.0, |r| crate::api::predict::uncached_seconds(r, cache));
     let claim = budget
         .admit(total)
         .map_err(|refusal| refusal.at("/site", |reason| reason))?;

@@ -10,7 +10,7 @@ use std::pin::Pin;
 
 use http_body::Body as _;
 
-use super::problem::{ApiError, escape_pointer_token};
+use crate::api::problem::{ApiError, escape_pointer_token};
 use crate::upload_buffer::Reservation;
 
 /// A JSON request body within the size limit, not yet parsed (parsing is CPU work for the
@@ -186,7 +186,7 @@ pub fn json_to_rendered<Req: DeserializeOwned, Resp>(
 /// parse); only a body that fails is parsed again, with tracking, to find the failure's pointer.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
-    let parsed = T::deserialize(super::strict_json::Strict(&mut deserializer))
+    let parsed = T::deserialize(crate::api::strict_json::Strict(&mut deserializer))
         .and_then(|value| deserializer.end().map(|()| value));
     match parsed {
         Ok(value) => Ok(value),
@@ -201,7 +201,7 @@ fn parse_json_tracked<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> 
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
     // Structs only from objects (`strict_json`), with the pointer of the first failure.
     let result: Result<T, _> =
-        serde_path_to_error::deserialize(super::strict_json::Strict(&mut deserializer));
+        serde_path_to_error::deserialize(crate::api::strict_json::Strict(&mut deserializer));
     let value = result.map_err(|error| {
         let pointer = pointer_of(error.path());
         let inner = error.into_inner();

@@ -21,23 +21,23 @@ use crate::domain::weighting::WmConvention;
 use crate::model_cache::{ModelCache, SiteLineTransferMobilities};
 use crate::work_ledger::WorkClaim;
 
-use super::dto::building::BuildingChoice;
-use super::dto::levels::{
+use crate::api::dto::building::BuildingChoice;
+use crate::api::dto::levels::{
     BuildingUsed, CriteriaInput, CriterionResult, CriterionSource, DinArea, DinPeriod, DinVerdict,
     DistanceLevels, FtaEvents, FtaLandUse, LevelsRequest, LevelsResponse, ModelForceDensitySite,
     SituationLevels, VehicleLevels,
 };
-use super::dto::site::SiteInput;
-use super::dto::spectrum::Spectrum;
-use super::dto::tvi_request as tvi_dto;
-use super::dto::tvi_response::Warning;
-use super::json_body::json_to_json;
-use super::limits::{ModelBudget, RequestLimits};
-use super::parse::{Note, ParsedVehicle, Parser, vehicles_on_site};
-use super::problem::{ApiError, FieldError};
-use super::render;
-use super::site;
-use super::vehicle_model::uncached_receptance_seconds;
+use crate::api::dto::site::SiteInput;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_request as tvi_dto;
+use crate::api::dto::tvi_response::Warning;
+use crate::api::json_body::json_to_json;
+use crate::api::limits::{ModelBudget, RequestLimits};
+use crate::api::parse::{Note, ParsedVehicle, Parser, vehicles_on_site};
+use crate::api::problem::{ApiError, FieldError};
+use crate::api::render;
+use crate::api::site;
+use crate::api::vehicle_model::uncached_receptance_seconds;
 
 /// Most vehicles in one request: every one is reported at every situation and distance.
 pub const MAX_VEHICLES: usize = 50;
@@ -201,7 +201,7 @@ fn parse<'p>(
 
 fn situation(
     parser: &mut Parser,
-    given: &super::dto::levels::Situation,
+    given: &crate::api::dto::levels::Situation,
     j: usize,
     max_distances: usize,
 ) -> Option<ParsedSituation> {

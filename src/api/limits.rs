@@ -3,7 +3,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use super::problem::{ApiError, FieldError};
+use crate::api::problem::{ApiError, FieldError};
 use crate::work_ledger::{WorkClaim, WorkLedger};
 
 /// Default maximum number of vehicles in one `POST /tvi`.

@@ -5,15 +5,15 @@ use crate::domain::line_transfer_mobility::{
 };
 use crate::domain::reference::{LineTransferMobility, PointTransferMobility};
 
-use super::dto::line_mobility::{
+use crate::api::dto::line_mobility::{
     self as dto, LineMethod, LineMobilityRequest, LineMobilityResponse,
 };
-use super::dto::tvi_request::ImpactLine;
-use super::dto::tvi_response::Warning;
-use super::json_body::json_to_json;
-use super::parse::Parser;
-use super::problem::ApiError;
-use super::render::spectrum_re;
+use crate::api::dto::tvi_request::ImpactLine;
+use crate::api::dto::tvi_response::Warning;
+use crate::api::json_body::json_to_json;
+use crate::api::parse::Parser;
+use crate::api::problem::ApiError;
+use crate::api::render::spectrum_re;
 
 pub fn compute(request: &LineMobilityRequest) -> Result<LineMobilityResponse, ApiError> {
     let mut parser = Parser::default();

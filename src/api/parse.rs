@@ -21,15 +21,15 @@ use crate::domain::reference::{
 use crate::domain::spectrum::{BandSpectrum, SpectrumError};
 use crate::model_cache::ModelCache;
 
-use super::dto::site::SiteInput;
-use super::dto::spectrum::Spectrum;
-use super::dto::time_history as dto_time_history;
-use super::dto::tvi_request::{self as dto, TviRequest};
-use super::dto::vehicle::VehicleModelUsed;
-use super::limits::{BudgetRefusal, ModelBudget, RequestLimits};
-use super::problem::{ApiError, FieldError, FieldErrors};
-use super::time_history;
-use super::vehicle_model::{
+use crate::api::dto::site::SiteInput;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::time_history as dto_time_history;
+use crate::api::dto::tvi_request::{self as dto, TviRequest};
+use crate::api::dto::vehicle::VehicleModelUsed;
+use crate::api::limits::{BudgetRefusal, ModelBudget, RequestLimits};
+use crate::api::problem::{ApiError, FieldError, FieldErrors};
+use crate::api::time_history;
+use crate::api::vehicle_model::{
     ParsedVehicleModel, predicted_force_density, rail_receptance_table,
     uncached_receptance_seconds, vehicle_model,
 };
@@ -784,7 +784,7 @@ pub fn parse_tvi_request<'p>(
             pending_site = request
                 .site
                 .as_ref()
-                .and_then(|given| super::site::site(&mut parser, given, "/site"));
+                .and_then(|given| crate::api::site::site(&mut parser, given, "/site"));
             None
         }
         (_, Some(weighting)) => {

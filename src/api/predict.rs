@@ -7,15 +7,15 @@ use crate::domain::profile::{SITE_MODEL_VERSION, profile_bands};
 use crate::domain::track_ground::{DeadlinePassed, Discretisation, Site};
 use crate::model_cache::ModelCache;
 
-use super::dto::predict::{
+use crate::api::dto::predict::{
     DistanceMobility, ParametersUsed, PredictRequest, PredictResponse, Receptance,
 };
-use super::dto::spectrum::Spectrum;
-use super::json_body::json_to_json;
-use super::limits::ModelBudget;
-use super::parse::Parser;
-use super::problem::{ApiError, FieldError};
-use super::site;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::json_body::json_to_json;
+use crate::api::limits::ModelBudget;
+use crate::api::parse::Parser;
+use crate::api::problem::{ApiError, FieldError};
+use crate::api::site;
 
 /// Most receiver distances in one request.
 pub const MAX_DISTANCES: usize = 10;

@@ -12,12 +12,12 @@ use crate::domain::profile::{WeightingProfile, WeightingSet};
 use crate::domain::reference::{Quantity, Reference};
 use crate::domain::spectrum::BandSpectrum;
 
-use super::dto::profile::FloorCouplingSource;
-use super::dto::spectrum::Spectrum;
-use super::dto::tvi_request::TviRequest;
-use super::dto::tvi_response as out;
-use super::parse::{ParsedTviRequest, WeightingChoice};
-use super::problem::{ApiError, FieldError};
+use crate::api::dto::profile::FloorCouplingSource;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_request::TviRequest;
+use crate::api::dto::tvi_response as out;
+use crate::api::parse::{ParsedTviRequest, WeightingChoice};
+use crate::api::problem::{ApiError, FieldError};
 
 pub fn nominal_hz(bands: &[Band]) -> Vec<f64> {
     bands.iter().map(|b| b.nominal_hz()).collect()

@@ -15,19 +15,19 @@ use crate::domain::reference::ForceDensity;
 use crate::domain::spectrum::BandSpectrum;
 use crate::model_cache::ModelCache;
 
-use super::dto::spectrum::Spectrum;
-use super::dto::study::{
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::study::{
     RobustnessRequest, RobustnessResponse, SiteResult, SiteVehicle, TransposedStudy, VehicleSpread,
 };
-use super::dto::tvi_response::Classes;
-use super::dto::vehicle::{VehicleModelInput, VehicleModelUsed};
-use super::json_body::json_to_json;
-use super::limits::ModelBudget;
-use super::parse::Parser;
-use super::problem::{ApiError, FieldError, escape_pointer_token};
-use super::render::class;
-use super::site::{self, ParsedSite};
-use super::vehicle_model::{
+use crate::api::dto::tvi_response::Classes;
+use crate::api::dto::vehicle::{VehicleModelInput, VehicleModelUsed};
+use crate::api::json_body::json_to_json;
+use crate::api::limits::ModelBudget;
+use crate::api::parse::Parser;
+use crate::api::problem::{ApiError, FieldError, escape_pointer_token};
+use crate::api::render::class;
+use crate::api::site::{self, ParsedSite};
+use crate::api::vehicle_model::{
     ParsedVehicleModel, predicted_force_density, rail_receptance_table,
     uncached_receptance_seconds, vehicle_model,
 };

@@ -13,8 +13,8 @@ use axum::response::{IntoResponse, Response};
 use utoipa::openapi::OpenApi;
 use utoipa::openapi::path::{Operation, ParameterIn};
 
-use super::json_body::media_type;
-use super::problem::ApiError;
+use crate::api::json_body::media_type;
+use crate::api::problem::ApiError;
 
 /// What one operation takes and answers.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -168,7 +168,10 @@ pub async fn enforce(State(rules): State<RouteRules>, request: Request, next: Ne
         };
         return ApiError::WrongType {
             detail: format!("unknown query parameter; {known}"),
-            pointer: format!("/query/{}", super::problem::escape_pointer_token(&name)),
+            pointer: format!(
+                "/query/{}",
+                crate::api::problem::escape_pointer_token(&name)
+            ),
         }
         .into_response();
     }

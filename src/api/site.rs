@@ -10,12 +10,12 @@ use crate::domain::track::{BallastedTrack, Rail, SlabTrack, Track};
 use crate::domain::track_ground::{BandAveraging, Site, StripCoupling};
 use crate::domain::weighting::WmConvention;
 
-use super::dto::profile::WmConventionInput;
-use super::dto::site::{
+use crate::api::dto::profile::WmConventionInput;
+use crate::api::dto::site::{
     BandAveragingInput, BuildingInput, CouplingInput, GroundInput, LayerInput, Material, SiteInput,
     TrackInput, TrackType,
 };
-use super::parse::Parser;
+use crate::api::parse::Parser;
 
 // Bounds that keep a model request physical and its cost within seconds.
 

@@ -6,15 +6,15 @@ use crate::domain::reference::{
 };
 use crate::domain::spectrum::BandSpectrum;
 
-use super::dto::line_mobility::DroppedBand;
-use super::dto::spectrum::Spectrum;
-use super::dto::third_octave::{
+use crate::api::dto::line_mobility::DroppedBand;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::third_octave::{
     NarrowbandKind, ThirdOctaveRequest, ThirdOctaveResponse, TransferFunctionUnit,
 };
-use super::json_body::json_to_json;
-use super::parse::Parser;
-use super::problem::ApiError;
-use super::render::spectrum_re;
+use crate::api::json_body::json_to_json;
+use crate::api::parse::Parser;
+use crate::api::problem::ApiError;
+use crate::api::render::spectrum_re;
 
 /// Band values (mean squares in SI units) as levels of `Q`, 10·lg(value / 1 SI²) re 1 SI unit,
 /// then re-expressed re the requested reference.

@@ -12,16 +12,16 @@ use crate::domain::time_history::{
 };
 use crate::domain::units::METRES_PER_INCH;
 
-use super::dto::line_mobility::DroppedBand;
-use super::dto::spectrum::Spectrum;
-use super::dto::time_history::{
+use crate::api::dto::line_mobility::DroppedBand;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::time_history::{
     BandAnalysis, BandNote, MaxSpectrum, RecordUsed, SignalQuantity, SignalUnit,
     TimeHistoryRequest, TimeHistoryResponse, TimeWeightingInput, WindowInput, WindowName,
     WindowUsed,
 };
-use super::limits::ModelBudget;
-use super::parse::Parser;
-use super::problem::ApiError;
+use crate::api::limits::ModelBudget;
+use crate::api::parse::Parser;
+use crate::api::problem::ApiError;
 
 /// Standard gravity, m/s² (ISO 80000-3:2019, item 3-9.1 note; CGPM 1901).
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.806_65;
@@ -442,14 +442,14 @@ pub enum BodyFormat {
 pub fn compute_body(
     body: &[u8],
     format: BodyFormat,
-    query: &super::dto::time_history::TimeHistoryQuery,
+    query: &crate::api::dto::time_history::TimeHistoryQuery,
     csv: bool,
     budget: &ModelBudget,
 ) -> Result<Vec<u8>, ApiError> {
-    use super::time_history_body::{csv_pointer, from_csv, from_wav, wav_pointer};
+    use crate::api::time_history_body::{csv_pointer, from_csv, from_wav, wav_pointer};
     let answer = match format {
         BodyFormat::Json => {
-            let request: TimeHistoryRequest = super::json_body::parse_json(body)?;
+            let request: TimeHistoryRequest = crate::api::json_body::parse_json(body)?;
             compute(request, budget)?
         }
         BodyFormat::Csv => {
@@ -462,7 +462,10 @@ pub fn compute_body(
         }
     };
     if csv {
-        Ok(super::csv_output::spectra_csv(&[], &[(Vec::new(), &answer.spectrum)]).into_bytes())
+        Ok(
+            crate::api::csv_output::spectra_csv(&[], &[(Vec::new(), &answer.spectrum)])
+                .into_bytes(),
+        )
     } else {
         serde_json::to_vec(&answer)
             .map_err(|e| ApiError::Internal(format!("serialising the response: {e}")))

@@ -3,10 +3,10 @@
 //! CSV line (`/csv/line/{n}/{column}`, line 1 the first line of the body), the WAV file (`/wav`)
 //! or the query parameter (`/query/{name}`).
 
-use super::dto::time_history::{
+use crate::api::dto::time_history::{
     IntervalInput, TimeHistoryQuery, TimeHistoryRequest, WindowInput, WindowName,
 };
-use super::problem::{ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, excerpt};
+use crate::api::problem::{ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, excerpt};
 
 /// How far a `time_s` step may be from the mean step (relative) before the table is refused
 /// as not evenly sampled.

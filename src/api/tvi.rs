@@ -2,17 +2,17 @@
 
 use crate::domain::assessment::{Assessment, AssessmentResult};
 
-use super::csv_input::{CsvRequest, parse_csv_request};
-use super::csv_output::tvi_ranking_csv;
-use super::dto::tvi_request::{Detail, TviQuery, TviRequest};
-use super::dto::tvi_response::TviAnswer;
-use super::json_body::{json_to_json, parse_json};
-use super::limits::RequestLimits;
-use super::parse::{ParsedTviRequest, ProfileSources, parse_tvi_request};
-use super::plots;
-use super::problem::{ApiError, FieldError};
-use super::render::{assessment_error, tvi_response, tvi_summary};
-use super::route_rules::media_ranges;
+use crate::api::csv_input::{CsvRequest, parse_csv_request};
+use crate::api::csv_output::tvi_ranking_csv;
+use crate::api::dto::tvi_request::{Detail, TviQuery, TviRequest};
+use crate::api::dto::tvi_response::TviAnswer;
+use crate::api::json_body::{json_to_json, parse_json};
+use crate::api::limits::RequestLimits;
+use crate::api::parse::{ParsedTviRequest, ProfileSources, parse_tvi_request};
+use crate::api::plots;
+use crate::api::problem::{ApiError, FieldError};
+use crate::api::render::{assessment_error, tvi_response, tvi_summary};
+use crate::api::route_rules::media_ranges;
 
 /// Parses, validates and computes a request, answering as much as `detail` asks for (a summary
 /// is made from the assessment directly, not from a full answer).

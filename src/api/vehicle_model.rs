@@ -21,15 +21,15 @@ use crate::domain::vehicle::{
 };
 use crate::model_cache::ModelCache;
 
-use super::dto::vehicle::{
+use crate::api::dto::vehicle::{
     ExcitationInput, ExcitationUsed, UnevennessInput, VehicleInput, VehicleModelUsed,
     VehicleParametersOut,
 };
-use super::force_density::ensure_finite;
-use super::limits::ModelBudget;
-use super::parse::Parser;
-use super::problem::{ApiError, FieldError};
-use super::site;
+use crate::api::force_density::ensure_finite;
+use crate::api::limits::ModelBudget;
+use crate::api::parse::Parser;
+use crate::api::problem::{ApiError, FieldError};
+use crate::api::site;
 
 /// A train over unevenness in domain terms, with its echo.
 #[derive(Clone, Debug)]
@@ -227,7 +227,7 @@ type SpectrumBuilder = fn(&[(f64, f64)]) -> Result<Unevenness, UnevennessError>;
 /// A caller's unevenness spectrum, with its errors pointing at the entry.
 fn spectrum(
     parser: &mut Parser,
-    given: &super::dto::vehicle::WavelengthSpectrum,
+    given: &crate::api::dto::vehicle::WavelengthSpectrum,
     pointer: &str,
 ) -> Option<Unevenness> {
     let wavelengths = &given.wavelengths_m;
@@ -460,7 +460,7 @@ pub fn vehicle_model(
 
 /// What identical sites are recognised by in the receptance cache.
 fn receptance_key(model: &SiteModel) -> String {
-    let echo = super::dto::site::SiteInput {
+    let echo = crate::api::dto::site::SiteInput {
         distance_m: None,
         ..site::site_echo(model, 0.0)
     };

@@ -3,9 +3,9 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::profile::FloorCouplingSource;
-use super::site::BuildingInput;
-use super::spectrum::Spectrum;
+use crate::api::dto::profile::FloorCouplingSource;
+use crate::api::dto::site::BuildingInput;
+use crate::api::dto::spectrum::Spectrum;
 
 /// A building: the id of one in the catalogue (`GET /buildings`), or its terms given.
 #[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]

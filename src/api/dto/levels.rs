@@ -6,12 +6,14 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::building::BuildingChoice;
-use super::site::{BandAveragingInput, CouplingInput, GroundInput, SiteInput, TrackInput};
-use super::spectrum::Spectrum;
-use super::tvi_request::{BandPolicy, Mean, Vehicle};
-use super::tvi_response::Warning;
-use super::vehicle::VehicleModelUsed;
+use crate::api::dto::building::BuildingChoice;
+use crate::api::dto::site::{
+    BandAveragingInput, CouplingInput, GroundInput, SiteInput, TrackInput,
+};
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_request::{BandPolicy, Mean, Vehicle};
+use crate::api::dto::tvi_response::Warning;
+use crate::api::dto::vehicle::VehicleModelUsed;
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -40,7 +42,7 @@ pub struct LevelsRequest {
     /// acceleration level of ISO 2631-2 re-expressed for velocity). The FTA and DIN 4150-2
     /// criteria keep their own weightings.
     #[serde(default)]
-    pub vibration_weighting: Option<super::profile::WmConventionInput>,
+    pub vibration_weighting: Option<crate::api::dto::profile::WmConventionInput>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
@@ -176,7 +178,7 @@ pub struct LevelsResponse {
     /// Where the `model` vehicles' force densities were predicted.
     pub model_force_density: ModelForceDensitySite,
     /// How W_m entered the vibration levels.
-    pub vibration_weighting: super::profile::WmConventionInput,
+    pub vibration_weighting: crate::api::dto::profile::WmConventionInput,
     /// Warnings found in the vehicles' measurements.
     pub warnings: Vec<Warning>,
     /// The source of every criterion assessed.

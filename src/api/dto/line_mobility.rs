@@ -3,9 +3,9 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::spectrum::Spectrum;
-use super::tvi_request::Impact;
-use super::tvi_response::Warning;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_request::Impact;
+use crate::api::dto::tvi_response::Warning;
 
 /// `impacts` (default): impacts along the line, summed with trapezoidal weights.
 /// `regression`: impacts at several distances, TM_P fitted against lg(distance) and integrated

@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::site::{BandAveragingInput, CouplingInput, GroundInput, TrackInput};
-use super::spectrum::Spectrum;
+use crate::api::dto::site::{BandAveragingInput, CouplingInput, GroundInput, TrackInput};
+use crate::api::dto::spectrum::Spectrum;
 
 /// A site for the track–ground model and where to compute TM_L.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::site::SiteInput;
+use crate::api::dto::site::SiteInput;
 
 /// How W_m enters the vibration weighting W_F,1 (paper Eq. 3). `wm_curve`: the W_m curve of
 /// ISO 2631-2 as ISO 8041-1 Table B.9 tabulates it, added to velocity levels as the paper writes

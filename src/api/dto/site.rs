@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::spectrum::Spectrum;
+use crate::api::dto::spectrum::Spectrum;
 
 /// The track: its type and any Table 2 parameter overridden. Parameters that do not belong to the
 /// type are refused. Rail values are per rail (the model puts both rails together).
@@ -258,5 +258,5 @@ pub struct SiteInput {
     /// How W_m enters the site profile's W_F,1: `wm_curve` (default since `site@3`, as paper
     /// Eq. 3 and profile `nominal` v4) or `wm_velocity` (as `site@2` and `nominal` v1–v3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vibration_weighting: Option<super::profile::WmConventionInput>,
+    pub vibration_weighting: Option<crate::api::dto::profile::WmConventionInput>,
 }

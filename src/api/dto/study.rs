@@ -6,11 +6,13 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::site::{BandAveragingInput, CouplingInput, GroundInput, SiteInput, TrackInput};
-use super::spectrum::Spectrum;
-use super::tvi_request::Thresholds;
-use super::tvi_response::Classes;
-use super::vehicle::{VehicleModelInput, VehicleModelUsed};
+use crate::api::dto::site::{
+    BandAveragingInput, CouplingInput, GroundInput, SiteInput, TrackInput,
+};
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_request::Thresholds;
+use crate::api::dto::tvi_response::Classes;
+use crate::api::dto::vehicle::{VehicleModelInput, VehicleModelUsed};
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]

@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::line_mobility::DroppedBand;
-use super::spectrum::Spectrum;
+use crate::api::dto::line_mobility::DroppedBand;
+use crate::api::dto::spectrum::Spectrum;
 
 /// What the narrowband values are, in SI units.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]

@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 use utoipa::{IntoParams, ToSchema};
 
-use super::line_mobility::DroppedBand;
-use super::spectrum::Spectrum;
+use crate::api::dto::line_mobility::DroppedBand;
+use crate::api::dto::spectrum::Spectrum;
 
 /// A recorded time signal of a passage and how to analyse it.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]

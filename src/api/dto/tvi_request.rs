@@ -3,10 +3,10 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::site::SiteInput;
-use super::spectrum::Spectrum;
-use super::time_history::TimeHistoryRequest;
-use super::vehicle::VehicleModelInput;
+use crate::api::dto::site::SiteInput;
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::time_history::TimeHistoryRequest;
+use crate::api::dto::vehicle::VehicleModelInput;
 use crate::api::openapi::exclusive_fields::{ExclusiveFields, Variant};
 
 /// Vehicles to compare, each with measurements or a force density, and how to weight them.

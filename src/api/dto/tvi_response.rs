@@ -3,10 +3,10 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::site::SiteInput;
+use crate::api::dto::site::SiteInput;
 
-use super::spectrum::Spectrum;
-use super::tvi_request::{BandPolicy, Detail, Mean};
+use crate::api::dto::spectrum::Spectrum;
+use crate::api::dto::tvi_request::{BandPolicy, Detail, Mean};
 
 /// The answer of `POST /tvi`: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary).
 #[derive(Clone, Debug, Serialize, ToSchema)]
@@ -200,7 +200,7 @@ pub struct VehicleResult {
     pub warnings: Vec<Warning>,
     /// For a `model` vehicle: every parameter its force density was predicted with.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model_parameters: Option<super::vehicle::VehicleModelUsed>,
+    pub model_parameters: Option<crate::api::dto::vehicle::VehicleModelUsed>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]

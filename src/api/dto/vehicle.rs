@@ -5,8 +5,8 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::site::SiteInput;
-use super::spectrum::Spectrum;
+use crate::api::dto::site::SiteInput;
+use crate::api::dto::spectrum::Spectrum;
 use crate::api::openapi::exclusive_fields::{ExclusiveFields, Variant};
 
 /// A vehicle: a preset with any of its parameters overridden. Parameters that do not enter the

@@ -4,7 +4,7 @@ use axum::Router;
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 
-use super::{dto, routes};
+use crate::api::{dto, routes};
 
 mod api_keys;
 pub mod exclusive_fields;

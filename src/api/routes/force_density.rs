@@ -5,10 +5,10 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::respond_json;
 use crate::api::dto::vehicle::{ForceDensityRequest, ForceDensityResponse};
 use crate::api::force_density::compute_json;
 use crate::api::problem::{ApiError, Problem};
+use crate::api::routes::pooled::respond_json;
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {

@@ -6,15 +6,15 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::{
-    CSV, query, receive, respond_json, respond_received, respond_typed, wants_csv,
-};
 use crate::api::csv_output::spectra_csv;
 use crate::api::dto::third_octave::{ThirdOctaveRequest, ThirdOctaveResponse};
 use crate::api::dto::time_history::{TimeHistoryQuery, TimeHistoryRequest, TimeHistoryResponse};
 use crate::api::json_body::json_to_rendered;
 use crate::api::json_body::{is_csv, is_json_csv_or_wav, is_wav};
 use crate::api::problem::{ApiError, Problem};
+use crate::api::routes::pooled::{
+    CSV, query, receive, respond_json, respond_received, respond_typed, wants_csv,
+};
 use crate::api::third_octave;
 use crate::api::third_octave::compute_json;
 use crate::api::time_history::{BodyFormat, compute_body};

@@ -5,7 +5,6 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::{CSV, respond_json, respond_typed, wants_csv};
 use crate::api::csv_output::{json_number, spectra_csv};
 use crate::api::dto::line_mobility::{LineMobilityRequest, LineMobilityResponse};
 use crate::api::dto::predict::{PredictRequest, PredictResponse};
@@ -14,6 +13,7 @@ use crate::api::line_mobility;
 use crate::api::line_mobility::compute_json;
 use crate::api::predict;
 use crate::api::problem::{ApiError, Problem};
+use crate::api::routes::pooled::{CSV, respond_json, respond_typed, wants_csv};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {

@@ -6,12 +6,12 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use super::pooled::{query, receive_json_or_csv, respond_streamed, typed_response};
 use crate::api::dto::tvi_request::{TviQuery, TviRequest};
 use crate::api::dto::tvi_response::TviAnswer;
 use crate::api::json_body::has_csv_body;
 use crate::api::parse::ProfileSources;
 use crate::api::problem::{ApiError, Problem};
+use crate::api::routes::pooled::{query, receive_json_or_csv, respond_streamed, typed_response};
 use crate::api::tvi::{AnswerFormat, TviInput, is_cheap_by_construction};
 use crate::state::AppState;
 

@@ -6,9 +6,9 @@ use std::sync::Arc;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use tvi_service::api::examples::TVI_REQUEST_JSON;
-use tvi_service::api::limits::RequestLimits;
-use tvi_service::api::parse::ProfileSources;
-use tvi_service::api::tvi;
+use tvi_service::api::http::limits::RequestLimits;
+use tvi_service::api::tvi::compute as tvi;
+use tvi_service::api::tvi::parse::ProfileSources;
 use tvi_service::domain::profile::{ProfileCatalog, nominal_v1, nominal_v2};
 use tvi_service::model_cache::ModelCache;
 use tvi_service::worker_pool::WorkerPool;
@@ -19,7 +19,7 @@ fn compute_json(body: &[u8], catalog: &ProfileCatalog, limits: RequestLimits) ->
     let sources = ProfileSources {
         catalog,
         model_cache: &model_cache,
-        model_budget: &tvi_service::api::limits::ModelBudget::unlimited(),
+        model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
     };
     tvi::compute_json(body, sources, limits).ok()
 }
@@ -126,7 +126,7 @@ fn vehicle_model(c: &mut Criterion) {
     let sources = ProfileSources {
         catalog: &catalog,
         model_cache: &model_cache,
-        model_budget: &tvi_service::api::limits::ModelBudget::unlimited(),
+        model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
     };
     let body = std::fs::read(concat!(
         env!("CARGO_MANIFEST_DIR"),

@@ -9,7 +9,7 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use subtle::ConstantTimeEq;
 
-use crate::api::problem::ApiError;
+use crate::api::http::problem::ApiError;
 
 /// The accepted keys; empty means access control is off.
 #[derive(Clone, Debug, Default)]

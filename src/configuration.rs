@@ -10,7 +10,7 @@ use tower_http::cors::{AllowOrigin, CorsLayer};
 
 use crate::auth::{ApiKeys, load_keys};
 
-use crate::api::limits::{
+use crate::api::http::limits::{
     DEFAULT_BODY_READ_TIMEOUT_SECONDS, DEFAULT_MAX_LEVEL_DISTANCES, DEFAULT_MAX_LEVEL_SITUATIONS,
     DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES, RequestLimits,
 };

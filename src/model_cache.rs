@@ -10,7 +10,7 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use lru::LruCache;
 
-use crate::api::dto::predict::PredictResponse;
+use crate::api::input::prediction::dto::PredictResponse;
 use crate::domain::profile::WeightingProfile;
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;

@@ -15,9 +15,9 @@ use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetReques
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use utoipa_swagger_ui::SwaggerUi;
 
-use crate::api::json_body::BodyLimit;
+use crate::api::http::body::BodyLimit;
+use crate::api::http::problem::ApiError;
 use crate::api::openapi;
-use crate::api::problem::ApiError;
 use crate::auth;
 use crate::configuration::ServeSettings;
 use crate::domain::profile::ProfileCatalog;
@@ -74,12 +74,12 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         metrics: state.metrics.clone(),
     };
     let (api, document) = openapi::split();
-    let route_rules = crate::api::route_rules::RouteRules::from_document(&document);
+    let route_rules = crate::api::http::route_rules::RouteRules::from_document(&document);
     let request_id = axum::http::HeaderName::from_static("x-request-id");
     #[cfg(feature = "bench-echo")]
     let api = api.route(
         "/_echo",
-        axum::routing::post(crate::api::routes::bench_echo::echo),
+        axum::routing::post(crate::api::ops::bench_echo::echo),
     );
     // The document is serialised once: `/openapi.json` is public even with API keys, and
     // serialising its 0.5 MB per request cost about 2 ms of CPU on the I/O threads each time.
@@ -95,12 +95,12 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
                 async move { ([(axum::http::header::CONTENT_TYPE, "application/json")], json) }
             }),
         )
-        .merge(crate::api::routes::page::router())
+        .merge(crate::api::ops::page::router())
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
         .with_state(state.clone())
         // Router layers run once the route is matched: each sees its template (MatchedPath).
-        .layer(axum::middleware::from_fn_with_state(route_rules, crate::api::route_rules::enforce))
+        .layer(axum::middleware::from_fn_with_state(route_rules, crate::api::http::route_rules::enforce))
         .layer(axum::middleware::from_fn_with_state(timeout, request_timeout))
         .layer(axum::middleware::from_fn_with_state(state.api_keys.clone(), auth::require_key))
         .layer(DefaultBodyLimit::max(max_body_bytes))
@@ -160,11 +160,11 @@ fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
 /// threads' share of the machine), logging how long it took or why it failed.
 fn warm_vehicle_model(state: &AppState) {
     let started = std::time::Instant::now();
-    let budget = crate::api::limits::ModelBudget {
+    let budget = crate::api::http::limits::ModelBudget {
         threads: state.pool.workers(),
-        ..crate::api::limits::ModelBudget::unlimited()
+        ..crate::api::http::limits::ModelBudget::unlimited()
     };
-    match crate::api::vehicle_model::rail_receptance_table(
+    match crate::api::input::vehicle_model::parse::rail_receptance_table(
         &crate::domain::profile::nominal_site(),
         &state.model_cache,
         &budget,

@@ -2,8 +2,8 @@
 
 use std::sync::{Arc, OnceLock};
 
-use crate::api::limits::{ModelBudget, RequestLimits};
-use crate::api::problem::ApiError;
+use crate::api::http::limits::{ModelBudget, RequestLimits};
+use crate::api::http::problem::ApiError;
 use crate::auth::ApiKeys;
 use crate::domain::profile::ProfileCatalog;
 use crate::metrics::Metrics;

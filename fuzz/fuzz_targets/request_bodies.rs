@@ -5,11 +5,16 @@
 use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
-use tvi_service::api::limits::RequestLimits;
-use tvi_service::api::dto::time_history::TimeHistoryQuery;
-use tvi_service::api::time_history::{BodyFormat, compute_body};
-use tvi_service::api::{force_density, levels, line_mobility, predict, third_octave, tvi};
-use tvi_service::api::parse::ProfileSources;
+use tvi_service::api::http::limits::RequestLimits;
+use tvi_service::api::input::time_history::dto::TimeHistoryQuery;
+use tvi_service::api::input::time_history::parse::{BodyFormat, compute_body};
+use tvi_service::api::force_density::compute as force_density;
+use tvi_service::api::input::prediction::parse as predict;
+use tvi_service::api::levels::compute as levels;
+use tvi_service::api::spectra::third_octave;
+use tvi_service::api::transfer_mobility::line as line_mobility;
+use tvi_service::api::tvi::compute as tvi;
+use tvi_service::api::tvi::parse::ProfileSources;
 use tvi_service::domain::profile::ProfileCatalog;
 use tvi_service::model_cache::ModelCache;
 
@@ -18,7 +23,7 @@ fn catalog() -> &'static ProfileCatalog {
     CATALOG.get_or_init(ProfileCatalog::built_in)
 }
 
-fn check(result: Result<Vec<u8>, tvi_service::api::problem::ApiError>) {
+fn check(result: Result<Vec<u8>, tvi_service::api::http::problem::ApiError>) {
     if let Ok(json) = result {
         let text = String::from_utf8(json).expect("responses are UTF-8");
         assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
@@ -27,7 +32,7 @@ fn check(result: Result<Vec<u8>, tvi_service::api::problem::ApiError>) {
 
 fuzz_target!(|body: &[u8]| {
     static MODEL_CACHE: OnceLock<ModelCache> = OnceLock::new();
-    let unlimited = tvi_service::api::limits::ModelBudget::unlimited();
+    let unlimited = tvi_service::api::http::limits::ModelBudget::unlimited();
     let sources = ProfileSources {
         catalog: catalog(),
         model_cache: MODEL_CACHE.get_or_init(ModelCache::default),
@@ -50,7 +55,7 @@ fuzz_target!(|body: &[u8]| {
     // computed without the cache, so every accepted site is exercised.
     static NO_CACHE: OnceLock<ModelCache> = OnceLock::new();
     // A ledger of its own per run: no work is ever ahead, so only the estimate refuses.
-    let budget = tvi_service::api::limits::ModelBudget::new(
+    let budget = tvi_service::api::http::limits::ModelBudget::new(
         1,
         Some(std::time::Duration::from_secs(2)),
         Default::default(),

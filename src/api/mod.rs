@@ -1,27 +1,25 @@
-//! The HTTP edge: JSON shapes, parsing into domain types, errors, routes and the OpenAPI document.
+//! The HTTP edge, in tiers whose imports point down only:
+//!
+//! - one folder per endpoint family (`tvi`, `levels`, `force_density`, `studies`,
+//!   `transfer_mobility`, `spectra`, `catalogue`, `ops`): its routes, request, parse, compute
+//!   and answer; an endpoint never imports another;
+//! - `model_runs`: every use of the model cache;
+//! - `input`: the shapes two or more endpoints take, each with its parse into domain types and
+//!   its echo;
+//! - `http`: what knows no endpoint (problems, bodies, limits, negotiation, the pooled handler);
+//! - and below them all, `crate::domain`.
+//!
+//! `openapi` assembles the routers and the document; `examples` holds the documented bodies.
 
-pub mod csv_input;
-pub mod csv_output;
-pub mod dto;
+pub mod catalogue;
 pub mod examples;
 pub mod force_density;
-pub mod json_body;
+pub mod http;
+pub mod input;
 pub mod levels;
-pub mod limits;
-pub mod line_mobility;
 pub mod openapi;
-pub mod parse;
-pub mod plots;
-pub mod predict;
-pub mod problem;
-pub mod render;
-pub mod robustness;
-pub mod route_rules;
-pub mod routes;
-pub mod site;
-pub mod strict_json;
-pub mod third_octave;
-pub mod time_history;
-pub mod time_history_body;
+pub mod ops;
+pub mod spectra;
+pub mod studies;
+pub mod transfer_mobility;
 pub mod tvi;
-pub mod vehicle_model;

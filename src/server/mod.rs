@@ -55,7 +55,7 @@ pub struct ConnectionLimits {
 /// and those still waiting for a request head after a second.
 const PRESSURE_SHARE: f64 = 0.75;
 
-/// The body of the connection layer's 503s: the `overloaded` problem of `crate::api::problem`
+/// The body of the connection layer's 503s: the `overloaded` problem of `crate::api::http::problem`
 /// (same type and title), written here because the answer goes out before any router runs.
 fn overloaded_problem(detail: &str) -> String {
     serde_json::json!({
@@ -254,7 +254,7 @@ mod tests {
     fn the_connection_layers_problem_is_the_services_overloaded_type() {
         let problem: serde_json::Value =
             serde_json::from_str(&super::overloaded_problem("x")).unwrap();
-        let (_, title, _) = crate::api::problem::PROBLEM_TYPES
+        let (_, title, _) = crate::api::http::problem::PROBLEM_TYPES
             .iter()
             .find(|(slug, _, _)| *slug == "overloaded")
             .unwrap();

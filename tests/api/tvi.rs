@@ -434,14 +434,14 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
     let streamed = response.bytes().await.unwrap();
     let catalog = crate::helpers::catalog();
     let cache = tvi_service::model_cache::ModelCache::default();
-    let whole = tvi_service::api::tvi::compute_json(
+    let whole = tvi_service::api::tvi::compute::compute_json(
         &serde_json::to_vec(&request).unwrap(),
-        tvi_service::api::parse::ProfileSources {
+        tvi_service::api::tvi::parse::ProfileSources {
             catalog: &catalog,
             model_cache: &cache,
-            model_budget: &tvi_service::api::limits::ModelBudget::unlimited(),
+            model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
         },
-        tvi_service::api::limits::RequestLimits::default(),
+        tvi_service::api::http::limits::RequestLimits::default(),
     )
     .unwrap();
     assert!(

@@ -4,7 +4,9 @@ use axum::Router;
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 
-use crate::api::{dto, routes};
+use crate::api::{
+    catalogue, force_density, input, levels, ops, spectra, studies, transfer_mobility, tvi,
+};
 
 mod api_keys;
 pub mod exclusive_fields;
@@ -40,17 +42,17 @@ struct ApiDoc;
 /// Every route of the API, with the OpenAPI document describing them.
 pub fn api_router() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(ApiDoc::openapi())
-        .merge(routes::tvi::router())
-        .merge(routes::transfer_mobility::router())
-        .merge(routes::spectra::router())
-        .merge(routes::profiles::router())
-        .merge(routes::force_density::router())
-        .merge(routes::vehicles::router())
-        .merge(routes::studies::router())
-        .merge(routes::levels::router())
-        .merge(routes::buildings::router())
-        .merge(routes::health::router())
-        .merge(routes::metrics::router())
+        .merge(tvi::routes::router())
+        .merge(transfer_mobility::routes::router())
+        .merge(spectra::routes::router())
+        .merge(catalogue::profiles::router())
+        .merge(force_density::routes::router())
+        .merge(catalogue::vehicles::router())
+        .merge(studies::routes::router())
+        .merge(levels::routes::router())
+        .merge(catalogue::buildings::router())
+        .merge(ops::health::router())
+        .merge(ops::metrics::router())
 }
 
 /// The routes and the OpenAPI document.
@@ -61,7 +63,7 @@ fn problem_response(description: &str) -> utoipa::openapi::RefOr<utoipa::openapi
         ResponseBuilder::new()
             .description(description)
             .content(
-                crate::api::problem::PROBLEM_JSON,
+                crate::api::http::problem::PROBLEM_JSON,
                 Content::new(Some(Ref::from_schema_name("Problem"))),
             )
             .build(),
@@ -75,9 +77,9 @@ pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     exclusive_fields::declare(
         &mut document,
         &[
-            &dto::tvi_request::VEHICLE_SOURCES,
-            &dto::tvi_request::MEASUREMENT_SOURCES,
-            &dto::vehicle::WAVELENGTH_SPECTRUM_VALUES,
+            &tvi::request::VEHICLE_SOURCES,
+            &tvi::request::MEASUREMENT_SOURCES,
+            &input::vehicle_model::dto::WAVELENGTH_SPECTRUM_VALUES,
         ],
     );
     (router, document)

@@ -1,0 +1,145 @@
+//! Weighting profiles as `GET /profiles` shows them.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use crate::api::input::site::dto::SiteInput;
+
+/// How W_m enters the vibration weighting W_F,1 (paper Eq. 3). `wm_curve`: the W_m curve of
+/// ISO 2631-2 as ISO 8041-1 Table B.9 tabulates it, added to velocity levels as the paper writes
+/// it; the paper's convention (profile `nominal` v4 on, the default). `wm_velocity`: W_m
+/// converted to a velocity weighting (|W_m,acc|·f/f3), the level an ISO 2631-2 acceleration
+/// evaluation gives up to a constant; profiles `nominal` v1–v3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WmConventionInput {
+    WmCurve,
+    WmVelocity,
+}
+
+/// A profile's W_m convention, with what it means.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct WmConventionUsed {
+    pub id: WmConventionInput,
+    pub description: String,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileList {
+    pub profiles: Vec<ProfileSummary>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileSummary {
+    /// Name to use in `POST /tvi` (`profile`), with its version: e.g. `nominal@1`.
+    #[schema(example = "nominal@1")]
+    pub id: String,
+    #[schema(example = "nominal")]
+    pub name: String,
+    pub version: u32,
+    /// Whether `name` alone selects this version.
+    pub latest: bool,
+    pub description: String,
+}
+
+/// A profile with its per-band components, units, references and provenance.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileDetail {
+    #[schema(example = "nominal@1")]
+    pub id: String,
+    pub name: String,
+    pub version: u32,
+    pub latest: bool,
+    pub description: String,
+    /// What the profile approximates and leaves out.
+    pub limitations: String,
+    /// Receiver distance of the nominal situation in metres.
+    pub distance_m: f64,
+    /// Whether TM_L is that of an infinite line of sources (else `line_length_m` gives its length).
+    pub infinite_line: bool,
+    /// Length of the line of sources TM_L represents, in metres; absent for an infinite line.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line_length_m: Option<f64>,
+    /// Wall-clock time the service took to compute the profile at start-up, in milliseconds.
+    pub computation_time_ms: f64,
+    /// How W_m enters W_F,1: its values per band are `bands[].wm_db`.
+    pub vibration_weighting: WmConventionUsed,
+    /// The components, their units and references, and where each comes from.
+    pub components: Vec<Component>,
+    /// Band range of each indicator, nominal centres in Hz.
+    pub vibration_range_hz: [f64; 2],
+    pub noise_range_hz: [f64; 2],
+    /// The track–ground site TM_L was computed for (version 2 on); absent for the soil-only
+    /// version 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub site: Option<SiteInput>,
+    /// How TM_L and W_m changed from the previous version, per band.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub change_from_previous: Option<ProfileChange>,
+    pub bands: Vec<ProfileBand>,
+}
+
+/// TM_L and W_m of this version minus those of `from_version`, per band.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileChange {
+    #[schema(example = 1)]
+    pub from_version: u32,
+    /// Level differences in dB (no reference).
+    pub line_transfer_mobility_db: BandValues,
+    /// W_m of this version minus that of `from_version` (a change of convention), dB.
+    pub wm_db: BandValues,
+}
+
+/// Values in dB per band.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct BandValues {
+    pub frequencies_hz: Vec<f64>,
+    pub values_db: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct Component {
+    /// Field name in `bands`.
+    #[schema(example = "line_transfer_mobility_db")]
+    pub field: String,
+    /// Symbol of the method.
+    #[schema(example = "TM_L")]
+    pub symbol: String,
+    #[schema(example = "dB re 1 (m/s)/(N/m^0.5)")]
+    pub unit: String,
+    pub provenance: String,
+}
+
+/// The components for one band, in dB (units in `components`).
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct ProfileBand {
+    /// Nominal centre.
+    pub frequency_hz: f64,
+    /// Exact centre 10^(n/10) Hz at which every component is evaluated.
+    pub exact_frequency_hz: f64,
+    pub line_transfer_mobility_db: f64,
+    pub floor_coupling_db: f64,
+    /// `tabulated`, `held_from_lowest_band` (below 4 Hz) or `held_from_highest_band` (above 80 Hz).
+    pub floor_coupling_source: FloorCouplingSource,
+    pub room_radiation_db: f64,
+    /// W_m as the profile's `vibration_weighting` convention adds it to velocity levels.
+    pub wm_db: f64,
+    pub a_weighting_db: f64,
+    /// W_F,1; absent outside the vibration range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration_weighting_db: Option<f64>,
+    /// W_F,2; absent outside the noise range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_weighting_db: Option<f64>,
+}
+
+/// How C_b^vib was obtained for a band.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FloorCouplingSource {
+    Tabulated,
+    HeldFromLowestBand,
+    HeldFromHighestBand,
+    /// Given in the request (site profiles).
+    Given,
+}

@@ -1,0 +1,4 @@
+//! `POST /force-density/predict`: a force density from vehicle parameters.
+
+pub mod compute;
+pub mod routes;

@@ -1,0 +1,191 @@
+//! Per-request limits beyond the body size.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use crate::api::http::problem::{ApiError, FieldError};
+use crate::work_ledger::{WorkClaim, WorkLedger};
+
+/// Default maximum number of vehicles in one `POST /tvi`.
+pub const DEFAULT_MAX_VEHICLES: usize = 10_000;
+/// Default maximum number of measurements over all vehicles of one `POST /tvi`.
+pub const DEFAULT_MAX_MEASUREMENTS: usize = 100_000;
+/// Default maximum number of situations in one `POST /levels`.
+pub const DEFAULT_MAX_LEVEL_SITUATIONS: usize = 10;
+/// Default maximum number of distances of one situation of `POST /levels`.
+pub const DEFAULT_MAX_LEVEL_DISTANCES: usize = 10;
+/// Default for [`RequestLimits::body_read_timeout`].
+pub const DEFAULT_BODY_READ_TIMEOUT_SECONDS: f64 = 10.0;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RequestLimits {
+    pub max_vehicles: usize,
+    pub max_measurements: usize,
+    /// Situations in one `POST /levels`.
+    pub max_level_situations: usize,
+    /// Distances of one situation of `POST /levels`.
+    pub max_level_distances: usize,
+    /// Longest time to receive a request body once the request holds a place in the worker
+    /// queue: a slow upload must not keep others out.
+    pub body_read_timeout: Duration,
+    /// The request timeout, which also bounds track–ground computations; none for the
+    /// `compute` command.
+    pub request_timeout: Option<Duration>,
+}
+
+impl Default for RequestLimits {
+    fn default() -> Self {
+        Self {
+            max_vehicles: DEFAULT_MAX_VEHICLES,
+            max_measurements: DEFAULT_MAX_MEASUREMENTS,
+            max_level_situations: DEFAULT_MAX_LEVEL_SITUATIONS,
+            max_level_distances: DEFAULT_MAX_LEVEL_DISTANCES,
+            body_read_timeout: Duration::from_secs_f64(DEFAULT_BODY_READ_TIMEOUT_SECONDS),
+            request_timeout: Some(Duration::from_secs(30)),
+        }
+    }
+}
+
+/// What the track–ground computation of one request may use.
+#[derive(Clone, Debug)]
+pub struct ModelBudget {
+    pub threads: usize,
+    /// The request timeout, counted from `started`.
+    pub time_limit: Option<Duration>,
+    /// When the request arrived: reading its body and waiting for a worker count against its
+    /// timeout like its computation.
+    pub started: Instant,
+    /// The model work admitted before this request, and the machine's pace; none: nothing is
+    /// accounted (no time limit).
+    pub ledger: Option<Arc<WorkLedger>>,
+}
+
+/// Why a computation is not started.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BudgetRefusal {
+    /// It would outlast the request timeout even on an idle machine (a 422: ask for less).
+    TooLong(String),
+    /// Behind the model work admitted before it, it would end after its deadline (a 503: retry).
+    Busy {
+        detail: String,
+        retry_after_seconds: u64,
+    },
+}
+
+impl BudgetRefusal {
+    /// The answer: a 422 at `pointer` with `context` around the reason, or a 503.
+    pub fn at(self, pointer: &str, context: impl FnOnce(String) -> String) -> ApiError {
+        match self {
+            BudgetRefusal::TooLong(reason) => {
+                ApiError::invalid(vec![FieldError::new(pointer, context(reason))])
+            }
+            BudgetRefusal::Busy {
+                detail,
+                retry_after_seconds,
+            } => ApiError::Busy {
+                detail,
+                retry_after_seconds,
+            },
+        }
+    }
+}
+
+impl ModelBudget {
+    /// A request arriving now with `threads` and the request timeout, accounted in `ledger`.
+    pub fn new(threads: usize, time_limit: Option<Duration>, ledger: Arc<WorkLedger>) -> Self {
+        Self {
+            threads,
+            time_limit,
+            started: Instant::now(),
+            ledger: Some(ledger),
+        }
+    }
+
+    /// All the machine's cores, no time limit (the `compute` command, benches).
+    pub fn unlimited() -> Self {
+        Self {
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            time_limit: None,
+            started: Instant::now(),
+            ledger: None,
+        }
+    }
+
+    /// This budget for the stages of a request whose whole work was admitted already: the same
+    /// deadline, and nothing more to account or refuse.
+    pub fn admitted(&self) -> Self {
+        Self {
+            ledger: None,
+            ..self.clone()
+        }
+    }
+
+    /// The timeout's answer, when the deadline passes during a computation.
+    pub fn timeout(&self) -> ApiError {
+        ApiError::Timeout {
+            limit_seconds: self.time_limit.map_or(0.0, |t| t.as_secs_f64()),
+        }
+    }
+
+    /// When the request's time is up: one timeout bounds all its stages together.
+    pub fn deadline(&self) -> Option<Instant> {
+        self.time_limit.map(|limit| self.started + limit)
+    }
+
+    /// Admits a computation estimated at `single_thread_seconds` (on an idle machine), or says
+    /// why not: longer than the request timeout even on an idle machine (422: a property of the
+    /// request), or ending after the deadline behind the work admitted before it at the pace the
+    /// machine has shown (503: a property of the moment). The claim counts the work as admitted
+    /// until it is dropped.
+    pub fn admit(&self, single_thread_seconds: f64) -> Result<WorkClaim, BudgetRefusal> {
+        let (Some(limit), Some(ledger)) = (self.time_limit, &self.ledger) else {
+            return Ok(WorkClaim::unaccounted());
+        };
+        let threads = self.threads.max(1);
+        let limit_s = limit.as_secs_f64();
+        let idle_s = single_thread_seconds / threads as f64;
+        if idle_s > limit_s {
+            return Err(BudgetRefusal::TooLong(format!(
+                "this site would take about {idle_s:.0} s on {threads} worker thread(s), more \
+                 than the {limit_s:.0} s of the request timeout; ask for fewer bands, frequencies \
+                 per band or distances, nearer receivers, a stiffer or more damped ground, or a \
+                 smaller wave-speed contrast"
+            )));
+        }
+        let left_s = limit.saturating_sub(self.started.elapsed()).as_secs_f64();
+        let forecast = ledger.forecast(single_thread_seconds, threads);
+        if forecast.own_s + forecast.ahead_s > left_s {
+            return Err(BudgetRefusal::Busy {
+                detail: format!(
+                    "behind the model work admitted before it (about {:.0} s), this request \
+                     (about {:.0} s at the pace the machine has shown, {:.2}× the estimates on \
+                     {threads} worker thread(s)) would end after the {left_s:.0} s left of its \
+                     request timeout; retry after Retry-After seconds",
+                    forecast.ahead_s,
+                    forecast.own_s,
+                    ledger.pace()
+                ),
+                retry_after_seconds: forecast.ahead_s.ceil().clamp(1.0, 3600.0) as u64,
+            });
+        }
+        Ok(ledger.claim(single_thread_seconds, forecast))
+    }
+
+    /// Why a time-history analysis estimated at `single_thread_seconds` does not fit, if it does
+    /// not: an analysis runs on one thread, whatever the budget's threads, and must end within
+    /// what is left of the request timeout.
+    pub fn analysis_refusal(&self, single_thread_seconds: f64) -> Option<String> {
+        let left = self
+            .time_limit?
+            .saturating_sub(self.started.elapsed())
+            .as_secs_f64();
+        (single_thread_seconds > left).then(|| {
+            format!(
+                "analysing this record would take about {single_thread_seconds:.1} s on one worker \
+                 thread, more than the {left:.1} s left of the request timeout; send a shorter \
+                 record, one at a lower sampling rate, or a window other than passage (which \
+                 filters the record twice)"
+            )
+        })
+    }
+}

@@ -1,0 +1,10 @@
+//! HTTP plumbing that knows no endpoint: problems, bodies, limits, route rules, the pooled
+//! handler and the SVG writer.
+
+pub mod body;
+pub mod limits;
+pub mod pooled;
+pub mod problem;
+pub mod route_rules;
+pub mod strict_json;
+pub mod svg;

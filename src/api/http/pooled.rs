@@ -1,0 +1,219 @@
+//! Running a request's CPU work in the worker pool and answering its JSON.
+
+use axum::body::Bytes;
+use axum::extract::Request;
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+
+use std::time::Duration;
+
+use crate::api::http::body::{BodyLimit, check_media_type, is_csv, is_json, read_body_reserving};
+use crate::api::http::problem::ApiError;
+use crate::state::AppState;
+use crate::streamed_answer::{self, ChunkWriter, Head};
+use crate::upload_buffer::Reservation;
+use crate::worker_pool::{JobPanicked, panic_message};
+
+/// Seconds a client is asked to wait when the worker queue is full.
+pub const RETRY_AFTER_SECONDS: u64 = 1;
+
+/// The declared body length, if the request declares one.
+fn content_length(request: &Request) -> Option<usize> {
+    request
+        .headers()
+        .get(header::CONTENT_LENGTH)?
+        .to_str()
+        .ok()?
+        .parse()
+        .ok()
+}
+
+/// Whether the client asks for a CSV answer (`Accept: text/csv` before any JSON).
+pub fn wants_csv(request: &Request) -> bool {
+    let accept = request
+        .headers()
+        .get(header::ACCEPT)
+        .and_then(|v| v.to_str().ok());
+    crate::api::tvi::compute::AnswerFormat::from_accept(accept)
+        == crate::api::tvi::compute::AnswerFormat::Csv
+}
+
+/// The query string as `T`; one that does not parse is a 400 naming what is wrong.
+pub fn query<T: serde::de::DeserializeOwned>(request: &Request) -> Result<T, ApiError> {
+    axum::extract::Query::<T>::try_from_uri(request.uri())
+        .map(|axum::extract::Query(query)| query)
+        .map_err(|rejection| ApiError::WrongType {
+            detail: format!("query string: {}", rejection.body_text()),
+            pointer: String::new(),
+        })
+}
+
+/// The media type of a CSV answer.
+pub const CSV: &str = "text/csv; charset=utf-8";
+
+/// A request body that has arrived, with its room in the upload buffer.
+pub struct ReceivedBody {
+    pub bytes: Bytes,
+    reservation: Reservation,
+}
+
+/// Refuses at once what cannot be served (a declared length over the limit: 413; a full worker
+/// queue: 503) and reads the JSON body under its own budget (room in the upload buffer for the
+/// bytes that have arrived, the body-read timeout). A slow upload never holds a worker's place.
+pub async fn receive_json(state: &AppState, request: Request) -> Result<ReceivedBody, ApiError> {
+    receive(state, request, is_json).await
+}
+
+/// [`receive_json`] for a route that also takes `text/csv`.
+pub async fn receive_json_or_csv(
+    state: &AppState,
+    request: Request,
+) -> Result<ReceivedBody, ApiError> {
+    receive(state, request, |media| is_json(media) || is_csv(media)).await
+}
+
+/// [`receive_json`] for a route whose bodies are of the media types `accepted` takes.
+pub async fn receive(
+    state: &AppState,
+    request: Request,
+    accepted: fn(&str) -> bool,
+) -> Result<ReceivedBody, ApiError> {
+    let body_limit = request
+        .extensions()
+        .get::<BodyLimit>()
+        .map_or(usize::MAX, |limit| limit.0);
+    let declared = content_length(&request);
+    if declared.is_some_and(|bytes| bytes > body_limit) {
+        return Err(ApiError::PayloadTooLarge {
+            limit_bytes: body_limit,
+        });
+    }
+    // Overloaded already: refuse before reading a body that could not be worked on.
+    if !state.pool.has_room() {
+        return Err(overloaded(state));
+    }
+    check_media_type(&request, accepted)?;
+    // Room is taken for the bytes as they come, not for the declared length: a head alone
+    // holds nothing.
+    let mut reservation = state.uploads.empty();
+    let limit = state.limits.body_read_timeout;
+    let bytes = tokio::time::timeout(
+        limit,
+        read_body_reserving(request, &mut reservation, || overloaded(state)),
+    )
+    .await
+    .map_err(|_| ApiError::SlowBody {
+        limit_seconds: limit.as_secs_f64(),
+    })??;
+    Ok(ReceivedBody { bytes, reservation })
+}
+
+fn overloaded(state: &AppState) -> ApiError {
+    state.metrics.record_shed();
+    ApiError::Overloaded {
+        retry_after_seconds: RETRY_AFTER_SECONDS,
+    }
+}
+
+/// Reads the JSON body ([`receive_json`]), then admits the request to the worker pool (503 when
+/// its queue filled meanwhile) and runs `job` on the body on a worker.
+pub async fn respond_json<F>(
+    state: &AppState,
+    request: Request,
+    job: F,
+) -> Result<Response, ApiError>
+where
+    F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
+{
+    respond_typed(state, request, "application/json", job).await
+}
+
+/// [`respond_json`] for an answer of another media type (a CSV table).
+pub async fn respond_typed<F>(
+    state: &AppState,
+    request: Request,
+    content_type: &'static str,
+    job: F,
+) -> Result<Response, ApiError>
+where
+    F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
+{
+    let body = receive_json(state, request).await?;
+    respond_received(state, body, content_type, job).await
+}
+
+/// Admits a body that has arrived to the worker pool (503 when its queue is full) and answers
+/// what `job` makes of it, as `content_type`.
+pub async fn respond_received<F>(
+    state: &AppState,
+    body: ReceivedBody,
+    content_type: &'static str,
+    job: F,
+) -> Result<Response, ApiError>
+where
+    F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
+{
+    let ReceivedBody { bytes, reservation } = body;
+    let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;
+    let json = admission
+        .run(move || {
+            // The body's room is given back once the job no longer holds the body.
+            let _reservation = reservation;
+            job(bytes)
+        })
+        .await
+        .map_err(|JobPanicked(message)| ApiError::Internal(message))??;
+    Ok(typed_response(content_type, json))
+}
+
+/// How long a worker writing a streamed answer waits for a client that takes no more of it (as
+/// the server's default write timeout).
+const CLIENT_STALL_LIMIT: Duration = Duration::from_secs(10);
+
+/// Runs `job` on a worker for a body that has arrived; the job writes its JSON answer into the
+/// writer it is given, and the answer goes to the client as it is written
+/// ([`crate::streamed_answer`]). An error before the first 8 MiB is answered as a problem; a
+/// panic is caught and answered as one too (or cuts a streamed body, never ends it cleanly).
+pub async fn respond_streamed<F>(
+    state: &AppState,
+    body: ReceivedBody,
+    content_type: &'static str,
+    job: F,
+) -> Result<Response, ApiError>
+where
+    F: FnOnce(Bytes, &mut ChunkWriter<ApiError>) -> Result<(), ApiError> + Send + 'static,
+{
+    let ReceivedBody { bytes, reservation } = body;
+    let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;
+    let (writer, head) = streamed_answer::channel::<ApiError>(CLIENT_STALL_LIMIT);
+    let worker = tokio::spawn(admission.run(move || {
+        let _reservation = reservation;
+        let mut writer = writer;
+        let result =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(bytes, &mut writer)))
+                .unwrap_or_else(|payload| Err(ApiError::Internal(panic_message(payload.as_ref()))));
+        writer.finish(result);
+    }));
+    match head.await {
+        Ok(Head::Whole(result)) => Ok(typed_response(content_type, result?)),
+        Ok(Head::Streamed(body)) => Ok((
+            [(header::CONTENT_TYPE, HeaderValue::from_static(content_type))],
+            axum::body::Body::new(body),
+        )
+            .into_response()),
+        // The job ended without a head: it can only have panicked outside `job`.
+        Err(_) => Err(match worker.await {
+            Ok(Err(JobPanicked(message))) => ApiError::Internal(message),
+            _ => ApiError::Internal("the worker ended without an answer".into()),
+        }),
+    }
+}
+
+/// A whole answer of this media type.
+pub fn typed_response(content_type: &'static str, body: Vec<u8>) -> Response {
+    (
+        [(header::CONTENT_TYPE, HeaderValue::from_static(content_type))],
+        body,
+    )
+        .into_response()
+}

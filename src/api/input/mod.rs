@@ -1,0 +1,9 @@
+//! Shapes that two or more endpoints take: each its DTO, its parse into domain types and its
+//! echo.
+
+pub mod building;
+pub mod prediction;
+pub mod site;
+pub mod spectrum;
+pub mod time_history;
+pub mod vehicle_model;

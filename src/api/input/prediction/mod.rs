@@ -1,0 +1,4 @@
+//! prediction: its JSON shapes (`dto`) and their parse into domain types (`parse`).
+
+pub mod dto;
+pub mod parse;

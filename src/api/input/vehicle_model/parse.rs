@@ -1,0 +1,550 @@
+//! Parsing a vehicle, its speed and its excitation into domain types (shared by
+//! `POST /force-density/predict` and the `model` vehicles of `POST /tvi`), and the site's rail
+//! receptance table through the cache.
+
+use std::sync::Arc;
+
+use crate::domain::interaction::{
+    InteractionError, SPEED_RANGE_M_S, check_excitation, predict_forces,
+};
+use crate::domain::profile::{SiteModel, profile_bands};
+use crate::domain::reference::ForceDensity;
+use crate::domain::spectrum::BandSpectrum;
+use crate::domain::track_ground::{DeadlinePassed, Discretisation, RailReceptanceTable};
+use crate::domain::unevenness::{
+    TRACK_PRESETS, Unevenness, UnevennessError, WHEEL_PRESETS, track_preset, wheel_preset,
+    wheel_preset_selector,
+};
+use crate::domain::vehicle::presets::{Preset, all_presets, resolve_preset};
+use crate::domain::vehicle::{
+    Layout, STANDARD_GRAVITY_M_S2, VehicleError, VehicleModel, VehicleParameters,
+};
+use crate::model_cache::ModelCache;
+
+use crate::api::force_density::compute::ensure_finite;
+use crate::api::http::limits::ModelBudget;
+use crate::api::http::problem::{ApiError, FieldError};
+use crate::api::input::site::parse as site;
+use crate::api::input::vehicle_model::dto::{
+    ExcitationInput, ExcitationUsed, UnevennessInput, VehicleInput, VehicleModelUsed,
+    VehicleParametersOut,
+};
+use crate::api::tvi::parse::Parser;
+
+/// A train over unevenness in domain terms, with its echo.
+#[derive(Clone, Debug)]
+pub struct ParsedVehicleModel {
+    pub vehicle: VehicleParameters,
+    pub speed_m_s: f64,
+    pub unevenness: Unevenness,
+    /// Where the request gave the unevenness, for errors found later.
+    pub unevenness_pointer: String,
+    pub used: VehicleModelUsed,
+}
+
+/// The fields of `VehicleInput` that do not enter a model or layout, by name.
+fn not_entering(model: VehicleModel, layout: Layout) -> Vec<&'static str> {
+    // A wheelset model has only its unsprung mass (and the static load, given separately).
+    const ONLY_SPRUNG: [&str; 8] = [
+        "body_mass_kg",
+        "body_pitch_inertia_kg_m2",
+        "bogie_mass_kg",
+        "bogie_pitch_inertia_kg_m2",
+        "primary_stiffness_n_m",
+        "primary_damping_n_s_m",
+        "secondary_stiffness_n_m",
+        "secondary_damping_n_s_m",
+    ];
+    let mut refused: Vec<&'static str> = match model {
+        VehicleModel::Wheelset => ONLY_SPRUNG.to_vec(),
+        VehicleModel::PerAxle3Dof => vec!["body_pitch_inertia_kg_m2", "bogie_pitch_inertia_kg_m2"],
+        VehicleModel::Full10Dof => Vec::new(),
+    };
+    if layout == Layout::Articulated {
+        refused.push("bogie_centre_distance_m");
+    }
+    refused
+}
+
+/// The preset and model named at `pointer`, defaults filled in.
+fn preset_and_model(
+    parser: &mut Parser,
+    given: &VehicleInput,
+    pointer: &str,
+) -> Option<(String, VehicleParameters)> {
+    let preset_id = given.preset.as_deref().unwrap_or(Preset::Intercity.id());
+    let Some(definition) = resolve_preset(preset_id) else {
+        let known: Vec<String> = Preset::ALL
+            .iter()
+            .map(|p| p.id().to_string())
+            .chain(all_presets().iter().map(|d| d.selector()))
+            .collect();
+        parser.error(
+            format!("{pointer}/preset"),
+            format!(
+                "unknown vehicle preset \"{preset_id}\"; known: {}",
+                known.join(", ")
+            ),
+        );
+        return None;
+    };
+    // The echo names the version used, so that a later default cannot change what it means.
+    let which = definition.selector();
+    let mut p = definition.parameters;
+    if let Some(name) = &given.model {
+        match VehicleModel::from_name(name) {
+            Some(model) => p.model = model,
+            None => {
+                let known: Vec<&str> = VehicleModel::ALL.iter().map(|m| m.name()).collect();
+                parser.error(
+                    format!("{pointer}/model"),
+                    format!(
+                        "unknown vehicle model \"{name}\"; known: {}",
+                        known.join(", ")
+                    ),
+                );
+                return None;
+            }
+        }
+    }
+    Some((which, p))
+}
+
+/// The vehicle at `pointer`: the preset, the model, every override. Unless given, the static
+/// axle load follows the masses: the preset's load plus g times the change of the mass each axle
+/// carries.
+fn vehicle(
+    parser: &mut Parser,
+    given: &VehicleInput,
+    pointer: &str,
+) -> Option<(String, VehicleParameters)> {
+    let (which, mut p) = preset_and_model(parser, given, pointer)?;
+    let preset_carried_kg = p.carried_mass_per_axle_kg();
+    let refused = not_entering(p.model, p.layout);
+    let overrides: [(&'static str, Option<f64>, &mut f64); 14] = [
+        ("body_mass_kg", given.body_mass_kg, &mut p.body_mass_kg),
+        (
+            "body_pitch_inertia_kg_m2",
+            given.body_pitch_inertia_kg_m2,
+            &mut p.body_pitch_inertia_kg_m2,
+        ),
+        ("bogie_mass_kg", given.bogie_mass_kg, &mut p.bogie_mass_kg),
+        (
+            "bogie_pitch_inertia_kg_m2",
+            given.bogie_pitch_inertia_kg_m2,
+            &mut p.bogie_pitch_inertia_kg_m2,
+        ),
+        (
+            "wheelset_mass_kg",
+            given.wheelset_mass_kg,
+            &mut p.wheelset_mass_kg,
+        ),
+        (
+            "primary_stiffness_n_m",
+            given.primary_stiffness_n_m,
+            &mut p.primary_stiffness_n_m,
+        ),
+        (
+            "primary_damping_n_s_m",
+            given.primary_damping_n_s_m,
+            &mut p.primary_damping_n_s_m,
+        ),
+        (
+            "secondary_stiffness_n_m",
+            given.secondary_stiffness_n_m,
+            &mut p.secondary_stiffness_n_m,
+        ),
+        (
+            "secondary_damping_n_s_m",
+            given.secondary_damping_n_s_m,
+            &mut p.secondary_damping_n_s_m,
+        ),
+        (
+            "bogie_centre_distance_m",
+            given.bogie_centre_distance_m,
+            &mut p.bogie_centre_distance_m,
+        ),
+        (
+            "axle_spacing_m",
+            given.axle_spacing_m,
+            &mut p.axle_spacing_m,
+        ),
+        (
+            "vehicle_length_m",
+            given.vehicle_length_m,
+            &mut p.vehicle_length_m,
+        ),
+        (
+            "static_axle_load_n",
+            given.static_axle_load_n,
+            &mut p.static_axle_load_n,
+        ),
+        (
+            "hertz_constant_m_n_2_3",
+            given.hertz_constant_m_n_2_3,
+            &mut p.hertz_constant_m_n_2_3,
+        ),
+    ];
+    let before = parser.error_count();
+    for (name, value, slot) in overrides {
+        let Some(value) = value else { continue };
+        if refused.contains(&name) {
+            parser.error(
+                format!("{pointer}/{name}"),
+                format!(
+                    "does not enter a {} model of a vehicle with layout {}",
+                    p.model.name(),
+                    p.layout.name()
+                ),
+            );
+        } else {
+            *slot = value;
+        }
+    }
+    if parser.error_count() > before {
+        return None;
+    }
+    if given.static_axle_load_n.is_none() {
+        p.static_axle_load_n +=
+            STANDARD_GRAVITY_M_S2 * (p.carried_mass_per_axle_kg() - preset_carried_kg);
+    }
+    match p.validate() {
+        Ok(()) => Some((which, p)),
+        Err(error) => {
+            let parameter = match &error {
+                VehicleError::OutOfRange { parameter, .. } => *parameter,
+                VehicleError::Geometry { parameter, .. } => *parameter,
+            };
+            parser.error(format!("{pointer}/{parameter}"), error.to_string());
+            None
+        }
+    }
+}
+
+/// How a spectrum is made from (wavelength, value) pairs.
+type SpectrumBuilder = fn(&[(f64, f64)]) -> Result<Unevenness, UnevennessError>;
+
+/// A caller's unevenness spectrum, with its errors pointing at the entry.
+fn spectrum(
+    parser: &mut Parser,
+    given: &crate::api::input::vehicle_model::dto::WavelengthSpectrum,
+    pointer: &str,
+) -> Option<Unevenness> {
+    let wavelengths = &given.wavelengths_m;
+    let (values, field, built): (&Vec<f64>, &str, SpectrumBuilder) =
+        match (&given.levels_db, &given.psd_m3) {
+            (Some(levels), None) => (levels, "levels_db", Unevenness::from_wavelength_band_levels),
+            (None, Some(psd)) => (psd, "psd_m3", Unevenness::from_psd_table),
+            _ => {
+                parser.error(pointer, "give exactly one of levels_db and psd_m3");
+                return None;
+            }
+        };
+    if values.len() != wavelengths.len() {
+        parser.error(
+            format!("{pointer}/{field}"),
+            format!(
+                "{} values for {} wavelengths",
+                values.len(),
+                wavelengths.len()
+            ),
+        );
+        return None;
+    }
+    let points: Vec<(f64, f64)> = wavelengths
+        .iter()
+        .copied()
+        .zip(values.iter().copied())
+        .collect();
+    match built(&points) {
+        Ok(spectrum) => Some(spectrum),
+        Err(error) => {
+            let at = match &error {
+                UnevennessError::TooFewPoints { .. } => format!("{pointer}/wavelengths_m"),
+                UnevennessError::Level { index, .. } | UnevennessError::Psd { index, .. } => {
+                    format!("{pointer}/{field}/{index}")
+                }
+                UnevennessError::Wavelength { index, .. }
+                | UnevennessError::Duplicate { index, .. }
+                | UnevennessError::Spacing { index, .. } => {
+                    format!("{pointer}/wavelengths_m/{index}")
+                }
+            };
+            parser.error(at, error.to_string());
+            None
+        }
+    }
+}
+
+/// Track unevenness and wheel roughness at `pointer`, combined; with their names for the echo.
+fn excitation(parser: &mut Parser, given: &ExcitationInput, pointer: &str) -> Option<Excitation> {
+    let track_pointer = format!("{pointer}/track");
+    let track = match &given.track {
+        None => Some((
+            "ballasted-normal".to_string(),
+            track_preset("ballasted-normal").expect("preset"),
+        )),
+        Some(UnevennessInput::Preset(id)) => match track_preset(id) {
+            Some(u) => Some((id.clone(), u)),
+            None => {
+                parser.error(
+                    &track_pointer,
+                    format!(
+                        "unknown track unevenness \"{id}\"; known: {}",
+                        TRACK_PRESETS.join(", ")
+                    ),
+                );
+                None
+            }
+        },
+        Some(UnevennessInput::Spectrum(s)) => {
+            spectrum(parser, s, &track_pointer).map(|u| ("custom".to_string(), u))
+        }
+    };
+    let wheel_pointer = format!("{pointer}/wheel_roughness");
+    let wheel = match &given.wheel_roughness {
+        None => Some(("none".to_string(), None)),
+        Some(UnevennessInput::Preset(id)) if id == "none" => Some(("none".to_string(), None)),
+        Some(UnevennessInput::Preset(id)) => match wheel_preset(id) {
+            // The echo names the version, as a vehicle preset's does.
+            Some(u) => Some((wheel_preset_selector(id).to_string(), Some(u))),
+            None => {
+                parser.error(
+                    &wheel_pointer,
+                    format!(
+                        "unknown wheel roughness \"{id}\"; known: none, {}, high@2",
+                        WHEEL_PRESETS.join(", ")
+                    ),
+                );
+                None
+            }
+        },
+        Some(UnevennessInput::Spectrum(s)) => {
+            spectrum(parser, s, &wheel_pointer).map(|u| ("custom".to_string(), Some(u)))
+        }
+    };
+    let ((track_name, track), (wheel_name, wheel)) = (track?, wheel?);
+    let wheel_range = wheel.as_ref().map(Unevenness::wavelength_range_m);
+    let combined = match wheel {
+        None => track,
+        Some(wheel) => track.with_added_where_defined(&wheel),
+    };
+    Some(Excitation {
+        combined,
+        track_name,
+        wheel_name,
+        wheel_range,
+    })
+}
+
+/// The combined spectrum, what it was made of, and the wheel roughness's own range.
+struct Excitation {
+    combined: Unevenness,
+    track_name: String,
+    wheel_name: String,
+    wheel_range: Option<(f64, f64)>,
+}
+
+/// The full parameter echo of a vehicle.
+/// `preset` is the selector the parameters started from, with its version (`intercity@2`).
+pub fn vehicle_echo(preset: &str, p: &VehicleParameters) -> VehicleParametersOut {
+    VehicleParametersOut {
+        preset: preset.to_string(),
+        model: p.model.name().to_string(),
+        layout: p.layout.name().to_string(),
+        body_mass_kg: p.body_mass_kg,
+        body_pitch_inertia_kg_m2: p.body_pitch_inertia_kg_m2,
+        bogie_mass_kg: p.bogie_mass_kg,
+        bogie_pitch_inertia_kg_m2: p.bogie_pitch_inertia_kg_m2,
+        wheelset_mass_kg: p.wheelset_mass_kg,
+        primary_stiffness_n_m: p.primary_stiffness_n_m,
+        primary_damping_n_s_m: p.primary_damping_n_s_m,
+        secondary_stiffness_n_m: p.secondary_stiffness_n_m,
+        secondary_damping_n_s_m: p.secondary_damping_n_s_m,
+        bogie_centre_distance_m: (p.layout == Layout::Bogies).then_some(p.bogie_centre_distance_m),
+        axle_spacing_m: p.axle_spacing_m,
+        vehicle_length_m: p.vehicle_length_m,
+        static_axle_load_n: p.static_axle_load_n,
+        hertz_constant_m_n_2_3: p.hertz_constant_m_n_2_3,
+        axle_positions_m: p.axle_positions_m(),
+        axles_per_metre: p.axles_per_metre(),
+        contact_stiffness_n_m: p.contact_stiffness_n_m(),
+    }
+}
+
+/// A vehicle, its speed and its excitation; `base` is the pointer of the object holding them.
+pub fn vehicle_model(
+    parser: &mut Parser,
+    given_vehicle: &VehicleInput,
+    speed_km_h: f64,
+    given_excitation: &ExcitationInput,
+    base: &str,
+) -> Option<ParsedVehicleModel> {
+    let parsed_vehicle = vehicle(parser, given_vehicle, &format!("{base}/vehicle"));
+    let speed_m_s = speed_km_h / 3.6;
+    let speed_ok =
+        speed_m_s.is_finite() && (SPEED_RANGE_M_S.0..=SPEED_RANGE_M_S.1).contains(&speed_m_s);
+    if !speed_ok {
+        parser.error(
+            format!("{base}/speed_km_h"),
+            format!("must lie between 5 and 400 km/h, got {speed_km_h}"),
+        );
+    }
+    let unevenness_pointer = format!("{base}/unevenness");
+    let excitation = excitation(parser, given_excitation, &unevenness_pointer);
+    let ((which, vehicle), excitation) = (parsed_vehicle?, excitation?);
+    if !speed_ok {
+        return None;
+    }
+    let Excitation {
+        combined: unevenness,
+        track_name,
+        wheel_name,
+        wheel_range,
+    } = excitation;
+    // A wheel roughness that reaches none of the wavelengths the bands read would be ignored
+    // silently (given in the wrong unit, say): refuse it.
+    let bands = profile_bands();
+    let (first, last) = (bands[0], bands[bands.len() - 1]);
+    let (read_shortest, read_longest) = (
+        speed_m_s / last.upper_edge_hz(),
+        speed_m_s / first.lower_edge_hz(),
+    );
+    if let Some((shortest, longest)) = wheel_range
+        && (longest <= read_shortest || shortest >= read_longest)
+    {
+        parser.error(
+            format!("{unevenness_pointer}/wheel_roughness"),
+            format!(
+                "covers {shortest:.4}–{longest:.4} m, none of the wavelengths \
+                 {read_shortest:.3}–{read_longest:.1} m the bands 1–250 Hz read at {speed_km_h} km/h"
+            ),
+        );
+        return None;
+    }
+    // Every band of the profiles must be excited: list the ones the track's spectrum (whose range
+    // the combined one keeps) cannot reach.
+    if let Err(InteractionError::UnevennessMissing { missing, covered_m }) =
+        check_excitation(&bands, speed_m_s, &unevenness)
+    {
+        for (band, shortest, longest) in missing {
+            parser.error(
+                format!("{unevenness_pointer}/track"),
+                format!(
+                    "the {band} band needs unevenness wavelengths of {shortest:.3}–{longest:.3} m at \
+                     {speed_km_h} km/h; the combined spectrum covers {:.4}–{:.2} m",
+                    covered_m.0, covered_m.1
+                ),
+            );
+        }
+        return None;
+    }
+    let (shortest, longest) = unevenness.wavelength_range_m();
+    Some(ParsedVehicleModel {
+        used: VehicleModelUsed {
+            vehicle: vehicle_echo(&which, &vehicle),
+            speed_km_h,
+            unevenness: ExcitationUsed {
+                track: track_name,
+                wheel_roughness: wheel_name,
+                description: unevenness.description().to_string(),
+                wavelength_range_m: [shortest, longest],
+            },
+        },
+        vehicle,
+        speed_m_s,
+        unevenness,
+        unevenness_pointer,
+    })
+}
+
+/// What identical sites are recognised by in the receptance cache.
+fn receptance_key(model: &SiteModel) -> String {
+    let echo = crate::api::input::site::dto::SiteInput {
+        distance_m: None,
+        ..site::site_echo(model, 0.0)
+    };
+    serde_json::to_string(&echo).expect("site parameters serialise")
+}
+
+/// The single-thread seconds a site's rail receptance table would take, 0 when it is cached.
+pub fn uncached_receptance_seconds(model: &SiteModel, cache: &ModelCache) -> f64 {
+    if model.site.track.rail().is_none()
+        || cache
+            .cached_rail_receptance(&receptance_key(model))
+            .is_some()
+    {
+        return 0.0;
+    }
+    model.site.estimated_receptance_seconds(
+        &profile_bands(),
+        model.averaging,
+        &Discretisation::default(),
+    )
+}
+
+/// The site's rail receptance table over the profile bands, from the cache or computed within
+/// the budget (refused up front when estimated to outlast it), with whether it was cached.
+/// `site_pointer` is where a site without a track is reported.
+pub fn rail_receptance_table(
+    model: &SiteModel,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+    site_pointer: &str,
+) -> Result<(Arc<RailReceptanceTable>, bool), ApiError> {
+    let bands = profile_bands();
+    let disc = Discretisation::default();
+    let no_track = || {
+        ApiError::invalid(vec![FieldError::new(
+            site_pointer,
+            "a vehicle needs a track to run on: this site has track `none`",
+        )])
+    };
+    if model.site.track.rail().is_none() {
+        return Err(no_track());
+    }
+    let key = receptance_key(model);
+    // A cached table costs nothing: no refusal for it, whatever is left of the budget.
+    if let Some(table) = cache.cached_rail_receptance(&key) {
+        return Ok((table, true));
+    }
+    let claim = budget
+        .admit(
+            model
+                .site
+                .estimated_receptance_seconds(&bands, model.averaging, &disc),
+        )
+        .map_err(|refusal| refusal.at(site_pointer, |reason| reason))?;
+    let deadline = budget.deadline();
+    let (table, hit) = cache.rail_receptance(key, || {
+        model
+            .site
+            .rail_receptance_table(&bands, model.averaging, &disc, budget.threads, deadline)
+            .map_err(|DeadlinePassed| budget.timeout())?
+            .ok_or_else(no_track)
+    })?;
+    if !hit {
+        claim.completed();
+    }
+    Ok((table, hit))
+}
+
+/// A model's predicted force density on a site's receptance table; a band the model could not
+/// make finite is an error at `pointer`, never a NaN in a 200.
+pub fn predicted_force_density(
+    model: &ParsedVehicleModel,
+    table: &RailReceptanceTable,
+    pointer: &str,
+) -> Result<BandSpectrum<ForceDensity>, ApiError> {
+    let forces = predict_forces(&model.vehicle, model.speed_m_s, &model.unevenness, table)
+        .map_err(|e| {
+            ApiError::invalid(vec![FieldError::new(
+                &model.unevenness_pointer,
+                e.to_string(),
+            )])
+        })?;
+    ensure_finite(&forces, pointer)?;
+    Ok(BandSpectrum::from_canonical(
+        forces.iter().map(|b| (b.band, b.force_density_db)),
+    ))
+}

@@ -1,0 +1,630 @@
+//! The `POST /levels` use case (paper §7, Table 6): the vehicles' force densities combined with
+//! each situation's TM_L at each distance and its building's terms, giving floor vibration and
+//! room noise, their differences to the reference vehicle, and checks against criteria.
+
+use std::collections::{BTreeMap, HashSet};
+use std::time::Instant;
+
+use crate::domain::assessment::{Assessment, AssessmentResult, BandPolicy, Vehicle};
+use crate::domain::building::{self, BuildingTerms};
+use crate::domain::classification::Threshold;
+use crate::domain::criteria::din_4150_2::{self, DinCriterion, Verdict};
+use crate::domain::criteria::fta::{self, EventFrequency, FtaCriterion, LandUse};
+use crate::domain::force_density::MeanKind;
+use crate::domain::ground::LineLength;
+use crate::domain::indicator::PerIndicator;
+use crate::domain::profile::{
+    ProfileCatalog, ProfileIdentity, SITE_MODEL_VERSION, SiteModel, WeightingProfile, assemble,
+    building_levels,
+};
+use crate::domain::weighting::WmConvention;
+use crate::model_cache::{ModelCache, SiteLineTransferMobilities};
+use crate::work_ledger::WorkClaim;
+
+use crate::api::http::body::json_to_json;
+use crate::api::http::limits::{ModelBudget, RequestLimits};
+use crate::api::http::problem::{ApiError, FieldError};
+use crate::api::input::building::BuildingChoice;
+use crate::api::input::site::dto::SiteInput;
+use crate::api::input::site::parse as site;
+use crate::api::input::spectrum::Spectrum;
+use crate::api::input::vehicle_model::parse::uncached_receptance_seconds;
+use crate::api::levels::dto::{
+    BuildingUsed, CriteriaInput, CriterionResult, CriterionSource, DinArea, DinPeriod, DinVerdict,
+    DistanceLevels, FtaEvents, FtaLandUse, LevelsRequest, LevelsResponse, ModelForceDensitySite,
+    SituationLevels, VehicleLevels,
+};
+use crate::api::tvi::answer as render;
+use crate::api::tvi::parse::{Note, ParsedVehicle, Parser, vehicles_on_site};
+use crate::api::tvi::request as tvi_dto;
+use crate::api::tvi::response::Warning;
+
+/// Most vehicles in one request: every one is reported at every situation and distance.
+pub const MAX_VEHICLES: usize = 50;
+
+struct ParsedSituation {
+    id: String,
+    model: SiteModel,
+    /// The site as used, without a distance.
+    echo: SiteInput,
+    /// As given.
+    distances_m: Vec<f64>,
+    building: BuildingTerms,
+    /// The catalogue id, or `given`.
+    building_id: String,
+}
+
+impl ParsedSituation {
+    /// The distances in ascending order: what is solved and cached, whatever the given order.
+    fn sorted_distances(&self) -> Vec<f64> {
+        let mut sorted = self.distances_m.clone();
+        sorted.sort_by(f64::total_cmp);
+        sorted
+    }
+
+    /// What identical TM_L computations are recognised by: the site and the distance set.
+    fn cache_key(&self) -> String {
+        serde_json::to_string(&(&self.echo, self.sorted_distances()))
+            .expect("site parameters serialise")
+    }
+}
+
+#[derive(Default)]
+struct Criteria {
+    fta: Option<FtaCriterion>,
+    din: Option<DinCriterion>,
+}
+
+struct ParsedLevels<'p> {
+    ids: Vec<String>,
+    vehicles: Vec<ParsedVehicle>,
+    reference: usize,
+    situations: Vec<ParsedSituation>,
+    model_site: ModelForceDensitySite,
+    nominal_site: &'p SiteModel,
+    band_policy: BandPolicy,
+    mean: MeanKind,
+    criteria: Criteria,
+    wm_convention: WmConvention,
+    notes: Vec<Note>,
+}
+
+impl ParsedLevels<'_> {
+    fn has_models(&self) -> bool {
+        self.vehicles
+            .iter()
+            .any(|v| matches!(v, ParsedVehicle::Model(_)))
+    }
+}
+
+fn parse<'p>(
+    request: &LevelsRequest,
+    catalog: &'p ProfileCatalog,
+    limits: RequestLimits,
+) -> Result<ParsedLevels<'p>, ApiError> {
+    let mut parser = Parser::default();
+    if !(1..=MAX_VEHICLES).contains(&request.vehicles.len()) {
+        parser.error(
+            "/vehicles",
+            format!(
+                "give 1 to {MAX_VEHICLES} vehicles, got {}",
+                request.vehicles.len()
+            ),
+        );
+    }
+    let max_situations = limits.max_level_situations;
+    if !(1..=max_situations).contains(&request.situations.len()) {
+        parser.error(
+            "/situations",
+            format!(
+                "give 1 to {max_situations} situations (--max-level-situations), got {}",
+                request.situations.len()
+            ),
+        );
+    }
+    if parser.error_count() > 0 {
+        return Err(parser.finish::<()>(None).unwrap_err());
+    }
+    parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
+    let vehicles: Vec<Option<ParsedVehicle>> = request
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(i, v)| parser.vehicle(v, &format!("/vehicles/{i}")))
+        .collect();
+    let reference = parser.reference_vehicle(
+        request.reference_vehicle.as_deref(),
+        request.vehicles.iter().map(|v| v.id.as_str()),
+    );
+    parser.unique_ids(
+        request.situations.iter().map(|s| s.id.as_str()),
+        "/situations",
+    );
+    let model_on_situation = request.model_force_density == ModelForceDensitySite::Situation
+        && request.vehicles.iter().any(|v| v.model.is_some());
+    let situations: Vec<Option<ParsedSituation>> = request
+        .situations
+        .iter()
+        .enumerate()
+        .map(|(j, s)| {
+            let situation = situation(&mut parser, s, j, limits.max_level_distances)?;
+            if model_on_situation && situation.model.site.track.rail().is_none() {
+                parser.error(
+                    format!("/situations/{j}/site/track"),
+                    "model vehicles predicted on the situation (model_force_density \
+                     \"situation\") need a track to run on: this site has track `none`",
+                );
+                return None;
+            }
+            Some(situation)
+        })
+        .collect();
+    let nominal_site = catalog.resolve("nominal").and_then(|p| p.site.as_ref());
+    if nominal_site.is_none() {
+        parser.error(
+            "/model_force_density",
+            "the nominal site (the latest profile nominal) is not available",
+        );
+    }
+    let criteria = request
+        .criteria
+        .map(|given| criteria(&mut parser, given))
+        .unwrap_or_default();
+    let vehicles: Option<Vec<ParsedVehicle>> = vehicles.into_iter().collect();
+    let situations: Option<Vec<ParsedSituation>> = situations.into_iter().collect();
+    let parsed = match (vehicles, reference, situations, nominal_site) {
+        (Some(vehicles), Some(reference), Some(situations), Some(nominal_site)) => {
+            Some(ParsedLevels {
+                ids: request.vehicles.iter().map(|v| v.id.clone()).collect(),
+                vehicles,
+                reference,
+                situations,
+                model_site: request.model_force_density,
+                nominal_site,
+                band_policy: match request.band_policy {
+                    tvi_dto::BandPolicy::Strict => BandPolicy::Strict,
+                    tvi_dto::BandPolicy::Common => BandPolicy::Common,
+                },
+                mean: match request.mean {
+                    tvi_dto::Mean::Arithmetic => MeanKind::Arithmetic,
+                    tvi_dto::Mean::Energetic => MeanKind::Energetic,
+                },
+                criteria,
+                wm_convention: site::wm_convention(request.vibration_weighting),
+                notes: std::mem::take(&mut parser.notes),
+            })
+        }
+        _ => None,
+    };
+    parser.finish(parsed)
+}
+
+fn situation(
+    parser: &mut Parser,
+    given: &crate::api::levels::dto::Situation,
+    j: usize,
+    max_distances: usize,
+) -> Option<ParsedSituation> {
+    let pointer = format!("/situations/{j}");
+    let site_input = given.site.clone().unwrap_or_default().site_input();
+    let site = site::site(parser, &site_input, &format!("{pointer}/site"));
+    let distances_pointer = format!("{pointer}/distances_m");
+    let before = parser.error_count();
+    if given.distances_m.is_empty() || given.distances_m.len() > max_distances {
+        parser.error(
+            &distances_pointer,
+            format!(
+                "give 1 to {max_distances} distances (--max-level-distances), got {}",
+                given.distances_m.len()
+            ),
+        );
+    }
+    let mut seen: Vec<f64> = Vec::new();
+    for (k, &d) in given.distances_m.iter().enumerate() {
+        let at = format!("{distances_pointer}/{k}");
+        if site::receiver_distance(parser, d, &at).is_some() {
+            if seen.contains(&d) {
+                parser.error(at, format!("{d} m is given twice"));
+            }
+            seen.push(d);
+        }
+    }
+    let distances_ok = parser.error_count() == before;
+    let building_pointer = format!("{pointer}/building");
+    let (building, building_id) = match given.building.clone().unwrap_or_default() {
+        BuildingChoice::Catalogue(id) => match building::building(&id) {
+            Some(b) => (Some(BuildingTerms::Catalogued(b)), id),
+            None => {
+                let known: Vec<&str> = building::buildings().iter().map(|b| b.id).collect();
+                parser.error(
+                    &building_pointer,
+                    format!(
+                        "unknown building \"{id}\"; known (GET /buildings): {}",
+                        known.join(", ")
+                    ),
+                );
+                (None, id)
+            }
+        },
+        BuildingChoice::Given(terms) => (
+            site::building_terms(parser, &terms, &building_pointer),
+            "given".to_string(),
+        ),
+    };
+    let site = site?;
+    Some(ParsedSituation {
+        id: given.id.clone(),
+        model: site.model,
+        echo: SiteInput {
+            distance_m: None,
+            ..site.echo
+        },
+        distances_m: distances_ok.then(|| given.distances_m.clone())?,
+        building: building?,
+        building_id,
+    })
+}
+
+fn criteria(parser: &mut Parser, given: CriteriaInput) -> Criteria {
+    let criteria = Criteria {
+        fta: given.fta.map(|f| FtaCriterion {
+            land_use: match f.land_use {
+                FtaLandUse::VibrationSensitive => LandUse::VibrationSensitive,
+                FtaLandUse::Residential => LandUse::Residential,
+                FtaLandUse::Institutional => LandUse::Institutional,
+            },
+            events: match f.events {
+                FtaEvents::Frequent => EventFrequency::Frequent,
+                FtaEvents::Occasional => EventFrequency::Occasional,
+                FtaEvents::Infrequent => EventFrequency::Infrequent,
+            },
+        }),
+        din: given.din_4150_2.map(|d| DinCriterion {
+            area: match d.area {
+                DinArea::Industrial => din_4150_2::Area::Industrial,
+                DinArea::Commercial => din_4150_2::Area::Commercial,
+                DinArea::Mixed => din_4150_2::Area::Mixed,
+                DinArea::Residential => din_4150_2::Area::Residential,
+                DinArea::Sensitive => din_4150_2::Area::Sensitive,
+            },
+            period: match d.period {
+                DinPeriod::Day => din_4150_2::Period::Day,
+                DinPeriod::Night => din_4150_2::Period::Night,
+            },
+            passages: d.passages,
+        }),
+    };
+    if let Some(din) = criteria.din {
+        let intervals = din.period.clock_intervals();
+        if din.passages.is_some_and(|n| f64::from(n) > intervals) {
+            parser.error(
+                "/criteria/din_4150_2/passages",
+                format!(
+                    "at most {intervals} passages: DIN 4150-2 counts one 30 s clock interval per \
+                     passage, and the period has {intervals}"
+                ),
+            );
+        }
+    }
+    criteria
+}
+
+/// Everything not yet cached, estimated together and admitted against the request timeout
+/// before any work; the claim holds the work as admitted until it is dropped.
+fn admit_whole_request(
+    parsed: &ParsedLevels<'_>,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<WorkClaim, ApiError> {
+    let mut seen = HashSet::new();
+    let mut total = 0.0;
+    for situation in &parsed.situations {
+        let key = situation.cache_key();
+        if seen.insert(key.clone()) && !cache.has_line_transfer_mobilities(&key) {
+            total += situation
+                .model
+                .estimated_seconds_at(&situation.sorted_distances());
+        }
+    }
+    if parsed.has_models() {
+        let mut sites = HashSet::new();
+        let mut receptance = |model: &SiteModel| {
+            let key = serde_json::to_string(&site::site_echo(model, 0.0)).expect("serialises");
+            if sites.insert(key) {
+                total += uncached_receptance_seconds(model, cache);
+            }
+        };
+        match parsed.model_site {
+            ModelForceDensitySite::NominalSite => receptance(parsed.nominal_site),
+            ModelForceDensitySite::Situation => {
+                parsed.situations.iter().for_each(|s| receptance(&s.model))
+            }
+        }
+    }
+    budget.admit(total).map_err(|refusal| {
+        refusal.at("/situations", |reason| {
+            format!(
+                "the sites not yet cached together: {reason}; or send fewer situations or \
+                 distances at once (computed sites stay cached)"
+            )
+        })
+    })
+}
+
+/// The situation's TM_L at its sorted distances, from the cache or computed within the budget;
+/// a level that is not finite is an error (and is not cached).
+fn line_transfer_mobilities(
+    situation: &ParsedSituation,
+    j: usize,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<(std::sync::Arc<SiteLineTransferMobilities>, bool), ApiError> {
+    let deadline = budget.deadline();
+    cache.line_transfer_mobilities(situation.cache_key(), || {
+        let spectra = situation
+            .model
+            .line_transfer_mobilities(&situation.sorted_distances(), budget.threads, deadline)
+            .map_err(|_| budget.timeout())?;
+        if spectra
+            .iter()
+            .any(|s| s.iter().any(|(_, l)| !l.is_finite()))
+        {
+            return Err(ApiError::invalid(vec![FieldError::new(
+                format!("/situations/{j}/site"),
+                "the track–ground model gave a TM_L that is not finite for this site",
+            )]));
+        }
+        Ok(spectra)
+    })
+}
+
+fn profile_at(
+    situation: &ParsedSituation,
+    wm_convention: WmConvention,
+    j: usize,
+    distance_m: f64,
+    tm_l: &crate::domain::spectrum::BandSpectrum<crate::domain::reference::LineTransferMobility>,
+) -> Result<WeightingProfile, ApiError> {
+    assemble(
+        ProfileIdentity {
+            id: "site",
+            version: SITE_MODEL_VERSION,
+            description: "A situation of POST /levels.",
+            limitations: "",
+            distance_m,
+            line_length: LineLength::Infinite,
+            site: Some(situation.model.clone()),
+            wm_convention,
+        },
+        tm_l,
+        String::new(),
+        &situation.building,
+        Instant::now(),
+    )
+    .map_err(|e| {
+        ApiError::invalid(vec![FieldError::new(
+            format!("/situations/{j}/building"),
+            e.to_string(),
+        )])
+    })
+}
+
+/// Every check of one vehicle's levels, DIN 4150-2's verdict and the names of those exceeded.
+fn assess(
+    criteria: &Criteria,
+    levels: &crate::domain::profile::BuildingLevels,
+    noise_dba: f64,
+) -> (Vec<CriterionResult>, Option<DinVerdict>, Vec<String>) {
+    let mut checks = Vec::new();
+    if let Some(fta) = criteria.fta {
+        checks.extend(fta.check(&levels.floor_velocity, noise_dba));
+    }
+    let mut verdict = None;
+    if let Some(din) = criteria.din
+        && let Some((din_checks, din_verdict)) = din.check(&levels.floor_velocity)
+    {
+        checks.extend(din_checks);
+        verdict = Some(match din_verdict {
+            Verdict::Met => DinVerdict::Met,
+            Verdict::NotMet => DinVerdict::NotMet,
+            Verdict::NeedsPassages => DinVerdict::NeedsPassages,
+        });
+    }
+    let exceeds = checks
+        .iter()
+        .filter(|c| c.exceeded)
+        .map(|c| c.criterion.clone())
+        .collect();
+    let results = checks
+        .into_iter()
+        .map(|c| CriterionResult {
+            criterion: c.criterion,
+            quantity: c.quantity.to_string(),
+            unit: c.unit.to_string(),
+            level: c.level,
+            limit: c.limit,
+            exceeded: c.exceeded,
+        })
+        .collect();
+    (results, verdict, exceeds)
+}
+
+fn vehicle_levels(
+    parsed: &ParsedLevels<'_>,
+    profile: &WeightingProfile,
+    result: &AssessmentResult,
+) -> Vec<VehicleLevels> {
+    result
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let levels = building_levels(&v.force_density, profile);
+            let (criteria, din_4150_2, exceeds) = assess(&parsed.criteria, &levels, v.tvi_db.noise);
+            VehicleLevels {
+                id: parsed.ids[i].clone(),
+                vibration_db: v.tvi_db.vibration,
+                noise_dba: v.tvi_db.noise,
+                delta_vibration_db: v.delta_tvi_db.vibration,
+                delta_noise_db: v.delta_tvi_db.noise,
+                floor_velocity: render::spectrum(&levels.floor_velocity),
+                room_noise: render::spectrum(&levels.room_noise),
+                weighted_floor_velocity: render::spectrum(&levels.weighted_floor_velocity),
+                weighted_room_noise: render::spectrum(&levels.weighted_room_noise),
+                criteria,
+                din_4150_2,
+                exceeds,
+            }
+        })
+        .collect()
+}
+
+fn building_used(situation: &ParsedSituation, profile: &WeightingProfile) -> BuildingUsed {
+    BuildingUsed {
+        id: situation.building_id.clone(),
+        floor_coupling_db: Spectrum {
+            frequencies_hz: profile.bands.iter().map(|b| b.band.nominal_hz()).collect(),
+            levels_db: profile.bands.iter().map(|b| b.floor_coupling_db).collect(),
+            reference: None,
+        },
+        room_radiation_db: situation.building.room_radiation_db(),
+    }
+}
+
+fn warnings(parsed: &ParsedLevels<'_>, first: Option<&AssessmentResult>) -> Vec<Warning> {
+    let from_parsing = parsed.notes.iter().map(|note| Warning {
+        code: note.code.clone(),
+        pointer: note.pointer.clone(),
+        detail: note.detail.clone(),
+        bands_hz: note.bands_hz.clone(),
+    });
+    // Warnings about measurements do not depend on the situation: those of the first.
+    let from_assessment = first.into_iter().flat_map(|result| {
+        result
+            .vehicles
+            .iter()
+            .enumerate()
+            .flat_map(|(i, v)| v.warnings.iter().flat_map(move |w| render::warning(i, w)))
+    });
+    from_parsing.chain(from_assessment).collect()
+}
+
+pub fn compute(
+    request: &LevelsRequest,
+    catalog: &ProfileCatalog,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+    limits: RequestLimits,
+) -> Result<LevelsResponse, ApiError> {
+    let started = Instant::now();
+    let parsed = parse(request, catalog, limits)?;
+    let claim = admit_whole_request(&parsed, cache, budget)?;
+    let budget = &budget.admitted();
+    let mut model_parameters = vec![None; parsed.vehicles.len()];
+    let on_nominal_site = match parsed.model_site {
+        ModelForceDensitySite::Situation if parsed.has_models() => None,
+        _ => Some(vehicles_on_site(
+            &parsed.vehicles,
+            Some((parsed.nominal_site, "/model_force_density")),
+            cache,
+            budget,
+            &mut model_parameters,
+        )?),
+    };
+    let mut situations = Vec::with_capacity(parsed.situations.len());
+    let mut first_result = None;
+    for (j, situation) in parsed.situations.iter().enumerate() {
+        let vehicles: Vec<Vehicle> = match &on_nominal_site {
+            Some(vehicles) => vehicles.clone(),
+            None => vehicles_on_site(
+                &parsed.vehicles,
+                Some((&situation.model, &format!("/situations/{j}/site/track"))),
+                cache,
+                budget,
+                &mut model_parameters,
+            )?,
+        };
+        let (tm_ls, cached) = line_transfer_mobilities(situation, j, cache, budget)?;
+        let sorted = situation.sorted_distances();
+        let mut distances = Vec::with_capacity(sorted.len());
+        let mut building = None;
+        for &distance_m in &situation.distances_m {
+            let at = sorted
+                .iter()
+                .position(|&d| d == distance_m)
+                .expect("a given distance is among the sorted ones");
+            let profile = profile_at(situation, parsed.wm_convention, j, distance_m, &tm_ls[at])?;
+            let assessment = Assessment {
+                vehicles: &vehicles,
+                reference_vehicle: parsed.reference,
+                weighting: &profile.weighting,
+                band_policy: parsed.band_policy,
+                mean: parsed.mean,
+                thresholds: PerIndicator {
+                    vibration: Threshold::VIBRATION_DEFAULT,
+                    noise: Threshold::NOISE_DEFAULT,
+                },
+            };
+            let result = assessment.evaluate().map_err(|error| {
+                let ids: Vec<&str> = parsed.ids.iter().map(String::as_str).collect();
+                render::vehicles_assessment_error(error, &ids, &vehicles, &profile.weighting)
+            })?;
+            distances.push(DistanceLevels {
+                distance_m,
+                line_transfer_mobility: render::spectrum(&tm_ls[at]),
+                vehicles: vehicle_levels(&parsed, &profile, &result),
+            });
+            building.get_or_insert_with(|| building_used(situation, &profile));
+            first_result.get_or_insert(result);
+        }
+        situations.push(SituationLevels {
+            id: situation.id.clone(),
+            site: situation.echo.clone(),
+            building: building.expect("a situation has at least one distance"),
+            line_transfer_mobility_cached: cached,
+            distances,
+        });
+    }
+    let mut criteria_sources = Vec::new();
+    if parsed.criteria.fta.is_some() {
+        criteria_sources.push(CriterionSource {
+            criterion: "FTA".into(),
+            source: fta::SOURCE.into(),
+        });
+    }
+    if parsed.criteria.din.is_some() {
+        criteria_sources.push(CriterionSource {
+            criterion: "DIN 4150-2".into(),
+            source: din_4150_2::SOURCE.into(),
+        });
+    }
+    // Only the uncached work was claimed; it is done.
+    claim.completed();
+    Ok(LevelsResponse {
+        reference_vehicle: parsed.ids[parsed.reference].clone(),
+        warnings: warnings(&parsed, first_result.as_ref()),
+        situations,
+        model_parameters: parsed
+            .ids
+            .iter()
+            .zip(model_parameters)
+            .filter_map(|(id, used)| Some((id.clone(), used?)))
+            .collect::<BTreeMap<_, _>>(),
+        model_force_density: parsed.model_site,
+        vibration_weighting: site::wm_convention_echo(parsed.wm_convention),
+        criteria_sources,
+        computation_time_ms: started.elapsed().as_secs_f64() * 1e3,
+    })
+}
+
+pub fn compute_json(
+    body: &[u8],
+    catalog: &ProfileCatalog,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+    limits: RequestLimits,
+) -> Result<Vec<u8>, ApiError> {
+    json_to_json(body, |request: &LevelsRequest| {
+        compute(request, catalog, cache, budget, limits)
+    })
+}

@@ -1,0 +1,5 @@
+//! `POST /levels`: vibration and noise in buildings at sites and distances.
+
+pub mod compute;
+pub mod dto;
+pub mod routes;

@@ -1,0 +1,64 @@
+//! `POST /levels`.
+
+use axum::extract::{Request, State};
+use axum::response::Response;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use crate::api::http::pooled::respond_json;
+use crate::api::http::problem::{ApiError, Problem};
+use crate::api::levels::compute::compute_json;
+use crate::api::levels::dto::{LevelsRequest, LevelsResponse};
+use crate::state::AppState;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(building_levels))
+}
+
+/// Vibration and ground-borne noise in buildings at the caller's sites (paper §7, Table 6).
+///
+/// Each vehicle's force density (from `measurements`, given as `force_density`, or predicted from a
+/// `model`, by default on the nominal site: the paper combines "the same force densities" with
+/// every site) is combined per band with each situation's line-source transfer mobility at each
+/// distance (the 2.5-D track–ground model, computed once per site and distance set and cached)
+/// and with its building's terms: floor velocity L_v = L_F + TM_L + 146.0206 + C_b^vib (dB re 5e-8
+/// m/s) and room noise L_p = L_v + C_b4 (dB re 2e-5 Pa). The overall levels are W_m-weighted over
+/// 1–80 Hz and A-weighted over 1–250 Hz, so at the nominal site, 16 m and building `nominal` they
+/// are TVI_1 and TVI_2 of profile `nominal` (v4; with `vibration_weighting` `wm_velocity`, of
+/// `nominal@3`). Differences are to the reference vehicle in the
+/// same situation and distance; with `criteria`, every level is checked against the FTA impact
+/// criteria and DIN 4150-2. Sites not yet cached are estimated together and refused up front
+/// when they would outlast the request timeout.
+#[utoipa::path(
+    post,
+    path = "/levels",
+    tag = "buildings",
+    request_body(content = LevelsRequest, content_type = "application/json",
+        examples(
+            ("nominal and soft soil" = (summary = "T1 and T6 at 16 m on the nominal site and on the soft soil, with criteria", value = json!(crate::api::examples::levels_request()))),
+            ("paper table 6" = (summary = "T1–T6 at the paper's situations W1–W6, 8, 16 and 32 m", value = json!(crate::api::examples::paper_table_6_request()))),
+        )),
+    responses(
+        (status = 200, description = "Levels per situation, distance and vehicle", body = LevelsResponse, example = json!(crate::api::examples::answers::levels())),
+        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "No vehicle or more than 50, no situation or more than the limit (default 10), duplicate ids, a situation without distances or with more than the limit (default 10) or a repeated one, an unknown building id, a vehicle with none or several of measurements, force_density and model, bad vehicles or sites (as in POST /tvi and POST /transfer-mobility/predict), new sites estimated to outlast the request timeout together", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+    )
+)]
+pub async fn building_levels(
+    State(state): State<AppState>,
+    request: Request,
+) -> Result<Response, ApiError> {
+    let catalog = state.catalog()?;
+    let cache = state.model_cache.clone();
+    let budget = state.model_budget();
+    let limits = state.limits;
+    respond_json(&state, request, move |body| {
+        compute_json(&body, &catalog, &cache, &budget, limits)
+    })
+    .await
+}

@@ -1,0 +1,143 @@
+//! The `POST /spectra/third-octave` use case.
+
+use crate::domain::narrowband::{self, DropReason, NarrowbandError};
+use crate::domain::reference::{
+    LineTransferMobility, PointTransferMobility, Quantity, Reference, Velocity,
+};
+use crate::domain::spectrum::BandSpectrum;
+
+use crate::api::http::body::json_to_json;
+use crate::api::http::problem::ApiError;
+use crate::api::input::spectrum::Spectrum;
+use crate::api::spectra::dto::{
+    NarrowbandKind, ThirdOctaveRequest, ThirdOctaveResponse, TransferFunctionUnit,
+};
+use crate::api::transfer_mobility::dto::DroppedBand;
+use crate::api::tvi::answer::spectrum_re;
+use crate::api::tvi::parse::Parser;
+
+/// Band values (mean squares in SI units) as levels of `Q`, 10·lg(value / 1 SI²) re 1 SI unit,
+/// then re-expressed re the requested reference.
+fn levels<Q: Quantity>(
+    bands: &[(crate::domain::bands::Band, f64)],
+    reference: Reference,
+) -> Spectrum {
+    let one_si = Reference {
+        label: "1 SI",
+        amplitude_si: 1.0,
+    };
+    let to_canonical = one_si.offset_to_db(Q::canonical_reference());
+    let spectrum = BandSpectrum::<Q>::from_canonical(
+        bands
+            .iter()
+            .map(|&(band, mean_square)| (band, 10.0 * mean_square.log10() + to_canonical)),
+    );
+    spectrum_re(&spectrum, reference)
+}
+
+pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiError> {
+    let mut parser = Parser::default();
+    for error in narrowband::validate(&request.frequencies_hz, &request.values) {
+        let pointer = match &error {
+            NarrowbandError::TooFewLines => "/frequencies_hz".to_string(),
+            NarrowbandError::LengthMismatch { .. } => "/values".to_string(),
+            NarrowbandError::BadFrequency { index, .. }
+            | NarrowbandError::NotIncreasing { index, .. } => {
+                format!("/frequencies_hz/{index}")
+            }
+            NarrowbandError::BadValue { index, .. } => format!("/values/{index}"),
+        };
+        parser.error(pointer, error.to_string());
+    }
+    let kind = match (request.kind, request.unit) {
+        (NarrowbandKind::TransferFunction, None) => {
+            parser.error(
+                "/unit",
+                "a transfer function needs its unit: \"(m/s)/N\" or \"(m/s)/(N/m^0.5)\"",
+            );
+            None
+        }
+        (NarrowbandKind::TransferFunction, Some(unit)) => {
+            Some((narrowband::NarrowbandKind::TransferFunction, Some(unit)))
+        }
+        (_, Some(_)) => {
+            parser.error(
+                "/unit",
+                "only a transfer_function takes a unit; velocity data is in m/s",
+            );
+            None
+        }
+        (NarrowbandKind::VelocityPsd, None) => {
+            Some((narrowband::NarrowbandKind::VelocityPsd, None))
+        }
+        (NarrowbandKind::VelocityRms, None) => {
+            Some((narrowband::NarrowbandKind::VelocityRms, None))
+        }
+    };
+    let label = request.reference.as_deref();
+    let reference = match kind {
+        Some((_, None)) => parser.reference::<Velocity>(label, "/reference"),
+        Some((_, Some(TransferFunctionUnit::PointMobility))) => {
+            parser.reference::<PointTransferMobility>(label, "/reference")
+        }
+        Some((_, Some(TransferFunctionUnit::LineMobility))) => {
+            parser.reference::<LineTransferMobility>(label, "/reference")
+        }
+        None => None,
+    };
+    let ((kind, unit), reference) = parser.finish(kind.zip(reference))?;
+    let result = narrowband::to_bands(kind, &request.frequencies_hz, &request.values);
+    let dropped: Vec<DroppedBand> = result
+        .dropped
+        .iter()
+        .map(|&(band, reason)| match reason {
+            DropReason::NotCovered { lower_edge_hz, upper_edge_hz } => DroppedBand {
+                frequency_hz: band.nominal_hz(),
+                reason: "not_covered".into(),
+                detail: format!("the data does not cover the band edges {lower_edge_hz:.4}–{upper_edge_hz:.4} Hz"),
+            },
+            DropReason::TooCoarse { spacing_hz, bandwidth_hz } => DroppedBand {
+                frequency_hz: band.nominal_hz(),
+                reason: "too_coarse".into(),
+                detail: format!(
+                    "line spacing {spacing_hz:.4} Hz exceeds half the bandwidth {bandwidth_hz:.4} Hz: fewer than two lines per band"
+                ),
+            },
+        })
+        .collect();
+    // Zero power would be −∞ dB: leave such bands out and say so.
+    let (bands, silent): (Vec<_>, Vec<_>) =
+        result.bands.iter().partition(|(_, value)| *value > 0.0);
+    let mut dropped = dropped;
+    dropped.extend(silent.iter().map(|(band, _)| DroppedBand {
+        frequency_hz: band.nominal_hz(),
+        reason: "zero".into(),
+        detail: "no power in the band: its level would be −∞ dB".into(),
+    }));
+    if bands.is_empty() {
+        let mut parser = Parser::default();
+        parser.error("/frequencies_hz", "the data covers and resolves no one-third-octave band from 1 to 315 Hz with non-zero power");
+        return Err(parser.finish::<()>(None).unwrap_err());
+    }
+    dropped.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    let (quantity, spectrum) = match unit {
+        None => (Velocity::NAME, levels::<Velocity>(&bands, reference)),
+        Some(TransferFunctionUnit::PointMobility) => (
+            PointTransferMobility::NAME,
+            levels::<PointTransferMobility>(&bands, reference),
+        ),
+        Some(TransferFunctionUnit::LineMobility) => (
+            LineTransferMobility::NAME,
+            levels::<LineTransferMobility>(&bands, reference),
+        ),
+    };
+    Ok(ThirdOctaveResponse {
+        quantity: quantity.to_string(),
+        spectrum,
+        dropped,
+    })
+}
+
+pub fn compute_json(body: &[u8]) -> Result<Vec<u8>, ApiError> {
+    json_to_json::<ThirdOctaveRequest, _>(body, compute)
+}

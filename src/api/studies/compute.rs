@@ -1,0 +1,483 @@
+//! The `POST /studies/robustness` use case (paper §6, Table 5): the vehicles' force densities
+//! predicted at each site, weighted with one profile, and how much their ΔTVI and classes move.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use crate::domain::assessment::{
+    Assessment, AssessmentError, BandPolicy, ForceDensitySource, Vehicle,
+};
+use crate::domain::classification::Threshold;
+use crate::domain::force_density::MeanKind;
+use crate::domain::indicator::PerIndicator;
+use crate::domain::profile::{ProfileCatalog, WeightingProfile};
+use crate::domain::reference::ForceDensity;
+use crate::domain::spectrum::BandSpectrum;
+use crate::model_cache::ModelCache;
+
+use crate::api::http::body::json_to_json;
+use crate::api::http::limits::ModelBudget;
+use crate::api::http::problem::{ApiError, FieldError, escape_pointer_token};
+use crate::api::input::site::parse::{self as site, ParsedSite};
+use crate::api::input::spectrum::Spectrum;
+use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
+use crate::api::input::vehicle_model::parse::{
+    ParsedVehicleModel, predicted_force_density, rail_receptance_table,
+    uncached_receptance_seconds, vehicle_model,
+};
+use crate::api::studies::dto::{
+    RobustnessRequest, RobustnessResponse, SiteResult, SiteVehicle, TransposedStudy, VehicleSpread,
+};
+use crate::api::tvi::answer::class;
+use crate::api::tvi::parse::Parser;
+use crate::api::tvi::response::Classes;
+
+/// Most sites in one study: each may need its own receptance table (seconds).
+pub const MAX_SITES: usize = 10;
+/// Most vehicles in one study.
+pub const MAX_VEHICLES: usize = 50;
+
+/// Where a vehicle's force density at each site comes from.
+enum StudySource {
+    Model(Box<ParsedVehicleModel>),
+    /// One per site, in the study's site order.
+    Obtained(Vec<BandSpectrum<ForceDensity>>),
+}
+
+struct ParsedStudy<'p> {
+    vehicles: Vec<(String, StudySource)>,
+    reference: usize,
+    sites: Vec<(String, ParsedSite)>,
+    profile: &'p WeightingProfile,
+    thresholds: PerIndicator<Threshold>,
+    /// The reference site's index and the model whose predictions correct the force densities.
+    transposition: Option<(usize, Box<ParsedVehicleModel>)>,
+}
+
+fn parse<'p>(
+    request: &RobustnessRequest,
+    catalog: &'p ProfileCatalog,
+) -> Result<ParsedStudy<'p>, ApiError> {
+    let mut parser = Parser::default();
+    if !(2..=MAX_VEHICLES).contains(&request.vehicles.len()) {
+        parser.error(
+            "/vehicles",
+            format!(
+                "give 2 to {MAX_VEHICLES} vehicles, got {}",
+                request.vehicles.len()
+            ),
+        );
+    }
+    if !(1..=MAX_SITES).contains(&request.sites.len()) {
+        parser.error(
+            "/sites",
+            format!("give 1 to {MAX_SITES} sites, got {}", request.sites.len()),
+        );
+    }
+    if parser.error_count() > 0 {
+        return Err(parser.finish::<()>(None).unwrap_err());
+    }
+    parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
+    parser.unique_ids(request.sites.iter().map(|s| s.id.as_str()), "/sites");
+    let site_index: Vec<&str> = request.sites.iter().map(|s| s.id.as_str()).collect();
+    let vehicles: Vec<Option<(String, StudySource)>> = request
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let pointer = format!("/vehicles/{i}");
+            let source = match (&v.model, &v.force_densities) {
+                (Some(m), None) => vehicle_model(
+                    &mut parser,
+                    &m.vehicle,
+                    m.speed_km_h,
+                    &m.unevenness,
+                    &format!("{pointer}/model"),
+                )
+                .map(|parsed| StudySource::Model(Box::new(parsed))),
+                (None, Some(given)) => obtained(
+                    &mut parser,
+                    given,
+                    &site_index,
+                    &format!("{pointer}/force_densities"),
+                )
+                .map(StudySource::Obtained),
+                _ => {
+                    parser.error(&pointer, "give one of model and force_densities");
+                    None
+                }
+            };
+            source.map(|source| (v.id.clone(), source))
+        })
+        .collect();
+    let reference = parser.reference_vehicle(
+        request.reference_vehicle.as_deref(),
+        request.vehicles.iter().map(|v| v.id.as_str()),
+    );
+    let sites: Vec<Option<(String, ParsedSite)>> = request
+        .sites
+        .iter()
+        .enumerate()
+        .map(|(j, s)| {
+            let pointer = format!("/sites/{j}");
+            let parsed = site::site(&mut parser, &s.site_input(), &pointer)?;
+            if parsed.model.site.track.rail().is_none() {
+                parser.error(
+                    format!("{pointer}/track"),
+                    "vehicles need a track to run on: this site has track `none`",
+                );
+                return None;
+            }
+            Some((s.id.clone(), parsed))
+        })
+        .collect();
+    let selector = request.profile.as_deref().unwrap_or("nominal");
+    let profile = catalog.resolve(selector);
+    match profile {
+        None => parser.error(
+            "/profile",
+            format!(
+                "unknown profile \"{selector}\"; known: {}",
+                catalog.selectors().join(", ")
+            ),
+        ),
+        // As in POST /tvi: force densities predicted on a track are weighted with a track's TM_L.
+        Some(p) if p.site.is_none() => parser.error(
+            "/profile",
+            format!(
+                "profile {}@{} has no track (soil only); a study weights force densities obtained \
+                 on tracks: use nominal (version 4), nominal@3 or nominal@2",
+                p.id, p.version
+            ),
+        ),
+        Some(_) => {}
+    }
+    let thresholds = parser.thresholds(request.thresholds_db);
+    let transposition = request.transposition.as_ref().and_then(|t| {
+        let Some(site) = site_index.iter().position(|id| *id == t.reference_site) else {
+            parser.error(
+                "/transposition/reference_site",
+                format!("no site has id \"{}\"", t.reference_site),
+            );
+            return None;
+        };
+        // The reference vehicle's model by default, else the intercity coach at 100 km/h.
+        let reference_model = reference
+            .and_then(|r| request.vehicles.get(r))
+            .and_then(|v| v.model.clone());
+        let (given, pointer) = match (&t.model, reference_model) {
+            (Some(model), _) => (model.clone(), "/transposition/model".to_string()),
+            (None, Some(model)) => (model, format!("/vehicles/{}/model", reference.unwrap_or(0))),
+            (None, None) => (
+                VehicleModelInput {
+                    speed_km_h: 100.0,
+                    ..VehicleModelInput::default()
+                },
+                "/transposition".to_string(),
+            ),
+        };
+        vehicle_model(
+            &mut parser,
+            &given.vehicle,
+            given.speed_km_h,
+            &given.unevenness,
+            &pointer,
+        )
+        .map(|model| (site, Box::new(model)))
+    });
+    let vehicles: Option<Vec<_>> = vehicles.into_iter().collect();
+    let sites: Option<Vec<_>> = sites.into_iter().collect();
+    let parsed = match (vehicles, reference, sites, profile) {
+        (Some(vehicles), Some(reference), Some(sites), Some(profile))
+            if request.transposition.is_none() || transposition.is_some() =>
+        {
+            Some(ParsedStudy {
+                vehicles,
+                reference,
+                sites,
+                profile,
+                thresholds,
+                transposition,
+            })
+        }
+        _ => None,
+    };
+    parser.finish(parsed)
+}
+
+/// Force densities obtained at every site, by site id, in the study's site order.
+fn obtained(
+    parser: &mut Parser,
+    given: &BTreeMap<String, Spectrum>,
+    sites: &[&str],
+    pointer: &str,
+) -> Option<Vec<BandSpectrum<ForceDensity>>> {
+    for id in given.keys().filter(|id| !sites.contains(&id.as_str())) {
+        parser.error(
+            format!("{pointer}/{}", escape_pointer_token(id)),
+            "no site of the study has this id",
+        );
+    }
+    let spectra: Vec<Option<BandSpectrum<ForceDensity>>> = sites
+        .iter()
+        .map(|id| match given.get(*id) {
+            Some(spectrum) => {
+                parser.spectrum(spectrum, &format!("{pointer}/{}", escape_pointer_token(id)))
+            }
+            None => {
+                parser.error(pointer, format!("no force density for site \"{id}\""));
+                None
+            }
+        })
+        .collect();
+    spectra.into_iter().collect()
+}
+
+/// Every vehicle's force density at every site (`[site][vehicle]`), the transposition model's
+/// per site, and whether each site's receptance was cached.
+type SiteForceDensities = (
+    Vec<Vec<BandSpectrum<ForceDensity>>>,
+    Vec<BandSpectrum<ForceDensity>>,
+    Vec<bool>,
+);
+
+fn force_densities(
+    study: &ParsedStudy<'_>,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<SiteForceDensities, ApiError> {
+    let needs_model = study.transposition.is_some()
+        || study
+            .vehicles
+            .iter()
+            .any(|(_, source)| matches!(source, StudySource::Model(_)));
+    let (mut all, mut transposition, mut cached) = (Vec::new(), Vec::new(), Vec::new());
+    for (j, (_, site)) in study.sites.iter().enumerate() {
+        let pointer = format!("/sites/{j}");
+        // One request timeout for all sites: each gets what the previous ones left.
+        let table = if needs_model {
+            let (table, hit) =
+                rail_receptance_table(&site.model, cache, budget, &format!("{pointer}/track"))?;
+            cached.push(hit);
+            Some(table)
+        } else {
+            cached.push(false);
+            None
+        };
+        let mut at_site = Vec::with_capacity(study.vehicles.len());
+        for (i, (_, source)) in study.vehicles.iter().enumerate() {
+            let pointer = format!("/vehicles/{i}/model");
+            at_site.push(match (source, &table) {
+                (StudySource::Obtained(spectra), _) => spectra[j].clone(),
+                (StudySource::Model(model), Some(table)) => {
+                    predicted_force_density(model, table, &pointer)?
+                }
+                // `needs_model` holds whenever a vehicle is a model, so the table is there.
+                (StudySource::Model(_), None) => {
+                    return Err(ApiError::invalid(vec![FieldError::new(
+                        pointer,
+                        "no receptance table for this site",
+                    )]));
+                }
+            });
+        }
+        if let (Some((_, model)), Some(table)) = (&study.transposition, &table) {
+            transposition.push(predicted_force_density(model, table, "/transposition")?);
+        }
+        all.push(at_site);
+    }
+    Ok((all, transposition, cached))
+}
+
+/// One site's force densities weighted with the study's profile.
+fn site_result(
+    study: &ParsedStudy<'_>,
+    j: usize,
+    spectra: &[BandSpectrum<ForceDensity>],
+    cached: bool,
+) -> Result<SiteResult, ApiError> {
+    let (id, site) = &study.sites[j];
+    let vehicles: Vec<Vehicle> = spectra
+        .iter()
+        .map(|s| Vehicle {
+            source: ForceDensitySource::Predicted(s.clone()),
+        })
+        .collect();
+    let assessment = Assessment {
+        vehicles: &vehicles,
+        reference_vehicle: study.reference,
+        weighting: &study.profile.weighting,
+        band_policy: BandPolicy::Strict,
+        mean: MeanKind::Arithmetic,
+        thresholds: study.thresholds.clone(),
+    };
+    let result = assessment.evaluate().map_err(|error| {
+        // Predicted force densities cover every band; obtained ones may not.
+        let pointer = match &error {
+            AssessmentError::MissingBands(missing) => missing
+                .first()
+                .map(|m| {
+                    format!(
+                        "/vehicles/{}/force_densities/{}",
+                        m.vehicle,
+                        escape_pointer_token(id)
+                    )
+                })
+                .unwrap_or_default(),
+            _ => format!("/sites/{j}"),
+        };
+        ApiError::invalid(vec![FieldError::new(
+            pointer,
+            format!("{error} at site {id}"),
+        )])
+    })?;
+    Ok(SiteResult {
+        id: id.clone(),
+        site: site.echo.clone(),
+        track_receptance_cached: cached,
+        vehicles: result
+            .vehicles
+            .iter()
+            .zip(&study.vehicles)
+            .map(|(v, (id, _))| SiteVehicle {
+                id: id.clone(),
+                vibration_db: v.tvi_db.vibration,
+                noise_dba: v.tvi_db.noise,
+                delta_vibration_db: v.delta_tvi_db.vibration,
+                delta_noise_db: v.delta_tvi_db.noise,
+                class: Classes {
+                    vibration: class(v.class.vibration),
+                    noise: class(v.class.noise),
+                },
+            })
+            .collect(),
+    })
+}
+
+/// Per vehicle: the spread of its ΔTVI over the sites and whether its class changes.
+fn spreads(study: &ParsedStudy<'_>, sites: &[SiteResult]) -> Vec<VehicleSpread> {
+    study
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(i, (id, _))| {
+            let at = |s: &SiteResult| s.vehicles[i].clone();
+            VehicleSpread {
+                id: id.clone(),
+                delta_vibration_spread_db: spread(sites.iter().map(|s| at(s).delta_vibration_db)),
+                delta_noise_spread_db: spread(sites.iter().map(|s| at(s).delta_noise_db)),
+                vibration_class_changes: sites
+                    .windows(2)
+                    .any(|w| at(&w[0]).class.vibration != at(&w[1]).class.vibration),
+                noise_class_changes: sites
+                    .windows(2)
+                    .any(|w| at(&w[0]).class.noise != at(&w[1]).class.noise),
+            }
+        })
+        .collect()
+}
+
+/// `spectrum` + (reference − at_site) band by band, over the bands all three share.
+fn transposed(
+    spectrum: &BandSpectrum<ForceDensity>,
+    reference: &BandSpectrum<ForceDensity>,
+    at_site: &BandSpectrum<ForceDensity>,
+) -> BandSpectrum<ForceDensity> {
+    BandSpectrum::from_canonical(spectrum.iter().filter_map(|(band, level)| {
+        Some((band, level + reference.get(band)? - at_site.get(band)?))
+    }))
+}
+
+/// max − min.
+fn spread(values: impl Iterator<Item = f64> + Clone) -> f64 {
+    values.clone().fold(f64::NEG_INFINITY, f64::max) - values.fold(f64::INFINITY, f64::min)
+}
+
+pub fn compute(
+    request: &RobustnessRequest,
+    catalog: &ProfileCatalog,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<RobustnessResponse, ApiError> {
+    let started = Instant::now();
+    let study = parse(request, catalog)?;
+    // Every new site's receptance together against the request timeout, before any work.
+    let needs_model = study.transposition.is_some()
+        || study
+            .vehicles
+            .iter()
+            .any(|(_, source)| matches!(source, StudySource::Model(_)));
+    let total: f64 = if needs_model {
+        study
+            .sites
+            .iter()
+            .map(|(_, site)| uncached_receptance_seconds(&site.model, cache))
+            .sum()
+    } else {
+        0.0
+    };
+    let claim = budget.admit(total).map_err(|refusal| {
+        refusal.at("/sites", |reason| {
+            format!(
+                "the sites not yet cached together: {reason}; or send fewer sites at once \
+                 (computed sites stay cached)"
+            )
+        })
+    })?;
+    let (spectra, transposition_spectra, cached) =
+        force_densities(&study, cache, &budget.admitted())?;
+    claim.completed();
+    let sites = (0..study.sites.len())
+        .map(|j| site_result(&study, j, &spectra[j], cached[j]))
+        .collect::<Result<Vec<_>, _>>()?;
+    let transposed_study = match &study.transposition {
+        None => None,
+        Some((reference_site, model)) => {
+            let reference = &transposition_spectra[*reference_site];
+            let corrected = (0..study.sites.len())
+                .map(|j| {
+                    let at_site = &transposition_spectra[j];
+                    let spectra: Vec<_> = spectra[j]
+                        .iter()
+                        .map(|s| transposed(s, reference, at_site))
+                        .collect();
+                    site_result(&study, j, &spectra, cached[j])
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Some(TransposedStudy {
+                reference_site: study.sites[*reference_site].0.clone(),
+                model_parameters: model.used.clone(),
+                vehicles: spreads(&study, &corrected),
+                sites: corrected,
+            })
+        }
+    };
+    let model_parameters: BTreeMap<String, VehicleModelUsed> = study
+        .vehicles
+        .iter()
+        .filter_map(|(id, source)| match source {
+            StudySource::Model(model) => Some((id.clone(), model.used.clone())),
+            StudySource::Obtained(_) => None,
+        })
+        .collect();
+    Ok(RobustnessResponse {
+        profile: format!("{}@{}", study.profile.id, study.profile.version),
+        reference_vehicle: study.vehicles[study.reference].0.clone(),
+        vehicles: spreads(&study, &sites),
+        sites,
+        transposed: transposed_study,
+        model_parameters,
+        computation_time_ms: started.elapsed().as_secs_f64() * 1e3,
+    })
+}
+
+pub fn compute_json(
+    body: &[u8],
+    catalog: &ProfileCatalog,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<Vec<u8>, ApiError> {
+    json_to_json(body, |request: &RobustnessRequest| {
+        compute(request, catalog, cache, budget)
+    })
+}

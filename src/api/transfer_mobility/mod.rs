@@ -1,0 +1,5 @@
+//! `POST /transfer-mobility/line` and `/transfer-mobility/predict`.
+
+pub mod dto;
+pub mod line;
+pub mod routes;

@@ -1,0 +1,263 @@
+//! The `POST /tvi` use case, shared by the HTTP handler and the `compute` command.
+
+use crate::domain::assessment::{Assessment, AssessmentResult};
+
+use crate::api::http::body::{json_to_json, parse_json};
+use crate::api::http::limits::RequestLimits;
+use crate::api::http::problem::{ApiError, FieldError};
+use crate::api::http::route_rules::media_ranges;
+use crate::api::http::svg;
+use crate::api::tvi::answer::{assessment_error, tvi_response, tvi_summary};
+use crate::api::tvi::csv_answer::tvi_ranking_csv;
+use crate::api::tvi::csv_request::{CsvRequest, parse_csv_request};
+use crate::api::tvi::parse::{ParsedTviRequest, ProfileSources, parse_tvi_request};
+use crate::api::tvi::request::{Detail, TviQuery, TviRequest};
+use crate::api::tvi::response::TviAnswer;
+
+/// Parses, validates and computes a request, answering as much as `detail` asks for (a summary
+/// is made from the assessment directly, not from a full answer).
+pub fn compute(
+    request: &TviRequest,
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+    detail: Detail,
+) -> Result<TviAnswer, ApiError> {
+    let (parsed, result) = assess(request, sources, limits)?;
+    Ok(match detail {
+        Detail::Summary => TviAnswer::Summary(Box::new(tvi_summary(request, &parsed, &result))),
+        Detail::Standard | Detail::Full => {
+            tvi_response(request, &parsed, result).with_detail(detail)
+        }
+    })
+}
+
+/// The request parsed into domain terms and assessed.
+fn assess<'p>(
+    request: &TviRequest,
+    sources: ProfileSources<'p>,
+    limits: RequestLimits,
+) -> Result<(ParsedTviRequest<'p>, AssessmentResult), ApiError> {
+    let parsed = parse_tvi_request(request, sources, limits)?;
+    let assessment = Assessment {
+        vehicles: &parsed.vehicles,
+        reference_vehicle: parsed.reference_vehicle,
+        weighting: parsed.weighting.weighting(),
+        band_policy: parsed.band_policy,
+        mean: parsed.mean,
+        thresholds: parsed.thresholds.clone(),
+    };
+    let result = assessment
+        .evaluate()
+        .map_err(|error| assessment_error(error, request, &parsed))?;
+    Ok((parsed, result))
+}
+
+/// The paper's Figure 4 for a request: each vehicle's L_F + W_F,1 and L_F + W_F,2, as SVG.
+pub fn figure(
+    request: &TviRequest,
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+) -> Result<String, ApiError> {
+    let (parsed, result) = assess(request, sources, limits)?;
+    let vehicles: Vec<_> = (request.vehicles.iter().zip(&result.vehicles))
+        .map(|(given, assessed)| (given.id.clone(), assessed.force_density.clone()))
+        .collect();
+    svg::render_svg(&svg::weighted_force_densities(
+        &vehicles,
+        parsed.weighting.weighting(),
+    ))
+    .map_err(|e| ApiError::Internal(format!("drawing the figure: {e}")))
+}
+
+/// From request body bytes to response body bytes: the whole CPU work of a request.
+pub fn compute_json(
+    body: &[u8],
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+) -> Result<Vec<u8>, ApiError> {
+    compute_json_with_detail(body, sources, limits, None)
+}
+
+/// [`compute_json`] with the `detail` of the query string, if one was given.
+pub fn compute_json_with_detail(
+    body: &[u8],
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+    query_detail: Option<Detail>,
+) -> Result<Vec<u8>, ApiError> {
+    json_to_json(body, |request: &TviRequest| {
+        answer(request, sources, limits, query_detail)
+    })
+}
+
+/// [`compute`] with the detail the body and the query ask for (422 when they differ).
+pub fn answer(
+    request: &TviRequest,
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+    query_detail: Option<Detail>,
+) -> Result<TviAnswer, ApiError> {
+    let detail = match (request.detail, query_detail) {
+        (Some(body), Some(query)) if body != query => {
+            return Err(ApiError::invalid(vec![FieldError::new(
+                "/detail",
+                format!(
+                    "the body asks for detail {body:?} and the query for {query:?}; give one, or the same"
+                )
+                .to_lowercase(),
+            )]));
+        }
+        (body, query) => body.or(query).unwrap_or_default(),
+    };
+    compute(request, sources, limits, detail)
+}
+
+/// Whether a request may need the track–ground or vehicle model (seconds of work on a cache
+/// miss): a site of its own or a vehicle given by its parameters. Every other request costs
+/// time in proportion to its size.
+pub fn may_need_models(request: &TviRequest) -> bool {
+    request.site.is_some() || request.vehicles.iter().any(|v| v.model.is_some())
+}
+
+/// Whether answering `request` as `format` is cheap by construction, so that it may skip the
+/// worker pool: levels and transfer mobilities given as spectra (no model, no time history to
+/// filter, no hammer impacts to regress) and no figure to draw. Its cost is then proportional
+/// to its (small) body; anything else waits for a worker like every other computation.
+pub fn is_cheap_by_construction(request: &TviRequest, format: AnswerFormat) -> bool {
+    let measured_as_spectra = |m: &crate::api::tvi::request::Measurement| {
+        m.velocity_time_history.is_none() && m.point_transfer_mobilities.is_none()
+    };
+    format != AnswerFormat::Svg
+        && !may_need_models(request)
+        && request
+            .vehicles
+            .iter()
+            .flat_map(|v| v.measurements.iter().flatten())
+            .all(measured_as_spectra)
+}
+
+/// A `POST /tvi` body as it came: JSON, or CSV (with where its parts came from, for errors).
+pub enum TviInput {
+    Json(Box<TviRequest>),
+    Csv(Box<CsvRequest>),
+}
+
+impl TviInput {
+    /// Parses a body; a CSV body takes its options from the query.
+    pub fn parse(body: &[u8], csv: bool, query: &TviQuery) -> Result<Self, ApiError> {
+        if csv {
+            parse_csv_request(body, query).map(|csv| TviInput::Csv(Box::new(csv)))
+        } else {
+            parse_json(body).map(|request| TviInput::Json(Box::new(request)))
+        }
+    }
+
+    pub fn request(&self) -> &TviRequest {
+        match self {
+            TviInput::Json(request) => request,
+            TviInput::Csv(csv) => &csv.request,
+        }
+    }
+
+    /// [`answer`] for this input: errors of a CSV body point at its lines, and what was left out
+    /// of it is noted.
+    pub fn answer(
+        &self,
+        sources: ProfileSources<'_>,
+        limits: RequestLimits,
+        query_detail: Option<Detail>,
+    ) -> Result<TviAnswer, ApiError> {
+        let answer = answer(self.request(), sources, limits, query_detail)
+            .map_err(|error| self.locate(error))?;
+        Ok(match self {
+            TviInput::Json(_) => answer,
+            TviInput::Csv(csv) => answer.with_notes(csv.notes.clone()),
+        })
+    }
+
+    /// Writes the answer in `format`: JSON, the CSV ranking table, or the SVG figure (the one
+    /// path of the server and of `tvi-service compute`).
+    pub fn respond(
+        &self,
+        format: AnswerFormat,
+        sources: ProfileSources<'_>,
+        limits: RequestLimits,
+        query_detail: Option<Detail>,
+        out: &mut impl std::io::Write,
+    ) -> Result<(), ApiError> {
+        let written = match format {
+            AnswerFormat::Svg => {
+                let svg = figure(self.request(), sources, limits).map_err(|e| self.locate(e))?;
+                out.write_all(svg.as_bytes())
+            }
+            AnswerFormat::Json => {
+                let answer = self.answer(sources, limits, query_detail)?;
+                serde_json::to_writer(out, &answer).map_err(std::io::Error::from)
+            }
+            AnswerFormat::Csv => {
+                let answer = self.answer(sources, limits, query_detail)?;
+                out.write_all(tvi_ranking_csv(&answer).as_bytes())
+            }
+        };
+        written.map_err(|e| ApiError::Internal(format!("writing the response: {e}")))
+    }
+
+    fn locate(&self, error: ApiError) -> ApiError {
+        match self {
+            TviInput::Json(_) => error,
+            TviInput::Csv(csv) => csv.locate(error),
+        }
+    }
+}
+
+/// What a `POST /tvi` answer is written as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnswerFormat {
+    Json,
+    /// The ranking table ([`tvi_ranking_csv`]).
+    Csv,
+    /// The figure of the weighted force densities ([`figure`]).
+    Svg,
+}
+
+impl AnswerFormat {
+    /// From an `Accept` header: CSV (`text/csv`) or SVG (`image/svg+xml`) when listed before any
+    /// JSON or `*/*` (or without them); JSON otherwise. A range with `q=0` refuses its type.
+    pub fn from_accept(accept: Option<&str>) -> Self {
+        let ranges = accept.map(media_ranges).unwrap_or_default();
+        for (media, _) in ranges.iter().filter(|(_, q)| *q > 0.0) {
+            match media.as_str() {
+                "text/csv" => return AnswerFormat::Csv,
+                "image/svg+xml" => return AnswerFormat::Svg,
+                "application/json" | "*/*" | "application/*" => return AnswerFormat::Json,
+                _ => {}
+            }
+        }
+        AnswerFormat::Json
+    }
+
+    pub fn content_type(self) -> &'static str {
+        match self {
+            AnswerFormat::Json => "application/json",
+            AnswerFormat::Csv => "text/csv; charset=utf-8",
+            AnswerFormat::Svg => "image/svg+xml",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AnswerFormat;
+
+    #[test]
+    fn the_answer_format_is_the_first_acceptable_range_of_accept() {
+        let format = |accept| AnswerFormat::from_accept(Some(accept));
+        assert_eq!(AnswerFormat::from_accept(None), AnswerFormat::Json);
+        assert_eq!(format("Text/CSV; charset=utf-8"), AnswerFormat::Csv);
+        assert_eq!(format("image/svg+xml, application/json"), AnswerFormat::Svg);
+        assert_eq!(format("application/json, text/csv"), AnswerFormat::Json);
+        // q=0 refuses a type (RFC 9110 §12.5.1): it is not the one answered.
+        assert_eq!(format("text/csv;q=0, application/json"), AnswerFormat::Json);
+        assert_eq!(format("image/svg+xml; q=0, text/csv"), AnswerFormat::Csv);
+    }
+}

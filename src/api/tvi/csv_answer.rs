@@ -1,0 +1,91 @@
+//! Answers as CSV tables (`Accept: text/csv`; `tvi-service compute --csv`): one row per vehicle
+//! of a `POST /tvi` answer, in the order of the request; one row per band of the spectra of
+//! `/spectra/third-octave`, `/transfer-mobility/line` and `/transfer-mobility/predict`.
+
+use crate::api::input::spectrum::Spectrum;
+use crate::api::tvi::response::{Class, TviAnswer, VehicleSummary};
+
+/// The columns of the ranking table, in order.
+pub const TVI_COLUMNS: [&str; 10] = [
+    "vehicle_id",
+    "label",
+    "tvi_1_db",
+    "tvi_2_dba",
+    "delta_tvi_1_db",
+    "delta_tvi_2_db",
+    "class_vibration",
+    "class_noise",
+    "rank_vibration",
+    "rank_noise",
+];
+
+fn class_name(class: Class) -> &'static str {
+    match class {
+        Class::Reference => "reference",
+        Class::Lower => "lower",
+        Class::Comparable => "comparable",
+        Class::Higher => "higher",
+    }
+}
+
+/// The ranking table of an answer (full, standard or summary alike). Numbers are written as the
+/// JSON answer writes them (shortest round-trip decimals), so both hold the same text.
+pub fn tvi_ranking_csv(answer: &TviAnswer) -> String {
+    let vehicles: Vec<VehicleSummary> = match answer {
+        TviAnswer::Response(response) => {
+            response.vehicles.iter().map(VehicleSummary::from).collect()
+        }
+        TviAnswer::Summary(summary) => summary.vehicles.clone(),
+    };
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record(TVI_COLUMNS).expect("writes to memory");
+    for v in &vehicles {
+        let numbers = [
+            v.tvi.vibration_db,
+            v.tvi.noise_dba,
+            v.delta_tvi.vibration_db,
+            v.delta_tvi.noise_db,
+        ];
+        let mut record = vec![v.id.clone(), v.label.clone().unwrap_or_default()];
+        record.extend(
+            numbers
+                .iter()
+                .map(|n| serde_json::to_string(n).expect("finite")),
+        );
+        record.extend([class_name(v.class.vibration), class_name(v.class.noise)].map(String::from));
+        record.extend([v.rank.vibration, v.rank.noise].map(|r| r.to_string()));
+        writer.write_record(&record).expect("writes to memory");
+    }
+    String::from_utf8(writer.into_inner().expect("writes to memory")).expect("CSV of UTF-8 fields")
+}
+
+/// Spectra as a long table: the `keys` columns (e.g. `distance_m`), then
+/// `frequency_hz,level_db,reference`, one row per band of each spectrum, as `POST /tvi` takes
+/// them in.
+pub fn spectra_csv(keys: &[&str], spectra: &[(Vec<String>, &Spectrum)]) -> String {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    let header: Vec<&str> = keys
+        .iter()
+        .copied()
+        .chain(["frequency_hz", "level_db", "reference"])
+        .collect();
+    writer.write_record(&header).expect("writes to memory");
+    for (key_values, spectrum) in spectra {
+        let reference = spectrum.reference.clone().unwrap_or_default();
+        for (frequency, level) in spectrum.frequencies_hz.iter().zip(&spectrum.levels_db) {
+            let mut record = key_values.clone();
+            record.extend([
+                json_number(*frequency),
+                json_number(*level),
+                reference.clone(),
+            ]);
+            writer.write_record(&record).expect("writes to memory");
+        }
+    }
+    String::from_utf8(writer.into_inner().expect("writes to memory")).expect("CSV of UTF-8 fields")
+}
+
+/// A number as the JSON answer spells it.
+pub fn json_number(value: f64) -> String {
+    serde_json::to_string(&value).expect("a number serialises")
+}

@@ -1,0 +1,580 @@
+//! A `POST /tvi` body as CSV (`Content-Type: text/csv`), in the long format analysers export:
+//!
+//! ```text
+//! vehicle_id,source,measurement,frequency_hz,level_db[,reference][,label]
+//! T1,velocity_level,p1,10,62.1
+//! T1,transfer_mobility,p1,10,-141.3
+//! T2,force_density,,10,71.0
+//! ```
+//!
+//! `source` is `velocity_level`, `transfer_mobility` or `force_density`; `measurement` groups a
+//! velocity level with its transfer mobility (any name; empty for a force density). Columns may
+//! come in any order. The rows become the JSON request they stand for, which is then computed as
+//! any other; its errors are pointed back at the CSV: `/csv/line/{line}/{column}` (line 1 is the
+//! header), or `/query/{parameter}` for an option of the query string.
+
+use std::collections::HashMap;
+
+use crate::api::http::problem::{
+    ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt,
+};
+use crate::api::input::spectrum::Spectrum;
+use crate::api::tvi::request::{Measurement, OutsideBands, TviQuery, TviRequest, Vehicle};
+use crate::domain::bands::{Band, BandError};
+
+/// The columns a CSV body must have.
+pub const REQUIRED_COLUMNS: [&str; 5] = [
+    "vehicle_id",
+    "source",
+    "measurement",
+    "frequency_hz",
+    "level_db",
+];
+/// The columns it may have besides.
+pub const OPTIONAL_COLUMNS: [&str; 2] = ["reference", "label"];
+
+/// The request a CSV body stands for, with where each part of it came from.
+pub struct CsvRequest {
+    pub request: TviRequest,
+    origins: Origins,
+    /// What was left out, for the answer's `notes`.
+    pub notes: Vec<String>,
+}
+
+/// Lines (1 = header) of each part of the request built from the rows.
+#[derive(Default)]
+struct Origins {
+    vehicles: Vec<VehicleOrigin>,
+}
+
+#[derive(Default)]
+struct VehicleOrigin {
+    first_line: usize,
+    force_density: Vec<usize>,
+    measurements: Vec<MeasurementOrigin>,
+}
+
+#[derive(Default)]
+struct MeasurementOrigin {
+    first_line: usize,
+    velocity_level: Vec<usize>,
+    transfer_mobility: Vec<usize>,
+}
+
+/// The spectrum a row adds to.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Source {
+    VelocityLevel,
+    TransferMobility,
+    ForceDensity,
+}
+
+impl Source {
+    fn parse(text: &str) -> Option<Self> {
+        match text {
+            "velocity_level" => Some(Source::VelocityLevel),
+            "transfer_mobility" => Some(Source::TransferMobility),
+            "force_density" => Some(Source::ForceDensity),
+            _ => None,
+        }
+    }
+}
+
+fn at(line: usize, column: &str) -> String {
+    format!("/csv/line/{line}/{}", escape_pointer_token(column))
+}
+
+/// One spectrum being filled row by row, and the lines it came from.
+fn push_row(spectrum: &mut Spectrum, lines: &mut Vec<usize>, line: usize, row: &Row) {
+    spectrum.frequencies_hz.push(row.frequency_hz);
+    spectrum.levels_db.push(row.level_db);
+    lines.push(line);
+}
+
+struct Row {
+    vehicle_id: String,
+    source: Source,
+    measurement: String,
+    frequency_hz: f64,
+    level_db: f64,
+    reference: Option<String>,
+    label: Option<String>,
+}
+
+/// Parses a CSV body with the options of its query string.
+pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, ApiError> {
+    // Spreadsheets (Excel's "CSV UTF-8") start the file with a byte-order mark.
+    let body = body.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(body);
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(body);
+    let header = reader.headers().map_err(|e| malformed(&e))?.clone();
+    let column = columns(&header)?;
+    // Capped as it is collected: a body of empty rows must not hold an error per row.
+    let mut errors = FieldErrors::default();
+    let mut rows = Vec::new();
+    let mut left_out: Vec<(usize, f64)> = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| malformed(&e))?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        let text = |name: &str| column.get(name).and_then(|&i| record.get(i)).unwrap_or("");
+        let number = |name: &str, errors: &mut FieldErrors| match text(name).parse::<f64>() {
+            Ok(value) if value.is_finite() => Some(value),
+            _ => {
+                errors.push_with(|| {
+                    FieldError::new(
+                        at(line, name),
+                        format!(
+                            "{:?} is not a finite number",
+                            excerpt(text(name), MAX_EXCERPT_CHARS)
+                        ),
+                    )
+                });
+                None
+            }
+        };
+        let source = Source::parse(text("source"));
+        if source.is_none() {
+            errors.push_with(|| FieldError::new(
+                at(line, "source"),
+                format!(
+                    "{:?} is not a source: give velocity_level, transfer_mobility or force_density",
+                    excerpt(text("source"), MAX_EXCERPT_CHARS)
+                ),
+            ));
+        }
+        let vehicle_id = text("vehicle_id").to_string();
+        if vehicle_id.is_empty() {
+            errors.push_with(|| FieldError::new(at(line, "vehicle_id"), "must not be empty"));
+        }
+        let measurement = text("measurement").to_string();
+        match source {
+            Some(Source::ForceDensity) if !measurement.is_empty() => {
+                errors.push_with(|| {
+                    FieldError::new(
+                        at(line, "measurement"),
+                        "a force density belongs to no measurement: leave it empty",
+                    )
+                });
+            }
+            Some(Source::VelocityLevel | Source::TransferMobility) if measurement.is_empty() => {
+                errors.push_with(|| FieldError::new(
+                    at(line, "measurement"),
+                    "name the measurement this row belongs to (it pairs a velocity level with its transfer mobility)",
+                ));
+            }
+            _ => {}
+        }
+        let (frequency_hz, level_db) = (
+            number("frequency_hz", &mut errors),
+            number("level_db", &mut errors),
+        );
+        let (Some(source), Some(frequency_hz), Some(level_db)) = (source, frequency_hz, level_db)
+        else {
+            continue;
+        };
+        if let Err(BandError::OutOfRange { .. }) = Band::from_frequency(frequency_hz) {
+            if query.outside_bands == Some(OutsideBands::Ignore) {
+                left_out.push((line, frequency_hz));
+                continue;
+            }
+            errors.push_with(|| FieldError::new(
+                at(line, "frequency_hz"),
+                format!(
+                    "{frequency_hz} Hz is outside the service's 1–315 Hz; leave such rows out, or \
+                     ask for that with ?outside_bands=ignore"
+                ),
+            ));
+            continue;
+        }
+        let optional = |name: &str| Some(text(name).to_string()).filter(|t| !t.is_empty());
+        rows.push((
+            line,
+            Row {
+                vehicle_id,
+                source,
+                measurement,
+                frequency_hz,
+                level_db,
+                reference: optional("reference"),
+                label: optional("label"),
+            },
+        ));
+    }
+    if rows.is_empty() && errors.is_empty() {
+        errors.push_with(|| FieldError::new("/csv/line/2", "no rows: give at least one vehicle"));
+    }
+    let (request, origins) = assemble(rows, query, &mut errors);
+    if !errors.is_empty() {
+        return Err(ApiError::Invalid(errors));
+    }
+    let notes = if left_out.is_empty() {
+        Vec::new()
+    } else {
+        let mut frequencies: Vec<f64> = left_out.iter().map(|&(_, f)| f).collect();
+        frequencies.sort_by(f64::total_cmp);
+        frequencies.dedup();
+        vec![format!(
+            "{} CSV rows of bands outside 1–315 Hz were left out (outside_bands=ignore): {} Hz",
+            left_out.len(),
+            frequencies
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )]
+    };
+    Ok(CsvRequest {
+        request,
+        origins,
+        notes,
+    })
+}
+
+fn malformed(error: &csv::Error) -> ApiError {
+    let pointer = error
+        .position()
+        .map_or_else(|| "/csv".to_string(), |p| format!("/csv/line/{}", p.line()));
+    ApiError::MalformedBody {
+        detail: format!("not a CSV table: {error}"),
+        pointer,
+    }
+}
+
+/// Column positions by name; every required column present, no unknown one.
+fn columns(header: &csv::StringRecord) -> Result<HashMap<String, usize>, ApiError> {
+    let mut errors = FieldErrors::default();
+    let mut positions = HashMap::new();
+    for (index, name) in header.iter().enumerate() {
+        if !(REQUIRED_COLUMNS.contains(&name) || OPTIONAL_COLUMNS.contains(&name)) {
+            errors.push_with(|| {
+                FieldError::new(
+                    at(1, name),
+                    format!(
+                        "unknown column; the columns are {} and optionally {}",
+                        REQUIRED_COLUMNS.join(","),
+                        OPTIONAL_COLUMNS.join(",")
+                    ),
+                )
+            });
+        } else if positions.insert(name.to_string(), index).is_some() {
+            errors.push_with(|| FieldError::new(at(1, name), "this column is given twice"));
+        }
+    }
+    for required in REQUIRED_COLUMNS {
+        if !positions.contains_key(required) {
+            errors.push_with(|| {
+                FieldError::new(
+                    "/csv/line/1",
+                    format!("the header lacks the column {required}"),
+                )
+            });
+        }
+    }
+    if errors.is_empty() {
+        Ok(positions)
+    } else {
+        Err(ApiError::Invalid(errors))
+    }
+}
+
+/// Groups the rows into vehicles (in the order they first appear) and measurements.
+fn assemble(
+    rows: Vec<(usize, Row)>,
+    query: &TviQuery,
+    errors: &mut FieldErrors,
+) -> (TviRequest, Origins) {
+    let mut vehicles: Vec<Vehicle> = Vec::new();
+    let mut origins = Origins::default();
+    let mut vehicle_index: HashMap<String, usize> = HashMap::new();
+    let mut measurement_index: HashMap<(usize, String), usize> = HashMap::new();
+    let empty = || Spectrum {
+        frequencies_hz: Vec::new(),
+        levels_db: Vec::new(),
+        reference: None,
+    };
+    for (line, row) in rows {
+        let v = *vehicle_index
+            .entry(row.vehicle_id.clone())
+            .or_insert_with(|| {
+                vehicles.push(Vehicle {
+                    id: row.vehicle_id.clone(),
+                    label: None,
+                    measurements: None,
+                    force_density: None,
+                    model: None,
+                });
+                origins.vehicles.push(VehicleOrigin {
+                    first_line: line,
+                    ..VehicleOrigin::default()
+                });
+                vehicles.len() - 1
+            });
+        let (vehicle, origin) = (&mut vehicles[v], &mut origins.vehicles[v]);
+        match (&row.label, &vehicle.label) {
+            (Some(label), None) => vehicle.label = Some(label.clone()),
+            (Some(label), Some(first)) if label != first => errors.push_with(|| {
+                FieldError::new(
+                    at(line, "label"),
+                    format!(
+                        "vehicle {:?} is labelled {:?} on an earlier line",
+                        excerpt(&row.vehicle_id, MAX_EXCERPT_CHARS),
+                        excerpt(first, MAX_EXCERPT_CHARS)
+                    ),
+                )
+            }),
+            _ => {}
+        }
+        let (spectrum, lines) = match row.source {
+            Source::ForceDensity => (
+                vehicle.force_density.get_or_insert_with(empty),
+                &mut origin.force_density,
+            ),
+            Source::VelocityLevel | Source::TransferMobility => {
+                let measurements = vehicle.measurements.get_or_insert_with(Vec::new);
+                let m = *measurement_index
+                    .entry((v, row.measurement.clone()))
+                    .or_insert_with(|| {
+                        measurements.push(Measurement {
+                            velocity_level: Some(empty()),
+                            velocity_time_history: None,
+                            transfer_mobility: None,
+                            point_transfer_mobilities: None,
+                            distance_m: None,
+                            transfer_mobility_distance_m: None,
+                            transfer_mobility_noise_floor: None,
+                            passage: Some(row.measurement.clone()),
+                        });
+                        origin.measurements.push(MeasurementOrigin {
+                            first_line: line,
+                            ..MeasurementOrigin::default()
+                        });
+                        measurements.len() - 1
+                    });
+                let (measurement, origin) = (&mut measurements[m], &mut origin.measurements[m]);
+                if row.source == Source::VelocityLevel {
+                    (
+                        measurement.velocity_level.get_or_insert_with(empty),
+                        &mut origin.velocity_level,
+                    )
+                } else {
+                    (
+                        measurement.transfer_mobility.get_or_insert_with(empty),
+                        &mut origin.transfer_mobility,
+                    )
+                }
+            }
+        };
+        match (&row.reference, &spectrum.reference) {
+            (Some(reference), None) if lines.is_empty() => {
+                spectrum.reference = Some(reference.clone());
+            }
+            (given, first) if given != first => errors.push_with(|| {
+                FieldError::new(
+                    at(line, "reference"),
+                    format!(
+                        "the rows of one spectrum share one reference; an earlier row of it has {}",
+                        first.as_deref().unwrap_or("none (the default)")
+                    ),
+                )
+            }),
+            _ => {}
+        }
+        push_row(spectrum, lines, line, &row);
+    }
+    let request = TviRequest {
+        vehicles,
+        reference_vehicle: query.reference_vehicle.clone(),
+        profile: query.profile.clone(),
+        weighting: None,
+        site: None,
+        band_policy: query.band_policy.unwrap_or_default(),
+        mean: query.mean.unwrap_or_default(),
+        thresholds_db: None,
+        detail: None,
+    };
+    (request, origins)
+}
+
+impl CsvRequest {
+    /// Points an error of the request built from the CSV at the CSV's lines and the query.
+    pub fn locate(&self, error: ApiError) -> ApiError {
+        error.map_pointers(|pointer| self.origins.locate(pointer))
+    }
+}
+
+impl Origins {
+    /// `/vehicles/0/measurements/1/velocity_level/frequencies_hz/3` →
+    /// `/csv/line/17/frequency_hz`; top-level options → `/query/{name}`.
+    fn locate(&self, pointer: &str) -> String {
+        let parts: Vec<&str> = pointer.split('/').skip(1).collect();
+        let index = |i: usize| parts.get(i).and_then(|p| p.parse::<usize>().ok());
+        let Some(&first) = parts.first() else {
+            return "/csv".into();
+        };
+        if first != "vehicles" {
+            return format!("/query/{first}");
+        }
+        let Some(vehicle) = index(1).and_then(|v| self.vehicles.get(v)) else {
+            return "/csv".into();
+        };
+        let spectrum_row = |lines: &[usize], rest: &[&str], fallback: usize| -> String {
+            let row = rest
+                .get(1)
+                .and_then(|i| i.parse::<usize>().ok())
+                .and_then(|i| lines.get(i).copied());
+            match (rest.first().copied(), row) {
+                (Some("frequencies_hz"), Some(line)) => at(line, "frequency_hz"),
+                (Some("levels_db"), Some(line)) => at(line, "level_db"),
+                (Some("reference"), _) => {
+                    at(lines.first().copied().unwrap_or(fallback), "reference")
+                }
+                _ => format!("/csv/line/{}", lines.first().copied().unwrap_or(fallback)),
+            }
+        };
+        match parts.get(2).copied() {
+            Some("force_density") => {
+                spectrum_row(&vehicle.force_density, &parts[3..], vehicle.first_line)
+            }
+            Some("measurements") => {
+                let Some(measurement) = index(3).and_then(|m| vehicle.measurements.get(m)) else {
+                    return format!("/csv/line/{}", vehicle.first_line);
+                };
+                let rest = parts.get(5..).unwrap_or(&[]);
+                match parts.get(4).copied() {
+                    Some("velocity_level") => {
+                        spectrum_row(&measurement.velocity_level, rest, measurement.first_line)
+                    }
+                    Some("transfer_mobility") => {
+                        spectrum_row(&measurement.transfer_mobility, rest, measurement.first_line)
+                    }
+                    _ => format!("/csv/line/{}/measurement", measurement.first_line),
+                }
+            }
+            Some("id") => at(vehicle.first_line, "vehicle_id"),
+            Some("label") => at(vehicle.first_line, "label"),
+            _ => format!("/csv/line/{}/vehicle_id", vehicle.first_line),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(body: &str, query: TviQuery) -> Result<CsvRequest, ApiError> {
+        parse_csv_request(body.as_bytes(), &query)
+    }
+
+    fn pointers(error: ApiError) -> Vec<String> {
+        error
+            .problem()
+            .errors
+            .iter()
+            .map(|e| e.pointer.clone())
+            .collect()
+    }
+
+    const HEADER: &str = "vehicle_id,source,measurement,frequency_hz,level_db\n";
+
+    #[test]
+    fn rows_become_vehicles_measurements_and_spectra_in_order() {
+        let body = format!(
+            "{HEADER}T1,velocity_level,p1,10,62\nT1,transfer_mobility,p1,10,-140\n\
+             T2,force_density,,10,70\nT1,velocity_level,p2,10,63\nT1,transfer_mobility,p2,10,-141\n"
+        );
+        let parsed = parse(&body, TviQuery::default()).unwrap();
+        let vehicles = &parsed.request.vehicles;
+        assert_eq!(vehicles.len(), 2);
+        assert_eq!(vehicles[0].id, "T1");
+        let measurements = vehicles[0].measurements.as_ref().unwrap();
+        assert_eq!(measurements.len(), 2);
+        assert_eq!(
+            measurements[1].velocity_level.as_ref().unwrap().levels_db,
+            vec![63.0]
+        );
+        assert_eq!(
+            measurements[1]
+                .transfer_mobility
+                .as_ref()
+                .unwrap()
+                .levels_db,
+            vec![-141.0]
+        );
+        assert_eq!(
+            vehicles[1].force_density.as_ref().unwrap().levels_db,
+            vec![70.0]
+        );
+        // Line 5 (the header is line 1) is the second measurement's velocity level.
+        let located = parsed
+            .origins
+            .locate("/vehicles/0/measurements/1/velocity_level/levels_db/0");
+        assert_eq!(located, "/csv/line/5/level_db");
+    }
+
+    #[test]
+    fn bad_cells_are_pointed_at_by_line_and_column() {
+        let body = format!("{HEADER}T1,velocity_level,p1,ten,62\nT1,speed,p1,10,x\n");
+        let error = parse(&body, TviQuery::default()).err().unwrap();
+        assert_eq!(
+            pointers(error),
+            [
+                "/csv/line/2/frequency_hz",
+                "/csv/line/3/source",
+                "/csv/line/3/level_db"
+            ]
+        );
+    }
+
+    #[test]
+    fn bands_outside_the_range_are_refused_or_left_out_when_asked() {
+        let body = format!(
+            "{HEADER}T1,force_density,,0.8,50\nT1,force_density,,10,60\nT1,force_density,,20000,40\n"
+        );
+        let error = parse(&body, TviQuery::default()).err().unwrap();
+        assert_eq!(
+            pointers(error),
+            ["/csv/line/2/frequency_hz", "/csv/line/4/frequency_hz"]
+        );
+        let query = TviQuery {
+            outside_bands: Some(OutsideBands::Ignore),
+            ..TviQuery::default()
+        };
+        let parsed = parse(&body, query).unwrap();
+        let spectrum = parsed.request.vehicles[0].force_density.as_ref().unwrap();
+        assert_eq!(spectrum.frequencies_hz, vec![10.0]);
+        assert!(parsed.notes[0].contains("2 CSV rows"), "{:?}", parsed.notes);
+    }
+
+    #[test]
+    fn the_header_must_name_the_columns() {
+        let error = parse("vehicle_id,source,freq,level_db\n", TviQuery::default())
+            .err()
+            .unwrap();
+        let pointers = pointers(error);
+        assert!(
+            pointers.contains(&"/csv/line/1/freq".to_string()),
+            "{pointers:?}"
+        );
+        assert!(
+            pointers.contains(&"/csv/line/1".to_string()),
+            "{pointers:?}"
+        );
+    }
+
+    #[test]
+    fn a_spreadsheets_byte_order_mark_is_not_part_of_the_header() {
+        let body = format!("\u{feff}{HEADER}T1,force_density,,10,60\n");
+        let parsed = parse(&body, TviQuery::default()).unwrap();
+        assert_eq!(parsed.request.vehicles[0].id, "T1");
+    }
+
+    #[test]
+    fn one_spectrum_has_one_reference() {
+        let body = "vehicle_id,source,measurement,frequency_hz,level_db,reference\n\
+                    T1,velocity_level,p1,10,62,5e-8 m/s\nT1,velocity_level,p1,12.5,62,1e-9 m/s\n";
+        let error = parse(body, TviQuery::default()).err().unwrap();
+        assert_eq!(pointers(error), ["/csv/line/3/reference"]);
+    }
+}

@@ -1,0 +1,10 @@
+//! `POST /tvi`: the request, its parse, the assessment and the answer (JSON, CSV, SVG).
+
+pub mod answer;
+pub mod compute;
+pub mod csv_answer;
+pub mod csv_request;
+pub mod parse;
+pub mod request;
+pub mod response;
+pub mod routes;

@@ -1,0 +1,117 @@
+//! `POST /tvi`.
+
+use axum::extract::{Request, State};
+use axum::http::header;
+use axum::response::Response;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+use crate::api::http::body::has_csv_body;
+use crate::api::http::pooled::{query, receive_json_or_csv, respond_streamed, typed_response};
+use crate::api::http::problem::{ApiError, Problem};
+use crate::api::tvi::compute::{AnswerFormat, TviInput, is_cheap_by_construction};
+use crate::api::tvi::parse::ProfileSources;
+use crate::api::tvi::request::{TviQuery, TviRequest};
+use crate::api::tvi::response::TviAnswer;
+use crate::state::AppState;
+
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(compute_tvi))
+}
+
+/// Force densities, both indicators, classes and rankings of the vehicles.
+///
+/// Each vehicle gives measurements (velocity level and line transfer mobility at the same
+/// receiver; one or more passages or receivers) or a force density. The force density
+/// L_F = L_v − TM_L − 146.0206 dB is weighted with the profile's W_F,1 (1–80 Hz) and W_F,2
+/// (1–250 Hz) and summed into TVI_1 (dB(W_m) re 5e-8 m/s) and TVI_2 (dB(A) re 2e-5 Pa); vehicles
+/// are classified by ΔTVI against the reference vehicle and ranked by ascending TVI.
+#[utoipa::path(
+    post,
+    path = "/tvi",
+    tag = "tvi",
+    params(TviQuery),
+    request_body(
+        description = "A TviRequest as JSON, or as CSV (`text/csv`) in the long format `vehicle_id,source,measurement,frequency_hz,level_db` with optional `reference` and `label` columns (`source`: `velocity_level`, `transfer_mobility` or `force_density`; `measurement` pairs a velocity level with its transfer mobility; empty for a force density). A CSV body takes its options from the query; its errors point at `/csv/line/{line}/{column}` (line 1 is the header) or `/query/{parameter}`.",
+        content(
+            (TviRequest = "application/json", example = json!(crate::api::examples::tvi_request())),
+            (String = "text/csv", example = json!(crate::api::examples::TVI_REQUEST_CSV)),
+        )
+    ),
+    responses(
+        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary); with `Accept: image/svg+xml`, the figure of the weighted force densities (paper Figure 4); with `Accept: text/csv`, the ranking table, one row per vehicle (`vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise`)",
+            content(
+                (TviAnswer = "application/json", examples(
+                    ("full" = (summary = "The example request's six vehicles", value = json!(crate::api::examples::answers::tvi()))),
+                    ("summary" = (summary = "The same with `detail=summary`", value = json!(crate::api::examples::answers::tvi_summary()))))),
+                (String = "image/svg+xml", example = json!(crate::api::examples::answers::TVI_SVG)),
+                (String = "text/csv", example = json!(crate::api::examples::answers::TVI_CSV)),
+            )),
+        (status = 400, description = "Malformed JSON or CSV, a wrong type or an unknown field; an unknown query parameter or `detail` value; a CSV-only query parameter with a JSON body", body = Problem, content_type = "application/problem+json"),
+        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body over the size limit (default 32 MiB)", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Content type is neither JSON nor `text/csv`", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Values that cannot be computed: every offending field is listed; `detail` different in the body and the query", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Workers busy and queue full, or the request timeout (default 30 s) passed; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
+            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+    )
+)]
+pub async fn compute_tvi(
+    State(state): State<AppState>,
+    request: Request,
+) -> Result<Response, ApiError> {
+    let query: TviQuery = query(&request)?;
+    let csv_body = has_csv_body(&request);
+    if !csv_body && let Some(name) = query.csv_only_parameter() {
+        return Err(ApiError::WrongType {
+            detail: format!(
+                "query parameter {name} is an option of text/csv bodies; a JSON body gives it in itself"
+            ),
+            pointer: format!("/query/{name}"),
+        });
+    }
+    let format = AnswerFormat::from_accept(
+        request
+            .headers()
+            .get(header::ACCEPT)
+            .and_then(|v| v.to_str().ok()),
+    );
+    let (catalog, limits) = (state.catalog()?, state.limits);
+    let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
+    let body = receive_json_or_csv(&state, request).await?;
+    // A small request that is cheap by construction (spectra only) is computed here, on the I/O
+    // thread: it costs tens of microseconds, less than handing it to a worker and back
+    // (BENCHMARKS.md). Time histories, impacts, models and figures wait for a worker.
+    let parsed = (body.bytes.len() <= INLINE_BODY_BYTES)
+        .then(|| TviInput::parse(&body.bytes, csv_body, &query))
+        .transpose()?;
+    if let Some(input) = parsed
+        .as_ref()
+        .filter(|i| is_cheap_by_construction(i.request(), format))
+    {
+        let sources = ProfileSources {
+            catalog: &catalog,
+            model_cache: &model_cache,
+            model_budget: &model_budget,
+        };
+        let mut bytes = Vec::new();
+        input.respond(format, sources, limits, query.detail, &mut bytes)?;
+        return Ok(typed_response(format.content_type(), bytes));
+    }
+    respond_streamed(&state, body, format.content_type(), move |bytes, out| {
+        let input = match parsed {
+            Some(input) => input,
+            None => TviInput::parse(&bytes, csv_body, &query)?,
+        };
+        let sources = ProfileSources {
+            catalog: &catalog,
+            model_cache: &model_cache,
+            model_budget: &model_budget,
+        };
+        input.respond(format, sources, limits, query.detail, out)
+    })
+    .await
+}
+
+/// Bodies up to this size, without models, are computed on the I/O thread.
+const INLINE_BODY_BYTES: usize = 32 * 1024;

@@ -7,12 +7,13 @@ use std::time::Duration;
 
 use crate::api::force_density::compute as force_density;
 use crate::api::http::limits::{ModelBudget, RequestLimits};
+use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::ApiError;
-use crate::api::input::prediction::parse as predict;
 use crate::api::levels::compute as levels;
+use crate::api::model_runs::ProfileSources;
 use crate::api::openapi;
-use crate::api::tvi::compute::{AnswerFormat, TviInput};
-use crate::api::tvi::parse::ProfileSources;
+use crate::api::transfer_mobility::predict;
+use crate::api::tvi::compute::TviInput;
 use crate::api::tvi::request::TviQuery;
 use crate::configuration::OutputArgs;
 use crate::domain::profile::ProfileCatalog;

@@ -164,7 +164,7 @@ fn warm_vehicle_model(state: &AppState) {
         threads: state.pool.workers(),
         ..crate::api::http::limits::ModelBudget::unlimited()
     };
-    match crate::api::input::vehicle_model::parse::rail_receptance_table(
+    match crate::api::model_runs::receptance::rail_receptance_table(
         &crate::domain::profile::nominal_site(),
         &state.model_cache,
         &budget,

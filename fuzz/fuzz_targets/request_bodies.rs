@@ -6,15 +6,16 @@ use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 use tvi_service::api::http::limits::RequestLimits;
-use tvi_service::api::input::time_history::dto::TimeHistoryQuery;
-use tvi_service::api::input::time_history::parse::{BodyFormat, compute_body};
+use tvi_service::api::spectra::dto::TimeHistoryQuery;
+use tvi_service::api::spectra::time_history::BodyFormat;
+use tvi_service::api::spectra::time_history::compute_body;
 use tvi_service::api::force_density::compute as force_density;
-use tvi_service::api::input::prediction::parse as predict;
+use tvi_service::api::transfer_mobility::predict;
 use tvi_service::api::levels::compute as levels;
 use tvi_service::api::spectra::third_octave;
 use tvi_service::api::transfer_mobility::line as line_mobility;
 use tvi_service::api::tvi::compute as tvi;
-use tvi_service::api::tvi::parse::ProfileSources;
+use tvi_service::api::model_runs::ProfileSources;
 use tvi_service::domain::profile::ProfileCatalog;
 use tvi_service::model_cache::ModelCache;
 

@@ -17,6 +17,7 @@ pub mod force_density;
 pub mod http;
 pub mod input;
 pub mod levels;
+pub mod model_runs;
 pub mod openapi;
 pub mod ops;
 pub mod spectra;

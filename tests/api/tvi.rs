@@ -436,7 +436,7 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
     let cache = tvi_service::model_cache::ModelCache::default();
     let whole = tvi_service::api::tvi::compute::compute_json(
         &serde_json::to_vec(&request).unwrap(),
-        tvi_service::api::tvi::parse::ProfileSources {
+        tvi_service::api::model_runs::ProfileSources {
             catalog: &catalog,
             model_cache: &cache,
             model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),

@@ -3,15 +3,15 @@
 use axum::Json;
 use axum::extract::Path;
 use axum::extract::rejection::PathRejection;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::problem::{ApiError, Problem, path_rejection};
-use crate::api::input::building::{
-    BuildingComponent, BuildingDetail, BuildingList, BuildingSummary, ComponentBand,
-};
+use crate::api::input::building::FloorCouplingSource;
+use crate::api::input::building::floor_coupling_source;
 use crate::api::input::spectrum::Spectrum;
-use crate::api::tvi::answer::floor_coupling_source;
 use crate::domain::building::{CatalogueBuilding, building, buildings};
 use crate::domain::profile::profile_bands;
 use crate::state::AppState;
@@ -95,4 +95,50 @@ pub async fn get_building(
         known: buildings().iter().map(|b| b.id.to_string()).collect(),
     })?;
     Ok(Json(detail(found)))
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingList {
+    pub buildings: Vec<BuildingSummary>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingSummary {
+    #[schema(example = "nominal")]
+    pub id: String,
+    pub name: String,
+    pub description: String,
+}
+
+/// A building's terms: C_b^vib per band as the sum of its components, and C_b4.
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingDetail {
+    pub id: String,
+    pub name: String,
+    pub description: String,
+    /// C_b^vib in dB per band, 1–250 Hz (a level difference, no reference): ground (free field)
+    /// to floor velocity.
+    pub floor_coupling_db: Spectrum,
+    /// The terms C_b^vib sums, each per band with its source.
+    pub components: Vec<BuildingComponent>,
+    /// C_b4 in dB: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
+    pub room_radiation_db: f64,
+    pub room_radiation_source: String,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct BuildingComponent {
+    pub name: String,
+    pub source: String,
+    pub bands: Vec<ComponentBand>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
+pub struct ComponentBand {
+    /// Nominal band centre, Hz.
+    pub frequency_hz: f64,
+    /// Level difference in dB (negative: attenuation).
+    pub level_difference_db: f64,
+    /// Tabulated in the source, or held from its first or last band.
+    pub how: FloorCouplingSource,
 }

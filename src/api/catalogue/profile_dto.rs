@@ -3,26 +3,9 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::api::input::building::FloorCouplingSource;
 use crate::api::input::site::dto::SiteInput;
-
-/// How W_m enters the vibration weighting W_F,1 (paper Eq. 3). `wm_curve`: the W_m curve of
-/// ISO 2631-2 as ISO 8041-1 Table B.9 tabulates it, added to velocity levels as the paper writes
-/// it; the paper's convention (profile `nominal` v4 on, the default). `wm_velocity`: W_m
-/// converted to a velocity weighting (|W_m,acc|·f/f3), the level an ISO 2631-2 acceleration
-/// evaluation gives up to a constant; profiles `nominal` v1–v3.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum WmConventionInput {
-    WmCurve,
-    WmVelocity,
-}
-
-/// A profile's W_m convention, with what it means.
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct WmConventionUsed {
-    pub id: WmConventionInput,
-    pub description: String,
-}
+use crate::api::input::site::dto::WmConventionUsed;
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct ProfileList {
@@ -131,15 +114,4 @@ pub struct ProfileBand {
     /// W_F,2; absent outside the noise range.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise_weighting_db: Option<f64>,
-}
-
-/// How C_b^vib was obtained for a band.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum FloorCouplingSource {
-    Tabulated,
-    HeldFromLowestBand,
-    HeldFromHighestBand,
-    /// Given in the request (site profiles).
-    Given,
 }

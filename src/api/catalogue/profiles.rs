@@ -9,13 +9,15 @@ use utoipa_axum::routes;
 
 use crate::api::catalogue::profile_dto::{
     BandValues, Component, ProfileBand, ProfileChange, ProfileDetail, ProfileList, ProfileSummary,
-    WmConventionUsed,
 };
+
+use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::{ApiError, Problem, path_rejection};
 use crate::api::http::svg;
-use crate::api::input::site::parse::{site_echo, wm_convention_echo};
-use crate::api::tvi::answer::floor_coupling_source;
-use crate::api::tvi::compute::AnswerFormat;
+use crate::api::input::building::floor_coupling_source;
+use crate::api::input::site::dto::WmConventionUsed;
+use crate::api::input::site::echo::site_echo;
+use crate::api::input::site::echo::wm_convention_echo;
 use crate::domain::bands::Band;
 use crate::domain::ground::LineLength;
 use crate::domain::profile::{ProfileCatalog, WeightingProfile};

@@ -1,5 +1,8 @@
 //! `GET /vehicles/presets` and `GET /vehicles/presets/{id}`.
 
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
 use axum::Json;
 use axum::extract::Path;
 use axum::extract::rejection::PathRejection;
@@ -7,9 +10,6 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::problem::{ApiError, Problem, path_rejection};
-use crate::api::input::vehicle_model::dto::{
-    ParameterValue, PresetParameter, UnevennessPreset, ValueBasisOut, VehiclePreset, VehiclePresets,
-};
 use crate::api::input::vehicle_model::parse::vehicle_echo;
 use crate::domain::unevenness::{
     PresetInfo, track_preset, track_presets, wheel_preset, wheel_presets,
@@ -122,4 +122,66 @@ pub async fn get_preset(
             .collect(),
     })?;
     Ok(Json(vehicle_preset(&definition)))
+}
+
+/// A parameter's value, unit and source.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct PresetParameter {
+    pub name: String,
+    pub value: ParameterValue,
+    pub unit: String,
+    pub source: String,
+    /// `sourced`: taken from the public source named (or computed from such values);
+    /// `calibrated`: chosen against the paper's published results within the range `source`
+    /// cites (docs/calc/calibrate_presets.py).
+    pub basis: ValueBasisOut,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ValueBasisOut {
+    Sourced,
+    Calibrated,
+}
+
+/// A number, or a name for `model` and `layout`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    Number(f64),
+    Name(String),
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct VehiclePreset {
+    /// The name alone (`intercity`) selects the latest version.
+    #[schema(example = "intercity")]
+    pub id: String,
+    pub version: u32,
+    /// The name of exactly this version, as `model_parameters` echo it.
+    #[schema(example = "intercity@2")]
+    pub selector: String,
+    /// Whether `id` alone selects this version.
+    pub latest: bool,
+    pub description: String,
+    /// The case of the paper's Table 3 it stands for.
+    pub paper_case: String,
+    pub parameters: Vec<PresetParameter>,
+}
+
+/// An unevenness preset.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct UnevennessPreset {
+    pub id: String,
+    pub description: String,
+    pub source: String,
+    /// Wavelengths covered, m.
+    pub wavelength_range_m: [f64; 2],
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct VehiclePresets {
+    pub vehicles: Vec<VehiclePreset>,
+    pub track_unevenness: Vec<UnevennessPreset>,
+    pub wheel_roughness: Vec<UnevennessPreset>,
 }

@@ -8,20 +8,22 @@ use crate::domain::interaction::{BandForces, contact_receptance_db, predict_forc
 use crate::domain::profile::profile_bands;
 use crate::model_cache::ModelCache;
 
+use crate::api::force_density::dto::AxleForce;
+use crate::api::force_density::dto::ForceDensityRequest;
+use crate::api::force_density::dto::ForceDensityResponse;
+use crate::api::force_density::dto::ForceDensityUsed;
 use crate::api::http::body::json_to_json;
 use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError};
+use crate::api::input::parser::Parser;
 use crate::api::input::prediction::dto::PredictRequest;
 use crate::api::input::site::dto::SiteInput;
 use crate::api::input::site::parse as site;
 use crate::api::input::spectrum::Spectrum;
-use crate::api::input::vehicle_model::dto::{
-    AxleForce, ForceDensityRequest, ForceDensityResponse, ForceDensityUsed,
-};
-use crate::api::input::vehicle_model::parse::{
-    ParsedVehicleModel, rail_receptance_table, uncached_receptance_seconds, vehicle_model,
-};
-use crate::api::tvi::parse::Parser;
+use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model};
+use crate::api::model_runs::receptance::ensure_finite;
+use crate::api::model_runs::receptance::rail_receptance_table;
+use crate::api::model_runs::receptance::uncached_receptance_seconds;
 
 /// Version of the vehicle–track interaction model (vehicle models, Hertz contact, Bloch-summed
 /// track receptance, force density of incoherent axles).
@@ -41,26 +43,6 @@ fn spectrum_of(
         frequencies_hz: forces.iter().map(|b| b.band.nominal_hz()).collect(),
         levels_db: forces.iter().map(level).collect(),
         reference: Some(reference.into()),
-    }
-}
-
-/// A finite level in every band, or an error naming the bands that are not (never a NaN in a
-/// 200).
-pub fn ensure_finite(forces: &[BandForces], pointer: &str) -> Result<(), ApiError> {
-    let bad: Vec<String> = forces
-        .iter()
-        .filter(|b| {
-            !(b.force_density_db.is_finite() && b.axle_force_db.iter().all(|l| l.is_finite()))
-        })
-        .map(|b| b.band.to_string())
-        .collect();
-    if bad.is_empty() {
-        Ok(())
-    } else {
-        Err(ApiError::invalid(vec![FieldError::new(
-            pointer,
-            format!("the model gives no finite force at {}", bad.join(", ")),
-        )]))
     }
 }
 
@@ -144,7 +126,7 @@ fn velocity_level(
     let Some(request) = receiver else {
         return Ok(None);
     };
-    let prediction = crate::api::input::prediction::parse::compute(request, cache, budget)?;
+    let prediction = crate::api::model_runs::prediction::compute(request, cache, budget)?;
     let tm_l = &prediction.transfer_mobilities[0].line_transfer_mobility;
     // L_v = L_F + TM_L − (the offset of L_F = L_v − TM_L + offset), +146.02 dB (method §2).
     let reference_change = -reference_offset_db();
@@ -170,7 +152,7 @@ pub fn compute(
     let receiver = receiver_request(&parsed);
     let total = uncached_receptance_seconds(&parsed.site, cache)
         + receiver.as_ref().map_or(0.0, |r| {
-            crate::api::input::prediction::parse::uncached_seconds(r, cache)
+            crate::api::model_runs::prediction::uncached_seconds(r, cache)
         });
     let claim = budget
         .admit(total)

@@ -6,9 +6,10 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::force_density::compute::compute_json;
+use crate::api::force_density::dto::ForceDensityRequest;
+use crate::api::force_density::dto::ForceDensityResponse;
 use crate::api::http::pooled::respond_json;
 use crate::api::http::problem::{ApiError, Problem};
-use crate::api::input::vehicle_model::dto::{ForceDensityRequest, ForceDensityResponse};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {

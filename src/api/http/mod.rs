@@ -2,7 +2,9 @@
 //! handler and the SVG writer.
 
 pub mod body;
+pub mod csv;
 pub mod limits;
+pub mod negotiation;
 pub mod pooled;
 pub mod problem;
 pub mod route_rules;

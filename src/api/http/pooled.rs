@@ -34,8 +34,8 @@ pub fn wants_csv(request: &Request) -> bool {
         .headers()
         .get(header::ACCEPT)
         .and_then(|v| v.to_str().ok());
-    crate::api::tvi::compute::AnswerFormat::from_accept(accept)
-        == crate::api::tvi::compute::AnswerFormat::Csv
+    crate::api::http::negotiation::AnswerFormat::from_accept(accept)
+        == crate::api::http::negotiation::AnswerFormat::Csv
 }
 
 /// The query string as `T`; one that does not parse is a 400 naming what is wrong.

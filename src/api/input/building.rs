@@ -3,9 +3,13 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use crate::api::catalogue::profile_dto::FloorCouplingSource;
+use crate::api::input::parser::Parser;
 use crate::api::input::site::dto::BuildingInput;
-use crate::api::input::spectrum::Spectrum;
+use crate::domain::bands::Band;
+use crate::domain::building::BuildingTerms;
+use crate::domain::building::CouplingSource;
+use crate::domain::profile::profile_bands;
+use crate::domain::reference::LineTransferMobility;
 
 /// A building: the id of one in the catalogue (`GET /buildings`), or its terms given.
 #[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
@@ -35,48 +39,69 @@ impl Default for BuildingChoice {
     }
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingList {
-    pub buildings: Vec<BuildingSummary>,
+/// How C_b^vib was obtained for a band.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FloorCouplingSource {
+    Tabulated,
+    HeldFromLowestBand,
+    HeldFromHighestBand,
+    /// Given in the request (site profiles).
+    Given,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingSummary {
-    #[schema(example = "nominal")]
-    pub id: String,
-    pub name: String,
-    pub description: String,
+pub fn floor_coupling_source(source: CouplingSource) -> FloorCouplingSource {
+    match source {
+        CouplingSource::Tabulated => FloorCouplingSource::Tabulated,
+        CouplingSource::HeldFromLowestBand => FloorCouplingSource::HeldFromLowestBand,
+        CouplingSource::HeldFromHighestBand => FloorCouplingSource::HeldFromHighestBand,
+        CouplingSource::Given => FloorCouplingSource::Given,
+    }
 }
 
-/// A building's terms: C_b^vib per band as the sum of its components, and C_b4.
-#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingDetail {
-    pub id: String,
-    pub name: String,
-    pub description: String,
-    /// C_b^vib in dB per band, 1–250 Hz (a level difference, no reference): ground (free field)
-    /// to floor velocity.
-    pub floor_coupling_db: Spectrum,
-    /// The terms C_b^vib sums, each per band with its source.
-    pub components: Vec<BuildingComponent>,
-    /// C_b4 in dB: floor velocity re 5e-8 m/s to room sound pressure re 2e-5 Pa.
-    pub room_radiation_db: f64,
-    pub room_radiation_source: String,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingComponent {
-    pub name: String,
-    pub source: String,
-    pub bands: Vec<ComponentBand>,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct ComponentBand {
-    /// Nominal band centre, Hz.
-    pub frequency_hz: f64,
-    /// Level difference in dB (negative: attenuation).
-    pub level_difference_db: f64,
-    /// Tabulated in the source, or held from its first or last band.
-    pub how: FloorCouplingSource,
+pub fn building_terms(
+    parser: &mut Parser,
+    given: &BuildingInput,
+    pointer: &str,
+) -> Option<BuildingTerms> {
+    let radiation_pointer = format!("{pointer}/room_radiation_db");
+    if !(given.room_radiation_db.is_finite() && given.room_radiation_db.abs() <= 100.0) {
+        parser.error(
+            radiation_pointer,
+            "must be a finite number of dB within ±100",
+        );
+        return None;
+    }
+    if given.floor_coupling_db.reference.is_some() {
+        parser.error(
+            format!("{pointer}/floor_coupling_db/reference"),
+            "C_b^vib is a level difference in dB: give no reference",
+        );
+        return None;
+    }
+    // Plain dB: parsed as a spectrum of any quantity for the band checks.
+    let spectrum = parser.spectrum::<LineTransferMobility>(
+        &given.floor_coupling_db,
+        &format!("{pointer}/floor_coupling_db"),
+    )?;
+    let bands: Vec<(Band, f64)> = spectrum.iter().collect();
+    let missing: Vec<String> = profile_bands()
+        .into_iter()
+        .filter(|b| !spectrum.contains(*b))
+        .map(|b| b.to_string())
+        .collect();
+    if !missing.is_empty() {
+        parser.error(
+            format!("{pointer}/floor_coupling_db/frequencies_hz"),
+            format!(
+                "must cover every band from 1 to 250 Hz; missing {}",
+                missing.join(", ")
+            ),
+        );
+        return None;
+    }
+    Some(BuildingTerms::Given {
+        floor_coupling_db: bands,
+        room_radiation_db: given.room_radiation_db,
+    })
 }

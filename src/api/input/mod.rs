@@ -1,9 +1,14 @@
 //! Shapes that two or more endpoints take: each its DTO, its parse into domain types and its
 //! echo.
 
+pub mod assessment;
 pub mod building;
+pub mod measurements;
+pub mod parser;
 pub mod prediction;
 pub mod site;
 pub mod spectrum;
 pub mod time_history;
 pub mod vehicle_model;
+pub mod vehicles;
+pub mod warning;

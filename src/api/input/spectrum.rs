@@ -1,5 +1,10 @@
 //! One-third-octave spectra as they cross the API.
 
+use crate::api::http::csv::json_number;
+use crate::domain::bands::Band;
+use crate::domain::reference::Quantity;
+use crate::domain::reference::Reference;
+use crate::domain::spectrum::BandSpectrum;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -51,4 +56,60 @@ fn reference_schema() -> utoipa::openapi::Object {
         ))
         .enum_values(Some(values))
         .build()
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct DroppedBand {
+    pub frequency_hz: f64,
+    /// `partial_impacts`, `too_few_points`, `not_covered`, `too_coarse`.
+    pub reason: String,
+    pub detail: String,
+}
+
+pub fn nominal_hz(bands: &[Band]) -> Vec<f64> {
+    bands.iter().map(|b| b.nominal_hz()).collect()
+}
+
+/// A spectrum re the canonical reference of its quantity, bands by nominal label.
+pub fn spectrum<Q: Quantity>(spectrum: &BandSpectrum<Q>) -> Spectrum {
+    spectrum_re(spectrum, Q::canonical_reference())
+}
+
+/// A spectrum re `reference`, bands by nominal label.
+pub fn spectrum_re<Q: Quantity>(spectrum: &BandSpectrum<Q>, reference: Reference) -> Spectrum {
+    let (frequencies_hz, levels_db) = spectrum
+        .levels_re(reference)
+        .map(|(b, l)| (b.nominal_hz(), l))
+        .unzip();
+    Spectrum {
+        frequencies_hz,
+        levels_db,
+        reference: Some(reference.label.to_string()),
+    }
+}
+
+/// Spectra as a long table: the `keys` columns (e.g. `distance_m`), then
+/// `frequency_hz,level_db,reference`, one row per band of each spectrum, as `POST /tvi` takes
+/// them in.
+pub fn spectra_csv(keys: &[&str], spectra: &[(Vec<String>, &Spectrum)]) -> String {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    let header: Vec<&str> = keys
+        .iter()
+        .copied()
+        .chain(["frequency_hz", "level_db", "reference"])
+        .collect();
+    writer.write_record(&header).expect("writes to memory");
+    for (key_values, spectrum) in spectra {
+        let reference = spectrum.reference.clone().unwrap_or_default();
+        for (frequency, level) in spectrum.frequencies_hz.iter().zip(&spectrum.levels_db) {
+            let mut record = key_values.clone();
+            record.extend([
+                json_number(*frequency),
+                json_number(*level),
+                reference.clone(),
+            ]);
+            writer.write_record(&record).expect("writes to memory");
+        }
+    }
+    String::from_utf8(writer.into_inner().expect("writes to memory")).expect("CSV of UTF-8 fields")
 }

@@ -24,20 +24,25 @@ use crate::work_ledger::WorkClaim;
 use crate::api::http::body::json_to_json;
 use crate::api::http::limits::{ModelBudget, RequestLimits};
 use crate::api::http::problem::{ApiError, FieldError};
+use crate::api::input::assessment::vehicles_assessment_error;
+use crate::api::input::assessment::warning;
 use crate::api::input::building::BuildingChoice;
+use crate::api::input::parser::Parser;
 use crate::api::input::site::dto::SiteInput;
+use crate::api::input::site::echo::site_echo;
+use crate::api::input::site::echo::wm_convention_echo;
 use crate::api::input::site::parse as site;
 use crate::api::input::spectrum::Spectrum;
-use crate::api::input::vehicle_model::parse::uncached_receptance_seconds;
+use crate::api::input::spectrum::spectrum;
+use crate::api::input::vehicles::ParsedVehicle;
+use crate::api::input::warning::Warning;
 use crate::api::levels::dto::{
     BuildingUsed, CriteriaInput, CriterionResult, CriterionSource, DinArea, DinPeriod, DinVerdict,
     DistanceLevels, FtaEvents, FtaLandUse, LevelsRequest, LevelsResponse, ModelForceDensitySite,
     SituationLevels, VehicleLevels,
 };
-use crate::api::tvi::answer as render;
-use crate::api::tvi::parse::{Note, ParsedVehicle, Parser, vehicles_on_site};
-use crate::api::tvi::request as tvi_dto;
-use crate::api::tvi::response::Warning;
+use crate::api::model_runs::receptance::uncached_receptance_seconds;
+use crate::api::model_runs::vehicles::vehicles_on_site;
 
 /// Most vehicles in one request: every one is reported at every situation and distance.
 pub const MAX_VEHICLES: usize = 50;
@@ -86,7 +91,7 @@ struct ParsedLevels<'p> {
     mean: MeanKind,
     criteria: Criteria,
     wm_convention: WmConvention,
-    notes: Vec<Note>,
+    notes: Vec<Warning>,
 }
 
 impl ParsedLevels<'_> {
@@ -181,14 +186,8 @@ fn parse<'p>(
                 situations,
                 model_site: request.model_force_density,
                 nominal_site,
-                band_policy: match request.band_policy {
-                    tvi_dto::BandPolicy::Strict => BandPolicy::Strict,
-                    tvi_dto::BandPolicy::Common => BandPolicy::Common,
-                },
-                mean: match request.mean {
-                    tvi_dto::Mean::Arithmetic => MeanKind::Arithmetic,
-                    tvi_dto::Mean::Energetic => MeanKind::Energetic,
-                },
+                band_policy: request.band_policy.into(),
+                mean: request.mean.into(),
                 criteria,
                 wm_convention: site::wm_convention(request.vibration_weighting),
                 notes: std::mem::take(&mut parser.notes),
@@ -247,7 +246,7 @@ fn situation(
             }
         },
         BuildingChoice::Given(terms) => (
-            site::building_terms(parser, &terms, &building_pointer),
+            crate::api::input::building::building_terms(parser, &terms, &building_pointer),
             "given".to_string(),
         ),
     };
@@ -329,7 +328,7 @@ fn admit_whole_request(
     if parsed.has_models() {
         let mut sites = HashSet::new();
         let mut receptance = |model: &SiteModel| {
-            let key = serde_json::to_string(&site::site_echo(model, 0.0)).expect("serialises");
+            let key = serde_json::to_string(&site_echo(model, 0.0)).expect("serialises");
             if sites.insert(key) {
                 total += uncached_receptance_seconds(model, cache);
             }
@@ -467,10 +466,10 @@ fn vehicle_levels(
                 noise_dba: v.tvi_db.noise,
                 delta_vibration_db: v.delta_tvi_db.vibration,
                 delta_noise_db: v.delta_tvi_db.noise,
-                floor_velocity: render::spectrum(&levels.floor_velocity),
-                room_noise: render::spectrum(&levels.room_noise),
-                weighted_floor_velocity: render::spectrum(&levels.weighted_floor_velocity),
-                weighted_room_noise: render::spectrum(&levels.weighted_room_noise),
+                floor_velocity: spectrum(&levels.floor_velocity),
+                room_noise: spectrum(&levels.room_noise),
+                weighted_floor_velocity: spectrum(&levels.weighted_floor_velocity),
+                weighted_room_noise: spectrum(&levels.weighted_room_noise),
                 criteria,
                 din_4150_2,
                 exceeds,
@@ -492,19 +491,14 @@ fn building_used(situation: &ParsedSituation, profile: &WeightingProfile) -> Bui
 }
 
 fn warnings(parsed: &ParsedLevels<'_>, first: Option<&AssessmentResult>) -> Vec<Warning> {
-    let from_parsing = parsed.notes.iter().map(|note| Warning {
-        code: note.code.clone(),
-        pointer: note.pointer.clone(),
-        detail: note.detail.clone(),
-        bands_hz: note.bands_hz.clone(),
-    });
+    let from_parsing = parsed.notes.iter().cloned();
     // Warnings about measurements do not depend on the situation: those of the first.
     let from_assessment = first.into_iter().flat_map(|result| {
         result
             .vehicles
             .iter()
             .enumerate()
-            .flat_map(|(i, v)| v.warnings.iter().flat_map(move |w| render::warning(i, w)))
+            .flat_map(|(i, v)| v.warnings.iter().flat_map(move |w| warning(i, w)))
     });
     from_parsing.chain(from_assessment).collect()
 }
@@ -567,11 +561,11 @@ pub fn compute(
             };
             let result = assessment.evaluate().map_err(|error| {
                 let ids: Vec<&str> = parsed.ids.iter().map(String::as_str).collect();
-                render::vehicles_assessment_error(error, &ids, &vehicles, &profile.weighting)
+                vehicles_assessment_error(error, &ids, &vehicles, &profile.weighting)
             })?;
             distances.push(DistanceLevels {
                 distance_m,
-                line_transfer_mobility: render::spectrum(&tm_ls[at]),
+                line_transfer_mobility: spectrum(&tm_ls[at]),
                 vehicles: vehicle_levels(&parsed, &profile, &result),
             });
             building.get_or_insert_with(|| building_used(situation, &profile));
@@ -611,7 +605,7 @@ pub fn compute(
             .filter_map(|(id, used)| Some((id.clone(), used?)))
             .collect::<BTreeMap<_, _>>(),
         model_force_density: parsed.model_site,
-        vibration_weighting: site::wm_convention_echo(parsed.wm_convention),
+        vibration_weighting: wm_convention_echo(parsed.wm_convention),
         criteria_sources,
         computation_time_ms: started.elapsed().as_secs_f64() * 1e3,
     })

@@ -6,14 +6,16 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::api::input::assessment::BandPolicy;
+use crate::api::input::assessment::Mean;
 use crate::api::input::building::BuildingChoice;
 use crate::api::input::site::dto::{
     BandAveragingInput, CouplingInput, GroundInput, SiteInput, TrackInput,
 };
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicle_model::dto::VehicleModelUsed;
-use crate::api::tvi::request::{BandPolicy, Mean, Vehicle};
-use crate::api::tvi::response::Warning;
+use crate::api::input::vehicles::Vehicle;
+use crate::api::input::warning::Warning;
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -42,7 +44,7 @@ pub struct LevelsRequest {
     /// acceleration level of ISO 2631-2 re-expressed for velocity). The FTA and DIN 4150-2
     /// criteria keep their own weightings.
     #[serde(default)]
-    pub vibration_weighting: Option<crate::api::catalogue::profile_dto::WmConventionInput>,
+    pub vibration_weighting: Option<crate::api::input::site::dto::WmConventionInput>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
@@ -178,7 +180,7 @@ pub struct LevelsResponse {
     /// Where the `model` vehicles' force densities were predicted.
     pub model_force_density: ModelForceDensitySite,
     /// How W_m entered the vibration levels.
-    pub vibration_weighting: crate::api::catalogue::profile_dto::WmConventionInput,
+    pub vibration_weighting: crate::api::input::site::dto::WmConventionInput,
     /// Warnings found in the vehicles' measurements.
     pub warnings: Vec<Warning>,
     /// The source of every criterion assessed.

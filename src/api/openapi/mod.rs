@@ -77,8 +77,8 @@ pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     exclusive_fields::declare(
         &mut document,
         &[
-            &tvi::request::VEHICLE_SOURCES,
-            &tvi::request::MEASUREMENT_SOURCES,
+            &input::vehicles::VEHICLE_SOURCES,
+            &input::measurements::MEASUREMENT_SOURCES,
             &input::vehicle_model::dto::WAVELENGTH_SPECTRUM_VALUES,
         ],
     );

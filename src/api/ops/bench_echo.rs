@@ -13,8 +13,8 @@ use axum::response::{IntoResponse, Response};
 
 use crate::api::http::body::JsonBytes;
 use crate::api::http::problem::ApiError;
+use crate::api::model_runs::ProfileSources;
 use crate::api::tvi::compute::compute_json_with_detail;
-use crate::api::tvi::parse::ProfileSources;
 use crate::api::tvi::request::TviQuery;
 use crate::state::AppState;
 

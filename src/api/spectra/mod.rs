@@ -4,3 +4,4 @@ pub mod dto;
 pub mod routes;
 pub mod samples_body;
 pub mod third_octave;
+pub mod time_history;

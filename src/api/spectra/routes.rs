@@ -12,14 +12,15 @@ use crate::api::http::pooled::{
     CSV, query, receive, respond_json, respond_received, respond_typed, wants_csv,
 };
 use crate::api::http::problem::{ApiError, Problem};
-use crate::api::input::time_history::dto::{
-    TimeHistoryQuery, TimeHistoryRequest, TimeHistoryResponse,
-};
-use crate::api::input::time_history::parse::{BodyFormat, compute_body};
+use crate::api::input::spectrum::spectra_csv;
+use crate::api::input::time_history::dto::TimeHistoryRequest;
+use crate::api::spectra::dto::TimeHistoryQuery;
+use crate::api::spectra::dto::TimeHistoryResponse;
 use crate::api::spectra::dto::{ThirdOctaveRequest, ThirdOctaveResponse};
 use crate::api::spectra::third_octave;
 use crate::api::spectra::third_octave::compute_json;
-use crate::api::tvi::csv_answer::spectra_csv;
+use crate::api::spectra::time_history::BodyFormat;
+use crate::api::spectra::time_history::compute_body;
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {

@@ -5,8 +5,9 @@
 
 use crate::api::http::problem::{ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, excerpt};
 use crate::api::input::time_history::dto::{
-    IntervalInput, TimeHistoryQuery, TimeHistoryRequest, WindowInput, WindowName,
+    IntervalInput, TimeHistoryRequest, WindowInput, WindowName,
 };
+use crate::api::spectra::dto::TimeHistoryQuery;
 
 /// How far a `time_s` step may be from the mean step (relative) before the table is refused
 /// as not evenly sampled.

@@ -8,13 +8,13 @@ use crate::domain::spectrum::BandSpectrum;
 
 use crate::api::http::body::json_to_json;
 use crate::api::http::problem::ApiError;
+use crate::api::input::parser::Parser;
+use crate::api::input::spectrum::DroppedBand;
 use crate::api::input::spectrum::Spectrum;
+use crate::api::input::spectrum::spectrum_re;
 use crate::api::spectra::dto::{
     NarrowbandKind, ThirdOctaveRequest, ThirdOctaveResponse, TransferFunctionUnit,
 };
-use crate::api::transfer_mobility::dto::DroppedBand;
-use crate::api::tvi::answer::spectrum_re;
-use crate::api::tvi::parse::Parser;
 
 /// Band values (mean squares in SI units) as levels of `Q`, 10·lg(value / 1 SI²) re 1 SI unit,
 /// then re-expressed re the requested reference.

@@ -18,19 +18,19 @@ use crate::model_cache::ModelCache;
 use crate::api::http::body::json_to_json;
 use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError, escape_pointer_token};
+use crate::api::input::assessment::Classes;
+use crate::api::input::assessment::class;
+use crate::api::input::parser::Parser;
 use crate::api::input::site::parse::{self as site, ParsedSite};
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
-use crate::api::input::vehicle_model::parse::{
-    ParsedVehicleModel, predicted_force_density, rail_receptance_table,
-    uncached_receptance_seconds, vehicle_model,
-};
+use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model};
+use crate::api::model_runs::receptance::predicted_force_density;
+use crate::api::model_runs::receptance::rail_receptance_table;
+use crate::api::model_runs::receptance::uncached_receptance_seconds;
 use crate::api::studies::dto::{
     RobustnessRequest, RobustnessResponse, SiteResult, SiteVehicle, TransposedStudy, VehicleSpread,
 };
-use crate::api::tvi::answer::class;
-use crate::api::tvi::parse::Parser;
-use crate::api::tvi::response::Classes;
 
 /// Most sites in one study: each may need its own receptance table (seconds).
 pub const MAX_SITES: usize = 10;

@@ -6,13 +6,13 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::api::input::assessment::Classes;
+use crate::api::input::assessment::Thresholds;
 use crate::api::input::site::dto::{
     BandAveragingInput, CouplingInput, GroundInput, SiteInput, TrackInput,
 };
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
-use crate::api::tvi::request::Thresholds;
-use crate::api::tvi::response::Classes;
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]

@@ -3,9 +3,10 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::api::input::measurements::Impact;
+use crate::api::input::spectrum::DroppedBand;
 use crate::api::input::spectrum::Spectrum;
-use crate::api::tvi::request::Impact;
-use crate::api::tvi::response::Warning;
+use crate::api::input::warning::Warning;
 
 /// `impacts` (default): impacts along the line, summed with trapezoidal weights.
 /// `regression`: impacts at several distances, TM_P fitted against lg(distance) and integrated
@@ -87,12 +88,4 @@ pub struct BandFit {
     /// √(Σ residual² / (n − p)).
     pub residual_std_db: f64,
     pub points: usize,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct DroppedBand {
-    pub frequency_hz: f64,
-    /// `partial_impacts`, `too_few_points`, `not_covered`, `too_coarse`.
-    pub reason: String,
-    pub detail: String,
 }

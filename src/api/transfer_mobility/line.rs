@@ -7,13 +7,14 @@ use crate::domain::reference::{LineTransferMobility, PointTransferMobility};
 
 use crate::api::http::body::json_to_json;
 use crate::api::http::problem::ApiError;
+use crate::api::input::measurements::ImpactLine;
+use crate::api::input::parser::Parser;
+use crate::api::input::spectrum::DroppedBand;
+use crate::api::input::spectrum::spectrum_re;
+use crate::api::input::warning::Warning;
 use crate::api::transfer_mobility::dto::{
     self as dto, LineMethod, LineMobilityRequest, LineMobilityResponse,
 };
-use crate::api::tvi::answer::spectrum_re;
-use crate::api::tvi::parse::Parser;
-use crate::api::tvi::request::ImpactLine;
-use crate::api::tvi::response::Warning;
 
 pub fn compute(request: &LineMobilityRequest) -> Result<LineMobilityResponse, ApiError> {
     let mut parser = Parser::default();
@@ -68,7 +69,7 @@ pub fn compute(request: &LineMobilityRequest) -> Result<LineMobilityResponse, Ap
                 dropped: line
                     .partial_bands
                     .iter()
-                    .map(|b| dto::DroppedBand {
+                    .map(|b| DroppedBand {
                         frequency_hz: b.nominal_hz(),
                         reason: "partial_impacts".into(),
                         detail: "not every impact has this band".into(),
@@ -167,7 +168,7 @@ pub fn compute(request: &LineMobilityRequest) -> Result<LineMobilityResponse, Ap
                 dropped: line
                     .dropped
                     .iter()
-                    .map(|&(band, points)| dto::DroppedBand {
+                    .map(|&(band, points)| DroppedBand {
                         frequency_hz: band.nominal_hz(),
                         reason: "too_few_points".into(),
                         detail: format!("{points} points (or too few distinct distances) for a fit of degree {degree}"),

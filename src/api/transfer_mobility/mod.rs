@@ -2,4 +2,5 @@
 
 pub mod dto;
 pub mod line;
+pub mod predict;
 pub mod routes;

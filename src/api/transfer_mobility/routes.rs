@@ -6,14 +6,14 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body::json_to_rendered;
+use crate::api::http::csv::json_number;
 use crate::api::http::pooled::{CSV, respond_json, respond_typed, wants_csv};
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::input::prediction::dto::{PredictRequest, PredictResponse};
-use crate::api::input::prediction::parse as predict;
+use crate::api::input::spectrum::spectra_csv;
 use crate::api::transfer_mobility::dto::{LineMobilityRequest, LineMobilityResponse};
 use crate::api::transfer_mobility::line;
 use crate::api::transfer_mobility::line::compute_json;
-use crate::api::tvi::csv_answer::{json_number, spectra_csv};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -110,14 +110,16 @@ pub async fn predict_transfer_mobility(
     let budget = state.model_budget();
     if !wants_csv(&request) {
         return respond_json(&state, request, move |body| {
-            predict::compute_json(&body, &cache, &budget)
+            crate::api::transfer_mobility::predict::compute_json(&body, &cache, &budget)
         })
         .await;
     }
     respond_typed(&state, request, CSV, move |body| {
         json_to_rendered(
             &body,
-            |request: &PredictRequest| predict::compute(request, &cache, &budget),
+            |request: &PredictRequest| {
+                crate::api::model_runs::prediction::compute(request, &cache, &budget)
+            },
             |answer| {
                 let spectra: Vec<_> = (answer.transfer_mobilities.iter())
                     .map(|d| (vec![json_number(d.distance_m)], &d.line_transfer_mobility))

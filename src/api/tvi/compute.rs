@@ -4,13 +4,15 @@ use crate::domain::assessment::{Assessment, AssessmentResult};
 
 use crate::api::http::body::{json_to_json, parse_json};
 use crate::api::http::limits::RequestLimits;
+use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::{ApiError, FieldError};
-use crate::api::http::route_rules::media_ranges;
 use crate::api::http::svg;
-use crate::api::tvi::answer::{assessment_error, tvi_response, tvi_summary};
+use crate::api::input::assessment::assessment_error;
+use crate::api::model_runs::ProfileSources;
+use crate::api::tvi::answer::{tvi_response, tvi_summary};
 use crate::api::tvi::csv_answer::tvi_ranking_csv;
 use crate::api::tvi::csv_request::{CsvRequest, parse_csv_request};
-use crate::api::tvi::parse::{ParsedTviRequest, ProfileSources, parse_tvi_request};
+use crate::api::tvi::parse::{ParsedTviRequest, parse_tvi_request};
 use crate::api::tvi::request::{Detail, TviQuery, TviRequest};
 use crate::api::tvi::response::TviAnswer;
 
@@ -124,7 +126,7 @@ pub fn may_need_models(request: &TviRequest) -> bool {
 /// filter, no hammer impacts to regress) and no figure to draw. Its cost is then proportional
 /// to its (small) body; anything else waits for a worker like every other computation.
 pub fn is_cheap_by_construction(request: &TviRequest, format: AnswerFormat) -> bool {
-    let measured_as_spectra = |m: &crate::api::tvi::request::Measurement| {
+    let measured_as_spectra = |m: &crate::api::input::measurements::Measurement| {
         m.velocity_time_history.is_none() && m.point_transfer_mobilities.is_none()
     };
     format != AnswerFormat::Svg
@@ -207,57 +209,5 @@ impl TviInput {
             TviInput::Json(_) => error,
             TviInput::Csv(csv) => csv.locate(error),
         }
-    }
-}
-
-/// What a `POST /tvi` answer is written as.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AnswerFormat {
-    Json,
-    /// The ranking table ([`tvi_ranking_csv`]).
-    Csv,
-    /// The figure of the weighted force densities ([`figure`]).
-    Svg,
-}
-
-impl AnswerFormat {
-    /// From an `Accept` header: CSV (`text/csv`) or SVG (`image/svg+xml`) when listed before any
-    /// JSON or `*/*` (or without them); JSON otherwise. A range with `q=0` refuses its type.
-    pub fn from_accept(accept: Option<&str>) -> Self {
-        let ranges = accept.map(media_ranges).unwrap_or_default();
-        for (media, _) in ranges.iter().filter(|(_, q)| *q > 0.0) {
-            match media.as_str() {
-                "text/csv" => return AnswerFormat::Csv,
-                "image/svg+xml" => return AnswerFormat::Svg,
-                "application/json" | "*/*" | "application/*" => return AnswerFormat::Json,
-                _ => {}
-            }
-        }
-        AnswerFormat::Json
-    }
-
-    pub fn content_type(self) -> &'static str {
-        match self {
-            AnswerFormat::Json => "application/json",
-            AnswerFormat::Csv => "text/csv; charset=utf-8",
-            AnswerFormat::Svg => "image/svg+xml",
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::AnswerFormat;
-
-    #[test]
-    fn the_answer_format_is_the_first_acceptable_range_of_accept() {
-        let format = |accept| AnswerFormat::from_accept(Some(accept));
-        assert_eq!(AnswerFormat::from_accept(None), AnswerFormat::Json);
-        assert_eq!(format("Text/CSV; charset=utf-8"), AnswerFormat::Csv);
-        assert_eq!(format("image/svg+xml, application/json"), AnswerFormat::Svg);
-        assert_eq!(format("application/json, text/csv"), AnswerFormat::Json);
-        // q=0 refuses a type (RFC 9110 §12.5.1): it is not the one answered.
-        assert_eq!(format("text/csv;q=0, application/json"), AnswerFormat::Json);
-        assert_eq!(format("image/svg+xml; q=0, text/csv"), AnswerFormat::Csv);
     }
 }

@@ -2,8 +2,8 @@
 //! of a `POST /tvi` answer, in the order of the request; one row per band of the spectra of
 //! `/spectra/third-octave`, `/transfer-mobility/line` and `/transfer-mobility/predict`.
 
-use crate::api::input::spectrum::Spectrum;
-use crate::api::tvi::response::{Class, TviAnswer, VehicleSummary};
+use crate::api::input::assessment::Class;
+use crate::api::tvi::response::{TviAnswer, VehicleSummary};
 
 /// The columns of the ranking table, in order.
 pub const TVI_COLUMNS: [&str; 10] = [
@@ -57,35 +57,4 @@ pub fn tvi_ranking_csv(answer: &TviAnswer) -> String {
         writer.write_record(&record).expect("writes to memory");
     }
     String::from_utf8(writer.into_inner().expect("writes to memory")).expect("CSV of UTF-8 fields")
-}
-
-/// Spectra as a long table: the `keys` columns (e.g. `distance_m`), then
-/// `frequency_hz,level_db,reference`, one row per band of each spectrum, as `POST /tvi` takes
-/// them in.
-pub fn spectra_csv(keys: &[&str], spectra: &[(Vec<String>, &Spectrum)]) -> String {
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    let header: Vec<&str> = keys
-        .iter()
-        .copied()
-        .chain(["frequency_hz", "level_db", "reference"])
-        .collect();
-    writer.write_record(&header).expect("writes to memory");
-    for (key_values, spectrum) in spectra {
-        let reference = spectrum.reference.clone().unwrap_or_default();
-        for (frequency, level) in spectrum.frequencies_hz.iter().zip(&spectrum.levels_db) {
-            let mut record = key_values.clone();
-            record.extend([
-                json_number(*frequency),
-                json_number(*level),
-                reference.clone(),
-            ]);
-            writer.write_record(&record).expect("writes to memory");
-        }
-    }
-    String::from_utf8(writer.into_inner().expect("writes to memory")).expect("CSV of UTF-8 fields")
-}
-
-/// A number as the JSON answer spells it.
-pub fn json_number(value: f64) -> String {
-    serde_json::to_string(&value).expect("a number serialises")
 }

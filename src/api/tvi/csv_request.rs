@@ -18,8 +18,10 @@ use std::collections::HashMap;
 use crate::api::http::problem::{
     ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt,
 };
+use crate::api::input::measurements::Measurement;
 use crate::api::input::spectrum::Spectrum;
-use crate::api::tvi::request::{Measurement, OutsideBands, TviQuery, TviRequest, Vehicle};
+use crate::api::input::vehicles::Vehicle;
+use crate::api::tvi::request::{OutsideBands, TviQuery, TviRequest};
 use crate::domain::bands::{Band, BandError};
 
 /// The columns a CSV body must have.

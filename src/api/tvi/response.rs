@@ -5,8 +5,12 @@ use utoipa::ToSchema;
 
 use crate::api::input::site::dto::SiteInput;
 
+use crate::api::input::assessment::BandPolicy;
+use crate::api::input::assessment::Classes;
+use crate::api::input::assessment::Mean;
 use crate::api::input::spectrum::Spectrum;
-use crate::api::tvi::request::{BandPolicy, Detail, Mean};
+use crate::api::input::warning::Warning;
+use crate::api::tvi::request::Detail;
 
 /// The answer of `POST /tvi`: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary).
 #[derive(Clone, Debug, Serialize, ToSchema)]
@@ -271,22 +275,6 @@ pub struct DeltaTvi {
     pub noise_ci95_reason: Option<String>,
 }
 
-/// `lower` if ΔTVI ≤ −t, `higher` if ΔTVI ≥ +t, else `comparable`; `reference` for the reference.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Class {
-    Reference,
-    Lower,
-    Comparable,
-    Higher,
-}
-
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
-pub struct Classes {
-    pub vibration: Class,
-    pub noise: Class,
-}
-
 /// 1 = quietest; equal TVIs share a rank (1, 2, 2, 4).
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, ToSchema)]
 pub struct Ranks {
@@ -304,18 +292,6 @@ pub struct PerIndicatorBandList {
 pub struct Ranking {
     pub vibration: Vec<String>,
     pub noise: Vec<String>,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct Warning {
-    /// `unpaired_bands`, `bands_not_in_every_measurement`, `force_density_outlier`,
-    /// `distance_mismatch`, `below_noise_floor`, `partial_impact_bands`.
-    pub code: String,
-    /// JSON pointer into the request.
-    pub pointer: String,
-    pub detail: String,
-    /// The bands concerned (nominal centres).
-    pub bands_hz: Vec<f64>,
 }
 
 impl TviResponse {

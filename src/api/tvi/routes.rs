@@ -7,10 +7,11 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body::has_csv_body;
+use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::pooled::{query, receive_json_or_csv, respond_streamed, typed_response};
 use crate::api::http::problem::{ApiError, Problem};
-use crate::api::tvi::compute::{AnswerFormat, TviInput, is_cheap_by_construction};
-use crate::api::tvi::parse::ProfileSources;
+use crate::api::model_runs::ProfileSources;
+use crate::api::tvi::compute::{TviInput, is_cheap_by_construction};
 use crate::api::tvi::request::{TviQuery, TviRequest};
 use crate::api::tvi::response::TviAnswer;
 use crate::state::AppState;

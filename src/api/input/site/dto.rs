@@ -258,5 +258,24 @@ pub struct SiteInput {
     /// How W_m enters the site profile's W_F,1: `wm_curve` (default since `site@3`, as paper
     /// Eq. 3 and profile `nominal` v4) or `wm_velocity` (as `site@2` and `nominal` v1–v3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub vibration_weighting: Option<crate::api::catalogue::profile_dto::WmConventionInput>,
+    pub vibration_weighting: Option<crate::api::input::site::dto::WmConventionInput>,
+}
+
+/// How W_m enters the vibration weighting W_F,1 (paper Eq. 3). `wm_curve`: the W_m curve of
+/// ISO 2631-2 as ISO 8041-1 Table B.9 tabulates it, added to velocity levels as the paper writes
+/// it; the paper's convention (profile `nominal` v4 on, the default). `wm_velocity`: W_m
+/// converted to a velocity weighting (|W_m,acc|·f/f3), the level an ISO 2631-2 acceleration
+/// evaluation gives up to a constant; profiles `nominal` v1–v3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WmConventionInput {
+    WmCurve,
+    WmVelocity,
+}
+
+/// A profile's W_m convention, with what it means.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct WmConventionUsed {
+    pub id: WmConventionInput,
+    pub description: String,
 }

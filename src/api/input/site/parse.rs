@@ -1,21 +1,21 @@
 //! Parsing a site (track, ground, coupling, band averaging, building) into the domain's types,
 //! and echoing it back with every default filled in.
 
-use crate::domain::bands::Band;
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::{HalfSpace, Layer, LayeredGround, MAX_LAYERS};
-use crate::domain::profile::{DEFAULT_WM_CONVENTION, SiteModel, profile_bands};
-use crate::domain::reference::LineTransferMobility;
+use crate::domain::profile::{DEFAULT_WM_CONVENTION, SiteModel};
 use crate::domain::track::{BallastedTrack, Rail, SlabTrack, Track};
 use crate::domain::track_ground::{BandAveraging, Site, StripCoupling};
 use crate::domain::weighting::WmConvention;
 
-use crate::api::catalogue::profile_dto::WmConventionInput;
+use crate::api::input::building::building_terms;
+use crate::api::input::parser::Parser;
+use crate::api::input::site::dto::WmConventionInput;
 use crate::api::input::site::dto::{
-    BandAveragingInput, BuildingInput, CouplingInput, GroundInput, LayerInput, Material, SiteInput,
-    TrackInput, TrackType,
+    BandAveragingInput, CouplingInput, GroundInput, Material, SiteInput, TrackInput, TrackType,
 };
-use crate::api::tvi::parse::Parser;
+use crate::api::input::site::echo::site_echo;
+use crate::api::input::site::echo::wm_convention_echo;
 
 // Bounds that keep a model request physical and its cost within seconds.
 
@@ -332,49 +332,6 @@ pub fn track(parser: &mut Parser, given: Option<&TrackInput>, pointer: &str) -> 
     Some(track)
 }
 
-/// Every parameter of a track, as the API names them.
-pub fn track_echo(track: &Track) -> TrackInput {
-    let rail = |r: &Rail| TrackInput {
-        rail_bending_stiffness_n_m2: Some(r.bending_stiffness_n_m2),
-        rail_mass_kg_m: Some(r.mass_kg_m),
-        rail_loss_factor: Some(r.loss_factor),
-        ..TrackInput::default()
-    };
-    match track {
-        Track::None => TrackInput {
-            kind: TrackType::None,
-            ..TrackInput::default()
-        },
-        Track::Ballasted(t) => TrackInput {
-            kind: TrackType::Ballasted,
-            railpad_stiffness_n_m: Some(t.railpad_stiffness_n_m),
-            railpad_loss_factor: Some(t.railpad_loss_factor),
-            sleeper_spacing_m: Some(t.sleeper_spacing_m),
-            sleeper_mass_kg: Some(t.sleeper_mass_kg),
-            ballast_mass_kg_m: Some(t.ballast_mass_kg_m),
-            ballast_stiffness_n_m: Some(t.ballast_stiffness_n_m),
-            ballast_loss_factor: Some(t.ballast_loss_factor),
-            ballast_bottom_width_m: Some(t.ballast_bottom_width_m),
-            sleeper_length_m: Some(t.sleeper_length_m),
-            rail_seat_spacing_m: Some(t.rail_seat_spacing_m),
-            ballast_height_m: Some(t.ballast_height_m),
-            load_spread_slope: Some(t.load_spread_slope),
-            ..rail(&t.rail)
-        },
-        Track::Slab(t) => TrackInput {
-            kind: TrackType::Slab,
-            fastener_stiffness_n_m: Some(t.fastener_stiffness_n_m),
-            fastener_loss_factor: Some(t.fastener_loss_factor),
-            fastener_spacing_m: Some(t.fastener_spacing_m),
-            slab_mass_kg_m: Some(t.slab_mass_kg_m),
-            slab_width_m: Some(t.slab_width_m),
-            slab_bending_stiffness_n_m2: Some(t.slab_bending_stiffness_n_m2),
-            slab_loss_factor: Some(t.slab_loss_factor),
-            ..rail(&t.rail)
-        },
-    }
-}
-
 /// The coupling at `pointer`: a given one is refused where it does not apply to the track
 /// (`StripCoupling::applies_to`).
 pub fn coupling(
@@ -516,137 +473,5 @@ pub fn wm_convention(given: Option<WmConventionInput>) -> WmConvention {
         None => DEFAULT_WM_CONVENTION,
         Some(WmConventionInput::WmCurve) => WmConvention::Curve,
         Some(WmConventionInput::WmVelocity) => WmConvention::VelocityForm,
-    }
-}
-
-pub fn wm_convention_echo(convention: WmConvention) -> WmConventionInput {
-    match convention {
-        WmConvention::Curve => WmConventionInput::WmCurve,
-        WmConvention::VelocityForm => WmConventionInput::WmVelocity,
-    }
-}
-
-pub fn building_terms(
-    parser: &mut Parser,
-    given: &BuildingInput,
-    pointer: &str,
-) -> Option<BuildingTerms> {
-    let radiation_pointer = format!("{pointer}/room_radiation_db");
-    if !(given.room_radiation_db.is_finite() && given.room_radiation_db.abs() <= 100.0) {
-        parser.error(
-            radiation_pointer,
-            "must be a finite number of dB within ±100",
-        );
-        return None;
-    }
-    if given.floor_coupling_db.reference.is_some() {
-        parser.error(
-            format!("{pointer}/floor_coupling_db/reference"),
-            "C_b^vib is a level difference in dB: give no reference",
-        );
-        return None;
-    }
-    // Plain dB: parsed as a spectrum of any quantity for the band checks.
-    let spectrum = parser.spectrum::<LineTransferMobility>(
-        &given.floor_coupling_db,
-        &format!("{pointer}/floor_coupling_db"),
-    )?;
-    let bands: Vec<(Band, f64)> = spectrum.iter().collect();
-    let missing: Vec<String> = profile_bands()
-        .into_iter()
-        .filter(|b| !spectrum.contains(*b))
-        .map(|b| b.to_string())
-        .collect();
-    if !missing.is_empty() {
-        parser.error(
-            format!("{pointer}/floor_coupling_db/frequencies_hz"),
-            format!(
-                "must cover every band from 1 to 250 Hz; missing {}",
-                missing.join(", ")
-            ),
-        );
-        return None;
-    }
-    Some(BuildingTerms::Given {
-        floor_coupling_db: bands,
-        room_radiation_db: given.room_radiation_db,
-    })
-}
-
-fn material_echo(soil: &HalfSpace) -> Material {
-    Material {
-        s_wave_m_s: Some(soil.s_wave_m_s()),
-        p_wave_m_s: Some(soil.p_wave_m_s()),
-        density_kg_m3: Some(soil.density_kg_m3()),
-        damping_ratio: Some(soil.damping_ratio()),
-    }
-}
-
-/// A ground as the API names it.
-pub fn ground_echo(ground: &LayeredGround) -> GroundInput {
-    if ground.layers().is_empty() {
-        let m = material_echo(ground.halfspace());
-        return GroundInput {
-            s_wave_m_s: m.s_wave_m_s,
-            p_wave_m_s: m.p_wave_m_s,
-            density_kg_m3: m.density_kg_m3,
-            damping_ratio: m.damping_ratio,
-            ..GroundInput::default()
-        };
-    }
-    GroundInput {
-        layers: Some(
-            ground
-                .layers()
-                .iter()
-                .map(|l| {
-                    let m = material_echo(&l.soil);
-                    LayerInput {
-                        thickness_m: l.thickness_m,
-                        s_wave_m_s: m.s_wave_m_s,
-                        p_wave_m_s: m.p_wave_m_s,
-                        density_kg_m3: m.density_kg_m3,
-                        damping_ratio: m.damping_ratio,
-                    }
-                })
-                .collect(),
-        ),
-        halfspace: Some(material_echo(ground.halfspace())),
-        ..GroundInput::default()
-    }
-}
-
-/// Band averaging as the API names it: the kind and, for `energy`, the frequencies per band.
-pub fn averaging_echo(averaging: BandAveraging) -> (BandAveragingInput, Option<usize>) {
-    match averaging {
-        BandAveraging::Centre => (BandAveragingInput::Centre, None),
-        BandAveraging::Energy {
-            frequencies_per_band,
-        } => (BandAveragingInput::Energy, Some(frequencies_per_band)),
-    }
-}
-
-pub fn coupling_echo(coupling: StripCoupling) -> CouplingInput {
-    match coupling {
-        StripCoupling::Average => CouplingInput::Average,
-        StripCoupling::Centre => CouplingInput::Centre,
-        StripCoupling::RigidStrip => CouplingInput::RigidStrip,
-        StripCoupling::BallastSpread => CouplingInput::BallastSpread,
-    }
-}
-
-/// A site model at a distance as the API names it (building terms not included): what the
-/// responses echo, and what identical requests are recognised by.
-pub fn site_echo(model: &SiteModel, distance_m: f64) -> SiteInput {
-    let (band_averaging, frequencies_per_band) = averaging_echo(model.averaging);
-    SiteInput {
-        track: Some(track_echo(&model.site.track)),
-        ground: Some(ground_echo(&model.site.ground)),
-        distance_m: Some(distance_m),
-        coupling: Some(coupling_echo(model.site.coupling)),
-        band_averaging: Some(band_averaging),
-        frequencies_per_band,
-        building: None,
-        vibration_weighting: None,
     }
 }

@@ -5,8 +5,6 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use crate::api::input::site::dto::SiteInput;
-use crate::api::input::spectrum::Spectrum;
 use crate::api::openapi::exclusive_fields::{ExclusiveFields, Variant};
 
 /// A vehicle: a preset with any of its parameters overridden. Parameters that do not enter the
@@ -164,25 +162,6 @@ pub struct VehicleModelInput {
     pub unevenness: ExcitationInput,
 }
 
-/// The body of `POST /force-density/predict`.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ForceDensityRequest {
-    #[serde(default)]
-    pub vehicle: VehicleInput,
-    /// Train speed, km/h (5–400).
-    #[schema(example = 100, minimum = 5.0, maximum = 400.0)]
-    pub speed_km_h: f64,
-    #[serde(default)]
-    pub unevenness: ExcitationInput,
-    /// The track and ground the train runs on (as in `POST /transfer-mobility/predict`), default
-    /// the nominal site (ballasted track of paper Table 2 on the medium soil). With `distance_m`,
-    /// the passage's free-field velocity level there is returned too (L_v = L_F + TM_L).
-    /// `building` does not enter a force density and is refused.
-    #[serde(default)]
-    pub site: Option<SiteInput>,
-}
-
 /// Every parameter the prediction used, defaults filled in.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct VehicleModelUsed {
@@ -233,115 +212,4 @@ pub struct VehicleParametersOut {
     pub axles_per_metre: f64,
     /// Derived: linearised Hertz stiffness of one axle (two wheels), N/m.
     pub contact_stiffness_n_m: f64,
-}
-
-/// The band force of one axle.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct AxleForce {
-    /// 1 is the vehicle's leading axle.
-    pub axle: usize,
-    /// From the vehicle's front, m.
-    pub position_m: f64,
-    /// Band force, dB re 1 N.
-    pub force: Spectrum,
-}
-
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct ForceDensityResponse {
-    /// L_F = 10·lg(Σ_j F_j²/L) over one vehicle's axles, dB re 1 N/m^0.5, 1–250 Hz.
-    pub force_density: Spectrum,
-    /// Each axle's band force.
-    pub axle_forces: Vec<AxleForce>,
-    /// |A_V| at the leading axle (the vehicle's point receptance, energy mean over each band's
-    /// frequencies), dB re 1 m/N.
-    pub vehicle_receptance: Spectrum,
-    /// |α_T(0)|, the track's point receptance for a wheelset's total force, dB re 1 m/N.
-    pub track_receptance: Spectrum,
-    /// 1/k_c of one axle, dB re 1 m/N.
-    pub contact_receptance_db: f64,
-    /// The combined unevenness seen at this speed per frequency band, dB re 1 µm.
-    pub unevenness: Spectrum,
-    /// With `site.distance_m`: the passage's free-field velocity level there, L_F + TM_L, dB re
-    /// 5e-8 m/s.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_level: Option<Spectrum>,
-    pub parameters_used: ForceDensityUsed,
-    /// Version of the vehicle–track interaction model.
-    #[schema(example = 1)]
-    pub model_version: u32,
-    /// Time of this request's computation, ms (the track's receptance table excluded when it
-    /// came from the cache).
-    pub computation_time_ms: f64,
-    /// Whether the track's receptance table for the site came from the cache.
-    pub track_receptance_cached: bool,
-}
-
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct ForceDensityUsed {
-    #[serde(flatten)]
-    pub model: VehicleModelUsed,
-    /// The site, defaults filled in.
-    pub site: SiteInput,
-}
-
-/// A parameter's value, unit and source.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct PresetParameter {
-    pub name: String,
-    pub value: ParameterValue,
-    pub unit: String,
-    pub source: String,
-    /// `sourced`: taken from the public source named (or computed from such values);
-    /// `calibrated`: chosen against the paper's published results within the range `source`
-    /// cites (docs/calc/calibrate_presets.py).
-    pub basis: ValueBasisOut,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum ValueBasisOut {
-    Sourced,
-    Calibrated,
-}
-
-/// A number, or a name for `model` and `layout`.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-#[serde(untagged)]
-pub enum ParameterValue {
-    Number(f64),
-    Name(String),
-}
-
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct VehiclePreset {
-    /// The name alone (`intercity`) selects the latest version.
-    #[schema(example = "intercity")]
-    pub id: String,
-    pub version: u32,
-    /// The name of exactly this version, as `model_parameters` echo it.
-    #[schema(example = "intercity@2")]
-    pub selector: String,
-    /// Whether `id` alone selects this version.
-    pub latest: bool,
-    pub description: String,
-    /// The case of the paper's Table 3 it stands for.
-    pub paper_case: String,
-    pub parameters: Vec<PresetParameter>,
-}
-
-/// An unevenness preset.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct UnevennessPreset {
-    pub id: String,
-    pub description: String,
-    pub source: String,
-    /// Wavelengths covered, m.
-    pub wavelength_range_m: [f64; 2],
-}
-
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct VehiclePresets {
-    pub vehicles: Vec<VehiclePreset>,
-    pub track_unevenness: Vec<UnevennessPreset>,
-    pub wheel_roughness: Vec<UnevennessPreset>,
 }

@@ -1,0 +1,240 @@
+//! The parser core: collects every error at its JSON pointer, and warnings, while request shapes
+//! are parsed into domain types (parse, don't validate).
+
+use crate::api::http::limits::ModelBudget;
+use crate::api::http::problem::ApiError;
+use crate::api::http::problem::FieldError;
+use crate::api::http::problem::FieldErrors;
+use crate::api::input::spectrum::Spectrum;
+use crate::api::input::warning::Warning;
+use crate::domain::bands::Band;
+use crate::domain::reference::Quantity;
+use crate::domain::reference::Reference;
+use crate::domain::spectrum::BandSpectrum;
+use crate::domain::spectrum::SpectrumError;
+use std::collections::HashMap;
+
+/// Longest id of a vehicle, site or situation: ids are echoed in every answer and in logs.
+pub const MAX_ID_CHARS: usize = 128;
+
+/// Collects field errors, and warnings, while parsing.
+#[derive(Default)]
+pub struct Parser {
+    errors: FieldErrors,
+    /// Warnings found while parsing, passed on with the result.
+    pub notes: Vec<Warning>,
+    /// What the time-history analyses met while parsing may take: the budget of the request,
+    /// whose timeout runs from its arrival and bounds them all; none: no limit.
+    pub analysis_budget: Option<ModelBudget>,
+    /// The request timeout (s) an analysis ran past: the request is answered 503, not 422.
+    timed_out: Option<f64>,
+}
+
+impl Parser {
+    /// A parser whose time-history analyses share `budget`.
+    pub fn with_budget(budget: &ModelBudget) -> Self {
+        Self {
+            analysis_budget: Some(budget.clone()),
+            ..Self::default()
+        }
+    }
+
+    /// The analysis budget (its deadline and the time left follow from the request's arrival).
+    pub fn analysis_budget(&self) -> ModelBudget {
+        self.analysis_budget
+            .clone()
+            .unwrap_or_else(ModelBudget::unlimited)
+    }
+
+    /// An analysis ran past the request timeout of `limit_seconds`.
+    pub fn time_out(&mut self, limit_seconds: f64) {
+        self.timed_out = Some(limit_seconds);
+    }
+
+    /// The timeout an analysis ran into, if one did.
+    pub fn timeout(&self) -> Option<ApiError> {
+        self.timed_out
+            .map(|limit_seconds| ApiError::Timeout { limit_seconds })
+    }
+
+    pub fn error(&mut self, pointer: impl Into<String>, detail: impl Into<String>) {
+        self.errors.push(FieldError::new(pointer, detail));
+    }
+
+    /// How many errors have been found so far.
+    pub fn error_count(&self) -> usize {
+        self.errors.len()
+    }
+
+    /// `Ok(value)` when nothing was wrong, else every error found (or the timeout an analysis
+    /// ran into).
+    pub fn finish<T>(self, value: Option<T>) -> Result<T, ApiError> {
+        if let Some(timeout) = self.timeout() {
+            return Err(timeout);
+        }
+        match value {
+            Some(value) if self.errors.is_empty() => Ok(value),
+            _ => Err(ApiError::Invalid(self.errors)),
+        }
+    }
+
+    /// The reference a label names for quantity `Q` (its canonical one when absent).
+    pub fn reference<Q: Quantity>(
+        &mut self,
+        label: Option<&str>,
+        pointer: &str,
+    ) -> Option<Reference> {
+        let Some(label) = label else {
+            return Some(Q::canonical_reference());
+        };
+        let parsed = Q::parse_reference(label);
+        if parsed.is_none() {
+            let accepted: Vec<String> = Q::references()
+                .iter()
+                .map(|r| format!("\"{}\"", r.label))
+                .collect();
+            self.error(
+                pointer,
+                format!(
+                    "unknown reference \"{label}\" for a {}; accepted: {}",
+                    Q::NAME,
+                    accepted.join(", ")
+                ),
+            );
+        }
+        parsed
+    }
+
+    /// A spectrum of quantity `Q` at `pointer`.
+    pub fn spectrum<Q: Quantity>(
+        &mut self,
+        spectrum: &Spectrum,
+        pointer: &str,
+    ) -> Option<BandSpectrum<Q>> {
+        let errors_before = self.errors.len();
+        let reference = self.reference::<Q>(
+            spectrum.reference.as_deref(),
+            &format!("{pointer}/reference"),
+        );
+        if spectrum.frequencies_hz.is_empty() {
+            self.error(
+                format!("{pointer}/frequencies_hz"),
+                "must list at least one band",
+            );
+        }
+        if spectrum.frequencies_hz.len() != spectrum.levels_db.len() {
+            self.error(
+                format!("{pointer}/levels_db"),
+                format!(
+                    "has {} values but frequencies_hz has {}; give one level per band",
+                    spectrum.levels_db.len(),
+                    spectrum.frequencies_hz.len()
+                ),
+            );
+        }
+        let mut bands = Vec::with_capacity(spectrum.frequencies_hz.len());
+        for (index, &frequency) in spectrum.frequencies_hz.iter().enumerate() {
+            match Band::from_frequency(frequency) {
+                Ok(band) => bands.push(band),
+                Err(error) => self.error(
+                    format!("{pointer}/frequencies_hz/{index}"),
+                    error.to_string(),
+                ),
+            }
+        }
+        if self.errors.len() > errors_before {
+            return None;
+        }
+        let reference = reference?;
+        match BandSpectrum::from_levels(
+            bands.into_iter().zip(spectrum.levels_db.iter().copied()),
+            reference,
+        ) {
+            Ok(parsed) => Some(parsed),
+            Err(errors) => {
+                for error in errors {
+                    match error {
+                        SpectrumError::DuplicateBand { index, .. } => self.error(
+                            format!("{pointer}/frequencies_hz/{index}"),
+                            error.to_string(),
+                        ),
+                        SpectrumError::LevelOutOfRange { index, .. } => {
+                            self.error(format!("{pointer}/levels_db/{index}"), error.to_string())
+                        }
+                    }
+                }
+                None
+            }
+        }
+    }
+
+    /// A positive finite distance in metres, if given.
+    pub fn distance(&mut self, value: Option<f64>, pointer: &str) -> Option<f64> {
+        let distance = value?;
+        if distance.is_finite() && distance > 0.0 {
+            Some(distance)
+        } else {
+            self.error(
+                pointer,
+                format!("must be a positive distance in metres, got {distance}"),
+            );
+            None
+        }
+    }
+
+    /// Records a warning to pass on with the result.
+    pub fn note(&mut self, code: &str, pointer: String, what: &str, bands: &[Band]) {
+        let list: Vec<String> = bands.iter().map(|b| b.nominal_hz().to_string()).collect();
+        self.notes.push(Warning {
+            code: code.to_string(),
+            pointer,
+            detail: format!("{what}: {} Hz", list.join(", ")),
+            bands_hz: bands.iter().map(|b| b.nominal_hz()).collect(),
+        });
+    }
+
+    /// An error at `{prefix}/{i}/id` for every empty, over-long or control-character id and
+    /// every repeat of an earlier one.
+    pub fn unique_ids<'a>(&mut self, ids: impl Iterator<Item = &'a str>, prefix: &str) {
+        let mut first_by_id: HashMap<&str, usize> = HashMap::new();
+        for (index, id) in ids.enumerate() {
+            if id.trim().is_empty() {
+                self.error(format!("{prefix}/{index}/id"), "must not be empty");
+            } else if id.chars().count() > MAX_ID_CHARS {
+                self.error(
+                    format!("{prefix}/{index}/id"),
+                    format!(
+                        "must be at most {MAX_ID_CHARS} characters, got {}",
+                        id.chars().count()
+                    ),
+                );
+            } else if id.chars().any(char::is_control) {
+                self.error(
+                    format!("{prefix}/{index}/id"),
+                    "must not contain control characters (line breaks, tabs, escapes)",
+                );
+            } else if let Some(first) = first_by_id.get(id) {
+                self.error(
+                    format!("{prefix}/{index}/id"),
+                    format!("duplicate id \"{id}\" (first at {prefix}/{first}/id)"),
+                );
+            } else {
+                first_by_id.insert(id, index);
+            }
+        }
+    }
+
+    /// The index of the vehicle `given` names among `ids` (method §7: default the first).
+    pub fn reference_vehicle<'a>(
+        &mut self,
+        given: Option<&str>,
+        mut ids: impl Iterator<Item = &'a str>,
+    ) -> Option<usize> {
+        let Some(id) = given else { return Some(0) };
+        let found = ids.position(|v| v == id);
+        if found.is_none() {
+            self.error("/reference_vehicle", format!("no vehicle has id \"{id}\""));
+        }
+        found
+    }
+}

@@ -1,0 +1,134 @@
+//! A vehicle as `POST /tvi` and `POST /levels` take it: measurements, a force density, or a
+//! model; parsed, with a model's force density left for the site it runs on.
+
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Vehicle {
+    /// Unique within the request.
+    #[schema(example = "T1")]
+    pub id: String,
+    #[serde(default)]
+    #[schema(example = "IC coach, 100 km/h")]
+    pub label: Option<String>,
+    /// Measured passages (one or more); exactly one of `measurements`, `force_density` and
+    /// `model`.
+    #[serde(default)]
+    pub measurements: Option<Vec<Measurement>>,
+    /// Force density given directly (default reference 1 N/m^0.5).
+    #[serde(default)]
+    pub force_density: Option<Spectrum>,
+    /// Force density predicted from the vehicle's parameters (as `POST /force-density/predict`
+    /// does) on the track and ground of the profile's site: `nominal` (v4), `nominal@3`, `nominal@2` or a `site`; not with
+    /// `nominal@1` (no track) or a custom `weighting` (no site).
+    #[serde(default)]
+    pub model: Option<VehicleModelInput>,
+}
+
+use crate::api::input::measurements::Measurement;
+use crate::api::input::parser::Parser;
+use crate::api::input::spectrum::Spectrum;
+use crate::api::input::vehicle_model::dto::VehicleModelInput;
+use crate::api::input::vehicle_model::parse::ParsedVehicleModel;
+use crate::api::input::vehicle_model::parse::vehicle_model;
+use crate::api::openapi::exclusive_fields::ExclusiveFields;
+use crate::api::openapi::exclusive_fields::Variant;
+use crate::domain::assessment;
+use crate::domain::assessment::ForceDensitySource;
+use crate::domain::reference::ForceDensity;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+/// A vehicle's sources, of which it gives exactly one: the document shows `Vehicle` as a `oneOf`.
+pub const VEHICLE_SOURCES: ExclusiveFields = ExclusiveFields {
+    schema: "Vehicle",
+    description: "A vehicle with exactly one source of its force density: measured passages, \
+                  the force density itself, or the vehicle's parameters.",
+    variants: &[
+        Variant {
+            name: "MeasuredVehicle",
+            fields: &["measurements"],
+            description: "A vehicle with measured passages: velocity levels with the line \
+                          transfer mobilities to the same receivers.",
+        },
+        Variant {
+            name: "ForceDensityVehicle",
+            fields: &["force_density"],
+            description: "A vehicle whose force density is given directly.",
+        },
+        Variant {
+            name: "ModelledVehicle",
+            fields: &["model"],
+            description: "A vehicle whose force density is predicted from its parameters on the \
+                          profile's site.",
+        },
+    ],
+};
+
+/// A vehicle as parsed: ready, or a model whose force density needs the weighting's site.
+// A ready vehicle holds its spectra inline (no allocation); a model one is rarer and boxed.
+#[allow(clippy::large_enum_variant)]
+pub enum ParsedVehicle {
+    Ready(assessment::Vehicle),
+    Model(Box<ParsedVehicleModel>),
+}
+
+impl Parser {
+    pub fn vehicle(&mut self, vehicle: &Vehicle, pointer: &str) -> Option<ParsedVehicle> {
+        let given = [
+            vehicle.measurements.is_some(),
+            vehicle.force_density.is_some(),
+            vehicle.model.is_some(),
+        ];
+        match given.iter().filter(|&&g| g).count() {
+            0 => {
+                self.error(
+                    pointer,
+                    "give one of measurements (one or more), force_density or model",
+                );
+                return None;
+            }
+            1 => {}
+            _ => {
+                self.error(
+                    pointer,
+                    "give one of measurements, force_density and model, not several",
+                );
+                return None;
+            }
+        }
+        if let Some(model) = &vehicle.model {
+            return vehicle_model(
+                self,
+                &model.vehicle,
+                model.speed_km_h,
+                &model.unevenness,
+                &format!("{pointer}/model"),
+            )
+            .map(|m| ParsedVehicle::Model(Box::new(m)));
+        }
+        let source = match (&vehicle.measurements, &vehicle.force_density) {
+            (_, Some(force_density)) => ForceDensitySource::Given(
+                self.spectrum::<ForceDensity>(force_density, &format!("{pointer}/force_density"))?,
+            ),
+            (Some(measurements), None) => {
+                if measurements.is_empty() {
+                    self.error(
+                        format!("{pointer}/measurements"),
+                        "must hold at least one measurement",
+                    );
+                    return None;
+                }
+                let parsed: Vec<Option<assessment::Measurement>> = measurements
+                    .iter()
+                    .enumerate()
+                    .map(|(index, m)| {
+                        self.measurement(m, &format!("{pointer}/measurements/{index}"))
+                    })
+                    .collect();
+                ForceDensitySource::Measurements(parsed.into_iter().collect::<Option<Vec<_>>>()?)
+            }
+            (None, None) => return None,
+        };
+        Some(ParsedVehicle::Ready(assessment::Vehicle { source }))
+    }
+}

@@ -10,6 +10,7 @@
 
 use std::time::Instant;
 
+use super::error::AnalysisError;
 use super::filter_bank::{BandFilter, FilterBank};
 use super::record::{Quantity, Record};
 use super::running::{Maximum, TimeWeighting, Window, passage};
@@ -88,31 +89,6 @@ pub struct Analysis {
     pub warnings: Vec<BandWarning>,
     /// Taps of each half-band decimation stage.
     pub halfband_taps: usize,
-}
-
-/// Why a record cannot be analysed as asked.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum AnalysisError {
-    #[error(
-        "the window {start_s}–{end_s} s is not an interval inside the record (0–{duration_s} s)"
-    )]
-    WindowOutsideRecord {
-        start_s: f64,
-        end_s: f64,
-        duration_s: f64,
-    },
-    #[error("the passage threshold must be a finite number above 0 dB, not {0}")]
-    Threshold(f64),
-    #[error("no passage found: the record is silent in every band")]
-    NoPassage,
-    #[error("the window ({window_s} s) is shorter than the {averaging_s} s of the time weighting")]
-    WindowShorterThanAveraging { window_s: f64, averaging_s: f64 },
-    #[error(
-        "at {rate_hz} Hz no band of 1–315 Hz fits: the 1 Hz band needs at least 2.5 Hz (its upper edge at 45 % of the rate)"
-    )]
-    NoBandFits { rate_hz: f64 },
-    #[error("the analysis did not finish before its deadline")]
-    DeadlinePassed,
 }
 
 /// Above this scatter a band's level is warned about (dB).

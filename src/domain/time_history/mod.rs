@@ -16,6 +16,7 @@ pub mod analysis;
 pub mod butterworth;
 mod cascade;
 pub mod cost;
+pub mod error;
 pub mod filter_bank;
 pub mod halfband;
 pub mod iec_61260;
@@ -25,8 +26,9 @@ pub mod stream;
 pub mod sums;
 
 pub use analysis::{
-    Analysis, AnalysisError, BandLevel, BandWarning, DroppedBand, Options, analyse, analyse_until,
+    Analysis, BandLevel, BandWarning, DroppedBand, Options, analyse, analyse_until,
 };
+pub use error::AnalysisError;
 pub use record::{Quantity, Record, RecordError};
 pub use running::{TimeWeighting, Window};
 

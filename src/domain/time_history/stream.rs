@@ -7,8 +7,8 @@
 
 use std::time::Instant;
 
-use super::analysis::AnalysisError;
 use super::cascade::Chains;
+use super::error::AnalysisError;
 use super::filter_bank::FilterBank;
 use super::halfband::Decimator;
 

@@ -10,6 +10,9 @@
 
 use num_complex::Complex64;
 
+/// Order of each band's Butterworth band-pass: `scipy.signal.butter(6, …, "bandpass")`, 12 poles.
+pub const BUTTERWORTH_ORDER: usize = 6;
+
 /// One second-order band-pass section H(z) = g·(1 − z⁻²) / (1 + a1 z⁻¹ + a2 z⁻²): a
 /// conjugate pole pair with one zero at z = 1 and one at z = −1, as every section of a digital
 /// Butterworth band-pass has. It runs in the transposed direct form II in f64, which keeps the

@@ -4,8 +4,7 @@
 //! time: their sections are independent chains, which the processor overlaps (and the compiler
 //! packs into vector registers) where one band's chain alone waits on each multiply-add.
 
-use super::butterworth::BandpassSection;
-use super::filter_bank::BUTTERWORTH_ORDER;
+use super::butterworth::{BUTTERWORTH_ORDER, BandpassSection};
 
 type Sections = [BandpassSection; BUTTERWORTH_ORDER];
 

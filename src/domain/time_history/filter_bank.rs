@@ -10,6 +10,8 @@
 //! chain (half-bands, aliasing, band filter) meets the IEC 61260-1 class-1 mask is tested band by
 //! band on its frequency response.
 
+// The bank's order, here with its other constants; defined beside the design it parameterises.
+pub use super::butterworth::BUTTERWORTH_ORDER;
 use super::butterworth::{BandpassSection, bandpass, power_gain};
 use super::cascade::{run_bands, run_sections};
 use std::sync::{Arc, Mutex};
@@ -17,8 +19,6 @@ use std::sync::{Arc, Mutex};
 use super::halfband::Halfband;
 use crate::domain::bands::Band;
 
-/// Order of each band's Butterworth band-pass: `scipy.signal.butter(6, …, "bandpass")`, 12 poles.
-pub const BUTTERWORTH_ORDER: usize = 6;
 /// On a decimated level, bands reach at most this fraction of its rate.
 pub const DECIMATED_PASSBAND: f64 = 0.35;
 /// On the record's own rate, bands reach at most this fraction of it.

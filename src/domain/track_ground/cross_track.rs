@@ -19,64 +19,9 @@ use crate::domain::ground::LayeredGround;
 use crate::domain::ground::halfspace::compliance_asymptote;
 use crate::domain::quadrature::Rule;
 
+use super::Discretisation;
+use super::compliance_split::{Asymptote, RemainderTable, receiver_weights};
 use super::rigid_strip::{self, RigidStrip, SharedRule};
-use super::{Discretisation, bessel_k};
-
-/// H(k) − A(k) on two uniform grids: fine up to just beyond the slowest surface wave, coarse to
-/// the largest wavenumber any integral reaches; zero beyond.
-pub(super) struct RemainderTable {
-    fine_step: f64,
-    fine: Vec<Complex64>,
-    coarse_start: f64,
-    coarse_step: f64,
-    coarse: Vec<Complex64>,
-}
-
-/// The 4-point Lagrange stencil at `position` on a uniform grid of `points` (at least 4) values:
-/// the index of its first point and the four weights, the positions clamped to the grid.
-#[inline]
-pub(super) fn lagrange4_stencil(position: f64, points: usize) -> (usize, [f64; 4]) {
-    // `as usize` truncates, which for the non-negative positions here is the floor, without a
-    // call to libm's `floor` (the baseline x86-64 target has no rounding instruction).
-    let i = (position.max(0.0) as usize).clamp(1, points - 3);
-    let t = position - i as f64;
-    // Nodes at −1, 0, 1, 2.
-    let (tm1, tm2, tp1) = (t - 1.0, t - 2.0, t + 1.0);
-    (
-        i - 1,
-        [
-            -t * tm1 * tm2 * (1.0 / 6.0),
-            tp1 * tm1 * tm2 * 0.5,
-            -tp1 * t * tm2 * 0.5,
-            tp1 * t * tm1 * (1.0 / 6.0),
-        ],
-    )
-}
-
-fn lagrange4(values: &[Complex64], position: f64) -> Complex64 {
-    if values.len() < 4 {
-        return values[(position.round() as usize).min(values.len() - 1)];
-    }
-    let (first, [w0, w1, w2, w3]) = lagrange4_stencil(position, values.len());
-    let [p0, p1, p2, p3]: [Complex64; 4] =
-        values[first..first + 4].try_into().expect("four values");
-    p0 * w0 + p1 * w1 + p2 * w2 + p3 * w3
-}
-
-impl RemainderTable {
-    pub(super) fn eval(&self, k: f64) -> Complex64 {
-        if k < self.coarse_start {
-            lagrange4(&self.fine, k / self.fine_step)
-        } else {
-            let position = (k - self.coarse_start) / self.coarse_step;
-            if position > (self.coarse.len() - 1) as f64 {
-                Complex64::ZERO
-            } else {
-                lagrange4(&self.coarse, position)
-            }
-        }
-    }
-}
 
 /// The wavenumber grids at one frequency: the remainder table (fine, then coarse) and the k_y
 /// panels (fine over the poles and branch points, then fine enough for cos(k_y y) at the farthest
@@ -205,16 +150,6 @@ impl Interface {
     }
 }
 
-/// The two-term large-wavenumber asymptote of the compliance,
-/// A(k) = a1/√(k² + κ²) + a3/(k² + κ²)^{3/2}, and its cosine transforms.
-pub(super) struct Asymptote {
-    /// κ = ω/c_s of the surface material (real), the scale of the asymptote.
-    pub(super) kappa: f64,
-    /// In m³/N·(rad/m) and m³/N·(rad/m)³.
-    pub(super) a1: Complex64,
-    pub(super) a3: Complex64,
-}
-
 /// What each k_y node contributes, by interface.
 enum Load {
     /// Per node the weight w_j·W(k_y)/π for the receivers (tapered) and for the coupling.
@@ -261,38 +196,8 @@ fn taper(k: f64, start: f64, end: f64) -> f64 {
     1.0 - rise / (rise + fall)
 }
 
-/// Per receiver at `distances_m`, per node of `rule`: w·taper·shape(k_y)·cos(k_y y)/π, the
-/// weights of the receivers' cross-track integral of the remainder for a load of that shape.
-pub(super) fn receiver_weights(
-    rule: &Rule,
-    tapers: &[f64],
-    distances_m: &[f64],
-    shape: impl Fn(f64) -> f64,
-) -> Vec<Vec<f64>> {
-    distances_m
-        .iter()
-        .map(|&y| {
-            rule.nodes
-                .iter()
-                .zip(&rule.weights)
-                .zip(tapers)
-                .map(|((&k, &w), &tapered)| {
-                    w * tapered * shape(k) * (k * y).cos() / std::f64::consts::PI
-                })
-                .collect()
-        })
-        .collect()
-}
-
 fn sinc(x: f64) -> f64 {
     if x.abs() < 1e-8 { 1.0 } else { x.sin() / x }
-}
-
-/// Gauss–Legendre nodes and weights on [0, 1] (8 points), reused for the strip integrals.
-pub(super) fn unit_rule(panels: usize) -> Rule {
-    let mut rule = Rule::default();
-    rule.add_interval(0.0, 1.0, 1.0 / panels as f64);
-    rule
 }
 
 impl CrossTrack {
@@ -504,82 +409,6 @@ impl CrossTrack {
     }
 }
 
-impl Asymptote {
-    /// A at k² + κ² = q.
-    pub(super) fn at_squared(&self, q: f64) -> Complex64 {
-        (self.a1 + self.a3 / q) / q.sqrt()
-    }
-
-    /// Cosine transform of the asymptote at |t| > 0:
-    /// (1/π)[a1·K₀(a|t|) + a3·(|t|/a)·K₁(a|t|)], a = √(k_x² + κ²).
-    pub(super) fn line(&self, a: f64, t: f64) -> Complex64 {
-        let x = a * t.abs();
-        if x > 700.0 {
-            return Complex64::ZERO;
-        }
-        (self.a1 * bessel_k::k0(x) + self.a3 * (t.abs() / a) * bessel_k::k1(x))
-            / std::f64::consts::PI
-    }
-
-    /// ∫ weight(|t|)·(`line` at t) dt over [t1, t2]. K₀ is log-singular at t = 0: a
-    /// piece starting at 0 is integrated in u with t = T u³, which makes the integrand smooth.
-    pub(super) fn over(&self, a: f64, t1: f64, t2: f64, weight: impl Fn(f64) -> f64) -> Complex64 {
-        // Beyond a·t = 40 the K functions are below e^{−40}: nothing to integrate.
-        let reach = 40.0 / a;
-        let from_zero = |end: f64| -> Complex64 {
-            let end = end.min(reach);
-            if end <= 0.0 {
-                return Complex64::ZERO;
-            }
-            let rule = unit_rule(4);
-            rule.nodes
-                .iter()
-                .zip(&rule.weights)
-                .map(|(&u, &w)| {
-                    let t = end * u * u * u;
-                    self.line(a, t) * (weight(t) * w * 3.0 * end * u * u)
-                })
-                .sum()
-        };
-        if t1 < 0.0 {
-            // Both sides of the singularity, by symmetry of the weight in |t|.
-            return from_zero(-t1) + from_zero(t2);
-        }
-        if t1 >= reach {
-            return Complex64::ZERO;
-        }
-        let t2 = t2.min(reach.max(t1));
-        if t1 == 0.0 {
-            return from_zero(t2);
-        }
-        let direct = |lo: f64, hi: f64| -> Complex64 {
-            let panels = ((hi - lo) * a / 2.0).ceil().clamp(1.0, 16.0) as usize;
-            let rule = unit_rule(panels);
-            rule.nodes
-                .iter()
-                .zip(&rule.weights)
-                .map(|(&u, &w)| {
-                    let t = lo + u * (hi - lo);
-                    self.line(a, t) * (weight(t) * w * (hi - lo))
-                })
-                .sum()
-        };
-        if t1 < t2 - t1 {
-            // Near the singularity relative to the interval: panels [t1·2^k, t1·2^{k+1}], each as
-            // wide as its distance from t = 0, where K₀ is smooth enough for 8 Gauss points.
-            let mut sum = Complex64::ZERO;
-            let mut lo = t1;
-            while lo < t2 {
-                let hi = (2.0 * lo).min(t2);
-                sum += direct(lo, hi);
-                lo = hi;
-            }
-            return sum;
-        }
-        direct(t1, t2)
-    }
-}
-
 fn remainder(
     ground: &LayeredGround,
     k: f64,
@@ -786,5 +615,92 @@ mod tests {
         let g_apart = apart.evaluate(0.3, &mut [Complex64::ZERO; 4]);
         let g_strip = strip.evaluate(0.3, &mut [Complex64::ZERO; 4]);
         assert!((g_apart - g_strip).norm() > 0.05 * g_strip.norm());
+    }
+}
+
+/// The rigid strip (`super::rigid_strip`) through the interface that selects it: its static
+/// compliance against the classical result, and the κa beyond which it says it is not resolved.
+#[cfg(test)]
+mod rigid_strip_tests {
+    use super::{CrossTrack, Discretisation, Footprint, Interface};
+    use crate::domain::ground::{HalfSpace, LayeredGround};
+
+    /// Static compliance of the strip at k_x, in units of (1 − ν)/(πG).
+    fn static_compliance(interface: Interface, half_width_m: f64, k_x_a: f64) -> f64 {
+        let soil = HalfSpace::new(200.0, 400.0, 1800.0, 0.025).unwrap();
+        let ground = LayeredGround::homogeneous(soil);
+        let omega = 2.0 * std::f64::consts::PI * 0.01;
+        let k_x = k_x_a / half_width_m;
+        let cross = CrossTrack::new(
+            &ground,
+            omega,
+            interface,
+            &[],
+            2.0 * k_x,
+            &Discretisation::default(),
+        );
+        let strip = cross.evaluate(k_x, &mut []);
+        let unit =
+            (1.0 - soil.poisson_ratio()) / (std::f64::consts::PI * soil.complex_shear_modulus_pa());
+        (strip / unit).re
+    }
+
+    #[test]
+    fn static_rigid_strip_compliance_is_the_classical_result() {
+        // docs/ground-model.md §G: a boundary-element rigid strip (160 Chebyshev-graded panels,
+        // converged to 1e-4; docs/calc/strip_coupling_static.py), and at small k_x·a the classical
+        // rigid strip's ln(4/(k_x a)) − γ.
+        // Statically the compliance depends on k_x·a alone; at 0.01 Hz the slowest wavenumber
+        // (3e-4 rad/m) must stay far below k_x, so the smallest k_x·a are taken on a narrow strip.
+        let rigid = |half_width_m| Interface::Rigid { half_width_m };
+        for (k_x_a, boundary_elements) in [
+            (0.01, 5.4144),
+            (0.1, 3.1195),
+            (0.3, 2.0587),
+            (1.0, 1.0498),
+            (3.0, 0.4488),
+        ] {
+            let a = if k_x_a < 0.1 { 0.018 } else { 1.8 };
+            let got = static_compliance(rigid(a), a, k_x_a);
+            assert!(
+                (got - boundary_elements).abs() < 1e-4 * boundary_elements,
+                "k_x·a {k_x_a}: {got} vs {boundary_elements}"
+            );
+        }
+        let got = static_compliance(rigid(0.018), 0.018, 1e-3);
+        let classical = (4.0f64 / 1e-3).ln() - 0.577_215_664_901_532_9;
+        assert!(
+            (got - classical).abs() < 1e-4 * classical,
+            "{got} vs {classical}"
+        );
+        let a = 1.8;
+        // A rigid strip is stiffer than a uniform stress averaged over it: §G's table has the
+        // ratio 1.036 at k_x·a = 0.1 and 1.061 at 1.
+        let average = Interface::Uniform {
+            footprint: Footprint::Strip { width_m: 2.0 * a },
+            centre: false,
+        };
+        for (k_x_a, expected) in [(0.1, 1.036), (1.0, 1.061)] {
+            let ratio =
+                static_compliance(average, a, k_x_a) / static_compliance(rigid(a), a, k_x_a);
+            assert!((ratio - expected).abs() < 1e-3, "k_x·a {k_x_a}: {ratio}");
+        }
+    }
+
+    #[test]
+    fn a_strip_beyond_the_checked_kappa_a_says_it_is_not_resolved() {
+        // A 10 m rigid strip on the medium soil: κa = 23.6 at 150 Hz, 31.4 at 200 Hz.
+        let ground = LayeredGround::homogeneous(HalfSpace::medium_soil());
+        for (f, resolved) in [(150.0, true), (200.0, false)] {
+            let cross = CrossTrack::new(
+                &ground,
+                2.0 * std::f64::consts::PI * f,
+                Interface::Rigid { half_width_m: 5.0 },
+                &[],
+                1.0,
+                &Discretisation::default(),
+            );
+            assert_eq!(cross.resolved, resolved, "{f} Hz");
+        }
     }
 }

@@ -10,6 +10,7 @@
 //! it and documents the convergence of each integral.
 
 mod bessel_k;
+mod compliance_split;
 mod cross_track;
 mod receptance;
 mod rigid_strip;

@@ -25,7 +25,7 @@ use num_complex::Complex64;
 
 use crate::domain::quadrature::Rule;
 
-use super::cross_track::{
+use super::compliance_split::{
     Asymptote, RemainderTable, lagrange4_stencil, receiver_weights, unit_rule,
 };
 
@@ -515,92 +515,6 @@ mod tests {
                 let expected = if n == 0 { 1.0 } else { 0.0 };
                 assert!((sum - expected).abs() < 1e-9, "y {y}, n {n}: {sum}");
             }
-        }
-    }
-}
-
-#[cfg(test)]
-mod static_tests {
-    use crate::domain::ground::{HalfSpace, LayeredGround};
-    use crate::domain::track_ground::Discretisation;
-    use crate::domain::track_ground::cross_track::{CrossTrack, Footprint, Interface};
-
-    /// Static compliance of the strip at k_x, in units of (1 − ν)/(πG).
-    fn static_compliance(interface: Interface, half_width_m: f64, k_x_a: f64) -> f64 {
-        let soil = HalfSpace::new(200.0, 400.0, 1800.0, 0.025).unwrap();
-        let ground = LayeredGround::homogeneous(soil);
-        let omega = 2.0 * std::f64::consts::PI * 0.01;
-        let k_x = k_x_a / half_width_m;
-        let cross = CrossTrack::new(
-            &ground,
-            omega,
-            interface,
-            &[],
-            2.0 * k_x,
-            &Discretisation::default(),
-        );
-        let strip = cross.evaluate(k_x, &mut []);
-        let unit =
-            (1.0 - soil.poisson_ratio()) / (std::f64::consts::PI * soil.complex_shear_modulus_pa());
-        (strip / unit).re
-    }
-
-    #[test]
-    fn static_rigid_strip_compliance_is_the_classical_result() {
-        // docs/ground-model.md §G: a boundary-element rigid strip (160 Chebyshev-graded panels,
-        // converged to 1e-4; docs/calc/strip_coupling_static.py), and at small k_x·a the classical
-        // rigid strip's ln(4/(k_x a)) − γ.
-        // Statically the compliance depends on k_x·a alone; at 0.01 Hz the slowest wavenumber
-        // (3e-4 rad/m) must stay far below k_x, so the smallest k_x·a are taken on a narrow strip.
-        let rigid = |half_width_m| Interface::Rigid { half_width_m };
-        for (k_x_a, boundary_elements) in [
-            (0.01, 5.4144),
-            (0.1, 3.1195),
-            (0.3, 2.0587),
-            (1.0, 1.0498),
-            (3.0, 0.4488),
-        ] {
-            let a = if k_x_a < 0.1 { 0.018 } else { 1.8 };
-            let got = static_compliance(rigid(a), a, k_x_a);
-            assert!(
-                (got - boundary_elements).abs() < 1e-4 * boundary_elements,
-                "k_x·a {k_x_a}: {got} vs {boundary_elements}"
-            );
-        }
-        let got = static_compliance(rigid(0.018), 0.018, 1e-3);
-        let classical = (4.0f64 / 1e-3).ln() - 0.577_215_664_901_532_9;
-        assert!(
-            (got - classical).abs() < 1e-4 * classical,
-            "{got} vs {classical}"
-        );
-        let a = 1.8;
-        // A rigid strip is stiffer than a uniform stress averaged over it: §G's table has the
-        // ratio 1.036 at k_x·a = 0.1 and 1.061 at 1.
-        let average = Interface::Uniform {
-            footprint: Footprint::Strip { width_m: 2.0 * a },
-            centre: false,
-        };
-        for (k_x_a, expected) in [(0.1, 1.036), (1.0, 1.061)] {
-            let ratio =
-                static_compliance(average, a, k_x_a) / static_compliance(rigid(a), a, k_x_a);
-            assert!((ratio - expected).abs() < 1e-3, "k_x·a {k_x_a}: {ratio}");
-        }
-    }
-
-    #[test]
-    fn a_strip_beyond_the_checked_kappa_a_says_it_is_not_resolved() {
-        // A 10 m rigid strip on the medium soil: κa = 23.6 at 150 Hz, 31.4 at 200 Hz.
-        let ground = LayeredGround::homogeneous(HalfSpace::medium_soil());
-        for (f, resolved) in [(150.0, true), (200.0, false)] {
-            let cross = CrossTrack::new(
-                &ground,
-                2.0 * std::f64::consts::PI * f,
-                Interface::Rigid { half_width_m: 5.0 },
-                &[],
-                1.0,
-                &Discretisation::default(),
-            );
-            assert_eq!(cross.resolved, resolved, "{f} Hz");
         }
     }
 }

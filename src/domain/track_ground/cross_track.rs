@@ -19,8 +19,8 @@ use crate::domain::ground::LayeredGround;
 use crate::domain::ground::halfspace::compliance_asymptote;
 use crate::domain::quadrature::Rule;
 
-use super::Discretisation;
 use super::compliance_split::{Asymptote, RemainderTable, receiver_weights};
+use super::discretisation::Discretisation;
 use super::rigid_strip::{self, RigidStrip, SharedRule};
 
 /// The wavenumber grids at one frequency: the remainder table (fine, then coarse) and the k_y

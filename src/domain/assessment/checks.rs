@@ -1,7 +1,7 @@
 //! Checks on the measurements themselves: what a careful engineer would flag. They only ever
 //! add warnings; nothing is dropped or changed because of them.
 
-use super::{Measurement, Warning};
+use super::measurement::{Measurement, Warning};
 use crate::domain::bands::BAND_COUNT;
 use crate::domain::reference::ForceDensity;
 use crate::domain::spectrum::BandSpectrum;

@@ -6,42 +6,15 @@ use super::classification::{Class, Threshold, classify, rank_ascending};
 use super::force_density::{MeanKind, force_density, mean_force_density};
 use super::indicator::{Indicator, PerIndicator, track_independent_vehicle_indicator};
 use super::profile::WeightingSet;
-use super::reference::{ForceDensity, LineTransferMobility, Velocity};
+use super::reference::ForceDensity;
 use super::spectrum::BandSpectrum;
 
 pub mod checks;
+mod measurement;
 pub mod uncertainty;
 
+pub use measurement::{Measurement, Warning};
 pub use uncertainty::{Confidence, VehicleUncertainty};
-
-/// One passage measured at one receiver: velocity level and line transfer mobility there.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Measurement {
-    pub velocity: BandSpectrum<Velocity>,
-    pub transfer_mobility: BandSpectrum<LineTransferMobility>,
-    /// Receiver distance of the velocity measurement, if given.
-    pub velocity_distance_m: Option<f64>,
-    /// Receiver distance of the transfer mobility, if given.
-    pub transfer_mobility_distance_m: Option<f64>,
-    /// Level below which the transfer mobility is not trusted, if given.
-    pub transfer_mobility_noise_floor: Option<BandSpectrum<LineTransferMobility>>,
-}
-
-impl Measurement {
-    /// A measurement without distances or noise floor.
-    pub fn new(
-        velocity: BandSpectrum<Velocity>,
-        transfer_mobility: BandSpectrum<LineTransferMobility>,
-    ) -> Self {
-        Self {
-            velocity,
-            transfer_mobility,
-            velocity_distance_m: None,
-            transfer_mobility_distance_m: None,
-            transfer_mobility_noise_floor: None,
-        }
-    }
-}
 
 /// Where a vehicle's force density comes from.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,40 +52,6 @@ pub struct Assessment<'a> {
     pub band_policy: BandPolicy,
     pub mean: MeanKind,
     pub thresholds: PerIndicator<Threshold>,
-}
-
-/// Something a careful engineer should know about a vehicle's result; never a silent change.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Warning {
-    /// Bands of a measurement's velocity level without transfer mobility, or the reverse: left
-    /// out of that measurement's force density.
-    UnpairedBands {
-        measurement: usize,
-        velocity_only: Vec<Band>,
-        transfer_mobility_only: Vec<Band>,
-    },
-    /// Bands some but not all measurements of the vehicle have: left out of its mean.
-    BandsNotInEveryMeasurement { bands: Vec<Band> },
-    /// A measurement's force density in a band lies more than three standard deviations from the
-    /// mean of the vehicle's other measurements there.
-    ForceDensityOutlier {
-        measurement: usize,
-        band: Band,
-        level_db: f64,
-        others_mean_db: f64,
-        others_std_db: f64,
-    },
-    /// The velocity level and the transfer mobility were measured at different distances.
-    DistanceMismatch {
-        measurement: usize,
-        velocity_distance_m: f64,
-        transfer_mobility_distance_m: f64,
-    },
-    /// Bands where the transfer mobility is below the noise floor the caller gave.
-    BelowNoiseFloor {
-        measurement: usize,
-        bands: Vec<Band>,
-    },
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -7,7 +7,9 @@
 
 use std::sync::LazyLock;
 
-use super::{CouplingSource, GROUND_FLOOR_COUPLING_DIN_45672_3_TABLE_A4, room_radiation_db};
+use super::nominal::{
+    CouplingSource, GROUND_FLOOR_COUPLING_DIN_45672_3_TABLE_A4, room_radiation_db,
+};
 use crate::domain::bands::Band;
 
 /// E DIN 45672-3:2023-02 Table A.1, ground → floor level difference for concrete floors, in dB,
@@ -328,7 +330,7 @@ pub fn building(id: &str) -> Option<&'static CatalogueBuilding> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::building::ground_floor_coupling_db;
+    use crate::domain::building::nominal::ground_floor_coupling_db;
 
     fn at(hz: f64) -> Band {
         Band::from_frequency(hz).unwrap()

@@ -3,19 +3,17 @@
 
 use std::time::Instant;
 
+use super::site_model::SiteModel;
 use super::{ProfileBand, Provenance, WeightingProfile, WeightingSet};
 use crate::domain::bands::Band;
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
-use crate::domain::track_ground::{BandAveraging, DeadlinePassed, Discretisation, Site};
 use crate::domain::weighting::{WmConvention, a_weighting_db};
 
 /// Highest band of W_F,1 (paper §3: 1–80 Hz).
 const VIBRATION_TOP_HZ: f64 = 80.0;
-/// Highest band of W_F,2 (method §5: 1–250 Hz in the nominal profile).
-const NOISE_TOP_HZ: f64 = 250.0;
 
 /// Version of site profiles (the track–ground model's defaults and the W_m convention's); part of
 /// their name (`site@3`).
@@ -27,77 +25,6 @@ pub const SITE_MODEL_VERSION: u32 = 3;
 /// The W_m convention of site profiles and of `POST /levels` unless a caller picks one: the
 /// paper's (Eq. 3), as profile `nominal` v4.
 pub const DEFAULT_WM_CONVENTION: WmConvention = WmConvention::Curve;
-
-/// The bands of a profile: 1–250 Hz.
-pub fn profile_bands() -> Vec<Band> {
-    let top = Band::from_frequency(NOISE_TOP_HZ).expect("band");
-    Band::all().filter(|&b| b <= top).collect()
-}
-
-/// A site of the track–ground model and how its band values are formed.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SiteModel {
-    pub site: Site,
-    pub averaging: BandAveraging,
-}
-
-impl SiteModel {
-    /// TM_L over the profile bands (1–250 Hz) at one receiver distance, in dB re 1 (m/s)/(N/√m).
-    pub fn line_transfer_mobility(
-        &self,
-        distance_m: f64,
-        threads: usize,
-        deadline: Option<Instant>,
-    ) -> Result<BandSpectrum<LineTransferMobility>, DeadlinePassed> {
-        let mut at = self.line_transfer_mobilities(&[distance_m], threads, deadline)?;
-        Ok(at.remove(0))
-    }
-
-    /// TM_L over the profile bands at each of `distances_m`, solved together (one along-track
-    /// integral per frequency for all receivers; its adaptive refinement serves them all, so a
-    /// distance's values may differ from a single-distance solution within the integration
-    /// tolerance).
-    pub fn line_transfer_mobilities(
-        &self,
-        distances_m: &[f64],
-        threads: usize,
-        deadline: Option<Instant>,
-    ) -> Result<Vec<BandSpectrum<LineTransferMobility>>, DeadlinePassed> {
-        let prediction = self.site.predict(
-            &profile_bands(),
-            distances_m,
-            self.averaging,
-            &Discretisation::default(),
-            threads,
-            deadline,
-        )?;
-        Ok((0..distances_m.len())
-            .map(|d| {
-                BandSpectrum::from_canonical(
-                    prediction
-                        .band_levels
-                        .iter()
-                        .map(|(band, levels)| (*band, levels[d])),
-                )
-            })
-            .collect())
-    }
-
-    /// `Site::estimated_seconds` for a profile at one distance.
-    pub fn estimated_seconds(&self, distance_m: f64) -> f64 {
-        self.estimated_seconds_at(&[distance_m])
-    }
-
-    /// `Site::estimated_seconds` for profiles at `distances_m` solved together.
-    pub fn estimated_seconds_at(&self, distances_m: &[f64]) -> f64 {
-        self.site.estimated_seconds(
-            &profile_bands(),
-            distances_m,
-            self.averaging,
-            &Discretisation::default(),
-        )
-    }
-}
 
 /// What names and describes a profile.
 pub struct ProfileIdentity {

@@ -6,10 +6,10 @@ mod catalog;
 pub mod levels;
 mod nominal;
 mod site;
+mod site_model;
 
 pub use builder::{
-    DEFAULT_WM_CONVENTION, MissingBuildingBand, ProfileIdentity, SITE_MODEL_VERSION, SiteModel,
-    assemble, profile_bands,
+    DEFAULT_WM_CONVENTION, MissingBuildingBand, ProfileIdentity, SITE_MODEL_VERSION, assemble,
 };
 pub use catalog::ProfileCatalog;
 pub use levels::{BuildingLevels, building_levels};
@@ -18,6 +18,7 @@ pub use nominal::{
     nominal_v3_site, nominal_v4,
 };
 pub use site::{SiteProfileError, site_profile};
+pub use site_model::{SiteModel, profile_bands};
 
 use std::time::Duration;
 

@@ -7,7 +7,8 @@
 use std::time::Instant;
 
 use super::WeightingProfile;
-use super::builder::{ProfileIdentity, SiteModel, assemble, profile_bands};
+use super::builder::{ProfileIdentity, assemble};
+use super::site_model::{SiteModel, profile_bands};
 use crate::domain::bands::Band;
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::{

@@ -3,7 +3,8 @@
 
 use std::time::Instant;
 
-use super::builder::{MissingBuildingBand, ProfileIdentity, SiteModel, assemble};
+use super::builder::{MissingBuildingBand, ProfileIdentity, assemble};
+use super::site_model::SiteModel;
 use super::{SITE_MODEL_VERSION, WeightingProfile};
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::LineLength;

@@ -79,7 +79,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     #[cfg(feature = "bench-echo")]
     let api = api.route(
         "/_echo",
-        axum::routing::post(crate::api::ops::bench_echo::echo),
+        axum::routing::post(crate::api::tvi::bench_echo::echo),
     );
     // The document is serialised once: `/openapi.json` is public even with API keys, and
     // serialising its 0.5 MB per request cost about 2 ms of CPU on the I/O threads each time.

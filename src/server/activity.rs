@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 use axum::body::Body;
 use tokio::sync::Notify;
 
-use super::ConnectionLimits;
 use super::http2::{StreamSlot, StreamWatch};
+use super::{ConnectionLimits, NONE};
 
 /// How long a connection that waits for a request head (silent or part-sent) may stay while
 /// connections are scarce.
@@ -21,9 +21,6 @@ const HEAD_WAIT_UNDER_PRESSURE: Duration = Duration::from_secs(1);
 /// While draining for shutdown, how long a connection with nothing in flight may go without
 /// writing a byte before it is taken to be stuck (an HTTP/2 answer queued behind a closed window).
 const DRAIN_STALL: Duration = Duration::from_secs(1);
-
-/// "No head started" / "not waiting".
-pub(super) const NONE: u64 = u64::MAX;
 
 /// Why a connection without a request in flight is not doing anything, in the order in which
 /// connections are closed for a newcomer when the cap is reached.

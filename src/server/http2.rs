@@ -13,8 +13,7 @@ use axum::http::{HeaderValue, StatusCode, header};
 use hyper_util::server::conn::auto;
 use tokio::sync::watch;
 
-use super::ConnectionLimits;
-use super::activity::NONE;
+use super::{ConnectionLimits, NONE};
 
 /// Streams a connection may have open at once (SETTINGS_MAX_CONCURRENT_STREAMS); h2 refuses
 /// more with RST_STREAM(REFUSED_STREAM).

@@ -32,6 +32,9 @@ use registry::{Registration, Registry};
 
 pub use http2::MAX_CONCURRENT_STREAMS as HTTP2_MAX_CONCURRENT_STREAMS;
 
+/// "No head started" / "not waiting": the unset value of a connection's millisecond stamps.
+const NONE: u64 = u64::MAX;
+
 /// What a connection may cost the service.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConnectionLimits {

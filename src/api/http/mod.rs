@@ -3,6 +3,7 @@
 
 pub mod body;
 pub mod csv;
+pub mod exclusive_fields;
 pub mod limits;
 pub mod negotiation;
 pub mod pooled;

@@ -16,8 +16,6 @@ use crate::api::http::problem::FieldError;
 use crate::api::input::parser::Parser;
 use crate::api::input::spectrum::nominal_hz;
 use crate::api::input::warning as out;
-use crate::api::tvi::parse::ParsedTviRequest;
-use crate::api::tvi::request::TviRequest;
 use crate::domain::assessment::AssessmentError;
 use crate::domain::assessment::ForceDensitySource;
 use crate::domain::assessment::NonFinite;
@@ -125,16 +123,6 @@ fn source_pointer(vehicles: &[Vehicle], vehicle: usize) -> String {
         ForceDensitySource::Predicted(_) => format!("/vehicles/{vehicle}/model"),
         ForceDensitySource::Measurements(_) => format!("/vehicles/{vehicle}/measurements"),
     }
-}
-
-/// An assessment error of `POST /tvi` as field errors.
-pub fn assessment_error(
-    error: AssessmentError,
-    request: &TviRequest,
-    parsed: &ParsedTviRequest<'_>,
-) -> ApiError {
-    let ids: Vec<&str> = request.vehicles.iter().map(|v| v.id.as_str()).collect();
-    vehicles_assessment_error(error, &ids, &parsed.vehicles, parsed.weighting.weighting())
 }
 
 /// An assessment error as field errors at the vehicles of the request (`/vehicles/{i}`, by id),

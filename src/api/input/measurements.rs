@@ -40,12 +40,12 @@ pub struct Measurement {
     pub passage: Option<String>,
 }
 
+use crate::api::http::exclusive_fields::ExclusiveFields;
+use crate::api::http::exclusive_fields::Variant;
 use crate::api::input::parser::Parser;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::time_history;
 use crate::api::input::time_history::dto::TimeHistoryRequest;
-use crate::api::openapi::exclusive_fields::ExclusiveFields;
-use crate::api::openapi::exclusive_fields::Variant;
 use crate::domain::assessment;
 use crate::domain::bands::Band;
 use crate::domain::line_transfer_mobility::LineFromImpacts;

@@ -24,14 +24,14 @@ pub struct Vehicle {
     pub model: Option<VehicleModelInput>,
 }
 
+use crate::api::http::exclusive_fields::ExclusiveFields;
+use crate::api::http::exclusive_fields::Variant;
 use crate::api::input::measurements::Measurement;
 use crate::api::input::parser::Parser;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicle_model::dto::VehicleModelInput;
 use crate::api::input::vehicle_model::parse::ParsedVehicleModel;
 use crate::api::input::vehicle_model::parse::vehicle_model;
-use crate::api::openapi::exclusive_fields::ExclusiveFields;
-use crate::api::openapi::exclusive_fields::Variant;
 use crate::domain::assessment;
 use crate::domain::assessment::ForceDensitySource;
 use crate::domain::reference::ForceDensity;

@@ -9,7 +9,6 @@ use crate::api::{
 };
 
 mod api_keys;
-pub mod exclusive_fields;
 mod negotiation;
 use crate::state::AppState;
 
@@ -74,7 +73,7 @@ pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let (router, mut document) = api_router().split_for_parts();
     api_keys::declare(&mut document);
     negotiation::declare(&mut document);
-    exclusive_fields::declare(
+    crate::api::http::exclusive_fields::declare(
         &mut document,
         &[
             &input::vehicles::VEHICLE_SOURCES,

@@ -1,7 +1,5 @@
-//! Operations: health, metrics, the page, and the benchmark echo route.
+//! Operations: health, metrics and the page.
 
-#[cfg(feature = "bench-echo")]
-pub mod bench_echo;
 pub mod health;
 pub mod metrics;
 pub mod page;

@@ -5,14 +5,16 @@ use crate::domain::assessment::{AssessmentResult, Confidence, ForceDensitySource
 use crate::domain::indicator::{Indicator, PerIndicator};
 use crate::domain::profile::WeightingProfile;
 
+use crate::api::http::problem::ApiError;
 use crate::api::input::assessment::Classes;
-use crate::api::input::assessment::class;
 use crate::api::input::assessment::warning;
+use crate::api::input::assessment::{class, vehicles_assessment_error};
 use crate::api::input::spectrum::nominal_hz;
 use crate::api::input::spectrum::spectrum;
 use crate::api::tvi::parse::{ParsedTviRequest, WeightingChoice};
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::response as out;
+use crate::domain::assessment::AssessmentError;
 
 fn interval(interval: &Option<Interval>) -> Option<[f64; 2]> {
     interval.as_ref().and_then(|i| i.as_ref().ok().copied())
@@ -214,4 +216,14 @@ pub fn tvi_response(
         ranking: ranking(request, &result.ranking),
         notes: Vec::new(),
     }
+}
+
+/// An assessment error of `POST /tvi` as field errors.
+pub fn assessment_error(
+    error: AssessmentError,
+    request: &TviRequest,
+    parsed: &ParsedTviRequest<'_>,
+) -> ApiError {
+    let ids: Vec<&str> = request.vehicles.iter().map(|v| v.id.as_str()).collect();
+    vehicles_assessment_error(error, &ids, &parsed.vehicles, parsed.weighting.weighting())
 }

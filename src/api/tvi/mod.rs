@@ -1,6 +1,8 @@
 //! `POST /tvi`: the request, its parse, the assessment and the answer (JSON, CSV, SVG).
 
 pub mod answer;
+#[cfg(feature = "bench-echo")]
+pub mod bench_echo;
 pub mod compute;
 pub mod csv_answer;
 pub mod csv_request;

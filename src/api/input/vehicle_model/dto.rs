@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use crate::api::openapi::exclusive_fields::{ExclusiveFields, Variant};
+use crate::api::http::exclusive_fields::{ExclusiveFields, Variant};
 
 /// A vehicle: a preset with any of its parameters overridden. Parameters that do not enter the
 /// chosen model are refused (e.g. `secondary_stiffness_n_m` of a `wheelset` model,

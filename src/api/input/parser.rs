@@ -66,6 +66,13 @@ impl Parser {
         self.errors.len()
     }
 
+    /// Every error found so far (or the timeout an analysis ran into), for a parse that stops
+    /// here.
+    pub fn into_error(self) -> ApiError {
+        self.finish::<()>(None)
+            .expect_err("a parse stopped on its errors has some")
+    }
+
     /// `Ok(value)` when nothing was wrong, else every error found (or the timeout an analysis
     /// ran into).
     pub fn finish<T>(self, value: Option<T>) -> Result<T, ApiError> {

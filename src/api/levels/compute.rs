@@ -128,7 +128,7 @@ fn parse<'p>(
         );
     }
     if parser.error_count() > 0 {
-        return Err(parser.finish::<()>(None).unwrap_err());
+        return Err(parser.into_error());
     }
     parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
     let vehicles: Vec<Option<ParsedVehicle>> = request

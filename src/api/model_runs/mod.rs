@@ -7,6 +7,7 @@ use crate::model_cache::ModelCache;
 
 pub mod prediction;
 pub mod receptance;
+pub mod site_profile;
 pub mod vehicles;
 
 /// Where the profiles of `POST /tvi` come from: the built-in catalogue, and the track–ground

@@ -11,7 +11,7 @@ use crate::api::input::assessment::warning;
 use crate::api::input::assessment::{class, vehicles_assessment_error};
 use crate::api::input::spectrum::nominal_hz;
 use crate::api::input::spectrum::spectrum;
-use crate::api::tvi::parse::{ParsedTviRequest, WeightingChoice};
+use crate::api::tvi::models::{ParsedTviRequest, WeightingChoice};
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::response as out;
 use crate::domain::assessment::AssessmentError;

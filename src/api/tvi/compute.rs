@@ -12,7 +12,8 @@ use crate::api::tvi::answer::assessment_error;
 use crate::api::tvi::answer::{tvi_response, tvi_summary};
 use crate::api::tvi::csv_answer::tvi_ranking_csv;
 use crate::api::tvi::csv_request::{CsvRequest, parse_csv_request};
-use crate::api::tvi::parse::{ParsedTviRequest, parse_tvi_request};
+use crate::api::tvi::models::{ParsedTviRequest, run_models};
+use crate::api::tvi::parse::parse_tvi_request;
 use crate::api::tvi::request::{Detail, TviQuery, TviRequest};
 use crate::api::tvi::response::TviAnswer;
 
@@ -33,13 +34,14 @@ pub fn compute(
     })
 }
 
-/// The request parsed into domain terms and assessed.
+/// The request parsed into domain terms, its models run, and assessed.
 fn assess<'p>(
     request: &TviRequest,
     sources: ProfileSources<'p>,
     limits: RequestLimits,
 ) -> Result<(ParsedTviRequest<'p>, AssessmentResult), ApiError> {
-    let parsed = parse_tvi_request(request, sources, limits)?;
+    let pending = parse_tvi_request(request, sources.catalog, sources.model_budget, limits)?;
+    let parsed = run_models(pending, sources)?;
     let assessment = Assessment {
         vehicles: &parsed.vehicles,
         reference_vehicle: parsed.reference_vehicle,

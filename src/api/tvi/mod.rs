@@ -6,6 +6,7 @@ pub mod bench_echo;
 pub mod compute;
 pub mod csv_answer;
 pub mod csv_request;
+pub mod models;
 pub mod parse;
 pub mod request;
 pub mod response;

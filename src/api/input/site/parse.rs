@@ -199,25 +199,114 @@ pub fn ground(
 pub fn track(parser: &mut Parser, given: Option<&TrackInput>, pointer: &str) -> Option<Track> {
     let given = given.cloned().unwrap_or_default();
     let before = parser.error_count();
-    let refuse = |parser: &mut Parser, name: &str, present: bool, kind: &str| {
-        if present {
-            parser.error(
-                format!("{pointer}/{name}"),
-                format!("does not apply to a {kind} track"),
-            );
+    let refuse = |parser: &mut Parser, fields: &[(&str, bool)], kind: &str| {
+        for (name, present) in fields {
+            if *present {
+                parser.error(
+                    format!("{pointer}/{name}"),
+                    format!("does not apply to a {kind} track"),
+                );
+            }
         }
     };
-    let rail = |given: &TrackInput| {
-        let table2 = Rail::table2();
-        Rail {
-            bending_stiffness_n_m2: given
-                .rail_bending_stiffness_n_m2
-                .unwrap_or(table2.bending_stiffness_n_m2),
-            mass_kg_m: given.rail_mass_kg_m.unwrap_or(table2.mass_kg_m),
-            loss_factor: given.rail_loss_factor.unwrap_or(table2.loss_factor),
+    let track = match given.kind {
+        TrackType::None => {
+            refuse(parser, &rail_fields(&given), "none");
+            refuse(parser, &ballasted_fields(&given), "none");
+            refuse(parser, &slab_fields(&given), "none");
+            Track::None
+        }
+        TrackType::Ballasted => {
+            refuse(parser, &slab_fields(&given), "ballasted");
+            Track::Ballasted(ballasted_with_defaults(&given))
+        }
+        TrackType::Slab => {
+            refuse(parser, &ballasted_fields(&given), "slab");
+            Track::Slab(slab_with_defaults(&given))
         }
     };
-    let ballasted_fields = [
+    if parser.error_count() > before {
+        return None;
+    }
+    if let Err(error) = track.validate() {
+        parser.error(format!("{pointer}/{}", error.parameter), error.to_string());
+        return None;
+    }
+    Some(track)
+}
+
+/// The rail of Table 2 with what `given` overrides.
+fn rail_with_defaults(given: &TrackInput) -> Rail {
+    let table2 = Rail::table2();
+    Rail {
+        bending_stiffness_n_m2: given
+            .rail_bending_stiffness_n_m2
+            .unwrap_or(table2.bending_stiffness_n_m2),
+        mass_kg_m: given.rail_mass_kg_m.unwrap_or(table2.mass_kg_m),
+        loss_factor: given.rail_loss_factor.unwrap_or(table2.loss_factor),
+    }
+}
+
+/// The ballasted track of Table 2 with what `given` overrides.
+fn ballasted_with_defaults(given: &TrackInput) -> BallastedTrack {
+    let d = BallastedTrack::table2();
+    BallastedTrack {
+        rail: rail_with_defaults(given),
+        railpad_stiffness_n_m: given
+            .railpad_stiffness_n_m
+            .unwrap_or(d.railpad_stiffness_n_m),
+        railpad_loss_factor: given.railpad_loss_factor.unwrap_or(d.railpad_loss_factor),
+        sleeper_spacing_m: given.sleeper_spacing_m.unwrap_or(d.sleeper_spacing_m),
+        sleeper_mass_kg: given.sleeper_mass_kg.unwrap_or(d.sleeper_mass_kg),
+        ballast_mass_kg_m: given.ballast_mass_kg_m.unwrap_or(d.ballast_mass_kg_m),
+        ballast_stiffness_n_m: given
+            .ballast_stiffness_n_m
+            .unwrap_or(d.ballast_stiffness_n_m),
+        ballast_loss_factor: given.ballast_loss_factor.unwrap_or(d.ballast_loss_factor),
+        ballast_bottom_width_m: given
+            .ballast_bottom_width_m
+            .unwrap_or(d.ballast_bottom_width_m),
+        sleeper_length_m: given.sleeper_length_m.unwrap_or(d.sleeper_length_m),
+        rail_seat_spacing_m: given.rail_seat_spacing_m.unwrap_or(d.rail_seat_spacing_m),
+        ballast_height_m: given.ballast_height_m.unwrap_or(d.ballast_height_m),
+        load_spread_slope: given.load_spread_slope.unwrap_or(d.load_spread_slope),
+    }
+}
+
+/// The slab track of Table 2 with what `given` overrides.
+fn slab_with_defaults(given: &TrackInput) -> SlabTrack {
+    let d = SlabTrack::table2();
+    SlabTrack {
+        rail: rail_with_defaults(given),
+        fastener_stiffness_n_m: given
+            .fastener_stiffness_n_m
+            .unwrap_or(d.fastener_stiffness_n_m),
+        fastener_loss_factor: given.fastener_loss_factor.unwrap_or(d.fastener_loss_factor),
+        fastener_spacing_m: given.fastener_spacing_m.unwrap_or(d.fastener_spacing_m),
+        slab_mass_kg_m: given.slab_mass_kg_m.unwrap_or(d.slab_mass_kg_m),
+        slab_width_m: given.slab_width_m.unwrap_or(d.slab_width_m),
+        slab_bending_stiffness_n_m2: given
+            .slab_bending_stiffness_n_m2
+            .unwrap_or(d.slab_bending_stiffness_n_m2),
+        slab_loss_factor: given.slab_loss_factor.unwrap_or(d.slab_loss_factor),
+    }
+}
+
+/// The rail parameters, and whether each is given.
+fn rail_fields(given: &TrackInput) -> [(&'static str, bool); 3] {
+    [
+        (
+            "rail_bending_stiffness_n_m2",
+            given.rail_bending_stiffness_n_m2.is_some(),
+        ),
+        ("rail_mass_kg_m", given.rail_mass_kg_m.is_some()),
+        ("rail_loss_factor", given.rail_loss_factor.is_some()),
+    ]
+}
+
+/// The parameters only a ballasted track has, and whether each is given.
+fn ballasted_fields(given: &TrackInput) -> [(&'static str, bool); 12] {
+    [
         (
             "railpad_stiffness_n_m",
             given.railpad_stiffness_n_m.is_some(),
@@ -239,8 +328,12 @@ pub fn track(parser: &mut Parser, given: Option<&TrackInput>, pointer: &str) -> 
         ("rail_seat_spacing_m", given.rail_seat_spacing_m.is_some()),
         ("ballast_height_m", given.ballast_height_m.is_some()),
         ("load_spread_slope", given.load_spread_slope.is_some()),
-    ];
-    let slab_fields = [
+    ]
+}
+
+/// The parameters only a slab track has, and whether each is given.
+fn slab_fields(given: &TrackInput) -> [(&'static str, bool); 7] {
+    [
         (
             "fastener_stiffness_n_m",
             given.fastener_stiffness_n_m.is_some(),
@@ -254,82 +347,7 @@ pub fn track(parser: &mut Parser, given: Option<&TrackInput>, pointer: &str) -> 
             given.slab_bending_stiffness_n_m2.is_some(),
         ),
         ("slab_loss_factor", given.slab_loss_factor.is_some()),
-    ];
-    let rail_fields = [
-        (
-            "rail_bending_stiffness_n_m2",
-            given.rail_bending_stiffness_n_m2.is_some(),
-        ),
-        ("rail_mass_kg_m", given.rail_mass_kg_m.is_some()),
-        ("rail_loss_factor", given.rail_loss_factor.is_some()),
-    ];
-    let track = match given.kind {
-        TrackType::None => {
-            for (name, present) in rail_fields
-                .iter()
-                .chain(&ballasted_fields)
-                .chain(&slab_fields)
-            {
-                refuse(parser, name, *present, "none");
-            }
-            Track::None
-        }
-        TrackType::Ballasted => {
-            for (name, present) in &slab_fields {
-                refuse(parser, name, *present, "ballasted");
-            }
-            let d = BallastedTrack::table2();
-            Track::Ballasted(BallastedTrack {
-                rail: rail(&given),
-                railpad_stiffness_n_m: given
-                    .railpad_stiffness_n_m
-                    .unwrap_or(d.railpad_stiffness_n_m),
-                railpad_loss_factor: given.railpad_loss_factor.unwrap_or(d.railpad_loss_factor),
-                sleeper_spacing_m: given.sleeper_spacing_m.unwrap_or(d.sleeper_spacing_m),
-                sleeper_mass_kg: given.sleeper_mass_kg.unwrap_or(d.sleeper_mass_kg),
-                ballast_mass_kg_m: given.ballast_mass_kg_m.unwrap_or(d.ballast_mass_kg_m),
-                ballast_stiffness_n_m: given
-                    .ballast_stiffness_n_m
-                    .unwrap_or(d.ballast_stiffness_n_m),
-                ballast_loss_factor: given.ballast_loss_factor.unwrap_or(d.ballast_loss_factor),
-                ballast_bottom_width_m: given
-                    .ballast_bottom_width_m
-                    .unwrap_or(d.ballast_bottom_width_m),
-                sleeper_length_m: given.sleeper_length_m.unwrap_or(d.sleeper_length_m),
-                rail_seat_spacing_m: given.rail_seat_spacing_m.unwrap_or(d.rail_seat_spacing_m),
-                ballast_height_m: given.ballast_height_m.unwrap_or(d.ballast_height_m),
-                load_spread_slope: given.load_spread_slope.unwrap_or(d.load_spread_slope),
-            })
-        }
-        TrackType::Slab => {
-            for (name, present) in &ballasted_fields {
-                refuse(parser, name, *present, "slab");
-            }
-            let d = SlabTrack::table2();
-            Track::Slab(SlabTrack {
-                rail: rail(&given),
-                fastener_stiffness_n_m: given
-                    .fastener_stiffness_n_m
-                    .unwrap_or(d.fastener_stiffness_n_m),
-                fastener_loss_factor: given.fastener_loss_factor.unwrap_or(d.fastener_loss_factor),
-                fastener_spacing_m: given.fastener_spacing_m.unwrap_or(d.fastener_spacing_m),
-                slab_mass_kg_m: given.slab_mass_kg_m.unwrap_or(d.slab_mass_kg_m),
-                slab_width_m: given.slab_width_m.unwrap_or(d.slab_width_m),
-                slab_bending_stiffness_n_m2: given
-                    .slab_bending_stiffness_n_m2
-                    .unwrap_or(d.slab_bending_stiffness_n_m2),
-                slab_loss_factor: given.slab_loss_factor.unwrap_or(d.slab_loss_factor),
-            })
-        }
-    };
-    if parser.error_count() > before {
-        return None;
-    }
-    if let Err(error) = track.validate() {
-        parser.error(format!("{pointer}/{}", error.parameter), error.to_string());
-        return None;
-    }
-    Some(track)
+    ]
 }
 
 /// The coupling at `pointer`: a given one is refused where it does not apply to the track

@@ -1,0 +1,166 @@
+//! The model runs of a parsed `POST /tvi`: its site profile and its `model` vehicles.
+
+use std::sync::Arc;
+
+use crate::domain::assessment::{BandPolicy, Vehicle};
+use crate::domain::classification::Threshold;
+use crate::domain::force_density::MeanKind;
+use crate::domain::indicator::PerIndicator;
+use crate::domain::profile::{WeightingProfile, WeightingSet};
+
+use crate::api::http::limits::ModelBudget;
+use crate::api::http::problem::{ApiError, FieldError};
+use crate::api::input::site::dto::SiteInput;
+use crate::api::input::vehicle_model::dto::VehicleModelUsed;
+use crate::api::input::vehicles::ParsedVehicle;
+use crate::api::input::warning::Warning;
+use crate::api::model_runs::ProfileSources;
+use crate::api::model_runs::receptance::uncached_receptance_seconds;
+use crate::api::model_runs::site_profile::site_profile;
+use crate::api::model_runs::vehicles::vehicles_on_site;
+use crate::api::tvi::parse::{PendingTviRequest, PendingWeighting};
+
+/// Where the weighting of an assessment comes from.
+// One per request: its size does not matter.
+#[allow(clippy::large_enum_variant)]
+pub enum WeightingChoice<'p> {
+    Profile(&'p WeightingProfile),
+    Custom(WeightingSet),
+    /// A site profile computed (or cached) for the request, with its parameters as used.
+    Site {
+        profile: Arc<WeightingProfile>,
+        echo: Box<SiteInput>,
+    },
+}
+
+impl WeightingChoice<'_> {
+    pub fn weighting(&self) -> &WeightingSet {
+        match self {
+            WeightingChoice::Profile(profile) => &profile.weighting,
+            WeightingChoice::Custom(set) => set,
+            WeightingChoice::Site { profile, .. } => &profile.weighting,
+        }
+    }
+}
+
+/// A `POST /tvi` request in domain terms.
+pub struct ParsedTviRequest<'p> {
+    pub vehicles: Vec<Vehicle>,
+    /// Warnings found while parsing, each with a pointer under `/vehicles/{i}`.
+    pub notes: Vec<Warning>,
+    pub reference_vehicle: usize,
+    pub weighting: WeightingChoice<'p>,
+    pub band_policy: BandPolicy,
+    pub mean: MeanKind,
+    pub thresholds: PerIndicator<Threshold>,
+    /// Per vehicle: the parameters a `model` vehicle's force density was predicted with.
+    pub model_parameters: Vec<Option<VehicleModelUsed>>,
+}
+
+/// Runs what a parsed `POST /tvi` still needs: the site profile (from the cache, or computed
+/// after the site's TM_L and, for model vehicles, its rail receptance are admitted together)
+/// and the force density of every `model` vehicle.
+pub fn run_models<'p>(
+    pending: PendingTviRequest<'p>,
+    sources: ProfileSources<'p>,
+) -> Result<ParsedTviRequest<'p>, ApiError> {
+    let models_given = pending.has_models();
+    let budget = sources.model_budget;
+    let mut claim = None;
+    if let PendingWeighting::Site(site) = &pending.weighting {
+        let receptance = if models_given {
+            uncached_receptance_seconds(&site.model, sources.model_cache)
+        } else {
+            0.0
+        };
+        claim = Some(
+            budget
+                .admit(site.model.estimated_seconds(site.distance_m) + receptance)
+                .map_err(|refusal| refusal.at("/site", |reason| reason))?,
+        );
+    }
+    let budget = &match claim {
+        Some(_) => budget.admitted(),
+        None => budget.clone(),
+    };
+    let weighting = match pending.weighting {
+        PendingWeighting::Profile(profile) => WeightingChoice::Profile(profile),
+        PendingWeighting::Custom(set) => WeightingChoice::Custom(set),
+        PendingWeighting::Site(site) => {
+            let (profile, echo) = site_profile(&site, "/site", sources.model_cache, budget)?;
+            WeightingChoice::Site {
+                profile,
+                echo: Box::new(echo),
+            }
+        }
+    };
+    let mut model_parameters = vec![None; pending.vehicles.len()];
+    let vehicles = predict_models(
+        &pending.vehicles,
+        &weighting,
+        sources,
+        budget,
+        &mut model_parameters,
+    )?;
+    if let Some(claim) = claim {
+        claim.completed();
+    }
+    Ok(ParsedTviRequest {
+        model_parameters,
+        vehicles,
+        notes: pending.notes,
+        reference_vehicle: pending.reference_vehicle,
+        weighting,
+        band_policy: pending.band_policy,
+        mean: pending.mean,
+        thresholds: pending.thresholds,
+    })
+}
+
+/// The vehicles with every `model` vehicle's force density predicted on the weighting's site
+/// (identical models once), or the errors of those that cannot be.
+fn predict_models(
+    vehicles: &[ParsedVehicle],
+    weighting: &WeightingChoice<'_>,
+    sources: ProfileSources<'_>,
+    budget: &ModelBudget,
+    model_parameters: &mut [Option<VehicleModelUsed>],
+) -> Result<Vec<Vehicle>, ApiError> {
+    let Some(first_model) = vehicles
+        .iter()
+        .position(|v| matches!(v, ParsedVehicle::Model(_)))
+    else {
+        return vehicles_on_site(
+            vehicles,
+            None,
+            sources.model_cache,
+            budget,
+            model_parameters,
+        );
+    };
+    let site = match weighting {
+        WeightingChoice::Profile(profile) => profile.site.as_ref().ok_or_else(|| {
+            format!(
+                "profile {}@{} has no track (soil only) to predict a force density on; use \
+                 profile nominal (version 4), nominal@3, nominal@2 or a site",
+                profile.id, profile.version
+            )
+        }),
+        WeightingChoice::Site { profile, .. } => profile
+            .site
+            .as_ref()
+            .ok_or_else(|| "the site profile has no track model".to_string()),
+        WeightingChoice::Custom(_) => Err("a custom weighting has no site to predict a force \
+            density on; use a profile with a track (nominal, nominal@2) or a site"
+            .to_string()),
+    };
+    let pointer = format!("/vehicles/{first_model}/model");
+    let site = site.map_err(|detail| ApiError::invalid(vec![FieldError::new(&pointer, detail)]))?;
+    vehicles_on_site(
+        vehicles,
+        Some((site, &pointer)),
+        sources.model_cache,
+        budget,
+        model_parameters,
+    )
+}

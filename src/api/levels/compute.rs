@@ -43,6 +43,7 @@ use crate::api::levels::dto::{
 };
 use crate::api::model_runs::receptance::uncached_receptance_seconds;
 use crate::api::model_runs::vehicles::vehicles_on_site;
+use crate::domain::profile::WeightingSet;
 
 /// Most vehicles in one request: every one is reported at every situation and distance.
 pub const MAX_VEHICLES: usize = 50;
@@ -503,6 +504,48 @@ fn warnings(parsed: &ParsedLevels<'_>, first: Option<&AssessmentResult>) -> Vec<
     from_parsing.chain(from_assessment).collect()
 }
 
+/// The vehicles assessed with `weighting` (the indicators' default thresholds: classes are not
+/// part of the levels).
+fn assess_vehicles(
+    parsed: &ParsedLevels<'_>,
+    vehicles: &[Vehicle],
+    weighting: &WeightingSet,
+) -> Result<AssessmentResult, ApiError> {
+    let assessment = Assessment {
+        vehicles,
+        reference_vehicle: parsed.reference,
+        weighting,
+        band_policy: parsed.band_policy,
+        mean: parsed.mean,
+        thresholds: PerIndicator {
+            vibration: Threshold::VIBRATION_DEFAULT,
+            noise: Threshold::NOISE_DEFAULT,
+        },
+    };
+    assessment.evaluate().map_err(|error| {
+        let ids: Vec<&str> = parsed.ids.iter().map(String::as_str).collect();
+        vehicles_assessment_error(error, &ids, vehicles, weighting)
+    })
+}
+
+/// The sources of the criteria the request asks for.
+fn criteria_sources(parsed: &ParsedLevels<'_>) -> Vec<CriterionSource> {
+    let mut criteria_sources = Vec::new();
+    if parsed.criteria.fta.is_some() {
+        criteria_sources.push(CriterionSource {
+            criterion: "FTA".into(),
+            source: fta::SOURCE.into(),
+        });
+    }
+    if parsed.criteria.din.is_some() {
+        criteria_sources.push(CriterionSource {
+            criterion: "DIN 4150-2".into(),
+            source: din_4150_2::SOURCE.into(),
+        });
+    }
+    criteria_sources
+}
+
 pub fn compute(
     request: &LevelsRequest,
     catalog: &ProfileCatalog,
@@ -548,21 +591,7 @@ pub fn compute(
                 .position(|&d| d == distance_m)
                 .expect("a given distance is among the sorted ones");
             let profile = profile_at(situation, parsed.wm_convention, j, distance_m, &tm_ls[at])?;
-            let assessment = Assessment {
-                vehicles: &vehicles,
-                reference_vehicle: parsed.reference,
-                weighting: &profile.weighting,
-                band_policy: parsed.band_policy,
-                mean: parsed.mean,
-                thresholds: PerIndicator {
-                    vibration: Threshold::VIBRATION_DEFAULT,
-                    noise: Threshold::NOISE_DEFAULT,
-                },
-            };
-            let result = assessment.evaluate().map_err(|error| {
-                let ids: Vec<&str> = parsed.ids.iter().map(String::as_str).collect();
-                vehicles_assessment_error(error, &ids, &vehicles, &profile.weighting)
-            })?;
+            let result = assess_vehicles(&parsed, &vehicles, &profile.weighting)?;
             distances.push(DistanceLevels {
                 distance_m,
                 line_transfer_mobility: spectrum(&tm_ls[at]),
@@ -579,19 +608,6 @@ pub fn compute(
             distances,
         });
     }
-    let mut criteria_sources = Vec::new();
-    if parsed.criteria.fta.is_some() {
-        criteria_sources.push(CriterionSource {
-            criterion: "FTA".into(),
-            source: fta::SOURCE.into(),
-        });
-    }
-    if parsed.criteria.din.is_some() {
-        criteria_sources.push(CriterionSource {
-            criterion: "DIN 4150-2".into(),
-            source: din_4150_2::SOURCE.into(),
-        });
-    }
     // Only the uncached work was claimed; it is done.
     claim.completed();
     Ok(LevelsResponse {
@@ -606,7 +622,7 @@ pub fn compute(
             .collect::<BTreeMap<_, _>>(),
         model_force_density: parsed.model_site,
         vibration_weighting: wm_convention_echo(parsed.wm_convention),
-        criteria_sources,
+        criteria_sources: criteria_sources(&parsed),
         computation_time_ms: started.elapsed().as_secs_f64() * 1e3,
     })
 }

@@ -15,6 +15,8 @@ use crate::api::tvi::models::{ParsedTviRequest, WeightingChoice};
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::response as out;
 use crate::domain::assessment::AssessmentError;
+use crate::domain::assessment::VehicleResult;
+use crate::domain::bands::Band;
 
 fn interval(interval: &Option<Interval>) -> Option<[f64; 2]> {
     interval.as_ref().and_then(|i| i.as_ref().ok().copied())
@@ -108,6 +110,88 @@ fn ranking(request: &TviRequest, ranking: &PerIndicator<Vec<usize>>) -> out::Ran
 }
 
 /// The response for a computed assessment.
+/// One vehicle's result in the full answer: the parsing's warnings about it first, then the
+/// assessment's.
+fn vehicle_result(
+    request: &TviRequest,
+    parsed: &ParsedTviRequest<'_>,
+    index: usize,
+    v: VehicleResult,
+    bands_used: &PerIndicator<Vec<Band>>,
+) -> out::VehicleResult {
+    out::VehicleResult {
+        id: request.vehicles[index].id.clone(),
+        label: request.vehicles[index].label.clone(),
+        force_density: spectrum(&v.force_density),
+        measurement_count: match &parsed.vehicles[index].source {
+            ForceDensitySource::Measurements(m) => m.len(),
+            ForceDensitySource::Given(_) | ForceDensitySource::Predicted(_) => 0,
+        },
+        tvi: out::Tvi {
+            vibration_db: v.tvi_db.vibration,
+            noise_dba: v.tvi_db.noise,
+            vibration_mean_db: v.uncertainty.tvi.vibration.mean,
+            noise_mean_dba: v.uncertainty.tvi.noise.mean,
+            vibration_std_db: v.uncertainty.tvi.vibration.std_dev,
+            noise_std_db: v.uncertainty.tvi.noise.std_dev,
+            count: v.uncertainty.tvi.vibration.count,
+        },
+        delta_tvi: out::DeltaTvi {
+            vibration_db: v.delta_tvi_db.vibration,
+            noise_db: v.delta_tvi_db.noise,
+            vibration_ci95_db: interval(&v.uncertainty.delta_ci95_db.vibration),
+            noise_ci95_db: interval(&v.uncertainty.delta_ci95_db.noise),
+            vibration_ci95_reason: interval_reason(&v.uncertainty.delta_ci95_db.vibration),
+            noise_ci95_reason: interval_reason(&v.uncertainty.delta_ci95_db.noise),
+        },
+        class: Classes {
+            vibration: class(v.class.vibration),
+            noise: class(v.class.noise),
+        },
+        confidence: out::Confidences {
+            vibration: confidence(v.uncertainty.confidence.vibration),
+            noise: confidence(v.uncertainty.confidence.noise),
+        },
+        force_density_statistics: Some(
+            v.uncertainty
+                .force_density
+                .iter()
+                .map(|(band, s)| out::BandStatistics {
+                    frequency_hz: band.nominal_hz(),
+                    mean_db: s.mean,
+                    std_db: s.std_dev,
+                    count: s.count,
+                })
+                .collect(),
+        ),
+        measurement_tvi: v
+            .uncertainty
+            .measurement_tvi_db
+            .iter()
+            .map(|t| out::MeasurementTvi {
+                vibration_db: t.vibration,
+                noise_dba: t.noise,
+            })
+            .collect(),
+        rank: out::Ranks {
+            vibration: v.rank.vibration,
+            noise: v.rank.noise,
+        },
+        bands: out::PerIndicatorBandList {
+            vibration: nominal_hz(&bands_used.vibration),
+            noise: nominal_hz(&bands_used.noise),
+        },
+        warnings: parsed
+            .notes
+            .iter()
+            .filter(|note| note.pointer.starts_with(&format!("/vehicles/{index}/")))
+            .cloned()
+            .chain(v.warnings.iter().flat_map(|w| warning(index, w)))
+            .collect(),
+        model_parameters: parsed.model_parameters[index].clone(),
+    }
+}
+
 pub fn tvi_response(
     request: &TviRequest,
     parsed: &ParsedTviRequest<'_>,
@@ -118,77 +202,7 @@ pub fn tvi_response(
         .vehicles
         .into_iter()
         .enumerate()
-        .map(|(index, v)| out::VehicleResult {
-            id: id(index),
-            label: request.vehicles[index].label.clone(),
-            force_density: spectrum(&v.force_density),
-            measurement_count: match &parsed.vehicles[index].source {
-                ForceDensitySource::Measurements(m) => m.len(),
-                ForceDensitySource::Given(_) | ForceDensitySource::Predicted(_) => 0,
-            },
-            tvi: out::Tvi {
-                vibration_db: v.tvi_db.vibration,
-                noise_dba: v.tvi_db.noise,
-                vibration_mean_db: v.uncertainty.tvi.vibration.mean,
-                noise_mean_dba: v.uncertainty.tvi.noise.mean,
-                vibration_std_db: v.uncertainty.tvi.vibration.std_dev,
-                noise_std_db: v.uncertainty.tvi.noise.std_dev,
-                count: v.uncertainty.tvi.vibration.count,
-            },
-            delta_tvi: out::DeltaTvi {
-                vibration_db: v.delta_tvi_db.vibration,
-                noise_db: v.delta_tvi_db.noise,
-                vibration_ci95_db: interval(&v.uncertainty.delta_ci95_db.vibration),
-                noise_ci95_db: interval(&v.uncertainty.delta_ci95_db.noise),
-                vibration_ci95_reason: interval_reason(&v.uncertainty.delta_ci95_db.vibration),
-                noise_ci95_reason: interval_reason(&v.uncertainty.delta_ci95_db.noise),
-            },
-            class: Classes {
-                vibration: class(v.class.vibration),
-                noise: class(v.class.noise),
-            },
-            confidence: out::Confidences {
-                vibration: confidence(v.uncertainty.confidence.vibration),
-                noise: confidence(v.uncertainty.confidence.noise),
-            },
-            force_density_statistics: Some(
-                v.uncertainty
-                    .force_density
-                    .iter()
-                    .map(|(band, s)| out::BandStatistics {
-                        frequency_hz: band.nominal_hz(),
-                        mean_db: s.mean,
-                        std_db: s.std_dev,
-                        count: s.count,
-                    })
-                    .collect(),
-            ),
-            measurement_tvi: v
-                .uncertainty
-                .measurement_tvi_db
-                .iter()
-                .map(|t| out::MeasurementTvi {
-                    vibration_db: t.vibration,
-                    noise_dba: t.noise,
-                })
-                .collect(),
-            rank: out::Ranks {
-                vibration: v.rank.vibration,
-                noise: v.rank.noise,
-            },
-            bands: out::PerIndicatorBandList {
-                vibration: nominal_hz(&result.bands_used.vibration),
-                noise: nominal_hz(&result.bands_used.noise),
-            },
-            warnings: parsed
-                .notes
-                .iter()
-                .filter(|note| note.pointer.starts_with(&format!("/vehicles/{index}/")))
-                .cloned()
-                .chain(v.warnings.iter().flat_map(|w| warning(index, w)))
-                .collect(),
-            model_parameters: parsed.model_parameters[index].clone(),
-        })
+        .map(|(index, v)| vehicle_result(request, parsed, index, v, &result.bands_used))
         .collect();
     let bands_used = |indicator: Indicator| out::BandsUsed {
         used_hz: nominal_hz(result.bands_used.get(indicator)),

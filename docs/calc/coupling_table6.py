@@ -1,4 +1,6 @@
-"""The paper's Table 6 trends under each track–soil coupling (docs/ground-model.md §G, README).
+"""The paper's Table 6 trends under each track–soil coupling.
+
+Shown in docs/ground-model.md §G and docs/validation.md.
 
 Posts `examples/paper-table-6.json` to a running service once per coupling, with that coupling
 at every situation (the slab track keeps `average` under `ballast_spread`, which needs ballast),

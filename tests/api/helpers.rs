@@ -190,13 +190,31 @@ pub fn assert_no_stray_nulls(value: &Value) {
     walk(value, "", "");
 }
 
-/// The rows of the README's section `heading` (up to the next heading) whose first cell starts
-/// with `prefix`.
-pub fn readme_rows(heading: &str, prefix: &str) -> Vec<&'static str> {
-    include_str!("../../README.md")
+/// The README and the pages under `docs/` it hands its detail to, by path from the repository
+/// root: what the drift tests read the examples and tables they pin from.
+pub const DOCS: [(&str, &str); 2] = [
+    ("README.md", include_str!("../../README.md")),
+    (
+        "docs/validation.md",
+        include_str!("../../docs/validation.md"),
+    ),
+];
+
+/// The text of `file`, one of [`DOCS`].
+pub fn doc(file: &str) -> &'static str {
+    DOCS.iter()
+        .find(|(path, _)| *path == file)
+        .unwrap_or_else(|| panic!("{file} is not among the pinned documents"))
+        .1
+}
+
+/// The rows of `file`'s section `heading` (up to the next heading) whose first cell starts with
+/// `prefix`.
+pub fn doc_rows(file: &str, heading: &str, prefix: &str) -> Vec<&'static str> {
+    doc(file)
         .split(heading)
         .nth(1)
-        .unwrap_or_else(|| panic!("the README has {heading}"))
+        .unwrap_or_else(|| panic!("{file} has {heading}"))
         .lines()
         .take_while(|l| !l.starts_with('#'))
         .filter(|l| l.starts_with(prefix))

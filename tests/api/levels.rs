@@ -5,7 +5,7 @@ use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
 use crate::helpers::{
-    assert_bold_cells, example, example_request, pointers, problem, readme_rows, spawn_app,
+    assert_bold_cells, doc_rows, example, example_request, pointers, problem, spawn_app,
     spawn_app_sharing_models, spawn_app_sharing_models_with, spawn_app_with, vehicle,
 };
 
@@ -390,9 +390,13 @@ async fn bad_situations_are_refused_with_pointers() {
 
 #[tokio::test]
 async fn the_readme_s_table_6_is_what_the_levels_compute() {
-    // The README's Table 6 lists this service's T1 level and ΔT per situation and distance in
-    // bold: vibration table first, then noise; rows W1 8 m, 16 m, 32 m, W2 8 m, …
-    let rows = readme_rows("### The paper's building levels (Table 6)", "| W");
+    // docs/validation.md's Table 6 lists this service's T1 level and ΔT per situation and
+    // distance in bold: vibration table first, then noise; rows W1 8 m, 16 m, 32 m, W2 8 m, …
+    let rows = doc_rows(
+        "docs/validation.md",
+        "### The paper's building levels (Table 6)",
+        "| W",
+    );
     let app = spawn_app_sharing_models_with(ServeSettings {
         request_timeout_seconds: 600.0,
         ..ServeSettings::default()

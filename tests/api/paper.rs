@@ -259,8 +259,9 @@ async fn table_6_situation_and_train_differences_agree_with_the_paper() {
                 .count();
         }
     }
-    // As calibrated (README, Table 6): 11 of 12 (W5's noise at 16 m is 2.1 dB off), 30 of 34,
-    // 176 of 180; with W_m converted to velocity and the version-1 presets 19 of 34 and 116.
+    // As calibrated (docs/validation.md, Table 6): 11 of 12 (W5's noise at 16 m is 2.1 dB off),
+    // 30 of 34, 176 of 180; with W_m converted to velocity and the version-1 presets 19 of 34 and
+    // 116.
     assert!(key >= 11, "{key} of 12");
     assert!(situations >= 30, "{situations} of 34");
     assert!(trains >= 176, "{trains} of 180");
@@ -315,8 +316,9 @@ async fn table_5_delta_tvi_and_t1_s_site_differences_agree_with_the_paper() {
     assert!(deltas >= 52, "{deltas} of 60");
 }
 
-/// What a user of `nominal@3` and the version-1 presets got before issue 22, to the README's
-/// 0.1 dB (T1's TVIs and the ΔTVI of T3 and T6 that the calibration moved most).
+/// What a user of `nominal@3` and the version-1 presets got before `nominal@4` and the version-2
+/// presets, to the 0.1 dB of docs/validation.md (T1's TVIs and the ΔTVI of T3 and T6 that the
+/// calibration moved most).
 #[tokio::test]
 async fn nominal_3_with_version_1_presets_gives_what_it_gave() {
     let app = app().await;

@@ -180,8 +180,8 @@ async fn nominal_profile_shows_every_component_with_provenance() {
     assert!(body["computation_time_ms"].as_f64().unwrap() > 0.0);
 }
 
-// The README's table of what changed from v2 to v3 is what `GET /profiles/nominal` lists: a band
-// per column, or a range of bands `a–b` whose changes all lie in the column's `x…y`.
+// docs/validation.md's table of what changed from v2 to v3 is what `GET /profiles/nominal` lists:
+// a band per column, or a range of bands `a–b` whose changes all lie in the column's `x…y`.
 #[tokio::test]
 async fn the_readme_s_change_from_v2_to_v3_is_the_profile_s() {
     let app = spawn_app().await;
@@ -194,12 +194,12 @@ async fn the_readme_s_change_from_v2_to_v3_is_the_profile_s() {
         .zip(change["values_db"].as_array().unwrap())
         .map(|(f, v)| (f.as_f64().unwrap(), v.as_f64().unwrap()))
         .collect();
-    let readme = include_str!("../../README.md");
-    let lines: Vec<&str> = readme.lines().collect();
+    let validation = crate::helpers::doc("docs/validation.md");
+    let lines: Vec<&str> = validation.lines().collect();
     let row = lines
         .iter()
         .position(|l| l.starts_with("| v3 − v2 (dB) |"))
-        .expect("the README's v3 − v2 row");
+        .expect("docs/validation.md's v3 − v2 row");
     let cells = |line: &str| -> Vec<String> {
         line.trim_matches('|')
             .split('|')
@@ -223,7 +223,7 @@ async fn the_readme_s_change_from_v2_to_v3_is_the_profile_s() {
             covered += 1;
             assert!(
                 delta >= least - 0.051 && delta <= most + 0.051,
-                "{f} Hz: {delta} against the README's {shown}"
+                "{f} Hz: {delta} against docs/validation.md's {shown}"
             );
         }
     }

@@ -5,7 +5,7 @@ use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
 use crate::helpers::{
-    assert_bold_cells, example, pointers, problem, readme_rows, spawn_app,
+    assert_bold_cells, doc, doc_rows, example, pointers, problem, spawn_app,
     spawn_app_sharing_models, spawn_app_sharing_models_with,
 };
 
@@ -129,9 +129,13 @@ async fn a_bad_study_is_refused_with_pointers() {
 
 #[tokio::test]
 async fn the_readme_s_table_5_is_what_the_study_computes() {
-    // The README's Table 5 lists this service's T1 TVI and ΔTVI per site in bold, vibration
-    // table first, then noise.
-    let rows = readme_rows("### The paper's robustness study (Table 5)", "| S");
+    // docs/validation.md's Table 5 lists this service's T1 TVI and ΔTVI per site in bold,
+    // vibration table first, then noise.
+    let rows = doc_rows(
+        "docs/validation.md",
+        "### The paper's robustness study (Table 5)",
+        "| S",
+    );
     let app = spawn_app_sharing_models_with(ServeSettings {
         request_timeout_seconds: 600.0,
         ..ServeSettings::default()
@@ -224,12 +228,12 @@ async fn obtained_force_densities_transposed_with_their_own_model_are_the_refere
 async fn the_readme_s_transposition_table_is_what_the_study_computes() {
     // "| as obtained | a / b | …" and "| transposed with T1's model | …": ΔTVI_1 / ΔTVI_2
     // spreads of T2–T6 before and after transposing the paper's study to S1.
-    let readme = include_str!("../../README.md");
+    let validation = doc("docs/validation.md");
     let row = |label: &str| -> Vec<(f64, f64)> {
-        let line = readme
+        let line = validation
             .lines()
             .find(|l| l.starts_with(label))
-            .expect("the README has the row");
+            .expect("docs/validation.md has the row");
         line.split('|')
             .skip(2)
             .filter(|c| c.contains('/'))

@@ -458,8 +458,7 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
 async fn the_readmes_quick_start_output_is_current() {
     // The README shows what its first curl | jq command prints: TVI_1 and TVI_2 rounded to
     // 0.1 dB, classes and ranks of the six example vehicles.
-    let readme = include_str!("../../README.md");
-    let block = readme
+    let block = crate::helpers::doc("README.md")
         .split("<!-- quick-start output: checked by tests/api/tvi.rs -->\n```text\n")
         .nth(1)
         .and_then(|rest| rest.split("```").next())

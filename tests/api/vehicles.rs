@@ -360,12 +360,12 @@ async fn presets_list_every_parameter_with_its_unit_and_source() {
 
 #[tokio::test]
 async fn the_readme_s_fourth_column_of_table_4_is_what_the_service_computes() {
-    // The README's Table 4 lists "**TVI / ΔTVI**" of this service for T1–T6, vibration then noise.
-    let readme = include_str!("../../README.md");
-    let table = readme
+    // docs/validation.md's Table 4 lists "**TVI / ΔTVI**" of this service for T1–T6, vibration
+    // then noise.
+    let table = crate::helpers::doc("docs/validation.md")
         .split("### This service as a fourth column of the paper's Table 4")
         .nth(1)
-        .expect("the README has the table");
+        .expect("docs/validation.md has the table");
     let app = spawn_app_sharing_models().await;
     let answer: Value = app
         .post_tvi(&example("paper-table-3"))

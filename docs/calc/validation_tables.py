@@ -1,8 +1,8 @@
-"""The README's rows of the paper's Tables 4, 5 and 6, with this service's figures in bold.
+"""The rows of the paper's Tables 4, 5 and 6 in docs/validation.md, this service's figures in bold.
 
 Posts `examples/paper-table-3.json`, `paper-table-5.json` and `paper-table-6.json` to a running
-service (`cargo run --release`; TVI_URL to point elsewhere) and prints the rows; the README's
-drift tests (tests/api/vehicles.rs, studies.rs, levels.rs) hold them to the service.
+service (`cargo run --release`; TVI_URL to point elsewhere) and prints the rows; the drift tests
+of docs/validation.md (tests/api/vehicles.rs, studies.rs, levels.rs) hold them to the service.
 """
 import paper_tables as pt
 

@@ -1,5 +1,5 @@
-//! SVG figures: `Accept: image/svg+xml` on `POST /tvi` and `GET /profiles/{id}`; the two the
-//! README shows are committed under `docs/figures/` and must stay what the service draws
+//! SVG figures: `Accept: image/svg+xml` on `POST /tvi` and `GET /profiles/{id}`; the two
+//! docs/api.md shows are committed under `docs/figures/` and must stay what the service draws
 //! (`UPDATE_FIGURES=1 cargo test figures` rewrites them).
 
 use crate::helpers::{example_request, spawn_app};

@@ -192,8 +192,9 @@ pub fn assert_no_stray_nulls(value: &Value) {
 
 /// The README and the pages under `docs/` it hands its detail to, by path from the repository
 /// root: what the drift tests read the examples and tables they pin from.
-pub const DOCS: [(&str, &str); 3] = [
+pub const DOCS: [(&str, &str); 4] = [
     ("README.md", include_str!("../../README.md")),
+    ("docs/api.md", include_str!("../../docs/api.md")),
     (
         "docs/operations.md",
         include_str!("../../docs/operations.md"),

@@ -3,6 +3,7 @@
 mod access;
 mod cli;
 mod csv_bodies;
+mod docs;
 mod errors;
 mod figures;
 mod hardening;

@@ -1,0 +1,134 @@
+//! The README and the pages under `docs/`: every relative link between them reaches a file and,
+//! with a `#fragment`, a heading there; the README stays a first screen.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The Markdown files at the repository root and under `docs/`.
+fn markdown_files() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in [root.to_path_buf(), root.join("docs")] {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "md") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// The lines outside fenced code blocks.
+fn prose(text: &str) -> Vec<&str> {
+    let mut fenced = false;
+    text.lines()
+        .filter(|line| {
+            if line.trim_start().starts_with("```") {
+                fenced = !fenced;
+                return false;
+            }
+            !fenced
+        })
+        .collect()
+}
+
+/// The anchors GitHub gives a file's headings: lower case, letters, digits, `-` and `_` kept,
+/// spaces to `-`, everything else dropped; a repeated heading gets `-1`, `-2`, ….
+fn anchors(text: &str) -> Vec<String> {
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    prose(text)
+        .into_iter()
+        .filter(|line| line.starts_with('#'))
+        .map(|line| {
+            let slug: String = line
+                .trim_start_matches('#')
+                .trim()
+                .to_lowercase()
+                .chars()
+                .filter_map(|c| match c {
+                    ' ' => Some('-'),
+                    c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+                    _ => None,
+                })
+                .collect();
+            let count = seen.entry(slug.clone()).or_insert(0);
+            let anchor = match *count {
+                0 => slug,
+                n => format!("{slug}-{n}"),
+            };
+            *count += 1;
+            anchor
+        })
+        .collect()
+}
+
+/// The targets of a file's Markdown links and images, outside code.
+fn link_targets(text: &str) -> Vec<String> {
+    let mut targets = Vec::new();
+    for line in prose(text) {
+        let mut rest = line;
+        while let Some(at) = rest.find("](") {
+            let after = &rest[at + 2..];
+            let Some(end) = after.find(')') else { break };
+            targets.push(after[..end].to_string());
+            rest = &after[end..];
+        }
+    }
+    targets
+}
+
+#[test]
+fn every_relative_link_in_the_docs_reaches_its_file_and_heading() {
+    let mut checked = 0;
+    for file in markdown_files() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for target in link_targets(&text) {
+            if target.contains("://") || target.starts_with("mailto:") {
+                continue;
+            }
+            let (path, fragment) = match target.split_once('#') {
+                Some((path, fragment)) => (path, Some(fragment)),
+                None => (target.as_str(), None),
+            };
+            let linked = if path.is_empty() {
+                file.clone()
+            } else {
+                file.parent().unwrap().join(path)
+            };
+            assert!(
+                linked.exists(),
+                "{}: {target} does not exist",
+                file.display()
+            );
+            if let Some(fragment) = fragment {
+                let linked_text = std::fs::read_to_string(&linked).unwrap();
+                assert!(
+                    anchors(&linked_text).iter().any(|a| a == fragment),
+                    "{}: {target} names no heading of {}",
+                    file.display(),
+                    linked.display()
+                );
+            }
+            checked += 1;
+        }
+    }
+    // The README links to each page under docs/ it hands its detail to.
+    let readme = crate::helpers::doc("README.md");
+    for page in ["docs/api.md", "docs/operations.md", "docs/validation.md"] {
+        assert!(
+            readme.contains(&format!("]({page}")),
+            "the README links to {page}"
+        );
+    }
+    assert!(checked >= 20, "{checked} links");
+}
+
+#[test]
+fn the_readme_stays_a_first_screen() {
+    // What it is, how to run and test it, one request and its answer, the endpoints and
+    // pointers: the rest lives under docs/.
+    let bytes = crate::helpers::doc("README.md").len();
+    assert!(bytes < 15_000, "README.md is {bytes} bytes");
+}

@@ -24,7 +24,7 @@ json_answer!(
 );
 /// `POST /tvi` with `examples/tvi-request.json` and `Accept: text/csv`.
 pub const TVI_CSV: &str = include_str!("../../../openapi/examples/tvi.csv");
-/// `POST /tvi` with `examples/tvi-request.json` and `Accept: image/svg+xml` (the README's figure).
+/// `POST /tvi` with `examples/tvi-request.json` and `Accept: image/svg+xml` (the figure in docs/api.md).
 pub const TVI_SVG: &str = include_str!("../../../docs/figures/tvi-example.svg");
 
 json_answer!(
@@ -98,7 +98,7 @@ json_answer!(
     /// `GET /profiles/nominal`.
     profile_nominal = "profile-nominal.json"
 );
-/// `GET /profiles/nominal@4` with `Accept: image/svg+xml` (the README's figure).
+/// `GET /profiles/nominal@4` with `Accept: image/svg+xml` (the figure in docs/api.md).
 pub const PROFILE_SVG: &str = include_str!("../../../docs/figures/profile-nominal-4.svg");
 json_answer!(
     /// `GET /vehicles/presets`.

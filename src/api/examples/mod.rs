@@ -1,4 +1,4 @@
-//! Example bodies shown in the OpenAPI document: the same files the README's curl examples send
+//! Example bodies shown in the OpenAPI document: the same files the curl examples of the README and docs/api.md send
 //! (`examples/`), and in [`answers`] what the service answers to them (`openapi/examples/`).
 
 pub mod answers;

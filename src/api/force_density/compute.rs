@@ -222,8 +222,8 @@ mod tests {
 
     #[test]
     fn a_site_left_out_is_the_nominal_profiles_site() {
-        // The receptance cached at start-up for profile `nominal` v2 is the one a request without
-        // a site uses: the same parsed site model.
+        // The receptance cached at start-up for the nominal site (that of the default profile) is
+        // the one a request without a site uses: the same parsed site model.
         let parsed = parse(&ForceDensityRequest {
             speed_km_h: 100.0,
             ..ForceDensityRequest::default()

@@ -17,6 +17,28 @@ use crate::upload_buffer::Reservation;
 /// worker pool), or a problem+json rejection.
 pub struct JsonBytes(pub Bytes);
 
+/// The media types a route takes as its body, with their names for a 415.
+#[derive(Clone, Copy)]
+pub struct BodyTypes {
+    pub names: &'static str,
+    pub accepts: fn(&str) -> bool,
+}
+
+pub const JSON_BODY: BodyTypes = BodyTypes {
+    names: "application/json",
+    accepts: is_json,
+};
+
+pub const JSON_OR_CSV_BODY: BodyTypes = BodyTypes {
+    names: "application/json or text/csv",
+    accepts: |media| is_json(media) || is_csv(media),
+};
+
+pub const JSON_CSV_OR_WAV_BODY: BodyTypes = BodyTypes {
+    names: "application/json, text/csv or audio/wav",
+    accepts: is_json_csv_or_wav,
+};
+
 /// Whether a `Content-Type` value is JSON (`application/json` or `application/*+json`).
 pub fn is_json(content_type: &str) -> bool {
     let essence = media_type(content_type);
@@ -66,24 +88,22 @@ impl<S: Send + Sync> FromRequest<S> for JsonBytes {
     type Rejection = ApiError;
 
     async fn from_request(request: Request, state: &S) -> Result<Self, ApiError> {
-        read_body(request, state, is_json).await.map(JsonBytes)
+        read_body(request, state, JSON_BODY).await.map(JsonBytes)
     }
 }
 
-/// 415 unless the request's content type is one `accepted` takes.
-pub fn check_media_type(
-    request: &Request,
-    accepted: impl Fn(&str) -> bool,
-) -> Result<(), ApiError> {
+/// 415 unless the request's content type is one of `accepted`.
+pub fn check_media_type(request: &Request, accepted: BodyTypes) -> Result<(), ApiError> {
     let content_type = request
         .headers()
         .get(header::CONTENT_TYPE)
         .map(|v| v.to_str().unwrap_or("(not visible ASCII)").to_string());
-    if content_type.as_deref().is_some_and(&accepted) {
+    if content_type.as_deref().is_some_and(accepted.accepts) {
         Ok(())
     } else {
         Err(ApiError::UnsupportedMediaType {
             found: content_type,
+            accepted: accepted.names,
         })
     }
 }
@@ -95,11 +115,11 @@ fn body_limit(request: &Request) -> usize {
         .map_or(usize::MAX, |limit| limit.0)
 }
 
-/// The body, when its content type is one `accepted` takes (415 otherwise).
+/// The body, when its content type is one of `accepted` (415 otherwise).
 pub async fn read_body<S: Send + Sync>(
     request: Request,
     state: &S,
-    accepted: impl Fn(&str) -> bool,
+    accepted: BodyTypes,
 ) -> Result<Bytes, ApiError> {
     check_media_type(&request, accepted)?;
     let limit_bytes = body_limit(&request);

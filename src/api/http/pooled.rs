@@ -7,7 +7,9 @@ use axum::response::{IntoResponse, Response};
 
 use std::time::Duration;
 
-use crate::api::http::body::{BodyLimit, check_media_type, is_csv, is_json, read_body_reserving};
+use crate::api::http::body::{
+    BodyLimit, BodyTypes, JSON_BODY, JSON_OR_CSV_BODY, check_media_type, read_body_reserving,
+};
 use crate::api::http::problem::ApiError;
 use crate::state::AppState;
 use crate::streamed_answer::{self, ChunkWriter, Head};
@@ -61,7 +63,7 @@ pub struct ReceivedBody {
 /// queue: 503) and reads the JSON body under its own budget (room in the upload buffer for the
 /// bytes that have arrived, the body-read timeout). A slow upload never holds a worker's place.
 pub async fn receive_json(state: &AppState, request: Request) -> Result<ReceivedBody, ApiError> {
-    receive(state, request, is_json).await
+    receive(state, request, JSON_BODY).await
 }
 
 /// [`receive_json`] for a route that also takes `text/csv`.
@@ -69,14 +71,14 @@ pub async fn receive_json_or_csv(
     state: &AppState,
     request: Request,
 ) -> Result<ReceivedBody, ApiError> {
-    receive(state, request, |media| is_json(media) || is_csv(media)).await
+    receive(state, request, JSON_OR_CSV_BODY).await
 }
 
-/// [`receive_json`] for a route whose bodies are of the media types `accepted` takes.
+/// [`receive_json`] for a route whose bodies are of the media types `accepted`.
 pub async fn receive(
     state: &AppState,
     request: Request,
-    accepted: fn(&str) -> bool,
+    accepted: BodyTypes,
 ) -> Result<ReceivedBody, ApiError> {
     let body_limit = request
         .extensions()

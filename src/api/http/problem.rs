@@ -127,8 +127,11 @@ pub enum ApiError {
     MalformedBody { detail: String, pointer: String },
     #[error("a field has the wrong type or an unknown name: {detail}")]
     WrongType { detail: String, pointer: String },
-    #[error("the body must be application/json")]
-    UnsupportedMediaType { found: Option<String> },
+    #[error("the body must be {accepted}")]
+    UnsupportedMediaType {
+        found: Option<String>,
+        accepted: &'static str,
+    },
     #[error("the body exceeds the limit of {limit_bytes} bytes")]
     PayloadTooLarge { limit_bytes: usize },
     #[error("the request is well-formed but cannot be computed")]
@@ -389,8 +392,11 @@ impl ApiError {
             ApiError::Invalid(fields) => {
                 format!("{} fields cannot be computed; see errors", fields.len())
             }
-            ApiError::UnsupportedMediaType { found: Some(found) } => {
-                format!("the body must be application/json, not {found}")
+            ApiError::UnsupportedMediaType {
+                found: Some(found),
+                accepted,
+            } => {
+                format!("the body must be {accepted}, not {found}")
             }
             other => other.to_string(),
         };
@@ -464,7 +470,10 @@ mod tests {
                 detail: "x".into(),
                 pointer: "/a".into(),
             },
-            ApiError::UnsupportedMediaType { found: None },
+            ApiError::UnsupportedMediaType {
+                found: None,
+                accepted: "application/json",
+            },
             ApiError::PayloadTooLarge { limit_bytes: 1 },
             ApiError::invalid(vec![FieldError::new("/a", "b")]),
             ApiError::Overloaded {

@@ -219,16 +219,7 @@ fn situation(
             ),
         );
     }
-    let mut seen: Vec<f64> = Vec::new();
-    for (k, &d) in given.distances_m.iter().enumerate() {
-        let at = format!("{distances_pointer}/{k}");
-        if site::receiver_distance(parser, d, &at).is_some() {
-            if seen.contains(&d) {
-                parser.error(at, format!("{d} m is given twice"));
-            }
-            seen.push(d);
-        }
-    }
+    site::receiver_distances(parser, &given.distances_m, &distances_pointer);
     let distances_ok = parser.error_count() == before;
     let building_pointer = format!("{pointer}/building");
     let (building, building_id) = match given.building.clone().unwrap_or_default() {

@@ -7,7 +7,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body::json_to_rendered;
-use crate::api::http::body::{is_csv, is_json_csv_or_wav, is_wav};
+use crate::api::http::body::{JSON_CSV_OR_WAV_BODY, is_csv, is_wav};
 use crate::api::http::pooled::{
     CSV, query, receive, respond_json, respond_received, respond_typed, wants_csv,
 };
@@ -140,7 +140,7 @@ pub async fn time_history(
     }
     let csv = wants_csv(&request);
     let budget = state.model_budget();
-    let body = receive(&state, request, is_json_csv_or_wav).await?;
+    let body = receive(&state, request, JSON_CSV_OR_WAV_BODY).await?;
     respond_received(
         &state,
         body,

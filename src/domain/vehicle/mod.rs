@@ -11,8 +11,7 @@ pub use multibody::{clamped_sprung_eigenfrequencies_hz, vehicle_receptance};
 /// 1.5 m), with room for models of unusual bogies.
 pub const MIN_AXLE_GAP_M: f64 = 1.0;
 
-/// Standard gravity, m/s² (ISO 80000-3:2019, item 3-11 note): static loads from masses.
-pub const STANDARD_GRAVITY_M_S2: f64 = 9.806_65;
+pub use crate::domain::units::STANDARD_GRAVITY_M_S2;
 
 /// How the vehicle's dynamics are represented (paper §4–5: TRAFFIC and MOTIV use 10-DOF
 /// vehicles, the SILVARSTAR tool 3 DOF per axle, TRAFFIC's articulated train 1 DOF per axle).

@@ -39,14 +39,8 @@ pub fn parse(request: &PredictRequest) -> Result<ParsedPredict, ApiError> {
             ),
         );
     }
-    for (i, &d) in request.distances_m.iter().take(MAX_DISTANCES).enumerate() {
-        let pointer = format!("/distances_m/{i}");
-        if site::receiver_distance(&mut parser, d, &pointer).is_some()
-            && request.distances_m[..i].contains(&d)
-        {
-            parser.error(pointer, format!("{d} m is listed twice"));
-        }
-    }
+    let listed = request.distances_m.len().min(MAX_DISTANCES);
+    site::receiver_distances(&mut parser, &request.distances_m[..listed], "/distances_m");
     let bands = match &request.bands_hz {
         None => profile_bands(),
         Some(list) => {

@@ -416,6 +416,16 @@ pub fn receiver_distance(parser: &mut Parser, value: f64, pointer: &str) -> Opti
     (parser.error_count() == before).then_some(value)
 }
 
+/// Receiver distances at `pointer`: each in range and none listed twice.
+pub fn receiver_distances(parser: &mut Parser, distances_m: &[f64], pointer: &str) {
+    for (i, &d) in distances_m.iter().enumerate() {
+        let at = format!("{pointer}/{i}");
+        if receiver_distance(parser, d, &at).is_some() && distances_m[..i].contains(&d) {
+            parser.error(at, format!("{d} m is listed twice"));
+        }
+    }
+}
+
 /// A parsed site profile request: the model, distance, building terms, and the echo.
 pub struct ParsedSite {
     pub model: SiteModel,

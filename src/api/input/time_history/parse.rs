@@ -6,15 +6,12 @@ use crate::domain::time_history::{
     Options, Quantity, Record, RecordError, TimeWeighting, Window,
     running::DEFAULT_PASSAGE_THRESHOLD_DB,
 };
-use crate::domain::units::METRES_PER_INCH;
+use crate::domain::units::{METRES_PER_INCH, STANDARD_GRAVITY_M_S2};
 
 use crate::api::input::parser::Parser;
 use crate::api::input::time_history::dto::{
     SignalQuantity, SignalUnit, TimeHistoryRequest, TimeWeightingInput, WindowInput, WindowName,
 };
-
-/// Standard gravity, m/s² (ISO 80000-3:2019, item 3-9.1 note; CGPM 1901).
-pub const STANDARD_GRAVITY_M_S2: f64 = 9.806_65;
 
 impl SignalUnit {
     /// The SI value of 1 of this unit, and the quantity it measures.

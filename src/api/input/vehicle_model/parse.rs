@@ -98,18 +98,12 @@ fn preset_and_model(
     Some((which, p))
 }
 
-/// The vehicle at `pointer`: the preset, the model, every override. Unless given, the static
-/// axle load follows the masses: the preset's load plus g times the change of the mass each axle
-/// carries.
-fn vehicle(
-    parser: &mut Parser,
+/// Each parameter a request may override: its name, the value given, and where it goes.
+fn overrides<'p>(
     given: &VehicleInput,
-    pointer: &str,
-) -> Option<(String, VehicleParameters)> {
-    let (which, mut p) = preset_and_model(parser, given, pointer)?;
-    let preset_carried_kg = p.carried_mass_per_axle_kg();
-    let refused = not_entering(p.model, p.layout);
-    let overrides: [(&'static str, Option<f64>, &mut f64); 14] = [
+    p: &'p mut VehicleParameters,
+) -> [(&'static str, Option<f64>, &'p mut f64); 14] {
+    [
         ("body_mass_kg", given.body_mass_kg, &mut p.body_mass_kg),
         (
             "body_pitch_inertia_kg_m2",
@@ -172,17 +166,31 @@ fn vehicle(
             given.hertz_constant_m_n_2_3,
             &mut p.hertz_constant_m_n_2_3,
         ),
-    ];
+    ]
+}
+
+/// The vehicle at `pointer`: the preset, the model, every override. Unless given, the static
+/// axle load follows the masses: the preset's load plus g times the change of the mass each axle
+/// carries.
+fn vehicle(
+    parser: &mut Parser,
+    given: &VehicleInput,
+    pointer: &str,
+) -> Option<(String, VehicleParameters)> {
+    let (which, mut p) = preset_and_model(parser, given, pointer)?;
+    let preset_carried_kg = p.carried_mass_per_axle_kg();
+    let refused = not_entering(p.model, p.layout);
+    let (model, layout) = (p.model, p.layout);
     let before = parser.error_count();
-    for (name, value, slot) in overrides {
+    for (name, value, slot) in overrides(given, &mut p) {
         let Some(value) = value else { continue };
         if refused.contains(&name) {
             parser.error(
                 format!("{pointer}/{name}"),
                 format!(
                     "does not enter a {} model of a vehicle with layout {}",
-                    p.model.name(),
-                    p.layout.name()
+                    model.name(),
+                    layout.name()
                 ),
             );
         } else {

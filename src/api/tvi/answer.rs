@@ -70,7 +70,7 @@ pub fn tvi_summary(
     out::TviSummary {
         detail: out::SummaryDetail::Summary,
         profile: profile_ref(&parsed.weighting),
-        reference_vehicle: id(parsed.reference_vehicle),
+        reference_vehicle: id(parsed.choices.reference_vehicle),
         vehicles: result
             .vehicles
             .iter()
@@ -211,12 +211,12 @@ pub fn tvi_response(
     out::TviResponse {
         detail: out::ResponseDetail::Full,
         profile: profile_ref(&parsed.weighting),
-        reference_vehicle: id(parsed.reference_vehicle),
+        reference_vehicle: id(parsed.choices.reference_vehicle),
         band_policy: request.band_policy,
         mean: request.mean,
         thresholds_db: out::ThresholdsUsed {
-            vibration: parsed.thresholds.vibration.db(),
-            noise: parsed.thresholds.noise.db(),
+            vibration: parsed.choices.thresholds.vibration.db(),
+            noise: parsed.choices.thresholds.noise.db(),
         },
         bands: out::PerIndicatorBands {
             vibration: bands_used(Indicator::Vibration),

@@ -44,11 +44,11 @@ fn assess<'p>(
     let parsed = run_models(pending, sources)?;
     let assessment = Assessment {
         vehicles: &parsed.vehicles,
-        reference_vehicle: parsed.reference_vehicle,
+        reference_vehicle: parsed.choices.reference_vehicle,
         weighting: parsed.weighting.weighting(),
-        band_policy: parsed.band_policy,
-        mean: parsed.mean,
-        thresholds: parsed.thresholds.clone(),
+        band_policy: parsed.choices.band_policy,
+        mean: parsed.choices.mean,
+        thresholds: parsed.choices.thresholds.clone(),
     };
     let result = assessment
         .evaluate()

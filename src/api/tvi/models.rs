@@ -2,10 +2,7 @@
 
 use std::sync::Arc;
 
-use crate::domain::assessment::{BandPolicy, Vehicle};
-use crate::domain::classification::Threshold;
-use crate::domain::force_density::MeanKind;
-use crate::domain::indicator::PerIndicator;
+use crate::domain::assessment::Vehicle;
 use crate::domain::profile::{WeightingProfile, WeightingSet};
 
 use crate::api::http::limits::ModelBudget;
@@ -18,7 +15,7 @@ use crate::api::model_runs::ProfileSources;
 use crate::api::model_runs::receptance::uncached_receptance_seconds;
 use crate::api::model_runs::site_profile::site_profile;
 use crate::api::model_runs::vehicles::vehicles_on_site;
-use crate::api::tvi::parse::{PendingTviRequest, PendingWeighting};
+use crate::api::tvi::parse::{AssessmentChoices, PendingTviRequest, PendingWeighting};
 
 /// Where the weighting of an assessment comes from.
 // One per request: its size does not matter.
@@ -48,11 +45,8 @@ pub struct ParsedTviRequest<'p> {
     pub vehicles: Vec<Vehicle>,
     /// Warnings found while parsing, each with a pointer under `/vehicles/{i}`.
     pub notes: Vec<Warning>,
-    pub reference_vehicle: usize,
     pub weighting: WeightingChoice<'p>,
-    pub band_policy: BandPolicy,
-    pub mean: MeanKind,
-    pub thresholds: PerIndicator<Threshold>,
+    pub choices: AssessmentChoices,
     /// Per vehicle: the parameters a `model` vehicle's force density was predicted with.
     pub model_parameters: Vec<Option<VehicleModelUsed>>,
 }
@@ -109,11 +103,8 @@ pub fn run_models<'p>(
         model_parameters,
         vehicles,
         notes: pending.notes,
-        reference_vehicle: pending.reference_vehicle,
         weighting,
-        band_policy: pending.band_policy,
-        mean: pending.mean,
-        thresholds: pending.thresholds,
+        choices: pending.choices,
     })
 }
 

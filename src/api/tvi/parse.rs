@@ -35,8 +35,13 @@ pub struct PendingTviRequest<'p> {
     pub vehicles: Vec<ParsedVehicle>,
     /// Warnings found while parsing, each with a pointer under `/vehicles/{i}`.
     pub notes: Vec<Warning>,
-    pub reference_vehicle: usize,
     pub weighting: PendingWeighting<'p>,
+    pub choices: AssessmentChoices,
+}
+
+/// What a request asks of the assessment besides its vehicles and weighting.
+pub struct AssessmentChoices {
+    pub reference_vehicle: usize,
     pub band_policy: BandPolicy,
     pub mean: MeanKind,
     pub thresholds: PerIndicator<Threshold>,
@@ -105,11 +110,13 @@ pub fn parse_tvi_request<'p>(
         (Some(vehicles), Some(reference_vehicle), Some(weighting)) => Some(PendingTviRequest {
             vehicles,
             notes: std::mem::take(&mut parser.notes),
-            reference_vehicle,
             weighting,
-            band_policy: request.band_policy.into(),
-            mean: request.mean.into(),
-            thresholds,
+            choices: AssessmentChoices {
+                reference_vehicle,
+                band_policy: request.band_policy.into(),
+                mean: request.mean.into(),
+                thresholds,
+            },
         }),
         _ => None,
     };

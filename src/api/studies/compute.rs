@@ -29,7 +29,8 @@ use crate::api::model_runs::receptance::predicted_force_density;
 use crate::api::model_runs::receptance::rail_receptance_table;
 use crate::api::model_runs::receptance::uncached_receptance_seconds;
 use crate::api::studies::dto::{
-    RobustnessRequest, RobustnessResponse, SiteResult, SiteVehicle, TransposedStudy, VehicleSpread,
+    RobustnessRequest, RobustnessResponse, SiteResult, SiteVehicle, StudySite, StudyVehicle,
+    TransposedStudy, TranspositionInput, VehicleSpread,
 };
 
 /// Most sites in one study: each may need its own receptance table (seconds).
@@ -59,6 +60,57 @@ fn parse<'p>(
     catalog: &'p ProfileCatalog,
 ) -> Result<ParsedStudy<'p>, ApiError> {
     let mut parser = Parser::default();
+    check_limits(&mut parser, request);
+    if parser.error_count() > 0 {
+        return Err(parser.finish::<()>(None).unwrap_err());
+    }
+    parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
+    parser.unique_ids(request.sites.iter().map(|s| s.id.as_str()), "/sites");
+    let site_index: Vec<&str> = request.sites.iter().map(|s| s.id.as_str()).collect();
+    let vehicles: Vec<Option<(String, StudySource)>> = request
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(i, v)| study_vehicle(&mut parser, v, &site_index, &format!("/vehicles/{i}")))
+        .collect();
+    let reference = parser.reference_vehicle(
+        request.reference_vehicle.as_deref(),
+        request.vehicles.iter().map(|v| v.id.as_str()),
+    );
+    let sites: Vec<Option<(String, ParsedSite)>> = request
+        .sites
+        .iter()
+        .enumerate()
+        .map(|(j, s)| study_site(&mut parser, s, &format!("/sites/{j}")))
+        .collect();
+    let profile = study_profile(&mut parser, request.profile.as_deref(), catalog);
+    let thresholds = parser.thresholds(request.thresholds_db);
+    let transposition = request
+        .transposition
+        .as_ref()
+        .and_then(|given| transposition(&mut parser, request, given, &site_index, reference));
+    let vehicles: Option<Vec<_>> = vehicles.into_iter().collect();
+    let sites: Option<Vec<_>> = sites.into_iter().collect();
+    let parsed = match (vehicles, reference, sites, profile) {
+        (Some(vehicles), Some(reference), Some(sites), Some(profile))
+            if request.transposition.is_none() || transposition.is_some() =>
+        {
+            Some(ParsedStudy {
+                vehicles,
+                reference,
+                sites,
+                profile,
+                thresholds,
+                transposition,
+            })
+        }
+        _ => None,
+    };
+    parser.finish(parsed)
+}
+
+/// How many vehicles and sites a study may have: past these, nothing else is parsed.
+fn check_limits(parser: &mut Parser, request: &RobustnessRequest) {
     if !(2..=MAX_VEHICLES).contains(&request.vehicles.len()) {
         parser.error(
             "/vehicles",
@@ -74,64 +126,64 @@ fn parse<'p>(
             format!("give 1 to {MAX_SITES} sites, got {}", request.sites.len()),
         );
     }
-    if parser.error_count() > 0 {
-        return Err(parser.finish::<()>(None).unwrap_err());
+}
+
+/// One vehicle (at `pointer`): its model, or its force densities obtained at every site.
+fn study_vehicle(
+    parser: &mut Parser,
+    vehicle: &StudyVehicle,
+    site_index: &[&str],
+    pointer: &str,
+) -> Option<(String, StudySource)> {
+    let source = match (&vehicle.model, &vehicle.force_densities) {
+        (Some(m), None) => vehicle_model(
+            parser,
+            &m.vehicle,
+            m.speed_km_h,
+            &m.unevenness,
+            &format!("{pointer}/model"),
+        )
+        .map(|parsed| StudySource::Model(Box::new(parsed))),
+        (None, Some(given)) => obtained(
+            parser,
+            given,
+            site_index,
+            &format!("{pointer}/force_densities"),
+        )
+        .map(StudySource::Obtained),
+        _ => {
+            parser.error(pointer, "give one of model and force_densities");
+            None
+        }
+    };
+    source.map(|source| (vehicle.id.clone(), source))
+}
+
+/// One site (at `pointer`), which must have a track for the vehicles to run on.
+fn study_site(
+    parser: &mut Parser,
+    given: &StudySite,
+    pointer: &str,
+) -> Option<(String, ParsedSite)> {
+    let parsed = site::site(parser, &given.site_input(), pointer)?;
+    if parsed.model.site.track.rail().is_none() {
+        parser.error(
+            format!("{pointer}/track"),
+            "vehicles need a track to run on: this site has track `none`",
+        );
+        return None;
     }
-    parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
-    parser.unique_ids(request.sites.iter().map(|s| s.id.as_str()), "/sites");
-    let site_index: Vec<&str> = request.sites.iter().map(|s| s.id.as_str()).collect();
-    let vehicles: Vec<Option<(String, StudySource)>> = request
-        .vehicles
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let pointer = format!("/vehicles/{i}");
-            let source = match (&v.model, &v.force_densities) {
-                (Some(m), None) => vehicle_model(
-                    &mut parser,
-                    &m.vehicle,
-                    m.speed_km_h,
-                    &m.unevenness,
-                    &format!("{pointer}/model"),
-                )
-                .map(|parsed| StudySource::Model(Box::new(parsed))),
-                (None, Some(given)) => obtained(
-                    &mut parser,
-                    given,
-                    &site_index,
-                    &format!("{pointer}/force_densities"),
-                )
-                .map(StudySource::Obtained),
-                _ => {
-                    parser.error(&pointer, "give one of model and force_densities");
-                    None
-                }
-            };
-            source.map(|source| (v.id.clone(), source))
-        })
-        .collect();
-    let reference = parser.reference_vehicle(
-        request.reference_vehicle.as_deref(),
-        request.vehicles.iter().map(|v| v.id.as_str()),
-    );
-    let sites: Vec<Option<(String, ParsedSite)>> = request
-        .sites
-        .iter()
-        .enumerate()
-        .map(|(j, s)| {
-            let pointer = format!("/sites/{j}");
-            let parsed = site::site(&mut parser, &s.site_input(), &pointer)?;
-            if parsed.model.site.track.rail().is_none() {
-                parser.error(
-                    format!("{pointer}/track"),
-                    "vehicles need a track to run on: this site has track `none`",
-                );
-                return None;
-            }
-            Some((s.id.clone(), parsed))
-        })
-        .collect();
-    let selector = request.profile.as_deref().unwrap_or("nominal");
+    Some((given.id.clone(), parsed))
+}
+
+/// The profile `selector` names (default `nominal`); one without a track is an error, but is
+/// still returned.
+fn study_profile<'p>(
+    parser: &mut Parser,
+    selector: Option<&str>,
+    catalog: &'p ProfileCatalog,
+) -> Option<&'p WeightingProfile> {
+    let selector = selector.unwrap_or("nominal");
     let profile = catalog.resolve(selector);
     match profile {
         None => parser.error(
@@ -152,57 +204,56 @@ fn parse<'p>(
         ),
         Some(_) => {}
     }
-    let thresholds = parser.thresholds(request.thresholds_db);
-    let transposition = request.transposition.as_ref().and_then(|t| {
-        let Some(site) = site_index.iter().position(|id| *id == t.reference_site) else {
-            parser.error(
-                "/transposition/reference_site",
-                format!("no site has id \"{}\"", t.reference_site),
-            );
-            return None;
-        };
-        // The reference vehicle's model by default, else the intercity coach at 100 km/h.
-        let reference_model = reference
-            .and_then(|r| request.vehicles.get(r))
-            .and_then(|v| v.model.clone());
-        let (given, pointer) = match (&t.model, reference_model) {
-            (Some(model), _) => (model.clone(), "/transposition/model".to_string()),
-            (None, Some(model)) => (model, format!("/vehicles/{}/model", reference.unwrap_or(0))),
-            (None, None) => (
-                VehicleModelInput {
-                    speed_km_h: 100.0,
-                    ..VehicleModelInput::default()
-                },
-                "/transposition".to_string(),
-            ),
-        };
-        vehicle_model(
-            &mut parser,
-            &given.vehicle,
-            given.speed_km_h,
-            &given.unevenness,
-            &pointer,
-        )
-        .map(|model| (site, Box::new(model)))
-    });
-    let vehicles: Option<Vec<_>> = vehicles.into_iter().collect();
-    let sites: Option<Vec<_>> = sites.into_iter().collect();
-    let parsed = match (vehicles, reference, sites, profile) {
-        (Some(vehicles), Some(reference), Some(sites), Some(profile))
-            if request.transposition.is_none() || transposition.is_some() =>
-        {
-            Some(ParsedStudy {
-                vehicles,
-                reference,
-                sites,
-                profile,
-                thresholds,
-                transposition,
-            })
-        }
-        _ => None,
+    profile
+}
+
+/// The reference site's index and the parsed model vehicle of the transposition.
+fn transposition(
+    parser: &mut Parser,
+    request: &RobustnessRequest,
+    given: &TranspositionInput,
+    site_index: &[&str],
+    reference: Option<usize>,
+) -> Option<(usize, Box<ParsedVehicleModel>)> {
+    let Some(site) = site_index.iter().position(|id| *id == given.reference_site) else {
+        parser.error(
+            "/transposition/reference_site",
+            format!("no site has id \"{}\"", given.reference_site),
+        );
+        return None;
     };
-    parser.finish(parsed)
+    let (model, pointer) = transposition_model(request, given, reference);
+    vehicle_model(
+        parser,
+        &model.vehicle,
+        model.speed_km_h,
+        &model.unevenness,
+        &pointer,
+    )
+    .map(|model| (site, Box::new(model)))
+}
+
+/// The transposition's model vehicle and where it was given.
+fn transposition_model(
+    request: &RobustnessRequest,
+    given: &TranspositionInput,
+    reference: Option<usize>,
+) -> (VehicleModelInput, String) {
+    // The reference vehicle's model by default, else the intercity coach at 100 km/h.
+    let reference_model = reference
+        .and_then(|r| request.vehicles.get(r))
+        .and_then(|v| v.model.clone());
+    match (&given.model, reference_model) {
+        (Some(model), _) => (model.clone(), "/transposition/model".to_string()),
+        (None, Some(model)) => (model, format!("/vehicles/{}/model", reference.unwrap_or(0))),
+        (None, None) => (
+            VehicleModelInput {
+                speed_km_h: 100.0,
+                ..VehicleModelInput::default()
+            },
+            "/transposition".to_string(),
+        ),
+    }
 }
 
 /// Force densities obtained at every site, by site id, in the study's site order.

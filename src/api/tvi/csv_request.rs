@@ -119,90 +119,16 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
     let mut left_out: Vec<(usize, f64)> = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| malformed(&e))?;
-        let line = record.position().map_or(0, |p| p.line() as usize);
-        let text = |name: &str| column.get(name).and_then(|&i| record.get(i)).unwrap_or("");
-        let number = |name: &str, errors: &mut FieldErrors| match text(name).parse::<f64>() {
-            Ok(value) if value.is_finite() => Some(value),
-            _ => {
-                errors.push_with(|| {
-                    FieldError::new(
-                        at(line, name),
-                        format!(
-                            "{:?} is not a finite number",
-                            excerpt(text(name), MAX_EXCERPT_CHARS)
-                        ),
-                    )
-                });
-                None
-            }
+        let cells = Cells {
+            record: &record,
+            column: &column,
+            line: record.position().map_or(0, |p| p.line() as usize),
         };
-        let source = Source::parse(text("source"));
-        if source.is_none() {
-            errors.push_with(|| FieldError::new(
-                at(line, "source"),
-                format!(
-                    "{:?} is not a source: give velocity_level, transfer_mobility or force_density",
-                    excerpt(text("source"), MAX_EXCERPT_CHARS)
-                ),
-            ));
+        match parse_row(&cells, query, &mut errors) {
+            ParsedRow::Row(row) => rows.push((cells.line, row)),
+            ParsedRow::OutsideBands { frequency_hz } => left_out.push((cells.line, frequency_hz)),
+            ParsedRow::Invalid => {}
         }
-        let vehicle_id = text("vehicle_id").to_string();
-        if vehicle_id.is_empty() {
-            errors.push_with(|| FieldError::new(at(line, "vehicle_id"), "must not be empty"));
-        }
-        let measurement = text("measurement").to_string();
-        match source {
-            Some(Source::ForceDensity) if !measurement.is_empty() => {
-                errors.push_with(|| {
-                    FieldError::new(
-                        at(line, "measurement"),
-                        "a force density belongs to no measurement: leave it empty",
-                    )
-                });
-            }
-            Some(Source::VelocityLevel | Source::TransferMobility) if measurement.is_empty() => {
-                errors.push_with(|| FieldError::new(
-                    at(line, "measurement"),
-                    "name the measurement this row belongs to (it pairs a velocity level with its transfer mobility)",
-                ));
-            }
-            _ => {}
-        }
-        let (frequency_hz, level_db) = (
-            number("frequency_hz", &mut errors),
-            number("level_db", &mut errors),
-        );
-        let (Some(source), Some(frequency_hz), Some(level_db)) = (source, frequency_hz, level_db)
-        else {
-            continue;
-        };
-        if let Err(BandError::OutOfRange { .. }) = Band::from_frequency(frequency_hz) {
-            if query.outside_bands == Some(OutsideBands::Ignore) {
-                left_out.push((line, frequency_hz));
-                continue;
-            }
-            errors.push_with(|| FieldError::new(
-                at(line, "frequency_hz"),
-                format!(
-                    "{frequency_hz} Hz is outside the service's 1–315 Hz; leave such rows out, or \
-                     ask for that with ?outside_bands=ignore"
-                ),
-            ));
-            continue;
-        }
-        let optional = |name: &str| Some(text(name).to_string()).filter(|t| !t.is_empty());
-        rows.push((
-            line,
-            Row {
-                vehicle_id,
-                source,
-                measurement,
-                frequency_hz,
-                level_db,
-                reference: optional("reference"),
-                label: optional("label"),
-            },
-        ));
     }
     if rows.is_empty() && errors.is_empty() {
         errors.push_with(|| FieldError::new("/csv/line/2", "no rows: give at least one vehicle"));
@@ -211,27 +137,170 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
     if !errors.is_empty() {
         return Err(ApiError::Invalid(errors));
     }
-    let notes = if left_out.is_empty() {
-        Vec::new()
-    } else {
-        let mut frequencies: Vec<f64> = left_out.iter().map(|&(_, f)| f).collect();
-        frequencies.sort_by(f64::total_cmp);
-        frequencies.dedup();
-        vec![format!(
-            "{} CSV rows of bands outside 1–315 Hz were left out (outside_bands=ignore): {} Hz",
-            left_out.len(),
-            frequencies
-                .iter()
-                .map(|f| f.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        )]
-    };
     Ok(CsvRequest {
         request,
         origins,
-        notes,
+        notes: left_out_notes(&left_out),
     })
+}
+
+/// The cells of one row, by column name.
+struct Cells<'r> {
+    record: &'r csv::StringRecord,
+    column: &'r HashMap<String, usize>,
+    /// The row's line (1 = header).
+    line: usize,
+}
+
+impl<'r> Cells<'r> {
+    /// The cell of column `name`, empty if the header has no such column.
+    fn text(&self, name: &str) -> &'r str {
+        self.column
+            .get(name)
+            .and_then(|&i| self.record.get(i))
+            .unwrap_or("")
+    }
+
+    /// The cell of column `name` unless it is empty.
+    fn optional(&self, name: &str) -> Option<String> {
+        Some(self.text(name).to_string()).filter(|t| !t.is_empty())
+    }
+
+    /// The finite number in column `name`, else an error at its cell.
+    fn number(&self, name: &str, errors: &mut FieldErrors) -> Option<f64> {
+        match self.text(name).parse::<f64>() {
+            Ok(value) if value.is_finite() => Some(value),
+            _ => {
+                errors.push_with(|| {
+                    FieldError::new(
+                        at(self.line, name),
+                        format!(
+                            "{:?} is not a finite number",
+                            excerpt(self.text(name), MAX_EXCERPT_CHARS)
+                        ),
+                    )
+                });
+                None
+            }
+        }
+    }
+}
+
+/// What one data row is.
+enum ParsedRow {
+    Row(Row),
+    /// A row of a band outside 1–315 Hz, left out as the query asks.
+    OutsideBands {
+        frequency_hz: f64,
+    },
+    /// A row with errors (reported).
+    Invalid,
+}
+
+/// One data row, every bad cell of it reported.
+fn parse_row(cells: &Cells<'_>, query: &TviQuery, errors: &mut FieldErrors) -> ParsedRow {
+    let line = cells.line;
+    let source = row_source(cells, errors);
+    let vehicle_id = cells.text("vehicle_id").to_string();
+    if vehicle_id.is_empty() {
+        errors.push_with(|| FieldError::new(at(line, "vehicle_id"), "must not be empty"));
+    }
+    let measurement = cells.text("measurement").to_string();
+    check_measurement(line, source, &measurement, errors);
+    let (frequency_hz, level_db) = (
+        cells.number("frequency_hz", errors),
+        cells.number("level_db", errors),
+    );
+    let (Some(source), Some(frequency_hz), Some(level_db)) = (source, frequency_hz, level_db)
+    else {
+        return ParsedRow::Invalid;
+    };
+    if let Err(BandError::OutOfRange { .. }) = Band::from_frequency(frequency_hz) {
+        if query.outside_bands == Some(OutsideBands::Ignore) {
+            return ParsedRow::OutsideBands { frequency_hz };
+        }
+        errors.push_with(|| {
+            FieldError::new(
+                at(line, "frequency_hz"),
+                format!(
+                    "{frequency_hz} Hz is outside the service's 1–315 Hz; leave such rows out, or \
+                     ask for that with ?outside_bands=ignore"
+                ),
+            )
+        });
+        return ParsedRow::Invalid;
+    }
+    ParsedRow::Row(Row {
+        vehicle_id,
+        source,
+        measurement,
+        frequency_hz,
+        level_db,
+        reference: cells.optional("reference"),
+        label: cells.optional("label"),
+    })
+}
+
+/// The row's source, else an error at its cell.
+fn row_source(cells: &Cells<'_>, errors: &mut FieldErrors) -> Option<Source> {
+    let source = Source::parse(cells.text("source"));
+    if source.is_none() {
+        errors.push_with(|| {
+            FieldError::new(
+                at(cells.line, "source"),
+                format!(
+                    "{:?} is not a source: give velocity_level, transfer_mobility or force_density",
+                    excerpt(cells.text("source"), MAX_EXCERPT_CHARS)
+                ),
+            )
+        });
+    }
+    source
+}
+
+/// A force density's row names no measurement; a velocity level's or transfer mobility's does.
+fn check_measurement(
+    line: usize,
+    source: Option<Source>,
+    measurement: &str,
+    errors: &mut FieldErrors,
+) {
+    match source {
+        Some(Source::ForceDensity) if !measurement.is_empty() => {
+            errors.push_with(|| {
+                FieldError::new(
+                    at(line, "measurement"),
+                    "a force density belongs to no measurement: leave it empty",
+                )
+            });
+        }
+        Some(Source::VelocityLevel | Source::TransferMobility) if measurement.is_empty() => {
+            errors.push_with(|| FieldError::new(
+                at(line, "measurement"),
+                "name the measurement this row belongs to (it pairs a velocity level with its transfer mobility)",
+            ));
+        }
+        _ => {}
+    }
+}
+
+/// The answer's note on the rows left out (line, frequency in Hz), none if none was.
+fn left_out_notes(left_out: &[(usize, f64)]) -> Vec<String> {
+    if left_out.is_empty() {
+        return Vec::new();
+    }
+    let mut frequencies: Vec<f64> = left_out.iter().map(|&(_, f)| f).collect();
+    frequencies.sort_by(f64::total_cmp);
+    frequencies.dedup();
+    vec![format!(
+        "{} CSV rows of bands outside 1–315 Hz were left out (outside_bands=ignore): {} Hz",
+        left_out.len(),
+        frequencies
+            .iter()
+            .map(|f| f.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )]
 }
 
 fn malformed(error: &csv::Error) -> ApiError {
@@ -287,67 +356,66 @@ fn assemble(
     query: &TviQuery,
     errors: &mut FieldErrors,
 ) -> (TviRequest, Origins) {
-    let mut vehicles: Vec<Vehicle> = Vec::new();
-    let mut origins = Origins::default();
-    let mut vehicle_index: HashMap<String, usize> = HashMap::new();
-    let mut measurement_index: HashMap<(usize, String), usize> = HashMap::new();
-    let empty = || Spectrum {
-        frequencies_hz: Vec::new(),
-        levels_db: Vec::new(),
-        reference: None,
-    };
+    let mut assembly = Assembly::default();
     for (line, row) in rows {
-        let v = *vehicle_index
+        let v = assembly.vehicle(line, &row);
+        take_label(&mut assembly.vehicles[v], line, &row, errors);
+        let (spectrum, lines) = assembly.spectrum(v, line, &row);
+        take_reference(spectrum, lines, line, &row, errors);
+        push_row(spectrum, lines, line, &row);
+    }
+    (tvi_request(assembly.vehicles, query), assembly.origins)
+}
+
+/// The vehicles being built from the rows, with the lines of their parts.
+#[derive(Default)]
+struct Assembly {
+    vehicles: Vec<Vehicle>,
+    origins: Origins,
+    /// Vehicle id → index in `vehicles`.
+    vehicle_index: HashMap<String, usize>,
+    /// (vehicle index, measurement name) → index in that vehicle's measurements.
+    measurement_index: HashMap<(usize, String), usize>,
+}
+
+impl Assembly {
+    /// The index of the row's vehicle, added (first seen on `line`) if new.
+    fn vehicle(&mut self, line: usize, row: &Row) -> usize {
+        *self
+            .vehicle_index
             .entry(row.vehicle_id.clone())
             .or_insert_with(|| {
-                vehicles.push(Vehicle {
+                self.vehicles.push(Vehicle {
                     id: row.vehicle_id.clone(),
                     label: None,
                     measurements: None,
                     force_density: None,
                     model: None,
                 });
-                origins.vehicles.push(VehicleOrigin {
+                self.origins.vehicles.push(VehicleOrigin {
                     first_line: line,
                     ..VehicleOrigin::default()
                 });
-                vehicles.len() - 1
-            });
-        let (vehicle, origin) = (&mut vehicles[v], &mut origins.vehicles[v]);
-        match (&row.label, &vehicle.label) {
-            (Some(label), None) => vehicle.label = Some(label.clone()),
-            (Some(label), Some(first)) if label != first => errors.push_with(|| {
-                FieldError::new(
-                    at(line, "label"),
-                    format!(
-                        "vehicle {:?} is labelled {:?} on an earlier line",
-                        excerpt(&row.vehicle_id, MAX_EXCERPT_CHARS),
-                        excerpt(first, MAX_EXCERPT_CHARS)
-                    ),
-                )
-            }),
-            _ => {}
-        }
-        let (spectrum, lines) = match row.source {
+                self.vehicles.len() - 1
+            })
+    }
+
+    /// The spectrum of vehicle `v` the row adds to, and the lines of its rows so far; the
+    /// row's measurement is added (first seen on `line`) if new.
+    fn spectrum(&mut self, v: usize, line: usize, row: &Row) -> (&mut Spectrum, &mut Vec<usize>) {
+        let (vehicle, origin) = (&mut self.vehicles[v], &mut self.origins.vehicles[v]);
+        match row.source {
             Source::ForceDensity => (
-                vehicle.force_density.get_or_insert_with(empty),
+                vehicle.force_density.get_or_insert_with(empty_spectrum),
                 &mut origin.force_density,
             ),
             Source::VelocityLevel | Source::TransferMobility => {
                 let measurements = vehicle.measurements.get_or_insert_with(Vec::new);
-                let m = *measurement_index
+                let m = *self
+                    .measurement_index
                     .entry((v, row.measurement.clone()))
                     .or_insert_with(|| {
-                        measurements.push(Measurement {
-                            velocity_level: Some(empty()),
-                            velocity_time_history: None,
-                            transfer_mobility: None,
-                            point_transfer_mobilities: None,
-                            distance_m: None,
-                            transfer_mobility_distance_m: None,
-                            transfer_mobility_noise_floor: None,
-                            passage: Some(row.measurement.clone()),
-                        });
+                        measurements.push(new_measurement(&row.measurement));
                         origin.measurements.push(MeasurementOrigin {
                             first_line: line,
                             ..MeasurementOrigin::default()
@@ -357,35 +425,92 @@ fn assemble(
                 let (measurement, origin) = (&mut measurements[m], &mut origin.measurements[m]);
                 if row.source == Source::VelocityLevel {
                     (
-                        measurement.velocity_level.get_or_insert_with(empty),
+                        measurement
+                            .velocity_level
+                            .get_or_insert_with(empty_spectrum),
                         &mut origin.velocity_level,
                     )
                 } else {
                     (
-                        measurement.transfer_mobility.get_or_insert_with(empty),
+                        measurement
+                            .transfer_mobility
+                            .get_or_insert_with(empty_spectrum),
                         &mut origin.transfer_mobility,
                     )
                 }
             }
-        };
-        match (&row.reference, &spectrum.reference) {
-            (Some(reference), None) if lines.is_empty() => {
-                spectrum.reference = Some(reference.clone());
-            }
-            (given, first) if given != first => errors.push_with(|| {
-                FieldError::new(
-                    at(line, "reference"),
-                    format!(
-                        "the rows of one spectrum share one reference; an earlier row of it has {}",
-                        first.as_deref().unwrap_or("none (the default)")
-                    ),
-                )
-            }),
-            _ => {}
         }
-        push_row(spectrum, lines, line, &row);
     }
-    let request = TviRequest {
+}
+
+fn empty_spectrum() -> Spectrum {
+    Spectrum {
+        frequencies_hz: Vec::new(),
+        levels_db: Vec::new(),
+        reference: None,
+    }
+}
+
+/// A measurement named `passage`, its velocity level still empty.
+fn new_measurement(passage: &str) -> Measurement {
+    Measurement {
+        velocity_level: Some(empty_spectrum()),
+        velocity_time_history: None,
+        transfer_mobility: None,
+        point_transfer_mobilities: None,
+        distance_m: None,
+        transfer_mobility_distance_m: None,
+        transfer_mobility_noise_floor: None,
+        passage: Some(passage.to_string()),
+    }
+}
+
+/// The row's label becomes its vehicle's if it has none yet; a different one is an error.
+fn take_label(vehicle: &mut Vehicle, line: usize, row: &Row, errors: &mut FieldErrors) {
+    match (&row.label, &vehicle.label) {
+        (Some(label), None) => vehicle.label = Some(label.clone()),
+        (Some(label), Some(first)) if label != first => errors.push_with(|| {
+            FieldError::new(
+                at(line, "label"),
+                format!(
+                    "vehicle {:?} is labelled {:?} on an earlier line",
+                    excerpt(&row.vehicle_id, MAX_EXCERPT_CHARS),
+                    excerpt(first, MAX_EXCERPT_CHARS)
+                ),
+            )
+        }),
+        _ => {}
+    }
+}
+
+/// The first row of a spectrum gives its reference; a later row with another one is an error.
+fn take_reference(
+    spectrum: &mut Spectrum,
+    lines: &[usize],
+    line: usize,
+    row: &Row,
+    errors: &mut FieldErrors,
+) {
+    match (&row.reference, &spectrum.reference) {
+        (Some(reference), None) if lines.is_empty() => {
+            spectrum.reference = Some(reference.clone());
+        }
+        (given, first) if given != first => errors.push_with(|| {
+            FieldError::new(
+                at(line, "reference"),
+                format!(
+                    "the rows of one spectrum share one reference; an earlier row of it has {}",
+                    first.as_deref().unwrap_or("none (the default)")
+                ),
+            )
+        }),
+        _ => {}
+    }
+}
+
+/// The request the vehicles stand for, with the options of the query string.
+fn tvi_request(vehicles: Vec<Vehicle>, query: &TviQuery) -> TviRequest {
+    TviRequest {
         vehicles,
         reference_vehicle: query.reference_vehicle.clone(),
         profile: query.profile.clone(),
@@ -395,8 +520,7 @@ fn assemble(
         mean: query.mean.unwrap_or_default(),
         thresholds_db: None,
         detail: None,
-    };
-    (request, origins)
+    }
 }
 
 impl CsvRequest {

@@ -1,5 +1,6 @@
 //! The `POST /spectra/third-octave` use case.
 
+use crate::domain::bands::Band;
 use crate::domain::narrowband::{self, DropReason, NarrowbandError};
 use crate::domain::reference::{
     LineTransferMobility, PointTransferMobility, Quantity, Reference, Velocity,
@@ -18,10 +19,7 @@ use crate::api::spectra::dto::{
 
 /// Band values (mean squares in SI units) as levels of `Q`, 10·lg(value / 1 SI²) re 1 SI unit,
 /// then re-expressed re the requested reference.
-fn levels<Q: Quantity>(
-    bands: &[(crate::domain::bands::Band, f64)],
-    reference: Reference,
-) -> Spectrum {
+fn levels<Q: Quantity>(bands: &[(Band, f64)], reference: Reference) -> Spectrum {
     let one_si = Reference {
         label: "1 SI",
         amplitude_si: 1.0,
@@ -37,6 +35,36 @@ fn levels<Q: Quantity>(
 
 pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiError> {
     let mut parser = Parser::default();
+    check_lines(&mut parser, request);
+    let kind = narrowband_kind(&mut parser, request);
+    let reference = requested_reference(&mut parser, kind, request.reference.as_deref());
+    let ((kind, unit), reference) = parser.finish(kind.zip(reference))?;
+    let result = narrowband::to_bands(kind, &request.frequencies_hz, &request.values);
+    let mut dropped = dropped_bands(&result.dropped);
+    // Zero power would be −∞ dB: leave such bands out and say so.
+    let (bands, silent): (Vec<_>, Vec<_>) =
+        result.bands.iter().partition(|(_, value)| *value > 0.0);
+    dropped.extend(silent.iter().map(|(band, _)| DroppedBand {
+        frequency_hz: band.nominal_hz(),
+        reason: "zero".into(),
+        detail: "no power in the band: its level would be −∞ dB".into(),
+    }));
+    if bands.is_empty() {
+        let mut parser = Parser::default();
+        parser.error("/frequencies_hz", "the data covers and resolves no one-third-octave band from 1 to 315 Hz with non-zero power");
+        return Err(parser.finish::<()>(None).unwrap_err());
+    }
+    dropped.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    let (quantity, spectrum) = band_levels(unit, &bands, reference);
+    Ok(ThirdOctaveResponse {
+        quantity: quantity.to_string(),
+        spectrum,
+        dropped,
+    })
+}
+
+/// An error at each bad line frequency or value, or at the lists themselves.
+fn check_lines(parser: &mut Parser, request: &ThirdOctaveRequest) {
     for error in narrowband::validate(&request.frequencies_hz, &request.values) {
         let pointer = match &error {
             NarrowbandError::TooFewLines => "/frequencies_hz".to_string(),
@@ -49,7 +77,14 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
         };
         parser.error(pointer, error.to_string());
     }
-    let kind = match (request.kind, request.unit) {
+}
+
+/// What the values are, and a transfer function's unit: only a transfer function has one.
+fn narrowband_kind(
+    parser: &mut Parser,
+    request: &ThirdOctaveRequest,
+) -> Option<(narrowband::NarrowbandKind, Option<TransferFunctionUnit>)> {
+    match (request.kind, request.unit) {
         (NarrowbandKind::TransferFunction, None) => {
             parser.error(
                 "/unit",
@@ -73,9 +108,16 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
         (NarrowbandKind::VelocityRms, None) => {
             Some((narrowband::NarrowbandKind::VelocityRms, None))
         }
-    };
-    let label = request.reference.as_deref();
-    let reference = match kind {
+    }
+}
+
+/// The reference `label` names for the quantity of the values (none if their kind is bad).
+fn requested_reference(
+    parser: &mut Parser,
+    kind: Option<(narrowband::NarrowbandKind, Option<TransferFunctionUnit>)>,
+    label: Option<&str>,
+) -> Option<Reference> {
+    match kind {
         Some((_, None)) => parser.reference::<Velocity>(label, "/reference"),
         Some((_, Some(TransferFunctionUnit::PointMobility))) => {
             parser.reference::<PointTransferMobility>(label, "/reference")
@@ -84,11 +126,12 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
             parser.reference::<LineTransferMobility>(label, "/reference")
         }
         None => None,
-    };
-    let ((kind, unit), reference) = parser.finish(kind.zip(reference))?;
-    let result = narrowband::to_bands(kind, &request.frequencies_hz, &request.values);
-    let dropped: Vec<DroppedBand> = result
-        .dropped
+    }
+}
+
+/// The bands the lines do not cover or resolve, with why.
+fn dropped_bands(dropped: &[(Band, DropReason)]) -> Vec<DroppedBand> {
+    dropped
         .iter()
         .map(|&(band, reason)| match reason {
             DropReason::NotCovered { lower_edge_hz, upper_edge_hz } => DroppedBand {
@@ -104,38 +147,27 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
                 ),
             },
         })
-        .collect();
-    // Zero power would be −∞ dB: leave such bands out and say so.
-    let (bands, silent): (Vec<_>, Vec<_>) =
-        result.bands.iter().partition(|(_, value)| *value > 0.0);
-    let mut dropped = dropped;
-    dropped.extend(silent.iter().map(|(band, _)| DroppedBand {
-        frequency_hz: band.nominal_hz(),
-        reason: "zero".into(),
-        detail: "no power in the band: its level would be −∞ dB".into(),
-    }));
-    if bands.is_empty() {
-        let mut parser = Parser::default();
-        parser.error("/frequencies_hz", "the data covers and resolves no one-third-octave band from 1 to 315 Hz with non-zero power");
-        return Err(parser.finish::<()>(None).unwrap_err());
-    }
-    dropped.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-    let (quantity, spectrum) = match unit {
-        None => (Velocity::NAME, levels::<Velocity>(&bands, reference)),
+        .collect()
+}
+
+/// The name of the bands' quantity (velocity unless a transfer function's `unit` says which),
+/// and their levels re `reference`.
+fn band_levels(
+    unit: Option<TransferFunctionUnit>,
+    bands: &[(Band, f64)],
+    reference: Reference,
+) -> (&'static str, Spectrum) {
+    match unit {
+        None => (Velocity::NAME, levels::<Velocity>(bands, reference)),
         Some(TransferFunctionUnit::PointMobility) => (
             PointTransferMobility::NAME,
-            levels::<PointTransferMobility>(&bands, reference),
+            levels::<PointTransferMobility>(bands, reference),
         ),
         Some(TransferFunctionUnit::LineMobility) => (
             LineTransferMobility::NAME,
-            levels::<LineTransferMobility>(&bands, reference),
+            levels::<LineTransferMobility>(bands, reference),
         ),
-    };
-    Ok(ThirdOctaveResponse {
-        quantity: quantity.to_string(),
-        spectrum,
-        dropped,
-    })
+    }
 }
 
 pub fn compute_json(body: &[u8]) -> Result<Vec<u8>, ApiError> {

@@ -61,7 +61,7 @@ pub fn parse(
 pub fn parse_with_samples(
     parser: &mut Parser,
     input: &TimeHistoryRequest,
-    mut samples: Vec<f64>,
+    samples: Vec<f64>,
     pointer: &str,
 ) -> Option<ParsedTimeHistory> {
     let unit = input.unit.unwrap_or(SignalUnit::si(input.quantity));
@@ -77,80 +77,8 @@ pub fn parse_with_samples(
             .to_lowercase(),
         );
     }
-    let quantity = match input.quantity {
-        SignalQuantity::Velocity => Quantity::Velocity,
-        SignalQuantity::Acceleration => Quantity::Acceleration,
-    };
-    let mut bad = 0;
-    for index in Record::bad_samples(&samples) {
-        parser.error(
-            format!("{pointer}/samples/{index}"),
-            "must be finite and at most 1e100 in magnitude",
-        );
-        bad += 1;
-    }
-    for x in &mut samples {
-        *x *= to_si;
-    }
-    let record = if bad > 0 {
-        None
-    } else {
-        match Record::new(input.sampling_rate_hz, samples, quantity) {
-            Ok(record) => Some(record),
-            Err(RecordError::Rate(_)) => {
-                parser.error(
-                    format!("{pointer}/sampling_rate_hz"),
-                    "must be a finite number above 0 and at most 1e6 Hz",
-                );
-                None
-            }
-            Err(error @ RecordError::TooShort(_)) => {
-                parser.error(format!("{pointer}/samples"), error.to_string());
-                None
-            }
-            Err(error @ RecordError::Sample { index, .. }) => {
-                parser.error(format!("{pointer}/samples/{index}"), error.to_string());
-                None
-            }
-        }
-    };
-    let threshold_db = input
-        .passage_threshold_db
-        .unwrap_or(DEFAULT_PASSAGE_THRESHOLD_DB);
-    let window = match input.window {
-        WindowInput::Named(WindowName::Whole) => Some(Window::Whole),
-        WindowInput::Named(WindowName::Passage) => {
-            if threshold_db.is_finite() && threshold_db > 0.0 && threshold_db <= 100.0 {
-                Some(Window::Passage { threshold_db })
-            } else {
-                parser.error(
-                    format!("{pointer}/passage_threshold_db"),
-                    "must be a finite number above 0 and at most 100 dB",
-                );
-                None
-            }
-        }
-        WindowInput::Interval(interval) => {
-            let duration_s = record.as_ref().map_or(f64::INFINITY, Record::duration_s);
-            let (start, end) = (interval.start_s, interval.end_s);
-            if !(start.is_finite() && start >= 0.0 && start < duration_s) {
-                parser.error(
-                    format!("{pointer}/window/start_s"),
-                    format!("must be at least 0 s and before the record's end ({duration_s} s)"),
-                );
-            }
-            if !(end.is_finite() && end > start && end <= duration_s * (1.0 + 1e-12)) {
-                parser.error(
-                    format!("{pointer}/window/end_s"),
-                    format!("must be after start_s and at most the record's end ({duration_s} s)"),
-                );
-            }
-            Some(Window::Interval {
-                start_s: start,
-                end_s: end,
-            })
-        }
-    };
+    let record = record(parser, input, samples, to_si, pointer);
+    let window = window(parser, input, record.as_ref(), pointer);
     if input.passage_threshold_db.is_some()
         && !matches!(input.window, WindowInput::Named(WindowName::Passage))
     {
@@ -174,4 +102,98 @@ pub fn parse_with_samples(
         unit,
         time_weighting: input.time_weighting,
     })
+}
+
+/// The record of `samples` scaled to SI by `to_si` (1 of the input's unit in SI); an error at
+/// each bad sample, else at what the record refuses.
+fn record(
+    parser: &mut Parser,
+    input: &TimeHistoryRequest,
+    mut samples: Vec<f64>,
+    to_si: f64,
+    pointer: &str,
+) -> Option<Record> {
+    let quantity = match input.quantity {
+        SignalQuantity::Velocity => Quantity::Velocity,
+        SignalQuantity::Acceleration => Quantity::Acceleration,
+    };
+    let mut bad = 0;
+    for index in Record::bad_samples(&samples) {
+        parser.error(
+            format!("{pointer}/samples/{index}"),
+            "must be finite and at most 1e100 in magnitude",
+        );
+        bad += 1;
+    }
+    for x in &mut samples {
+        *x *= to_si;
+    }
+    if bad > 0 {
+        return None;
+    }
+    match Record::new(input.sampling_rate_hz, samples, quantity) {
+        Ok(record) => Some(record),
+        Err(RecordError::Rate(_)) => {
+            parser.error(
+                format!("{pointer}/sampling_rate_hz"),
+                "must be a finite number above 0 and at most 1e6 Hz",
+            );
+            None
+        }
+        Err(error @ RecordError::TooShort(_)) => {
+            parser.error(format!("{pointer}/samples"), error.to_string());
+            None
+        }
+        Err(error @ RecordError::Sample { index, .. }) => {
+            parser.error(format!("{pointer}/samples/{index}"), error.to_string());
+            None
+        }
+    }
+}
+
+/// The part of the record analysed: the whole of it, its passage, or an interval of it
+/// (checked against the record's duration when there is a record).
+fn window(
+    parser: &mut Parser,
+    input: &TimeHistoryRequest,
+    record: Option<&Record>,
+    pointer: &str,
+) -> Option<Window> {
+    let threshold_db = input
+        .passage_threshold_db
+        .unwrap_or(DEFAULT_PASSAGE_THRESHOLD_DB);
+    match input.window {
+        WindowInput::Named(WindowName::Whole) => Some(Window::Whole),
+        WindowInput::Named(WindowName::Passage) => {
+            if threshold_db.is_finite() && threshold_db > 0.0 && threshold_db <= 100.0 {
+                Some(Window::Passage { threshold_db })
+            } else {
+                parser.error(
+                    format!("{pointer}/passage_threshold_db"),
+                    "must be a finite number above 0 and at most 100 dB",
+                );
+                None
+            }
+        }
+        WindowInput::Interval(interval) => {
+            let duration_s = record.map_or(f64::INFINITY, Record::duration_s);
+            let (start, end) = (interval.start_s, interval.end_s);
+            if !(start.is_finite() && start >= 0.0 && start < duration_s) {
+                parser.error(
+                    format!("{pointer}/window/start_s"),
+                    format!("must be at least 0 s and before the record's end ({duration_s} s)"),
+                );
+            }
+            if !(end.is_finite() && end > start && end <= duration_s * (1.0 + 1e-12)) {
+                parser.error(
+                    format!("{pointer}/window/end_s"),
+                    format!("must be after start_s and at most the record's end ({duration_s} s)"),
+                );
+            }
+            Some(Window::Interval {
+                start_s: start,
+                end_s: end,
+            })
+        }
+    }
 }

@@ -52,7 +52,7 @@ pub fn compute(request: &ThirdOctaveRequest) -> Result<ThirdOctaveResponse, ApiE
     if bands.is_empty() {
         let mut parser = Parser::default();
         parser.error("/frequencies_hz", "the data covers and resolves no one-third-octave band from 1 to 315 Hz with non-zero power");
-        return Err(parser.finish::<()>(None).unwrap_err());
+        return Err(parser.into_error());
     }
     dropped.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     let (quantity, spectrum) = band_levels(unit, &bands, reference);

@@ -62,7 +62,7 @@ fn parse<'p>(
     let mut parser = Parser::default();
     check_limits(&mut parser, request);
     if parser.error_count() > 0 {
-        return Err(parser.finish::<()>(None).unwrap_err());
+        return Err(parser.into_error());
     }
     parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
     parser.unique_ids(request.sites.iter().map(|s| s.id.as_str()), "/sites");

@@ -61,7 +61,7 @@ fn from_impacts(
             "/impacts",
             "the impacts method needs impacts along the line",
         );
-        return Err(parser.finish::<()>(None).unwrap_err());
+        return Err(parser.into_error());
     };
     let line = ImpactLine {
         receiver_distance_m: Some(request.receiver_distance_m),
@@ -249,7 +249,7 @@ fn regression_errors(errors: Vec<RegressionError>) -> ApiError {
         };
         parser.error(pointer, error.to_string());
     }
-    parser.finish::<()>(None).unwrap_err()
+    parser.into_error()
 }
 
 pub fn compute_json(body: &[u8]) -> Result<Vec<u8>, ApiError> {

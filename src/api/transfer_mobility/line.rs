@@ -102,15 +102,7 @@ fn impacts_answer(
                 detail: "not every impact has this band".into(),
             })
             .collect(),
-        warnings: notes
-            .into_iter()
-            .map(|n| Warning {
-                code: n.code,
-                pointer: n.pointer,
-                detail: n.detail,
-                bands_hz: n.bands_hz,
-            })
-            .collect(),
+        warnings: notes,
     }
 }
 

@@ -1,4 +1,5 @@
-//! Domain results to API responses, and domain errors to field errors.
+//! The answer of `POST /tvi` from its assessment (summary or full), and its assessment errors at
+//! the vehicles' pointers.
 
 use crate::domain::assessment::uncertainty::Interval;
 use crate::domain::assessment::{AssessmentResult, Confidence, ForceDensitySource};

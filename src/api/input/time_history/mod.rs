@@ -1,4 +1,5 @@
-//! time_history: its JSON shapes (`dto`) and their parse into domain types (`parse`).
+//! A recorded passage: its JSON shapes (`dto`), their parse into a record and window (`parse`),
+//! and the analysis into band levels (`analysis`).
 
 pub mod analysis;
 pub mod dto;

@@ -64,11 +64,18 @@ pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io:
     Ok(ApiKeys::new(keys))
 }
 
-/// Paths open without a key.
+/// Paths open without a key. The page's script and style are among them: a browser sends no
+/// `Authorization` header when it loads them; the page's own API calls carry the key.
 pub fn is_public(path: &str) -> bool {
     matches!(
         path,
-        "/" | "/healthz" | "/readyz" | "/openapi.json" | "/docs" | "/problems"
+        "/" | "/assets/page.js"
+            | "/assets/page.css"
+            | "/healthz"
+            | "/readyz"
+            | "/openapi.json"
+            | "/docs"
+            | "/problems"
     ) || path.starts_with("/docs/")
         || path.starts_with("/problems/")
 }

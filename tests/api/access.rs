@@ -52,8 +52,11 @@ async fn with_keys_configured_the_api_needs_a_bearer_key() {
     assert_eq!(lower_case.status(), 200);
     problem(app.get("/profiles").await, 401).await;
     problem(app.get("/metrics").await, 401).await;
-    // Health, readiness, documentation and problem types stay open.
+    // Health, readiness, documentation, problem types and the page with its assets stay open.
     for path in [
+        "/",
+        "/assets/page.js",
+        "/assets/page.css",
         "/healthz",
         "/readyz",
         "/openapi.json",

@@ -135,6 +135,27 @@ async fn an_engineer_uploads_the_example_csv_and_sees_the_ranking() {
                 .to_string()
         }
     };
+    // The profile list fills from GET /profiles: one option per profile after the default.
+    let listed: Value = app.get("/profiles").await.json().await.unwrap();
+    let expected: Vec<String> = listed["profiles"]
+        .as_array()
+        .expect("a list of profiles")
+        .iter()
+        .map(|p| p["id"].as_str().expect("an id").to_string())
+        .collect();
+    let started = Instant::now();
+    let options = loop {
+        let script = json!({"script": "return [...document.querySelectorAll('#profile option')].map(o => o.value).filter(v => v)", "args": []});
+        let options = driver
+            .call(post.clone(), &at("/execute/sync"), Some(script))
+            .await;
+        let options: Vec<String> = serde_json::from_value(options).unwrap_or_default();
+        if options.len() == expected.len() || started.elapsed() > Duration::from_secs(20) {
+            break options;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    assert_eq!(options, expected, "the page's profile list");
     let file = find("#file").await;
     let csv = format!("{}/examples/tvi-request.csv", env!("CARGO_MANIFEST_DIR"));
     driver

@@ -13,10 +13,14 @@ function looksLikeCsv(text) {
   return !text.trimStart().startsWith("{");
 }
 
+// GET /profiles answers {"profiles": [...]}; with API keys on, the list fills once a key is given.
 async function loadProfiles() {
   const response = await fetch("profiles", { headers: authorization() });
   if (!response.ok) return;
-  for (const profile of await response.json()) {
+  const { profiles } = await response.json();
+  const select = $("profile");
+  select.querySelectorAll("option:not([value=''])").forEach((option) => option.remove());
+  for (const profile of profiles) {
     const option = document.createElement("option");
     option.value = profile.id;
     option.textContent = profile.id + (profile.latest ? " (latest)" : "");
@@ -130,4 +134,5 @@ $("file").addEventListener("change", async () => {
   if (file) $("body").value = await file.text();
 });
 $("compute").addEventListener("click", compute);
+$("key").addEventListener("change", loadProfiles);
 loadProfiles();

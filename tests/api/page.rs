@@ -1,6 +1,7 @@
 //! `GET /`, the page for engineers, driven end to end in a real browser: headless Chromium
 //! through ChromeDriver (W3C WebDriver, spoken here with reqwest), uploading
-//! `examples/tvi-request.csv` and reading the ranking table. Skipped, saying so, where no
+//! `examples/tvi-request.csv` and reading the ranking table and the profile list, without API keys
+//! and with them, failing on any error in the page's console. Skipped, saying so, where no
 //! Chromium and ChromeDriver are installed, unless `TVI_REQUIRE_BROWSER` is set (`.ci/run` sets
 //! it once it has installed them).
 
@@ -9,7 +10,9 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-use crate::helpers::spawn_app;
+use tvi_service::configuration::ServeSettings;
+
+use crate::helpers::{spawn_app, spawn_app_with};
 
 const CHROMIUM: &str = "/usr/bin/chromium";
 const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
@@ -95,8 +98,27 @@ fn installed() -> bool {
     std::path::Path::new(CHROMIUM).exists() && std::path::Path::new(CHROMEDRIVER).exists()
 }
 
+/// Records what would reach the console as an error: uncaught exceptions, rejected promises and
+/// `console.error` calls, from before the page's own script runs.
+const ERROR_HOOK: &str = "window.__pageErrors = [];\
+    addEventListener('error', e => __pageErrors.push(String(e.message)));\
+    addEventListener('unhandledrejection', e => __pageErrors.push(String(e.reason)));\
+    const consoleError = console.error;\
+    console.error = (...args) => { __pageErrors.push(args.join(' ')); consoleError(...args); };";
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_engineer_uploads_the_example_csv_and_sees_the_ranking() {
+    upload_the_example_csv_and_read_the_ranking(None).await;
+}
+
+/// With API keys on, the page and its assets load without a key; once the key is typed in, the
+/// profile list fills and Compute answers.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_api_keys_on_the_page_loads_lists_profiles_and_computes() {
+    upload_the_example_csv_and_read_the_ranking(Some("page-key")).await;
+}
+
+async fn upload_the_example_csv_and_read_the_ranking(api_key: Option<&str>) {
     if !installed() {
         assert!(
             std::env::var_os("TVI_REQUIRE_BROWSER").is_none(),
@@ -107,11 +129,27 @@ async fn an_engineer_uploads_the_example_csv_and_sees_the_ranking() {
         );
         return;
     }
-    let app = spawn_app().await;
+    let app = match api_key {
+        Some(key) => {
+            spawn_app_with(ServeSettings {
+                api_keys: Some(key.into()),
+                ..ServeSettings::default()
+            })
+            .await
+        }
+        None => spawn_app().await,
+    };
     let driver = Driver::start().await;
     let session = driver.session().await;
     let at = |path: &str| format!("/session/{session}{path}");
     let post = reqwest::Method::POST;
+    driver
+        .call(
+            post.clone(),
+            &at("/goog/cdp/execute"),
+            Some(json!({"cmd": "Page.addScriptToEvaluateOnNewDocument", "params": {"source": ERROR_HOOK}})),
+        )
+        .await;
     driver
         .call(
             post.clone(),
@@ -136,7 +174,22 @@ async fn an_engineer_uploads_the_example_csv_and_sees_the_ranking() {
         }
     };
     // The profile list fills from GET /profiles: one option per profile after the default.
-    let listed: Value = app.get("/profiles").await.json().await.unwrap();
+    if let Some(key) = api_key {
+        // Typed in, then Tab: the field's change event, as when a user moves on.
+        let field = find("#key").await;
+        driver
+            .call(
+                post.clone(),
+                &at(&format!("/element/{field}/value")),
+                Some(json!({"text": format!("{key}\u{E004}")})),
+            )
+            .await;
+    }
+    let mut profiles = app.client.get(app.url("/profiles"));
+    if let Some(key) = api_key {
+        profiles = profiles.bearer_auth(key);
+    }
+    let listed: Value = profiles.send().await.unwrap().json().await.unwrap();
     let expected: Vec<String> = listed["profiles"]
         .as_array()
         .expect("a list of profiles")
@@ -203,6 +256,15 @@ async fn an_engineer_uploads_the_example_csv_and_sees_the_ranking() {
         );
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
+    // Nothing went wrong in the page's script on the way.
+    let errors = driver
+        .call(
+            post.clone(),
+            &at("/execute/sync"),
+            Some(json!({"script": "return window.__pageErrors", "args": []})),
+        )
+        .await;
+    assert_eq!(errors, json!([]), "errors in the page's console");
     driver
         .call(
             reqwest::Method::DELETE,

@@ -31,11 +31,23 @@ impl ApiKeys {
 
     /// Compares with every key in constant time (per key; only the key lengths can leak).
     pub fn accepts(&self, candidate: &[u8]) -> bool {
-        self.0.iter().fold(false, |found, key| {
-            found | bool::from(key.as_slice().ct_eq(candidate))
+        self.matching(candidate).is_some()
+    }
+
+    /// The index of the (first) key equal to `candidate`, compared with every key in constant
+    /// time as in [`ApiKeys::accepts`].
+    fn matching(&self, candidate: &[u8]) -> Option<usize> {
+        self.0.iter().enumerate().fold(None, |found, (index, key)| {
+            let equal = bool::from(key.as_slice().ct_eq(candidate));
+            found.or(equal.then_some(index))
         })
     }
 }
+
+/// Which configured key a request came with (a request extension; `None` with keys off): the
+/// jobs a key submits are seen by that key only.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CallerKey(pub Option<usize>);
 
 /// Keys from a comma-separated list and from a file of one key per line (`#` comments). Fails
 /// closed: when a list or a file is given but holds no key, that is an error, never open access.
@@ -89,8 +101,13 @@ fn bearer_credentials(value: &str) -> Option<&str> {
         .then(|| credentials.trim())
 }
 
-pub async fn require_key(State(keys): State<ApiKeys>, request: Request, next: Next) -> Response {
+pub async fn require_key(
+    State(keys): State<ApiKeys>,
+    mut request: Request,
+    next: Next,
+) -> Response {
     if !keys.is_enabled() || is_public(request.uri().path()) {
+        request.extensions_mut().insert(CallerKey(None));
         return next.run(request).await;
     }
     let presented = request
@@ -107,8 +124,13 @@ pub async fn require_key(State(keys): State<ApiKeys>, request: Request, next: Ne
             );
             response
         }
-        Some(key) if keys.accepts(key.as_bytes()) => next.run(request).await,
-        Some(_) => ApiError::Forbidden.into_response(),
+        Some(key) => match keys.matching(key.as_bytes()) {
+            Some(index) => {
+                request.extensions_mut().insert(CallerKey(Some(index)));
+                next.run(request).await
+            }
+            None => ApiError::Forbidden.into_response(),
+        },
     }
 }
 
@@ -131,6 +153,10 @@ mod tests {
         let keys = ApiKeys::new(["alpha".to_string(), "beta-2".to_string()]);
         assert!(keys.accepts(b"alpha") && keys.accepts(b"beta-2"));
         assert!(!keys.accepts(b"alph") && !keys.accepts(b"alphaa") && !keys.accepts(b""));
+        assert_eq!(
+            (keys.matching(b"alpha"), keys.matching(b"beta-2")),
+            (Some(0), Some(1))
+        );
         assert!(!ApiKeys::default().is_enabled());
     }
 

@@ -9,6 +9,9 @@ use clap::{Parser, Subcommand};
 use tower_http::cors::{AllowOrigin, CorsLayer};
 
 use crate::auth::{ApiKeys, load_keys};
+use crate::jobs::{
+    DEFAULT_JOB_RETENTION_SECONDS, DEFAULT_JOB_TIME_LIMIT_SECONDS, DEFAULT_MAX_JOBS, JobSettings,
+};
 
 use crate::api::http::limits::{
     DEFAULT_BODY_READ_TIMEOUT_SECONDS, DEFAULT_MAX_LEVEL_DISTANCES, DEFAULT_MAX_LEVEL_SITUATIONS,
@@ -221,6 +224,21 @@ pub struct ServeSettings {
     /// each); 0 turns it off.
     #[arg(long, env = "TVI_MODEL_CACHE_ENTRIES", default_value_t = DEFAULT_MODEL_CACHE_ENTRIES)]
     pub model_cache_entries: usize,
+    /// Jobs held at once (`Prefer: respond-async`), unfinished and finished together: a new one
+    /// makes room by dropping the finished job that ended first, and is refused with 503 when
+    /// every held job is unfinished.
+    #[arg(long, env = "TVI_MAX_JOBS", default_value_t = DEFAULT_MAX_JOBS,
+          value_parser = parse_job_count)]
+    pub max_jobs: usize,
+    /// Longest time a job may take from its submission (its wait for a worker included); it
+    /// takes the place of --request-timeout-seconds for the requests run as jobs.
+    #[arg(long, env = "TVI_JOB_TIME_LIMIT_SECONDS", default_value_t = DEFAULT_JOB_TIME_LIMIT_SECONDS,
+          value_parser = parse_positive_seconds)]
+    pub job_time_limit_seconds: f64,
+    /// How long a finished job and its answer are kept, then forgotten (GET answers 404).
+    #[arg(long, env = "TVI_JOB_RETENTION_SECONDS", default_value_t = DEFAULT_JOB_RETENTION_SECONDS,
+          value_parser = parse_positive_seconds)]
+    pub job_retention_seconds: f64,
     /// Compute the nominal site's rail receptance in the background once ready, so that the first
     /// force-density prediction on it (and `model` vehicles of POST /tvi) need not wait seconds.
     #[arg(long, env = "TVI_WARM_VEHICLE_MODEL", default_value_t = true,
@@ -268,14 +286,29 @@ impl ServeSettings {
         Ok(Some(
             CorsLayer::new()
                 .allow_origin(allow)
-                .allow_methods([Method::GET, Method::POST])
+                .allow_methods([Method::GET, Method::POST, Method::DELETE])
                 .allow_headers([
                     header::CONTENT_TYPE,
                     header::AUTHORIZATION,
                     HeaderName::from_static("x-request-id"),
+                    HeaderName::from_static("prefer"),
                 ])
-                .expose_headers([HeaderName::from_static("x-request-id"), header::RETRY_AFTER]),
+                .expose_headers([
+                    HeaderName::from_static("x-request-id"),
+                    header::RETRY_AFTER,
+                    header::LOCATION,
+                    header::CONTENT_LOCATION,
+                    HeaderName::from_static("preference-applied"),
+                ]),
         ))
+    }
+
+    pub fn job_settings(&self) -> JobSettings {
+        JobSettings {
+            max_jobs: self.max_jobs,
+            time_limit: std::time::Duration::from_secs_f64(self.job_time_limit_seconds),
+            retention: std::time::Duration::from_secs_f64(self.job_retention_seconds),
+        }
     }
 
     pub fn limits(&self) -> RequestLimits {
@@ -329,6 +362,9 @@ impl Default for ServeSettings {
             cors_allow_origins: None,
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             model_cache_entries: DEFAULT_MODEL_CACHE_ENTRIES,
+            max_jobs: DEFAULT_MAX_JOBS,
+            job_time_limit_seconds: DEFAULT_JOB_TIME_LIMIT_SECONDS,
+            job_retention_seconds: DEFAULT_JOB_RETENTION_SECONDS,
             warm_vehicle_model: true,
         }
     }
@@ -354,6 +390,10 @@ fn parse_count(text: &str, range: std::ops::RangeInclusive<usize>) -> Result<usi
 
 fn parse_worker_count(text: &str) -> Result<usize, String> {
     parse_count(text, 1..=4096)
+}
+
+fn parse_job_count(text: &str) -> Result<usize, String> {
+    parse_count(text, 1..=10_000)
 }
 
 fn parse_level_count(text: &str) -> Result<usize, String> {

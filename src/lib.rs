@@ -7,6 +7,7 @@ pub mod auth;
 pub mod cli;
 pub mod configuration;
 pub mod domain;
+pub mod jobs;
 pub mod metrics;
 pub mod model_cache;
 pub mod server;

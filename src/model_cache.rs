@@ -66,10 +66,19 @@ impl<V> Shelf<V> {
         if let Some(hit) = lock(&self.done).get(&key).cloned() {
             return Ok((hit, true));
         }
-        let slot = lock(&self.in_flight)
-            .entry(key.clone())
-            .or_default()
-            .clone();
+        let slot = match lock(&self.in_flight).entry(key.clone()) {
+            std::collections::hash_map::Entry::Occupied(computing) => {
+                // Another request computes it: this one waits, and that work goes on if this
+                // one gives up (what its timeout says).
+                if let Some(progress) = crate::domain::progress::current() {
+                    progress.waits_for_shared();
+                }
+                computing.get().clone()
+            }
+            std::collections::hash_map::Entry::Vacant(free) => {
+                free.insert_entry(InFlight::default()).get().clone()
+            }
+        };
         let mut compute = Some(compute);
         let mut own_error = None;
         let shared = slot.get_or_init(|| {

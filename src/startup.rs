@@ -16,35 +16,49 @@ use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use utoipa_swagger_ui::SwaggerUi;
 
 use crate::api::http::body::BodyLimit;
-use crate::api::http::problem::ApiError;
+use crate::api::http::problem::{ApiError, TimedOutWork};
 use crate::api::openapi;
 use crate::auth;
 use crate::configuration::ServeSettings;
 use crate::domain::profile::ProfileCatalog;
+use crate::domain::progress::WorkProgress;
+use crate::jobs::JobRegistry;
 use crate::metrics::{self, Metrics};
 use crate::model_cache::ModelCache;
 use crate::state::AppState;
 use crate::worker_pool::WorkerPool;
 
-/// The request timeout and where to count its expiries.
+/// The request timeout, where to count its expiries, and the pool whose model work a timed-out
+/// request may have been waiting for.
 #[derive(Clone)]
 struct TimeoutPolicy {
     limit: Duration,
     metrics: Arc<Metrics>,
+    pool: WorkerPool,
 }
 
-/// Answers 503 problem+json when the inner service takes longer than the limit.
+/// Answers 503 problem+json when the inner service takes longer than the limit, saying what
+/// becomes of the request's work: the request's computations count into a progress of its own
+/// (a request extension), which tells whether it waited for a computation that goes on.
 async fn request_timeout(
     axum::extract::State(policy): axum::extract::State<TimeoutPolicy>,
-    request: axum::extract::Request,
+    mut request: axum::extract::Request,
     next: axum::middleware::Next,
 ) -> axum::response::Response {
+    let progress = Arc::new(WorkProgress::default());
+    request.extensions_mut().insert(progress.clone());
     match tokio::time::timeout(policy.limit, next.run(request)).await {
         Ok(response) => response,
         Err(_) => {
             policy.metrics.record_timeout();
+            // The computation waited for ends with the work admitted before: about then.
+            let ledger = policy.pool.ledger();
+            let shared_ends_s = ledger.forecast(0.0, policy.pool.workers()).ahead_s;
+            let retry_after = (shared_ends_s.ceil() as u64).clamp(1, 3600);
             axum::response::IntoResponse::into_response(ApiError::Timeout {
                 limit_seconds: policy.limit.as_secs_f64(),
+                work: TimedOutWork::from_progress(Some(progress.snapshot()), Some(retry_after)),
+                job: false,
             })
         }
     }
@@ -72,6 +86,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let timeout = TimeoutPolicy {
         limit: Duration::from_secs_f64(settings.request_timeout_seconds),
         metrics: state.metrics.clone(),
+        pool: state.pool.clone(),
     };
     let (api, document) = openapi::split();
     let route_rules = crate::api::http::route_rules::RouteRules::from_document(&document);
@@ -100,6 +115,8 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
         .with_state(state.clone())
         // Router layers run once the route is matched: each sees its template (MatchedPath).
+        // Jobs under the route rules: a job is made only of a request they let through.
+        .layer(axum::middleware::from_fn_with_state(state.clone(), crate::api::jobs::submit::respond_async))
         .layer(axum::middleware::from_fn_with_state(route_rules, crate::api::http::route_rules::enforce))
         .layer(axum::middleware::from_fn_with_state(timeout, request_timeout))
         .layer(axum::middleware::from_fn_with_state(state.api_keys.clone(), auth::require_key))
@@ -270,6 +287,7 @@ impl Application {
             api_keys: settings.api_keys()?,
             model_cache: model_cache
                 .unwrap_or_else(|| Arc::new(ModelCache::new(settings.model_cache_entries))),
+            jobs: Arc::new(JobRegistry::new(settings.job_settings())),
         };
         settings.cors_layer()?;
         let listener = TcpListener::bind(settings.listen).await?;
@@ -357,6 +375,71 @@ mod tests {
 
     async fn boom() -> &'static str {
         panic!("boom")
+    }
+
+    /// A router whose one handler marks its work as `mark` does, then outlasts a 100 ms timeout.
+    fn timing_out(mark: fn(&WorkProgress)) -> Router {
+        let handler = move |request: axum::extract::Request| async move {
+            let progress = request
+                .extensions()
+                .get::<Arc<WorkProgress>>()
+                .expect("the timeout's layer gives every request a progress")
+                .clone();
+            mark(&progress);
+            tokio::time::sleep(Duration::from_secs(5)).await;
+            "late"
+        };
+        let policy = TimeoutPolicy {
+            limit: Duration::from_millis(100),
+            metrics: Arc::new(Metrics::new()),
+            pool: WorkerPool::new(1, 1),
+        };
+        Router::new()
+            .route("/slow", get(handler))
+            .layer(axum::middleware::from_fn_with_state(
+                policy,
+                request_timeout,
+            ))
+    }
+
+    async fn timeout_problem(router: Router) -> (Option<String>, serde_json::Value) {
+        let request = Request::builder().uri("/slow").body(Body::empty()).unwrap();
+        let response = router.oneshot(request).await.unwrap();
+        assert_eq!(response.status(), 503);
+        let retry_after = response
+            .headers()
+            .get("retry-after")
+            .map(|v| v.to_str().unwrap().to_string());
+        let body = axum::body::to_bytes(response.into_body(), 1 << 16)
+            .await
+            .unwrap();
+        (retry_after, serde_json::from_slice(&body).unwrap())
+    }
+
+    // A request that timed out while waiting for a computation another runs says that it goes
+    // on and that a retry may be answered from the cache; one whose own computation stopped says
+    // how far it got and that a retry takes as long, and points at jobs.
+    #[tokio::test]
+    async fn a_timeout_says_whether_the_work_goes_on() {
+        let (retry_after, shared) = timeout_problem(timing_out(|p| p.waits_for_shared())).await;
+        assert_eq!(shared["type"], "/problems/timeout");
+        assert_eq!(shared["work_goes_on"], true);
+        let detail = shared["detail"].as_str().unwrap();
+        assert!(
+            detail.contains("goes on") && detail.contains("from the cache"),
+            "{detail}"
+        );
+        assert_eq!(retry_after.as_deref(), Some("1"));
+
+        let (_, own) = timeout_problem(timing_out(|p| {
+            p.plan(10);
+            (0..3).for_each(|_| p.frequency_done());
+        }))
+        .await;
+        assert_eq!(own["work_goes_on"], false);
+        let detail = own["detail"].as_str().unwrap();
+        assert!(detail.contains("3 of 10 frequencies"), "{detail}");
+        assert!(detail.contains("Prefer: respond-async"), "{detail}");
     }
 
     // A panicking handler answers 500 problem+json, and the router keeps serving.

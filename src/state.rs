@@ -6,6 +6,7 @@ use crate::api::http::limits::{ModelBudget, RequestLimits};
 use crate::api::http::problem::ApiError;
 use crate::auth::ApiKeys;
 use crate::domain::profile::ProfileCatalog;
+use crate::jobs::{JobContext, JobRegistry};
 use crate::metrics::Metrics;
 use crate::model_cache::ModelCache;
 use crate::upload_buffer::UploadBuffer;
@@ -24,18 +25,29 @@ pub struct AppState {
     pub api_keys: ApiKeys,
     /// Results of the track–ground model, by their parameters.
     pub model_cache: Arc<ModelCache>,
+    /// Requests computed in the background (`Prefer: respond-async`).
+    pub jobs: Arc<JobRegistry>,
 }
 
 impl AppState {
     /// What one request's track–ground computation may use: every worker's thread (a model
     /// request holds one place in the pool), the request timeout and the pool's ledger of model
     /// work. Call it when the request arrives: its timeout counts from then.
-    pub fn model_budget(&self) -> ModelBudget {
-        ModelBudget::new(
+    /// A job's request takes the job time limit for the request timeout.
+    pub fn model_budget(&self, request: &axum::extract::Request) -> ModelBudget {
+        let budget = ModelBudget::new(
             self.pool.workers(),
             self.limits.request_timeout,
             self.pool.ledger().clone(),
-        )
+        );
+        match request.extensions().get::<JobContext>() {
+            Some(job) => ModelBudget {
+                time_limit: Some(job.time_limit),
+                job: true,
+                ..budget
+            },
+            None => budget,
+        }
     }
 
     /// The profiles, or 503 while they are still being computed at start-up.

@@ -129,6 +129,22 @@ impl WorkerPool {
         }
     }
 
+    /// Takes a place among the running and waiting jobs, waiting for one when there is none (a
+    /// job's request waits where a synchronous one is refused). The semaphore is fair: waiters
+    /// are served in turn, and requests refused meanwhile do not jump the line.
+    pub async fn admit(&self) -> Admission {
+        let permit = self
+            .admission
+            .clone()
+            .acquire_owned()
+            .await
+            .expect("the semaphore is never closed");
+        Admission {
+            permit,
+            running: self.running.clone(),
+        }
+    }
+
     pub fn ledger(&self) -> &Arc<WorkLedger> {
         &self.ledger
     }

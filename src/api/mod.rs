@@ -1,7 +1,7 @@
 //! The HTTP edge, in tiers whose imports point down only:
 //!
 //! - one folder per endpoint family (`tvi`, `levels`, `force_density`, `studies`,
-//!   `transfer_mobility`, `spectra`, `catalogue`, `ops`): its routes, request, parse, compute
+//!   `transfer_mobility`, `spectra`, `catalogue`, `jobs`, `ops`): its routes, request, parse, compute
 //!   and answer; an endpoint never imports another;
 //! - `model_runs`: every use of the model cache;
 //! - `input`: the shapes two or more endpoints take, each with its parse into domain types and
@@ -16,6 +16,7 @@ pub mod examples;
 pub mod force_density;
 pub mod http;
 pub mod input;
+pub mod jobs;
 pub mod levels;
 pub mod model_runs;
 pub mod openapi;

@@ -9,6 +9,7 @@ mod figures;
 mod hardening;
 mod helpers;
 mod http2;
+mod jobs;
 mod levels;
 mod openapi;
 mod openapi_examples;

@@ -62,6 +62,7 @@ async fn not_ready_while_the_profiles_are_computed() {
         metrics: Default::default(),
         api_keys: Default::default(),
         model_cache: Default::default(),
+        jobs: Arc::new(tvi_service::jobs::JobRegistry::new(Default::default())),
     };
     let router = tvi_service::startup::app(state, &ServeSettings::default());
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();

@@ -54,7 +54,7 @@ pub async fn predict_force_density(
     request: Request,
 ) -> Result<Response, ApiError> {
     let cache = state.model_cache.clone();
-    let budget = state.model_budget();
+    let budget = state.model_budget(&request);
     respond_json(&state, request, move |body| {
         compute_json(&body, &cache, &budget)
     })

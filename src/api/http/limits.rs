@@ -3,7 +3,8 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crate::api::http::problem::{ApiError, FieldError};
+use crate::api::http::problem::{ApiError, FieldError, TimedOutWork};
+use crate::domain::progress;
 use crate::work_ledger::{WorkClaim, WorkLedger};
 
 /// Default maximum number of vehicles in one `POST /tvi`.
@@ -58,6 +59,8 @@ pub struct ModelBudget {
     /// The model work admitted before this request, and the machine's pace; none: nothing is
     /// accounted (no time limit).
     pub ledger: Option<Arc<WorkLedger>>,
+    /// The request runs as a job: `time_limit` is the job time limit.
+    pub job: bool,
 }
 
 /// Why a computation is not started.
@@ -98,6 +101,7 @@ impl ModelBudget {
             time_limit,
             started: Instant::now(),
             ledger: Some(ledger),
+            job: false,
         }
     }
 
@@ -108,6 +112,7 @@ impl ModelBudget {
             time_limit: None,
             started: Instant::now(),
             ledger: None,
+            job: false,
         }
     }
 
@@ -120,10 +125,13 @@ impl ModelBudget {
         }
     }
 
-    /// The timeout's answer, when the deadline passes during a computation.
+    /// The timeout's answer, when the deadline passes during a computation (on the thread that
+    /// runs the request's work, whose progress says how far it got).
     pub fn timeout(&self) -> ApiError {
         ApiError::Timeout {
             limit_seconds: self.time_limit.map_or(0.0, |t| t.as_secs_f64()),
+            work: TimedOutWork::from_progress(progress::current().map(|p| p.snapshot()), None),
+            job: self.job,
         }
     }
 

@@ -5,16 +5,19 @@ use axum::extract::Request;
 use axum::http::{HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use crate::api::http::body::{
     BodyLimit, BodyTypes, JSON_BODY, JSON_OR_CSV_BODY, check_media_type, read_body_reserving,
 };
 use crate::api::http::problem::ApiError;
+use crate::domain::progress::{self, WorkProgress};
+use crate::jobs::JobContext;
 use crate::state::AppState;
 use crate::streamed_answer::{self, ChunkWriter, Head};
 use crate::upload_buffer::Reservation;
-use crate::worker_pool::{JobPanicked, panic_message};
+use crate::worker_pool::{Admission, JobPanicked, panic_message};
 
 /// Seconds a client is asked to wait when the worker queue is full.
 pub const RETRY_AFTER_SECONDS: u64 = 1;
@@ -53,10 +56,27 @@ pub fn query<T: serde::de::DeserializeOwned>(request: &Request) -> Result<T, Api
 /// The media type of a CSV answer.
 pub const CSV: &str = "text/csv; charset=utf-8";
 
-/// A request body that has arrived, with its room in the upload buffer.
+/// A request body that has arrived, with its room in the upload buffer and what its work is to
+/// report to.
 pub struct ReceivedBody {
     pub bytes: Bytes,
     reservation: Reservation,
+    /// Where the request's computations count their progress (set by the request timeout's
+    /// layer, or by a job).
+    progress: Option<Arc<WorkProgress>>,
+    /// The request runs as a job: it waits for a worker instead of being refused.
+    job: bool,
+}
+
+impl ReceivedBody {
+    /// A place in the worker pool: at once or refused (503), or waited for by a job.
+    async fn admission(&self, state: &AppState) -> Result<Admission, ApiError> {
+        if self.job {
+            Ok(state.pool.admit().await)
+        } else {
+            state.pool.try_admit().map_err(|_| overloaded(state))
+        }
+    }
 }
 
 /// Refuses at once what cannot be served (a declared length over the limit: 413; a full worker
@@ -90,8 +110,11 @@ pub async fn receive(
             limit_bytes: body_limit,
         });
     }
-    // Overloaded already: refuse before reading a body that could not be worked on.
-    if !state.pool.has_room() {
+    let job = request.extensions().get::<JobContext>().is_some();
+    let progress = request.extensions().get::<Arc<WorkProgress>>().cloned();
+    // Overloaded already: refuse before reading a body that could not be worked on (a job
+    // waits its turn).
+    if !job && !state.pool.has_room() {
         return Err(overloaded(state));
     }
     check_media_type(&request, accepted)?;
@@ -107,7 +130,42 @@ pub async fn receive(
     .map_err(|_| ApiError::SlowBody {
         limit_seconds: limit.as_secs_f64(),
     })??;
-    Ok(ReceivedBody { bytes, reservation })
+    Ok(ReceivedBody {
+        bytes,
+        reservation,
+        progress,
+        job,
+    })
+}
+
+/// The request with its whole body read into memory under the limits of every body (the size
+/// limit, the body-read timeout, room in the upload buffer while it arrives), for a job: the
+/// job's handler reads it again later, after the client has had its answer. Its media type is
+/// checked by that handler.
+pub async fn buffer_body(state: &AppState, request: Request) -> Result<Request, ApiError> {
+    let body_limit = request
+        .extensions()
+        .get::<BodyLimit>()
+        .map_or(usize::MAX, |limit| limit.0);
+    if content_length(&request).is_some_and(|bytes| bytes > body_limit) {
+        return Err(ApiError::PayloadTooLarge {
+            limit_bytes: body_limit,
+        });
+    }
+    let (parts, body) = request.into_parts();
+    let mut reading = Request::new(body);
+    reading.extensions_mut().insert(BodyLimit(body_limit));
+    let mut reservation = state.uploads.empty();
+    let limit = state.limits.body_read_timeout;
+    let bytes = tokio::time::timeout(
+        limit,
+        read_body_reserving(reading, &mut reservation, || overloaded(state)),
+    )
+    .await
+    .map_err(|_| ApiError::SlowBody {
+        limit_seconds: limit.as_secs_f64(),
+    })??;
+    Ok(Request::from_parts(parts, axum::body::Body::from(bytes)))
 }
 
 fn overloaded(state: &AppState) -> ApiError {
@@ -155,13 +213,18 @@ pub async fn respond_received<F>(
 where
     F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
 {
-    let ReceivedBody { bytes, reservation } = body;
-    let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;
+    let admission = body.admission(state).await?;
+    let ReceivedBody {
+        bytes,
+        reservation,
+        progress,
+        ..
+    } = body;
     let json = admission
         .run(move || {
             // The body's room is given back once the job no longer holds the body.
             let _reservation = reservation;
-            job(bytes)
+            progress::reporting_to(progress, || job(bytes))
         })
         .await
         .map_err(|JobPanicked(message)| ApiError::Internal(message))??;
@@ -185,15 +248,21 @@ pub async fn respond_streamed<F>(
 where
     F: FnOnce(Bytes, &mut ChunkWriter<ApiError>) -> Result<(), ApiError> + Send + 'static,
 {
-    let ReceivedBody { bytes, reservation } = body;
-    let admission = state.pool.try_admit().map_err(|_| overloaded(state))?;
+    let admission = body.admission(state).await?;
+    let ReceivedBody {
+        bytes,
+        reservation,
+        progress,
+        ..
+    } = body;
     let (writer, head) = streamed_answer::channel::<ApiError>(CLIENT_STALL_LIMIT);
     let worker = tokio::spawn(admission.run(move || {
         let _reservation = reservation;
         let mut writer = writer;
-        let result =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(bytes, &mut writer)))
-                .unwrap_or_else(|payload| Err(ApiError::Internal(panic_message(payload.as_ref()))));
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            progress::reporting_to(progress, || job(bytes, &mut writer))
+        }))
+        .unwrap_or_else(|payload| Err(ApiError::Internal(panic_message(payload.as_ref()))));
         writer.finish(result);
     }));
     match head.await {

@@ -6,6 +6,8 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use utoipa::ToSchema;
 
+use crate::domain::progress::ProgressSnapshot;
+
 /// Media type of every error body (RFC 9457 §3).
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
@@ -145,7 +147,13 @@ pub enum ApiError {
         retry_after_seconds: u64,
     },
     #[error("the request took longer than the limit of {limit_seconds} s")]
-    Timeout { limit_seconds: f64 },
+    Timeout {
+        limit_seconds: f64,
+        /// What becomes of its work.
+        work: TimedOutWork,
+        /// The request ran as a job (its limit is the job time limit).
+        job: bool,
+    },
     #[error("the request body did not arrive within {limit_seconds} s")]
     SlowBody { limit_seconds: f64 },
     #[error("this endpoint needs `Authorization: Bearer <API key>`")]
@@ -163,6 +171,27 @@ pub enum ApiError {
         what: &'static str,
         known: Vec<String>,
     },
+    /// Every job held is unfinished (`--max-jobs`).
+    #[error(
+        "{max_jobs} jobs are held and none of them has finished (--max-jobs); retry after \
+         Retry-After seconds, or cancel one of yours (DELETE /jobs/{{id}})"
+    )]
+    TooManyJobs {
+        max_jobs: usize,
+        retry_after_seconds: u64,
+    },
+    #[error(
+        "no job at /jobs/{id}: it was never submitted, was submitted with another API key, was \
+         cancelled, or ended more than {retention_seconds} s ago (--job-retention-seconds)"
+    )]
+    UnknownJob { id: String, retention_seconds: f64 },
+    #[error("job {id} has not finished yet; GET /jobs/{id} reports its progress")]
+    JobUnfinished { id: String },
+    #[error(
+        "the answer of this job is over the {limit_bytes} bytes a job keeps; ask for it \
+         synchronously (large answers are streamed) or for less"
+    )]
+    JobAnswerTooLarge { limit_bytes: usize },
     #[error("method not allowed for this resource")]
     MethodNotAllowed,
     /// The `Accept` header admits none of the media types the operation answers in.
@@ -170,6 +199,78 @@ pub enum ApiError {
     NotAcceptable { offered: Vec<String> },
     #[error("internal error: {0}")]
     Internal(String),
+}
+
+/// What becomes of the work of a request that ran out of time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimedOutWork {
+    /// Its own computations stopped at the deadline, `done_frequencies` of the
+    /// `planned_frequencies` of the model computations it had started (none: no model work).
+    Stopped {
+        done_frequencies: u64,
+        planned_frequencies: u64,
+    },
+    /// It waited for a computation another request (or the start-up's warm-up) runs, which goes
+    /// on: a retry once that has ended, in about `retry_after_seconds` when known, is answered
+    /// from the cache.
+    SharedGoesOn { retry_after_seconds: Option<u64> },
+}
+
+impl TimedOutWork {
+    /// What a request whose computations counted into `progress` leaves behind.
+    pub fn from_progress(
+        progress: Option<ProgressSnapshot>,
+        shared_retry_after: Option<u64>,
+    ) -> Self {
+        match progress {
+            Some(p) if p.waits_for_shared => TimedOutWork::SharedGoesOn {
+                retry_after_seconds: shared_retry_after,
+            },
+            Some(p) => TimedOutWork::Stopped {
+                done_frequencies: p.done_frequencies,
+                planned_frequencies: p.planned_frequencies,
+            },
+            None => TimedOutWork::Stopped {
+                done_frequencies: 0,
+                planned_frequencies: 0,
+            },
+        }
+    }
+
+    fn goes_on(self) -> bool {
+        matches!(self, TimedOutWork::SharedGoesOn { .. })
+    }
+
+    /// The timeout's detail: what happened to the work, what a retry can expect.
+    fn detail(self, limit_seconds: f64, job: bool) -> String {
+        let what = if job { "job" } else { "request" };
+        let outcome = match self {
+            TimedOutWork::SharedGoesOn {
+                retry_after_seconds,
+            } => format!(
+                "it was waiting for a model computation that another request (or the start-up's \
+                 warm-up) runs; that computation goes on, and a retry once it has ended{} is \
+                 answered from the cache",
+                retry_after_seconds.map_or(String::new(), |s| format!(" (in about {s} s)"))
+            ),
+            TimedOutWork::Stopped {
+                done_frequencies,
+                planned_frequencies,
+            } if planned_frequencies > 0 => format!(
+                "its model computation stopped there ({done_frequencies} of \
+                 {planned_frequencies} frequencies done) and is not kept (model results it \
+                 finished before are cached), so a retry takes about as long"
+            ),
+            TimedOutWork::Stopped { .. } => "its work stopped there; nothing of it goes on".into(),
+        };
+        let advice = if job {
+            "; ask for less, or a service with a longer --job-time-limit-seconds"
+        } else {
+            "; send it with `Prefer: respond-async` to run it as a job, which has a longer time \
+             limit and reports its progress"
+        };
+        format!("the {what} took longer than the limit of {limit_seconds} s: {outcome}{advice}")
+    }
 }
 
 /// The problem details document (RFC 9457 §3.1) with the service's `errors` extension.
@@ -191,6 +292,10 @@ pub struct Problem {
     /// How many more offending fields there are than `errors` lists.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub errors_omitted: usize,
+    /// Of a timeout: whether work the request waited for goes on (then a retry after
+    /// `Retry-After` seconds may be answered from the cache) or stopped with it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub work_goes_on: Option<bool>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -205,7 +310,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 16] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 19] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -272,6 +377,21 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 16] = [
         "There is no resource at this path.",
     ),
     (
+        "too-many-jobs",
+        "Too many jobs",
+        "Every job the service holds (`--max-jobs`, default 16) is unfinished; retry after `Retry-After` seconds, or cancel one (`DELETE /jobs/{id}`).",
+    ),
+    (
+        "job-unfinished",
+        "Job not finished",
+        "The job has no answer yet; `GET /jobs/{id}` reports its state and progress, and names its `result` once it has ended.",
+    ),
+    (
+        "job-answer-too-large",
+        "Job answer too large",
+        "A job keeps answers up to 64 MiB; ask for a larger one synchronously, where it is streamed.",
+    ),
+    (
         "method-not-allowed",
         "Method not allowed",
         "The resource does not support this HTTP method.",
@@ -329,7 +449,12 @@ impl ApiError {
             ApiError::SlowBody { .. } => StatusCode::REQUEST_TIMEOUT,
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
             ApiError::Forbidden => StatusCode::FORBIDDEN,
-            ApiError::NotFound { .. } | ApiError::UnknownId { .. } => StatusCode::NOT_FOUND,
+            ApiError::NotFound { .. }
+            | ApiError::UnknownId { .. }
+            | ApiError::UnknownJob { .. } => StatusCode::NOT_FOUND,
+            ApiError::TooManyJobs { .. } => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::JobUnfinished { .. } => StatusCode::CONFLICT,
+            ApiError::JobAnswerTooLarge { .. } => StatusCode::INSUFFICIENT_STORAGE,
             ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::NotAcceptable { .. } => StatusCode::NOT_ACCEPTABLE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
@@ -350,7 +475,12 @@ impl ApiError {
             ApiError::SlowBody { .. } => "slow-body",
             ApiError::Unauthorized => "unauthorized",
             ApiError::Forbidden => "forbidden",
-            ApiError::NotFound { .. } | ApiError::UnknownId { .. } => "not-found",
+            ApiError::NotFound { .. }
+            | ApiError::UnknownId { .. }
+            | ApiError::UnknownJob { .. } => "not-found",
+            ApiError::TooManyJobs { .. } => "too-many-jobs",
+            ApiError::JobUnfinished { .. } => "job-unfinished",
+            ApiError::JobAnswerTooLarge { .. } => "job-answer-too-large",
             ApiError::MethodNotAllowed => "method-not-allowed",
             ApiError::NotAcceptable { .. } => "not-acceptable",
             ApiError::Internal(_) => "internal",
@@ -398,6 +528,11 @@ impl ApiError {
             } => {
                 format!("the body must be {accepted}, not {found}")
             }
+            ApiError::Timeout {
+                limit_seconds,
+                work,
+                job,
+            } => work.detail(*limit_seconds, *job),
             other => other.to_string(),
         };
         let detail = bounded(detail, MAX_DETAIL_CHARS);
@@ -410,6 +545,10 @@ impl ApiError {
             errors_omitted: match self {
                 ApiError::Invalid(fields) => fields.omitted(),
                 _ => 0,
+            },
+            work_goes_on: match self {
+                ApiError::Timeout { work, .. } => Some(work.goes_on()),
+                _ => None,
             },
         }
     }
@@ -432,7 +571,19 @@ impl IntoResponse for ApiError {
             | ApiError::Busy {
                 retry_after_seconds,
                 ..
+            }
+            | ApiError::TooManyJobs {
+                retry_after_seconds,
+                ..
             } => Some(retry_after_seconds),
+            ApiError::JobUnfinished { .. } => Some(1),
+            ApiError::Timeout {
+                work:
+                    TimedOutWork::SharedGoesOn {
+                        retry_after_seconds: Some(seconds),
+                    },
+                ..
+            } => Some(seconds),
             ApiError::Timeout { .. } | ApiError::NotReady => Some(1),
             _ => None,
         };
@@ -479,7 +630,11 @@ mod tests {
             ApiError::Overloaded {
                 retry_after_seconds: 1,
             },
-            ApiError::Timeout { limit_seconds: 1.0 },
+            ApiError::Timeout {
+                limit_seconds: 1.0,
+                work: TimedOutWork::from_progress(None, None),
+                job: false,
+            },
             ApiError::NotReady,
             ApiError::SlowBody { limit_seconds: 1.0 },
             ApiError::Unauthorized,
@@ -491,6 +646,16 @@ mod tests {
                 known: vec!["a".into()],
             },
             ApiError::MethodNotAllowed,
+            ApiError::TooManyJobs {
+                max_jobs: 1,
+                retry_after_seconds: 1,
+            },
+            ApiError::UnknownJob {
+                id: "x".into(),
+                retention_seconds: 1.0,
+            },
+            ApiError::JobUnfinished { id: "x".into() },
+            ApiError::JobAnswerTooLarge { limit_bytes: 1 },
             ApiError::Internal("x".into()),
         ];
         for error in errors {

@@ -26,8 +26,8 @@ pub struct Parser {
     /// What the time-history analyses met while parsing may take: the budget of the request,
     /// whose timeout runs from its arrival and bounds them all; none: no limit.
     pub analysis_budget: Option<ModelBudget>,
-    /// The request timeout (s) an analysis ran past: the request is answered 503, not 422.
-    timed_out: Option<f64>,
+    /// The timeout an analysis ran into: the request is answered 503, not 422.
+    timed_out: Option<ApiError>,
 }
 
 impl Parser {
@@ -46,15 +46,14 @@ impl Parser {
             .unwrap_or_else(ModelBudget::unlimited)
     }
 
-    /// An analysis ran past the request timeout of `limit_seconds`.
-    pub fn time_out(&mut self, limit_seconds: f64) {
-        self.timed_out = Some(limit_seconds);
+    /// An analysis ran past the request timeout: `timeout` is the answer.
+    pub fn time_out(&mut self, timeout: ApiError) {
+        self.timed_out = Some(timeout);
     }
 
     /// The timeout an analysis ran into, if one did.
     pub fn timeout(&self) -> Option<ApiError> {
-        self.timed_out
-            .map(|limit_seconds| ApiError::Timeout { limit_seconds })
+        self.timed_out.clone()
     }
 
     pub fn error(&mut self, pointer: impl Into<String>, detail: impl Into<String>) {

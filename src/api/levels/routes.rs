@@ -55,7 +55,7 @@ pub async fn building_levels(
 ) -> Result<Response, ApiError> {
     let catalog = state.catalog()?;
     let cache = state.model_cache.clone();
-    let budget = state.model_budget();
+    let budget = state.model_budget(&request);
     let limits = state.limits;
     respond_json(&state, request, move |body| {
         compute_json(&body, &catalog, &cache, &budget, limits)

@@ -5,10 +5,11 @@ use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 
 use crate::api::{
-    catalogue, force_density, input, levels, ops, spectra, studies, transfer_mobility, tvi,
+    catalogue, force_density, input, jobs, levels, ops, spectra, studies, transfer_mobility, tvi,
 };
 
 mod api_keys;
+mod job_operations;
 mod negotiation;
 use crate::state::AppState;
 
@@ -33,6 +34,7 @@ JSON pointers into the request and what is wrong at each.",
         (name = "vehicles", description = "Force densities predicted from vehicle parameters; vehicle and unevenness presets"),
         (name = "buildings", description = "Vibration and noise in buildings at any site; the building catalogue"),
         (name = "profiles", description = "Weighting profiles: nominal track, soil, distance and building"),
+        (name = "jobs", description = "Model requests computed in the background (`Prefer: respond-async`): state, progress, answer, cancelling"),
         (name = "operations", description = "Health and problem types"),
     )
 )]
@@ -50,6 +52,7 @@ pub fn api_router() -> OpenApiRouter<AppState> {
         .merge(studies::routes::router())
         .merge(levels::routes::router())
         .merge(catalogue::buildings::router())
+        .merge(jobs::routes::router())
         .merge(ops::health::router())
         .merge(ops::metrics::router())
 }
@@ -72,6 +75,7 @@ fn problem_response(description: &str) -> utoipa::openapi::RefOr<utoipa::openapi
 pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let (router, mut document) = api_router().split_for_parts();
     api_keys::declare(&mut document);
+    job_operations::declare(&mut document);
     negotiation::declare(&mut document);
     crate::api::http::exclusive_fields::declare(
         &mut document,

@@ -139,7 +139,7 @@ pub async fn time_history(
         });
     }
     let csv = wants_csv(&request);
-    let budget = state.model_budget();
+    let budget = state.model_budget(&request);
     let body = receive(&state, request, JSON_CSV_OR_WAV_BODY).await?;
     respond_received(
         &state,

@@ -242,10 +242,14 @@ mod tests {
     fn a_timed_out_analysis_answers_as_a_timeout() {
         let mut parser = Parser::default();
         parser.error("/samples", "something else");
-        parser.time_out(30.0);
+        let budget = ModelBudget {
+            time_limit: Some(std::time::Duration::from_secs(30)),
+            ..ModelBudget::unlimited()
+        };
+        parser.time_out(budget.timeout());
         assert!(matches!(
             parser.finish(Some(())),
-            Err(ApiError::Timeout { limit_seconds }) if limit_seconds == 30.0
+            Err(ApiError::Timeout { limit_seconds, .. }) if limit_seconds == 30.0
         ));
     }
 }

@@ -53,7 +53,7 @@ pub async fn robustness_study(
 ) -> Result<Response, ApiError> {
     let catalog = state.catalog()?;
     let cache = state.model_cache.clone();
-    let budget = state.model_budget();
+    let budget = state.model_budget(&request);
     respond_json(&state, request, move |body| {
         compute_json(&body, &catalog, &cache, &budget)
     })

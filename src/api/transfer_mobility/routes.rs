@@ -107,7 +107,7 @@ pub async fn predict_transfer_mobility(
     request: Request,
 ) -> Result<Response, ApiError> {
     let cache = state.model_cache.clone();
-    let budget = state.model_budget();
+    let budget = state.model_budget(&request);
     if !wants_csv(&request) {
         return respond_json(&state, request, move |body| {
             crate::api::transfer_mobility::predict::compute_json(&body, &cache, &budget)

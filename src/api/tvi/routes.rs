@@ -78,7 +78,7 @@ pub async fn compute_tvi(
             .and_then(|v| v.to_str().ok()),
     );
     let (catalog, limits) = (state.catalog()?, state.limits);
-    let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
+    let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget(&request));
     let body = receive_json_or_csv(&state, request).await?;
     // A small request that is cheap by construction (spectra only) is computed here, on the I/O
     // thread: it costs tens of microseconds, less than handing it to a worker and back

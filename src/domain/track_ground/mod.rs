@@ -431,7 +431,8 @@ impl Site {
 /// `compute` at every frequency, in their order, spread over `threads` threads. Costlier high
 /// frequencies are dealt out round-robin, so threads finish together. With a `deadline`, each
 /// thread stops before its next frequency once it has passed (and `compute` may give up within
-/// one, answering `None`), and the whole is an error.
+/// one, answering `None`), and the whole is an error. The frequencies are counted into the
+/// calling thread's [`crate::domain::progress`], whose cancelling stops them as the deadline does.
 pub(crate) fn map_frequencies<T: Send>(
     frequencies: &[f64],
     threads: usize,
@@ -440,6 +441,12 @@ pub(crate) fn map_frequencies<T: Send>(
 ) -> Result<Vec<T>, DeadlinePassed> {
     let threads = threads.clamp(1, frequencies.len().max(1));
     let compute = &compute;
+    // The progress of the thread that asks is counted into by the threads that compute.
+    let progress = crate::domain::progress::current();
+    if let Some(progress) = &progress {
+        progress.plan(frequencies.len());
+    }
+    let progress = progress.as_deref();
     let per_thread: Result<Vec<Vec<(usize, T)>>, DeadlinePassed> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
             .map(|worker| {
@@ -450,10 +457,17 @@ pub(crate) fn map_frequencies<T: Send>(
                         .skip(worker)
                         .step_by(threads)
                         .map(|(i, &f)| {
-                            if deadline.is_some_and(|d| Instant::now() > d) {
+                            // A cancelled job stops as one past its deadline does.
+                            if deadline.is_some_and(|d| Instant::now() > d)
+                                || progress.is_some_and(|p| p.is_cancelled())
+                            {
                                 return Err(DeadlinePassed);
                             }
-                            compute(f).map(|r| (i, r)).ok_or(DeadlinePassed)
+                            let response = compute(f).map(|r| (i, r)).ok_or(DeadlinePassed);
+                            if let Some(progress) = progress {
+                                progress.frequency_done();
+                            }
+                            response
                         })
                         .collect::<Result<Vec<_>, _>>()
                 })

@@ -33,7 +33,7 @@ pub fn run(parser: &mut Parser, parsed: &ParsedTimeHistory, pointer: &str) -> Op
     let analysis = match analyse_until(&bank, &parsed.record, parsed.options, deadline) {
         Ok(analysis) => analysis,
         Err(AnalysisError::DeadlinePassed) => {
-            parser.time_out(budget.time_limit.map_or(0.0, |t| t.as_secs_f64()));
+            parser.time_out(budget.timeout());
             return None;
         }
         Err(error) => {

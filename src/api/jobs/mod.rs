@@ -1,0 +1,11 @@
+//! Jobs: the model endpoints computed in the background on `Prefer: respond-async` (RFC 7240).
+//!
+//! [`submit`] is the layer that turns such a request into a job (202 with its `Location`);
+//! [`routes`] are the job resources: `GET /jobs/{id}` (state and progress), `GET
+//! /jobs/{id}/result` (the answer the request would have had) and `DELETE /jobs/{id}`.
+
+pub mod answer;
+pub mod dto;
+pub mod preference;
+pub mod routes;
+pub mod submit;

@@ -1,0 +1,145 @@
+//! The layer that runs a model request as a job when it asks for `Prefer: respond-async`.
+//!
+//! It sits under the route rules (undeclared query parameters and unservable `Accept` are
+//! refused before a job is made) and over the handlers: the job's request is the same request,
+//! its body read first, run by the same handler in a task of its own once the client has its
+//! `202 Accepted`. Other requests, and a preference on an operation that is not a model one,
+//! pass through (RFC 7240 §2: a preference may be ignored).
+
+use std::sync::Arc;
+
+use axum::extract::{MatchedPath, Request, State};
+use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use tokio::task::JoinHandle;
+
+use crate::api::http::pooled::buffer_body;
+use crate::api::http::problem::{ApiError, TimedOutWork};
+use crate::api::jobs::answer;
+use crate::api::jobs::dto::{JobStatus, job_path};
+use crate::api::jobs::preference::{AsyncPreference, PREFERENCE_APPLIED};
+use crate::auth::CallerKey;
+use crate::jobs::Job;
+use crate::state::AppState;
+
+/// The operations that may run as jobs: those with model work (`POST /tvi` only has some with
+/// model vehicles or sites, but any of its requests may be sent as a job).
+pub const JOB_OPERATIONS: [&str; 5] = [
+    "/tvi",
+    "/levels",
+    "/transfer-mobility/predict",
+    "/force-density/predict",
+    "/studies/robustness",
+];
+
+/// Seconds a client is asked to wait when every held job is unfinished.
+const FULL_RETRY_AFTER_SECONDS: u64 = 5;
+
+/// Seconds a client is asked to wait between looks at a job.
+const POLL_AFTER_SECONDS: u64 = 1;
+
+pub async fn respond_async(
+    State(state): State<AppState>,
+    request: Request,
+    next: Next,
+) -> Response {
+    let Some(preference) = AsyncPreference::of(request.headers()) else {
+        return next.run(request).await;
+    };
+    let operation = match request.extensions().get::<MatchedPath>() {
+        Some(path)
+            if request.method() == Method::POST && JOB_OPERATIONS.contains(&path.as_str()) =>
+        {
+            format!("POST {}", path.as_str())
+        }
+        _ => return next.run(request).await,
+    };
+    submit(&state, request, next, operation, preference)
+        .await
+        .unwrap_or_else(IntoResponse::into_response)
+}
+
+/// Makes the job and starts it; answers 202 with its place, or its answer when it ends within
+/// the client's `wait`.
+async fn submit(
+    state: &AppState,
+    request: Request,
+    next: Next,
+    operation: String,
+    preference: AsyncPreference,
+) -> Result<Response, ApiError> {
+    let owner = request
+        .extensions()
+        .get::<CallerKey>()
+        .copied()
+        .unwrap_or_default()
+        .0;
+    let mut request = buffer_body(state, request).await?;
+    let job = state
+        .jobs
+        .submit(owner, operation)
+        .map_err(|full| ApiError::TooManyJobs {
+            max_jobs: full.max_jobs,
+            retry_after_seconds: FULL_RETRY_AFTER_SECONDS,
+        })?;
+    request.extensions_mut().insert(job.context());
+    request.extensions_mut().insert(job.progress.clone());
+    let computing = tokio::spawn(next.run(request));
+    job.attach(computing.abort_handle());
+    tokio::spawn(keep_answer(job.clone(), computing));
+    if let Some(wait) = preference.wait
+        && let Some(kept) = job.answer_within(wait).await
+    {
+        return Ok(answer::response(&job.id, &kept));
+    }
+    Ok(accepted(&job))
+}
+
+/// Waits for the job's request within the job's time limit and keeps its answer.
+async fn keep_answer(job: Arc<Job>, computing: JoinHandle<Response>) {
+    let abort = computing.abort_handle();
+    let time_limit = job.context().time_limit;
+    let kept = match tokio::time::timeout(time_limit, computing).await {
+        Ok(Ok(response)) => answer::kept(response).await,
+        // Cancelled (DELETE): the job is gone already.
+        Ok(Err(error)) if error.is_cancelled() => return,
+        Ok(Err(error)) => {
+            answer::problem(ApiError::Internal(format!(
+                "the job's task failed: {error}"
+            )))
+            .await
+        }
+        Err(_) => {
+            job.progress.cancel();
+            abort.abort();
+            answer::problem(ApiError::Timeout {
+                limit_seconds: time_limit.as_secs_f64(),
+                work: TimedOutWork::from_progress(Some(job.progress()), None),
+                job: true,
+            })
+            .await
+        }
+    };
+    job.finish(kept);
+}
+
+/// `202 Accepted`: where the job is (`Location`), that the preference was applied, when to look.
+fn accepted(job: &Job) -> Response {
+    let body = serde_json::to_vec(&JobStatus::of(job)).expect("a job status serialises");
+    let mut response = (StatusCode::ACCEPTED, body).into_response();
+    let headers = response.headers_mut();
+    headers.insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("application/json"),
+    );
+    if let Ok(location) = HeaderValue::from_str(&job_path(&job.id)) {
+        headers.insert(header::LOCATION, location);
+    }
+    headers.insert(
+        PREFERENCE_APPLIED,
+        HeaderValue::from_static("respond-async"),
+    );
+    headers.insert(header::RETRY_AFTER, HeaderValue::from(POLL_AFTER_SECONDS));
+    response
+}

@@ -1,0 +1,140 @@
+//! How far a computation has got, and whether it is to stop early: what a job reports while it
+//! runs, what a cancelled job stops on, and what a timed-out request says of the work it leaves.
+//!
+//! The model computations count their frequencies (the unit of work of the track–ground and
+//! vehicle models, [`crate::domain::track_ground`]) into the progress of the thread that runs
+//! them, set with [`reporting_to`]. It is carried by the thread rather than passed down every
+//! signature so that the many stages of a request (sites, receptances, vehicles, each cached)
+//! need not know of it; a stage's worker threads are given it by the stage.
+
+use std::cell::RefCell;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+/// The progress of one request's computations, shared between the threads that compute and the
+/// ones that watch.
+#[derive(Debug, Default)]
+pub struct WorkProgress {
+    began: AtomicBool,
+    planned_frequencies: AtomicU64,
+    done_frequencies: AtomicU64,
+    cancelled: AtomicBool,
+    waits_for_shared: AtomicBool,
+}
+
+/// What a watcher sees of a [`WorkProgress`] at one moment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ProgressSnapshot {
+    /// The work has started on a worker (it is no longer waiting for one).
+    pub began: bool,
+    /// Model frequencies of the computations started so far: a request whose stages start one
+    /// after another (a study's sites) sees this grow as each starts.
+    pub planned_frequencies: u64,
+    /// Model frequencies computed.
+    pub done_frequencies: u64,
+    /// Part of the work is a computation another request started (or the start-up's warm-up),
+    /// which this one waits for: it goes on if this request gives up.
+    pub waits_for_shared: bool,
+}
+
+impl WorkProgress {
+    pub fn snapshot(&self) -> ProgressSnapshot {
+        ProgressSnapshot {
+            began: self.began.load(Ordering::Acquire),
+            planned_frequencies: self.planned_frequencies.load(Ordering::Acquire),
+            done_frequencies: self.done_frequencies.load(Ordering::Acquire),
+            waits_for_shared: self.waits_for_shared.load(Ordering::Acquire),
+        }
+    }
+
+    /// Asks the computations to stop before their next frequency.
+    pub fn cancel(&self) {
+        self.cancelled.store(true, Ordering::Release);
+    }
+
+    pub fn is_cancelled(&self) -> bool {
+        self.cancelled.load(Ordering::Acquire)
+    }
+
+    /// A computation of `frequencies` starts.
+    pub fn plan(&self, frequencies: usize) {
+        self.planned_frequencies
+            .fetch_add(frequencies as u64, Ordering::AcqRel);
+    }
+
+    /// One frequency is computed.
+    pub fn frequency_done(&self) {
+        self.done_frequencies.fetch_add(1, Ordering::AcqRel);
+    }
+
+    /// The work waits for a computation that someone else runs.
+    pub fn waits_for_shared(&self) {
+        self.waits_for_shared.store(true, Ordering::Release);
+    }
+}
+
+thread_local! {
+    static CURRENT: RefCell<Option<Arc<WorkProgress>>> = const { RefCell::new(None) };
+}
+
+/// Runs `work` on this thread with its computations counted into `progress` (none: not
+/// counted), marking the work begun; the thread's previous progress is restored afterwards, also
+/// when `work` panics.
+pub fn reporting_to<R>(progress: Option<Arc<WorkProgress>>, work: impl FnOnce() -> R) -> R {
+    struct Restore(Option<Arc<WorkProgress>>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            let previous = self.0.take();
+            CURRENT.with(|current| *current.borrow_mut() = previous);
+        }
+    }
+    if let Some(progress) = &progress {
+        progress.began.store(true, Ordering::Release);
+    }
+    let _restore = Restore(CURRENT.with(|current| current.replace(progress)));
+    work()
+}
+
+/// The progress this thread's computations count into, if any.
+pub fn current() -> Option<Arc<WorkProgress>> {
+    CURRENT.with(|current| current.borrow().clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_progress_is_the_threads_only_while_reporting_and_is_restored_after_a_panic() {
+        assert!(current().is_none());
+        let progress = Arc::new(WorkProgress::default());
+        reporting_to(Some(progress.clone()), || {
+            let here = current().expect("set while reporting");
+            here.plan(3);
+            here.frequency_done();
+            // Another thread does not see it unless given it.
+            assert!(std::thread::spawn(|| current().is_none()).join().unwrap());
+        });
+        assert!(current().is_none());
+        let snapshot = progress.snapshot();
+        assert!(snapshot.began);
+        assert_eq!(
+            (snapshot.done_frequencies, snapshot.planned_frequencies),
+            (1, 3)
+        );
+        let outcome = std::panic::catch_unwind(|| {
+            reporting_to(Some(Arc::new(WorkProgress::default())), || panic!("boom"))
+        });
+        assert!(outcome.is_err());
+        assert!(current().is_none());
+    }
+
+    #[test]
+    fn cancelling_is_seen_by_every_holder() {
+        let progress = Arc::new(WorkProgress::default());
+        let held = progress.clone();
+        assert!(!held.is_cancelled());
+        progress.cancel();
+        assert!(held.is_cancelled());
+    }
+}

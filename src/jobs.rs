@@ -1,0 +1,380 @@
+//! Jobs: requests computed in the background (`Prefer: respond-async`, RFC 7240), their
+//! progress, and their answers, kept for a while after they end.
+//!
+//! A job is an ordinary request run without the client waiting: it goes through the same
+//! handlers, worker pool and limits, with its own time limit instead of the request timeout. At
+//! most `max_jobs` are held at once, of every state: a new one makes room by dropping the
+//! finished job that ended first, and is refused when all held jobs are unfinished. A finished
+//! job's answer is kept for `retention`, then the job is forgotten.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant, SystemTime};
+
+use axum::body::Bytes;
+use axum::http::{HeaderMap, StatusCode};
+use tokio::sync::watch;
+use tokio::task::AbortHandle;
+
+use crate::domain::progress::{ProgressSnapshot, WorkProgress};
+
+/// Default for [`JobSettings::max_jobs`].
+pub const DEFAULT_MAX_JOBS: usize = 16;
+/// Default for [`JobSettings::time_limit`], s.
+pub const DEFAULT_JOB_TIME_LIMIT_SECONDS: f64 = 600.0;
+/// Default for [`JobSettings::retention`], s.
+pub const DEFAULT_JOB_RETENTION_SECONDS: f64 = 600.0;
+/// Largest answer a job keeps: held answers are bounded by this times `max_jobs`. A larger one
+/// is asked for synchronously, where it is streamed.
+pub const MAX_JOB_ANSWER_BYTES: usize = 64 << 20;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JobSettings {
+    /// Jobs held at once, unfinished and finished together.
+    pub max_jobs: usize,
+    /// Longest a job may take from its submission, waiting for a worker included.
+    pub time_limit: Duration,
+    /// How long a finished job and its answer are kept.
+    pub retention: Duration,
+}
+
+impl Default for JobSettings {
+    fn default() -> Self {
+        Self {
+            max_jobs: DEFAULT_MAX_JOBS,
+            time_limit: Duration::from_secs_f64(DEFAULT_JOB_TIME_LIMIT_SECONDS),
+            retention: Duration::from_secs_f64(DEFAULT_JOB_RETENTION_SECONDS),
+        }
+    }
+}
+
+/// A request marked as run by a job (a request extension): its handlers take the job's time
+/// limit for the request timeout, wait for a worker rather than being refused, and count their
+/// work into the job's progress.
+#[derive(Clone, Debug)]
+pub struct JobContext {
+    pub progress: Arc<WorkProgress>,
+    pub time_limit: Duration,
+}
+
+/// What a job answered: the status, headers (media type, `Retry-After`, …) and body its request
+/// would have had.
+#[derive(Clone, Debug)]
+pub struct JobAnswer {
+    pub status: StatusCode,
+    pub headers: HeaderMap,
+    pub body: Bytes,
+    finished: Instant,
+    pub finished_at: SystemTime,
+}
+
+impl JobAnswer {
+    pub fn new(status: StatusCode, headers: HeaderMap, body: Bytes) -> Self {
+        Self {
+            status,
+            headers,
+            body,
+            finished: Instant::now(),
+            finished_at: SystemTime::now(),
+        }
+    }
+}
+
+/// Where a job stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JobState {
+    /// Waiting for a worker.
+    Queued,
+    Running,
+    /// Ended with a success (2xx) answer.
+    Succeeded,
+    /// Ended with a problem (its answer is the problem its request would have had).
+    Failed,
+}
+
+/// One job.
+#[derive(Debug)]
+pub struct Job {
+    pub id: String,
+    /// The operation, as `POST /levels`.
+    pub operation: String,
+    /// The index of the API key that submitted it; another key does not see it.
+    owner: Option<usize>,
+    pub submitted_at: SystemTime,
+    submitted: Instant,
+    pub progress: Arc<WorkProgress>,
+    answer: watch::Sender<Option<Arc<JobAnswer>>>,
+    task: Mutex<Option<AbortHandle>>,
+    retention: Duration,
+    time_limit: Duration,
+}
+
+fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+    mutex
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+impl Job {
+    pub fn state(&self) -> JobState {
+        match self.answer() {
+            Some(answer) if answer.status.is_success() => JobState::Succeeded,
+            Some(_) => JobState::Failed,
+            None if self.progress.snapshot().began => JobState::Running,
+            None => JobState::Queued,
+        }
+    }
+
+    pub fn progress(&self) -> ProgressSnapshot {
+        self.progress.snapshot()
+    }
+
+    pub fn answer(&self) -> Option<Arc<JobAnswer>> {
+        self.answer.borrow().clone()
+    }
+
+    /// The context its request runs with.
+    pub fn context(&self) -> JobContext {
+        JobContext {
+            progress: self.progress.clone(),
+            time_limit: self.time_limit,
+        }
+    }
+
+    /// Records its answer (the first one only) and wakes those waiting for it.
+    pub fn finish(&self, answer: JobAnswer) {
+        self.answer.send_if_modified(|held| {
+            if held.is_some() {
+                return false;
+            }
+            *held = Some(Arc::new(answer));
+            true
+        });
+        lock(&self.task).take();
+    }
+
+    /// The task computing it, aborted when the job is cancelled.
+    pub fn attach(&self, task: AbortHandle) {
+        if self.answer().is_none() {
+            *lock(&self.task) = Some(task);
+        }
+    }
+
+    /// Its answer, once it has one, or `None` after `wait`.
+    pub async fn answer_within(&self, wait: Duration) -> Option<Arc<JobAnswer>> {
+        let mut receiver = self.answer.subscribe();
+        let ended = tokio::time::timeout(wait, receiver.wait_for(Option::is_some)).await;
+        match ended {
+            Ok(Ok(answer)) => answer.clone(),
+            _ => None,
+        }
+    }
+
+    /// Stops its work: the task is aborted and the computation stops before its next frequency.
+    fn cancel(&self) {
+        self.progress.cancel();
+        if let Some(task) = lock(&self.task).take() {
+            task.abort();
+        }
+    }
+
+    /// When it will be forgotten: `retention` after it ends (an unfinished job ends by its time
+    /// limit at the latest).
+    pub fn expires_at(&self) -> SystemTime {
+        match self.answer() {
+            Some(answer) => answer.finished_at + self.retention,
+            None => self.submitted_at + self.time_limit + self.retention,
+        }
+    }
+
+    fn has_expired(&self, now: Instant) -> bool {
+        self.answer()
+            .is_some_and(|answer| now.duration_since(answer.finished) >= self.retention)
+    }
+
+    /// Seconds since it was submitted.
+    pub fn age(&self) -> Duration {
+        self.submitted.elapsed()
+    }
+}
+
+/// Why a job is not taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{max_jobs} jobs are held, none of them finished")]
+pub struct JobsFull {
+    pub max_jobs: usize,
+}
+
+/// The jobs held by one service.
+#[derive(Debug)]
+pub struct JobRegistry {
+    settings: JobSettings,
+    jobs: Mutex<HashMap<String, Arc<Job>>>,
+}
+
+impl JobRegistry {
+    pub fn new(settings: JobSettings) -> Self {
+        Self {
+            settings,
+            jobs: Mutex::new(HashMap::new()),
+        }
+    }
+
+    pub fn settings(&self) -> JobSettings {
+        self.settings
+    }
+
+    /// A new job for `operation` by the key `owner`, making room by forgetting the finished job
+    /// that ended first, or refused when every held job is unfinished.
+    pub fn submit(&self, owner: Option<usize>, operation: String) -> Result<Arc<Job>, JobsFull> {
+        let mut jobs = self.held();
+        if jobs.len() >= self.settings.max_jobs {
+            let oldest_finished = jobs
+                .values()
+                .filter_map(|job| job.answer().map(|answer| (answer.finished, job.id.clone())))
+                .min()
+                .map(|(_, id)| id);
+            match oldest_finished {
+                Some(id) => jobs.remove(&id),
+                None => {
+                    return Err(JobsFull {
+                        max_jobs: self.settings.max_jobs,
+                    });
+                }
+            };
+        }
+        let job = Arc::new(Job {
+            id: uuid::Uuid::new_v4().simple().to_string(),
+            operation,
+            owner,
+            submitted_at: SystemTime::now(),
+            submitted: Instant::now(),
+            progress: Arc::new(WorkProgress::default()),
+            answer: watch::Sender::new(None),
+            task: Mutex::new(None),
+            retention: self.settings.retention,
+            time_limit: self.settings.time_limit,
+        });
+        jobs.insert(job.id.clone(), job.clone());
+        Ok(job)
+    }
+
+    /// The job `id` if `owner` submitted it and it has not expired.
+    pub fn get(&self, id: &str, owner: Option<usize>) -> Option<Arc<Job>> {
+        self.held()
+            .get(id)
+            .filter(|job| job.owner == owner)
+            .cloned()
+    }
+
+    /// Cancels the job `id` of `owner` (if unfinished) and forgets it.
+    pub fn remove(&self, id: &str, owner: Option<usize>) -> Option<Arc<Job>> {
+        let mut jobs = self.held();
+        if jobs.get(id).is_none_or(|job| job.owner != owner) {
+            return None;
+        }
+        let job = jobs.remove(id)?;
+        job.cancel();
+        Some(job)
+    }
+
+    /// Jobs held now per state: queued, running, finished.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        self.held()
+            .values()
+            .fold((0, 0, 0), |(queued, running, finished), job| {
+                match job.state() {
+                    JobState::Queued => (queued + 1, running, finished),
+                    JobState::Running => (queued, running + 1, finished),
+                    JobState::Succeeded | JobState::Failed => (queued, running, finished + 1),
+                }
+            })
+    }
+
+    /// The held jobs, the expired ones forgotten first.
+    fn held(&self) -> MutexGuard<'_, HashMap<String, Arc<Job>>> {
+        let mut jobs = lock(&self.jobs);
+        let now = Instant::now();
+        jobs.retain(|_, job| !job.has_expired(now));
+        jobs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn registry(max_jobs: usize, retention_s: f64) -> JobRegistry {
+        JobRegistry::new(JobSettings {
+            max_jobs,
+            retention: Duration::from_secs_f64(retention_s),
+            ..JobSettings::default()
+        })
+    }
+
+    fn answer(status: u16) -> JobAnswer {
+        JobAnswer::new(
+            StatusCode::from_u16(status).unwrap(),
+            HeaderMap::new(),
+            Bytes::from_static(b"{}"),
+        )
+    }
+
+    #[test]
+    fn a_full_registry_forgets_the_oldest_finished_job_and_refuses_when_none_is() {
+        let jobs = registry(2, 600.0);
+        let first = jobs.submit(None, "POST /levels".into()).unwrap();
+        let second = jobs.submit(None, "POST /levels".into()).unwrap();
+        assert_eq!(
+            jobs.submit(None, "POST /levels".into()).unwrap_err(),
+            JobsFull { max_jobs: 2 }
+        );
+        second.finish(answer(200));
+        first.finish(answer(422));
+        assert_eq!(first.state(), JobState::Failed);
+        let third = jobs.submit(None, "POST /levels".into()).unwrap();
+        // The second ended first: it made room.
+        assert!(jobs.get(&second.id, None).is_none());
+        assert!(jobs.get(&first.id, None).is_some());
+        assert_eq!(third.state(), JobState::Queued);
+    }
+
+    #[test]
+    fn a_job_is_seen_by_its_owner_only_and_forgotten_after_its_retention() {
+        let jobs = registry(4, 0.05);
+        let job = jobs.submit(Some(1), "POST /tvi".into()).unwrap();
+        assert!(jobs.get(&job.id, Some(0)).is_none());
+        assert!(jobs.get(&job.id, None).is_none());
+        assert!(jobs.remove(&job.id, Some(0)).is_none());
+        assert!(jobs.get(&job.id, Some(1)).is_some());
+        job.finish(answer(200));
+        assert_eq!(jobs.counts(), (0, 0, 1));
+        std::thread::sleep(Duration::from_millis(80));
+        assert!(jobs.get(&job.id, Some(1)).is_none());
+        assert_eq!(jobs.counts(), (0, 0, 0));
+    }
+
+    #[test]
+    fn removing_an_unfinished_job_cancels_its_work() {
+        let jobs = registry(4, 600.0);
+        let job = jobs.submit(None, "POST /levels".into()).unwrap();
+        let progress = job.progress.clone();
+        assert!(jobs.remove(&job.id, None).is_some());
+        assert!(progress.is_cancelled());
+        assert!(jobs.get(&job.id, None).is_none());
+    }
+
+    #[tokio::test]
+    async fn waiting_for_an_answer_ends_when_it_comes_or_when_the_wait_is_over() {
+        let jobs = registry(4, 600.0);
+        let job = jobs.submit(None, "POST /levels".into()).unwrap();
+        assert!(job.answer_within(Duration::from_millis(10)).await.is_none());
+        let finisher = job.clone();
+        tokio::spawn(async move { finisher.finish(answer(200)) });
+        let first = job.answer_within(Duration::from_secs(5)).await.unwrap();
+        assert_eq!(first.status, StatusCode::OK);
+        // A second answer does not replace the first.
+        job.finish(answer(500));
+        assert_eq!(job.answer().unwrap().status, StatusCode::OK);
+    }
+}

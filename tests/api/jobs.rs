@@ -1,0 +1,356 @@
+//! Jobs (`Prefer: respond-async`, RFC 7240): submission, progress, answer, cancelling, expiry,
+//! the bound on jobs and their keys.
+
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+use tvi_service::configuration::ServeSettings;
+
+use crate::helpers::{TestApp, problem, spawn_app_with};
+
+/// A ground-model prediction of about a second on one worker: many bands and frequencies, one
+/// distance, a site no other test uses (so no cache answers it).
+fn slow_prediction(s_wave_m_s: f64) -> Value {
+    json!({
+        "track": {"type": "ballasted"},
+        "ground": {"s_wave_m_s": s_wave_m_s, "p_wave_m_s": 2.0 * s_wave_m_s, "density_kg_m3": 1800, "damping_ratio": 0.025},
+        "distances_m": [16],
+        "frequencies_per_band": 3
+    })
+}
+
+/// A prediction of a few tens of milliseconds.
+fn quick_prediction(s_wave_m_s: f64) -> Value {
+    json!({
+        "track": {"type": "ballasted"},
+        "ground": {"s_wave_m_s": s_wave_m_s, "p_wave_m_s": 2.0 * s_wave_m_s, "density_kg_m3": 1800, "damping_ratio": 0.025},
+        "distances_m": [16],
+        "bands_hz": [10, 12.5, 16],
+        "frequencies_per_band": 1
+    })
+}
+
+async fn submit(app: &TestApp, path: &str, body: &Value, prefer: &str) -> reqwest::Response {
+    app.client
+        .post(app.url(path))
+        .header("prefer", prefer)
+        .json(body)
+        .send()
+        .await
+        .unwrap()
+}
+
+async fn status(app: &TestApp, location: &str) -> Value {
+    let response = app.get(location).await;
+    assert_eq!(response.status(), 200, "GET {location}");
+    response.json().await.unwrap()
+}
+
+/// The job's status once it has ended, with every status seen on the way.
+async fn until_finished(app: &TestApp, location: &str) -> (Value, Vec<Value>) {
+    let started = Instant::now();
+    let mut seen = Vec::new();
+    loop {
+        let job = status(app, location).await;
+        if job["result"].is_string() {
+            return (job, seen);
+        }
+        assert!(started.elapsed() < Duration::from_secs(120), "{job}");
+        seen.push(job);
+        tokio::time::sleep(Duration::from_millis(40)).await;
+    }
+}
+
+fn location(response: &reqwest::Response) -> String {
+    response.headers()["location"].to_str().unwrap().to_string()
+}
+
+fn one_worker() -> ServeSettings {
+    ServeSettings {
+        workers: Some(1),
+        ..ServeSettings::default()
+    }
+}
+
+#[tokio::test]
+async fn a_job_is_accepted_at_once_reports_its_progress_and_answers_as_the_request_would() {
+    let app = spawn_app_with(one_worker()).await;
+    let body = slow_prediction(231.0);
+    let response = submit(&app, "/transfer-mobility/predict", &body, "respond-async").await;
+    assert_eq!(response.status(), 202);
+    assert_eq!(response.headers()["preference-applied"], "respond-async");
+    let location = location(&response);
+    let accepted: Value = response.json().await.unwrap();
+    assert_eq!(
+        location,
+        format!("/jobs/{}", accepted["id"].as_str().unwrap())
+    );
+    assert_eq!(accepted["operation"], "POST /transfer-mobility/predict");
+    assert!(["queued", "running"].contains(&accepted["state"].as_str().unwrap()));
+    assert_eq!(accepted["result"], Value::Null);
+
+    let (done, seen) = until_finished(&app, &location).await;
+    // Some look found the computation under way: frequencies done, fewer than planned.
+    assert!(
+        seen.iter().any(|job| {
+            let progress = &job["progress"];
+            job["state"] == "running"
+                && progress["frequencies_done"].as_u64() > Some(0)
+                && progress["frequencies_done"].as_u64() < progress["frequencies_planned"].as_u64()
+        }),
+        "{seen:?}"
+    );
+    assert_eq!(done["state"], "succeeded");
+    assert_eq!(done["result_status"], 200);
+    assert_eq!(done["progress"]["fraction"], 1.0);
+    assert_eq!(
+        done["progress"]["frequencies_done"],
+        done["progress"]["frequencies_planned"]
+    );
+
+    let result = app.get(done["result"].as_str().unwrap()).await;
+    assert_eq!(result.status(), 200);
+    assert_eq!(result.headers()["content-type"], "application/json");
+    let from_job: Value = result.json().await.unwrap();
+    // The same request synchronously (now from the cache the job filled) answers the same.
+    let synchronous: Value = app
+        .post("/transfer-mobility/predict", &body)
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(synchronous["cached"], true);
+    assert_eq!(from_job["cached"], false);
+    assert_eq!(
+        from_job["transfer_mobilities"],
+        synchronous["transfer_mobilities"]
+    );
+}
+
+#[tokio::test]
+async fn a_job_that_ends_within_its_wait_is_answered_at_once_and_forgotten_after_its_retention() {
+    let app = spawn_app_with(ServeSettings {
+        job_retention_seconds: 0.5,
+        ..ServeSettings::default()
+    })
+    .await;
+    let response = submit(
+        &app,
+        "/transfer-mobility/predict",
+        &quick_prediction(243.0),
+        "respond-async, wait=60",
+    )
+    .await;
+    assert_eq!(response.status(), 200);
+    let kept_at = response.headers()["content-location"]
+        .to_str()
+        .unwrap()
+        .to_string();
+    let answer: Value = response.json().await.unwrap();
+    assert_eq!(answer["transfer_mobilities"][0]["distance_m"], 16.0);
+    let job = kept_at.trim_end_matches("/result").to_string();
+    assert_eq!(status(&app, &job).await["state"], "succeeded");
+    assert_eq!(app.get(&kept_at).await.status(), 200);
+
+    tokio::time::sleep(Duration::from_millis(700)).await;
+    let gone = problem(app.get(&job).await, 404).await;
+    assert!(
+        gone["detail"]
+            .as_str()
+            .unwrap()
+            .contains("--job-retention-seconds"),
+        "{gone}"
+    );
+    problem(app.get(&kept_at).await, 404).await;
+}
+
+#[tokio::test]
+async fn a_failed_job_keeps_the_problem_its_request_would_have_had() {
+    let app = spawn_app_with(ServeSettings::default()).await;
+    let response = submit(&app, "/levels", &json!({"vehicles": []}), "respond-async").await;
+    assert_eq!(response.status(), 202);
+    let (done, _) = until_finished(&app, &location(&response)).await;
+    assert_eq!(done["state"], "failed");
+    let synchronous = app.post("/levels", &json!({"vehicles": []})).await;
+    let status_code = synchronous.status().as_u16();
+    assert_eq!(done["result_status"], status_code);
+    let expected: Value = synchronous.json().await.unwrap();
+    let kept = problem(app.get(done["result"].as_str().unwrap()).await, status_code).await;
+    assert_eq!(kept, expected);
+}
+
+#[tokio::test]
+async fn cancelling_a_job_stops_its_computation_and_forgets_it() {
+    let app = spawn_app_with(one_worker()).await;
+    let response = submit(
+        &app,
+        "/transfer-mobility/predict",
+        &slow_prediction(257.0),
+        "respond-async",
+    )
+    .await;
+    let location = location(&response);
+    let started = Instant::now();
+    while status(&app, &location).await["progress"]["frequencies_done"].as_u64() == Some(0) {
+        assert!(started.elapsed() < Duration::from_secs(60));
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let deleted = app.client.delete(app.url(&location)).send().await.unwrap();
+    assert_eq!(deleted.status(), 204);
+    problem(app.get(&location).await, 404).await;
+    problem(
+        app.client.delete(app.url(&location)).send().await.unwrap(),
+        404,
+    )
+    .await;
+    // The worker is freed before the computation could have ended (it stops before its next
+    // frequency), and its claim on the model work is given back.
+    let cancelled = Instant::now();
+    while app.state.pool.running_jobs() > 0 {
+        assert!(
+            cancelled.elapsed() < Duration::from_secs(5),
+            "still running"
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    assert_eq!(app.state.pool.ledger().committed_seconds(), 0.0);
+}
+
+#[tokio::test]
+async fn jobs_are_bounded_and_a_finished_one_makes_room() {
+    let app = spawn_app_with(ServeSettings {
+        max_jobs: 1,
+        ..one_worker()
+    })
+    .await;
+    let first = submit(
+        &app,
+        "/transfer-mobility/predict",
+        &slow_prediction(263.0),
+        "respond-async",
+    )
+    .await;
+    assert_eq!(first.status(), 202);
+    let first = location(&first);
+    let refused = submit(
+        &app,
+        "/transfer-mobility/predict",
+        &quick_prediction(263.0),
+        "respond-async",
+    )
+    .await;
+    assert_eq!(refused.headers()["retry-after"], "5");
+    let refused = problem(refused, 503).await;
+    assert_eq!(refused["type"], "/problems/too-many-jobs");
+    let deleted = app.client.delete(app.url(&first)).send().await.unwrap();
+    assert_eq!(deleted.status(), 204);
+    // Once ended, a job makes room for the next.
+    let second = submit(
+        &app,
+        "/transfer-mobility/predict",
+        &quick_prediction(263.0),
+        "respond-async, wait=60",
+    )
+    .await;
+    assert_eq!(second.status(), 200);
+    let third = submit(
+        &app,
+        "/transfer-mobility/predict",
+        &quick_prediction(263.0),
+        "respond-async",
+    )
+    .await;
+    assert_eq!(third.status(), 202);
+}
+
+#[tokio::test]
+async fn a_job_is_seen_by_the_key_that_submitted_it_only() {
+    let app = spawn_app_with(ServeSettings {
+        api_keys: Some("k1,k2".into()),
+        ..ServeSettings::default()
+    })
+    .await;
+    let response = app
+        .client
+        .post(app.url("/transfer-mobility/predict"))
+        .bearer_auth("k1")
+        .header("prefer", "respond-async")
+        .json(&quick_prediction(269.0))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 202);
+    let location = location(&response);
+    let get = |key: Option<&'static str>| {
+        let mut request = app.client.get(app.url(&location));
+        if let Some(key) = key {
+            request = request.bearer_auth(key);
+        }
+        request.send()
+    };
+    assert_eq!(get(None).await.unwrap().status(), 401);
+    problem(get(Some("k2")).await.unwrap(), 404).await;
+    assert_eq!(get(Some("k1")).await.unwrap().status(), 200);
+    let foreign = app
+        .client
+        .delete(app.url(&location))
+        .bearer_auth("k2")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(foreign.status(), 404);
+    assert_eq!(get(Some("k1")).await.unwrap().status(), 200);
+}
+
+#[tokio::test]
+async fn the_preference_is_ignored_where_there_is_no_model_work_and_rules_apply_first() {
+    let app = spawn_app_with(ServeSettings::default()).await;
+    let profiles = app
+        .client
+        .get(app.url("/profiles"))
+        .header("prefer", "respond-async")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(profiles.status(), 200);
+    assert!(profiles.headers().get("preference-applied").is_none());
+    // An undeclared query parameter is refused before any job is made.
+    let refused = submit(&app, "/levels?detial=full", &json!({}), "respond-async").await;
+    problem(refused, 400).await;
+    assert_eq!(app.state.jobs.counts(), (0, 0, 0));
+    // A body over the limit too.
+    let app = spawn_app_with(ServeSettings {
+        max_body_bytes: 64,
+        ..ServeSettings::default()
+    })
+    .await;
+    let large = submit(
+        &app,
+        "/levels",
+        &json!({"x": "y".repeat(100)}),
+        "respond-async",
+    )
+    .await;
+    problem(large, 413).await;
+    assert_eq!(app.state.jobs.counts(), (0, 0, 0));
+}
+
+#[tokio::test]
+async fn an_unfinished_jobs_result_is_a_409_and_an_unknown_job_a_404() {
+    let app = spawn_app_with(one_worker()).await;
+    let response = submit(
+        &app,
+        "/transfer-mobility/predict",
+        &slow_prediction(277.0),
+        "respond-async",
+    )
+    .await;
+    let location = location(&response);
+    let early = app.get(&format!("{location}/result")).await;
+    assert_eq!(early.headers()["retry-after"], "1");
+    let early = problem(early, 409).await;
+    assert_eq!(early["type"], "/problems/job-unfinished");
+    let unknown = problem(app.get("/jobs/not-a-job").await, 404).await;
+    assert!(unknown["detail"].as_str().unwrap().contains("not-a-job"));
+    app.client.delete(app.url(&location)).send().await.unwrap();
+}

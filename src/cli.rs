@@ -18,6 +18,7 @@ use crate::api::tvi::request::TviQuery;
 use crate::configuration::OutputArgs;
 use crate::domain::profile::ProfileCatalog;
 use crate::model_cache::ModelCache;
+use crate::progress_bar::with_progress_bar;
 
 fn read_body(file: Option<&Path>) -> Result<Vec<u8>, String> {
     Ok(match file {
@@ -118,7 +119,7 @@ pub fn run_compute(
     csv: bool,
 ) -> std::process::ExitCode {
     if csv {
-        match compute_as(file, limits, AnswerFormat::Csv) {
+        match with_progress_bar(|| compute_as(file, limits, AnswerFormat::Csv)) {
             Ok(table) => print_stdout(&table),
             Err(problem) => {
                 eprintln!("{problem}");
@@ -126,7 +127,7 @@ pub fn run_compute(
             }
         }
     } else {
-        report(compute(file, limits), output)
+        report(with_progress_bar(|| compute(file, limits)), output)
     }
 }
 
@@ -142,7 +143,7 @@ pub fn predict(file: Option<&Path>) -> Result<String, String> {
 
 /// Runs `predict` as a command.
 pub fn run_predict(file: Option<&Path>, output: OutputArgs) -> std::process::ExitCode {
-    report(predict(file), output)
+    report(with_progress_bar(|| predict(file)), output)
 }
 
 /// Computes one `POST /force-density/predict` body on all cores, without a time limit.
@@ -157,7 +158,7 @@ pub fn force_density(file: Option<&Path>) -> Result<String, String> {
 
 /// Runs `force-density` as a command.
 pub fn run_force_density(file: Option<&Path>, output: OutputArgs) -> std::process::ExitCode {
-    report(force_density(file), output)
+    report(with_progress_bar(|| force_density(file)), output)
 }
 
 /// Computes one `POST /levels` body on all cores, without a time limit.
@@ -179,7 +180,7 @@ pub fn run_levels(
     limits: RequestLimits,
     output: OutputArgs,
 ) -> std::process::ExitCode {
-    report(levels(file, limits), output)
+    report(with_progress_bar(|| levels(file, limits)), output)
 }
 
 pub fn run_openapi() -> std::process::ExitCode {

@@ -272,3 +272,42 @@ async fn healthcheck_is_zero_for_a_ready_service_and_one_without_one() {
     assert!(!absent.status.success());
     assert!(String::from_utf8_lossy(&absent.stderr).contains("not ready"));
 }
+
+/// A prediction of about a second: enough frequencies for the bar to be drawn a few times.
+fn second_long_prediction() -> Value {
+    serde_json::json!({"track": {"type": "ballasted"},
+        "ground": {"s_wave_m_s": 190, "p_wave_m_s": 380, "density_kg_m3": 1800, "damping_ratio": 0.03},
+        "distances_m": [16], "frequencies_per_band": 2})
+}
+
+// The model commands draw their progress on standard error when it is a terminal (here a
+// pseudo-terminal made by util-linux `script`), and write nothing there otherwise.
+#[test]
+fn model_commands_show_their_progress_on_a_terminal_only() {
+    let path = std::env::temp_dir().join(format!("tvi-progress-{}.json", std::process::id()));
+    std::fs::write(&path, second_long_prediction().to_string()).unwrap();
+    let piped = binary()
+        .args(["predict", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(piped.status.success());
+    assert!(
+        piped.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&piped.stderr)
+    );
+    let command = format!(
+        "{} predict {} > /dev/null",
+        env!("CARGO_BIN_EXE_tvi-service"),
+        path.display()
+    );
+    let on_terminal = Command::new("script")
+        .args(["-q", "-e", "-f", "-c", &command, "/dev/null"])
+        .env("TERM", "xterm")
+        .output()
+        .expect("util-linux `script` runs (Debian's bsdutils, an essential package)");
+    std::fs::remove_file(&path).unwrap();
+    assert!(on_terminal.status.success());
+    let drawn = String::from_utf8_lossy(&on_terminal.stdout);
+    assert!(drawn.contains("frequencies"), "{drawn:?}");
+}

@@ -298,3 +298,141 @@ async fn the_page_and_its_assets_are_served_with_a_strict_policy() {
         "the page links to the API documentation"
     );
 }
+
+/// A page open in a browser session, with what a test does to it.
+struct BrowserPage {
+    driver: Driver,
+    session: String,
+}
+
+impl BrowserPage {
+    /// A new session, with the error hook installed, on `url`.
+    async fn open(url: String) -> Self {
+        let driver = Driver::start().await;
+        let session = driver.session().await;
+        let page = BrowserPage { driver, session };
+        page.command(
+            "/goog/cdp/execute",
+            json!({"cmd": "Page.addScriptToEvaluateOnNewDocument", "params": {"source": ERROR_HOOK}}),
+        )
+        .await;
+        page.command("/url", json!({"url": url})).await;
+        page
+    }
+
+    async fn command(&self, path: &str, body: Value) -> Value {
+        self.driver
+            .call(
+                reqwest::Method::POST,
+                &format!("/session/{}{path}", self.session),
+                Some(body),
+            )
+            .await
+    }
+
+    /// What `script` returns (with `args`).
+    async fn run(&self, script: &str, args: Value) -> Value {
+        self.command("/execute/sync", json!({"script": script, "args": args}))
+            .await
+    }
+
+    async fn click(&self, selector: &str) {
+        let found = self
+            .command(
+                "/element",
+                json!({"using": "css selector", "value": selector}),
+            )
+            .await;
+        let element = found[ELEMENT].as_str().expect("the element exists");
+        self.command(&format!("/element/{element}/click"), json!({}))
+            .await;
+    }
+
+    /// Fails on anything that reached the console as an error.
+    async fn assert_no_console_error(&self) {
+        let errors = self.run("return window.__pageErrors", json!([])).await;
+        assert_eq!(errors, json!([]), "errors in the page's console");
+    }
+
+    async fn close(self) {
+        self.driver
+            .call(
+                reqwest::Method::DELETE,
+                &format!("/session/{}", self.session),
+                None,
+            )
+            .await;
+    }
+}
+
+/// A computation with the track–ground model (a site of its own) runs as a job: the page shows
+/// its progress while it runs, then the ranking.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_model_request_runs_as_a_job_and_the_page_shows_its_progress() {
+    if !installed() {
+        assert!(std::env::var_os("TVI_REQUIRE_BROWSER").is_none());
+        eprintln!("SKIPPED: no browser here");
+        return;
+    }
+    // One worker: the site's model takes a few seconds, longer than the page's wait of one.
+    let app = spawn_app_with(ServeSettings {
+        workers: Some(1),
+        ..ServeSettings::default()
+    })
+    .await;
+    let page = BrowserPage::open(app.url("/")).await;
+    let body = std::fs::read_to_string(format!(
+        "{}/examples/tvi-site.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    page.run(
+        "document.getElementById('body').value = arguments[0]",
+        json!([body]),
+    )
+    .await;
+    page.click("#compute").await;
+    let started = Instant::now();
+    let mut progress_seen = Vec::new();
+    let vehicles = loop {
+        let seen = page
+            .run(
+                "const job = document.getElementById('job');\
+                 return {job: job.hidden ? null : document.getElementById('job-status').textContent,\
+                         rows: [...document.querySelectorAll('#ranking tbody tr')].map(r => r.cells[1].textContent)}",
+                json!([]),
+            )
+            .await;
+        if let Some(text) = seen["job"].as_str() {
+            progress_seen.push(text.to_string());
+        }
+        let rows: Vec<String> = serde_json::from_value(seen["rows"].clone()).unwrap_or_default();
+        if !rows.is_empty() {
+            break rows;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(90),
+            "no ranking; progress seen: {progress_seen:?}"
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert_eq!(vehicles, ["T1", "T3"]);
+    // The job's progress was on the page while it ran: frequencies computed of those planned.
+    assert!(
+        progress_seen.iter().any(|text| {
+            let counts: Vec<u64> = text
+                .split_whitespace()
+                .filter_map(|word| word.parse().ok())
+                .collect();
+            text.starts_with("running") && counts.len() == 2 && counts[0] > 0
+        }),
+        "{progress_seen:?}"
+    );
+    // The job panel is gone once the answer is shown.
+    let hidden = page
+        .run("return document.getElementById('job').hidden", json!([]))
+        .await;
+    assert_eq!(hidden, true);
+    page.assert_no_console_error().await;
+    page.close().await;
+}

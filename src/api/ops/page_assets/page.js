@@ -1,5 +1,6 @@
-// The page for engineers: reads a CSV or JSON body, calls POST /tvi (JSON for the table, SVG
-// for the figure) and GET /profiles/{id} (SVG), as any client would. No framework, no build.
+// The page for engineers: reads a CSV or JSON body, calls POST /tvi (JSON for the table, as a
+// job with its progress; SVG for the figure) and GET /profiles/{id} (SVG), as any client would.
+// No framework, no build.
 "use strict";
 
 const $ = (id) => document.getElementById(id);
@@ -100,6 +101,41 @@ async function showFigure(img, response) {
   img.src = URL.createObjectURL(blob);
 }
 
+// Every computation is sent as a job (Prefer: respond-async, RFC 7240): answered at once when it
+// ends within a second, else looked at until it ends, its progress shown on the way.
+const JOB_PREFERENCE = "respond-async, wait=1";
+const JOB_LOOK_EVERY_MS = 250;
+
+function showJob(job) {
+  $("job").hidden = false;
+  const { frequencies_done: done, frequencies_planned: planned, fraction } = job.progress;
+  const bar = $("job-progress");
+  if (fraction === null) bar.removeAttribute("value");
+  else bar.value = fraction;
+  $("job-status").textContent = `${job.state}: ${done} of ${planned} model frequencies computed`;
+}
+
+/// The answer of a POST sent as a job: its own answer when it ended within the wait, else the
+/// job's result once the job has ended.
+async function postAsJob(url, headers, body) {
+  const response = await fetch(url, {
+    method: "POST", headers: { ...headers, prefer: JOB_PREFERENCE }, body });
+  if (response.status !== 202) return response;
+  const job = `jobs/${encodeURIComponent((await response.json()).id)}`;
+  try {
+    for (;;) {
+      await new Promise((resolve) => setTimeout(resolve, JOB_LOOK_EVERY_MS));
+      const look = await fetch(job, { headers: authorization() });
+      if (!look.ok) return look;
+      const status = await look.json();
+      showJob(status);
+      if (status.result) return await fetch(`${job}/result`, { headers: authorization() });
+    }
+  } finally {
+    $("job").hidden = true;
+  }
+}
+
 async function compute() {
   $("status").textContent = "computing…";
   try {
@@ -109,7 +145,7 @@ async function compute() {
     if (!text.trim()) throw new Error("give a CSV or JSON body first");
     const { url, type, body } = request(text);
     const headers = { "content-type": type, ...authorization() };
-    const response = await fetch(url, { method: "POST", headers, body });
+    const response = await postAsJob(url, headers, body);
     const answer = await response.json();
     if (!response.ok) {
       showProblem(answer);

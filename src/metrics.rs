@@ -1,5 +1,6 @@
 //! Service metrics for `GET /metrics` (OpenMetrics text, which Prometheus scrapes): requests by
-//! route and status, latency histograms by route, worker queue depth, shed and timed-out requests.
+//! route and status, latency histograms by route, worker queue depth, shed and timed-out requests,
+//! jobs held by state.
 
 use std::sync::Mutex;
 use std::time::Instant;
@@ -15,6 +16,7 @@ use prometheus_client::metrics::gauge::Gauge;
 use prometheus_client::metrics::histogram::{Histogram, exponential_buckets};
 use prometheus_client::registry::Registry;
 
+use crate::jobs::JobRegistry;
 use crate::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
@@ -29,6 +31,12 @@ pub struct RouteLabels {
     pub route: String,
 }
 
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+pub struct JobLabels {
+    /// `queued`, `running` or `finished`.
+    pub state: &'static str,
+}
+
 #[derive(Debug)]
 pub struct Metrics {
     registry: Mutex<Registry>,
@@ -38,6 +46,7 @@ pub struct Metrics {
     running_jobs: Gauge,
     shed: Counter,
     timeouts: Counter,
+    jobs: Family<JobLabels, Gauge>,
 }
 
 impl Default for Metrics {
@@ -86,7 +95,14 @@ impl Metrics {
             "Requests answered 503 because they exceeded the request timeout",
             timeouts.clone(),
         );
+        let jobs = Family::<JobLabels, Gauge>::default();
+        registry.register(
+            "jobs",
+            "Jobs (Prefer: respond-async) held, by state: queued, running, finished",
+            jobs.clone(),
+        );
         Self {
+            jobs,
             registry: Mutex::new(registry),
             requests,
             latency,
@@ -105,10 +121,20 @@ impl Metrics {
         self.timeouts.inc();
     }
 
-    /// The metrics as OpenMetrics text, with the pool's gauges read now.
-    pub fn render(&self, pool: &WorkerPool) -> String {
+    /// The metrics as OpenMetrics text, with the pool's and the jobs' gauges read now.
+    pub fn render(&self, pool: &WorkerPool, jobs: &JobRegistry) -> String {
         self.queue_depth.set(pool.queue_depth() as i64);
         self.running_jobs.set(pool.running_jobs() as i64);
+        let (queued, running, finished) = jobs.counts();
+        for (state, count) in [
+            ("queued", queued),
+            ("running", running),
+            ("finished", finished),
+        ] {
+            self.jobs
+                .get_or_create(&JobLabels { state })
+                .set(count as i64);
+        }
         let mut text = String::new();
         let registry = self.registry.lock().expect("metrics registry lock");
         encode(&mut text, &registry).expect("writing to a String does not fail");

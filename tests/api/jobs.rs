@@ -151,6 +151,11 @@ async fn a_job_that_ends_within_its_wait_is_answered_at_once_and_forgotten_after
     let job = kept_at.trim_end_matches("/result").to_string();
     assert_eq!(status(&app, &job).await["state"], "succeeded");
     assert_eq!(app.get(&kept_at).await.status(), 200);
+    let metrics = app.get("/metrics").await.text().await.unwrap();
+    assert!(
+        metrics.contains("tvi_jobs{state=\"finished\"} 1"),
+        "{metrics}"
+    );
 
     tokio::time::sleep(Duration::from_millis(700)).await;
     let gone = problem(app.get(&job).await, 404).await;

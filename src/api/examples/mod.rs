@@ -107,3 +107,20 @@ pub fn time_history_request() -> serde_json::Value {
 
 /// `examples/time-history.csv`: 2 s at 512 Hz as a `time_s,value` table in m/s.
 pub const TIME_HISTORY_CSV: &str = include_str!("../../../examples/time-history.csv");
+
+/// A job's status as `GET /jobs/{id}` (and the 202 of its submission) answers it while the job
+/// runs. Ids and times differ from one job to the next, so this one is written out rather than
+/// recorded; `tests/api/openapi_examples.rs` checks it against its schema.
+pub fn job_status_running() -> serde_json::Value {
+    serde_json::json!({
+        "id": "5640b57cf78c42eb9b4f14570b239a2e",
+        "operation": "POST /levels",
+        "state": "running",
+        "progress": {"frequencies_done": 67, "frequencies_planned": 125, "fraction": 0.536},
+        "submitted_at": "2026-12-18T17:12:15Z",
+        "elapsed_seconds": 1.912,
+        "expires_at": "2026-12-18T17:32:15Z",
+        "result": null,
+        "result_status": null
+    })
+}

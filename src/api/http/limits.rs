@@ -153,11 +153,19 @@ impl ModelBudget {
         let limit_s = limit.as_secs_f64();
         let idle_s = single_thread_seconds / threads as f64;
         if idle_s > limit_s {
+            let (limit_name, as_job) = if self.job {
+                ("the job time limit", "")
+            } else {
+                (
+                    "the request timeout",
+                    ", or send it as a job (`Prefer: respond-async`), whose time limit is longer",
+                )
+            };
             return Err(BudgetRefusal::TooLong(format!(
                 "this site would take about {idle_s:.0} s on {threads} worker thread(s), more \
-                 than the {limit_s:.0} s of the request timeout; ask for fewer bands, frequencies \
-                 per band or distances, nearer receivers, a stiffer or more damped ground, or a \
-                 smaller wave-speed contrast"
+                 than the {limit_s:.0} s of {limit_name}; ask for fewer bands, frequencies per \
+                 band or distances, nearer receivers, a stiffer or more damped ground, or a \
+                 smaller wave-speed contrast{as_job}"
             )));
         }
         let left_s = limit.saturating_sub(self.started.elapsed()).as_secs_f64();

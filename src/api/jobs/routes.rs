@@ -51,7 +51,7 @@ fn unknown(state: &AppState, id: String) -> ApiError {
 #[utoipa::path(get, path = "/jobs/{id}", tag = "jobs",
     params(("id" = String, Path, description = "The job's id, from `Location` or `id` of the 202 answer")),
     responses(
-        (status = 200, description = "The job's state and progress", body = JobStatus),
+        (status = 200, description = "The job's state and progress", body = JobStatus, example = json!(crate::api::examples::job_status_running())),
         (status = 404, description = "No such job of this API key (never submitted, cancelled, or expired)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn job_status(
@@ -78,9 +78,9 @@ pub async fn job_status(
     responses(
         (status = 200, description = "The answer of the job's request, as it would have been answered synchronously (any of the operation's media types)",
             content(
-                (serde_json::Value = "application/json"),
-                (String = "text/csv"),
-                (String = "image/svg+xml"),
+                (serde_json::Value = "application/json", example = json!(crate::api::examples::answers::tvi())),
+                (String = "text/csv", example = json!(crate::api::examples::answers::TVI_CSV)),
+                (String = "image/svg+xml", example = json!(crate::api::examples::answers::TVI_SVG)),
             )),
         (status = 404, description = "No such job of this API key", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not finished; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",

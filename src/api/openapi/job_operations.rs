@@ -4,7 +4,7 @@
 
 use utoipa::openapi::path::{ParameterBuilder, ParameterIn};
 use utoipa::openapi::{
-    Content, HeaderBuilder, ObjectBuilder, OpenApi, Ref, RefOr, ResponseBuilder, Type,
+    ContentBuilder, HeaderBuilder, ObjectBuilder, OpenApi, Ref, RefOr, ResponseBuilder, Type,
 };
 
 use crate::api::jobs::submit::JOB_OPERATIONS;
@@ -78,7 +78,10 @@ fn accepted() -> utoipa::openapi::Response {
         )
         .content(
             "application/json",
-            Content::new(Some(Ref::from_schema_name("JobStatus"))),
+            ContentBuilder::new()
+                .schema(Some(Ref::from_schema_name("JobStatus")))
+                .example(Some(crate::api::examples::job_status_running()))
+                .build(),
         )
         .build()
 }

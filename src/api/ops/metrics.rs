@@ -15,11 +15,11 @@ pub fn router() -> OpenApiRouter<AppState> {
 /// Service metrics in the OpenMetrics text format (Prometheus scrapes it): `tvi_http_requests`
 /// by route, method and status; `tvi_http_request_duration_seconds` histograms by route;
 /// `tvi_worker_queue_depth`, `tvi_worker_running_jobs`, `tvi_shed_requests`,
-/// `tvi_timed_out_requests`.
+/// `tvi_timed_out_requests`; `tvi_jobs` held by state (`queued`, `running`, `finished`).
 #[utoipa::path(get, path = "/metrics", tag = "operations",
     responses((status = 200, description = "OpenMetrics text", body = String, content_type = "application/openmetrics-text", example = json!(crate::api::examples::answers::METRICS))))]
 pub async fn metrics(State(state): State<AppState>) -> Response {
-    let text = state.metrics.render(&state.pool);
+    let text = state.metrics.render(&state.pool, &state.jobs);
     (
         [(
             header::CONTENT_TYPE,

@@ -3,6 +3,8 @@
 //! The exact mid-band frequency of band `n` is `10^(n/10)` Hz and its edges are
 //! `f_m · 10^(∓1/20)`. The service covers n = 0…25, i.e. 1 Hz to 315 Hz (method §3).
 
+use crate::domain::readable::readable;
+
 use std::fmt;
 
 /// Lowest band index served (1 Hz).
@@ -30,17 +32,21 @@ pub struct Band(u8);
 /// Why a frequency does not name a band of the service.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum BandError {
-    #[error("{0} Hz is not a finite positive frequency")]
+    #[error("{} Hz is not a finite positive frequency", readable(.0))]
     NotPositive(f64),
     #[error(
-        "{frequency_hz} Hz is not a one-third-octave band centre (nearest: {nearest_nominal_hz} Hz, exact {nearest_exact_hz:.4} Hz; tolerance ±3 %)"
+        "{} Hz is not a one-third-octave band centre (nearest: {nearest_nominal_hz} Hz, exact {nearest_exact_hz:.4} Hz; tolerance ±3 %)",
+        readable(.frequency_hz)
     )]
     NotABandCentre {
         frequency_hz: f64,
         nearest_nominal_hz: f64,
         nearest_exact_hz: f64,
     },
-    #[error("{frequency_hz} Hz is a one-third-octave band outside the service's range 1–315 Hz")]
+    #[error(
+        "{} Hz is a one-third-octave band outside the service's range 1–315 Hz",
+        readable(.frequency_hz)
+    )]
     OutOfRange { frequency_hz: f64 },
 }
 

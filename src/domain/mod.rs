@@ -14,6 +14,7 @@ pub mod line_transfer_mobility;
 pub mod narrowband;
 pub mod profile;
 pub mod quadrature;
+pub mod readable;
 pub mod reference;
 pub mod spectrum;
 pub mod statistics;

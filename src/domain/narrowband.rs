@@ -10,6 +10,8 @@
 //! A band is returned only when the data covers both its edges and the line spacing across it is
 //! at most half its bandwidth (at least two lines per band); otherwise it is dropped, with why.
 
+use crate::domain::readable::readable;
+
 use super::bands::Band;
 
 /// What the narrowband values are.
@@ -52,15 +54,19 @@ pub enum NarrowbandError {
     TooFewLines,
     #[error("{values} values for {frequencies} frequencies")]
     LengthMismatch { frequencies: usize, values: usize },
-    #[error("frequency {frequency_hz} Hz is not a positive number up to 1 MHz")]
+    #[error("frequency {} Hz is not a positive number up to 1 MHz", readable(.frequency_hz))]
     BadFrequency { index: usize, frequency_hz: f64 },
-    #[error("frequencies must increase strictly: {frequency_hz} Hz follows {previous_hz} Hz")]
+    #[error(
+        "frequencies must increase strictly: {} Hz follows {} Hz",
+        readable(.frequency_hz),
+        readable(.previous_hz)
+    )]
     NotIncreasing {
         index: usize,
         frequency_hz: f64,
         previous_hz: f64,
     },
-    #[error("value {value} is not a non-negative number up to 1e100")]
+    #[error("value {} is not a non-negative number up to 1e100", readable(.value))]
     BadValue { index: usize, value: f64 },
 }
 

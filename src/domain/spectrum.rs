@@ -1,6 +1,8 @@
 //! Band spectra: one level per one-third-octave band, each band at most once, stored re the
 //! quantity's canonical reference (see [`super::reference`]).
 
+use crate::domain::readable::readable;
+
 use std::marker::PhantomData;
 
 use super::bands::{BAND_COUNT, Band};
@@ -39,7 +41,7 @@ pub enum SpectrumError {
         index: usize,
         first: usize,
     },
-    #[error("level {level_db} dB is beyond ±1000 dB, the range of physical levels")]
+    #[error("level {} dB is beyond ±1000 dB, the range of physical levels", readable(.level_db))]
     LevelOutOfRange { index: usize, level_db: f64 },
 }
 

@@ -5,6 +5,8 @@
 //! the track centre; discrete railpads, fasteners and sleepers are smeared over their spacing.
 //! Time convention e^{+iωt}; hysteretic loss factors multiply stiffnesses by (1 + iη).
 
+use crate::domain::readable::readable;
+
 use num_complex::Complex64;
 
 /// One rail (the model doubles it for both rails). Paper Table 2: UIC 60.
@@ -147,7 +149,7 @@ impl SlabTrack {
 
 /// A track parameter that is not physical, named as in the API.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{parameter} must lie between {min} and {max}, got {value}")]
+#[error("{parameter} must lie between {min} and {max}, got {}", readable(.value))]
 pub struct TrackError {
     pub parameter: &'static str,
     pub min: f64,

@@ -443,3 +443,40 @@ async fn a_body_that_does_not_arrive_in_time_is_408() {
         "the place was given back"
     );
 }
+
+/// A run of this many digits is a number nobody reads.
+fn has_unreadable_number(text: &str) -> bool {
+    text.split(|c: char| !c.is_ascii_digit())
+        .any(|digits| digits.len() > 20)
+}
+
+// Numbers are echoed as 1e308, not as 309 digits.
+#[tokio::test]
+async fn numbers_in_problems_are_readable() {
+    let app = spawn_app().await;
+    let huge = json!({"frequencies_hz": [1], "levels_db": [1e308]});
+    let body = problem(
+        app.post_tvi(&json!({"vehicles": [{"id": "A", "force_density": huge}]}))
+            .await,
+        422,
+    )
+    .await;
+    let detail = body["errors"][0]["detail"].as_str().unwrap();
+    assert!(detail.contains("1e308"), "{detail}");
+    let text = body.to_string();
+    assert!(!has_unreadable_number(&text), "{text}");
+    // Frequencies, distances and thresholds alike.
+    let body = problem(
+        app.post_tvi(&json!({
+            "vehicles": [{"id": "A", "measurements": [{"velocity_level": {"frequencies_hz": [1e300], "levels_db": [1]},
+                "transfer_mobility": flat(-140.0, 25), "distance_m": -1e300}]}],
+            "thresholds_db": {"vibration": -1e-300, "noise": 1.0}
+        }))
+        .await,
+        422,
+    )
+    .await;
+    let text = body.to_string();
+    assert!(!has_unreadable_number(&text), "{text}");
+    assert!(text.contains("1e300") && text.contains("-1e-300"), "{text}");
+}

@@ -1,6 +1,8 @@
 //! Assessment options shared by `POST /tvi`, `/levels` and `/studies/robustness`: band policy,
 //! mean, thresholds and classes; and the assessment's errors and warnings as the API reports them.
 
+use crate::domain::readable::Readable;
+
 /// `strict`: every band of the weighting's range must be present. `common`: all vehicles are
 /// summed over the bands they all share within the range.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
@@ -238,7 +240,9 @@ pub fn warning(vehicle: usize, warning: &Warning) -> Vec<out::Warning> {
                 code: "distance_mismatch".into(),
                 pointer: format!("/vehicles/{vehicle}/measurements/{measurement}"),
                 detail: format!(
-                    "velocity level at {velocity_distance_m} m but transfer mobility at {transfer_mobility_distance_m} m: L_v and TM_L must be for the same receiver"
+                    "velocity level at {} m but transfer mobility at {} m: L_v and TM_L must be for the same receiver",
+                    Readable(*velocity_distance_m),
+                    Readable(*transfer_mobility_distance_m)
                 ),
                 bands_hz: Vec::new(),
             }]
@@ -285,7 +289,7 @@ impl Parser {
             Some(db) => Threshold::new(db).unwrap_or_else(|| {
                 self.error(
                     pointer,
-                    format!("must be a positive number of dB, got {db}"),
+                    format!("must be a positive number of dB, got {}", Readable(db)),
                 );
                 default
             }),

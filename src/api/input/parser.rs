@@ -1,6 +1,8 @@
 //! The parser core: collects every error at its JSON pointer, and warnings, while request shapes
 //! are parsed into domain types (parse, don't validate).
 
+use crate::domain::readable::Readable;
+
 use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::FieldError;
@@ -183,7 +185,10 @@ impl Parser {
         } else {
             self.error(
                 pointer,
-                format!("must be a positive distance in metres, got {distance}"),
+                format!(
+                    "must be a positive distance in metres, got {}",
+                    Readable(distance)
+                ),
             );
             None
         }

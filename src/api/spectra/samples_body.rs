@@ -3,6 +3,8 @@
 //! CSV line (`/csv/line/{n}/{column}`, line 1 the first line of the body), the WAV file (`/wav`)
 //! or the query parameter (`/query/{name}`).
 
+use crate::domain::readable::Readable;
+
 use crate::api::http::problem::{ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, excerpt};
 use crate::api::input::time_history::dto::{
     IntervalInput, TimeHistoryRequest, WindowInput, WindowName,
@@ -280,7 +282,9 @@ fn rate_from_times(times: &[(usize, f64)], errors: &mut FieldErrors) -> f64 {
             errors.push_with(|| FieldError::new(
                 format!("/csv/line/{}/time_s", pair[1].0),
                 format!(
-                    "the step from the line before is {this_step} s, the mean step {step} s: samples must be evenly spaced (within 0.1 %)"
+                    "the step from the line before is {} s, the mean step {} s: samples must be evenly spaced (within 0.1 %)",
+                    Readable(this_step),
+                    Readable(step)
                 ),
             ));
             if errors.len() >= 100 {
@@ -294,8 +298,9 @@ fn rate_from_times(times: &[(usize, f64)], errors: &mut FieldErrors) -> f64 {
             FieldError::new(
                 format!("/csv/line/{}/time_s", times[1].0),
                 format!(
-                    "the times give a sampling rate of {rate_hz} Hz; at most \
-                     {MAX_RATE_HZ} Hz"
+                    "the times give a sampling rate of {} Hz; at most \
+                     {MAX_RATE_HZ} Hz",
+                    Readable(rate_hz)
                 ),
             )
         });

@@ -1,5 +1,7 @@
 //! `POST /spectra/time-history`: the analysis of a record and its answer (JSON or CSV).
 
+use crate::domain::readable::Readable;
+
 use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::input::parser::Parser;
@@ -82,7 +84,8 @@ pub fn answer(analysis: &Analysis, parsed: &ParsedTimeHistory) -> TimeHistoryRes
         Window::Passage { threshold_db } => (
             "passage",
             Some(format!(
-                "from the first to the last moment the Fast-weighted (τ = 0.125 s) velocity level summed over the bands is within {threshold_db} dB of its maximum"
+                "from the first to the last moment the Fast-weighted (τ = 0.125 s) velocity level summed over the bands is within {} dB of its maximum",
+                Readable(threshold_db)
             )),
         ),
     };

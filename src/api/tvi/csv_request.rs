@@ -13,6 +13,8 @@
 //! any other; its errors are pointed back at the CSV: `/csv/line/{line}/{column}` (line 1 is the
 //! header), or `/query/{parameter}` for an option of the query string.
 
+use crate::domain::readable::Readable;
+
 use std::collections::HashMap;
 
 use crate::api::http::problem::{
@@ -223,8 +225,9 @@ fn parse_row(cells: &Cells<'_>, query: &TviQuery, errors: &mut FieldErrors) -> P
             FieldError::new(
                 at(line, "frequency_hz"),
                 format!(
-                    "{frequency_hz} Hz is outside the service's 1–315 Hz; leave such rows out, or \
-                     ask for that with ?outside_bands=ignore"
+                    "{} Hz is outside the service's 1–315 Hz; leave such rows out, or \
+                     ask for that with ?outside_bands=ignore",
+                    Readable(frequency_hz)
                 ),
             )
         });
@@ -297,7 +300,7 @@ fn left_out_notes(left_out: &[(usize, f64)]) -> Vec<String> {
         left_out.len(),
         frequencies
             .iter()
-            .map(|f| f.to_string())
+            .map(|&f| Readable(f).to_string())
             .collect::<Vec<_>>()
             .join(", ")
     )]

@@ -20,6 +20,8 @@
 //! contribution −iπ·Res·H₀⁽²⁾(s_R ρ); body waves there are smaller by a factor ρ^{-3/2}.
 //! `docs/ground-model.md` derives both steps; the tests check them against each other.
 
+use crate::domain::readable::readable;
+
 use num_complex::Complex64;
 
 use super::bessel_j0;
@@ -28,12 +30,14 @@ use crate::domain::quadrature::{NODES_PER_PANEL, Rule, UniformPanels};
 /// Why half-space parameters are not physical.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum HalfSpaceError {
-    #[error("{name} must be a finite positive number, got {value}")]
+    #[error("{name} must be a finite positive number, got {}", readable(.value))]
     NotPositive { name: &'static str, value: f64 },
-    #[error("damping ratio must lie in (0, 0.5), got {0}")]
+    #[error("damping ratio must lie in (0, 0.5), got {}", readable(.0))]
     DampingOutOfRange(f64),
     #[error(
-        "P-wave speed {p_wave_m_s} m/s must exceed √(4/3) × the S-wave speed {s_wave_m_s} m/s (Poisson's ratio in (−1, 0.5))"
+        "P-wave speed {} m/s must exceed √(4/3) × the S-wave speed {} m/s (Poisson's ratio in (−1, 0.5))",
+        readable(.p_wave_m_s),
+        readable(.s_wave_m_s)
     )]
     PoissonOutOfRange { s_wave_m_s: f64, p_wave_m_s: f64 },
 }

@@ -9,6 +9,8 @@
 //! G* = ρc_s²(1 + 2iβ), λ* + 2G* = ρc_p²(1 + 2iβ) as in profile v1. `docs/ground-model.md` §B
 //! derives the matrices.
 
+use crate::domain::readable::readable;
+
 use nalgebra::{Matrix2, Matrix4, Vector2};
 use num_complex::Complex64;
 
@@ -20,7 +22,7 @@ pub const MAX_LAYERS: usize = 10;
 /// Why a layered ground is not usable.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GroundError {
-    #[error("layer {index}: thickness must be a finite positive number of metres, got {value}")]
+    #[error("layer {index}: thickness must be a finite positive number of metres, got {}", readable(.value))]
     Thickness { index: usize, value: f64 },
     #[error("at most {MAX_LAYERS} layers are supported, got {0}")]
     TooManyLayers(usize),

@@ -23,6 +23,8 @@
 //! Force density (axles incoherent): L_F = 10·lg(Σ_j F_j²/L / (1 N²/m)) dB re 1 N/√m per band,
 //! the definition for which a passage's level is L_v = L_F + TM_L (tested below).
 
+use crate::domain::readable::readable;
+
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
@@ -38,7 +40,7 @@ pub const SPEED_RANGE_M_S: (f64, f64) = (5.0 / 3.6, 400.0 / 3.6);
 /// Why the forces cannot be predicted.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum InteractionError {
-    #[error("speed {0} m/s is outside {min:.2}–{max:.1} m/s (5–400 km/h)", min = SPEED_RANGE_M_S.0, max = SPEED_RANGE_M_S.1)]
+    #[error("speed {} m/s is outside {min:.2}–{max:.1} m/s (5–400 km/h)", readable(.0), min = SPEED_RANGE_M_S.0, max = SPEED_RANGE_M_S.1)]
     Speed(f64),
     /// Bands whose wavelengths at this speed the unevenness spectrum does not cover, with the
     /// wavelength range each needs (m) and what the spectrum covers.

@@ -2,6 +2,8 @@
 //! TM_L = 10·lg(Σ_i w_i·10^(TM_P,i/10)), w_i the trapezoidal weights of the impact positions
 //! (method §6.3; FTA 2018 §6.6, line source from point sources).
 
+use crate::domain::readable::readable;
+
 use crate::domain::bands::{BAND_COUNT, Band};
 use crate::domain::level::energetic_sum;
 use crate::domain::reference::{LineTransferMobility, PointTransferMobility};
@@ -35,9 +37,9 @@ pub struct LineFromImpacts {
 pub enum ImpactError {
     #[error("needs impacts at two or more positions along the line")]
     TooFewImpacts,
-    #[error("position {position_m} m is not a finite number within 100 km")]
+    #[error("position {} m is not a finite number within 100 km", readable(.position_m))]
     NonFinitePosition { index: usize, position_m: f64 },
-    #[error("position {position_m} m is given twice (within 1 mm of index {first})")]
+    #[error("position {} m is given twice (within 1 mm of index {first})", readable(.position_m))]
     DuplicatePosition {
         index: usize,
         first: usize,

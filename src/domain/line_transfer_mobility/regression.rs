@@ -4,6 +4,8 @@
 //! given length at the receiver distance:
 //! TM_L² = ∫_{−L/2}^{L/2} 10^(TM_P,fit(√(d² + x²))/10) dx.
 
+use crate::domain::readable::readable;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::domain::bands::Band;
@@ -73,9 +75,9 @@ pub enum RegressionError {
         distinct: usize,
         given: usize,
     },
-    #[error("distance {distance_m} m is not a finite positive number")]
+    #[error("distance {} m is not a finite positive number", readable(.distance_m))]
     Distance { index: usize, distance_m: f64 },
-    #[error("{name} must be a positive number of metres up to 100 km, got {value}")]
+    #[error("{name} must be a positive number of metres up to 100 km, got {}", readable(.value))]
     Length { name: &'static str, value: f64 },
     #[error("no band has enough points for a fit of degree {0}")]
     NoBandFits(usize),

@@ -1,5 +1,7 @@
 //! A recorded time signal, validated.
 
+use crate::domain::readable::readable;
+
 /// What the samples measure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
@@ -28,11 +30,11 @@ pub struct Record {
 /// Why samples are not a record.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RecordError {
-    #[error("the sampling rate must be a finite number above 0 and at most 1 MHz, not {0}")]
+    #[error("the sampling rate must be a finite number above 0 and at most 1 MHz, not {}", readable(.0))]
     Rate(f64),
     #[error("a record needs at least {MIN_SAMPLES} samples; this one has {0}")]
     TooShort(usize),
-    #[error("sample {index} is {value}: samples must be finite and at most 1e100 in magnitude")]
+    #[error("sample {index} is {}: samples must be finite and at most 1e100 in magnitude", readable(.value))]
     Sample { index: usize, value: f64 },
 }
 

@@ -16,6 +16,8 @@
 //!
 //! Presets with their sources: [`track_preset`] and [`wheel_preset`] (data in `presets.rs`).
 
+use crate::domain::readable::readable;
+
 mod presets;
 
 pub use presets::{
@@ -68,12 +70,13 @@ pub enum UnevennessError {
     #[error("needs at least 2 points, got {count}")]
     TooFewPoints { count: usize },
     #[error(
-        "wavelength at index {index} is {value_m} m, not a finite wavelength from 1 µm to 1000 km"
+        "wavelength at index {index} is {} m, not a finite wavelength from 1 µm to 1000 km",
+        readable(.value_m)
     )]
     Wavelength { index: usize, value_m: f64 },
-    #[error("level at index {index} is {level_db} dB, not a finite level within ±300 dB re 1 µm")]
+    #[error("level at index {index} is {} dB, not a finite level within ±300 dB re 1 µm", readable(.level_db))]
     Level { index: usize, level_db: f64 },
-    #[error("PSD at index {index} is {value_m3} m³, not a finite value from 1e-100 to 1e100 m³")]
+    #[error("PSD at index {index} is {} m³, not a finite value from 1e-100 to 1e100 m³", readable(.value_m3))]
     Psd { index: usize, value_m3: f64 },
     /// Two entries with the same wavelength (for band levels: within half a one-third octave, so
     /// the same band). `index` is the later entry in the caller's order, `first` the earlier.

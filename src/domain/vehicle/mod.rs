@@ -2,6 +2,8 @@
 //! published presets, and the receptance matrix at the wheels (paper §4: the vehicle's unsprung
 //! mass, suspensions, axle spacing and axles per metre are what drive the force density).
 
+use crate::domain::readable::readable;
+
 mod multibody;
 pub mod presets;
 
@@ -119,7 +121,7 @@ pub mod ranges {
 /// A vehicle parameter that is not physical, or a geometry that does not fit, named as in the API.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum VehicleError {
-    #[error("{parameter} must lie between {min} and {max}, got {value}")]
+    #[error("{parameter} must lie between {min} and {max}, got {}", readable(.value))]
     OutOfRange {
         parameter: &'static str,
         min: f64,

@@ -1,6 +1,8 @@
 //! Parsing a site (track, ground, coupling, band averaging, building) into the domain's types,
 //! and echoing it back with every default filled in.
 
+use crate::domain::readable::Readable;
+
 use crate::domain::building::BuildingTerms;
 use crate::domain::ground::{HalfSpace, Layer, LayeredGround, MAX_LAYERS};
 use crate::domain::profile::{DEFAULT_WM_CONVENTION, SiteModel};
@@ -36,7 +38,10 @@ fn in_range(parser: &mut Parser, value: f64, (low, high): (f64, f64), pointer: &
     if !(value.is_finite() && value >= low && value <= high) {
         parser.error(
             pointer,
-            format!("must lie between {low} and {high}{unit}, got {value}"),
+            format!(
+                "must lie between {low} and {high}{unit}, got {}",
+                Readable(value)
+            ),
         );
     }
 }

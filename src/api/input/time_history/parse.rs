@@ -2,6 +2,8 @@
 //! measurements: a [`TimeHistoryRequest`] into a validated record and options, analysed by
 //! [`crate::domain::time_history`], and the analysis into its answer.
 
+use crate::domain::readable::Readable;
+
 use crate::domain::time_history::{
     Options, Quantity, Record, RecordError, TimeWeighting, Window,
     running::DEFAULT_PASSAGE_THRESHOLD_DB,
@@ -178,13 +180,19 @@ fn window(
             if !(start.is_finite() && start >= 0.0 && start < duration_s) {
                 parser.error(
                     format!("{pointer}/window/start_s"),
-                    format!("must be at least 0 s and before the record's end ({duration_s} s)"),
+                    format!(
+                        "must be at least 0 s and before the record's end ({} s)",
+                        Readable(duration_s)
+                    ),
                 );
             }
             if !(end.is_finite() && end > start && end <= duration_s * (1.0 + 1e-12)) {
                 parser.error(
                     format!("{pointer}/window/end_s"),
-                    format!("must be after start_s and at most the record's end ({duration_s} s)"),
+                    format!(
+                        "must be after start_s and at most the record's end ({} s)",
+                        Readable(duration_s)
+                    ),
                 );
             }
             Some(Window::Interval {

@@ -2,6 +2,8 @@
 //! `POST /force-density/predict` and the `model` vehicles of `POST /tvi`), and the site's rail
 //! receptance table through the cache.
 
+use crate::domain::readable::Readable;
+
 use crate::domain::interaction::{InteractionError, SPEED_RANGE_M_S, check_excitation};
 use crate::domain::profile::profile_bands;
 use crate::domain::unevenness::{
@@ -383,7 +385,10 @@ pub fn vehicle_model(
     if !speed_ok {
         parser.error(
             format!("{base}/speed_km_h"),
-            format!("must lie between 5 and 400 km/h, got {speed_km_h}"),
+            format!(
+                "must lie between 5 and 400 km/h, got {}",
+                Readable(speed_km_h)
+            ),
         );
     }
     let unevenness_pointer = format!("{base}/unevenness");

@@ -480,3 +480,33 @@ async fn numbers_in_problems_are_readable() {
     assert!(!has_unreadable_number(&text), "{text}");
     assert!(text.contains("1e300") && text.contains("-1e-300"), "{text}");
 }
+
+// Query options are pointed at like body fields: an unknown name lists the known ones, a bad
+// value the allowed values.
+#[tokio::test]
+async fn misspelled_query_options_point_at_the_parameter_and_say_what_it_takes() {
+    let app = spawn_app().await;
+    let post = |query: &'static str| {
+        app.client
+            .post(app.url(&format!("/tvi{query}")))
+            .json(&crate::helpers::example_request())
+            .send()
+    };
+    let unknown = problem(post("?band_policey=common").await.unwrap(), 400).await;
+    assert_eq!(pointers(&unknown), ["/query/band_policey"]);
+    let detail = unknown["errors"][0]["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("band_policy") && detail.contains("detail"),
+        "{detail}"
+    );
+    let bad_value = problem(post("?detail=sumary").await.unwrap(), 400).await;
+    assert_eq!(pointers(&bad_value), ["/query/detail"]);
+    let detail = bad_value["errors"][0]["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("sumary")
+            && detail.contains("summary")
+            && detail.contains("standard")
+            && detail.contains("full"),
+        "{detail}"
+    );
+}

@@ -8,6 +8,7 @@ pub mod limits;
 pub mod negotiation;
 pub mod pooled;
 pub mod problem;
+pub mod query_string;
 pub mod route_rules;
 pub mod strict_json;
 pub mod svg;

@@ -40,15 +40,8 @@ pub fn wants_csv(request: &Request) -> bool {
         == crate::api::http::negotiation::AnswerFormat::Csv
 }
 
-/// The query string as `T`; one that does not parse is a 400 naming what is wrong.
-pub fn query<T: serde::de::DeserializeOwned>(request: &Request) -> Result<T, ApiError> {
-    axum::extract::Query::<T>::try_from_uri(request.uri())
-        .map(|axum::extract::Query(query)| query)
-        .map_err(|rejection| ApiError::WrongType {
-            detail: format!("query string: {}", rejection.body_text()),
-            pointer: String::new(),
-        })
-}
+/// The query string as `T`; a value that does not parse is a 400 at its `/query/{name}`.
+pub use crate::api::http::query_string::query;
 
 /// The media type of a CSV answer.
 pub const CSV: &str = "text/csv; charset=utf-8";

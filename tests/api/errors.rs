@@ -510,3 +510,32 @@ async fn misspelled_query_options_point_at_the_parameter_and_say_what_it_takes()
         "{detail}"
     );
 }
+
+// A CSV table sent as JSON is not "expected value at line 1 column 1": where the route takes
+// text/csv the problem says to send that, elsewhere that the body must be JSON and looks like CSV.
+#[tokio::test]
+async fn a_csv_body_sent_as_json_is_told_to_come_as_text_csv() {
+    let app = spawn_app().await;
+    let csv = include_str!("../../examples/tvi-request.csv");
+    let send = |path: &'static str| {
+        app.client
+            .post(app.url(path))
+            .header("content-type", "application/json")
+            .body(csv)
+            .send()
+    };
+    let body = problem(send("/tvi").await.unwrap(), 400).await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("looks like CSV") && detail.contains("Content-Type: text/csv"),
+        "{detail}"
+    );
+    assert!(detail.contains("vehicle_id,source"), "{detail}");
+    let body = problem(send("/levels").await.unwrap(), 400).await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("must be JSON") && detail.contains("looks like CSV"),
+        "{detail}"
+    );
+    assert!(!detail.contains("text/csv"), "{detail}");
+}

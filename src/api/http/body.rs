@@ -10,7 +10,7 @@ use std::pin::Pin;
 
 use http_body::Body as _;
 
-use crate::api::http::problem::{ApiError, escape_pointer_token};
+use crate::api::http::problem::{ApiError, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt};
 use crate::upload_buffer::Reservation;
 
 /// A JSON request body within the size limit, not yet parsed (parsing is CPU work for the
@@ -205,6 +205,16 @@ pub fn json_to_rendered<Req: DeserializeOwned, Resp>(
 /// Valid bodies are parsed once without tracking the path (tracking costs about a fifth of the
 /// parse); only a body that fails is parsed again, with tracking, to find the failure's pointer.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    parse_json_of(bytes, JSON_BODY)
+}
+
+/// [`parse_json`] for a route whose bodies may be of the media types `accepted`: a CSV table
+/// sent as JSON is told apart from broken JSON, and told to come as `text/csv` where the
+/// route takes that.
+pub fn parse_json_of<T: DeserializeOwned>(
+    bytes: &[u8],
+    accepted: BodyTypes,
+) -> Result<T, ApiError> {
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
     let parsed = T::deserialize(crate::api::http::strict_json::Strict(&mut deserializer))
         .and_then(|value| deserializer.end().map(|()| value));
@@ -212,6 +222,7 @@ pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
         Ok(value) => Ok(value),
         Err(_) => Err(parse_json_tracked::<T>(bytes)
             .err()
+            .map(|error| csv_sent_as_json(error, bytes, accepted))
             .unwrap_or_else(|| ApiError::Internal("a body failed once and parsed twice".into()))),
     }
 }
@@ -238,6 +249,49 @@ fn parse_json_tracked<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> 
             pointer: String::new(),
         })?;
     Ok(value)
+}
+
+/// A body that failed as a whole (nothing parsed, or a first value of the wrong type) and whose
+/// first line is a CSV header is most likely CSV with the wrong `Content-Type`: say so, instead
+/// of "expected value at line 1 column 1".
+fn csv_sent_as_json(error: ApiError, body: &[u8], accepted: BodyTypes) -> ApiError {
+    let whole_body = matches!(
+        &error,
+        ApiError::MalformedJson { pointer, .. } | ApiError::WrongType { pointer, .. } if pointer.is_empty()
+    );
+    let Some(header) = whole_body.then(|| csv_header(body)).flatten() else {
+        return error;
+    };
+    let header = excerpt(header, MAX_EXCERPT_CHARS);
+    let detail = if (accepted.accepts)("text/csv") {
+        format!(
+            "the body looks like CSV (its first line is {header:?}), not JSON: send it with \
+             Content-Type: text/csv"
+        )
+    } else {
+        format!(
+            "the body must be JSON ({}); it looks like CSV (its first line is {header:?})",
+            accepted.names
+        )
+    };
+    ApiError::MalformedJson {
+        detail,
+        pointer: String::new(),
+    }
+}
+
+/// The first line of `body` if it reads as a CSV header or row: text of two or more
+/// comma-separated cells that does not open a JSON value.
+fn csv_header(body: &[u8]) -> Option<&str> {
+    let body = body.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(body);
+    let line = body.split(|&b| b == b'\n').next()?;
+    let line = std::str::from_utf8(line).ok()?.trim();
+    let opens_json = line.starts_with(['{', '[', '"']);
+    let cells = line
+        .split(',')
+        .filter(|cell| !cell.trim().is_empty())
+        .count();
+    (!opens_json && cells >= 2 && !line.chars().any(char::is_control)).then_some(line)
 }
 
 fn pointer_of(path: &serde_path_to_error::Path) -> String {
@@ -286,6 +340,22 @@ mod tests {
             parse_json::<Outer>(b"{\"items\": []} x"),
             Err(ApiError::MalformedJson { .. })
         ));
+    }
+
+    #[test]
+    fn a_csv_table_sent_as_json_is_recognised() {
+        let csv = b"vehicle_id,source,measurement,frequency_hz,level_db\nT1,force_density,,10,60\n";
+        let detail = |accepted| match parse_json_of::<Outer>(csv, accepted).unwrap_err() {
+            ApiError::MalformedJson { detail, pointer } if pointer.is_empty() => detail,
+            other => panic!("{other:?}"),
+        };
+        assert!(detail(JSON_OR_CSV_BODY).contains("send it with Content-Type: text/csv"));
+        let json_only = detail(JSON_BODY);
+        assert!(json_only.contains("must be JSON") && json_only.contains("looks like CSV"));
+        assert!(json_only.contains("vehicle_id,source"), "{json_only}");
+        // Broken JSON stays broken JSON.
+        let broken = parse_json_of::<Outer>(b"{\"items\": [1, 2", JSON_OR_CSV_BODY).unwrap_err();
+        assert!(!format!("{broken:?}").contains("CSV"), "{broken:?}");
     }
 
     #[test]

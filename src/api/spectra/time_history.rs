@@ -172,7 +172,10 @@ pub fn compute_body(
     use crate::api::spectra::samples_body::{csv_pointer, from_csv, from_wav, wav_pointer};
     let answer = match format {
         BodyFormat::Json => {
-            let request: TimeHistoryRequest = crate::api::http::body::parse_json(body)?;
+            let request: TimeHistoryRequest = crate::api::http::body::parse_json_of(
+                body,
+                crate::api::http::body::JSON_CSV_OR_WAV_BODY,
+            )?;
             compute(request, budget)?
         }
         BodyFormat::Csv => {

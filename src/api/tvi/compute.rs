@@ -2,7 +2,7 @@
 
 use crate::domain::assessment::{Assessment, AssessmentResult};
 
-use crate::api::http::body::{json_to_json, parse_json};
+use crate::api::http::body::{JSON_OR_CSV_BODY, json_to_json, parse_json_of};
 use crate::api::http::limits::RequestLimits;
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::{ApiError, FieldError};
@@ -152,7 +152,7 @@ impl TviInput {
         if csv {
             parse_csv_request(body, query).map(|csv| TviInput::Csv(Box::new(csv)))
         } else {
-            parse_json(body).map(|request| TviInput::Json(Box::new(request)))
+            parse_json_of(body, JSON_OR_CSV_BODY).map(|request| TviInput::Json(Box::new(request)))
         }
     }
 

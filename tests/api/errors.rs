@@ -539,3 +539,49 @@ async fn a_csv_body_sent_as_json_is_told_to_come_as_text_csv() {
     );
     assert!(!detail.contains("text/csv"), "{detail}");
 }
+
+// 406 names the types an operation answers in, whatever was asked for.
+#[tokio::test]
+async fn unsupported_accept_values_are_406_naming_the_types() {
+    let app = spawn_app().await;
+    let levels = app
+        .client
+        .post(app.url("/levels"))
+        .header("accept", "image/svg+xml")
+        .json(&json!({"vehicles": [], "situations": []}))
+        .send()
+        .await
+        .unwrap();
+    let body = problem(levels, 406).await;
+    assert!(
+        body["detail"]
+            .as_str()
+            .unwrap()
+            .contains("application/json"),
+        "{body}"
+    );
+    let tvi = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "image/png")
+        .json(&crate::helpers::example_request())
+        .send()
+        .await
+        .unwrap();
+    let detail = problem(tvi, 406).await["detail"].to_string();
+    for offered in ["application/json", "text/csv", "image/svg+xml"] {
+        assert!(detail.contains(offered), "{detail}");
+    }
+    let profile = app
+        .client
+        .get(app.url("/profiles/nominal"))
+        .header("accept", "text/csv")
+        .send()
+        .await
+        .unwrap();
+    let detail = problem(profile, 406).await["detail"].to_string();
+    assert!(
+        detail.contains("application/json") && detail.contains("image/svg+xml"),
+        "{detail}"
+    );
+}

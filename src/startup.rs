@@ -87,7 +87,8 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         axum::body::Bytes::from(document.to_json().expect("the OpenAPI document serialises"));
     let swagger_ui =
         SwaggerUi::new("/docs").config(utoipa_swagger_ui::Config::from("/openapi.json"));
-    api.merge(swagger_ui)
+    let routed = api
+        .merge(swagger_ui)
         .route(
             "/openapi.json",
             axum::routing::get(move || {
@@ -97,7 +98,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         )
         .merge(crate::api::ops::page::router())
         .fallback(|uri: Uri| async move { ApiError::NotFound { path: uri.path().to_string() } })
-        .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed })
+        .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed { method: None, allowed: Vec::new() } })
         .with_state(state.clone())
         // Router layers run once the route is matched: each sees its template (MatchedPath).
         .layer(axum::middleware::from_fn_with_state(route_rules, crate::api::http::route_rules::enforce))
@@ -131,7 +132,13 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         )
         .layer(PropagateRequestIdLayer::new(request_id.clone()))
         .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
-        .layer(tower::util::MapRequestLayer::new(drop_unusable_request_id))
+        .layer(tower::util::MapRequestLayer::new(drop_unusable_request_id));
+    // Around the whole router: only its answer carries the Allow header a 405 names.
+    Router::new()
+        .fallback_service(routed)
+        .layer(axum::middleware::from_fn(
+            crate::api::http::allowed_methods::name_allowed_methods,
+        ))
 }
 
 /// Longest request id taken from a client; longer ones (or ones with other characters than

@@ -585,3 +585,30 @@ async fn unsupported_accept_values_are_406_naming_the_types() {
         "{detail}"
     );
 }
+
+// RFC 9110 §15.5.6: a 405 sends Allow, and the problem names the allowed method.
+#[tokio::test]
+async fn a_405_names_the_allowed_method_and_sends_allow() {
+    let app = spawn_app().await;
+    let response = app.get("/tvi").await;
+    assert_eq!(response.headers()["allow"], "POST");
+    let body = problem(response, 405).await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("GET") && detail.contains("allows POST"),
+        "{detail}"
+    );
+    let response = app
+        .client
+        .delete(app.url("/profiles/nominal"))
+        .send()
+        .await
+        .unwrap();
+    let allow = response.headers()["allow"].to_str().unwrap().to_string();
+    let body = problem(response, 405).await;
+    assert!(allow.contains("GET"), "{allow}");
+    assert!(
+        body["detail"].as_str().unwrap().contains("allows GET"),
+        "{body}"
+    );
+}

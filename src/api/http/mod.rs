@@ -1,6 +1,7 @@
 //! HTTP plumbing that knows no endpoint: problems, bodies, limits, route rules, the pooled
 //! handler and the SVG writer.
 
+pub mod allowed_methods;
 pub mod body;
 pub mod csv;
 pub mod exclusive_fields;

@@ -163,8 +163,13 @@ pub enum ApiError {
         what: &'static str,
         known: Vec<String>,
     },
-    #[error("method not allowed for this resource")]
-    MethodNotAllowed,
+    /// `method` is not one of `allowed` (both unknown to the router's fallback: see
+    /// `allowed_methods`, which fills them in).
+    #[error("{}", method_not_allowed(method.as_deref(), allowed))]
+    MethodNotAllowed {
+        method: Option<String>,
+        allowed: Vec<String>,
+    },
     /// The `Accept` header admits none of the media types the operation answers in.
     #[error("this operation answers {}; the Accept header admits none of them", offered.join(", "))]
     NotAcceptable { offered: Vec<String> },
@@ -274,7 +279,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 16] = [
     (
         "method-not-allowed",
         "Method not allowed",
-        "The resource does not support this HTTP method.",
+        "The resource does not support this HTTP method; `detail` and the `Allow` header name the methods it does.",
     ),
     (
         "not-acceptable",
@@ -330,7 +335,7 @@ impl ApiError {
             ApiError::Unauthorized => StatusCode::UNAUTHORIZED,
             ApiError::Forbidden => StatusCode::FORBIDDEN,
             ApiError::NotFound { .. } | ApiError::UnknownId { .. } => StatusCode::NOT_FOUND,
-            ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
+            ApiError::MethodNotAllowed { .. } => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::NotAcceptable { .. } => StatusCode::NOT_ACCEPTABLE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -351,7 +356,7 @@ impl ApiError {
             ApiError::Unauthorized => "unauthorized",
             ApiError::Forbidden => "forbidden",
             ApiError::NotFound { .. } | ApiError::UnknownId { .. } => "not-found",
-            ApiError::MethodNotAllowed => "method-not-allowed",
+            ApiError::MethodNotAllowed { .. } => "method-not-allowed",
             ApiError::NotAcceptable { .. } => "not-acceptable",
             ApiError::Internal(_) => "internal",
         }
@@ -443,6 +448,18 @@ impl IntoResponse for ApiError {
     }
 }
 
+fn method_not_allowed(method: Option<&str>, allowed: &[String]) -> String {
+    let method = method.unwrap_or("this method");
+    match allowed {
+        [] => format!("{method} is not allowed for this resource"),
+        [one] => format!("{method} is not allowed for this resource; it allows {one}"),
+        many => format!(
+            "{method} is not allowed for this resource; it allows {}",
+            many.join(", ")
+        ),
+    }
+}
+
 /// A path parameter axum could not decode (e.g. invalid UTF-8): no resource has that name.
 pub fn path_rejection(rejection: axum::extract::rejection::PathRejection) -> ApiError {
     ApiError::NotFound {
@@ -490,7 +507,10 @@ mod tests {
                 what: "thing",
                 known: vec!["a".into()],
             },
-            ApiError::MethodNotAllowed,
+            ApiError::MethodNotAllowed {
+                method: None,
+                allowed: Vec::new(),
+            },
             ApiError::Internal("x".into()),
         ];
         for error in errors {

@@ -66,7 +66,14 @@ async fn a_body_over_the_limit_is_413() {
     .await;
     let vehicles: Vec<Value> = (0..20).map(|i| vehicle(&format!("V{i}"), 40.0)).collect();
     let body = problem(app.post_tvi(&json!({"vehicles": vehicles})).await, 413).await;
-    assert!(body["detail"].as_str().unwrap().contains("1024"));
+    let detail = body["detail"].as_str().unwrap();
+    // The limit and the setting that raises it, as a flag and as a variable.
+    assert!(
+        detail.contains("1024")
+            && detail.contains("--max-body-bytes")
+            && detail.contains("TVI_MAX_BODY_BYTES"),
+        "{detail}"
+    );
 }
 
 #[tokio::test]

@@ -132,7 +132,9 @@ pub enum ApiError {
         found: Option<String>,
         accepted: &'static str,
     },
-    #[error("the body exceeds the limit of {limit_bytes} bytes")]
+    #[error(
+        "the body exceeds the limit of {limit_bytes} bytes, the service's setting --max-body-bytes (environment variable TVI_MAX_BODY_BYTES)"
+    )]
     PayloadTooLarge { limit_bytes: usize },
     #[error("the request is well-formed but cannot be computed")]
     Invalid(FieldErrors),
@@ -234,7 +236,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 16] = [
     (
         "payload-too-large",
         "Payload too large",
-        "The body exceeds the configured limit (`--max-body-bytes`, default 32 MiB).",
+        "The body exceeds the configured limit (`--max-body-bytes` or `TVI_MAX_BODY_BYTES`, default 32 MiB).",
     ),
     (
         "invalid-input",

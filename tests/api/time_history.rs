@@ -472,3 +472,45 @@ async fn wav_of_every_supported_sample_format_and_query_options() {
         assert_eq!(answer["record"]["unit"], "mm/s");
     }
 }
+
+/// A WAV file holds numbers relative to its full scale: without `?calibration=` the answer warns
+/// that full scale was taken as 1 in `unit`; with it, no such warning.
+#[tokio::test]
+async fn a_wav_body_without_calibration_is_warned_about() {
+    let app = spawn_app().await;
+    let samples: Vec<f64> = minute_record()
+        .into_iter()
+        .take(8 * RATE as usize)
+        .collect();
+    let wav = wav_16_bit(&samples, 2e-3, 1);
+    let uncalibrated: Value = post_body(&app, "/spectra/time-history", "audio/wav", wav.clone())
+        .await
+        .json()
+        .await
+        .unwrap();
+    let warning = &uncalibrated["warnings"][0];
+    assert_eq!(warning["kind"], "uncalibrated", "{uncalibrated}");
+    assert!(warning.get("frequency_hz").is_none(), "{warning}");
+    let detail = warning["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("?calibration=") && detail.contains("1 m/s"),
+        "{detail}"
+    );
+    let calibrated: Value = post_body(
+        &app,
+        "/spectra/time-history?unit=mm/s&calibration=2",
+        "audio/wav",
+        wav,
+    )
+    .await
+    .json()
+    .await
+    .unwrap();
+    let kinds: Vec<&Value> = calibrated["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| &w["kind"])
+        .collect();
+    assert!(!kinds.contains(&&Value::from("uncalibrated")), "{kinds:?}");
+}

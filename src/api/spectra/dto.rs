@@ -127,7 +127,9 @@ pub struct TimeHistoryResponse {
     /// Bands of 1–315 Hz without a level, and why (`beyond_sampling_rate`, `not_settled`,
     /// `window_too_short`, `no_signal`).
     pub dropped: Vec<DroppedBand>,
-    /// Bands whose level is uncertain, and why (`start_transient`, `short_window`).
+    /// Bands whose level is uncertain, and why (`start_transient`, `short_window`); and levels
+    /// of the whole record that rest on an assumption (`uncalibrated`: a WAV body without
+    /// `?calibration=`, read as if full scale were 1 in `unit`).
     pub warnings: Vec<BandNote>,
     /// The filter bank.
     pub filter: String,
@@ -179,10 +181,12 @@ pub struct BandAnalysis {
     pub bandwidth_time_product: f64,
 }
 
-/// A note on one band.
+/// A note on one band, or on every band (no `frequency_hz`).
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
 pub struct BandNote {
-    pub frequency_hz: f64,
+    /// The band's nominal centre; absent for a note on the whole record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
     pub kind: String,
     pub detail: String,
 }

@@ -35,7 +35,7 @@ pub fn warning(warning: &BandWarning) -> BandNote {
             settling_time_s,
             bias_db,
         } => BandNote {
-            frequency_hz: band.nominal_hz(),
+            frequency_hz: Some(band.nominal_hz()),
             kind: "start_transient".into(),
             detail: format!(
                 "the window starts before the band's filter has settled ({settling_time_s:.2} s after the first sample): for a steady signal the level is about {:.2} dB low; record more before the passage",
@@ -47,12 +47,30 @@ pub fn warning(warning: &BandWarning) -> BandNote {
             bandwidth_time_product,
             standard_deviation_db,
         } => BandNote {
-            frequency_hz: band.nominal_hz(),
+            frequency_hz: Some(band.nominal_hz()),
             kind: "short_window".into(),
             detail: format!(
                 "bandwidth × window is {bandwidth_time_product:.1}: a noise-like signal's level scatters by about {standard_deviation_db:.1} dB"
             ),
         },
+    }
+}
+
+/// The warning of a WAV record read without `?calibration=`: a WAV file holds numbers relative to
+/// its full scale, not a velocity, so every level is only as right as the assumed full scale.
+fn uncalibrated(unit: crate::api::input::time_history::dto::SignalUnit) -> BandNote {
+    let unit = serde_json::to_value(unit)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default();
+    BandNote {
+        frequency_hz: None,
+        kind: "uncalibrated".into(),
+        detail: format!(
+            "no ?calibration= was given: full scale was taken as 1 {unit}, so every level is \
+             relative to that; give the value of full scale in {unit} (from the recorder's \
+             sensitivity and gain) for absolute levels"
+        ),
     }
 }
 
@@ -184,7 +202,11 @@ pub fn compute_body(
         }
         BodyFormat::Wav => {
             let request = from_wav(body, query)?;
-            compute(request, budget).map_err(|e| e.map_pointers(wav_pointer))?
+            let mut answer = compute(request, budget).map_err(|e| e.map_pointers(wav_pointer))?;
+            if query.calibration.is_none() {
+                answer.warnings.insert(0, uncalibrated(answer.record.unit));
+            }
+            answer
         }
     };
     if csv {

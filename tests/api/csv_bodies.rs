@@ -239,3 +239,51 @@ async fn spectra_endpoints_answer_their_bands_as_csv_too() {
         }
     }
 }
+
+/// The CSV answer says what the JSON answer's `notes` say: rows left out with
+/// `outside_bands=ignore` are named in a `# note:` line after the table.
+#[tokio::test]
+async fn a_csv_answer_carries_the_notes_of_the_json_answer() {
+    let app = spawn_app().await;
+    let mut body = String::from("vehicle_id,source,measurement,frequency_hz,level_db\n");
+    for frequency in [0.8, 1.0, 1.25, 20000.0] {
+        body.push_str(&format!("A,force_density,,{frequency},60\n"));
+    }
+    let table = app
+        .client
+        .post(app.url("/tvi?outside_bands=ignore&band_policy=common&detail=summary"))
+        .header("content-type", "text/csv")
+        .header("accept", "text/csv")
+        .body(body)
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    let lines: Vec<&str> = table.lines().collect();
+    assert!(lines[0].starts_with("vehicle_id,"), "{table}");
+    assert!(lines[1].starts_with("A,"), "{table}");
+    assert_eq!(lines.len(), 3, "{table}");
+    assert!(
+        lines[2].starts_with("# note: 2 CSV rows") && lines[2].contains("0.8, 20000 Hz"),
+        "{table}"
+    );
+    // Without notes the table is the table alone.
+    let plain = post_csv_accepting_csv(&app, EXAMPLE_CSV).await;
+    assert!(!plain.contains('#'), "{plain}");
+}
+
+async fn post_csv_accepting_csv(app: &crate::helpers::TestApp, body: &str) -> String {
+    app.client
+        .post(app.url("/tvi"))
+        .header("content-type", "text/csv")
+        .header("accept", "text/csv")
+        .body(body.to_string())
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap()
+}

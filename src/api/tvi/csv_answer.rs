@@ -1,6 +1,7 @@
 //! Answers as CSV tables (`Accept: text/csv`; `tvi-service compute --csv`): one row per vehicle
-//! of a `POST /tvi` answer, in the order of the request; one row per band of the spectra of
-//! `/spectra/third-octave`, `/transfer-mobility/line` and `/transfer-mobility/predict`.
+//! of a `POST /tvi` answer, in the order of the request, then its notes as `# note:` lines; one
+//! row per band of the spectra of `/spectra/third-octave`, `/transfer-mobility/line` and
+//! `/transfer-mobility/predict`.
 
 use crate::api::input::assessment::Class;
 use crate::api::tvi::response::{TviAnswer, VehicleSummary};
@@ -56,5 +57,22 @@ pub fn tvi_ranking_csv(answer: &TviAnswer) -> String {
         record.extend([v.rank.vibration, v.rank.noise].map(|r| r.to_string()));
         writer.write_record(&record).expect("writes to memory");
     }
-    String::from_utf8(writer.into_inner().expect("writes to memory")).expect("CSV of UTF-8 fields")
+    let mut table = String::from_utf8(writer.into_inner().expect("writes to memory"))
+        .expect("CSV of UTF-8 fields");
+    table.push_str(&notes_block(answer));
+    table
+}
+
+/// The answer's notes (such as the CSV rows left out with `outside_bands=ignore`) as comment
+/// lines after the table, `# note: …`, so that the table says what the JSON answer says; readers
+/// skip them with their comment option (pandas `comment="#"`, the csv crate's `comment`).
+fn notes_block(answer: &TviAnswer) -> String {
+    let notes = match answer {
+        TviAnswer::Response(response) => &response.notes,
+        TviAnswer::Summary(summary) => &summary.notes,
+    };
+    notes
+        .iter()
+        .map(|note| format!("# note: {}\n", note.replace(['\r', '\n'], " ")))
+        .collect()
 }

@@ -9,13 +9,14 @@ use crate::api::force_density::compute as force_density;
 use crate::api::http::limits::{ModelBudget, RequestLimits};
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::ApiError;
+use crate::api::http::query_string::parse_query;
 use crate::api::levels::compute as levels;
 use crate::api::model_runs::ProfileSources;
 use crate::api::openapi;
 use crate::api::transfer_mobility::predict;
 use crate::api::tvi::compute::TviInput;
 use crate::api::tvi::request::TviQuery;
-use crate::configuration::OutputArgs;
+use crate::configuration::{ComputeInput, OutputArgs};
 use crate::domain::profile::ProfileCatalog;
 use crate::model_cache::ModelCache;
 
@@ -82,18 +83,30 @@ fn report(result: Result<String, String>, output: OutputArgs) -> std::process::E
     }
 }
 
-/// Computes one `POST /tvi` body; the response JSON on success, the problem JSON on failure.
+/// Computes one `POST /tvi` JSON body; the response JSON on success, the problem JSON on failure.
 pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
-    compute_as(file, limits, AnswerFormat::Json)
+    compute_as(file, limits, &ComputeInput::default(), AnswerFormat::Json)
 }
 
-/// [`compute`] written as `format` (JSON, or the CSV ranking table).
+/// Whether the `compute` command reads its body as CSV: asked for, or a file named `*.csv`.
+fn reads_csv(file: Option<&Path>, input: &ComputeInput) -> bool {
+    input.csv_body
+        || file.is_some_and(|path| {
+            path.extension()
+                .is_some_and(|extension| extension.eq_ignore_ascii_case("csv"))
+        })
+}
+
+/// [`compute`] of a JSON or CSV body with the options of `input`, written as `format` (JSON, or
+/// the CSV ranking table).
 fn compute_as(
     file: Option<&Path>,
     limits: RequestLimits,
+    input: &ComputeInput,
     format: AnswerFormat,
 ) -> Result<String, String> {
     let body = read_body(file)?;
+    let csv_body = reads_csv(file, input);
     let catalog = ProfileCatalog::built_in();
     let model_cache = ModelCache::new(1);
     let sources = ProfileSources {
@@ -101,24 +114,26 @@ fn compute_as(
         model_cache: &model_cache,
         model_budget: &ModelBudget::unlimited(),
     };
-    answer(
-        TviInput::parse(&body, false, &TviQuery::default()).and_then(|input| {
-            let mut bytes = Vec::new();
-            input.respond(format, sources, limits, None, &mut bytes)?;
-            Ok(bytes)
-        }),
-    )
+    let query = parse_query::<TviQuery>(input.query.as_deref().unwrap_or(""))
+        .and_then(|query| query.check_body(csv_body).map(|()| query));
+    answer(query.and_then(|query| {
+        let tvi_input = TviInput::parse(&body, csv_body, &query)?;
+        let mut bytes = Vec::new();
+        tvi_input.respond(format, sources, limits, query.detail, &mut bytes)?;
+        Ok(bytes)
+    }))
 }
 
 /// Runs `compute` as a command: the JSON answer, or with `csv` the ranking table.
 pub fn run_compute(
     file: Option<&Path>,
     limits: RequestLimits,
+    input: &ComputeInput,
     output: OutputArgs,
     csv: bool,
 ) -> std::process::ExitCode {
     if csv {
-        match compute_as(file, limits, AnswerFormat::Csv) {
+        match compute_as(file, limits, input, AnswerFormat::Csv) {
             Ok(table) => print_stdout(&table),
             Err(problem) => {
                 eprintln!("{problem}");
@@ -126,7 +141,7 @@ pub fn run_compute(
             }
         }
     } else {
-        report(compute(file, limits), output)
+        report(compute_as(file, limits, input, AnswerFormat::Json), output)
     }
 }
 

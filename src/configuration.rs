@@ -48,10 +48,12 @@ pub enum Command {
     Serve(ServeSettings),
     /// Compute one POST /tvi request body from FILE (or standard input) and print the response.
     Compute {
-        /// Request body file; standard input when absent or `-`.
+        /// Request body file, JSON or CSV (`*.csv`); standard input when absent or `-`.
         file: Option<PathBuf>,
         #[command(flatten)]
         limits: BatchLimits,
+        #[command(flatten)]
+        input: ComputeInput,
         #[command(flatten)]
         output: OutputArgs,
         /// Print the ranking as CSV (one row per vehicle), as `Accept: text/csv` answers.
@@ -96,6 +98,19 @@ pub enum Command {
         #[arg(long, default_value_t = 2.0, value_parser = parse_positive_seconds)]
         timeout_seconds: f64,
     },
+}
+
+/// What the `compute` command reads besides its file.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct ComputeInput {
+    /// Read the body as CSV (`text/csv`), as a file named `*.csv` is read; for CSV on standard
+    /// input.
+    #[arg(long)]
+    pub csv_body: bool,
+    /// The options of POST /tvi's query string, e.g. `profile=nominal@1&outside_bands=ignore`
+    /// (those of a CSV body, and `detail`).
+    #[arg(long)]
+    pub query: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, clap::Args)]

@@ -11,9 +11,16 @@ fn main() -> ExitCode {
         Some(Command::Compute {
             file,
             limits,
+            input,
             output,
             csv,
-        }) => cli::run_compute(file.as_deref(), limits.without_timeouts(), output, csv),
+        }) => cli::run_compute(
+            file.as_deref(),
+            limits.without_timeouts(),
+            &input,
+            output,
+            csv,
+        ),
         Some(Command::Predict { file, output }) => cli::run_predict(file.as_deref(), output),
         Some(Command::ForceDensity { file, output }) => {
             cli::run_force_density(file.as_deref(), output)

@@ -272,3 +272,73 @@ async fn healthcheck_is_zero_for_a_ready_service_and_one_without_one() {
     assert!(!absent.status.success());
     assert!(String::from_utf8_lossy(&absent.stderr).contains("not ready"));
 }
+
+/// `compute` reads a CSV body as `POST /tvi` does: a `*.csv` file, or standard input with
+/// `--csv-body`, with the query's options in `--query`.
+#[tokio::test]
+async fn compute_reads_a_csv_request() {
+    let output = binary()
+        .args(["compute", "examples/tvi-request.csv"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let app = spawn_app().await;
+    let served: Value = app
+        .client
+        .post(app.url("/tvi"))
+        .header("content-type", "text/csv")
+        .body(include_str!("../../examples/tvi-request.csv"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(printed, served);
+    let csv = "vehicle_id,source,measurement,frequency_hz,level_db\nA,force_density,,0.8,60\nA,force_density,,1,60\n";
+    let mut child = binary()
+        .args([
+            "compute",
+            "--csv-body",
+            "--query",
+            "outside_bands=ignore&band_policy=common&detail=summary",
+        ])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(csv.as_bytes())
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(summary["detail"], "summary");
+    assert!(summary["notes"][0].as_str().unwrap().contains("0.8 Hz"));
+    // A CSV option with a JSON body is refused, as the server refuses it.
+    let refused = binary()
+        .args([
+            "compute",
+            "--query",
+            "outside_bands=ignore",
+            "examples/tvi-request.json",
+        ])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let problem: Value = serde_json::from_slice(&refused.stderr).unwrap();
+    assert_eq!(problem["errors"][0]["pointer"], "/query/outside_bands");
+}

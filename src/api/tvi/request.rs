@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::api::http::problem::ApiError;
 use crate::api::input::assessment::BandPolicy;
 use crate::api::input::assessment::Mean;
 use crate::api::input::assessment::Thresholds;
@@ -81,6 +82,20 @@ pub struct TviQuery {
 }
 
 impl TviQuery {
+    /// A 400 at `/query/{name}` for an option of CSV bodies given with a JSON body (which gives
+    /// it in itself).
+    pub fn check_body(&self, csv_body: bool) -> Result<(), ApiError> {
+        match self.csv_only_parameter() {
+            Some(name) if !csv_body => Err(ApiError::WrongType {
+                detail: format!(
+                    "query parameter {name} is an option of text/csv bodies; a JSON body gives it in itself"
+                ),
+                pointer: format!("/query/{name}"),
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// The first parameter given that only a CSV body may take.
     pub fn csv_only_parameter(&self) -> Option<&'static str> {
         [

@@ -63,14 +63,7 @@ pub async fn compute_tvi(
 ) -> Result<Response, ApiError> {
     let query: TviQuery = query(&request)?;
     let csv_body = has_csv_body(&request);
-    if !csv_body && let Some(name) = query.csv_only_parameter() {
-        return Err(ApiError::WrongType {
-            detail: format!(
-                "query parameter {name} is an option of text/csv bodies; a JSON body gives it in itself"
-            ),
-            pointer: format!("/query/{name}"),
-        });
-    }
+    query.check_body(csv_body)?;
     let format = AnswerFormat::from_accept(
         request
             .headers()

@@ -342,3 +342,34 @@ async fn compute_reads_a_csv_request() {
     let problem: Value = serde_json::from_slice(&refused.stderr).unwrap();
     assert_eq!(problem["errors"][0]["pointer"], "/query/outside_bands");
 }
+
+#[test]
+fn each_commands_help_shows_only_its_own_limits() {
+    let help = |command: &str| {
+        let output = binary().args([command, "--help"]).output().unwrap();
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let compute = help("compute");
+    for own in [
+        "--max-vehicles",
+        "--max-measurements",
+        "--csv-body",
+        "--query",
+    ] {
+        assert!(compute.contains(own), "compute --help lacks {own}");
+    }
+    for other in [
+        "--max-level-situations",
+        "--max-level-distances",
+        "POST /levels",
+    ] {
+        assert!(!compute.contains(other), "compute --help lists {other}");
+    }
+    let levels = help("levels");
+    for own in ["--max-level-situations", "--max-level-distances"] {
+        assert!(levels.contains(own), "levels --help lacks {own}");
+    }
+    for other in ["--max-vehicles", "--max-measurements", "POST /tvi"] {
+        assert!(!levels.contains(other), "levels --help lists {other}");
+    }
+}

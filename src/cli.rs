@@ -66,15 +66,24 @@ fn pretty(output: OutputArgs) -> bool {
     output.pretty || std::io::stdout().is_terminal()
 }
 
+/// JSON re-indented with its keys in the order they came: an answer's order is part of how it
+/// reads (a `serde_json::Value` would sort them).
+fn indented(json: &str) -> String {
+    let mut out = Vec::new();
+    let mut deserializer = serde_json::Deserializer::from_str(json);
+    serde_transcode::transcode(
+        &mut deserializer,
+        &mut serde_json::Serializer::pretty(&mut out),
+    )
+    .expect("the answer is JSON");
+    String::from_utf8(out).expect("serde_json writes UTF-8")
+}
+
 /// Prints the response on stdout (exit status 0), pretty when `pretty`, or the problem on stderr
 /// (exit status 1).
 fn report(result: Result<String, String>, output: OutputArgs) -> std::process::ExitCode {
     match result {
-        Ok(json) if pretty(output) => {
-            let value: serde_json::Value = serde_json::from_str(&json).expect("the answer is JSON");
-            let text = serde_json::to_string_pretty(&value).expect("JSON serialises");
-            print_stdout(&format!("{text}\n"))
-        }
+        Ok(json) if pretty(output) => print_stdout(&format!("{}\n", indented(&json))),
         Ok(json) => print_stdout(&format!("{json}\n")),
         Err(problem) => {
             eprintln!("{problem}");

@@ -373,3 +373,22 @@ fn each_commands_help_shows_only_its_own_limits() {
         assert!(!levels.contains(other), "levels --help lists {other}");
     }
 }
+
+/// `--pretty` indents the answer and keeps its keys in the order the server writes them.
+#[test]
+fn compute_pretty_keeps_the_answers_key_order() {
+    let run = |pretty: bool| {
+        let mut command = binary();
+        command.arg("compute");
+        if pretty {
+            command.arg("--pretty");
+        }
+        let output = command.arg("examples/tvi-request.json").output().unwrap();
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let (compact, pretty) = (run(false), run(true));
+    assert!(pretty.lines().count() > 100);
+    // Indenting adds whitespace between tokens only: without any, both are the same text.
+    let squeezed = |text: &str| text.split_whitespace().collect::<String>();
+    assert_eq!(squeezed(&compact), squeezed(&pretty));
+}

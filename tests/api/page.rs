@@ -298,3 +298,81 @@ async fn the_page_and_its_assets_are_served_with_a_strict_policy() {
         "the page links to the API documentation"
     );
 }
+
+/// A problem on screen belongs to the request that got it: a body the page cannot even send (not
+/// JSON) clears the last request's problem instead of leaving it beside the new error.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_new_attempt_clears_the_last_problem() {
+    if !installed() {
+        assert!(std::env::var_os("TVI_REQUIRE_BROWSER").is_none());
+        eprintln!("SKIPPED: no browser here ({CHROMIUM} and {CHROMEDRIVER})");
+        return;
+    }
+    let app = spawn_app().await;
+    let driver = Driver::start().await;
+    let session = driver.session().await;
+    let at = |path: &str| format!("/session/{session}{path}");
+    let post = reqwest::Method::POST;
+    driver
+        .call(
+            post.clone(),
+            &at("/url"),
+            Some(json!({"url": app.url("/")})),
+        )
+        .await;
+    let run = |script: String| {
+        let (driver, path) = (&driver, at("/execute/sync"));
+        async move {
+            driver
+                .call(
+                    reqwest::Method::POST,
+                    &path,
+                    Some(json!({"script": script, "args": []})),
+                )
+                .await
+        }
+    };
+    let submit = |body: &str| {
+        format!(
+            "document.getElementById('body').value = {}; document.getElementById('compute').click();",
+            json!(body)
+        )
+    };
+    let state = "return [document.getElementById('problem').hidden, \
+                 document.getElementById('status').textContent]";
+    // Waits until the page shows what `done` accepts, and returns it.
+    let wait_for = |done: fn(&Value) -> bool| {
+        let run = &run;
+        async move {
+            let started = Instant::now();
+            loop {
+                let shown = run(state.to_string()).await;
+                if done(&shown) || started.elapsed() > Duration::from_secs(20) {
+                    return shown;
+                }
+                tokio::time::sleep(Duration::from_millis(100)).await;
+            }
+        }
+    };
+    run(submit(r#"{"vehicles": []}"#)).await;
+    let shown = wait_for(|s| s[0] == json!(false)).await;
+    assert_eq!(shown[0], json!(false), "the 422 is shown: {shown}");
+    run(submit("{")).await;
+    let shown = wait_for(|s| {
+        s[1].as_str()
+            .is_some_and(|t| !t.is_empty() && t != "computing…")
+    })
+    .await;
+    assert_eq!(
+        shown[0],
+        json!(true),
+        "the old problem left the screen: {shown}"
+    );
+    driver
+        .call(
+            reqwest::Method::DELETE,
+            &format!("/session/{session}"),
+            None,
+        )
+        .await;
+}

@@ -100,8 +100,16 @@ async function showFigure(img, response) {
   img.src = URL.createObjectURL(blob);
 }
 
+// A problem on screen belongs to the request that got it: each new one starts without it.
+function clearProblem() {
+  $("problem").hidden = true;
+  $("problem-detail").textContent = "";
+  $("problem-errors").replaceChildren();
+}
+
 async function compute() {
   $("status").textContent = "computing…";
+  clearProblem();
   try {
     let text = $("body").value;
     const file = $("file").files[0];

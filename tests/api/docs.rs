@@ -132,3 +132,37 @@ fn the_readme_stays_a_first_screen() {
     let bytes = crate::helpers::doc("README.md").len();
     assert!(bytes < 15_000, "README.md is {bytes} bytes");
 }
+
+/// The README's endpoint table names each path as the OpenAPI document does (`{slug}`, not a
+/// name of its own); the routes outside the document are the page, Swagger UI and the document.
+#[test]
+fn the_readme_names_the_endpoints_as_the_openapi_document_does() {
+    let document: serde_json::Value =
+        serde_json::from_str(include_str!("../../openapi/openapi.json")).unwrap();
+    let paths = document["paths"].as_object().unwrap();
+    let readme = crate::helpers::doc("README.md");
+    let mut checked = 0;
+    for row in readme
+        .lines()
+        .filter(|l| l.starts_with("| `GET ") || l.starts_with("| `POST "))
+    {
+        let first_cell = row.split('|').nth(1).unwrap();
+        for named in first_cell
+            .split('`')
+            .filter(|s| s.starts_with("GET ") || s.starts_with("POST "))
+        {
+            let (method, path) = named.split_once(' ').unwrap();
+            if ["/", "/docs", "/openapi.json"].contains(&path) {
+                continue;
+            }
+            assert!(
+                paths
+                    .get(path)
+                    .is_some_and(|item| item.get(method.to_lowercase()).is_some()),
+                "README names {method} {path}, which the OpenAPI document does not have"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 15, "{checked} endpoints");
+}

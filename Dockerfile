@@ -35,7 +35,7 @@ COPY --from=build /src/target/release/tvi-service /usr/local/bin/tvi-service
 USER tvi
 ENV TVI_LISTEN=0.0.0.0:8080
 EXPOSE 8080
-# Ready once the built-in profiles are computed (about 0.5 s); the image has no curl, so the
+# Ready once the built-in profiles are computed (about 4 s on 2 busy cores); the image has no curl, so the
 # binary asks `/readyz` itself (exit status 0 for a 200).
 HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
     CMD ["/usr/local/bin/tvi-service", "healthcheck", "--timeout-seconds", "3"]

@@ -133,6 +133,29 @@ fn the_readme_stays_a_first_screen() {
     assert!(bytes < 15_000, "README.md is {bytes} bytes");
 }
 
+/// The examples that call a running service name its port once, `PORT=${PORT:-8080}`, and use
+/// `$PORT` everywhere else: a reader on another port changes one line.
+#[test]
+fn the_examples_use_the_port_variable() {
+    for page in ["README.md", "docs/api.md"] {
+        let text = crate::helpers::doc(page);
+        let definitions = text
+            .lines()
+            .filter(|line| line.trim() == "PORT=${PORT:-8080}")
+            .count();
+        assert_eq!(definitions, 1, "{page} defines PORT {definitions} times");
+        for line in text.lines() {
+            let hard_coded = line.contains("localhost:8080") || line.contains("127.0.0.1:8080");
+            // The one line that says where `cargo run` serves by default.
+            let the_default = line.starts_with("cargo run --release") && line.contains('#');
+            assert!(!hard_coded || the_default, "{page}: {line}");
+            if line.trim_start().starts_with("curl ") {
+                assert!(line.contains("$PORT"), "{page}: {line}");
+            }
+        }
+    }
+}
+
 /// The README's endpoint table names each path as the OpenAPI document does (`{slug}`, not a
 /// name of its own); the routes outside the document are the page, Swagger UI and the document.
 #[test]

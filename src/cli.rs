@@ -9,13 +9,14 @@ use crate::api::force_density::compute as force_density;
 use crate::api::http::limits::{ModelBudget, RequestLimits};
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::ApiError;
+use crate::api::http::query_string::parse_query;
 use crate::api::levels::compute as levels;
 use crate::api::model_runs::ProfileSources;
 use crate::api::openapi;
 use crate::api::transfer_mobility::predict;
 use crate::api::tvi::compute::TviInput;
 use crate::api::tvi::request::TviQuery;
-use crate::configuration::OutputArgs;
+use crate::configuration::{ComputeInput, OutputArgs};
 use crate::domain::profile::ProfileCatalog;
 use crate::model_cache::ModelCache;
 use crate::progress_bar::with_progress_bar;
@@ -66,15 +67,24 @@ fn pretty(output: OutputArgs) -> bool {
     output.pretty || std::io::stdout().is_terminal()
 }
 
+/// JSON re-indented with its keys in the order they came: an answer's order is part of how it
+/// reads (a `serde_json::Value` would sort them).
+fn indented(json: &str) -> String {
+    let mut out = Vec::new();
+    let mut deserializer = serde_json::Deserializer::from_str(json);
+    serde_transcode::transcode(
+        &mut deserializer,
+        &mut serde_json::Serializer::pretty(&mut out),
+    )
+    .expect("the answer is JSON");
+    String::from_utf8(out).expect("serde_json writes UTF-8")
+}
+
 /// Prints the response on stdout (exit status 0), pretty when `pretty`, or the problem on stderr
 /// (exit status 1).
 fn report(result: Result<String, String>, output: OutputArgs) -> std::process::ExitCode {
     match result {
-        Ok(json) if pretty(output) => {
-            let value: serde_json::Value = serde_json::from_str(&json).expect("the answer is JSON");
-            let text = serde_json::to_string_pretty(&value).expect("JSON serialises");
-            print_stdout(&format!("{text}\n"))
-        }
+        Ok(json) if pretty(output) => print_stdout(&format!("{}\n", indented(&json))),
         Ok(json) => print_stdout(&format!("{json}\n")),
         Err(problem) => {
             eprintln!("{problem}");
@@ -83,18 +93,30 @@ fn report(result: Result<String, String>, output: OutputArgs) -> std::process::E
     }
 }
 
-/// Computes one `POST /tvi` body; the response JSON on success, the problem JSON on failure.
+/// Computes one `POST /tvi` JSON body; the response JSON on success, the problem JSON on failure.
 pub fn compute(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
-    compute_as(file, limits, AnswerFormat::Json)
+    compute_as(file, limits, &ComputeInput::default(), AnswerFormat::Json)
 }
 
-/// [`compute`] written as `format` (JSON, or the CSV ranking table).
+/// Whether the `compute` command reads its body as CSV: asked for, or a file named `*.csv`.
+fn reads_csv(file: Option<&Path>, input: &ComputeInput) -> bool {
+    input.csv_body
+        || file.is_some_and(|path| {
+            path.extension()
+                .is_some_and(|extension| extension.eq_ignore_ascii_case("csv"))
+        })
+}
+
+/// [`compute`] of a JSON or CSV body with the options of `input`, written as `format` (JSON, or
+/// the CSV ranking table).
 fn compute_as(
     file: Option<&Path>,
     limits: RequestLimits,
+    input: &ComputeInput,
     format: AnswerFormat,
 ) -> Result<String, String> {
     let body = read_body(file)?;
+    let csv_body = reads_csv(file, input);
     let catalog = ProfileCatalog::built_in();
     let model_cache = ModelCache::new(1);
     let sources = ProfileSources {
@@ -102,24 +124,26 @@ fn compute_as(
         model_cache: &model_cache,
         model_budget: &ModelBudget::unlimited(),
     };
-    answer(
-        TviInput::parse(&body, false, &TviQuery::default()).and_then(|input| {
-            let mut bytes = Vec::new();
-            input.respond(format, sources, limits, None, &mut bytes)?;
-            Ok(bytes)
-        }),
-    )
+    let query = parse_query::<TviQuery>(input.query.as_deref().unwrap_or(""))
+        .and_then(|query| query.check_body(csv_body).map(|()| query));
+    answer(query.and_then(|query| {
+        let tvi_input = TviInput::parse(&body, csv_body, &query)?;
+        let mut bytes = Vec::new();
+        tvi_input.respond(format, sources, limits, query.detail, &mut bytes)?;
+        Ok(bytes)
+    }))
 }
 
 /// Runs `compute` as a command: the JSON answer, or with `csv` the ranking table.
 pub fn run_compute(
     file: Option<&Path>,
     limits: RequestLimits,
+    input: &ComputeInput,
     output: OutputArgs,
     csv: bool,
 ) -> std::process::ExitCode {
     if csv {
-        match with_progress_bar(|| compute_as(file, limits, AnswerFormat::Csv)) {
+        match with_progress_bar(|| compute_as(file, limits, input, AnswerFormat::Csv)) {
             Ok(table) => print_stdout(&table),
             Err(problem) => {
                 eprintln!("{problem}");
@@ -127,7 +151,10 @@ pub fn run_compute(
             }
         }
     } else {
-        report(with_progress_bar(|| compute(file, limits)), output)
+        report(
+            with_progress_bar(|| compute_as(file, limits, input, AnswerFormat::Json)),
+            output,
+        )
     }
 }
 

@@ -45,16 +45,20 @@ pub struct OutputArgs {
     pub pretty: bool,
 }
 
+// Parsed once per process: the serve settings' size beside the other commands does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Serve the HTTP API (the default; the same flags are accepted without the command name).
     Serve(ServeSettings),
     /// Compute one POST /tvi request body from FILE (or standard input) and print the response.
     Compute {
-        /// Request body file; standard input when absent or `-`.
+        /// Request body file, JSON or CSV (`*.csv`); standard input when absent or `-`.
         file: Option<PathBuf>,
         #[command(flatten)]
-        limits: BatchLimits,
+        limits: ComputeLimits,
+        #[command(flatten)]
+        input: ComputeInput,
         #[command(flatten)]
         output: OutputArgs,
         /// Print the ranking as CSV (one row per vehicle), as `Accept: text/csv` answers.
@@ -83,7 +87,7 @@ pub enum Command {
         /// Request body file; standard input when absent or `-`.
         file: Option<PathBuf>,
         #[command(flatten)]
-        limits: BatchLimits,
+        limits: LevelsLimits,
         #[command(flatten)]
         output: OutputArgs,
     },
@@ -101,6 +105,70 @@ pub enum Command {
     },
 }
 
+/// What the `compute` command reads besides its file.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct ComputeInput {
+    /// Read the body as CSV (`text/csv`), as a file named `*.csv` is read; for CSV on standard
+    /// input.
+    #[arg(long)]
+    pub csv_body: bool,
+    /// The options of POST /tvi's query string, e.g. `profile=nominal@1&outside_bands=ignore`
+    /// (those of a CSV body, and `detail`).
+    #[arg(long)]
+    pub query: Option<String>,
+}
+
+/// The limits that apply to the `compute` command's request.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct ComputeLimits {
+    /// Maximum number of vehicles in the request; more are refused as the server refuses them.
+    #[arg(long, env = "TVI_MAX_VEHICLES", default_value_t = DEFAULT_MAX_VEHICLES)]
+    pub max_vehicles: usize,
+    /// Maximum number of measurements over all vehicles of the request; more are refused as
+    /// the server refuses them.
+    #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS)]
+    pub max_measurements: usize,
+}
+
+impl ComputeLimits {
+    /// The limits of the request, without timeouts.
+    pub fn without_timeouts(self) -> RequestLimits {
+        RequestLimits {
+            max_vehicles: self.max_vehicles,
+            max_measurements: self.max_measurements,
+            request_timeout: None,
+            ..RequestLimits::default()
+        }
+    }
+}
+
+/// The limits that apply to the `levels` command's request.
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct LevelsLimits {
+    /// Maximum number of situations in the request; more are refused as the server refuses them.
+    #[arg(long, env = "TVI_MAX_LEVEL_SITUATIONS", default_value_t = DEFAULT_MAX_LEVEL_SITUATIONS,
+          value_parser = parse_level_count)]
+    pub max_level_situations: usize,
+    /// Maximum number of receiver distances of one situation; more are refused as the server
+    /// refuses them.
+    #[arg(long, env = "TVI_MAX_LEVEL_DISTANCES", default_value_t = DEFAULT_MAX_LEVEL_DISTANCES,
+          value_parser = parse_level_count)]
+    pub max_level_distances: usize,
+}
+
+impl LevelsLimits {
+    /// The limits of the request, without timeouts.
+    pub fn without_timeouts(self) -> RequestLimits {
+        RequestLimits {
+            max_level_situations: self.max_level_situations,
+            max_level_distances: self.max_level_distances,
+            request_timeout: None,
+            ..RequestLimits::default()
+        }
+    }
+}
+
+/// The server's limits on the size of a request, of each endpoint that has them.
 #[derive(Clone, Copy, Debug, clap::Args)]
 pub struct BatchLimits {
     /// Maximum number of vehicles in one POST /tvi; more are refused with 422.
@@ -131,7 +199,7 @@ impl Default for BatchLimits {
 }
 
 impl BatchLimits {
-    /// The limits of a request computed without a server (no timeouts).
+    /// The limits of a request, before the server's timeouts are added.
     pub fn without_timeouts(self) -> RequestLimits {
         RequestLimits {
             max_vehicles: self.max_vehicles,

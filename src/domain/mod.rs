@@ -15,6 +15,7 @@ pub mod narrowband;
 pub mod profile;
 pub mod progress;
 pub mod quadrature;
+pub mod readable;
 pub mod reference;
 pub mod spectrum;
 pub mod statistics;

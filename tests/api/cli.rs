@@ -311,3 +311,123 @@ fn model_commands_show_their_progress_on_a_terminal_only() {
     let drawn = String::from_utf8_lossy(&on_terminal.stdout);
     assert!(drawn.contains("frequencies"), "{drawn:?}");
 }
+
+/// `compute` reads a CSV body as `POST /tvi` does: a `*.csv` file, or standard input with
+/// `--csv-body`, with the query's options in `--query`.
+#[tokio::test]
+async fn compute_reads_a_csv_request() {
+    let output = binary()
+        .args(["compute", "examples/tvi-request.csv"])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let app = spawn_app().await;
+    let served: Value = app
+        .client
+        .post(app.url("/tvi"))
+        .header("content-type", "text/csv")
+        .body(include_str!("../../examples/tvi-request.csv"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(printed, served);
+    let csv = "vehicle_id,source,measurement,frequency_hz,level_db\nA,force_density,,0.8,60\nA,force_density,,1,60\n";
+    let mut child = binary()
+        .args([
+            "compute",
+            "--csv-body",
+            "--query",
+            "outside_bands=ignore&band_policy=common&detail=summary",
+        ])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(csv.as_bytes())
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(summary["detail"], "summary");
+    assert!(summary["notes"][0].as_str().unwrap().contains("0.8 Hz"));
+    // A CSV option with a JSON body is refused, as the server refuses it.
+    let refused = binary()
+        .args([
+            "compute",
+            "--query",
+            "outside_bands=ignore",
+            "examples/tvi-request.json",
+        ])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let problem: Value = serde_json::from_slice(&refused.stderr).unwrap();
+    assert_eq!(problem["errors"][0]["pointer"], "/query/outside_bands");
+}
+
+#[test]
+fn each_commands_help_shows_only_its_own_limits() {
+    let help = |command: &str| {
+        let output = binary().args([command, "--help"]).output().unwrap();
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let compute = help("compute");
+    for own in [
+        "--max-vehicles",
+        "--max-measurements",
+        "--csv-body",
+        "--query",
+    ] {
+        assert!(compute.contains(own), "compute --help lacks {own}");
+    }
+    for other in [
+        "--max-level-situations",
+        "--max-level-distances",
+        "POST /levels",
+    ] {
+        assert!(!compute.contains(other), "compute --help lists {other}");
+    }
+    let levels = help("levels");
+    for own in ["--max-level-situations", "--max-level-distances"] {
+        assert!(levels.contains(own), "levels --help lacks {own}");
+    }
+    for other in ["--max-vehicles", "--max-measurements", "POST /tvi"] {
+        assert!(!levels.contains(other), "levels --help lists {other}");
+    }
+}
+
+/// `--pretty` indents the answer and keeps its keys in the order the server writes them.
+#[test]
+fn compute_pretty_keeps_the_answers_key_order() {
+    let run = |pretty: bool| {
+        let mut command = binary();
+        command.arg("compute");
+        if pretty {
+            command.arg("--pretty");
+        }
+        let output = command.arg("examples/tvi-request.json").output().unwrap();
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let (compact, pretty) = (run(false), run(true));
+    assert!(pretty.lines().count() > 100);
+    // Indenting adds whitespace between tokens only: without any, both are the same text.
+    let squeezed = |text: &str| text.split_whitespace().collect::<String>();
+    assert_eq!(squeezed(&compact), squeezed(&pretty));
+}

@@ -132,3 +132,60 @@ fn the_readme_stays_a_first_screen() {
     let bytes = crate::helpers::doc("README.md").len();
     assert!(bytes < 15_000, "README.md is {bytes} bytes");
 }
+
+/// The examples that call a running service name its port once, `PORT=${PORT:-8080}`, and use
+/// `$PORT` everywhere else: a reader on another port changes one line.
+#[test]
+fn the_examples_use_the_port_variable() {
+    for page in ["README.md", "docs/api.md"] {
+        let text = crate::helpers::doc(page);
+        let definitions = text
+            .lines()
+            .filter(|line| line.trim() == "PORT=${PORT:-8080}")
+            .count();
+        assert_eq!(definitions, 1, "{page} defines PORT {definitions} times");
+        for line in text.lines() {
+            let hard_coded = line.contains("localhost:8080") || line.contains("127.0.0.1:8080");
+            // The one line that says where `cargo run` serves by default.
+            let the_default = line.starts_with("cargo run --release") && line.contains('#');
+            assert!(!hard_coded || the_default, "{page}: {line}");
+            if line.trim_start().starts_with("curl ") {
+                assert!(line.contains("$PORT"), "{page}: {line}");
+            }
+        }
+    }
+}
+
+/// The README's endpoint table names each path as the OpenAPI document does (`{slug}`, not a
+/// name of its own); the routes outside the document are the page, Swagger UI and the document.
+#[test]
+fn the_readme_names_the_endpoints_as_the_openapi_document_does() {
+    let document: serde_json::Value =
+        serde_json::from_str(include_str!("../../openapi/openapi.json")).unwrap();
+    let paths = document["paths"].as_object().unwrap();
+    let readme = crate::helpers::doc("README.md");
+    let mut checked = 0;
+    for row in readme
+        .lines()
+        .filter(|l| l.starts_with("| `GET ") || l.starts_with("| `POST "))
+    {
+        let first_cell = row.split('|').nth(1).unwrap();
+        for named in first_cell
+            .split('`')
+            .filter(|s| s.starts_with("GET ") || s.starts_with("POST "))
+        {
+            let (method, path) = named.split_once(' ').unwrap();
+            if ["/", "/docs", "/openapi.json"].contains(&path) {
+                continue;
+            }
+            assert!(
+                paths
+                    .get(path)
+                    .is_some_and(|item| item.get(method.to_lowercase()).is_some()),
+                "README names {method} {path}, which the OpenAPI document does not have"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 15, "{checked} endpoints");
+}

@@ -66,7 +66,14 @@ async fn a_body_over_the_limit_is_413() {
     .await;
     let vehicles: Vec<Value> = (0..20).map(|i| vehicle(&format!("V{i}"), 40.0)).collect();
     let body = problem(app.post_tvi(&json!({"vehicles": vehicles})).await, 413).await;
-    assert!(body["detail"].as_str().unwrap().contains("1024"));
+    let detail = body["detail"].as_str().unwrap();
+    // The limit and the setting that raises it, as a flag and as a variable.
+    assert!(
+        detail.contains("1024")
+            && detail.contains("--max-body-bytes")
+            && detail.contains("TVI_MAX_BODY_BYTES"),
+        "{detail}"
+    );
 }
 
 #[tokio::test]
@@ -441,5 +448,174 @@ async fn a_body_that_does_not_arrive_in_time_is_408() {
         app.state.pool.queue_depth() + app.state.pool.running_jobs(),
         0,
         "the place was given back"
+    );
+}
+
+/// A run of this many digits is a number nobody reads.
+fn has_unreadable_number(text: &str) -> bool {
+    text.split(|c: char| !c.is_ascii_digit())
+        .any(|digits| digits.len() > 20)
+}
+
+// Numbers are echoed as 1e308, not as 309 digits.
+#[tokio::test]
+async fn numbers_in_problems_are_readable() {
+    let app = spawn_app().await;
+    let huge = json!({"frequencies_hz": [1], "levels_db": [1e308]});
+    let body = problem(
+        app.post_tvi(&json!({"vehicles": [{"id": "A", "force_density": huge}]}))
+            .await,
+        422,
+    )
+    .await;
+    let detail = body["errors"][0]["detail"].as_str().unwrap();
+    assert!(detail.contains("1e308"), "{detail}");
+    let text = body.to_string();
+    assert!(!has_unreadable_number(&text), "{text}");
+    // Frequencies, distances and thresholds alike.
+    let body = problem(
+        app.post_tvi(&json!({
+            "vehicles": [{"id": "A", "measurements": [{"velocity_level": {"frequencies_hz": [1e300], "levels_db": [1]},
+                "transfer_mobility": flat(-140.0, 25), "distance_m": -1e300}]}],
+            "thresholds_db": {"vibration": -1e-300, "noise": 1.0}
+        }))
+        .await,
+        422,
+    )
+    .await;
+    let text = body.to_string();
+    assert!(!has_unreadable_number(&text), "{text}");
+    assert!(text.contains("1e300") && text.contains("-1e-300"), "{text}");
+}
+
+// Query options are pointed at like body fields: an unknown name lists the known ones, a bad
+// value the allowed values.
+#[tokio::test]
+async fn misspelled_query_options_point_at_the_parameter_and_say_what_it_takes() {
+    let app = spawn_app().await;
+    let post = |query: &'static str| {
+        app.client
+            .post(app.url(&format!("/tvi{query}")))
+            .json(&crate::helpers::example_request())
+            .send()
+    };
+    let unknown = problem(post("?band_policey=common").await.unwrap(), 400).await;
+    assert_eq!(pointers(&unknown), ["/query/band_policey"]);
+    let detail = unknown["errors"][0]["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("band_policy") && detail.contains("detail"),
+        "{detail}"
+    );
+    let bad_value = problem(post("?detail=sumary").await.unwrap(), 400).await;
+    assert_eq!(pointers(&bad_value), ["/query/detail"]);
+    let detail = bad_value["errors"][0]["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("sumary")
+            && detail.contains("summary")
+            && detail.contains("standard")
+            && detail.contains("full"),
+        "{detail}"
+    );
+}
+
+// A CSV table sent as JSON is not "expected value at line 1 column 1": where the route takes
+// text/csv the problem says to send that, elsewhere that the body must be JSON and looks like CSV.
+#[tokio::test]
+async fn a_csv_body_sent_as_json_is_told_to_come_as_text_csv() {
+    let app = spawn_app().await;
+    let csv = include_str!("../../examples/tvi-request.csv");
+    let send = |path: &'static str| {
+        app.client
+            .post(app.url(path))
+            .header("content-type", "application/json")
+            .body(csv)
+            .send()
+    };
+    let body = problem(send("/tvi").await.unwrap(), 400).await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("looks like CSV") && detail.contains("Content-Type: text/csv"),
+        "{detail}"
+    );
+    assert!(detail.contains("vehicle_id,source"), "{detail}");
+    let body = problem(send("/levels").await.unwrap(), 400).await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("must be JSON") && detail.contains("looks like CSV"),
+        "{detail}"
+    );
+    assert!(!detail.contains("text/csv"), "{detail}");
+}
+
+// 406 names the types an operation answers in, whatever was asked for.
+#[tokio::test]
+async fn unsupported_accept_values_are_406_naming_the_types() {
+    let app = spawn_app().await;
+    let levels = app
+        .client
+        .post(app.url("/levels"))
+        .header("accept", "image/svg+xml")
+        .json(&json!({"vehicles": [], "situations": []}))
+        .send()
+        .await
+        .unwrap();
+    let body = problem(levels, 406).await;
+    assert!(
+        body["detail"]
+            .as_str()
+            .unwrap()
+            .contains("application/json"),
+        "{body}"
+    );
+    let tvi = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "image/png")
+        .json(&crate::helpers::example_request())
+        .send()
+        .await
+        .unwrap();
+    let detail = problem(tvi, 406).await["detail"].to_string();
+    for offered in ["application/json", "text/csv", "image/svg+xml"] {
+        assert!(detail.contains(offered), "{detail}");
+    }
+    let profile = app
+        .client
+        .get(app.url("/profiles/nominal"))
+        .header("accept", "text/csv")
+        .send()
+        .await
+        .unwrap();
+    let detail = problem(profile, 406).await["detail"].to_string();
+    assert!(
+        detail.contains("application/json") && detail.contains("image/svg+xml"),
+        "{detail}"
+    );
+}
+
+// RFC 9110 §15.5.6: a 405 sends Allow, and the problem names the allowed method.
+#[tokio::test]
+async fn a_405_names_the_allowed_method_and_sends_allow() {
+    let app = spawn_app().await;
+    let response = app.get("/tvi").await;
+    assert_eq!(response.headers()["allow"], "POST");
+    let body = problem(response, 405).await;
+    let detail = body["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("GET") && detail.contains("allows POST"),
+        "{detail}"
+    );
+    let response = app
+        .client
+        .delete(app.url("/profiles/nominal"))
+        .send()
+        .await
+        .unwrap();
+    let allow = response.headers()["allow"].to_str().unwrap().to_string();
+    let body = problem(response, 405).await;
+    assert!(allow.contains("GET"), "{allow}");
+    assert!(
+        body["detail"].as_str().unwrap().contains("allows GET"),
+        "{body}"
     );
 }

@@ -134,7 +134,9 @@ pub enum ApiError {
         found: Option<String>,
         accepted: &'static str,
     },
-    #[error("the body exceeds the limit of {limit_bytes} bytes")]
+    #[error(
+        "the body exceeds the limit of {limit_bytes} bytes, the service's setting --max-body-bytes (environment variable TVI_MAX_BODY_BYTES)"
+    )]
     PayloadTooLarge { limit_bytes: usize },
     #[error("the request is well-formed but cannot be computed")]
     Invalid(FieldErrors),
@@ -192,8 +194,13 @@ pub enum ApiError {
          synchronously (large answers are streamed) or for less"
     )]
     JobAnswerTooLarge { limit_bytes: usize },
-    #[error("method not allowed for this resource")]
-    MethodNotAllowed,
+    /// `method` is not one of `allowed` (both unknown to the router's fallback: see
+    /// `allowed_methods`, which fills them in).
+    #[error("{}", method_not_allowed(method.as_deref(), allowed))]
+    MethodNotAllowed {
+        method: Option<String>,
+        allowed: Vec<String>,
+    },
     /// The `Accept` header admits none of the media types the operation answers in.
     #[error("this operation answers {}; the Accept header admits none of them", offered.join(", "))]
     NotAcceptable { offered: Vec<String> },
@@ -334,7 +341,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 19] = [
     (
         "payload-too-large",
         "Payload too large",
-        "The body exceeds the configured limit (`--max-body-bytes`, default 32 MiB).",
+        "The body exceeds the configured limit (`--max-body-bytes` or `TVI_MAX_BODY_BYTES`, default 32 MiB).",
     ),
     (
         "invalid-input",
@@ -394,7 +401,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 19] = [
     (
         "method-not-allowed",
         "Method not allowed",
-        "The resource does not support this HTTP method.",
+        "The resource does not support this HTTP method; `detail` and the `Allow` header name the methods it does.",
     ),
     (
         "not-acceptable",
@@ -455,7 +462,7 @@ impl ApiError {
             ApiError::TooManyJobs { .. } => StatusCode::SERVICE_UNAVAILABLE,
             ApiError::JobUnfinished { .. } => StatusCode::CONFLICT,
             ApiError::JobAnswerTooLarge { .. } => StatusCode::INSUFFICIENT_STORAGE,
-            ApiError::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
+            ApiError::MethodNotAllowed { .. } => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::NotAcceptable { .. } => StatusCode::NOT_ACCEPTABLE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -481,7 +488,7 @@ impl ApiError {
             ApiError::TooManyJobs { .. } => "too-many-jobs",
             ApiError::JobUnfinished { .. } => "job-unfinished",
             ApiError::JobAnswerTooLarge { .. } => "job-answer-too-large",
-            ApiError::MethodNotAllowed => "method-not-allowed",
+            ApiError::MethodNotAllowed { .. } => "method-not-allowed",
             ApiError::NotAcceptable { .. } => "not-acceptable",
             ApiError::Internal(_) => "internal",
         }
@@ -594,6 +601,18 @@ impl IntoResponse for ApiError {
     }
 }
 
+fn method_not_allowed(method: Option<&str>, allowed: &[String]) -> String {
+    let method = method.unwrap_or("this method");
+    match allowed {
+        [] => format!("{method} is not allowed for this resource"),
+        [one] => format!("{method} is not allowed for this resource; it allows {one}"),
+        many => format!(
+            "{method} is not allowed for this resource; it allows {}",
+            many.join(", ")
+        ),
+    }
+}
+
 /// A path parameter axum could not decode (e.g. invalid UTF-8): no resource has that name.
 pub fn path_rejection(rejection: axum::extract::rejection::PathRejection) -> ApiError {
     ApiError::NotFound {
@@ -645,7 +664,10 @@ mod tests {
                 what: "thing",
                 known: vec!["a".into()],
             },
-            ApiError::MethodNotAllowed,
+            ApiError::MethodNotAllowed {
+                method: None,
+                allowed: Vec::new(),
+            },
             ApiError::TooManyJobs {
                 max_jobs: 1,
                 retry_after_seconds: 1,

@@ -30,7 +30,7 @@ fn find(
     caller: Option<axum::Extension<CallerKey>>,
 ) -> Result<Arc<Job>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
-    let owner = caller.map_or(None, |axum::Extension(key)| key.0);
+    let owner = caller.and_then(|axum::Extension(key)| key.0);
     state.jobs.get(&id, owner).ok_or_else(|| unknown(state, id))
 }
 
@@ -115,7 +115,7 @@ pub async fn cancel_job(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<StatusCode, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
-    let owner = caller.map_or(None, |axum::Extension(key)| key.0);
+    let owner = caller.and_then(|axum::Extension(key)| key.0);
     match state.jobs.remove(&id, owner) {
         Some(_) => Ok(StatusCode::NO_CONTENT),
         None => Err(unknown(&state, id)),

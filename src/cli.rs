@@ -104,7 +104,7 @@ fn compute_as(
     answer(
         TviInput::parse(&body, false, &TviQuery::default()).and_then(|input| {
             let mut bytes = Vec::new();
-            input.respond(format, sources, limits, None, &mut bytes)?;
+            input.respond(format, sources, limits, None, None, &mut bytes)?;
             Ok(bytes)
         }),
     )

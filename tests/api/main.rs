@@ -17,6 +17,7 @@ mod page;
 mod paper;
 mod predict;
 mod profiles;
+mod report;
 mod shutdown;
 mod spectra;
 mod studies;

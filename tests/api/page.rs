@@ -14,12 +14,12 @@ use tvi_service::configuration::ServeSettings;
 
 use crate::helpers::{spawn_app, spawn_app_with};
 
-const CHROMIUM: &str = "/usr/bin/chromium";
+pub(crate) const CHROMIUM: &str = "/usr/bin/chromium";
 const CHROMEDRIVER: &str = "/usr/bin/chromedriver";
 /// W3C WebDriver's key of an element reference.
 const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
 
-struct Driver {
+pub(crate) struct Driver {
     process: Child,
     url: String,
     client: reqwest::Client,
@@ -33,7 +33,7 @@ impl Drop for Driver {
 }
 
 impl Driver {
-    async fn start() -> Driver {
+    pub(crate) async fn start() -> Driver {
         let port = std::net::TcpListener::bind("127.0.0.1:0")
             .unwrap()
             .local_addr()
@@ -66,7 +66,12 @@ impl Driver {
         panic!("chromedriver did not start");
     }
 
-    async fn call(&self, method: reqwest::Method, path: &str, body: Option<Value>) -> Value {
+    pub(crate) async fn call(
+        &self,
+        method: reqwest::Method,
+        path: &str,
+        body: Option<Value>,
+    ) -> Value {
         let mut request = self.client.request(method, format!("{}{path}", self.url));
         if let Some(body) = body {
             request = request.json(&body);
@@ -75,7 +80,7 @@ impl Driver {
         answer["value"].clone()
     }
 
-    async fn session(&self) -> String {
+    pub(crate) async fn session(&self) -> String {
         // The flags a root, offline, display-less machine needs (env/machines/rust.md).
         let capabilities = json!({"capabilities": {"alwaysMatch": {
             "browserName": "chrome",
@@ -94,13 +99,13 @@ impl Driver {
     }
 }
 
-fn installed() -> bool {
+pub(crate) fn installed() -> bool {
     std::path::Path::new(CHROMIUM).exists() && std::path::Path::new(CHROMEDRIVER).exists()
 }
 
 /// Records what would reach the console as an error: uncaught exceptions, rejected promises and
 /// `console.error` calls, from before the page's own script runs.
-const ERROR_HOOK: &str = "window.__pageErrors = [];\
+pub(crate) const ERROR_HOOK: &str = "window.__pageErrors = [];\
     addEventListener('error', e => __pageErrors.push(String(e.message)));\
     addEventListener('unhandledrejection', e => __pageErrors.push(String(e.reason)));\
     const consoleError = console.error;\

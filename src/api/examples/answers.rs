@@ -26,6 +26,9 @@ json_answer!(
 pub const TVI_CSV: &str = include_str!("../../../openapi/examples/tvi.csv");
 /// `POST /tvi` with `examples/tvi-request.json` and `Accept: image/svg+xml` (the figure in docs/api.md).
 pub const TVI_SVG: &str = include_str!("../../../docs/figures/tvi-example.svg");
+/// `POST /tvi` with `examples/tvi-request.json` and `Accept: text/html`: the printable report
+/// (kept current by `tests/api/report.rs`).
+pub const TVI_REPORT: &str = include_str!("../../../docs/report-example.html");
 
 json_answer!(
     /// `POST /transfer-mobility/line` with `examples/line-impacts.json`.
@@ -81,6 +84,9 @@ json_answer!(
     /// `POST /levels` with `examples/levels-nominal-and-soft-soil.json`.
     levels = "levels.json"
 );
+/// `POST /levels` with `examples/levels-nominal-and-soft-soil.json` and `Accept: text/html`: the
+/// printable report (kept current by `tests/api/report.rs`).
+pub const LEVELS_REPORT: &str = include_str!("../../../docs/report-levels-example.html");
 
 json_answer!(
     /// `GET /buildings`.

@@ -1,9 +1,11 @@
 //! HTTP plumbing that knows no endpoint: problems, bodies, limits, route rules, the pooled
-//! handler and the SVG writer.
+//! handler, the SVG writer, and the frame and canonical request of the HTML reports.
 
 pub mod body;
+pub mod canonical_request;
 pub mod csv;
 pub mod exclusive_fields;
+pub mod html_report;
 pub mod limits;
 pub mod negotiation;
 pub mod pooled;

@@ -10,5 +10,6 @@ pub mod site;
 pub mod spectrum;
 pub mod time_history;
 pub mod vehicle_model;
+pub mod vehicle_source;
 pub mod vehicles;
 pub mod warning;

@@ -14,3 +14,15 @@ pub struct Warning {
     /// The bands concerned (nominal centres).
     pub bands_hz: Vec<f64>,
 }
+
+impl Warning {
+    /// One line for a report: "code at pointer: detail (bands … Hz)".
+    pub fn in_words(&self) -> String {
+        let bands: Vec<String> = self.bands_hz.iter().map(|b| b.to_string()).collect();
+        let bands = match bands.is_empty() {
+            true => String::new(),
+            false => format!(" (bands {} Hz)", bands.join(", ")),
+        };
+        format!("{} at {}: {}{bands}", self.code, self.pointer, self.detail)
+    }
+}

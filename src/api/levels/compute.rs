@@ -21,7 +21,8 @@ use crate::domain::weighting::WmConvention;
 use crate::model_cache::{ModelCache, SiteLineTransferMobilities};
 use crate::work_ledger::WorkClaim;
 
-use crate::api::http::body::json_to_json;
+use crate::api::http::body::{json_to_json, parse_json};
+use crate::api::http::canonical_request::CanonicalRequest;
 use crate::api::http::limits::{ModelBudget, RequestLimits};
 use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::assessment::vehicles_assessment_error;
@@ -41,6 +42,7 @@ use crate::api::levels::dto::{
     DistanceLevels, FtaEvents, FtaLandUse, LevelsRequest, LevelsResponse, ModelForceDensitySite,
     SituationLevels, VehicleLevels,
 };
+use crate::api::levels::report::levels_report;
 use crate::api::model_runs::receptance::uncached_receptance_seconds;
 use crate::api::model_runs::vehicles::vehicles_on_site;
 use crate::domain::profile::WeightingSet;
@@ -628,4 +630,19 @@ pub fn compute_json(
     json_to_json(body, |request: &LevelsRequest| {
         compute(request, catalog, cache, budget, limits)
     })
+}
+
+/// The printable report (`Accept: text/html`) of a JSON body, naming the request by its
+/// canonical form.
+pub fn compute_report(
+    body: &[u8],
+    catalog: &ProfileCatalog,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+    limits: RequestLimits,
+) -> Result<Vec<u8>, ApiError> {
+    let request: LevelsRequest = parse_json(body)?;
+    let response = compute(&request, catalog, cache, budget, limits)?;
+    let canonical = CanonicalRequest::of_json(body)?;
+    levels_report(&request, &response, &canonical).map(String::into_bytes)
 }

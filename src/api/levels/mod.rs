@@ -2,4 +2,5 @@
 
 pub mod compute;
 pub mod dto;
+pub mod report;
 pub mod routes;

@@ -1,13 +1,15 @@
 //! `POST /levels`.
 
 use axum::extract::{Request, State};
+use axum::http::header;
 use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use crate::api::http::pooled::respond_json;
+use crate::api::http::negotiation::AnswerFormat;
+use crate::api::http::pooled::{respond_json, respond_typed};
 use crate::api::http::problem::{ApiError, Problem};
-use crate::api::levels::compute::compute_json;
+use crate::api::levels::compute::{compute_json, compute_report};
 use crate::api::levels::dto::{LevelsRequest, LevelsResponse};
 use crate::state::AppState;
 
@@ -39,7 +41,11 @@ pub fn router() -> OpenApiRouter<AppState> {
             ("paper table 6" = (summary = "T1–T6 at the paper's situations W1–W6, 8, 16 and 32 m", value = json!(crate::api::examples::paper_table_6_request()))),
         )),
     responses(
-        (status = 200, description = "Levels per situation, distance and vehicle", body = LevelsResponse, example = json!(crate::api::examples::answers::levels())),
+        (status = 200, description = "Levels per situation, distance and vehicle; with `Accept: text/html`, a self-contained printable report (inputs, each situation's site, building and levels with differences to the reference vehicle, figures, warnings, the service version and the SHA-256 of the request in the JSON Canonicalization Scheme, RFC 8785)",
+            content(
+                (LevelsResponse = "application/json", example = json!(crate::api::examples::answers::levels())),
+                (String = "text/html", example = json!(crate::api::examples::answers::LEVELS_REPORT)),
+            )),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
@@ -53,10 +59,21 @@ pub async fn building_levels(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {
+    let accept = request.headers().get(header::ACCEPT);
+    let format = AnswerFormat::from_accept_among(
+        accept.and_then(|v| v.to_str().ok()),
+        &[AnswerFormat::Json, AnswerFormat::Html],
+    );
     let catalog = state.catalog()?;
     let cache = state.model_cache.clone();
     let budget = state.model_budget();
     let limits = state.limits;
+    if format == AnswerFormat::Html {
+        return respond_typed(&state, request, format.content_type(), move |body| {
+            compute_report(&body, &catalog, &cache, &budget, limits)
+        })
+        .await;
+    }
     respond_json(&state, request, move |body| {
         compute_json(&body, &catalog, &cache, &budget, limits)
     })

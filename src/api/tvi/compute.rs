@@ -3,6 +3,7 @@
 use crate::domain::assessment::{Assessment, AssessmentResult};
 
 use crate::api::http::body::{json_to_json, parse_json};
+use crate::api::http::canonical_request::CanonicalRequest;
 use crate::api::http::limits::RequestLimits;
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::{ApiError, FieldError};
@@ -14,6 +15,7 @@ use crate::api::tvi::csv_answer::tvi_ranking_csv;
 use crate::api::tvi::csv_request::{CsvRequest, parse_csv_request};
 use crate::api::tvi::models::{ParsedTviRequest, run_models};
 use crate::api::tvi::parse::parse_tvi_request;
+use crate::api::tvi::report::{ProfileDescription, TviReport, tvi_report};
 use crate::api::tvi::request::{Detail, TviQuery, TviRequest};
 use crate::api::tvi::response::TviAnswer;
 
@@ -63,6 +65,14 @@ pub fn figure(
     limits: RequestLimits,
 ) -> Result<String, ApiError> {
     let (parsed, result) = assess(request, sources, limits)?;
+    draw_figure(request, &parsed, &result)
+}
+
+fn draw_figure(
+    request: &TviRequest,
+    parsed: &ParsedTviRequest<'_>,
+    result: &AssessmentResult,
+) -> Result<String, ApiError> {
     let vehicles: Vec<_> = (request.vehicles.iter().zip(&result.vehicles))
         .map(|(given, assessed)| (given.id.clone(), assessed.force_density.clone()))
         .collect();
@@ -71,6 +81,29 @@ pub fn figure(
         parsed.weighting.weighting(),
     ))
     .map_err(|e| ApiError::Internal(format!("drawing the figure: {e}")))
+}
+
+/// The printable report of a request: the full answer (with `notes`, those of a CSV body), its
+/// profile's provenance and the figure, all from one assessment.
+pub fn report(
+    request: &TviRequest,
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+    canonical: &CanonicalRequest,
+    notes: Vec<String>,
+) -> Result<String, ApiError> {
+    let (parsed, result) = assess(request, sources, limits)?;
+    let figure_svg = draw_figure(request, &parsed, &result)?;
+    let profile = ProfileDescription::of(&parsed.weighting);
+    let mut response = tvi_response(request, &parsed, result);
+    response.notes.extend(notes);
+    Ok(tvi_report(&TviReport {
+        request,
+        response: &response,
+        profile: &profile,
+        figure_svg: &figure_svg,
+        canonical,
+    }))
 }
 
 /// From request body bytes to response body bytes: the whole CPU work of a request.
@@ -125,13 +158,13 @@ pub fn may_need_models(request: &TviRequest) -> bool {
 
 /// Whether answering `request` as `format` is cheap by construction, so that it may skip the
 /// worker pool: levels and transfer mobilities given as spectra (no model, no time history to
-/// filter, no hammer impacts to regress) and no figure to draw. Its cost is then proportional
+/// filter, no hammer impacts to regress) and no figure (or report with figures) to draw. Its cost is then proportional
 /// to its (small) body; anything else waits for a worker like every other computation.
 pub fn is_cheap_by_construction(request: &TviRequest, format: AnswerFormat) -> bool {
     let measured_as_spectra = |m: &crate::api::input::measurements::Measurement| {
         m.velocity_time_history.is_none() && m.point_transfer_mobilities.is_none()
     };
-    format != AnswerFormat::Svg
+    !matches!(format, AnswerFormat::Svg | AnswerFormat::Html)
         && !may_need_models(request)
         && request
             .vehicles
@@ -179,17 +212,31 @@ impl TviInput {
         })
     }
 
-    /// Writes the answer in `format`: JSON, the CSV ranking table, or the SVG figure (the one
-    /// path of the server and of `tvi-service compute`).
+    /// Writes the answer in `format`: JSON, the CSV ranking table, the SVG figure, or the HTML
+    /// report, which names the request by `canonical` (the one path of the server and of
+    /// `tvi-service compute`).
     pub fn respond(
         &self,
         format: AnswerFormat,
         sources: ProfileSources<'_>,
         limits: RequestLimits,
         query_detail: Option<Detail>,
+        canonical: Option<&CanonicalRequest>,
         out: &mut impl std::io::Write,
     ) -> Result<(), ApiError> {
         let written = match format {
+            AnswerFormat::Html => {
+                let canonical = canonical.ok_or_else(|| {
+                    ApiError::Internal("a report without its canonical request".into())
+                })?;
+                let notes = match self {
+                    TviInput::Json(_) => Vec::new(),
+                    TviInput::Csv(csv) => csv.notes.clone(),
+                };
+                let html = report(self.request(), sources, limits, canonical, notes)
+                    .map_err(|e| self.locate(e))?;
+                out.write_all(html.as_bytes())
+            }
             AnswerFormat::Svg => {
                 let svg = figure(self.request(), sources, limits).map_err(|e| self.locate(e))?;
                 out.write_all(svg.as_bytes())

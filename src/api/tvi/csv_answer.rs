@@ -19,7 +19,7 @@ pub const TVI_COLUMNS: [&str; 10] = [
     "rank_noise",
 ];
 
-fn class_name(class: Class) -> &'static str {
+pub fn class_name(class: Class) -> &'static str {
     match class {
         Class::Reference => "reference",
         Class::Lower => "lower",

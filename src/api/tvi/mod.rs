@@ -1,4 +1,4 @@
-//! `POST /tvi`: the request, its parse, the assessment and the answer (JSON, CSV, SVG).
+//! `POST /tvi`: the request, its parse, the assessment and the answer (JSON, CSV, SVG, HTML).
 
 pub mod answer;
 #[cfg(feature = "bench-echo")]
@@ -8,6 +8,7 @@ pub mod csv_answer;
 pub mod csv_request;
 pub mod models;
 pub mod parse;
+pub mod report;
 pub mod request;
 pub mod response;
 pub mod routes;

@@ -7,6 +7,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body::has_csv_body;
+use crate::api::http::canonical_request::CanonicalRequest;
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::pooled::{query, receive_json_or_csv, respond_streamed, typed_response};
 use crate::api::http::problem::{ApiError, Problem};
@@ -40,13 +41,14 @@ pub fn router() -> OpenApiRouter<AppState> {
         )
     ),
     responses(
-        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary); with `Accept: image/svg+xml`, the figure of the weighted force densities (paper Figure 4); with `Accept: text/csv`, the ranking table, one row per vehicle (`vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise`)",
+        (status = 200, description = "Indicators, classes and rankings: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary); with `Accept: image/svg+xml`, the figure of the weighted force densities (paper Figure 4); with `Accept: text/csv`, the ranking table, one row per vehicle (`vehicle_id,label,tvi_1_db,tvi_2_dba,delta_tvi_1_db,delta_tvi_2_db,class_vibration,class_noise,rank_vibration,rank_noise`); with `Accept: text/html`, a self-contained printable report (inputs, profile and provenance, ranking, uncertainty, figure, warnings and notes, the service version and the SHA-256 of the request in the JSON Canonicalization Scheme, RFC 8785; `detail` does not apply)",
             content(
                 (TviAnswer = "application/json", examples(
                     ("full" = (summary = "The example request's six vehicles", value = json!(crate::api::examples::answers::tvi()))),
                     ("summary" = (summary = "The same with `detail=summary`", value = json!(crate::api::examples::answers::tvi_summary()))))),
                 (String = "image/svg+xml", example = json!(crate::api::examples::answers::TVI_SVG)),
                 (String = "text/csv", example = json!(crate::api::examples::answers::TVI_CSV)),
+                (String = "text/html", example = json!(crate::api::examples::answers::TVI_REPORT)),
             )),
         (status = 400, description = "Malformed JSON or CSV, a wrong type or an unknown field; an unknown query parameter or `detail` value; a CSV-only query parameter with a JSON body", body = Problem, content_type = "application/problem+json"),
         (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
@@ -77,6 +79,7 @@ pub async fn compute_tvi(
             .get(header::ACCEPT)
             .and_then(|v| v.to_str().ok()),
     );
+    let request_query = request.uri().query().map(str::to_owned);
     let (catalog, limits) = (state.catalog()?, state.limits);
     let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
     let body = receive_json_or_csv(&state, request).await?;
@@ -96,20 +99,37 @@ pub async fn compute_tvi(
             model_budget: &model_budget,
         };
         let mut bytes = Vec::new();
-        input.respond(format, sources, limits, query.detail, &mut bytes)?;
+        // Never a report: it draws figures, which is not cheap.
+        input.respond(format, sources, limits, query.detail, None, &mut bytes)?;
         return Ok(typed_response(format.content_type(), bytes));
     }
+    let raw_query = request_query;
     respond_streamed(&state, body, format.content_type(), move |bytes, out| {
         let input = match parsed {
             Some(input) => input,
             None => TviInput::parse(&bytes, csv_body, &query)?,
+        };
+        // What the report names the request by, computed only for a report.
+        let canonical = match (format, csv_body) {
+            (AnswerFormat::Html, false) => Some(CanonicalRequest::of_json(&bytes)?),
+            (AnswerFormat::Html, true) => {
+                Some(CanonicalRequest::of_csv(&bytes, raw_query.as_deref())?)
+            }
+            _ => None,
         };
         let sources = ProfileSources {
             catalog: &catalog,
             model_cache: &model_cache,
             model_budget: &model_budget,
         };
-        input.respond(format, sources, limits, query.detail, out)
+        input.respond(
+            format,
+            sources,
+            limits,
+            query.detail,
+            canonical.as_ref(),
+            out,
+        )
     })
     .await
 }

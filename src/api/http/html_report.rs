@@ -1,0 +1,257 @@
+//! The frame of the printable HTML reports (`Accept: text/html` on `POST /tvi` and `POST
+//! /levels`): one self-contained document, its style inline and nothing loaded from anywhere (a
+//! Content-Security-Policy in the document itself forbids it, saved or served), with the
+//! service's version and the SHA-256 of the canonical request at its end. Every text a caller
+//! gave goes through [`escape`]; the figures are the service's own SVG.
+
+use std::fmt::Write;
+
+use crate::api::http::canonical_request::CanonicalRequest;
+
+/// `text` safe as HTML text and as a quoted attribute value.
+pub fn escape(text: &str) -> String {
+    let mut escaped = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => escaped.push_str("&amp;"),
+            '<' => escaped.push_str("&lt;"),
+            '>' => escaped.push_str("&gt;"),
+            '"' => escaped.push_str("&quot;"),
+            '\'' => escaped.push_str("&#39;"),
+            c => escaped.push(c),
+        }
+    }
+    escaped
+}
+
+/// A level rounded to 0.1 dB (the resolution the classes are read at), never "-0.0".
+pub fn db(level: f64) -> String {
+    let rounded = (level * 10.0).round() / 10.0;
+    format!("{:.1}", if rounded == 0.0 { 0.0 } else { rounded })
+}
+
+/// A difference rounded to 0.1 dB with its sign ("+1.2", "−0.4", "0.0").
+pub fn signed_db(difference: f64) -> String {
+    let text = db(difference);
+    match text.strip_prefix('-') {
+        Some(magnitude) => format!("\u{2212}{magnitude}"),
+        None if text == "0.0" => text,
+        None => format!("+{text}"),
+    }
+}
+
+/// A serde enum's name as a request writes it (`strict`, `nominal_site`).
+pub fn serde_name(value: impl serde::Serialize) -> String {
+    serde_json::to_value(value)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
+}
+
+/// One cell of a table: text, or a number (right-aligned, in tabular figures).
+pub enum Cell {
+    Text(String),
+    Number(String),
+}
+
+/// A table whose rows are never split across printed pages.
+pub struct Table {
+    pub head: Vec<String>,
+    pub rows: Vec<Vec<Cell>>,
+}
+
+impl Table {
+    pub fn to_html(&self) -> String {
+        let mut html = String::from("<table>\n<thead><tr>");
+        for name in &self.head {
+            let _ = write!(html, "<th scope=\"col\">{}</th>", escape(name));
+        }
+        html.push_str("</tr></thead>\n<tbody>\n");
+        for row in &self.rows {
+            html.push_str("<tr>");
+            for cell in row {
+                let _ = match cell {
+                    Cell::Text(text) => write!(html, "<td>{}</td>", escape(text)),
+                    Cell::Number(text) => {
+                        write!(html, "<td class=\"number\">{}</td>", escape(text))
+                    }
+                };
+            }
+            html.push_str("</tr>\n");
+        }
+        html.push_str("</tbody>\n</table>\n");
+        html
+    }
+}
+
+/// Terms and their descriptions, both text.
+pub fn definitions(items: &[(&str, String)]) -> String {
+    let mut html = String::from("<dl>\n");
+    for (term, description) in items {
+        let _ = writeln!(
+            html,
+            "<dt>{}</dt><dd>{}</dd>",
+            escape(term),
+            escape(description)
+        );
+    }
+    html.push_str("</dl>\n");
+    html
+}
+
+/// A bulleted list of texts, or `empty` in words when there are none.
+pub fn list(items: &[String], empty: &str) -> String {
+    if items.is_empty() {
+        return format!("<p>{}</p>\n", escape(empty));
+    }
+    let mut html = String::from("<ul>\n");
+    for item in items {
+        let _ = writeln!(html, "<li>{}</li>", escape(item));
+    }
+    html.push_str("</ul>\n");
+    html
+}
+
+/// A paragraph of text.
+pub fn paragraph(text: &str) -> String {
+    format!("<p>{}</p>\n", escape(text))
+}
+
+/// Preformatted text (a command to run).
+pub fn code(text: &str) -> String {
+    format!("<pre><code>{}</code></pre>\n", escape(text))
+}
+
+/// One of the service's SVG figures inline, with its caption (text). The SVG is the service's
+/// own drawing, whose texts (vehicle ids among them) its writer has escaped.
+pub fn figure(svg: &str, caption: &str) -> String {
+    format!(
+        "<figure>\n{svg}\n<figcaption>{}</figcaption>\n</figure>\n",
+        escape(caption)
+    )
+}
+
+/// A section of the report: a heading (text) and its content (HTML made by this module's
+/// functions).
+pub fn section(id: &str, title: &str, content: &str) -> String {
+    format!(
+        "<section id=\"{}\">\n<h2>{}</h2>\n{content}</section>\n",
+        escape(id),
+        escape(title)
+    )
+}
+
+/// A heading within a section.
+pub fn subheading(title: &str) -> String {
+    format!("<h3>{}</h3>\n", escape(title))
+}
+
+/// What every report needs besides its sections.
+pub struct ReportPage<'a> {
+    pub title: &'a str,
+    /// One line under the title: what was computed.
+    pub summary: &'a str,
+    /// HTML from [`section`].
+    pub sections: Vec<String>,
+    pub canonical: &'a CanonicalRequest,
+}
+
+/// No script, no frame, nothing fetched: styles inline only.
+const POLICY: &str = "default-src 'none'; style-src 'unsafe-inline'; base-uri 'none'; \
+                      form-action 'none'";
+
+const STYLE: &str = include_str!("html_report.css");
+
+/// The whole document.
+pub fn render_page(page: &ReportPage<'_>) -> String {
+    let mut html = String::with_capacity(64 * 1024);
+    let _ = write!(
+        html,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta http-equiv=\"Content-Security-Policy\" content=\"{POLICY}\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <meta name=\"generator\" content=\"tvi-service {version}\">\n\
+         <title>{title}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n\
+         <header>\n<h1>{title}</h1>\n<p class=\"summary\">{summary}</p>\n</header>\n<main>\n",
+        version = env!("CARGO_PKG_VERSION"),
+        title = escape(page.title),
+        summary = escape(page.summary),
+    );
+    for section in &page.sections {
+        html.push_str(section);
+    }
+    html.push_str(&reproduction(page.canonical));
+    html.push_str("</main>\n</body>\n</html>\n");
+    html
+}
+
+/// The last section: which service answered which request, and how to check the hash.
+fn reproduction(canonical: &CanonicalRequest) -> String {
+    let content = definitions(&[
+        (
+            "Service",
+            format!("tvi-service {}", env!("CARGO_PKG_VERSION")),
+        ),
+        ("Canonical request", canonical.form.to_string()),
+        ("SHA-256 of the canonical request", canonical.sha256.clone()),
+    ]) + &paragraph(
+        "The canonical form sorts object members by name, removes all whitespace and writes \
+         every number as ECMAScript does (RFC 8785), so the hash does not depend on how the \
+         request was formatted. Sending the same request to the same version of the service \
+         reproduces this report. To check the hash of a JSON body (pip install rfc8785):",
+    ) + &code(
+        "python3 -c 'import hashlib, json, sys, rfc8785\n\
+         print(hashlib.sha256(rfc8785.dumps(json.load(open(sys.argv[1], \"rb\")))).hexdigest())' \
+         request.json",
+    );
+    section("reproduction", "Reproduction", &content)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn user_text_is_escaped_as_text_and_attribute() {
+        assert_eq!(
+            escape(r#"<script>alert("x" & 'y')</script>"#),
+            "&lt;script&gt;alert(&quot;x&quot; &amp; &#39;y&#39;)&lt;/script&gt;"
+        );
+        let table = Table {
+            head: vec!["<b>".into()],
+            rows: vec![vec![Cell::Text("<img src=x>".into())]],
+        };
+        let html = table.to_html();
+        assert!(html.contains("&lt;img src=x&gt;") && !html.contains("<img"));
+        assert!(html.contains("<th scope=\"col\">&lt;b&gt;</th>"));
+    }
+
+    #[test]
+    fn levels_are_shown_to_a_tenth_of_a_decibel_without_negative_zero() {
+        assert_eq!(db(27.912922705789363), "27.9");
+        assert_eq!(db(-0.04), "0.0");
+        assert_eq!(signed_db(-0.04), "0.0");
+        assert_eq!(signed_db(0.71), "+0.7");
+        assert_eq!(signed_db(-2.56), "\u{2212}2.6");
+    }
+
+    #[test]
+    fn a_page_is_one_document_with_its_policy_and_its_hash() {
+        let canonical = CanonicalRequest {
+            form: "test",
+            sha256: "ab".repeat(32),
+        };
+        let html = render_page(&ReportPage {
+            title: "A & B",
+            summary: "<none>",
+            sections: vec![section("s", "S", &paragraph("text"))],
+            canonical: &canonical,
+        });
+        assert!(html.starts_with("<!DOCTYPE html>"));
+        assert!(html.contains("<title>A &amp; B</title>"));
+        assert!(html.contains("default-src 'none'"));
+        assert!(html.contains("@media print"));
+        assert!(html.contains(&"ab".repeat(32)));
+        assert!(!html.contains("<script") && !html.contains("<none>"));
+    }
+}

@@ -1,0 +1,318 @@
+//! The printable report of `POST /tvi` (`Accept: text/html`): the inputs in brief, the profile
+//! with its version and provenance, the ranking with classes and ΔTVI, the uncertainty where
+//! vehicles were measured more than once, the figure, the warnings and notes; framed by
+//! [`crate::api::http::html_report`].
+
+use crate::api::http::canonical_request::CanonicalRequest;
+use crate::api::http::html_report::{
+    Cell, ReportPage, Table, db, definitions, figure, list, paragraph, render_page, section,
+    serde_name, signed_db, subheading,
+};
+use crate::api::input::vehicle_source::source_in_words;
+use crate::api::tvi::csv_answer::class_name;
+use crate::api::tvi::models::WeightingChoice;
+use crate::api::tvi::request::TviRequest;
+use crate::api::tvi::response::{Confidence, TviResponse, VehicleResult};
+
+/// What the report says of the profile the vehicles were weighted with, taken from the profile
+/// itself (the answer only names it).
+pub struct ProfileDescription {
+    pub description: String,
+    pub limitations: String,
+    /// (component, unit, source) of each of its terms.
+    pub provenance: Vec<(String, String, String)>,
+}
+
+impl ProfileDescription {
+    pub fn of(choice: &WeightingChoice<'_>) -> Self {
+        let profile = match choice {
+            WeightingChoice::Profile(profile) => *profile,
+            WeightingChoice::Site { profile, .. } => profile.as_ref(),
+            WeightingChoice::Custom(_) => {
+                return ProfileDescription {
+                    description: "W_F,1 and W_F,2 given in the request (`weighting`).".into(),
+                    limitations: "As given: the service knows nothing of their provenance.".into(),
+                    provenance: Vec::new(),
+                };
+            }
+        };
+        ProfileDescription {
+            description: profile.description.into(),
+            limitations: profile.limitations.into(),
+            provenance: (profile.provenance.iter())
+                .map(|p| (p.component.into(), p.unit.into(), p.source.clone()))
+                .collect(),
+        }
+    }
+}
+
+/// Everything one report is made of.
+pub struct TviReport<'a> {
+    pub request: &'a TviRequest,
+    /// The full answer (notes of a CSV body included).
+    pub response: &'a TviResponse,
+    pub profile: &'a ProfileDescription,
+    /// The weighted force densities (paper Figure 4), as `Accept: image/svg+xml` answers them.
+    pub figure_svg: &'a str,
+    pub canonical: &'a CanonicalRequest,
+}
+
+/// The whole HTML document.
+pub fn tvi_report(report: &TviReport<'_>) -> String {
+    let response = report.response;
+    let summary = format!(
+        "{} vehicles weighted with profile {}, classified against {} and ranked by TVI_1 \
+         (vibration, dB(W_m)) and TVI_2 (ground-borne noise, dB(A)).",
+        response.vehicles.len(),
+        profile_name(response),
+        response.reference_vehicle
+    );
+    render_page(&ReportPage {
+        title: "Track-independent vehicle indicator (TVI): report",
+        summary: &summary,
+        sections: vec![
+            inputs(report.request, response),
+            profile(response, report.profile),
+            ranking(response),
+            uncertainty(response),
+            section(
+                "figures",
+                "Figures",
+                &figure(
+                    report.figure_svg,
+                    "Weighted force densities L_F + W_F,1 (left) and L_F + W_F,2 (right) of \
+                     each vehicle per one-third-octave band: their energetic sums are TVI_1 \
+                     and TVI_2 (the paper's Figure 4).",
+                ),
+            ),
+            warnings(response),
+        ],
+        canonical: report.canonical,
+    })
+}
+
+fn profile_name(response: &TviResponse) -> String {
+    match response.profile.version {
+        Some(version) => format!("{}@{version}", response.profile.id),
+        None => response.profile.id.clone(),
+    }
+}
+
+fn bands_hz(bands: &[f64]) -> String {
+    match (bands.first(), bands.last()) {
+        (Some(first), Some(last)) => format!("{} bands, {first}–{last} Hz", bands.len()),
+        _ => "none".into(),
+    }
+}
+
+fn inputs(request: &TviRequest, response: &TviResponse) -> String {
+    let vehicles = Table {
+        head: [
+            "Vehicle",
+            "Label",
+            "Source of the force density",
+            "Bands of L_F",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows: (request.vehicles.iter().zip(&response.vehicles))
+            .map(|(given, result)| {
+                vec![
+                    Cell::Text(given.id.clone()),
+                    Cell::Text(given.label.clone().unwrap_or_default()),
+                    Cell::Text(source_in_words(given)),
+                    Cell::Text(bands_hz(&result.force_density.frequencies_hz)),
+                ]
+            })
+            .collect(),
+    };
+    let thresholds = &response.thresholds_db;
+    let options = definitions(&[
+        ("Reference vehicle", response.reference_vehicle.clone()),
+        ("Band policy", serde_name(response.band_policy)),
+        ("Mean of several measurements", serde_name(response.mean)),
+        (
+            "Class thresholds",
+            format!(
+                "±{} dB (vibration), ±{} dB (noise)",
+                thresholds.vibration, thresholds.noise
+            ),
+        ),
+        (
+            "Bands summed, TVI_1",
+            bands_hz(&response.bands.vibration.used_hz),
+        ),
+        (
+            "Bands summed, TVI_2",
+            bands_hz(&response.bands.noise.used_hz),
+        ),
+    ]);
+    section(
+        "inputs",
+        "Inputs",
+        &(vehicles.to_html() + &subheading("Options") + &options),
+    )
+}
+
+fn profile(response: &TviResponse, description: &ProfileDescription) -> String {
+    let mut items = vec![
+        ("Profile", response.profile.id.clone()),
+        (
+            "Version",
+            (response.profile.version).map_or("none (custom)".into(), |v| v.to_string()),
+        ),
+        ("Description", description.description.clone()),
+        ("Limitations", description.limitations.clone()),
+    ];
+    if let Some(site) = &response.profile.site {
+        let site = serde_json::to_string(site).unwrap_or_default();
+        items.push(("Site (every parameter used)", site));
+    }
+    let provenance = Table {
+        head: ["Component", "Unit", "Source"].map(String::from).to_vec(),
+        rows: (description.provenance.iter())
+            .map(|(component, unit, source)| {
+                vec![
+                    Cell::Text(component.clone()),
+                    Cell::Text(unit.clone()),
+                    Cell::Text(source.clone()),
+                ]
+            })
+            .collect(),
+    };
+    let provenance = match provenance.rows.is_empty() {
+        true => paragraph("No provenance: the weighting was given in the request."),
+        false => provenance.to_html(),
+    };
+    section(
+        "profile",
+        "Weighting profile",
+        &(definitions(&items) + &subheading("Provenance") + &provenance),
+    )
+}
+
+fn ranking(response: &TviResponse) -> String {
+    let by_id = |id: &String| response.vehicles.iter().find(|v| &v.id == id);
+    let head = [
+        "Rank TVI_1",
+        "Vehicle",
+        "Label",
+        "TVI_1 dB(W_m)",
+        "ΔTVI_1 dB",
+        "Class, vibration",
+        "TVI_2 dB(A)",
+        "ΔTVI_2 dB",
+        "Class, noise",
+        "Rank TVI_2",
+    ];
+    let row = |v: &VehicleResult| {
+        vec![
+            Cell::Number(v.rank.vibration.to_string()),
+            Cell::Text(v.id.clone()),
+            Cell::Text(v.label.clone().unwrap_or_default()),
+            Cell::Number(db(v.tvi.vibration_db)),
+            Cell::Number(signed_db(v.delta_tvi.vibration_db)),
+            Cell::Text(class_name(v.class.vibration).into()),
+            Cell::Number(db(v.tvi.noise_dba)),
+            Cell::Number(signed_db(v.delta_tvi.noise_db)),
+            Cell::Text(class_name(v.class.noise).into()),
+            Cell::Number(v.rank.noise.to_string()),
+        ]
+    };
+    let table = Table {
+        head: head.map(String::from).to_vec(),
+        rows: response
+            .ranking
+            .vibration
+            .iter()
+            .filter_map(by_id)
+            .map(row)
+            .collect(),
+    };
+    let explanation = paragraph(&format!(
+        "Ordered by TVI_1, quietest first (rank 1; equal indicators share a rank). ΔTVI is a \
+         vehicle's TVI minus that of the reference vehicle {}; a vehicle is lower or higher \
+         when ΔTVI is beyond the threshold, comparable within it. By TVI_2 the order is: {}. \
+         Levels are rounded to 0.1 dB; the JSON answer has them unrounded.",
+        response.reference_vehicle,
+        response.ranking.noise.join(", ")
+    ));
+    section("ranking", "Ranking", &(table.to_html() + &explanation))
+}
+
+fn confidence_name(confidence: Confidence) -> String {
+    serde_name(confidence).replace('_', " ")
+}
+
+fn interval(ci95: Option<[f64; 2]>) -> String {
+    ci95.map_or("–".into(), |[low, high]| {
+        format!("{} to {}", signed_db(low), signed_db(high))
+    })
+}
+
+/// Standard deviations and 95 % intervals, for the vehicles measured more than once.
+fn uncertainty(response: &TviResponse) -> String {
+    let measured: Vec<&VehicleResult> = (response.vehicles.iter())
+        .filter(|v| v.tvi.count > 1)
+        .collect();
+    if measured.is_empty() {
+        return section(
+            "uncertainty",
+            "Uncertainty",
+            &paragraph("No vehicle was measured more than once: no spread or interval to report."),
+        );
+    }
+    let std = |s: Option<f64>| s.map_or("–".into(), db);
+    let table = Table {
+        head: [
+            "Vehicle",
+            "Measurements",
+            "Std TVI_1 dB",
+            "ΔTVI_1 95 % interval",
+            "Confidence, vibration",
+            "Std TVI_2 dB",
+            "ΔTVI_2 95 % interval",
+            "Confidence, noise",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows: (measured.iter())
+            .map(|v| {
+                vec![
+                    Cell::Text(v.id.clone()),
+                    Cell::Number(v.tvi.count.to_string()),
+                    Cell::Number(std(v.tvi.vibration_std_db)),
+                    Cell::Text(interval(v.delta_tvi.vibration_ci95_db)),
+                    Cell::Text(confidence_name(v.confidence.vibration)),
+                    Cell::Number(std(v.tvi.noise_std_db)),
+                    Cell::Text(interval(v.delta_tvi.noise_ci95_db)),
+                    Cell::Text(confidence_name(v.confidence.noise)),
+                ]
+            })
+            .collect(),
+    };
+    let explanation = paragraph(
+        "Sample standard deviations of the per-measurement TVIs; Welch's t intervals of the \
+         difference to the reference vehicle, when both were measured at least twice.",
+    );
+    section(
+        "uncertainty",
+        "Uncertainty",
+        &(table.to_html() + &explanation),
+    )
+}
+
+fn warnings(response: &TviResponse) -> String {
+    let warnings: Vec<String> = (response.vehicles.iter())
+        .flat_map(|v| v.warnings.iter().map(move |w| (v, w)))
+        .map(|(v, w)| format!("{}: {}", v.id, w.in_words()))
+        .collect();
+    section(
+        "warnings",
+        "Warnings and notes",
+        &(subheading("Warnings")
+            + &list(&warnings, "None.")
+            + &subheading("Notes")
+            + &list(&response.notes, "None.")),
+    )
+}

@@ -1,0 +1,495 @@
+//! The printable reports: `POST /tvi` and `POST /levels` with `Accept: text/html` answer one
+//! self-contained HTML document (nothing loaded from anywhere, user strings as text, print CSS,
+//! the service version and the SHA-256 of the canonical request), which renders in headless
+//! Chromium without a console error and prints to PDF. The two examples in `docs/` are the
+//! service's own answers (`UPDATE_EXAMPLES=1 cargo test report` rewrites them).
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+use tvi_service::configuration::ServeSettings;
+
+use crate::helpers::{TestApp, example, example_request, pointers, problem, spawn_app};
+use crate::helpers::{spawn_app_sharing_models_with, vehicle};
+use crate::page::{CHROMIUM, Driver, ERROR_HOOK, installed};
+
+/// SHA-256 of `examples/tvi-request.json` in RFC 8785 form, computed outside the service with
+/// Python: `hashlib.sha256(rfc8785.dumps(json.load(open(path, "rb")))).hexdigest()`.
+const TVI_REQUEST_SHA256: &str = "6a7e7b331216d74c35c33d0a8ee5637f5f51ff5754894f040d16a952bf171670";
+
+/// The README's ranking by TVI_1: T4 quietest, then T1 (the reference), T2, T5, T3, T6.
+const RANKING: [&str; 6] = ["T4", "T1", "T2", "T5", "T3", "T6"];
+
+const HOSTILE_ID: &str = "<script>alert(1)</script>";
+const HOSTILE_LABEL: &str = "Tom & Jerry's \"<b>bold</b>\" <img src=x onerror=alert(2)>";
+
+async fn report(app: &TestApp, path: &str, body: &Value) -> String {
+    let response = app
+        .client
+        .post(app.url(path))
+        .header("accept", "text/html")
+        .json(body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 200, "{path}");
+    assert_eq!(
+        response.headers()["content-type"],
+        "text/html; charset=utf-8"
+    );
+    response.text().await.unwrap()
+}
+
+/// Values of the attributes `name` (`src`, `href`, …) anywhere in `html`, quoted or not.
+fn attribute_values(html: &str, name: &str) -> Vec<String> {
+    let lower = html.to_ascii_lowercase();
+    let needle = format!("{name}=");
+    let mut values = Vec::new();
+    let mut from = 0;
+    while let Some(at) = lower[from..].find(&needle).map(|i| from + i) {
+        from = at + needle.len();
+        let preceded_by_space = lower[..at].ends_with(|c: char| c.is_ascii_whitespace());
+        if !preceded_by_space {
+            continue;
+        }
+        let rest = &html[from..];
+        let value = match rest.chars().next() {
+            Some(quote @ ('"' | '\'')) => rest[1..].split(quote).next().unwrap_or(""),
+            _ => rest
+                .split(|c: char| c.is_whitespace() || c == '>')
+                .next()
+                .unwrap_or(""),
+        };
+        values.push(value.to_string());
+    }
+    values
+}
+
+/// Whether a URL reaches outside the document: a scheme (`https:`, `data:`, `file:`) or `//`.
+fn is_external(url: &str) -> bool {
+    let url = url.trim();
+    let scheme = url.split_once(':').is_some_and(|(scheme, _)| {
+        !scheme.is_empty()
+            && scheme
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "+-.".contains(c))
+    });
+    scheme || url.starts_with("//")
+}
+
+fn assert_self_contained(html: &str) {
+    for attribute in [
+        "src",
+        "href",
+        "xlink:href",
+        "action",
+        "srcset",
+        "poster",
+        "data",
+    ] {
+        let external: Vec<String> = attribute_values(html, attribute)
+            .into_iter()
+            .filter(|value| is_external(value))
+            .collect();
+        assert!(
+            external.is_empty(),
+            "{attribute}= reaching out: {external:?}"
+        );
+    }
+    let lower = html.to_ascii_lowercase();
+    for element in [
+        "<script", "<link", "<iframe", "<img", "<object", "<embed", "@import", "url(",
+    ] {
+        assert!(!lower.contains(element), "{element} in the report");
+    }
+}
+
+#[test]
+fn the_external_resource_check_finds_what_it_should() {
+    assert!(is_external("https://example.org/a.css") && is_external("//cdn/x.js"));
+    assert!(is_external("data:image/png;base64,AA") && !is_external("#ranking"));
+    let page = r##"<a href="#x">x</a> <img  src='https://e/x.png'> <use xlink:href=//e/s.svg>"##;
+    assert_eq!(attribute_values(page, "src"), ["https://e/x.png"]);
+    assert_eq!(attribute_values(page, "href"), ["#x"]);
+    assert_eq!(attribute_values(page, "xlink:href"), ["//e/s.svg"]);
+}
+
+#[tokio::test]
+async fn a_tvi_report_is_one_printable_self_contained_document() {
+    let app = spawn_app().await;
+    let html = report(&app, "/tvi", &example_request()).await;
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert_self_contained(&html);
+    // Print CSS: rows are not split across pages, the table heads repeat.
+    assert!(html.contains("@media print"));
+    assert!(html.contains("tr, dl, figure { break-inside: avoid"));
+    for text in [
+        // Inputs, profile, provenance, ranking, figure, warnings, reproduction.
+        "Conventional IC train, 100 km/h (reference)",
+        "measured: 2 passage(s)",
+        "<dt>Version</dt><dd>4</dd>",
+        "E DIN 45672-3:2023-02 Table A.4",
+        "<td>T6</td><td>Freight train</td><td class=\"number\">38.0</td><td class=\"number\">+10.1</td><td>higher</td>",
+        "L_F + W_F,1",
+        "L_F + W_F,2",
+        "Warnings and notes",
+        concat!("tvi-service ", env!("CARGO_PKG_VERSION")),
+        TVI_REQUEST_SHA256,
+    ] {
+        assert!(html.contains(text), "{text} missing from the report");
+    }
+    assert_eq!(html.matches("<svg").count(), 1, "one figure of two panels");
+}
+
+#[tokio::test]
+async fn the_hash_is_the_requests_whatever_its_formatting() {
+    let app = spawn_app().await;
+    let request = example_request();
+    // serde_json writes members sorted and without whitespace: not as the file has them.
+    let compact = serde_json::to_string(&request).unwrap();
+    assert_ne!(
+        compact,
+        include_str!("../../examples/tvi-request.json").trim()
+    );
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "text/html")
+        .header("content-type", "application/json")
+        .body(compact)
+        .send()
+        .await
+        .unwrap();
+    assert!(response.text().await.unwrap().contains(TVI_REQUEST_SHA256));
+    let mut changed = request.clone();
+    changed["vehicles"][1]["label"] = json!("Another label");
+    let html = report(&app, "/tvi", &changed).await;
+    assert!(!html.contains(TVI_REQUEST_SHA256));
+    assert!(html.contains("Another label"));
+}
+
+fn with_a_hostile_vehicle() -> Value {
+    let mut request = example_request();
+    let mut hostile = vehicle(HOSTILE_ID, 60.0);
+    hostile["label"] = json!(HOSTILE_LABEL);
+    request["vehicles"].as_array_mut().unwrap().push(hostile);
+    request
+}
+
+#[tokio::test]
+async fn user_strings_are_text_never_markup() {
+    let app = spawn_app().await;
+    let html = report(&app, "/tvi", &with_a_hostile_vehicle()).await;
+    assert_self_contained(&html);
+    assert!(!html.contains("<script>") && !html.contains("<b>bold"));
+    assert!(html.contains("&lt;script&gt;alert(1)&lt;/script&gt;"));
+    assert!(html.contains(
+        "Tom &amp; Jerry&#39;s &quot;&lt;b&gt;bold&lt;/b&gt;&quot; &lt;img src=x onerror=alert(2)&gt;"
+    ));
+}
+
+#[tokio::test]
+async fn a_csv_body_has_its_report_too() {
+    let app = spawn_app().await;
+    let csv = include_str!("../../examples/tvi-request.csv");
+    let query = "reference_vehicle=T1&profile=nominal";
+    let response = app
+        .client
+        .post(app.url(&format!("/tvi?{query}")))
+        .header("content-type", "text/csv")
+        .header("accept", "text/html")
+        .body(csv)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 200);
+    let html = response.text().await.unwrap();
+    // The body as text and the query, in RFC 8785 form (members sorted, no whitespace).
+    let canonical = serde_json::to_string(&json!({"csv": csv, "query": {
+        "profile": "nominal", "reference_vehicle": "T1"}}))
+    .unwrap();
+    let sha256 = tvi_service::api::http::canonical_request::sha256_hex(canonical.as_bytes());
+    assert!(html.contains(&sha256), "the CSV body's hash");
+    assert!(html.contains("<td>T4</td><td>Articulated IC</td>"));
+}
+
+#[tokio::test]
+async fn a_report_of_a_bad_request_is_the_usual_problem() {
+    let app = spawn_app().await;
+    let response = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "text/html")
+        .json(&json!({"vehicles": []}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(pointers(&problem(response, 422).await), ["/vehicles"]);
+}
+
+#[tokio::test]
+async fn an_accept_a_route_cannot_serve_is_still_406() {
+    let app = spawn_app().await;
+    let body = json!({"vehicles": [vehicle("A", 60.0)], "situations": [
+        {"id": "W1", "distances_m": [16]}]});
+    for (path, accept) in [
+        ("/levels", "text/csv"),
+        ("/levels", "image/svg+xml"),
+        ("/tvi", "application/xml"),
+    ] {
+        let response = app
+            .client
+            .post(app.url(path))
+            .header("accept", accept)
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        problem(response, 406).await;
+    }
+    // A route without figures is asked for the first of its own formats.
+    let response = app
+        .client
+        .post(app.url("/levels"))
+        .header("accept", "image/svg+xml, text/html")
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 200);
+    assert!(
+        response
+            .text()
+            .await
+            .unwrap()
+            .starts_with("<!DOCTYPE html>")
+    );
+}
+
+/// One app for the levels reports, sharing its model cache: the soft soil is computed once.
+async fn levels_app() -> TestApp {
+    spawn_app_sharing_models_with(ServeSettings {
+        request_timeout_seconds: 600.0,
+        ..ServeSettings::default()
+    })
+    .await
+}
+
+#[tokio::test]
+async fn a_levels_report_shows_each_situation_distance_and_vehicle() {
+    let app = levels_app().await;
+    let html = report(&app, "/levels", &example("levels-nominal-and-soft-soil")).await;
+    assert_self_contained(&html);
+    for text in [
+        "<h2>Situation nominal site</h2>",
+        "<h2>Situation soft soil</h2>",
+        "<dt>Building</dt><dd>concrete-floors-fe-20</dd>",
+        "E DIN 45672-3:2023-02 Table A.1",
+        "<td class=\"number\">16</td><td>T6</td>",
+        "DIN 4150-2:1999 Table 1",
+        concat!("tvi-service ", env!("CARGO_PKG_VERSION")),
+    ] {
+        assert!(html.contains(text), "{text} missing from the report");
+    }
+    assert_eq!(html.matches("<svg").count(), 2, "one figure per situation");
+    assert_eq!(html.matches("<tr><td class=\"number\">16</td>").count(), 4);
+}
+
+fn assert_committed(path: &str, answered: &str) {
+    let full = format!("{}/{path}", env!("CARGO_MANIFEST_DIR"));
+    if std::env::var_os("UPDATE_EXAMPLES").is_some() {
+        std::fs::write(&full, answered).unwrap();
+    }
+    let committed = std::fs::read_to_string(&full).unwrap_or_default();
+    assert!(
+        committed == answered,
+        "{path} is not what the service answers; rerun with UPDATE_EXAMPLES=1, regenerate \
+         openapi/openapi.json and commit both"
+    );
+}
+
+#[tokio::test]
+async fn the_example_reports_are_the_services_answers() {
+    let app = levels_app().await;
+    let tvi = report(&app, "/tvi", &example("tvi-request")).await;
+    assert_committed("docs/report-example.html", &tvi);
+    let levels = report(&app, "/levels", &example("levels-nominal-and-soft-soil")).await;
+    assert_committed("docs/report-levels-example.html", &levels);
+}
+
+/// A script run in the page (WebDriver's execute/sync), its value.
+async fn run(driver: &Driver, session: &str, script: &str) -> Value {
+    driver
+        .call(
+            reqwest::Method::POST,
+            &format!("/session/{session}/execute/sync"),
+            Some(json!({"script": script, "args": []})),
+        )
+        .await
+}
+
+/// Installs the error hook (and a record of any policy violation, that is of anything a page
+/// tried to load) in the session, to run before every page it opens is parsed.
+async fn install_error_hook(driver: &Driver, session: &str) {
+    let hook = format!(
+        "{ERROR_HOOK} document.addEventListener('securitypolicyviolation', \
+         e => __pageErrors.push('blocked: ' + e.blockedURI));"
+    );
+    driver
+        .call(
+            reqwest::Method::POST,
+            &format!("/session/{session}/goog/cdp/execute"),
+            Some(
+                json!({"cmd": "Page.addScriptToEvaluateOnNewDocument", "params": {"source": hook}}),
+            ),
+        )
+        .await;
+}
+
+async fn open(driver: &Driver, session: &str, file: &std::path::Path) {
+    let url = format!("file://{}", file.display());
+    driver
+        .call(
+            reqwest::Method::POST,
+            &format!("/session/{session}/url"),
+            Some(json!({"url": url})),
+        )
+        .await;
+}
+
+fn skip_without_a_browser() -> bool {
+    if installed() {
+        return false;
+    }
+    assert!(
+        std::env::var_os("TVI_REQUIRE_BROWSER").is_none(),
+        "TVI_REQUIRE_BROWSER is set but no browser is installed"
+    );
+    eprintln!("SKIPPED: no browser here (apt-get install chromium chromium-driver)");
+    true
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_report_renders_in_a_browser_and_prints_to_pdf() {
+    if skip_without_a_browser() {
+        return;
+    }
+    let app = spawn_app().await;
+    let dir = std::env::temp_dir().join(format!("tvi-report-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let example_file = dir.join("report.html");
+    std::fs::write(
+        &example_file,
+        report(&app, "/tvi", &example_request()).await,
+    )
+    .unwrap();
+    let hostile_file = dir.join("hostile.html");
+    let hostile = report(&app, "/tvi", &with_a_hostile_vehicle()).await;
+    std::fs::write(&hostile_file, hostile).unwrap();
+
+    let driver = Driver::start().await;
+    let session = driver.session().await;
+    install_error_hook(&driver, &session).await;
+    open(&driver, &session, &example_file).await;
+    let rows = run(
+        &driver,
+        &session,
+        "return [...document.querySelectorAll('#ranking tbody tr')].map(r => r.cells[1].textContent)",
+    )
+    .await;
+    assert_eq!(rows, json!(RANKING), "the ranking a user sees");
+    let figures = run(
+        &driver,
+        &session,
+        "return document.querySelectorAll('figure svg').length",
+    )
+    .await;
+    assert_eq!(figures, json!(1));
+    // Nothing was fetched, nothing was blocked, nothing reached the console as an error.
+    let fetched = run(
+        &driver,
+        &session,
+        "return performance.getEntriesByType('resource').length",
+    )
+    .await;
+    assert_eq!(fetched, json!(0), "resources fetched by the report");
+    let errors = run(&driver, &session, "return window.__pageErrors").await;
+    assert_eq!(errors, json!([]), "errors in the report's console");
+
+    // A vehicle named as markup is shown as its name, and runs nothing.
+    open(&driver, &session, &hostile_file).await;
+    let ids = run(
+        &driver,
+        &session,
+        "return [...document.querySelectorAll('#ranking tbody tr')].map(r => r.cells[1].textContent)",
+    )
+    .await;
+    assert!(
+        ids.as_array().unwrap().contains(&json!(HOSTILE_ID)),
+        "{ids}"
+    );
+    let labels = run(
+        &driver,
+        &session,
+        "return [...document.querySelectorAll('#ranking tbody tr')].map(r => r.cells[2].textContent)",
+    )
+    .await;
+    assert!(
+        labels.as_array().unwrap().contains(&json!(HOSTILE_LABEL)),
+        "{labels}"
+    );
+    let scripts = run(&driver, &session, "return document.scripts.length").await;
+    assert_eq!(scripts, json!(0));
+    let errors = run(&driver, &session, "return window.__pageErrors").await;
+    assert_eq!(errors, json!([]), "errors in the hostile report's console");
+    driver
+        .call(
+            reqwest::Method::DELETE,
+            &format!("/session/{session}"),
+            None,
+        )
+        .await;
+
+    let pdf = print_to_pdf(&example_file);
+    assert!(pdf.starts_with(b"%PDF-"), "not a PDF");
+    assert!(pdf.len() > 30_000, "a PDF of {} bytes only", pdf.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `chromium --headless --print-to-pdf` of a file, the PDF's bytes.
+fn print_to_pdf(file: &std::path::Path) -> Vec<u8> {
+    let pdf = file.with_extension("pdf");
+    let profile = file.with_extension("profile");
+    let mut child = Command::new(CHROMIUM)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-dev-shm-usage",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-pdf-header-footer",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--print-to-pdf={}", pdf.display()))
+        .arg(format!("file://{}", file.display()))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("chromium starts");
+    let started = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if started.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            panic!("chromium did not print within 60 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    std::fs::read(&pdf).expect("chromium wrote the PDF")
+}

@@ -6,7 +6,7 @@
 
 use std::fmt::Write;
 
-use crate::api::http::canonical_request::CanonicalRequest;
+use crate::api::http::canonical_request::{CanonicalRequest, ecmascript_number};
 
 /// `text` safe as HTML text and as a quoted attribute value.
 pub fn escape(text: &str) -> String {
@@ -85,9 +85,10 @@ impl Table {
 }
 
 /// Terms and their descriptions, both text.
-pub fn definitions(items: &[(&str, String)]) -> String {
+pub fn definitions<T: AsRef<str>>(items: &[(T, String)]) -> String {
     let mut html = String::from("<dl>\n");
     for (term, description) in items {
+        let term = term.as_ref();
         let _ = writeln!(
             html,
             "<dt>{}</dt><dd>{}</dd>",
@@ -97,6 +98,49 @@ pub fn definitions(items: &[(&str, String)]) -> String {
     }
     html.push_str("</dl>\n");
     html
+}
+
+/// Parameters (a site with every default filled in) as terms and descriptions: one term per
+/// member of `value`, an object member described as `name value` pairs (nested names joined
+/// with `.`), numbers as ECMAScript writes them (`6400000`, not `6400000.0`).
+pub fn parameters(value: &serde_json::Value) -> Vec<(String, String)> {
+    fn scalar(value: &serde_json::Value) -> String {
+        match value {
+            serde_json::Value::String(text) => text.clone(),
+            serde_json::Value::Number(n) => ecmascript_number(n.as_f64().unwrap_or(f64::NAN)),
+            other => other.to_string(),
+        }
+    }
+    fn pairs(prefix: &str, value: &serde_json::Value, out: &mut Vec<String>) {
+        match value {
+            serde_json::Value::Object(members) => {
+                for (name, member) in members {
+                    let name = match prefix {
+                        "" => name.clone(),
+                        _ => format!("{prefix}.{name}"),
+                    };
+                    pairs(&name, member, out);
+                }
+            }
+            other => out.push(format!("{prefix} {}", scalar(other))),
+        }
+    }
+    let Some(members) = value.as_object() else {
+        return vec![(String::new(), scalar(value))];
+    };
+    (members.iter())
+        .map(|(name, member)| {
+            let description = match member {
+                serde_json::Value::Object(_) => {
+                    let mut out = Vec::new();
+                    pairs("", member, &mut out);
+                    out.join(", ")
+                }
+                other => scalar(other),
+            };
+            (name.clone(), description)
+        })
+        .collect()
 }
 
 /// A bulleted list of texts, or `empty` in words when there are none.
@@ -224,6 +268,19 @@ mod tests {
         let html = table.to_html();
         assert!(html.contains("&lt;img src=x&gt;") && !html.contains("<img"));
         assert!(html.contains("<th scope=\"col\">&lt;b&gt;</th>"));
+    }
+
+    #[test]
+    fn parameters_are_one_term_per_member_with_nested_names_joined() {
+        let site = serde_json::json!({"track": {"type": "ballasted", "rail_mass_kg_m": 60.0,
+            "pad": {"k": 1.5e8}}, "coupling": "rigid_strip", "frequencies_per_band": 5});
+        let described = parameters(&site);
+        let term = |name: &str| described.iter().find(|(t, _)| t == name).unwrap().1.clone();
+        assert_eq!(term("coupling"), "rigid_strip");
+        assert_eq!(term("frequencies_per_band"), "5");
+        let track = term("track");
+        assert!(track.contains("type ballasted") && track.contains("rail_mass_kg_m 60"));
+        assert!(track.contains("pad.k 150000000"), "{track}");
     }
 
     #[test]

@@ -9,8 +9,8 @@ use crate::domain::profile::SITE_MODEL_VERSION;
 
 use crate::api::http::canonical_request::CanonicalRequest;
 use crate::api::http::html_report::{
-    Cell, ReportPage, Table, db, definitions, figure, list, paragraph, render_page, section,
-    serde_name, signed_db, subheading,
+    Cell, ReportPage, Table, db, definitions, figure, list, paragraph, parameters, render_page,
+    section, serde_name, signed_db, subheading,
 };
 use crate::api::http::problem::ApiError;
 use crate::api::http::svg::{Panel, Series, render_svg};
@@ -79,8 +79,8 @@ fn inputs(request: &LevelsRequest, response: &LevelsResponse) -> String {
             ),
         ),
     ];
-    let criteria = (response.criteria_sources.iter())
-        .map(|c| (c.criterion.as_str(), format!("criteria of {}", c.source)));
+    let criteria =
+        (response.criteria_sources.iter()).map(|c| (c.criterion.as_str(), c.source.clone()));
     options.extend(criteria);
     section(
         "inputs",
@@ -119,15 +119,16 @@ fn din_name(verdict: Option<DinVerdict>) -> String {
 }
 
 fn situation((index, situation): (usize, &SituationLevels)) -> String {
-    let site = serde_json::to_string(&situation.site).unwrap_or_default();
-    let about = definitions(&[
-        ("Site (every parameter used)", site),
-        ("Building", situation.building.id.clone()),
-        (
-            "C_b4 (floor velocity to room noise)",
-            format!("{} dB", db(situation.building.room_radiation_db)),
-        ),
-    ]);
+    let site = serde_json::to_value(&situation.site).unwrap_or_default();
+    let mut about: Vec<(String, String)> = (parameters(&site).into_iter())
+        .map(|(name, value)| (format!("Site: {name}"), value))
+        .collect();
+    about.push(("Building".into(), situation.building.id.clone()));
+    about.push((
+        "C_b4 (floor velocity to room noise)".into(),
+        format!("{} dB", db(situation.building.room_radiation_db)),
+    ));
+    let about = definitions(&about);
     let head = [
         "Distance m",
         "Vehicle",

@@ -5,8 +5,8 @@
 
 use crate::api::http::canonical_request::CanonicalRequest;
 use crate::api::http::html_report::{
-    Cell, ReportPage, Table, db, definitions, figure, list, paragraph, render_page, section,
-    serde_name, signed_db, subheading,
+    Cell, ReportPage, Table, db, definitions, figure, list, paragraph, parameters, render_page,
+    section, serde_name, signed_db, subheading,
 };
 use crate::api::input::vehicle_source::source_in_words;
 use crate::api::tvi::csv_answer::class_name;
@@ -155,7 +155,7 @@ fn inputs(request: &TviRequest, response: &TviResponse) -> String {
 }
 
 fn profile(response: &TviResponse, description: &ProfileDescription) -> String {
-    let mut items = vec![
+    let items = vec![
         ("Profile", response.profile.id.clone()),
         (
             "Version",
@@ -164,10 +164,16 @@ fn profile(response: &TviResponse, description: &ProfileDescription) -> String {
         ("Description", description.description.clone()),
         ("Limitations", description.limitations.clone()),
     ];
-    if let Some(site) = &response.profile.site {
-        let site = serde_json::to_string(site).unwrap_or_default();
-        items.push(("Site (every parameter used)", site));
-    }
+    let site = (response.profile.site.as_ref())
+        .map(|site| parameters(&serde_json::to_value(site).unwrap_or_default()))
+        .unwrap_or_default();
+    let items: Vec<(String, String)> = (items.into_iter())
+        .map(|(term, description)| (term.to_string(), description))
+        .chain(
+            site.into_iter()
+                .map(|(name, value)| (format!("Site: {name}"), value)),
+        )
+        .collect();
     let provenance = Table {
         head: ["Component", "Unit", "Source"].map(String::from).to_vec(),
         rows: (description.provenance.iter())

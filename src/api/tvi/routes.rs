@@ -79,7 +79,8 @@ pub async fn compute_tvi(
             .get(header::ACCEPT)
             .and_then(|v| v.to_str().ok()),
     );
-    let request_query = request.uri().query().map(str::to_owned);
+    // A CSV body's report names the query its options came from.
+    let raw_query = request.uri().query().map(str::to_owned);
     let (catalog, limits) = (state.catalog()?, state.limits);
     let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget());
     let body = receive_json_or_csv(&state, request).await?;
@@ -103,7 +104,6 @@ pub async fn compute_tvi(
         input.respond(format, sources, limits, query.detail, None, &mut bytes)?;
         return Ok(typed_response(format.content_type(), bytes));
     }
-    let raw_query = request_query;
     respond_streamed(&state, body, format.content_type(), move |bytes, out| {
         let input = match parsed {
             Some(input) => input,

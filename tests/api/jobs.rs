@@ -359,3 +359,46 @@ async fn an_unfinished_jobs_result_is_a_409_and_an_unknown_job_a_404() {
     assert!(unknown["detail"].as_str().unwrap().contains("not-a-job"));
     app.client.delete(app.url(&location)).send().await.unwrap();
 }
+
+#[tokio::test]
+async fn a_job_keeps_the_media_type_its_accept_asked_for() {
+    let app = spawn_app_with(ServeSettings::default()).await;
+    let request = crate::helpers::example_request();
+    for (accept, media_type) in [
+        ("text/csv", "text/csv; charset=utf-8"),
+        ("text/html", "text/html; charset=utf-8"),
+    ] {
+        let response = app
+            .client
+            .post(app.url("/tvi"))
+            .header("prefer", "respond-async")
+            .header("accept", accept)
+            .json(&request)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(response.status(), 202, "{accept}");
+        let (done, _) = until_finished(&app, &location(&response)).await;
+        let result = app
+            .client
+            .get(app.url(done["result"].as_str().unwrap()))
+            .header("accept", accept)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(result.status(), 200, "{accept}");
+        assert_eq!(result.headers()["content-type"], media_type);
+        let synchronous = app
+            .client
+            .post(app.url("/tvi"))
+            .header("accept", accept)
+            .json(&request)
+            .send()
+            .await
+            .unwrap()
+            .text()
+            .await
+            .unwrap();
+        assert_eq!(result.text().await.unwrap(), synchronous, "{accept}");
+    }
+}

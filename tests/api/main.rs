@@ -18,6 +18,7 @@ mod page;
 mod paper;
 mod predict;
 mod profiles;
+mod report;
 mod shutdown;
 mod spectra;
 mod studies;

@@ -72,7 +72,8 @@ pub async fn job_status(
 /// The answer of a finished job.
 ///
 /// The status, media type and body its request would have had synchronously: the JSON (or CSV,
-/// or SVG, as its `Accept` asked) of a success, or the problem it met (`state` `failed`).
+/// SVG or HTML report, as its `Accept` asked) of a success, or the problem it met (`state`
+/// `failed`).
 #[utoipa::path(get, path = "/jobs/{id}/result", tag = "jobs",
     params(("id" = String, Path, description = "The job's id")),
     responses(
@@ -81,6 +82,7 @@ pub async fn job_status(
                 (serde_json::Value = "application/json", example = json!(crate::api::examples::answers::tvi())),
                 (String = "text/csv", example = json!(crate::api::examples::answers::TVI_CSV)),
                 (String = "image/svg+xml", example = json!(crate::api::examples::answers::TVI_SVG)),
+                (String = "text/html", example = json!(crate::api::examples::answers::TVI_REPORT)),
             )),
         (status = 404, description = "No such job of this API key", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not finished; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",

@@ -35,11 +35,7 @@ impl AppState {
     /// work. Call it when the request arrives: its timeout counts from then.
     /// A job's request takes the job time limit for the request timeout.
     pub fn model_budget(&self, request: &axum::extract::Request) -> ModelBudget {
-        let budget = ModelBudget::new(
-            self.pool.workers(),
-            self.limits.request_timeout,
-            self.pool.ledger().clone(),
-        );
+        let budget = self.synchronous_model_budget();
         match request.extensions().get::<JobContext>() {
             Some(job) => ModelBudget {
                 time_limit: Some(job.time_limit),
@@ -48,6 +44,15 @@ impl AppState {
             },
             None => budget,
         }
+    }
+
+    /// [`AppState::model_budget`] of a request that is not a job.
+    pub fn synchronous_model_budget(&self) -> ModelBudget {
+        ModelBudget::new(
+            self.pool.workers(),
+            self.limits.request_timeout,
+            self.pool.ledger().clone(),
+        )
     }
 
     /// The profiles, or 503 while they are still being computed at start-up.

@@ -374,6 +374,16 @@ impl BrowserPage {
 /// its progress while it runs, then the ranking.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_model_request_runs_as_a_job_and_the_page_shows_its_progress() {
+    run_a_model_request_as_a_job(None).await;
+}
+
+/// The same with API keys on: the page's looks at the job carry the key typed in.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_api_keys_a_model_request_runs_as_a_job_and_the_page_shows_its_progress() {
+    run_a_model_request_as_a_job(Some("job-key")).await;
+}
+
+async fn run_a_model_request_as_a_job(api_key: Option<&str>) {
     if !installed() {
         assert!(std::env::var_os("TVI_REQUIRE_BROWSER").is_none());
         eprintln!("SKIPPED: no browser here");
@@ -382,10 +392,18 @@ async fn a_model_request_runs_as_a_job_and_the_page_shows_its_progress() {
     // One worker: the site's model takes a few seconds, longer than the page's wait of one.
     let app = spawn_app_with(ServeSettings {
         workers: Some(1),
+        api_keys: api_key.map(String::from),
         ..ServeSettings::default()
     })
     .await;
     let page = BrowserPage::open(app.url("/")).await;
+    if let Some(key) = api_key {
+        page.run(
+            "document.getElementById('key').value = arguments[0]",
+            json!([key]),
+        )
+        .await;
+    }
     let body = std::fs::read_to_string(format!(
         "{}/examples/tvi-site.json",
         env!("CARGO_MANIFEST_DIR")

@@ -45,7 +45,7 @@ pub async fn echo(
         Some(answer) => answer,
         None => {
             let catalog = state.catalog()?;
-            let model_budget = state.model_budget(&request);
+            let model_budget = state.synchronous_model_budget();
             let sources = ProfileSources {
                 catalog: &catalog,
                 model_cache: &state.model_cache,

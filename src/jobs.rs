@@ -192,7 +192,7 @@ impl Job {
             .is_some_and(|answer| now.duration_since(answer.finished) >= self.retention)
     }
 
-    /// Seconds since it was submitted.
+    /// How long since it was submitted.
     pub fn age(&self) -> Duration {
         self.submitted.elapsed()
     }

@@ -93,16 +93,7 @@ pub async fn receive(
     request: Request,
     accepted: BodyTypes,
 ) -> Result<ReceivedBody, ApiError> {
-    let body_limit = request
-        .extensions()
-        .get::<BodyLimit>()
-        .map_or(usize::MAX, |limit| limit.0);
-    let declared = content_length(&request);
-    if declared.is_some_and(|bytes| bytes > body_limit) {
-        return Err(ApiError::PayloadTooLarge {
-            limit_bytes: body_limit,
-        });
-    }
+    refuse_declared_over_limit(&request)?;
     let job = request.extensions().get::<JobContext>().is_some();
     let progress = request.extensions().get::<Arc<WorkProgress>>().cloned();
     // Overloaded already: refuse before reading a body that could not be worked on (a job
@@ -111,8 +102,50 @@ pub async fn receive(
         return Err(overloaded(state));
     }
     check_media_type(&request, accepted)?;
-    // Room is taken for the bytes as they come, not for the declared length: a head alone
-    // holds nothing.
+    let (bytes, reservation) = read_in_time(state, request).await?;
+    Ok(ReceivedBody {
+        bytes,
+        reservation,
+        progress,
+        job,
+    })
+}
+
+/// The request with its whole body read into memory under the limits of every body (as
+/// [`receive`] reads it), for a job: the job's handler reads it again later, after the client has
+/// had its answer, and checks its media type then.
+pub async fn buffer_body(state: &AppState, request: Request) -> Result<Request, ApiError> {
+    refuse_declared_over_limit(&request)?;
+    let (parts, body) = request.into_parts();
+    let mut reading = Request::new(body);
+    if let Some(limit) = parts.extensions.get::<BodyLimit>() {
+        reading.extensions_mut().insert(*limit);
+    }
+    // The room is given back once the job holds the bytes; its handler takes it again.
+    let (bytes, _reservation) = read_in_time(state, reading).await?;
+    Ok(Request::from_parts(parts, axum::body::Body::from(bytes)))
+}
+
+/// 413 at once for a declared length over the body limit.
+fn refuse_declared_over_limit(request: &Request) -> Result<(), ApiError> {
+    let body_limit = request
+        .extensions()
+        .get::<BodyLimit>()
+        .map_or(usize::MAX, |limit| limit.0);
+    match content_length(request) {
+        Some(bytes) if bytes > body_limit => Err(ApiError::PayloadTooLarge {
+            limit_bytes: body_limit,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The body, read within the body-read timeout (408), its bytes taking room in the upload
+/// buffer as they come (a head alone holds nothing; 503 when the buffer is full).
+async fn read_in_time(
+    state: &AppState,
+    request: Request,
+) -> Result<(Bytes, Reservation), ApiError> {
     let mut reservation = state.uploads.empty();
     let limit = state.limits.body_read_timeout;
     let bytes = tokio::time::timeout(
@@ -123,42 +156,7 @@ pub async fn receive(
     .map_err(|_| ApiError::SlowBody {
         limit_seconds: limit.as_secs_f64(),
     })??;
-    Ok(ReceivedBody {
-        bytes,
-        reservation,
-        progress,
-        job,
-    })
-}
-
-/// The request with its whole body read into memory under the limits of every body (the size
-/// limit, the body-read timeout, room in the upload buffer while it arrives), for a job: the
-/// job's handler reads it again later, after the client has had its answer. Its media type is
-/// checked by that handler.
-pub async fn buffer_body(state: &AppState, request: Request) -> Result<Request, ApiError> {
-    let body_limit = request
-        .extensions()
-        .get::<BodyLimit>()
-        .map_or(usize::MAX, |limit| limit.0);
-    if content_length(&request).is_some_and(|bytes| bytes > body_limit) {
-        return Err(ApiError::PayloadTooLarge {
-            limit_bytes: body_limit,
-        });
-    }
-    let (parts, body) = request.into_parts();
-    let mut reading = Request::new(body);
-    reading.extensions_mut().insert(BodyLimit(body_limit));
-    let mut reservation = state.uploads.empty();
-    let limit = state.limits.body_read_timeout;
-    let bytes = tokio::time::timeout(
-        limit,
-        read_body_reserving(reading, &mut reservation, || overloaded(state)),
-    )
-    .await
-    .map_err(|_| ApiError::SlowBody {
-        limit_seconds: limit.as_secs_f64(),
-    })??;
-    Ok(Request::from_parts(parts, axum::body::Body::from(bytes)))
+    Ok((bytes, reservation))
 }
 
 fn overloaded(state: &AppState) -> ApiError {

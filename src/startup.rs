@@ -228,30 +228,26 @@ pub struct Application {
 }
 
 impl Application {
-    /// Binds the listener and starts computing the built-in profiles in the background:
-    /// `/healthz` answers at once, `/readyz` and the computing endpoints once they are done.
+    /// Binds the listener with the built-in profiles (read from the tables this build carries:
+    /// ready at once) and, if asked, warms the vehicle model's nominal site in the background.
     pub async fn build(settings: &ServeSettings) -> std::io::Result<Self> {
-        let application = Self::bind(settings, Arc::new(OnceLock::new()), None).await?;
-        let cell = application.state.catalog.clone();
-        let warm = settings
-            .warm_vehicle_model
-            .then(|| application.state.clone());
-        tokio::task::spawn_blocking(move || {
-            let catalog = ProfileCatalog::built_in();
-            for profile in catalog.all() {
-                tracing::info!(
-                    profile = profile.id,
-                    version = profile.version,
-                    milliseconds = profile.computation_time.as_secs_f64() * 1e3,
-                    "computed weighting profile"
-                );
-            }
-            let _ = cell.set(Arc::new(catalog));
-            tracing::info!("ready");
-            if let Some(state) = warm {
-                warm_vehicle_model(&state);
-            }
-        });
+        let catalog = ProfileCatalog::built_in();
+        for profile in catalog.all() {
+            tracing::info!(
+                profile = profile.id,
+                version = profile.version,
+                tabulated = profile.tabulated.is_some(),
+                milliseconds = profile.computation_time.as_secs_f64() * 1e3,
+                "weighting profile"
+            );
+        }
+        let application =
+            Self::bind(settings, Arc::new(OnceLock::from(Arc::new(catalog))), None).await?;
+        tracing::info!("ready");
+        if settings.warm_vehicle_model {
+            let state = application.state.clone();
+            tokio::task::spawn_blocking(move || warm_vehicle_model(&state));
+        }
         Ok(application)
     }
 

@@ -18,8 +18,13 @@ pub struct Server {
 impl Server {
     /// Starts the binary on `127.0.0.1:port` with `args` and waits until `/readyz` answers 200.
     pub async fn start(port: u16, args: &[&str]) -> Server {
+        Self::start_binary(&binary(), port, args).await
+    }
+
+    /// As [`Server::start`] for another build of the service.
+    pub async fn start_binary(binary: &str, port: u16, args: &[&str]) -> Server {
         let listen = format!("127.0.0.1:{port}");
-        let mut child = Command::new(binary())
+        let mut child = Command::new(binary)
             .args(["--listen", &listen])
             .args(args)
             .env("RUST_LOG", "warn")

@@ -229,3 +229,43 @@ async fn the_readme_s_change_from_v2_to_v3_is_the_profile_s() {
     }
     assert_eq!(covered, bands.len());
 }
+
+// The built-in profiles' TM_L comes from tables the binary carries (issue 26: ready at once); the
+// profile says where the table is and which test recomputes it, and both exist.
+#[tokio::test]
+async fn every_built_in_profile_says_where_its_tabulated_tm_l_is_and_what_checks_it() {
+    let app = spawn_app().await;
+    for version in 1..=4 {
+        let body: Value = app
+            .get(&format!("/profiles/nominal@{version}"))
+            .await
+            .json()
+            .await
+            .unwrap();
+        let table = &body["tabulated"];
+        assert_eq!(table["component"], "TM_L", "v{version}");
+        let file = table["file"].as_str().unwrap();
+        let repository_file =
+            |path: &str| std::fs::read_to_string(format!("{}/{path}", env!("CARGO_MANIFEST_DIR")));
+        let source = repository_file(file).unwrap();
+        assert!(source.contains("NOMINAL_V1") && source.contains("NOMINAL_V3"));
+        let test = table["verified_by"].as_str().unwrap();
+        let test_name = test.rsplit("::").next().unwrap();
+        let module = repository_file("src/domain/profile/nominal_tables/mod.rs").unwrap();
+        assert!(module.contains(&format!("fn {test_name}()")), "{test}");
+        assert!(table["tolerance_db"].as_f64().unwrap() <= 1e-3);
+        let provenance = body["components"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["symbol"] == "TM_L")
+            .unwrap()["provenance"]
+            .as_str()
+            .unwrap();
+        assert!(
+            provenance.starts_with("Computed by this service"),
+            "v{version}"
+        );
+        assert!(provenance.contains(test), "v{version}");
+    }
+}

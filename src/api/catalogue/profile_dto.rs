@@ -43,8 +43,13 @@ pub struct ProfileDetail {
     /// Length of the line of sources TM_L represents, in metres; absent for an infinite line.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub line_length_m: Option<f64>,
-    /// Wall-clock time the service took to compute the profile at start-up, in milliseconds.
+    /// Wall-clock time this service took at start-up to compute the profile, or to assemble it
+    /// around a tabulated TM_L (`tabulated`), in milliseconds.
     pub computation_time_ms: f64,
+    /// Where TM_L was read from when the service carries it as a table instead of computing it
+    /// at every start; absent when it was computed by this process.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tabulated: Option<TabulatedComponent>,
     /// How W_m enters W_F,1: its values per band are `bands[].wm_db`.
     pub vibration_weighting: WmConventionUsed,
     /// The components, their units and references, and where each comes from.
@@ -60,6 +65,23 @@ pub struct ProfileDetail {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub change_from_previous: Option<ProfileChange>,
     pub bands: Vec<ProfileBand>,
+}
+
+/// A component this build carries as a table, and what keeps the table honest.
+#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
+pub struct TabulatedComponent {
+    /// The symbol of the tabulated component.
+    #[schema(example = "TM_L")]
+    pub component: String,
+    /// The source file of the service that holds the table.
+    #[schema(example = "src/domain/profile/nominal_tables/tm_l.rs")]
+    pub file: String,
+    /// The test that recomputes the table from first principles (as the provenance of the
+    /// component describes the computation) and requires every band to match.
+    pub verified_by: String,
+    /// The largest difference that test allows, in dB.
+    #[schema(example = 1e-6)]
+    pub tolerance_db: f64,
 }
 
 /// TM_L and W_m of this version minus those of `from_version`, per band.

@@ -9,6 +9,7 @@ use utoipa_axum::routes;
 
 use crate::api::catalogue::profile_dto::{
     BandValues, Component, ProfileBand, ProfileChange, ProfileDetail, ProfileList, ProfileSummary,
+    TabulatedComponent,
 };
 
 use crate::api::http::negotiation::AnswerFormat;
@@ -142,6 +143,12 @@ pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> P
             LineLength::Finite(length) => Some(length),
         },
         computation_time_ms: profile.computation_time.as_secs_f64() * 1e3,
+        tabulated: profile.tabulated.map(|table| TabulatedComponent {
+            component: "TM_L".into(),
+            file: table.file.into(),
+            verified_by: table.verified_by.into(),
+            tolerance_db: table.tolerance_db,
+        }),
         vibration_weighting: WmConventionUsed {
             id: wm_convention_echo(profile.wm_convention),
             description: profile.wm_convention.description().to_string(),

@@ -92,7 +92,9 @@ pub async fn compute_tvi(
             model_cache: &model_cache,
             model_budget: &model_budget,
         };
-        let mut bytes = Vec::new();
+        // Room for the usual answer at once (about three times the request for spectra), not
+        // a dozen doublings and copies of a growing buffer.
+        let mut bytes = Vec::with_capacity(ANSWER_BYTES_PER_REQUEST_BYTE * body.bytes.len() + 1024);
         // Never a report: it draws figures, which is not cheap.
         input.respond(format, sources, limits, query.detail, None, &mut bytes)?;
         return Ok(typed_response(format.content_type(), bytes));
@@ -129,3 +131,7 @@ pub async fn compute_tvi(
 
 /// Bodies up to this size, without models, are computed on the I/O thread.
 const INLINE_BODY_BYTES: usize = 32 * 1024;
+
+/// Bytes of answer to reserve per byte of an inline request (the README example: 4.6 kB in,
+/// 13.5 kB out).
+const ANSWER_BYTES_PER_REQUEST_BYTE: usize = 4;

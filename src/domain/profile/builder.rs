@@ -107,6 +107,7 @@ pub fn assemble(
         wm_convention: identity.wm_convention,
         change_from_previous: None,
         computation_time: started.elapsed(),
+        tabulated: None,
     })
 }
 

@@ -1,6 +1,9 @@
 //! The profiles a service instance knows, by name and version.
 
-use super::{ProfileChange, WeightingProfile, nominal_v1, nominal_v2, nominal_v3, nominal_v4};
+use super::{
+    ProfileChange, WeightingProfile, nominal_v1, nominal_v2, nominal_v3, nominal_v4,
+    tabulated_nominal_profiles,
+};
 
 /// Profiles by name and version; `name` alone selects the latest version.
 #[derive(Debug)]
@@ -9,8 +12,21 @@ pub struct ProfileCatalog {
 }
 
 impl ProfileCatalog {
-    /// The built-in profiles, computed now (side by side; a few seconds).
+    /// The built-in profiles, their TM_L read from the tables this build carries
+    /// (`nominal_tables`, which a test recomputes): microseconds, so a service is ready at once.
     pub fn built_in() -> Self {
+        let [v1, v2, v3] = tabulated_nominal_profiles();
+        // v4 is v3's TM_L and building with the paper's W_m: assembled, not recomputed.
+        let v4 = WeightingProfile {
+            tabulated: v3.tabulated,
+            ..nominal_v4(&v3)
+        };
+        Self::from_profiles(vec![v1, v2, v3, v4])
+    }
+
+    /// The built-in profiles computed now from first principles (side by side; a second or two
+    /// of both cores): what the tables of [`ProfileCatalog::built_in`] are checked against.
+    pub fn computed() -> Self {
         let (v1, v2, v3) = std::thread::scope(|scope| {
             let v1 = scope.spawn(nominal_v1);
             let v2 = scope.spawn(nominal_v2);
@@ -21,7 +37,6 @@ impl ProfileCatalog {
                 v3,
             )
         });
-        // v4 is v3's TM_L and building with the paper's W_m: assembled, not recomputed.
         let v4 = nominal_v4(&v3);
         Self::from_profiles(vec![v1, v2, v3, v4])
     }

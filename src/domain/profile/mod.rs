@@ -5,6 +5,7 @@ mod builder;
 mod catalog;
 pub mod levels;
 mod nominal;
+mod nominal_tables;
 mod site;
 mod site_model;
 
@@ -17,6 +18,7 @@ pub use nominal::{
     NOMINAL_DISTANCE_M, nominal_site, nominal_v1, nominal_v2, nominal_v2_site, nominal_v3,
     nominal_v3_site, nominal_v4,
 };
+pub use nominal_tables::tabulated_nominal_profiles;
 pub use site::{SiteProfileError, site_profile};
 pub use site_model::{SiteModel, profile_bands};
 
@@ -91,8 +93,23 @@ pub struct WeightingProfile {
     pub wm_convention: WmConvention,
     /// How TM_L differs from the previous version of the same name, per band.
     pub change_from_previous: Option<ProfileChange>,
-    /// Wall-clock time it took to compute the profile.
+    /// Wall-clock time this process took to compute (or, when tabulated, to assemble) the
+    /// profile.
     pub computation_time: Duration,
+    /// Where TM_L was read from when this build carries it as a table instead of computing it.
+    pub tabulated: Option<Tabulation>,
+}
+
+/// A built-in profile's TM_L read from a table this build carries (issue 26: a start in
+/// milliseconds), with what keeps the table honest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tabulation {
+    /// The source file holding the table.
+    pub file: &'static str,
+    /// The test that recomputes it from first principles and requires every band to match.
+    pub verified_by: &'static str,
+    /// The largest difference that test allows, in dB.
+    pub tolerance_db: f64,
 }
 
 /// TM_L and W_m of a profile version minus those of the previous version, per band, in dB.

@@ -67,8 +67,17 @@ pub fn nominal_soil_line_transfer_mobility(bands: &[Band]) -> BandSpectrum<LineT
 /// does it once at start-up.
 pub fn nominal_v1() -> WeightingProfile {
     let started = Instant::now();
-    let bands = profile_bands();
-    let tm_l = nominal_soil_line_transfer_mobility(&bands);
+    nominal_v1_from(
+        &nominal_soil_line_transfer_mobility(&profile_bands()),
+        started,
+    )
+}
+
+/// Profile `nominal` v1 around its TM_L, computed or tabulated (`nominal_tables`).
+pub(super) fn nominal_v1_from(
+    tm_l: &BandSpectrum<LineTransferMobility>,
+    started: Instant,
+) -> WeightingProfile {
     assemble(
         ProfileIdentity {
             id: "nominal",
@@ -86,7 +95,7 @@ pub fn nominal_v1() -> WeightingProfile {
             site: None,
             wm_convention: WmConvention::VelocityForm,
         },
-        &tm_l,
+        tm_l,
         "Computed by this service: Lamb's problem for a vertical harmonic point load on a \
             homogeneous visco-elastic half-space (Hankel transform, complex wave speeds \
             c·√(1+2iβ)), medium soil of the paper §4, incoherent infinite line source, receiver \
@@ -133,41 +142,67 @@ pub fn nominal_site() -> SiteModel {
 /// Table 2 on the medium soil at 16 m, band values as energy means over five frequencies; the same
 /// building terms and weightings as v1. Takes a few seconds on two cores.
 pub fn nominal_v2() -> WeightingProfile {
+    let started = Instant::now();
+    nominal_v2_from(&track_line_transfer_mobility(&nominal_v2_site()), started)
+}
+
+/// Profile `nominal` v2 around its TM_L, computed or tabulated (`nominal_tables`).
+pub(super) fn nominal_v2_from(
+    tm_l: &BandSpectrum<LineTransferMobility>,
+    started: Instant,
+) -> WeightingProfile {
     track_profile(
-        2,
-        nominal_v2_site(),
-        "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.): the ballasted track of the \
-            paper's Table 2 on the medium soil (S 200 m/s, P 400 m/s, 1800 kg/m³, damping ratio \
-            0.025) under a uniform stress over the ballast's foot, receiver at 16 m, ground floor \
-            of a large building, W_m (ISO 2631-2) for vibration and A-weighting for noise.",
-        "TM_L comes from this service's 2.5-D track–ground model (rails as one beam at the \
-            track centre, smeared sleepers, a uniform stress across the ballast's foot), not from \
-            the paper's database, so absolute TVIs differ from the paper's; differences between \
-            vehicles are what the method relies on. Superseded by version 3 (a rigid strip). \
-            C_b^vib is held constant below 4 Hz and above 80 Hz.",
-        "strip coupling averaged over the ballast's 3.6 m foot",
+        ProfileText {
+            version: 2,
+            model: nominal_v2_site(),
+            description: "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.): the ballasted track of the \
+                paper's Table 2 on the medium soil (S 200 m/s, P 400 m/s, 1800 kg/m³, damping ratio \
+                0.025) under a uniform stress over the ballast's foot, receiver at 16 m, ground floor \
+                of a large building, W_m (ISO 2631-2) for vibration and A-weighting for noise.",
+            limitations: "TM_L comes from this service's 2.5-D track–ground model (rails as one beam at the \
+                track centre, smeared sleepers, a uniform stress across the ballast's foot), not from \
+                the paper's database, so absolute TVIs differ from the paper's; differences between \
+                vehicles are what the method relies on. Superseded by version 3 (a rigid strip). \
+                C_b^vib is held constant below 4 Hz and above 80 Hz.",
+            coupling: "strip coupling averaged over the ballast's 3.6 m foot",
+        },
+        tm_l,
+        started,
     )
 }
 
 /// Computes profile `nominal` v3: as v2 with the ballast's foot coupled to the ground as a rigid
 /// strip, its contact stress solved (issue 15). Takes a few seconds on two cores.
 pub fn nominal_v3() -> WeightingProfile {
+    let started = Instant::now();
+    nominal_v3_from(&track_line_transfer_mobility(&nominal_v3_site()), started)
+}
+
+/// Profile `nominal` v3 around its TM_L, computed or tabulated (`nominal_tables`).
+pub(super) fn nominal_v3_from(
+    tm_l: &BandSpectrum<LineTransferMobility>,
+    started: Instant,
+) -> WeightingProfile {
     track_profile(
-        3,
-        nominal_v3_site(),
-        "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.): the ballasted track of the \
-            paper's Table 2 on the medium soil (S 200 m/s, P 400 m/s, 1800 kg/m³, damping ratio \
-            0.025), the ballast's foot moving as a rigid strip, receiver at 16 m, ground floor of \
-            a large building, W_m (ISO 2631-2) for vibration and A-weighting for noise.",
-        "TM_L comes from this service's 2.5-D track–ground model (rails as one beam at the \
-            track centre, smeared sleepers, the ballast's 3.6 m foot as a rigid strip whose \
-            contact stress is solved), not from the paper's database, so absolute TVIs differ \
-            from the paper's; differences between vehicles are what the method relies on. The \
-            interface is the least certain part: no interface studied reproduces the paper's \
-            soil trend (Table 6: +7.6 dB on the soft soil, here +1.4 dB; docs/ground-model.md \
-            §G). C_b^vib is held constant below 4 Hz and above 80 Hz.",
-        "the ballast's 3.6 m foot as a rigid strip, its contact stress solved on Chebyshev \
-            shapes (T_2n/√(1 − y²/a²))",
+        ProfileText {
+            version: 3,
+            model: nominal_v3_site(),
+            description: "Nominal situation of the SILVARSTAR TVI (Ntotsios et al.): the ballasted track of the \
+                paper's Table 2 on the medium soil (S 200 m/s, P 400 m/s, 1800 kg/m³, damping ratio \
+                0.025), the ballast's foot moving as a rigid strip, receiver at 16 m, ground floor of \
+                a large building, W_m (ISO 2631-2) for vibration and A-weighting for noise.",
+            limitations: "TM_L comes from this service's 2.5-D track–ground model (rails as one beam at the \
+                track centre, smeared sleepers, the ballast's 3.6 m foot as a rigid strip whose \
+                contact stress is solved), not from the paper's database, so absolute TVIs differ \
+                from the paper's; differences between vehicles are what the method relies on. The \
+                interface is the least certain part: no interface studied reproduces the paper's \
+                soil trend (Table 6: +7.6 dB on the soft soil, here +1.4 dB; docs/ground-model.md \
+                §G). C_b^vib is held constant below 4 Hz and above 80 Hz.",
+            coupling: "the ballast's 3.6 m foot as a rigid strip, its contact stress solved on Chebyshev \
+                shapes (T_2n/√(1 − y²/a²))",
+        },
+        tm_l,
+        started,
     )
 }
 
@@ -215,31 +250,43 @@ pub fn nominal_v4(v3: &WeightingProfile) -> WeightingProfile {
     .expect("the nominal building covers every band")
 }
 
-/// A version of profile `nominal` from the track–ground model at `model`'s site.
-fn track_profile(
+/// What names and describes a version of profile `nominal` on the track–ground model.
+struct ProfileText {
     version: u32,
     model: SiteModel,
     description: &'static str,
     limitations: &'static str,
-    coupling: &str,
-) -> WeightingProfile {
-    let started = Instant::now();
+    /// How the strip is coupled, as the provenance of TM_L says it.
+    coupling: &'static str,
+}
+
+/// TM_L of `model`'s site at the nominal distance over the profile bands, on every core.
+fn track_line_transfer_mobility(model: &SiteModel) -> BandSpectrum<LineTransferMobility> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let tm_l = model
+    model
         .line_transfer_mobility(NOMINAL_DISTANCE_M, threads, None)
-        .expect("no deadline");
+        .expect("no deadline")
+}
+
+/// A version of profile `nominal` from the track–ground model's TM_L at its site.
+fn track_profile(
+    text: ProfileText,
+    tm_l: &BandSpectrum<LineTransferMobility>,
+    started: Instant,
+) -> WeightingProfile {
+    let coupling = text.coupling;
     assemble(
         ProfileIdentity {
             id: "nominal",
-            version,
-            description,
-            limitations,
+            version: text.version,
+            description: text.description,
+            limitations: text.limitations,
             distance_m: NOMINAL_DISTANCE_M,
             line_length: LineLength::Infinite,
-            site: Some(model),
+            site: Some(text.model),
             wm_convention: WmConvention::VelocityForm,
         },
-        &tm_l,
+        tm_l,
         format!(
             "Computed by this service: 2.5-D track–ground model (Sheng, Jones & Thompson 1999) \
              with the ballasted track of paper Table 2 on the medium soil of paper §4 \
@@ -283,6 +330,8 @@ mod tests {
 
     /// Every band of `profile` within 0.001 dB of the TM_L in `golden` (a fixture computed once
     /// before the speed-ups of issue 12; any later change to the computation must keep to it).
+    /// The profiles checked are the ones served, tabulated; `nominal_tables` holds the tables to
+    /// what the model computes now.
     fn assert_within_0_001_db_of(profile: &WeightingProfile, golden: &str) {
         let golden: serde_json::Value = serde_json::from_str(golden).unwrap();
         let expected = golden["line_transfer_mobility_db"].as_array().unwrap();
@@ -302,7 +351,7 @@ mod tests {
     #[test]
     fn nominal_v1_stays_within_0_001_db_of_its_first_computation() {
         assert_within_0_001_db_of(
-            &nominal_v1(),
+            &crate::domain::profile::tabulated_nominal_profiles()[0],
             include_str!("../../../tests/fixtures/nominal-v1-line-transfer-mobility.json"),
         );
     }
@@ -310,7 +359,7 @@ mod tests {
     #[test]
     fn nominal_v2_stays_within_0_001_db_of_its_first_computation() {
         assert_within_0_001_db_of(
-            &nominal_v2(),
+            &crate::domain::profile::tabulated_nominal_profiles()[1],
             include_str!("../../../tests/fixtures/nominal-v2-line-transfer-mobility.json"),
         );
     }
@@ -318,7 +367,7 @@ mod tests {
     #[test]
     fn nominal_v3_stays_within_0_001_db_of_its_first_computation() {
         assert_within_0_001_db_of(
-            &nominal_v3(),
+            &crate::domain::profile::tabulated_nominal_profiles()[2],
             include_str!("../../../tests/fixtures/nominal-v3-line-transfer-mobility.json"),
         );
     }

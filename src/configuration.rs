@@ -312,6 +312,23 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_WARM_VEHICLE_MODEL", default_value_t = true,
           action = clap::ArgAction::Set)]
     pub warm_vehicle_model: bool,
+    /// Directory of the persistent cache of model results (rail receptance tables, predictions,
+    /// TM_L sets), kept across restarts and shareable by several services: one subdirectory
+    /// per model version, so a new version never answers an old number [default:
+    /// $XDG_CACHE_HOME/tvi-service, else $HOME/.cache/tvi-service]. One that cannot be created
+    /// is warned about, and results are kept in memory only.
+    #[arg(long, env = "TVI_CACHE_DIR")]
+    pub cache_dir: Option<PathBuf>,
+    /// Keep model results in memory only: no persistent cache (whatever --cache-dir says).
+    #[arg(long, env = "TVI_NO_PERSISTENT_CACHE", default_value_t = false, action = clap::ArgAction::Set,
+          num_args = 0..=1, default_missing_value = "true",
+          value_parser = clap::builder::BoolishValueParser::new())]
+    pub no_persistent_cache: bool,
+    /// Bound of the persistent cache directory, in MiB (all model versions in it together):
+    /// above it, the least recently used results are removed, down to nine tenths of it.
+    #[arg(long, env = "TVI_CACHE_DIR_MAX_MIB", default_value_t = crate::model_store::DEFAULT_STORE_MAX_MIB,
+          value_parser = parse_store_mib)]
+    pub cache_dir_max_mib: u64,
 }
 
 impl ServeSettings {
@@ -402,6 +419,17 @@ impl ServeSettings {
         }
     }
 
+    /// Where the persistent model cache is kept: `None` when it is turned off, or when no
+    /// directory is given and the environment names no cache directory.
+    pub fn persistent_cache_dir(&self) -> Option<PathBuf> {
+        if self.no_persistent_cache {
+            return None;
+        }
+        self.cache_dir
+            .clone()
+            .or_else(crate::model_store::default_store_dir)
+    }
+
     pub fn worker_count(&self) -> usize {
         self.workers
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -434,6 +462,11 @@ impl Default for ServeSettings {
             job_time_limit_seconds: DEFAULT_JOB_TIME_LIMIT_SECONDS,
             job_retention_seconds: DEFAULT_JOB_RETENTION_SECONDS,
             warm_vehicle_model: true,
+            // Off for an embedded or test server: only `serve` (the command line) keeps model
+            // results on disk by default, so that tests never touch the user's cache.
+            cache_dir: None,
+            no_persistent_cache: true,
+            cache_dir_max_mib: crate::model_store::DEFAULT_STORE_MAX_MIB,
         }
     }
 }
@@ -473,6 +506,10 @@ pub const DEFAULT_UPLOAD_BUFFER_MIB: usize = 1024;
 
 fn parse_upload_mib(text: &str) -> Result<usize, String> {
     parse_count(text, 1..=1_048_576)
+}
+
+fn parse_store_mib(text: &str) -> Result<u64, String> {
+    parse_count(text, 1..=16 * 1_048_576).map(|mib| mib as u64)
 }
 
 fn parse_connection_count(text: &str) -> Result<usize, String> {

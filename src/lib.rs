@@ -10,6 +10,7 @@ pub mod domain;
 pub mod jobs;
 pub mod metrics;
 pub mod model_cache;
+pub mod model_store;
 pub mod progress_bar;
 pub mod server;
 pub mod startup;

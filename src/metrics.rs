@@ -113,6 +113,12 @@ impl Metrics {
         }
     }
 
+    /// Shows the persistent model store's counters (`tvi_model_store_*`).
+    pub fn register_model_store(&self, counters: &crate::model_store::StoreCounters) {
+        let mut registry = self.registry.lock().expect("metrics registry lock");
+        counters.register(&mut registry);
+    }
+
     pub fn record_shed(&self) {
         self.shed.inc();
     }

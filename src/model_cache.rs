@@ -2,6 +2,10 @@
 //! defaults filled in) are computed once. Least recently used entries go first. A request that
 //! arrives while an identical one is being computed waits for that result instead of computing
 //! it again.
+//!
+//! Behind the memory, an optional persistent store ([`crate::model_store`]): a memory miss looks
+//! there before computing (inside the shared computation, so identical requests read it once),
+//! and a computed result is written there too. A store hit counts as cached.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -15,6 +19,8 @@ use crate::domain::profile::WeightingProfile;
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::RailReceptanceTable;
+use crate::model_store::codec::Persist;
+use crate::model_store::{ModelStore, StoreTier};
 
 /// A site's TM_L over the profile bands at each of a set of distances.
 pub type SiteLineTransferMobilities = Vec<BandSpectrum<LineTransferMobility>>;
@@ -47,6 +53,11 @@ impl<V> Shelf<V> {
     /// The finished value for `key`, if there is one.
     fn get(&self, key: &str) -> Option<Arc<V>> {
         lock(&self.done).get(key).cloned()
+    }
+
+    /// Keeps `value` for `key` (a value read from the store).
+    fn put(&self, key: String, value: Arc<V>) {
+        lock(&self.done).put(key, value);
     }
 
     fn new(capacity: NonZeroUsize) -> Self {
@@ -111,6 +122,8 @@ impl<V> Shelf<V> {
 
 pub struct ModelCache {
     enabled: bool,
+    /// The persistent tier, when there is one.
+    store: Option<StoreTier>,
     predictions: Shelf<PredictResponse>,
     site_profiles: Shelf<WeightingProfile>,
     rail_receptances: Shelf<RailReceptanceTable>,
@@ -121,16 +134,25 @@ impl fmt::Debug for ModelCache {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("ModelCache")
             .field("enabled", &self.enabled)
+            .field("store", &self.store)
             .finish_non_exhaustive()
     }
 }
 
 impl ModelCache {
-    /// `entries` of each kind; 0 turns caching (and the sharing of computations) off.
+    /// `entries` of each kind in memory only; 0 turns caching (and the sharing of
+    /// computations) off.
     pub fn new(entries: usize) -> Self {
+        Self::with_store(entries, None)
+    }
+
+    /// `entries` of each kind in memory, in front of `store` (unused when `entries` is 0:
+    /// caching is off).
+    pub fn with_store(entries: usize, store: Option<Arc<dyn ModelStore>>) -> Self {
         let capacity = NonZeroUsize::new(entries).unwrap_or(NonZeroUsize::MIN);
         ModelCache {
             enabled: entries > 0,
+            store: store.filter(|_| entries > 0).map(StoreTier::new),
             predictions: Shelf::new(capacity),
             site_profiles: Shelf::new(capacity),
             rail_receptances: Shelf::new(capacity.min(RAIL_RECEPTANCE_ENTRIES)),
@@ -138,9 +160,46 @@ impl ModelCache {
         }
     }
 
+    /// The persistent tier, if there is one.
+    pub fn store(&self) -> Option<&StoreTier> {
+        self.store.as_ref()
+    }
+
+    /// Whether `key` is in memory or (by a look at the store, not a read) stored.
+    fn has<V: Persist>(&self, shelf: &Shelf<V>, key: &str) -> bool {
+        self.enabled
+            && (shelf.get(key).is_some()
+                || self.store.as_ref().is_some_and(|s| s.contains(V::KIND, key)))
+    }
+
+    /// `shelf`'s value for `key`, else the store's, else computed (and then stored), with
+    /// whether it was cached (in memory or the store) or shared with an identical request.
+    fn tiered<V: Persist, E>(
+        &self,
+        shelf: &Shelf<V>,
+        key: String,
+        compute: impl FnOnce() -> Result<V, E>,
+    ) -> Result<(Arc<V>, bool), E> {
+        let Some(store) = &self.store else {
+            return shelf.get_or_compute(key, compute);
+        };
+        let mut from_store = false;
+        let stored_key = key.clone();
+        let found = shelf.get_or_compute(key, || {
+            if let Some(value) = store.load(&stored_key) {
+                from_store = true;
+                return Ok(value);
+            }
+            let value = compute()?;
+            store.save(&stored_key, &value);
+            Ok(value)
+        });
+        found.map(|(value, shared)| (value, shared || from_store))
+    }
+
     /// Whether the answer for `key` is cached.
     pub fn has_prediction(&self, key: &str) -> bool {
-        self.enabled && self.predictions.get(key).is_some()
+        self.has(&self.predictions, key)
     }
 
     /// The answer for `key` and whether it came from the cache or from an identical request.
@@ -152,7 +211,7 @@ impl ModelCache {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
-        self.predictions.get_or_compute(key, compute)
+        self.tiered(&self.predictions, key, compute)
     }
 
     pub fn site_profile<E>(
@@ -170,11 +229,24 @@ impl ModelCache {
 }
 
 impl ModelCache {
-    /// A site's rail receptance table if one is cached, without computing it.
+    /// A site's rail receptance table if one is cached (in memory, else read from the store),
+    /// without computing it.
     pub fn cached_rail_receptance(&self, key: &str) -> Option<Arc<RailReceptanceTable>> {
-        self.enabled
-            .then(|| self.rail_receptances.get(key))
-            .flatten()
+        if !self.enabled {
+            return None;
+        }
+        if let Some(table) = self.rail_receptances.get(key) {
+            return Some(table);
+        }
+        let table = Arc::new(self.store.as_ref()?.load::<RailReceptanceTable>(key)?);
+        self.rail_receptances.put(key.to_string(), table.clone());
+        Some(table)
+    }
+
+    /// Whether a site's rail receptance table is cached: in memory or (by a look, not a read)
+    /// in the store.
+    pub fn has_rail_receptance(&self, key: &str) -> bool {
+        self.has(&self.rail_receptances, key)
     }
 
     /// A site's rail receptance table (per site, whatever vehicle runs on it), and whether it
@@ -187,14 +259,14 @@ impl ModelCache {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
-        self.rail_receptances.get_or_compute(key, compute)
+        self.tiered(&self.rail_receptances, key, compute)
     }
 }
 
 impl ModelCache {
     /// Whether a site's TM_L at a set of distances is cached.
     pub fn has_line_transfer_mobilities(&self, key: &str) -> bool {
-        self.enabled && self.line_transfer_mobilities.get(key).is_some()
+        self.has(&self.line_transfer_mobilities, key)
     }
 
     /// A site's TM_L at a set of distances (`POST /levels`), and whether it came from the cache
@@ -207,7 +279,7 @@ impl ModelCache {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
-        self.line_transfer_mobilities.get_or_compute(key, compute)
+        self.tiered(&self.line_transfer_mobilities, key, compute)
     }
 }
 

@@ -194,7 +194,12 @@ fn warm_vehicle_model(state: &AppState) {
         &budget,
         "",
     ) {
-        Ok(_) => {
+        // Read from the persistent cache: warm at once, and no measure of the machine's pace.
+        Ok((_, true)) => tracing::info!(
+            milliseconds = started.elapsed().as_secs_f64() * 1e3,
+            "read the nominal site's rail receptance for the vehicle model from the cache"
+        ),
+        Ok((_, false)) => {
             // The first measurement of the machine's pace at model work: the estimate is
             // calibrated on an idle machine, this one may be slower or busier.
             let site = crate::domain::profile::nominal_site();
@@ -278,6 +283,31 @@ impl Application {
         .await
     }
 
+    /// The model cache of `settings`: in memory, in front of the persistent store when there is
+    /// one (a directory that cannot be used is warned about: memory only).
+    fn model_cache(settings: &ServeSettings) -> ModelCache {
+        let store = settings.persistent_cache_dir().and_then(|dir| {
+            let max_bytes = settings.cache_dir_max_mib.saturating_mul(1 << 20);
+            match crate::model_store::DirectoryStore::open(&dir, max_bytes) {
+                Ok(store) => {
+                    tracing::info!(directory = %store.dir().display(),
+                        bytes = crate::model_store::ModelStore::bytes(&store),
+                        max_mib = settings.cache_dir_max_mib, "persistent model cache");
+                    Some(Arc::new(store) as Arc<dyn crate::model_store::ModelStore>)
+                }
+                Err(error) => {
+                    tracing::warn!(%error, directory = %dir.display(),
+                        "cannot use the persistent model cache's directory; model results are kept in memory only");
+                    None
+                }
+            }
+        });
+        if store.is_none() && !settings.no_persistent_cache && settings.cache_dir.is_none() {
+            tracing::warn!("neither XDG_CACHE_HOME nor HOME is set and --cache-dir is not given: model results are kept in memory only");
+        }
+        ModelCache::with_store(settings.model_cache_entries, store)
+    }
+
     async fn bind(
         settings: &ServeSettings,
         catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
@@ -292,10 +322,12 @@ impl Application {
             limits: settings.limits(),
             metrics: Arc::new(Metrics::new()),
             api_keys: settings.api_keys()?,
-            model_cache: model_cache
-                .unwrap_or_else(|| Arc::new(ModelCache::new(settings.model_cache_entries))),
+            model_cache: model_cache.unwrap_or_else(|| Arc::new(Self::model_cache(settings))),
             jobs: Arc::new(JobRegistry::new(settings.job_settings())),
         };
+        if let Some(store) = state.model_cache.store() {
+            state.metrics.register_model_store(store.counters());
+        }
         settings.cors_layer()?;
         let listener = TcpListener::bind(settings.listen).await?;
         let router = app(state.clone(), settings);

@@ -16,6 +16,7 @@ mod openapi_examples;
 mod operations;
 mod page;
 mod paper;
+mod persistent_cache;
 mod predict;
 mod profiles;
 mod report;

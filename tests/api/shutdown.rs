@@ -12,7 +12,7 @@ use crate::helpers::example_request;
 /// drained in the background.
 fn start_server(args: &[&str]) -> (std::process::Child, SocketAddr) {
     let mut server = Command::new(env!("CARGO_BIN_EXE_tvi-service"))
-        .args(["--listen", "127.0.0.1:0"])
+        .args(["--listen", "127.0.0.1:0", "--no-persistent-cache"])
         .args(args)
         .env("RUST_LOG", "info")
         .stderr(Stdio::piped())

@@ -29,11 +29,7 @@ fn receptance_key(model: &SiteModel) -> String {
 
 /// The single-thread seconds a site's rail receptance table would take, 0 when it is cached.
 pub fn uncached_receptance_seconds(model: &SiteModel, cache: &ModelCache) -> f64 {
-    if model.site.track.rail().is_none()
-        || cache
-            .cached_rail_receptance(&receptance_key(model))
-            .is_some()
-    {
+    if model.site.track.rail().is_none() || cache.has_rail_receptance(&receptance_key(model)) {
         return 0.0;
     }
     model.site.estimated_receptance_seconds(

@@ -86,6 +86,11 @@ impl RailReceptanceTable {
     pub fn point(&self, frequency_index: usize) -> Complex64 {
         self.values[frequency_index][0]
     }
+
+    /// α_T at every grid separation at one frequency: what the model store keeps (bit for bit).
+    pub fn row(&self, frequency_index: usize) -> &[Complex64] {
+        &self.values[frequency_index]
+    }
 }
 
 /// α_T(x_m) at the grid separations from w̃(k_x): one adaptive integration with probe

@@ -1,0 +1,272 @@
+//! The payloads of stored values: every number kept bit for bit, so that a restarted service
+//! answers exactly what it answered before.
+//!
+//! The rail receptance table (1.2 MB of complex numbers, the value worth storing most) and TM_L
+//! sets are written as little-endian IEEE 754 words, with no dependency and at memory speed. An
+//! answer of `POST /transfer-mobility/predict` is kept as its JSON, which it already is on the
+//! wire: serde_json writes the shortest representation that reads back to the same double and
+//! reads with `float_roundtrip` (Cargo.toml), so the numbers are exact; its internally tagged
+//! track enum and skipped fields rule out the compact non-self-describing serde formats.
+
+use crate::api::input::prediction::dto::PredictResponse;
+use crate::domain::bands::Band;
+use crate::domain::spectrum::BandSpectrum;
+use crate::domain::track_ground::RailReceptanceTable;
+use crate::model_cache::SiteLineTransferMobilities;
+use num_complex::Complex64;
+
+use super::Kind;
+
+/// A value the store can keep: its kind, and its bytes both ways. `decode` answers `None` for
+/// any bytes it did not write (never panics).
+pub trait Persist: Sized {
+    const KIND: Kind;
+    fn encode(&self) -> Vec<u8>;
+    fn decode(bytes: &[u8]) -> Option<Self>;
+}
+
+/// Little-endian words into a buffer.
+#[derive(Default)]
+pub struct Writer(pub Vec<u8>);
+
+impl Writer {
+    pub fn u8(&mut self, value: u8) {
+        self.0.push(value);
+    }
+    pub fn u32(&mut self, value: u32) {
+        self.0.extend_from_slice(&value.to_le_bytes());
+    }
+    pub fn f64(&mut self, value: f64) {
+        self.0.extend_from_slice(&value.to_bits().to_le_bytes());
+    }
+    pub fn len(&mut self, len: usize) {
+        self.u32(u32::try_from(len).expect("stored sequences are far below 4 G items"));
+    }
+    pub fn band(&mut self, band: Band) {
+        self.u8(band.position() as u8);
+    }
+}
+
+/// Little-endian words out of a buffer; `None` past its end.
+pub struct Reader<'a>(pub &'a [u8]);
+
+impl Reader<'_> {
+    fn take<const N: usize>(&mut self) -> Option<[u8; N]> {
+        let (head, rest) = self.0.split_first_chunk::<N>()?;
+        self.0 = rest;
+        Some(*head)
+    }
+    pub fn u8(&mut self) -> Option<u8> {
+        self.take::<1>().map(|[b]| b)
+    }
+    pub fn u32(&mut self) -> Option<u32> {
+        self.take().map(u32::from_le_bytes)
+    }
+    pub fn f64(&mut self) -> Option<f64> {
+        self.take().map(|b| f64::from_bits(u64::from_le_bytes(b)))
+    }
+    /// A sequence's length, refused when its items (of `item_bytes` at least) cannot all be there:
+    /// a garbage length allocates nothing.
+    pub fn len(&mut self, item_bytes: usize) -> Option<usize> {
+        let len = self.u32()? as usize;
+        (len.checked_mul(item_bytes)? <= self.0.len()).then_some(len)
+    }
+    pub fn band(&mut self) -> Option<Band> {
+        let position = self.u8()? as usize;
+        Band::all().nth(position)
+    }
+    /// Whether every byte was read.
+    pub fn done(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl Persist for PredictResponse {
+    const KIND: Kind = Kind::Prediction;
+    fn encode(&self) -> Vec<u8> {
+        serde_json::to_vec(self).expect("an answer serialises")
+    }
+    fn decode(bytes: &[u8]) -> Option<Self> {
+        serde_json::from_slice(bytes).ok()
+    }
+}
+
+impl Persist for RailReceptanceTable {
+    const KIND: Kind = Kind::RailReceptance;
+    fn encode(&self) -> Vec<u8> {
+        let mut out = Writer::default();
+        out.len(self.frequencies.len());
+        for (i, &(band, frequency_hz)) in self.frequencies.iter().enumerate() {
+            out.band(band);
+            out.f64(frequency_hz);
+            out.u8(u8::from(self.converged[i]));
+        }
+        out.f64(self.computation_seconds);
+        out.len(self.frequencies.first().map_or(0, |_| self.row(0).len()));
+        for i in 0..self.frequencies.len() {
+            for value in self.row(i) {
+                out.f64(value.re);
+                out.f64(value.im);
+            }
+        }
+        out.0
+    }
+
+    fn decode(bytes: &[u8]) -> Option<Self> {
+        let mut input = Reader(bytes);
+        let count = input.len(10)?;
+        let mut frequencies = Vec::with_capacity(count);
+        let mut converged = Vec::with_capacity(count);
+        for _ in 0..count {
+            frequencies.push((input.band()?, input.f64()?));
+            converged.push(match input.u8()? {
+                0 => false,
+                1 => true,
+                _ => return None,
+            });
+        }
+        let computation_seconds = input.f64()?;
+        let grid = input.len(16 * count.max(1))?;
+        let mut rows = vec![Vec::with_capacity(grid); count];
+        for row in &mut rows {
+            for _ in 0..grid {
+                row.push(Complex64::new(input.f64()?, input.f64()?));
+            }
+        }
+        if !input.done() {
+            return None;
+        }
+        let table = rebuild(frequencies, &rows, converged, computation_seconds);
+        // The table is rebuilt through its public constructor (which lays out its own grid): it
+        // is the stored one only if it encodes to the same bytes.
+        (table.encode() == bytes).then_some(table)
+    }
+}
+
+/// A table with `rows` at the grid separations of [`RailReceptanceTable::from_fn`].
+fn rebuild(
+    frequencies: Vec<(crate::domain::bands::Band, f64)>,
+    rows: &[Vec<Complex64>],
+    converged: Vec<bool>,
+    computation_seconds: f64,
+) -> RailReceptanceTable {
+    use crate::domain::track_ground::SEPARATION_STEP_M;
+    let row_of: std::collections::HashMap<u64, usize> = frequencies
+        .iter()
+        .enumerate()
+        .rev() // the first of equal frequencies wins
+        .map(|(i, &(_, f))| (f.to_bits(), i))
+        .collect();
+    let nan = Complex64::new(f64::NAN, f64::NAN);
+    let mut table = RailReceptanceTable::from_fn(frequencies, |f, x| {
+        let m = (x / SEPARATION_STEP_M).round() as usize;
+        row_of
+            .get(&f.to_bits())
+            .and_then(|&i| rows[i].get(m).copied())
+            .unwrap_or(nan)
+    });
+    table.converged = converged;
+    table.computation_seconds = computation_seconds;
+    table
+}
+
+impl Persist for SiteLineTransferMobilities {
+    const KIND: Kind = Kind::LineTransferMobilities;
+    fn encode(&self) -> Vec<u8> {
+        let mut out = Writer::default();
+        out.len(self.len());
+        for spectrum in self {
+            out.len(spectrum.len());
+            for (band, level_db) in spectrum.iter() {
+                out.band(band);
+                out.f64(level_db);
+            }
+        }
+        out.0
+    }
+
+    fn decode(bytes: &[u8]) -> Option<Self> {
+        let mut input = Reader(bytes);
+        let count = input.len(4)?;
+        let mut sets = Vec::with_capacity(count);
+        for _ in 0..count {
+            let bands = input.len(9)?;
+            let mut levels = Vec::with_capacity(bands);
+            for _ in 0..bands {
+                levels.push((input.band()?, input.f64()?));
+            }
+            // Canonical order, each band once: what `from_canonical` takes as given.
+            if !levels.windows(2).all(|w| w[0].0 < w[1].0) {
+                return None;
+            }
+            sets.push(BandSpectrum::from_canonical(levels));
+        }
+        input.done().then_some(sets)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> RailReceptanceTable {
+        let frequencies = vec![
+            (Band::from_frequency(10.0).unwrap(), 9.1),
+            (Band::from_frequency(10.0).unwrap(), 10.7),
+            (Band::from_frequency(250.0).unwrap(), 251.3),
+        ];
+        let mut table = RailReceptanceTable::from_fn(frequencies, |f, x| {
+            Complex64::new((f * x).sin() * 1e-9 / 3.0, -1e-10 / (1.0 + x + f))
+        });
+        table.converged[1] = false;
+        table.computation_seconds = 1.234_567_891_234;
+        table
+    }
+
+    fn same_bits(a: &RailReceptanceTable, b: &RailReceptanceTable) -> bool {
+        a.encode() == b.encode() && a == b
+    }
+
+    #[test]
+    fn a_rail_receptance_table_round_trips_bit_for_bit() {
+        let table = table();
+        let bytes = table.encode();
+        let back = RailReceptanceTable::decode(&bytes).unwrap();
+        assert!(same_bits(&table, &back));
+        assert_eq!(back.at(2, 13.37), table.at(2, 13.37));
+    }
+
+    #[test]
+    fn a_cut_or_altered_table_does_not_decode() {
+        let bytes = table().encode();
+        for len in [0, 3, 4, 20, bytes.len() / 2, bytes.len() - 1] {
+            assert!(RailReceptanceTable::decode(&bytes[..len]).is_none(), "{len}");
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(RailReceptanceTable::decode(&longer).is_none());
+        // A band position past the last band, a converged flag that is not 0 or 1.
+        let (mut band, mut flag) = (bytes.clone(), bytes.clone());
+        band[4] = 200;
+        flag[4 + 9] = 2;
+        assert!(RailReceptanceTable::decode(&band).is_none());
+        assert!(RailReceptanceTable::decode(&flag).is_none());
+        // A huge announced length allocates nothing and fails.
+        assert!(RailReceptanceTable::decode(&u32::MAX.to_le_bytes()).is_none());
+    }
+
+    #[test]
+    fn line_transfer_mobilities_round_trip() {
+        let sets: SiteLineTransferMobilities = vec![
+            BandSpectrum::from_canonical(
+                Band::all()
+                    .take(25)
+                    .map(|b| (b, -60.0 - b.centre_hz().ln() / 7.0)),
+            ),
+            BandSpectrum::from_canonical([(Band::from_frequency(4.0).unwrap(), -0.1)]),
+        ];
+        let bytes = sets.encode();
+        assert_eq!(SiteLineTransferMobilities::decode(&bytes), Some(sets));
+        assert!(SiteLineTransferMobilities::decode(&bytes[..bytes.len() - 1]).is_none());
+    }
+}

@@ -15,12 +15,12 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 use lru::LruCache;
 
 use crate::api::input::prediction::dto::PredictResponse;
-use crate::domain::profile::WeightingProfile;
+use crate::domain::profile::{SiteModel, WeightingProfile};
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::RailReceptanceTable;
 use crate::model_store::codec::Persist;
-use crate::model_store::{ModelStore, StoreTier};
+use crate::model_store::{Kind, ModelStore, StoreTier, profile_codec};
 
 /// A site's TM_L over the profile bands at each of a set of distances.
 pub type SiteLineTransferMobilities = Vec<BandSpectrum<LineTransferMobility>>;
@@ -169,7 +169,10 @@ impl ModelCache {
     fn has<V: Persist>(&self, shelf: &Shelf<V>, key: &str) -> bool {
         self.enabled
             && (shelf.get(key).is_some()
-                || self.store.as_ref().is_some_and(|s| s.contains(V::KIND, key)))
+                || self
+                    .store
+                    .as_ref()
+                    .is_some_and(|s| s.contains(V::KIND, key)))
     }
 
     /// `shelf`'s value for `key`, else the store's, else computed (and then stored), with
@@ -180,18 +183,32 @@ impl ModelCache {
         key: String,
         compute: impl FnOnce() -> Result<V, E>,
     ) -> Result<(Arc<V>, bool), E> {
+        self.tiered_with(shelf, V::KIND, key, V::decode, V::encode, compute)
+    }
+
+    /// As [`ModelCache::tiered`] with the value's encoding given.
+    fn tiered_with<V, E>(
+        &self,
+        shelf: &Shelf<V>,
+        kind: Kind,
+        key: String,
+        decode: impl FnOnce(&[u8]) -> Option<V>,
+        encode: impl FnOnce(&V) -> Vec<u8>,
+        compute: impl FnOnce() -> Result<V, E>,
+    ) -> Result<(Arc<V>, bool), E> {
         let Some(store) = &self.store else {
             return shelf.get_or_compute(key, compute);
         };
         let mut from_store = false;
         let stored_key = key.clone();
+        // Inside the shared computation: identical requests wait for one read or computation.
         let found = shelf.get_or_compute(key, || {
-            if let Some(value) = store.load(&stored_key) {
+            if let Some(value) = store.load_with(kind, &stored_key, decode) {
                 from_store = true;
                 return Ok(value);
             }
             let value = compute()?;
-            store.save(&stored_key, &value);
+            store.save_bytes(kind, &stored_key, &encode(&value));
             Ok(value)
         });
         found.map(|(value, shared)| (value, shared || from_store))
@@ -214,17 +231,36 @@ impl ModelCache {
         self.tiered(&self.predictions, key, compute)
     }
 
+    /// Whether a site profile is cached: in memory or (by a look, not a read) in the store.
+    pub fn has_site_profile(&self, key: &str) -> bool {
+        self.enabled
+            && (self.site_profiles.get(key).is_some()
+                || self
+                    .store
+                    .as_ref()
+                    .is_some_and(|s| s.contains(Kind::SiteProfile, key)))
+    }
+
+    /// The profile of `site` (with the rest of its parameters in `key`), cached or computed.
     pub fn site_profile<E>(
         &self,
         key: String,
+        site: &SiteModel,
         compute: impl FnOnce() -> Result<WeightingProfile, E>,
     ) -> Result<Arc<WeightingProfile>, E> {
         if !self.enabled {
             return compute().map(Arc::new);
         }
-        self.site_profiles
-            .get_or_compute(key, compute)
-            .map(|(profile, _)| profile)
+        let decode = |bytes: &[u8]| profile_codec::decode_profile(bytes, site);
+        self.tiered_with(
+            &self.site_profiles,
+            Kind::SiteProfile,
+            key,
+            decode,
+            profile_codec::encode_profile,
+            compute,
+        )
+        .map(|(profile, _)| profile)
     }
 }
 
@@ -360,6 +396,78 @@ mod tests {
                 "bands_hz": [10], "band_averaging": "centre", "coupling": "average"}
         }))
         .unwrap()
+    }
+
+    /// A store whose every operation fails, as a full disk or a read-only directory would.
+    #[derive(Debug)]
+    struct BrokenStore;
+
+    impl ModelStore for BrokenStore {
+        fn get(&self, _: Kind, _: &str) -> Result<Option<Vec<u8>>, crate::model_store::StoreError> {
+            Err(crate::model_store::StoreError::Corrupt {
+                path: "/broken".into(),
+                reason: "broken".into(),
+            })
+        }
+        fn contains(&self, _: Kind, _: &str) -> bool {
+            true
+        }
+        fn put(&self, _: Kind, _: &str, _: &[u8]) -> Result<(), crate::model_store::StoreError> {
+            Err(crate::model_store::StoreError::Io {
+                operation: "write",
+                path: "/broken".into(),
+                source: std::io::Error::other("disk full"),
+            })
+        }
+        fn remove(&self, _: Kind, _: &str) {}
+        fn bytes(&self) -> u64 {
+            0
+        }
+    }
+
+    // A failing store never fails a request: the answer is computed, the failures counted.
+    #[test]
+    fn a_failing_store_falls_back_to_computing() {
+        let cache = ModelCache::with_store(4, Some(Arc::new(BrokenStore)));
+        let (answer, hit) = cache
+            .prediction("a".into(), || Ok::<_, ()>(answer()))
+            .unwrap();
+        assert!(!hit);
+        assert!(answer.converged);
+        let counters = cache.store().unwrap().counters();
+        let kind = crate::model_store::tier::KindLabels { kind: "prediction" };
+        assert_eq!(
+            counters.errors.get_or_create(&kind).get(),
+            2,
+            "a read and a write"
+        );
+        assert_eq!(counters.misses.get_or_create(&kind).get(), 1);
+    }
+
+    // A second cache on the same directory (a restarted service) answers from the store, as
+    // cached, without computing.
+    #[test]
+    fn a_store_hit_counts_as_cached() {
+        let dir =
+            std::env::temp_dir().join(format!("tvi-cache-unit-{}", uuid::Uuid::new_v4().simple()));
+        let open = || {
+            let store = crate::model_store::DirectoryStore::open(&dir, 1 << 20).unwrap();
+            ModelCache::with_store(4, Some(Arc::new(store)))
+        };
+        let first = open();
+        assert!(!first.has_prediction("a"));
+        let (_, hit) = first
+            .prediction("a".into(), || Ok::<_, ()>(answer()))
+            .unwrap();
+        assert!(!hit);
+        let restarted = open();
+        assert!(restarted.has_prediction("a"));
+        let (read, hit) = restarted
+            .prediction("a".into(), || Err::<PredictResponse, _>("computed again"))
+            .unwrap();
+        assert!(hit);
+        assert_eq!(*read, answer());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -303,7 +303,9 @@ impl Application {
             }
         });
         if store.is_none() && !settings.no_persistent_cache && settings.cache_dir.is_none() {
-            tracing::warn!("neither XDG_CACHE_HOME nor HOME is set and --cache-dir is not given: model results are kept in memory only");
+            tracing::warn!(
+                "neither XDG_CACHE_HOME nor HOME is set and --cache-dir is not given: model results are kept in memory only"
+            );
         }
         ModelCache::with_store(settings.model_cache_entries, store)
     }

@@ -240,7 +240,10 @@ mod tests {
     fn a_cut_or_altered_table_does_not_decode() {
         let bytes = table().encode();
         for len in [0, 3, 4, 20, bytes.len() / 2, bytes.len() - 1] {
-            assert!(RailReceptanceTable::decode(&bytes[..len]).is_none(), "{len}");
+            assert!(
+                RailReceptanceTable::decode(&bytes[..len]).is_none(),
+                "{len}"
+            );
         }
         let mut longer = bytes.clone();
         longer.push(0);

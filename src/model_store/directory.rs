@@ -85,10 +85,7 @@ impl DirectoryStore {
 }
 
 fn write_synced(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let mut file = OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)?;
+    let mut file = OpenOptions::new().write(true).create_new(true).open(path)?;
     file.write_all(bytes)?;
     file.sync_all()
 }
@@ -158,16 +155,17 @@ impl ModelStore for DirectoryStore {
         let mut written = self.write_atomically(&path, &entry);
         if matches!(&written, Err(e) if e.kind() == io::ErrorKind::NotFound) {
             // The directory was removed under a running service (a cache cleared by hand).
-            written = fs::create_dir_all(&self.dir)
-                .and_then(|()| self.write_atomically(&path, &entry));
+            written =
+                fs::create_dir_all(&self.dir).and_then(|()| self.write_atomically(&path, &entry));
         }
         written.map_err(|source| StoreError::Io {
             operation: "write",
             path,
             source,
         })?;
-        self.bound
-            .added(entry.len() as u64, || self.bound.sweep(&self.root, &self.dir));
+        self.bound.added(entry.len() as u64, || {
+            self.bound.sweep(&self.root, &self.dir)
+        });
         Ok(())
     }
 

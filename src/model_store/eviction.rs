@@ -101,7 +101,11 @@ fn namespace_dirs(root: &Path) -> Vec<PathBuf> {
     };
     listing
         .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with(NAMESPACE_PREFIX))
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with(NAMESPACE_PREFIX)
+        })
         .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
         .map(|e| e.path())
         .collect()

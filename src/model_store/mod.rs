@@ -11,7 +11,8 @@ pub mod codec;
 mod directory;
 pub mod entry;
 mod eviction;
-mod tier;
+pub mod profile_codec;
+pub mod tier;
 
 use std::fmt;
 use std::path::PathBuf;

@@ -51,7 +51,10 @@ fn an_entry_is_read_back_and_a_missing_one_is_a_miss() {
     assert_eq!(store.get(Kind::Prediction, "a").unwrap().unwrap(), b"two");
     // Reopened (a restart): still there.
     let reopened = DirectoryStore::open(&root.0, MIB).unwrap();
-    assert_eq!(reopened.get(Kind::Prediction, "a").unwrap().unwrap(), b"two");
+    assert_eq!(
+        reopened.get(Kind::Prediction, "a").unwrap().unwrap(),
+        b"two"
+    );
 }
 
 // A truncated entry, garbage, and a valid entry of another key under this key's name are
@@ -155,8 +158,15 @@ fn the_bound_evicts_the_least_recently_used() {
     // The 12th entry (the old version's counts) passes the bound: the old version's entry and
     // key-01 go, down to ten entries.
     store.put(Kind::Prediction, "key-10", &payload).unwrap();
-    assert!(store.bytes() <= bound / 10 * 9, "{} > {bound}", store.bytes());
-    assert!(!old.dir().exists(), "the emptied old version's directory is removed");
+    assert!(
+        store.bytes() <= bound / 10 * 9,
+        "{} > {bound}",
+        store.bytes()
+    );
+    assert!(
+        !old.dir().exists(),
+        "the emptied old version's directory is removed"
+    );
     assert!(store.contains(Kind::Prediction, "key-00"));
     assert!(store.contains(Kind::Prediction, "key-10"));
     assert!(!store.contains(Kind::Prediction, "key-01"));
@@ -167,7 +177,9 @@ fn the_bound_evicts_the_least_recently_used() {
 
 /// The payload every writer of `key` writes: long enough that writes overlap.
 fn payload_of(key: &str) -> Vec<u8> {
-    let seed = key.bytes().fold(7u8, |a, b| a.wrapping_mul(31).wrapping_add(b));
+    let seed = key
+        .bytes()
+        .fold(7u8, |a, b| a.wrapping_mul(31).wrapping_add(b));
     (0..200_000u32).map(|i| seed ^ (i % 251) as u8).collect()
 }
 

@@ -104,10 +104,24 @@ impl StoreTier {
 
     /// The stored value for `key`, `None` (a miss) when absent or unusable.
     pub fn load<V: Persist>(&self, key: &str) -> Option<V> {
-        let kind = V::KIND;
+        self.load_with(V::KIND, key, V::decode)
+    }
+
+    /// Keeps `value` for `key`; a failure is counted and warned about, nothing more.
+    pub fn save<V: Persist>(&self, key: &str, value: &V) {
+        self.save_bytes(V::KIND, key, &value.encode());
+    }
+
+    /// As [`StoreTier::load`] with a decoding of its own (one that needs more than the bytes).
+    pub fn load_with<V>(
+        &self,
+        kind: Kind,
+        key: &str,
+        decode: impl FnOnce(&[u8]) -> Option<V>,
+    ) -> Option<V> {
         let value = match self.store.get(kind, key) {
             Ok(Some(bytes)) => {
-                let value = V::decode(&bytes);
+                let value = decode(&bytes);
                 if value.is_none() {
                     self.store.remove(kind, key);
                     self.failed(kind, &"a stored payload does not decode; removed");
@@ -129,10 +143,9 @@ impl StoreTier {
         value
     }
 
-    /// Keeps `value` for `key`; a failure is counted and warned about, nothing more.
-    pub fn save<V: Persist>(&self, key: &str, value: &V) {
-        let kind = V::KIND;
-        match self.store.put(kind, key, &value.encode()) {
+    /// Keeps `bytes` for `key`; a failure is counted and warned about, nothing more.
+    pub fn save_bytes(&self, kind: Kind, key: &str, bytes: &[u8]) {
+        match self.store.put(kind, key, bytes) {
             Ok(()) => {
                 self.counters.writes.get_or_create(&labels(kind)).inc();
             }
@@ -148,7 +161,10 @@ impl StoreTier {
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
         warnings.unreported += 1;
-        if warnings.last.is_none_or(|t| t.elapsed() >= WARNING_INTERVAL) {
+        if warnings
+            .last
+            .is_none_or(|t| t.elapsed() >= WARNING_INTERVAL)
+        {
             tracing::warn!(
                 kind = kind.name(),
                 %error,

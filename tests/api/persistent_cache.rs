@@ -117,10 +117,16 @@ async fn a_restarted_service_answers_from_the_store_and_a_torn_entry_is_recomput
         .unwrap();
 
     let after_crash = service_on(&dir.0).await;
-    assert!(!stray.exists(), "a stale temporary file is removed at start");
+    assert!(
+        !stray.exists(),
+        "a stale temporary file is removed at start"
+    );
     let recomputed = predict(&after_crash).await;
     assert_eq!(recomputed["cached"], false);
-    assert_eq!(recomputed["transfer_mobilities"], first["transfer_mobilities"]);
+    assert_eq!(
+        recomputed["transfer_mobilities"],
+        first["transfer_mobilities"]
+    );
     assert_eq!(recomputed["track_receptance"], first["track_receptance"]);
     let errors = "tvi_model_store_errors_total{kind=\"prediction\"}";
     assert_eq!(metric(&after_crash, errors).await, 1.0);
@@ -158,6 +164,23 @@ async fn a_restarted_service_reads_a_rail_receptance_from_the_store() {
     assert_eq!(again["force_density"], first["force_density"]);
     assert_eq!(again["track_receptance"], first["track_receptance"]);
     let hits = "tvi_model_store_hits_total{kind=\"rail_receptance\"}";
+    assert_eq!(metric(&restarted, hits).await, 1.0);
+}
+
+// A site profile of `POST /tvi` (its TM_L, seconds of work) is read back by a restarted
+// service: the same answer to the bit, and no second computation of it.
+#[tokio::test]
+async fn a_restarted_service_reads_a_site_profile_from_the_store() {
+    let dir = TempDir::new();
+    let mut request = crate::helpers::example("tvi-site");
+    request["site"]["band_averaging"] = json!("centre");
+    let first_service = service_on(&dir.0).await;
+    let first: Value = first_service.post_tvi(&request).await.json().await.unwrap();
+    assert_eq!(entries(&dir.0, "site_profile").len(), 1);
+    let restarted = service_on(&dir.0).await;
+    let again: Value = restarted.post_tvi(&request).await.json().await.unwrap();
+    assert_eq!(again, first);
+    let hits = "tvi_model_store_hits_total{kind=\"site_profile\"}";
     assert_eq!(metric(&restarted, hits).await, 1.0);
 }
 

@@ -12,6 +12,16 @@ use crate::api::input::site::dto::SiteInput;
 use crate::api::input::site::parse::ParsedSite;
 use crate::model_cache::ModelCache;
 
+/// What identical site profiles are recognised by in the cache.
+fn profile_key(echo: &SiteInput) -> String {
+    serde_json::to_string(echo).expect("site parameters serialise")
+}
+
+/// Whether the profile of `site` is cached, in memory or (by a look, not a read) in the store.
+pub fn site_profile_cached(site: &ParsedSite, cache: &ModelCache) -> bool {
+    cache.has_site_profile(&profile_key(&site.profile_echo()))
+}
+
 /// The weighting profile of `site` (given at `pointer`) with its parameters as used, from the
 /// cache or computed within `budget`'s deadline: the deadline passed is a timeout, a building
 /// the site cannot weight an error at `{pointer}/building`.
@@ -22,9 +32,9 @@ pub fn site_profile(
     budget: &ModelBudget,
 ) -> Result<(Arc<WeightingProfile>, SiteInput), ApiError> {
     let echo = site.profile_echo();
-    let key = serde_json::to_string(&echo).expect("site parameters serialise");
+    let key = profile_key(&echo);
     let deadline = budget.deadline();
-    let computed = cache.site_profile(key, || {
+    let computed = cache.site_profile(key, &site.model, || {
         compute_site_profile(
             &site.model,
             site.distance_m,

@@ -13,7 +13,7 @@ use crate::api::input::vehicles::ParsedVehicle;
 use crate::api::input::warning::Warning;
 use crate::api::model_runs::ProfileSources;
 use crate::api::model_runs::receptance::uncached_receptance_seconds;
-use crate::api::model_runs::site_profile::site_profile;
+use crate::api::model_runs::site_profile::{site_profile, site_profile_cached};
 use crate::api::model_runs::vehicles::vehicles_on_site;
 use crate::api::tvi::parse::{AssessmentChoices, PendingTviRequest, PendingWeighting};
 
@@ -67,11 +67,20 @@ pub fn run_models<'p>(
         } else {
             0.0
         };
-        claim = Some(
-            budget
-                .admit(site.model.estimated_seconds(site.distance_m) + receptance)
-                .map_err(|refusal| refusal.at("/site", |reason| reason))?,
-        );
+        // A cached profile (in memory or the persistent store) costs milliseconds: neither
+        // admitted nor taught to the ledger's pace as if it had been computed.
+        let profile = if site_profile_cached(site, sources.model_cache) {
+            0.0
+        } else {
+            site.model.estimated_seconds(site.distance_m)
+        };
+        if profile + receptance > 0.0 {
+            claim = Some(
+                budget
+                    .admit(profile + receptance)
+                    .map_err(|refusal| refusal.at("/site", |reason| reason))?,
+            );
+        }
     }
     let budget = &match claim {
         Some(_) => budget.admitted(),

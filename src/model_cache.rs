@@ -274,7 +274,13 @@ impl ModelCache {
         if let Some(table) = self.rail_receptances.get(key) {
             return Some(table);
         }
-        let table = Arc::new(self.store.as_ref()?.load::<RailReceptanceTable>(key)?);
+        // A look first: a table that is not stored is a miss of the computation that follows,
+        // not counted twice.
+        let store = self
+            .store
+            .as_ref()
+            .filter(|store| store.contains(Kind::RailReceptance, key))?;
+        let table = Arc::new(store.load::<RailReceptanceTable>(key)?);
         self.rail_receptances.put(key.to_string(), table.clone());
         Some(table)
     }

@@ -16,11 +16,12 @@ pub struct Server {
 }
 
 impl Server {
-    /// Starts the binary on `127.0.0.1:port` with `args` and waits until `/readyz` answers 200.
+    /// Starts the binary on `127.0.0.1:port` (persistent model cache off) with `args` and waits until `/readyz` answers 200.
     pub async fn start(port: u16, args: &[&str]) -> Server {
         let listen = format!("127.0.0.1:{port}");
         let mut child = Command::new(binary())
-            .args(["--listen", &listen])
+            // Benches measure computing, not the disk, and never write the user's cache.
+            .args(["--listen", &listen, "--no-persistent-cache"])
             .args(args)
             .env("RUST_LOG", "warn")
             .stdout(Stdio::null())

@@ -2,6 +2,10 @@
 //! defaults filled in) are computed once. Least recently used entries go first. A request that
 //! arrives while an identical one is being computed waits for that result instead of computing
 //! it again.
+//!
+//! Behind the memory, an optional persistent store ([`crate::model_store`]): a memory miss looks
+//! there before computing (inside the shared computation, so identical requests read it once),
+//! and a computed result is written there too. A store hit counts as cached.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -11,10 +15,12 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 use lru::LruCache;
 
 use crate::api::input::prediction::dto::PredictResponse;
-use crate::domain::profile::WeightingProfile;
+use crate::domain::profile::{SiteModel, WeightingProfile};
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::RailReceptanceTable;
+use crate::model_store::codec::Persist;
+use crate::model_store::{Kind, ModelStore, StoreTier, profile_codec};
 
 /// A site's TM_L over the profile bands at each of a set of distances.
 pub type SiteLineTransferMobilities = Vec<BandSpectrum<LineTransferMobility>>;
@@ -47,6 +53,11 @@ impl<V> Shelf<V> {
     /// The finished value for `key`, if there is one.
     fn get(&self, key: &str) -> Option<Arc<V>> {
         lock(&self.done).get(key).cloned()
+    }
+
+    /// Keeps `value` for `key` (a value read from the store).
+    fn put(&self, key: String, value: Arc<V>) {
+        lock(&self.done).put(key, value);
     }
 
     fn new(capacity: NonZeroUsize) -> Self {
@@ -111,6 +122,8 @@ impl<V> Shelf<V> {
 
 pub struct ModelCache {
     enabled: bool,
+    /// The persistent tier, when there is one.
+    store: Option<StoreTier>,
     predictions: Shelf<PredictResponse>,
     site_profiles: Shelf<WeightingProfile>,
     rail_receptances: Shelf<RailReceptanceTable>,
@@ -121,16 +134,25 @@ impl fmt::Debug for ModelCache {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("ModelCache")
             .field("enabled", &self.enabled)
+            .field("store", &self.store)
             .finish_non_exhaustive()
     }
 }
 
 impl ModelCache {
-    /// `entries` of each kind; 0 turns caching (and the sharing of computations) off.
+    /// `entries` of each kind in memory only; 0 turns caching (and the sharing of
+    /// computations) off.
     pub fn new(entries: usize) -> Self {
+        Self::with_store(entries, None)
+    }
+
+    /// `entries` of each kind in memory, in front of `store` (unused when `entries` is 0:
+    /// caching is off).
+    pub fn with_store(entries: usize, store: Option<Arc<dyn ModelStore>>) -> Self {
         let capacity = NonZeroUsize::new(entries).unwrap_or(NonZeroUsize::MIN);
         ModelCache {
             enabled: entries > 0,
+            store: store.filter(|_| entries > 0).map(StoreTier::new),
             predictions: Shelf::new(capacity),
             site_profiles: Shelf::new(capacity),
             rail_receptances: Shelf::new(capacity.min(RAIL_RECEPTANCE_ENTRIES)),
@@ -138,9 +160,63 @@ impl ModelCache {
         }
     }
 
+    /// The persistent tier, if there is one.
+    pub fn store(&self) -> Option<&StoreTier> {
+        self.store.as_ref()
+    }
+
+    /// Whether `key` is in memory or (by a look at the store, not a read) stored.
+    fn has<V: Persist>(&self, shelf: &Shelf<V>, key: &str) -> bool {
+        self.enabled
+            && (shelf.get(key).is_some()
+                || self
+                    .store
+                    .as_ref()
+                    .is_some_and(|s| s.contains(V::KIND, key)))
+    }
+
+    /// `shelf`'s value for `key`, else the store's, else computed (and then stored), with
+    /// whether it was cached (in memory or the store) or shared with an identical request.
+    fn tiered<V: Persist, E>(
+        &self,
+        shelf: &Shelf<V>,
+        key: String,
+        compute: impl FnOnce() -> Result<V, E>,
+    ) -> Result<(Arc<V>, bool), E> {
+        self.tiered_with(shelf, V::KIND, key, V::decode, V::encode, compute)
+    }
+
+    /// As [`ModelCache::tiered`] with the value's encoding given.
+    fn tiered_with<V, E>(
+        &self,
+        shelf: &Shelf<V>,
+        kind: Kind,
+        key: String,
+        decode: impl FnOnce(&[u8]) -> Option<V>,
+        encode: impl FnOnce(&V) -> Vec<u8>,
+        compute: impl FnOnce() -> Result<V, E>,
+    ) -> Result<(Arc<V>, bool), E> {
+        let Some(store) = &self.store else {
+            return shelf.get_or_compute(key, compute);
+        };
+        let mut from_store = false;
+        let stored_key = key.clone();
+        // Inside the shared computation: identical requests wait for one read or computation.
+        let found = shelf.get_or_compute(key, || {
+            if let Some(value) = store.load_with(kind, &stored_key, decode) {
+                from_store = true;
+                return Ok(value);
+            }
+            let value = compute()?;
+            store.save_bytes(kind, &stored_key, &encode(&value));
+            Ok(value)
+        });
+        found.map(|(value, shared)| (value, shared || from_store))
+    }
+
     /// Whether the answer for `key` is cached.
     pub fn has_prediction(&self, key: &str) -> bool {
-        self.enabled && self.predictions.get(key).is_some()
+        self.has(&self.predictions, key)
     }
 
     /// The answer for `key` and whether it came from the cache or from an identical request.
@@ -152,29 +228,67 @@ impl ModelCache {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
-        self.predictions.get_or_compute(key, compute)
+        self.tiered(&self.predictions, key, compute)
     }
 
+    /// Whether a site profile is cached: in memory or (by a look, not a read) in the store.
+    pub fn has_site_profile(&self, key: &str) -> bool {
+        self.enabled
+            && (self.site_profiles.get(key).is_some()
+                || self
+                    .store
+                    .as_ref()
+                    .is_some_and(|s| s.contains(Kind::SiteProfile, key)))
+    }
+
+    /// The profile of `site` (with the rest of its parameters in `key`), cached or computed.
     pub fn site_profile<E>(
         &self,
         key: String,
+        site: &SiteModel,
         compute: impl FnOnce() -> Result<WeightingProfile, E>,
     ) -> Result<Arc<WeightingProfile>, E> {
         if !self.enabled {
             return compute().map(Arc::new);
         }
-        self.site_profiles
-            .get_or_compute(key, compute)
-            .map(|(profile, _)| profile)
+        let decode = |bytes: &[u8]| profile_codec::decode_profile(bytes, site);
+        self.tiered_with(
+            &self.site_profiles,
+            Kind::SiteProfile,
+            key,
+            decode,
+            profile_codec::encode_profile,
+            compute,
+        )
+        .map(|(profile, _)| profile)
     }
 }
 
 impl ModelCache {
-    /// A site's rail receptance table if one is cached, without computing it.
+    /// A site's rail receptance table if one is cached (in memory, else read from the store),
+    /// without computing it.
     pub fn cached_rail_receptance(&self, key: &str) -> Option<Arc<RailReceptanceTable>> {
-        self.enabled
-            .then(|| self.rail_receptances.get(key))
-            .flatten()
+        if !self.enabled {
+            return None;
+        }
+        if let Some(table) = self.rail_receptances.get(key) {
+            return Some(table);
+        }
+        // A look first: a table that is not stored is a miss of the computation that follows,
+        // not counted twice.
+        let store = self
+            .store
+            .as_ref()
+            .filter(|store| store.contains(Kind::RailReceptance, key))?;
+        let table = Arc::new(store.load::<RailReceptanceTable>(key)?);
+        self.rail_receptances.put(key.to_string(), table.clone());
+        Some(table)
+    }
+
+    /// Whether a site's rail receptance table is cached: in memory or (by a look, not a read)
+    /// in the store.
+    pub fn has_rail_receptance(&self, key: &str) -> bool {
+        self.has(&self.rail_receptances, key)
     }
 
     /// A site's rail receptance table (per site, whatever vehicle runs on it), and whether it
@@ -187,14 +301,14 @@ impl ModelCache {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
-        self.rail_receptances.get_or_compute(key, compute)
+        self.tiered(&self.rail_receptances, key, compute)
     }
 }
 
 impl ModelCache {
     /// Whether a site's TM_L at a set of distances is cached.
     pub fn has_line_transfer_mobilities(&self, key: &str) -> bool {
-        self.enabled && self.line_transfer_mobilities.get(key).is_some()
+        self.has(&self.line_transfer_mobilities, key)
     }
 
     /// A site's TM_L at a set of distances (`POST /levels`), and whether it came from the cache
@@ -207,7 +321,7 @@ impl ModelCache {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
-        self.line_transfer_mobilities.get_or_compute(key, compute)
+        self.tiered(&self.line_transfer_mobilities, key, compute)
     }
 }
 
@@ -288,6 +402,78 @@ mod tests {
                 "bands_hz": [10], "band_averaging": "centre", "coupling": "average"}
         }))
         .unwrap()
+    }
+
+    /// A store whose every operation fails, as a full disk or a read-only directory would.
+    #[derive(Debug)]
+    struct BrokenStore;
+
+    impl ModelStore for BrokenStore {
+        fn get(&self, _: Kind, _: &str) -> Result<Option<Vec<u8>>, crate::model_store::StoreError> {
+            Err(crate::model_store::StoreError::Corrupt {
+                path: "/broken".into(),
+                reason: "broken".into(),
+            })
+        }
+        fn contains(&self, _: Kind, _: &str) -> bool {
+            true
+        }
+        fn put(&self, _: Kind, _: &str, _: &[u8]) -> Result<(), crate::model_store::StoreError> {
+            Err(crate::model_store::StoreError::Io {
+                operation: "write",
+                path: "/broken".into(),
+                source: std::io::Error::other("disk full"),
+            })
+        }
+        fn remove(&self, _: Kind, _: &str) {}
+        fn bytes(&self) -> u64 {
+            0
+        }
+    }
+
+    // A failing store never fails a request: the answer is computed, the failures counted.
+    #[test]
+    fn a_failing_store_falls_back_to_computing() {
+        let cache = ModelCache::with_store(4, Some(Arc::new(BrokenStore)));
+        let (answer, hit) = cache
+            .prediction("a".into(), || Ok::<_, ()>(answer()))
+            .unwrap();
+        assert!(!hit);
+        assert!(answer.converged);
+        let counters = cache.store().unwrap().counters();
+        let kind = crate::model_store::tier::KindLabels { kind: "prediction" };
+        assert_eq!(
+            counters.errors.get_or_create(&kind).get(),
+            2,
+            "a read and a write"
+        );
+        assert_eq!(counters.misses.get_or_create(&kind).get(), 1);
+    }
+
+    // A second cache on the same directory (a restarted service) answers from the store, as
+    // cached, without computing.
+    #[test]
+    fn a_store_hit_counts_as_cached() {
+        let dir =
+            std::env::temp_dir().join(format!("tvi-cache-unit-{}", uuid::Uuid::new_v4().simple()));
+        let open = || {
+            let store = crate::model_store::DirectoryStore::open(&dir, 1 << 20).unwrap();
+            ModelCache::with_store(4, Some(Arc::new(store)))
+        };
+        let first = open();
+        assert!(!first.has_prediction("a"));
+        let (_, hit) = first
+            .prediction("a".into(), || Ok::<_, ()>(answer()))
+            .unwrap();
+        assert!(!hit);
+        let restarted = open();
+        assert!(restarted.has_prediction("a"));
+        let (read, hit) = restarted
+            .prediction("a".into(), || Err::<PredictResponse, _>("computed again"))
+            .unwrap();
+        assert!(hit);
+        assert_eq!(*read, answer());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -16,12 +16,16 @@ pub struct Server {
 }
 
 impl Server {
-    /// Starts the binary on `127.0.0.1:port` with `args` and waits until `/readyz` answers 200.
+    /// Starts the binary on `127.0.0.1:port` with `args`, its persistent model cache off, and
+    /// waits until `/readyz` answers 200.
     pub async fn start(port: u16, args: &[&str]) -> Server {
-        Self::start_binary(&binary(), port, args).await
+        // Benches measure computing, not the disk, and never write the user's cache.
+        let args: Vec<&str> = ["--no-persistent-cache"].iter().chain(args).copied().collect();
+        Self::start_binary(&binary(), port, &args).await
     }
 
-    /// As [`Server::start`] for another build of the service.
+    /// Starts `binary` (any build of the service) on `127.0.0.1:port` with `args` alone and
+    /// waits until `/readyz` answers 200.
     pub async fn start_binary(binary: &str, port: u16, args: &[&str]) -> Server {
         let listen = format!("127.0.0.1:{port}");
         let mut child = Command::new(binary)

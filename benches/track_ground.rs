@@ -1,6 +1,8 @@
 //! The track–ground model: one TM_L spectrum over 1–250 Hz (25 bands, band centres) at three
-//! distances, for the half-space and a three-layer ground, on one thread and on two; and how the
-//! cost grows with the number of frequencies and of layers. Run: `cargo bench --bench track_ground`.
+//! distances, for the half-space and a three-layer ground, on one thread and on two; how the
+//! cost grows with the number of frequencies and of layers, with the distance, the frequency and
+//! the soil's softness; and a new site (rail receptance table and TM_L) as the service meets it.
+//! Run: `cargo bench --bench track_ground`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use tvi_service::domain::bands::Band;
@@ -188,5 +190,99 @@ fn rail_receptance(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, spectrum, coupling, growth, rail_receptance);
+/// A new site as the service meets it (issue 26): the rail receptance table for the vehicle
+/// model and TM_L at three distances, 1–250 Hz, five frequencies per band, the nominal site
+/// (track of Table 2, medium soil, rigid strip), on two threads; and the same for two sites one
+/// after the other (a study's new sites): the cost is per site.
+fn new_site(c: &mut Criterion) {
+    let bands = profile_bands();
+    let disc = Discretisation::default();
+    let averaging = BandAveraging::default();
+    let nominal = Site {
+        coupling: StripCoupling::RigidStrip,
+        ..site(0)
+    };
+    let soft = Site {
+        ground: LayeredGround::homogeneous(HalfSpace::new(100.0, 200.0, 1800.0, 0.025).unwrap()),
+        ..nominal.clone()
+    };
+    let solve = |site: &Site| {
+        site.rail_receptance_table(&bands, averaging, &disc, 2, None)
+            .unwrap();
+        site.predict(&bands, &DISTANCES_M, averaging, &disc, 2, None)
+            .unwrap();
+    };
+    let mut group = c.benchmark_group("new_site_2_threads");
+    group.sample_size(10);
+    group.bench_function("sites/1", |b| b.iter(|| solve(&nominal)));
+    group.bench_function("sites/2", |b| {
+        b.iter(|| {
+            solve(&nominal);
+            solve(&soft);
+        })
+    });
+    group.finish();
+}
+
+/// How the cost grows (issue 26), one thread, band centres: with the receiver distance (TM_L
+/// over 1–250 Hz at one distance), with the frequency (TM_L at three distances and the rail
+/// receptance at one band's centre), and with the soil's softness (TM_L at three distances and
+/// the rail receptance over 1–250 Hz on soils of 100, 200 and 400 m/s).
+fn cost_growth(c: &mut Criterion) {
+    let bands = profile_bands();
+    let disc = Discretisation::default();
+    let nominal = Site {
+        coupling: StripCoupling::RigidStrip,
+        ..site(0)
+    };
+    let mut group = c.benchmark_group("cost_growth");
+    group.sample_size(10);
+    for distance_m in [8.0, 16.0, 32.0, 64.0] {
+        group.bench_function(BenchmarkId::new("tm_l_distance_m", distance_m), |b| {
+            b.iter(|| nominal.predict(&bands, &[distance_m], BandAveraging::Centre, &disc, 1, None))
+        });
+    }
+    for frequency_hz in [10.0, 40.0, 160.0, 250.0] {
+        let band = [Band::from_frequency(frequency_hz).unwrap()];
+        group.bench_function(BenchmarkId::new("tm_l_frequency_hz", frequency_hz), |b| {
+            b.iter(|| nominal.predict(&band, &DISTANCES_M, BandAveraging::Centre, &disc, 1, None))
+        });
+        group.bench_function(
+            BenchmarkId::new("rail_receptance_frequency_hz", frequency_hz),
+            |b| {
+                b.iter(|| {
+                    nominal.rail_receptance_table(&band, BandAveraging::Centre, &disc, 1, None)
+                })
+            },
+        );
+    }
+    for s_wave_m_s in [100.0, 200.0, 400.0] {
+        let site = Site {
+            ground: LayeredGround::homogeneous(
+                HalfSpace::new(s_wave_m_s, 2.0 * s_wave_m_s, 1800.0, 0.025).unwrap(),
+            ),
+            ..nominal.clone()
+        };
+        group.bench_function(BenchmarkId::new("tm_l_soil_m_s", s_wave_m_s), |b| {
+            b.iter(|| site.predict(&bands, &DISTANCES_M, BandAveraging::Centre, &disc, 1, None))
+        });
+        group.bench_function(
+            BenchmarkId::new("rail_receptance_soil_m_s", s_wave_m_s),
+            |b| {
+                b.iter(|| site.rail_receptance_table(&bands, BandAveraging::Centre, &disc, 1, None))
+            },
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    spectrum,
+    coupling,
+    growth,
+    rail_receptance,
+    new_site,
+    cost_growth
+);
 criterion_main!(benches);

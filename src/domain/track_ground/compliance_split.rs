@@ -22,7 +22,7 @@ pub(super) struct RemainderTable {
 
 /// The 4-point Lagrange stencil at `position` on a uniform grid of `points` (at least 4) values:
 /// the index of its first point and the four weights, the positions clamped to the grid.
-#[inline]
+#[inline(always)]
 pub(super) fn lagrange4_stencil(position: f64, points: usize) -> (usize, [f64; 4]) {
     // `as usize` truncates, which for the non-negative positions here is the floor, without a
     // call to libm's `floor` (the baseline x86-64 target has no rounding instruction).
@@ -41,6 +41,9 @@ pub(super) fn lagrange4_stencil(position: f64, points: usize) -> (usize, [f64; 4
     )
 }
 
+// Inlined into the k_y sums, which call it once per node per along-track evaluation: nearly all
+// of the model's time (`perf` on `cargo bench --bench track_ground`, issue 26).
+#[inline(always)]
 fn lagrange4(values: &[Complex64], position: f64) -> Complex64 {
     if values.len() < 4 {
         return values[(position.round() as usize).min(values.len() - 1)];
@@ -52,6 +55,7 @@ fn lagrange4(values: &[Complex64], position: f64) -> Complex64 {
 }
 
 impl RemainderTable {
+    #[inline(always)]
     pub(super) fn eval(&self, k: f64) -> Complex64 {
         if k < self.coarse_start {
             lagrange4(&self.fine, k / self.fine_step)

@@ -13,6 +13,8 @@
 //! fine uniform grid and interpolated (4-point Lagrange), so a layered ground costs no more per
 //! node than a half-space.
 
+use std::sync::Arc;
+
 use num_complex::Complex64;
 
 use crate::domain::ground::LayeredGround;
@@ -156,10 +158,21 @@ enum Load {
     Uniform {
         footprint: Footprint,
         centre: bool,
-        receiver_weights: Vec<Vec<f64>>,
+        /// Node-major, `receivers` per node, so the k_y sum reads one run of memory.
+        receiver_weights: Vec<f64>,
         coupling_weights: Vec<f64>,
+        /// Nodes up to `cross_max`: those beyond carry no coupling weight, so a strip alone (the
+        /// rail receptance) stops there.
+        coupling_nodes: usize,
     },
     Rigid(RigidStrip),
+}
+
+/// A k_y rule and what the load puts on its nodes.
+struct Quadrature {
+    /// k_y² per node: the k_y sums need only √(k_x² + k_y²).
+    nodes_squared: Vec<f64>,
+    load: Load,
 }
 
 /// Everything the k_x integrand needs at one frequency.
@@ -169,9 +182,120 @@ pub(super) struct CrossTrack {
     pub(super) resolved: bool,
     asymptote: Asymptote,
     table: RemainderTable,
-    nodes: Vec<f64>,
-    load: Load,
+    /// The k_y rule below `far_from` (fine over the surface-wave poles) and from it on.
+    near: Quadrature,
+    far: Quadrature,
+    far_from: f64,
     distances_m: Vec<f64>,
+}
+
+/// Along-track wavenumbers from this many slowest shear wavenumbers on take the far rule.
+const FAR_FROM: f64 = 2.0;
+
+fn k_slow_of(ground: &LayeredGround, omega: f64) -> f64 {
+    omega / ground.slowest_s_wave_m_s()
+}
+
+/// How the k_y rules of one frequency are laid out beyond their first part.
+struct Rules {
+    fine_end: f64,
+    cross_max: f64,
+    coarse_panel: f64,
+    /// The rigid strip's Galerkin panels beyond the poles.
+    coupling_coarse_panel: f64,
+}
+
+impl Rules {
+    /// The rule with panels of `first_panel` up to `fine_end`, the coarse ones to `cross_max`
+    /// and the taper's beyond, and the load's weights on it.
+    fn quadrature(
+        &self,
+        first_panel: f64,
+        interface: Interface,
+        rigid_terms: usize,
+        rigid_table: Option<Arc<rigid_strip::AsymptoteTable>>,
+        distances_m: &[f64],
+    ) -> Quadrature {
+        let (fine_end, cross_max) = (self.fine_end, self.cross_max);
+        let mut rule = Rule::default();
+        rule.add_interval(0.0, fine_end, first_panel);
+        rule.add_interval(fine_end, cross_max, self.coarse_panel);
+        rule.add_interval(cross_max, TAPER_END * cross_max, self.coarse_panel);
+        let tapers: Vec<f64> = rule
+            .nodes
+            .iter()
+            .map(|&k| taper(k, cross_max, TAPER_END * cross_max))
+            .collect();
+        let load = match (interface, rigid_table) {
+            (Interface::Rigid { half_width_m }, Some(table)) => {
+                let shared = SharedRule {
+                    rule: &rule,
+                    taper: &tapers,
+                    fine_end,
+                    coupling_end: cross_max,
+                    coarse_panel: self.coupling_coarse_panel,
+                };
+                Load::Rigid(RigidStrip::new(
+                    half_width_m,
+                    rigid_terms,
+                    shared,
+                    table,
+                    distances_m,
+                ))
+            }
+            (Interface::Uniform { footprint, centre }, _) => {
+                uniform_load(&rule, &tapers, cross_max, footprint, centre, distances_m)
+            }
+            (Interface::Rigid { .. }, None) => unreachable!("a rigid strip has its table"),
+        };
+        Quadrature {
+            nodes_squared: rule.nodes.iter().map(|&k| k * k).collect(),
+            load,
+        }
+    }
+}
+
+/// A uniform stress's weights on `rule`: the receivers' (tapered) and the coupling's.
+fn uniform_load(
+    rule: &Rule,
+    tapers: &[f64],
+    cross_max: f64,
+    footprint: Footprint,
+    centre: bool,
+    distances_m: &[f64],
+) -> Load {
+    let per_receiver = receiver_weights(rule, tapers, distances_m, |k| footprint.transform(k));
+    let receiver_weights = (0..rule.nodes.len())
+        .flat_map(|j| per_receiver.iter().map(move |weights| weights[j]))
+        .collect();
+    // The strip's own compliance (y = 0, no oscillation) keeps its sharp end at cross_max.
+    let coupling_weights = rule
+        .nodes
+        .iter()
+        .zip(&rule.weights)
+        .map(|(&k, &w)| {
+            if k > cross_max {
+                return 0.0;
+            }
+            let shape = if centre {
+                footprint.transform(k)
+            } else {
+                footprint.transform(k).powi(2)
+            };
+            w * shape / std::f64::consts::PI
+        })
+        .collect::<Vec<f64>>();
+    let coupling_nodes = coupling_weights
+        .iter()
+        .rposition(|&w| w != 0.0)
+        .map_or(0, |last| last + 1);
+    Load::Uniform {
+        footprint,
+        centre,
+        receiver_weights,
+        coupling_weights,
+        coupling_nodes,
+    }
 }
 
 /// The receivers' cross-track integrals run on from `cross_max` to this multiple of it, under a
@@ -258,77 +382,60 @@ impl CrossTrack {
             coarse,
         };
 
-        let mut rule = Rule::default();
-        rule.add_interval(0.0, fine_end, fine_panel);
-        rule.add_interval(fine_end, cross_max, coarse_panel);
-        rule.add_interval(cross_max, TAPER_END * cross_max, coarse_panel);
-        let tapers: Vec<f64> = rule
-            .nodes
-            .iter()
-            .map(|&k| taper(k, cross_max, TAPER_END * cross_max))
-            .collect();
-        let mut resolved = true;
-        let load = match interface {
-            Interface::Uniform { footprint, centre } => {
-                let receiver_weights =
-                    receiver_weights(&rule, &tapers, distances_m, |k| footprint.transform(k));
-                // The strip's own compliance (y = 0, no oscillation) keeps its sharp end at
-                // cross_max.
-                let coupling_weights = rule
-                    .nodes
-                    .iter()
-                    .zip(&rule.weights)
-                    .map(|(&k, &w)| {
-                        if k > cross_max {
-                            return 0.0;
-                        }
-                        let shape = if centre {
-                            footprint.transform(k)
-                        } else {
-                            footprint.transform(k).powi(2)
-                        };
-                        w * shape / std::f64::consts::PI
-                    })
-                    .collect();
-                Load::Uniform {
-                    footprint,
-                    centre,
-                    receiver_weights,
-                    coupling_weights,
-                }
-            }
-            Interface::Rigid { half_width_m } => {
-                let kappa_a = omega / ground.slowest_s_wave_m_s() * half_width_m;
-                resolved = kappa_a <= rigid_strip::CHECKED_KAPPA_A;
-                let terms = rigid_strip::terms_for(
-                    kappa_a,
-                    disc.rigid_strip_min_terms,
-                    disc.rigid_strip_kappa_a_per_term,
-                );
-                let shared = SharedRule {
-                    rule: &rule,
-                    taper: &tapers,
-                    fine_end,
-                    coupling_end: cross_max,
-                    coarse_panel: 0.25 * omega / ground.slowest_s_wave_m_s(),
-                };
-                Load::Rigid(RigidStrip::new(
-                    half_width_m,
-                    terms,
-                    shared,
-                    &Asymptote { kappa, a1, a3 },
-                    max_along_track.hypot(kappa),
-                    distances_m,
-                ))
-            }
+        let kappa_a = match interface {
+            Interface::Rigid { half_width_m } => omega / ground.slowest_s_wave_m_s() * half_width_m,
+            Interface::Uniform { .. } => 0.0,
         };
-
+        let rules = Rules {
+            fine_end,
+            cross_max,
+            coarse_panel,
+            coupling_coarse_panel: 0.25 * omega / ground.slowest_s_wave_m_s(),
+        };
+        let rigid_terms = rigid_strip::terms_for(
+            kappa_a,
+            disc.rigid_strip_min_terms,
+            disc.rigid_strip_kappa_a_per_term,
+        );
+        let asymptote = Asymptote { kappa, a1, a3 };
+        let largest_decay = max_along_track.hypot(kappa);
+        let rigid_table = match interface {
+            Interface::Rigid { half_width_m } => Some(Arc::new(rigid_strip::asymptote_table(
+                &asymptote,
+                half_width_m,
+                rigid_terms,
+                largest_decay,
+            ))),
+            Interface::Uniform { .. } => None,
+        };
+        let build = |first_panel: f64| {
+            rules.quadrature(
+                first_panel,
+                interface,
+                rigid_terms,
+                rigid_table.clone(),
+                distances_m,
+            )
+        };
+        // Beyond FAR_FROM slowest shear wavenumbers every pole and branch point of
+        // R(√(k_x² + k_y²)) lies far off the real k_y axis (the Rayleigh wavenumber is below
+        // 1.46 κ_slow for every Poisson ratio, so at least 1.3 κ_slow off): the fine panels over
+        // them would only resolve a smooth function. There, the coarse panels serve from k_y = 0
+        // (half a period of sin(2k_y a) at most for a rigid strip's basis), changing the sums by
+        // the Gauss rule's error on an analytic integrand (TM_L moved by less than 1e-9 dB).
+        let far_panel = match interface {
+            Interface::Rigid { half_width_m } => {
+                coarse_panel.min(0.5 * std::f64::consts::PI / half_width_m)
+            }
+            Interface::Uniform { .. } => coarse_panel,
+        };
         Self {
-            resolved,
-            asymptote: Asymptote { kappa, a1, a3 },
+            resolved: kappa_a <= rigid_strip::CHECKED_KAPPA_A,
+            asymptote,
             table,
-            nodes: rule.nodes,
-            load,
+            near: build(fine_panel),
+            far: build(far_panel.max(fine_panel)),
+            far_from: FAR_FROM * k_slow_of(ground, omega),
             distances_m: distances_m.to_vec(),
         }
     }
@@ -342,27 +449,64 @@ impl CrossTrack {
 
     /// (strip compliance in m²/N, receiver displacements in m²/N per distance) at k_x.
     pub(super) fn evaluate(&self, k_x: f64, receivers: &mut [Complex64]) -> Complex64 {
-        let (footprint, centre, receiver_weights, coupling_weights) = match &self.load {
-            Load::Rigid(rigid) => {
-                return rigid.evaluate(k_x, &self.nodes, &self.table, &self.asymptote, receivers);
-            }
-            Load::Uniform {
-                footprint,
-                centre,
-                receiver_weights,
-                coupling_weights,
-            } => (*footprint, *centre, receiver_weights, coupling_weights),
+        let quadrature = if k_x >= self.far_from {
+            &self.far
+        } else {
+            &self.near
         };
+        let (footprint, centre, receiver_weights, coupling_weights, coupling_nodes) =
+            match &quadrature.load {
+                Load::Rigid(rigid) => {
+                    return rigid.evaluate(
+                        k_x,
+                        &quadrature.nodes_squared,
+                        &self.table,
+                        &self.asymptote,
+                        receivers,
+                    );
+                }
+                Load::Uniform {
+                    footprint,
+                    centre,
+                    receiver_weights,
+                    coupling_weights,
+                    coupling_nodes,
+                } => (
+                    *footprint,
+                    *centre,
+                    receiver_weights,
+                    coupling_weights,
+                    *coupling_nodes,
+                ),
+            };
         receivers.fill(Complex64::ZERO);
-        let mut strip = Complex64::ZERO;
         let kx2 = k_x * k_x;
-        for (j, &k_y) in self.nodes.iter().enumerate() {
-            let r = self.table.eval((kx2 + k_y * k_y).sqrt());
-            strip += r * coupling_weights[j];
-            for (d, weights) in receiver_weights.iter().enumerate() {
-                receivers[d] += r * weights[j];
+        let stride = self.distances_m.len();
+        let strip = if stride == 0 {
+            strip_sum(
+                &self.table,
+                kx2,
+                &quadrature.nodes_squared[..coupling_nodes],
+                coupling_weights,
+            )
+        } else {
+            let receivers = &mut receivers[..stride];
+            let mut strip = Complex64::ZERO;
+            for ((&k_y2, &coupling), weights) in quadrature
+                .nodes_squared
+                .iter()
+                .zip(coupling_weights)
+                .zip(receiver_weights.chunks_exact(stride))
+            {
+                let r = self.table.eval((kx2 + k_y2).sqrt());
+                strip += r * coupling;
+                for (u, &w) in receivers.iter_mut().zip(weights) {
+                    *u += r * w;
+                }
             }
-        }
+            strip
+        };
+        let mut strip = strip;
         let a = (kx2 + self.asymptote.kappa * self.asymptote.kappa).sqrt();
         let box_at = |centre_m: f64, width_m: f64| -> Complex64 {
             if width_m <= 0.0 {
@@ -407,6 +551,21 @@ impl CrossTrack {
     fn box_autocorrelation(&self, a: f64, b: f64) -> Complex64 {
         2.0 * self.asymptote.over(a, 0.0, b, |t| (b - t) / (b * b))
     }
+}
+
+/// Σ_j R(√(k_x² + k_y,j²))·w_j: the strip's share of the remainder, the whole k_y sum of the
+/// rail receptance (no receivers).
+fn strip_sum(
+    table: &RemainderTable,
+    kx2: f64,
+    nodes_squared: &[f64],
+    weights: &[f64],
+) -> Complex64 {
+    let mut strip = Complex64::ZERO;
+    for (&k_y2, &w) in nodes_squared.iter().zip(weights) {
+        strip += table.eval((kx2 + k_y2).sqrt()) * w;
+    }
+    strip
 }
 
 fn remainder(

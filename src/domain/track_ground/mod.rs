@@ -18,6 +18,7 @@ mod rigid_strip;
 #[cfg(test)]
 mod tests;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use num_complex::Complex64;
@@ -428,8 +429,10 @@ impl Site {
     }
 }
 
-/// `compute` at every frequency, in their order, spread over `threads` threads. Costlier high
-/// frequencies are dealt out round-robin, so threads finish together. With a `deadline`, each
+/// `compute` at every frequency, in their order, spread over `threads` threads. The threads take
+/// the next frequency from a shared queue, the costliest (highest) first, so they finish together
+/// however the costs fall and whatever else the machine runs (longest processing time first:
+/// the last frequency taken is among the cheapest). With a `deadline`, each
 /// thread stops before its next frequency once it has passed (and `compute` may give up within
 /// one, answering `None`), and the whole is an error. The frequencies are counted into the
 /// calling thread's [`crate::domain::progress`], whose cancelling stops them as the deadline does.
@@ -447,23 +450,24 @@ pub(crate) fn map_frequencies<T: Send>(
         progress.plan(frequencies.len());
     }
     let progress = progress.as_deref();
+    let mut order: Vec<usize> = (0..frequencies.len()).collect();
+    order.sort_by(|&a, &b| frequencies[b].total_cmp(&frequencies[a]));
+    let (order, next) = (&order, &AtomicUsize::new(0));
     let per_thread: Result<Vec<Vec<(usize, T)>>, DeadlinePassed> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
-            .map(|worker| {
+            .map(|_| {
                 scope.spawn(move || {
-                    frequencies
-                        .iter()
-                        .enumerate()
-                        .skip(worker)
-                        .step_by(threads)
-                        .map(|(i, &f)| {
+                    std::iter::from_fn(|| order.get(next.fetch_add(1, Ordering::Relaxed)))
+                        .map(|&i| {
                             // A cancelled job stops as one past its deadline does.
                             if deadline.is_some_and(|d| Instant::now() > d)
                                 || progress.is_some_and(|p| p.is_cancelled())
                             {
                                 return Err(DeadlinePassed);
                             }
-                            let response = compute(f).map(|r| (i, r)).ok_or(DeadlinePassed);
+                            let response = compute(frequencies[i])
+                                .map(|r| (i, r))
+                                .ok_or(DeadlinePassed);
                             if let Some(progress) = progress {
                                 progress.frequency_done();
                             }

@@ -32,10 +32,6 @@ pub const SEPARATION_STEP_M: f64 = 0.05;
 /// the wheelbase) and the nearest axles of its neighbours. Farther couplings are left out.
 pub const MAX_SEPARATION_M: f64 = 30.0;
 
-/// Probe separations (fractions of the largest) whose convergence the adaptive integration
-/// must also meet, so that its nodes resolve cos(k_x x) over the whole grid.
-const PROBE_FRACTIONS: [f64; 4] = [0.0, 0.25, 0.5, 1.0];
-
 /// The rail receptance α_T(x) in m/N per frequency on a grid of separations.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RailReceptanceTable {
@@ -88,9 +84,16 @@ impl RailReceptanceTable {
     }
 }
 
-/// α_T(x_m) at the grid separations from w̃(k_x): one adaptive integration with probe
-/// separations, then the same nodes for every separation. `reach` ends the integral (the rail
-/// is a free beam beyond it: its tail ∫_K^∞ dk/(EI k⁴) is added at x = 0, negligible elsewhere).
+/// α_T(x_m) at the grid separations from w̃(k_x): w̃ alone resolved by one adaptive
+/// integration (as the point receptance needs), then on each of its final intervals the
+/// degree-14 polynomial through its 15 Kronrod samples (barycentric form) integrated against
+/// cos(k_x x_m) on sub-panels of at most [`PERIODS_PER_SUB_PANEL`] periods at the largest
+/// separation: a product rule in the manner of Filon's, so the oscillation costs no evaluations
+/// of w̃ (issue 26: a fifth of the evaluations of resolving cos(k_x x) through probe separations,
+/// as before; the two ways agree within 2.3e-4 of the point receptance at every separation,
+/// mostly within 3e-5, on the nominal site from 1 to 250 Hz). `reach` ends the
+/// integral (the rail is a free beam beyond it: its tail ∫_K^∞ dk/(EI k⁴) is added at x = 0,
+/// negligible elsewhere).
 pub(super) fn receptance_grid(
     mut rail_displacement: impl FnMut(f64) -> Complex64,
     breakpoints: &[f64],
@@ -101,57 +104,126 @@ pub(super) fn receptance_grid(
     max_intervals: usize,
 ) -> (Vec<Complex64>, bool) {
     let count = (MAX_SEPARATION_M / SEPARATION_STEP_M).round() as usize + 1;
-    let probes: Vec<f64> = PROBE_FRACTIONS
-        .iter()
-        .map(|p| p * MAX_SEPARATION_M)
-        .collect();
     let mut samples: HashMap<u64, Complex64> = HashMap::new();
     let mut integrand = |k: f64, out: &mut [f64]| {
         let w = *samples
             .entry(k.to_bits())
             .or_insert_with(|| rail_displacement(k));
-        for (p, &x) in probes.iter().enumerate() {
-            let c = (k * x).cos() / std::f64::consts::PI;
-            out[2 * p] = w.re * c;
-            out[2 * p + 1] = w.im * c;
-        }
+        out[0] = w.re / std::f64::consts::PI;
+        out[1] = w.im / std::f64::consts::PI;
     };
     // The point receptance's scale, |w̃(0)| over the wavenumbers that carry it, sets the absolute
-    // tolerance of every probe: couplings orders smaller than the point receptance need not be
-    // resolved to their own relative tolerance. (Ten times this for the couplings left errors
-    // of 0.24 % of the point receptance at 1 Hz and 19 m: the test below.)
-    let mut at_zero = vec![0.0; 2 * probes.len()];
+    // tolerance: couplings orders smaller than the point receptance need not be resolved to
+    // their own relative tolerance.
+    let mut at_zero = [0.0; 2];
     integrand(0.0, &mut at_zero);
     let scale = at_zero[0].hypot(at_zero[1]) * scale_wavenumber;
-    let absolute = vec![tolerance * scale; 2 * probes.len()];
+    let absolute = [tolerance * scale; 2];
     let result = integrate_adaptive(
         &mut integrand,
-        2 * probes.len(),
+        2,
         breakpoints,
         tolerance,
         &absolute,
         max_intervals,
     );
 
+    let interpolation = KronrodInterpolation::new();
     let mut grid = vec![Complex64::ZERO; count];
-    let step = SEPARATION_STEP_M;
+    let sub_panel_width = PERIODS_PER_SUB_PANEL * 2.0 * std::f64::consts::PI / MAX_SEPARATION_M;
+    let mut values = [Complex64::ZERO; 15];
+    let mut terms: Vec<(Complex64, f64)> = Vec::with_capacity(15);
     for &(a, b) in &result.intervals {
-        for (k, weight, _) in kronrod_nodes(a, b) {
-            let w = *samples
+        for (value, (k, _, _)) in values.iter_mut().zip(kronrod_nodes(a, b)) {
+            *value = *samples
                 .entry(k.to_bits())
                 .or_insert_with(|| rail_displacement(k));
-            let weighted = w * weight / std::f64::consts::PI;
-            // cos(k·m·step) by rotation: e^{ik·step} to the m-th power.
-            let rotation = Complex64::from_polar(1.0, k * step);
-            let mut phase = Complex64::ONE;
-            for value in grid.iter_mut() {
-                *value += weighted * phase.re;
-                phase *= rotation;
-            }
+        }
+        let panels = ((b - a) / sub_panel_width).ceil().max(1.0) as usize;
+        let width = (b - a) / panels as f64;
+        for panel in 0..panels {
+            let lo = a + panel as f64 * width;
+            let hi = if panel + 1 == panels { b } else { lo + width };
+            terms.clear();
+            terms.extend(kronrod_nodes(lo, hi).map(|(k, weight, _)| {
+                let t = (2.0 * k - (a + b)) / (b - a);
+                (
+                    interpolation.at(&values, t) * weight / std::f64::consts::PI,
+                    k,
+                )
+            }));
+            add_cosines(&mut grid, &terms);
         }
     }
     grid[0] += 1.0 / (3.0 * bending_stiffness * reach.powi(3)) / std::f64::consts::PI;
     (grid, result.converged)
+}
+
+/// Periods of cos(k_x·MAX_SEPARATION_M) per 15-point Kronrod sub-panel of the grid sums: its
+/// error on two periods of a cosine is below 1e-8.
+const PERIODS_PER_SUB_PANEL: f64 = 2.0;
+
+/// Σ weighted·cos(k·m·step) over `terms` (weighted, k) added to every grid separation m, by
+/// rotation: e^{ik·step} to the m-th power. Four terms at a time, whose rotations are
+/// independent, so the processor overlaps them.
+fn add_cosines(grid: &mut [Complex64], terms: &[(Complex64, f64)]) {
+    const LANES: usize = 4;
+    for chunk in terms.chunks(LANES) {
+        let mut weighted = [Complex64::ZERO; LANES];
+        let mut rotation = [Complex64::ONE; LANES];
+        for (lane, &(w, k)) in chunk.iter().enumerate() {
+            weighted[lane] = w;
+            rotation[lane] = Complex64::from_polar(1.0, k * SEPARATION_STEP_M);
+        }
+        let mut phase = [Complex64::ONE; LANES];
+        for value in grid.iter_mut() {
+            for lane in 0..LANES {
+                *value += weighted[lane] * phase[lane].re;
+                phase[lane] *= rotation[lane];
+            }
+        }
+    }
+}
+
+/// Barycentric Lagrange interpolation through the 15 Kronrod nodes of [−1, 1], in the order
+/// [`kronrod_nodes`] gives them (Berrut & Trefethen, SIAM Review 46, 2004, eq. 4.2).
+struct KronrodInterpolation {
+    nodes: [f64; 15],
+    weights: [f64; 15],
+}
+
+impl KronrodInterpolation {
+    fn new() -> Self {
+        let mut nodes = [0.0; 15];
+        for (node, (t, _, _)) in nodes.iter_mut().zip(kronrod_nodes(-1.0, 1.0)) {
+            *node = t;
+        }
+        let mut weights = [0.0; 15];
+        for (i, weight) in weights.iter_mut().enumerate() {
+            *weight = 1.0
+                / (0..15)
+                    .filter(|&j| j != i)
+                    .map(|j| nodes[i] - nodes[j])
+                    .product::<f64>();
+        }
+        Self { nodes, weights }
+    }
+
+    /// The interpolant of `values` (at the nodes) at t ∈ [−1, 1].
+    fn at(&self, values: &[Complex64; 15], t: f64) -> Complex64 {
+        let mut numerator = Complex64::ZERO;
+        let mut denominator = 0.0;
+        for ((&node, &weight), &value) in self.nodes.iter().zip(&self.weights).zip(values) {
+            let difference = t - node;
+            if difference == 0.0 {
+                return value;
+            }
+            let term = weight / difference;
+            numerator += value * term;
+            denominator += term;
+        }
+        numerator / denominator
+    }
 }
 
 /// A receptance table costs this many times what `Site::estimated_seconds` gives for the same
@@ -253,18 +325,12 @@ impl Site {
     }
 }
 
-/// Breakpoints of the receptance integral: where the integrand changes scale, and panels no wider
-/// than two periods of cos(k_x·MAX_SEPARATION_M) up to where the rail's free bending takes over,
-/// so that the oscillation is seen from the start.
+/// Breakpoints of the receptance integral: where the integrand changes scale (as for the
+/// responses' along-track integral); the oscillation of cos(k_x x) is left to the product rule.
 pub(super) fn receptance_breakpoints(reach: f64, scales: &[f64]) -> Vec<f64> {
-    // Two periods of cos(k_x·MAX) per panel: the 15-point rule resolves them, and its error
-    // estimate refines where it does not.
-    let period = 2.0 * 2.0 * std::f64::consts::PI / MAX_SEPARATION_M;
-    let oscillating_until = scales.iter().copied().fold(0.0, f64::max).min(reach);
-    let panels = (oscillating_until / period).ceil() as usize;
-    let mut points: Vec<f64> = (0..=panels)
-        .map(|i| (i as f64 * period).min(oscillating_until))
-        .chain(scales.iter().copied())
+    let mut points: Vec<f64> = scales
+        .iter()
+        .copied()
         .chain([0.0, reach])
         .filter(|&k| (0.0..=reach).contains(&k))
         .collect();

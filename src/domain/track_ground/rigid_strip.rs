@@ -20,6 +20,8 @@
 //! closed-form. The receivers' share of A is integrated in space, with t = a cos θ turning the
 //! stress's edge singularities into cos 2nθ.
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
 
@@ -116,7 +118,7 @@ struct SpacePoint {
 /// uniform in ln s (it behaves like −ln s for small s·a and like 1/s for large), packed (m, n)
 /// per point, and interpolated by 4-point Lagrange: per k_x it then costs a few products
 /// instead of a long k_y sum.
-struct AsymptoteTable {
+pub(super) struct AsymptoteTable {
     log_start: f64,
     log_step: f64,
     products: usize,
@@ -220,6 +222,18 @@ fn asymptote_tail(asymptote: &Asymptote, a: f64, big: f64, s: f64) -> Complex64 
     (steady + oscillating) / (std::f64::consts::PI * std::f64::consts::PI * a)
 }
 
+/// The asymptote's share of the Galerkin matrix of a strip of half-width `a` with `terms` basis
+/// functions, up to `largest_decay`, the largest √(k_x² + κ²) the caller will ask for: one per
+/// frequency, shared by the k_y rules.
+pub(super) fn asymptote_table(
+    asymptote: &Asymptote,
+    a: f64,
+    terms: usize,
+    largest_decay: f64,
+) -> AsymptoteTable {
+    AsymptoteTable::new(asymptote, a, terms, largest_decay)
+}
+
 /// What the rigid strip needs at one frequency, beside `CrossTrack`'s table and asymptote.
 pub(super) struct RigidStrip {
     terms: usize,
@@ -229,12 +243,13 @@ pub(super) struct RigidStrip {
     fine_nodes: usize,
     /// Per Galerkin node (the fine shared ones, then the own ones), w·Φ_mΦ_n/π packed.
     coupling_products: Vec<f64>,
-    coarse_nodes: Vec<f64>,
+    /// k_y² of the Galerkin matrix's own nodes.
+    coarse_nodes_squared: Vec<f64>,
     /// Per shared k_y node, Φ_n for each basis function.
     transforms: Vec<f64>,
     /// Per receiver, per shared k_y node: w·taper·cos(k_y y)/π.
     receiver_weights: Vec<Vec<f64>>,
-    asymptote_table: AsymptoteTable,
+    asymptote_table: Arc<AsymptoteTable>,
     receiver_points: Vec<Vec<SpacePoint>>,
 }
 
@@ -259,13 +274,12 @@ pub(super) struct SharedRule<'a> {
 }
 
 impl RigidStrip {
-    /// `largest_decay` is the largest √(k_x² + κ²) the caller will ask for.
+    /// `asymptote_table` from [`asymptote_table`] for the same strip and terms.
     pub(super) fn new(
         half_width_m: f64,
         terms: usize,
         shared: SharedRule,
-        asymptote: &Asymptote,
-        largest_decay: f64,
+        asymptote_table: Arc<AsymptoteTable>,
         distances_m: &[f64],
     ) -> Self {
         debug_assert!((1..=MAX_TERMS).contains(&terms), "{terms} basis functions");
@@ -310,10 +324,10 @@ impl RigidStrip {
             terms,
             fine_nodes,
             coupling_products,
-            coarse_nodes: coarse.nodes,
+            coarse_nodes_squared: coarse.nodes.iter().map(|&k| k * k).collect(),
             transforms,
             receiver_weights,
-            asymptote_table: AsymptoteTable::new(asymptote, a, terms, largest_decay),
+            asymptote_table,
             receiver_points: distances_m
                 .iter()
                 .map(|&y| space_points(y, a, terms))
@@ -322,11 +336,12 @@ impl RigidStrip {
     }
 
     /// (strip compliance in m²/N, receiver displacements in m²/N per unit force) at k_x: the
-    /// Galerkin matrix first, then, with the stress solved, the receivers.
+    /// Galerkin matrix first, then, with the stress solved, the receivers. `nodes_squared` are
+    /// k_y² of the shared rule's nodes.
     pub(super) fn evaluate(
         &self,
         k_x: f64,
-        nodes: &[f64],
+        nodes_squared: &[f64],
         table: &RemainderTable,
         asymptote: &Asymptote,
         receivers: &mut [Complex64],
@@ -344,20 +359,20 @@ impl RigidStrip {
         let remainders: Vec<Complex64> = if receivers.is_empty() {
             Vec::new()
         } else {
-            nodes
+            nodes_squared
                 .iter()
-                .map(|&k_y| table.eval((kx2 + k_y * k_y).sqrt()))
+                .map(|&k_y2| table.eval((kx2 + k_y2).sqrt()))
                 .collect()
         };
-        for (j, &k_y) in nodes[..self.fine_nodes].iter().enumerate() {
+        for (j, &k_y2) in nodes_squared[..self.fine_nodes].iter().enumerate() {
             let r = remainders
                 .get(j)
                 .copied()
-                .unwrap_or_else(|| table.eval((kx2 + k_y * k_y).sqrt()));
+                .unwrap_or_else(|| table.eval((kx2 + k_y2).sqrt()));
             add_products(r, j);
         }
-        for (j, &k_y) in self.coarse_nodes.iter().enumerate() {
-            add_products(table.eval((kx2 + k_y * k_y).sqrt()), self.fine_nodes + j);
+        for (j, &k_y2) in self.coarse_nodes_squared.iter().enumerate() {
+            add_products(table.eval((kx2 + k_y2).sqrt()), self.fine_nodes + j);
         }
         let decay = (kx2 + asymptote.kappa * asymptote.kappa).sqrt();
         self.asymptote_table

@@ -129,8 +129,10 @@ pub struct FrequencyResponse {
 /// Seconds per k_y node per receiver (and per strip) per along-track evaluation, and per point of
 /// the compliance table per layer, on the machine of BENCHMARKS.md (one thread), with the number
 /// of along-track evaluations a frequency typically takes; calibrated on the half-space and
-/// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`).
-const SECONDS_PER_NODE_EVALUATION: f64 = 7.7e-9;
+/// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`). Issue 26 (the table
+/// lookup inlined, the coarse k_y rule beyond 2 ω/c_s,min) took the half-space benchmark's time
+/// ×0.76 and the 16 m one's ×0.64 side by side: 7.7e-9 before.
+const SECONDS_PER_NODE_EVALUATION: f64 = 5.8e-9;
 const SECONDS_PER_TABLE_POINT_PER_LAYER: f64 = 6.9e-7;
 const TYPICAL_ALONG_TRACK_EVALUATIONS: f64 = 250.0;
 /// Attenuation exponent of the farthest receiver (ζ·ω·y/c_s) up to which the typical count holds.
@@ -141,8 +143,10 @@ const ATTENUATION_PER_E_FOLD: f64 = 2.0;
 const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// The rigid strip's cost over a uniform stress's, per along-track evaluation: its Galerkin
 /// matrix and solve (`cargo bench --bench track_ground -- coupling`, 2026-12-17: 1.3–1.7× for
-/// TM_L at three distances, 1.7–1.8× at one, 1.1–1.3× for the rail receptance).
-const RIGID_STRIP_COST_FACTOR: f64 = 1.6;
+/// TM_L at three distances, 1.7–1.8× at one, 1.1–1.3× for the rail receptance; 2026-12-21,
+/// issue 26, which sped the uniform stress's k_y sums more than the Galerkin matrix: 1.9× at
+/// 16 m, 475 against 248 ms).
+const RIGID_STRIP_COST_FACTOR: f64 = 2.0;
 
 /// The along-track integration was stopped because its deadline passed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

@@ -370,7 +370,9 @@ fn estimate_is_calibrated_on_the_benchmarks() {
         .unwrap(),
         ..half_space.clone()
     };
-    for (site, measured_seconds) in [(half_space, 0.374), (layered, 1.43)] {
+    // BENCHMARKS.md's 0.374 s and 1.43 s times the ratios measured side by side for issue 26
+    // (×0.76 and ×0.94, `cargo bench --bench track_ground -- tm_l_1_to_250_hz_3_distances`).
+    for (site, measured_seconds) in [(half_space, 0.284), (layered, 1.34)] {
         let estimate = site.estimated_seconds(&bands, &distances, BandAveraging::Centre, &disc);
         assert!(
             estimate > 0.5 * measured_seconds && estimate < 2.0 * measured_seconds,

@@ -18,6 +18,7 @@ mod rigid_strip;
 #[cfg(test)]
 mod tests;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use num_complex::Complex64;
@@ -128,8 +129,10 @@ pub struct FrequencyResponse {
 /// Seconds per k_y node per receiver (and per strip) per along-track evaluation, and per point of
 /// the compliance table per layer, on the machine of BENCHMARKS.md (one thread), with the number
 /// of along-track evaluations a frequency typically takes; calibrated on the half-space and
-/// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`).
-const SECONDS_PER_NODE_EVALUATION: f64 = 7.7e-9;
+/// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`). Issue 26 (the table
+/// lookup inlined, the coarse k_y rule beyond 2 ω/c_s,min) took the half-space benchmark's time
+/// ×0.76 and the 16 m one's ×0.64 side by side: 7.7e-9 before.
+const SECONDS_PER_NODE_EVALUATION: f64 = 5.8e-9;
 const SECONDS_PER_TABLE_POINT_PER_LAYER: f64 = 6.9e-7;
 const TYPICAL_ALONG_TRACK_EVALUATIONS: f64 = 250.0;
 /// Attenuation exponent of the farthest receiver (ζ·ω·y/c_s) up to which the typical count holds.
@@ -140,8 +143,10 @@ const ATTENUATION_PER_E_FOLD: f64 = 2.0;
 const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// The rigid strip's cost over a uniform stress's, per along-track evaluation: its Galerkin
 /// matrix and solve (`cargo bench --bench track_ground -- coupling`, 2026-12-17: 1.3–1.7× for
-/// TM_L at three distances, 1.7–1.8× at one, 1.1–1.3× for the rail receptance).
-const RIGID_STRIP_COST_FACTOR: f64 = 1.6;
+/// TM_L at three distances, 1.7–1.8× at one, 1.1–1.3× for the rail receptance; 2026-12-21,
+/// issue 26, which sped the uniform stress's k_y sums more than the Galerkin matrix: 1.9× at
+/// 16 m, 475 against 248 ms).
+const RIGID_STRIP_COST_FACTOR: f64 = 2.0;
 
 /// The along-track integration was stopped because its deadline passed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -428,8 +433,10 @@ impl Site {
     }
 }
 
-/// `compute` at every frequency, in their order, spread over `threads` threads. Costlier high
-/// frequencies are dealt out round-robin, so threads finish together. With a `deadline`, each
+/// `compute` at every frequency, in their order, spread over `threads` threads. The threads take
+/// the next frequency from a shared queue, the costliest (highest) first, so they finish together
+/// however the costs fall and whatever else the machine runs (longest processing time first:
+/// the last frequency taken is among the cheapest). With a `deadline`, each
 /// thread stops before its next frequency once it has passed (and `compute` may give up within
 /// one, answering `None`), and the whole is an error. The frequencies are counted into the
 /// calling thread's [`crate::domain::progress`], whose cancelling stops them as the deadline does.
@@ -447,23 +454,24 @@ pub(crate) fn map_frequencies<T: Send>(
         progress.plan(frequencies.len());
     }
     let progress = progress.as_deref();
+    let mut order: Vec<usize> = (0..frequencies.len()).collect();
+    order.sort_by(|&a, &b| frequencies[b].total_cmp(&frequencies[a]));
+    let (order, next) = (&order, &AtomicUsize::new(0));
     let per_thread: Result<Vec<Vec<(usize, T)>>, DeadlinePassed> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
-            .map(|worker| {
+            .map(|_| {
                 scope.spawn(move || {
-                    frequencies
-                        .iter()
-                        .enumerate()
-                        .skip(worker)
-                        .step_by(threads)
-                        .map(|(i, &f)| {
+                    std::iter::from_fn(|| order.get(next.fetch_add(1, Ordering::Relaxed)))
+                        .map(|&i| {
                             // A cancelled job stops as one past its deadline does.
                             if deadline.is_some_and(|d| Instant::now() > d)
                                 || progress.is_some_and(|p| p.is_cancelled())
                             {
                                 return Err(DeadlinePassed);
                             }
-                            let response = compute(f).map(|r| (i, r)).ok_or(DeadlinePassed);
+                            let response = compute(frequencies[i])
+                                .map(|r| (i, r))
+                                .ok_or(DeadlinePassed);
                             if let Some(progress) = progress {
                                 progress.frequency_done();
                             }

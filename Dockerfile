@@ -20,7 +20,8 @@ ENV CARGO_PROFILE_RELEASE_STRIP=symbols \
 # Dependencies first, so that a change to the sources does not rebuild them.
 COPY Cargo.toml Cargo.lock ./
 RUN mkdir -p src benches && echo 'fn main() {}' > src/main.rs && touch src/lib.rs \
-    && for bench in core http load track_ground server_cpu; do echo 'fn main() {}' > benches/$bench.rs; done \
+    && for bench in $(grep -A1 '^\[\[bench\]\]' Cargo.toml | sed -n 's/^name = "\(.*\)"/\1/p'); do \
+         echo 'fn main() {}' > "benches/$bench.rs"; done \
     && cargo build --release --locked \
     && rm -rf src benches
 COPY src ./src
@@ -30,14 +31,19 @@ COPY benches ./benches
 RUN touch src/main.rs src/lib.rs && cargo build --release --locked --bin tvi-service
 
 FROM ${RUNTIME_IMAGE} AS runtime
-RUN useradd --system --uid 10001 --no-create-home tvi
+RUN useradd --system --uid 10001 --no-create-home tvi \
+    && mkdir -p /var/cache/tvi-service && chown tvi /var/cache/tvi-service
 COPY --from=build /src/target/release/tvi-service /usr/local/bin/tvi-service
 USER tvi
 ENV TVI_LISTEN=0.0.0.0:8080
+# The persistent model cache (computed sites, rail receptances): mount a volume here so that a
+# new container answers the sites an earlier one computed at cache speed.
+ENV TVI_CACHE_DIR=/var/cache/tvi-service
+VOLUME /var/cache/tvi-service
 EXPOSE 8080
-# Ready once the built-in profiles are computed (about 4 s on 2 busy cores); the image has no curl, so the
+# Ready as soon as it listens (the built-in profiles are tables); the image has no curl, so the
 # binary asks `/readyz` itself (exit status 0 for a 200).
-HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
+HEALTHCHECK --interval=30s --timeout=5s --start-period=5s --retries=3 \
     CMD ["/usr/local/bin/tvi-service", "healthcheck", "--timeout-seconds", "3"]
 # SIGTERM drains requests in flight before the process exits.
 STOPSIGNAL SIGTERM

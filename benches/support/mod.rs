@@ -20,7 +20,11 @@ impl Server {
     /// waits until `/readyz` answers 200.
     pub async fn start(port: u16, args: &[&str]) -> Server {
         // Benches measure computing, not the disk, and never write the user's cache.
-        let args: Vec<&str> = ["--no-persistent-cache"].iter().chain(args).copied().collect();
+        let args: Vec<&str> = ["--no-persistent-cache"]
+            .iter()
+            .chain(args)
+            .copied()
+            .collect();
         Self::start_binary(&binary(), port, &args).await
     }
 

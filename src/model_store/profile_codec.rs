@@ -274,6 +274,8 @@ pub fn decode_profile(bytes: &[u8], site: &SiteModel) -> Option<WeightingProfile
         wm_convention,
         change_from_previous,
         computation_time: Duration::new(seconds, nanos),
+        // Only the built-in profiles are tabulated, and they are never stored.
+        tabulated: None,
     })
 }
 

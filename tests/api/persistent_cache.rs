@@ -200,3 +200,103 @@ fn serve_help_names_the_persistent_cache_settings() {
         assert!(help.contains(flag), "{flag} missing from serve --help");
     }
 }
+
+/// A free loopback port (bound, then released for the child process).
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// The release binary serving on `port` with its store in `dir`, once `/readyz` answers.
+async fn binary_on(dir: &Path, port: u16) -> std::process::Child {
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_tvi-service"))
+        .args(["serve", "--listen", &format!("127.0.0.1:{port}")])
+        .args(["--warm-vehicle-model", "false", "--cache-dir"])
+        .arg(dir)
+        .env("RUST_LOG", "warn")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let client = reqwest::Client::new();
+    for _ in 0..500 {
+        if let Ok(r) = client
+            .get(format!("http://127.0.0.1:{port}/readyz"))
+            .send()
+            .await
+            && r.status() == 200
+        {
+            return child;
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    panic!("the service did not become ready");
+}
+
+/// The site of the `i`-th crash: one band, one distance, its own rail pad.
+fn crash_site(i: usize) -> Value {
+    json!({"track": {"type": "ballasted", "railpad_stiffness_n_m": 1e8 + 1e7 * i as f64},
+        "distances_m": [16], "bands_hz": [40], "band_averaging": "centre"})
+}
+
+// A real crash: a service process is killed (SIGKILL: no shutdown, no flush) at staggered moments
+// while it computes and stores the answers for new sites, the last one after its answer arrived.
+// A service restarted on the directory finds no entry that fails its check and answers every site
+// with the numbers of a service that keeps no store, from the store where the entry was whole.
+#[tokio::test]
+async fn a_service_killed_mid_write_leaves_only_whole_entries() {
+    let dir = TempDir::new();
+    let kill_after_ms = [0u64, 2, 5, 10, 20, 40, 80, 160];
+    let client = reqwest::Client::new();
+    for (i, delay) in kill_after_ms.iter().chain([&u64::MAX]).enumerate() {
+        let port = free_port();
+        let mut child = binary_on(&dir.0, port).await;
+        let request = client
+            .post(format!("http://127.0.0.1:{port}/transfer-mobility/predict"))
+            .json(&crash_site(i))
+            .send();
+        if *delay == u64::MAX {
+            assert_eq!(request.await.unwrap().status(), 200);
+        } else {
+            let _ = tokio::time::timeout(Duration::from_millis(*delay), request).await;
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+    }
+    let restarted = service_on(&dir.0).await;
+    let without_store = spawn_app().await;
+    let mut from_store = 0;
+    for i in 0..=kill_after_ms.len() {
+        let response = restarted
+            .post("/transfer-mobility/predict", &crash_site(i))
+            .await;
+        assert_eq!(response.status(), 200);
+        let answer: Value = response.json().await.unwrap();
+        let reference: Value = without_store
+            .post("/transfer-mobility/predict", &crash_site(i))
+            .await
+            .json()
+            .await
+            .unwrap();
+        assert_eq!(
+            answer["transfer_mobilities"], reference["transfer_mobilities"],
+            "site {i}"
+        );
+        assert_eq!(
+            answer["track_receptance"], reference["track_receptance"],
+            "site {i}"
+        );
+        from_store += usize::from(answer["cached"] == true);
+    }
+    // The site answered before its kill was stored whole.
+    assert!(from_store >= 1, "{from_store} sites from the store");
+    let errors = "tvi_model_store_errors_total{kind=\"prediction\"}";
+    assert_eq!(
+        metric(&restarted, errors).await,
+        0.0,
+        "an entry failed its check"
+    );
+}

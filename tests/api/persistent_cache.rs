@@ -212,7 +212,7 @@ fn free_port() -> u16 {
 
 /// The release binary serving on `port` with its store in `dir`, once `/readyz` answers.
 async fn binary_on(dir: &Path, port: u16) -> std::process::Child {
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_tvi-service"))
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_tvi-service"))
         .args(["serve", "--listen", &format!("127.0.0.1:{port}")])
         .args(["--warm-vehicle-model", "false", "--cache-dir"])
         .arg(dir)
@@ -233,6 +233,8 @@ async fn binary_on(dir: &Path, port: u16) -> std::process::Child {
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
+    let _ = child.kill();
+    let _ = child.wait();
     panic!("the service did not become ready");
 }
 

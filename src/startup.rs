@@ -282,7 +282,13 @@ impl Application {
     /// The model cache of `settings`: in memory, in front of the persistent store when there is
     /// one (a directory that cannot be used is warned about: memory only).
     fn model_cache(settings: &ServeSettings) -> ModelCache {
-        let store = settings.persistent_cache_dir().and_then(|dir| {
+        let dir = settings.persistent_cache_dir();
+        if dir.is_none() && !settings.no_persistent_cache {
+            tracing::warn!(
+                "neither XDG_CACHE_HOME nor HOME is set and --cache-dir is not given: model results are kept in memory only"
+            );
+        }
+        let store = dir.and_then(|dir| {
             let max_bytes = settings.cache_dir_max_mib.saturating_mul(1 << 20);
             match crate::model_store::DirectoryStore::open(&dir, max_bytes) {
                 Ok(store) => {
@@ -298,11 +304,6 @@ impl Application {
                 }
             }
         });
-        if store.is_none() && !settings.no_persistent_cache && settings.cache_dir.is_none() {
-            tracing::warn!(
-                "neither XDG_CACHE_HOME nor HOME is set and --cache-dir is not given: model results are kept in memory only"
-            );
-        }
         ModelCache::with_store(settings.model_cache_entries, store)
     }
 

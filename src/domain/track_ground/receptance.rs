@@ -235,12 +235,11 @@ impl KronrodInterpolation {
 /// frequencies without receivers: its integral resolves w̃ alone (90–330 evaluations per
 /// frequency, about the responses' typical count), many of them beyond 2 ω/c_s,min where the
 /// k_y rule is coarse, and the grid sums cost no evaluations. Measured on five sites of the paper
-/// (nominal, soft pads, slab, soft and stiff soil), single thread, after the previous way
-/// (`cargo bench --bench track_ground -- rail_receptance`, 2026-12-21, issue 26): 0.46–0.63 s
-/// against 4.96–7.37 s, 10–16 times cheaper, on a machine then about 1.5 times slower than
-/// BENCHMARKS.md's (the factor 7 read 0.68–0.84 of the time there against 1.03–1.29); 0.7 reads
-/// 0.71–1.24 of it, so 1.1–1.9 times the time expected on BENCHMARKS.md's machine.
-const RECEPTANCE_COST_FACTOR: f64 = 0.7;
+/// (nominal, soft pads, slab, soft and stiff soil), single thread, on the quiet machine of
+/// BENCHMARKS.md (`cargo bench --bench track_ground -- rail_receptance`, 2026-12-21, issue 26):
+/// 0.47–0.56 s, where 0.7 (first set on a loaded machine) estimated 0.65–0.90 of it; 1.0 reads
+/// 0.93–1.29 of it, the side a refusal threshold should err on.
+const RECEPTANCE_COST_FACTOR: f64 = 1.0;
 
 impl Site {
     /// A rough single-thread cost of `rail_receptance_table` in seconds, for refusing requests

@@ -16,14 +16,11 @@ use lru::LruCache;
 
 use crate::api::input::prediction::dto::PredictResponse;
 use crate::domain::profile::{SiteModel, WeightingProfile};
-use crate::domain::reference::LineTransferMobility;
-use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::RailReceptanceTable;
 use crate::model_store::codec::Persist;
 use crate::model_store::{Kind, ModelStore, StoreTier, profile_codec};
 
-/// A site's TM_L over the profile bands at each of a set of distances.
-pub type SiteLineTransferMobilities = Vec<BandSpectrum<LineTransferMobility>>;
+pub use crate::model_store::codec::SiteLineTransferMobilities;
 
 /// Default number of entries of each kind.
 pub const DEFAULT_MODEL_CACHE_ENTRIES: usize = 128;

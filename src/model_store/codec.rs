@@ -10,12 +10,15 @@
 
 use crate::api::input::prediction::dto::PredictResponse;
 use crate::domain::bands::Band;
+use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::RailReceptanceTable;
-use crate::model_cache::SiteLineTransferMobilities;
 use num_complex::Complex64;
 
 use super::Kind;
+
+/// A site's TM_L over the profile bands at each of a set of distances.
+pub type SiteLineTransferMobilities = Vec<BandSpectrum<LineTransferMobility>>;
 
 /// A value the store can keep: its kind, and its bytes both ways. `decode` answers `None` for
 /// any bytes it did not write (never panics).

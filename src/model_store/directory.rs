@@ -16,10 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use super::eviction::Bound;
-use super::{Kind, ModelStore, StoreError, entry, model_namespace};
-
-/// Prefix of temporary files: never read as entries, removed once stale.
-pub const TEMP_PREFIX: &str = ".tmp-";
+use super::{Kind, ModelStore, StoreError, TEMP_PREFIX, entry, model_namespace};
 
 #[derive(Debug)]
 pub struct DirectoryStore {

@@ -10,8 +10,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::time::{Duration, SystemTime};
 
-use super::NAMESPACE_PREFIX;
-use super::directory::TEMP_PREFIX;
+use super::{NAMESPACE_PREFIX, TEMP_PREFIX};
 
 /// A temporary file older than this belongs to a writer that crashed (a write takes
 /// milliseconds): it is removed.

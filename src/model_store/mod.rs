@@ -107,7 +107,7 @@ pub fn model_namespace() -> String {
         "models-f{}-site{}-interaction{}-tvi{}",
         STORE_FORMAT_VERSION,
         crate::domain::profile::SITE_MODEL_VERSION,
-        crate::api::force_density::compute::INTERACTION_MODEL_VERSION,
+        crate::domain::interaction::INTERACTION_MODEL_VERSION,
         env!("CARGO_PKG_VERSION"),
     )
 }
@@ -115,6 +115,9 @@ pub fn model_namespace() -> String {
 /// The prefix of every namespace directory: eviction and clean-up touch nothing else under a
 /// store's root (which may be a directory a user chose, with other files in it).
 pub const NAMESPACE_PREFIX: &str = "models-";
+
+/// Prefix of temporary files: never read as entries, removed once stale.
+pub const TEMP_PREFIX: &str = ".tmp-";
 
 /// The default store directory: `$XDG_CACHE_HOME/tvi-service`, else `$HOME/.cache/tvi-service`
 /// (the XDG base-directory rule: a relative or empty `XDG_CACHE_HOME` is ignored); `None`

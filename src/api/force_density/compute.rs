@@ -24,12 +24,7 @@ use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model}
 use crate::api::model_runs::receptance::ensure_finite;
 use crate::api::model_runs::receptance::rail_receptance_table;
 use crate::api::model_runs::receptance::uncached_receptance_seconds;
-
-/// Version of the vehicle–track interaction model (vehicle models, Hertz contact, Bloch-summed
-/// track receptance, force density of incoherent axles). 2 since issue 26: the rail receptance
-/// table integrates the Kronrod interpolant against cos(k_x·x) (a product rule), which moves
-/// force densities by up to 0.004 dB against version 1 (stored results of 1 are not served).
-pub const INTERACTION_MODEL_VERSION: u32 = 2;
+use crate::domain::interaction::INTERACTION_MODEL_VERSION;
 
 /// Band forces as the API gives them: the force density and the bands as a spectrum.
 pub fn force_density_spectrum(forces: &[BandForces]) -> Spectrum {

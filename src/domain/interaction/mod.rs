@@ -33,6 +33,12 @@ use crate::domain::track_ground::RailReceptanceTable;
 use crate::domain::unevenness::Unevenness;
 use crate::domain::vehicle::{VehicleParameters, vehicle_receptance};
 
+/// Version of the vehicle–track interaction model (vehicle models, Hertz contact, Bloch-summed
+/// track receptance, force density of incoherent axles). 2 since issue 26: the rail receptance
+/// table integrates the Kronrod interpolant against cos(k_x·x) (a product rule), which moves
+/// force densities by up to 0.004 dB against version 1 (stored results of 1 are not served).
+pub const INTERACTION_MODEL_VERSION: u32 = 2;
+
 /// Train speeds the model accepts, m/s (5–400 km/h): below, 1 Hz needs unevenness wavelengths
 /// beyond any published spectrum anyway; above, the moving-load effect would no longer be small.
 pub const SPEED_RANGE_M_S: (f64, f64) = (5.0 / 3.6, 400.0 / 3.6);

@@ -404,14 +404,27 @@ async fn run_a_model_request_as_a_job(api_key: Option<&str>) {
         )
         .await;
     }
-    let body = std::fs::read_to_string(format!(
-        "{}/examples/tvi-site.json",
-        env!("CARGO_MANIFEST_DIR")
-    ))
+    let mut body: Value = serde_json::from_str(
+        &std::fs::read_to_string(format!(
+            "{}/examples/tvi-site.json",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap(),
+    )
     .unwrap();
+    // Three soft layers: a site whose model takes seconds on one worker (the example's own half-space
+    // takes well under the page's one-second wait since issue 26).
+    let layer = |s_wave_m_s: f64| {
+        json!({"thickness_m": 2.0, "s_wave_m_s": s_wave_m_s, "p_wave_m_s": 2.0 * s_wave_m_s,
+               "density_kg_m3": 1800, "damping_ratio": 0.03})
+    };
+    body["site"]["ground"] = json!({
+        "layers": [layer(100.0), layer(150.0), layer(200.0)],
+        "halfspace": {"s_wave_m_s": 300, "p_wave_m_s": 600, "density_kg_m3": 2000, "damping_ratio": 0.02}
+    });
     page.run(
         "document.getElementById('body').value = arguments[0]",
-        json!([body]),
+        json!([body.to_string()]),
     )
     .await;
     page.click("#compute").await;

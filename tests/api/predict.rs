@@ -203,7 +203,7 @@ async fn a_default_site_profile_weights_like_nominal_v4() {
     let mut request = example("tvi-site");
     let site_response: Value = app.post_tvi(&request).await.json().await.unwrap();
     assert_eq!(site_response["profile"]["id"], "site");
-    assert_eq!(site_response["profile"]["version"], 3);
+    assert_eq!(site_response["profile"]["version"], 4);
     assert_eq!(
         site_response["profile"]["site"]["vibration_weighting"],
         "wm_curve"

@@ -59,7 +59,7 @@ async fn the_intercity_example_gives_a_force_density_from_1_to_250_hz_made_of_it
         answer["parameters_used"]["site"]["track"]["type"],
         "ballasted"
     );
-    assert_eq!(answer["model_version"], 2);
+    assert_eq!(answer["model_version"], 3);
 }
 
 #[tokio::test]

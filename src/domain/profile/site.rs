@@ -20,7 +20,7 @@ pub enum SiteProfileError {
     DeadlinePassed(#[from] DeadlinePassed),
 }
 
-/// The profile `site@3` (`SITE_MODEL_VERSION`) for a site model, receiver distance, building
+/// The profile `site@4` (`SITE_MODEL_VERSION`) for a site model, receiver distance, building
 /// terms and W_m convention, over 1–250 Hz.
 pub fn site_profile(
     model: &SiteModel,

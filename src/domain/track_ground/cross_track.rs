@@ -23,7 +23,7 @@ use crate::domain::quadrature::Rule;
 
 use super::compliance_split::{Asymptote, RemainderTable, receiver_weights};
 use super::discretisation::Discretisation;
-use super::rigid_strip::{self, RigidStrip, SharedRule};
+use super::rigid_strip::{self, RigidStrip, StripRule};
 
 /// The wavenumber grids at one frequency: the remainder table (fine, then coarse) and the k_y
 /// panels (fine over the poles and branch points, then fine enough for cos(k_y y) at the farthest
@@ -206,51 +206,55 @@ struct Rules {
 }
 
 impl Rules {
-    /// The rule with panels of `first_panel` up to `fine_end`, the coarse ones to `cross_max`
-    /// and the taper's beyond, and the load's weights on it.
+    /// The rule with panels of `first_panel` up to `fine_end` (none, for a rigid strip where k_x
+    /// is far beyond the poles: its coarse panels start at k_y = 0), the coarse ones to
+    /// `cross_max` and the taper's beyond, and the load's weights on it.
     fn quadrature(
         &self,
-        first_panel: f64,
+        first_panel: Option<f64>,
         interface: Interface,
         rigid_terms: usize,
         rigid_table: Option<Arc<rigid_strip::AsymptoteTable>>,
         distances_m: &[f64],
     ) -> Quadrature {
         let (fine_end, cross_max) = (self.fine_end, self.cross_max);
-        let mut rule = Rule::default();
-        rule.add_interval(0.0, fine_end, first_panel);
-        rule.add_interval(fine_end, cross_max, self.coarse_panel);
-        rule.add_interval(cross_max, TAPER_END * cross_max, self.coarse_panel);
-        let tapers: Vec<f64> = rule
-            .nodes
-            .iter()
-            .map(|&k| taper(k, cross_max, TAPER_END * cross_max))
-            .collect();
-        let load = match (interface, rigid_table) {
+        let taper_end = TAPER_END * cross_max;
+        match (interface, rigid_table) {
             (Interface::Rigid { half_width_m }, Some(table)) => {
-                let shared = SharedRule {
-                    rule: &rule,
-                    taper: &tapers,
-                    fine_end,
+                let mut fine = Rule::default();
+                if let Some(panel) = first_panel {
+                    fine.add_interval(0.0, fine_end, panel);
+                }
+                let layout = StripRule {
+                    fine: &fine,
+                    coarse_start: if first_panel.is_some() { fine_end } else { 0.0 },
                     coupling_end: cross_max,
+                    taper_end,
                     coarse_panel: self.coupling_coarse_panel,
+                    taper: &|k| taper(k, cross_max, taper_end),
                 };
-                Load::Rigid(RigidStrip::new(
-                    half_width_m,
-                    rigid_terms,
-                    shared,
-                    table,
-                    distances_m,
-                ))
+                let strip = RigidStrip::new(half_width_m, rigid_terms, layout, table, distances_m);
+                Quadrature {
+                    nodes_squared: strip.nodes_squared().to_vec(),
+                    load: Load::Rigid(strip),
+                }
             }
             (Interface::Uniform { footprint, centre }, _) => {
-                uniform_load(&rule, &tapers, cross_max, footprint, centre, distances_m)
+                let mut rule = Rule::default();
+                rule.add_interval(0.0, fine_end, first_panel.unwrap_or(self.coarse_panel));
+                rule.add_interval(fine_end, cross_max, self.coarse_panel);
+                rule.add_interval(cross_max, taper_end, self.coarse_panel);
+                let tapers: Vec<f64> = rule
+                    .nodes
+                    .iter()
+                    .map(|&k| taper(k, cross_max, taper_end))
+                    .collect();
+                Quadrature {
+                    nodes_squared: rule.nodes.iter().map(|&k| k * k).collect(),
+                    load: uniform_load(&rule, &tapers, cross_max, footprint, centre, distances_m),
+                }
             }
             (Interface::Rigid { .. }, None) => unreachable!("a rigid strip has its table"),
-        };
-        Quadrature {
-            nodes_squared: rule.nodes.iter().map(|&k| k * k).collect(),
-            load,
         }
     }
 }
@@ -408,7 +412,7 @@ impl CrossTrack {
             ))),
             Interface::Uniform { .. } => None,
         };
-        let build = |first_panel: f64| {
+        let build = |first_panel: Option<f64>| {
             rules.quadrature(
                 first_panel,
                 interface,
@@ -423,18 +427,15 @@ impl CrossTrack {
         // them would only resolve a smooth function. There, the coarse panels serve from k_y = 0
         // (half a period of sin(2k_y a) at most for a rigid strip's basis), changing the sums by
         // the Gauss rule's error on an analytic integrand (TM_L moved by less than 1e-9 dB).
-        let far_panel = match interface {
-            Interface::Rigid { half_width_m } => {
-                coarse_panel.min(0.5 * std::f64::consts::PI / half_width_m)
-            }
-            Interface::Uniform { .. } => coarse_panel,
-        };
         Self {
             resolved: kappa_a <= rigid_strip::CHECKED_KAPPA_A,
             asymptote,
             table,
-            near: build(fine_panel),
-            far: build(far_panel.max(fine_panel)),
+            near: build(Some(fine_panel)),
+            far: build(match interface {
+                Interface::Rigid { .. } => None,
+                Interface::Uniform { .. } => Some(coarse_panel.max(fine_panel)),
+            }),
             far_from: FAR_FROM * k_slow_of(ground, omega),
             distances_m: distances_m.to_vec(),
         }
@@ -449,6 +450,22 @@ impl CrossTrack {
 
     /// (strip compliance in m²/N, receiver displacements in m²/N per distance) at k_x.
     pub(super) fn evaluate(&self, k_x: f64, receivers: &mut [Complex64]) -> Complex64 {
+        #[cfg(target_arch = "x86_64")]
+        if super::vector_unit::has_avx2() {
+            // SAFETY: the processor has AVX2.
+            return unsafe { self.evaluate_avx2(k_x, receivers) };
+        }
+        self.evaluate_inlined(k_x, receivers)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn evaluate_avx2(&self, k_x: f64, receivers: &mut [Complex64]) -> Complex64 {
+        self.evaluate_inlined(k_x, receivers)
+    }
+
+    #[inline(always)]
+    fn evaluate_inlined(&self, k_x: f64, receivers: &mut [Complex64]) -> Complex64 {
         let quadrature = if k_x >= self.far_from {
             &self.far
         } else {
@@ -457,13 +474,7 @@ impl CrossTrack {
         let (footprint, centre, receiver_weights, coupling_weights, coupling_nodes) =
             match &quadrature.load {
                 Load::Rigid(rigid) => {
-                    return rigid.evaluate(
-                        k_x,
-                        &quadrature.nodes_squared,
-                        &self.table,
-                        &self.asymptote,
-                        receivers,
-                    );
+                    return rigid.evaluate(k_x, &self.table, &self.asymptote, receivers);
                 }
                 Load::Uniform {
                     footprint,

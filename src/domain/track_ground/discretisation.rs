@@ -36,7 +36,7 @@ pub struct Discretisation {
 impl Default for Discretisation {
     fn default() -> Self {
         Self {
-            panels_per_pole_width: 2.5,
+            panels_per_pole_width: 1.0,
             panels_per_period: 1.0,
             table_points_per_pole_width: 16.0,
             max_wavenumber_factor: 6.0,

@@ -11,12 +11,15 @@
 
 mod bessel_k;
 mod compliance_split;
+mod cosine_product;
 mod cross_track;
 mod discretisation;
 mod receptance;
 mod rigid_strip;
+mod strip_panels;
 #[cfg(test)]
 mod tests;
+mod vector_unit;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -145,8 +148,9 @@ const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// matrix and solve (`cargo bench --bench track_ground -- coupling`, 2026-12-17: 1.3–1.7× for
 /// TM_L at three distances, 1.7–1.8× at one, 1.1–1.3× for the rail receptance; 2026-12-21,
 /// issue 26, which sped the uniform stress's k_y sums more than the Galerkin matrix: 1.9× at
-/// 16 m, 475 against 248 ms).
-const RIGID_STRIP_COST_FACTOR: f64 = 2.0;
+/// 16 m, 475 against 248 ms; later that day the rigid strip's product rules beyond the poles
+/// made it as cheap as the uniform stress: 129 against 137 ms at three distances).
+const RIGID_STRIP_COST_FACTOR: f64 = 1.0;
 
 /// The along-track integration was stopped because its deadline passed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

@@ -238,8 +238,10 @@ impl KronrodInterpolation {
 /// (nominal, soft pads, slab, soft and stiff soil), single thread, on the quiet machine of
 /// BENCHMARKS.md (`cargo bench --bench track_ground -- rail_receptance`, 2026-12-21, issue 26):
 /// 0.47–0.56 s, where 0.7 (first set on a loaded machine) estimated 0.65–0.90 of it; 1.0 reads
-/// 0.93–1.29 of it, the side a refusal threshold should err on.
-const RECEPTANCE_COST_FACTOR: f64 = 1.0;
+/// 0.93–1.29 of it, the side a refusal threshold should err on. After issue 26's second round
+/// (the same bench, later that day: 0.24–0.29 s) 1.0 read 1.15–2.07 of it and 0.8 reads
+/// 0.92–1.66.
+const RECEPTANCE_COST_FACTOR: f64 = 0.8;
 
 impl Site {
     /// A rough single-thread cost of `rail_receptance_table` in seconds, for refusing requests

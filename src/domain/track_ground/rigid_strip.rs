@@ -27,9 +27,8 @@ use num_complex::Complex64;
 
 use crate::domain::quadrature::Rule;
 
-use super::compliance_split::{
-    Asymptote, RemainderTable, lagrange4_stencil, receiver_weights, unit_rule,
-};
+use super::compliance_split::{Asymptote, RemainderTable, lagrange4_stencil, unit_rule};
+use super::strip_panels::{Panels, panel_weights};
 
 /// Most basis functions (T_0, T_2, …, T_14): the asymptote table's cost grows like N²ν².
 pub const MAX_TERMS: usize = 8;
@@ -167,13 +166,7 @@ impl AsymptoteTable {
             let s = (log_start + i as f64 * log_step).exp();
             let s2 = s * s;
             sums.fill(asymptote_tail(asymptote, a, end, s));
-            for (j, &k) in rule.nodes.iter().enumerate() {
-                let value = asymptote.at_squared(s2 + k * k);
-                let row = &weighted_products[j * products..(j + 1) * products];
-                for (sum, &p) in sums.iter_mut().zip(row) {
-                    *sum += value * p;
-                }
-            }
+            add_asymptote_products(asymptote, s2, &rule.nodes, &weighted_products, &mut sums);
             values.extend_from_slice(&sums);
         }
         Self {
@@ -194,6 +187,54 @@ impl AsymptoteTable {
             for (g, &v) in galerkin.iter_mut().zip(row) {
                 *g += v * w;
             }
+        }
+    }
+}
+
+/// Σ_j A(√(s² + k_j²))·(w_j Φ_mΦ_n(k_j)/π) into the packed `sums`, `weighted_products` per node.
+fn add_asymptote_products(
+    asymptote: &Asymptote,
+    s2: f64,
+    nodes: &[f64],
+    weighted_products: &[f64],
+    sums: &mut [Complex64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if super::vector_unit::has_avx2() {
+        // SAFETY: the processor has AVX2.
+        return unsafe {
+            add_asymptote_products_avx2(asymptote, s2, nodes, weighted_products, sums)
+        };
+    }
+    add_asymptote_products_inlined(asymptote, s2, nodes, weighted_products, sums);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn add_asymptote_products_avx2(
+    asymptote: &Asymptote,
+    s2: f64,
+    nodes: &[f64],
+    weighted_products: &[f64],
+    sums: &mut [Complex64],
+) {
+    add_asymptote_products_inlined(asymptote, s2, nodes, weighted_products, sums);
+}
+
+#[inline(always)]
+fn add_asymptote_products_inlined(
+    asymptote: &Asymptote,
+    s2: f64,
+    nodes: &[f64],
+    weighted_products: &[f64],
+    sums: &mut [Complex64],
+) {
+    let products = sums.len();
+    for (j, &k) in nodes.iter().enumerate() {
+        let value = asymptote.at_squared(s2 + k * k);
+        let row = &weighted_products[j * products..(j + 1) * products];
+        for (sum, &p) in sums.iter_mut().zip(row) {
+            *sum += value * p;
         }
     }
 }
@@ -237,18 +278,21 @@ pub(super) fn asymptote_table(
 /// What the rigid strip needs at one frequency, beside `CrossTrack`'s table and asymptote.
 pub(super) struct RigidStrip {
     terms: usize,
-    /// Shared k_y nodes below this index also serve the Galerkin matrix (the fine part, over the
-    /// surface-wave poles); beyond, it has coarser nodes of its own, since it need not follow
-    /// cos(k_y y) at the farthest receiver.
+    /// k_y² of every node: the fine ones over the surface-wave poles (if any), then those of
+    /// the panels beyond them (`strip_panels`), to the end of the receivers' taper.
+    nodes_squared: Vec<f64>,
     fine_nodes: usize,
-    /// Per Galerkin node (the fine shared ones, then the own ones), w·Φ_mΦ_n/π packed.
+    /// Nodes below this index serve the Galerkin matrix (those below the strip's own end).
+    galerkin_nodes: usize,
+    /// Per Galerkin node, its weight of Φ_mΦ_n/π packed.
     coupling_products: Vec<f64>,
-    /// k_y² of the Galerkin matrix's own nodes.
-    coarse_nodes_squared: Vec<f64>,
-    /// Per shared k_y node, Φ_n for each basis function.
+    /// Per fine node, Φ_n for each basis function.
     transforms: Vec<f64>,
-    /// Per receiver, per shared k_y node: w·taper·cos(k_y y)/π.
+    /// Per receiver, per fine node: w·cos(k_y y)/π.
     receiver_weights: Vec<Vec<f64>>,
+    /// Per node beyond the fine ones, per receiver, per basis function: its weight of
+    /// Φ_n·taper·cos(k_y y)/π.
+    panel_receiver_weights: Vec<f64>,
     asymptote_table: Arc<AsymptoteTable>,
     receiver_points: Vec<Vec<SpacePoint>>,
 }
@@ -260,17 +304,20 @@ pub(super) fn terms_for(kappa_a: f64, min_terms: usize, kappa_a_per_term: f64) -
     (min_terms + extra).clamp(1, MAX_TERMS)
 }
 
-/// The shared k_y rule, as `CrossTrack` lays it out.
-pub(super) struct SharedRule<'a> {
-    pub(super) rule: &'a Rule,
-    /// The receivers' taper per node.
-    pub(super) taper: &'a [f64],
-    /// Where the fine panels (over the poles) end and where the strip's own integral ends.
-    pub(super) fine_end: f64,
+/// How `CrossTrack` lays out the rigid strip's k_y rule at one frequency.
+pub(super) struct StripRule<'a> {
+    /// The fine panels over the surface-wave poles, from k_y = 0 to `coarse_start` (none where
+    /// k_x is far beyond them).
+    pub(super) fine: &'a Rule,
+    pub(super) coarse_start: f64,
+    /// Where the strip's own integral ends, and the receivers' under their taper.
     pub(super) coupling_end: f64,
+    pub(super) taper_end: f64,
     /// The remainder's scale of variation beyond the poles (a quarter of the slowest S
-    /// wavenumber), which the Galerkin matrix's own coarse panels follow.
+    /// wavenumber), which the coarse panels follow.
     pub(super) coarse_panel: f64,
+    /// The receivers' taper, 1 up to `coupling_end` and 0 at `taper_end`.
+    pub(super) taper: &'a dyn Fn(f64) -> f64,
 }
 
 impl RigidStrip {
@@ -278,55 +325,65 @@ impl RigidStrip {
     pub(super) fn new(
         half_width_m: f64,
         terms: usize,
-        shared: SharedRule,
+        layout: StripRule,
         asymptote_table: Arc<AsymptoteTable>,
         distances_m: &[f64],
     ) -> Self {
         debug_assert!((1..=MAX_TERMS).contains(&terms), "{terms} basis functions");
         let a = half_width_m;
-        let rule = shared.rule;
-        let fine_nodes = rule
-            .nodes
-            .iter()
-            .take_while(|&&k| k < shared.fine_end)
-            .count();
-        // Beyond the poles: panels following the remainder and half a period of sin(2k_y a).
-        let mut coarse = Rule::default();
-        coarse.add_interval(
-            shared.fine_end,
-            shared.coupling_end,
-            shared.coarse_panel.min(0.5 * std::f64::consts::PI / a),
-        );
+        let pi = std::f64::consts::PI;
+        let fine = layout.fine;
         let mut phi = [0.0; MAX_TERMS];
-        let push_products = |products: &mut Vec<f64>, phi: &[f64], w: f64| {
-            for m in 0..terms {
-                for n in m..terms {
-                    products.push(w * phi[m] * phi[n] / std::f64::consts::PI);
-                }
-            }
-        };
         let mut coupling_products = Vec::new();
-        let mut transforms = Vec::with_capacity(rule.nodes.len() * terms);
-        for (j, (&k, &w)) in rule.nodes.iter().zip(&rule.weights).enumerate() {
+        let mut transforms = Vec::with_capacity(fine.nodes.len() * terms);
+        for (&k, &w) in fine.nodes.iter().zip(&fine.weights) {
             basis_transforms(k, a, &mut phi[..terms]);
             transforms.extend_from_slice(&phi[..terms]);
-            if j < fine_nodes {
-                push_products(&mut coupling_products, &phi[..terms], w);
+            for m in 0..terms {
+                for n in m..terms {
+                    coupling_products.push(w * phi[m] * phi[n] / pi);
+                }
             }
         }
-        for (&k, &w) in coarse.nodes.iter().zip(&coarse.weights) {
-            basis_transforms(k, a, &mut phi[..terms]);
-            push_products(&mut coupling_products, &phi[..terms], w);
-        }
+        // Beyond the poles: panels following the remainder, sub-panels of half a period of
+        // sin(2k_y a) for the basis, and the receivers' cos(k_y y) by the product rule.
+        let panels = panel_weights(&Panels {
+            start: layout.coarse_start,
+            coupling_end: layout.coupling_end,
+            taper_end: layout.taper_end,
+            panel: layout.coarse_panel,
+            sub_panel: 0.5 * pi / a,
+            terms,
+            distances_m,
+            basis: &|k, out| basis_transforms(k, a, out),
+            taper: layout.taper,
+        });
+        coupling_products.extend_from_slice(&panels.products);
         // The stress's shape enters per k_x, after the solve.
-        let receiver_weights = receiver_weights(rule, shared.taper, distances_m, |_| 1.0);
+        let receiver_weights = distances_m
+            .iter()
+            .map(|&y| {
+                fine.nodes
+                    .iter()
+                    .zip(&fine.weights)
+                    .map(|(&k, &w)| w * (layout.taper)(k) * (k * y).cos() / pi)
+                    .collect()
+            })
+            .collect();
         Self {
             terms,
-            fine_nodes,
+            nodes_squared: fine
+                .nodes
+                .iter()
+                .chain(&panels.nodes)
+                .map(|&k| k * k)
+                .collect(),
+            fine_nodes: fine.nodes.len(),
+            galerkin_nodes: fine.nodes.len() + panels.galerkin_nodes,
             coupling_products,
-            coarse_nodes_squared: coarse.nodes.iter().map(|&k| k * k).collect(),
             transforms,
             receiver_weights,
+            panel_receiver_weights: panels.receivers,
             asymptote_table,
             receiver_points: distances_m
                 .iter()
@@ -335,13 +392,17 @@ impl RigidStrip {
         }
     }
 
+    /// k_y² of the strip's nodes, which [`RigidStrip::evaluate`] takes back.
+    pub(super) fn nodes_squared(&self) -> &[f64] {
+        &self.nodes_squared
+    }
+
     /// (strip compliance in m²/N, receiver displacements in m²/N per unit force) at k_x: the
-    /// Galerkin matrix first, then, with the stress solved, the receivers. `nodes_squared` are
-    /// k_y² of the shared rule's nodes.
+    /// Galerkin matrix first, then, with the stress solved, the receivers.
+    #[inline(always)]
     pub(super) fn evaluate(
         &self,
         k_x: f64,
-        nodes_squared: &[f64],
         table: &RemainderTable,
         asymptote: &Asymptote,
         receivers: &mut [Complex64],
@@ -349,30 +410,24 @@ impl RigidStrip {
         let terms = self.terms;
         let products = terms * (terms + 1) / 2;
         let kx2 = k_x * k_x;
+        // Without receivers (the rail receptance) only the Galerkin nodes are needed.
+        let needed = if receivers.is_empty() {
+            self.galerkin_nodes
+        } else {
+            self.nodes_squared.len()
+        };
+        let mut remainders = Vec::with_capacity(needed);
+        for &k_y2 in &self.nodes_squared[..needed] {
+            remainders.push(table.eval((kx2 + k_y2).sqrt()));
+        }
         let mut galerkin = [Complex64::ZERO; MAX_TERMS * (MAX_TERMS + 1) / 2];
-        let mut add_products = |r: Complex64, index: usize| {
-            let row = &self.coupling_products[index * products..(index + 1) * products];
+        for (&r, row) in remainders[..self.galerkin_nodes]
+            .iter()
+            .zip(self.coupling_products.chunks_exact(products))
+        {
             for (g, &p) in galerkin.iter_mut().zip(row) {
                 *g += r * p;
             }
-        };
-        let remainders: Vec<Complex64> = if receivers.is_empty() {
-            Vec::new()
-        } else {
-            nodes_squared
-                .iter()
-                .map(|&k_y2| table.eval((kx2 + k_y2).sqrt()))
-                .collect()
-        };
-        for (j, &k_y2) in nodes_squared[..self.fine_nodes].iter().enumerate() {
-            let r = remainders
-                .get(j)
-                .copied()
-                .unwrap_or_else(|| table.eval((kx2 + k_y2).sqrt()));
-            add_products(r, j);
-        }
-        for (j, &k_y2) in self.coarse_nodes_squared.iter().enumerate() {
-            add_products(table.eval((kx2 + k_y2).sqrt()), self.fine_nodes + j);
         }
         let decay = (kx2 + asymptote.kappa * asymptote.kappa).sqrt();
         self.asymptote_table
@@ -404,15 +459,40 @@ impl RigidStrip {
         let stress = &stress[..terms];
 
         receivers.fill(Complex64::ZERO);
-        for (j, &r) in remainders.iter().enumerate() {
+        let (fine, beyond) = remainders.split_at(self.fine_nodes.min(remainders.len()));
+        for (j, (&r, transforms)) in fine
+            .iter()
+            .zip(self.transforms.chunks_exact(terms))
+            .enumerate()
+        {
             let shape: Complex64 = stress
                 .iter()
-                .zip(&self.transforms[j * terms..(j + 1) * terms])
+                .zip(transforms)
                 .map(|(&c, &phi)| c * phi)
                 .sum();
             let loaded = r * shape;
             for (u, weights) in receivers.iter_mut().zip(&self.receiver_weights) {
                 *u += loaded * weights[j];
+            }
+        }
+        if !receivers.is_empty() {
+            // Σ_i R_i W_i,d,n per receiver and basis function, then the stress's coefficients.
+            let stride = receivers.len() * terms;
+            let mut sums = vec![Complex64::ZERO; stride];
+            for (&r, row) in beyond
+                .iter()
+                .zip(self.panel_receiver_weights.chunks_exact(stride))
+            {
+                for (sum, &w) in sums.iter_mut().zip(row) {
+                    *sum += r * w;
+                }
+            }
+            for (u, sums) in receivers.iter_mut().zip(sums.chunks_exact(terms)) {
+                *u += stress
+                    .iter()
+                    .zip(sums)
+                    .map(|(&c, &s)| c * s)
+                    .sum::<Complex64>();
             }
         }
         for (u, points) in receivers.iter_mut().zip(&self.receiver_points) {
@@ -429,10 +509,57 @@ impl RigidStrip {
     }
 }
 
-/// The points of (1/π)∫₀^π cos(2nθ) g(y − a cos θ) dθ for a receiver at y: Gauss panels graded
-/// geometrically away from the point of the strip nearest the receiver (θ = 0 outside the strip,
-/// θ = acos(y/a) under it, where g has its log singularity), the first panel mapped by u³.
+/// From this many half-widths off the centre line a receiver's points are equally spaced.
+const WELL_CLEAR: f64 = 2.0;
+
+/// The points of (1/π)∫₀^π cos(2nθ) g(y − a cos θ) dθ for a receiver at y ≥ 2a, well clear of
+/// the strip: the midpoint rule in θ. The integrand is even and 2π-periodic in θ and analytic in
+/// the strip |Im θ| < d = acosh(y/a) (g's only singularity is at y − a cos θ = 0), so N points
+/// err like e^{−d(2N − 2n)} for cos(2nθ) (Trefethen & Weideman, SIAM Rev. 2014, §3); and g's
+/// factor e^{−s(y − a cos θ)}, of decay s, has Fourier coefficients I_m(sa)/I_0(sa), below 1e-14
+/// from m = sa + 20 on (for sa ≤ 30). Decays beyond s·(y − a) = 32 leave g below e^{−32} of its
+/// value at small s, so N = n_max + ⌈max(32/d, 32a/(y − a) + 20)/2⌉ points serve every decay
+/// that matters, to the few parts in 10¹⁰ that the K functions' polynomial approximations allow
+/// (`well_clear_of_the_strip_the_midpoint_rule_matches_a_far_finer_one`).
+fn clear_space_points(y: f64, a: f64, terms: usize) -> Vec<SpacePoint> {
+    let clearance = (y / a).acosh();
+    let decay_reach = 32.0 * a / (y - a);
+    let harmonics = (32.0 / clearance).max(decay_reach + 20.0);
+    let count = terms.saturating_sub(1) + (0.5 * harmonics).ceil() as usize;
+    midpoint_space_points(y, a, terms, count)
+}
+
+/// The midpoint rule of `count` points in θ for [`clear_space_points`].
+fn midpoint_space_points(y: f64, a: f64, terms: usize, count: usize) -> Vec<SpacePoint> {
+    let pi = std::f64::consts::PI;
+    (0..count)
+        .map(|i| {
+            let theta = (i as f64 + 0.5) * pi / count as f64;
+            let mut weights = [0.0; MAX_TERMS];
+            for (n, w) in weights.iter_mut().enumerate().take(terms) {
+                *w = (2.0 * n as f64 * theta).cos() / count as f64;
+            }
+            SpacePoint {
+                distance_m: y - a * theta.cos(),
+                weights,
+            }
+        })
+        .collect()
+}
+
+/// The points of (1/π)∫₀^π cos(2nθ) g(y − a cos θ) dθ for a receiver at y.
 fn space_points(y: f64, a: f64, terms: usize) -> Vec<SpacePoint> {
+    if y >= WELL_CLEAR * a {
+        clear_space_points(y, a, terms)
+    } else {
+        graded_space_points(y, a, terms)
+    }
+}
+
+/// [`space_points`] for any receiver: Gauss panels graded geometrically away from the point of
+/// the strip nearest the receiver (θ = 0 outside the strip, θ = acos(y/a) under it, where g has
+/// its log singularity), the first panel mapped by u³.
+fn graded_space_points(y: f64, a: f64, terms: usize) -> Vec<SpacePoint> {
     let pi = std::f64::consts::PI;
     let smallest = pi * 2f64.powi(-14);
     // A receiver at the edge (to rounding) has its singularity at θ = 0 too.
@@ -516,6 +643,45 @@ mod tests {
                 2 * index,
                 out[index]
             );
+        }
+    }
+
+    #[test]
+    fn well_clear_of_the_strip_the_midpoint_rule_matches_a_far_finer_one() {
+        // The asymptote's line response g = (1/π)[a1 K₀(s t) + a3 (t/s) K₁(s t)] under each basis
+        // function's cos 2nθ, at receivers from 2a (the closest that takes the midpoint rule) to
+        // 18a, for decays s up to where g has fallen by e^{−32} (s·(y − a) = 32): against the same
+        // rule with 400 points, and against the graded panels used closer in. Both agree within
+        // 1e-9 of the n = 0 integral: what is left is the kinks of the K functions' piecewise
+        // polynomial approximations (A&S 9.8.5–8 switch at s·t = 2), not the rules.
+        let asymptote = Asymptote {
+            kappa: 1.0,
+            a1: Complex64::new(1.0, 0.2),
+            a3: Complex64::new(-0.4, 0.1),
+        };
+        let a = 1.8;
+        for y in [2.0 * a, 3.0 * a, 8.0, 32.0] {
+            for fraction in [0.001, 0.02, 0.1, 0.3, 1.0] {
+                let decay = fraction * 32.0 / (y - a);
+                let integrate = |points: Vec<SpacePoint>, n: usize| -> Complex64 {
+                    points
+                        .iter()
+                        .map(|p| asymptote.line(decay, p.distance_m) * p.weights[n])
+                        .sum()
+                };
+                let scale = integrate(clear_space_points(y, a, MAX_TERMS), 0).norm();
+                for n in 0..MAX_TERMS {
+                    let clear = integrate(clear_space_points(y, a, MAX_TERMS), n);
+                    let reference = integrate(midpoint_space_points(y, a, MAX_TERMS, 400), n);
+                    let graded = integrate(graded_space_points(y, a, MAX_TERMS), n);
+                    for (name, value) in [("midpoint", clear), ("graded", graded)] {
+                        assert!(
+                            (value - reference).norm() <= 1e-9 * scale,
+                            "y {y}, decay {decay}, n {n}: {name} {value} vs {reference}"
+                        );
+                    }
+                }
+            }
         }
     }
 

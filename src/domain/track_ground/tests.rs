@@ -370,9 +370,9 @@ fn estimate_is_calibrated_on_the_benchmarks() {
         .unwrap(),
         ..half_space.clone()
     };
-    // BENCHMARKS.md's 0.374 s and 1.43 s times the ratios measured side by side for issue 26
-    // (×0.76 and ×0.94, `cargo bench --bench track_ground -- tm_l_1_to_250_hz_3_distances`).
-    for (site, measured_seconds) in [(half_space, 0.284), (layered, 1.34)] {
+    // `cargo bench --bench track_ground -- tm_l_1_to_250_hz_3_distances`, 1 thread, 2026-12-21
+    // after issue 26's second round (one panel per pole half-width, the vector unit).
+    for (site, measured_seconds) in [(half_space, 0.136), (layered, 0.789)] {
         let estimate = site.estimated_seconds(&bands, &distances, BandAveraging::Centre, &disc);
         assert!(
             estimate > 0.5 * measured_seconds && estimate < 2.0 * measured_seconds,

@@ -27,7 +27,8 @@ use super::rigid_strip::{self, RigidStrip, StripRule};
 
 /// The wavenumber grids at one frequency: the remainder table (fine, then coarse) and the k_y
 /// panels (fine over the poles and branch points, then fine enough for cos(k_y y) at the farthest
-/// receiver).
+/// receiver: a uniform stress's rule; a rigid strip's panels beyond the poles follow the
+/// remainder alone, `strip_panels`).
 pub(super) struct Grids {
     fine_end: f64,
     cross_max: f64,

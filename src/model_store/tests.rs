@@ -3,30 +3,17 @@
 //! writers never let a reader see anything but a miss or a correct value.
 
 use std::fs;
-use std::path::PathBuf;
 use std::time::{Duration, SystemTime};
 
 use super::*;
 
-/// A fresh directory under the system's temporary directory, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new() -> Self {
-        let dir = std::env::temp_dir().join(format!(
-            "tvi-store-unit-{}-{}",
-            std::process::id(),
-            uuid::Uuid::new_v4().simple()
-        ));
-        fs::create_dir_all(&dir).unwrap();
-        Self(dir)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
+/// A fresh directory under the system's temporary directory (never the user's cache), removed
+/// when dropped.
+fn temp_dir() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("tvi-store-unit-")
+        .tempdir()
+        .unwrap()
 }
 
 const MIB: u64 = 1 << 20;
@@ -38,8 +25,8 @@ fn set_age(path: &std::path::Path, age: Duration) {
 
 #[test]
 fn an_entry_is_read_back_and_a_missing_one_is_a_miss() {
-    let root = TempDir::new();
-    let store = DirectoryStore::open(&root.0, MIB).unwrap();
+    let root = temp_dir();
+    let store = DirectoryStore::open(root.path(), MIB).unwrap();
     assert!(!store.contains(Kind::Prediction, "a"));
     assert!(store.get(Kind::Prediction, "a").unwrap().is_none());
     store.put(Kind::Prediction, "a", b"one").unwrap();
@@ -50,7 +37,7 @@ fn an_entry_is_read_back_and_a_missing_one_is_a_miss() {
     store.put(Kind::Prediction, "a", b"two").unwrap();
     assert_eq!(store.get(Kind::Prediction, "a").unwrap().unwrap(), b"two");
     // Reopened (a restart): still there.
-    let reopened = DirectoryStore::open(&root.0, MIB).unwrap();
+    let reopened = DirectoryStore::open(root.path(), MIB).unwrap();
     assert_eq!(
         reopened.get(Kind::Prediction, "a").unwrap().unwrap(),
         b"two"
@@ -61,8 +48,8 @@ fn an_entry_is_read_back_and_a_missing_one_is_a_miss() {
 // misses, and the file is removed (the next write puts a good one).
 #[test]
 fn torn_garbage_and_foreign_files_are_removed_misses() {
-    let root = TempDir::new();
-    let store = DirectoryStore::open(&root.0, MIB).unwrap();
+    let root = temp_dir();
+    let store = DirectoryStore::open(root.path(), MIB).unwrap();
     let path = store.entry_path(Kind::RailReceptance, "site");
     let good = entry::encode(Kind::RailReceptance, "site", &[7; 1000]);
     let foreign = entry::encode(Kind::RailReceptance, "another site", &[7; 1000]);
@@ -94,10 +81,10 @@ fn torn_garbage_and_foreign_files_are_removed_misses() {
 // Another model version's namespace never answers this version's keys.
 #[test]
 fn another_model_version_is_a_miss() {
-    let root = TempDir::new();
-    let old = DirectoryStore::open_namespace(&root.0, "models-f0-site1-old", MIB).unwrap();
+    let root = temp_dir();
+    let old = DirectoryStore::open_namespace(root.path(), "models-f0-site1-old", MIB).unwrap();
     old.put(Kind::Prediction, "site", b"an old number").unwrap();
-    let current = DirectoryStore::open(&root.0, MIB).unwrap();
+    let current = DirectoryStore::open(root.path(), MIB).unwrap();
     assert_ne!(old.dir(), current.dir());
     assert!(!current.contains(Kind::Prediction, "site"));
     assert!(current.get(Kind::Prediction, "site").unwrap().is_none());
@@ -112,18 +99,18 @@ fn another_model_version_is_a_miss() {
 // another process) is left alone; nothing outside the namespace directories is touched.
 #[test]
 fn stale_temporary_files_are_removed_at_start() {
-    let root = TempDir::new();
-    let store = DirectoryStore::open(&root.0, MIB).unwrap();
+    let root = temp_dir();
+    let store = DirectoryStore::open(root.path(), MIB).unwrap();
     let stale = store.dir().join(".tmp-12345-crashed");
     let young = store.dir().join(".tmp-12345-writing");
-    let foreign = root.0.join("notes.txt");
+    let foreign = root.path().join("notes.txt");
     for path in [&stale, &young, &foreign] {
         fs::write(path, b"partial").unwrap();
     }
     set_age(&stale, Duration::from_secs(3600));
     set_age(&foreign, Duration::from_secs(3600));
     drop(store);
-    let _reopened = DirectoryStore::open(&root.0, MIB).unwrap();
+    let _reopened = DirectoryStore::open(root.path(), MIB).unwrap();
     assert!(!stale.exists());
     assert!(young.exists());
     assert!(foreign.exists());
@@ -133,17 +120,17 @@ fn stale_temporary_files_are_removed_at_start() {
 // tenths of the bound; older model versions' entries, never read, go first.
 #[test]
 fn the_bound_evicts_the_least_recently_used() {
-    let root = TempDir::new();
+    let root = temp_dir();
     let payload = vec![1u8; 10_000];
     let entry_bytes = entry::encode(Kind::Prediction, "key-00", &payload).len() as u64;
-    let old = DirectoryStore::open_namespace(&root.0, "models-old", u64::MAX).unwrap();
+    let old = DirectoryStore::open_namespace(root.path(), "models-old", u64::MAX).unwrap();
     old.put(Kind::Prediction, "old", &payload).unwrap();
     set_age(
         &old.entry_path(Kind::Prediction, "old"),
         Duration::from_secs(1000),
     );
     let bound = 11 * entry_bytes + entry_bytes / 2;
-    let store = DirectoryStore::open(&root.0, bound).unwrap();
+    let store = DirectoryStore::open(root.path(), bound).unwrap();
     for i in 0..10 {
         let key = format!("key-{i:02}");
         store.put(Kind::Prediction, &key, &payload).unwrap();
@@ -188,11 +175,11 @@ fn payload_of(key: &str) -> Vec<u8> {
 // every read is a miss or exactly the value written, never an error.
 #[test]
 fn concurrent_writers_and_readers_see_only_misses_or_whole_values() {
-    let root = TempDir::new();
+    let root = temp_dir();
     let bound = 1_500_000; // about 7 entries of 12 keys: evictions during the test
     let stores = [
-        DirectoryStore::open(&root.0, bound).unwrap(),
-        DirectoryStore::open(&root.0, bound).unwrap(),
+        DirectoryStore::open(root.path(), bound).unwrap(),
+        DirectoryStore::open(root.path(), bound).unwrap(),
     ];
     let keys: Vec<String> = (0..12).map(|i| format!("site-{i}")).collect();
     let (reads, hits) = (
@@ -243,12 +230,12 @@ fn concurrent_writers_and_readers_see_only_misses_or_whole_values() {
 // memory-only; a store whose directory vanishes writes again.
 #[test]
 fn an_unusable_directory_fails_to_open_and_a_vanished_one_is_made_again() {
-    let root = TempDir::new();
-    let file = root.0.join("a-file");
+    let root = temp_dir();
+    let file = root.path().join("a-file");
     fs::write(&file, b"").unwrap();
     assert!(DirectoryStore::open(&file, MIB).is_err());
-    let store = DirectoryStore::open(&root.0.join("cache"), MIB).unwrap();
-    fs::remove_dir_all(root.0.join("cache")).unwrap();
+    let store = DirectoryStore::open(&root.path().join("cache"), MIB).unwrap();
+    fs::remove_dir_all(root.path().join("cache")).unwrap();
     store.put(Kind::Prediction, "a", b"again").unwrap();
     assert_eq!(store.get(Kind::Prediction, "a").unwrap().unwrap(), b"again");
 }

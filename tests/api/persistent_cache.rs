@@ -13,24 +13,11 @@ use crate::helpers::{TestApp, spawn_app, spawn_app_with};
 
 /// A fresh directory under the system's temporary directory (never the user's cache), removed
 /// when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new() -> Self {
-        let dir = std::env::temp_dir().join(format!(
-            "tvi-store-api-{}-{}",
-            std::process::id(),
-            uuid::Uuid::new_v4().simple()
-        ));
-        fs::create_dir_all(&dir).unwrap();
-        Self(dir)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
+fn temp_dir() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("tvi-store-api-")
+        .tempdir()
+        .unwrap()
 }
 
 /// A service whose persistent cache is `dir`: each call is a restart (an empty memory cache).
@@ -87,15 +74,15 @@ fn numbers(answer: &Value) -> (&Value, &Value, &Value) {
 async fn a_restarted_service_answers_from_the_store_and_a_torn_entry_is_recomputed() {
     // The default settings (every other test's) keep no store.
     assert!(spawn_app().await.state.model_cache.store().is_none());
-    let dir = TempDir::new();
-    let first_service = service_on(&dir.0).await;
+    let dir = temp_dir();
+    let first_service = service_on(dir.path()).await;
     let first = predict(&first_service).await;
     assert_eq!(first["cached"], false);
     let writes = "tvi_model_store_writes_total{kind=\"prediction\"}";
     assert_eq!(metric(&first_service, writes).await, 1.0);
     assert!(metric(&first_service, "tvi_model_store_bytes").await > 0.0);
 
-    let restarted = service_on(&dir.0).await;
+    let restarted = service_on(dir.path()).await;
     let again = predict(&restarted).await;
     assert_eq!(again["cached"], true);
     assert_eq!(numbers(&again), numbers(&first));
@@ -103,7 +90,7 @@ async fn a_restarted_service_answers_from_the_store_and_a_torn_entry_is_recomput
     assert_eq!(metric(&restarted, hits).await, 1.0);
 
     // A crash mid-write: the entry torn under its final name, a writer's temporary file left.
-    let [entry] = entries(&dir.0, "prediction").try_into().unwrap();
+    let [entry] = entries(dir.path(), "prediction").try_into().unwrap();
     let whole = fs::read(&entry).unwrap();
     fs::write(&entry, &whole[..whole.len() / 2]).unwrap();
     let stray = entry.with_file_name(".tmp-4242-crashed");
@@ -116,7 +103,7 @@ async fn a_restarted_service_answers_from_the_store_and_a_torn_entry_is_recomput
         .set_modified(minutes_ago)
         .unwrap();
 
-    let after_crash = service_on(&dir.0).await;
+    let after_crash = service_on(dir.path()).await;
     assert!(
         !stray.exists(),
         "a stale temporary file is removed at start"
@@ -131,7 +118,7 @@ async fn a_restarted_service_answers_from_the_store_and_a_torn_entry_is_recomput
     let errors = "tvi_model_store_errors_total{kind=\"prediction\"}";
     assert_eq!(metric(&after_crash, errors).await, 1.0);
     // The torn entry was replaced by a whole one: the next restart reads it.
-    let next = service_on(&dir.0).await;
+    let next = service_on(dir.path()).await;
     let read = predict(&next).await;
     assert_eq!(read["cached"], true);
     assert_eq!(numbers(&read), numbers(&recomputed));
@@ -141,10 +128,10 @@ async fn a_restarted_service_answers_from_the_store_and_a_torn_entry_is_recomput
 // restarted service: `track_receptance_cached` and the same force density to the bit.
 #[tokio::test]
 async fn a_restarted_service_reads_a_rail_receptance_from_the_store() {
-    let dir = TempDir::new();
+    let dir = temp_dir();
     let body = json!({"vehicle": {"preset": "freight"}, "speed_km_h": 80,
         "site": {"track": {"type": "slab"}, "band_averaging": "centre"}});
-    let first: Value = service_on(&dir.0)
+    let first: Value = service_on(dir.path())
         .await
         .post("/force-density/predict", &body)
         .await
@@ -152,8 +139,8 @@ async fn a_restarted_service_reads_a_rail_receptance_from_the_store() {
         .await
         .unwrap();
     assert_eq!(first["track_receptance_cached"], false);
-    assert_eq!(entries(&dir.0, "rail_receptance").len(), 1);
-    let restarted = service_on(&dir.0).await;
+    assert_eq!(entries(dir.path(), "rail_receptance").len(), 1);
+    let restarted = service_on(dir.path()).await;
     let again: Value = restarted
         .post("/force-density/predict", &body)
         .await
@@ -171,13 +158,13 @@ async fn a_restarted_service_reads_a_rail_receptance_from_the_store() {
 // service: the same answer to the bit, and no second computation of it.
 #[tokio::test]
 async fn a_restarted_service_reads_a_site_profile_from_the_store() {
-    let dir = TempDir::new();
+    let dir = temp_dir();
     let mut request = crate::helpers::example("tvi-site");
     request["site"]["band_averaging"] = json!("centre");
-    let first_service = service_on(&dir.0).await;
+    let first_service = service_on(dir.path()).await;
     let first: Value = first_service.post_tvi(&request).await.json().await.unwrap();
-    assert_eq!(entries(&dir.0, "site_profile").len(), 1);
-    let restarted = service_on(&dir.0).await;
+    assert_eq!(entries(dir.path(), "site_profile").len(), 1);
+    let restarted = service_on(dir.path()).await;
     let again: Value = restarted.post_tvi(&request).await.json().await.unwrap();
     assert_eq!(again, first);
     let hits = "tvi_model_store_hits_total{kind=\"site_profile\"}";
@@ -250,12 +237,12 @@ fn crash_site(i: usize) -> Value {
 // with the numbers of a service that keeps no store, from the store where the entry was whole.
 #[tokio::test]
 async fn a_service_killed_mid_write_leaves_only_whole_entries() {
-    let dir = TempDir::new();
+    let dir = temp_dir();
     let kill_after_ms = [0u64, 2, 5, 10, 20, 40, 80, 160];
     let client = reqwest::Client::new();
     for (i, delay) in kill_after_ms.iter().chain([&u64::MAX]).enumerate() {
         let port = free_port();
-        let mut child = binary_on(&dir.0, port).await;
+        let mut child = binary_on(dir.path(), port).await;
         let request = client
             .post(format!("http://127.0.0.1:{port}/transfer-mobility/predict"))
             .json(&crash_site(i))
@@ -268,7 +255,7 @@ async fn a_service_killed_mid_write_leaves_only_whole_entries() {
         child.kill().unwrap();
         child.wait().unwrap();
     }
-    let restarted = service_on(&dir.0).await;
+    let restarted = service_on(dir.path()).await;
     let without_store = spawn_app().await;
     let mut from_store = 0;
     for i in 0..=kill_after_ms.len() {

@@ -44,13 +44,10 @@ pub(super) struct Panels<'a> {
     pub(super) taper: &'a dyn Fn(f64) -> f64,
 }
 
-/// The Lagrange basis of the eight nodes at x (exactly 0 or 1 at the nodes themselves).
+/// The Lagrange basis of the eight nodes at x: exactly 1 and 0 at the nodes themselves, where each
+/// factor (x − k_j)/(k_i − k_j) is 1 or one of them is 0.
 fn lagrange_basis(nodes: &[f64], x: f64) -> [f64; NODES_PER_PANEL] {
     let mut out = [0.0; NODES_PER_PANEL];
-    if let Some(i) = nodes.iter().position(|&k| k == x) {
-        out[i] = 1.0;
-        return out;
-    }
     for (i, value) in out.iter_mut().enumerate() {
         *value = nodes
             .iter()
@@ -81,7 +78,7 @@ pub(super) fn panel_weights(layout: &Panels) -> PanelWeights {
         products: vec![0.0; galerkin_nodes * products],
         receivers: vec![0.0; rule.nodes.len() * receivers * terms],
     };
-    let mut phi = [0.0; super::rigid_strip::MAX_TERMS];
+    let mut phi = vec![0.0; terms];
     for interval in &rule.intervals {
         for p in 0..interval.panels {
             let first = interval.first_node + p * NODES_PER_PANEL;
@@ -124,7 +121,7 @@ pub(super) fn panel_weights(layout: &Panels) -> PanelWeights {
                     })
                     .collect();
                 for (q, (&k, &w)) in sub_nodes.iter().zip(sub_weights).enumerate() {
-                    (layout.basis)(k, &mut phi[..terms]);
+                    (layout.basis)(k, &mut phi);
                     let basis = lagrange_basis(nodes, k);
                     let tapered = (layout.taper)(k) / pi;
                     for (i, &l) in basis.iter().enumerate() {

@@ -34,6 +34,28 @@ impl ApiKeys {
         self.matching(candidate).is_some()
     }
 
+    /// A tag for the key `index` that replicas sharing jobs agree on whatever the order of their
+    /// keys: the first 16 bytes of the key's SHA-256, in hex ("" with keys off). Never the key.
+    pub fn owner_tag(&self, index: Option<usize>) -> String {
+        use sha2::{Digest, Sha256};
+        let Some(key) = index.and_then(|i| self.0.get(i)) else {
+            return String::new();
+        };
+        let digest: [u8; 32] = Sha256::digest(key).into();
+        digest[..16].iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// The index of the key whose [`ApiKeys::owner_tag`] is `tag`: `Some(None)` for the tag
+    /// of no key with keys off, `None` when no key of this replica has it.
+    pub fn index_of_tag(&self, tag: &str) -> Option<Option<usize>> {
+        if !self.is_enabled() {
+            return tag.is_empty().then_some(None);
+        }
+        (0..self.0.len())
+            .find(|&index| self.owner_tag(Some(index)) == tag)
+            .map(Some)
+    }
+
     /// The index of the (first) key equal to `candidate`, compared with every key in constant
     /// time as in [`ApiKeys::accepts`].
     fn matching(&self, candidate: &[u8]) -> Option<usize> {
@@ -110,6 +132,13 @@ pub async fn require_key(
         request.extensions_mut().insert(CallerKey(None));
         return next.run(request).await;
     }
+    // A job taken over from another replica, run again here: its owner was checked when it was
+    // submitted (an extension, never from the network).
+    if let Some(resumed) = request.extensions().get::<crate::jobs::ResumedJob>() {
+        let owner = resumed.owner;
+        request.extensions_mut().insert(CallerKey(owner));
+        return next.run(request).await;
+    }
     let presented = request
         .headers()
         .get(header::AUTHORIZATION)
@@ -158,6 +187,20 @@ mod tests {
             (Some(0), Some(1))
         );
         assert!(!ApiKeys::default().is_enabled());
+    }
+
+    #[test]
+    fn owner_tags_name_a_key_whatever_its_place_in_the_list() {
+        let one = ApiKeys::new(["alpha".to_string(), "beta-2".to_string()]);
+        let other = ApiKeys::new(["beta-2".to_string(), "alpha".to_string()]);
+        let tag = one.owner_tag(Some(1));
+        assert_eq!(tag.len(), 32);
+        assert_eq!(other.owner_tag(Some(0)), tag);
+        assert_eq!(other.index_of_tag(&tag), Some(Some(0)));
+        assert_eq!(one.index_of_tag("00"), None);
+        assert_eq!(ApiKeys::default().owner_tag(None), "");
+        assert_eq!(ApiKeys::default().index_of_tag(""), Some(None));
+        assert_eq!(ApiKeys::default().index_of_tag(&tag), None);
     }
 
     #[test]

@@ -329,6 +329,29 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_CACHE_DIR_MAX_MIB", default_value_t = crate::model_store::DEFAULT_STORE_MAX_MIB,
           value_parser = parse_store_mib)]
     pub cache_dir_max_mib: u64,
+    /// A Valkey (or Redis) server shared by every replica, `redis://[user:password@]host[:port][/db]`:
+    /// model results and jobs live there (in place of --cache-dir), so that a replica answers
+    /// a site another computed, replicas asked for one new site at once compute it once, and any
+    /// replica answers a job, also after the one running it went away. The server being down
+    /// never fails a request: results are computed and jobs kept on their replica until it
+    /// answers again (`tvi_valkey_up` in /metrics).
+    #[arg(long, env = "TVI_CACHE_URL", hide_env_values = true)]
+    pub cache_url: Option<String>,
+    /// How long a model result stays in the shared cache (--cache-url), hours; the server's
+    /// `maxmemory` with `allkeys-lru` bounds its size.
+    #[arg(long, env = "TVI_CACHE_TTL_HOURS", default_value_t = DEFAULT_CACHE_TTL_HOURS,
+          value_parser = parse_ttl_hours)]
+    pub cache_ttl_hours: f64,
+}
+
+/// Default for [`ServeSettings::cache_ttl_hours`]: a week.
+pub const DEFAULT_CACHE_TTL_HOURS: f64 = 168.0;
+
+fn parse_ttl_hours(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(hours) if hours.is_finite() && hours > 0.0 && hours <= 24.0 * 366.0 => Ok(hours),
+        _ => Err(format!("{text} is not a number of hours in (0, 8784]")),
+    }
 }
 
 impl ServeSettings {
@@ -467,6 +490,8 @@ impl Default for ServeSettings {
             cache_dir: None,
             no_persistent_cache: true,
             cache_dir_max_mib: crate::model_store::DEFAULT_STORE_MAX_MIB,
+            cache_url: None,
+            cache_ttl_hours: DEFAULT_CACHE_TTL_HOURS,
         }
     }
 }

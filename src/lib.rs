@@ -18,5 +18,6 @@ pub mod state;
 pub mod streamed_answer;
 pub mod telemetry;
 pub mod upload_buffer;
+pub mod valkey;
 pub mod work_ledger;
 pub mod worker_pool;

@@ -119,6 +119,12 @@ impl Metrics {
         counters.register(&mut registry);
     }
 
+    /// Shows the shared cache's connection counters (`tvi_valkey_*`).
+    pub fn register_valkey(&self, counters: &crate::valkey::ValkeyCounters) {
+        let mut registry = self.registry.lock().expect("metrics registry lock");
+        counters.register(&mut registry);
+    }
+
     pub fn record_shed(&self) {
         self.shed.inc();
     }

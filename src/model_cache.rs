@@ -189,7 +189,7 @@ impl ModelCache {
         shelf: &Shelf<V>,
         kind: Kind,
         key: String,
-        decode: impl FnOnce(&[u8]) -> Option<V>,
+        decode: impl Fn(&[u8]) -> Option<V>,
         encode: impl FnOnce(&V) -> Vec<u8>,
         compute: impl FnOnce() -> Result<V, E>,
     ) -> Result<(Arc<V>, bool), E> {
@@ -200,12 +200,9 @@ impl ModelCache {
         let stored_key = key.clone();
         // Inside the shared computation: identical requests wait for one read or computation.
         let found = shelf.get_or_compute(key, || {
-            if let Some(value) = store.load_with(kind, &stored_key, decode) {
-                from_store = true;
-                return Ok(value);
-            }
-            let value = compute()?;
-            store.save_bytes(kind, &stored_key, &encode(&value));
+            let (value, stored) =
+                store.load_or_compute(kind, &stored_key, decode, encode, compute)?;
+            from_store = stored;
             Ok(value)
         });
         found.map(|(value, shared)| (value, shared || from_store))

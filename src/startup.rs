@@ -26,6 +26,7 @@ use crate::jobs::JobRegistry;
 use crate::metrics::{self, Metrics};
 use crate::model_cache::ModelCache;
 use crate::state::AppState;
+use crate::valkey::Valkey;
 use crate::worker_pool::WorkerPool;
 
 /// The request timeout, where to count its expiries, and the pool whose model work a timed-out
@@ -280,8 +281,19 @@ impl Application {
     }
 
     /// The model cache of `settings`: in memory, in front of the persistent store when there is
-    /// one (a directory that cannot be used is warned about: memory only).
-    fn model_cache(settings: &ServeSettings) -> ModelCache {
+    /// one: the shared server of `--cache-url`, else the directory (one that cannot be used is
+    /// warned about: memory only).
+    fn model_cache(settings: &ServeSettings, valkey: Option<&Arc<Valkey>>) -> ModelCache {
+        if let Some(valkey) = valkey {
+            let ttl = Duration::from_secs_f64(settings.cache_ttl_hours * 3600.0);
+            tracing::info!(
+                address = valkey.address(),
+                ttl_hours = settings.cache_ttl_hours,
+                "shared model cache"
+            );
+            let store = crate::model_store::ValkeyStore::new(valkey.clone(), ttl);
+            return ModelCache::with_store(settings.model_cache_entries, Some(Arc::new(store)));
+        }
         let dir = settings.persistent_cache_dir();
         if dir.is_none() && !settings.no_persistent_cache {
             tracing::warn!(
@@ -312,6 +324,12 @@ impl Application {
         catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
         model_cache: Option<Arc<ModelCache>>,
     ) -> std::io::Result<Self> {
+        let valkey = settings
+            .cache_url
+            .as_deref()
+            .map(|url| Valkey::open(url).map(Arc::new))
+            .transpose()
+            .map_err(std::io::Error::other)?;
         let state = AppState {
             catalog,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
@@ -321,11 +339,21 @@ impl Application {
             limits: settings.limits(),
             metrics: Arc::new(Metrics::new()),
             api_keys: settings.api_keys()?,
-            model_cache: model_cache.unwrap_or_else(|| Arc::new(Self::model_cache(settings))),
-            jobs: Arc::new(JobRegistry::new(settings.job_settings())),
+            model_cache: model_cache
+                .unwrap_or_else(|| Arc::new(Self::model_cache(settings, valkey.as_ref()))),
+            jobs: Arc::new(match &valkey {
+                Some(valkey) => JobRegistry::with_shared(
+                    settings.job_settings(),
+                    Arc::new(crate::jobs::shared::SharedJobs::new(valkey.clone())),
+                ),
+                None => JobRegistry::new(settings.job_settings()),
+            }),
         };
         if let Some(store) = state.model_cache.store() {
             state.metrics.register_model_store(store.counters());
+        }
+        if let Some(valkey) = &valkey {
+            state.metrics.register_valkey(valkey.counters());
         }
         settings.cors_layer()?;
         let listener = TcpListener::bind(settings.listen).await?;
@@ -352,6 +380,7 @@ impl Application {
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
+        let _sharing = self.share_jobs();
         crate::server::serve(
             self.listener,
             self.router,
@@ -363,6 +392,16 @@ impl Application {
         .map(|_| ())
     }
 
+    /// With a shared server: the heartbeat and takeover of jobs, for as long as the guard lives.
+    fn share_jobs(&self) -> Option<AbortOnDrop> {
+        self.state.jobs.shared()?;
+        let task = tokio::spawn(crate::api::jobs::sharing::share_jobs(
+            self.state.clone(),
+            self.router.clone(),
+        ));
+        Some(AbortOnDrop(task.abort_handle()))
+    }
+
     /// Serves until `shutdown` completes, then closes idle connections at once and finishes the
     /// requests in flight for at most `grace`. `Ok(true)` when every request finished,
     /// `Ok(false)` when the grace ran out.
@@ -371,6 +410,7 @@ impl Application {
         shutdown: impl Future<Output = ()> + Send + 'static,
         grace: Duration,
     ) -> std::io::Result<bool> {
+        let _sharing = self.share_jobs();
         crate::server::serve(
             self.listener,
             self.router,
@@ -379,6 +419,15 @@ impl Application {
             Some(grace),
         )
         .await
+    }
+}
+
+/// Aborts a task when dropped.
+struct AbortOnDrop(tokio::task::AbortHandle);
+
+impl Drop for AbortOnDrop {
+    fn drop(&mut self) {
+        self.0.abort();
     }
 }
 

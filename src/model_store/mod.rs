@@ -2,9 +2,10 @@
 //! the processes that use one store), behind the in-memory LRU of [`crate::model_cache`].
 //!
 //! Lookups go memory → store → compute; a computed result is written to both. The store holds
-//! opaque bytes by kind and canonical key ([`ModelStore`]), so that another tier (a shared
-//! Redis/Valkey, issue 27) can stand beside or instead of the directory without the endpoints
-//! knowing. A store that fails never fails a request: it counts an error, warns now and then,
+//! opaque bytes by kind and canonical key ([`ModelStore`]): a directory on this machine
+//! ([`DirectoryStore`], the default) or a Valkey/Redis server shared by replicas
+//! ([`ValkeyStore`], `--cache-url`, issue 27), without the endpoints knowing. A shared store also
+//! claims computations, so that replicas asked for one new site at once compute it once. A store that fails never fails a request: it counts an error, warns now and then,
 //! and the result is computed ([`StoreTier`]).
 
 pub mod codec;
@@ -13,12 +14,15 @@ pub mod entry;
 mod eviction;
 pub mod profile_codec;
 pub mod tier;
+mod valkey;
 
 use std::fmt;
 use std::path::PathBuf;
+use std::time::Duration;
 
 pub use directory::DirectoryStore;
 pub use tier::{StoreCounters, StoreTier};
+pub use valkey::ValkeyStore;
 
 /// Default bound of a store directory, MiB: about 400 rail receptance tables (1.2 MB each) or
 /// tens of thousands of predictions.
@@ -76,6 +80,9 @@ pub enum StoreError {
     /// A torn, truncated or foreign file under an entry's name (it was removed).
     #[error("unusable entry {path} ({reason}), removed")]
     Corrupt { path: PathBuf, reason: String },
+    /// The shared store did not answer (or refused a command).
+    #[error(transparent)]
+    Shared(#[from] crate::valkey::ValkeyError),
 }
 
 /// A persistent store of computed results: bytes by kind and canonical key, within one model
@@ -93,6 +100,21 @@ pub trait ModelStore: Send + Sync + fmt::Debug {
     fn remove(&self, kind: Kind, key: &str);
     /// Bytes the store holds, as last counted.
     fn bytes(&self) -> u64;
+    /// Claims the computation of `key` for `lease` (renewable): `Ok(true)` when this process
+    /// is to compute it, `Ok(false)` when another process holds the claim and will store the
+    /// result. A claim outlives its holder by at most its lease. Stores that no other machine
+    /// shares make no claims: each process computes what it misses.
+    fn claim(&self, _kind: Kind, _key: &str, _lease: Duration) -> Result<bool, StoreError> {
+        Ok(true)
+    }
+    /// Extends this process's claim of `key` by `lease` (it is still computing).
+    fn renew_claim(&self, _kind: Kind, _key: &str, _lease: Duration) {}
+    /// Ends this process's claim of `key` (its result is stored, or it failed).
+    fn release_claim(&self, _kind: Kind, _key: &str) {}
+    /// Whether other processes on other machines share the store's claims.
+    fn makes_claims(&self) -> bool {
+        false
+    }
 }
 
 /// Version of the stored encodings ([`entry`] header and [`codec`] payloads): raise it when

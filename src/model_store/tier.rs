@@ -1,7 +1,7 @@
 //! The store as the model cache's second tier: typed loads and saves, counted for `/metrics`,
 //! and failures turned into misses with a warning now and then (never a failed request).
 
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, mpsc};
 use std::time::{Duration, Instant};
 
 use prometheus_client::encoding::EncodeLabelSet;
@@ -12,6 +12,16 @@ use prometheus_client::registry::Registry;
 
 use super::codec::Persist;
 use super::{Kind, ModelStore};
+
+/// A claim's lease: how long a replica that died while computing holds the others up. The
+/// holder renews it every third of it while it computes.
+const CLAIM_LEASE: Duration = Duration::from_secs(6);
+/// First and longest pause between two looks at a value another replica computes.
+const FIRST_POLL: Duration = Duration::from_millis(20);
+const LONGEST_POLL: Duration = Duration::from_millis(250);
+/// Longest wait for another replica's computation (a job's default time limit): beyond it, this
+/// one computes too.
+const LONGEST_SHARED_WAIT: Duration = Duration::from_secs(600);
 
 /// At most one warning about the store in this long (a full disk would otherwise log at
 /// every request); the warning says how many failures it stands for.
@@ -31,6 +41,10 @@ pub struct StoreCounters {
     pub writes: Family<KindLabels, Counter>,
     pub errors: Family<KindLabels, Counter>,
     pub bytes: Gauge,
+    /// Computations this process claimed in a shared store (and ran).
+    pub computations: Family<KindLabels, Counter>,
+    /// Times this process waited for another's claimed computation instead of computing.
+    pub shared_waits: Family<KindLabels, Counter>,
 }
 
 impl StoreCounters {
@@ -60,6 +74,16 @@ impl StoreCounters {
             "model_store_bytes",
             "Bytes held by the persistent store, as last counted",
             self.bytes.clone(),
+        );
+        registry.register(
+            "model_store_computations",
+            "Model results computed by this process after a miss in the store, by kind",
+            self.computations.clone(),
+        );
+        registry.register(
+            "model_store_shared_waits",
+            "Model results this process waited for while another replica computed them, by kind",
+            self.shared_waits.clone(),
         );
     }
 }
@@ -152,6 +176,119 @@ impl StoreTier {
             Err(error) => self.failed(kind, &error),
         }
         self.counters.bytes.set(self.store.bytes() as i64);
+    }
+
+    /// The stored value for `key`, else computed: by this process, or — when the store is
+    /// shared and another replica has claimed the computation — by that replica, whose stored
+    /// value this one waits for (computing after all if the claim lapses, the store fails or
+    /// the wait is cancelled). With whether the value came from the store.
+    pub fn load_or_compute<V, E>(
+        &self,
+        kind: Kind,
+        key: &str,
+        decode: impl Fn(&[u8]) -> Option<V>,
+        encode: impl FnOnce(&V) -> Vec<u8>,
+        compute: impl FnOnce() -> Result<V, E>,
+    ) -> Result<(V, bool), E> {
+        if let Some(value) = self.load_with(kind, key, &decode) {
+            return Ok((value, true));
+        }
+        let started = Instant::now();
+        let mut poll = FIRST_POLL;
+        let mut waited = false;
+        loop {
+            let claimed = match self.store.claim(kind, key, CLAIM_LEASE) {
+                Ok(claimed) => claimed,
+                Err(error) => {
+                    self.failed(kind, &error);
+                    true
+                }
+            };
+            let cancelled = crate::domain::progress::current().is_some_and(|p| p.is_cancelled());
+            if claimed || cancelled || started.elapsed() > LONGEST_SHARED_WAIT {
+                // The holder may have stored it and let go between our look and our claim.
+                if claimed
+                    && waited
+                    && let Some(value) = self.read_quietly(kind, key, &decode)
+                {
+                    self.store.release_claim(kind, key);
+                    self.counters.hits.get_or_create(&labels(kind)).inc();
+                    return Ok((value, true));
+                }
+                let computed = self.compute_claimed(kind, key, claimed, compute);
+                if let Ok(value) = &computed {
+                    self.save_bytes(kind, key, &encode(value));
+                }
+                if claimed {
+                    // After the value is stored: a waiter that then claims finds it.
+                    self.store.release_claim(kind, key);
+                }
+                return computed.map(|value| (value, false));
+            }
+            if !waited {
+                waited = true;
+                self.counters
+                    .shared_waits
+                    .get_or_create(&labels(kind))
+                    .inc();
+                if let Some(progress) = crate::domain::progress::current() {
+                    progress.waits_for_shared();
+                }
+            }
+            std::thread::sleep(poll);
+            poll = (poll * 2).min(LONGEST_POLL);
+            if let Some(value) = self.read_quietly(kind, key, &decode) {
+                self.counters.hits.get_or_create(&labels(kind)).inc();
+                return Ok((value, true));
+            }
+        }
+    }
+
+    /// `compute`, renewing this process's claim while it runs.
+    fn compute_claimed<V, E>(
+        &self,
+        kind: Kind,
+        key: &str,
+        claimed: bool,
+        compute: impl FnOnce() -> Result<V, E>,
+    ) -> Result<V, E> {
+        self.counters
+            .computations
+            .get_or_create(&labels(kind))
+            .inc();
+        if !(claimed && self.store.makes_claims()) {
+            return compute();
+        }
+        let (done, finished) = mpsc::channel::<()>();
+        std::thread::scope(|scope| {
+            scope.spawn(move || {
+                while let Err(mpsc::RecvTimeoutError::Timeout) =
+                    finished.recv_timeout(CLAIM_LEASE / 3)
+                {
+                    self.store.renew_claim(kind, key, CLAIM_LEASE);
+                }
+            });
+            let result = compute();
+            drop(done);
+            result
+        })
+    }
+
+    /// The stored value for `key` without counting a miss (a look while waiting).
+    fn read_quietly<V>(
+        &self,
+        kind: Kind,
+        key: &str,
+        decode: impl Fn(&[u8]) -> Option<V>,
+    ) -> Option<V> {
+        match self.store.get(kind, key) {
+            Ok(Some(bytes)) => decode(&bytes),
+            Ok(None) => None,
+            Err(error) => {
+                self.failed(kind, &error);
+                None
+            }
+        }
     }
 
     fn failed(&self, kind: Kind, error: &dyn std::fmt::Display) {

@@ -19,6 +19,7 @@ mod paper;
 mod persistent_cache;
 mod predict;
 mod profiles;
+mod replicas;
 mod report;
 mod shutdown;
 mod spectra;

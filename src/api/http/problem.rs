@@ -194,6 +194,11 @@ pub enum ApiError {
          synchronously (large answers are streamed) or for less"
     )]
     JobAnswerTooLarge { limit_bytes: usize },
+    /// A job whose replica stopped and that no other replica could run again.
+    #[error(
+        "the replica computing this job stopped, and it cannot be run again here: {reason}; submit it again"
+    )]
+    JobLost { reason: String },
     /// `method` is not one of `allowed` (both unknown to the router's fallback: see
     /// `allowed_methods`, which fills them in).
     #[error("{}", method_not_allowed(method.as_deref(), allowed))]
@@ -317,7 +322,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 19] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 20] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -399,6 +404,11 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 19] = [
         "A job keeps answers up to 64 MiB; ask for a larger one synchronously, where it is streamed.",
     ),
     (
+        "job-lost",
+        "Job lost with its replica",
+        "The replica computing the job stopped, and no other could run it again (`detail` says why: it was run twice already, its request was too large to keep, or its API key is no longer accepted); submit it again.",
+    ),
+    (
         "method-not-allowed",
         "Method not allowed",
         "The resource does not support this HTTP method; `detail` and the `Allow` header name the methods it does.",
@@ -462,6 +472,7 @@ impl ApiError {
             ApiError::TooManyJobs { .. } => StatusCode::SERVICE_UNAVAILABLE,
             ApiError::JobUnfinished { .. } => StatusCode::CONFLICT,
             ApiError::JobAnswerTooLarge { .. } => StatusCode::INSUFFICIENT_STORAGE,
+            ApiError::JobLost { .. } => StatusCode::SERVICE_UNAVAILABLE,
             ApiError::MethodNotAllowed { .. } => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::NotAcceptable { .. } => StatusCode::NOT_ACCEPTABLE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
@@ -488,6 +499,7 @@ impl ApiError {
             ApiError::TooManyJobs { .. } => "too-many-jobs",
             ApiError::JobUnfinished { .. } => "job-unfinished",
             ApiError::JobAnswerTooLarge { .. } => "job-answer-too-large",
+            ApiError::JobLost { .. } => "job-lost",
             ApiError::MethodNotAllowed { .. } => "method-not-allowed",
             ApiError::NotAcceptable { .. } => "not-acceptable",
             ApiError::Internal(_) => "internal",
@@ -678,6 +690,7 @@ mod tests {
             },
             ApiError::JobUnfinished { id: "x".into() },
             ApiError::JobAnswerTooLarge { limit_bytes: 1 },
+            ApiError::JobLost { reason: "x".into() },
             ApiError::Internal("x".into()),
         ];
         for error in errors {

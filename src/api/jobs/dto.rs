@@ -3,7 +3,7 @@
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use crate::jobs::{Job, JobState};
+use crate::jobs::{JobState, JobView};
 
 /// Where a job stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, ToSchema)]
@@ -82,9 +82,9 @@ pub fn job_path(id: &str) -> String {
 }
 
 impl JobStatus {
-    pub fn of(job: &Job) -> Self {
-        let progress = job.progress();
-        let answer = job.answer();
+    pub fn of(job: &JobView) -> Self {
+        let progress = job.progress;
+        let answer = &job.answer;
         let fraction = match (&answer, progress.planned_frequencies) {
             (Some(_), _) => Some(1.0),
             (None, 0) => None,
@@ -93,15 +93,15 @@ impl JobStatus {
         JobStatus {
             id: job.id.clone(),
             operation: job.operation.clone(),
-            state: job.state().into(),
+            state: job.state.into(),
             progress: JobProgress {
                 frequencies_done: progress.done_frequencies,
                 frequencies_planned: progress.planned_frequencies,
                 fraction,
             },
             submitted_at: humantime::format_rfc3339_seconds(job.submitted_at).to_string(),
-            elapsed_seconds: (job.age().as_secs_f64() * 1e3).round() / 1e3,
-            expires_at: humantime::format_rfc3339_seconds(job.expires_at()).to_string(),
+            elapsed_seconds: (job.age.as_secs_f64() * 1e3).round() / 1e3,
+            expires_at: humantime::format_rfc3339_seconds(job.expires_at).to_string(),
             result: answer
                 .as_ref()
                 .map(|_| format!("{}/result", job_path(&job.id))),

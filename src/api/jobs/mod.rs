@@ -2,10 +2,13 @@
 //!
 //! [`submit`] is the layer that turns such a request into a job (202 with its `Location`);
 //! [`routes`] are the job resources: `GET /jobs/{id}` (state and progress), `GET
-//! /jobs/{id}/result` (the answer the request would have had) and `DELETE /jobs/{id}`.
+//! /jobs/{id}/result` (the answer the request would have had) and `DELETE /jobs/{id}`;
+//! [`sharing`] keeps them in the server replicas share (`--cache-url`), where any replica
+//! answers them and takes over those of a replica that died.
 
 pub mod answer;
 pub mod dto;
 pub mod preference;
 pub mod routes;
+pub mod sharing;
 pub mod submit;

@@ -1,7 +1,5 @@
 //! `GET /jobs/{id}`, `GET /jobs/{id}/result` and `DELETE /jobs/{id}`.
 
-use std::sync::Arc;
-
 use axum::Json;
 use axum::extract::rejection::PathRejection;
 use axum::extract::{Path, State};
@@ -13,8 +11,9 @@ use utoipa_axum::routes;
 use crate::api::http::problem::{ApiError, Problem, path_rejection};
 use crate::api::jobs::answer;
 use crate::api::jobs::dto::JobStatus;
+use crate::api::jobs::sharing;
 use crate::auth::CallerKey;
-use crate::jobs::Job;
+use crate::jobs::JobView;
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -23,15 +22,23 @@ pub fn router() -> OpenApiRouter<AppState> {
         .routes(routes!(job_result))
 }
 
-/// The job `id` of the caller's key, or 404.
-fn find(
+/// The job `id` of the caller's key, held here or (with a shared server) by another replica,
+/// or 404.
+async fn find(
     state: &AppState,
     id: Result<Path<String>, PathRejection>,
     caller: Option<axum::Extension<CallerKey>>,
-) -> Result<Arc<Job>, ApiError> {
+) -> Result<JobView, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
     let owner = caller.and_then(|axum::Extension(key)| key.0);
-    state.jobs.get(&id, owner).ok_or_else(|| unknown(state, id))
+    if let Some(job) = state.jobs.get(&id, owner)
+        && !sharing::cancelled_elsewhere(state, &job).await
+    {
+        return Ok(job.view());
+    }
+    sharing::find(state, &id, owner)
+        .await
+        .ok_or_else(|| unknown(state, id))
 }
 
 fn unknown(state: &AppState, id: String) -> ApiError {
@@ -59,9 +66,9 @@ pub async fn job_status(
     caller: Option<axum::Extension<CallerKey>>,
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Response, ApiError> {
-    let job = find(&state, id, caller)?;
+    let job = find(&state, id, caller).await?;
     let mut response = Json(JobStatus::of(&job)).into_response();
-    if job.answer().is_none() {
+    if job.answer.is_none() {
         response
             .headers_mut()
             .insert(header::RETRY_AFTER, HeaderValue::from(1));
@@ -93,9 +100,9 @@ pub async fn job_result(
     caller: Option<axum::Extension<CallerKey>>,
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Response, ApiError> {
-    let job = find(&state, id, caller)?;
-    match job.answer() {
-        Some(kept) => Ok(answer::response(&job.id, &kept)),
+    let job = find(&state, id, caller).await?;
+    match &job.answer {
+        Some(kept) => Ok(answer::response(&job.id, kept)),
         None => Err(ApiError::JobUnfinished { id: job.id.clone() }),
     }
 }
@@ -118,8 +125,15 @@ pub async fn cancel_job(
 ) -> Result<StatusCode, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
     let owner = caller.and_then(|axum::Extension(key)| key.0);
-    match state.jobs.remove(&id, owner) {
-        Some(_) => Ok(StatusCode::NO_CONTENT),
-        None => Err(unknown(&state, id)),
+    if let Some(job) = state.jobs.remove(&id, owner) {
+        if job.is_published() {
+            sharing::cancel(&state, &id, owner).await;
+        }
+        return Ok(StatusCode::NO_CONTENT);
     }
+    // Another replica's: it stops at its next heartbeat.
+    if sharing::cancel(&state, &id, owner).await {
+        return Ok(StatusCode::NO_CONTENT);
+    }
+    Err(unknown(&state, id))
 }

@@ -19,8 +19,10 @@ use crate::api::http::problem::{ApiError, TimedOutWork};
 use crate::api::jobs::answer;
 use crate::api::jobs::dto::{JobStatus, job_path};
 use crate::api::jobs::preference::{AsyncPreference, PREFERENCE_APPLIED};
+use crate::api::jobs::sharing;
 use crate::auth::CallerKey;
-use crate::jobs::Job;
+use crate::jobs::shared::StoredRequest;
+use crate::jobs::{Job, ResumedJob};
 use crate::state::AppState;
 
 /// The operations that may run as jobs: those with model work (`POST /tvi` only has some with
@@ -44,6 +46,10 @@ pub async fn respond_async(
     request: Request,
     next: Next,
 ) -> Response {
+    // A job taken over from another replica: already a job, its context set.
+    if request.extensions().get::<ResumedJob>().is_some() {
+        return next.run(request).await;
+    }
     let Some(preference) = AsyncPreference::of(request.headers()) else {
         return next.run(request).await;
     };
@@ -75,7 +81,7 @@ async fn submit(
         .copied()
         .unwrap_or_default()
         .0;
-    let mut request = buffer_body(state, request).await?;
+    let request = buffer_body(state, request).await?;
     let job = state
         .jobs
         .submit(owner, operation)
@@ -83,11 +89,28 @@ async fn submit(
             max_jobs: full.max_jobs,
             retry_after_seconds: FULL_RETRY_AFTER_SECONDS,
         })?;
+    let mut request = if state.jobs.shared().is_some() {
+        let (parts, body) = request.into_parts();
+        // Whole already (buffered): this takes the bytes, it reads nothing.
+        let bytes = axum::body::to_bytes(body, usize::MAX)
+            .await
+            .unwrap_or_default();
+        job.keep_request(StoredRequest::new(
+            parts.method.as_str(),
+            &parts.uri.to_string(),
+            &parts.headers,
+            bytes.clone(),
+        ));
+        sharing::publish(state, &job).await;
+        Request::from_parts(parts, axum::body::Body::from(bytes))
+    } else {
+        request
+    };
     request.extensions_mut().insert(job.context());
     request.extensions_mut().insert(job.progress.clone());
     let computing = tokio::spawn(next.run(request));
     job.attach(computing.abort_handle());
-    tokio::spawn(keep_answer(job.clone(), computing));
+    tokio::spawn(keep_answer(state.clone(), job.clone(), computing));
     if let Some(wait) = preference.wait
         && let Some(kept) = job.answer_within(wait).await
     {
@@ -96,11 +119,13 @@ async fn submit(
     Ok(accepted(&job))
 }
 
-/// Waits for the job's request within the job's time limit and keeps its answer.
-async fn keep_answer(job: Arc<Job>, computing: JoinHandle<Response>) {
+/// Waits for the job's request within what is left of the job's time limit and keeps its
+/// answer (and records it in the shared server, if there is one).
+pub async fn keep_answer(state: AppState, job: Arc<Job>, computing: JoinHandle<Response>) {
     let abort = computing.abort_handle();
-    let time_limit = job.context().time_limit;
-    let kept = match tokio::time::timeout(time_limit, computing).await {
+    let time_limit = job.time_limit();
+    let remaining = job.remaining_time();
+    let kept = match tokio::time::timeout(remaining, computing).await {
         Ok(Ok(response)) => answer::kept(response).await,
         // Cancelled (DELETE): the job is gone already.
         Ok(Err(error)) if error.is_cancelled() => return,
@@ -122,11 +147,12 @@ async fn keep_answer(job: Arc<Job>, computing: JoinHandle<Response>) {
         }
     };
     job.finish(kept);
+    sharing::publish_answer(&state, &job).await;
 }
 
 /// `202 Accepted`: where the job is (`Location`), that the preference was applied, when to look.
 fn accepted(job: &Job) -> Response {
-    let body = serde_json::to_vec(&JobStatus::of(job)).expect("a job status serialises");
+    let body = serde_json::to_vec(&JobStatus::of(&job.view())).expect("a job status serialises");
     let mut response = (StatusCode::ACCEPTED, body).into_response();
     let headers = response.headers_mut();
     headers.insert(

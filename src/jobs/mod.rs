@@ -6,6 +6,11 @@
 //! most `max_jobs` are held at once, of every state: a new one makes room by dropping the
 //! finished job that ended first, and is refused when all held jobs are unfinished. A finished
 //! job's answer is kept for `retention`, then the job is forgotten.
+//!
+//! With a shared server (`--cache-url`), every job is also published there ([`shared`]): any
+//! replica answers its state and result, and a job whose replica died is run again by another.
+
+pub mod shared;
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -57,6 +62,13 @@ pub struct JobContext {
     pub time_limit: Duration,
 }
 
+/// A request run again for a job another replica started (a request extension, set by this
+/// process only): it belongs to the job's owner, and it is that job's run, not a new job.
+#[derive(Clone, Copy, Debug)]
+pub struct ResumedJob {
+    pub owner: Option<usize>,
+}
+
 /// What a job answered: the status, headers (media type, `Retry-After`, …) and body its request
 /// would have had.
 #[derive(Clone, Debug)]
@@ -76,6 +88,69 @@ impl JobAnswer {
             body,
             finished: Instant::now(),
             finished_at: SystemTime::now(),
+        }
+    }
+
+    /// An answer that ended at `finished_at` (as another replica recorded it).
+    pub fn ended_at(
+        status: StatusCode,
+        headers: HeaderMap,
+        body: Bytes,
+        finished_at: SystemTime,
+    ) -> Self {
+        let ago = SystemTime::now()
+            .duration_since(finished_at)
+            .unwrap_or_default();
+        Self {
+            status,
+            headers,
+            body,
+            finished: Instant::now().checked_sub(ago).unwrap_or_else(Instant::now),
+            finished_at,
+        }
+    }
+}
+
+/// What is seen of a job at one moment, held here or by another replica.
+#[derive(Clone, Debug)]
+pub struct JobView {
+    pub id: String,
+    pub operation: String,
+    pub state: JobState,
+    pub progress: ProgressSnapshot,
+    pub submitted_at: SystemTime,
+    pub age: Duration,
+    pub expires_at: SystemTime,
+    pub answer: Option<Arc<JobAnswer>>,
+}
+
+impl JobView {
+    /// A job as the shared server holds it.
+    pub fn of_record(record: shared::JobRecord) -> Self {
+        let answer = record.answer.map(|(status, headers, body, finished_at)| {
+            Arc::new(JobAnswer::ended_at(status, headers, body, finished_at))
+        });
+        let state = match &answer {
+            Some(answer) if answer.status.is_success() => JobState::Succeeded,
+            Some(_) => JobState::Failed,
+            None if record.progress.began => JobState::Running,
+            None => JobState::Queued,
+        };
+        let expires_at = match &answer {
+            Some(answer) => answer.finished_at + record.retention,
+            None => record.submitted_at + record.time_limit + record.retention,
+        };
+        Self {
+            id: record.id,
+            operation: record.operation,
+            state,
+            progress: record.progress,
+            age: SystemTime::now()
+                .duration_since(record.submitted_at)
+                .unwrap_or_default(),
+            submitted_at: record.submitted_at,
+            expires_at,
+            answer,
         }
     }
 }
@@ -107,6 +182,10 @@ pub struct Job {
     task: Mutex<Option<AbortHandle>>,
     retention: Duration,
     time_limit: Duration,
+    /// Whether the shared server holds its record (it may not have answered at submission).
+    published: std::sync::atomic::AtomicBool,
+    /// Its request, kept while it is unfinished to publish it (again) with its record.
+    request: Mutex<Option<shared::StoredRequest>>,
 }
 
 fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -129,6 +208,71 @@ impl Job {
         self.progress.snapshot()
     }
 
+    pub fn view(&self) -> JobView {
+        JobView {
+            id: self.id.clone(),
+            operation: self.operation.clone(),
+            state: self.state(),
+            progress: self.progress(),
+            submitted_at: self.submitted_at,
+            age: self.age(),
+            expires_at: self.expires_at(),
+            answer: self.answer(),
+        }
+    }
+
+    /// Keeps its request for publishing (a job of a shared server).
+    pub fn keep_request(&self, request: shared::StoredRequest) {
+        if self.answer().is_none() {
+            *lock(&self.request) = Some(request);
+        }
+    }
+
+    /// Its record for the shared server, its owner given as a tag.
+    pub fn record(&self, owner_tag: String, attempts: u32) -> shared::JobRecord {
+        shared::JobRecord {
+            id: self.id.clone(),
+            operation: self.operation.clone(),
+            owner_tag,
+            submitted_at: self.submitted_at,
+            time_limit: self.time_limit,
+            retention: self.retention,
+            progress: self.progress(),
+            attempts,
+            answer: None,
+            request: lock(&self.request).clone(),
+        }
+    }
+
+    /// Whether the shared server holds its record.
+    pub fn is_published(&self) -> bool {
+        self.published.load(std::sync::atomic::Ordering::Acquire)
+    }
+
+    pub fn mark_published(&self) {
+        self.published
+            .store(true, std::sync::atomic::Ordering::Release);
+    }
+
+    pub fn retention(&self) -> Duration {
+        self.retention
+    }
+
+    pub fn time_limit(&self) -> Duration {
+        self.time_limit
+    }
+
+    /// The index of the key that submitted it.
+    pub fn owner(&self) -> Option<usize> {
+        self.owner
+    }
+
+    /// How long it may still take: its time limit less its age (a job taken over from another
+    /// replica keeps its submission time).
+    pub fn remaining_time(&self) -> Duration {
+        self.time_limit.saturating_sub(self.age())
+    }
+
     pub fn answer(&self) -> Option<Arc<JobAnswer>> {
         self.answer.borrow().clone()
     }
@@ -137,7 +281,7 @@ impl Job {
     pub fn context(&self) -> JobContext {
         JobContext {
             progress: self.progress.clone(),
-            time_limit: self.time_limit,
+            time_limit: self.remaining_time(),
         }
     }
 
@@ -151,6 +295,7 @@ impl Job {
             true
         });
         lock(&self.task).take();
+        lock(&self.request).take();
     }
 
     /// The task computing it, aborted when the job is cancelled.
@@ -210,6 +355,8 @@ pub struct JobsFull {
 pub struct JobRegistry {
     settings: JobSettings,
     jobs: Mutex<HashMap<String, Arc<Job>>>,
+    /// The server the replicas share jobs in, if any.
+    shared: Option<Arc<shared::SharedJobs>>,
 }
 
 impl JobRegistry {
@@ -217,7 +364,20 @@ impl JobRegistry {
         Self {
             settings,
             jobs: Mutex::new(HashMap::new()),
+            shared: None,
         }
+    }
+
+    /// Jobs held here and published in `shared`.
+    pub fn with_shared(settings: JobSettings, shared: Arc<shared::SharedJobs>) -> Self {
+        Self {
+            shared: Some(shared),
+            ..Self::new(settings)
+        }
+    }
+
+    pub fn shared(&self) -> Option<&Arc<shared::SharedJobs>> {
+        self.shared.as_ref()
     }
 
     pub fn settings(&self) -> JobSettings {
@@ -227,6 +387,51 @@ impl JobRegistry {
     /// A new job for `operation` by the key `owner`, making room by forgetting the finished job
     /// that ended first, or refused when every held job is unfinished.
     pub fn submit(&self, owner: Option<usize>, operation: String) -> Result<Arc<Job>, JobsFull> {
+        let id = uuid::Uuid::new_v4().simple().to_string();
+        self.hold(id, owner, operation, SystemTime::now())
+    }
+
+    /// A job another replica started and stopped running (`record`), to run here under its id
+    /// and submission time.
+    pub fn adopt(
+        &self,
+        record: &shared::JobRecord,
+        owner: Option<usize>,
+    ) -> Result<Arc<Job>, JobsFull> {
+        self.hold(
+            record.id.clone(),
+            owner,
+            record.operation.clone(),
+            record.submitted_at,
+        )
+    }
+
+    /// Unfinished jobs held here.
+    pub fn unfinished(&self) -> Vec<Arc<Job>> {
+        self.held()
+            .values()
+            .filter(|job| job.answer().is_none())
+            .cloned()
+            .collect()
+    }
+
+    /// How many more unfinished jobs this replica can take.
+    pub fn free_places(&self) -> usize {
+        let unfinished = self
+            .held()
+            .values()
+            .filter(|job| job.answer().is_none())
+            .count();
+        self.settings.max_jobs.saturating_sub(unfinished)
+    }
+
+    fn hold(
+        &self,
+        id: String,
+        owner: Option<usize>,
+        operation: String,
+        submitted_at: SystemTime,
+    ) -> Result<Arc<Job>, JobsFull> {
         let mut jobs = self.held();
         if jobs.len() >= self.settings.max_jobs {
             let oldest_finished = jobs
@@ -243,17 +448,22 @@ impl JobRegistry {
                 }
             };
         }
+        let age = SystemTime::now()
+            .duration_since(submitted_at)
+            .unwrap_or_default();
         let job = Arc::new(Job {
-            id: uuid::Uuid::new_v4().simple().to_string(),
+            id,
             operation,
             owner,
-            submitted_at: SystemTime::now(),
-            submitted: Instant::now(),
+            submitted_at,
+            submitted: Instant::now().checked_sub(age).unwrap_or_else(Instant::now),
             progress: Arc::new(WorkProgress::default()),
             answer: watch::Sender::new(None),
             task: Mutex::new(None),
             retention: self.settings.retention,
             time_limit: self.settings.time_limit,
+            published: std::sync::atomic::AtomicBool::new(false),
+            request: Mutex::new(None),
         });
         jobs.insert(job.id.clone(), job.clone());
         Ok(job)
@@ -276,6 +486,14 @@ impl JobRegistry {
         let job = jobs.remove(id)?;
         job.cancel();
         Some(job)
+    }
+
+    /// Cancels and forgets job `id` held here, whoever owns it (it was cancelled through another
+    /// replica, or another replica runs it now).
+    pub fn forget(&self, id: &str) {
+        if let Some(job) = self.held().remove(id) {
+            job.cancel();
+        }
     }
 
     /// Jobs held now per state: queued, running, finished.

@@ -1,0 +1,230 @@
+//! Connections to the Valkey (or Redis) server that several replicas share (`--cache-url`,
+//! issue 27): the model store ([`crate::model_store::ValkeyStore`]) and the shared jobs
+//! ([`crate::jobs::shared`]) both run their commands through [`Valkey::run`].
+//!
+//! The server going away never fails a request: a command that cannot reach it fails at once
+//! (after a connect timeout the first time), the server is then left alone for a back-off that
+//! doubles up to a few seconds, so that requests do not each wait for a connect, and the first
+//! command after the back-off reconnects. Each transition is logged once (down, and reachable
+//! again) and shown in `/metrics` (`tvi_valkey_up`, `tvi_valkey_failures`,
+//! `tvi_valkey_reconnects`).
+
+use std::fmt;
+use std::sync::{Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use prometheus_client::metrics::counter::Counter;
+use prometheus_client::metrics::gauge::Gauge;
+use prometheus_client::registry::Registry;
+
+/// Longest wait for a connection to be made: loopback or a cluster network answers in
+/// milliseconds, an absent server is refused at once; a silent one costs this once per back-off.
+const CONNECT_TIMEOUT: Duration = Duration::from_millis(500);
+/// Longest wait for a command's answer: the largest value (a rail receptance table at sixteen
+/// frequencies per band, 3.8 MB) moves in milliseconds.
+const COMMAND_TIMEOUT: Duration = Duration::from_secs(2);
+/// First and longest pause after a failure before the server is tried again.
+const FIRST_BACK_OFF: Duration = Duration::from_millis(250);
+const LONGEST_BACK_OFF: Duration = Duration::from_secs(4);
+/// Idle connections kept for reuse: one per worker thread is plenty.
+const IDLE_CONNECTIONS: usize = 16;
+
+/// Why a command did not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ValkeyError {
+    /// The server failed recently and is left alone until the back-off ends.
+    #[error("the shared cache {address} is unreachable (since {down_for_s:.1} s)")]
+    Unavailable { address: String, down_for_s: f64 },
+    #[error("the shared cache {address}: {source}")]
+    Command {
+        address: String,
+        source: redis::RedisError,
+    },
+}
+
+/// `tvi_valkey_*` in `/metrics`; clones share them.
+#[derive(Clone, Debug, Default)]
+pub struct ValkeyCounters {
+    pub up: Gauge,
+    pub failures: Counter,
+    pub reconnects: Counter,
+}
+
+impl ValkeyCounters {
+    pub fn register(&self, registry: &mut Registry) {
+        registry.register(
+            "valkey_up",
+            "Whether the shared cache (--cache-url) answered its last command: 1 or 0",
+            self.up.clone(),
+        );
+        registry.register(
+            "valkey_failures",
+            "Commands to the shared cache that failed (each was answered by computing or by this replica alone)",
+            self.failures.clone(),
+        );
+        registry.register(
+            "valkey_reconnects",
+            "Times the shared cache answered again after a failure",
+            self.reconnects.clone(),
+        );
+    }
+}
+
+/// Whether the server is taken to be down, since when and until when it is left alone.
+#[derive(Debug, Default)]
+struct Health {
+    down_since: Option<Instant>,
+    retry_at: Option<Instant>,
+    back_off: Duration,
+}
+
+pub struct Valkey {
+    client: redis::Client,
+    /// host:port/db, for logs (never the password).
+    address: String,
+    idle: Mutex<Vec<redis::Connection>>,
+    health: Mutex<Health>,
+    counters: ValkeyCounters,
+}
+
+impl fmt::Debug for Valkey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Valkey")
+            .field("address", &self.address)
+            .finish_non_exhaustive()
+    }
+}
+
+fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+    mutex
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+impl Valkey {
+    /// The server at `url` (`redis://[user:password@]host[:port][/db]`, `rediss://` with TLS
+    /// is not built in). Nothing is connected yet: a server that is down at start is a miss at
+    /// first use, not a failed start.
+    pub fn open(url: &str) -> Result<Self, String> {
+        let client = redis::Client::open(url).map_err(|error| {
+            format!("--cache-url is not a redis:// URL ({error}); e.g. redis://valkey:6379/0")
+        })?;
+        let info = client.get_connection_info();
+        let address = format!("{}/{}", info.addr(), info.redis_settings().db());
+        Ok(Self {
+            client,
+            address,
+            idle: Mutex::new(Vec::new()),
+            health: Mutex::new(Health::default()),
+            counters: ValkeyCounters::default(),
+        })
+    }
+
+    pub fn address(&self) -> &str {
+        &self.address
+    }
+
+    pub fn counters(&self) -> &ValkeyCounters {
+        &self.counters
+    }
+
+    /// Runs `command` on a pooled connection (made if none is idle). A failure that concerns
+    /// the connection (refused, dropped, timed out) drops it and starts a back-off; an error the
+    /// server answered keeps the connection. A pooled connection that fails is tried once more
+    /// on a fresh one: the server may have restarted since it was last used.
+    pub fn run<T>(
+        &self,
+        command: impl Fn(&mut redis::Connection) -> redis::RedisResult<T>,
+    ) -> Result<T, ValkeyError> {
+        if let Some(down_for) = self.backing_off() {
+            return Err(ValkeyError::Unavailable {
+                address: self.address.clone(),
+                down_for_s: down_for.as_secs_f64(),
+            });
+        }
+        let pooled = lock(&self.idle).pop();
+        let mut result = match pooled {
+            Some(mut connection) => command(&mut connection).map(|value| (value, connection)),
+            None => Err(redis::RedisError::from(std::io::Error::from(
+                std::io::ErrorKind::NotConnected,
+            ))),
+        };
+        if result.as_ref().is_err_and(is_connection_failure) {
+            result = self.connect().and_then(|mut connection| {
+                command(&mut connection).map(|value| (value, connection))
+            });
+        }
+        match result {
+            Ok((value, connection)) => {
+                let mut idle = lock(&self.idle);
+                if idle.len() < IDLE_CONNECTIONS {
+                    idle.push(connection);
+                }
+                drop(idle);
+                self.succeeded();
+                Ok(value)
+            }
+            Err(source) => {
+                self.counters.failures.inc();
+                if is_connection_failure(&source) {
+                    self.failed(&source);
+                }
+                Err(ValkeyError::Command {
+                    address: self.address.clone(),
+                    source,
+                })
+            }
+        }
+    }
+
+    fn connect(&self) -> redis::RedisResult<redis::Connection> {
+        let connection = self.client.get_connection_with_timeout(CONNECT_TIMEOUT)?;
+        connection.set_read_timeout(Some(COMMAND_TIMEOUT))?;
+        connection.set_write_timeout(Some(COMMAND_TIMEOUT))?;
+        Ok(connection)
+    }
+
+    /// How long the server has been down, while it is left alone.
+    fn backing_off(&self) -> Option<Duration> {
+        let health = lock(&self.health);
+        let retry_at = health.retry_at?;
+        (Instant::now() < retry_at)
+            .then(|| health.down_since.map_or(Duration::ZERO, |t| t.elapsed()))
+    }
+
+    fn succeeded(&self) {
+        let mut health = lock(&self.health);
+        if let Some(since) = health.down_since.take() {
+            tracing::info!(address = %self.address, down_s = since.elapsed().as_secs_f64(),
+                "the shared cache answers again");
+            self.counters.reconnects.inc();
+        }
+        health.retry_at = None;
+        health.back_off = Duration::ZERO;
+        self.counters.up.set(1);
+    }
+
+    fn failed(&self, error: &redis::RedisError) {
+        // The other pooled connections went with the server.
+        lock(&self.idle).clear();
+        let mut health = lock(&self.health);
+        if health.down_since.is_none() {
+            tracing::warn!(address = %self.address, %error,
+                "the shared cache is unreachable: computing locally and keeping jobs on this \
+                 replica until it answers again");
+            health.down_since = Some(Instant::now());
+        }
+        health.back_off = (health.back_off * 2).clamp(FIRST_BACK_OFF, LONGEST_BACK_OFF);
+        health.retry_at = Some(Instant::now() + health.back_off);
+        self.counters.up.set(0);
+    }
+}
+
+/// Whether an error means the connection (or the server) is gone, rather than an answer.
+fn is_connection_failure(error: &redis::RedisError) -> bool {
+    error.is_io_error()
+        || error.is_connection_dropped()
+        || error.is_connection_refusal()
+        || error.is_timeout()
+        || error.is_unrecoverable_error()
+}

@@ -1,0 +1,438 @@
+//! Replicas sharing a real Valkey/Redis server (`--cache-url`, issue 27): service processes of
+//! the release binary and a server process of Debian's `valkey-server` or `redis-server`, each
+//! test with its own, so that either can be killed for real (SIGKILL) mid-run.
+//!
+//! `.ci/run` installs the server and sets `TVI_REQUIRE_VALKEY=1`: then a missing server fails
+//! these tests instead of skipping them.
+
+use std::io::{Read, Write};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+
+/// The server binary: `TVI_VALKEY_SERVER`, else `valkey-server` or `redis-server` on the PATH.
+fn server_binary() -> Option<String> {
+    if let Ok(path) = std::env::var("TVI_VALKEY_SERVER") {
+        return Some(path);
+    }
+    ["valkey-server", "redis-server"]
+        .into_iter()
+        .find_map(|name| {
+            std::env::var_os("PATH").and_then(|paths| {
+                std::env::split_paths(&paths)
+                    .map(|dir| dir.join(name))
+                    .find(|path| path.is_file())
+                    .map(|path| path.display().to_string())
+            })
+        })
+}
+
+/// The server binary, or `None` (the test skips) when there is none and CI does not require it.
+fn require_server() -> Option<String> {
+    let found = server_binary();
+    if found.is_none() {
+        assert!(
+            std::env::var_os("TVI_REQUIRE_VALKEY").is_none(),
+            "TVI_REQUIRE_VALKEY is set but neither valkey-server nor redis-server is installed"
+        );
+        eprintln!("skipped: no valkey-server or redis-server (apt-get install redis-server)");
+    }
+    found
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// A child process killed (SIGKILL) when dropped.
+struct Process(Child);
+
+impl Process {
+    fn kill(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+/// A cache server on `port`, in memory only, once it answers PING.
+fn start_server(binary: &str, port: u16) -> Process {
+    let child = Command::new(binary)
+        .args(["--port", &port.to_string(), "--bind", "127.0.0.1"])
+        .args(["--save", "", "--appendonly", "no"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let process = Process(child);
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(10) {
+        if let Ok(mut stream) = std::net::TcpStream::connect(("127.0.0.1", port)) {
+            let mut answer = [0u8; 7];
+            if stream.write_all(b"PING\r\n").is_ok()
+                && stream.read_exact(&mut answer).is_ok()
+                && &answer == b"+PONG\r\n"
+            {
+                return process;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    panic!("the cache server did not start on {port}");
+}
+
+/// A service process on a free port using the cache server on `cache_port`.
+struct Replica {
+    process: Process,
+    base: String,
+}
+
+impl Replica {
+    async fn start(cache_port: u16, extra: &[&str]) -> Replica {
+        let port = free_port();
+        let child = Command::new(env!("CARGO_BIN_EXE_tvi-service"))
+            .args(["serve", "--listen", &format!("127.0.0.1:{port}")])
+            .args(["--warm-vehicle-model", "false", "--workers", "2"])
+            .args(["--cache-url", &format!("redis://127.0.0.1:{cache_port}/0")])
+            .args(extra)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let replica = Replica {
+            process: Process(child),
+            base: format!("http://127.0.0.1:{port}"),
+        };
+        let client = reqwest::Client::new();
+        for _ in 0..1000 {
+            if let Ok(r) = client.get(replica.url("/readyz")).send().await
+                && r.status() == 200
+            {
+                return replica;
+            }
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+        panic!("the replica did not become ready");
+    }
+
+    fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base)
+    }
+
+    /// The sum of a metric's samples whose line starts with `prefix` (name and labels).
+    async fn metric(&self, prefix: &str) -> f64 {
+        let text = reqwest::get(self.url("/metrics"))
+            .await
+            .unwrap()
+            .text()
+            .await
+            .unwrap();
+        text.lines()
+            .filter(|line| line.starts_with(prefix))
+            .filter_map(|line| line.rsplit(' ').next()?.parse::<f64>().ok())
+            .sum()
+    }
+}
+
+/// A site of its own (its rail pad names it), one distance, a few bands: tens of milliseconds.
+fn site(i: usize) -> Value {
+    json!({"track": {"type": "ballasted", "railpad_stiffness_n_m": 1.1e8 + 1e6 * i as f64},
+        "distances_m": [8, 16, 32], "bands_hz": [16, 31.5, 63, 125],
+        "band_averaging": "centre"})
+}
+
+async fn predict(client: &reqwest::Client, replica: &Replica, body: &Value) -> (Value, f64) {
+    let started = Instant::now();
+    let response = client
+        .post(replica.url("/transfer-mobility/predict"))
+        .json(body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 200);
+    let answer: Value = response.json().await.unwrap();
+    (answer, started.elapsed().as_secs_f64() * 1e3)
+}
+
+const PREDICTIONS: &str = "tvi_model_store_computations_total{kind=\"prediction\"}";
+
+// Replica B answers a site replica A computed from the shared cache, as cached and with A's
+// numbers, computing nothing; two replicas asked for one new site at the same moment compute it
+// once (the other waits for the first's claim, or reads its value).
+#[tokio::test]
+async fn replicas_share_computed_sites_and_compute_a_new_one_once() {
+    let Some(binary) = require_server() else {
+        return;
+    };
+    let cache_port = free_port();
+    let _server = start_server(&binary, cache_port);
+    let a = Replica::start(cache_port, &[]).await;
+    let b = Replica::start(cache_port, &[]).await;
+    let client = reqwest::Client::new();
+
+    let (cold, cold_ms) = predict(&client, &a, &site(1)).await;
+    let (shared, shared_ms) = predict(&client, &b, &site(1)).await;
+    eprintln!(
+        "a new site on A: {cold_ms:.1} ms; the same on B from the shared cache: {shared_ms:.1} ms"
+    );
+    assert_eq!(cold["cached"], false);
+    assert_eq!(shared["cached"], true);
+    assert_eq!(shared["transfer_mobilities"], cold["transfer_mobilities"]);
+    assert_eq!(b.metric(PREDICTIONS).await, 0.0, "B computed nothing");
+
+    for round in 0..3 {
+        let body = site(100 + round);
+        let (first, second) =
+            tokio::join!(predict(&client, &a, &body), predict(&client, &b, &body));
+        assert_eq!(
+            first.0["transfer_mobilities"],
+            second.0["transfer_mobilities"]
+        );
+        let cached = [&first.0, &second.0]
+            .iter()
+            .filter(|answer| answer["cached"] == true)
+            .count();
+        assert_eq!(cached, 1, "round {round}: one computed, one shared");
+    }
+    let computed = a.metric(PREDICTIONS).await + b.metric(PREDICTIONS).await;
+    assert_eq!(computed, 4.0, "one computation per site over both replicas");
+}
+
+// The cache server killed mid-run loses no request: every answer is computed while it is away
+// (the replica says so in /metrics), and once it is back the replica reconnects and stores again.
+#[tokio::test]
+async fn a_cache_server_that_dies_loses_no_request() {
+    let Some(binary) = require_server() else {
+        return;
+    };
+    let cache_port = free_port();
+    let mut server = start_server(&binary, cache_port);
+    let a = Replica::start(cache_port, &[]).await;
+    let client = reqwest::Client::new();
+    for i in 0..12 {
+        if i == 4 {
+            server.kill();
+        }
+        if i == 8 {
+            server = start_server(&binary, cache_port);
+        }
+        let (answer, _) = predict(&client, &a, &site(200 + i)).await;
+        assert_eq!(answer["cached"], false, "request {i}");
+        assert!(
+            answer["transfer_mobilities"][0]["line_transfer_mobility"]["levels_db"][0].is_number()
+        );
+        if i == 6 {
+            assert_eq!(a.metric("tvi_valkey_up").await, 0.0);
+            assert!(a.metric("tvi_valkey_failures_total").await >= 1.0);
+        }
+    }
+    // Back: it answers again after the back-off, and what is computed is stored.
+    let started = Instant::now();
+    let mut i = 300;
+    loop {
+        predict(&client, &a, &site(i)).await;
+        if a.metric("tvi_valkey_reconnects_total").await >= 1.0 {
+            break;
+        }
+        assert!(started.elapsed() < Duration::from_secs(20), "no reconnect");
+        i += 1;
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    assert_eq!(a.metric("tvi_valkey_up").await, 1.0);
+    // The site after the reconnect is stored: another replica reads it.
+    predict(&client, &a, &site(i + 1)).await;
+    let b = Replica::start(cache_port, &[]).await;
+    let (from_b, _) = predict(&client, &b, &site(i + 1)).await;
+    assert_eq!(from_b["cached"], true, "stored after the reconnect");
+    drop(server);
+}
+
+async fn submit_job(
+    client: &reqwest::Client,
+    replica: &Replica,
+    key: &str,
+    path: &str,
+    body: &Value,
+) -> String {
+    let response = client
+        .post(replica.url(path))
+        .bearer_auth(key)
+        .header("prefer", "respond-async")
+        .json(body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 202);
+    let status: Value = response.json().await.unwrap();
+    status["id"].as_str().unwrap().to_string()
+}
+
+/// Polls job `id` on `replica` until it has ended; its last status.
+async fn until_ended(
+    client: &reqwest::Client,
+    replica: &Replica,
+    key: &str,
+    id: &str,
+    within: Duration,
+) -> Value {
+    let started = Instant::now();
+    loop {
+        let response = client
+            .get(replica.url(&format!("/jobs/{id}")))
+            .bearer_auth(key)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(response.status(), 200, "job {id}");
+        let status: Value = response.json().await.unwrap();
+        if status["state"] == "succeeded" || status["state"] == "failed" {
+            return status;
+        }
+        assert!(started.elapsed() < within, "job {id} still {status}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+// A job submitted to A is seen, followed and read through B, by its own key only (the replicas
+// list their keys in different orders); cancelled through B, it is gone from A too.
+#[tokio::test]
+async fn a_job_submitted_to_one_replica_is_read_through_another() {
+    let Some(binary) = require_server() else {
+        return;
+    };
+    let cache_port = free_port();
+    let _server = start_server(&binary, cache_port);
+    let a = Replica::start(cache_port, &["--api-keys", "key-one,key-two"]).await;
+    let b = Replica::start(cache_port, &["--api-keys", "key-two,key-one"]).await;
+    let client = reqwest::Client::new();
+
+    let id = submit_job(
+        &client,
+        &a,
+        "key-one",
+        "/transfer-mobility/predict",
+        &site(400),
+    )
+    .await;
+    let status = until_ended(&client, &b, "key-one", &id, Duration::from_secs(60)).await;
+    assert_eq!(status["state"], "succeeded");
+    assert_eq!(status["result_status"], 200);
+    let result = client
+        .get(b.url(&format!("/jobs/{id}/result")))
+        .bearer_auth("key-one")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(result.status(), 200);
+    assert_eq!(
+        result.headers()["content-location"],
+        format!("/jobs/{id}/result").as_str()
+    );
+    let answer: Value = result.json().await.unwrap();
+    let direct: Value = client
+        .post(a.url("/transfer-mobility/predict"))
+        .bearer_auth("key-one")
+        .json(&site(400))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(answer["transfer_mobilities"], direct["transfer_mobilities"]);
+
+    for replica in [&a, &b] {
+        let other_key = client
+            .get(replica.url(&format!("/jobs/{id}")))
+            .bearer_auth("key-two")
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(other_key.status(), 404, "another key does not see it");
+    }
+    let cancelled = client
+        .delete(b.url(&format!("/jobs/{id}")))
+        .bearer_auth("key-one")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(cancelled.status(), 204);
+    for replica in [&a, &b] {
+        let gone = client
+            .get(replica.url(&format!("/jobs/{id}")))
+            .bearer_auth("key-one")
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(gone.status(), 404, "cancelled through B, gone everywhere");
+    }
+}
+
+/// A site whose model takes a second or more on two workers: three soft layers, every band.
+fn slow_site() -> Value {
+    let layer = |s_wave_m_s: f64| {
+        json!({"thickness_m": 2.0, "s_wave_m_s": s_wave_m_s, "p_wave_m_s": 2.0 * s_wave_m_s,
+               "density_kg_m3": 1800, "damping_ratio": 0.03})
+    };
+    json!({"track": {"type": "ballasted"},
+        "ground": {"layers": [layer(100.0), layer(150.0), layer(200.0)],
+            "halfspace": {"s_wave_m_s": 300, "p_wave_m_s": 600, "density_kg_m3": 2000, "damping_ratio": 0.02}},
+        "distances_m": [8, 16, 32], "band_averaging": "centre"})
+}
+
+// A replica killed (SIGKILL) while it computes a job: another replica takes the job over once its
+// lease has ended, runs it again, and answers it; the job is never lost.
+#[tokio::test]
+async fn the_job_of_a_replica_that_dies_is_taken_over() {
+    let Some(binary) = require_server() else {
+        return;
+    };
+    let cache_port = free_port();
+    let _server = start_server(&binary, cache_port);
+    let mut a = Replica::start(cache_port, &[]).await;
+    let b = Replica::start(cache_port, &[]).await;
+    let client = reqwest::Client::new();
+
+    let id = submit_job(&client, &a, "", "/transfer-mobility/predict", &slow_site()).await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let before: Value = client
+        .get(b.url(&format!("/jobs/{id}")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert!(
+        before["state"] == "queued" || before["state"] == "running",
+        "{before}"
+    );
+    a.process.kill();
+    let killed = Instant::now();
+    let status = until_ended(&client, &b, "", &id, Duration::from_secs(90)).await;
+    eprintln!(
+        "the job of the killed replica answered by the other {:.1} s after the kill",
+        killed.elapsed().as_secs_f64()
+    );
+    assert_eq!(status["state"], "succeeded", "{status}");
+    let result: Value = client
+        .get(b.url(&format!("/jobs/{id}/result")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(result["transfer_mobilities"].as_array().unwrap().len(), 3);
+}

@@ -5,7 +5,7 @@
 //! answered there only, and published once the server is back.
 
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use axum::Router;
 use axum::body::Body;
@@ -15,7 +15,7 @@ use tower::ServiceExt;
 use crate::api::http::problem::ApiError;
 use crate::api::jobs::answer;
 use crate::api::jobs::submit::keep_answer;
-use crate::jobs::shared::{JobRecord, Lease, MAX_ATTEMPTS, SharedJobs};
+use crate::jobs::shared::{JobRecord, LEASE, Lease, MAX_ATTEMPTS, SharedJobs};
 use crate::jobs::{Job, JobView, ResumedJob};
 use crate::state::AppState;
 
@@ -137,12 +137,15 @@ pub async fn share_jobs(state: AppState, router: Router) {
     };
     let mut tick = tokio::time::interval(HEARTBEAT_INTERVAL);
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    // Since when the server has answered every heartbeat: a replica takes jobs over only after
+    // a whole lease of it, so that after an outage (or its own start) the replicas still
+    // running their jobs renew them before anyone takes them for orphans.
+    let mut answering_since: Option<Instant> = None;
     loop {
         tick.tick().await;
         let jobs = state.jobs.unfinished();
         let keys = state.api_keys.clone();
-        let free = state.jobs.free_places();
-        let outcome = blocking(&shared, move |shared| {
+        let heartbeats = blocking(&shared, move |shared| {
             let mut ended = Vec::new();
             for job in &jobs {
                 let lease = if job.is_published() {
@@ -159,17 +162,24 @@ pub async fn share_jobs(state: AppState, router: Router) {
                     }
                 }
             }
-            Ok((ended, shared.claim_orphans(free)?))
+            Ok(ended)
         })
         .await;
-        let Some((ended, orphans)) = outcome else {
+        let Some(ended) = heartbeats else {
+            answering_since = None;
             continue;
         };
+        let since = *answering_since.get_or_insert_with(Instant::now);
         for id in ended {
             tracing::info!(job = %id, "job cancelled or run by another replica: stopped here");
             state.jobs.forget(&id);
         }
-        for record in orphans {
+        if since.elapsed() < LEASE + HEARTBEAT_INTERVAL {
+            continue;
+        }
+        let free = state.jobs.free_places();
+        let orphans = blocking(&shared, move |shared| shared.claim_orphans(free)).await;
+        for record in orphans.unwrap_or_default() {
             take_over(&state, &router, record).await;
         }
     }

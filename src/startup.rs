@@ -46,6 +46,15 @@ async fn request_timeout(
     mut request: axum::extract::Request,
     next: axum::middleware::Next,
 ) -> axum::response::Response {
+    // A job taken over from another replica runs through the whole router: its time limit and
+    // its progress are the job's (set before it came in), not a request's.
+    if request
+        .extensions()
+        .get::<crate::jobs::JobContext>()
+        .is_some()
+    {
+        return next.run(request).await;
+    }
     let progress = Arc::new(WorkProgress::default());
     request.extensions_mut().insert(progress.clone());
     match tokio::time::timeout(policy.limit, next.run(request)).await {

@@ -314,3 +314,140 @@ impl StoreTier {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::HashMap;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    use super::*;
+    use crate::model_store::StoreError;
+
+    /// A store shared by "replicas" in one process: values and claims in memory, a claim held
+    /// by whoever set it until released or expired.
+    #[derive(Debug, Default)]
+    struct ClaimingStore {
+        values: Mutex<HashMap<String, Vec<u8>>>,
+        claims: Mutex<HashMap<String, Instant>>,
+    }
+
+    impl ModelStore for ClaimingStore {
+        fn get(&self, _: Kind, key: &str) -> Result<Option<Vec<u8>>, StoreError> {
+            Ok(self.values.lock().unwrap().get(key).cloned())
+        }
+        fn contains(&self, _: Kind, key: &str) -> bool {
+            self.values.lock().unwrap().contains_key(key)
+        }
+        fn put(&self, _: Kind, key: &str, bytes: &[u8]) -> Result<(), StoreError> {
+            self.values
+                .lock()
+                .unwrap()
+                .insert(key.to_string(), bytes.to_vec());
+            Ok(())
+        }
+        fn remove(&self, _: Kind, key: &str) {
+            self.values.lock().unwrap().remove(key);
+        }
+        fn bytes(&self) -> u64 {
+            0
+        }
+        fn claim(&self, _: Kind, key: &str, lease: Duration) -> Result<bool, StoreError> {
+            let mut claims = self.claims.lock().unwrap();
+            let free = claims.get(key).is_none_or(|ends| *ends <= Instant::now());
+            if free {
+                claims.insert(key.to_string(), Instant::now() + lease);
+            }
+            Ok(free)
+        }
+        fn renew_claim(&self, _: Kind, key: &str, lease: Duration) {
+            self.claims
+                .lock()
+                .unwrap()
+                .insert(key.to_string(), Instant::now() + lease);
+        }
+        fn release_claim(&self, _: Kind, key: &str) {
+            self.claims.lock().unwrap().remove(key);
+        }
+        fn makes_claims(&self) -> bool {
+            true
+        }
+    }
+
+    fn decode(bytes: &[u8]) -> Option<u32> {
+        Some(u32::from_le_bytes(bytes.try_into().ok()?))
+    }
+
+    fn encode(value: &u32) -> Vec<u8> {
+        value.to_le_bytes().to_vec()
+    }
+
+    // Two tiers on one shared store (two replicas) asked for one key at once: one computes, the
+    // other waits for its claim and reads its value.
+    #[test]
+    fn replicas_asked_for_one_key_at_once_compute_it_once() {
+        let store: Arc<dyn ModelStore> = Arc::new(ClaimingStore::default());
+        let replicas = [StoreTier::new(store.clone()), StoreTier::new(store)];
+        let computed = AtomicUsize::new(0);
+        let answers: Vec<(u32, bool)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = replicas
+                .iter()
+                .map(|tier| {
+                    scope.spawn(|| {
+                        tier.load_or_compute(Kind::Prediction, "site", decode, encode, || {
+                            computed.fetch_add(1, Ordering::SeqCst);
+                            std::thread::sleep(Duration::from_millis(150));
+                            Ok::<_, ()>(42)
+                        })
+                        .unwrap()
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        assert_eq!(computed.load(Ordering::SeqCst), 1);
+        assert!(answers.iter().all(|(value, _)| *value == 42));
+        assert_eq!(answers.iter().filter(|(_, stored)| *stored).count(), 1);
+        let waits: u64 = replicas
+            .iter()
+            .map(|tier| {
+                tier.counters()
+                    .shared_waits
+                    .get_or_create(&labels(Kind::Prediction))
+                    .get()
+            })
+            .sum();
+        assert_eq!(waits, 1);
+    }
+
+    // A claim whose holder died (never renewed, never released) holds the others up only until
+    // its lease ends; one whose holder failed (released without a value) not at all.
+    #[test]
+    fn a_lapsed_or_released_claim_lets_the_next_replica_compute() {
+        let store = Arc::new(ClaimingStore::default());
+        let tier = StoreTier::new(store.clone());
+        store
+            .claim(Kind::Prediction, "dead", Duration::from_millis(200))
+            .unwrap();
+        let started = Instant::now();
+        let (value, stored) = tier
+            .load_or_compute(Kind::Prediction, "dead", decode, encode, || Ok::<_, ()>(7))
+            .unwrap();
+        assert_eq!((value, stored), (7, false));
+        assert!(started.elapsed() >= Duration::from_millis(200));
+        assert!(store.claims.lock().unwrap().is_empty(), "released");
+        assert_eq!(
+            store.get(Kind::Prediction, "dead").unwrap(),
+            Some(encode(&7))
+        );
+
+        // A failed computation stores nothing and lets go of its claim.
+        assert_eq!(
+            tier.load_or_compute(Kind::Prediction, "late", decode, encode, || Err::<u32, _>(
+                "late"
+            )),
+            Err("late")
+        );
+        assert!(store.claims.lock().unwrap().is_empty());
+        assert!(!store.contains(Kind::Prediction, "late"));
+    }
+}

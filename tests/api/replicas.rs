@@ -420,7 +420,25 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
     );
     a.process.kill();
     let killed = Instant::now();
-    let status = until_ended(&client, &b, "", &id, Duration::from_secs(90)).await;
+    // Taken over, it runs on B with its own progress, as any job does.
+    let mut running_on_b = false;
+    let status = loop {
+        let status: Value = client
+            .get(b.url(&format!("/jobs/{id}")))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        running_on_b |= status["state"] == "running";
+        if status["state"] == "succeeded" || status["state"] == "failed" {
+            break status;
+        }
+        assert!(killed.elapsed() < Duration::from_secs(90), "still {status}");
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert!(running_on_b, "its progress was seen on B");
     eprintln!(
         "the job of the killed replica answered by the other {:.1} s after the kill",
         killed.elapsed().as_secs_f64()
@@ -435,4 +453,64 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
         .await
         .unwrap();
     assert_eq!(result["transfer_mobilities"].as_array().unwrap().len(), 3);
+}
+
+// A job that every replica running it dies under is not run a third time: the replica that
+// finds it orphaned again reports it failed (503, problem `job-lost`), never losing it silently.
+#[tokio::test]
+async fn a_job_whose_replicas_keep_dying_is_reported_lost() {
+    let Some(binary) = require_server() else {
+        return;
+    };
+    let cache_port = free_port();
+    let _server = start_server(&binary, cache_port);
+    let mut a = Replica::start(cache_port, &[]).await;
+    let mut others = [
+        Replica::start(cache_port, &[]).await,
+        Replica::start(cache_port, &[]).await,
+    ];
+    let client = reqwest::Client::new();
+    let id = submit_job(&client, &a, "", "/transfer-mobility/predict", &slow_site()).await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    a.process.kill();
+    // Whichever of the two takes it over is killed in its turn.
+    let started = Instant::now();
+    let runner = loop {
+        let mut found = None;
+        for (index, replica) in others.iter().enumerate() {
+            let held = replica.metric("tvi_jobs{state=\"queued\"}").await
+                + replica.metric("tvi_jobs{state=\"running\"}").await;
+            if held > 0.0 {
+                found = Some(index);
+            }
+        }
+        if let Some(index) = found {
+            break index;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "nobody took it over"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    others[runner].process.kill();
+    let last = &others[1 - runner];
+    let status = until_ended(&client, last, "", &id, Duration::from_secs(60)).await;
+    assert_eq!(status["state"], "failed", "{status}");
+    assert_eq!(status["result_status"], 503);
+    let result = client
+        .get(last.url(&format!("/jobs/{id}/result")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(result.status(), 503);
+    let problem: Value = result.json().await.unwrap();
+    assert!(
+        problem["type"].as_str().unwrap().ends_with("job-lost"),
+        "{problem}"
+    );
+    assert!(
+        problem["detail"].as_str().unwrap().contains("run 2 times"),
+        "{problem}"
+    );
 }

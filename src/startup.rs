@@ -404,7 +404,7 @@ impl Application {
     /// With a shared server: the heartbeat and takeover of jobs, for as long as the guard lives.
     fn share_jobs(&self) -> Option<AbortOnDrop> {
         self.state.jobs.shared()?;
-        let task = tokio::spawn(crate::api::jobs::sharing::share_jobs(
+        let task = tokio::spawn(crate::api::jobs::takeover::share_jobs(
             self.state.clone(),
             self.router.clone(),
         ));

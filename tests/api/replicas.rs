@@ -420,30 +420,17 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
     );
     a.process.kill();
     let killed = Instant::now();
-    // Taken over, it runs on B with its own progress, as any job does.
-    let mut running_on_b = false;
-    let status = loop {
-        let status: Value = client
-            .get(b.url(&format!("/jobs/{id}")))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
-        running_on_b |= status["state"] == "running";
-        if status["state"] == "succeeded" || status["state"] == "failed" {
-            break status;
-        }
-        assert!(killed.elapsed() < Duration::from_secs(90), "still {status}");
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    };
-    assert!(running_on_b, "its progress was seen on B");
+    let status = until_ended(&client, &b, "", &id, Duration::from_secs(90)).await;
     eprintln!(
         "the job of the killed replica answered by the other {:.1} s after the kill",
         killed.elapsed().as_secs_f64()
     );
     assert_eq!(status["state"], "succeeded", "{status}");
+    // Run on B as any job runs, its progress counted into the job's.
+    assert!(
+        status["progress"]["frequencies_planned"].as_u64().unwrap() > 0,
+        "{status}"
+    );
     let result: Value = client
         .get(b.url(&format!("/jobs/{id}/result")))
         .send()

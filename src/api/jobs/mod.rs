@@ -4,7 +4,8 @@
 //! [`routes`] are the job resources: `GET /jobs/{id}` (state and progress), `GET
 //! /jobs/{id}/result` (the answer the request would have had) and `DELETE /jobs/{id}`;
 //! [`sharing`] keeps them in the server replicas share (`--cache-url`), where any replica
-//! answers them and takes over those of a replica that died.
+//! answers them, and [`takeover`] renews this replica's and runs again those of a replica that
+//! died.
 
 pub mod answer;
 pub mod dto;
@@ -12,3 +13,4 @@ pub mod preference;
 pub mod routes;
 pub mod sharing;
 pub mod submit;
+pub mod takeover;

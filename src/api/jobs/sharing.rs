@@ -1,30 +1,18 @@
-//! Jobs shared by replicas through the server of `--cache-url` ([`crate::jobs::shared`]): what
-//! a job's record says there, read by any replica; the heartbeat of the jobs this replica runs;
-//! and the takeover of the jobs of replicas that died. Every call to the server runs on the
-//! blocking pool, and a server that does not answer leaves each job on its replica: it is then
-//! answered there only, and published once the server is back.
+//! Jobs shared by replicas through the server of `--cache-url` ([`crate::jobs::shared`]): a
+//! job's record published, its answer recorded, read and cancelled by any replica. Every call to
+//! the server runs on the blocking pool, and a server that does not answer leaves each job on
+//! its replica: it is then answered there only, and published once the server is back
+//! ([`super::takeover`]).
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
-use axum::Router;
-use axum::body::Body;
-use axum::http::Request;
-use tower::ServiceExt;
-
-use crate::api::http::problem::ApiError;
-use crate::api::jobs::answer;
-use crate::api::jobs::submit::keep_answer;
-use crate::jobs::shared::{JobRecord, LEASE, Lease, MAX_ATTEMPTS, SharedJobs};
-use crate::jobs::{Job, JobView, ResumedJob};
+use crate::jobs::shared::SharedJobs;
+use crate::jobs::{Job, JobView};
 use crate::state::AppState;
-
-/// How often this replica renews its jobs' leases and looks for jobs of replicas that died.
-const HEARTBEAT_INTERVAL: Duration = Duration::from_secs(1);
 
 /// Runs a call to the server on the blocking pool; `None` when it failed (already logged and
 /// counted by the connection).
-async fn blocking<T: Send + 'static>(
+pub async fn blocking<T: Send + 'static>(
     shared: &Arc<SharedJobs>,
     call: impl FnOnce(&SharedJobs) -> Result<T, crate::valkey::ValkeyError> + Send + 'static,
 ) -> Option<T> {
@@ -49,16 +37,16 @@ pub async fn publish(state: &AppState, job: &Arc<Job>) {
     }
 }
 
-/// Records a finished job's answer for the other replicas.
+/// Records a finished job's answer for the other replicas (its record first, if the server
+/// restarted empty since it was published).
 pub async fn publish_answer(state: &AppState, job: &Arc<Job>) {
     let (Some(shared), Some(answer)) = (state.jobs.shared(), job.answer()) else {
         return;
     };
     let (id, retention) = (job.id.clone(), job.retention());
-    let unknown = {
-        let answer = answer.clone();
-        let id = id.clone();
-        blocking(shared, move |shared| {
+    let record = job.record(state.api_keys.owner_tag(job.owner()), 1);
+    blocking(shared, move |shared| {
+        let finish = |shared: &SharedJobs| {
             shared.finish(
                 &id,
                 answer.status,
@@ -67,26 +55,14 @@ pub async fn publish_answer(state: &AppState, job: &Arc<Job>) {
                 answer.finished_at,
                 retention,
             )
-        })
-        .await
-            == Some(false)
-    };
-    if unknown {
-        // The server restarted empty since: the record first, then its answer.
-        let record = job.record(state.api_keys.owner_tag(job.owner()), 1);
-        blocking(shared, move |shared| {
+        };
+        if !finish(shared)? {
             shared.create(&record)?;
-            shared.finish(
-                &id,
-                answer.status,
-                &answer.headers,
-                &answer.body,
-                answer.finished_at,
-                retention,
-            )
-        })
-        .await;
-    }
+            finish(shared)?;
+        }
+        Ok(())
+    })
+    .await;
 }
 
 /// Job `id` of the key `owner` as the shared server holds it (another replica's job).
@@ -126,129 +102,4 @@ pub async fn cancel(state: &AppState, id: &str, owner: Option<usize>) -> bool {
     blocking(shared, move |shared| shared.cancel(&id, retention))
         .await
         .unwrap_or(false)
-}
-
-/// Every second: renews the leases of this replica's unfinished jobs (publishing those the
-/// server does not hold), forgets those cancelled through another replica or taken over by
-/// one, and takes over, as far as it has room, jobs whose replica stopped renewing them.
-pub async fn share_jobs(state: AppState, router: Router) {
-    let Some(shared) = state.jobs.shared().cloned() else {
-        return;
-    };
-    let mut tick = tokio::time::interval(HEARTBEAT_INTERVAL);
-    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    // Since when the server has answered every heartbeat: a replica takes jobs over only after
-    // a whole lease of it, so that after an outage (or its own start) the replicas still
-    // running their jobs renew them before anyone takes them for orphans.
-    let mut answering_since: Option<Instant> = None;
-    loop {
-        tick.tick().await;
-        let jobs = state.jobs.unfinished();
-        let keys = state.api_keys.clone();
-        let heartbeats = blocking(&shared, move |shared| {
-            let mut ended = Vec::new();
-            for job in &jobs {
-                let lease = if job.is_published() {
-                    shared.heartbeat(&job.id, job.progress())?
-                } else {
-                    Lease::Unknown
-                };
-                match lease {
-                    Lease::Renewed => {}
-                    Lease::Ended => ended.push(job.id.clone()),
-                    Lease::Unknown => {
-                        shared.create(&job.record(keys.owner_tag(job.owner()), 1))?;
-                        job.mark_published();
-                    }
-                }
-            }
-            Ok(ended)
-        })
-        .await;
-        let Some(ended) = heartbeats else {
-            answering_since = None;
-            continue;
-        };
-        let since = *answering_since.get_or_insert_with(Instant::now);
-        for id in ended {
-            tracing::info!(job = %id, "job cancelled or run by another replica: stopped here");
-            state.jobs.forget(&id);
-        }
-        if since.elapsed() < LEASE + HEARTBEAT_INTERVAL {
-            continue;
-        }
-        let free = state.jobs.free_places();
-        let orphans = blocking(&shared, move |shared| shared.claim_orphans(free)).await;
-        for record in orphans.unwrap_or_default() {
-            take_over(&state, &router, record).await;
-        }
-    }
-}
-
-/// Runs again here a job whose replica stopped, or records it failed with the reason it cannot
-/// be.
-async fn take_over(state: &AppState, router: &Router, record: JobRecord) {
-    let owner = state.api_keys.index_of_tag(&record.owner_tag);
-    let remaining = record
-        .time_limit
-        .saturating_sub(JobView::of_record(record.clone()).age);
-    let lost = if record.attempts > MAX_ATTEMPTS {
-        Some(format!(
-            "it was run {MAX_ATTEMPTS} times, and each replica stopped"
-        ))
-    } else if record.request.is_none() {
-        Some("its request was too large to keep for another replica".to_string())
-    } else if owner.is_none() {
-        Some("its API key is not accepted by the replica that took it over".to_string())
-    } else {
-        None
-    };
-    let Ok(job) = state.jobs.adopt(&record, owner.flatten()) else {
-        // No room after all: its lease ends again and another replica (or this one) tries.
-        return;
-    };
-    job.mark_published();
-    tracing::warn!(job = %job.id, operation = %job.operation, attempt = record.attempts,
-        lost = lost.is_some(), "taking over a job whose replica stopped");
-    let stored = match (lost, record.request) {
-        (None, Some(stored)) if !remaining.is_zero() => Ok(stored),
-        (None, Some(_)) => Err("its time limit has passed".to_string()),
-        (Some(reason), _) => Err(reason),
-        (None, None) => Err("its request was not kept".to_string()),
-    };
-    let built = stored.and_then(|stored| {
-        let mut builder = Request::builder()
-            .method(stored.method.as_str())
-            .uri(stored.uri.as_str());
-        for (name, value) in &stored.headers {
-            builder = builder.header(name.as_str(), value.as_str());
-        }
-        builder
-            .body(Body::from(stored.body.clone()))
-            .map(|request| (request, stored))
-            .map_err(|error| format!("its request cannot be rebuilt ({error})"))
-    });
-    let (mut request, stored) = match built {
-        Ok(parts) => parts,
-        Err(reason) => {
-            job.finish(answer::problem(ApiError::JobLost { reason }).await);
-            publish_answer(state, &job).await;
-            return;
-        }
-    };
-    job.keep_request(stored);
-    request.extensions_mut().insert(ResumedJob {
-        owner: owner.flatten(),
-    });
-    request.extensions_mut().insert(job.context());
-    request.extensions_mut().insert(job.progress.clone());
-    let router = router.clone();
-    let computing = tokio::spawn(async move {
-        match router.oneshot(request).await {
-            Ok(response) => response,
-            Err(never) => match never {},
-        }
-    });
-    job.attach(computing.abort_handle());
-    tokio::spawn(keep_answer(state.clone(), job, computing));
 }

@@ -1,7 +1,7 @@
 //! The heartbeat of the jobs this replica runs, and the takeover of the jobs of replicas that
 //! died (`--cache-url`, [`crate::jobs::shared`]).
 
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime};
 
 use axum::Router;
 use axum::body::Body;
@@ -12,8 +12,8 @@ use crate::api::http::problem::ApiError;
 use crate::api::jobs::answer;
 use crate::api::jobs::sharing::{blocking, publish_answer};
 use crate::api::jobs::submit::keep_answer;
+use crate::jobs::ResumedJob;
 use crate::jobs::shared::{JobRecord, LEASE, Lease, MAX_ATTEMPTS};
-use crate::jobs::{JobView, ResumedJob};
 use crate::state::AppState;
 
 /// How often this replica renews its jobs' leases and looks for jobs of replicas that died.
@@ -80,9 +80,10 @@ pub async fn share_jobs(state: AppState, router: Router) {
 /// be.
 async fn take_over(state: &AppState, router: &Router, record: JobRecord) {
     let owner = state.api_keys.index_of_tag(&record.owner_tag);
-    let remaining = record
-        .time_limit
-        .saturating_sub(JobView::of_record(record.clone()).age);
+    let age = SystemTime::now()
+        .duration_since(record.submitted_at)
+        .unwrap_or_default();
+    let remaining = record.time_limit.saturating_sub(age);
     let lost = if record.attempts > MAX_ATTEMPTS {
         Some(format!(
             "it was run {MAX_ATTEMPTS} times, and each replica stopped"

@@ -128,10 +128,11 @@ impl Valkey {
         &self.counters
     }
 
-    /// Runs `command` on a pooled connection (made if none is idle). A failure that concerns
-    /// the connection (refused, dropped, timed out) drops it and starts a back-off; an error the
-    /// server answered keeps the connection. A pooled connection that fails is tried once more
-    /// on a fresh one: the server may have restarted since it was last used.
+    /// Runs `command` on a pooled connection (made if none is idle). A failed command drops its
+    /// connection; a failure that concerns the connection (refused, dropped, timed out) also
+    /// starts a back-off. A pooled connection that was found closed is tried once more on a
+    /// fresh one (the server may have restarted since it was last used) — never after a
+    /// timeout, when the command may have run: scripts and `SET NX` must not run twice.
     pub fn run<T>(
         &self,
         command: impl Fn(&mut redis::Connection) -> redis::RedisResult<T>,
@@ -149,7 +150,10 @@ impl Valkey {
                 std::io::ErrorKind::NotConnected,
             ))),
         };
-        if result.as_ref().is_err_and(is_connection_failure) {
+        if result
+            .as_ref()
+            .is_err_and(|error| is_connection_failure(error) && !error.is_timeout())
+        {
             result = self.connect().and_then(|mut connection| {
                 command(&mut connection).map(|value| (value, connection))
             });

@@ -186,6 +186,9 @@ pub struct Job {
     published: std::sync::atomic::AtomicBool,
     /// Its request, kept while it is unfinished to publish it (again) with its record.
     request: Mutex<Option<shared::StoredRequest>>,
+    /// Whether the shared server holds its answer: until it does, this replica keeps its lease
+    /// (another would take it for an orphan and run it again) and tries again.
+    answer_recorded: std::sync::atomic::AtomicBool,
 }
 
 fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -247,6 +250,17 @@ impl Job {
     /// Whether the shared server holds its record.
     pub fn is_published(&self) -> bool {
         self.published.load(std::sync::atomic::Ordering::Acquire)
+    }
+
+    /// Whether the shared server holds its answer.
+    pub fn is_answer_recorded(&self) -> bool {
+        self.answer_recorded
+            .load(std::sync::atomic::Ordering::Acquire)
+    }
+
+    pub fn mark_answer_recorded(&self) {
+        self.answer_recorded
+            .store(true, std::sync::atomic::Ordering::Release);
     }
 
     pub fn mark_published(&self) {
@@ -357,6 +371,8 @@ pub struct JobRegistry {
     jobs: Mutex<HashMap<String, Arc<Job>>>,
     /// The server the replicas share jobs in, if any.
     shared: Option<Arc<shared::SharedJobs>>,
+    /// Jobs cancelled here while the shared server did not answer.
+    pending_cancellations: Mutex<Vec<String>>,
 }
 
 impl JobRegistry {
@@ -365,6 +381,7 @@ impl JobRegistry {
             settings,
             jobs: Mutex::new(HashMap::new()),
             shared: None,
+            pending_cancellations: Mutex::new(Vec::new()),
         }
     }
 
@@ -406,13 +423,29 @@ impl JobRegistry {
         )
     }
 
-    /// Unfinished jobs held here.
-    pub fn unfinished(&self) -> Vec<Arc<Job>> {
+    /// Jobs held here whose state the shared server does not have in full: unfinished ones,
+    /// and finished ones whose answer it has not recorded yet.
+    pub fn unsettled(&self) -> Vec<Arc<Job>> {
         self.held()
             .values()
-            .filter(|job| job.answer().is_none())
+            .filter(|job| job.answer().is_none() || !job.is_answer_recorded())
             .cloned()
             .collect()
+    }
+
+    /// Whether job `id` is held here.
+    pub fn holds(&self, id: &str) -> bool {
+        self.held().contains_key(id)
+    }
+
+    /// Keeps job `id`'s cancellation to pass on to the shared server, which did not answer.
+    pub fn cancel_later(&self, id: String) {
+        lock(&self.pending_cancellations).push(id);
+    }
+
+    /// The cancellations the shared server has not had yet, taken.
+    pub fn take_pending_cancellations(&self) -> Vec<String> {
+        std::mem::take(&mut *lock(&self.pending_cancellations))
     }
 
     /// How many more unfinished jobs this replica can take.
@@ -464,6 +497,7 @@ impl JobRegistry {
             time_limit: self.settings.time_limit,
             published: std::sync::atomic::AtomicBool::new(false),
             request: Mutex::new(None),
+            answer_recorded: std::sync::atomic::AtomicBool::new(false),
         });
         jobs.insert(job.id.clone(), job.clone());
         Ok(job)

@@ -78,7 +78,7 @@ if redis.call('HEXISTS', KEYS[1], 'status') == 1 or redis.call('HEXISTS', KEYS[1
   return 0
 end
 redis.call('HSET', KEYS[1], 'status', ARGV[3], 'answer_headers', ARGV[4], 'answer_body', ARGV[5],
-  'finished_at_ms', ARGV[6])
+  'finished_at_ms', ARGV[6], 'began', ARGV[7], 'planned', ARGV[8], 'done', ARGV[9], 'waits', ARGV[10])
 redis.call('HDEL', KEYS[1], 'request_body', 'request_head')
 redis.call('PEXPIRE', KEYS[1], ARGV[2])
 return 1
@@ -96,8 +96,10 @@ redis.call('PEXPIRE', KEYS[1], ARGV[2])
 return 1
 "#;
 
-/// Claims up to ARGV[1] jobs whose lease has ended, for ARGV[3]: their leases renewed, their
-/// runs counted; the ids claimed.
+/// Claims up to ARGV[1] jobs whose lease has ended, for ARGV[3]: their leases renewed; the ids
+/// claimed. A claimed job's run is counted once it is adopted ([`SharedJobs::begin_run`]): a
+/// claim that comes to nothing (no room, a lost answer) costs the job no run, its lease just
+/// ends again.
 const CLAIM_ORPHANS: &str = r#"
 local now = redis.call('TIME')
 local now_ms = tonumber(now[1]) * 1000 + math.floor(tonumber(now[2]) / 1000)
@@ -111,7 +113,6 @@ for _, id in ipairs(ids) do
   else
     redis.call('ZADD', KEYS[1], now_ms + tonumber(ARGV[2]), id)
     redis.call('HSET', job, 'instance', ARGV[3])
-    redis.call('HINCRBY', job, 'attempts', 1)
     table.insert(claimed, id)
   end
 end
@@ -128,23 +129,22 @@ pub struct StoredRequest {
     pub body: Bytes,
 }
 
-/// Headers a job's request is not run again with: credentials (the job's owner is kept as a
-/// tag instead), the preference that made it a job, and those of its transfer.
-const UNKEPT_HEADERS: [&str; 7] = [
-    "authorization",
-    "cookie",
-    "prefer",
-    "content-length",
-    "transfer-encoding",
-    "connection",
-    "host",
+/// The headers a job's request is run again with: those that shape how its body is read and
+/// what its answer is. Nothing else is kept — no credentials (the owner is kept as a tag), no
+/// `Accept-Encoding` (a job's answer is kept whole and uncompressed, whoever reads it), no
+/// `Origin`.
+const KEPT_HEADERS: [&str; 4] = [
+    "content-type",
+    "content-encoding",
+    "accept",
+    "accept-language",
 ];
 
 impl StoredRequest {
     pub fn new(method: &str, uri: &str, headers: &HeaderMap, body: Bytes) -> Self {
         let headers = headers
             .iter()
-            .filter(|(name, _)| !UNKEPT_HEADERS.contains(&name.as_str()))
+            .filter(|(name, _)| KEPT_HEADERS.contains(&name.as_str()))
             .filter_map(|(name, value)| Some((name.to_string(), value.to_str().ok()?.to_string())))
             .collect();
         Self {
@@ -321,12 +321,11 @@ impl SharedJobs {
     pub fn finish(
         &self,
         id: &str,
-        status: StatusCode,
-        headers: &HeaderMap,
-        body: &[u8],
-        finished_at: SystemTime,
+        answer: (StatusCode, &HeaderMap, &[u8], SystemTime),
+        progress: ProgressSnapshot,
         retention: Duration,
     ) -> Result<bool, ValkeyError> {
+        let (status, headers, body, finished_at) = answer;
         let key = job_key(id);
         let headers = encode_headers(headers);
         self.valkey
@@ -340,6 +339,10 @@ impl SharedJobs {
                     .arg(&headers)
                     .arg(body)
                     .arg(unix_ms(finished_at))
+                    .arg(u8::from(progress.began))
+                    .arg(progress.planned_frequencies)
+                    .arg(progress.done_frequencies)
+                    .arg(u8::from(progress.waits_for_shared))
                     .invoke::<u64>(connection)
             })
             .map(|kept| kept != 2)
@@ -382,7 +385,7 @@ impl SharedJobs {
     }
 
     /// Claims up to `at_most` unfinished jobs whose replica stopped renewing them, for this one;
-    /// their records.
+    /// the records that could be read (the others' leases end again).
     pub fn claim_orphans(&self, at_most: usize) -> Result<Vec<JobRecord>, ValkeyError> {
         if at_most == 0 {
             return Ok(Vec::new());
@@ -396,13 +399,29 @@ impl SharedJobs {
                 .arg("tvi:jobs:")
                 .invoke(connection)
         })?;
-        let mut records = Vec::with_capacity(ids.len());
-        for id in ids {
-            if let Some(record) = self.get(&id)? {
-                records.push(record);
-            }
-        }
-        Ok(records)
+        Ok(ids
+            .iter()
+            .filter_map(|id| self.get(id).ok().flatten())
+            .collect())
+    }
+
+    /// Counts a run of job `id` (one this replica adopted): the runs so far, this one included.
+    pub fn begin_run(&self, id: &str) -> Result<u32, ValkeyError> {
+        let key = job_key(id);
+        self.valkey.run(|connection| {
+            redis::cmd("HINCRBY")
+                .arg(&key)
+                .arg("attempts")
+                .arg(1)
+                .query::<u32>(connection)
+        })
+    }
+
+    /// Whether the server answers (a heartbeat of a replica without jobs).
+    pub fn ping(&self) -> Result<(), ValkeyError> {
+        self.valkey
+            .run(|connection| redis::cmd("PING").query::<String>(connection))
+            .map(|_| ())
     }
 }
 
@@ -449,4 +468,45 @@ fn record_of(id: &str, fields: &HashMap<String, Vec<u8>>) -> Option<JobRecord> {
         answer,
         request,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // What is kept to run a job again elsewhere: how to read its body and what to answer in,
+    // never a credential, and no `Accept-Encoding` (the kept answer is read by any client).
+    #[test]
+    fn a_stored_request_keeps_the_headers_that_shape_its_answer_only() {
+        let mut headers = HeaderMap::new();
+        for (name, value) in [
+            ("content-type", "application/json"),
+            ("accept", "text/csv"),
+            ("authorization", "Bearer secret"),
+            ("proxy-authorization", "Basic c2VjcmV0"),
+            ("x-api-key", "secret"),
+            ("cookie", "session=secret"),
+            ("accept-encoding", "br"),
+            ("origin", "https://portal.example"),
+            ("prefer", "respond-async"),
+        ] {
+            headers.insert(
+                HeaderName::from_static(name),
+                HeaderValue::from_static(value),
+            );
+        }
+        let stored = StoredRequest::new("POST", "/levels", &headers, Bytes::from_static(b"{}"));
+        let mut kept: Vec<&str> = stored.headers.iter().map(|(n, _)| n.as_str()).collect();
+        kept.sort_unstable();
+        assert_eq!(kept, ["accept", "content-type"]);
+    }
+
+    #[test]
+    fn answer_headers_survive_their_encoding() {
+        let mut headers = HeaderMap::new();
+        headers.insert("content-type", HeaderValue::from_static("text/csv"));
+        headers.insert("retry-after", HeaderValue::from_static("5"));
+        assert_eq!(decode_headers(encode_headers(&headers).as_bytes()), headers);
+        assert!(decode_headers(b"not json").is_empty());
+    }
 }

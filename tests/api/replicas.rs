@@ -328,6 +328,16 @@ async fn a_job_submitted_to_one_replica_is_read_through_another() {
     let status = until_ended(&client, &b, "key-one", &id, Duration::from_secs(60)).await;
     assert_eq!(status["state"], "succeeded");
     assert_eq!(status["result_status"], 200);
+    // Its progress as A ended it, not as A's last heartbeat left it.
+    let progress = &status["progress"];
+    assert!(
+        progress["frequencies_done"].as_u64().unwrap() > 0,
+        "{status}"
+    );
+    assert_eq!(
+        progress["frequencies_done"],
+        progress["frequencies_planned"]
+    );
     let result = client
         .get(b.url(&format!("/jobs/{id}/result")))
         .bearer_auth("key-one")

@@ -126,9 +126,7 @@ pub async fn cancel_job(
     let Path(id) = id.map_err(path_rejection)?;
     let owner = caller.and_then(|axum::Extension(key)| key.0);
     if let Some(job) = state.jobs.remove(&id, owner) {
-        if job.is_published() {
-            sharing::cancel(&state, &id, owner).await;
-        }
+        sharing::cancel_published(&state, &job).await;
         return Ok(StatusCode::NO_CONTENT);
     }
     // Another replica's: it stops at its next heartbeat.

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use crate::jobs::shared::SharedJobs;
 use crate::jobs::{Job, JobView};
 use crate::state::AppState;
+use crate::valkey::ValkeyError;
 
 /// Runs a call to the server on the blocking pool; `None` when it failed (already logged and
 /// counted by the connection).
@@ -38,31 +39,40 @@ pub async fn publish(state: &AppState, job: &Arc<Job>) {
 }
 
 /// Records a finished job's answer for the other replicas (its record first, if the server
-/// restarted empty since it was published).
-pub async fn publish_answer(state: &AppState, job: &Arc<Job>) {
-    let (Some(shared), Some(answer)) = (state.jobs.shared(), job.answer()) else {
-        return;
+/// restarted empty since it was published); on the blocking pool's thread.
+pub fn record_answer(shared: &SharedJobs, job: &Job, owner_tag: String) -> Result<(), ValkeyError> {
+    let Some(answer) = job.answer() else {
+        return Ok(());
     };
-    let (id, retention) = (job.id.clone(), job.retention());
-    let record = job.record(state.api_keys.owner_tag(job.owner()), 1);
-    blocking(shared, move |shared| {
-        let finish = |shared: &SharedJobs| {
-            shared.finish(
-                &id,
+    let finish = |shared: &SharedJobs| {
+        shared.finish(
+            &job.id,
+            (
                 answer.status,
                 &answer.headers,
                 &answer.body,
                 answer.finished_at,
-                retention,
-            )
-        };
-        if !finish(shared)? {
-            shared.create(&record)?;
-            finish(shared)?;
-        }
-        Ok(())
-    })
-    .await;
+            ),
+            job.progress(),
+            job.retention(),
+        )
+    };
+    if !finish(shared)? {
+        shared.create(&job.record(owner_tag, 1))?;
+        finish(shared)?;
+    }
+    job.mark_answer_recorded();
+    Ok(())
+}
+
+/// [`record_answer`] from a task; a server that does not answer now gets it at a later
+/// heartbeat ([`super::takeover`]).
+pub async fn publish_answer(state: &AppState, job: &Arc<Job>) {
+    let Some(shared) = state.jobs.shared() else {
+        return;
+    };
+    let (job, owner_tag) = (job.clone(), state.api_keys.owner_tag(job.owner()));
+    blocking(shared, move |shared| record_answer(shared, &job, owner_tag)).await;
 }
 
 /// Job `id` of the key `owner` as the shared server holds it (another replica's job).
@@ -88,6 +98,22 @@ pub async fn cancelled_elsewhere(state: &AppState, job: &Arc<Job>) -> bool {
         state.jobs.forget(&job.id);
     }
     cancelled
+}
+
+/// Passes on the cancellation of a published job held here; kept for a later heartbeat when the
+/// server does not answer (so that no other replica runs or answers it after its 204).
+pub async fn cancel_published(state: &AppState, job: &Job) {
+    let Some(shared) = state.jobs.shared().filter(|_| job.is_published()) else {
+        return;
+    };
+    let (id, retention) = (job.id.clone(), state.jobs.settings().retention);
+    let answered = {
+        let id = id.clone();
+        blocking(shared, move |shared| shared.cancel(&id, retention)).await
+    };
+    if answered.is_none() {
+        state.jobs.cancel_later(id);
+    }
 }
 
 /// Cancels job `id` of the key `owner` through the shared server; whether there was one.

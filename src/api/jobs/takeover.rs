@@ -10,7 +10,7 @@ use tower::ServiceExt;
 
 use crate::api::http::problem::ApiError;
 use crate::api::jobs::answer;
-use crate::api::jobs::sharing::{blocking, publish_answer};
+use crate::api::jobs::sharing::{blocking, publish_answer, record_answer};
 use crate::api::jobs::submit::keep_answer;
 use crate::jobs::ResumedJob;
 use crate::jobs::shared::{JobRecord, LEASE, Lease, MAX_ATTEMPTS};
@@ -34,11 +34,20 @@ pub async fn share_jobs(state: AppState, router: Router) {
     let mut answering_since: Option<Instant> = None;
     loop {
         tick.tick().await;
-        let jobs = state.jobs.unfinished();
-        let keys = state.api_keys.clone();
+        let jobs = state.jobs.unsettled();
+        let cancellations = state.jobs.take_pending_cancellations();
+        let (keys, retention) = (state.api_keys.clone(), state.jobs.settings().retention);
         let heartbeats = blocking(&shared, move |shared| {
             let mut ended = Vec::new();
+            for id in &cancellations {
+                shared.cancel(id, retention)?;
+            }
             for job in &jobs {
+                let owner_tag = keys.owner_tag(job.owner());
+                if job.answer().is_some() {
+                    record_answer(shared, job, owner_tag)?;
+                    continue;
+                }
                 let lease = if job.is_published() {
                     shared.heartbeat(&job.id, job.progress())?
                 } else {
@@ -48,15 +57,19 @@ pub async fn share_jobs(state: AppState, router: Router) {
                     Lease::Renewed => {}
                     Lease::Ended => ended.push(job.id.clone()),
                     Lease::Unknown => {
-                        shared.create(&job.record(keys.owner_tag(job.owner()), 1))?;
+                        shared.create(&job.record(owner_tag, 1))?;
                         job.mark_published();
                     }
                 }
+            }
+            if jobs.is_empty() {
+                shared.ping()?;
             }
             Ok(ended)
         })
         .await;
         let Some(ended) = heartbeats else {
+            // What was not passed on is tried again at the next tick.
             answering_since = None;
             continue;
         };
@@ -69,8 +82,12 @@ pub async fn share_jobs(state: AppState, router: Router) {
             continue;
         }
         let free = state.jobs.free_places();
-        let orphans = blocking(&shared, move |shared| shared.claim_orphans(free)).await;
-        for record in orphans.unwrap_or_default() {
+        let Some(orphans) = blocking(&shared, move |shared| shared.claim_orphans(free)).await
+        else {
+            answering_since = None;
+            continue;
+        };
+        for record in orphans {
             take_over(&state, &router, record).await;
         }
     }
@@ -79,12 +96,30 @@ pub async fn share_jobs(state: AppState, router: Router) {
 /// Runs again here a job whose replica stopped, or records it failed with the reason it cannot
 /// be.
 async fn take_over(state: &AppState, router: &Router, record: JobRecord) {
+    // Ours already (its heartbeat was late): it renews its lease at the next tick.
+    if state.jobs.holds(&record.id) {
+        return;
+    }
+    let Some(shared) = state.jobs.shared() else {
+        return;
+    };
     let owner = state.api_keys.index_of_tag(&record.owner_tag);
+    let Ok(job) = state.jobs.adopt(&record, owner.flatten()) else {
+        // No room after all: its lease ends again and another replica (or this one) tries.
+        return;
+    };
+    let id = job.id.clone();
+    let Some(runs) = blocking(shared, move |shared| shared.begin_run(&id)).await else {
+        // The server went away between the claim and the run: its lease ends again.
+        state.jobs.forget(&job.id);
+        return;
+    };
+    job.mark_published();
     let age = SystemTime::now()
         .duration_since(record.submitted_at)
         .unwrap_or_default();
     let remaining = record.time_limit.saturating_sub(age);
-    let lost = if record.attempts > MAX_ATTEMPTS {
+    let lost = if runs > MAX_ATTEMPTS {
         Some(format!(
             "it was run {MAX_ATTEMPTS} times, and each replica stopped"
         ))
@@ -95,12 +130,7 @@ async fn take_over(state: &AppState, router: &Router, record: JobRecord) {
     } else {
         None
     };
-    let Ok(job) = state.jobs.adopt(&record, owner.flatten()) else {
-        // No room after all: its lease ends again and another replica (or this one) tries.
-        return;
-    };
-    job.mark_published();
-    tracing::warn!(job = %job.id, operation = %job.operation, attempt = record.attempts,
+    tracing::warn!(job = %job.id, operation = %job.operation, run = runs,
         lost = lost.is_some(), "taking over a job whose replica stopped");
     let stored = match (lost, record.request) {
         (None, Some(stored)) if !remaining.is_zero() => Ok(stored),

@@ -224,6 +224,13 @@ impl Valkey {
     }
 }
 
+/// A duration as the whole milliseconds of `PX` and `PEXPIRE` (at least 1: 0 is refused).
+pub fn millis(duration: Duration) -> u64 {
+    u64::try_from(duration.as_millis())
+        .unwrap_or(u64::MAX)
+        .max(1)
+}
+
 /// Whether an error means the connection (or the server) is gone, rather than an answer.
 fn is_connection_failure(error: &redis::RedisError) -> bool {
     error.is_io_error()

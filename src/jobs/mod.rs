@@ -232,7 +232,7 @@ impl Job {
     }
 
     /// Its record for the shared server, its owner given as a tag.
-    pub fn record(&self, owner_tag: String, attempts: u32) -> shared::JobRecord {
+    pub fn record(&self, owner_tag: String) -> shared::JobRecord {
         shared::JobRecord {
             id: self.id.clone(),
             operation: self.operation.clone(),
@@ -241,7 +241,9 @@ impl Job {
             time_limit: self.time_limit,
             retention: self.retention,
             progress: self.progress(),
-            attempts,
+            // Published from the replica running it: this run is its first as far as the
+            // server knows (a server that restarted empty forgets earlier ones).
+            attempts: 1,
             answer: None,
             request: lock(&self.request).clone(),
         }

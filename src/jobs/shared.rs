@@ -19,7 +19,7 @@ use axum::body::Bytes;
 use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode};
 
 use crate::domain::progress::ProgressSnapshot;
-use crate::valkey::{Valkey, ValkeyError};
+use crate::valkey::{Valkey, ValkeyError, millis};
 
 /// How long a job's lease lasts without renewal: how long a job of a replica that died waits
 /// before another takes it over.
@@ -182,10 +182,6 @@ fn unix_ms(time: SystemTime) -> u64 {
 
 fn from_unix_ms(ms: u64) -> SystemTime {
     UNIX_EPOCH + Duration::from_millis(ms)
-}
-
-fn millis(duration: Duration) -> u64 {
-    (duration.as_millis() as u64).max(1)
 }
 
 fn encode_headers(headers: &HeaderMap) -> String {

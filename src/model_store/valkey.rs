@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use super::{Kind, ModelStore, StoreError, entry, model_namespace};
-use crate::valkey::Valkey;
+use crate::valkey::{Valkey, millis};
 
 /// How long the server's memory figure is reused before it is asked again.
 const BYTES_REFRESH: Duration = Duration::from_secs(10);
@@ -77,12 +77,6 @@ impl ValkeyStore {
     fn claim_key(&self, kind: Kind, key: &str) -> String {
         format!("{}:claim", self.value_key(kind, key))
     }
-}
-
-fn millis(duration: Duration) -> u64 {
-    u64::try_from(duration.as_millis())
-        .unwrap_or(u64::MAX)
-        .max(1)
 }
 
 impl ModelStore for ValkeyStore {

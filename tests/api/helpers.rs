@@ -346,3 +346,12 @@ impl StalledHttp2 {
         }
     }
 }
+
+/// A free loopback port (bound, then released for a child process).
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}

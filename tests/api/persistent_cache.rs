@@ -9,7 +9,7 @@ use std::time::{Duration, SystemTime};
 use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
-use crate::helpers::{TestApp, spawn_app, spawn_app_with};
+use crate::helpers::{TestApp, free_port, spawn_app, spawn_app_with};
 
 /// A fresh directory under the system's temporary directory (never the user's cache), removed
 /// when dropped.
@@ -186,15 +186,6 @@ fn serve_help_names_the_persistent_cache_settings() {
     ] {
         assert!(help.contains(flag), "{flag} missing from serve --help");
     }
-}
-
-/// A free loopback port (bound, then released for the child process).
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
 }
 
 /// The release binary serving on `port` with its store in `dir`, once `/readyz` answers.

@@ -11,6 +11,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
+use crate::helpers::free_port;
+
 /// The server binary: `TVI_VALKEY_SERVER`, else `valkey-server` or `redis-server` on the PATH.
 fn server_binary() -> Option<String> {
     if let Ok(path) = std::env::var("TVI_VALKEY_SERVER") {
@@ -39,14 +41,6 @@ fn require_server() -> Option<String> {
         eprintln!("skipped: no valkey-server or redis-server (apt-get install redis-server)");
     }
     found
-}
-
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
 }
 
 /// A child process killed (SIGKILL) when dropped.
@@ -278,6 +272,21 @@ async fn submit_job(
     status["id"].as_str().unwrap().to_string()
 }
 
+/// `GET path` on `replica` with the API key `key` (none with keys off: it is not looked at).
+async fn get_with_key(
+    client: &reqwest::Client,
+    replica: &Replica,
+    key: &str,
+    path: &str,
+) -> reqwest::Response {
+    client
+        .get(replica.url(path))
+        .bearer_auth(key)
+        .send()
+        .await
+        .unwrap()
+}
+
 /// Polls job `id` on `replica` until it has ended; its last status.
 async fn until_ended(
     client: &reqwest::Client,
@@ -288,12 +297,7 @@ async fn until_ended(
 ) -> Value {
     let started = Instant::now();
     loop {
-        let response = client
-            .get(replica.url(&format!("/jobs/{id}")))
-            .bearer_auth(key)
-            .send()
-            .await
-            .unwrap();
+        let response = get_with_key(client, replica, key, &format!("/jobs/{id}")).await;
         assert_eq!(response.status(), 200, "job {id}");
         let status: Value = response.json().await.unwrap();
         if status["state"] == "succeeded" || status["state"] == "failed" {
@@ -338,12 +342,7 @@ async fn a_job_submitted_to_one_replica_is_read_through_another() {
         progress["frequencies_done"],
         progress["frequencies_planned"]
     );
-    let result = client
-        .get(b.url(&format!("/jobs/{id}/result")))
-        .bearer_auth("key-one")
-        .send()
-        .await
-        .unwrap();
+    let result = get_with_key(&client, &b, "key-one", &format!("/jobs/{id}/result")).await;
     assert_eq!(result.status(), 200);
     assert_eq!(
         result.headers()["content-location"],
@@ -363,12 +362,7 @@ async fn a_job_submitted_to_one_replica_is_read_through_another() {
     assert_eq!(answer["transfer_mobilities"], direct["transfer_mobilities"]);
 
     for replica in [&a, &b] {
-        let other_key = client
-            .get(replica.url(&format!("/jobs/{id}")))
-            .bearer_auth("key-two")
-            .send()
-            .await
-            .unwrap();
+        let other_key = get_with_key(&client, replica, "key-two", &format!("/jobs/{id}")).await;
         assert_eq!(other_key.status(), 404, "another key does not see it");
     }
     let cancelled = client
@@ -379,12 +373,7 @@ async fn a_job_submitted_to_one_replica_is_read_through_another() {
         .unwrap();
     assert_eq!(cancelled.status(), 204);
     for replica in [&a, &b] {
-        let gone = client
-            .get(replica.url(&format!("/jobs/{id}")))
-            .bearer_auth("key-one")
-            .send()
-            .await
-            .unwrap();
+        let gone = get_with_key(&client, replica, "key-one", &format!("/jobs/{id}")).await;
         assert_eq!(gone.status(), 404, "cancelled through B, gone everywhere");
     }
 }
@@ -416,11 +405,8 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
 
     let id = submit_job(&client, &a, "", "/transfer-mobility/predict", &slow_site()).await;
     tokio::time::sleep(Duration::from_millis(300)).await;
-    let before: Value = client
-        .get(b.url(&format!("/jobs/{id}")))
-        .send()
+    let before: Value = get_with_key(&client, &b, "", &format!("/jobs/{id}"))
         .await
-        .unwrap()
         .json()
         .await
         .unwrap();
@@ -441,11 +427,8 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
         status["progress"]["frequencies_planned"].as_u64().unwrap() > 0,
         "{status}"
     );
-    let result: Value = client
-        .get(b.url(&format!("/jobs/{id}/result")))
-        .send()
+    let result: Value = get_with_key(&client, &b, "", &format!("/jobs/{id}/result"))
         .await
-        .unwrap()
         .json()
         .await
         .unwrap();
@@ -495,11 +478,7 @@ async fn a_job_whose_replicas_keep_dying_is_reported_lost() {
     let status = until_ended(&client, last, "", &id, Duration::from_secs(60)).await;
     assert_eq!(status["state"], "failed", "{status}");
     assert_eq!(status["result_status"], 503);
-    let result = client
-        .get(last.url(&format!("/jobs/{id}/result")))
-        .send()
-        .await
-        .unwrap();
+    let result = get_with_key(&client, last, "", &format!("/jobs/{id}/result")).await;
     assert_eq!(result.status(), 503);
     let problem: Value = result.json().await.unwrap();
     assert!(

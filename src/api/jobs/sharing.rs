@@ -29,7 +29,7 @@ pub async fn publish(state: &AppState, job: &Arc<Job>) {
     let Some(shared) = state.jobs.shared() else {
         return;
     };
-    let record = job.record(state.api_keys.owner_tag(job.owner()), 1);
+    let record = job.record(state.api_keys.owner_tag(job.owner()));
     if blocking(shared, move |shared| shared.create(&record))
         .await
         .is_some()
@@ -58,7 +58,7 @@ pub fn record_answer(shared: &SharedJobs, job: &Job, owner_tag: String) -> Resul
         )
     };
     if !finish(shared)? {
-        shared.create(&job.record(owner_tag, 1))?;
+        shared.create(&job.record(owner_tag))?;
         finish(shared)?;
     }
     job.mark_answer_recorded();

@@ -57,7 +57,7 @@ pub async fn share_jobs(state: AppState, router: Router) {
                     Lease::Renewed => {}
                     Lease::Ended => ended.push(job.id.clone()),
                     Lease::Unknown => {
-                        shared.create(&job.record(owner_tag, 1))?;
+                        shared.create(&job.record(owner_tag))?;
                         job.mark_published();
                     }
                 }

@@ -147,9 +147,16 @@ async fn levels_prints_the_servers_building_levels() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let mut printed: Value = serde_json::from_slice(&output.stdout).unwrap();
     let app = crate::helpers::spawn_app_sharing_models().await;
-    let served: Value = app.post("/levels", &body).await.json().await.unwrap();
+    let mut served: Value = app.post("/levels", &body).await.json().await.unwrap();
+    // Another test may have had the shared app compute this site first: the flag says so.
+    for answer in [&mut printed, &mut served] {
+        answer["situations"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("line_transfer_mobility_cached");
+    }
     assert_eq!(printed["situations"], served["situations"]);
     // B's force density is 3 dB above A's in every band: so are its levels.
     let b = &printed["situations"][0]["distances"][0]["vehicles"][1];

@@ -27,19 +27,23 @@ pub(super) fn lagrange4_stencil(position: f64, points: usize) -> (usize, [f64; 4
     // `as usize` truncates, which for the non-negative positions here is the floor, without a
     // call to libm's `floor` (the baseline x86-64 target has no rounding instruction).
     let i = (position.max(0.0) as usize).clamp(1, points - 3);
-    let t = position - i as f64;
-    // Nodes at −1, 0, 1, 2.
-    let (tm1, tm2, tp1) = (t - 1.0, t - 2.0, t + 1.0);
-    (
-        i - 1,
-        [
-            -t * tm1 * tm2 * (1.0 / 6.0),
-            tp1 * tm1 * tm2 * 0.5,
-            -tp1 * t * tm2 * 0.5,
-            tp1 * t * tm1 * (1.0 / 6.0),
-        ],
-    )
+    (i - 1, stencil_weights(position - i as f64))
 }
+
+/// The 4-point Lagrange weights at t of the nodes at −1, 0, 1, 2.
+#[inline(always)]
+fn stencil_weights(t: f64) -> [f64; 4] {
+    let (tm1, tm2, tp1) = (t - 1.0, t - 2.0, t + 1.0);
+    [
+        -t * tm1 * tm2 * (1.0 / 6.0),
+        tp1 * tm1 * tm2 * 0.5,
+        -tp1 * t * tm2 * 0.5,
+        tp1 * t * tm1 * (1.0 / 6.0),
+    ]
+}
+
+/// Nodes whose stencils [`RemainderTable::eval_at_nodes`] forms in one pass.
+const STENCIL_CHUNK: usize = 32;
 
 // Inlined into the k_y sums, which call it once per node per along-track evaluation: nearly all
 // of the model's time (`perf` on `cargo bench --bench track_ground`, issue 26).
@@ -55,6 +59,74 @@ fn lagrange4(values: &[Complex64], position: f64) -> Complex64 {
 }
 
 impl RemainderTable {
+    /// R(√(k_x² + k_y²)) at every node of `nodes_squared` (k_y² each), split into `re` and
+    /// `im`: the same numbers as [`RemainderTable::eval`], the nodes' stencils formed a chunk at
+    /// a time in a pass the vector unit serves (4 nodes per AVX2 instruction), the table read in
+    /// a second.
+    #[inline(always)]
+    pub(super) fn eval_at_nodes(
+        &self,
+        kx2: f64,
+        nodes_squared: &[f64],
+        re: &mut [f64],
+        im: &mut [f64],
+    ) {
+        if self.fine.len() < 4 || self.coarse.len() < 4 {
+            for ((&k_y2, re), im) in nodes_squared.iter().zip(re.iter_mut()).zip(im.iter_mut()) {
+                let value = self.eval((kx2 + k_y2).sqrt());
+                (*re, *im) = (value.re, value.im);
+            }
+            return;
+        }
+        let fine_last = (self.fine.len() - 3) as f64;
+        let coarse_last = (self.coarse.len() - 3) as f64;
+        let coarse_end = (self.coarse.len() - 1) as f64;
+        let chunks = nodes_squared
+            .chunks(STENCIL_CHUNK)
+            .zip(re.chunks_mut(STENCIL_CHUNK))
+            .zip(im.chunks_mut(STENCIL_CHUNK));
+        for ((k_y2, re), im) in chunks {
+            let mut first = [0i32; STENCIL_CHUNK];
+            let mut in_fine = [false; STENCIL_CHUNK];
+            let mut beyond = [false; STENCIL_CHUNK];
+            let mut weights = [[0.0; STENCIL_CHUNK]; 4];
+            for (l, &k_y2) in k_y2.iter().enumerate() {
+                let k = (kx2 + k_y2).sqrt();
+                let fine = k < self.coarse_start;
+                let position = if fine {
+                    k / self.fine_step
+                } else {
+                    (k - self.coarse_start) / self.coarse_step
+                };
+                // As `lagrange4_stencil`: the truncation of a position clamped to the grid.
+                let last = if fine { fine_last } else { coarse_last };
+                let i = (position.max(0.0).min(last) as i32).max(1);
+                let w = stencil_weights(position - i as f64);
+                first[l] = i - 1;
+                in_fine[l] = fine;
+                beyond[l] = !fine && position > coarse_end;
+                for (weights, w) in weights.iter_mut().zip(w) {
+                    weights[l] = w;
+                }
+            }
+            for (l, (re, im)) in re.iter_mut().zip(im.iter_mut()).enumerate() {
+                let value = if beyond[l] {
+                    Complex64::ZERO
+                } else {
+                    let values = if in_fine[l] { &self.fine } else { &self.coarse };
+                    let start = first[l] as usize;
+                    let [p0, p1, p2, p3]: [Complex64; 4] =
+                        values[start..start + 4].try_into().expect("four values");
+                    p0 * weights[0][l]
+                        + p1 * weights[1][l]
+                        + p2 * weights[2][l]
+                        + p3 * weights[3][l]
+                };
+                (*re, *im) = (value.re, value.im);
+            }
+        }
+    }
+
     #[inline(always)]
     pub(super) fn eval(&self, k: f64) -> Complex64 {
         if k < self.coarse_start {

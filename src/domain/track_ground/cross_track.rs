@@ -22,6 +22,7 @@ use crate::domain::ground::halfspace::compliance_asymptote;
 use crate::domain::quadrature::Rule;
 
 use super::compliance_split::{Asymptote, RemainderTable, receiver_weights};
+use super::dimensionless_table::{TableGrid, remainder_values};
 use super::discretisation::Discretisation;
 use super::rigid_strip::{self, RigidStrip, StripRule};
 
@@ -32,10 +33,8 @@ use super::rigid_strip::{self, RigidStrip, StripRule};
 pub(super) struct Grids {
     fine_end: f64,
     cross_max: f64,
-    fine_step: f64,
-    fine_count: usize,
-    coarse_start: f64,
-    coarse_step: f64,
+    /// The remainder table's grid in units of k_slow, and its coarse points at this frequency.
+    table: TableGrid,
     coarse_count: usize,
     fine_panel: f64,
     coarse_panel: f64,
@@ -61,11 +60,8 @@ impl Grids {
         let cross_max = (disc.max_wavenumber_factor * k_slow).max(layer_reach);
         // The receivers' integrals go on beyond cross_max under a smooth taper.
         let max_wavenumber = (TAPER_END * cross_max).hypot(max_along_track);
-        let fine_step = pole_width / disc.table_points_per_pole_width;
-        let fine_count = (fine_end / fine_step).ceil() as usize + 4;
-        let coarse_start = (fine_count - 3) as f64 * fine_step;
-        let coarse_step = (k_slow / disc.table_points_per_pole_width).max(fine_step);
-        let coarse_count = ((max_wavenumber - coarse_start) / coarse_step)
+        let table = table_grid(ground, disc);
+        let coarse_count = ((max_wavenumber / k_slow - table.coarse_start) / table.coarse_step)
             .ceil()
             .max(0.0) as usize
             + 4;
@@ -75,10 +71,7 @@ impl Grids {
         Self {
             fine_end,
             cross_max,
-            fine_step,
-            fine_count,
-            coarse_start,
-            coarse_step,
+            table,
             coarse_count,
             fine_panel: (pole_width / disc.panels_per_pole_width).min(oscillation_panel),
             coarse_panel: oscillation_panel.min(0.25 * k_slow),
@@ -87,7 +80,7 @@ impl Grids {
 
     /// Points of the remainder table (each one compliance evaluation).
     pub(super) fn table_points(&self) -> usize {
-        self.fine_count + self.coarse_count
+        self.table.fine_count + self.coarse_count
     }
 
     /// Gauss nodes of the k_y rule (8 per panel), as `Rule::add_interval` makes them.
@@ -101,6 +94,22 @@ impl Grids {
         };
         8 * (panels(0.0, self.fine_end, self.fine_panel)
             + panels(self.fine_end, TAPER_END * self.cross_max, self.coarse_panel))
+    }
+}
+
+/// The remainder table's grid in units of the slowest shear wavenumber, the same at every
+/// frequency: points per pole half-width β·k_fast up to just beyond 1.5 k_slow (three of the
+/// stencil's points overlapping the coarse part), then per k_slow.
+fn table_grid(ground: &LayeredGround, disc: &Discretisation) -> TableGrid {
+    let fast_over_slow = ground.slowest_s_wave_m_s() / ground.fastest_s_wave_m_s();
+    let fine_step =
+        ground.least_damping_ratio() * 0.9 * fast_over_slow / disc.table_points_per_pole_width;
+    let fine_count = (1.5 / fine_step).ceil() as usize + 4;
+    TableGrid {
+        fine_step,
+        fine_count,
+        coarse_start: (fine_count - 3) as f64 * fine_step,
+        coarse_step: (1.0 / disc.table_points_per_pole_width).max(fine_step),
     }
 }
 
@@ -346,17 +355,7 @@ impl CrossTrack {
         let a1 = c1 / shear;
         let a3 = (c3 + 0.5 * c1) * kappa * kappa / shear;
 
-        let Grids {
-            fine_end,
-            cross_max,
-            fine_step,
-            fine_count,
-            coarse_start,
-            coarse_step,
-            coarse_count,
-            fine_panel,
-            coarse_panel,
-        } = Grids::new(
+        let grids = Grids::new(
             ground,
             omega,
             interface.overall_width_m(),
@@ -364,26 +363,23 @@ impl CrossTrack {
             max_along_track,
             disc,
         );
-        let fine: Vec<Complex64> = (0..fine_count)
-            .map(|i| remainder(ground, i as f64 * fine_step, omega, kappa, a1, a3))
-            .collect();
-        let coarse: Vec<Complex64> = (0..coarse_count)
-            .map(|i| {
-                remainder(
-                    ground,
-                    coarse_start + i as f64 * coarse_step,
-                    omega,
-                    kappa,
-                    a1,
-                    a3,
-                )
-            })
-            .collect();
+        let Grids {
+            fine_end,
+            cross_max,
+            fine_panel,
+            coarse_panel,
+            ..
+        } = grids;
+        let k_slow = k_slow_of(ground, omega);
+        let (fine, coarse) =
+            remainder_values(ground, k_slow, &grids.table, grids.coarse_count, |k| {
+                remainder(ground, k, omega, kappa, a1, a3)
+            });
         let table = RemainderTable {
-            fine_step,
+            fine_step: grids.table.fine_step * k_slow,
             fine,
-            coarse_start,
-            coarse_step,
+            coarse_start: grids.table.coarse_start * k_slow,
+            coarse_step: grids.table.coarse_step * k_slow,
             coarse,
         };
 

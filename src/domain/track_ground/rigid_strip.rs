@@ -28,6 +28,7 @@ use num_complex::Complex64;
 use crate::domain::quadrature::Rule;
 
 use super::compliance_split::{Asymptote, RemainderTable, lagrange4_stencil, unit_rule};
+use super::node_sums::weighted_sums;
 use super::strip_panels::{Panels, panel_weights};
 
 /// Most basis functions (T_0, T_2, …, T_14): the asymptote table's cost grows like N²ν².
@@ -146,12 +147,16 @@ impl AsymptoteTable {
         }
         rule.add_interval(lo, end, period);
         let mut phi = [0.0; MAX_TERMS];
-        let mut weighted_products = Vec::with_capacity(rule.nodes.len() * products);
-        for (&k, &w) in rule.nodes.iter().zip(&rule.weights) {
+        let nodes = rule.nodes.len();
+        // Per packed (m, n), a row over the nodes (`node_sums`).
+        let mut weighted_products = vec![0.0; nodes * products];
+        for (j, (&k, &w)) in rule.nodes.iter().zip(&rule.weights).enumerate() {
             basis_transforms(k, a, &mut phi[..terms]);
+            let mut p = 0;
             for m in 0..terms {
                 for n in m..terms {
-                    weighted_products.push(w * phi[m] * phi[n] / std::f64::consts::PI);
+                    weighted_products[p * nodes + j] = w * phi[m] * phi[n] / std::f64::consts::PI;
+                    p += 1;
                 }
             }
         }
@@ -162,12 +167,19 @@ impl AsymptoteTable {
             ((largest_decay.max(asymptote.kappa).ln() - log_start) / log_step).ceil() as usize + 3;
         let mut values = Vec::with_capacity(count * products);
         let mut sums = vec![Complex64::ZERO; products];
+        let mut at_nodes = vec![0.0; 2 * nodes];
         for i in 0..count {
             let s = (log_start + i as f64 * log_step).exp();
-            let s2 = s * s;
-            sums.fill(asymptote_tail(asymptote, a, end, s));
-            add_asymptote_products(asymptote, s2, &rule.nodes, &weighted_products, &mut sums);
-            values.extend_from_slice(&sums);
+            asymptote_products(
+                asymptote,
+                s * s,
+                &rule.nodes,
+                &weighted_products,
+                &mut at_nodes,
+                &mut sums,
+            );
+            let tail = asymptote_tail(asymptote, a, end, s);
+            values.extend(sums.iter().map(|&sum| tail + sum));
         }
         Self {
             log_start,
@@ -191,52 +203,54 @@ impl AsymptoteTable {
     }
 }
 
-/// Σ_j A(√(s² + k_j²))·(w_j Φ_mΦ_n(k_j)/π) into the packed `sums`, `weighted_products` per node.
-fn add_asymptote_products(
+/// Σ_j A(√(s² + k_j²))·(w_j Φ_mΦ_n(k_j)/π) into the packed `sums`, `weighted_products` a row
+/// per product; `at_nodes` (twice the nodes) takes A's real, then imaginary parts.
+fn asymptote_products(
     asymptote: &Asymptote,
     s2: f64,
     nodes: &[f64],
     weighted_products: &[f64],
+    at_nodes: &mut [f64],
     sums: &mut [Complex64],
 ) {
     #[cfg(target_arch = "x86_64")]
     if super::vector_unit::has_avx2() {
         // SAFETY: the processor has AVX2.
         return unsafe {
-            add_asymptote_products_avx2(asymptote, s2, nodes, weighted_products, sums)
+            asymptote_products_avx2(asymptote, s2, nodes, weighted_products, at_nodes, sums)
         };
     }
-    add_asymptote_products_inlined(asymptote, s2, nodes, weighted_products, sums);
+    asymptote_products_inlined(asymptote, s2, nodes, weighted_products, at_nodes, sums);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn add_asymptote_products_avx2(
+unsafe fn asymptote_products_avx2(
     asymptote: &Asymptote,
     s2: f64,
     nodes: &[f64],
     weighted_products: &[f64],
+    at_nodes: &mut [f64],
     sums: &mut [Complex64],
 ) {
-    add_asymptote_products_inlined(asymptote, s2, nodes, weighted_products, sums);
+    asymptote_products_inlined(asymptote, s2, nodes, weighted_products, at_nodes, sums);
 }
 
 #[inline(always)]
-fn add_asymptote_products_inlined(
+fn asymptote_products_inlined(
     asymptote: &Asymptote,
     s2: f64,
     nodes: &[f64],
     weighted_products: &[f64],
+    at_nodes: &mut [f64],
     sums: &mut [Complex64],
 ) {
-    let products = sums.len();
-    for (j, &k) in nodes.iter().enumerate() {
+    let (re, im) = at_nodes.split_at_mut(nodes.len());
+    for ((&k, re), im) in nodes.iter().zip(re.iter_mut()).zip(im.iter_mut()) {
         let value = asymptote.at_squared(s2 + k * k);
-        let row = &weighted_products[j * products..(j + 1) * products];
-        for (sum, &p) in sums.iter_mut().zip(row) {
-            *sum += value * p;
-        }
+        (*re, *im) = (value.re, value.im);
     }
+    weighted_sums(re, im, weighted_products, sums);
 }
 
 /// (1/π)∫_K^∞ A(√(k² + s²))·(1 + sin 2ka)/(π k a) dk, the same for every (m, n): the
@@ -281,18 +295,15 @@ pub(super) struct RigidStrip {
     /// k_y² of every node: the fine ones over the surface-wave poles (if any), then those of
     /// the panels beyond them (`strip_panels`), to the end of the receivers' taper.
     nodes_squared: Vec<f64>,
-    fine_nodes: usize,
     /// Nodes below this index serve the Galerkin matrix (those below the strip's own end).
     galerkin_nodes: usize,
-    /// Per Galerkin node, its weight of Φ_mΦ_n/π packed.
-    coupling_products: Vec<f64>,
-    /// Per fine node, Φ_n for each basis function.
-    transforms: Vec<f64>,
-    /// Per receiver, per fine node: w·cos(k_y y)/π.
-    receiver_weights: Vec<Vec<f64>>,
-    /// Per node beyond the fine ones, per receiver, per basis function: its weight of
-    /// Φ_n·taper·cos(k_y y)/π.
-    panel_receiver_weights: Vec<f64>,
+    /// Per packed (m, n), a row over the Galerkin nodes of each node's weight of Φ_mΦ_n/π: each
+    /// entry of G is one sum over the nodes (`node_sums`).
+    coupling_rows: Vec<f64>,
+    /// Per receiver and basis function n (receiver by receiver), a row over every node of the
+    /// weight of R in ũ_n(y), ũ(y) = Σ_n c_n ũ_n(y): w·Φ_n·cos(k_y y)/π on the fine nodes, the
+    /// product rule's Φ_n·taper·cos(k_y y)/π beyond them.
+    receiver_rows: Vec<f64>,
     asymptote_table: Arc<AsymptoteTable>,
     receiver_points: Vec<Vec<SpacePoint>>,
 }
@@ -333,18 +344,8 @@ impl RigidStrip {
         let a = half_width_m;
         let pi = std::f64::consts::PI;
         let fine = layout.fine;
-        let mut phi = [0.0; MAX_TERMS];
-        let mut coupling_products = Vec::new();
-        let mut transforms = Vec::with_capacity(fine.nodes.len() * terms);
-        for (&k, &w) in fine.nodes.iter().zip(&fine.weights) {
-            basis_transforms(k, a, &mut phi[..terms]);
-            transforms.extend_from_slice(&phi[..terms]);
-            for m in 0..terms {
-                for n in m..terms {
-                    coupling_products.push(w * phi[m] * phi[n] / pi);
-                }
-            }
-        }
+        let galerkin_fine = fine.nodes.len();
+        let products = terms * (terms + 1) / 2;
         // Beyond the poles: panels following the remainder, sub-panels of half a period of
         // sin(2k_y a) for the basis, and the receivers' cos(k_y y) by the product rule.
         let panels = panel_weights(&Panels {
@@ -358,18 +359,40 @@ impl RigidStrip {
             basis: &|k, out| basis_transforms(k, a, out),
             taper: layout.taper,
         });
-        coupling_products.extend_from_slice(&panels.products);
-        // The stress's shape enters per k_x, after the solve.
-        let receiver_weights = distances_m
-            .iter()
-            .map(|&y| {
-                fine.nodes
-                    .iter()
-                    .zip(&fine.weights)
-                    .map(|(&k, &w)| w * (layout.taper)(k) * (k * y).cos() / pi)
-                    .collect()
-            })
-            .collect();
+        let galerkin_nodes = galerkin_fine + panels.galerkin_nodes;
+        let nodes = galerkin_fine + panels.nodes.len();
+        let receivers = distances_m.len();
+        let mut coupling_rows = vec![0.0; products * galerkin_nodes];
+        let mut receiver_rows = vec![0.0; receivers * terms * nodes];
+        let mut phi = [0.0; MAX_TERMS];
+        for (j, (&k, &w)) in fine.nodes.iter().zip(&fine.weights).enumerate() {
+            basis_transforms(k, a, &mut phi[..terms]);
+            let mut p = 0;
+            for m in 0..terms {
+                for n in m..terms {
+                    coupling_rows[p * galerkin_nodes + j] = w * phi[m] * phi[n] / pi;
+                    p += 1;
+                }
+            }
+            for (d, &y) in distances_m.iter().enumerate() {
+                let weight = w * (layout.taper)(k) * (k * y).cos() / pi;
+                for (n, &transform) in phi[..terms].iter().enumerate() {
+                    receiver_rows[(d * terms + n) * nodes + j] = weight * transform;
+                }
+            }
+        }
+        for (i, row) in panels.products.chunks_exact(products).enumerate() {
+            for (p, &weight) in row.iter().enumerate() {
+                coupling_rows[p * galerkin_nodes + galerkin_fine + i] = weight;
+            }
+        }
+        if receivers > 0 {
+            for (i, row) in panels.receivers.chunks_exact(receivers * terms).enumerate() {
+                for (q, &weight) in row.iter().enumerate() {
+                    receiver_rows[q * nodes + galerkin_fine + i] = weight;
+                }
+            }
+        }
         Self {
             terms,
             nodes_squared: fine
@@ -378,12 +401,9 @@ impl RigidStrip {
                 .chain(&panels.nodes)
                 .map(|&k| k * k)
                 .collect(),
-            fine_nodes: fine.nodes.len(),
-            galerkin_nodes: fine.nodes.len() + panels.galerkin_nodes,
-            coupling_products,
-            transforms,
-            receiver_weights,
-            panel_receiver_weights: panels.receivers,
+            galerkin_nodes,
+            coupling_rows,
+            receiver_rows,
             asymptote_table,
             receiver_points: distances_m
                 .iter()
@@ -416,19 +436,18 @@ impl RigidStrip {
         } else {
             self.nodes_squared.len()
         };
-        let mut remainders = Vec::with_capacity(needed);
-        for &k_y2 in &self.nodes_squared[..needed] {
-            remainders.push(table.eval((kx2 + k_y2).sqrt()));
-        }
+        // R at every node: its real parts, then its imaginary parts.
+        let mut values = vec![0.0; 2 * needed];
+        let (re, im) = values.split_at_mut(needed);
+        table.eval_at_nodes(kx2, &self.nodes_squared[..needed], re, im);
+        let g = self.galerkin_nodes;
         let mut galerkin = [Complex64::ZERO; MAX_TERMS * (MAX_TERMS + 1) / 2];
-        for (&r, row) in remainders[..self.galerkin_nodes]
-            .iter()
-            .zip(self.coupling_products.chunks_exact(products))
-        {
-            for (g, &p) in galerkin.iter_mut().zip(row) {
-                *g += r * p;
-            }
-        }
+        weighted_sums(
+            &re[..g],
+            &im[..g],
+            &self.coupling_rows,
+            &mut galerkin[..products],
+        );
         let decay = (kx2 + asymptote.kappa * asymptote.kappa).sqrt();
         self.asymptote_table
             .add_at(decay, &mut galerkin[..products]);
@@ -458,39 +477,14 @@ impl RigidStrip {
         };
         let stress = &stress[..terms];
 
-        receivers.fill(Complex64::ZERO);
-        let (fine, beyond) = remainders.split_at(self.fine_nodes.min(remainders.len()));
-        for (j, (&r, transforms)) in fine
-            .iter()
-            .zip(self.transforms.chunks_exact(terms))
-            .enumerate()
-        {
-            let shape: Complex64 = stress
-                .iter()
-                .zip(transforms)
-                .map(|(&c, &phi)| c * phi)
-                .sum();
-            let loaded = r * shape;
-            for (u, weights) in receivers.iter_mut().zip(&self.receiver_weights) {
-                *u += loaded * weights[j];
-            }
-        }
         if !receivers.is_empty() {
-            // Σ_i R_i W_i,d,n per receiver and basis function, then the stress's coefficients.
-            let stride = receivers.len() * terms;
-            let mut sums = vec![Complex64::ZERO; stride];
-            for (&r, row) in beyond
-                .iter()
-                .zip(self.panel_receiver_weights.chunks_exact(stride))
-            {
-                for (sum, &w) in sums.iter_mut().zip(row) {
-                    *sum += r * w;
-                }
-            }
-            for (u, sums) in receivers.iter_mut().zip(sums.chunks_exact(terms)) {
-                *u += stress
+            // ũ_n(y) per receiver and basis function, then the stress's coefficients.
+            let mut shares = vec![Complex64::ZERO; receivers.len() * terms];
+            weighted_sums(re, im, &self.receiver_rows, &mut shares);
+            for (u, shares) in receivers.iter_mut().zip(shares.chunks_exact(terms)) {
+                *u = stress
                     .iter()
-                    .zip(sums)
+                    .zip(shares)
                     .map(|(&c, &s)| c * s)
                     .sum::<Complex64>();
             }

@@ -151,8 +151,10 @@ const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// TM_L at three distances, 1.7–1.8× at one, 1.1–1.3× for the rail receptance; 2026-12-21,
 /// issue 26, which sped the uniform stress's k_y sums more than the Galerkin matrix: 1.9× at
 /// 16 m, 475 against 248 ms; later that day the rigid strip's product rules beyond the poles
-/// made it as cheap as the uniform stress: 129 against 137 ms at three distances).
-const RIGID_STRIP_COST_FACTOR: f64 = 1.0;
+/// made it as cheap as the uniform stress: 129 against 137 ms at three distances; its third
+/// round, the rigid strip's sums laid out for the vector unit: 218 against 324 ms, ×0.67, in one
+/// run on a loaded machine).
+const RIGID_STRIP_COST_FACTOR: f64 = 0.7;
 
 /// The along-track integration was stopped because its deadline passed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

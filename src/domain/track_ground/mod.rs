@@ -153,8 +153,9 @@ const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// 16 m, 475 against 248 ms; later that day the rigid strip's product rules beyond the poles
 /// made it as cheap as the uniform stress: 129 against 137 ms at three distances; its third
 /// round, the rigid strip's sums laid out for the vector unit: 218 against 324 ms, ×0.67, in one
-/// run on a loaded machine).
-const RIGID_STRIP_COST_FACTOR: f64 = 0.7;
+/// run on a loaded machine, but kept at 1.0: an estimate errs on the side of refusing, and the
+/// pace ledger scales it to the machine after the first computation).
+const RIGID_STRIP_COST_FACTOR: f64 = 1.0;
 
 /// The along-track integration was stopped because its deadline passed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

@@ -100,6 +100,44 @@ pub fn current() -> Option<Arc<WorkProgress>> {
     CURRENT.with(|current| current.borrow().clone())
 }
 
+/// The environment variable of the test hold: a file's path.
+pub const TEST_HOLD_VARIABLE: &str = "TVI_TEST_HOLD_MODEL_WORK";
+
+/// Debug builds only, for tests of processes: while the file named by
+/// [`TEST_HOLD_VARIABLE`] exists, every model computation waits at its start (planned, begun,
+/// holding its worker), until the file is removed, its deadline passes or it is cancelled
+/// (`Err`). A test that kills, stops or times out a process mid-computation removes the file
+/// when it is ready instead of betting on how long the computation takes: the model keeps
+/// getting faster. Release builds have no hold and never read the variable.
+#[cfg(debug_assertions)]
+pub fn held_for_tests(
+    deadline: Option<std::time::Instant>,
+    progress: Option<&WorkProgress>,
+) -> Result<(), ()> {
+    let Some(path) = std::env::var_os(TEST_HOLD_VARIABLE).map(std::path::PathBuf::from) else {
+        return Ok(());
+    };
+    while path.exists() {
+        if deadline.is_some_and(|d| std::time::Instant::now() > d)
+            || progress.is_some_and(WorkProgress::is_cancelled)
+        {
+            return Err(());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    Ok(())
+}
+
+/// Release builds: no hold.
+#[cfg(not(debug_assertions))]
+#[inline(always)]
+pub fn held_for_tests(
+    _deadline: Option<std::time::Instant>,
+    _progress: Option<&WorkProgress>,
+) -> Result<(), ()> {
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -463,6 +463,7 @@ pub(crate) fn map_frequencies<T: Send>(
         progress.plan(frequencies.len());
     }
     let progress = progress.as_deref();
+    crate::domain::progress::held_for_tests(deadline, progress).map_err(|()| DeadlinePassed)?;
     let mut order: Vec<usize> = (0..frequencies.len()).collect();
     order.sort_by(|&a, &b| frequencies[b].total_cmp(&frequencies[a]));
     let (order, next) = (&order, &AtomicUsize::new(0));

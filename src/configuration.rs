@@ -10,7 +10,8 @@ use tower_http::cors::{AllowOrigin, CorsLayer};
 
 use crate::auth::{ApiKeys, load_keys};
 use crate::jobs::{
-    DEFAULT_JOB_RETENTION_SECONDS, DEFAULT_JOB_TIME_LIMIT_SECONDS, DEFAULT_MAX_JOBS, JobSettings,
+    DEFAULT_JOB_RETENTION_SECONDS, DEFAULT_JOB_TIME_LIMIT_SECONDS, DEFAULT_MAX_JOBS,
+    DEFAULT_MAX_JOBS_PER_KEY, JobSettings,
 };
 
 use crate::api::http::limits::{
@@ -275,8 +276,11 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_SHUTDOWN_GRACE_SECONDS", default_value_t = 30.0,
           value_parser = parse_positive_seconds)]
     pub shutdown_grace_seconds: f64,
-    /// Comma-separated API keys. With keys (here or in --api-keys-file), every endpoint but
-    /// /healthz, /readyz, /docs, /openapi.json and /problems needs `Authorization: Bearer <key>`.
+    /// Comma-separated API keys. With keys (here or in --api-keys-file), every endpoint needs
+    /// `Authorization: Bearer <key>` but these, which stay public: /healthz, /readyz,
+    /// /openapi.json, /problems and /problems/{slug}, the Swagger UI under /docs, and the page
+    /// at / with its script and style (/assets/page.js, /assets/page.css; the page's own API
+    /// calls send the key its user types in). They serve no data of any caller.
     #[arg(long, env = "TVI_API_KEYS", hide_env_values = true)]
     pub api_keys: Option<String>,
     /// File of API keys, one per line (`#` starts a comment).
@@ -298,6 +302,19 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_MAX_JOBS", default_value_t = DEFAULT_MAX_JOBS,
           value_parser = parse_job_count)]
     pub max_jobs: usize,
+    /// Unfinished jobs one API key may hold at once (the whole service when keys are off): a
+    /// key's next job is refused with 503 `too-many-jobs`, so that one caller's backlog cannot
+    /// take every job place. Capped at --max-jobs.
+    #[arg(long, env = "TVI_MAX_JOBS_PER_KEY", default_value_t = DEFAULT_MAX_JOBS_PER_KEY,
+          value_parser = parse_job_count)]
+    pub max_jobs_per_key: usize,
+    /// Bytes the jobs hold together, MiB: the bodies of unfinished jobs and the answers of
+    /// finished ones. A job whose body does not fit is refused (503 `too-many-jobs`), an
+    /// answer that does not fit is kept as a 507 problem (ask for it synchronously, where it is
+    /// streamed).
+    #[arg(long, env = "TVI_JOB_MEMORY_MIB", default_value_t = crate::jobs::DEFAULT_JOB_MEMORY_MIB,
+          value_parser = parse_upload_mib)]
+    pub job_memory_mib: usize,
     /// Longest time a job may take from its submission (its wait for a worker included); it
     /// takes the place of --request-timeout-seconds for the requests run as jobs.
     #[arg(long, env = "TVI_JOB_TIME_LIMIT_SECONDS", default_value_t = DEFAULT_JOB_TIME_LIMIT_SECONDS,
@@ -342,6 +359,14 @@ pub struct ServeSettings {
     #[arg(long, env = "TVI_CACHE_TTL_HOURS", default_value_t = DEFAULT_CACHE_TTL_HOURS,
           value_parser = parse_ttl_hours)]
     pub cache_ttl_hours: f64,
+    /// A file holding a secret key (at least 16 bytes; a trailing newline is not part of it):
+    /// model results in the cache directory or the shared server are sealed with an
+    /// HMAC-SHA256 under it, so that an entry planted by whoever can write the store (without
+    /// the key) is a miss and is recomputed, never served. Without it, entries carry an unkeyed
+    /// SHA-256, which detects accidents only: the store is then trusted like the service's own
+    /// files. Every replica sharing a store needs the same key.
+    #[arg(long, env = "TVI_CACHE_KEY_FILE")]
+    pub cache_key_file: Option<PathBuf>,
 }
 
 /// Default for [`ServeSettings::cache_ttl_hours`]: a week.
@@ -356,6 +381,22 @@ fn parse_ttl_hours(text: &str) -> Result<f64, String> {
 
 impl ServeSettings {
     /// The API keys from the list and the file.
+    /// How the model store's entries are sealed: keyed by the contents of --cache-key-file,
+    /// else unkeyed; an unreadable or too short key file is an error.
+    pub fn cache_seal(&self) -> std::io::Result<crate::model_store::entry::Seal> {
+        let Some(path) = &self.cache_key_file else {
+            return Ok(crate::model_store::entry::Seal::Unkeyed);
+        };
+        let bytes = std::fs::read(path)
+            .map_err(|error| invalid(format!("--cache-key-file {}: {error}", path.display())))?;
+        let key = bytes
+            .strip_suffix(b"\n")
+            .map(|key| key.strip_suffix(b"\r").unwrap_or(key))
+            .unwrap_or(&bytes);
+        crate::model_store::entry::Seal::keyed(key)
+            .map_err(|reason| invalid(format!("--cache-key-file {}: {reason}", path.display())))
+    }
+
     pub fn api_keys(&self) -> std::io::Result<ApiKeys> {
         load_keys(self.api_keys.as_deref(), self.api_keys_file.as_deref())
     }
@@ -414,6 +455,8 @@ impl ServeSettings {
     pub fn job_settings(&self) -> JobSettings {
         JobSettings {
             max_jobs: self.max_jobs,
+            max_jobs_per_key: self.max_jobs_per_key.min(self.max_jobs),
+            memory_bytes: self.job_memory_mib.saturating_mul(1 << 20),
             time_limit: std::time::Duration::from_secs_f64(self.job_time_limit_seconds),
             retention: std::time::Duration::from_secs_f64(self.job_retention_seconds),
         }
@@ -482,6 +525,8 @@ impl Default for ServeSettings {
             max_body_bytes: DEFAULT_MAX_BODY_BYTES,
             model_cache_entries: DEFAULT_MODEL_CACHE_ENTRIES,
             max_jobs: DEFAULT_MAX_JOBS,
+            max_jobs_per_key: DEFAULT_MAX_JOBS_PER_KEY,
+            job_memory_mib: crate::jobs::DEFAULT_JOB_MEMORY_MIB,
             job_time_limit_seconds: DEFAULT_JOB_TIME_LIMIT_SECONDS,
             job_retention_seconds: DEFAULT_JOB_RETENTION_SECONDS,
             warm_vehicle_model: true,
@@ -492,6 +537,7 @@ impl Default for ServeSettings {
             cache_dir_max_mib: crate::model_store::DEFAULT_STORE_MAX_MIB,
             cache_url: None,
             cache_ttl_hours: DEFAULT_CACHE_TTL_HOURS,
+            cache_key_file: None,
         }
     }
 }

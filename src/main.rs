@@ -67,20 +67,48 @@ async fn run(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
         .run_until_with_grace(shutdown_signal(), grace)
         .await
     {
-        Ok(true) => {
-            tracing::info!("stopped: every request finished");
-            ExitCode::SUCCESS
-        }
-        Ok(false) => {
-            tracing::warn!(
-                grace_seconds = settings.shutdown_grace_seconds,
-                "stopped: drain time ran out with requests in flight"
-            );
-            ExitCode::FAILURE
-        }
+        Ok(stopped) => report_stop(&stopped, settings.shutdown_grace_seconds),
         Err(error) => {
             tracing::error!(%error, "server failed");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Logs what was finished and what was not (each abandoned job by id); exit status 1 when
+/// anything was left unfinished.
+fn report_stop(stopped: &tvi_service::startup::Stopped, grace_seconds: f64) -> ExitCode {
+    for id in &stopped.jobs.finished {
+        tracing::info!(job = %id, "job finished during the shutdown");
+    }
+    for job in &stopped.jobs.abandoned {
+        tracing::warn!(job = %job.id, operation = %job.operation, state = job.state,
+            done_frequencies = job.done_frequencies, planned_frequencies = job.planned_frequencies,
+            left_to_other_replicas = stopped.jobs.left_to_replicas,
+            "job abandoned at shutdown");
+    }
+    if !stopped.requests_finished {
+        tracing::warn!(
+            grace_seconds,
+            "stopped: drain time ran out with requests in flight"
+        );
+    }
+    if stopped.is_clean() {
+        tracing::info!(
+            jobs_finished = stopped.jobs.finished.len(),
+            "stopped: every request and job finished"
+        );
+        ExitCode::SUCCESS
+    } else {
+        let abandoned: Vec<&str> = stopped
+            .jobs
+            .abandoned
+            .iter()
+            .map(|j| j.id.as_str())
+            .collect();
+        tracing::warn!(jobs_finished = stopped.jobs.finished.len(),
+            jobs_abandoned = ?abandoned, left_to_other_replicas = stopped.jobs.left_to_replicas,
+            "stopped with work unfinished");
+        ExitCode::FAILURE
     }
 }

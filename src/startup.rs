@@ -48,10 +48,14 @@ async fn request_timeout(
 ) -> axum::response::Response {
     // A job taken over from another replica runs through the whole router: its time limit and
     // its progress are the job's (set before it came in), not a request's.
+    // A job submission is not timed either: its 202 comes within its `wait` (at most
+    // `MAX_WAIT`), its body within the body-read timeout, and its work runs under the job's own
+    // time limit; timing it out would orphan a job nobody could poll or cancel.
     if request
         .extensions()
         .get::<crate::jobs::JobContext>()
         .is_some()
+        || crate::api::jobs::submit::job_submission(&request).is_some()
     {
         return next.run(request).await;
     }
@@ -63,7 +67,13 @@ async fn request_timeout(
             policy.metrics.record_timeout();
             // The computation waited for ends with the work admitted before: about then.
             let ledger = policy.pool.ledger();
-            let shared_ends_s = ledger.forecast(0.0, policy.pool.workers()).ahead_s;
+            let shared_ends_s = ledger
+                .forecast(
+                    0.0,
+                    policy.pool.workers(),
+                    crate::work_ledger::Lane::Synchronous,
+                )
+                .ahead_s;
             let retry_after = (shared_ends_s.ceil() as u64).clamp(1, 3600);
             axum::response::IntoResponse::into_response(ApiError::Timeout {
                 limit_seconds: policy.limit.as_secs_f64(),
@@ -292,7 +302,11 @@ impl Application {
     /// The model cache of `settings`: in memory, in front of the persistent store when there is
     /// one: the shared server of `--cache-url`, else the directory (one that cannot be used is
     /// warned about: memory only).
-    fn model_cache(settings: &ServeSettings, valkey: Option<&Arc<Valkey>>) -> ModelCache {
+    fn model_cache(
+        settings: &ServeSettings,
+        valkey: Option<&Arc<Valkey>>,
+        seal: crate::model_store::entry::Seal,
+    ) -> ModelCache {
         if let Some(valkey) = valkey {
             let ttl = Duration::from_secs_f64(settings.cache_ttl_hours * 3600.0);
             tracing::info!(
@@ -300,7 +314,7 @@ impl Application {
                 ttl_hours = settings.cache_ttl_hours,
                 "shared model cache"
             );
-            let store = crate::model_store::ValkeyStore::new(valkey.clone(), ttl);
+            let store = crate::model_store::ValkeyStore::new(valkey.clone(), ttl).sealed_with(seal);
             return ModelCache::with_store(settings.model_cache_entries, Some(Arc::new(store)));
         }
         let dir = settings.persistent_cache_dir();
@@ -313,6 +327,7 @@ impl Application {
             let max_bytes = settings.cache_dir_max_mib.saturating_mul(1 << 20);
             match crate::model_store::DirectoryStore::open(&dir, max_bytes) {
                 Ok(store) => {
+                    let store = store.sealed_with(seal);
                     tracing::info!(directory = %store.dir().display(),
                         bytes = crate::model_store::ModelStore::bytes(&store),
                         max_mib = settings.cache_dir_max_mib, "persistent model cache");
@@ -339,6 +354,10 @@ impl Application {
             .map(|url| Valkey::open(url).map(Arc::new))
             .transpose()
             .map_err(std::io::Error::other)?;
+        let seal = settings.cache_seal()?;
+        if matches!(seal, crate::model_store::entry::Seal::Keyed(_)) {
+            tracing::info!("model store entries sealed with the key of --cache-key-file");
+        }
         let state = AppState {
             catalog,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
@@ -349,7 +368,7 @@ impl Application {
             metrics: Arc::new(Metrics::new()),
             api_keys: settings.api_keys()?,
             model_cache: model_cache
-                .unwrap_or_else(|| Arc::new(Self::model_cache(settings, valkey.as_ref()))),
+                .unwrap_or_else(|| Arc::new(Self::model_cache(settings, valkey.as_ref(), seal))),
             jobs: Arc::new(match &valkey {
                 Some(valkey) => JobRegistry::with_shared(
                     settings.job_settings(),
@@ -390,13 +409,10 @@ impl Application {
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
         let _sharing = self.share_jobs();
-        crate::server::serve(
-            self.listener,
-            self.router,
-            self.connection_limits,
-            shutdown,
-            None,
-        )
+        crate::server::serve(self.listener, self.router, self.connection_limits, async {
+            shutdown.await;
+            None
+        })
         .await
         .map(|_| ())
     }
@@ -411,23 +427,46 @@ impl Application {
         Some(AbortOnDrop(task.abort_handle()))
     }
 
-    /// Serves until `shutdown` completes, then closes idle connections at once and finishes the
-    /// requests in flight for at most `grace`. `Ok(true)` when every request finished,
-    /// `Ok(false)` when the grace ran out.
+    /// Serves until `shutdown` completes; then, within `grace` in all: takes no new job and
+    /// finishes the running ones (serving on meanwhile, so that their clients can fetch the
+    /// answers), closes idle connections and finishes the requests in flight
+    /// ([`crate::api::jobs::stopping`]). Says what it could not finish.
     pub async fn run_until_with_grace(
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
         grace: Duration,
-    ) -> std::io::Result<bool> {
+    ) -> std::io::Result<Stopped> {
         let _sharing = self.share_jobs();
-        crate::server::serve(
-            self.listener,
-            self.router,
-            self.connection_limits,
-            shutdown,
-            Some(grace),
-        )
-        .await
+        let state = self.state.clone();
+        let (report, drained) = tokio::sync::oneshot::channel();
+        let draining = async move {
+            shutdown.await;
+            let deadline = std::time::Instant::now() + grace;
+            let _ = report.send(crate::api::jobs::stopping::drain(&state, deadline).await);
+            Some(deadline.saturating_duration_since(std::time::Instant::now()))
+        };
+        let requests_finished =
+            crate::server::serve(self.listener, self.router, self.connection_limits, draining)
+                .await?;
+        Ok(Stopped {
+            requests_finished,
+            jobs: drained.await.unwrap_or_default(),
+        })
+    }
+}
+
+/// How the service stopped.
+#[derive(Debug)]
+pub struct Stopped {
+    /// Every request in flight finished within the grace.
+    pub requests_finished: bool,
+    pub jobs: crate::api::jobs::stopping::JobsDrain,
+}
+
+impl Stopped {
+    /// Nothing was left unfinished.
+    pub fn is_clean(&self) -> bool {
+        self.requests_finished && self.jobs.abandoned.is_empty()
     }
 }
 

@@ -56,6 +56,11 @@ impl UploadBuffer {
         reservation.try_grow(bytes).then_some(reservation)
     }
 
+    /// Bytes it holds at most.
+    pub fn capacity_bytes(&self) -> usize {
+        self.capacity_kib * KIB
+    }
+
     /// Bytes reserved now.
     pub fn reserved_bytes(&self) -> usize {
         (self.capacity_kib - self.kib.available_permits()) * KIB

@@ -40,7 +40,25 @@ pub enum ValkeyError {
         address: String,
         source: redis::RedisError,
     },
+    /// A value larger than the server can keep without evicting much else: not sent.
+    #[error(
+        "a value of {bytes} bytes is larger than the shared cache {address} keeps (a \
+         {VALUE_SHARE_OF_MAXMEMORY}th of its maxmemory, {limit} bytes)"
+    )]
+    TooLarge {
+        address: String,
+        bytes: usize,
+        limit: u64,
+    },
 }
+
+/// The largest value sent is this fraction of the server's `maxmemory`: one value never evicts
+/// more than that share of everything else (other jobs' records included), and a value that
+/// cannot fit is refused once here, not re-sent at every heartbeat.
+pub const VALUE_SHARE_OF_MAXMEMORY: u64 = 16;
+
+/// How long the server's `maxmemory` is reused before it is asked again.
+const MAXMEMORY_REFRESH: Duration = Duration::from_secs(30);
 
 /// `tvi_valkey_*` in `/metrics`; clones share them.
 #[derive(Clone, Debug, Default)]
@@ -48,6 +66,7 @@ pub struct ValkeyCounters {
     pub up: Gauge,
     pub failures: Counter,
     pub reconnects: Counter,
+    pub refused_values: Counter,
 }
 
 impl ValkeyCounters {
@@ -67,6 +86,11 @@ impl ValkeyCounters {
             "Times the shared cache answered again after a failure",
             self.reconnects.clone(),
         );
+        registry.register(
+            "valkey_refused_values",
+            "Values not sent to the shared cache: larger than a sixteenth of its maxmemory (or refused by it for memory); each is refused once",
+            self.refused_values.clone(),
+        );
     }
 }
 
@@ -85,6 +109,8 @@ pub struct Valkey {
     idle: Mutex<Vec<redis::Connection>>,
     health: Mutex<Health>,
     counters: ValkeyCounters,
+    /// The server's `maxmemory` (0: none), and when it was read.
+    maxmemory: Mutex<Option<(Instant, u64)>>,
 }
 
 impl fmt::Debug for Valkey {
@@ -117,6 +143,7 @@ impl Valkey {
             idle: Mutex::new(Vec::new()),
             health: Mutex::new(Health::default()),
             counters: ValkeyCounters::default(),
+            maxmemory: Mutex::new(None),
         })
     }
 
@@ -179,6 +206,54 @@ impl Valkey {
                 })
             }
         }
+    }
+
+    /// The largest value this server keeps ([`VALUE_SHARE_OF_MAXMEMORY`] of its `maxmemory`,
+    /// from `INFO memory`, refreshed now and then); `None` without a `maxmemory` or when the
+    /// server does not say.
+    pub fn max_value_bytes(&self) -> Option<u64> {
+        let mut held = lock(&self.maxmemory);
+        let maxmemory = match *held {
+            Some((read, value)) if read.elapsed() < MAXMEMORY_REFRESH => value,
+            _ => {
+                let info: String = self
+                    .run(|connection| redis::cmd("INFO").arg("memory").query(connection))
+                    .ok()?;
+                let value = info
+                    .lines()
+                    .find_map(|line| line.strip_prefix("maxmemory:"))
+                    .and_then(|value| value.trim().parse().ok())
+                    .unwrap_or(0);
+                *held = Some((Instant::now(), value));
+                value
+            }
+        };
+        (maxmemory > 0).then_some(maxmemory / VALUE_SHARE_OF_MAXMEMORY)
+    }
+
+    /// `Ok` when a value of `bytes` may be sent; a refusal is counted.
+    pub fn check_value_size(&self, bytes: usize) -> Result<(), ValkeyError> {
+        match self.max_value_bytes() {
+            Some(limit) if bytes as u64 > limit => {
+                self.counters.refused_values.inc();
+                Err(ValkeyError::TooLarge {
+                    address: self.address.clone(),
+                    bytes,
+                    limit,
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Counts a value the server refused for memory (`OOM command not allowed…`).
+    pub fn note_refused_for_memory(&self, error: &ValkeyError) -> bool {
+        let oom = matches!(error, ValkeyError::Command { source, .. }
+            if source.code() == Some("OOM"));
+        if oom {
+            self.counters.refused_values.inc();
+        }
+        oom
     }
 
     fn connect(&self) -> redis::RedisResult<redis::Connection> {

@@ -6,6 +6,10 @@
 //! burning its CPU is refused at once instead (503 with the wait, or 422 when it could not fit
 //! even on an idle machine). The pace is learnt from finished computations: estimates are
 //! calibrated on an idle machine, and a busy or slower one delivers less.
+//!
+//! Jobs' work is accounted apart ([`Lane::Job`]): jobs run on their own share of the workers
+//! ([`crate::worker_pool`]), so a synchronous request waits only for the synchronous work
+//! admitted before it, whatever the jobs hold. A job waits for both.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -24,9 +28,19 @@ const PACE_WEIGHT: f64 = 0.3;
 /// and timer resolution dominate), s.
 const PACE_MIN_PREDICTED_S: f64 = 0.5;
 
+/// Whose work a claim is: a synchronous request's or a job's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lane {
+    Synchronous,
+    Job,
+}
+
 #[derive(Debug)]
 pub struct WorkLedger {
+    /// Synchronous requests' work.
     committed_micros: AtomicU64,
+    /// Jobs' work.
+    job_micros: AtomicU64,
     pace_milli: AtomicU64,
     /// Claims made so far: a computation overlapped by a later one ran slower than forecast
     /// for a reason the pace should not learn.
@@ -37,6 +51,7 @@ impl Default for WorkLedger {
     fn default() -> Self {
         Self {
             committed_micros: AtomicU64::new(0),
+            job_micros: AtomicU64::new(0),
             pace_milli: AtomicU64::new(1000),
             claims: AtomicU64::new(0),
         }
@@ -53,9 +68,22 @@ pub struct Forecast {
 }
 
 impl WorkLedger {
-    /// Estimated single-thread seconds admitted and not yet finished.
-    pub fn committed_seconds(&self) -> f64 {
-        self.committed_micros.load(Ordering::Acquire) as f64 / MICROS
+    /// Estimated single-thread seconds admitted and not yet finished, that work of `lane` waits
+    /// behind: the synchronous work for a synchronous request, all of it for a job.
+    pub fn committed_seconds(&self, lane: Lane) -> f64 {
+        let synchronous = self.committed_micros.load(Ordering::Acquire);
+        let micros = match lane {
+            Lane::Synchronous => synchronous,
+            Lane::Job => synchronous.saturating_add(self.job_micros.load(Ordering::Acquire)),
+        };
+        micros as f64 / MICROS
+    }
+
+    fn account(&self, lane: Lane) -> &AtomicU64 {
+        match lane {
+            Lane::Synchronous => &self.committed_micros,
+            Lane::Job => &self.job_micros,
+        }
     }
 
     /// The factor the machine's actual wall-clock time has been over the estimates.
@@ -63,22 +91,29 @@ impl WorkLedger {
         self.pace_milli.load(Ordering::Relaxed) as f64 / 1000.0
     }
 
-    /// The forecast for `single_thread_s` of work on `threads` threads, behind what is admitted.
-    pub fn forecast(&self, single_thread_s: f64, threads: usize) -> Forecast {
+    /// The forecast for `single_thread_s` of work of `lane` on `threads` threads, behind what
+    /// it waits for.
+    pub fn forecast(&self, single_thread_s: f64, threads: usize, lane: Lane) -> Forecast {
         let per_thread = self.pace() / threads.max(1) as f64;
         Forecast {
             own_s: single_thread_s * per_thread,
-            ahead_s: self.committed_seconds() * per_thread,
+            ahead_s: self.committed_seconds(lane) * per_thread,
         }
     }
 
-    /// Records `single_thread_s` of admitted work until the claim is dropped.
-    pub fn claim(self: &Arc<Self>, single_thread_s: f64, forecast: Forecast) -> WorkClaim {
+    /// Records `single_thread_s` of admitted work of `lane` until the claim is dropped.
+    pub fn claim(
+        self: &Arc<Self>,
+        single_thread_s: f64,
+        forecast: Forecast,
+        lane: Lane,
+    ) -> WorkClaim {
         let micros = (single_thread_s.max(0.0) * MICROS).min(u64::MAX as f64 / 4.0) as u64;
-        self.committed_micros.fetch_add(micros, Ordering::AcqRel);
+        self.account(lane).fetch_add(micros, Ordering::AcqRel);
         let claim_number = self.claims.fetch_add(1, Ordering::AcqRel) + 1;
         WorkClaim {
             ledger: Some(self.clone()),
+            lane,
             micros,
             claim_number,
             predicted_s: forecast.own_s + forecast.ahead_s,
@@ -106,6 +141,7 @@ impl WorkLedger {
 #[derive(Debug)]
 pub struct WorkClaim {
     ledger: Option<Arc<WorkLedger>>,
+    lane: Lane,
     micros: u64,
     claim_number: u64,
     predicted_s: f64,
@@ -117,6 +153,7 @@ impl WorkClaim {
     pub fn unaccounted() -> Self {
         Self {
             ledger: None,
+            lane: Lane::Synchronous,
             micros: 0,
             claim_number: 0,
             predicted_s: 0.0,
@@ -139,7 +176,7 @@ impl Drop for WorkClaim {
     fn drop(&mut self) {
         if let Some(ledger) = &self.ledger {
             ledger
-                .committed_micros
+                .account(self.lane)
                 .fetch_sub(self.micros, Ordering::AcqRel);
         }
     }
@@ -152,7 +189,7 @@ mod tests {
     #[test]
     fn claims_count_until_dropped() {
         let ledger = Arc::new(WorkLedger::default());
-        let forecast = ledger.forecast(10.0, 2);
+        let forecast = ledger.forecast(10.0, 2, Lane::Synchronous);
         assert_eq!(
             forecast,
             Forecast {
@@ -160,16 +197,40 @@ mod tests {
                 ahead_s: 0.0
             }
         );
-        let first = ledger.claim(10.0, forecast);
-        let second = ledger.claim(4.0, ledger.forecast(4.0, 2));
-        assert!((ledger.committed_seconds() - 14.0).abs() < 1e-9);
+        let first = ledger.claim(10.0, forecast, Lane::Synchronous);
+        let second = ledger.claim(
+            4.0,
+            ledger.forecast(4.0, 2, Lane::Synchronous),
+            Lane::Synchronous,
+        );
+        assert!((ledger.committed_seconds(Lane::Synchronous) - 14.0).abs() < 1e-9);
         // Work ahead is shared over the threads like the request's own.
-        assert!((ledger.forecast(2.0, 2).ahead_s - 7.0).abs() < 1e-9);
+        assert!((ledger.forecast(2.0, 2, Lane::Synchronous).ahead_s - 7.0).abs() < 1e-9);
         // The first shared the machine with a later claim: what it took teaches nothing.
         first.completed();
         assert_eq!(ledger.pace(), 1.0);
         drop(second);
-        assert_eq!(ledger.committed_seconds(), 0.0);
+        assert_eq!(ledger.committed_seconds(Lane::Synchronous), 0.0);
+    }
+
+    // A job's work delays other jobs, never a synchronous request (jobs run on their own share
+    // of the workers); a synchronous request's work delays both.
+    #[test]
+    fn jobs_work_is_ahead_of_jobs_only() {
+        let ledger = Arc::new(WorkLedger::default());
+        let job = ledger.claim(100.0, ledger.forecast(100.0, 1, Lane::Job), Lane::Job);
+        assert_eq!(ledger.forecast(1.0, 1, Lane::Synchronous).ahead_s, 0.0);
+        assert_eq!(ledger.forecast(1.0, 1, Lane::Job).ahead_s, 100.0);
+        let synchronous = ledger.claim(
+            3.0,
+            ledger.forecast(3.0, 1, Lane::Synchronous),
+            Lane::Synchronous,
+        );
+        assert_eq!(ledger.forecast(1.0, 1, Lane::Synchronous).ahead_s, 3.0);
+        assert_eq!(ledger.forecast(1.0, 1, Lane::Job).ahead_s, 103.0);
+        drop(job);
+        drop(synchronous);
+        assert_eq!(ledger.committed_seconds(Lane::Job), 0.0);
     }
 
     #[test]

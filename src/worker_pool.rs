@@ -1,11 +1,18 @@
 //! A bounded pool for the CPU work of requests: at most `workers` jobs run at once on blocking
 //! threads, at most `queue_capacity` more wait; beyond that a job is refused at once, so that
 //! overload is answered with 503 rather than queued without bound.
+//!
+//! Jobs (`Prefer: respond-async`) wait for a place of their own first, the [`JobLane`]: at most
+//! `workers − 1` of them run at once (one with a single worker), so that a worker is always left
+//! for synchronous requests, and the jobs waiting for it are served one key at a time in turn,
+//! so that one caller's backlog delays only that caller. A job waiting there holds no place of
+//! the pool's queue.
 
-use std::sync::Arc;
+use std::collections::{BTreeMap, VecDeque};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
-use tokio::sync::{OwnedSemaphorePermit, Semaphore};
+use tokio::sync::{OwnedSemaphorePermit, Semaphore, oneshot};
 
 use crate::work_ledger::WorkLedger;
 
@@ -20,6 +27,115 @@ pub struct WorkerPool {
     refused: Arc<AtomicU64>,
     /// The model work admitted to the pool's jobs, and the machine's pace at it.
     ledger: Arc<WorkLedger>,
+    /// The places of jobs.
+    job_lane: Arc<JobLane>,
+}
+
+/// Whose job waits: the index of its API key (none when keys are off).
+pub type JobOwner = Option<usize>;
+
+/// The places jobs run in, given to waiting jobs one owner at a time in turn (round robin over
+/// the owners, first come first served within one).
+#[derive(Debug)]
+pub struct JobLane {
+    places: usize,
+    queue: Mutex<LaneQueue>,
+}
+
+#[derive(Debug, Default)]
+struct LaneQueue {
+    taken: usize,
+    waiting: BTreeMap<JobOwner, VecDeque<oneshot::Sender<LanePlace>>>,
+    last_served: Option<JobOwner>,
+}
+
+impl LaneQueue {
+    /// The owner after the last one served that has a job waiting, else the first.
+    fn next_owner(&self) -> Option<JobOwner> {
+        use std::ops::Bound::{Excluded, Unbounded};
+        let after = self
+            .last_served
+            .and_then(|last| self.waiting.range((Excluded(last), Unbounded)).next());
+        after
+            .or_else(|| self.waiting.iter().next())
+            .map(|(owner, _)| *owner)
+    }
+}
+
+/// A job's place in the lane, given back (to the next owner's job) when dropped.
+#[derive(Debug)]
+pub struct LanePlace {
+    lane: Option<Arc<JobLane>>,
+}
+
+impl Drop for LanePlace {
+    fn drop(&mut self) {
+        if let Some(lane) = self.lane.take() {
+            lane.hand_over();
+        }
+    }
+}
+
+fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    mutex
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+impl JobLane {
+    pub fn new(places: usize) -> Arc<Self> {
+        Arc::new(Self {
+            places: places.max(1),
+            queue: Mutex::new(LaneQueue::default()),
+        })
+    }
+
+    /// How many jobs may run at once.
+    pub fn places(&self) -> usize {
+        self.places
+    }
+
+    /// A place for a job of `owner`: at once when one is free and nobody waits, else in the
+    /// owners' turn. A job that stops waiting (cancelled) gives its turn up.
+    pub async fn acquire(self: &Arc<Self>, owner: JobOwner) -> LanePlace {
+        let waiting = {
+            let mut queue = lock(&self.queue);
+            if queue.taken < self.places && queue.waiting.is_empty() {
+                queue.taken += 1;
+                queue.last_served = Some(owner);
+                return LanePlace {
+                    lane: Some(self.clone()),
+                };
+            }
+            let (sender, receiver) = oneshot::channel();
+            queue.waiting.entry(owner).or_default().push_back(sender);
+            receiver
+        };
+        // A sender is dropped unanswered only with the lane itself.
+        waiting.await.unwrap_or(LanePlace { lane: None })
+    }
+
+    /// A place was given back: to the next owner's first job still waiting, else freed.
+    fn hand_over(self: &Arc<Self>) {
+        let mut queue = lock(&self.queue);
+        while let Some(owner) = queue.next_owner() {
+            let jobs = queue.waiting.get_mut(&owner).expect("a waiting owner");
+            let sender = jobs.pop_front().expect("owners without jobs are removed");
+            if jobs.is_empty() {
+                queue.waiting.remove(&owner);
+            }
+            queue.last_served = Some(owner);
+            let place = LanePlace {
+                lane: Some(self.clone()),
+            };
+            match sender.send(place) {
+                Ok(()) => return,
+                // That job stopped waiting: the place is not its to give back.
+                Err(mut place) => place.lane = None,
+            }
+        }
+        queue.taken -= 1;
+    }
 }
 
 /// A place in the pool, held from admission until the job has run.
@@ -27,6 +143,8 @@ pub struct WorkerPool {
 pub struct Admission {
     permit: OwnedSemaphorePermit,
     running: Arc<Semaphore>,
+    /// A job's place in the job lane, held until its work has run.
+    lane: Option<LanePlace>,
 }
 
 impl Admission {
@@ -41,7 +159,7 @@ impl Admission {
             .acquire_owned()
             .await
             .expect("the semaphore is never closed");
-        let admitted = self.permit;
+        let admitted = (self.permit, self.lane);
         let handle = tokio::task::spawn_blocking(move || {
             let _permits = (admitted, running);
             job()
@@ -92,6 +210,7 @@ impl WorkerPool {
             queue_capacity,
             refused: Arc::new(AtomicU64::new(0)),
             ledger: Arc::new(WorkLedger::default()),
+            job_lane: JobLane::new(workers.saturating_sub(1)),
         }
     }
 
@@ -121,6 +240,7 @@ impl WorkerPool {
             Ok(permit) => Ok(Admission {
                 permit,
                 running: self.running.clone(),
+                lane: None,
             }),
             Err(_) => {
                 self.refused.fetch_add(1, Ordering::Relaxed);
@@ -129,10 +249,12 @@ impl WorkerPool {
         }
     }
 
-    /// Takes a place among the running and waiting jobs, waiting for one when there is none (a
-    /// job's request waits where a synchronous one is refused). The semaphore is fair: waiters
-    /// are served in turn, and requests refused meanwhile do not jump the line.
-    pub async fn admit(&self) -> Admission {
+    /// A job's place: first one of the job lane, in its owner's turn, then one among the running
+    /// and waiting work, waited for when there is none (a job's request waits where a
+    /// synchronous one is refused). The semaphore is fair: waiters are served in turn, and
+    /// requests refused meanwhile do not jump the line.
+    pub async fn admit_job(&self, owner: JobOwner) -> Admission {
+        let lane = self.job_lane.acquire(owner).await;
         let permit = self
             .admission
             .clone()
@@ -142,7 +264,13 @@ impl WorkerPool {
         Admission {
             permit,
             running: self.running.clone(),
+            lane: Some(lane),
         }
+    }
+
+    /// The places of jobs.
+    pub fn job_lane(&self) -> &Arc<JobLane> {
+        &self.job_lane
     }
 
     pub fn ledger(&self) -> &Arc<WorkLedger> {
@@ -215,6 +343,72 @@ mod tests {
         assert_eq!(blocker.await.unwrap(), Ok(()));
         assert_eq!(queued.await.unwrap(), Ok(1));
         assert_eq!(pool.queue_depth(), 0);
+    }
+
+    // Owner 1 queues three jobs before owner 2 queues one: owner 2's job gets the second place
+    // that frees, not the fourth (round robin over owners).
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_job_lane_serves_owners_in_turn() {
+        let lane = JobLane::new(1);
+        let first = lane.acquire(Some(1)).await;
+        let order = Arc::new(Mutex::new(Vec::new()));
+        let mut waiting = Vec::new();
+        for (owner, label) in [
+            (Some(1), "1b"),
+            (Some(1), "1c"),
+            (Some(1), "1d"),
+            (Some(2), "2a"),
+        ] {
+            let (shared_lane, order) = (lane.clone(), order.clone());
+            waiting.push(tokio::spawn(async move {
+                let place = shared_lane.acquire(owner).await;
+                order.lock().unwrap().push(label);
+                tokio::time::sleep(Duration::from_millis(5)).await;
+                drop(place);
+            }));
+            // Queued in this order.
+            while lock(&lane.queue)
+                .waiting
+                .values()
+                .map(VecDeque::len)
+                .sum::<usize>()
+                < waiting.len()
+            {
+                tokio::time::sleep(Duration::from_millis(1)).await;
+            }
+        }
+        drop(first);
+        for task in waiting {
+            task.await.unwrap();
+        }
+        assert_eq!(*order.lock().unwrap(), ["2a", "1b", "1c", "1d"]);
+        assert_eq!(lock(&lane.queue).taken, 0);
+    }
+
+    // A job that stops waiting gives its turn up, and the place goes to the next.
+    #[tokio::test]
+    async fn a_job_that_stops_waiting_gives_its_turn_up() {
+        let lane = JobLane::new(1);
+        let first = lane.acquire(None).await;
+        let gone = {
+            let lane = lane.clone();
+            tokio::spawn(async move { lane.acquire(Some(7)).await })
+        };
+        while lock(&lane.queue).waiting.is_empty() {
+            tokio::time::sleep(Duration::from_millis(1)).await;
+        }
+        gone.abort();
+        let _ = gone.await;
+        drop(first);
+        let next = tokio::time::timeout(Duration::from_secs(5), lane.acquire(Some(8))).await;
+        assert!(next.is_ok(), "the place was lost");
+    }
+
+    #[test]
+    fn jobs_leave_a_worker_for_synchronous_requests() {
+        assert_eq!(WorkerPool::new(1, 4).job_lane().places(), 1);
+        assert_eq!(WorkerPool::new(2, 4).job_lane().places(), 1);
+        assert_eq!(WorkerPool::new(8, 4).job_lane().places(), 7);
     }
 
     #[tokio::test]

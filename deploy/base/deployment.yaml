@@ -66,9 +66,13 @@ spec:
               value: /etc/tvi-service/api-keys/keys
             - name: RUST_LOG
               value: info
-            # Bodies being received at once, MiB: well inside the memory limit (default 1024).
+            # The service's byte budgets, MiB, from which the memory limit below is derived:
+            # bodies being received at once (default 1024), and what jobs hold together, bodies of
+            # unfinished jobs and answers of finished ones (default 256).
             - name: TVI_UPLOAD_BUFFER_MIB
-              value: "256"
+              value: "192"
+            - name: TVI_JOB_MEMORY_MIB
+              value: "128"
           volumeMounts:
             - name: api-keys
               mountPath: /etc/tvi-service/api-keys
@@ -76,18 +80,22 @@ spec:
             # With --cache-url the image's directory store (/var/cache/tvi-service) is not
             # opened: the root file system can stay read-only.
           # Sized from BENCHMARKS.md ("Replicas"): the model runs one request on every core the
-          # container has (workers follow its CPU quota), so a replica gets two whole cores. Its
-          # peak resident memory was 28 MiB after the paper's Table 5 and 6 examples cold; the
-          # limit leaves room for the in-memory model cache (128 entries of each kind, at most
-          # 16 rail receptance tables of 1.2 MB) and for the request bodies being received,
-          # bounded by TVI_UPLOAD_BUFFER_MIB below.
+          # container has (workers follow its CPU quota), so a replica gets two whole cores.
+          # Memory, the sum of the bounds: bodies being received (TVI_UPLOAD_BUFFER_MIB, 192) +
+          # what jobs hold (TVI_JOB_MEMORY_MIB, 128) + the working memory of the two workers'
+          # requests (the third hostile audit's largest peak of one request, a WAV or CSV body at
+          # the 32 MiB body limit, was 587 MiB; two at once are bounded by the upload buffer's
+          # bodies, so 2 × 300) + the in-memory model cache (128 entries of each kind, at most
+          # 16 rail receptance tables of 1.2 MB: 40) + the process at rest (28 MiB after the
+          # paper's Table 5 and 6 examples cold, BENCHMARKS.md): about 1 GiB; the limit leaves a
+          # quarter more. The request is what a replica holds busy without jobs.
           resources:
             requests:
               cpu: "2"
-              memory: 256Mi
+              memory: 512Mi
             limits:
               cpu: "2"
-              memory: 1Gi
+              memory: 1280Mi
           readinessProbe:
             httpGet:
               path: /readyz

@@ -41,13 +41,14 @@ spec:
               port: valkey
             initialDelaySeconds: 5
             periodSeconds: 10
-          # maxmemory (768 MiB) plus the server's own overhead and the append-only rewrite.
+          # maxmemory (1536 MiB) plus the server's own overhead and the pages the append-only
+          # rewrite's fork copies while it runs (a third more).
           resources:
             requests:
               cpu: 250m
-              memory: 1Gi
+              memory: 2Gi
             limits:
-              memory: 1Gi
+              memory: 2Gi
           securityContext:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
@@ -70,4 +71,4 @@ spec:
         accessModes: ["ReadWriteOnce"]
         resources:
           requests:
-            storage: 2Gi
+            storage: 4Gi

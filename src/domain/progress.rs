@@ -108,24 +108,25 @@ pub const TEST_HOLD_VARIABLE: &str = "TVI_TEST_HOLD_MODEL_WORK";
 /// holding its worker), until the file is removed, its deadline passes or it is cancelled
 /// (`Err`). A test that kills, stops or times out a process mid-computation removes the file
 /// when it is ready instead of betting on how long the computation takes: the model keeps
-/// getting faster. Release builds have no hold and never read the variable.
+/// getting faster. Release builds have no hold and never read the variable. `false`: the
+/// computation is not to go on.
 #[cfg(debug_assertions)]
 pub fn held_for_tests(
     deadline: Option<std::time::Instant>,
     progress: Option<&WorkProgress>,
-) -> Result<(), ()> {
+) -> bool {
     let Some(path) = std::env::var_os(TEST_HOLD_VARIABLE).map(std::path::PathBuf::from) else {
-        return Ok(());
+        return true;
     };
     while path.exists() {
         if deadline.is_some_and(|d| std::time::Instant::now() > d)
             || progress.is_some_and(WorkProgress::is_cancelled)
         {
-            return Err(());
+            return false;
         }
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
-    Ok(())
+    true
 }
 
 /// Release builds: no hold.
@@ -134,8 +135,8 @@ pub fn held_for_tests(
 pub fn held_for_tests(
     _deadline: Option<std::time::Instant>,
     _progress: Option<&WorkProgress>,
-) -> Result<(), ()> {
-    Ok(())
+) -> bool {
+    true
 }
 
 #[cfg(test)]

@@ -22,13 +22,20 @@ use tokio::sync::watch;
 use tokio::task::AbortHandle;
 
 use crate::domain::progress::{ProgressSnapshot, WorkProgress};
+use crate::upload_buffer::{Reservation, UploadBuffer};
 
 /// Default for [`JobSettings::max_jobs`].
 pub const DEFAULT_MAX_JOBS: usize = 16;
+/// Default for [`JobSettings::max_jobs_per_key`]: a quarter of the default places.
+pub const DEFAULT_MAX_JOBS_PER_KEY: usize = 4;
+/// Default for [`JobSettings::memory_bytes`], MiB.
+pub const DEFAULT_JOB_MEMORY_MIB: usize = 256;
 /// Default for [`JobSettings::time_limit`], s.
 pub const DEFAULT_JOB_TIME_LIMIT_SECONDS: f64 = 600.0;
 /// Default for [`JobSettings::retention`], s.
 pub const DEFAULT_JOB_RETENTION_SECONDS: f64 = 600.0;
+/// Seconds a client is asked to wait before submitting again to a stopping service.
+pub const STOPPING_RETRY_AFTER_SECONDS: u64 = 5;
 /// Largest answer a job keeps: held answers are bounded by this times `max_jobs`. A larger one
 /// is asked for synchronously, where it is streamed.
 pub const MAX_JOB_ANSWER_BYTES: usize = 64 << 20;
@@ -37,6 +44,10 @@ pub const MAX_JOB_ANSWER_BYTES: usize = 64 << 20;
 pub struct JobSettings {
     /// Jobs held at once, unfinished and finished together.
     pub max_jobs: usize,
+    /// Unfinished jobs of one key at once.
+    pub max_jobs_per_key: usize,
+    /// Bytes the jobs hold together: bodies of unfinished ones, answers of finished ones.
+    pub memory_bytes: usize,
     /// Longest a job may take from its submission, waiting for a worker included.
     pub time_limit: Duration,
     /// How long a finished job and its answer are kept.
@@ -47,6 +58,8 @@ impl Default for JobSettings {
     fn default() -> Self {
         Self {
             max_jobs: DEFAULT_MAX_JOBS,
+            max_jobs_per_key: DEFAULT_MAX_JOBS_PER_KEY,
+            memory_bytes: DEFAULT_JOB_MEMORY_MIB << 20,
             time_limit: Duration::from_secs_f64(DEFAULT_JOB_TIME_LIMIT_SECONDS),
             retention: Duration::from_secs_f64(DEFAULT_JOB_RETENTION_SECONDS),
         }
@@ -60,6 +73,8 @@ impl Default for JobSettings {
 pub struct JobContext {
     pub progress: Arc<WorkProgress>,
     pub time_limit: Duration,
+    /// The index of the API key that submitted it: its work waits in that key's turn.
+    pub owner: Option<usize>,
 }
 
 /// A request run again for a job another replica started (a request extension, set by this
@@ -189,6 +204,11 @@ pub struct Job {
     /// Whether the shared server holds its answer: until it does, this replica keeps its lease
     /// (another would take it for an orphan and run it again) and tries again.
     answer_recorded: std::sync::atomic::AtomicBool,
+    /// Times recording its answer in the shared server failed: given up after a few.
+    record_failures: std::sync::atomic::AtomicU32,
+    /// Its room in the jobs' byte budget: its body while unfinished, then its answer.
+    memory: Mutex<Option<Reservation>>,
+    budget: UploadBuffer,
 }
 
 fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -260,6 +280,31 @@ impl Job {
             .load(std::sync::atomic::Ordering::Acquire)
     }
 
+    /// Takes room for its answer of `bytes` in the jobs' budget, in place of its body's:
+    /// `false` when it does not fit (the answer is not to be kept).
+    pub fn hold_answer_bytes(&self, bytes: usize) -> bool {
+        let mut memory = lock(&self.memory);
+        memory.take();
+        // Unlike a body being received, an answer larger than the whole budget is not kept.
+        if bytes > self.budget.capacity_bytes() {
+            return false;
+        }
+        match self.budget.try_reserve(bytes) {
+            Some(room) => {
+                *memory = Some(room);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Counts a failed attempt at recording its answer; the count so far.
+    pub fn record_failed(&self) -> u32 {
+        self.record_failures
+            .fetch_add(1, std::sync::atomic::Ordering::AcqRel)
+            + 1
+    }
+
     pub fn mark_answer_recorded(&self) {
         self.answer_recorded
             .store(true, std::sync::atomic::Ordering::Release);
@@ -298,6 +343,7 @@ impl Job {
         JobContext {
             progress: self.progress.clone(),
             time_limit: self.remaining_time(),
+            owner: self.owner,
         }
     }
 
@@ -361,9 +407,13 @@ impl Job {
 
 /// Why a job is not taken.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{max_jobs} jobs are held, none of them finished")]
-pub struct JobsFull {
-    pub max_jobs: usize,
+pub enum JobsFull {
+    #[error("{max_jobs} jobs are held, none of them finished")]
+    Service { max_jobs: usize },
+    #[error("this key holds {per_key} unfinished jobs")]
+    Key { per_key: usize },
+    #[error("the jobs hold their {limit_bytes} bytes already")]
+    Memory { limit_bytes: usize },
 }
 
 /// The jobs held by one service.
@@ -375,6 +425,10 @@ pub struct JobRegistry {
     shared: Option<Arc<shared::SharedJobs>>,
     /// Jobs cancelled here while the shared server did not answer.
     pending_cancellations: Mutex<Vec<String>>,
+    /// What the jobs hold together: bodies and answers.
+    memory: UploadBuffer,
+    /// SIGTERM was received: no new job is taken.
+    stopping: std::sync::atomic::AtomicBool,
 }
 
 impl JobRegistry {
@@ -384,6 +438,8 @@ impl JobRegistry {
             jobs: Mutex::new(HashMap::new()),
             shared: None,
             pending_cancellations: Mutex::new(Vec::new()),
+            memory: UploadBuffer::new(settings.memory_bytes),
+            stopping: std::sync::atomic::AtomicBool::new(false),
         }
     }
 
@@ -405,9 +461,38 @@ impl JobRegistry {
 
     /// A new job for `operation` by the key `owner`, making room by forgetting the finished job
     /// that ended first, or refused when every held job is unfinished.
-    pub fn submit(&self, owner: Option<usize>, operation: String) -> Result<Arc<Job>, JobsFull> {
+    pub fn submit(
+        &self,
+        owner: Option<usize>,
+        operation: String,
+        body_bytes: usize,
+    ) -> Result<Arc<Job>, JobsFull> {
         let id = uuid::Uuid::new_v4().simple().to_string();
-        self.hold(id, owner, operation, SystemTime::now())
+        let owners_unfinished = self
+            .held()
+            .values()
+            .filter(|job| job.owner == owner && job.answer().is_none())
+            .count();
+        if owners_unfinished >= self.settings.max_jobs_per_key {
+            return Err(JobsFull::Key {
+                per_key: self.settings.max_jobs_per_key,
+            });
+        }
+        let full = JobsFull::Memory {
+            limit_bytes: self.settings.memory_bytes,
+        };
+        if body_bytes > self.memory.capacity_bytes() {
+            return Err(full);
+        }
+        let room = self.memory.try_reserve(body_bytes).ok_or(full)?;
+        let job = self.hold(id, owner, operation, SystemTime::now())?;
+        *lock(&job.memory) = Some(room);
+        Ok(job)
+    }
+
+    /// Bytes the jobs hold now (bodies and answers).
+    pub fn memory_bytes(&self) -> usize {
+        self.memory.reserved_bytes()
     }
 
     /// A job another replica started and stopped running (`record`), to run here under its id
@@ -477,7 +562,7 @@ impl JobRegistry {
             match oldest_finished {
                 Some(id) => jobs.remove(&id),
                 None => {
-                    return Err(JobsFull {
+                    return Err(JobsFull::Service {
                         max_jobs: self.settings.max_jobs,
                     });
                 }
@@ -500,6 +585,9 @@ impl JobRegistry {
             published: std::sync::atomic::AtomicBool::new(false),
             request: Mutex::new(None),
             answer_recorded: std::sync::atomic::AtomicBool::new(false),
+            record_failures: std::sync::atomic::AtomicU32::new(0),
+            memory: Mutex::new(None),
+            budget: self.memory.clone(),
         });
         jobs.insert(job.id.clone(), job.clone());
         Ok(job)
@@ -532,6 +620,36 @@ impl JobRegistry {
         }
     }
 
+    /// From now on no new job is taken (the service is stopping).
+    pub fn begin_stopping(&self) {
+        self.stopping
+            .store(true, std::sync::atomic::Ordering::Release);
+    }
+
+    pub fn is_stopping(&self) -> bool {
+        self.stopping.load(std::sync::atomic::Ordering::Acquire)
+    }
+
+    /// The unfinished jobs held here, queued ones and running ones.
+    pub fn unfinished(&self) -> (Vec<Arc<Job>>, Vec<Arc<Job>>) {
+        self.held()
+            .values()
+            .filter(|job| job.answer().is_none())
+            .cloned()
+            .partition(|job| job.state() == JobState::Queued)
+    }
+
+    /// Stops job `id`'s work and gives it `answer` (what a client polling it meanwhile sees);
+    /// with a shared server, forgets it instead, so that another replica takes it over.
+    pub fn abandon(&self, job: &Job, answer: JobAnswer) {
+        if self.shared.is_some() {
+            self.forget(&job.id);
+        } else {
+            job.cancel();
+            job.finish(answer);
+        }
+    }
+
     /// Jobs held now per state: queued, running, finished.
     pub fn counts(&self) -> (usize, usize, usize) {
         self.held()
@@ -561,6 +679,7 @@ mod tests {
     fn registry(max_jobs: usize, retention_s: f64) -> JobRegistry {
         JobRegistry::new(JobSettings {
             max_jobs,
+            max_jobs_per_key: usize::MAX,
             retention: Duration::from_secs_f64(retention_s),
             ..JobSettings::default()
         })
@@ -577,26 +696,71 @@ mod tests {
     #[test]
     fn a_full_registry_forgets_the_oldest_finished_job_and_refuses_when_none_is() {
         let jobs = registry(2, 600.0);
-        let first = jobs.submit(None, "POST /levels".into()).unwrap();
-        let second = jobs.submit(None, "POST /levels".into()).unwrap();
+        let first = jobs.submit(None, "POST /levels".into(), 0).unwrap();
+        let second = jobs.submit(None, "POST /levels".into(), 0).unwrap();
         assert_eq!(
-            jobs.submit(None, "POST /levels".into()).unwrap_err(),
-            JobsFull { max_jobs: 2 }
+            jobs.submit(None, "POST /levels".into(), 0).unwrap_err(),
+            JobsFull::Service { max_jobs: 2 }
         );
         second.finish(answer(200));
         first.finish(answer(422));
         assert_eq!(first.state(), JobState::Failed);
-        let third = jobs.submit(None, "POST /levels".into()).unwrap();
+        let third = jobs.submit(None, "POST /levels".into(), 0).unwrap();
         // The second ended first: it made room.
         assert!(jobs.get(&second.id, None).is_none());
         assert!(jobs.get(&first.id, None).is_some());
         assert_eq!(third.state(), JobState::Queued);
     }
 
+    // One key's unfinished jobs are bounded: another key still has places, and a finished job
+    // frees its key's place.
+    #[test]
+    fn a_key_holds_at_most_its_share_of_unfinished_jobs() {
+        let jobs = JobRegistry::new(JobSettings {
+            max_jobs: 8,
+            max_jobs_per_key: 2,
+            ..JobSettings::default()
+        });
+        let first = jobs.submit(Some(1), "POST /tvi".into(), 0).unwrap();
+        jobs.submit(Some(1), "POST /tvi".into(), 0).unwrap();
+        assert_eq!(
+            jobs.submit(Some(1), "POST /tvi".into(), 0).unwrap_err(),
+            JobsFull::Key { per_key: 2 }
+        );
+        assert!(jobs.submit(Some(2), "POST /tvi".into(), 0).is_ok());
+        first.finish(answer(200));
+        assert!(jobs.submit(Some(1), "POST /tvi".into(), 0).is_ok());
+    }
+
+    // The jobs' bodies and answers share one budget: a body that does not fit is refused, an
+    // answer takes its body's room, and a finished job forgotten gives its room back.
+    #[test]
+    fn bodies_and_answers_share_one_budget() {
+        let jobs = JobRegistry::new(JobSettings {
+            memory_bytes: 1 << 20,
+            ..JobSettings::default()
+        });
+        let first = jobs.submit(None, "POST /tvi".into(), 700 << 10).unwrap();
+        assert_eq!(
+            jobs.submit(None, "POST /tvi".into(), 400 << 10)
+                .unwrap_err(),
+            JobsFull::Memory {
+                limit_bytes: 1 << 20
+            }
+        );
+        // Its answer takes the body's place; one over the whole budget does not fit.
+        assert!(!first.hold_answer_bytes(2 << 20));
+        assert!(first.hold_answer_bytes(100 << 10));
+        assert!(jobs.submit(None, "POST /tvi".into(), 400 << 10).is_ok());
+        assert!(jobs.remove(&first.id, None).is_some());
+        drop(first);
+        assert_eq!(jobs.memory_bytes(), 448 << 10);
+    }
+
     #[test]
     fn a_job_is_seen_by_its_owner_only_and_forgotten_after_its_retention() {
         let jobs = registry(4, 0.05);
-        let job = jobs.submit(Some(1), "POST /tvi".into()).unwrap();
+        let job = jobs.submit(Some(1), "POST /tvi".into(), 0).unwrap();
         assert!(jobs.get(&job.id, Some(0)).is_none());
         assert!(jobs.get(&job.id, None).is_none());
         assert!(jobs.remove(&job.id, Some(0)).is_none());
@@ -611,7 +775,7 @@ mod tests {
     #[test]
     fn removing_an_unfinished_job_cancels_its_work() {
         let jobs = registry(4, 600.0);
-        let job = jobs.submit(None, "POST /levels".into()).unwrap();
+        let job = jobs.submit(None, "POST /levels".into(), 0).unwrap();
         let progress = job.progress.clone();
         assert!(jobs.remove(&job.id, None).is_some());
         assert!(progress.is_cancelled());
@@ -621,7 +785,7 @@ mod tests {
     #[tokio::test]
     async fn waiting_for_an_answer_ends_when_it_comes_or_when_the_wait_is_over() {
         let jobs = registry(4, 600.0);
-        let job = jobs.submit(None, "POST /levels".into()).unwrap();
+        let job = jobs.submit(None, "POST /levels".into(), 0).unwrap();
         assert!(job.answer_within(Duration::from_millis(10)).await.is_none());
         let finisher = job.clone();
         tokio::spawn(async move { finisher.finish(answer(200)) });

@@ -215,6 +215,17 @@ pub struct SharedJobs {
     finish: redis::Script,
     cancel: redis::Script,
     claim_orphans: redis::Script,
+    since: redis::Script,
+}
+
+/// What the server holds under a job's id.
+#[derive(Debug)]
+pub enum Lookup {
+    Found(Box<JobRecord>),
+    /// A mark that it was cancelled (or an unreadable record): no job.
+    Ended,
+    /// Nothing: never submitted, expired, or lost with the server's records.
+    Absent,
 }
 
 /// What a heartbeat found.
@@ -237,6 +248,7 @@ impl SharedJobs {
             finish: redis::Script::new(FINISH),
             cancel: redis::Script::new(CANCEL),
             claim_orphans: redis::Script::new(CLAIM_ORPHANS),
+            since: redis::Script::new(SINCE_SCRIPT),
         }
     }
 
@@ -261,11 +273,12 @@ impl SharedJobs {
             ("instance", self.instance.clone().into_bytes()),
             ("attempts", record.attempts.to_string().into_bytes()),
         ];
-        if let Some(request) = record
-            .request
-            .as_ref()
-            .filter(|request| request.body.len() <= MAX_STORED_REQUEST_BYTES)
-        {
+        // A request too large to keep (or for the server to hold) is not stored: the job is
+        // shared, but reported lost if its replica dies.
+        if let Some(request) = record.request.as_ref().filter(|request| {
+            request.body.len() <= MAX_STORED_REQUEST_BYTES
+                && self.valkey.check_value_size(request.body.len()).is_ok()
+        }) {
             let head = serde_json::json!({
                 "method": request.method, "uri": request.uri, "headers": request.headers,
             });
@@ -322,6 +335,7 @@ impl SharedJobs {
         retention: Duration,
     ) -> Result<bool, ValkeyError> {
         let (status, headers, body, finished_at) = answer;
+        self.valkey.check_value_size(body.len())?;
         let key = job_key(id);
         let headers = encode_headers(headers);
         self.valkey
@@ -344,13 +358,30 @@ impl SharedJobs {
             .map(|kept| kept != 2)
     }
 
+    /// The connection, for what the callers need to know of it (sizes, refusals).
+    pub fn valkey(&self) -> &Valkey {
+        &self.valkey
+    }
+
     /// Job `id` as the server holds it, `Ok(None)` when it has none.
     pub fn get(&self, id: &str) -> Result<Option<JobRecord>, ValkeyError> {
+        Ok(match self.lookup(id)? {
+            Lookup::Found(record) => Some(*record),
+            Lookup::Ended | Lookup::Absent => None,
+        })
+    }
+
+    /// What the server holds under job `id`.
+    pub fn lookup(&self, id: &str) -> Result<Lookup, ValkeyError> {
         let key = job_key(id);
         let fields: HashMap<String, Vec<u8>> = self
             .valkey
             .run(|connection| redis::cmd("HGETALL").arg(&key).query(connection))?;
-        Ok(record_of(id, &fields))
+        Ok(match record_of(id, &fields) {
+            Some(record) => Lookup::Found(Box::new(record)),
+            None if fields.is_empty() => Lookup::Absent,
+            None => Lookup::Ended,
+        })
     }
 
     /// Whether job `id` was cancelled (through any replica).
@@ -419,7 +450,43 @@ impl SharedJobs {
             .run(|connection| redis::cmd("PING").query::<String>(connection))
             .map(|_| ())
     }
+
+    /// Whether the server may have lost jobs lately (it restarted empty, was flushed, or
+    /// evicted): its mark `tvi:jobs:since` is missing (then set, by the server's clock) or was
+    /// set less than [`REPUBLISH_WINDOW`] ago. Within that window the replicas running jobs
+    /// publish them again, so a job the server does not hold may still be alive.
+    pub fn recently_emptied(&self) -> Result<bool, ValkeyError> {
+        let fresh: u64 = self.valkey.run(|connection| {
+            self.since
+                .key(SINCE)
+                .arg(millis(REPUBLISH_WINDOW))
+                .invoke(connection)
+        })?;
+        Ok(fresh == 1)
+    }
 }
+
+/// The mark of how long the server has held the jobs' records.
+const SINCE: &str = "tvi:jobs:since";
+
+/// How long after the server lost its records a job it does not hold may still be alive: a
+/// lease and two heartbeats, within which every replica publishes its jobs again.
+pub const REPUBLISH_WINDOW: Duration = Duration::from_secs(LEASE.as_secs() + 2);
+
+/// Sets the mark if it is missing; 1 when it is younger than ARGV[1] ms.
+const SINCE_SCRIPT: &str = r#"
+local now = redis.call('TIME')
+local now_ms = tonumber(now[1]) * 1000 + math.floor(tonumber(now[2]) / 1000)
+local since = redis.call('GET', KEYS[1])
+if not since then
+  redis.call('SET', KEYS[1], now_ms)
+  return 1
+end
+if now_ms - tonumber(since) < tonumber(ARGV[1]) then
+  return 1
+end
+return 0
+"#;
 
 /// A record from its hash's fields; `None` for an empty (absent) or unreadable one.
 fn record_of(id: &str, fields: &HashMap<String, Vec<u8>>) -> Option<JobRecord> {

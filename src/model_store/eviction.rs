@@ -123,6 +123,15 @@ fn collect_entries(dir: &Path, found: &mut Vec<Found>) {
             continue; // removed meanwhile
         };
         if !metadata.is_file() {
+            // Not a regular file (a link, a FIFO, a socket) under an entry's or a temporary
+            // file's name: never an entry of ours, and a link would let bytes escape the bound.
+            if (name.ends_with(".entry") || name.starts_with(TEMP_PREFIX))
+                && !metadata.is_dir()
+                && fs::remove_file(item.path()).is_ok()
+            {
+                tracing::warn!(path = %item.path().display(),
+                    "dropped what is not an entry from the model store");
+            }
             continue;
         }
         let used = metadata.modified().unwrap_or(SystemTime::UNIX_EPOCH);

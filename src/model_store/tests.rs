@@ -51,19 +51,31 @@ fn torn_garbage_and_foreign_files_are_removed_misses() {
     let root = temp_dir();
     let store = DirectoryStore::open(root.path(), MIB).unwrap();
     let path = store.entry_path(Kind::RailReceptance, "site");
-    let good = entry::encode(Kind::RailReceptance, "site", &[7; 1000]);
-    let foreign = entry::encode(Kind::RailReceptance, "another site", &[7; 1000]);
+    let good = entry::encode(
+        Kind::RailReceptance,
+        "site",
+        &[7; 1000],
+        &entry::Seal::Unkeyed,
+    );
+    let foreign = entry::encode(
+        Kind::RailReceptance,
+        "another site",
+        &[7; 1000],
+        &entry::Seal::Unkeyed,
+    );
     let mut flipped = good.clone();
     flipped[700] ^= 0x10;
-    for bad in [
-        good[..good.len() / 2].to_vec(),
-        Vec::new(),
-        b"not an entry at all".to_vec(),
-        flipped,
-        foreign,
+    // `contains` looks at the header and the key only: a flipped payload bit passes it (the
+    // read catches it), the others do not.
+    for (bad, looks_cached) in [
+        (good[..good.len() / 2].to_vec(), false),
+        (Vec::new(), false),
+        (b"not an entry at all".to_vec(), false),
+        (flipped, true),
+        (foreign, false),
     ] {
         fs::write(&path, &bad).unwrap();
-        assert!(store.contains(Kind::RailReceptance, "site"));
+        assert_eq!(store.contains(Kind::RailReceptance, "site"), looks_cached);
         assert!(matches!(
             store.get(Kind::RailReceptance, "site"),
             Err(StoreError::Corrupt { .. })
@@ -122,7 +134,8 @@ fn stale_temporary_files_are_removed_at_start() {
 fn the_bound_evicts_the_least_recently_used() {
     let root = temp_dir();
     let payload = vec![1u8; 10_000];
-    let entry_bytes = entry::encode(Kind::Prediction, "key-00", &payload).len() as u64;
+    let entry_bytes =
+        entry::encode(Kind::Prediction, "key-00", &payload, &entry::Seal::Unkeyed).len() as u64;
     let old = DirectoryStore::open_namespace(root.path(), "models-old", u64::MAX).unwrap();
     old.put(Kind::Prediction, "old", &payload).unwrap();
     set_age(
@@ -238,4 +251,152 @@ fn an_unusable_directory_fails_to_open_and_a_vanished_one_is_made_again() {
     fs::remove_dir_all(root.path().join("cache")).unwrap();
     store.put(Kind::Prediction, "a", b"again").unwrap();
     assert_eq!(store.get(Kind::Prediction, "a").unwrap().unwrap(), b"again");
+}
+
+// Issue 37, item 5: the directory is not trusted to hold only entries.
+
+/// `get` on another thread, which must answer within `limit` (a FIFO once blocked it for good).
+fn get_within(
+    store: &std::sync::Arc<DirectoryStore>,
+    key: &str,
+) -> Result<Option<Vec<u8>>, String> {
+    let (done, answered) = std::sync::mpsc::channel();
+    let (store, key) = (store.clone(), key.to_string());
+    std::thread::spawn(move || {
+        let _ = done.send(store.get(Kind::Prediction, &key).map_err(|e| e.to_string()));
+    });
+    answered
+        .recv_timeout(Duration::from_secs(5))
+        .expect("get blocked on what is under the entry's name")
+}
+
+// A FIFO under an entry's name (opened for reading, it would block until a writer comes) is a
+// miss at once, not an entry, and it is dropped.
+#[cfg(unix)]
+#[test]
+fn a_fifo_under_an_entrys_name_is_dropped_without_blocking() {
+    let root = temp_dir();
+    let store = std::sync::Arc::new(DirectoryStore::open(root.path(), MIB).unwrap());
+    let path = store.entry_path(Kind::Prediction, "site");
+    let c_path = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).unwrap();
+    assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0);
+    assert!(!store.contains(Kind::Prediction, "site"));
+    let error = get_within(&store, "site").unwrap_err();
+    assert!(error.contains("not a regular file"), "{error}");
+    assert!(fs::symlink_metadata(&path).is_err(), "the FIFO was dropped");
+    store.put(Kind::Prediction, "site", b"value").unwrap();
+    assert_eq!(get_within(&store, "site").unwrap().unwrap(), b"value");
+}
+
+// A symbolic link under an entry's name (to /dev/zero, which never ends, or to a file elsewhere)
+// is never followed: the link is dropped, its target left alone, and nothing is read.
+#[cfg(unix)]
+#[test]
+fn a_symbolic_link_under_an_entrys_name_is_not_followed() {
+    let root = temp_dir();
+    let store = std::sync::Arc::new(DirectoryStore::open(root.path(), MIB).unwrap());
+    let elsewhere = temp_dir();
+    let planted = elsewhere.path().join("planted.entry");
+    fs::write(
+        &planted,
+        entry::encode(Kind::Prediction, "other", b"x", &entry::Seal::Unkeyed),
+    )
+    .unwrap();
+    for target in [std::path::Path::new("/dev/zero"), planted.as_path()] {
+        let path = store.entry_path(Kind::Prediction, "site");
+        std::os::unix::fs::symlink(target, &path).unwrap();
+        assert!(!store.contains(Kind::Prediction, "site"));
+        let error = get_within(&store, "site").unwrap_err();
+        assert!(error.contains("symbolic link"), "{error}");
+        assert!(fs::symlink_metadata(&path).is_err(), "the link was dropped");
+    }
+    assert!(planted.exists(), "the link's target is left alone");
+}
+
+// A junk file under an expensive entry's name is not "cached" to the cost estimate (a 4-byte
+// file once skipped it and was computed synchronously), and a header that announces more than
+// the file holds, or more than the store's bound, is not read.
+#[test]
+fn junk_under_an_entrys_name_is_not_cached_and_a_header_bounds_the_read() {
+    let root = temp_dir();
+    let store = std::sync::Arc::new(DirectoryStore::open(root.path(), MIB).unwrap());
+    let path = store.entry_path(Kind::Prediction, "site");
+    fs::write(&path, b"junk").unwrap();
+    assert!(!store.contains(Kind::Prediction, "site"));
+    assert!(get_within(&store, "site").is_err());
+    assert!(!path.exists());
+    // A valid header and key announcing 2 MiB over a 1 MiB store, followed by that many bytes.
+    let mut huge = entry::encode(
+        Kind::Prediction,
+        "site",
+        &vec![0; 2 << 20],
+        &entry::Seal::Unkeyed,
+    );
+    fs::write(&path, &huge).unwrap();
+    assert!(!store.contains(Kind::Prediction, "site"));
+    let error = get_within(&store, "site").unwrap_err();
+    assert!(error.contains("at most"), "{error}");
+    // A header announcing more than the file holds.
+    huge.truncate(entry::HEADER_BYTES + 4 + 100);
+    fs::write(&path, &huge).unwrap();
+    assert!(!store.contains(Kind::Prediction, "site"));
+    assert!(get_within(&store, "site").is_err());
+    // A good entry is cached.
+    store.put(Kind::Prediction, "site", b"ok").unwrap();
+    assert!(store.contains(Kind::Prediction, "site"));
+}
+
+// A version directory that is a symbolic link (to a directory outside the root) is replaced
+// by a real one at open, so that what is written is counted against the bound.
+#[cfg(unix)]
+#[test]
+fn a_symlinked_version_directory_is_replaced_and_the_bound_holds() {
+    let root = temp_dir();
+    let outside = temp_dir();
+    std::os::unix::fs::symlink(outside.path(), root.path().join(model_namespace())).unwrap();
+    let store = DirectoryStore::open(root.path(), MIB).unwrap();
+    assert!(
+        !fs::symlink_metadata(store.dir())
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    for i in 0..8 {
+        store
+            .put(Kind::Prediction, &format!("key-{i}"), &vec![1; 256 << 10])
+            .unwrap();
+    }
+    store.sweep();
+    assert!(
+        store.bytes() <= MIB,
+        "{} bytes over a 1 MiB bound",
+        store.bytes()
+    );
+    assert_eq!(fs::read_dir(outside.path()).unwrap().count(), 0);
+}
+
+// With a keyed seal, an entry planted with the unkeyed digest (by whoever can write the
+// directory) is a miss; the service's own writes read back.
+#[test]
+fn a_keyed_store_serves_only_what_it_sealed() {
+    let root = temp_dir();
+    let seal = entry::Seal::keyed(b"a secret of sixteen bytes or more").unwrap();
+    let store = DirectoryStore::open(root.path(), MIB)
+        .unwrap()
+        .sealed_with(seal);
+    let path = store.entry_path(Kind::Prediction, "site");
+    fs::write(
+        &path,
+        entry::encode(Kind::Prediction, "site", b"-1.0 dB", &entry::Seal::Unkeyed),
+    )
+    .unwrap();
+    assert!(!store.contains(Kind::Prediction, "site"));
+    assert!(store.get(Kind::Prediction, "site").is_err());
+    store.put(Kind::Prediction, "site", b"12.3 dB").unwrap();
+    assert_eq!(
+        store.get(Kind::Prediction, "site").unwrap().unwrap(),
+        b"12.3 dB"
+    );
+    let unkeyed = DirectoryStore::open(root.path(), MIB).unwrap();
+    assert!(!unkeyed.contains(Kind::Prediction, "site"));
 }

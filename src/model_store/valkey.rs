@@ -49,6 +49,9 @@ pub struct ValkeyStore {
     release: redis::Script,
     /// The server's `used_memory`, and when it was read.
     bytes: Mutex<Option<(Instant, u64)>>,
+    /// How values are sealed (keyed: `--cache-key-file`; whoever can write the server can
+    /// plant values under an unkeyed seal).
+    seal: entry::Seal,
 }
 
 impl ValkeyStore {
@@ -67,7 +70,14 @@ impl ValkeyStore {
             renew: redis::Script::new(RENEW),
             release: redis::Script::new(RELEASE),
             bytes: Mutex::new(None),
+            seal: entry::Seal::Unkeyed,
         }
+    }
+
+    /// This store with its values sealed by `seal`.
+    pub fn sealed_with(mut self, seal: entry::Seal) -> Self {
+        self.seal = seal;
+        self
     }
 
     fn value_key(&self, kind: Kind, key: &str) -> String {
@@ -88,7 +98,7 @@ impl ModelStore for ValkeyStore {
         let Some(bytes) = stored else {
             return Ok(None);
         };
-        match entry::payload_range(&bytes, kind, key) {
+        match entry::payload_range(&bytes, kind, key, &self.seal) {
             Ok(range) => Ok(Some(bytes[range].to_vec())),
             Err(reason) => {
                 self.remove(kind, key);
@@ -109,15 +119,21 @@ impl ModelStore for ValkeyStore {
 
     fn put(&self, kind: Kind, key: &str, bytes: &[u8]) -> Result<(), StoreError> {
         let name = self.value_key(kind, key);
-        let value = entry::encode(kind, key, bytes);
-        self.valkey.run(|connection| {
-            redis::cmd("SET")
-                .arg(&name)
-                .arg(&value)
-                .arg("PX")
-                .arg(millis(self.time_to_live))
-                .query::<()>(connection)
-        })?;
+        let value = entry::encode(kind, key, bytes, &self.seal);
+        // A value the server cannot keep without evicting much else is not sent at all.
+        self.valkey.check_value_size(value.len())?;
+        self.valkey
+            .run(|connection| {
+                redis::cmd("SET")
+                    .arg(&name)
+                    .arg(&value)
+                    .arg("PX")
+                    .arg(millis(self.time_to_live))
+                    .query::<()>(connection)
+            })
+            .inspect_err(|error| {
+                self.valkey.note_refused_for_memory(error);
+            })?;
         Ok(())
     }
 

@@ -95,18 +95,19 @@ fn check_period(limits: &ConnectionLimits) -> Duration {
 }
 
 /// Serves `router` on `listener` until `shutdown` completes; then stops accepting, closes every
-/// connection without a request in flight, and waits for the others at most `grace` (forever
-/// without). `Ok(true)` when every connection finished.
+/// connection without a request in flight, and waits for the others at most the grace
+/// `shutdown` ended with (forever with none). `Ok(true)` when every connection finished.
 pub async fn serve(
     listener: TcpListener,
     router: Router,
     limits: ConnectionLimits,
-    shutdown: impl Future<Output = ()> + Send + 'static,
-    grace: Option<Duration>,
+    shutdown: impl Future<Output = Option<Duration>> + Send + 'static,
 ) -> std::io::Result<bool> {
     let (stop, stopping) = watch::channel(false);
+    let (grace_tx, grace_rx) = tokio::sync::oneshot::channel();
     tokio::spawn(async move {
-        shutdown.await;
+        let grace = shutdown.await;
+        let _ = grace_tx.send(grace);
         let _ = stop.send(true);
     });
     // Every connection task holds a sender; all dropped means all connections are closed.
@@ -143,7 +144,7 @@ pub async fn serve(
     }
     drop(listener);
     drop(open_tx);
-    match grace {
+    match grace_rx.await.unwrap_or(None) {
         None => {
             all_closed.recv().await;
             Ok(true)

@@ -2,6 +2,7 @@
 //! finding of the hardening review (issue 11), failing before its fix.
 
 use std::time::Duration;
+use tvi_service::work_ledger::Lane;
 
 use serde_json::{Value, json};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
@@ -494,7 +495,11 @@ async fn model_work_admitted_before_a_request_is_accounted_for() {
     .await;
     let body = json!({"distances_m": [8], "bands_hz": [10, 20]});
     let ledger = app.state.pool.ledger().clone();
-    let ahead = ledger.claim(1000.0, ledger.forecast(1000.0, app.state.pool.workers()));
+    let ahead = ledger.claim(
+        1000.0,
+        ledger.forecast(1000.0, app.state.pool.workers(), Lane::Synchronous),
+        Lane::Synchronous,
+    );
     let response = app.post("/transfer-mobility/predict", &body).await;
     let retry_after: u64 = response.headers()["retry-after"]
         .to_str()
@@ -512,7 +517,7 @@ async fn model_work_admitted_before_a_request_is_accounted_for() {
     let response = app.post("/transfer-mobility/predict", &body).await;
     assert_eq!(response.status(), 200);
     assert_eq!(
-        ledger.committed_seconds(),
+        ledger.committed_seconds(Lane::Job),
         0.0,
         "claims end with their requests"
     );

@@ -6,10 +6,12 @@ use std::time::{Duration, Instant};
 use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
+use crate::held::{Hold, Service, hold_available};
 use crate::helpers::{TestApp, problem, spawn_app_with};
 
-/// A ground-model prediction of about a second on one worker: many bands and frequencies, one
-/// distance, a site no other test uses (so no cache answers it).
+/// A ground-model prediction of many bands and frequencies at one distance, a site no other test
+/// uses (so no cache answers it). How long it takes does not matter: the tests that need it
+/// unfinished hold it ([`crate::held`]).
 fn slow_prediction(s_wave_m_s: f64) -> Value {
     json!({
         "track": {"type": "ballasted"},
@@ -70,61 +72,6 @@ fn one_worker() -> ServeSettings {
         workers: Some(1),
         ..ServeSettings::default()
     }
-}
-
-#[tokio::test]
-async fn a_job_is_accepted_at_once_reports_its_progress_and_answers_as_the_request_would() {
-    let app = spawn_app_with(one_worker()).await;
-    let body = slow_prediction(231.0);
-    let response = submit(&app, "/transfer-mobility/predict", &body, "respond-async").await;
-    assert_eq!(response.status(), 202);
-    assert_eq!(response.headers()["preference-applied"], "respond-async");
-    let location = location(&response);
-    let accepted: Value = response.json().await.unwrap();
-    assert_eq!(
-        location,
-        format!("/jobs/{}", accepted["id"].as_str().unwrap())
-    );
-    assert_eq!(accepted["operation"], "POST /transfer-mobility/predict");
-    assert!(["queued", "running"].contains(&accepted["state"].as_str().unwrap()));
-    assert_eq!(accepted["result"], Value::Null);
-
-    let (done, seen) = until_finished(&app, &location).await;
-    // Some look found the computation under way: frequencies done, fewer than planned.
-    assert!(
-        seen.iter().any(|job| {
-            let progress = &job["progress"];
-            job["state"] == "running"
-                && progress["frequencies_done"].as_u64() > Some(0)
-                && progress["frequencies_done"].as_u64() < progress["frequencies_planned"].as_u64()
-        }),
-        "{seen:?}"
-    );
-    assert_eq!(done["state"], "succeeded");
-    assert_eq!(done["result_status"], 200);
-    assert_eq!(done["progress"]["fraction"], 1.0);
-    assert_eq!(
-        done["progress"]["frequencies_done"],
-        done["progress"]["frequencies_planned"]
-    );
-
-    let result = app.get(done["result"].as_str().unwrap()).await;
-    assert_eq!(result.status(), 200);
-    assert_eq!(result.headers()["content-type"], "application/json");
-    let from_job: Value = result.json().await.unwrap();
-    // The same request synchronously (now from the cache the job filled) answers the same.
-    let synchronous: Value = app
-        .post("/transfer-mobility/predict", &body)
-        .await
-        .json()
-        .await
-        .unwrap();
-    assert_eq!(synchronous["cached"], true);
-    assert_eq!(from_job["cached"], false);
-    assert_eq!(
-        from_job["transfer_mobilities"],
-        synchronous["transfer_mobilities"]
-    );
 }
 
 #[tokio::test]
@@ -218,54 +165,13 @@ async fn cancelling_a_job_stops_its_computation_and_forgets_it() {
         );
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    assert_eq!(app.state.pool.ledger().committed_seconds(), 0.0);
-}
-
-#[tokio::test]
-async fn jobs_are_bounded_and_a_finished_one_makes_room() {
-    let app = spawn_app_with(ServeSettings {
-        max_jobs: 1,
-        ..one_worker()
-    })
-    .await;
-    let first = submit(
-        &app,
-        "/transfer-mobility/predict",
-        &slow_prediction(263.0),
-        "respond-async",
-    )
-    .await;
-    assert_eq!(first.status(), 202);
-    let first = location(&first);
-    let refused = submit(
-        &app,
-        "/transfer-mobility/predict",
-        &quick_prediction(263.0),
-        "respond-async",
-    )
-    .await;
-    assert_eq!(refused.headers()["retry-after"], "5");
-    let refused = problem(refused, 503).await;
-    assert_eq!(refused["type"], "/problems/too-many-jobs");
-    let deleted = app.client.delete(app.url(&first)).send().await.unwrap();
-    assert_eq!(deleted.status(), 204);
-    // Once ended, a job makes room for the next.
-    let second = submit(
-        &app,
-        "/transfer-mobility/predict",
-        &quick_prediction(263.0),
-        "respond-async, wait=60",
-    )
-    .await;
-    assert_eq!(second.status(), 200);
-    let third = submit(
-        &app,
-        "/transfer-mobility/predict",
-        &quick_prediction(263.0),
-        "respond-async",
-    )
-    .await;
-    assert_eq!(third.status(), 202);
+    assert_eq!(
+        app.state
+            .pool
+            .ledger()
+            .committed_seconds(tvi_service::work_ledger::Lane::Job),
+        0.0
+    );
 }
 
 #[tokio::test]
@@ -341,26 +247,6 @@ async fn the_preference_is_ignored_where_there_is_no_model_work_and_rules_apply_
 }
 
 #[tokio::test]
-async fn an_unfinished_jobs_result_is_a_409_and_an_unknown_job_a_404() {
-    let app = spawn_app_with(one_worker()).await;
-    let response = submit(
-        &app,
-        "/transfer-mobility/predict",
-        &slow_prediction(277.0),
-        "respond-async",
-    )
-    .await;
-    let location = location(&response);
-    let early = app.get(&format!("{location}/result")).await;
-    assert_eq!(early.headers()["retry-after"], "1");
-    let early = problem(early, 409).await;
-    assert_eq!(early["type"], "/problems/job-unfinished");
-    let unknown = problem(app.get("/jobs/not-a-job").await, 404).await;
-    assert!(unknown["detail"].as_str().unwrap().contains("not-a-job"));
-    app.client.delete(app.url(&location)).send().await.unwrap();
-}
-
-#[tokio::test]
 async fn a_job_keeps_the_media_type_its_accept_asked_for() {
     let app = spawn_app_with(ServeSettings::default()).await;
     let request = crate::helpers::example_request();
@@ -401,4 +287,156 @@ async fn a_job_keeps_the_media_type_its_accept_asked_for() {
             .unwrap();
         assert_eq!(result.text().await.unwrap(), synchronous, "{accept}");
     }
+}
+
+// Tests of jobs that need a computation unfinished while they look: a service process whose
+// model work they hold ([`crate::held`]), so that none depends on how long the model takes.
+
+#[tokio::test]
+async fn a_job_is_accepted_at_once_reports_its_progress_and_answers_as_the_request_would() {
+    if !hold_available() {
+        return;
+    }
+    let hold = Hold::new();
+    let service = Service::start(&hold, &["--workers", "1"]);
+    let body = slow_prediction(231.0);
+    let response = service
+        .submit("/transfer-mobility/predict", &body, None, "")
+        .await;
+    assert_eq!(response.status(), 202);
+    assert_eq!(response.headers()["preference-applied"], "respond-async");
+    let location = location(&response);
+    let accepted: Value = response.json().await.unwrap();
+    assert_eq!(
+        location,
+        format!("/jobs/{}", accepted["id"].as_str().unwrap())
+    );
+    assert_eq!(accepted["operation"], "POST /transfer-mobility/predict");
+    assert!(["queued", "running"].contains(&accepted["state"].as_str().unwrap()));
+    assert_eq!(accepted["result"], Value::Null);
+    let id = accepted["id"].as_str().unwrap();
+    // Under way (held at its start): its frequencies planned, none done yet.
+    let running = service
+        .job_until(id, None, Duration::from_secs(30), |s| s == "running")
+        .await;
+    let progress = &running["progress"];
+    assert!(
+        progress["frequencies_planned"].as_u64() > Some(0),
+        "{running}"
+    );
+    assert_eq!(progress["frequencies_done"], 0, "{running}");
+    assert_eq!(progress["fraction"], 0.0, "{running}");
+    hold.release();
+    let done = service
+        .job_until(id, None, Duration::from_secs(120), |s| s == "succeeded")
+        .await;
+    assert_eq!(done["result_status"], 200);
+    assert_eq!(done["progress"]["fraction"], 1.0);
+    assert_eq!(
+        done["progress"]["frequencies_done"],
+        done["progress"]["frequencies_planned"]
+    );
+    let result = service.get(done["result"].as_str().unwrap(), None).await;
+    assert_eq!(result.status(), 200);
+    assert_eq!(result.headers()["content-type"], "application/json");
+    let from_job: Value = result.json().await.unwrap();
+    // The same request synchronously (now from the cache the job filled) answers the same.
+    let synchronous: Value = service
+        .client
+        .post(service.url("/transfer-mobility/predict"))
+        .json(&body)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(synchronous["cached"], true);
+    assert_eq!(from_job["cached"], false);
+    assert_eq!(
+        from_job["transfer_mobilities"],
+        synchronous["transfer_mobilities"]
+    );
+}
+
+#[tokio::test]
+async fn jobs_are_bounded_and_a_finished_one_makes_room() {
+    if !hold_available() {
+        return;
+    }
+    let hold = Hold::new();
+    let service = Service::start(&hold, &["--workers", "1", "--max-jobs", "1"]);
+    let first = service
+        .submit(
+            "/transfer-mobility/predict",
+            &slow_prediction(263.0),
+            None,
+            "",
+        )
+        .await;
+    assert_eq!(first.status(), 202);
+    let first = location(&first);
+    let refused = service
+        .submit(
+            "/transfer-mobility/predict",
+            &quick_prediction(263.0),
+            None,
+            "",
+        )
+        .await;
+    assert_eq!(refused.headers()["retry-after"], "5");
+    let refused = problem(refused, 503).await;
+    assert_eq!(refused["type"], "/problems/too-many-jobs");
+    let deleted = service
+        .client
+        .delete(service.url(&first))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(deleted.status(), 204);
+    hold.release();
+    // Once ended, a job makes room for the next.
+    let second = service
+        .submit(
+            "/transfer-mobility/predict",
+            &quick_prediction(263.0),
+            None,
+            ", wait=60",
+        )
+        .await;
+    assert_eq!(second.status(), 200);
+    let third = service
+        .submit(
+            "/transfer-mobility/predict",
+            &quick_prediction(263.0),
+            None,
+            "",
+        )
+        .await;
+    assert_eq!(third.status(), 202);
+}
+
+#[tokio::test]
+async fn an_unfinished_jobs_result_is_a_409_and_an_unknown_job_a_404() {
+    if !hold_available() {
+        return;
+    }
+    let hold = Hold::new();
+    let service = Service::start(&hold, &["--workers", "1"]);
+    let response = service
+        .submit(
+            "/transfer-mobility/predict",
+            &slow_prediction(277.0),
+            None,
+            "",
+        )
+        .await;
+    let location = location(&response);
+    let early = service.get(&format!("{location}/result"), None).await;
+    assert_eq!(early.headers()["retry-after"], "1");
+    let early = problem(early, 409).await;
+    assert_eq!(early["type"], "/problems/job-unfinished");
+    let unknown = problem(service.get("/jobs/not-a-job", None).await, 404).await;
+    assert!(unknown["detail"].as_str().unwrap().contains("not-a-job"));
+    hold.release();
 }

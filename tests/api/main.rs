@@ -1,14 +1,17 @@
 //! Integration tests over real HTTP on port 0: one binary, one module per concern.
 
 mod access;
+mod bounded_input;
 mod cli;
 mod csv_bodies;
 mod docs;
 mod errors;
 mod figures;
 mod hardening;
+mod held;
 mod helpers;
 mod http2;
+mod job_fairness;
 mod jobs;
 mod levels;
 mod openapi;

@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
+use crate::held::{Hold, hold_available};
 use crate::helpers::free_port;
 
 /// The server binary: `TVI_VALKEY_SERVER`, else `valkey-server` or `redis-server` on the PATH.
@@ -61,9 +62,29 @@ impl Drop for Process {
 
 /// A cache server on `port`, in memory only, once it answers PING.
 fn start_server(binary: &str, port: u16) -> Process {
+    start_server_with(binary, port, &[])
+}
+
+/// Sends one inline command to the cache server on `port` and reads the first line back.
+fn server_command(port: u16, command: &str) -> String {
+    let mut stream = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    stream
+        .write_all(format!("{command}\r\n").as_bytes())
+        .unwrap();
+    let mut line = Vec::new();
+    let mut byte = [0u8; 1];
+    while stream.read_exact(&mut byte).is_ok() && byte[0] != b'\n' {
+        line.push(byte[0]);
+    }
+    String::from_utf8_lossy(&line).trim().to_string()
+}
+
+/// [`start_server`] with more of the server's options (`--maxmemory 20mb`, …).
+fn start_server_with(binary: &str, port: u16, extra: &[&str]) -> Process {
     let child = Command::new(binary)
         .args(["--port", &port.to_string(), "--bind", "127.0.0.1"])
         .args(["--save", "", "--appendonly", "no"])
+        .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -93,8 +114,17 @@ struct Replica {
 
 impl Replica {
     async fn start(cache_port: u16, extra: &[&str]) -> Replica {
+        Self::start_held(cache_port, extra, None).await
+    }
+
+    /// A replica whose model work waits while `hold` exists ([`crate::held`]).
+    async fn start_held(cache_port: u16, extra: &[&str], hold: Option<&Hold>) -> Replica {
         let port = free_port();
-        let child = Command::new(env!("CARGO_BIN_EXE_tvi-service"))
+        let mut command = Command::new(env!("CARGO_BIN_EXE_tvi-service"));
+        if let Some(hold) = hold {
+            command.env("TVI_TEST_HOLD_MODEL_WORK", hold.path());
+        }
+        let child = command
             .args(["serve", "--listen", &format!("127.0.0.1:{port}")])
             .args(["--warm-vehicle-model", "false", "--workers", "2"])
             .args(["--cache-url", &format!("redis://127.0.0.1:{cache_port}/0")])
@@ -287,6 +317,26 @@ async fn get_with_key(
         .unwrap()
 }
 
+/// Polls job `id` on `replica` until it is in `state`; that status.
+async fn until_state(client: &reqwest::Client, replica: &Replica, id: &str, state: &str) -> Value {
+    let started = Instant::now();
+    loop {
+        let status: Value = get_with_key(client, replica, "", &format!("/jobs/{id}"))
+            .await
+            .json()
+            .await
+            .unwrap();
+        if status["state"] == state {
+            return status;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(30),
+            "job {id} still {status}"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
 /// Polls job `id` on `replica` until it has ended; its last status.
 async fn until_ended(
     client: &reqwest::Client,
@@ -378,16 +428,10 @@ async fn a_job_submitted_to_one_replica_is_read_through_another() {
     }
 }
 
-/// A site whose model takes a second or more on two workers: three soft layers, every band.
+/// A site of the model: how long it takes does not matter, the tests hold its computation
+/// ([`crate::held`]) for as long as they need it running.
 fn slow_site() -> Value {
-    let layer = |s_wave_m_s: f64| {
-        json!({"thickness_m": 2.0, "s_wave_m_s": s_wave_m_s, "p_wave_m_s": 2.0 * s_wave_m_s,
-               "density_kg_m3": 1800, "damping_ratio": 0.03})
-    };
-    json!({"track": {"type": "ballasted"},
-        "ground": {"layers": [layer(100.0), layer(150.0), layer(200.0)],
-            "halfspace": {"s_wave_m_s": 300, "p_wave_m_s": 600, "density_kg_m3": 2000, "damping_ratio": 0.02}},
-        "distances_m": [8, 16, 32], "band_averaging": "centre"})
+    json!({"track": {"type": "ballasted"}, "distances_m": [8, 16, 32], "bands_hz": [10, 20, 40]})
 }
 
 // A replica killed (SIGKILL) while it computes a job: another replica takes the job over once its
@@ -397,25 +441,35 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
     let Some(binary) = require_server() else {
         return;
     };
+    if !hold_available() {
+        return;
+    }
     let cache_port = free_port();
     let _server = start_server(&binary, cache_port);
-    let mut a = Replica::start(cache_port, &[]).await;
-    let b = Replica::start(cache_port, &[]).await;
+    // The job's computation waits until the test lets it go: A is killed while it runs, however
+    // fast the model has become (it once finished in 0.304 s, before a kill at 0.3 s).
+    let hold = Hold::new();
+    let mut a = Replica::start_held(cache_port, &[], Some(&hold)).await;
+    let b = Replica::start_held(cache_port, &[], Some(&hold)).await;
     let client = reqwest::Client::new();
 
     let id = submit_job(&client, &a, "", "/transfer-mobility/predict", &slow_site()).await;
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    let before: Value = get_with_key(&client, &b, "", &format!("/jobs/{id}"))
-        .await
-        .json()
-        .await
-        .unwrap();
+    let before = until_state(&client, &b, &id, "running").await;
     assert!(
-        before["state"] == "queued" || before["state"] == "running",
+        before["progress"]["frequencies_planned"].as_u64().unwrap() > 0,
         "{before}"
     );
     a.process.kill();
     let killed = Instant::now();
+    // B takes it over (its computation held in turn), then it is let go.
+    while b.metric("tvi_jobs{state=\"running\"}").await < 1.0 {
+        assert!(
+            killed.elapsed() < Duration::from_secs(60),
+            "B did not take the job over"
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    hold.release();
     let status = until_ended(&client, &b, "", &id, Duration::from_secs(90)).await;
     eprintln!(
         "the job of the killed replica answered by the other {:.1} s after the kill",
@@ -442,16 +496,21 @@ async fn a_job_whose_replicas_keep_dying_is_reported_lost() {
     let Some(binary) = require_server() else {
         return;
     };
+    if !hold_available() {
+        return;
+    }
     let cache_port = free_port();
     let _server = start_server(&binary, cache_port);
-    let mut a = Replica::start(cache_port, &[]).await;
+    // Held for the whole test: every replica that runs the job is killed while it does.
+    let hold = Hold::new();
+    let mut a = Replica::start_held(cache_port, &[], Some(&hold)).await;
     let mut others = [
-        Replica::start(cache_port, &[]).await,
-        Replica::start(cache_port, &[]).await,
+        Replica::start_held(cache_port, &[], Some(&hold)).await,
+        Replica::start_held(cache_port, &[], Some(&hold)).await,
     ];
     let client = reqwest::Client::new();
     let id = submit_job(&client, &a, "", "/transfer-mobility/predict", &slow_site()).await;
-    tokio::time::sleep(Duration::from_millis(300)).await;
+    until_state(&client, &others[0], &id, "running").await;
     a.process.kill();
     // Whichever of the two takes it over is killed in its turn.
     let started = Instant::now();
@@ -489,4 +548,124 @@ async fn a_job_whose_replicas_keep_dying_is_reported_lost() {
         problem["detail"].as_str().unwrap().contains("run 2 times"),
         "{problem}"
     );
+}
+
+/// A `POST /tvi` of `vehicles` vehicles with force densities given: an answer of megabytes,
+/// computed in milliseconds.
+fn large_tvi(vehicles: usize) -> Value {
+    let level = |i: usize| 70.0 + (i % 13) as f64 * 0.5;
+    let vehicles: Vec<Value> = (0..vehicles)
+        .map(|i| crate::helpers::vehicle(&format!("V{i}"), level(i)))
+        .collect();
+    json!({"vehicles": vehicles})
+}
+
+// Issue 37, item 7: with `maxmemory 20mb`, a job's answer of megabytes was re-sent every second
+// and evicted other keys, other jobs' records included. Now a value over a sixteenth of the
+// server's maxmemory is refused once (counted), the replica that ran the job answers it in
+// full, the others say where it is, and a small job's record is left alone.
+#[tokio::test]
+async fn an_answer_the_server_cannot_hold_is_refused_once() {
+    let Some(binary) = require_server() else {
+        return;
+    };
+    let cache_port = free_port();
+    let _server = start_server_with(
+        &binary,
+        cache_port,
+        &["--maxmemory", "20mb", "--maxmemory-policy", "allkeys-lru"],
+    );
+    let a = Replica::start(cache_port, &[]).await;
+    let b = Replica::start(cache_port, &[]).await;
+    let client = reqwest::Client::new();
+    let small = submit_job(&client, &a, "", "/tvi", &large_tvi(2)).await;
+    until_ended(&client, &b, "", &small, Duration::from_secs(60)).await;
+    let large = submit_job(&client, &a, "", "/tvi", &large_tvi(4000)).await;
+    let status = until_ended(&client, &b, "", &large, Duration::from_secs(60)).await;
+    // B holds only the problem that says where the answer is.
+    assert_eq!(status["result_status"], 507, "{status}");
+    let elsewhere = get_with_key(&client, &b, "", &format!("/jobs/{large}/result")).await;
+    assert_eq!(elsewhere.status(), 507);
+    let problem: Value = elsewhere.json().await.unwrap();
+    assert!(
+        problem["detail"]
+            .as_str()
+            .unwrap()
+            .contains("only the replica that ran it"),
+        "{problem}"
+    );
+    // A answers it in full.
+    let whole = get_with_key(&client, &a, "", &format!("/jobs/{large}/result")).await;
+    assert_eq!(whole.status(), 200);
+    let answer: Value = whole.json().await.unwrap();
+    assert_eq!(answer["vehicles"].as_array().unwrap().len(), 4000);
+    // Refused once, not at every heartbeat; the small job's record is still there.
+    let refused = a.metric("tvi_valkey_refused_values_total").await;
+    assert!(refused >= 1.0, "{refused}");
+    tokio::time::sleep(Duration::from_millis(2500)).await;
+    assert_eq!(a.metric("tvi_valkey_refused_values_total").await, refused);
+    let kept = get_with_key(&client, &b, "", &format!("/jobs/{small}/result")).await;
+    assert_eq!(kept.status(), 200);
+}
+
+// Issue 37, item 7: while the server was down or just flushed, another replica answered 404
+// ("never submitted or expired") for a live job. Now it answers 503 with Retry-After while the
+// server cannot say, and the job again once its replica has published it anew.
+#[tokio::test]
+async fn a_live_job_is_never_404_while_the_server_cannot_say() {
+    let Some(binary) = require_server() else {
+        return;
+    };
+    if !hold_available() {
+        return;
+    }
+    let cache_port = free_port();
+    let mut server = start_server(&binary, cache_port);
+    let hold = Hold::new();
+    let a = Replica::start_held(cache_port, &[], Some(&hold)).await;
+    let b = Replica::start_held(cache_port, &[], Some(&hold)).await;
+    let client = reqwest::Client::new();
+    let id = submit_job(&client, &a, "", "/transfer-mobility/predict", &slow_site()).await;
+    until_state(&client, &b, &id, "running").await;
+    // Flushed: B finds nothing, but cannot tell a lost record from no job.
+    // Until A publishes it again at its next heartbeat, B says it cannot say (503), then shows
+    // it again: never 404.
+    assert_eq!(server_command(cache_port, "FLUSHALL"), "+OK");
+    let flushed = Instant::now();
+    loop {
+        let seen = get_with_key(&client, &b, "", &format!("/jobs/{id}")).await;
+        if seen.status() == 200 {
+            break;
+        }
+        assert_eq!(seen.status(), 503, "a live job answered {}", seen.status());
+        assert!(seen.headers().contains_key("retry-after"));
+        let problem: Value = seen.json().await.unwrap();
+        assert_eq!(problem["type"], "/problems/job-store-unavailable");
+        assert!(
+            flushed.elapsed() < Duration::from_secs(30),
+            "not published again"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // Down: 503 as well, never 404.
+    server.kill();
+    let down = get_with_key(&client, &b, "", &format!("/jobs/{id}")).await;
+    assert_eq!(down.status(), 503);
+    let problem: Value = down.json().await.unwrap();
+    assert_eq!(problem["type"], "/problems/job-store-unavailable");
+    hold.release();
+    // A, which holds it, answers it all along.
+    let status = a_status(&client, &a, &id).await;
+    assert!(
+        status["state"] == "running" || status["state"] == "succeeded",
+        "{status}"
+    );
+}
+
+async fn a_status(client: &reqwest::Client, replica: &Replica, id: &str) -> Value {
+    get_with_key(client, replica, "", &format!("/jobs/{id}"))
+        .await
+        .json()
+        .await
+        .unwrap()
 }

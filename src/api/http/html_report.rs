@@ -200,8 +200,9 @@ pub struct ReportPage<'a> {
     pub canonical: &'a CanonicalRequest,
 }
 
-/// No script, no frame, nothing fetched: styles inline only.
-const POLICY: &str = "default-src 'none'; style-src 'unsafe-inline'; base-uri 'none'; \
+/// No script, no frame, nothing fetched: styles inline only. Sent as a header with every HTML
+/// answer, and in the document for a saved copy.
+pub const POLICY: &str = "default-src 'none'; style-src 'unsafe-inline'; base-uri 'none'; \
                       form-action 'none'";
 
 const STYLE: &str = include_str!("html_report.css");

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use crate::api::http::problem::{ApiError, FieldError, TimedOutWork};
 use crate::domain::progress;
-use crate::work_ledger::{WorkClaim, WorkLedger};
+use crate::work_ledger::{Lane, WorkClaim, WorkLedger};
 
 /// Default maximum number of vehicles in one `POST /tvi`.
 pub const DEFAULT_MAX_VEHICLES: usize = 10_000;
@@ -149,6 +149,15 @@ impl ModelBudget {
         let (Some(limit), Some(ledger)) = (self.time_limit, &self.ledger) else {
             return Ok(WorkClaim::unaccounted());
         };
+        // Nothing to compute (every result cached): nothing to wait for, nothing to refuse.
+        if single_thread_seconds <= 0.0 || single_thread_seconds.is_nan() {
+            return Ok(WorkClaim::unaccounted());
+        }
+        let lane = if self.job {
+            Lane::Job
+        } else {
+            Lane::Synchronous
+        };
         let threads = self.threads.max(1);
         let limit_s = limit.as_secs_f64();
         let idle_s = single_thread_seconds / threads as f64;
@@ -169,7 +178,7 @@ impl ModelBudget {
             )));
         }
         let left_s = limit.saturating_sub(self.started.elapsed()).as_secs_f64();
-        let forecast = ledger.forecast(single_thread_seconds, threads);
+        let forecast = ledger.forecast(single_thread_seconds, threads, lane);
         if forecast.own_s + forecast.ahead_s > left_s {
             return Err(BudgetRefusal::Busy {
                 detail: format!(
@@ -184,7 +193,7 @@ impl ModelBudget {
                 retry_after_seconds: forecast.ahead_s.ceil().clamp(1.0, 3600.0) as u64,
             });
         }
-        Ok(ledger.claim(single_thread_seconds, forecast))
+        Ok(ledger.claim(single_thread_seconds, forecast, lane))
     }
 
     /// Why a time-history analysis estimated at `single_thread_seconds` does not fit, if it does

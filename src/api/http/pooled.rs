@@ -57,17 +57,17 @@ pub struct ReceivedBody {
     /// Where the request's computations count their progress (set by the request timeout's
     /// layer, or by a job).
     progress: Option<Arc<WorkProgress>>,
-    /// The request runs as a job: it waits for a worker instead of being refused.
-    job: bool,
+    /// The request runs as a job of this owner: it waits for a worker (in the job lane, in its
+    /// owner's turn) instead of being refused.
+    job: Option<crate::worker_pool::JobOwner>,
 }
 
 impl ReceivedBody {
     /// A place in the worker pool: at once or refused (503), or waited for by a job.
     async fn admission(&self, state: &AppState) -> Result<Admission, ApiError> {
-        if self.job {
-            Ok(state.pool.admit().await)
-        } else {
-            state.pool.try_admit().map_err(|_| overloaded(state))
+        match self.job {
+            Some(owner) => Ok(state.pool.admit_job(owner).await),
+            None => state.pool.try_admit().map_err(|_| overloaded(state)),
         }
     }
 }
@@ -94,11 +94,14 @@ pub async fn receive(
     accepted: BodyTypes,
 ) -> Result<ReceivedBody, ApiError> {
     refuse_declared_over_limit(&request)?;
-    let job = request.extensions().get::<JobContext>().is_some();
+    let job = request
+        .extensions()
+        .get::<JobContext>()
+        .map(|job| job.owner);
     let progress = request.extensions().get::<Arc<WorkProgress>>().cloned();
     // Overloaded already: refuse before reading a body that could not be worked on (a job
     // waits its turn).
-    if !job && !state.pool.has_room() {
+    if job.is_none() && !state.pool.has_room() {
         return Err(overloaded(state));
     }
     check_media_type(&request, accepted)?;
@@ -258,11 +261,9 @@ where
     }));
     match head.await {
         Ok(Head::Whole(result)) => Ok(typed_response(content_type, result?)),
-        Ok(Head::Streamed(body)) => Ok((
-            [(header::CONTENT_TYPE, HeaderValue::from_static(content_type))],
-            axum::body::Body::new(body),
-        )
-            .into_response()),
+        Ok(Head::Streamed(body)) => {
+            Ok((answer_headers(content_type), axum::body::Body::new(body)).into_response())
+        }
         // The job ended without a head: it can only have panicked outside `job`.
         Err(_) => Err(match worker.await {
             Ok(Err(JobPanicked(message))) => ApiError::Internal(message),
@@ -273,9 +274,24 @@ where
 
 /// A whole answer of this media type.
 pub fn typed_response(content_type: &'static str, body: Vec<u8>) -> Response {
-    (
-        [(header::CONTENT_TYPE, HeaderValue::from_static(content_type))],
-        body,
-    )
-        .into_response()
+    (answer_headers(content_type), body).into_response()
+}
+
+/// The headers of an answer of this media type: the type, `nosniff`, and for an HTML report
+/// its Content-Security-Policy (no script, nothing fetched) as a header, which a browser
+/// enforces before it reads the document.
+fn answer_headers(content_type: &'static str) -> axum::http::HeaderMap {
+    let mut headers = axum::http::HeaderMap::new();
+    headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
+    headers.insert(
+        header::X_CONTENT_TYPE_OPTIONS,
+        HeaderValue::from_static("nosniff"),
+    );
+    if content_type.starts_with("text/html") {
+        headers.insert(
+            header::CONTENT_SECURITY_POLICY,
+            HeaderValue::from_static(crate::api::http::html_report::POLICY),
+        );
+    }
+    headers
 }

@@ -173,15 +173,19 @@ pub enum ApiError {
         what: &'static str,
         known: Vec<String>,
     },
-    /// Every job held is unfinished (`--max-jobs`).
-    #[error(
-        "{max_jobs} jobs are held and none of them has finished (--max-jobs); retry after \
-         Retry-After seconds, or cancel one of yours (DELETE /jobs/{{id}})"
-    )]
+    /// Every job held is unfinished (`--max-jobs`), or the key's share is (`--max-jobs-per-key`:
+    /// `per_key`).
+    #[error("{}", too_many_jobs(*full))]
     TooManyJobs {
-        max_jobs: usize,
+        full: crate::jobs::JobsFull,
         retry_after_seconds: u64,
     },
+    /// The service is stopping (SIGTERM): it finishes the jobs it runs and takes no new one.
+    #[error(
+        "the service is stopping: it finishes the jobs it runs and takes no new one; submit \
+         again after Retry-After seconds (to another replica, or to this one once restarted)"
+    )]
+    Stopping { retry_after_seconds: u64 },
     #[error(
         "no job at /jobs/{id}: it was never submitted, was submitted with another API key, was \
          cancelled, or ended more than {retention_seconds} s ago (--job-retention-seconds)"
@@ -190,10 +194,26 @@ pub enum ApiError {
     #[error("job {id} has not finished yet; GET /jobs/{id} reports its progress")]
     JobUnfinished { id: String },
     #[error(
-        "the answer of this job is over the {limit_bytes} bytes a job keeps; ask for it \
-         synchronously (large answers are streamed) or for less"
+        "the answer of this job is over the {limit_bytes} bytes jobs keep (64 MiB for one, \
+         --job-memory-mib for all together); ask for it synchronously (large answers are \
+         streamed) or for less"
     )]
     JobAnswerTooLarge { limit_bytes: usize },
+    /// The answer is held by the replica that ran the job only (the shared server cannot hold
+    /// it); given by the other replicas.
+    #[error(
+        "the answer of this job ({bytes} bytes) is larger than the shared server keeps (a \
+         sixteenth of its maxmemory): only the replica that ran it holds it; ask again (a \
+         retry may reach that replica), or ask for it synchronously"
+    )]
+    JobAnswerNotShared { bytes: usize },
+    /// The shared server of jobs (`--cache-url`) cannot say whether the job exists.
+    #[error(
+        "the server the replicas share jobs in does not answer, or lost its records so lately \
+         that this job may still be published again by the replica running it; retry after \
+         Retry-After seconds"
+    )]
+    JobStoreUnavailable { retry_after_seconds: u64 },
     /// A job whose replica stopped and that no other replica could run again.
     #[error(
         "the replica computing this job stopped, and it cannot be run again here: {reason}; submit it again"
@@ -211,6 +231,26 @@ pub enum ApiError {
     NotAcceptable { offered: Vec<String> },
     #[error("internal error: {0}")]
     Internal(String),
+}
+
+fn too_many_jobs(full: crate::jobs::JobsFull) -> String {
+    use crate::jobs::JobsFull;
+    match full {
+        JobsFull::Key { per_key } => format!(
+            "your key holds {per_key} unfinished jobs, its share (--max-jobs-per-key); retry \
+             after Retry-After seconds, once one has finished, or cancel one (DELETE /jobs/{{id}})"
+        ),
+        JobsFull::Service { max_jobs } => format!(
+            "{max_jobs} jobs are held and none of them has finished (--max-jobs); retry after \
+             Retry-After seconds, or cancel one of yours (DELETE /jobs/{{id}})"
+        ),
+        JobsFull::Memory { limit_bytes } => format!(
+            "the jobs hold their {} MiB of bodies and answers already (--job-memory-mib); retry \
+             after Retry-After seconds, fetch or cancel finished jobs (DELETE /jobs/{{id}}), or \
+             send this request synchronously",
+            limit_bytes >> 20
+        ),
+    }
 }
 
 /// What becomes of the work of a request that ran out of time.
@@ -322,7 +362,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 20] = [
+pub const PROBLEM_TYPES: [(&str, &str, &str); 22] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -391,7 +431,17 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 20] = [
     (
         "too-many-jobs",
         "Too many jobs",
-        "Every job the service holds (`--max-jobs`, default 16) is unfinished; retry after `Retry-After` seconds, or cancel one (`DELETE /jobs/{id}`).",
+        "Every job the service holds (`--max-jobs`, default 16) is unfinished, or your key holds its share of unfinished jobs (`--max-jobs-per-key`, default 4); retry after `Retry-After` seconds, or cancel one (`DELETE /jobs/{id}`).",
+    ),
+    (
+        "stopping",
+        "Service stopping",
+        "The service received SIGTERM: it finishes the jobs it runs within its shutdown grace and takes no new one; submit again after `Retry-After` seconds, to another replica or to this one once restarted. A job it could not finish is answered with this problem until it exits.",
+    ),
+    (
+        "job-store-unavailable",
+        "Job store unavailable",
+        "With replicas sharing a Valkey/Redis server (`--cache-url`): the server does not answer, or it lost its records (restarted empty, flushed) so lately that the job may still be published again by the replica running it; retry after `Retry-After` seconds. A job is answered 404 only when the server can say it has none.",
     ),
     (
         "job-unfinished",
@@ -401,7 +451,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 20] = [
     (
         "job-answer-too-large",
         "Job answer too large",
-        "A job keeps answers up to 64 MiB; ask for a larger one synchronously, where it is streamed.",
+        "A job keeps answers up to 64 MiB (and the jobs' answers together within `--job-memory-mib`); ask for a larger one synchronously, where it is streamed. With replicas sharing a server (`--cache-url`), an answer larger than a sixteenth of its `maxmemory` is held by the replica that ran the job only; the others answer this problem.",
     ),
     (
         "job-lost",
@@ -469,10 +519,16 @@ impl ApiError {
             ApiError::NotFound { .. }
             | ApiError::UnknownId { .. }
             | ApiError::UnknownJob { .. } => StatusCode::NOT_FOUND,
-            ApiError::TooManyJobs { .. } => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::TooManyJobs { .. } | ApiError::Stopping { .. } => {
+                StatusCode::SERVICE_UNAVAILABLE
+            }
             ApiError::JobUnfinished { .. } => StatusCode::CONFLICT,
-            ApiError::JobAnswerTooLarge { .. } => StatusCode::INSUFFICIENT_STORAGE,
-            ApiError::JobLost { .. } => StatusCode::SERVICE_UNAVAILABLE,
+            ApiError::JobAnswerTooLarge { .. } | ApiError::JobAnswerNotShared { .. } => {
+                StatusCode::INSUFFICIENT_STORAGE
+            }
+            ApiError::JobLost { .. } | ApiError::JobStoreUnavailable { .. } => {
+                StatusCode::SERVICE_UNAVAILABLE
+            }
             ApiError::MethodNotAllowed { .. } => StatusCode::METHOD_NOT_ALLOWED,
             ApiError::NotAcceptable { .. } => StatusCode::NOT_ACCEPTABLE,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
@@ -497,9 +553,13 @@ impl ApiError {
             | ApiError::UnknownId { .. }
             | ApiError::UnknownJob { .. } => "not-found",
             ApiError::TooManyJobs { .. } => "too-many-jobs",
+            ApiError::Stopping { .. } => "stopping",
             ApiError::JobUnfinished { .. } => "job-unfinished",
-            ApiError::JobAnswerTooLarge { .. } => "job-answer-too-large",
+            ApiError::JobAnswerTooLarge { .. } | ApiError::JobAnswerNotShared { .. } => {
+                "job-answer-too-large"
+            }
             ApiError::JobLost { .. } => "job-lost",
+            ApiError::JobStoreUnavailable { .. } => "job-store-unavailable",
             ApiError::MethodNotAllowed { .. } => "method-not-allowed",
             ApiError::NotAcceptable { .. } => "not-acceptable",
             ApiError::Internal(_) => "internal",
@@ -594,6 +654,12 @@ impl IntoResponse for ApiError {
             | ApiError::TooManyJobs {
                 retry_after_seconds,
                 ..
+            }
+            | ApiError::Stopping {
+                retry_after_seconds,
+            }
+            | ApiError::JobStoreUnavailable {
+                retry_after_seconds,
             } => Some(retry_after_seconds),
             ApiError::JobUnfinished { .. } => Some(1),
             ApiError::Timeout {
@@ -681,7 +747,23 @@ mod tests {
                 allowed: Vec::new(),
             },
             ApiError::TooManyJobs {
-                max_jobs: 1,
+                full: crate::jobs::JobsFull::Service { max_jobs: 1 },
+                retry_after_seconds: 1,
+            },
+            ApiError::TooManyJobs {
+                full: crate::jobs::JobsFull::Key { per_key: 1 },
+                retry_after_seconds: 1,
+            },
+            ApiError::TooManyJobs {
+                full: crate::jobs::JobsFull::Memory {
+                    limit_bytes: 1 << 20,
+                },
+                retry_after_seconds: 1,
+            },
+            ApiError::Stopping {
+                retry_after_seconds: 1,
+            },
+            ApiError::JobStoreUnavailable {
                 retry_after_seconds: 1,
             },
             ApiError::UnknownJob {
@@ -690,6 +772,7 @@ mod tests {
             },
             ApiError::JobUnfinished { id: "x".into() },
             ApiError::JobAnswerTooLarge { limit_bytes: 1 },
+            ApiError::JobAnswerNotShared { bytes: 2 },
             ApiError::JobLost { reason: "x".into() },
             ApiError::Internal("x".into()),
         ];

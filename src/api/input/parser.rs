@@ -7,6 +7,7 @@ use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::FieldError;
 use crate::api::http::problem::FieldErrors;
+use crate::api::input::identifier;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::warning::Warning;
 use crate::domain::bands::Band;
@@ -18,6 +19,10 @@ use std::collections::HashMap;
 
 /// Longest id of a vehicle, site or situation: ids are echoed in every answer and in logs.
 pub const MAX_ID_CHARS: usize = 128;
+
+/// Longest label of a vehicle, in characters: a label is printed in every answer, table and
+/// report row of its vehicle (3 KB labels on 10,000 vehicles once made a 115 MB report).
+pub const MAX_LABEL_CHARS: usize = 200;
 
 /// Collects field errors, and warnings, while parsing.
 #[derive(Default)]
@@ -207,7 +212,7 @@ impl Parser {
     /// An error at `{prefix}/{i}/id` for every empty, over-long or control-character id and
     /// every repeat of an earlier one.
     pub fn unique_ids<'a>(&mut self, ids: impl Iterator<Item = &'a str>, prefix: &str) {
-        let mut first_by_id: HashMap<&str, usize> = HashMap::new();
+        let mut first_by_id: HashMap<String, usize> = HashMap::new();
         for (index, id) in ids.enumerate() {
             if id.trim().is_empty() {
                 self.error(format!("{prefix}/{index}/id"), "must not be empty");
@@ -219,18 +224,42 @@ impl Parser {
                         id.chars().count()
                     ),
                 );
-            } else if id.chars().any(char::is_control) {
+            } else if let Some(reason) = identifier::refusal(id) {
+                self.error(format!("{prefix}/{index}/id"), reason);
+            } else if let Some(first) = first_by_id.get(&identifier::canonical(id)) {
                 self.error(
                     format!("{prefix}/{index}/id"),
-                    "must not contain control characters (line breaks, tabs, escapes)",
-                );
-            } else if let Some(first) = first_by_id.get(id) {
-                self.error(
-                    format!("{prefix}/{index}/id"),
-                    format!("duplicate id \"{id}\" (first at {prefix}/{first}/id)"),
+                    format!(
+                        "duplicate id \"{id}\" (first at {prefix}/{first}/id; ids are compared \
+                         in Unicode NFC)"
+                    ),
                 );
             } else {
-                first_by_id.insert(id, index);
+                first_by_id.insert(identifier::canonical(id), index);
+            }
+        }
+    }
+
+    /// An error at `{prefix}/{i}/label` for every label over [`MAX_LABEL_CHARS`] or with
+    /// control characters.
+    pub fn bounded_labels<'a>(
+        &mut self,
+        labels: impl Iterator<Item = Option<&'a str>>,
+        prefix: &str,
+    ) {
+        for (index, label) in labels.enumerate() {
+            let Some(label) = label else { continue };
+            let chars = label.chars().count();
+            if chars > MAX_LABEL_CHARS {
+                self.error(
+                    format!("{prefix}/{index}/label"),
+                    format!("must be at most {MAX_LABEL_CHARS} characters, got {chars}"),
+                );
+            } else if label.chars().any(char::is_control) {
+                self.error(
+                    format!("{prefix}/{index}/label"),
+                    "must not contain control characters (line breaks, tabs, escapes)",
+                );
             }
         }
     }

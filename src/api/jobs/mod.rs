@@ -5,12 +5,13 @@
 //! /jobs/{id}/result` (the answer the request would have had) and `DELETE /jobs/{id}`;
 //! [`sharing`] keeps them in the server replicas share (`--cache-url`), where any replica
 //! answers them, and [`takeover`] renews this replica's and runs again those of a replica that
-//! died.
+//! died; [`stopping`] finishes them when the service stops.
 
 pub mod answer;
 pub mod dto;
 pub mod preference;
 pub mod routes;
 pub mod sharing;
+pub mod stopping;
 pub mod submit;
 pub mod takeover;

@@ -37,7 +37,7 @@ async fn find(
         return Ok(job.view());
     }
     sharing::find(state, &id, owner)
-        .await
+        .await?
         .ok_or_else(|| unknown(state, id))
 }
 
@@ -60,6 +60,7 @@ fn unknown(state: &AppState, id: String) -> ApiError {
     responses(
         (status = 200, description = "The job's state and progress", body = JobStatus, example = json!(crate::api::examples::job_status_running())),
         (status = 404, description = "No such job of this API key (never submitted, cancelled, or expired)", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "With replicas sharing a server (`--cache-url`): the server does not answer, or lost its records so lately that the job may still be published again; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn job_status(
     State(state): State<AppState>,
@@ -117,6 +118,7 @@ pub async fn job_result(
     responses(
         (status = 204, description = "Cancelled (if it was unfinished) and forgotten"),
         (status = 404, description = "No such job of this API key", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "The shared server cannot say (see `GET /jobs/{id}`)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn cancel_job(
     State(state): State<AppState>,
@@ -130,7 +132,7 @@ pub async fn cancel_job(
         return Ok(StatusCode::NO_CONTENT);
     }
     // Another replica's: it stops at its next heartbeat.
-    if sharing::cancel(&state, &id, owner).await {
+    if sharing::cancel(&state, &id, owner).await? {
         return Ok(StatusCode::NO_CONTENT);
     }
     Err(unknown(&state, id))

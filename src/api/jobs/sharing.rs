@@ -6,7 +6,8 @@
 
 use std::sync::Arc;
 
-use crate::jobs::shared::SharedJobs;
+use crate::api::http::problem::ApiError;
+use crate::jobs::shared::{Lookup, SharedJobs};
 use crate::jobs::{Job, JobView};
 use crate::state::AppState;
 use crate::valkey::ValkeyError;
@@ -38,12 +39,51 @@ pub async fn publish(state: &AppState, job: &Arc<Job>) {
     }
 }
 
+/// Failed attempts at recording one job's answer before it is given up (the job's own replica
+/// still answers it in full; the others answer what the server last held).
+const MAX_RECORD_FAILURES: u32 = 10;
+
 /// Records a finished job's answer for the other replicas (its record first, if the server
-/// restarted empty since it was published); on the blocking pool's thread.
+/// restarted empty since it was published); on the blocking pool's thread. An answer the
+/// server cannot hold is refused once: a small problem saying so is recorded in its place
+/// (the replica that ran the job answers it in full); other failures are retried at the
+/// heartbeats, [`MAX_RECORD_FAILURES`] times at most.
 pub fn record_answer(shared: &SharedJobs, job: &Job, owner_tag: String) -> Result<(), ValkeyError> {
     let Some(answer) = job.answer() else {
         return Ok(());
     };
+    let recorded = finish(shared, job, owner_tag.clone(), &answer);
+    let outcome = match recorded {
+        Err(error @ ValkeyError::TooLarge { .. }) => {
+            substitute(shared, job, owner_tag, &answer, &error)
+        }
+        Err(error) if shared.valkey().note_refused_for_memory(&error) => {
+            substitute(shared, job, owner_tag, &answer, &error)
+        }
+        other => other,
+    };
+    match outcome {
+        Ok(()) => {
+            job.mark_answer_recorded();
+            Ok(())
+        }
+        Err(error) => {
+            if job.record_failed() >= MAX_RECORD_FAILURES {
+                tracing::warn!(job = %job.id, %error,
+                    "gave up recording the job's answer in the shared server: only this replica answers it");
+                job.mark_answer_recorded();
+            }
+            Err(error)
+        }
+    }
+}
+
+fn finish(
+    shared: &SharedJobs,
+    job: &Job,
+    owner_tag: String,
+    answer: &crate::jobs::JobAnswer,
+) -> Result<(), ValkeyError> {
     let finish = |shared: &SharedJobs| {
         shared.finish(
             &job.id,
@@ -61,8 +101,35 @@ pub fn record_answer(shared: &SharedJobs, job: &Job, owner_tag: String) -> Resul
         shared.create(&job.record(owner_tag))?;
         finish(shared)?;
     }
-    job.mark_answer_recorded();
     Ok(())
+}
+
+/// Records, in place of an answer the server cannot hold, the problem that says so.
+fn substitute(
+    shared: &SharedJobs,
+    job: &Job,
+    owner_tag: String,
+    answer: &crate::jobs::JobAnswer,
+    why: &ValkeyError,
+) -> Result<(), ValkeyError> {
+    tracing::warn!(job = %job.id, bytes = answer.body.len(), %why,
+        "the job's answer is too large for the shared server: recorded as a problem there");
+    let problem = ApiError::JobAnswerNotShared {
+        bytes: answer.body.len(),
+    };
+    let mut headers = axum::http::HeaderMap::new();
+    headers.insert(
+        axum::http::header::CONTENT_TYPE,
+        axum::http::HeaderValue::from_static(crate::api::http::problem::PROBLEM_JSON),
+    );
+    let body = serde_json::to_vec(&problem.problem()).expect("a problem serialises");
+    let small = crate::jobs::JobAnswer::ended_at(
+        problem.status(),
+        headers,
+        body.into(),
+        answer.finished_at,
+    );
+    finish(shared, job, owner_tag, &small)
 }
 
 /// [`record_answer`] from a task; a server that does not answer now gets it at a later
@@ -75,13 +142,38 @@ pub async fn publish_answer(state: &AppState, job: &Arc<Job>) {
     blocking(shared, move |shared| record_answer(shared, &job, owner_tag)).await;
 }
 
-/// Job `id` of the key `owner` as the shared server holds it (another replica's job).
-pub async fn find(state: &AppState, id: &str, owner: Option<usize>) -> Option<JobView> {
-    let shared = state.jobs.shared()?;
+/// Job `id` of the key `owner` as the shared server holds it (another replica's job):
+/// `Ok(None)` when there is none (or no shared server), an error (503) when the server cannot
+/// say: it does not answer, or it lost its records so lately that the job may be republished.
+pub async fn find(
+    state: &AppState,
+    id: &str,
+    owner: Option<usize>,
+) -> Result<Option<JobView>, ApiError> {
+    let Some(shared) = state.jobs.shared() else {
+        return Ok(None);
+    };
     let owner_tag = state.api_keys.owner_tag(owner);
     let id = id.to_string();
-    let record = blocking(shared, move |shared| shared.get(&id)).await??;
-    (record.owner_tag == owner_tag).then(|| JobView::of_record(record))
+    let looked_up = blocking(shared, move |shared| {
+        Ok(match shared.lookup(&id)? {
+            Lookup::Found(record) => (Some(*record), false),
+            Lookup::Ended => (None, false),
+            Lookup::Absent => (None, shared.recently_emptied()?),
+        })
+    })
+    .await;
+    match looked_up {
+        None => Err(ApiError::JobStoreUnavailable {
+            retry_after_seconds: 2,
+        }),
+        Some((_, true)) => Err(ApiError::JobStoreUnavailable {
+            retry_after_seconds: crate::jobs::shared::REPUBLISH_WINDOW.as_secs(),
+        }),
+        Some((record, false)) => Ok(record
+            .filter(|record| record.owner_tag == owner_tag)
+            .map(JobView::of_record)),
+    }
 }
 
 /// Whether a job held here was cancelled through another replica (then it is forgotten here
@@ -116,16 +208,19 @@ pub async fn cancel_published(state: &AppState, job: &Job) {
     }
 }
 
-/// Cancels job `id` of the key `owner` through the shared server; whether there was one.
-pub async fn cancel(state: &AppState, id: &str, owner: Option<usize>) -> bool {
-    if find(state, id, owner).await.is_none() {
-        return false;
+/// Cancels job `id` of the key `owner` through the shared server; whether there was one (an
+/// error when the server cannot say).
+pub async fn cancel(state: &AppState, id: &str, owner: Option<usize>) -> Result<bool, ApiError> {
+    if find(state, id, owner).await?.is_none() {
+        return Ok(false);
     }
     let Some(shared) = state.jobs.shared() else {
-        return false;
+        return Ok(false);
     };
     let (id, retention) = (id.to_string(), state.jobs.settings().retention);
     blocking(shared, move |shared| shared.cancel(&id, retention))
         .await
-        .unwrap_or(false)
+        .ok_or(ApiError::JobStoreUnavailable {
+            retry_after_seconds: 2,
+        })
 }

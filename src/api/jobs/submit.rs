@@ -50,20 +50,29 @@ pub async fn respond_async(
     if request.extensions().get::<ResumedJob>().is_some() {
         return next.run(request).await;
     }
-    let Some(preference) = AsyncPreference::of(request.headers()) else {
+    let (Some(preference), Some(operation)) = (
+        AsyncPreference::of(request.headers()),
+        job_operation(&request),
+    ) else {
         return next.run(request).await;
-    };
-    let operation = match request.extensions().get::<MatchedPath>() {
-        Some(path)
-            if request.method() == Method::POST && JOB_OPERATIONS.contains(&path.as_str()) =>
-        {
-            format!("POST {}", path.as_str())
-        }
-        _ => return next.run(request).await,
     };
     submit(&state, request, next, operation, preference)
         .await
         .unwrap_or_else(IntoResponse::into_response)
+}
+
+/// The operation (`POST /levels`) of a request that asks to run as a job and may: the layers
+/// around job submission (the request timeout) let it through, since a job has its own time
+/// limit and the client its 202 within its `wait`.
+pub fn job_submission(request: &Request) -> Option<String> {
+    AsyncPreference::of(request.headers())?;
+    job_operation(request)
+}
+
+fn job_operation(request: &Request) -> Option<String> {
+    let path = request.extensions().get::<MatchedPath>()?;
+    (request.method() == Method::POST && JOB_OPERATIONS.contains(&path.as_str()))
+        .then(|| format!("POST {}", path.as_str()))
 }
 
 /// Makes the job and starts it; answers 202 with its place, or its answer when it ends within
@@ -81,12 +90,20 @@ async fn submit(
         .copied()
         .unwrap_or_default()
         .0;
+    if state.jobs.is_stopping() {
+        return Err(ApiError::Stopping {
+            retry_after_seconds: crate::jobs::STOPPING_RETRY_AFTER_SECONDS,
+        });
+    }
     let request = buffer_body(state, request).await?;
+    let body_bytes = http_body::Body::size_hint(request.body())
+        .exact()
+        .unwrap_or(0) as usize;
     let job = state
         .jobs
-        .submit(owner, operation)
+        .submit(owner, operation, body_bytes)
         .map_err(|full| ApiError::TooManyJobs {
-            max_jobs: full.max_jobs,
+            full,
             retry_after_seconds: FULL_RETRY_AFTER_SECONDS,
         })?;
     let mut request = if state.jobs.shared().is_some() {
@@ -145,6 +162,15 @@ pub async fn keep_answer(state: AppState, job: Arc<Job>, computing: JoinHandle<R
             })
             .await
         }
+    };
+    // The answer takes its body's room in the jobs' budget; one that does not fit is not kept.
+    let kept = if job.hold_answer_bytes(kept.body.len()) {
+        kept
+    } else {
+        answer::problem(ApiError::JobAnswerTooLarge {
+            limit_bytes: state.jobs.settings().memory_bytes,
+        })
+        .await
     };
     job.finish(kept);
     sharing::publish_answer(&state, &job).await;

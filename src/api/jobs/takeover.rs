@@ -62,9 +62,9 @@ pub async fn share_jobs(state: AppState, router: Router) {
                     }
                 }
             }
-            if jobs.is_empty() {
-                shared.ping()?;
-            }
+            // Also the liveness of the connection when there are no jobs: the mark says how
+            // long the server has held its records (set again at once after a flush).
+            shared.recently_emptied()?;
             Ok(ended)
         })
         .await;
@@ -78,7 +78,8 @@ pub async fn share_jobs(state: AppState, router: Router) {
             tracing::info!(job = %id, "job cancelled or run by another replica: stopped here");
             state.jobs.forget(&id);
         }
-        if since.elapsed() < LEASE + HEARTBEAT_INTERVAL {
+        // A stopping replica takes over nothing: it is finishing its own jobs.
+        if since.elapsed() < LEASE + HEARTBEAT_INTERVAL || state.jobs.is_stopping() {
             continue;
         }
         let free = state.jobs.free_places();

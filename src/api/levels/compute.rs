@@ -134,6 +134,10 @@ fn parse<'p>(
         return Err(parser.into_error());
     }
     parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
+    parser.bounded_labels(
+        request.vehicles.iter().map(|v| v.label.as_deref()),
+        "/vehicles",
+    );
     let vehicles: Vec<Option<ParsedVehicle>> = request
         .vehicles
         .iter()

@@ -41,12 +41,17 @@ pub async fn health() -> Json<Health> {
 #[utoipa::path(get, path = "/readyz", tag = "operations",
     responses(
         (status = 200, description = "Ready", body = Health, example = json!(crate::api::examples::answers::readyz())),
-        (status = 503, description = "Still computing the profiles", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Still computing the profiles, or stopping (SIGTERM received: finishing its jobs, taking no new one)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn ready(
     axum::extract::State(state): axum::extract::State<AppState>,
 ) -> Result<Json<Health>, ApiError> {
     state.catalog()?;
+    if state.jobs.is_stopping() {
+        return Err(ApiError::Stopping {
+            retry_after_seconds: crate::jobs::STOPPING_RETRY_AFTER_SECONDS,
+        });
+    }
     Ok(Json(Health {
         status: "ready",
         version: env!("CARGO_PKG_VERSION"),

@@ -65,6 +65,10 @@ fn parse<'p>(
         return Err(parser.into_error());
     }
     parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
+    parser.bounded_labels(
+        request.vehicles.iter().map(|v| v.label.as_deref()),
+        "/vehicles",
+    );
     parser.unique_ids(request.sites.iter().map(|s| s.id.as_str()), "/sites");
     let site_index: Vec<&str> = request.sites.iter().map(|s| s.id.as_str()).collect();
     let vehicles: Vec<Option<(String, StudySource)>> = request

@@ -74,6 +74,10 @@ pub fn parse_tvi_request<'p>(
         parser.error("/vehicles", "must hold at least one vehicle");
     }
     parser.unique_ids(request.vehicles.iter().map(|v| v.id.as_str()), "/vehicles");
+    parser.bounded_labels(
+        request.vehicles.iter().map(|v| v.label.as_deref()),
+        "/vehicles",
+    );
     let vehicles: Vec<Option<ParsedVehicle>> = request
         .vehicles
         .iter()

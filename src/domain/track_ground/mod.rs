@@ -463,7 +463,9 @@ pub(crate) fn map_frequencies<T: Send>(
         progress.plan(frequencies.len());
     }
     let progress = progress.as_deref();
-    crate::domain::progress::held_for_tests(deadline, progress).map_err(|()| DeadlinePassed)?;
+    if !crate::domain::progress::held_for_tests(deadline, progress) {
+        return Err(DeadlinePassed);
+    }
     let mut order: Vec<usize> = (0..frequencies.len()).collect();
     order.sort_by(|&a, &b| frequencies[b].total_cmp(&frequencies[a]));
     let (order, next) = (&order, &AtomicUsize::new(0));

@@ -31,4 +31,5 @@ mod time_history;
 mod transfer_mobility;
 mod tvi;
 mod uncertainty;
+mod untrusted_store;
 mod vehicles;

@@ -353,8 +353,14 @@ async fn a_declared_body_over_the_limit_is_413_at_once() {
 
 #[tokio::test]
 async fn a_site_that_cannot_finish_in_time_is_refused_before_any_work() {
-    // Finding 5: this was accepted and answered 503 at the 30 s timeout.
-    let app = spawn_app().await;
+    // Finding 5: this was accepted and answered 503 at the 30 s timeout. Refused on its
+    // estimate against a 1 s timeout: whether it could finish in 30 s is a matter of the
+    // model's speed, which keeps growing.
+    let app = spawn_app_with(ServeSettings {
+        request_timeout_seconds: 1.0,
+        ..ServeSettings::default()
+    })
+    .await;
     let body = json!({"track": {"type": "ballasted"},
         "ground": {"s_wave_m_s": 50, "p_wave_m_s": 1000, "density_kg_m3": 1800, "damping_ratio": 0.01},
         "distances_m": [10, 20, 30, 40, 50, 60, 70, 80, 90, 98],
@@ -460,8 +466,13 @@ async fn errors_about_huge_csv_cells_quote_short_excerpts_and_are_capped() {
 #[tokio::test]
 async fn a_force_density_with_a_receiver_is_estimated_whole_before_any_work() {
     // Issue 23, item 8: the receptance and the TM_L to the receiver were estimated apart; this
-    // ran 28.6 s and then answered 422 for the second stage.
-    let app = spawn_app().await;
+    // ran 28.6 s and then answered 422 for the second stage. A 1 s timeout: the site's estimate
+    // is over it, whatever the model's speed.
+    let app = spawn_app_with(ServeSettings {
+        request_timeout_seconds: 1.0,
+        ..ServeSettings::default()
+    })
+    .await;
     let body = json!({"speed_km_h": 100,
         "site": {"ground": {"s_wave_m_s": 50, "p_wave_m_s": 1000, "density_kg_m3": 1800,
                             "damping_ratio": 0.01},

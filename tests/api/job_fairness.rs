@@ -172,8 +172,12 @@ async fn a_cached_site_answers_while_a_job_runs() {
         .unwrap();
     assert_eq!(first.status(), 200);
     std::fs::write(hold.path(), b"held").unwrap();
-    // A job on a site of every band at three distances: far more than 2 s of estimated work.
-    let heavy = json!({"distances_m": [8, 16, 32]});
+    // A job on a soft, damped site of every band, four frequencies each, at four distances:
+    // far more than the 2 s of the request timeout of estimated work (and held: it stays
+    // admitted for as long as the test needs).
+    let heavy = json!({"ground": {"s_wave_m_s": 100, "p_wave_m_s": 200, "density_kg_m3": 1800,
+                                  "damping_ratio": 0.05},
+                       "distances_m": [8, 16, 32, 64], "frequencies_per_band": 4});
     let id = accepted_id(
         service
             .submit("/transfer-mobility/predict", &heavy, None, "")

@@ -493,3 +493,32 @@ fn print_to_pdf(file: &std::path::Path) -> Vec<u8> {
     }
     std::fs::read(&pdf).expect("chromium wrote the PDF")
 }
+
+// A report of many vehicles draws a figure of 25 at most (the reference, the quietest and the
+// loudest by TVI_1) and says so; its ranking still lists every vehicle. A figure of 10,000
+// vehicles' spectra made most of a 115 MB report (issue 37, item 4).
+#[tokio::test]
+async fn a_report_of_many_vehicles_summarises_its_figure() {
+    let app = spawn_app().await;
+    let vehicles: Vec<Value> = (0..60)
+        .map(|i| vehicle(&format!("V{i:02}"), 60.0 + f64::from(i) * 0.25))
+        .collect();
+    let body = json!({"vehicles": vehicles, "reference_vehicle": "V30"});
+    let html = report(&app, "/tvi", &body).await;
+    assert!(
+        html.contains("25 of the 60 vehicles are drawn"),
+        "no note of the summary"
+    );
+    let figure = &html[html.find("<svg").unwrap()..html.rfind("</svg>").unwrap()];
+    // Drawn: the quietest, the loudest and the reference; not the 31st quietest.
+    for drawn in ["V00", "V59", "V30"] {
+        assert!(figure.contains(drawn), "{drawn} not drawn");
+    }
+    assert!(!figure.contains("V31"), "V31 drawn");
+    for listed in ["V00", "V31", "V59"] {
+        assert!(
+            html.contains(&format!(">{listed}<")),
+            "{listed} not in the ranking"
+        );
+    }
+}

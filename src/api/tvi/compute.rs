@@ -65,16 +65,49 @@ pub fn figure(
     limits: RequestLimits,
 ) -> Result<String, ApiError> {
     let (parsed, result) = assess(request, sources, limits)?;
-    draw_figure(request, &parsed, &result)
+    draw_figure(request, &parsed, &result, None)
+}
+
+/// The report's figure draws at most this many vehicles: the reference and the quietest and
+/// loudest by TVI_1 (10,000 vehicles' spectra made most of a 115 MB report, and no figure anyone
+/// can read); the whole figure is the `Accept: image/svg+xml` answer.
+pub const REPORT_FIGURE_VEHICLES: usize = 25;
+
+/// The vehicles the report's figure draws, in the request's order, when not all of them.
+fn report_figure_vehicles(request: &TviRequest, result: &AssessmentResult) -> Option<Vec<usize>> {
+    let order = &result.ranking.vibration;
+    if order.len() <= REPORT_FIGURE_VEHICLES {
+        return None;
+    }
+    let reference = request
+        .reference_vehicle
+        .as_deref()
+        .and_then(|id| request.vehicles.iter().position(|v| v.id == id))
+        .unwrap_or(0);
+    let quietest = (REPORT_FIGURE_VEHICLES - 1) / 2;
+    let loudest = REPORT_FIGURE_VEHICLES - 1 - quietest;
+    let mut chosen: Vec<usize> = order[..quietest]
+        .iter()
+        .chain(&order[order.len() - loudest..])
+        .copied()
+        .chain([reference])
+        .collect();
+    chosen.sort_unstable();
+    chosen.dedup();
+    Some(chosen)
 }
 
 fn draw_figure(
     request: &TviRequest,
     parsed: &ParsedTviRequest<'_>,
     result: &AssessmentResult,
+    only: Option<&[usize]>,
 ) -> Result<String, ApiError> {
+    let drawn = |i: &usize| only.is_none_or(|only| only.binary_search(i).is_ok());
     let vehicles: Vec<_> = (request.vehicles.iter().zip(&result.vehicles))
-        .map(|(given, assessed)| (given.id.clone(), assessed.force_density.clone()))
+        .enumerate()
+        .filter(|(i, _)| drawn(i))
+        .map(|(_, (given, assessed))| (given.id.clone(), assessed.force_density.clone()))
         .collect();
     svg::render_svg(&svg::weighted_force_densities(
         &vehicles,
@@ -93,7 +126,17 @@ pub fn report(
     notes: Vec<String>,
 ) -> Result<String, ApiError> {
     let (parsed, result) = assess(request, sources, limits)?;
-    let figure_svg = draw_figure(request, &parsed, &result)?;
+    let figure_vehicles = report_figure_vehicles(request, &result);
+    let figure_svg = draw_figure(request, &parsed, &result, figure_vehicles.as_deref())?;
+    let figure_note = figure_vehicles.map(|drawn| {
+        format!(
+            "{} of the {} vehicles are drawn: the reference and the quietest and loudest by \
+             TVI_1; the figure of every vehicle is the answer to the same request with \
+             `Accept: image/svg+xml`.",
+            drawn.len(),
+            request.vehicles.len()
+        )
+    });
     let profile = ProfileDescription::of(&parsed.weighting);
     let mut response = tvi_response(request, &parsed, result);
     response.notes.extend(notes);
@@ -102,6 +145,7 @@ pub fn report(
         response: &response,
         profile: &profile,
         figure_svg: &figure_svg,
+        figure_note: figure_note.as_deref(),
         canonical,
     }))
 }

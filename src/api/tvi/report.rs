@@ -54,6 +54,8 @@ pub struct TviReport<'a> {
     pub profile: &'a ProfileDescription,
     /// The weighted force densities (paper Figure 4), as `Accept: image/svg+xml` answers them.
     pub figure_svg: &'a str,
+    /// Which vehicles the figure draws, when not every one.
+    pub figure_note: Option<&'a str>,
     pub canonical: &'a CanonicalRequest,
 }
 
@@ -80,9 +82,15 @@ pub fn tvi_report(report: &TviReport<'_>) -> String {
                 "Figures",
                 &figure(
                     report.figure_svg,
-                    "Weighted force densities L_F + W_F,1 (left) and L_F + W_F,2 (right) of \
-                     each vehicle per one-third-octave band: their energetic sums are TVI_1 \
-                     and TVI_2 (the paper's Figure 4).",
+                    &format!(
+                        "Weighted force densities L_F + W_F,1 (left) and L_F + W_F,2 (right) \
+                         of each vehicle per one-third-octave band: their energetic sums are \
+                         TVI_1 and TVI_2 (the paper's Figure 4).{}",
+                        report
+                            .figure_note
+                            .map(|note| format!(" {note}"))
+                            .unwrap_or_default()
+                    ),
                 ),
             ),
             warnings(response),
@@ -198,7 +206,10 @@ fn profile(response: &TviResponse, description: &ProfileDescription) -> String {
 }
 
 fn ranking(response: &TviResponse) -> String {
-    let by_id = |id: &String| response.vehicles.iter().find(|v| &v.id == id);
+    let index: std::collections::HashMap<&str, &VehicleResult> = (response.vehicles.iter())
+        .map(|v| (v.id.as_str(), v))
+        .collect();
+    let by_id = |id: &String| index.get(id.as_str()).copied();
     let head = [
         "Rank TVI_1",
         "Vehicle",

@@ -136,14 +136,24 @@ pub struct FrequencyResponse {
 /// of along-track evaluations a frequency typically takes; calibrated on the half-space and
 /// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`). Issue 26 (the table
 /// lookup inlined, the coarse k_y rule beyond 2 ω/c_s,min) took the half-space benchmark's time
-/// ×0.76 and the 16 m one's ×0.64 side by side: 7.7e-9 before.
-const SECONDS_PER_NODE_EVALUATION: f64 = 5.8e-9;
-const SECONDS_PER_TABLE_POINT_PER_LAYER: f64 = 6.9e-7;
+/// ×0.76 and the 16 m one's ×0.64 side by side: 7.7e-9 before. Issue 37 refitted the three
+/// constants (and the growth's e-fold, 2 before) on six kinds of site, cold, one thread
+/// (`cargo bench --bench cost_estimate`, 2026-12-24: the estimate was 3.4–12.8× the time taken,
+/// now 0.64–1.46×): the third round of issue 26 had made the sums about five times faster, and
+/// a homogeneous ground's tables are shared by every frequency; 5.8e-9 and 6.9e-7 (one constant
+/// for both kinds of table) before.
+const SECONDS_PER_NODE_EVALUATION: f64 = 1.1e-9;
+const SECONDS_PER_TABLE_POINT_PER_LAYER: f64 = 5.0e-7;
+/// A homogeneous ground's table is one dimensionless table shared by every frequency and every
+/// soil of its speed ratio and damping, rescaled: its points cost less than a layered ground's,
+/// computed at each frequency.
+const SECONDS_PER_SHARED_TABLE_POINT: f64 = 2.0e-7;
 const TYPICAL_ALONG_TRACK_EVALUATIONS: f64 = 250.0;
 /// Attenuation exponent of the farthest receiver (ζ·ω·y/c_s) up to which the typical count holds.
 const ATTENUATION_BEFORE_GROWTH: f64 = 8.0;
-/// Growth of the evaluations beyond it: e-fold per this much attenuation.
-const ATTENUATION_PER_E_FOLD: f64 = 2.0;
+/// Growth of the evaluations beyond it: e-fold per this much attenuation (2 before issue 37's
+/// refit: 12.8× the time taken on a soft, damped soil at 32 m).
+const ATTENUATION_PER_E_FOLD: f64 = 4.0;
 /// A bisection evaluates two 15-node intervals.
 const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// The rigid strip's cost over a uniform stress's, per along-track evaluation: its Galerkin
@@ -156,6 +166,17 @@ const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// run on a loaded machine, but kept at 1.0: an estimate errs on the side of refusing, and the
 /// pace ledger scales it to the machine after the first computation).
 const RIGID_STRIP_COST_FACTOR: f64 = 1.0;
+
+/// The parts of a cost estimate, single-thread seconds ([`Site::estimated_parts`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EstimateParts {
+    /// The cross-track sums at the typical number of along-track evaluations.
+    pub typical_s: f64,
+    /// What the growth of the evaluations with the farthest receiver's attenuation adds.
+    pub growth_s: f64,
+    /// The compliance tables.
+    pub tables_s: f64,
+}
 
 /// The along-track integration was stopped because its deadline passed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -242,6 +263,28 @@ impl Site {
             .min(EVALUATIONS_PER_INTERVAL * disc.max_intervals as f64)
     }
 
+    /// [`Site::estimated_seconds`] in its three parts, summed over the frequencies: the
+    /// cross-track sums at the typical number of along-track evaluations, what the growth of
+    /// that number with attenuation adds, and the compliance tables (the cost estimate's
+    /// bench fits its constants on them).
+    pub fn estimated_parts(
+        &self,
+        bands: &[Band],
+        distances_m: &[f64],
+        averaging: BandAveraging,
+        disc: &Discretisation,
+    ) -> EstimateParts {
+        bands
+            .iter()
+            .flat_map(|&band| averaging.frequencies_hz(band))
+            .map(|f| self.frequency_estimated_parts(f, distances_m, disc))
+            .fold(EstimateParts::default(), |sum, part| EstimateParts {
+                typical_s: sum.typical_s + part.typical_s,
+                growth_s: sum.growth_s + part.growth_s,
+                tables_s: sum.tables_s + part.tables_s,
+            })
+    }
+
     /// [`Site::estimated_seconds`] at one frequency.
     fn frequency_estimated_seconds(
         &self,
@@ -249,6 +292,16 @@ impl Site {
         distances_m: &[f64],
         disc: &Discretisation,
     ) -> f64 {
+        let parts = self.frequency_estimated_parts(frequency_hz, distances_m, disc);
+        parts.typical_s + parts.growth_s + parts.tables_s
+    }
+
+    fn frequency_estimated_parts(
+        &self,
+        frequency_hz: f64,
+        distances_m: &[f64],
+        disc: &Discretisation,
+    ) -> EstimateParts {
         let layers = self.ground.layers().len() as f64;
         let omega = 2.0 * std::f64::consts::PI * frequency_hz;
         let grids = cross_track::Grids::new(
@@ -263,12 +316,23 @@ impl Site {
             Interface::Rigid { .. } => RIGID_STRIP_COST_FACTOR,
             Interface::Uniform { .. } => 1.0,
         };
-        grids.cross_track_nodes() as f64
+        let per_evaluation = grids.cross_track_nodes() as f64
             * (distances_m.len() + 1) as f64
-            * self.along_track_evaluations(omega, distances_m, disc)
             * SECONDS_PER_NODE_EVALUATION
-            * coupling_factor
-            + grids.table_points() as f64 * (layers + 1.0) * SECONDS_PER_TABLE_POINT_PER_LAYER
+            * coupling_factor;
+        let evaluations = self.along_track_evaluations(omega, distances_m, disc);
+        let typical = evaluations.min(TYPICAL_ALONG_TRACK_EVALUATIONS);
+        EstimateParts {
+            typical_s: per_evaluation * typical,
+            growth_s: per_evaluation * (evaluations - typical),
+            tables_s: grids.table_points() as f64
+                * (layers + 1.0)
+                * if layers == 0.0 {
+                    SECONDS_PER_SHARED_TABLE_POINT
+                } else {
+                    SECONDS_PER_TABLE_POINT_PER_LAYER
+                },
+        }
     }
 
     /// Solves the model at one frequency for receivers at `distances_m` (perpendicular to the

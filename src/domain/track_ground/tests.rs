@@ -370,9 +370,10 @@ fn estimate_is_calibrated_on_the_benchmarks() {
         .unwrap(),
         ..half_space.clone()
     };
-    // `cargo bench --bench track_ground -- tm_l_1_to_250_hz_3_distances`, 1 thread, 2026-12-21
-    // after issue 26's second round (one panel per pole half-width, the vector unit).
-    for (site, measured_seconds) in [(half_space, 0.136), (layered, 0.789)] {
+    // `cargo bench --bench track_ground -- tm_l_1_to_250_hz_3_distances`, 1 thread, 2026-12-24
+    // after issue 26's third round (medians 77.6 and 503 ms), when issue 37 recalibrated the
+    // estimate on six kinds of site (`cargo bench --bench cost_estimate`).
+    for (site, measured_seconds) in [(half_space, 0.0776), (layered, 0.503)] {
         let estimate = site.estimated_seconds(&bands, &distances, BandAveraging::Centre, &disc);
         assert!(
             estimate > 0.5 * measured_seconds && estimate < 2.0 * measured_seconds,

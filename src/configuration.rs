@@ -380,7 +380,6 @@ fn parse_ttl_hours(text: &str) -> Result<f64, String> {
 }
 
 impl ServeSettings {
-    /// The API keys from the list and the file.
     /// How the model store's entries are sealed: keyed by the contents of --cache-key-file,
     /// else unkeyed; an unreadable or too short key file is an error.
     pub fn cache_seal(&self) -> std::io::Result<crate::model_store::entry::Seal> {
@@ -397,6 +396,7 @@ impl ServeSettings {
             .map_err(|reason| invalid(format!("--cache-key-file {}: {reason}", path.display())))
     }
 
+    /// The API keys from the list and the file.
     pub fn api_keys(&self) -> std::io::Result<ApiKeys> {
         load_keys(self.api_keys.as_deref(), self.api_keys_file.as_deref())
     }

@@ -216,13 +216,18 @@ impl Valkey {
         let maxmemory = match *held {
             Some((read, value)) if read.elapsed() < MAXMEMORY_REFRESH => value,
             _ => {
-                let info: String = self
+                // A server that does not say (INFO refused, unreachable) is taken to have no
+                // limit until the next refresh, so that every value does not ask it again.
+                let info: Option<String> = self
                     .run(|connection| redis::cmd("INFO").arg("memory").query(connection))
-                    .ok()?;
+                    .ok();
                 let value = info
-                    .lines()
-                    .find_map(|line| line.strip_prefix("maxmemory:"))
-                    .and_then(|value| value.trim().parse().ok())
+                    .as_deref()
+                    .and_then(|info| {
+                        info.lines()
+                            .find_map(|line| line.strip_prefix("maxmemory:"))
+                            .and_then(|value| value.trim().parse().ok())
+                    })
                     .unwrap_or(0);
                 *held = Some((Instant::now(), value));
                 value
@@ -304,6 +309,17 @@ pub fn millis(duration: Duration) -> u64 {
     u64::try_from(duration.as_millis())
         .unwrap_or(u64::MAX)
         .max(1)
+}
+
+impl ValkeyError {
+    /// Whether the server could not be reached (rather than refusing one command or value).
+    pub fn is_unreachable(&self) -> bool {
+        match self {
+            ValkeyError::Unavailable { .. } => true,
+            ValkeyError::Command { source, .. } => is_connection_failure(source),
+            ValkeyError::TooLarge { .. } => false,
+        }
+    }
 }
 
 /// Whether an error means the connection (or the server) is gone, rather than an answer.

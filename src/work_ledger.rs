@@ -8,8 +8,11 @@
 //! calibrated on an idle machine, and a busy or slower one delivers less.
 //!
 //! Jobs' work is accounted apart ([`Lane::Job`]): jobs run on their own share of the workers
-//! ([`crate::worker_pool`]), so a synchronous request waits only for the synchronous work
-//! admitted before it, whatever the jobs hold. A job waits for both.
+//! ([`crate::worker_pool`]), so a synchronous request waits in the queue only for the
+//! synchronous work admitted before it, whatever the jobs hold; but a model computation spreads
+//! over every core, so while jobs compute, a synchronous request's own work and the work ahead
+//! of it go at a share of the machine: one part in 1 + (jobs computing). A job waits for both
+//! accounts.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -41,6 +44,8 @@ pub struct WorkLedger {
     committed_micros: AtomicU64,
     /// Jobs' work.
     job_micros: AtomicU64,
+    /// Job claims alive: jobs computing (or admitted to), each taking its share of the cores.
+    job_claims: AtomicU64,
     pace_milli: AtomicU64,
     /// Claims made so far: a computation overlapped by a later one ran slower than forecast
     /// for a reason the pace should not learn.
@@ -52,6 +57,7 @@ impl Default for WorkLedger {
         Self {
             committed_micros: AtomicU64::new(0),
             job_micros: AtomicU64::new(0),
+            job_claims: AtomicU64::new(0),
             pace_milli: AtomicU64::new(1000),
             claims: AtomicU64::new(0),
         }
@@ -94,7 +100,11 @@ impl WorkLedger {
     /// The forecast for `single_thread_s` of work of `lane` on `threads` threads, behind what
     /// it waits for.
     pub fn forecast(&self, single_thread_s: f64, threads: usize, lane: Lane) -> Forecast {
-        let per_thread = self.pace() / threads.max(1) as f64;
+        let share = match lane {
+            Lane::Synchronous => 1.0 + self.job_claims.load(Ordering::Acquire) as f64,
+            Lane::Job => 1.0,
+        };
+        let per_thread = share * self.pace() / threads.max(1) as f64;
         Forecast {
             own_s: single_thread_s * per_thread,
             ahead_s: self.committed_seconds(lane) * per_thread,
@@ -110,6 +120,9 @@ impl WorkLedger {
     ) -> WorkClaim {
         let micros = (single_thread_s.max(0.0) * MICROS).min(u64::MAX as f64 / 4.0) as u64;
         self.account(lane).fetch_add(micros, Ordering::AcqRel);
+        if lane == Lane::Job {
+            self.job_claims.fetch_add(1, Ordering::AcqRel);
+        }
         let claim_number = self.claims.fetch_add(1, Ordering::AcqRel) + 1;
         WorkClaim {
             ledger: Some(self.clone()),
@@ -162,10 +175,12 @@ impl WorkClaim {
     }
 
     /// The computation ran to its end (not cached, not cut short): its time teaches the pace,
-    /// unless a later claim shared the machine with it.
+    /// unless a later claim shared the machine with it, or (for a synchronous one) jobs compute
+    /// beside it.
     pub fn completed(self) {
         if let Some(ledger) = &self.ledger
             && ledger.claims.load(Ordering::Acquire) == self.claim_number
+            && (self.lane == Lane::Job || ledger.job_claims.load(Ordering::Acquire) == 0)
         {
             ledger.observe(self.predicted_s, self.admitted.elapsed().as_secs_f64());
         }
@@ -178,6 +193,9 @@ impl Drop for WorkClaim {
             ledger
                 .account(self.lane)
                 .fetch_sub(self.micros, Ordering::AcqRel);
+            if self.lane == Lane::Job {
+                ledger.job_claims.fetch_sub(1, Ordering::AcqRel);
+            }
         }
     }
 }
@@ -213,22 +231,27 @@ mod tests {
         assert_eq!(ledger.committed_seconds(Lane::Synchronous), 0.0);
     }
 
-    // A job's work delays other jobs, never a synchronous request (jobs run on their own share
-    // of the workers); a synchronous request's work delays both.
+    // A job's work is not ahead of a synchronous request (jobs run on their own share of the
+    // workers), but while it computes a synchronous request gets a share of the cores; a
+    // synchronous request's work is ahead of both.
     #[test]
-    fn jobs_work_is_ahead_of_jobs_only() {
+    fn jobs_work_is_ahead_of_jobs_only_and_takes_a_share_of_the_cores() {
         let ledger = Arc::new(WorkLedger::default());
+        assert_eq!(ledger.forecast(1.0, 1, Lane::Synchronous).own_s, 1.0);
         let job = ledger.claim(100.0, ledger.forecast(100.0, 1, Lane::Job), Lane::Job);
-        assert_eq!(ledger.forecast(1.0, 1, Lane::Synchronous).ahead_s, 0.0);
+        let alongside = ledger.forecast(1.0, 1, Lane::Synchronous);
+        assert_eq!(alongside.ahead_s, 0.0);
+        assert_eq!(alongside.own_s, 2.0, "half the cores beside one job");
         assert_eq!(ledger.forecast(1.0, 1, Lane::Job).ahead_s, 100.0);
         let synchronous = ledger.claim(
             3.0,
             ledger.forecast(3.0, 1, Lane::Synchronous),
             Lane::Synchronous,
         );
-        assert_eq!(ledger.forecast(1.0, 1, Lane::Synchronous).ahead_s, 3.0);
+        assert_eq!(ledger.forecast(1.0, 1, Lane::Synchronous).ahead_s, 6.0);
         assert_eq!(ledger.forecast(1.0, 1, Lane::Job).ahead_s, 103.0);
         drop(job);
+        assert_eq!(ledger.forecast(1.0, 1, Lane::Synchronous).ahead_s, 3.0);
         drop(synchronous);
         assert_eq!(ledger.committed_seconds(Lane::Job), 0.0);
     }

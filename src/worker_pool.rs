@@ -124,12 +124,14 @@ impl JobLane {
             if jobs.is_empty() {
                 queue.waiting.remove(&owner);
             }
-            queue.last_served = Some(owner);
             let place = LanePlace {
                 lane: Some(self.clone()),
             };
             match sender.send(place) {
-                Ok(()) => return,
+                Ok(()) => {
+                    queue.last_served = Some(owner);
+                    return;
+                }
                 // That job stopped waiting: the place is not its to give back.
                 Err(mut place) => place.lane = None,
             }

@@ -208,7 +208,6 @@ pub struct Job {
     record_failures: std::sync::atomic::AtomicU32,
     /// Its room in the jobs' byte budget: its body while unfinished, then its answer.
     memory: Mutex<Option<Reservation>>,
-    budget: UploadBuffer,
 }
 
 fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -278,24 +277,6 @@ impl Job {
     pub fn is_answer_recorded(&self) -> bool {
         self.answer_recorded
             .load(std::sync::atomic::Ordering::Acquire)
-    }
-
-    /// Takes room for its answer of `bytes` in the jobs' budget, in place of its body's:
-    /// `false` when it does not fit (the answer is not to be kept).
-    pub fn hold_answer_bytes(&self, bytes: usize) -> bool {
-        let mut memory = lock(&self.memory);
-        memory.take();
-        // Unlike a body being received, an answer larger than the whole budget is not kept.
-        if bytes > self.budget.capacity_bytes() {
-            return false;
-        }
-        match self.budget.try_reserve(bytes) {
-            Some(room) => {
-                *memory = Some(room);
-                true
-            }
-            None => false,
-        }
     }
 
     /// Counts a failed attempt at recording its answer; the count so far.
@@ -405,6 +386,21 @@ impl Job {
     }
 }
 
+/// Forgets the finished job that ended first, its room in the jobs' budget with it; `false`
+/// when no job has finished.
+fn forget_oldest_finished(jobs: &mut HashMap<String, Arc<Job>>) -> bool {
+    let oldest = jobs
+        .values()
+        .filter_map(|job| job.answer().map(|answer| (answer.finished, job.id.clone())))
+        .min()
+        .map(|(_, id)| id);
+    // Its room is given back at once, whoever still holds the job (a poll being answered).
+    oldest
+        .and_then(|id| jobs.remove(&id))
+        .map(|job| lock(&job.memory).take())
+        .is_some()
+}
+
 /// Why a job is not taken.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum JobsFull {
@@ -414,6 +410,17 @@ pub enum JobsFull {
     Key { per_key: usize },
     #[error("the jobs hold their {limit_bytes} bytes already")]
     Memory { limit_bytes: usize },
+    #[error("the service is stopping")]
+    Stopping,
+}
+
+/// Why a job's answer is not kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnswerRoom {
+    /// Larger than the whole budget: never kept.
+    TooLarge { limit_bytes: usize },
+    /// The unfinished jobs' bodies and the answers held take the budget now.
+    Full { limit_bytes: usize },
 }
 
 /// The jobs held by one service.
@@ -468,8 +475,13 @@ impl JobRegistry {
         body_bytes: usize,
     ) -> Result<Arc<Job>, JobsFull> {
         let id = uuid::Uuid::new_v4().simple().to_string();
-        let owners_unfinished = self
-            .held()
+        // One guard for the checks and the insert: concurrent submissions of one key cannot
+        // pass its share together, nor one pass the stopping check after the drain looked.
+        let mut jobs = self.held();
+        if self.is_stopping() {
+            return Err(JobsFull::Stopping);
+        }
+        let owners_unfinished = jobs
             .values()
             .filter(|job| job.owner == owner && job.answer().is_none())
             .count();
@@ -478,16 +490,46 @@ impl JobRegistry {
                 per_key: self.settings.max_jobs_per_key,
             });
         }
-        let full = JobsFull::Memory {
-            limit_bytes: self.settings.memory_bytes,
-        };
-        if body_bytes > self.memory.capacity_bytes() {
-            return Err(full);
-        }
-        let room = self.memory.try_reserve(body_bytes).ok_or(full)?;
-        let job = self.hold(id, owner, operation, SystemTime::now())?;
+        let room = self
+            .reserve_evicting(&mut jobs, body_bytes)
+            .map_err(|_| JobsFull::Memory {
+                limit_bytes: self.settings.memory_bytes,
+            })?;
+        let job = self.hold_in(&mut jobs, id, owner, operation, SystemTime::now())?;
         *lock(&job.memory) = Some(room);
         Ok(job)
+    }
+
+    /// Room for `bytes` in the jobs' budget, forgetting the finished jobs that ended first
+    /// while there is none (as a new job makes room among `--max-jobs`).
+    fn reserve_evicting(
+        &self,
+        jobs: &mut HashMap<String, Arc<Job>>,
+        bytes: usize,
+    ) -> Result<Reservation, AnswerRoom> {
+        let limit_bytes = self.settings.memory_bytes;
+        // Unlike a body being received, what a job holds may not take more than the budget.
+        if bytes > self.memory.capacity_bytes() {
+            return Err(AnswerRoom::TooLarge { limit_bytes });
+        }
+        loop {
+            if let Some(room) = self.memory.try_reserve(bytes) {
+                return Ok(room);
+            }
+            if !forget_oldest_finished(jobs) {
+                return Err(AnswerRoom::Full { limit_bytes });
+            }
+        }
+    }
+
+    /// Takes room for `job`'s answer of `bytes` in place of its body's, forgetting the finished
+    /// jobs that ended first while there is none.
+    pub fn hold_answer(&self, job: &Job, bytes: usize) -> Result<(), AnswerRoom> {
+        let mut jobs = self.held();
+        lock(&job.memory).take();
+        let room = self.reserve_evicting(&mut jobs, bytes)?;
+        *lock(&job.memory) = Some(room);
+        Ok(())
     }
 
     /// Bytes the jobs hold now (bodies and answers).
@@ -552,21 +594,21 @@ impl JobRegistry {
         operation: String,
         submitted_at: SystemTime,
     ) -> Result<Arc<Job>, JobsFull> {
-        let mut jobs = self.held();
-        if jobs.len() >= self.settings.max_jobs {
-            let oldest_finished = jobs
-                .values()
-                .filter_map(|job| job.answer().map(|answer| (answer.finished, job.id.clone())))
-                .min()
-                .map(|(_, id)| id);
-            match oldest_finished {
-                Some(id) => jobs.remove(&id),
-                None => {
-                    return Err(JobsFull::Service {
-                        max_jobs: self.settings.max_jobs,
-                    });
-                }
-            };
+        self.hold_in(&mut self.held(), id, owner, operation, submitted_at)
+    }
+
+    fn hold_in(
+        &self,
+        jobs: &mut HashMap<String, Arc<Job>>,
+        id: String,
+        owner: Option<usize>,
+        operation: String,
+        submitted_at: SystemTime,
+    ) -> Result<Arc<Job>, JobsFull> {
+        if jobs.len() >= self.settings.max_jobs && !forget_oldest_finished(jobs) {
+            return Err(JobsFull::Service {
+                max_jobs: self.settings.max_jobs,
+            });
         }
         let age = SystemTime::now()
             .duration_since(submitted_at)
@@ -587,7 +629,6 @@ impl JobRegistry {
             answer_recorded: std::sync::atomic::AtomicBool::new(false),
             record_failures: std::sync::atomic::AtomicU32::new(0),
             memory: Mutex::new(None),
-            budget: self.memory.clone(),
         });
         jobs.insert(job.id.clone(), job.clone());
         Ok(job)
@@ -620,8 +661,10 @@ impl JobRegistry {
         }
     }
 
-    /// From now on no new job is taken (the service is stopping).
+    /// From now on no new job is taken (the service is stopping): set under the jobs' lock, so
+    /// that every job submitted before is among those the drain then looks at.
     pub fn begin_stopping(&self) {
+        let _jobs = lock(&self.jobs);
         self.stopping
             .store(true, std::sync::atomic::Ordering::Release);
     }
@@ -748,13 +791,41 @@ mod tests {
                 limit_bytes: 1 << 20
             }
         );
-        // Its answer takes the body's place; one over the whole budget does not fit.
-        assert!(!first.hold_answer_bytes(2 << 20));
-        assert!(first.hold_answer_bytes(100 << 10));
-        assert!(jobs.submit(None, "POST /tvi".into(), 400 << 10).is_ok());
-        assert!(jobs.remove(&first.id, None).is_some());
+        // Its answer takes the body's place; one over the whole budget is never kept.
+        assert_eq!(
+            jobs.hold_answer(&first, 2 << 20),
+            Err(AnswerRoom::TooLarge {
+                limit_bytes: 1 << 20
+            })
+        );
+        assert_eq!(jobs.hold_answer(&first, 100 << 10), Ok(()));
+        first.finish(answer(200));
+        let second = jobs.submit(None, "POST /tvi".into(), 400 << 10).unwrap();
+        assert_eq!(jobs.memory_bytes(), 576 << 10);
+        // No room beside them: the finished job that ended first is forgotten to make it.
+        let third = jobs.submit(None, "POST /tvi".into(), 500 << 10).unwrap();
+        assert!(jobs.get(&first.id, None).is_none());
         drop(first);
-        assert_eq!(jobs.memory_bytes(), 448 << 10);
+        // Unfinished jobs are never forgotten for room: an answer that does not fit now is
+        // refused as the budget being full, not as too large.
+        assert_eq!(
+            jobs.hold_answer(&second, 700 << 10),
+            Err(AnswerRoom::Full {
+                limit_bytes: 1 << 20
+            })
+        );
+        drop((second, third));
+    }
+
+    // A submission after the stop began is refused (the drain has looked at the jobs then).
+    #[test]
+    fn no_job_is_taken_once_stopping() {
+        let jobs = registry(4, 600.0);
+        jobs.begin_stopping();
+        assert_eq!(
+            jobs.submit(None, "POST /tvi".into(), 0).unwrap_err(),
+            JobsFull::Stopping
+        );
     }
 
     #[test]

@@ -208,8 +208,13 @@ impl DirectoryStore {
             }
             return Err(io_error("read", error));
         }
-        let announced = entry::announced_length(&header, kind, Some(key.len()), &self.seal)
-            .map_err(|reason| self.drop_unusable(path, Some(&file), reason.to_string()))?;
+        let announced = match entry::announced_length(&header, kind, Some(key.len()), &self.seal) {
+            Ok(announced) => announced,
+            // Another process's seal (a store shared while --cache-key-file changes): a miss,
+            // left for that process.
+            Err(entry::EntryError::OtherSeal(_)) => return Ok(None),
+            Err(reason) => return Err(self.drop_unusable(path, Some(&file), reason.to_string())),
+        };
         if announced != metadata.len() || announced > self.max_bytes {
             let reason = format!(
                 "{} bytes where the header announces {announced} (the store holds at most {})",

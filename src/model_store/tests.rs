@@ -391,7 +391,15 @@ fn a_keyed_store_serves_only_what_it_sealed() {
     )
     .unwrap();
     assert!(!store.contains(Kind::Prediction, "site"));
+    // A miss (another seal), left in place for whoever wrote it.
+    assert!(store.get(Kind::Prediction, "site").unwrap().is_none());
+    assert!(path.exists());
+    // A forgery that claims the keyed seal is a corrupt entry, dropped.
+    let mut forged = entry::encode(Kind::Prediction, "site", b"-1.0 dB", &entry::Seal::Unkeyed);
+    forged[11] = 1;
+    fs::write(&path, &forged).unwrap();
     assert!(store.get(Kind::Prediction, "site").is_err());
+    assert!(!path.exists());
     store.put(Kind::Prediction, "site", b"12.3 dB").unwrap();
     assert_eq!(
         store.get(Kind::Prediction, "site").unwrap().unwrap(),

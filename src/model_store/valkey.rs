@@ -100,6 +100,9 @@ impl ModelStore for ValkeyStore {
         };
         match entry::payload_range(&bytes, kind, key, &self.seal) {
             Ok(range) => Ok(Some(bytes[range].to_vec())),
+            // Sealed by a replica with another key (or none), as during a rolling change of
+            // --cache-key-file: a miss, not to be deleted under that replica.
+            Err(entry::EntryError::OtherSeal(_)) => Ok(None),
             Err(reason) => {
                 self.remove(kind, key);
                 Err(StoreError::Corrupt {

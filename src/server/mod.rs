@@ -106,9 +106,17 @@ pub async fn serve(
     let (stop, stopping) = watch::channel(false);
     let (grace_tx, grace_rx) = tokio::sync::oneshot::channel();
     tokio::spawn(async move {
+        // Sent when this task ends in any way (a drain that panicked included): the server
+        // stops, with no grace beyond what was spent.
+        struct StopOnDrop(watch::Sender<bool>);
+        impl Drop for StopOnDrop {
+            fn drop(&mut self) {
+                let _ = self.0.send(true);
+            }
+        }
+        let _stop = StopOnDrop(stop);
         let grace = shutdown.await;
         let _ = grace_tx.send(grace);
-        let _ = stop.send(true);
     });
     // Every connection task holds a sender; all dropped means all connections are closed.
     let (open_tx, mut all_closed) = mpsc::channel::<()>(1);
@@ -144,7 +152,8 @@ pub async fn serve(
     }
     drop(listener);
     drop(open_tx);
-    match grace_rx.await.unwrap_or(None) {
+    // No grace said (the drain panicked): none left.
+    match grace_rx.await.unwrap_or(Some(Duration::ZERO)) {
         None => {
             all_closed.recv().await;
             Ok(true)

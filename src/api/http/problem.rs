@@ -250,6 +250,7 @@ fn too_many_jobs(full: crate::jobs::JobsFull) -> String {
              send this request synchronously",
             limit_bytes >> 20
         ),
+        JobsFull::Stopping => "the service is stopping and takes no new job".into(),
     }
 }
 

@@ -1,7 +1,8 @@
 //! What an id (of a vehicle, a site, a situation) may be: a name a person reads in a report, so
-//! two ids that look the same must be the same id. Control and invisible formatting characters
-//! (Unicode general category Cc and Cf: U+200B zero-width space, U+202E right-to-left override,
-//! U+FEFF, …), whitespace other than the plain space, spaces at either end, and combining marks
+//! two ids that look the same must be the same id. Control and invisible characters (Unicode
+//! general category Cc and Cf, and the Default_Ignorable_Code_Point property: U+200B zero-width
+//! space, U+202E right-to-left override, U+FEFF, variation selectors, U+034F, Hangul fillers,
+//! tags, …), whitespace other than the plain space, spaces at either end, and combining marks
 //! on anything but a letter are refused; ids are compared in Unicode normalisation form C
 //! (UAX #15), so that "é" and "e" + U+0301 are one id.
 
@@ -19,7 +20,7 @@ pub fn refusal(id: &str) -> Option<String> {
         if c.is_control() {
             return Some("must not contain control characters (line breaks, tabs, escapes)".into());
         }
-        if is_format_character(c) {
+        if is_format_character(c) || is_default_ignorable(c) {
             return Some(format!(
                 "must not contain invisible formatting characters (U+{code:04X}): it would print \
                  like an id without it"
@@ -48,6 +49,17 @@ pub fn canonical(id: &str) -> String {
     id.nfc().collect()
 }
 
+/// The Default_Ignorable_Code_Point property (DerivedCoreProperties.txt of Unicode 16.0): what
+/// renders as nothing, whatever its category (variation selectors are combining marks, Hangul
+/// fillers letters).
+fn is_default_ignorable(c: char) -> bool {
+    matches!(c as u32,
+        0x00AD | 0x034F | 0x061C | 0x115F..=0x1160 | 0x17B4..=0x17B5 | 0x180B..=0x180F
+        | 0x200B..=0x200F | 0x202A..=0x202E | 0x2060..=0x206F | 0x3164 | 0xFE00..=0xFE0F
+        | 0xFEFF | 0xFFA0 | 0xFFF0..=0xFFF8 | 0x1BCA0..=0x1BCA3 | 0x1D173..=0x1D17A
+        | 0xE0000..=0xE0FFF)
+}
+
 /// Unicode general category Cf (format), from UnicodeData.txt of Unicode 16.0.
 fn is_format_character(c: char) -> bool {
     matches!(c as u32,
@@ -72,6 +84,10 @@ mod tests {
             "T1 ",
             " T1",
             "T\u{FEFF}1",
+            "T\u{FE0F}1",
+            "T\u{034F}1",
+            "T1\u{3164}",
+            "T1\u{E0041}",
         ] {
             assert!(refusal(id).is_some(), "{id:?} accepted");
         }

@@ -271,7 +271,8 @@ impl Parser {
         mut ids: impl Iterator<Item = &'a str>,
     ) -> Option<usize> {
         let Some(id) = given else { return Some(0) };
-        let found = ids.position(|v| v == id);
+        let wanted = identifier::canonical(id);
+        let found = ids.position(|v| identifier::canonical(v) == wanted);
         if found.is_none() {
             self.error("/reference_vehicle", format!("no vehicle has id \"{id}\""));
         }

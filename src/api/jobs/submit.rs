@@ -22,7 +22,7 @@ use crate::api::jobs::preference::{AsyncPreference, PREFERENCE_APPLIED};
 use crate::api::jobs::sharing;
 use crate::auth::CallerKey;
 use crate::jobs::shared::StoredRequest;
-use crate::jobs::{Job, ResumedJob};
+use crate::jobs::{AnswerRoom, Job, JobsFull, ResumedJob};
 use crate::state::AppState;
 
 /// The operations that may run as jobs: those with model work (`POST /tvi` only has some with
@@ -102,9 +102,14 @@ async fn submit(
     let job = state
         .jobs
         .submit(owner, operation, body_bytes)
-        .map_err(|full| ApiError::TooManyJobs {
-            full,
-            retry_after_seconds: FULL_RETRY_AFTER_SECONDS,
+        .map_err(|full| match full {
+            JobsFull::Stopping => ApiError::Stopping {
+                retry_after_seconds: crate::jobs::STOPPING_RETRY_AFTER_SECONDS,
+            },
+            full => ApiError::TooManyJobs {
+                full,
+                retry_after_seconds: FULL_RETRY_AFTER_SECONDS,
+            },
         })?;
     let mut request = if state.jobs.shared().is_some() {
         let (parts, body) = request.into_parts();
@@ -164,13 +169,18 @@ pub async fn keep_answer(state: AppState, job: Arc<Job>, computing: JoinHandle<R
         }
     };
     // The answer takes its body's room in the jobs' budget; one that does not fit is not kept.
-    let kept = if job.hold_answer_bytes(kept.body.len()) {
-        kept
-    } else {
-        answer::problem(ApiError::JobAnswerTooLarge {
-            limit_bytes: state.jobs.settings().memory_bytes,
-        })
-        .await
+    let kept = match state.jobs.hold_answer(&job, kept.body.len()) {
+        Ok(()) => kept,
+        Err(AnswerRoom::TooLarge { limit_bytes }) => {
+            answer::problem(ApiError::JobAnswerTooLarge { limit_bytes }).await
+        }
+        Err(AnswerRoom::Full { limit_bytes }) => {
+            answer::problem(ApiError::TooManyJobs {
+                full: JobsFull::Memory { limit_bytes },
+                retry_after_seconds: FULL_RETRY_AFTER_SECONDS,
+            })
+            .await
+        }
     };
     job.finish(kept);
     sharing::publish_answer(&state, &job).await;

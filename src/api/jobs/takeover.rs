@@ -45,7 +45,14 @@ pub async fn share_jobs(state: AppState, router: Router) {
             for job in &jobs {
                 let owner_tag = keys.owner_tag(job.owner());
                 if job.answer().is_some() {
-                    record_answer(shared, job, owner_tag)?;
+                    // One answer the server refuses must not stop the other leases' renewal.
+                    match record_answer(shared, job, owner_tag) {
+                        Err(error) if error.is_unreachable() => return Err(error),
+                        Err(error) => {
+                            tracing::debug!(job = %job.id, %error, "recording the answer failed")
+                        }
+                        Ok(()) => {}
+                    }
                     continue;
                 }
                 let lease = if job.is_published() {

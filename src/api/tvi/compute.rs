@@ -82,7 +82,11 @@ fn report_figure_vehicles(request: &TviRequest, result: &AssessmentResult) -> Op
     let reference = request
         .reference_vehicle
         .as_deref()
-        .and_then(|id| request.vehicles.iter().position(|v| v.id == id))
+        .map(crate::api::input::identifier::canonical)
+        .and_then(|id| {
+            (request.vehicles.iter())
+                .position(|v| crate::api::input::identifier::canonical(&v.id) == id)
+        })
         .unwrap_or(0);
     let quietest = (REPORT_FIGURE_VEHICLES - 1) / 2;
     let loudest = REPORT_FIGURE_VEHICLES - 1 - quietest;

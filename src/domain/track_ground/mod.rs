@@ -139,7 +139,7 @@ pub struct FrequencyResponse {
 /// ×0.76 and the 16 m one's ×0.64 side by side: 7.7e-9 before. Issue 37 refitted the three
 /// constants (and the growth's e-fold, 2 before) on six kinds of site, cold, one thread
 /// (`cargo bench --bench cost_estimate`, 2026-12-24: the estimate was 3.4–12.8× the time taken,
-/// now 0.64–1.46×): the third round of issue 26 had made the sums about five times faster, and
+/// now 0.78–1.45×): the third round of issue 26 had made the sums about five times faster, and
 /// a homogeneous ground's tables are shared by every frequency; 5.8e-9 and 6.9e-7 (one constant
 /// for both kinds of table) before.
 const SECONDS_PER_NODE_EVALUATION: f64 = 1.1e-9;

@@ -403,16 +403,19 @@ impl Unevenness {
             return None;
         }
         let ms = self.mean_square_m2(f_low_hz / speed_m_s, f_high_hz / speed_m_s)?;
-        (ms > 0.0).then(|| 10.0 * (ms / (REFERENCE_M * REFERENCE_M)).log10())
+        (ms > 0.0)
+            .then(|| 10.0 * (ms / (REFERENCE_M * REFERENCE_M)).log10())
+            .filter(|level| level.is_finite())
     }
 
     /// PSD over frequency at speed v: S(f) = S(n = f/v)/v, in m²/Hz. None if v is not a positive
-    /// finite speed or f/v is outside the range.
+    /// finite speed, f/v is outside the range, or the PSD overflows (a speed near 1e-304 m/s,
+    /// found by `no_panics_and_finite_answers`).
     pub fn frequency_psd_m2_per_hz(&self, frequency_hz: f64, speed_m_s: f64) -> Option<f64> {
         if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
             return None;
         }
-        Some(self.psd_m3(frequency_hz / speed_m_s)? / speed_m_s)
+        Some(self.psd_m3(frequency_hz / speed_m_s)? / speed_m_s).filter(|psd| psd.is_finite())
     }
 
     /// The incoherent sum of two spectra (PSDs add, e.g. wheel + rail roughness), defined on the
@@ -937,6 +940,28 @@ mod tests {
         assert!(u.frequency_band_level_db(8.9, 11.2, 10.0).is_some());
         assert_eq!(u.frequency_psd_m2_per_hz(1000.0, 10.0), None);
         assert_eq!(u.frequency_psd_m2_per_hz(10.0, f64::INFINITY), None);
+    }
+
+    // The case proptest found on a clean CI run (2026-12-24): a speed of 1e-304 m/s made
+    // S(n)/v overflow to infinity.
+    #[test]
+    fn a_vanishing_speed_gives_no_infinite_psd() {
+        let ladder: Vec<(f64, f64)> = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 149.98, 133.42]
+            .iter()
+            .enumerate()
+            .map(|(i, &l)| (26983.448877737595 * 10f64.powf(-(i as f64) / 10.0), l))
+            .collect();
+        let u = Unevenness::from_wavelength_band_levels(&ladder).unwrap();
+        let (query, speed) = (1.9812603111216265e-308, 1.1447256912628707e-304);
+        for value in [
+            u.frequency_psd_m2_per_hz(query, speed),
+            u.frequency_band_level_db(query, query * 1.26, speed),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            assert!(value.is_finite(), "{value}");
+        }
     }
 
     proptest! {

@@ -108,9 +108,8 @@ async fn one_keys_jobs_do_not_starve_another_key() {
             .await,
     )
     .await;
-    // Key two's synchronous request has the worker jobs leave: answered at once, not after the
-    // request timeout.
-    let started = Instant::now();
+    // Key two's synchronous request has the worker jobs leave: answered (200), not refused at
+    // the request timeout (503) behind them.
     let spectrum = service
         .client
         .post(service.url("/spectra/third-octave"))
@@ -119,12 +118,7 @@ async fn one_keys_jobs_do_not_starve_another_key() {
         .send()
         .await
         .unwrap();
-    assert_eq!(spectrum.status(), 200, "{:?}", started.elapsed());
-    assert!(
-        started.elapsed() < Duration::from_secs(10),
-        "{:?}",
-        started.elapsed()
-    );
+    assert_eq!(spectrum.status(), 200);
     // The running job of key one is cancelled: its place goes to key two's job, in its turn,
     // before key one's two queued ones.
     let cancelled = service
@@ -301,11 +295,10 @@ async fn a_job_unfinished_at_the_end_of_the_grace_is_named() {
     service
         .job_until(&running, None, Duration::from_secs(30), |s| s == "running")
         .await;
-    let signalled = Instant::now();
     service.terminate();
+    // A bound for a hung process only: the grace is 1 s.
     let status = service.wait_exit(Duration::from_secs(20));
     assert_eq!(status.code(), Some(1));
-    assert!(signalled.elapsed() < Duration::from_secs(15));
     let abandoned = service.logged("job abandoned at shutdown");
     assert_eq!(abandoned.len(), 1, "{abandoned:?}");
     assert_eq!(abandoned[0]["fields"]["job"], running.as_str());

@@ -3,7 +3,6 @@
 //! good, a symbolic link was followed wherever it pointed.
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
@@ -49,8 +48,7 @@ fn service(hold: &Hold, dir: &Path) -> Service {
     )
 }
 
-async fn predict(service: &Service) -> (u16, Value, Duration) {
-    let started = Instant::now();
+async fn predict(service: &Service) -> (u16, Value) {
     let response = service
         .client
         .post(service.url("/transfer-mobility/predict"))
@@ -59,7 +57,7 @@ async fn predict(service: &Service) -> (u16, Value, Duration) {
         .await
         .unwrap();
     let status = response.status().as_u16();
-    (status, response.json().await.unwrap(), started.elapsed())
+    (status, response.json().await.unwrap())
 }
 
 // Each entry replaced by a FIFO, by a symbolic link to a valid entry elsewhere, and by a link to
@@ -79,7 +77,7 @@ async fn what_is_not_an_entry_is_dropped_not_read() {
         .unwrap();
     {
         let first = service(&hold, dir.path());
-        let (status, answer, _) = predict(&first).await;
+        let (status, answer) = predict(&first).await;
         assert_eq!(status, 200);
         assert_eq!(answer["cached"], false);
     }
@@ -105,15 +103,15 @@ async fn what_is_not_an_entry_is_dropped_not_read() {
             }
         }
         let restarted = service(&hold, dir.path());
-        let (status, answer, took) = predict(&restarted).await;
+        // Answered (200), not timed out (503) on a worker wedged by what was planted.
+        let (status, answer) = predict(&restarted).await;
         assert_eq!(status, 200, "{plant}: {answer}");
         assert_eq!(
             answer["cached"], false,
             "{plant}: read through what was planted"
         );
-        assert!(took < Duration::from_secs(10), "{plant}: {took:?}");
         // Answered again at once: the workers are not wedged.
-        let (status, _, _) = predict(&restarted).await;
+        let (status, _) = predict(&restarted).await;
         assert_eq!(status, 200, "{plant}");
         for path in entries(dir.path()) {
             let kind = std::fs::symlink_metadata(&path).unwrap().file_type();

@@ -175,6 +175,25 @@ impl Service {
         }
     }
 
+    /// Polls job `id` until its model is at its held start: running, its frequencies planned
+    /// (a job is running as soon as a worker has it, before its model is admitted and plans).
+    pub async fn job_until_planned(&self, id: &str, key: Option<&str>) -> Value {
+        let started = Instant::now();
+        loop {
+            let status = self.job(id, key).await;
+            if status["state"] == "running"
+                && status["progress"]["frequencies_planned"].as_u64() > Some(0)
+            {
+                return status;
+            }
+            assert!(
+                started.elapsed() < Duration::from_secs(30),
+                "job {id} still {status}"
+            );
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+
     /// Sends SIGTERM.
     pub fn terminate(&self) {
         let status = Command::new("kill")

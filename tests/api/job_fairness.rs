@@ -178,9 +178,8 @@ async fn a_cached_site_answers_while_a_job_runs() {
             .await,
     )
     .await;
-    service
-        .job_until(&id, None, Duration::from_secs(30), |s| s == "running")
-        .await;
+    // Its work admitted (planned): what the cached site once waited behind.
+    service.job_until_planned(&id, None).await;
     for _ in 0..2 {
         let again = service
             .client

@@ -316,9 +316,7 @@ async fn a_job_is_accepted_at_once_reports_its_progress_and_answers_as_the_reque
     assert_eq!(accepted["result"], Value::Null);
     let id = accepted["id"].as_str().unwrap();
     // Under way (held at its start): its frequencies planned, none done yet.
-    let running = service
-        .job_until(id, None, Duration::from_secs(30), |s| s == "running")
-        .await;
+    let running = service.job_until_planned(id, None).await;
     let progress = &running["progress"];
     assert!(
         progress["frequencies_planned"].as_u64() > Some(0),

@@ -454,11 +454,17 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
     let client = reqwest::Client::new();
 
     let id = submit_job(&client, &a, "", "/transfer-mobility/predict", &slow_site()).await;
-    let before = until_state(&client, &b, &id, "running").await;
-    assert!(
-        before["progress"]["frequencies_planned"].as_u64().unwrap() > 0,
-        "{before}"
-    );
+    // Running on A, its model at its held start (frequencies planned), as B sees it from A's
+    // heartbeats: a job is running as soon as a worker has it, before its model plans.
+    let started = Instant::now();
+    loop {
+        let seen = until_state(&client, &b, &id, "running").await;
+        if seen["progress"]["frequencies_planned"].as_u64() > Some(0) {
+            break;
+        }
+        assert!(started.elapsed() < Duration::from_secs(30), "{seen}");
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
     a.process.kill();
     let killed = Instant::now();
     // B takes it over (its computation held in turn), then it is let go.

@@ -11,7 +11,7 @@ trap '[ -n "$server" ] && kill "$server" 2>/dev/null; rm -rf "$work"' EXIT
 openapi-python-client generate --path openapi/openapi.json --meta none \
   --config scripts/openapi-python-client.yaml --output-path "$work/tvi_client" \
   > "$work/generate.log" 2>&1 || { cat "$work/generate.log"; exit 1; }
-port="${PYTHON_CLIENT_PORT:-18280}"
+port="${PYTHON_CLIENT_PORT:-$(python3 scripts/free_port.py)}"
 RUST_LOG=warn target/release/tvi-service --listen "127.0.0.1:$port" --api-keys ci-key \
   --warm-vehicle-model false &
 server=$!
@@ -21,4 +21,5 @@ for _ in $(seq 1 100); do
   fi
   sleep 0.1
 done
+kill -0 "$server" 2>/dev/null || { echo "the service did not start on port $port"; exit 1; }
 PYTHONPATH="$work" python3 scripts/python_client_check.py "http://127.0.0.1:$port" ci-key

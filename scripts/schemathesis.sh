@@ -12,18 +12,20 @@ cd "$(dirname "$0")/.."
 python3 -c "import schemathesis" 2>/dev/null || python3 -m pip install --quiet --disable-pip-version-check "schemathesis>=4.3,<5"
 # Through the interpreter rather than the `st` entry point, which a fresh pyenv may not have on PATH.
 st() { python3 -c 'import sys; from schemathesis.cli import schemathesis; sys.exit(schemathesis())' "$@"; }
-port="${ST_PORT:-18180}"
+port="${ST_PORT:-$(python3 scripts/free_port.py)}"
 binary="${TVI_BINARY:-target/release/tvi-service}"
 [ -x "$binary" ] || cargo build --release --locked
 timeout_s="${ST_REQUEST_TIMEOUT_SECONDS:-300}"
 "$binary" --listen "127.0.0.1:$port" --request-timeout-seconds "$timeout_s" \
-  >/tmp/tvi-schemathesis-server.log 2>&1 &
+  >"${ST_SERVER_LOG:=$(mktemp -t tvi-schemathesis-server.XXXXXX)}" 2>&1 &
 server=$!
 trap 'kill "$server" 2>/dev/null || true' EXIT
 for _ in $(seq 1 200); do
   curl -fs "http://127.0.0.1:$port/readyz" >/dev/null 2>&1 && break
   sleep 0.05
 done
+# The service must be the one answering: one that could not bind has exited.
+kill -0 "$server" 2>/dev/null || { echo "the service did not start:"; cat "$ST_SERVER_LOG"; exit 1; }
 st run openapi/openapi.json --url "http://127.0.0.1:$port" \
   --checks all --exclude-checks "${ST_EXCLUDE_CHECKS:-positive_data_acceptance}" --max-examples "${ST_MAX_EXAMPLES:-1000}" --seed "${ST_SEED:-1}" \
   --request-timeout "$((timeout_s + 15))" --max-response-time "$((timeout_s + 15))" --workers 2 \

@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check scipy numpy
-port="${SCIPY_COMPARISON_PORT:-18290}"
+port="${SCIPY_COMPARISON_PORT:-$(python3 scripts/free_port.py)}"
 RUST_LOG=warn target/release/tvi-service --listen "127.0.0.1:$port" --warm-vehicle-model false &
 server=$!
 trap 'kill "$server" 2>/dev/null' EXIT
@@ -15,4 +15,5 @@ for _ in $(seq 1 100); do
   fi
   sleep 0.1
 done
+kill -0 "$server" 2>/dev/null || { echo "the service did not start on port $port"; exit 1; }
 python3 scripts/time_history_scipy.py compare "http://127.0.0.1:$port"

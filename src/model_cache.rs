@@ -15,6 +15,7 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 use lru::LruCache;
 
 use crate::api::input::prediction::dto::PredictResponse;
+use crate::domain::ground_identification::Identification;
 use crate::domain::profile::{SiteModel, WeightingProfile};
 use crate::domain::track_ground::RailReceptanceTable;
 use crate::model_store::codec::Persist;
@@ -125,6 +126,7 @@ pub struct ModelCache {
     site_profiles: Shelf<WeightingProfile>,
     rail_receptances: Shelf<RailReceptanceTable>,
     line_transfer_mobilities: Shelf<SiteLineTransferMobilities>,
+    ground_identifications: Shelf<Identification>,
 }
 
 impl fmt::Debug for ModelCache {
@@ -154,6 +156,7 @@ impl ModelCache {
             site_profiles: Shelf::new(capacity),
             rail_receptances: Shelf::new(capacity.min(RAIL_RECEPTANCE_ENTRIES)),
             line_transfer_mobilities: Shelf::new(capacity),
+            ground_identifications: Shelf::new(capacity),
         }
     }
 
@@ -316,6 +319,26 @@ impl ModelCache {
             return Ok((Arc::new(compute()?), false));
         }
         self.tiered(&self.line_transfer_mobilities, key, compute)
+    }
+}
+
+impl ModelCache {
+    /// Whether a site's ground identification is cached.
+    pub fn has_ground_identification(&self, key: &str) -> bool {
+        self.has(&self.ground_identifications, key)
+    }
+
+    /// A site's ground identified from its measured TM_L (`POST /ground/identify`, sites of
+    /// `POST /tvi`), and whether it came from the cache or from an identical request.
+    pub fn ground_identification<E>(
+        &self,
+        key: String,
+        compute: impl FnOnce() -> Result<Identification, E>,
+    ) -> Result<(Arc<Identification>, bool), E> {
+        if !self.enabled {
+            return Ok((Arc::new(compute()?), false));
+        }
+        self.tiered(&self.ground_identifications, key, compute)
     }
 }
 

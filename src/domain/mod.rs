@@ -7,6 +7,7 @@ pub mod classification;
 pub mod criteria;
 pub mod force_density;
 pub mod ground;
+pub mod ground_identification;
 pub mod indicator;
 pub mod interaction;
 pub mod level;

@@ -20,6 +20,8 @@ pub struct WorkProgress {
     done_frequencies: AtomicU64,
     cancelled: AtomicBool,
     waits_for_shared: AtomicBool,
+    /// Computations inside one whose whole plan was announced: their own plans are in it.
+    within_announced: AtomicU64,
 }
 
 /// What a watcher sees of a [`WorkProgress`] at one moment.
@@ -56,10 +58,29 @@ impl WorkProgress {
         self.cancelled.load(Ordering::Acquire)
     }
 
-    /// A computation of `frequencies` starts.
+    /// A computation of `frequencies` starts (already counted inside [`Self::announced`]).
     pub fn plan(&self, frequencies: usize) {
+        if self.within_announced.load(Ordering::Acquire) > 0 {
+            return;
+        }
         self.planned_frequencies
             .fetch_add(frequencies as u64, Ordering::AcqRel);
+    }
+
+    /// Runs `work`, a computation whose stages start one after another, with its whole plan of
+    /// `frequencies` announced at its start: the stages' own plans are not counted again, so
+    /// that what a watcher sees planned never grows under it and the fraction done never falls.
+    pub fn announced<R>(&self, frequencies: usize, work: impl FnOnce() -> R) -> R {
+        struct Leave<'a>(&'a AtomicU64);
+        impl Drop for Leave<'_> {
+            fn drop(&mut self) {
+                self.0.fetch_sub(1, Ordering::AcqRel);
+            }
+        }
+        self.plan(frequencies);
+        self.within_announced.fetch_add(1, Ordering::AcqRel);
+        let _leave = Leave(&self.within_announced);
+        work()
     }
 
     /// One frequency is computed.
@@ -166,6 +187,18 @@ mod tests {
         });
         assert!(outcome.is_err());
         assert!(current().is_none());
+    }
+
+    #[test]
+    fn an_announced_plan_is_not_counted_again_by_its_stages() {
+        let progress = WorkProgress::default();
+        progress.announced(10, || {
+            progress.plan(4);
+            progress.plan(6);
+        });
+        assert_eq!(progress.snapshot().planned_frequencies, 10);
+        progress.plan(3);
+        assert_eq!(progress.snapshot().planned_frequencies, 13);
     }
 
     #[test]

@@ -12,6 +12,7 @@ pub mod codec;
 mod directory;
 pub mod entry;
 mod eviction;
+mod identification_codec;
 pub mod profile_codec;
 pub mod tier;
 mod valkey;
@@ -36,14 +37,16 @@ pub enum Kind {
     SiteProfile,
     RailReceptance,
     LineTransferMobilities,
+    GroundIdentification,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 4] = [
+    pub const ALL: [Kind; 5] = [
         Kind::Prediction,
         Kind::SiteProfile,
         Kind::RailReceptance,
         Kind::LineTransferMobilities,
+        Kind::GroundIdentification,
     ];
 
     /// The label of the kind in file names and in `/metrics`.
@@ -53,6 +56,7 @@ impl Kind {
             Kind::SiteProfile => "site_profile",
             Kind::RailReceptance => "rail_receptance",
             Kind::LineTransferMobilities => "line_transfer_mobilities",
+            Kind::GroundIdentification => "ground_identification",
         }
     }
 
@@ -63,6 +67,7 @@ impl Kind {
             Kind::SiteProfile => 2,
             Kind::RailReceptance => 3,
             Kind::LineTransferMobilities => 4,
+            Kind::GroundIdentification => 5,
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The HTTP edge, in tiers whose imports point down only:
 //!
-//! - one folder per endpoint family (`tvi`, `levels`, `force_density`, `studies`,
+//! - one folder per endpoint family (`tvi`, `levels`, `force_density`, `studies`, `ground`,
 //!   `transfer_mobility`, `spectra`, `catalogue`, `jobs`, `ops`): its routes, request, parse, compute
 //!   and answer; an endpoint never imports another;
 //! - `model_runs`: every use of the model cache;
@@ -14,6 +14,7 @@
 pub mod catalogue;
 pub mod examples;
 pub mod force_density;
+pub mod ground;
 pub mod http;
 pub mod input;
 pub mod jobs;

@@ -7,6 +7,7 @@ mod csv_bodies;
 mod docs;
 mod errors;
 mod figures;
+mod ground;
 mod hardening;
 mod held;
 mod helpers;

@@ -95,6 +95,11 @@ const ANSWERS: &[AnswerExample] = &[
         "predict-ballasted.json",
     ),
     post(
+        "ground-identify.json",
+        "/ground/identify",
+        "ground-identify.json",
+    ),
+    post(
         "predict-layered.json",
         "/transfer-mobility/predict",
         "predict-layered.json",

@@ -42,6 +42,10 @@ json_answer!(
 pub const LINE_IMPACTS_CSV: &str = include_str!("../../../openapi/examples/line-impacts.csv");
 
 json_answer!(
+    /// `POST /ground/identify` with `examples/ground-identify.json`.
+    ground_identify = "ground-identify.json"
+);
+json_answer!(
     /// `POST /transfer-mobility/predict` with `examples/predict-ballasted.json`.
     predict_ballasted = "predict-ballasted.json"
 );

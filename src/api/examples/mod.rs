@@ -37,6 +37,14 @@ pub const PREDICT_JSON: &str = include_str!("../../../examples/predict-ballasted
 /// stiffer ground, 10–80 Hz at the band centres.
 pub const PREDICT_LAYERED_JSON: &str = include_str!("../../../examples/predict-layered.json");
 
+/// `examples/ground-identify.json`: TM_L at 8, 16 and 32 m, 6.3–100 Hz, of a soft soil under the
+/// Table 2 track, to 0.1 dB (predicted for 150 m/s, Poisson's ratio 0.3, 4 % damping).
+pub const GROUND_IDENTIFY_JSON: &str = include_str!("../../../examples/ground-identify.json");
+
+pub fn ground_identify_request() -> serde_json::Value {
+    serde_json::from_str(GROUND_IDENTIFY_JSON).expect("the example is valid JSON")
+}
+
 /// `examples/tvi-site.json`: two vehicles weighted with a site profile (slab track, soft soil).
 pub const TVI_SITE_JSON: &str = include_str!("../../../examples/tvi-site.json");
 

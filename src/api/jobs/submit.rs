@@ -27,8 +27,9 @@ use crate::state::AppState;
 
 /// The operations that may run as jobs: those with model work (`POST /tvi` only has some with
 /// model vehicles or sites, but any of its requests may be sent as a job).
-pub const JOB_OPERATIONS: [&str; 5] = [
+pub const JOB_OPERATIONS: [&str; 6] = [
     "/tvi",
+    "/ground/identify",
     "/levels",
     "/transfer-mobility/predict",
     "/force-density/predict",

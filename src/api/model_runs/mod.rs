@@ -5,6 +5,7 @@ use crate::api::http::limits::ModelBudget;
 use crate::domain::profile::ProfileCatalog;
 use crate::model_cache::ModelCache;
 
+pub mod ground_identification;
 pub mod prediction;
 pub mod receptance;
 pub mod site_profile;

@@ -5,7 +5,8 @@ use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 
 use crate::api::{
-    catalogue, force_density, input, jobs, levels, ops, spectra, studies, transfer_mobility, tvi,
+    catalogue, force_density, ground, input, jobs, levels, ops, spectra, studies,
+    transfer_mobility, tvi,
 };
 
 mod api_keys;
@@ -29,7 +30,7 @@ JSON pointers into the request and what is wrong at each.",
     ),
     tags(
         (name = "tvi", description = "Force densities, indicators, classes and rankings"),
-        (name = "transfer mobility", description = "Line-source transfer mobilities from hammer impacts"),
+        (name = "transfer mobility", description = "Line-source transfer mobilities from hammer impacts, predicted by the track–ground model, and the ground identified from them"),
         (name = "spectra", description = "Narrowband data to one-third-octave bands"),
         (name = "vehicles", description = "Force densities predicted from vehicle parameters; vehicle and unevenness presets"),
         (name = "buildings", description = "Vibration and noise in buildings at any site; the building catalogue"),
@@ -45,6 +46,7 @@ pub fn api_router() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .merge(tvi::routes::router())
         .merge(transfer_mobility::routes::router())
+        .merge(ground::routes::router())
         .merge(spectra::routes::router())
         .merge(catalogue::profiles::router())
         .merge(force_density::routes::router())

@@ -222,6 +222,33 @@ pub fn plan(problem: &Problem) -> (SearchPlan, usize, usize) {
     (search, evaluations, frequencies)
 }
 
+/// Single-thread seconds the identification is estimated to take: its planned evaluations of
+/// the ground at the middle of the bounds (the cost of a frequency grows as the soil softens,
+/// so the middle is neither end).
+pub fn estimated_seconds(problem: &Problem) -> f64 {
+    let (_, _, frequencies) = plan(problem);
+    let bands = union_bands(&problem.measurements);
+    let middle = vec![0.5; problem.parameterisation.dimension()];
+    let Ok(ground) = problem.parameterisation.ground(&middle) else {
+        return 0.0;
+    };
+    let site = Site {
+        track: problem.track,
+        ground,
+        coupling: problem.coupling,
+    };
+    let distances: Vec<f64> = problem.measurements.iter().map(|m| m.distance_m).collect();
+    let centre = site.estimated_seconds(
+        &bands,
+        &distances,
+        BandAveraging::Centre,
+        &Discretisation::default(),
+    );
+    // Per frequency, whatever the averaging: the plan counts every frequency.
+    let per_frequency = centre / bands.len().max(1) as f64;
+    per_frequency * frequencies as f64
+}
+
 /// Every band measured at some distance, ascending.
 fn union_bands(measurements: &[MeasuredLine]) -> Vec<Band> {
     let mut bands: Vec<Band> = measurements

@@ -1,0 +1,109 @@
+//! `cargo bench --bench ground_identify`: a ground identified cold from synthetic TM_L, on the
+//! machine's two threads: a homogeneous soil (goal ≤ 5 s) and one soft layer over a half-space
+//! (goal ≤ 60 s), each with the recovered parameters beside the truth. Not a timed test: the
+//! times are printed, and BENCHMARKS.md quotes them.
+
+use std::time::Instant;
+
+use tvi_service::domain::bands::Band;
+use tvi_service::domain::ground::{HalfSpace, Layer, LayeredGround};
+use tvi_service::domain::ground_identification::{
+    Bounds, DEFAULT_STD_DB, Fixed, GroundModel, MeasuredBand, MeasuredLine, Parameterisation,
+    Problem, identify, plan,
+};
+use tvi_service::domain::track::{BallastedTrack, Track};
+use tvi_service::domain::track_ground::{BandAveraging, Discretisation, Site, StripCoupling};
+
+fn measured(ground: &LayeredGround, distances_m: &[f64], bands: &[Band]) -> Vec<MeasuredLine> {
+    let site = Site {
+        track: Track::Ballasted(BallastedTrack::table2()),
+        ground: ground.clone(),
+        coupling: StripCoupling::RigidStrip,
+    };
+    let prediction = site
+        .predict(
+            bands,
+            distances_m,
+            BandAveraging::default(),
+            &Discretisation::default(),
+            2,
+            None,
+        )
+        .expect("no deadline");
+    distances_m
+        .iter()
+        .enumerate()
+        .map(|(d, &distance_m)| MeasuredLine {
+            distance_m,
+            bands: prediction
+                .band_levels
+                .iter()
+                .map(|(band, levels)| MeasuredBand {
+                    band: *band,
+                    level_db: levels[d],
+                    std_db: DEFAULT_STD_DB,
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+fn run(label: &str, truth: LayeredGround, model: GroundModel) {
+    let bands: Vec<Band> = Band::all()
+        .filter(|b| (4.0..=125.0).contains(&b.nominal_hz()))
+        .collect();
+    let problem = Problem {
+        track: Track::Ballasted(BallastedTrack::table2()),
+        coupling: StripCoupling::RigidStrip,
+        measurements: measured(&truth, &[8.0, 16.0, 32.0], &bands),
+        parameterisation: Parameterisation::new(model, Fixed::default(), &Bounds::default()),
+        predict_distances_m: vec![24.0],
+        frequencies_per_band: 5,
+    };
+    let (_, planned, frequencies) = plan(&problem);
+    let started = Instant::now();
+    let found = identify(&problem, 2, None).expect("no deadline");
+    let seconds = started.elapsed().as_secs_f64();
+    println!(
+        "{label}: {seconds:.2} s, {} evaluations ({planned} planned, {frequencies} frequencies), rms misfit {:.3} dB",
+        found.evaluations, found.rms_misfit_db
+    );
+    for estimate in &found.estimates {
+        println!(
+            "  {} of {:?}: {:.4} [{:.4}, {:.4}]",
+            estimate.parameter.quantity.name(),
+            estimate.parameter.part,
+            estimate.value,
+            estimate.interval.0,
+            estimate.interval.1
+        );
+    }
+    println!("  truth: {truth:?}");
+}
+
+fn main() {
+    let soil = |s: f64, nu: f64, zeta: f64| {
+        let p = s * ((2.0 - 2.0 * nu) / (1.0 - 2.0 * nu)).sqrt();
+        HalfSpace::new(s, p, 1800.0, zeta).expect("physical")
+    };
+    run(
+        "homogeneous 150 m/s, ν 0.3, 4 %",
+        LayeredGround::homogeneous(soil(150.0, 0.3, 0.04)),
+        GroundModel::Homogeneous,
+    );
+    run(
+        "3 m of 120 m/s over 300 m/s, ν 0.3, 3 %",
+        LayeredGround::new(
+            vec![Layer {
+                thickness_m: 3.0,
+                soil: soil(120.0, 0.3, 0.03),
+            }],
+            soil(300.0, 0.3, 0.03),
+        )
+        .expect("valid"),
+        GroundModel::Layered {
+            layers: 1,
+            per_layer: false,
+        },
+    );
+}

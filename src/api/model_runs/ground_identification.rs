@@ -1,0 +1,47 @@
+//! Grounds identified from measured TM_L, through the cache, within the request's budget.
+
+use std::sync::Arc;
+
+use crate::domain::ground_identification::{Identification, estimated_seconds, identify};
+use crate::domain::track_ground::DeadlinePassed;
+
+use crate::api::http::limits::ModelBudget;
+use crate::api::http::problem::ApiError;
+use crate::api::input::ground_identification::parse::ParsedIdentify;
+use crate::model_cache::ModelCache;
+
+/// The single-thread seconds `parsed` would cost now: none when it is cached.
+pub fn uncached_identification_seconds(parsed: &ParsedIdentify, cache: &ModelCache) -> f64 {
+    if cache.has_ground_identification(&parsed.cache_key) {
+        0.0
+    } else {
+        estimated_seconds(&parsed.problem)
+    }
+}
+
+/// The identification of `parsed` from the cache, or computed within `budget` (admitted
+/// here, `pointer` naming where the site was given): a passed deadline is a timeout.
+pub fn identified(
+    parsed: &ParsedIdentify,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+    pointer: &str,
+) -> Result<(Arc<Identification>, bool), ApiError> {
+    let estimate = uncached_identification_seconds(parsed, cache);
+    let claim = budget.admit(estimate).map_err(|refusal| {
+        refusal.at(pointer, |reason| {
+            format!(
+                "identifying this ground: {reason}; send it as a job (`Prefer: respond-async`), \
+                 whose time limit is its own"
+            )
+        })
+    })?;
+    let (found, hit) = cache.ground_identification(parsed.cache_key.clone(), || {
+        identify(&parsed.problem, budget.threads, budget.deadline())
+            .map_err(|DeadlinePassed| budget.timeout())
+    })?;
+    if !hit {
+        claim.completed();
+    }
+    Ok((found, hit))
+}

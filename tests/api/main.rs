@@ -30,6 +30,7 @@ mod spectra;
 mod studies;
 mod time_history;
 mod transfer_mobility;
+mod transposition;
 mod tvi;
 mod uncertainty;
 mod untrusted_store;

@@ -38,6 +38,10 @@ pub struct Measurement {
     #[serde(default)]
     #[schema(example = "2026-05-03T10:12Z")]
     pub passage: Option<String>,
+    /// `POST /tvi` with `transposition`: the id of the site (of `sites`) where it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "X")]
+    pub site: Option<String>,
 }
 
 use crate::api::http::exclusive_fields::ExclusiveFields;
@@ -244,6 +248,7 @@ impl Parser {
             velocity_distance_m,
             transfer_mobility_distance_m,
             transfer_mobility_noise_floor: noise_floor,
+            force_density_correction_db: None,
         })
     }
 

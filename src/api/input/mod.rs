@@ -11,6 +11,7 @@ pub mod prediction;
 pub mod site;
 pub mod spectrum;
 pub mod time_history;
+pub mod transposition;
 pub mod vehicle_model;
 pub mod vehicle_source;
 pub mod vehicles;

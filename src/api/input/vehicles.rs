@@ -22,6 +22,12 @@ pub struct Vehicle {
     /// `nominal@1` (no track) or a custom `weighting` (no site).
     #[serde(default)]
     pub model: Option<VehicleModelInput>,
+    /// `POST /tvi` with `transposition`: the model vehicle whose predicted force densities at
+    /// the target and at each measurement's site correct its measured ones (default the
+    /// reference vehicle's `model`, else the `intercity` preset at 100 km/h). Best a model of
+    /// the vehicle's own type.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transposition_model: Option<VehicleModelInput>,
 }
 
 use crate::api::http::exclusive_fields::ExclusiveFields;

@@ -9,6 +9,7 @@ pub mod ground_identification;
 pub mod prediction;
 pub mod receptance;
 pub mod site_profile;
+pub mod transposition;
 pub mod vehicles;
 
 /// Where the profiles of `POST /tvi` come from: the built-in catalogue, and the track–ground

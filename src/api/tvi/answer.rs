@@ -15,6 +15,7 @@ use crate::api::input::spectrum::spectrum;
 use crate::api::tvi::models::{ParsedTviRequest, WeightingChoice};
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::response as out;
+use crate::api::tvi::transposition_answer::transposition_answer;
 use crate::domain::assessment::AssessmentError;
 use crate::domain::assessment::VehicleResult;
 use crate::domain::bands::Band;
@@ -99,6 +100,10 @@ pub fn tvi_summary(
             .collect(),
         ranking: ranking(request, &result.ranking),
         notes: Vec::new(),
+        transposed_to: parsed
+            .transposition
+            .as_ref()
+            .map(|run| run.target_name.clone()),
     }
 }
 
@@ -230,6 +235,10 @@ pub fn tvi_response(
         },
         ranking: ranking(request, &result.ranking),
         notes: Vec::new(),
+        transposition: parsed.transposition.as_ref().and_then(|run| {
+            let as_measured = run.as_measured_result.as_ref()?;
+            Some(transposition_answer(request, run, as_measured))
+        }),
     }
 }
 

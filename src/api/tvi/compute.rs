@@ -43,18 +43,29 @@ fn assess<'p>(
     limits: RequestLimits,
 ) -> Result<(ParsedTviRequest<'p>, AssessmentResult), ApiError> {
     let pending = parse_tvi_request(request, sources.catalog, sources.model_budget, limits)?;
-    let parsed = run_models(pending, sources)?;
-    let assessment = Assessment {
-        vehicles: &parsed.vehicles,
-        reference_vehicle: parsed.choices.reference_vehicle,
-        weighting: parsed.weighting.weighting(),
-        band_policy: parsed.choices.band_policy,
-        mean: parsed.choices.mean,
-        thresholds: parsed.choices.thresholds.clone(),
-    };
-    let result = assessment
+    let mut parsed = run_models(pending, sources)?;
+    let assess = |vehicles: &[crate::domain::assessment::Vehicle],
+                  parsed: &ParsedTviRequest<'p>| {
+        Assessment {
+            vehicles,
+            reference_vehicle: parsed.choices.reference_vehicle,
+            weighting: parsed.weighting.weighting(),
+            band_policy: parsed.choices.band_policy,
+            mean: parsed.choices.mean,
+            thresholds: parsed.choices.thresholds.clone(),
+        }
         .evaluate()
-        .map_err(|error| assessment_error(error, request, &parsed))?;
+        .map_err(|error| assessment_error(error, request, parsed))
+    };
+    let result = assess(&parsed.vehicles, &parsed)?;
+    // With a transposition, the vehicles as measured too: what it changed.
+    let as_measured = match &parsed.transposition {
+        Some(run) => Some(assess(&run.as_measured, &parsed)?),
+        None => None,
+    };
+    if let Some(run) = &mut parsed.transposition {
+        run.as_measured_result = as_measured;
+    }
     Ok((parsed, result))
 }
 

@@ -394,6 +394,7 @@ impl Assembly {
                     measurements: None,
                     force_density: None,
                     model: None,
+                    transposition_model: None,
                 });
                 self.origins.vehicles.push(VehicleOrigin {
                     first_line: line,
@@ -465,6 +466,7 @@ fn new_measurement(passage: &str) -> Measurement {
         transfer_mobility_distance_m: None,
         transfer_mobility_noise_floor: None,
         passage: Some(passage.to_string()),
+        site: None,
     }
 }
 
@@ -519,6 +521,8 @@ fn tvi_request(vehicles: Vec<Vehicle>, query: &TviQuery) -> TviRequest {
         profile: query.profile.clone(),
         weighting: None,
         site: None,
+        sites: None,
+        transposition: None,
         band_policy: query.band_policy.unwrap_or_default(),
         mean: query.mean.unwrap_or_default(),
         thresholds_db: None,

@@ -12,3 +12,5 @@ pub mod report;
 pub mod request;
 pub mod response;
 pub mod routes;
+pub mod transposition;
+pub mod transposition_answer;

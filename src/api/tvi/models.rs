@@ -16,6 +16,7 @@ use crate::api::model_runs::receptance::uncached_receptance_seconds;
 use crate::api::model_runs::site_profile::{site_profile, site_profile_cached};
 use crate::api::model_runs::vehicles::vehicles_on_site;
 use crate::api::tvi::parse::{AssessmentChoices, PendingTviRequest, PendingWeighting};
+use crate::api::tvi::transposition::{TranspositionRun, transpose};
 
 /// Where the weighting of an assessment comes from.
 // One per request: its size does not matter.
@@ -49,6 +50,8 @@ pub struct ParsedTviRequest<'p> {
     pub choices: AssessmentChoices,
     /// Per vehicle: the parameters a `model` vehicle's force density was predicted with.
     pub model_parameters: Vec<Option<VehicleModelUsed>>,
+    /// With `transposition`: what it did, and the vehicles as measured.
+    pub transposition: Option<TranspositionRun>,
 }
 
 /// Runs what a parsed `POST /tvi` still needs: the site profile (from the cache, or computed
@@ -60,7 +63,7 @@ pub fn run_models<'p>(
 ) -> Result<ParsedTviRequest<'p>, ApiError> {
     let models_given = pending.has_models();
     let budget = sources.model_budget;
-    let mut claim = None;
+    let mut total = 0.0;
     if let PendingWeighting::Site(site) = &pending.weighting {
         let receptance = if models_given {
             uncached_receptance_seconds(&site.model, sources.model_cache)
@@ -74,14 +77,23 @@ pub fn run_models<'p>(
         } else {
             site.model.estimated_seconds(site.distance_m)
         };
-        if profile + receptance > 0.0 {
-            claim = Some(
-                budget
-                    .admit(profile + receptance)
-                    .map_err(|refusal| refusal.at("/site", |reason| reason))?,
-            );
-        }
+        total += profile + receptance;
     }
+    let transposing = pending
+        .transposition
+        .as_ref()
+        .map_or(0.0, |t| t.uncached_seconds(sources.model_cache));
+    total += transposing;
+    let claim = if total > 0.0 {
+        let pointer = if transposing > 0.0 { "/sites" } else { "/site" };
+        Some(
+            budget
+                .admit(total)
+                .map_err(|refusal| refusal.at(pointer, |reason| reason))?,
+        )
+    } else {
+        None
+    };
     let budget = &match claim {
         Some(_) => budget.admitted(),
         None => budget.clone(),
@@ -98,13 +110,23 @@ pub fn run_models<'p>(
         }
     };
     let mut model_parameters = vec![None; pending.vehicles.len()];
-    let vehicles = predict_models(
+    let mut vehicles = predict_models(
         &pending.vehicles,
         &weighting,
         sources,
         budget,
         &mut model_parameters,
     )?;
+    let transposition = match pending.transposition {
+        None => None,
+        Some(transposition) => Some(transpose(
+            transposition,
+            &mut vehicles,
+            sources.catalog,
+            sources.model_cache,
+            budget,
+        )?),
+    };
     if let Some(claim) = claim {
         claim.completed();
     }
@@ -114,6 +136,7 @@ pub fn run_models<'p>(
         notes: pending.notes,
         weighting,
         choices: pending.choices,
+        transposition,
     })
 }
 

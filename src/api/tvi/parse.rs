@@ -14,6 +14,7 @@ use crate::api::input::site::parse::{self as site, ParsedSite};
 use crate::api::input::vehicles::ParsedVehicle;
 use crate::api::input::warning::Warning;
 use crate::api::tvi::request::TviRequest;
+use crate::api::tvi::transposition::{PendingTransposition, parse_transposition};
 
 /// Most `model` vehicles in one `POST /tvi`: each takes a few milliseconds once the site's
 /// receptance is known; identical ones are computed once.
@@ -37,6 +38,7 @@ pub struct PendingTviRequest<'p> {
     pub notes: Vec<Warning>,
     pub weighting: PendingWeighting<'p>,
     pub choices: AssessmentChoices,
+    pub transposition: Option<PendingTransposition>,
 }
 
 /// What a request asks of the assessment besides its vehicles and weighting.
@@ -94,6 +96,7 @@ pub fn parse_tvi_request<'p>(
     );
     let weighting = weighting(&mut parser, request, catalog);
     let thresholds = parser.thresholds(request.thresholds_db);
+    let transposition = parse_transposition(&mut parser, request, reference_vehicle);
 
     // A model vehicle needs a track to run on: say so before computing a site without one.
     let models_given = vehicles
@@ -110,18 +113,21 @@ pub fn parse_tvi_request<'p>(
     }
 
     let vehicles: Option<Vec<ParsedVehicle>> = vehicles.into_iter().collect();
-    let parsed = match (vehicles, reference_vehicle, weighting) {
-        (Some(vehicles), Some(reference_vehicle), Some(weighting)) => Some(PendingTviRequest {
-            vehicles,
-            notes: std::mem::take(&mut parser.notes),
-            weighting,
-            choices: AssessmentChoices {
-                reference_vehicle,
-                band_policy: request.band_policy.into(),
-                mean: request.mean.into(),
-                thresholds,
-            },
-        }),
+    let parsed = match (vehicles, reference_vehicle, weighting, transposition) {
+        (Some(vehicles), Some(reference_vehicle), Some(weighting), Some(transposition)) => {
+            Some(PendingTviRequest {
+                vehicles,
+                notes: std::mem::take(&mut parser.notes),
+                weighting,
+                transposition,
+                choices: AssessmentChoices {
+                    reference_vehicle,
+                    band_policy: request.band_policy.into(),
+                    mean: request.mean.into(),
+                    thresholds,
+                },
+            })
+        }
         _ => None,
     };
     parser.finish(parsed)

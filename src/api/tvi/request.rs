@@ -9,7 +9,9 @@ use crate::api::input::assessment::Mean;
 use crate::api::input::assessment::Thresholds;
 use crate::api::input::site::dto::SiteInput;
 use crate::api::input::spectrum::Spectrum;
+use crate::api::input::transposition::dto::{MeasurementSite, TranspositionInput};
 use crate::api::input::vehicles::Vehicle;
+use std::collections::BTreeMap;
 
 /// Vehicles to compare, each with measurements or a force density, and how to weight them.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
@@ -34,6 +36,16 @@ pub struct TviRequest {
     /// cached; the response names it `site` with the parameters used.
     #[serde(default)]
     pub site: Option<SiteInput>,
+    /// The sites where vehicles were measured, by id (1 to 10; each measurement names its
+    /// `site`): their tracks, and their grounds given or identified from their TM_L.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sites: Option<BTreeMap<String, MeasurementSite>>,
+    /// Compare vehicles measured at different sites as at one (method §6): each measurement's
+    /// force density is corrected by L_F,model(to) − L_F,model(its site) of its vehicle's
+    /// `transposition_model`; the TVIs, classes and ranks are then the transposed ones, and
+    /// `transposition` in the answer gives the TVIs as measured, the corrections and the sites.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transposition: Option<TranspositionInput>,
     #[serde(default)]
     pub band_policy: BandPolicy,
     #[serde(default)]

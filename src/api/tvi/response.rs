@@ -45,6 +45,10 @@ pub struct TviSummary {
     /// Notes on the input, such as CSV rows left out with `outside_bands=ignore`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// With `transposition`: where the force densities were transposed to (`nominal`, a site
+    /// id or `described`); the TVIs, classes and ranks are the transposed ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transposed_to: Option<String>,
 }
 
 /// The `detail` of a summary.
@@ -131,6 +135,11 @@ pub struct TviResponse {
     /// Notes on the input, such as CSV rows left out with `outside_bands=ignore`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// With `transposition`: the target, the sites (grounds identified), and per measured
+    /// vehicle its corrections and TVIs as measured; the TVIs, classes and ranks above are the
+    /// transposed ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transposition: Option<crate::api::tvi::transposition_answer::TranspositionAnswer>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]

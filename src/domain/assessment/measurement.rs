@@ -16,6 +16,10 @@ pub struct Measurement {
     pub transfer_mobility_distance_m: Option<f64>,
     /// Level below which the transfer mobility is not trusted, if given.
     pub transfer_mobility_noise_floor: Option<BandSpectrum<LineTransferMobility>>,
+    /// Added to the measurement's force density band by band, dB: its transposition from the
+    /// site it was measured at to another (method §6), L_F,model(to) − L_F,model(site). A band
+    /// it lacks is left out of the measurement's force density (it cannot be transposed).
+    pub force_density_correction_db: Option<Vec<(Band, f64)>>,
 }
 
 impl Measurement {
@@ -30,6 +34,7 @@ impl Measurement {
             velocity_distance_m: None,
             transfer_mobility_distance_m: None,
             transfer_mobility_noise_floor: None,
+            force_density_correction_db: None,
         }
     }
 }

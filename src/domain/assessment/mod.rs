@@ -32,6 +32,17 @@ pub struct Vehicle {
     pub source: ForceDensitySource,
 }
 
+/// A force density plus a correction per band, over the bands both have.
+fn transposed(
+    spectrum: &BandSpectrum<ForceDensity>,
+    correction: &[(Band, f64)],
+) -> BandSpectrum<ForceDensity> {
+    BandSpectrum::from_canonical(spectrum.iter().filter_map(|(band, level)| {
+        let (_, delta) = correction.iter().find(|(b, _)| *b == band)?;
+        Some((band, level + delta))
+    }))
+}
+
 /// How an assessment treats bands some vehicle lacks (method §5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum BandPolicy {
@@ -260,8 +271,12 @@ impl Assessment<'_> {
                 ForceDensitySource::Measurements(measurements) => {
                     let mut per_measurement = Vec::with_capacity(measurements.len());
                     for (measurement_index, measurement) in measurements.iter().enumerate() {
-                        let measured =
+                        let mut measured =
                             force_density(&measurement.velocity, &measurement.transfer_mobility);
+                        if let Some(correction) = &measurement.force_density_correction_db {
+                            measured.force_density =
+                                transposed(&measured.force_density, correction);
+                        }
                         if !(measured.velocity_only.is_empty()
                             && measured.transfer_mobility_only.is_empty())
                         {

@@ -33,7 +33,8 @@ fn part_name(part: Part) -> String {
     }
 }
 
-fn parameter(estimate: &Estimate) -> FittedParameter {
+/// One fitted parameter as the answer shows it.
+pub fn parameter(estimate: &Estimate) -> FittedParameter {
     FittedParameter {
         name: estimate.parameter.quantity.name().into(),
         of: part_name(estimate.parameter.part),
@@ -44,8 +45,9 @@ fn parameter(estimate: &Estimate) -> FittedParameter {
     }
 }
 
-/// The warnings of a fit, pointing under `prefix`.
-pub fn warnings(found: &Identification, prefix: &str) -> Vec<Warning> {
+/// The warnings of a fit, pointing at the measured TM_L (`measurements`) and the object
+/// holding the fit's `bounds` (`options`).
+pub fn warnings(found: &Identification, measurements: &str, options: &str) -> Vec<Warning> {
     let mut warnings = Vec::new();
     for estimate in &found.estimates {
         let name = format!(
@@ -56,7 +58,7 @@ pub fn warnings(found: &Identification, prefix: &str) -> Vec<Warning> {
         if !estimate.identified {
             warnings.push(Warning {
                 code: "parameter_not_identified".into(),
-                pointer: format!("{prefix}/measurements"),
+                pointer: measurements.to_string(),
                 detail: format!(
                     "the data do not identify {name}: its 95 % interval {:.4}–{:.4} spans more \
                      than half its searched range {}–{}; fix it (`fixed`), narrow its bounds, or \
@@ -77,7 +79,7 @@ pub fn warnings(found: &Identification, prefix: &str) -> Vec<Warning> {
             };
             warnings.push(Warning {
                 code: "fit_at_bound".into(),
-                pointer: format!("{prefix}/bounds"),
+                pointer: format!("{options}/bounds"),
                 detail: format!(
                     "{name} ends at its {side} bound {bound}: the best fit may lie beyond it; \
                      widen the bounds if the site allows"
@@ -89,7 +91,7 @@ pub fn warnings(found: &Identification, prefix: &str) -> Vec<Warning> {
     if !found.unreached_bands.is_empty() {
         warnings.push(Warning {
             code: "bands_not_reached".into(),
-            pointer: format!("{prefix}/measurements"),
+            pointer: measurements.to_string(),
             detail: "the fitted model stays more than three standard deviations (at least 3 dB) \
                      from the measured TM_L in these bands at some distance: a ground this model \
                      describes cannot give them (a layer more, another track, or a measurement to \
@@ -140,7 +142,7 @@ pub fn identify_response(
             .collect(),
         evaluations: found.evaluations,
         residual_scale: found.residual_scale,
-        warnings: warnings(found, ""),
+        warnings: warnings(found, "/measurements", ""),
         parameters_used: used,
         computation_time_ms: found.computation_seconds * 1e3,
         cached,

@@ -43,12 +43,36 @@ struct CacheKey<'a> {
     measurements: Vec<(f64, Vec<KeyBand>)>,
 }
 
-/// Parses the identification given at `prefix` (`""` for the body of `POST /ground/identify`).
+/// Where the parts of an identification were given: the body of `POST /ground/identify`, or a
+/// site of another request, whose TM_L and fit options sit under fields of their own.
+#[derive(Clone, Debug)]
+pub struct IdentifyPointers {
+    /// The site: its `track` and `coupling`.
+    pub site: String,
+    /// The measured TM_L list.
+    pub measurements: String,
+    /// The object holding `model`, `fixed` and `bounds`.
+    pub options: String,
+}
+
+impl IdentifyPointers {
+    fn body() -> Self {
+        Self {
+            site: String::new(),
+            measurements: "/measurements".into(),
+            options: String::new(),
+        }
+    }
+}
+
+/// Parses the identification given at `at`.
 pub fn identify_request(
     parser: &mut Parser,
     request: &IdentifyRequest,
-    prefix: &str,
+    at: &IdentifyPointers,
 ) -> Option<ParsedIdentify> {
+    let prefix = at.site.as_str();
+    let options = at.options.as_str();
     let track = site::track(parser, request.track.as_ref(), &format!("{prefix}/track"));
     let coupling = site::coupling(
         parser,
@@ -56,13 +80,13 @@ pub fn identify_request(
         request.coupling,
         &format!("{prefix}/coupling"),
     );
-    let measurements = measurements(parser, &request.measurements, prefix);
+    let measurements = measurements(parser, &request.measurements, &at.measurements);
     let model_input = request.model.unwrap_or(GroundModelInput::Homogeneous);
-    let model = ground_model(parser, model_input, &format!("{prefix}/model"));
+    let model = ground_model(parser, model_input, &format!("{options}/model"));
     let fixed_input = request.fixed.unwrap_or_default();
-    let fixed = fixed(parser, &fixed_input, &format!("{prefix}/fixed"));
+    let fixed = fixed(parser, &fixed_input, &format!("{options}/fixed"));
     let bounds_input = request.bounds.unwrap_or_default();
-    let bounds = bounds(parser, &bounds_input, &format!("{prefix}/bounds"));
+    let bounds = bounds(parser, &bounds_input, &format!("{options}/bounds"));
     let predict = request.predict_distances_m.clone().unwrap_or_default();
     if predict.len() > MAX_DISTANCES {
         parser.error(
@@ -89,7 +113,7 @@ pub fn identify_request(
     let before = parser.error_count();
     for error in check(&problem) {
         parser.error(
-            problem_pointer(&error, &request.measurements, prefix),
+            problem_pointer(&error, &request.measurements, at),
             error.to_string(),
         );
     }
@@ -138,14 +162,19 @@ pub fn identify_request(
 /// Parses a whole body: 422 with every error.
 pub fn parse(request: &IdentifyRequest) -> Result<ParsedIdentify, ApiError> {
     let mut parser = Parser::default();
-    let parsed = identify_request(&mut parser, request, "");
+    let parsed = identify_request(&mut parser, request, &IdentifyPointers::body());
     parser.finish(parsed)
 }
 
-fn problem_pointer(error: &ProblemError, given: &[MeasuredMobility], prefix: &str) -> String {
+fn problem_pointer(
+    error: &ProblemError,
+    given: &[MeasuredMobility],
+    at: &IdentifyPointers,
+) -> String {
+    let list = at.measurements.as_str();
     match error {
-        ProblemError::LayeredFromOneDistance => format!("{prefix}/model"),
-        ProblemError::TooFewValues { .. } => format!("{prefix}/measurements"),
+        ProblemError::LayeredFromOneDistance => format!("{}/model", at.options),
+        ProblemError::TooFewValues { .. } => list.to_string(),
         ProblemError::PositiveLevel {
             measurement,
             band_hz,
@@ -157,10 +186,10 @@ fn problem_pointer(error: &ProblemError, given: &[MeasuredMobility], prefix: &st
                 .iter()
                 .position(|f| Band::from_frequency(*f).is_ok_and(|b| b.nominal_hz() == *band_hz))
                 .unwrap_or(0);
-            format!("{prefix}/measurements/{measurement}/line_transfer_mobility/levels_db/{index}")
+            format!("{list}/{measurement}/line_transfer_mobility/levels_db/{index}")
         }
         ProblemError::RisesWithDistance { far, .. } => {
-            format!("{prefix}/measurements/{far}/line_transfer_mobility")
+            format!("{list}/{far}/line_transfer_mobility")
         }
     }
 }
@@ -168,11 +197,11 @@ fn problem_pointer(error: &ProblemError, given: &[MeasuredMobility], prefix: &st
 fn measurements(
     parser: &mut Parser,
     given: &[MeasuredMobility],
-    prefix: &str,
+    list: &str,
 ) -> Option<Vec<MeasuredLine>> {
     if given.is_empty() || given.len() > MAX_DISTANCES {
         parser.error(
-            format!("{prefix}/measurements"),
+            list,
             format!(
                 "give TM_L at 1 to {MAX_DISTANCES} distances, got {}",
                 given.len()
@@ -183,7 +212,7 @@ fn measurements(
     let distances: Vec<f64> = given.iter().map(|m| m.distance_m).collect();
     let before = parser.error_count();
     for (i, &d) in distances.iter().enumerate() {
-        let at = format!("{prefix}/measurements/{i}/distance_m");
+        let at = format!("{list}/{i}/distance_m");
         if site::receiver_distance(parser, d, &at).is_some() && distances[..i].contains(&d) {
             parser.error(
                 at,
@@ -194,7 +223,7 @@ fn measurements(
     let lines: Vec<Option<MeasuredLine>> = given
         .iter()
         .enumerate()
-        .map(|(i, m)| measured_line(parser, m, &format!("{prefix}/measurements/{i}")))
+        .map(|(i, m)| measured_line(parser, m, &format!("{list}/{i}")))
         .collect();
     let lines: Option<Vec<MeasuredLine>> = lines.into_iter().collect();
     if parser.error_count() > before {

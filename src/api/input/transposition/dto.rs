@@ -1,0 +1,83 @@
+//! Measurement sites and the transposition target as requests give them.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use crate::api::input::ground_identification::dto::{
+    BoundsInput, FixedInput, GroundModelInput, MeasuredMobility,
+};
+use crate::api::input::site::dto::{CouplingInput, GroundInput, TrackInput};
+
+/// A site where vehicles were measured: its track, and its ground given or identified from the
+/// site's measured TM_L (as `POST /ground/identify` does).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"track": {"type": "ballasted", "railpad_stiffness_n_m": 40e6}, "ground": "identify", "line_transfer_mobilities": [{"distance_m": 8, "line_transfer_mobility": {"frequencies_hz": [10, 12.5, 16, 20], "levels_db": [-139.5, -137.9, -136.6, -135.9]}}]}))]
+pub struct MeasurementSite {
+    /// Default the ballasted track of paper Table 2.
+    #[serde(default)]
+    pub track: Option<TrackInput>,
+    #[serde(default)]
+    pub coupling: Option<CouplingInput>,
+    /// A ground as `POST /transfer-mobility/predict` takes it, or `"identify"` (the default when
+    /// `line_transfer_mobilities` are given; else the paper's medium soil), or
+    /// `{"identify": {"model": ..., "fixed": ..., "bounds": ...}}`.
+    #[serde(default)]
+    pub ground: Option<SiteGround>,
+    /// TM_L measured at the site at 1 to 10 distances, for `"identify"`.
+    #[serde(default)]
+    pub line_transfer_mobilities: Option<Vec<MeasuredMobility>>,
+}
+
+/// A site's ground: identified from its TM_L, or given.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum SiteGround {
+    Identify(IdentifyKeyword),
+    IdentifyWith(IdentifyWith),
+    Given(GroundInput),
+}
+
+/// `"identify"`: the ground identified from the site's `line_transfer_mobilities` with the
+/// defaults of `POST /ground/identify`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+pub enum IdentifyKeyword {
+    #[serde(rename = "identify")]
+    Identify,
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifyWith {
+    pub identify: IdentifyOptions,
+}
+
+/// How to identify a site's ground, as in `POST /ground/identify`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifyOptions {
+    #[serde(default)]
+    pub model: Option<GroundModelInput>,
+    #[serde(default)]
+    pub fixed: Option<FixedInput>,
+    #[serde(default)]
+    pub bounds: Option<BoundsInput>,
+}
+
+/// Every measured force density corrected band by band by L_F,model(to) − L_F,model(its site)
+/// of its vehicle's `transposition_model`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TranspositionInput {
+    /// `"nominal"` (the ballasted track of Table 2 on the medium soil, the nominal profile's
+    /// site), the id of one of `sites`, or a site described as `sites` are.
+    pub to: TranspositionTarget,
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum TranspositionTarget {
+    /// `"nominal"` or a site id.
+    Named(String),
+    Site(Box<MeasurementSite>),
+}

@@ -54,11 +54,12 @@ fn read_levels(input: &mut Reader<'_>) -> Option<Vec<DistanceLevels>> {
         .collect()
 }
 
-const QUANTITIES: [Quantity; 4] = [
+const QUANTITIES: [Quantity; 5] = [
     Quantity::SWave,
     Quantity::PoissonRatio,
     Quantity::DampingRatio,
     Quantity::Thickness,
+    Quantity::SWaveRatio,
 ];
 
 fn write_estimate(out: &mut Writer, estimate: &Estimate) {

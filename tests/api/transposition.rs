@@ -153,6 +153,23 @@ async fn vehicles_measured_at_two_sites_are_compared_as_at_the_nominal_one() {
     }
     let summary = json_of(&app, "/tvi?detail=summary", &body).await;
     assert_eq!(summary["transposed_to"], "nominal");
+    // The report shows the sites and what the transposition changed.
+    let report = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "text/html")
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(report.status(), 200);
+    let html = report.text().await.unwrap();
+    assert!(html.contains("Sites and transposition"), "{html}");
+    assert!(html.contains("identified from its TM_L"), "{html}");
+    assert!(
+        html.contains(&format!("{:+.1}", before).replace('-', "−")),
+        "{before}: {html}"
+    );
 }
 
 fn measured(site: Option<&str>) -> Value {

@@ -9,6 +9,7 @@ pub mod csv_request;
 pub mod models;
 pub mod parse;
 pub mod report;
+pub mod report_transposition;
 pub mod request;
 pub mod response;
 pub mod routes;

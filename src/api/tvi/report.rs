@@ -11,6 +11,7 @@ use crate::api::http::html_report::{
 use crate::api::input::vehicle_source::source_in_words;
 use crate::api::tvi::csv_answer::class_name;
 use crate::api::tvi::models::WeightingChoice;
+use crate::api::tvi::report_transposition::transposition_section;
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::response::{Confidence, TviResponse, VehicleResult};
 
@@ -69,12 +70,17 @@ pub fn tvi_report(report: &TviReport<'_>) -> String {
         profile_name(response),
         response.reference_vehicle
     );
+    let transposition = transposition_section(response);
     render_page(&ReportPage {
         title: "Track-independent vehicle indicator (TVI): report",
         summary: &summary,
-        sections: vec![
+        sections: [
             inputs(report.request, response),
             profile(response, report.profile),
+        ]
+        .into_iter()
+        .chain(transposition)
+        .chain([
             ranking(response),
             uncertainty(response),
             section(
@@ -94,7 +100,8 @@ pub fn tvi_report(report: &TviReport<'_>) -> String {
                 ),
             ),
             warnings(response),
-        ],
+        ])
+        .collect(),
         canonical: report.canonical,
     })
 }

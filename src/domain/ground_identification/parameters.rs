@@ -21,6 +21,10 @@ pub enum Quantity {
     PoissonRatio,
     DampingRatio,
     Thickness,
+    /// A material's S-wave speed over that of the material above it: below the surface layer a
+    /// layered ground's speeds are searched as these ratios, so that the bounds say whether the
+    /// ground may soften with depth (by default it may not).
+    SWaveRatio,
 }
 
 impl Quantity {
@@ -31,6 +35,7 @@ impl Quantity {
             Quantity::PoissonRatio => "poisson_ratio",
             Quantity::DampingRatio => "damping_ratio",
             Quantity::Thickness => "thickness_m",
+            Quantity::SWaveRatio => "s_wave_ratio",
         }
     }
 
@@ -57,18 +62,24 @@ pub struct Bounds {
     pub poisson_ratio: (f64, f64),
     pub damping_ratio: (f64, f64),
     pub thickness_m: (f64, f64),
+    pub s_wave_ratio: (f64, f64),
 }
 
 impl Default for Bounds {
     /// Soils and soft rock near a railway: S waves of 60–800 m/s (ISO/TS 14837-32's range of
     /// sites, soft clay to weathered rock), Poisson's ratio 0.2–0.48 (dry sand to saturated
-    /// clay), material damping 1–10 %, layers 0.5–30 m.
+    /// clay), material damping 1–10 %, layers 0.5–30 m, and each material at least as stiff as
+    /// the one above it, at most the model's contrast: the usual profile of soils over stiffer
+    /// ground. Without it the misfit of one soft layer (3 m of 120 m/s over 300 m/s) has a
+    /// basin of a stiff layer over a soft half-space (14 m of 170 over 64 m/s, rms 3.8 dB) where
+    /// the search ended; a site with a stiff crust widens the ratio's bounds below 1.
     fn default() -> Self {
         Self {
             s_wave_m_s: (60.0, 800.0),
             poisson_ratio: (0.2, 0.48),
             damping_ratio: (0.01, 0.1),
             thickness_m: (0.5, 30.0),
+            s_wave_ratio: (1.0, MAX_S_WAVE_CONTRAST),
         }
     }
 }
@@ -80,6 +91,7 @@ impl Bounds {
             Quantity::PoissonRatio => self.poisson_ratio,
             Quantity::DampingRatio => self.damping_ratio,
             Quantity::Thickness => self.thickness_m,
+            Quantity::SWaveRatio => self.s_wave_ratio,
         }
     }
 }
@@ -166,10 +178,16 @@ impl Parameterisation {
         for i in 0..layers {
             push(Quantity::Thickness, Part::Layer(i));
         }
-        for i in 0..layers {
-            push(Quantity::SWave, Part::Layer(i));
+        // The surface material's speed, then each deeper one's ratio to the one above it.
+        if layers == 0 {
+            push(Quantity::SWave, Part::HalfSpace);
+        } else {
+            push(Quantity::SWave, Part::Layer(0));
+            for i in 1..layers {
+                push(Quantity::SWaveRatio, Part::Layer(i));
+            }
+            push(Quantity::SWaveRatio, Part::HalfSpace);
         }
-        push(Quantity::SWave, Part::HalfSpace);
         for (quantity, fixed_value) in [
             (Quantity::PoissonRatio, fixed.poisson_ratio),
             (Quantity::DampingRatio, fixed.damping_ratio),
@@ -219,8 +237,21 @@ impl Parameterisation {
         }
     }
 
+    /// The S-wave speed of `part`: the surface material's, or the one above it times its ratio.
+    fn s_wave(&self, x: &[f64], part: Part) -> f64 {
+        let above = match (part, self.layers()) {
+            (Part::HalfSpace, 0) | (Part::Layer(0), _) | (Part::All, _) => None,
+            (Part::HalfSpace, layers) => Some(Part::Layer(layers - 1)),
+            (Part::Layer(i), _) => Some(Part::Layer(i - 1)),
+        };
+        match above {
+            None => self.lookup(x, Quantity::SWave, part),
+            Some(above) => self.s_wave(x, above) * self.lookup(x, Quantity::SWaveRatio, part),
+        }
+    }
+
     fn material(&self, x: &[f64], part: Part) -> Result<HalfSpace, Unphysical> {
-        let s_wave = self.lookup(x, Quantity::SWave, part);
+        let s_wave = self.s_wave(x, part);
         let poisson = self.lookup(x, Quantity::PoissonRatio, part);
         let damping = self.lookup(x, Quantity::DampingRatio, part);
         HalfSpace::new(
@@ -274,12 +305,12 @@ mod tests {
             [
                 (Quantity::Thickness, Part::Layer(0)),
                 (Quantity::SWave, Part::Layer(0)),
-                (Quantity::SWave, Part::HalfSpace),
+                (Quantity::SWaveRatio, Part::HalfSpace),
                 (Quantity::PoissonRatio, Part::All),
                 (Quantity::DampingRatio, Part::All),
             ]
         );
-        let values = [3.0, 120.0, 300.0, 1.0 / 3.0, 0.04];
+        let values = [3.0, 120.0, 2.5, 1.0 / 3.0, 0.04];
         let x: Vec<f64> = p
             .parameters
             .iter()
@@ -295,6 +326,7 @@ mod tests {
         // ν = 1/3: c_p = 2 c_s.
         assert!((layer.soil.p_wave_m_s() - 240.0).abs() < 1e-9);
         assert!((ground.halfspace().damping_ratio() - 0.04).abs() < 1e-15);
+        assert!((ground.halfspace().s_wave_m_s() - 300.0).abs() < 1e-9);
     }
 
     #[test]
@@ -307,13 +339,16 @@ mod tests {
         assert_eq!(p.dimension(), 2);
         let layered = Parameterisation::new(
             GroundModel::Layered {
-                layers: 1,
+                layers: 2,
                 per_layer: false,
             },
             Fixed::default(),
             &Bounds::default(),
         );
-        // 60 m/s over 800 m/s: 13 times.
-        assert_eq!(layered.ground(&[0.5, 0.0, 1.0, 0.5, 0.5]), Err(Unphysical));
+        // 60 m/s, then 6 times, then 6 times again: 36 times.
+        assert_eq!(
+            layered.ground(&[0.5, 0.5, 0.0, 1.0, 1.0, 0.5, 0.5]),
+            Err(Unphysical)
+        );
     }
 }

@@ -80,8 +80,10 @@ pub struct FixedInput {
     pub damping_ratio: Option<f64>,
 }
 
-/// `[low, high]` of each fitted quantity; defaults: S waves 60–800 m/s, Poisson's ratio
-/// 0.2–0.48, damping 0.01–0.1, layers 0.5–30 m.
+/// `[low, high]` of each fitted quantity; defaults: S waves 60–800 m/s (of the surface
+/// material), Poisson's ratio 0.2–0.48, damping 0.01–0.1, layers 0.5–30 m, and each deeper
+/// material's S-wave speed 1–6 times that of the one above it (give a lower bound below 1 for a
+/// site whose ground softens with depth).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BoundsInput {
@@ -93,6 +95,8 @@ pub struct BoundsInput {
     pub damping_ratio: Option<[f64; 2]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thickness_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s_wave_ratio: Option<[f64; 2]>,
 }
 
 /// The identified ground and how well the data pin it.
@@ -125,7 +129,8 @@ pub struct IdentifyResponse {
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct FittedParameter {
-    /// `s_wave_m_s`, `poisson_ratio`, `damping_ratio` or `thickness_m`.
+    /// `s_wave_m_s`, `poisson_ratio`, `damping_ratio`, `thickness_m` or `s_wave_ratio` (a
+    /// material's S-wave speed over that of the one above it).
     #[schema(example = "s_wave_m_s")]
     pub name: String,
     /// `layer 0` (from the surface), `halfspace`, or `all` (shared by every material).

@@ -133,6 +133,7 @@ pub fn identify_request(
             poisson_ratio: Some(bounds.poisson_ratio.into()),
             damping_ratio: Some(bounds.damping_ratio.into()),
             thickness_m: Some(bounds.thickness_m.into()),
+            s_wave_ratio: Some(bounds.s_wave_ratio.into()),
         },
         predict_distances_m: predict,
         frequencies_per_band,
@@ -346,6 +347,7 @@ const POISSON_RANGE: (f64, f64) = (0.05, 0.49);
 const DAMPING_RANGE: (f64, f64) = (0.01, 0.3);
 const THICKNESS_RANGE: (f64, f64) = (0.5, 100.0);
 const DENSITY_RANGE: (f64, f64) = (1000.0, 3000.0);
+const S_WAVE_RATIO_RANGE: (f64, f64) = (1.0 / 6.0, 6.0);
 
 fn fixed(parser: &mut Parser, given: &FixedInput, pointer: &str) -> Fixed {
     let mut fixed = Fixed::default();
@@ -434,6 +436,13 @@ fn bounds(parser: &mut Parser, given: &BoundsInput, pointer: &str) -> Bounds {
             THICKNESS_RANGE,
             "thickness_m",
             " m",
+        ),
+        s_wave_ratio: pair(
+            given.s_wave_ratio,
+            defaults.s_wave_ratio,
+            S_WAVE_RATIO_RANGE,
+            "s_wave_ratio",
+            "",
         ),
     }
 }

@@ -6,7 +6,20 @@ use std::time::Duration;
 
 use serde_json::{Value, json};
 
-use crate::helpers::{assert_no_stray_nulls, pointers, problem, spawn_app};
+use crate::helpers::{
+    TestApp, assert_no_stray_nulls, pointers, problem, spawn_app, spawn_app_with,
+};
+use tvi_service::configuration::ServeSettings;
+
+/// The service with a request timeout no identification here comes near: a test must not depend
+/// on how fast the machine is.
+async fn patient_app() -> TestApp {
+    spawn_app_with(ServeSettings {
+        request_timeout_seconds: 600.0,
+        ..ServeSettings::default()
+    })
+    .await
+}
 
 const BANDS: [f64; 11] = [
     8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5, 40.0, 50.0, 63.0, 80.0,
@@ -17,7 +30,7 @@ fn soft_soil() -> Value {
     json!({"s_wave_m_s": 150.0, "p_wave_m_s": 150.0 * (1.4f64 / 0.4).sqrt(), "damping_ratio": 0.04})
 }
 
-async fn predicted(app: &crate::helpers::TestApp, ground: &Value, distances: &[f64]) -> Vec<Value> {
+async fn predicted(app: &TestApp, ground: &Value, distances: &[f64]) -> Vec<Value> {
     let response = app
         .post(
             "/transfer-mobility/predict",
@@ -47,7 +60,7 @@ fn request(measurements: &[Value]) -> Value {
 // /transfer-mobility/predict gives the fitted TM_L; the same request is cached, bit for bit.
 #[tokio::test]
 async fn a_synthetic_site_is_identified_and_its_ground_pastes_back() {
-    let app = spawn_app().await;
+    let app = patient_app().await;
     let measured = predicted(&app, &soft_soil(), &[8.0, 32.0]).await;
     let truth_24 = predicted(&app, &soft_soil(), &[24.0]).await;
     let body = request(&measured);

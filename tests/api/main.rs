@@ -12,6 +12,7 @@ mod hardening;
 mod held;
 mod helpers;
 mod http2;
+mod identified_sites;
 mod job_fairness;
 mod jobs;
 mod levels;

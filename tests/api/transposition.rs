@@ -7,7 +7,18 @@
 
 use serde_json::{Value, json};
 
-use crate::helpers::{TestApp, pointers, problem, spawn_app};
+use crate::helpers::{TestApp, pointers, problem, spawn_app, spawn_app_with};
+use tvi_service::configuration::ServeSettings;
+
+/// The service with a request timeout no computation here comes near: a test must not depend on
+/// how fast the machine is (the identifications take seconds, more on a loaded machine).
+async fn patient_app() -> TestApp {
+    spawn_app_with(ServeSettings {
+        request_timeout_seconds: 600.0,
+        ..ServeSettings::default()
+    })
+    .await
+}
 
 /// 20·lg(1 / 5e-8): a level re 1 m/s re-referenced to 5e-8 m/s.
 const RE_5E8_DB: f64 = 146.020_599_913_279_6;
@@ -95,7 +106,7 @@ fn noise_delta(answer: &Value, id: &str) -> f64 {
 // two sites' TM_L, within 0.5 dB of it.
 #[tokio::test]
 async fn vehicles_measured_at_two_sites_are_compared_as_at_the_nominal_one() {
-    let app = spawn_app().await;
+    let app = patient_app().await;
     let (t1, t3) = (intercity(None), intercity(Some(1800.0)));
     let nominal_delta = {
         let body = json!({"vehicles": [{"id": "T1", "model": t1}, {"id": "T3", "model": t3}]});

@@ -20,11 +20,17 @@ use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError, escape_pointer_token};
 use crate::api::input::assessment::Classes;
 use crate::api::input::assessment::class;
+use crate::api::input::ground_identification::answer::site_identification;
+use crate::api::input::ground_identification::dto::SiteIdentification;
+use crate::api::input::ground_identification::parse::ParsedIdentify;
 use crate::api::input::parser::Parser;
+use crate::api::input::site::echo::ground_echo;
 use crate::api::input::site::parse::{self as site, ParsedSite};
 use crate::api::input::spectrum::Spectrum;
+use crate::api::input::transposition::parse::{GroundSource, ground_source, identifies_ground};
 use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
 use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model};
+use crate::api::model_runs::ground_identification::{identified, uncached_identification_seconds};
 use crate::api::model_runs::receptance::predicted_force_density;
 use crate::api::model_runs::receptance::rail_receptance_table;
 use crate::api::model_runs::receptance::uncached_receptance_seconds;
@@ -53,6 +59,8 @@ struct ParsedStudy<'p> {
     thresholds: PerIndicator<Threshold>,
     /// The reference site's index and the model whose predictions correct the force densities.
     transposition: Option<(usize, Box<ParsedVehicleModel>)>,
+    /// Per site: its ground's identification from its TM_L, when it is to be identified.
+    identify: Vec<Option<Box<ParsedIdentify>>>,
 }
 
 fn parse<'p>(
@@ -81,7 +89,7 @@ fn parse<'p>(
         request.reference_vehicle.as_deref(),
         request.vehicles.iter().map(|v| v.id.as_str()),
     );
-    let sites: Vec<Option<(String, ParsedSite)>> = request
+    let sites: Vec<Option<StudySiteParsed>> = request
         .sites
         .iter()
         .enumerate()
@@ -99,6 +107,10 @@ fn parse<'p>(
         (Some(vehicles), Some(reference), Some(sites), Some(profile))
             if request.transposition.is_none() || transposition.is_some() =>
         {
+            let (sites, identify) = sites
+                .into_iter()
+                .map(|(id, site, identify)| ((id, site), identify))
+                .unzip();
             Some(ParsedStudy {
                 vehicles,
                 reference,
@@ -106,6 +118,7 @@ fn parse<'p>(
                 profile,
                 thresholds,
                 transposition,
+                identify,
             })
         }
         _ => None,
@@ -163,12 +176,12 @@ fn study_vehicle(
     source.map(|source| (vehicle.id.clone(), source))
 }
 
-/// One site (at `pointer`), which must have a track for the vehicles to run on.
-fn study_site(
-    parser: &mut Parser,
-    given: &StudySite,
-    pointer: &str,
-) -> Option<(String, ParsedSite)> {
+/// A site's id, its parse, and its ground's identification when it is to be identified.
+type StudySiteParsed = (String, ParsedSite, Option<Box<ParsedIdentify>>);
+
+/// One site (at `pointer`), which must have a track for the vehicles to run on, and its
+/// ground's identification when it is to be identified from the site's TM_L.
+fn study_site(parser: &mut Parser, given: &StudySite, pointer: &str) -> Option<StudySiteParsed> {
     let parsed = site::site(parser, &given.site_input(), pointer)?;
     if parsed.model.site.track.rail().is_none() {
         parser.error(
@@ -177,7 +190,22 @@ fn study_site(
         );
         return None;
     }
-    Some((given.id.clone(), parsed))
+    let measured = given.measurement_site();
+    let identify = if identifies_ground(&measured) {
+        match ground_source(parser, &measured, pointer)? {
+            GroundSource::Identify(identify) => Some(identify),
+            GroundSource::Given(_) => None,
+        }
+    } else {
+        if given.line_transfer_mobilities.is_some() {
+            parser.error(
+                format!("{pointer}/line_transfer_mobilities"),
+                "the site's TM_L identify its ground, and this site gives its ground: give                  `\"ground\": \"identify\"`, or leave the TM_L out",
+            );
+        }
+        None
+    };
+    Some((given.id.clone(), parsed, identify))
 }
 
 /// The profile `selector` names (default `nominal`); one without a track is an error, but is
@@ -350,6 +378,7 @@ fn site_result(
     j: usize,
     spectra: &[BandSpectrum<ForceDensity>],
     cached: bool,
+    identification: Option<&SiteIdentification>,
 ) -> Result<SiteResult, ApiError> {
     let (id, site) = &study.sites[j];
     let vehicles: Vec<Vehicle> = spectra
@@ -390,6 +419,7 @@ fn site_result(
         id: id.clone(),
         site: site.echo.clone(),
         track_receptance_cached: cached,
+        identification: identification.cloned(),
         vehicles: result
             .vehicles
             .iter()
@@ -443,6 +473,33 @@ fn transposed(
     }))
 }
 
+/// Every site's ground to identify, identified (through the cache) and put in its model and
+/// echo; per site, what the identification reports.
+fn identify_grounds(
+    study: &mut ParsedStudy<'_>,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+) -> Result<Vec<Option<SiteIdentification>>, ApiError> {
+    let mut reports = Vec::with_capacity(study.sites.len());
+    for (j, ((_, site), identify)) in study.sites.iter_mut().zip(&study.identify).enumerate() {
+        let Some(identify) = identify else {
+            reports.push(None);
+            continue;
+        };
+        let pointer = format!("/sites/{j}");
+        let (found, cached) = identified(
+            identify,
+            cache,
+            budget,
+            &format!("{pointer}/line_transfer_mobilities"),
+        )?;
+        site.model.site.ground = found.ground.clone();
+        site.echo.ground = Some(ground_echo(&found.ground));
+        reports.push(Some(site_identification(&found, cached, &pointer)));
+    }
+    Ok(reports)
+}
+
 /// max − min.
 fn spread(values: impl Iterator<Item = f64> + Clone) -> f64 {
     values.clone().fold(f64::NEG_INFINITY, f64::max) - values.fold(f64::INFINITY, f64::min)
@@ -455,14 +512,14 @@ pub fn compute(
     budget: &ModelBudget,
 ) -> Result<RobustnessResponse, ApiError> {
     let started = Instant::now();
-    let study = parse(request, catalog)?;
+    let mut study = parse(request, catalog)?;
     // Every new site's receptance together against the request timeout, before any work.
     let needs_model = study.transposition.is_some()
         || study
             .vehicles
             .iter()
             .any(|(_, source)| matches!(source, StudySource::Model(_)));
-    let total: f64 = if needs_model {
+    let receptances: f64 = if needs_model {
         study
             .sites
             .iter()
@@ -471,6 +528,10 @@ pub fn compute(
     } else {
         0.0
     };
+    let identifications: f64 = (study.identify.iter().flatten())
+        .map(|identify| uncached_identification_seconds(identify, cache))
+        .sum();
+    let total = receptances + identifications;
     let claim = budget.admit(total).map_err(|refusal| {
         refusal.at("/sites", |reason| {
             format!(
@@ -479,11 +540,12 @@ pub fn compute(
             )
         })
     })?;
+    let identified = identify_grounds(&mut study, cache, &budget.admitted())?;
     let (spectra, transposition_spectra, cached) =
         force_densities(&study, cache, &budget.admitted())?;
     claim.completed();
     let sites = (0..study.sites.len())
-        .map(|j| site_result(&study, j, &spectra[j], cached[j]))
+        .map(|j| site_result(&study, j, &spectra[j], cached[j], identified[j].as_ref()))
         .collect::<Result<Vec<_>, _>>()?;
     let transposed_study = match &study.transposition {
         None => None,
@@ -496,7 +558,7 @@ pub fn compute(
                         .iter()
                         .map(|s| transposed(s, reference, at_site))
                         .collect();
-                    site_result(&study, j, &spectra, cached[j])
+                    site_result(&study, j, &spectra, cached[j], identified[j].as_ref())
                 })
                 .collect::<Result<Vec<_>, _>>()?;
             Some(TransposedStudy {

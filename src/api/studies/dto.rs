@@ -8,10 +8,10 @@ use utoipa::ToSchema;
 
 use crate::api::input::assessment::Classes;
 use crate::api::input::assessment::Thresholds;
-use crate::api::input::site::dto::{
-    BandAveragingInput, CouplingInput, GroundInput, SiteInput, TrackInput,
-};
+use crate::api::input::ground_identification::dto::{MeasuredMobility, SiteIdentification};
+use crate::api::input::site::dto::{BandAveragingInput, CouplingInput, SiteInput, TrackInput};
 use crate::api::input::spectrum::Spectrum;
+use crate::api::input::transposition::dto::{MeasurementSite, SiteGround};
 use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
@@ -78,8 +78,14 @@ pub struct StudySite {
     pub id: String,
     #[serde(default)]
     pub track: Option<TrackInput>,
+    /// A ground as `POST /transfer-mobility/predict` takes it, or `"identify"` (the default when
+    /// `line_transfer_mobilities` are given) or `{"identify": {...}}`: identified from the site's
+    /// TM_L as `POST /ground/identify` does.
     #[serde(default)]
-    pub ground: Option<GroundInput>,
+    pub ground: Option<SiteGround>,
+    /// TM_L measured at the site at 1 to 10 distances, for `"identify"`.
+    #[serde(default)]
+    pub line_transfer_mobilities: Option<Vec<MeasuredMobility>>,
     /// Receiver distance, m (default 16). The predicted force density of this service does not
     /// depend on it (L_F comes from the axle forces, and L_v = L_F + TM_L at every distance).
     #[serde(default)]
@@ -95,10 +101,26 @@ pub struct StudySite {
 }
 
 impl StudySite {
+    /// The site as a `site` of `POST /tvi`: a ground to identify is the medium soil here, and
+    /// is replaced by the identified one before any model runs on it.
+    /// The site as a measurement site, for the identification of its ground.
+    pub fn measurement_site(&self) -> MeasurementSite {
+        MeasurementSite {
+            track: self.track.clone(),
+            coupling: self.coupling,
+            ground: self.ground.clone(),
+            line_transfer_mobilities: self.line_transfer_mobilities.clone(),
+        }
+    }
+
     pub fn site_input(&self) -> SiteInput {
+        let ground = match &self.ground {
+            Some(SiteGround::Given(ground)) => Some(ground.clone()),
+            _ => None,
+        };
         SiteInput {
             track: self.track.clone(),
-            ground: self.ground.clone(),
+            ground,
             distance_m: self.distance_m,
             coupling: self.coupling,
             band_averaging: self.band_averaging,
@@ -142,6 +164,9 @@ pub struct SiteResult {
     pub site: SiteInput,
     /// Whether the site's rail receptance came from the cache.
     pub track_receptance_cached: bool,
+    /// Present when the site's ground was identified from its TM_L.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identification: Option<SiteIdentification>,
     /// In the request's order.
     pub vehicles: Vec<SiteVehicle>,
 }

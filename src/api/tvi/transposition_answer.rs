@@ -9,13 +9,12 @@ use utoipa::ToSchema;
 use crate::domain::assessment::AssessmentResult;
 
 use crate::api::input::assessment::{Classes, class};
-use crate::api::input::ground_identification::answer::{parameter, warnings};
-use crate::api::input::ground_identification::dto::FittedParameter;
+use crate::api::input::ground_identification::answer::site_identification;
+use crate::api::input::ground_identification::dto::SiteIdentification;
 use crate::api::input::site::dto::{CouplingInput, GroundInput, TrackInput};
 use crate::api::input::site::echo::{coupling_echo, ground_echo, track_echo};
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicle_model::dto::VehicleModelUsed;
-use crate::api::input::warning::Warning;
 use crate::api::model_runs::transposition::SiteRun;
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::response::{DeltaPair, TviPair};
@@ -46,16 +45,6 @@ pub struct TranspositionSite {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub identification: Option<SiteIdentification>,
     pub track_receptance_cached: bool,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct SiteIdentification {
-    pub parameters: Vec<FittedParameter>,
-    /// √(mean squared residual) of the fit to the site's TM_L, dB.
-    pub rms_misfit_db: f64,
-    pub evaluations: usize,
-    pub warnings: Vec<Warning>,
-    pub cached: bool,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
@@ -94,17 +83,7 @@ fn site_answer(run: &SiteRun, pointer: &str) -> TranspositionSite {
         identification: run
             .identification
             .as_ref()
-            .map(|(found, cached)| SiteIdentification {
-                parameters: found.estimates.iter().map(parameter).collect(),
-                rms_misfit_db: found.rms_misfit_db,
-                evaluations: found.evaluations,
-                warnings: warnings(
-                    found,
-                    &format!("{pointer}/line_transfer_mobilities"),
-                    &format!("{pointer}/ground/identify"),
-                ),
-                cached: *cached,
-            }),
+            .map(|(found, cached)| site_identification(found, *cached, pointer)),
         track_receptance_cached: run.receptance_cached,
     }
 }

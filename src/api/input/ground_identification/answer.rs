@@ -6,6 +6,7 @@ use crate::domain::ground_identification::{
 
 use crate::api::input::ground_identification::dto::{
     DistanceFit, DistanceLevels, FittedParameter, IdentifyParametersUsed, IdentifyResponse,
+    SiteIdentification,
 };
 use crate::api::input::site::echo::ground_echo;
 use crate::api::input::spectrum::Spectrum;
@@ -145,6 +146,22 @@ pub fn identify_response(
         warnings: warnings(found, "/measurements", ""),
         parameters_used: used,
         computation_time_ms: found.computation_seconds * 1e3,
+        cached,
+    }
+}
+
+/// A site's identification as requests with sites report it: the site given at `site`, its TM_L
+/// under `line_transfer_mobilities` and its fit's options under `ground/identify`.
+pub fn site_identification(found: &Identification, cached: bool, site: &str) -> SiteIdentification {
+    SiteIdentification {
+        parameters: found.estimates.iter().map(parameter).collect(),
+        rms_misfit_db: found.rms_misfit_db,
+        evaluations: found.evaluations,
+        warnings: warnings(
+            found,
+            &format!("{site}/line_transfer_mobilities"),
+            &format!("{site}/ground/identify"),
+        ),
         cached,
     }
 }

@@ -173,3 +173,14 @@ pub struct IdentifyParametersUsed {
     /// Frequencies per band of the reported fit (band averages; the search uses the centre).
     pub frequencies_per_band: usize,
 }
+
+/// A site's ground identified from its TM_L, as a request with sites reports it.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct SiteIdentification {
+    pub parameters: Vec<FittedParameter>,
+    /// √(mean squared residual) of the fit to the site's TM_L, dB.
+    pub rms_misfit_db: f64,
+    pub evaluations: usize,
+    pub warnings: Vec<Warning>,
+    pub cached: bool,
+}

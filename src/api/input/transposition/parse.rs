@@ -62,6 +62,37 @@ pub fn measurement_site(
         );
         return None;
     }
+    // An identification parses the track again: only a track without errors, so that each
+    // error is reported once.
+    let track = track?;
+    let ground = ground_source(parser, given, pointer)?;
+    Some(ParsedMeasurementSite {
+        track,
+        coupling,
+        ground,
+        pointer: pointer.to_string(),
+    })
+}
+
+/// Whether a site's ground is to be identified from its TM_L (`"identify"`, the identify object,
+/// or TM_L given without a ground).
+pub fn identifies_ground(given: &MeasurementSite) -> bool {
+    matches!(
+        (&given.ground, &given.line_transfer_mobilities),
+        (
+            Some(SiteGround::Identify(_) | SiteGround::IdentifyWith(_)),
+            _
+        ) | (None, Some(_))
+    )
+}
+
+/// Where the ground of the site at `pointer` comes from: given (parsed here), or to be
+/// identified from its TM_L (the identification parsed, not run).
+pub fn ground_source(
+    parser: &mut Parser,
+    given: &MeasurementSite,
+    pointer: &str,
+) -> Option<GroundSource> {
     let measured = &given.line_transfer_mobilities;
     let options = match (&given.ground, measured) {
         (Some(SiteGround::Identify(_)), _) | (None, Some(_)) => Some(IdentifyOptions::default()),
@@ -110,12 +141,7 @@ pub fn measurement_site(
             GroundSource::Identify(Box::new(identify_request(parser, &request, &at)?))
         }
     };
-    Some(ParsedMeasurementSite {
-        track: track?,
-        coupling,
-        ground,
-        pointer: pointer.to_string(),
-    })
+    Some(ground)
 }
 
 /// The transposition target at `pointer`: `nominal`, a site id of `site_ids`, or a site.

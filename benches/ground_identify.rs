@@ -64,6 +64,12 @@ fn run(label: &str, truth: LayeredGround, model: GroundModel) {
     let started = Instant::now();
     let found = identify(&problem, 2, None).expect("no deadline");
     let seconds = started.elapsed().as_secs_f64();
+    // The job's progress counts this plan: the search never spends more.
+    assert!(
+        found.evaluations <= planned,
+        "{} evaluations of {planned} planned",
+        found.evaluations
+    );
     println!(
         "{label}: {seconds:.2} s, {} evaluations ({planned} planned, {frequencies} frequencies), rms misfit {:.3} dB",
         found.evaluations, found.rms_misfit_db

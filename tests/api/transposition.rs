@@ -164,6 +164,26 @@ async fn vehicles_measured_at_two_sites_are_compared_as_at_the_nominal_one() {
     }
     let summary = json_of(&app, "/tvi?detail=summary", &body).await;
     assert_eq!(summary["transposed_to"], "nominal");
+    // The CSV table too: the sites each vehicle was measured at and its ΔTVI as measured.
+    let csv = app
+        .client
+        .post(app.url("/tvi"))
+        .header("accept", "text/csv")
+        .json(&body)
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.ends_with("measured_at,delta_tvi_1_as_measured_db,delta_tvi_2_as_measured_db"),
+        "{csv}"
+    );
+    let t3_row = csv.lines().find(|l| l.starts_with("T3,")).unwrap();
+    assert!(t3_row.contains(",A,"), "{csv}");
+    assert!(csv.contains("transposed to site nominal"), "{csv}");
     // The report shows the sites and what the transposition changed.
     let report = app
         .client

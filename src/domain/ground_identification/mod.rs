@@ -213,7 +213,19 @@ pub fn plan(problem: &Problem) -> (SearchPlan, usize, usize) {
     // Jacobian's p points and the final band average.
     let global = match poisson_profiled(&problem.parameterisation) {
         Some(_) => POISSON_GRID.len() * (PROFILE_DESIGN + PROFILE_REFINEMENT) + 8 * dimension,
-        None => search.global_evaluations() + LOCAL_STARTS * (search.refinement_evaluations / 2),
+        None => {
+            // A shared Poisson's ratio is profiled after the global stages.
+            let profile = match shared_poisson(&problem.parameterisation) {
+                Some(_) => {
+                    POISSON_GRID.len() * PINNED_REFINEMENT * (dimension - 1)
+                        + search.refinement_evaluations
+                }
+                None => 0,
+            };
+            search.global_evaluations()
+                + LOCAL_STARTS * (search.refinement_evaluations / 2)
+                + profile
+        }
     };
     let centre_evaluations = global + CORRECTION_ROUNDS * search.refinement_evaluations + dimension;
     let averages = CORRECTION_ROUNDS + 1;
@@ -505,7 +517,44 @@ fn global_then_local(forward: &mut Forward<'_>, search: &SearchPlan) -> Result<B
             best = refined;
         }
     }
-    Ok(best)
+    // A shared Poisson's ratio: the best point refined with it held at each value of the grid,
+    // then freed, since its misfit has basins apart in it (one soft layer ended at 1.4 dB rms
+    // at ν 0.36 for a truth of 0.3 without this).
+    let Some(poisson) = shared_poisson(&forward.problem.parameterisation) else {
+        return Ok(best);
+    };
+    let mut profiled = best.clone();
+    for &pinned in &POISSON_GRID {
+        let mut start = best.x.clone();
+        start.remove(poisson);
+        let mut reduced = Pinned {
+            forward: &mut *forward,
+            index: poisson,
+            value: pinned,
+        };
+        let refined = search::refine(&mut reduced, &start, PINNED_REFINEMENT * (dimension - 1))?;
+        if refined.value < profiled.value {
+            let mut x = refined.x;
+            x.insert(poisson, pinned);
+            profiled = Best {
+                x,
+                value: refined.value,
+            };
+        }
+    }
+    if profiled.x == best.x {
+        return Ok(best);
+    }
+    search::refine(forward, &profiled.x, search.refinement_evaluations)
+}
+
+/// Evaluations per free parameter of each pinned refinement of a layered ground's profile.
+const PINNED_REFINEMENT: usize = 5;
+
+/// The index of a Poisson's ratio shared by every material, when it is fitted.
+fn shared_poisson(parameterisation: &Parameterisation) -> Option<usize> {
+    (parameterisation.parameters.iter())
+        .position(|p| p.quantity == Quantity::PoissonRatio && p.part == Part::All)
 }
 
 /// The forward model with one coordinate held at `value`: the others are the search's.

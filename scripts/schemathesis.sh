@@ -7,6 +7,13 @@
 # every 5xx as a failure: on a busy CI machine a legitimate model computation (the Table 5 study
 # example) can outlast the default 30 s request timeout and answer 503. So the server here gets a
 # 300 s timeout (ST_REQUEST_TIMEOUT_SECONDS) and the client waits a little longer than that.
+# Jobs likewise: the fuzzer sends `Prefer: respond-async, wait=5` with bodies that are real model
+# work (a ground identification takes seconds), and on 2 cores the job lane has one place
+# (workers − 1), so a quick job queued behind one answered 202 after its wait (the fuzzer's
+# "schema-violating request accepted", a body the job refuses once it runs) and the key's fifth
+# unfinished job 503 `too-many-jobs` (both documented, both counted as failures). The server here
+# gets 8 workers (7 job places) and 64 jobs per key, so that a job's answer, not its queueing, is
+# what the fuzzer checks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -c "import schemathesis" 2>/dev/null || python3 -m pip install --quiet --disable-pip-version-check "schemathesis>=4.3,<5"
@@ -17,6 +24,7 @@ binary="${TVI_BINARY:-target/release/tvi-service}"
 [ -x "$binary" ] || cargo build --release --locked
 timeout_s="${ST_REQUEST_TIMEOUT_SECONDS:-300}"
 "$binary" --listen "127.0.0.1:$port" --request-timeout-seconds "$timeout_s" \
+  --workers "${ST_WORKERS:-8}" --max-jobs 64 --max-jobs-per-key 64 \
   >"${ST_SERVER_LOG:=$(mktemp -t tvi-schemathesis-server.XXXXXX)}" 2>&1 &
 server=$!
 trap 'kill "$server" 2>/dev/null || true' EXIT

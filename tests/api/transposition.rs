@@ -263,3 +263,22 @@ async fn sites_and_measurements_that_do_not_match_are_refused_at_their_pointers(
         }
     }
 }
+
+// POST /levels takes the same vehicles but does not transpose: the transposition's fields are
+// refused there rather than taken and ignored (schemathesis found them accepted).
+#[tokio::test]
+async fn levels_refuse_the_fields_of_a_transposition() {
+    let app = spawn_app().await;
+    let body = json!({
+        "vehicles": [{"id": "a", "measurements": [measured(Some("X"))], "transposition_model": {"vehicle": {"preset": "intercity"}, "speed_km_h": 100}}],
+        "situations": [{"id": "nominal site", "distances_m": [16]}],
+    });
+    let answer = problem(app.post("/levels", &body).await, 422).await;
+    let found = pointers(&answer);
+    for pointer in [
+        "/vehicles/0/transposition_model",
+        "/vehicles/0/measurements/0/site",
+    ] {
+        assert!(found.contains(&pointer.to_string()), "{pointer}: {answer}");
+    }
+}

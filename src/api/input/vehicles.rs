@@ -79,6 +79,29 @@ pub enum ParsedVehicle {
 }
 
 impl Parser {
+    /// Errors at the fields only `POST /tvi`'s transposition uses, for an operation that has
+    /// none (`operation`): a vehicle's `transposition_model` and a measurement's `site` would
+    /// otherwise be taken and ignored.
+    pub fn no_transposition_fields(&mut self, vehicle: &Vehicle, pointer: &str, operation: &str) {
+        if vehicle.transposition_model.is_some() {
+            self.error(
+                format!("{pointer}/transposition_model"),
+                format!("{operation} does not transpose force densities: leave it out"),
+            );
+        }
+        for (j, measurement) in vehicle.measurements.iter().flatten().enumerate() {
+            if measurement.site.is_some() {
+                self.error(
+                    format!("{pointer}/measurements/{j}/site"),
+                    format!(
+                        "{operation} does not transpose force densities, so a measurement's \
+                         site is not used: leave it out"
+                    ),
+                );
+            }
+        }
+    }
+
     pub fn vehicle(&mut self, vehicle: &Vehicle, pointer: &str) -> Option<ParsedVehicle> {
         let given = [
             vehicle.measurements.is_some(),

@@ -142,7 +142,11 @@ fn parse<'p>(
         .vehicles
         .iter()
         .enumerate()
-        .map(|(i, v)| parser.vehicle(v, &format!("/vehicles/{i}")))
+        .map(|(i, v)| {
+            let pointer = format!("/vehicles/{i}");
+            parser.no_transposition_fields(v, &pointer, "POST /levels");
+            parser.vehicle(v, &pointer)
+        })
         .collect();
     let reference = parser.reference_vehicle(
         request.reference_vehicle.as_deref(),

@@ -6,20 +6,7 @@ use std::time::Duration;
 
 use serde_json::{Value, json};
 
-use crate::helpers::{
-    TestApp, assert_no_stray_nulls, pointers, problem, spawn_app, spawn_app_with,
-};
-use tvi_service::configuration::ServeSettings;
-
-/// The service with a request timeout no identification here comes near: a test must not depend
-/// on how fast the machine is.
-async fn patient_app() -> TestApp {
-    spawn_app_with(ServeSettings {
-        request_timeout_seconds: 600.0,
-        ..ServeSettings::default()
-    })
-    .await
-}
+use crate::helpers::{TestApp, assert_no_stray_nulls, patient_app, pointers, problem, spawn_app};
 
 const BANDS: [f64; 11] = [
     8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5, 40.0, 50.0, 63.0, 80.0,

@@ -54,6 +54,17 @@ impl TestApp {
     }
 }
 
+/// The service with a request timeout no model computation of a test comes near (ground
+/// identifications take seconds, more on a loaded machine): a test must not depend on how fast
+/// the machine is.
+pub async fn patient_app() -> TestApp {
+    spawn_app_with(ServeSettings {
+        request_timeout_seconds: 600.0,
+        ..ServeSettings::default()
+    })
+    .await
+}
+
 /// Starts the service on a random port with default settings.
 pub async fn spawn_app() -> TestApp {
     spawn_app_with(ServeSettings::default()).await

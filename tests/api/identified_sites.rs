@@ -5,18 +5,7 @@
 
 use serde_json::{Value, json};
 
-use crate::helpers::{TestApp, example, spawn_app_with};
-use tvi_service::configuration::ServeSettings;
-
-/// The service with a request timeout no computation here comes near: a test must not depend on
-/// how fast the machine is (the identifications take seconds, more on a loaded machine).
-async fn patient_app() -> TestApp {
-    spawn_app_with(ServeSettings {
-        request_timeout_seconds: 600.0,
-        ..ServeSettings::default()
-    })
-    .await
-}
+use crate::helpers::{TestApp, example, patient_app};
 
 const BANDS: [f64; 9] = [8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5, 40.0, 50.0];
 

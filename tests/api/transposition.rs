@@ -7,18 +7,7 @@
 
 use serde_json::{Value, json};
 
-use crate::helpers::{TestApp, pointers, problem, spawn_app, spawn_app_with};
-use tvi_service::configuration::ServeSettings;
-
-/// The service with a request timeout no computation here comes near: a test must not depend on
-/// how fast the machine is (the identifications take seconds, more on a loaded machine).
-async fn patient_app() -> TestApp {
-    spawn_app_with(ServeSettings {
-        request_timeout_seconds: 600.0,
-        ..ServeSettings::default()
-    })
-    .await
-}
+use crate::helpers::{TestApp, patient_app, pointers, problem, spawn_app};
 
 /// 20·lg(1 / 5e-8): a level re 1 m/s re-referenced to 5e-8 m/s.
 const RE_5E8_DB: f64 = 146.020_599_913_279_6;

@@ -1,79 +1,19 @@
 //! What a transposition did, as `POST /tvi` answers it: the target, each site's ground (with
 //! its identification), and per measured vehicle its model, corrections and TVIs as measured.
 
-use std::collections::BTreeMap;
-
-use serde::{Deserialize, Serialize};
-use utoipa::ToSchema;
-
 use crate::domain::assessment::AssessmentResult;
 
 use crate::api::input::assessment::{Classes, class};
 use crate::api::input::ground_identification::answer::site_identification;
-use crate::api::input::ground_identification::dto::SiteIdentification;
-use crate::api::input::site::dto::{CouplingInput, GroundInput, TrackInput};
 use crate::api::input::site::echo::{coupling_echo, ground_echo, track_echo};
 use crate::api::input::spectrum::Spectrum;
-use crate::api::input::vehicle_model::dto::VehicleModelUsed;
 use crate::api::model_runs::transposition::SiteRun;
 use crate::api::tvi::request::TviRequest;
-use crate::api::tvi::response::{DeltaPair, TviPair};
+use crate::api::tvi::response::{
+    AsMeasured, DeltaPair, MeasurementCorrection, TransposedVehicle, TranspositionAnswer,
+    TranspositionSite, TviPair,
+};
 use crate::api::tvi::transposition::TranspositionRun;
-
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct TranspositionAnswer {
-    /// `nominal`, the id of one of `sites`, or `described` (the site given in `to`).
-    #[schema(example = "nominal")]
-    pub to: String,
-    /// The target's model when it is not one of `sites`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub target_site: Option<TranspositionSite>,
-    /// Every measurement site, by id.
-    pub sites: BTreeMap<String, TranspositionSite>,
-    /// Per measured vehicle (the request's order).
-    pub vehicles: Vec<TransposedVehicle>,
-}
-
-/// A site as the transposition modelled it.
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct TranspositionSite {
-    pub track: TrackInput,
-    pub coupling: CouplingInput,
-    /// The ground given, or identified from the site's TM_L (as `POST /ground/identify`).
-    pub ground: GroundInput,
-    /// Present when the ground was identified.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub identification: Option<SiteIdentification>,
-    pub track_receptance_cached: bool,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct TransposedVehicle {
-    pub id: String,
-    /// The model vehicle whose predictions made the corrections, every parameter.
-    pub model_parameters: VehicleModelUsed,
-    /// Where that model was given: its `transposition_model`, the reference vehicle's `model`,
-    /// or `/transposition` (the default intercity at 100 km/h).
-    pub model_from: String,
-    /// TVIs, ΔTVI and classes of the force densities as measured, before the transposition.
-    pub as_measured: AsMeasured,
-    /// Per measurement: its site and the correction added to its force density, dB.
-    pub measurements: Vec<MeasurementCorrection>,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct AsMeasured {
-    pub tvi: TviPair,
-    pub delta_tvi: DeltaPair,
-    pub class: Classes,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct MeasurementCorrection {
-    pub site: String,
-    /// L_F,model(to) − L_F,model(site) per band, dB.
-    pub correction_db: Spectrum,
-}
 
 fn site_answer(run: &SiteRun, pointer: &str) -> TranspositionSite {
     TranspositionSite {

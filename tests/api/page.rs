@@ -550,3 +550,109 @@ async fn a_new_attempt_clears_the_last_problem() {
         )
         .await;
 }
+
+/// Vehicles measured at two sites whose grounds are identified from their TM_L, transposed to
+/// the nominal site: the page shows the sites (identified, with their fit) and each vehicle's
+/// ΔTVI as measured beside the transposed one, and says so in its summary.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_transposition_shows_its_sites_and_the_tvis_as_measured() {
+    show_a_transposition(None).await;
+}
+
+/// The same with API keys on.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_api_keys_a_transposition_shows_its_sites() {
+    show_a_transposition(Some("transposition-key")).await;
+}
+
+async fn show_a_transposition(api_key: Option<&str>) {
+    if !installed() {
+        assert!(std::env::var_os("TVI_REQUIRE_BROWSER").is_none());
+        eprintln!("SKIPPED: no browser here");
+        return;
+    }
+    let cross = crate::transposition::cross_site(&crate::helpers::patient_app().await).await;
+    let app = spawn_app_with(ServeSettings {
+        request_timeout_seconds: 600.0,
+        api_keys: api_key.map(String::from),
+        ..ServeSettings::default()
+    })
+    .await;
+    let page = BrowserPage::open(app.url("/")).await;
+    if let Some(key) = api_key {
+        page.run(
+            "document.getElementById('key').value = arguments[0]",
+            json!([key]),
+        )
+        .await;
+    }
+    page.run(
+        "document.getElementById('body').value = arguments[0]",
+        json!([cross.body.to_string()]),
+    )
+    .await;
+    page.click("#compute").await;
+    let read = "const rows = (id) => [...document.querySelectorAll(`#${id} tbody tr`)]\
+                  .map(r => [...r.cells].map(c => c.textContent));\
+                return {hidden: document.getElementById('transposition').hidden,\
+                        summary: document.getElementById('summary').textContent,\
+                        status: document.getElementById('status').textContent,\
+                        sites: rows('transposition-sites'), vehicles: rows('transposition-vehicles')}";
+    let started = Instant::now();
+    let shown = loop {
+        let shown = page.run(read, json!([])).await;
+        if shown["hidden"] == json!(false) {
+            break shown;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(300),
+            "no transposition shown: {shown}"
+        );
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    assert!(
+        shown["summary"]
+            .as_str()
+            .unwrap()
+            .ends_with("transposed to nominal."),
+        "{shown}"
+    );
+    let sites = shown["sites"].as_array().unwrap();
+    // The two measurement sites, then the target.
+    assert_eq!(sites.len(), 3, "{shown}");
+    assert_eq!(sites[2][0], "nominal (target)", "{shown}");
+    assert_eq!(sites[2][2], "given", "{shown}");
+    for (row, id) in sites.iter().zip(["A", "B"]) {
+        assert_eq!(row[0], id);
+        assert!(row[1].as_str().unwrap().starts_with("c_s "), "{row}");
+        assert!(
+            row[2]
+                .as_str()
+                .unwrap()
+                .starts_with("identified from its TM_L"),
+            "{row}"
+        );
+        assert!(
+            row[3].as_str().unwrap().parse::<f64>().unwrap() < 1.0,
+            "{row}"
+        );
+    }
+    let vehicles = shown["vehicles"].as_array().unwrap();
+    let t3 = vehicles
+        .iter()
+        .find(|row| row[0] == "T3")
+        .expect("T3's row");
+    assert_eq!(t3[1], "A");
+    let number = |text: &Value| {
+        text.as_str()
+            .unwrap()
+            .replace('−', "-")
+            .parse::<f64>()
+            .unwrap()
+    };
+    // ΔTVI_2 as measured and transposed, as the answer has them to the digit shown.
+    assert!((number(&t3[6]) - cross.before).abs() <= 0.051, "{t3}");
+    assert!((number(&t3[7]) - cross.nominal_delta).abs() < 0.5, "{t3}");
+    page.assert_no_console_error().await;
+    page.close().await;
+}

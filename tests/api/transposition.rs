@@ -89,29 +89,30 @@ fn noise_delta(answer: &Value, id: &str) -> f64 {
         .unwrap()
 }
 
-// T3 (1800 kg wheelsets) measured on soft pads over a soft soil against T1 measured on the
-// Table 2 track over a stiff soil: as measured its noise ΔTVI is several dB below what the two
-// give at the nominal site; transposed to the nominal site through grounds identified from the
-// two sites' TM_L, within 0.5 dB of it.
-#[tokio::test]
-async fn vehicles_measured_at_two_sites_are_compared_as_at_the_nominal_one() {
-    let app = patient_app().await;
+/// The cross-site case: T1 measured on site B, T3 on site A, as measured and with both sites
+/// identified from their hammer tests and transposed to the nominal site.
+pub(crate) struct CrossSite {
+    /// T3's noise ΔTVI at the nominal site, both vehicles modelled there.
+    pub(crate) nominal_delta: f64,
+    /// T3's noise ΔTVI of the measurements as they are.
+    pub(crate) before: f64,
+    /// The `POST /tvi` body of the transposition.
+    pub(crate) body: Value,
+}
+
+pub(crate) async fn cross_site(app: &TestApp) -> CrossSite {
     let (t1, t3) = (intercity(None), intercity(Some(1800.0)));
     let nominal_delta = {
         let body = json!({"vehicles": [{"id": "T1", "model": t1}, {"id": "T3", "model": t3}]});
-        noise_delta(&json_of(&app, "/tvi", &body).await, "T3")
+        noise_delta(&json_of(app, "/tvi", &body).await, "T3")
     };
-    let t1_at_b = passage(&app, &t1, &site_b()).await;
-    let t3_at_a = passage(&app, &t3, &site_a()).await;
+    let t1_at_b = passage(app, &t1, &site_b()).await;
+    let t3_at_a = passage(app, &t3, &site_a()).await;
     let as_measured = json!({"vehicles": [
         {"id": "T1", "measurements": [t1_at_b.clone()]},
         {"id": "T3", "measurements": [t3_at_a.clone()]},
     ]});
-    let before = noise_delta(&json_of(&app, "/tvi", &as_measured).await, "T3");
-    assert!(
-        before < nominal_delta - 3.0,
-        "{before} against {nominal_delta}"
-    );
+    let before = noise_delta(&json_of(app, "/tvi", &as_measured).await, "T3");
 
     let mut t1_measured = t1_at_b;
     t1_measured["site"] = json!("B");
@@ -124,11 +125,34 @@ async fn vehicles_measured_at_two_sites_are_compared_as_at_the_nominal_one() {
             {"id": "T3", "transposition_model": t3, "measurements": [t3_measured]},
         ],
         "sites": {
-            "A": identified_site(site_a(), hammer_tests(&app, &site_a()).await),
-            "B": identified_site(site_b(), hammer_tests(&app, &site_b()).await),
+            "A": identified_site(site_a(), hammer_tests(app, &site_a()).await),
+            "B": identified_site(site_b(), hammer_tests(app, &site_b()).await),
         },
         "transposition": {"to": "nominal"},
     });
+    CrossSite {
+        nominal_delta,
+        before,
+        body,
+    }
+}
+
+// T3 (1800 kg wheelsets) measured on soft pads over a soft soil against T1 measured on the
+// Table 2 track over a stiff soil: as measured its noise ΔTVI is several dB below what the two
+// give at the nominal site; transposed to the nominal site through grounds identified from the
+// two sites' TM_L, within 0.5 dB of it.
+#[tokio::test]
+async fn vehicles_measured_at_two_sites_are_compared_as_at_the_nominal_one() {
+    let app = patient_app().await;
+    let CrossSite {
+        nominal_delta,
+        before,
+        body,
+    } = cross_site(&app).await;
+    assert!(
+        before < nominal_delta - 3.0,
+        "{before} against {nominal_delta}"
+    );
     let answer = json_of(&app, "/tvi", &body).await;
     let after = noise_delta(&answer, "T3");
     assert!(
@@ -269,5 +293,55 @@ async fn levels_refuse_the_fields_of_a_transposition() {
         "/vehicles/0/measurements/0/site",
     ] {
         assert!(found.contains(&pointer.to_string()), "{pointer}: {answer}");
+    }
+}
+
+/// A malformed ground or target is refused with its own field's words (serde's untagged enums
+/// answered "data did not match any variant", naming nothing).
+#[tokio::test]
+async fn a_malformed_site_ground_names_its_own_field() {
+    let app = spawn_app().await;
+    let with_ground = |ground: Value| {
+        json!({"vehicles": [{"id": "a", "measurements": [measured(Some("X"))]}],
+               "sites": {"X": {"ground": ground}}, "transposition": {"to": "nominal"}})
+    };
+    let cases = [
+        (
+            with_ground(json!({"s_wave_m_s": "fast", "p_wave_m_s": 200})),
+            "/sites/X/ground",
+            "at `s_wave_m_s`: invalid type: string \"fast\"",
+        ),
+        (
+            with_ground(json!("identity")),
+            "/sites/X/ground",
+            "`identity` is not a ground: give \"identify\"",
+        ),
+        (
+            with_ground(json!({"identify": {"model": {"kind": "cubic"}}})),
+            "/sites/X/ground",
+            "at `identify.model.kind`: unknown variant `cubic`",
+        ),
+        (
+            json!({"vehicles": [{"id": "a", "measurements": [measured(Some("X"))]}],
+                   "sites": {"X": given_site()}, "transposition": {"to": {"track": {"typ": "slab"}}}}),
+            "/transposition/to",
+            "at `track.typ`: unknown field `typ`, expected one of `type`",
+        ),
+    ];
+    for (body, pointer, words) in cases {
+        let response = app.post("/tvi", &body).await;
+        let status = response.status().as_u16();
+        let answer: Value = response.json().await.unwrap();
+        assert!(status == 400 || status == 422, "{answer}");
+        let error = answer["errors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["pointer"] == pointer)
+            .unwrap_or_else(|| panic!("{pointer}: {answer}"));
+        assert!(
+            error["detail"].as_str().unwrap().contains(words),
+            "{words}: {answer}"
+        );
     }
 }

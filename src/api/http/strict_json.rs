@@ -239,6 +239,22 @@ impl<'de, T: de::DeserializeOwned> NameOr<T> {
     }
 }
 
+/// `T` read strictly from `value`, an error naming the field inside `value` it concerns (the
+/// caller's pointer ends at `value`, whose fields serde no longer tracks).
+pub fn strict_from_value<T: de::DeserializeOwned, E: de::Error>(
+    value: serde_json::Value,
+) -> Result<T, E> {
+    serde_path_to_error::deserialize(Strict(value)).map_err(|error| {
+        let path = error.path().to_string();
+        let inner = error.into_inner();
+        if path == "." {
+            E::custom(inner)
+        } else {
+            E::custom(format_args!("at `{path}`: {inner}"))
+        }
+    })
+}
+
 fn unexpected(value: &serde_json::Value) -> de::Unexpected<'_> {
     match value {
         serde_json::Value::Null => de::Unexpected::Unit,

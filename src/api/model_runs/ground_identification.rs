@@ -2,11 +2,12 @@
 
 use std::sync::Arc;
 
-use crate::domain::ground_identification::{Identification, estimated_seconds, identify};
-use crate::domain::track_ground::DeadlinePassed;
+use crate::domain::ground_identification::{
+    Identification, IdentifyFailure, estimated_seconds, identify,
+};
 
 use crate::api::http::limits::ModelBudget;
-use crate::api::http::problem::ApiError;
+use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::ground_identification::parse::ParsedIdentify;
 use crate::model_cache::ModelCache;
 
@@ -20,7 +21,8 @@ pub fn uncached_identification_seconds(parsed: &ParsedIdentify, cache: &ModelCac
 }
 
 /// The identification of `parsed` from the cache, or computed within `budget` (admitted
-/// here, `pointer` naming where the site was given): a passed deadline is a timeout.
+/// here, `pointer` naming where the site was given): a passed deadline is a timeout, a best fit
+/// whose band average the model cannot compute a 422 at `pointer`.
 pub fn identified(
     parsed: &ParsedIdentify,
     cache: &ModelCache,
@@ -37,8 +39,17 @@ pub fn identified(
         })
     })?;
     let (found, hit) = cache.ground_identification(parsed.cache_key.clone(), || {
-        identify(&parsed.problem, budget.threads, budget.deadline())
-            .map_err(|DeadlinePassed| budget.timeout())
+        identify(&parsed.problem, budget.threads, budget.deadline()).map_err(
+            |failure| match failure {
+                IdentifyFailure::Stopped => budget.timeout(),
+                IdentifyFailure::FitNotComputable => ApiError::invalid(vec![FieldError::new(
+                    pointer,
+                    "the best-fitting ground's band-averaged TM_L is not finite, though its \
+                 centre-frequency TM_L is: narrow `bounds` away from the extremes, or leave out \
+                 the highest bands",
+                )]),
+            },
+        )
     })?;
     if !hit {
         claim.completed();

@@ -390,6 +390,22 @@ impl Objective for Forward<'_> {
     }
 }
 
+/// Why an identification gave no ground.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IdentifyFailure {
+    /// The deadline passed or the work was cancelled.
+    Stopped,
+    /// The best fit's band-averaged TM_L is not finite (its centre frequencies were): the
+    /// model cannot report the fit it found.
+    FitNotComputable,
+}
+
+impl From<Stopped> for IdentifyFailure {
+    fn from(Stopped: Stopped) -> Self {
+        IdentifyFailure::Stopped
+    }
+}
+
 /// Identifies the ground of `problem` (checked with [`check`]) on `threads` threads, stopping
 /// at `deadline` or when the thread's progress is cancelled. The same problem gives the same
 /// answer bit for bit.
@@ -397,7 +413,7 @@ pub fn identify(
     problem: &Problem,
     threads: usize,
     deadline: Option<Instant>,
-) -> Result<Identification, DeadlinePassed> {
+) -> Result<Identification, IdentifyFailure> {
     let started = Instant::now();
     let (search, _, frequencies) = plan(problem);
     let bands = union_bands(&problem.measurements);
@@ -412,7 +428,7 @@ pub fn identify(
         correction: Vec::new(),
     };
     let whole_plan = progress::current();
-    let mut run = move || -> Result<Identification, Stopped> {
+    let mut run = move || -> Result<Identification, IdentifyFailure> {
         let mut best = match poisson_profiled(&problem.parameterisation) {
             Some(poisson) => profile_over_poisson(&mut forward, poisson)?,
             None => global_then_local(&mut forward, &search)?,
@@ -438,7 +454,7 @@ pub fn identify(
         Some(progress) => progress.announced(frequencies, run),
         None => run(),
     };
-    outcome.map_err(|Stopped| DeadlinePassed)
+    outcome
 }
 
 /// The index of a homogeneous ground's Poisson's ratio, when it is fitted: its misfit is
@@ -586,7 +602,7 @@ fn finish(
     best: &Best,
     averaging: BandAveraging,
     started: Instant,
-) -> Result<Identification, Stopped> {
+) -> Result<Identification, IdentifyFailure> {
     let problem = forward.problem;
     let measured = forward.distances_m.clone();
     let all_distances: Vec<f64> = measured
@@ -595,15 +611,14 @@ fn finish(
         .copied()
         .collect();
     let Some(levels) = forward.run(&best.x, averaging, &all_distances)? else {
-        // The best point was usable when searched: a band average that is not is a model
-        // failure, reported as the search's end.
-        return Err(Stopped);
+        // The best point was usable at its centre frequencies; its band average is not.
+        return Err(IdentifyFailure::FitNotComputable);
     };
     let residuals = forward.weighted(&levels[..measured.len()], &[]);
     let data = residuals.len();
     let ssr: f64 = residuals.iter().map(|r| r * r).sum();
     let dimension = best.x.len();
-    let base = forward.residuals(&best.x)?.ok_or(Stopped)?;
+    let base = (forward.residuals(&best.x)?).ok_or(IdentifyFailure::FitNotComputable)?;
     let jacobian = search::jacobian(forward, &best.x, &base, JACOBIAN_STEP)?;
     let reduced = ssr / (data - dimension).max(1) as f64;
     // The data's noise is each band's standard deviation (1 dB where none is given), or the
@@ -687,7 +702,7 @@ fn finish(
         ground: problem
             .parameterisation
             .ground(&best.x)
-            .map_err(|_| Stopped)?,
+            .map_err(|_| IdentifyFailure::FitNotComputable)?,
         estimates,
         fitted,
         residuals: residual_levels,

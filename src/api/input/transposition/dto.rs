@@ -1,7 +1,11 @@
 //! Measurement sites and the transposition target as requests give them.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, de};
+use serde_json::Value;
 use utoipa::ToSchema;
+
+use crate::api::http::problem::excerpt;
+use crate::api::http::strict_json::strict_from_value;
 
 use crate::api::input::ground_identification::dto::{
     BoundsInput, FixedInput, GroundModelInput, MeasuredMobility,
@@ -30,12 +34,37 @@ pub struct MeasurementSite {
 }
 
 /// A site's ground: identified from its TM_L, or given.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum SiteGround {
     Identify(IdentifyKeyword),
     IdentifyWith(IdentifyWith),
     Given(GroundInput),
+}
+
+/// Read by what the value is (a string, an object with `identify`, another object), so that a
+/// malformed ground gets its own field's message rather than serde's "did not match any
+/// variant" of an untagged enum.
+impl<'de> Deserialize<'de> for SiteGround {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        match Value::deserialize(deserializer)? {
+            Value::String(word) if word == "identify" => {
+                Ok(SiteGround::Identify(IdentifyKeyword::Identify))
+            }
+            Value::String(word) => Err(de::Error::custom(format_args!(
+                "`{}` is not a ground: give \"identify\", {{\"identify\": {{\"model\": ...}}}}, or a \
+                 ground as POST /transfer-mobility/predict takes it",
+                excerpt(&word, 40)
+            ))),
+            value @ Value::Object(_) if value.get("identify").is_some() => {
+                strict_from_value(value).map(SiteGround::IdentifyWith)
+            }
+            value @ Value::Object(_) => strict_from_value(value).map(SiteGround::Given),
+            _ => Err(de::Error::custom(
+                "a ground is \"identify\", {\"identify\": {...}}, or an object of a ground's terms",
+            )),
+        }
+    }
 }
 
 /// `"identify"`: the ground identified from the site's `line_transfer_mobilities` with the
@@ -74,10 +103,23 @@ pub struct TranspositionInput {
     pub to: TranspositionTarget,
 }
 
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum TranspositionTarget {
     /// `"nominal"` or a site id.
     Named(String),
     Site(Box<MeasurementSite>),
+}
+
+/// A name or a site, the site's own field named when it is malformed.
+impl<'de> Deserialize<'de> for TranspositionTarget {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        match Value::deserialize(deserializer)? {
+            Value::String(name) => Ok(TranspositionTarget::Named(name)),
+            value @ Value::Object(_) => strict_from_value(value).map(TranspositionTarget::Site),
+            _ => Err(de::Error::custom(
+                "`to` is \"nominal\", the id of one of `sites`, or a site described as `sites` are",
+            )),
+        }
+    }
 }

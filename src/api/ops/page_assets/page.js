@@ -87,10 +87,67 @@ function showRanking(answer) {
     body.append(row);
   }
   const profile = answer.profile?.id ?? "";
+  const transposed = answer.transposition ? `, transposed to ${answer.transposition.to}` : "";
   $("summary").textContent =
-    `${vehicles.length} vehicles, profile ${profile}, reference ${answer.reference_vehicle}.`;
+    `${vehicles.length} vehicles, profile ${profile}, reference ${answer.reference_vehicle}${transposed}.`;
+  showTransposition(answer.transposition, answer.vehicles);
   $("problem").hidden = true;
   $("results").hidden = false;
+}
+
+/// A ground in words: a homogeneous soil by its speeds, a layered one by each layer over its
+/// half-space.
+function describeGround(ground) {
+  const soil = (s) => `c_s ${s.s_wave_m_s.toFixed(0)} m/s, c_p ${s.p_wave_m_s.toFixed(0)} m/s, ` +
+    `ζ ${(100 * (s.damping_ratio ?? 0)).toFixed(1)} %`;
+  if (!ground.layers) return soil(ground);
+  const layers = ground.layers.map((l) => `${l.thickness_m.toFixed(2)} m of ${soil(l)}`);
+  return `${layers.join("; ")} over ${soil(ground.halfspace)}`;
+}
+
+function signed(value) {
+  return (value >= 0 ? "+" : "−") + Math.abs(value).toFixed(1);
+}
+
+/// The sites of a transposition and, per measured vehicle, its ΔTVI as measured beside the
+/// transposed one: what moved a vehicle's class.
+function showTransposition(transposition, results) {
+  $("transposition").hidden = !transposition;
+  const sites = $("transposition-sites").querySelector("tbody");
+  const vehicles = $("transposition-vehicles").querySelector("tbody");
+  sites.replaceChildren();
+  vehicles.replaceChildren();
+  if (!transposition) return;
+  $("transposition-summary").textContent =
+    `Each measured force density is corrected per band by L_F,model(${transposition.to}) − ` +
+    "L_F,model(its site) of the vehicle's model: the classes and ranks above are the transposed ones.";
+  const entries = Object.entries(transposition.sites);
+  if (transposition.target_site) entries.push([`${transposition.to} (target)`, transposition.target_site]);
+  for (const [id, site] of entries) {
+    const row = document.createElement("tr");
+    cell(row, id);
+    cell(row, describeGround(site.ground));
+    const identification = site.identification;
+    cell(row, identification ? `identified from its TM_L (${identification.evaluations} evaluations)` : "given");
+    cell(row, identification ? identification.rms_misfit_db.toFixed(2) : "");
+    sites.append(row);
+  }
+  const transposed = new Map(results.map((r) => [r.id, r.delta_tvi]));
+  for (const v of transposition.vehicles) {
+    const now = transposed.get(v.id);
+    const row = document.createElement("tr");
+    const measuredAt = [...new Set(v.measurements.map((m) => m.site))].join(", ");
+    cell(row, v.id);
+    cell(row, measuredAt);
+    cell(row, v.model_from);
+    cell(row, signed(v.as_measured.delta_tvi.vibration_db));
+    cell(row, signed(now.vibration_db));
+    cell(row, v.as_measured.class.vibration, v.as_measured.class.vibration);
+    cell(row, signed(v.as_measured.delta_tvi.noise_db));
+    cell(row, signed(now.noise_db));
+    cell(row, v.as_measured.class.noise, v.as_measured.class.noise);
+    vehicles.append(row);
+  }
 }
 
 /// An SVG answer shown as an image (an image runs no script, whatever the labels hold).

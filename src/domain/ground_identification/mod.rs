@@ -450,11 +450,10 @@ pub fn identify(
         }
         finish(&mut forward, &best, averaging, started)
     };
-    let outcome = match &whole_plan {
+    match &whole_plan {
         Some(progress) => progress.announced(frequencies, run),
         None => run(),
-    };
-    outcome
+    }
 }
 
 /// The index of a homogeneous ground's Poisson's ratio, when it is fitted: its misfit is

@@ -6,10 +6,11 @@
 use std::time::Instant;
 
 use tvi_service::domain::bands::Band;
+use tvi_service::domain::ground::dispersion::fundamental_rayleigh_phase_velocity_m_s;
 use tvi_service::domain::ground::{HalfSpace, Layer, LayeredGround};
 use tvi_service::domain::ground_identification::{
-    Bounds, DEFAULT_STD_DB, Fixed, GroundModel, MeasuredBand, MeasuredLine, Parameterisation,
-    Problem, identify, plan,
+    Bounds, DEFAULT_PHASE_VELOCITY_STD, DEFAULT_STD_DB, Fixed, GroundModel, MeasuredBand,
+    MeasuredLine, MeasuredPhaseVelocity, Parameterisation, Problem, identify, plan,
 };
 use tvi_service::domain::track::{BallastedTrack, Track};
 use tvi_service::domain::track_ground::{BandAveraging, Discretisation, Site, StripCoupling};
@@ -48,14 +49,42 @@ fn measured(ground: &LayeredGround, distances_m: &[f64], bands: &[Band]) -> Vec<
         .collect()
 }
 
-fn run(label: &str, truth: LayeredGround, model: GroundModel) {
+/// The fundamental mode's phase velocity at the third-octave centres of 4–80 Hz, as a MASW
+/// survey would give it.
+fn dispersion(ground: &LayeredGround) -> Vec<MeasuredPhaseVelocity> {
+    Band::all()
+        .map(|b| b.nominal_hz())
+        .filter(|f| (4.0..=80.0).contains(f))
+        .filter_map(|frequency_hz| {
+            let c = fundamental_rayleigh_phase_velocity_m_s(ground, frequency_hz)?;
+            Some(MeasuredPhaseVelocity {
+                frequency_hz,
+                phase_velocity_m_s: c,
+                std_m_s: DEFAULT_PHASE_VELOCITY_STD * c,
+            })
+        })
+        .collect()
+}
+
+fn run(
+    label: &str,
+    truth: LayeredGround,
+    model: GroundModel,
+    distances_m: &[f64],
+    with_dispersion: bool,
+) {
     let bands: Vec<Band> = Band::all()
         .filter(|b| (4.0..=125.0).contains(&b.nominal_hz()))
         .collect();
     let problem = Problem {
         track: Track::Ballasted(BallastedTrack::table2()),
         coupling: StripCoupling::RigidStrip,
-        measurements: measured(&truth, &[8.0, 16.0, 32.0], &bands),
+        measurements: measured(&truth, distances_m, &bands),
+        dispersion: if with_dispersion {
+            dispersion(&truth)
+        } else {
+            Vec::new()
+        },
         parameterisation: Parameterisation::new(model, Fixed::default(), &Bounds::default()),
         predict_distances_m: vec![24.0],
         frequencies_per_band: 5,
@@ -96,20 +125,40 @@ fn main() {
         "homogeneous 150 m/s, ν 0.3, 4 %",
         LayeredGround::homogeneous(soil(150.0, 0.3, 0.04)),
         GroundModel::Homogeneous,
+        &[8.0, 16.0, 32.0],
+        false,
     );
+    let layered = LayeredGround::new(
+        vec![Layer {
+            thickness_m: 3.0,
+            soil: soil(120.0, 0.3, 0.03),
+        }],
+        soil(300.0, 0.3, 0.03),
+    )
+    .expect("valid");
+    let one_layer = GroundModel::Layered {
+        layers: 1,
+        per_layer: false,
+    };
     run(
         "3 m of 120 m/s over 300 m/s, ν 0.3, 3 %",
-        LayeredGround::new(
-            vec![Layer {
-                thickness_m: 3.0,
-                soil: soil(120.0, 0.3, 0.03),
-            }],
-            soil(300.0, 0.3, 0.03),
-        )
-        .expect("valid"),
-        GroundModel::Layered {
-            layers: 1,
-            per_layer: false,
-        },
+        layered.clone(),
+        one_layer,
+        &[8.0, 16.0, 32.0],
+        false,
+    );
+    run(
+        "the same with its dispersion curve",
+        layered.clone(),
+        one_layer,
+        &[8.0, 16.0, 32.0],
+        true,
+    );
+    run(
+        "the same from TM_L at 16 m and its dispersion curve",
+        layered,
+        one_layer,
+        &[16.0],
+        true,
     );
 }

@@ -4,7 +4,7 @@
 use crate::domain::bands::Band;
 use crate::domain::ground::{HalfSpace, Layer, LayeredGround};
 use crate::domain::ground_identification::{
-    DistanceLevels, Estimate, Identification, Parameter, Part, Quantity,
+    DistanceLevels, Estimate, Identification, Parameter, Part, PhaseVelocityFit, Quantity,
 };
 
 use super::Kind;
@@ -148,6 +148,13 @@ impl Persist for Identification {
         write_levels(&mut out, &self.residuals);
         write_levels(&mut out, &self.predicted);
         out.f64(self.rms_misfit_db);
+        out.len(self.dispersion.len());
+        for fit in &self.dispersion {
+            out.f64(fit.frequency_hz);
+            out.f64(fit.measured_m_s);
+            // NaN stands for no trapped mode: a fitted phase velocity is always finite.
+            out.f64(fit.fitted_m_s.unwrap_or(f64::NAN));
+        }
         out.len(self.evaluations);
         out.f64(self.residual_scale);
         out.len(self.unreached_bands.len());
@@ -179,6 +186,18 @@ impl Persist for Identification {
         let residuals = read_levels(&mut input)?;
         let predicted = read_levels(&mut input)?;
         let rms_misfit_db = input.f64()?;
+        let fits = input.len(24)?;
+        let dispersion = (0..fits)
+            .map(|_| {
+                let (frequency_hz, measured_m_s) = (input.f64()?, input.f64()?);
+                let fitted = input.f64()?;
+                Some(PhaseVelocityFit {
+                    frequency_hz,
+                    measured_m_s,
+                    fitted_m_s: (!fitted.is_nan()).then_some(fitted),
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
         let evaluations = input.u32()? as usize;
         let residual_scale = input.f64()?;
         let unreached = input.len(1)?;
@@ -192,6 +211,7 @@ impl Persist for Identification {
             fitted,
             residuals,
             rms_misfit_db,
+            dispersion,
             predicted,
             evaluations,
             residual_scale,
@@ -237,6 +257,18 @@ mod tests {
             fitted: vec![levels(8.0), levels(16.0)],
             residuals: vec![levels(8.0)],
             rms_misfit_db: 0.1 / 3.0,
+            dispersion: vec![
+                PhaseVelocityFit {
+                    frequency_hz: 5.0,
+                    measured_m_s: 260.0,
+                    fitted_m_s: None,
+                },
+                PhaseVelocityFit {
+                    frequency_hz: 40.0,
+                    measured_m_s: 112.0,
+                    fitted_m_s: Some(112.0 / 3.0),
+                },
+            ],
             predicted: vec![levels(24.0)],
             evaluations: 117,
             residual_scale: 0.7,

@@ -210,3 +210,101 @@ async fn impossible_data_are_refused_at_their_pointers() {
         assert!(answer.to_string().contains(words), "{words}: {answer}");
     }
 }
+
+/// The Rayleigh-wave speed of the soft soil: c_R/c_s = 0.92741 at Poisson's ratio 0.3 (the root
+/// of the Rayleigh equation, Achenbach 1973 §5.11), m/s.
+const SOFT_SOIL_RAYLEIGH_M_S: f64 = 150.0 * 0.927_413;
+
+// TM_L at one distance and a SASW dispersion curve of the soft soil (a half-space does not
+// disperse: its Rayleigh-wave speed at every frequency): the curve pins the S-wave speed to a
+// few per cent, its fit is reported per frequency, and the cache tells the request apart from
+// the one without it.
+#[tokio::test]
+async fn a_dispersion_curve_is_fitted_with_the_tm_l() {
+    let app = patient_app().await;
+    let measured = predicted(&app, &soft_soil(), &[16.0]).await;
+    let frequencies = [5.0, 10.0, 20.0, 40.0, 80.0];
+    let mut body = request(&measured);
+    let velocities = vec![SOFT_SOIL_RAYLEIGH_M_S; frequencies.len()];
+    body["rayleigh_dispersion"] = json!({
+        "frequencies_hz": frequencies,
+        "phase_velocity_m_s": velocities,
+    });
+    let response = app.post("/ground/identify", &body).await;
+    assert_eq!(response.status(), 200);
+    let answer: Value = response.json().await.unwrap();
+    assert_no_stray_nulls(&answer);
+    let s_wave = answer["ground"]["s_wave_m_s"].as_f64().unwrap();
+    assert!((s_wave / 150.0 - 1.0).abs() < 0.03, "{answer}");
+    let fit = answer["dispersion_fit"]
+        .as_array()
+        .expect("the curve's fit");
+    assert_eq!(fit.len(), frequencies.len());
+    for (point, f) in fit.iter().zip(frequencies) {
+        assert_eq!(point["frequency_hz"], f);
+        let fitted = point["fitted_m_s"].as_f64().unwrap();
+        assert!(
+            (fitted / SOFT_SOIL_RAYLEIGH_M_S - 1.0).abs() < 0.03,
+            "{point}"
+        );
+    }
+    let without: Value = app
+        .post("/ground/identify", &request(&measured))
+        .await
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(without["cached"], false, "a curve makes another request");
+    assert!(without.get("dispersion_fit").is_none());
+}
+
+// A dispersion curve that is not one is refused at its pointers: descending frequencies, one
+// velocity too few, velocities in km/s, a negative standard deviation; and a site whose ground
+// is given has no use for one.
+#[tokio::test]
+async fn a_malformed_dispersion_curve_is_refused_at_its_pointers() {
+    let app = spawn_app().await;
+    let tm = json!([{"distance_m": 16, "line_transfer_mobility": spectrum(&[-140.0; 11])}]);
+    let cases = [
+        (
+            json!({"measurements": tm, "rayleigh_dispersion": {"frequencies_hz": [10, 8], "phase_velocity_m_s": [200, 210]}}),
+            vec!["/rayleigh_dispersion/frequencies_hz/1"],
+        ),
+        (
+            json!({"measurements": tm, "rayleigh_dispersion": {"frequencies_hz": [8, 10], "phase_velocity_m_s": [200]}}),
+            vec!["/rayleigh_dispersion/phase_velocity_m_s"],
+        ),
+        (
+            json!({"measurements": tm, "rayleigh_dispersion": {"frequencies_hz": [8, 10], "phase_velocity_m_s": [0.2, 0.21], "std_m_s": [-1, 5]}}),
+            vec![
+                "/rayleigh_dispersion/phase_velocity_m_s/0",
+                "/rayleigh_dispersion/phase_velocity_m_s/1",
+                "/rayleigh_dispersion/std_m_s/0",
+            ],
+        ),
+    ];
+    for (body, expected) in cases {
+        let answer = problem(app.post("/ground/identify", &body).await, 422).await;
+        let found = pointers(&answer);
+        for pointer in &expected {
+            assert!(found.contains(&pointer.to_string()), "{pointer}: {answer}");
+        }
+    }
+    let answer = problem(
+        app.post(
+            "/studies/robustness",
+            &json!({"sites": [{"id": "S1"}, {"id": "S2", "ground": {"s_wave_m_s": 150, "p_wave_m_s": 300},
+                    "rayleigh_dispersion": {"frequencies_hz": [8], "phase_velocity_m_s": [140]}}],
+                    "vehicles": [{"id": "T1", "model": {"vehicle": {"preset": "intercity"}, "speed_km_h": 100}},
+                                 {"id": "T2", "model": {"vehicle": {"preset": "intercity"}, "speed_km_h": 120}}],
+                    "transposition": {"reference_site": "S1"}}),
+        )
+        .await,
+        422,
+    )
+    .await;
+    assert!(
+        pointers(&answer).contains(&"/sites/1/rayleigh_dispersion".to_string()),
+        "{answer}"
+    );
+}

@@ -27,7 +27,9 @@ use crate::api::input::parser::Parser;
 use crate::api::input::site::echo::ground_echo;
 use crate::api::input::site::parse::{self as site, ParsedSite};
 use crate::api::input::spectrum::Spectrum;
-use crate::api::input::transposition::parse::{GroundSource, ground_source, identifies_ground};
+use crate::api::input::transposition::parse::{
+    GroundSource, ground_source, identifies_ground, refuse_identification_data,
+};
 use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
 use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model};
 use crate::api::model_runs::ground_identification::{identified, uncached_identification_seconds};
@@ -197,12 +199,7 @@ fn study_site(parser: &mut Parser, given: &StudySite, pointer: &str) -> Option<S
             GroundSource::Given(_) => None,
         }
     } else {
-        if given.line_transfer_mobilities.is_some() {
-            parser.error(
-                format!("{pointer}/line_transfer_mobilities"),
-                "the site's TM_L identify its ground, and this site gives its ground: give                  `\"ground\": \"identify\"`, or leave the TM_L out",
-            );
-        }
+        refuse_identification_data(parser, &measured, pointer);
         None
     };
     Some((given.id.clone(), parsed, identify))

@@ -8,7 +8,9 @@ use utoipa::ToSchema;
 
 use crate::api::input::assessment::Classes;
 use crate::api::input::assessment::Thresholds;
-use crate::api::input::ground_identification::dto::{MeasuredMobility, SiteIdentification};
+use crate::api::input::ground_identification::dto::{
+    DispersionCurve, MeasuredMobility, SiteIdentification,
+};
 use crate::api::input::site::dto::{BandAveragingInput, CouplingInput, SiteInput, TrackInput};
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::transposition::dto::{MeasurementSite, SiteGround};
@@ -86,6 +88,9 @@ pub struct StudySite {
     /// TM_L measured at the site at 1 to 10 distances, for `"identify"`.
     #[serde(default)]
     pub line_transfer_mobilities: Option<Vec<MeasuredMobility>>,
+    /// The site's Rayleigh-wave dispersion curve, fitted with its TM_L.
+    #[serde(default)]
+    pub rayleigh_dispersion: Option<DispersionCurve>,
     /// Receiver distance, m (default 16). The predicted force density of this service does not
     /// depend on it (L_F comes from the axle forces, and L_v = L_F + TM_L at every distance).
     #[serde(default)]
@@ -110,6 +115,7 @@ impl StudySite {
             coupling: self.coupling,
             ground: self.ground.clone(),
             line_transfer_mobilities: self.line_transfer_mobilities.clone(),
+            rayleigh_dispersion: self.rayleigh_dispersion.clone(),
         }
     }
 

@@ -124,11 +124,36 @@ impl LayeredGround {
 
     /// H(k) in m³/N at radial wavenumber `k_rad_m` ≥ 0 and angular frequency `omega`.
     pub fn surface_compliance(&self, k_rad_m: f64, omega: f64) -> Complex64 {
-        let mut below = MaterialAt::new(&self.halfspace, omega).halfspace_stiffness(k_rad_m);
+        let stiffness = self.surface_stiffness(k_rad_m, omega, |soil| soil.damping_ratio());
+        // Unit vertical traction at the surface; the displacement's vertical component.
+        stiffness
+            .lu()
+            .solve(&Vector2::new(Complex64::ZERO, Complex64::ONE))
+            .map_or(Complex64::ZERO, |u| u[1])
+    }
+
+    /// det K(k, ω) of the elastic ground (damping left out), K the 2 × 2 stiffness of the free
+    /// surface (u_x, u_z): zero where a free wave, a surface wave mode, travels at ω/k. Real for
+    /// an elastic ground (K's diagonal is real, its off-diagonal imaginary).
+    pub fn elastic_secular_function(&self, k_rad_m: f64, omega: f64) -> f64 {
+        self.surface_stiffness(k_rad_m, omega, |_| 0.0)
+            .determinant()
+            .re
+    }
+
+    /// The ground's stiffness at its free surface, each material with `damping(soil)`.
+    fn surface_stiffness(
+        &self,
+        k_rad_m: f64,
+        omega: f64,
+        damping: impl Fn(&HalfSpace) -> f64,
+    ) -> Matrix2<Complex64> {
+        let at = |soil: &HalfSpace| MaterialAt::with_damping(soil, omega, damping(soil));
+        let mut below = at(&self.halfspace).halfspace_stiffness(k_rad_m);
         // Static condensation from the bottom up: the layer's bottom degrees of freedom are
         // eliminated against the stiffness of everything below them.
         for layer in self.layers.iter().rev() {
-            let k = MaterialAt::new(&layer.soil, omega).layer_stiffness(k_rad_m, layer.thickness_m);
+            let k = at(&layer.soil).layer_stiffness(k_rad_m, layer.thickness_m);
             let k11 = k.fixed_view::<2, 2>(0, 0).into_owned();
             let k12 = k.fixed_view::<2, 2>(0, 2).into_owned();
             let k21 = k.fixed_view::<2, 2>(2, 0).into_owned();
@@ -136,11 +161,7 @@ impl LayeredGround {
             let inner = (k22 + below).try_inverse().unwrap_or_else(Matrix2::zeros);
             below = k11 - k12 * inner * k21;
         }
-        // Unit vertical traction at the surface; the displacement's vertical component.
         below
-            .lu()
-            .solve(&Vector2::new(Complex64::ZERO, Complex64::ONE))
-            .map_or(Complex64::ZERO, |u| u[1])
     }
 }
 
@@ -170,7 +191,11 @@ struct MaterialAt {
 
 impl MaterialAt {
     fn new(soil: &HalfSpace, omega: f64) -> Self {
-        let damping = Complex64::new(1.0, 2.0 * soil.damping_ratio());
+        Self::with_damping(soil, omega, soil.damping_ratio())
+    }
+
+    fn with_damping(soil: &HalfSpace, omega: f64, damping_ratio: f64) -> Self {
+        let damping = Complex64::new(1.0, 2.0 * damping_ratio);
         let rho = soil.density_kg_m3();
         let shear = rho * soil.s_wave_m_s().powi(2) * damping;
         let p_modulus = rho * soil.p_wave_m_s().powi(2) * damping;

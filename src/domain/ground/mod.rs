@@ -1,6 +1,7 @@
 //! Ground models: transfer mobilities from first principles.
 
 pub mod bessel_j0;
+pub mod dispersion;
 pub mod halfspace;
 pub mod layered;
 pub mod line_source;

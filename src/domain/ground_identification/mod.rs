@@ -6,6 +6,10 @@
 //! band instead of the band average's five); the difference band average − centre at the best
 //! point of the global stages corrects the local refinement, and the fit is reported with the
 //! full band average. How well the data pin each parameter is [`intervals`].
+//!
+//! A site's Rayleigh-wave dispersion curve (SASW/MASW, ISO/TS 14837-32), when given, is fitted
+//! with the TM_L: each phase velocity's residual in units of its standard deviation beside the
+//! levels' (the fundamental mode of [`dispersion`](crate::domain::ground::dispersion)).
 
 pub mod intervals;
 pub mod parameters;
@@ -16,6 +20,7 @@ use std::time::Instant;
 
 use crate::domain::bands::Band;
 use crate::domain::ground::LayeredGround;
+use crate::domain::ground::dispersion::fundamental_rayleigh_phase_velocity_m_s;
 use crate::domain::progress;
 use crate::domain::track::Track;
 use crate::domain::track_ground::{
@@ -40,12 +45,36 @@ pub struct MeasuredLine {
     pub bands: Vec<MeasuredBand>,
 }
 
+/// The fundamental Rayleigh mode's phase velocity measured at one frequency (SASW/MASW).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasuredPhaseVelocity {
+    pub frequency_hz: f64,
+    pub phase_velocity_m_s: f64,
+    pub std_m_s: f64,
+}
+
+/// The standard deviation assumed for a phase velocity given without one: 5 % of it, the
+/// scatter of repeated SASW/MASW surveys of one site.
+pub const DEFAULT_PHASE_VELOCITY_STD: f64 = 0.05;
+
+/// The fitted ground's phase velocity beside a measured one.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhaseVelocityFit {
+    pub frequency_hz: f64,
+    pub measured_m_s: f64,
+    /// None where the fitted ground traps no fundamental mode (its phase velocity would reach
+    /// the half-space's S-wave speed, which the residual then uses).
+    pub fitted_m_s: Option<f64>,
+}
+
 /// What to identify: the site's track and coupling, what was measured, the model to fit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Problem {
     pub track: Track,
     pub coupling: StripCoupling,
     pub measurements: Vec<MeasuredLine>,
+    /// The site's dispersion curve, possibly empty.
+    pub dispersion: Vec<MeasuredPhaseVelocity>,
     pub parameterisation: Parameterisation,
     /// Where TM_L of the fitted ground is also wanted, m.
     pub predict_distances_m: Vec<f64>,
@@ -97,6 +126,8 @@ pub struct Identification {
     pub residuals: Vec<DistanceLevels>,
     /// √(mean squared residual), dB.
     pub rms_misfit_db: f64,
+    /// The dispersion curve's fit, in its order (empty when none was given).
+    pub dispersion: Vec<PhaseVelocityFit>,
     /// At each asked distance, on every measured band.
     pub predicted: Vec<DistanceLevels>,
     /// Forward model evaluations made (the same point twice counted once).
@@ -115,7 +146,8 @@ pub enum ProblemError {
     #[error(
         "a layered ground cannot be identified from one distance: with TM_L at one distance the \
          layers' S-wave speeds and thicknesses trade off against the damping (its decay with \
-         distance is what separates them); give TM_L at two or more distances, or fit \
+         distance is what separates them); give TM_L at two or more distances or the site's \
+         Rayleigh-wave dispersion curve (`rayleigh_dispersion`), or fit \
          {{\"kind\": \"homogeneous\"}}"
     )]
     LayeredFromOneDistance,
@@ -155,7 +187,10 @@ pub enum ProblemError {
 pub fn check(problem: &Problem) -> Vec<ProblemError> {
     let mut errors = Vec::new();
     let distances = problem.measurements.len();
-    if distances == 1 && matches!(problem.parameterisation.model, GroundModel::Layered { .. }) {
+    if distances == 1
+        && problem.dispersion.is_empty()
+        && matches!(problem.parameterisation.model, GroundModel::Layered { .. })
+    {
         errors.push(ProblemError::LayeredFromOneDistance);
     }
     for (measurement, line) in problem.measurements.iter().enumerate() {
@@ -191,7 +226,12 @@ pub fn check(problem: &Problem) -> Vec<ProblemError> {
             }
         }
     }
-    let data: usize = problem.measurements.iter().map(|m| m.bands.len()).sum();
+    let data: usize = problem
+        .measurements
+        .iter()
+        .map(|m| m.bands.len())
+        .sum::<usize>()
+        + problem.dispersion.len();
     let parameters = problem.parameterisation.dimension();
     let needed = 2 * parameters + 2;
     if data < needed {
@@ -228,7 +268,7 @@ pub fn plan(problem: &Problem) -> (SearchPlan, usize, usize) {
         }
     };
     let centre_evaluations = global + CORRECTION_ROUNDS * search.refinement_evaluations + dimension;
-    let averages = CORRECTION_ROUNDS + 1;
+    let averages = CORRECTION_ROUNDS + averaged_evaluations(dimension) + 1;
     let evaluations = centre_evaluations + averages;
     let frequencies = centre_evaluations * bands + averages * bands * problem.frequencies_per_band;
     (search, evaluations, frequencies)
@@ -373,12 +413,74 @@ fn count_skipped(frequencies: usize) {
 }
 
 impl Residuals for Forward<'_> {
-    /// At the centre frequencies, with the band average's correction once it is known.
+    /// At the centre frequencies, with the band average's correction once it is known; then
+    /// the dispersion curve's.
     fn residuals(&mut self, x: &[f64]) -> Result<Option<Vec<f64>>, Stopped> {
-        Ok(self
-            .centre(x)?
-            .map(|levels| self.weighted(&levels, &self.correction)))
+        let Some(levels) = self.centre(x)? else {
+            return Ok(None);
+        };
+        let residuals = self.weighted(&levels, &self.correction);
+        Ok(self.with_dispersion(x, residuals))
     }
+}
+
+impl Forward<'_> {
+    /// `residuals` of the levels followed by the dispersion curve's at `x`.
+    fn with_dispersion(&self, x: &[f64], mut residuals: Vec<f64>) -> Option<Vec<f64>> {
+        if !self.problem.dispersion.is_empty() {
+            let ground = self.problem.parameterisation.ground(x).ok()?;
+            residuals.extend(dispersion_fit(&self.problem.dispersion, &ground).1);
+        }
+        Some(residuals)
+    }
+}
+
+/// The forward model with the full band average, for the last refinement: the band average's
+/// correction to the centre frequency moves with the point, most where a layer resonates, so the
+/// corrected centre frequencies' minimum is not the band average's (one soft layer ended 5 %
+/// thick and 4 % fast at 0.7 dB rms on noise-free data without this stage).
+struct Averaged<'f, 'a> {
+    forward: &'f mut Forward<'a>,
+    averaging: BandAveraging,
+}
+
+impl Residuals for Averaged<'_, '_> {
+    fn residuals(&mut self, x: &[f64]) -> Result<Option<Vec<f64>>, Stopped> {
+        let distances = self.forward.distances_m.clone();
+        let Some(levels) = self.forward.run(x, self.averaging, &distances)? else {
+            return Ok(None);
+        };
+        let residuals = self.forward.weighted(&levels, &[]);
+        Ok(self.forward.with_dispersion(x, residuals))
+    }
+}
+
+/// Evaluations of the band-averaged refinement: three Levenberg–Marquardt steps.
+fn averaged_evaluations(dimension: usize) -> usize {
+    1 + AVERAGED_STEPS * (dimension + 1)
+}
+const AVERAGED_STEPS: usize = 3;
+
+/// The fitted ground's dispersion beside the measured curve, and the weighted residuals
+/// (fitted − measured)/σ; a frequency where the ground traps no mode counts as the half-space's
+/// S-wave speed, the limit its mode leaks at.
+fn dispersion_fit(
+    measured: &[MeasuredPhaseVelocity],
+    ground: &LayeredGround,
+) -> (Vec<PhaseVelocityFit>, Vec<f64>) {
+    measured
+        .iter()
+        .map(|m| {
+            let fitted = fundamental_rayleigh_phase_velocity_m_s(ground, m.frequency_hz);
+            let model = fitted.unwrap_or(ground.halfspace().s_wave_m_s());
+            let fit = PhaseVelocityFit {
+                frequency_hz: m.frequency_hz,
+                measured_m_s: m.phase_velocity_m_s,
+                fitted_m_s: fitted,
+            };
+            (fit, (model - m.phase_velocity_m_s) / m.std_m_s)
+        })
+        .unzip()
 }
 
 impl Objective for Forward<'_> {
@@ -448,6 +550,12 @@ pub fn identify(
             }
             best = search::refine(&mut forward, &best.x, search.refinement_evaluations)?;
         }
+        let dimension = best.x.len();
+        let mut averaged = Averaged {
+            forward: &mut forward,
+            averaging,
+        };
+        best = search::refine(&mut averaged, &best.x, averaged_evaluations(dimension))?;
         finish(&mut forward, &best, averaging, started)
     };
     match &whole_plan {
@@ -613,7 +721,12 @@ fn finish(
         // The best point was usable at its centre frequencies; its band average is not.
         return Err(IdentifyFailure::FitNotComputable);
     };
-    let residuals = forward.weighted(&levels[..measured.len()], &[]);
+    let ground = (problem.parameterisation.ground(&best.x))
+        .map_err(|_| IdentifyFailure::FitNotComputable)?;
+    let (dispersion, dispersion_residuals) = dispersion_fit(&problem.dispersion, &ground);
+    let mut residuals = forward.weighted(&levels[..measured.len()], &[]);
+    let levels_count = residuals.len();
+    residuals.extend(dispersion_residuals);
     let data = residuals.len();
     let ssr: f64 = residuals.iter().map(|r| r * r).sum();
     let dimension = best.x.len();
@@ -695,17 +808,15 @@ fn finish(
         .iter()
         .flat_map(|r| r.levels_db.iter().map(|(_, v)| v * v))
         .sum::<f64>()
-        / data as f64)
+        / levels_count as f64)
         .sqrt();
     Ok(Identification {
-        ground: problem
-            .parameterisation
-            .ground(&best.x)
-            .map_err(|_| IdentifyFailure::FitNotComputable)?,
+        ground,
         estimates,
         fitted,
         residuals: residual_levels,
         rms_misfit_db: rms,
+        dispersion,
         predicted,
         evaluations: forward.evaluations,
         residual_scale,

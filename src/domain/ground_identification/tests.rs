@@ -64,6 +64,7 @@ fn problem(measurements: Vec<MeasuredLine>, model: GroundModel, fixed: Fixed) ->
         track: Track::Ballasted(BallastedTrack::table2()),
         coupling: StripCoupling::RigidStrip,
         measurements,
+        dispersion: Vec::new(),
         parameterisation: Parameterisation::new(model, fixed, &Bounds::default()),
         predict_distances_m: vec![24.0],
         frequencies_per_band: 5,
@@ -218,4 +219,71 @@ fn impossible_data_are_refused() {
             ..
         }]
     ));
+}
+
+/// One soft layer (3 m of 120 m/s) over a stiffer half-space (300 m/s), ν 0.3, 3 %, from TM_L
+/// at one distance (16 m) and the site's dispersion curve at 4–80 Hz (which TM_L at one
+/// distance needs: without it the model is refused). The band-averaged misfit has shallow
+/// minima near the truth (one at 3.13 m, 125.7 m/s, ×2.46, ν 0.28 with 0.44 dB rms, behind a
+/// ridge of 0.45 dB on the line to the truth), so the bounds asserted are those of the basin the
+/// search reaches: each parameter within 6 %, rms under 0.6 dB, TM_L at a held-back 24 m within
+/// 1 dB rms.
+#[test]
+fn one_layer_is_recovered_from_one_distance_and_its_dispersion_curve() {
+    use crate::domain::ground::Layer;
+    use crate::domain::ground::dispersion::fundamental_rayleigh_phase_velocity_m_s;
+    let soil = |s: f64| HalfSpace::new(s, parameters::p_wave_m_s(s, 0.3), 1800.0, 0.03).unwrap();
+    let truth = LayeredGround::new(
+        vec![Layer {
+            thickness_m: 3.0,
+            soil: soil(120.0),
+        }],
+        soil(300.0),
+    )
+    .unwrap();
+    let tm_bands = bands(4.0, 125.0);
+    let layered = GroundModel::Layered {
+        layers: 1,
+        per_layer: false,
+    };
+    let measured = synthetic(truth.clone(), &[16.0], &tm_bands, 0.0);
+    let mut problem = problem(measured, layered, Fixed::default());
+    assert_eq!(check(&problem), [ProblemError::LayeredFromOneDistance]);
+    problem.dispersion = bands(4.0, 80.0)
+        .iter()
+        .map(|b| {
+            let frequency_hz = b.nominal_hz();
+            let c = fundamental_rayleigh_phase_velocity_m_s(&truth, frequency_hz).unwrap();
+            MeasuredPhaseVelocity {
+                frequency_hz,
+                phase_velocity_m_s: c,
+                std_m_s: DEFAULT_PHASE_VELOCITY_STD * c,
+            }
+        })
+        .collect();
+    assert!(check(&problem).is_empty());
+    let found = identify(&problem, 2, None).unwrap();
+    let ground = &found.ground;
+    let layer = &ground.layers()[0];
+    for (value, truth) in [
+        (layer.thickness_m, 3.0),
+        (layer.soil.s_wave_m_s(), 120.0),
+        (ground.halfspace().s_wave_m_s(), 300.0),
+    ] {
+        assert!(
+            (value / truth - 1.0).abs() < 0.06,
+            "{value} for {truth}: {ground:?}, rms {} dB",
+            found.rms_misfit_db
+        );
+    }
+    assert!(found.rms_misfit_db < 0.6, "{}", found.rms_misfit_db);
+    assert_eq!(found.dispersion.len(), problem.dispersion.len());
+    // At 24 m, held back: within 1 dB rms over the bands; the largest band error (1.9 dB when
+    // written) is where the fit's layer resonance sits a little off the truth's.
+    let truth_24 = synthetic(truth, &[24.0], &tm_bands, 0.0);
+    let errors: Vec<f64> = (found.predicted[0].levels_db.iter().zip(&truth_24[0].bands))
+        .map(|((_, fitted), true_band)| fitted - true_band.level_db)
+        .collect();
+    let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+    assert!(rms < 1.0, "24 m: {rms} dB rms, {errors:?}");
 }

@@ -6,7 +6,7 @@ use crate::domain::ground_identification::{
 
 use crate::api::input::ground_identification::dto::{
     DistanceFit, DistanceLevels, FittedParameter, IdentifyParametersUsed, IdentifyResponse,
-    SiteIdentification,
+    PhaseVelocityFitted, SiteIdentification,
 };
 use crate::api::input::site::echo::ground_echo;
 use crate::api::input::spectrum::Spectrum;
@@ -108,6 +108,19 @@ pub fn warnings(found: &Identification, measurements: &str, options: &str) -> Ve
     warnings
 }
 
+/// The dispersion curve's fit, when the identification had one.
+fn dispersion_fit(found: &Identification) -> Option<Vec<PhaseVelocityFitted>> {
+    (!found.dispersion.is_empty()).then(|| {
+        (found.dispersion.iter())
+            .map(|fit| PhaseVelocityFitted {
+                frequency_hz: fit.frequency_hz,
+                measured_m_s: fit.measured_m_s,
+                fitted_m_s: fit.fitted_m_s,
+            })
+            .collect()
+    })
+}
+
 pub fn identify_response(
     found: &Identification,
     used: IdentifyParametersUsed,
@@ -133,6 +146,7 @@ pub fn identify_response(
         parameters: found.estimates.iter().map(parameter).collect(),
         rms_misfit_db: found.rms_misfit_db,
         fit,
+        dispersion_fit: dispersion_fit(found),
         predicted: found
             .predicted
             .iter()
@@ -156,6 +170,7 @@ pub fn site_identification(found: &Identification, cached: bool, site: &str) -> 
     SiteIdentification {
         parameters: found.estimates.iter().map(parameter).collect(),
         rms_misfit_db: found.rms_misfit_db,
+        dispersion_fit: dispersion_fit(found),
         evaluations: found.evaluations,
         warnings: warnings(
             found,

@@ -21,6 +21,10 @@ pub struct IdentifyRequest {
     /// within 1–250 Hz.
     #[schema(min_items = 1, max_items = 10)]
     pub measurements: Vec<MeasuredMobility>,
+    /// The site's Rayleigh-wave dispersion curve, fitted with the TM_L: it pins the layers that
+    /// TM_L at few distances leave free (a layered ground may then be fitted from one distance).
+    #[serde(default)]
+    pub rayleigh_dispersion: Option<DispersionCurve>,
     /// Default `{"kind": "homogeneous"}`.
     #[serde(default)]
     pub model: Option<GroundModelInput>,
@@ -46,6 +50,34 @@ pub struct MeasuredMobility {
     /// Standard deviation of each band's level, dB (one per band, each 0.05–20); default 1 dB.
     #[serde(default)]
     pub std_db: Option<Vec<f64>>,
+}
+
+/// The phase velocity of the fundamental Rayleigh mode per frequency, as a SASW or MASW survey
+/// gives it (ISO/TS 14837-32:2015 §6.3).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"frequencies_hz": [5, 10, 20, 40], "phase_velocity_m_s": [259.3, 234.5, 133.7, 112.1]}))]
+pub struct DispersionCurve {
+    /// Ascending, each 1–250 Hz; 1 to 60 values.
+    #[schema(min_items = 1, max_items = 60)]
+    pub frequencies_hz: Vec<f64>,
+    /// One per frequency, m/s (20–3000).
+    pub phase_velocity_m_s: Vec<f64>,
+    /// Standard deviation of each phase velocity, m/s (one per frequency, each above 0 and
+    /// below the velocity); default 5 % of each velocity.
+    #[serde(default)]
+    pub std_m_s: Option<Vec<f64>>,
+}
+
+/// The fitted ground's phase velocity beside a measured one.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+pub struct PhaseVelocityFitted {
+    pub frequency_hz: f64,
+    pub measured_m_s: f64,
+    /// Absent where the fitted ground traps no fundamental mode (the fit then counts the
+    /// half-space's S-wave speed, the speed at which the mode leaks).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fitted_m_s: Option<f64>,
 }
 
 /// `homogeneous`: S-wave speed, Poisson's ratio, damping ratio. `layered`: `layers` (1–3) over a
@@ -111,6 +143,9 @@ pub struct IdentifyResponse {
     /// At each measured distance (the request's order): the fitted TM_L and the residual
     /// (fitted − measured) per band.
     pub fit: Vec<DistanceFit>,
+    /// The dispersion curve's fit, at each of its frequencies (present when one was given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dispersion_fit: Option<Vec<PhaseVelocityFitted>>,
     /// TM_L of the fitted ground at `predict_distances_m`, on every measured band.
     pub predicted: Vec<DistanceLevels>,
     /// Forward model evaluations of the search (each a TM_L spectrum at every distance).
@@ -180,6 +215,9 @@ pub struct SiteIdentification {
     pub parameters: Vec<FittedParameter>,
     /// √(mean squared residual) of the fit to the site's TM_L, dB.
     pub rms_misfit_db: f64,
+    /// The fit to the site's dispersion curve, when one was given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dispersion_fit: Option<Vec<PhaseVelocityFitted>>,
     pub evaluations: usize,
     pub warnings: Vec<Warning>,
     pub cached: bool,

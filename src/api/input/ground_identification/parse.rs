@@ -4,16 +4,16 @@ use serde::Serialize;
 
 use crate::domain::bands::Band;
 use crate::domain::ground_identification::{
-    Bounds, DEFAULT_STD_DB, Fixed, GroundModel, MeasuredBand, MeasuredLine, Parameterisation,
-    Problem, ProblemError, check,
+    Bounds, DEFAULT_PHASE_VELOCITY_STD, DEFAULT_STD_DB, Fixed, GroundModel, MeasuredBand,
+    MeasuredLine, MeasuredPhaseVelocity, Parameterisation, Problem, ProblemError, check,
 };
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::track_ground::BandAveraging;
 
 use crate::api::http::problem::ApiError;
 use crate::api::input::ground_identification::dto::{
-    BoundsInput, FixedInput, GroundModelInput, IdentifyParametersUsed, IdentifyRequest,
-    MeasuredMobility,
+    BoundsInput, DispersionCurve, FixedInput, GroundModelInput, IdentifyParametersUsed,
+    IdentifyRequest, MeasuredMobility,
 };
 use crate::api::input::parser::Parser;
 use crate::api::input::site::echo;
@@ -25,6 +25,13 @@ pub const MAX_DISTANCES: usize = 10;
 pub const MAX_FITTED_LAYERS: usize = 3;
 /// The highest band a measurement may have: the track–ground model's range for TM_L.
 const HIGHEST_BAND_HZ: f64 = 250.0;
+/// Most points of a dispersion curve.
+pub const MAX_DISPERSION_POINTS: usize = 60;
+/// A dispersion curve's frequencies, Hz: the range of the TM_L.
+const DISPERSION_HZ: [f64; 2] = [1.0, 250.0];
+/// Phase velocities a soil's Rayleigh waves take, m/s: from peat and soft clay (about 30) to
+/// rock near the surface (about 2500).
+const PHASE_VELOCITY_M_S: [f64; 2] = [20.0, 3000.0];
 
 /// A request in domain terms, with what identifies it in the cache.
 pub struct ParsedIdentify {
@@ -41,6 +48,8 @@ type KeyBand = (f64, f64, f64);
 struct CacheKey<'a> {
     used: &'a IdentifyParametersUsed,
     measurements: Vec<(f64, Vec<KeyBand>)>,
+    /// Frequency, phase velocity and σ of each point of the dispersion curve.
+    dispersion: Vec<(f64, f64, f64)>,
 }
 
 /// Where the parts of an identification were given: the body of `POST /ground/identify`, or a
@@ -51,6 +60,8 @@ pub struct IdentifyPointers {
     pub site: String,
     /// The measured TM_L list.
     pub measurements: String,
+    /// The dispersion curve.
+    pub dispersion: String,
     /// The object holding `model`, `fixed` and `bounds`.
     pub options: String,
 }
@@ -60,6 +71,7 @@ impl IdentifyPointers {
         Self {
             site: String::new(),
             measurements: "/measurements".into(),
+            dispersion: "/rayleigh_dispersion".into(),
             options: String::new(),
         }
     }
@@ -81,6 +93,10 @@ pub fn identify_request(
         &format!("{prefix}/coupling"),
     );
     let measurements = measurements(parser, &request.measurements, &at.measurements);
+    let dispersion = match &request.rayleigh_dispersion {
+        Some(curve) => dispersion(parser, curve, &at.dispersion),
+        None => Some(Vec::new()),
+    };
     let model_input = request.model.unwrap_or(GroundModelInput::Homogeneous);
     let model = ground_model(parser, model_input, &format!("{options}/model"));
     let fixed_input = request.fixed.unwrap_or_default();
@@ -99,13 +115,14 @@ pub fn identify_request(
     } else {
         site::receiver_distances(parser, &predict, &format!("{prefix}/predict_distances_m"));
     }
-    let (track, measurements, model) = (track?, measurements?, model?);
+    let (track, measurements, model, dispersion) = (track?, measurements?, model?, dispersion?);
     let parameterisation = Parameterisation::new(model, fixed, &bounds);
     let frequencies_per_band = BandAveraging::DEFAULT_FREQUENCIES_PER_BAND;
     let problem = Problem {
         track,
         coupling,
         measurements,
+        dispersion,
         parameterisation,
         predict_distances_m: predict.clone(),
         frequencies_per_band,
@@ -150,6 +167,9 @@ pub fn identify_request(
                     .map(|b| (b.band.nominal_hz(), b.level_db, b.std_db));
                 (m.distance_m, bands.collect())
             })
+            .collect(),
+        dispersion: (problem.dispersion.iter())
+            .map(|p| (p.frequency_hz, p.phase_velocity_m_s, p.std_m_s))
             .collect(),
     })
     .expect("an identification's parameters serialise");
@@ -231,6 +251,103 @@ fn measurements(
         return None;
     }
     lines
+}
+
+/// A dispersion curve: ascending frequencies within the TM_L's range, a soil's phase
+/// velocities, positive standard deviations.
+fn dispersion(
+    parser: &mut Parser,
+    given: &DispersionCurve,
+    pointer: &str,
+) -> Option<Vec<MeasuredPhaseVelocity>> {
+    let before = parser.error_count();
+    let n = given.frequencies_hz.len();
+    if n == 0 || n > MAX_DISPERSION_POINTS {
+        parser.error(
+            format!("{pointer}/frequencies_hz"),
+            format!("give 1 to {MAX_DISPERSION_POINTS} frequencies, got {n}"),
+        );
+        return None;
+    }
+    for (field, len) in [
+        ("phase_velocity_m_s", Some(given.phase_velocity_m_s.len())),
+        ("std_m_s", given.std_m_s.as_ref().map(Vec::len)),
+    ] {
+        if let Some(len) = len
+            && len != n
+        {
+            parser.error(
+                format!("{pointer}/{field}"),
+                format!("give one value per frequency: {n} frequencies, {len} values"),
+            );
+        }
+    }
+    let [low_hz, high_hz] = DISPERSION_HZ;
+    for (k, &f) in given.frequencies_hz.iter().enumerate() {
+        let at = format!("{pointer}/frequencies_hz/{k}");
+        if !(low_hz..=high_hz).contains(&f) {
+            parser.error(
+                at,
+                format!(
+                    "{f} Hz is outside {low_hz}–{high_hz} Hz, the range of the TM_L it is fitted with"
+                ),
+            );
+        } else if k > 0 && f <= given.frequencies_hz[k - 1] {
+            parser.error(
+                at,
+                format!(
+                    "{f} Hz follows {} Hz: give the frequencies ascending, each once",
+                    given.frequencies_hz[k - 1]
+                ),
+            );
+        }
+    }
+    let [slowest, fastest] = PHASE_VELOCITY_M_S;
+    for (k, &c) in given.phase_velocity_m_s.iter().enumerate() {
+        if !(slowest..=fastest).contains(&c) {
+            parser.error(
+                format!("{pointer}/phase_velocity_m_s/{k}"),
+                format!(
+                    "{c} m/s is outside {slowest}–{fastest} m/s, the phase velocities of a \
+                     soil's Rayleigh waves: is it in km/s, or a wavelength?"
+                ),
+            );
+        }
+    }
+    if let Some(stds) = &given.std_m_s {
+        for (k, (&std, &c)) in stds.iter().zip(&given.phase_velocity_m_s).enumerate() {
+            if !(std > 0.0 && std < c) {
+                parser.error(
+                    format!("{pointer}/std_m_s/{k}"),
+                    format!(
+                        "a standard deviation of {std} m/s: give one above 0 and below the phase \
+                         velocity ({c} m/s)"
+                    ),
+                );
+            }
+        }
+    }
+    if parser.error_count() > before {
+        return None;
+    }
+    let std_m_s = |k: usize, c: f64| {
+        given
+            .std_m_s
+            .as_ref()
+            .map_or(DEFAULT_PHASE_VELOCITY_STD * c, |s| s[k])
+    };
+    Some(
+        (given.frequencies_hz.iter().zip(&given.phase_velocity_m_s))
+            .enumerate()
+            .map(
+                |(k, (&frequency_hz, &phase_velocity_m_s))| MeasuredPhaseVelocity {
+                    frequency_hz,
+                    phase_velocity_m_s,
+                    std_m_s: std_m_s(k, phase_velocity_m_s),
+                },
+            )
+            .collect(),
+    )
 }
 
 fn measured_line(

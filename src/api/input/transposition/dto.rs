@@ -8,7 +8,7 @@ use crate::api::http::problem::excerpt;
 use crate::api::http::strict_json::strict_from_value;
 
 use crate::api::input::ground_identification::dto::{
-    BoundsInput, FixedInput, GroundModelInput, MeasuredMobility,
+    BoundsInput, DispersionCurve, FixedInput, GroundModelInput, MeasuredMobility,
 };
 use crate::api::input::site::dto::{CouplingInput, GroundInput, TrackInput};
 
@@ -31,6 +31,10 @@ pub struct MeasurementSite {
     /// TM_L measured at the site at 1 to 10 distances, for `"identify"`.
     #[serde(default)]
     pub line_transfer_mobilities: Option<Vec<MeasuredMobility>>,
+    /// The site's Rayleigh-wave dispersion curve, fitted with its TM_L when its ground is
+    /// identified.
+    #[serde(default)]
+    pub rayleigh_dispersion: Option<DispersionCurve>,
 }
 
 /// A site's ground: identified from its TM_L, or given.

@@ -86,6 +86,30 @@ pub fn identifies_ground(given: &MeasurementSite) -> bool {
     )
 }
 
+/// What identifies a ground, given at a site whose ground is not identified: an error each
+/// (whether any was).
+pub fn refuse_identification_data(
+    parser: &mut Parser,
+    given: &MeasurementSite,
+    pointer: &str,
+) -> bool {
+    if given.line_transfer_mobilities.is_some() {
+        parser.error(
+            format!("{pointer}/line_transfer_mobilities"),
+            "the site's TM_L identify its ground, and this site gives its ground: give \
+             `\"ground\": \"identify\"`, or leave the TM_L out",
+        );
+    }
+    if given.rayleigh_dispersion.is_some() {
+        parser.error(
+            format!("{pointer}/rayleigh_dispersion"),
+            "a dispersion curve is fitted when the site's ground is identified from its TM_L: \
+             give `line_transfer_mobilities` too, or leave the curve out",
+        );
+    }
+    given.line_transfer_mobilities.is_some() || given.rayleigh_dispersion.is_some()
+}
+
 /// Where the ground of the site at `pointer` comes from: given (parsed here), or to be
 /// identified from its TM_L (the identification parsed, not run).
 pub fn ground_source(
@@ -98,14 +122,15 @@ pub fn ground_source(
         (Some(SiteGround::Identify(_)), _) | (None, Some(_)) => Some(IdentifyOptions::default()),
         (Some(SiteGround::IdentifyWith(with)), _) => Some(with.identify),
         (Some(SiteGround::Given(_)), Some(_)) => {
-            parser.error(
-                format!("{pointer}/line_transfer_mobilities"),
-                "the site's TM_L identify its ground, and this site gives its ground: give \
-                 `\"ground\": \"identify\"`, or leave the TM_L out",
-            );
+            refuse_identification_data(parser, given, pointer);
             return None;
         }
-        (Some(SiteGround::Given(_)) | None, None) => None,
+        (Some(SiteGround::Given(_)) | None, None) => {
+            if refuse_identification_data(parser, given, pointer) {
+                return None;
+            }
+            None
+        }
     };
     let ground = match (options, measured) {
         (None, _) => {
@@ -128,6 +153,7 @@ pub fn ground_source(
                 track: given.track.clone(),
                 coupling: given.coupling,
                 measurements: measurements.clone(),
+                rayleigh_dispersion: given.rayleigh_dispersion.clone(),
                 model: options.model,
                 fixed: options.fixed,
                 bounds: options.bounds,
@@ -136,6 +162,7 @@ pub fn ground_source(
             let at = IdentifyPointers {
                 site: pointer.to_string(),
                 measurements: format!("{pointer}/line_transfer_mobilities"),
+                dispersion: format!("{pointer}/rayleigh_dispersion"),
                 options: format!("{pointer}/ground/identify"),
             };
             GroundSource::Identify(Box::new(identify_request(parser, &request, &at)?))

@@ -15,7 +15,21 @@ use tvi_service::domain::ground_identification::{
 use tvi_service::domain::track::{BallastedTrack, Track};
 use tvi_service::domain::track_ground::{BandAveraging, Discretisation, Site, StripCoupling};
 
-fn measured(ground: &LayeredGround, distances_m: &[f64], bands: &[Band]) -> Vec<MeasuredLine> {
+/// TM_L of `ground` at each distance, plus a deterministic noise uniform in ±`noise_db` (the
+/// sequence of the domain tests' synthetic sites).
+fn measured(
+    ground: &LayeredGround,
+    distances_m: &[f64],
+    bands: &[Band],
+    noise_db: f64,
+) -> Vec<MeasuredLine> {
+    let mut state = 12345u64;
+    let mut noise = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * noise_db
+    };
     let site = Site {
         track: Track::Ballasted(BallastedTrack::table2()),
         ground: ground.clone(),
@@ -41,7 +55,7 @@ fn measured(ground: &LayeredGround, distances_m: &[f64], bands: &[Band]) -> Vec<
                 .iter()
                 .map(|(band, levels)| MeasuredBand {
                     band: *band,
-                    level_db: levels[d],
+                    level_db: levels[d] + noise(),
                     std_db: DEFAULT_STD_DB,
                 })
                 .collect(),
@@ -66,22 +80,40 @@ fn dispersion(ground: &LayeredGround) -> Vec<MeasuredPhaseVelocity> {
         .collect()
 }
 
-fn run(
-    label: &str,
-    truth: LayeredGround,
+/// One synthetic site: its truth, the model fitted, and what was measured.
+struct Case<'a> {
+    label: &'a str,
+    truth: &'a LayeredGround,
     model: GroundModel,
-    distances_m: &[f64],
+    distances_m: &'a [f64],
+    noise_db: f64,
     with_dispersion: bool,
-) {
+}
+
+fn run(case: Case<'_>) {
+    let Case {
+        label,
+        truth,
+        model,
+        distances_m,
+        noise_db,
+        with_dispersion,
+    } = case;
+    // `cargo bench --bench ground_identify -- WORD` runs the cases whose label holds WORD.
+    if let Some(filter) = std::env::args().skip(1).find(|a| !a.starts_with('-'))
+        && !label.contains(&filter)
+    {
+        return;
+    }
     let bands: Vec<Band> = Band::all()
         .filter(|b| (4.0..=125.0).contains(&b.nominal_hz()))
         .collect();
     let problem = Problem {
         track: Track::Ballasted(BallastedTrack::table2()),
         coupling: StripCoupling::RigidStrip,
-        measurements: measured(&truth, distances_m, &bands),
+        measurements: measured(truth, distances_m, &bands, noise_db),
         dispersion: if with_dispersion {
-            dispersion(&truth)
+            dispersion(truth)
         } else {
             Vec::new()
         },
@@ -121,13 +153,7 @@ fn main() {
         let p = s * ((2.0 - 2.0 * nu) / (1.0 - 2.0 * nu)).sqrt();
         HalfSpace::new(s, p, 1800.0, zeta).expect("physical")
     };
-    run(
-        "homogeneous 150 m/s, ν 0.3, 4 %",
-        LayeredGround::homogeneous(soil(150.0, 0.3, 0.04)),
-        GroundModel::Homogeneous,
-        &[8.0, 16.0, 32.0],
-        false,
-    );
+    let homogeneous = LayeredGround::homogeneous(soil(150.0, 0.3, 0.04));
     let layered = LayeredGround::new(
         vec![Layer {
             thickness_m: 3.0,
@@ -140,25 +166,57 @@ fn main() {
         layers: 1,
         per_layer: false,
     };
-    run(
-        "3 m of 120 m/s over 300 m/s, ν 0.3, 3 %",
-        layered.clone(),
-        one_layer,
-        &[8.0, 16.0, 32.0],
-        false,
-    );
-    run(
-        "the same with its dispersion curve",
-        layered.clone(),
-        one_layer,
-        &[8.0, 16.0, 32.0],
-        true,
-    );
-    run(
-        "the same from TM_L at 16 m and its dispersion curve",
-        layered,
-        one_layer,
-        &[16.0],
-        true,
-    );
+    let three = [8.0, 16.0, 32.0];
+    let cases = [
+        (
+            "homogeneous 150 m/s, ν 0.3, 4 %",
+            &homogeneous,
+            GroundModel::Homogeneous,
+            &three[..],
+            0.0,
+            false,
+        ),
+        (
+            "3 m of 120 m/s over 300 m/s, ν 0.3, 3 %",
+            &layered,
+            one_layer,
+            &three[..],
+            0.0,
+            false,
+        ),
+        (
+            "the same with its dispersion curve",
+            &layered,
+            one_layer,
+            &three[..],
+            0.0,
+            true,
+        ),
+        (
+            "the same from TM_L at 16 m and its dispersion curve",
+            &layered,
+            one_layer,
+            &[16.0][..],
+            0.0,
+            true,
+        ),
+        (
+            "the same at 8/16/32 m with ±0.5 dB noise and its dispersion curve",
+            &layered,
+            one_layer,
+            &three[..],
+            0.5,
+            true,
+        ),
+    ];
+    for (label, truth, model, distances_m, noise_db, with_dispersion) in cases {
+        run(Case {
+            label,
+            truth,
+            model,
+            distances_m,
+            noise_db,
+            with_dispersion,
+        });
+    }
 }

@@ -13,6 +13,7 @@ pub mod interaction;
 pub mod level;
 pub mod line_transfer_mobility;
 pub mod narrowband;
+pub mod plausibility;
 pub mod profile;
 pub mod progress;
 pub mod quadrature;

@@ -241,7 +241,9 @@ async fn levels_beyond_the_physical_range_are_422_so_no_result_overflows() {
                     {"velocity_level": {"frequencies_hz": [1], "levels_db": [-1000.0]}, "transfer_mobility": {"frequencies_hz": [1], "levels_db": [1000.0]}}]},
                 {"id": "B", "force_density": {"frequencies_hz": [1], "levels_db": [-1000.0]}}],
             "weighting": {"vibration": {"frequencies_hz": [1], "levels_db": [1000.0]}, "noise": {"frequencies_hz": [1], "levels_db": [-1000.0]}},
-            "band_policy": "common"
+            "band_policy": "common",
+            // The numbers' own limits, past the plausible ranges: computed with warnings.
+            "plausibility": "warn"
         }))
         .await
         .json()
@@ -314,7 +316,9 @@ async fn hostile_variations_never_answer_500_or_null_numbers() {
                            "weighting": {"vibration": spectrum(frequency, level), "noise": spectrum(10.0, level)},
                            "band_policy": policy}),
                 ];
-                for request in requests {
+                for mut request in requests {
+                    // The numbers' own limits are what this sweeps, past the plausible ranges.
+                    request["plausibility"] = json!("warn");
                     let response = app.post_tvi(&request).await;
                     let status = response.status().as_u16();
                     let text = response.text().await.unwrap();

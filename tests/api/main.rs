@@ -22,6 +22,7 @@ mod operations;
 mod page;
 mod paper;
 mod persistent_cache;
+mod plausibility;
 mod predict;
 mod profiles;
 mod replicas;

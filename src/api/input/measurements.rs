@@ -185,7 +185,12 @@ impl Parser {
             &measurement.velocity_time_history,
         ) {
             (Some(spectrum), None) => {
-                self.spectrum::<Velocity>(spectrum, &format!("{pointer}/velocity_level"))
+                let at = format!("{pointer}/velocity_level");
+                let parsed = self.spectrum::<Velocity>(spectrum, &at);
+                if let Some(parsed) = &parsed {
+                    self.plausible(parsed, spectrum, &at);
+                }
+                parsed
             }
             (None, Some(record)) => {
                 self.time_history(record, &format!("{pointer}/velocity_time_history"))
@@ -220,10 +225,14 @@ impl Parser {
                 self.error(pointer, "give transfer_mobility (a line transfer mobility) or point_transfer_mobilities (impacts along the line)");
                 None
             }
-            (Some(spectrum), None) => self.spectrum::<LineTransferMobility>(
-                spectrum,
-                &format!("{pointer}/transfer_mobility"),
-            ),
+            (Some(spectrum), None) => {
+                let at = format!("{pointer}/transfer_mobility");
+                let parsed = self.spectrum::<LineTransferMobility>(spectrum, &at);
+                if let Some(parsed) = &parsed {
+                    self.plausible(parsed, spectrum, &at);
+                }
+                parsed
+            }
             (None, Some(line)) => {
                 let line_pointer = format!("{pointer}/point_transfer_mobilities");
                 let receiver = self.distance(

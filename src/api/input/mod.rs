@@ -7,6 +7,7 @@ pub mod ground_identification;
 pub mod identifier;
 pub mod measurements;
 pub mod parser;
+pub mod plausibility;
 pub mod prediction;
 pub mod site;
 pub mod spectrum;

@@ -17,6 +17,9 @@ use crate::domain::spectrum::BandSpectrum;
 use crate::domain::spectrum::SpectrumError;
 use std::collections::HashMap;
 
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
 /// Longest id of a vehicle, site or situation: ids are echoed in every answer and in logs.
 pub const MAX_ID_CHARS: usize = 128;
 
@@ -24,12 +27,25 @@ pub const MAX_ID_CHARS: usize = 128;
 /// report row of its vehicle (3 KB labels on 10,000 vehicles once made a 115 MB report).
 pub const MAX_LABEL_CHARS: usize = 200;
 
+/// `refuse` (default): a spectrum outside its quantity's plausible range is a 422 naming the
+/// likely cause (linear values, the opposite sign, another reference). `warn`: it is computed,
+/// with an `implausible_input` warning at the spectrum.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Plausibility {
+    #[default]
+    Refuse,
+    Warn,
+}
+
 /// Collects field errors, and warnings, while parsing.
 #[derive(Default)]
 pub struct Parser {
     errors: FieldErrors,
     /// Warnings found while parsing, passed on with the result.
     pub notes: Vec<Warning>,
+    /// What to do with an implausible spectrum.
+    pub plausibility: Plausibility,
     /// What the time-history analyses met while parsing may take: the budget of the request,
     /// whose timeout runs from its arrival and bounds them all; none: no limit.
     pub analysis_budget: Option<ModelBudget>,

@@ -136,9 +136,12 @@ impl Parser {
             .map(|m| ParsedVehicle::Model(Box::new(m)));
         }
         let source = match (&vehicle.measurements, &vehicle.force_density) {
-            (_, Some(force_density)) => ForceDensitySource::Given(
-                self.spectrum::<ForceDensity>(force_density, &format!("{pointer}/force_density"))?,
-            ),
+            (_, Some(force_density)) => {
+                let at = format!("{pointer}/force_density");
+                let parsed = self.spectrum::<ForceDensity>(force_density, &at)?;
+                self.plausible(&parsed, force_density, &at);
+                ForceDensitySource::Given(parsed)
+            }
             (Some(measurements), None) => {
                 if measurements.is_empty() {
                     self.error(

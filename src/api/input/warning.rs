@@ -6,7 +6,8 @@ use utoipa::ToSchema;
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 pub struct Warning {
     /// `unpaired_bands`, `bands_not_in_every_measurement`, `force_density_outlier`,
-    /// `distance_mismatch`, `below_noise_floor`, `partial_impact_bands`.
+    /// `distance_mismatch`, `below_noise_floor`, `partial_impact_bands`, `implausible_input`
+    /// (a spectrum outside its plausible range, computed as `plausibility: "warn"` asked).
     pub code: String,
     /// JSON pointer into the request.
     pub pointer: String,

@@ -527,6 +527,7 @@ fn tvi_request(vehicles: Vec<Vehicle>, query: &TviQuery) -> TviRequest {
         mean: query.mean.unwrap_or_default(),
         thresholds_db: None,
         detail: None,
+        plausibility: query.plausibility.unwrap_or_default(),
     }
 }
 

@@ -66,6 +66,7 @@ pub fn parse_tvi_request<'p>(
     limits: RequestLimits,
 ) -> Result<PendingTviRequest<'p>, ApiError> {
     let mut parser = Parser::with_budget(analysis_budget);
+    parser.plausibility = request.plausibility;
     // Limits first: a request over them is refused before any work is done on it.
     check_limits(&mut parser, request, limits);
     if parser.error_count() > 0 {

@@ -7,6 +7,7 @@ use crate::api::http::problem::ApiError;
 use crate::api::input::assessment::BandPolicy;
 use crate::api::input::assessment::Mean;
 use crate::api::input::assessment::Thresholds;
+use crate::api::input::parser::Plausibility;
 use crate::api::input::site::dto::SiteInput;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::transposition::dto::{MeasurementSite, TranspositionInput};
@@ -57,6 +58,11 @@ pub struct TviRequest {
     /// must then agree.
     #[serde(default)]
     pub detail: Option<Detail>,
+    /// `refuse` (default): a velocity level, transfer mobility or force density outside its
+    /// plausible range (docs/api.md, "Plausible input") is a 422 naming the likely cause;
+    /// `warn`: computed, with an `implausible_input` warning.
+    #[serde(default)]
+    pub plausibility: Plausibility,
 }
 
 /// `full`: everything. `standard`: everything but the per-band statistics of each vehicle's
@@ -91,6 +97,9 @@ pub struct TviQuery {
     /// `refuse`d (default: 422 at their line) or `ignore`d (left out, and said so in `notes`).
     #[param(inline)]
     pub outside_bands: Option<OutsideBands>,
+    /// CSV bodies only: `refuse` (default) or `warn` for spectra outside their plausible ranges.
+    #[param(inline)]
+    pub plausibility: Option<Plausibility>,
 }
 
 impl TviQuery {
@@ -116,6 +125,7 @@ impl TviQuery {
             ("band_policy", self.band_policy.is_some()),
             ("mean", self.mean.is_some()),
             ("outside_bands", self.outside_bands.is_some()),
+            ("plausibility", self.plausibility.is_some()),
         ]
         .into_iter()
         .find_map(|(name, given)| given.then_some(name))

@@ -112,7 +112,7 @@ async fn a_csv_body_takes_plausibility_in_the_query() {
 #[test]
 fn the_documented_ranges_are_the_codes() {
     use tvi_service::domain::plausibility::{Plausible, PlausibleRange};
-    use tvi_service::domain::reference::{ForceDensity, LineTransferMobility, Quantity, Velocity};
+    use tvi_service::domain::reference::{ForceDensity, LineTransferMobility, Velocity};
     fn row<Q: Plausible>() -> String {
         let PlausibleRange {
             lowest_db,

@@ -89,6 +89,18 @@ impl Band {
         Band::from_index(n).ok_or(BandError::OutOfRange { frequency_hz })
     }
 
+    /// Whether `bands` (ascending or not) are four or more consecutive 1/1-octave centres (base
+    /// 10, IEC 61260-1 Annex E: 1, 2, 4, 8, 16, 31.5, 63, 125, 250 Hz, every third band) and
+    /// nothing else: octave-band levels, which read as third-octave levels would lose two bands
+    /// in three and the energy of each octave would sit in one third of it.
+    pub fn are_octave_centres(bands: &[Band]) -> bool {
+        let mut indices: Vec<i32> = bands.iter().map(|b| b.index()).collect();
+        indices.sort_unstable();
+        indices.len() >= 4
+            && indices.iter().all(|n| n % 3 == 0)
+            && indices.windows(2).all(|w| w[1] - w[0] == 3)
+    }
+
     /// Base-10 band index n (IEC 61260-1 Eq. 2): 0 for 1 Hz.
     pub fn index(self) -> i32 {
         i32::from(self.0) + FIRST_INDEX
@@ -186,5 +198,28 @@ mod tests {
             Band::from_frequency(f64::NAN),
             Err(BandError::NotPositive(_))
         ));
+    }
+
+    /// The octave centres of IEC 61260-1 Annex E are every third band from 1 Hz; four or more
+    /// of them in a row are octave data, fewer (or any third-octave band among them) are not.
+    #[test]
+    fn consecutive_octave_centres_are_recognised() {
+        let bands = |hz: &[f64]| -> Vec<Band> {
+            hz.iter()
+                .map(|&f| Band::from_frequency(f).unwrap())
+                .collect()
+        };
+        assert!(Band::are_octave_centres(&bands(&[
+            1.0, 2.0, 4.0, 8.0, 16.0, 31.5, 63.0
+        ])));
+        assert!(Band::are_octave_centres(&bands(&[
+            250.0, 125.0, 63.0, 31.5
+        ])));
+        assert!(!Band::are_octave_centres(&bands(&[8.0, 16.0, 31.5])));
+        assert!(!Band::are_octave_centres(&bands(&[
+            8.0, 16.0, 31.5, 40.0, 63.0
+        ])));
+        assert!(!Band::are_octave_centres(&bands(&[8.0, 16.0, 63.0, 125.0])));
+        assert!(!Band::are_octave_centres(&bands(&[10.0, 12.5, 16.0, 20.0])));
     }
 }

@@ -141,3 +141,25 @@ fn the_documented_ranges_are_the_codes() {
         );
     }
 }
+
+/// 1/1-octave levels (1, 2, 4, …, 63 Hz) are refused with what to do, with `band_policy`
+/// `common` too (which used to compute them as seven third-octave bands, without a word).
+#[tokio::test]
+async fn octave_bands_are_refused_with_what_to_do() {
+    let app = spawn_app().await;
+    let octaves = json!({"frequencies_hz": [1, 2, 4, 8, 16, 31.5, 63], "levels_db": [50, 52, 55, 60, 62, 58, 50]});
+    for policy in ["strict", "common"] {
+        let body = json!({"vehicles": [{"id": "T1", "force_density": octaves}, {"id": "T2", "force_density": octaves}],
+                          "band_policy": policy});
+        let answer = problem(app.post("/tvi", &body).await, 422).await;
+        let error = answer["errors"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["pointer"] == "/vehicles/0/force_density/frequencies_hz")
+            .unwrap_or_else(|| panic!("{answer}"));
+        let detail = error["detail"].as_str().unwrap();
+        assert!(detail.contains("1/1-octave bands"), "{detail}");
+        assert!(detail.contains("/spectra/third-octave"), "{detail}");
+    }
+}

@@ -171,6 +171,19 @@ impl Parser {
                 ),
             }
         }
+        if Band::are_octave_centres(&bands) {
+            let listed: Vec<String> = bands.iter().map(|b| b.nominal_hz().to_string()).collect();
+            self.error(
+                format!("{pointer}/frequencies_hz"),
+                format!(
+                    "{} Hz are 1/1-octave bands: the method needs one-third-octave levels (an \
+                     octave's level read as a third octave's loses two bands in three); analyse \
+                     the signal in third octaves, or give its narrowband spectrum to POST \
+                     /spectra/third-octave",
+                    listed.join(", ")
+                ),
+            );
+        }
         if self.errors.len() > errors_before {
             return None;
         }

@@ -189,3 +189,20 @@ fn the_readme_names_the_endpoints_as_the_openapi_document_does() {
     }
     assert!(checked >= 15, "{checked} endpoints");
 }
+
+/// The licences `Cargo.toml` declares (`MIT OR Apache-2.0`) are shipped, and the README links
+/// them and the changelog.
+#[test]
+fn the_declared_licences_are_shipped() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let manifest = std::fs::read_to_string(root.join("Cargo.toml")).unwrap();
+    assert!(manifest.contains("license = \"MIT OR Apache-2.0\""));
+    let mit = std::fs::read_to_string(root.join("LICENSE-MIT")).unwrap();
+    assert!(mit.contains("Permission is hereby granted, free of charge"));
+    let apache = std::fs::read_to_string(root.join("LICENSE-APACHE")).unwrap();
+    assert!(apache.contains("Apache License") && apache.contains("Version 2.0, January 2004"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    for linked in ["(LICENSE-MIT)", "(LICENSE-APACHE)", "(CHANGELOG.md)"] {
+        assert!(readme.contains(linked), "the README links {linked}");
+    }
+}

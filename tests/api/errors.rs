@@ -623,3 +623,62 @@ async fn a_405_names_the_allowed_method_and_sends_allow() {
         "{body}"
     );
 }
+
+/// serde's messages reworded for the author of the request: a number sent as a string, a
+/// misspelt option (body or query) with the closest valid one, a NaN with what JSON allows.
+#[tokio::test]
+async fn type_errors_say_what_to_write() {
+    let app = spawn_app().await;
+    let vehicles = json!([vehicle("A", 40.0), vehicle("B", 41.0)]);
+    let cases = [
+        (
+            json!({"vehicles": vehicles, "detail": "sumary"}),
+            "did you mean `summary`?",
+        ),
+        (
+            json!({"vehicles": vehicles, "thresholds_db": {"vibration": "8.0", "noise": 1.5}}),
+            "\"8.0\" is a string: write 8 without the quotes",
+        ),
+    ];
+    for (body, words) in cases {
+        let response = app.post_tvi(&body).await;
+        let answer: Value = response.json().await.unwrap();
+        assert!(
+            answer["detail"].as_str().unwrap().contains(words),
+            "{words}: {answer}"
+        );
+    }
+    let nan = app
+        .client
+        .post(app.url("/tvi"))
+        .header("content-type", "application/json")
+        .body(r#"{"vehicles": [{"id": "A", "force_density": {"frequencies_hz": [10], "levels_db": [NaN]}}]}"#)
+        .send()
+        .await
+        .unwrap();
+    let answer: Value = nan.json().await.unwrap();
+    assert!(
+        answer["detail"]
+            .as_str()
+            .unwrap()
+            .contains("JSON has no NaN"),
+        "{answer}"
+    );
+    let query: Value = app
+        .client
+        .post(app.url("/tvi?detail=sumary"))
+        .json(&json!({"vehicles": vehicles}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert!(
+        query["detail"]
+            .as_str()
+            .unwrap()
+            .contains("did you mean `summary`?"),
+        "{query}"
+    );
+}

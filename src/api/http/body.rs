@@ -11,6 +11,7 @@ use std::pin::Pin;
 use http_body::Body as _;
 
 use crate::api::http::problem::{ApiError, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt};
+use crate::api::http::serde_wording::reworded;
 use crate::upload_buffer::Reservation;
 
 /// A JSON request body within the size limit, not yet parsed (parsing is CPU work for the
@@ -236,7 +237,8 @@ fn parse_json_tracked<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> 
     let value = result.map_err(|error| {
         let pointer = pointer_of(error.path());
         let inner = error.into_inner();
-        let detail = inner.to_string();
+        let at = byte_offset(bytes, inner.line(), inner.column()).map(|offset| &bytes[offset..]);
+        let detail = reworded(&inner.to_string(), at);
         match inner.classify() {
             serde_json::error::Category::Data => ApiError::WrongType { detail, pointer },
             _ => ApiError::MalformedJson { detail, pointer },
@@ -292,6 +294,18 @@ fn csv_header(body: &[u8]) -> Option<&str> {
         .filter(|cell| !cell.trim().is_empty())
         .count();
     (!opens_json && cells >= 2 && !line.chars().any(char::is_control)).then_some(line)
+}
+
+/// The offset of serde_json's 1-based line and column (the column of the byte it stopped at).
+fn byte_offset(bytes: &[u8], line: usize, column: usize) -> Option<usize> {
+    let start = if line <= 1 {
+        0
+    } else {
+        let mut newlines = bytes.iter().enumerate().filter(|(_, b)| **b == b'\n');
+        newlines.nth(line - 2)?.0 + 1
+    };
+    let offset = start + column.saturating_sub(1);
+    (offset < bytes.len()).then_some(offset)
 }
 
 fn pointer_of(path: &serde_path_to_error::Path) -> String {

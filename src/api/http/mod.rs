@@ -13,5 +13,6 @@ pub mod pooled;
 pub mod problem;
 pub mod query_string;
 pub mod route_rules;
+pub mod serde_wording;
 pub mod strict_json;
 pub mod svg;

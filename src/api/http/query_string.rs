@@ -7,6 +7,7 @@ use serde::de::DeserializeOwned;
 use serde_path_to_error::Segment;
 
 use crate::api::http::problem::{ApiError, escape_pointer_token};
+use crate::api::http::serde_wording::reworded;
 
 /// The request's query string as `T`.
 pub fn query<T: DeserializeOwned>(request: &Request) -> Result<T, ApiError> {
@@ -22,7 +23,7 @@ pub fn parse_query<T: DeserializeOwned>(query: &str) -> Result<T, ApiError> {
             Some(Segment::Map { key }) => format!("/query/{}", escape_pointer_token(key)),
             _ => String::new(),
         };
-        let reason = error.into_inner().to_string();
+        let reason = reworded(&error.into_inner().to_string(), None);
         let detail = if pointer.is_empty() {
             format!("query string: {reason}")
         } else {

@@ -261,6 +261,36 @@ async fn upload_the_example_csv_and_read_the_ranking(api_key: Option<&str>) {
         );
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
+    // The report, the table and the figure are offered for download: each link holds its
+    // answer (fetched with the key typed in) and says its size.
+    let downloads = json!({"script": "return ['report', 'csv', 'figure'].map(k => { const a = document.getElementById('download-' + k); \
+        return [a.hidden, a.getAttribute('href') || '', a.getAttribute('download'), a.textContent]; })", "args": []});
+    let started = Instant::now();
+    let links = loop {
+        let links = driver
+            .call(post.clone(), &at("/execute/sync"), Some(downloads.clone()))
+            .await;
+        let ready = links.as_array().is_some_and(|l| {
+            l.iter()
+                .all(|a| a[1].as_str().is_some_and(|h| h.starts_with("blob:")))
+        });
+        if ready || started.elapsed() > Duration::from_secs(20) {
+            break links;
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    };
+    for (link, file) in
+        links
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(["tvi-report.html", "tvi.csv", "tvi-figure.svg"])
+    {
+        assert_eq!(link[0], false, "{links}");
+        assert!(link[1].as_str().unwrap().starts_with("blob:"), "{links}");
+        assert_eq!(link[2], file, "{links}");
+        assert!(link[3].as_str().unwrap().ends_with(" kB"), "{links}");
+    }
     // Nothing went wrong in the page's script on the way.
     let errors = driver
         .call(
@@ -286,6 +316,9 @@ async fn the_page_and_its_assets_are_served_with_a_strict_policy() {
         ("/", "text/html"),
         ("/assets/page.js", "text/javascript"),
         ("/assets/page.css", "text/css"),
+        // Browsers ask for it unasked: an icon, not a 404 in the log.
+        ("/favicon.ico", "image/svg+xml"),
+        ("/assets/favicon.svg", "image/svg+xml"),
     ] {
         let response = app.get(path).await;
         assert_eq!(response.status(), 200, "{path}");

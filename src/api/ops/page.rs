@@ -12,6 +12,9 @@ use crate::state::AppState;
 const INDEX_HTML: &str = include_str!("page_assets/index.html");
 const PAGE_JS: &str = include_str!("page_assets/page.js");
 const PAGE_CSS: &str = include_str!("page_assets/page.css");
+/// The page's icon, also at `/favicon.ico` where browsers look for one unasked (an SVG: every
+/// current browser draws one whatever the path's extension, as its type says).
+const FAVICON_SVG: &str = include_str!("page_assets/favicon.svg");
 
 /// Only this origin's own script, styles and API; figures arrive as blob images.
 const CONTENT_SECURITY_POLICY: &str = "default-src 'none'; script-src 'self'; style-src 'self'; \
@@ -43,5 +46,13 @@ pub fn router() -> Router<AppState> {
         .route(
             "/assets/page.css",
             get(|| async { asset("text/css; charset=utf-8", PAGE_CSS) }),
+        )
+        .route(
+            "/assets/favicon.svg",
+            get(|| async { asset("image/svg+xml", FAVICON_SVG) }),
+        )
+        .route(
+            "/favicon.ico",
+            get(|| async { asset("image/svg+xml", FAVICON_SVG) }),
         )
 }

@@ -150,12 +150,32 @@ function showTransposition(transposition, results) {
   }
 }
 
-/// An SVG answer shown as an image (an image runs no script, whatever the labels hold).
+/// An SVG answer shown as an image (an image runs no script, whatever the labels hold); the
+/// blob, for a download.
 async function showFigure(img, response) {
-  if (!response.ok) return;
+  if (!response.ok) return null;
   const blob = new Blob([await response.text()], { type: "image/svg+xml" });
   if (img.src) URL.revokeObjectURL(img.src);
   img.src = URL.createObjectURL(blob);
+  return blob;
+}
+
+/// A download link for `blob` (fetched with the page's API key, which a plain link would not
+/// send), its size in its text; hidden while there is none.
+function offerDownload(anchor, blob) {
+  if (anchor.href) URL.revokeObjectURL(anchor.href);
+  anchor.removeAttribute("href");
+  anchor.hidden = !blob;
+  if (!blob) return;
+  anchor.href = URL.createObjectURL(blob);
+  const label = anchor.textContent.replace(/ —.*$/, "");
+  anchor.textContent = `${label} — ${(blob.size / 1024).toFixed(1)} kB`;
+}
+
+/// The same request's answer as `accept`, as a blob; none when it failed.
+async function answerAs(url, headers, body, accept) {
+  const response = await fetch(url, { method: "POST", headers: { ...headers, accept }, body });
+  return response.ok ? await response.blob() : null;
 }
 
 // Every computation is sent as a job (Prefer: respond-async, RFC 7240): answered at once when it
@@ -220,7 +240,10 @@ async function compute() {
     showRanking(answer);
     $("status").textContent = "";
     const svg = { ...headers, accept: "image/svg+xml" };
-    await showFigure($("figure"), await fetch(url, { method: "POST", headers: svg, body }));
+    const figure = await showFigure($("figure"), await fetch(url, { method: "POST", headers: svg, body }));
+    offerDownload($("download-figure"), figure);
+    offerDownload($("download-report"), await answerAs(url, headers, body, "text/html"));
+    offerDownload($("download-csv"), await answerAs(url, headers, body, "text/csv"));
     const profile = $("profile").value || `${answer.profile.id}@${answer.profile.version}`;
     await showFigure($("profile-figure"),
       await fetch(`profiles/${encodeURIComponent(profile)}`,

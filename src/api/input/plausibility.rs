@@ -43,35 +43,23 @@ impl Parser {
                         Q::SI_UNIT,
                     ),
                 ),
-                Implausible::Above { bands } => {
+                Implausible::Above { bands } | Implausible::Below { bands } => {
+                    let above = bands[0].1 > range.highest_db;
+                    let (side, limit, edge, cause) = if above {
+                        ("above", range.highest_db, "top", Q::ABOVE)
+                    } else {
+                        ("below", range.lowest_db, "floor", Q::BELOW)
+                    };
                     let (band, level) = bands[0];
                     (
                         format!("{pointer}/levels_db/{}", index_of(band)),
                         bands.iter().map(|b| b.0).collect(),
                         format!(
-                            "{} of {level} dB re {reference} at {} Hz{} is above {} dB, the \
-                             plausible range's top: {}",
+                            "{} of {level} dB re {reference} at {} Hz{} is {side} {limit} dB, the \
+                             plausible range's {edge}: {cause}",
                             Q::NAME,
                             band.nominal_hz(),
                             more(bands.len()),
-                            range.highest_db,
-                            Q::ABOVE
-                        ),
-                    )
-                }
-                Implausible::Below { bands } => {
-                    let (band, level) = bands[0];
-                    (
-                        format!("{pointer}/levels_db/{}", index_of(band)),
-                        bands.iter().map(|b| b.0).collect(),
-                        format!(
-                            "{} of {level} dB re {reference} at {} Hz{} is below {} dB, the \
-                             plausible range's floor: {}",
-                            Q::NAME,
-                            band.nominal_hz(),
-                            more(bands.len()),
-                            range.lowest_db,
-                            Q::BELOW
                         ),
                     )
                 }

@@ -287,3 +287,116 @@ async fn post_csv_accepting_csv(app: &crate::helpers::TestApp, body: &str) -> St
         .await
         .unwrap()
 }
+
+/// The example table as a European spreadsheet exports it: cells separated by `delimiter`,
+/// numbers with a decimal comma.
+pub(crate) fn european(delimiter: u8) -> String {
+    let mut reader = csv::Reader::from_reader(EXAMPLE_CSV.as_bytes());
+    let mut writer = csv::WriterBuilder::new()
+        .delimiter(delimiter)
+        .from_writer(Vec::new());
+    writer.write_record(reader.headers().unwrap()).unwrap();
+    for record in reader.records() {
+        let record = record.unwrap();
+        let cells = record.iter().map(|cell| match cell.parse::<f64>() {
+            Ok(_) => cell.replace('.', ","),
+            Err(_) => cell.to_string(),
+        });
+        writer.write_record(cells).unwrap();
+    }
+    String::from_utf8(writer.into_inner().unwrap()).unwrap()
+}
+
+async fn tvis_of(response: reqwest::Response) -> Vec<(Value, Value)> {
+    let status = response.status();
+    let answer: Value = response.json().await.unwrap();
+    assert_eq!(status, 200, "{answer}");
+    answer["vehicles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| (v["id"].clone(), v["tvi"].clone()))
+        .collect()
+}
+
+async fn post_csv_bytes(
+    app: &crate::helpers::TestApp,
+    query: &str,
+    body: Vec<u8>,
+) -> reqwest::Response {
+    app.client
+        .post(app.url(&format!("/tvi{query}")))
+        .header("content-type", "text/csv")
+        .body(body)
+        .send()
+        .await
+        .unwrap()
+}
+
+#[tokio::test]
+async fn european_csv_is_read_as_the_same_table() {
+    // Semicolons or tabs between cells and decimal commas (German, French and Dutch Excel),
+    // guessed from the header or given in the query, and UTF-16 with its byte-order mark (Excel's
+    // "Unicode text"): the same vehicles and the same TVIs as the comma-separated table.
+    let app = spawn_app().await;
+    let expected = tvis_of(post_csv(&app, "", EXAMPLE_CSV).await).await;
+    assert_eq!(expected.len(), 6);
+    let semicolons = european(b';');
+    assert!(semicolons.contains(";-17,7;"), "{}", &semicolons[..200]);
+    for (query, body) in [
+        ("", semicolons.clone()),
+        ("?delimiter=semicolon&decimal=comma", semicolons.clone()),
+        ("", european(b'\t')),
+    ] {
+        assert_eq!(
+            tvis_of(post_csv(&app, query, &body).await).await,
+            expected,
+            "{query}"
+        );
+    }
+    let utf16: Vec<u8> = [0xFF, 0xFE]
+        .into_iter()
+        .chain(european(b'\t').encode_utf16().flat_map(u16::to_le_bytes))
+        .collect();
+    assert_eq!(
+        tvis_of(post_csv_bytes(&app, "", utf16.clone()).await).await,
+        expected
+    );
+
+    // Told what to do where it cannot be read.
+    let detail = |problem: &Value| problem["errors"][0]["detail"].as_str().unwrap().to_string();
+    let problem =
+        crate::helpers::problem(post_csv_bytes(&app, "", utf16[2..].to_vec()).await, 400).await;
+    assert!(
+        detail(&problem).contains("UTF-16 without a byte-order mark"),
+        "{problem}"
+    );
+    assert!(
+        detail(&problem).contains("save the file as UTF-8"),
+        "{problem}"
+    );
+    let problem =
+        crate::helpers::problem(post_csv(&app, "?delimiter=comma", &semicolons).await, 422).await;
+    assert!(
+        detail(&problem).contains("give ?delimiter=semicolon"),
+        "{problem}"
+    );
+    let problem =
+        crate::helpers::problem(post_csv(&app, "?decimal=point", &semicolons).await, 422).await;
+    assert_eq!(
+        problem["errors"][0]["pointer"], "/csv/line/2/level_db",
+        "{problem}"
+    );
+    assert!(detail(&problem).contains("-17,7"), "{problem}");
+}
+
+#[tokio::test]
+async fn a_table_whose_line_breaks_were_stripped_is_told_to_use_data_binary() {
+    // `curl -d @file` strips the line breaks: one line of hundreds of cells.
+    let app = spawn_app().await;
+    let one_line = EXAMPLE_CSV.replace(['\n', '\r'], "");
+    let problem = crate::helpers::problem(post_csv(&app, "", &one_line).await, 400).await;
+    let detail = problem["errors"][0]["detail"].as_str().unwrap();
+    assert!(detail.contains("--data-binary"), "{problem}");
+    assert_eq!(problem["errors"][0]["pointer"], "/csv/line/1");
+}

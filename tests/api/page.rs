@@ -215,7 +215,24 @@ async fn upload_the_example_csv_and_read_the_ranking(api_key: Option<&str>) {
     };
     assert_eq!(options, expected, "the page's profile list");
     let file = find("#file").await;
-    let csv = format!("{}/examples/tvi-request.csv", env!("CARGO_MANIFEST_DIR"));
+    // Without keys, the table as Excel's "Unicode text" saves it: UTF-16 with its byte-order
+    // mark, tabs between cells, decimal commas. With keys, the example file itself.
+    let european = std::env::temp_dir().join(format!("tvi-european-{}.txt", std::process::id()));
+    let csv = match api_key {
+        None => {
+            let utf16: Vec<u8> = [0xFF, 0xFE]
+                .into_iter()
+                .chain(
+                    crate::csv_bodies::european(b'\t')
+                        .encode_utf16()
+                        .flat_map(u16::to_le_bytes),
+                )
+                .collect();
+            std::fs::write(&european, utf16).unwrap();
+            european.display().to_string()
+        }
+        Some(_) => format!("{}/examples/tvi-request.csv", env!("CARGO_MANIFEST_DIR")),
+    };
     driver
         .call(
             post.clone(),
@@ -244,6 +261,7 @@ async fn upload_the_example_csv_and_read_the_ranking(api_key: Option<&str>) {
         }
         tokio::time::sleep(Duration::from_millis(200)).await;
     };
+    let _ = std::fs::remove_file(&european);
     // The README's ranking by TVI_1: T4 quietest, then T1 (the reference), T2, T5, T3, T6.
     assert_eq!(vehicles, ["T4", "T1", "T2", "T5", "T3", "T6"]);
     let figure = json!({"script": "return document.getElementById('figure').src", "args": []});

@@ -93,11 +93,30 @@ async fn a_minute_at_4096_hz_in_every_body_format_gives_the_same_levels() {
     for (i, x) in samples.iter().enumerate() {
         csv.push_str(&format!("{},{x:e}\n", i as f64 / RATE));
     }
-    let response = post_body(&app, "/spectra/time-history", "text/csv", csv.into_bytes()).await;
+    let response = post_body(
+        &app,
+        "/spectra/time-history",
+        "text/csv",
+        csv.clone().into_bytes(),
+    )
+    .await;
     let status = response.status();
     let csv_answer: Value = response.json().await.unwrap();
     assert_eq!(status, 200, "{csv_answer}");
     assert_eq!(csv_answer["spectrum"], json_answer["spectrum"]);
+    // The same table as European spreadsheets write it: semicolons and decimal commas.
+    let european = csv.replace(',', ";").replace('.', ",");
+    let response = post_body(
+        &app,
+        "/spectra/time-history",
+        "text/csv",
+        european.into_bytes(),
+    )
+    .await;
+    let status = response.status();
+    let european_answer: Value = response.json().await.unwrap();
+    assert_eq!(status, 200, "{european_answer}");
+    assert_eq!(european_answer["spectrum"], json_answer["spectrum"]);
 
     // Full scale 2 mm/s: `calibration` is 2 in mm/s; channel 1 of 2 is silent.
     let wav = wav_16_bit(&samples, 2e-3, 2);

@@ -3,6 +3,7 @@
 
 pub mod assessment;
 pub mod building;
+pub mod csv_text;
 pub mod ground_identification;
 pub mod identifier;
 pub mod measurements;

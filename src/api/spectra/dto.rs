@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::{IntoParams, ToSchema};
 
+use crate::api::input::csv_text::{Decimal, Delimiter};
 use crate::api::input::spectrum::DroppedBand;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::time_history::dto::SignalQuantity;
@@ -87,6 +88,14 @@ pub struct TimeHistoryQuery {
     #[param(inline)]
     pub time_weighting: Option<TimeWeightingInput>,
     pub passage_threshold_db: Option<f64>,
+    /// CSV: `comma`, `semicolon` or `tab` between cells (default: the one the first line uses
+    /// most of).
+    #[param(inline)]
+    pub delimiter: Option<Delimiter>,
+    /// CSV: `point` or `comma` (default: a point, and also a comma when cells are not
+    /// separated by commas).
+    #[param(inline)]
+    pub decimal: Option<Decimal>,
 }
 
 impl TimeHistoryQuery {
@@ -103,6 +112,8 @@ impl TimeHistoryQuery {
             ("window_end_s", self.window_end_s.is_some()),
             ("time_weighting", self.time_weighting.is_some()),
             ("passage_threshold_db", self.passage_threshold_db.is_some()),
+            ("delimiter", self.delimiter.is_some()),
+            ("decimal", self.decimal.is_some()),
         ]
         .into_iter()
         .find_map(|(name, given)| given.then_some(name))

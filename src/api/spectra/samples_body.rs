@@ -6,6 +6,7 @@
 use crate::domain::readable::Readable;
 
 use crate::api::http::problem::{ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, excerpt};
+use crate::api::input::csv_text::{Dialect, not_a_number, refuse_one_line, utf8_text};
 use crate::api::input::time_history::dto::{
     IntervalInput, TimeHistoryRequest, WindowInput, WindowName,
 };
@@ -62,10 +63,22 @@ fn query_errors(query: &TimeHistoryQuery, wav: bool, errors: &mut FieldErrors) {
                 });
             }
         }
-    } else if query.sampling_rate_hz.is_some() {
-        errors.push_with(|| {
-            FieldError::new("/query/sampling_rate_hz", "a WAV file carries its own rate")
-        });
+    } else {
+        if query.sampling_rate_hz.is_some() {
+            errors.push_with(|| {
+                FieldError::new("/query/sampling_rate_hz", "a WAV file carries its own rate")
+            });
+        }
+        for (given, name) in [
+            (query.delimiter.is_some(), "delimiter"),
+            (query.decimal.is_some(), "decimal"),
+        ] {
+            if given {
+                errors.push_with(|| {
+                    FieldError::new(format!("/query/{name}"), "only a CSV body takes it")
+                });
+            }
+        }
     }
 }
 
@@ -92,15 +105,18 @@ pub fn from_csv(
     body: &[u8],
     query: &TimeHistoryQuery,
 ) -> Result<(TimeHistoryRequest, Vec<usize>), ApiError> {
-    let body = body.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(body);
+    let text = utf8_text(body)?;
+    let dialect = Dialect::of(&text, query.delimiter, query.decimal);
+    refuse_one_line(&text, dialect, 2)?;
     let mut errors = FieldErrors::default();
     query_errors(query, false, &mut errors);
     let mut reader = csv::ReaderBuilder::new()
+        .delimiter(dialect.delimiter)
         .has_headers(false)
         .trim(csv::Trim::All)
         .flexible(true)
         .comment(Some(b'#'))
-        .from_reader(body);
+        .from_reader(&*text);
     // Row by row into one reused record: a body of millions of short rows is never held as
     // rows, only as the samples and their lines.
     let mut record = csv::StringRecord::new();
@@ -112,7 +128,7 @@ pub fn from_csv(
     let two_columns = header == ["time_s", "value"];
     let one_column_header = header == ["value"];
     if !(two_columns || one_column_header)
-        && header.first().is_some_and(|h| h.parse::<f64>().is_err())
+        && header.first().is_some_and(|h| dialect.number(h).is_none())
     {
         errors.push_with(|| FieldError::new(
             "/csv/line/1",
@@ -124,6 +140,7 @@ pub fn from_csv(
         return Err(ApiError::Invalid(errors));
     }
     let mut table = Table {
+        dialect,
         columns: if two_columns { 2 } else { 1 },
         times: Vec::new(),
         samples: Vec::new(),
@@ -198,6 +215,7 @@ fn next_row(
 
 /// The data rows read so far: the times of a `time_s,value` table, the values and their lines.
 struct Table {
+    dialect: Dialect,
     columns: usize,
     times: Vec<(usize, f64)>,
     samples: Vec<f64>,
@@ -207,7 +225,7 @@ struct Table {
 impl Table {
     /// A data row at `line`, or its errors.
     fn row(&mut self, line: usize, record: &csv::StringRecord, errors: &mut FieldErrors) {
-        let columns = self.columns;
+        let (columns, dialect) = (self.columns, self.dialect);
         if record.len() != columns {
             errors.push_with(|| {
                 FieldError::new(
@@ -218,21 +236,17 @@ impl Table {
             return;
         }
         let mut number = |index: usize, column: &str| -> Option<f64> {
-            match record[index].parse::<f64>() {
-                Ok(value) if value.is_finite() => Some(value),
-                _ => {
-                    errors.push_with(|| {
-                        FieldError::new(
-                            format!("/csv/line/{line}/{column}"),
-                            format!(
-                                "{:?} is not a finite number",
-                                excerpt(&record[index], MAX_EXCERPT_CHARS)
-                            ),
-                        )
-                    });
-                    None
-                }
+            let number = dialect.number(&record[index]);
+            if number.is_none() {
+                errors.push_with(|| {
+                    not_a_number(
+                        format!("/csv/line/{line}/{column}"),
+                        &record[index],
+                        dialect,
+                    )
+                });
             }
+            number
         };
         if columns == 2 {
             if let (Some(t), Some(v)) = (number(0, "time_s"), number(1, "value")) {

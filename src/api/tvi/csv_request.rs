@@ -20,6 +20,9 @@ use std::collections::HashMap;
 use crate::api::http::problem::{
     ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt,
 };
+use crate::api::input::csv_text::{
+    Dialect, delimiter_hint, not_a_number, refuse_one_line, utf8_text,
+};
 use crate::api::input::measurements::Measurement;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicles::Vehicle;
@@ -107,12 +110,18 @@ struct Row {
 
 /// Parses a CSV body with the options of its query string.
 pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, ApiError> {
-    // Spreadsheets (Excel's "CSV UTF-8") start the file with a byte-order mark.
-    let body = body.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(body);
+    let text = utf8_text(body)?;
+    let dialect = Dialect::of(&text, query.delimiter, query.decimal);
+    refuse_one_line(
+        &text,
+        dialect,
+        REQUIRED_COLUMNS.len() + OPTIONAL_COLUMNS.len(),
+    )?;
     let mut reader = csv::ReaderBuilder::new()
+        .delimiter(dialect.delimiter)
         .trim(csv::Trim::All)
         .flexible(false)
-        .from_reader(body);
+        .from_reader(&*text);
     let header = reader.headers().map_err(|e| malformed(&e))?.clone();
     let column = columns(&header)?;
     // Capped as it is collected: a body of empty rows must not hold an error per row.
@@ -124,6 +133,7 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
         let cells = Cells {
             record: &record,
             column: &column,
+            dialect,
             line: record.position().map_or(0, |p| p.line() as usize),
         };
         match parse_row(&cells, query, &mut errors) {
@@ -150,6 +160,7 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
 struct Cells<'r> {
     record: &'r csv::StringRecord,
     column: &'r HashMap<String, usize>,
+    dialect: Dialect,
     /// The row's line (1 = header).
     line: usize,
 }
@@ -170,21 +181,11 @@ impl<'r> Cells<'r> {
 
     /// The finite number in column `name`, else an error at its cell.
     fn number(&self, name: &str, errors: &mut FieldErrors) -> Option<f64> {
-        match self.text(name).parse::<f64>() {
-            Ok(value) if value.is_finite() => Some(value),
-            _ => {
-                errors.push_with(|| {
-                    FieldError::new(
-                        at(self.line, name),
-                        format!(
-                            "{:?} is not a finite number",
-                            excerpt(self.text(name), MAX_EXCERPT_CHARS)
-                        ),
-                    )
-                });
-                None
-            }
+        let number = self.dialect.number(self.text(name));
+        if number.is_none() {
+            errors.push_with(|| not_a_number(at(self.line, name), self.text(name), self.dialect));
         }
+        number
     }
 }
 
@@ -323,10 +324,13 @@ fn columns(header: &csv::StringRecord) -> Result<HashMap<String, usize>, ApiErro
     for (index, name) in header.iter().enumerate() {
         if !(REQUIRED_COLUMNS.contains(&name) || OPTIONAL_COLUMNS.contains(&name)) {
             errors.push_with(|| {
+                let separated = delimiter_hint(name).map_or(String::new(), |by| {
+                    format!(" (its cells look separated by {by}s: give ?delimiter={by})")
+                });
                 FieldError::new(
                     at(1, name),
                     format!(
-                        "unknown column; the columns are {} and optionally {}",
+                        "unknown column{separated}; the columns are {} and optionally {}",
                         REQUIRED_COLUMNS.join(","),
                         OPTIONAL_COLUMNS.join(",")
                     ),

@@ -7,6 +7,7 @@ use crate::api::http::problem::ApiError;
 use crate::api::input::assessment::BandPolicy;
 use crate::api::input::assessment::Mean;
 use crate::api::input::assessment::Thresholds;
+use crate::api::input::csv_text::{Decimal, Delimiter};
 use crate::api::input::parser::Plausibility;
 use crate::api::input::site::dto::SiteInput;
 use crate::api::input::spectrum::Spectrum;
@@ -100,6 +101,14 @@ pub struct TviQuery {
     /// CSV bodies only: `refuse` (default) or `warn` for spectra outside their plausible ranges.
     #[param(inline)]
     pub plausibility: Option<Plausibility>,
+    /// CSV bodies only: `comma`, `semicolon` or `tab` between cells (default: the one the
+    /// header line uses most of).
+    #[param(inline)]
+    pub delimiter: Option<Delimiter>,
+    /// CSV bodies only: `point` or `comma` (default: a point, and also a comma when cells are
+    /// not separated by commas, as European spreadsheets write them).
+    #[param(inline)]
+    pub decimal: Option<Decimal>,
 }
 
 impl TviQuery {
@@ -126,6 +135,8 @@ impl TviQuery {
             ("mean", self.mean.is_some()),
             ("outside_bands", self.outside_bands.is_some()),
             ("plausibility", self.plausibility.is_some()),
+            ("delimiter", self.delimiter.is_some()),
+            ("decimal", self.decimal.is_some()),
         ]
         .into_iter()
         .find_map(|(name, given)| given.then_some(name))

@@ -44,8 +44,9 @@ pub enum BandError {
         nearest_exact_hz: f64,
     },
     #[error(
-        "{} Hz is a one-third-octave band outside the service's range 1–315 Hz",
-        readable(.frequency_hz)
+        "{} Hz is a one-third-octave band outside the service's range 1–315 Hz (nearest served band: {} Hz)",
+        readable(.frequency_hz),
+        if *.frequency_hz < 1.0 { 1.0 } else { 315.0 }
     )]
     OutOfRange { frequency_hz: f64 },
 }
@@ -99,6 +100,16 @@ impl Band {
         indices.len() >= 4
             && indices.iter().all(|n| n % 3 == 0)
             && indices.windows(2).all(|w| w[1] - w[0] == 3)
+    }
+
+    /// Whether `frequencies_hz`, none of them a served band, are three or more band centres of
+    /// 1–315 Hz written in kHz (0.001–0.315): a spectrum whose unit is wrong, not one whose
+    /// bands each are.
+    pub fn are_khz_of_served_bands(frequencies_hz: &[f64]) -> bool {
+        frequencies_hz.len() >= 3
+            && frequencies_hz
+                .iter()
+                .all(|&f| Band::from_frequency(f).is_err() && Band::from_frequency(f * 1e3).is_ok())
     }
 
     /// Base-10 band index n (IEC 61260-1 Eq. 2): 0 for 1 Hz.
@@ -221,5 +232,19 @@ mod tests {
         ])));
         assert!(!Band::are_octave_centres(&bands(&[8.0, 16.0, 63.0, 125.0])));
         assert!(!Band::are_octave_centres(&bands(&[10.0, 12.5, 16.0, 20.0])));
+    }
+
+    /// A third-octave spectrum of 1–315 Hz whose frequencies were written in kHz is one wrong
+    /// unit; a few bands outside the range among served ones, or analyser bands above 315 Hz,
+    /// are not.
+    #[test]
+    fn a_spectrum_in_khz_is_told_from_bands_outside_the_range() {
+        let khz: Vec<f64> = Band::all().map(|b| b.nominal_hz() / 1e3).collect();
+        assert!(Band::are_khz_of_served_bands(&khz));
+        assert!(!Band::are_khz_of_served_bands(&khz[..2]));
+        assert!(!Band::are_khz_of_served_bands(&[0.001, 0.00125, 10.0]));
+        assert!(!Band::are_khz_of_served_bands(&[400.0, 500.0, 630.0]));
+        // 0.8 Hz × 1000 = 800 Hz is outside the range as well.
+        assert!(!Band::are_khz_of_served_bands(&[0.8, 0.001, 0.00125]));
     }
 }

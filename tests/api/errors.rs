@@ -116,6 +116,63 @@ async fn a_frequency_that_is_not_a_band_is_422_at_its_index() {
             .unwrap()
             .contains("not a one-third-octave band")
     );
+    // The closest valid value, in the field's words.
+    assert!(
+        body["errors"][1]["detail"]
+            .as_str()
+            .unwrap()
+            .contains("400 Hz is a one-third-octave band outside the service's range 1–315 Hz (nearest served band: 315 Hz)"),
+        "{body}"
+    );
+}
+
+/// A spectrum of 1–315 Hz written in kHz is one wrong unit: said once, with the frequencies in
+/// Hz, in a JSON body and in a CSV one, not once for each of its 25 bands.
+#[tokio::test]
+async fn a_spectrum_in_khz_is_said_once() {
+    let bands: Vec<f64> = [
+        1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5,
+        40.0, 50.0, 63.0, 80.0, 100.0, 125.0, 160.0, 200.0, 250.0, 315.0,
+    ]
+    .to_vec();
+    let khz: Vec<f64> = bands.iter().map(|f| f / 1e3).collect();
+    let levels = vec![60.0; khz.len()];
+    let body = invalid(json!({"vehicles": [vehicle("A", 40.0),
+        {"id": "B", "force_density": {"frequencies_hz": khz, "levels_db": levels}}]}))
+    .await;
+    assert_eq!(
+        pointers(&body),
+        ["/vehicles/1/force_density/frequencies_hz"]
+    );
+    let detail = body["errors"][0]["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("kHz: give them in Hz (1–315 Hz)"),
+        "{detail}"
+    );
+
+    let app = spawn_app().await;
+    let mut csv = String::from("vehicle_id,source,measurement,frequency_hz,level_db\n");
+    for f in &khz {
+        csv.push_str(&format!("B,force_density,,{f},60\n"));
+    }
+    for query in ["", "?outside_bands=ignore"] {
+        let response = app
+            .client
+            .post(app.url(&format!("/tvi{query}")))
+            .header("content-type", "text/csv")
+            .body(csv.clone())
+            .send()
+            .await
+            .unwrap();
+        let body = problem(response, 422).await;
+        assert_eq!(pointers(&body), ["/csv/line/2/frequency_hz"], "{query}");
+        assert!(
+            body["errors"][0]["detail"]
+                .as_str()
+                .unwrap()
+                .contains("in kHz")
+        );
+    }
 }
 
 #[tokio::test]

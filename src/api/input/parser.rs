@@ -162,13 +162,21 @@ impl Parser {
             );
         }
         let mut bands = Vec::with_capacity(spectrum.frequencies_hz.len());
-        for (index, &frequency) in spectrum.frequencies_hz.iter().enumerate() {
-            match Band::from_frequency(frequency) {
-                Ok(band) => bands.push(band),
-                Err(error) => self.error(
-                    format!("{pointer}/frequencies_hz/{index}"),
-                    error.to_string(),
-                ),
+        if Band::are_khz_of_served_bands(&spectrum.frequencies_hz) {
+            // Said once for the spectrum, not once per band.
+            self.error(
+                format!("{pointer}/frequencies_hz"),
+                khz_detail(&spectrum.frequencies_hz),
+            );
+        } else {
+            for (index, &frequency) in spectrum.frequencies_hz.iter().enumerate() {
+                match Band::from_frequency(frequency) {
+                    Ok(band) => bands.push(band),
+                    Err(error) => self.error(
+                        format!("{pointer}/frequencies_hz/{index}"),
+                        error.to_string(),
+                    ),
+                }
             }
         }
         if Band::are_octave_centres(&bands) {
@@ -307,4 +315,27 @@ impl Parser {
         }
         found
     }
+}
+
+/// What to say of frequencies that are the service's bands in kHz.
+pub fn khz_detail(frequencies_hz: &[f64]) -> String {
+    let (low, high) = frequencies_hz
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &f| {
+            (lo.min(f), hi.max(f))
+        });
+    format!(
+        "all {} frequencies, {}–{} Hz, are outside the service's 1–315 Hz; they are its bands in \
+         kHz: give them in Hz ({}–{} Hz)",
+        frequencies_hz.len(),
+        Readable(low),
+        Readable(high),
+        nominal_hz(low * 1e3),
+        nominal_hz(high * 1e3)
+    )
+}
+
+/// The nominal label of the band `frequency_hz` names (the frequency itself if none).
+fn nominal_hz(frequency_hz: f64) -> Readable {
+    Readable(Band::from_frequency(frequency_hz).map_or(frequency_hz, Band::nominal_hz))
 }

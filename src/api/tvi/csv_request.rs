@@ -24,6 +24,7 @@ use crate::api::input::csv_text::{
     Dialect, delimiter_hint, not_a_number, refuse_one_line, utf8_text,
 };
 use crate::api::input::measurements::Measurement;
+use crate::api::input::parser::khz_detail;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicles::Vehicle;
 use crate::api::tvi::request::{OutsideBands, TviQuery, TviRequest};
@@ -136,12 +137,13 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
             dialect,
             line: record.position().map_or(0, |p| p.line() as usize),
         };
-        match parse_row(&cells, query, &mut errors) {
+        match parse_row(&cells, &mut errors) {
             ParsedRow::Row(row) => rows.push((cells.line, row)),
             ParsedRow::OutsideBands { frequency_hz } => left_out.push((cells.line, frequency_hz)),
             ParsedRow::Invalid => {}
         }
     }
+    refuse_outside_bands(&rows, &left_out, query, &mut errors);
     if rows.is_empty() && errors.is_empty() {
         errors.push_with(|| FieldError::new("/csv/line/2", "no rows: give at least one vehicle"));
     }
@@ -192,7 +194,7 @@ impl<'r> Cells<'r> {
 /// What one data row is.
 enum ParsedRow {
     Row(Row),
-    /// A row of a band outside 1–315 Hz, left out as the query asks.
+    /// A row of a band outside 1–315 Hz: left out if the query asks, else refused.
     OutsideBands {
         frequency_hz: f64,
     },
@@ -201,7 +203,7 @@ enum ParsedRow {
 }
 
 /// One data row, every bad cell of it reported.
-fn parse_row(cells: &Cells<'_>, query: &TviQuery, errors: &mut FieldErrors) -> ParsedRow {
+fn parse_row(cells: &Cells<'_>, errors: &mut FieldErrors) -> ParsedRow {
     let line = cells.line;
     let source = row_source(cells, errors);
     let vehicle_id = cells.text("vehicle_id").to_string();
@@ -219,20 +221,7 @@ fn parse_row(cells: &Cells<'_>, query: &TviQuery, errors: &mut FieldErrors) -> P
         return ParsedRow::Invalid;
     };
     if let Err(BandError::OutOfRange { .. }) = Band::from_frequency(frequency_hz) {
-        if query.outside_bands == Some(OutsideBands::Ignore) {
-            return ParsedRow::OutsideBands { frequency_hz };
-        }
-        errors.push_with(|| {
-            FieldError::new(
-                at(line, "frequency_hz"),
-                format!(
-                    "{} Hz is outside the service's 1–315 Hz; leave such rows out, or \
-                     ask for that with ?outside_bands=ignore",
-                    Readable(frequency_hz)
-                ),
-            )
-        });
-        return ParsedRow::Invalid;
+        return ParsedRow::OutsideBands { frequency_hz };
     }
     ParsedRow::Row(Row {
         vehicle_id,
@@ -285,6 +274,41 @@ fn check_measurement(
             ));
         }
         _ => {}
+    }
+}
+
+/// Rows of bands outside 1–315 Hz: refused at their lines unless the query leaves them out, and
+/// said once when they are the service's bands in kHz.
+fn refuse_outside_bands(
+    rows: &[(usize, Row)],
+    outside: &[(usize, f64)],
+    query: &TviQuery,
+    errors: &mut FieldErrors,
+) {
+    let frequencies_hz: Vec<f64> = outside.iter().map(|&(_, f)| f).collect();
+    if rows.is_empty() && Band::are_khz_of_served_bands(&frequencies_hz) {
+        errors.push_with(|| {
+            FieldError::new(
+                at(outside[0].0, "frequency_hz"),
+                khz_detail(&frequencies_hz),
+            )
+        });
+        return;
+    }
+    if query.outside_bands == Some(OutsideBands::Ignore) {
+        return;
+    }
+    for &(line, frequency_hz) in outside {
+        errors.push_with(|| {
+            FieldError::new(
+                at(line, "frequency_hz"),
+                format!(
+                    "{} Hz is outside the service's 1–315 Hz; leave such rows out, or \
+                     ask for that with ?outside_bands=ignore",
+                    Readable(frequency_hz)
+                ),
+            )
+        });
     }
 }
 

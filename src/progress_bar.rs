@@ -33,7 +33,10 @@ pub fn with_progress_bar<T: Send>(work: impl FnOnce() -> T + Send) -> T {
         let worker = scope.spawn(move || progress::reporting_to(Some(counted), work));
         while !worker.is_finished() {
             let now = progress.snapshot();
-            bar.set_length(now.planned_frequencies);
+            // No length before a plan: indicatif draws 0 of 0 as a full bar.
+            if now.planned_frequencies > 0 {
+                bar.set_length(now.planned_frequencies);
+            }
             bar.set_position(now.done_frequencies);
             bar.tick();
             std::thread::sleep(REDRAW_EVERY);

@@ -116,6 +116,15 @@ pub fn reporting_to<R>(progress: Option<Arc<WorkProgress>>, work: impl FnOnce() 
     work()
 }
 
+/// Runs `work` with its whole plan of `frequencies` announced in this thread's progress, if it
+/// has one ([`WorkProgress::announced`]); just runs it otherwise.
+pub fn announced<R>(frequencies: usize, work: impl FnOnce() -> R) -> R {
+    match current() {
+        Some(progress) if frequencies > 0 => progress.announced(frequencies, work),
+        _ => work(),
+    }
+}
+
 /// The progress this thread's computations count into, if any.
 pub fn current() -> Option<Arc<WorkProgress>> {
     CURRENT.with(|current| current.borrow().clone())

@@ -292,6 +292,80 @@ async fn a_job_keeps_the_media_type_its_accept_asked_for() {
 // Tests of jobs that need a computation unfinished while they look: a service process whose
 // model work they hold ([`crate::held`]), so that none depends on how long the model takes.
 
+/// A `POST /tvi` of two stages, a site's profile and (for its model vehicle) the site's rail
+/// receptance, announces both before the first starts: what a watcher sees planned never
+/// grows, so the fraction never falls; the first status says 0, not null.
+#[tokio::test]
+async fn a_tvi_job_announces_its_whole_plan_before_its_first_stage() {
+    let body = json!({
+        "site": {"track": {"type": "slab"}, "ground": {"s_wave_m_s": 137, "p_wave_m_s": 274},
+                 "distance_m": 16, "band_averaging": "centre"},
+        "vehicles": [
+            {"id": "A", "model": {"vehicle": {"preset": "intercity"}, "speed_km_h": 120}},
+            {"id": "B", "model": {"vehicle": {"preset": "freight"}, "speed_km_h": 80}}
+        ]
+    });
+    job_announces_its_whole_plan("/tvi", &body, 2).await;
+}
+
+/// So does `POST /levels` of two situations on sites not cached: both TM_L announced at once.
+#[tokio::test]
+async fn a_levels_job_announces_its_situations_before_the_first() {
+    let site = |s_wave_m_s: f64| {
+        json!({"track": {"type": "slab"}, "band_averaging": "centre",
+               "ground": {"s_wave_m_s": s_wave_m_s, "p_wave_m_s": 2.0 * s_wave_m_s}})
+    };
+    let body = json!({
+        "vehicles": [{"id": "A", "force_density": {"frequencies_hz": [10, 12.5, 16],
+                                                   "levels_db": [60, 61, 62]}}],
+        "band_policy": "common",
+        "situations": [
+            {"id": "one", "site": site(141.0), "distances_m": [16]},
+            {"id": "two", "site": site(143.0), "distances_m": [16]}
+        ]
+    });
+    job_announces_its_whole_plan("/levels", &body, 2).await;
+}
+
+/// Submits `body` as a job held at its first model computation, then watches it to its end:
+/// `frequencies_planned` is the same at every look, the fraction never falls, and all planned
+/// (`stages` computations of the same frequencies) is done.
+async fn job_announces_its_whole_plan(path: &str, body: &Value, stages: u64) {
+    if !hold_available() {
+        return;
+    }
+    let hold = Hold::new();
+    let service = Service::start(&hold, &["--workers", "1"]);
+    let response = service.submit(path, body, None, "").await;
+    let status = response.status();
+    let accepted: Value = response.json().await.unwrap();
+    assert_eq!(status, 202, "{accepted}");
+    assert_eq!(accepted["progress"]["fraction"], 0.0, "{accepted}");
+    let id = accepted["id"].as_str().unwrap();
+    // Held at the start of its first stage: every stage planned already.
+    let running = service.job_until_planned(id, None).await;
+    let planned = running["progress"]["frequencies_planned"].as_u64().unwrap();
+    hold.release();
+    let mut fractions = vec![running["progress"]["fraction"].as_f64().unwrap()];
+    let done = loop {
+        let status = service.job(id, None).await;
+        assert_eq!(
+            status["progress"]["frequencies_planned"], planned,
+            "{status}"
+        );
+        fractions.push(status["progress"]["fraction"].as_f64().unwrap());
+        if status["state"] != "running" && status["state"] != "queued" {
+            break status;
+        }
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    };
+    assert_eq!(done["state"], "succeeded", "{done}");
+    assert_eq!(done["result_status"], 200, "{done}");
+    assert!(fractions.windows(2).all(|w| w[0] <= w[1]), "{fractions:?}");
+    assert_eq!(done["progress"]["frequencies_done"], planned, "{done}");
+    assert_eq!(planned % stages, 0, "{done}");
+}
+
 #[tokio::test]
 async fn a_job_is_accepted_at_once_reports_its_progress_and_answers_as_the_request_would() {
     if !hold_available() {

@@ -23,7 +23,7 @@ use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model};
 use crate::api::model_runs::receptance::ensure_finite;
 use crate::api::model_runs::receptance::rail_receptance_table;
-use crate::api::model_runs::receptance::uncached_receptance_seconds;
+use crate::api::model_runs::receptance::uncached_receptance;
 use crate::domain::interaction::INTERACTION_MODEL_VERSION;
 
 /// Band forces as the API gives them: the force density and the bands as a spectrum.
@@ -147,7 +147,7 @@ pub fn compute(
     // Both stages, the receptance and the TM_L to the receiver, admitted together before either
     // starts: one request timeout bounds them.
     let receiver = receiver_request(&parsed);
-    let total = uncached_receptance_seconds(&parsed.site, cache)
+    let total = uncached_receptance(&parsed.site, cache).seconds
         + receiver.as_ref().map_or(0.0, |r| {
             crate::api::model_runs::prediction::uncached_seconds(r, cache)
         });

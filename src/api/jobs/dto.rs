@@ -36,14 +36,15 @@ pub struct JobProgress {
     /// Frequencies computed.
     #[schema(example = 120)]
     pub frequencies_done: u64,
-    /// Frequencies of the computations started so far: a request whose computations start one
-    /// after another (a study's sites, a level's situations) sees this grow as each starts.
+    /// Frequencies planned: announced whole before the first computation starts (`POST /tvi`,
+    /// `POST /studies/robustness`), so that it never grows under a watcher; a level's situations
+    /// still add theirs as each starts.
     #[schema(example = 336)]
     pub frequencies_planned: u64,
-    /// `frequencies_done / frequencies_planned`, 1 once the job has ended; none before any model
-    /// computation has started.
+    /// `frequencies_done / frequencies_planned`: 0 before any model computation has started (or
+    /// while a job has none), 1 once the job has ended.
     #[schema(example = 0.357)]
-    pub fraction: Option<f64>,
+    pub fraction: f64,
 }
 
 /// A job: a request computed in the background.
@@ -86,9 +87,9 @@ impl JobStatus {
         let progress = job.progress;
         let answer = &job.answer;
         let fraction = match (&answer, progress.planned_frequencies) {
-            (Some(_), _) => Some(1.0),
-            (None, 0) => None,
-            (None, planned) => Some((progress.done_frequencies as f64 / planned as f64).min(1.0)),
+            (Some(_), _) => 1.0,
+            (None, 0) => 0.0,
+            (None, planned) => (progress.done_frequencies as f64 / planned as f64).min(1.0),
         };
         JobStatus {
             id: job.id.clone(),

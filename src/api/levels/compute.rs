@@ -35,6 +35,7 @@ use crate::api::input::site::echo::wm_convention_echo;
 use crate::api::input::site::parse as site;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::spectrum::spectrum;
+use crate::api::input::vehicle_model::dto::VehicleModelUsed;
 use crate::api::input::vehicles::ParsedVehicle;
 use crate::api::input::warning::Warning;
 use crate::api::levels::dto::{
@@ -43,9 +44,11 @@ use crate::api::levels::dto::{
     SituationLevels, VehicleLevels,
 };
 use crate::api::levels::report::levels_report;
-use crate::api::model_runs::receptance::uncached_receptance_seconds;
+use crate::api::model_runs::ModelCost;
+use crate::api::model_runs::receptance::uncached_receptance;
 use crate::api::model_runs::vehicles::vehicles_on_site;
 use crate::domain::profile::WeightingSet;
+use crate::domain::progress::announced;
 
 /// Most vehicles in one request: every one is reported at every situation and distance.
 pub const MAX_VEHICLES: usize = 50;
@@ -316,15 +319,18 @@ fn admit_whole_request(
     parsed: &ParsedLevels<'_>,
     cache: &ModelCache,
     budget: &ModelBudget,
-) -> Result<WorkClaim, ApiError> {
+) -> Result<(WorkClaim, usize), ApiError> {
     let mut seen = HashSet::new();
-    let mut total = 0.0;
+    let mut total = ModelCost::NONE;
     for situation in &parsed.situations {
         let key = situation.cache_key();
         if seen.insert(key.clone()) && !cache.has_line_transfer_mobilities(&key) {
-            total += situation
-                .model
-                .estimated_seconds_at(&situation.sorted_distances());
+            total += ModelCost {
+                seconds: situation
+                    .model
+                    .estimated_seconds_at(&situation.sorted_distances()),
+                frequencies: situation.model.planned_frequencies(),
+            };
         }
     }
     if parsed.has_models() {
@@ -332,7 +338,7 @@ fn admit_whole_request(
         let mut receptance = |model: &SiteModel| {
             let key = serde_json::to_string(&site_echo(model, 0.0)).expect("serialises");
             if sites.insert(key) {
-                total += uncached_receptance_seconds(model, cache);
+                total += uncached_receptance(model, cache);
             }
         };
         match parsed.model_site {
@@ -342,14 +348,15 @@ fn admit_whole_request(
             }
         }
     }
-    budget.admit(total).map_err(|refusal| {
+    let claim = budget.admit(total.seconds).map_err(|refusal| {
         refusal.at("/situations", |reason| {
             format!(
                 "the sites not yet cached together: {reason}; or send fewer situations or \
                  distances at once (computed sites stay cached)"
             )
         })
-    })
+    })?;
+    Ok((claim, total.frequencies))
 }
 
 /// The situation's TM_L at its sorted distances, from the cache or computed within the budget;
@@ -547,17 +554,19 @@ fn criteria_sources(parsed: &ParsedLevels<'_>) -> Vec<CriterionSource> {
     criteria_sources
 }
 
-pub fn compute(
-    request: &LevelsRequest,
-    catalog: &ProfileCatalog,
+/// Every situation's levels at its distances, with the first assessment (for the warnings)
+/// and each model vehicle's parameters as used.
+type SituationsComputed = (
+    Vec<SituationLevels>,
+    Option<AssessmentResult>,
+    Vec<Option<VehicleModelUsed>>,
+);
+
+fn situation_levels(
+    parsed: &ParsedLevels<'_>,
     cache: &ModelCache,
     budget: &ModelBudget,
-    limits: RequestLimits,
-) -> Result<LevelsResponse, ApiError> {
-    let started = Instant::now();
-    let parsed = parse(request, catalog, limits)?;
-    let claim = admit_whole_request(&parsed, cache, budget)?;
-    let budget = &budget.admitted();
+) -> Result<SituationsComputed, ApiError> {
     let mut model_parameters = vec![None; parsed.vehicles.len()];
     let on_nominal_site = match parsed.model_site {
         ModelForceDensitySite::Situation if parsed.has_models() => None,
@@ -592,11 +601,11 @@ pub fn compute(
                 .position(|&d| d == distance_m)
                 .expect("a given distance is among the sorted ones");
             let profile = profile_at(situation, parsed.wm_convention, j, distance_m, &tm_ls[at])?;
-            let result = assess_vehicles(&parsed, &vehicles, &profile.weighting)?;
+            let result = assess_vehicles(parsed, &vehicles, &profile.weighting)?;
             distances.push(DistanceLevels {
                 distance_m,
                 line_transfer_mobility: spectrum(&tm_ls[at]),
-                vehicles: vehicle_levels(&parsed, &profile, &result),
+                vehicles: vehicle_levels(parsed, &profile, &result),
             });
             building.get_or_insert_with(|| building_used(situation, &profile));
             first_result.get_or_insert(result);
@@ -609,6 +618,24 @@ pub fn compute(
             distances,
         });
     }
+    Ok((situations, first_result, model_parameters))
+}
+
+pub fn compute(
+    request: &LevelsRequest,
+    catalog: &ProfileCatalog,
+    cache: &ModelCache,
+    budget: &ModelBudget,
+    limits: RequestLimits,
+) -> Result<LevelsResponse, ApiError> {
+    let started = Instant::now();
+    let parsed = parse(request, catalog, limits)?;
+    let (claim, frequencies) = admit_whole_request(&parsed, cache, budget)?;
+    // The whole plan announced before the first situation starts: a job's progress never goes
+    // back.
+    let (situations, first_result, model_parameters) = announced(frequencies, || {
+        situation_levels(&parsed, cache, &budget.admitted())
+    })?;
     // Only the uncached work was claimed; it is done.
     claim.completed();
     Ok(LevelsResponse {

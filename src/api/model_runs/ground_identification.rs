@@ -3,20 +3,24 @@
 use std::sync::Arc;
 
 use crate::domain::ground_identification::{
-    Identification, IdentifyFailure, estimated_seconds, identify,
+    Identification, IdentifyFailure, estimated_seconds, identify, plan,
 };
 
 use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::ground_identification::parse::ParsedIdentify;
+use crate::api::model_runs::ModelCost;
 use crate::model_cache::ModelCache;
 
-/// The single-thread seconds `parsed` would cost now: none when it is cached.
-pub fn uncached_identification_seconds(parsed: &ParsedIdentify, cache: &ModelCache) -> f64 {
+/// What identifying `parsed` would cost now: nothing when it is cached.
+pub fn uncached_identification(parsed: &ParsedIdentify, cache: &ModelCache) -> ModelCost {
     if cache.has_ground_identification(&parsed.cache_key) {
-        0.0
+        ModelCost::NONE
     } else {
-        estimated_seconds(&parsed.problem)
+        ModelCost {
+            seconds: estimated_seconds(&parsed.problem),
+            frequencies: plan(&parsed.problem).2,
+        }
     }
 }
 
@@ -29,7 +33,7 @@ pub fn identified(
     budget: &ModelBudget,
     pointer: &str,
 ) -> Result<(Arc<Identification>, bool), ApiError> {
-    let estimate = uncached_identification_seconds(parsed, cache);
+    let estimate = uncached_identification(parsed, cache).seconds;
     let claim = budget.admit(estimate).map_err(|refusal| {
         refusal.at(pointer, |reason| {
             format!(

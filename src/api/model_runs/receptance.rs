@@ -6,6 +6,7 @@ use crate::api::http::problem::ApiError;
 use crate::api::http::problem::FieldError;
 use crate::api::input::site::echo::site_echo;
 use crate::api::input::vehicle_model::parse::ParsedVehicleModel;
+use crate::api::model_runs::ModelCost;
 use crate::domain::interaction::BandForces;
 use crate::domain::interaction::predict_forces;
 use crate::domain::profile::SiteModel;
@@ -27,16 +28,19 @@ fn receptance_key(model: &SiteModel) -> String {
     serde_json::to_string(&echo).expect("site parameters serialise")
 }
 
-/// The single-thread seconds a site's rail receptance table would take, 0 when it is cached.
-pub fn uncached_receptance_seconds(model: &SiteModel, cache: &ModelCache) -> f64 {
+/// What a site's rail receptance table would cost, nothing when it is cached.
+pub fn uncached_receptance(model: &SiteModel, cache: &ModelCache) -> ModelCost {
     if model.site.track.rail().is_none() || cache.has_rail_receptance(&receptance_key(model)) {
-        return 0.0;
+        return ModelCost::NONE;
     }
-    model.site.estimated_receptance_seconds(
-        &profile_bands(),
-        model.averaging,
-        &Discretisation::default(),
-    )
+    ModelCost {
+        seconds: model.site.estimated_receptance_seconds(
+            &profile_bands(),
+            model.averaging,
+            &Discretisation::default(),
+        ),
+        frequencies: model.planned_frequencies(),
+    }
 }
 
 /// The site's rail receptance table over the profile bands, from the cache or computed within

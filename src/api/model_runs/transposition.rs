@@ -15,9 +15,10 @@ use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::input::transposition::parse::{GroundSource, ParsedMeasurementSite};
 use crate::api::input::vehicle_model::parse::ParsedVehicleModel;
-use crate::api::model_runs::ground_identification::{identified, uncached_identification_seconds};
+use crate::api::model_runs::ModelCost;
+use crate::api::model_runs::ground_identification::{identified, uncached_identification};
 use crate::api::model_runs::receptance::{
-    predicted_force_density, rail_receptance_table, uncached_receptance_seconds,
+    predicted_force_density, rail_receptance_table, uncached_receptance,
 };
 
 /// A site as the models saw it: its ground, how it was identified, its rail receptance.
@@ -40,22 +41,21 @@ fn site_model(site: &ParsedMeasurementSite, ground: LayeredGround) -> SiteModel 
     }
 }
 
-/// The single-thread seconds a site would cost now: its identification and its rail
-/// receptance (for a ground still to identify, estimated on the ground at the middle of the
-/// bounds), none for what is cached.
-pub fn uncached_site_seconds(site: &ParsedMeasurementSite, cache: &ModelCache) -> f64 {
+/// What a site would cost now: its identification and its rail receptance (for a ground still
+/// to identify, estimated on the ground at the middle of the bounds), nothing for what is cached.
+pub fn uncached_site(site: &ParsedMeasurementSite, cache: &ModelCache) -> ModelCost {
     match &site.ground {
         GroundSource::Given(ground) => {
-            uncached_receptance_seconds(&site_model(site, ground.clone()), cache)
+            uncached_receptance(&site_model(site, ground.clone()), cache)
         }
         GroundSource::Identify(parsed) => {
-            let identification = uncached_identification_seconds(parsed, cache);
+            let identification = uncached_identification(parsed, cache);
             let middle = vec![0.5; parsed.problem.parameterisation.dimension()];
             let receptance = match parsed.problem.parameterisation.ground(&middle) {
-                Ok(ground) if identification > 0.0 => {
-                    uncached_receptance_seconds(&site_model(site, ground), cache)
+                Ok(ground) if identification.frequencies > 0 => {
+                    uncached_receptance(&site_model(site, ground), cache)
                 }
-                _ => 0.0,
+                _ => ModelCost::NONE,
             };
             identification + receptance
         }

@@ -32,14 +32,16 @@ use crate::api::input::transposition::parse::{
 };
 use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
 use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model};
-use crate::api::model_runs::ground_identification::{identified, uncached_identification_seconds};
+use crate::api::model_runs::ModelCost;
+use crate::api::model_runs::ground_identification::{identified, uncached_identification};
 use crate::api::model_runs::receptance::predicted_force_density;
 use crate::api::model_runs::receptance::rail_receptance_table;
-use crate::api::model_runs::receptance::uncached_receptance_seconds;
+use crate::api::model_runs::receptance::uncached_receptance;
 use crate::api::studies::dto::{
     RobustnessRequest, RobustnessResponse, SiteResult, SiteVehicle, StudySite, StudyVehicle,
     TransposedStudy, TranspositionInput, VehicleSpread,
 };
+use crate::domain::progress::announced;
 
 /// Most sites in one study: each may need its own receptance table (seconds).
 pub const MAX_SITES: usize = 10;
@@ -516,20 +518,20 @@ pub fn compute(
             .vehicles
             .iter()
             .any(|(_, source)| matches!(source, StudySource::Model(_)));
-    let receptances: f64 = if needs_model {
+    let receptances: ModelCost = if needs_model {
         study
             .sites
             .iter()
-            .map(|(_, site)| uncached_receptance_seconds(&site.model, cache))
+            .map(|(_, site)| uncached_receptance(&site.model, cache))
             .sum()
     } else {
-        0.0
+        ModelCost::NONE
     };
-    let identifications: f64 = (study.identify.iter().flatten())
-        .map(|identify| uncached_identification_seconds(identify, cache))
+    let identifications: ModelCost = (study.identify.iter().flatten())
+        .map(|identify| uncached_identification(identify, cache))
         .sum();
     let total = receptances + identifications;
-    let claim = budget.admit(total).map_err(|refusal| {
+    let claim = budget.admit(total.seconds).map_err(|refusal| {
         refusal.at("/sites", |reason| {
             format!(
                 "the sites not yet cached together: {reason}; or send fewer sites at once \
@@ -537,9 +539,13 @@ pub fn compute(
             )
         })
     })?;
-    let identified = identify_grounds(&mut study, cache, &budget.admitted())?;
-    let (spectra, transposition_spectra, cached) =
-        force_densities(&study, cache, &budget.admitted())?;
+    // The whole plan announced before the first site starts: a job's progress never goes back.
+    let (identified, (spectra, transposition_spectra, cached)) =
+        announced(total.frequencies, || {
+            let identified = identify_grounds(&mut study, cache, &budget.admitted())?;
+            let spectra = force_densities(&study, cache, &budget.admitted())?;
+            Ok::<_, ApiError>((identified, spectra))
+        })?;
     claim.completed();
     let sites = (0..study.sites.len())
         .map(|j| site_result(&study, j, &spectra[j], cached[j], identified[j].as_ref()))

@@ -11,12 +11,15 @@ use crate::api::input::site::dto::SiteInput;
 use crate::api::input::vehicle_model::dto::VehicleModelUsed;
 use crate::api::input::vehicles::ParsedVehicle;
 use crate::api::input::warning::Warning;
+use crate::api::model_runs::ModelCost;
 use crate::api::model_runs::ProfileSources;
-use crate::api::model_runs::receptance::uncached_receptance_seconds;
+use crate::api::model_runs::receptance::uncached_receptance;
 use crate::api::model_runs::site_profile::{site_profile, site_profile_cached};
 use crate::api::model_runs::vehicles::vehicles_on_site;
 use crate::api::tvi::parse::{AssessmentChoices, PendingTviRequest, PendingWeighting};
 use crate::api::tvi::transposition::{TranspositionRun, transpose};
+use crate::domain::progress::announced;
+use crate::model_cache::ModelCache;
 
 /// Where the weighting of an assessment comes from.
 // One per request: its size does not matter.
@@ -61,34 +64,15 @@ pub fn run_models<'p>(
     pending: PendingTviRequest<'p>,
     sources: ProfileSources<'p>,
 ) -> Result<ParsedTviRequest<'p>, ApiError> {
-    let models_given = pending.has_models();
     let budget = sources.model_budget;
-    let mut total = 0.0;
-    if let PendingWeighting::Site(site) = &pending.weighting {
-        let receptance = if models_given {
-            uncached_receptance_seconds(&site.model, sources.model_cache)
-        } else {
-            0.0
-        };
-        // A cached profile (in memory or the persistent store) costs milliseconds: neither
-        // admitted nor taught to the ledger's pace as if it had been computed.
-        let profile = if site_profile_cached(site, sources.model_cache) {
-            0.0
-        } else {
-            site.model.estimated_seconds(site.distance_m)
-        };
-        total += profile + receptance;
-    }
-    let transposing = pending
-        .transposition
-        .as_ref()
-        .map_or(0.0, |t| t.uncached_seconds(sources.model_cache));
-    total += transposing;
-    let claim = if total > 0.0 {
-        let pointer = if transposing > 0.0 { "/sites" } else { "/site" };
+    let total = uncached_cost(&pending, sources.model_cache);
+    let claim = if total.seconds > 0.0 {
+        let transposing = (pending.transposition.as_ref())
+            .is_some_and(|t| t.uncached(sources.model_cache).seconds > 0.0);
+        let pointer = if transposing { "/sites" } else { "/site" };
         Some(
             budget
-                .admit(total)
+                .admit(total.seconds)
                 .map_err(|refusal| refusal.at(pointer, |reason| reason))?,
         )
     } else {
@@ -98,6 +82,43 @@ pub fn run_models<'p>(
         Some(_) => budget.admitted(),
         None => budget.clone(),
     };
+    // The whole plan announced before the first stage starts: a job's progress never goes back.
+    let parsed = announced(total.frequencies, || run_stages(pending, sources, budget))?;
+    if let Some(claim) = claim {
+        claim.completed();
+    }
+    Ok(parsed)
+}
+
+/// What a parsed request's model stages would cost now: the site profile (a cached one, in
+/// memory or the persistent store, costs milliseconds: neither admitted nor taught to the
+/// ledger's pace as if it had been computed), its rail receptance for model vehicles, and the
+/// transposition's sites.
+fn uncached_cost(pending: &PendingTviRequest<'_>, cache: &ModelCache) -> ModelCost {
+    let mut total = ModelCost::NONE;
+    if let PendingWeighting::Site(site) = &pending.weighting {
+        if pending.has_models() {
+            total += uncached_receptance(&site.model, cache);
+        }
+        if !site_profile_cached(site, cache) {
+            total += ModelCost {
+                seconds: site.model.estimated_seconds(site.distance_m),
+                frequencies: site.model.planned_frequencies(),
+            };
+        }
+    }
+    if let Some(transposition) = &pending.transposition {
+        total += transposition.uncached(cache);
+    }
+    total
+}
+
+/// The stages in their order: the site profile, the model vehicles, the transposition.
+fn run_stages<'p>(
+    pending: PendingTviRequest<'p>,
+    sources: ProfileSources<'p>,
+    budget: &ModelBudget,
+) -> Result<ParsedTviRequest<'p>, ApiError> {
     let weighting = match pending.weighting {
         PendingWeighting::Profile(profile) => WeightingChoice::Profile(profile),
         PendingWeighting::Custom(set) => WeightingChoice::Custom(set),
@@ -127,9 +148,6 @@ pub fn run_models<'p>(
             budget,
         )?),
     };
-    if let Some(claim) = claim {
-        claim.completed();
-    }
     Ok(ParsedTviRequest {
         model_parameters,
         vehicles,

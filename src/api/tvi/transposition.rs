@@ -17,8 +17,9 @@ use crate::api::input::transposition::parse::{
 };
 use crate::api::input::vehicle_model::dto::{VehicleModelInput, VehicleModelUsed};
 use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model};
+use crate::api::model_runs::ModelCost;
 use crate::api::model_runs::receptance::rail_receptance_table;
-use crate::api::model_runs::transposition::{SiteRun, correction, run_site, uncached_site_seconds};
+use crate::api::model_runs::transposition::{SiteRun, correction, run_site, uncached_site};
 use crate::api::tvi::request::TviRequest;
 use crate::model_cache::ModelCache;
 
@@ -220,18 +221,18 @@ fn vehicle_transposition(
 }
 
 impl PendingTransposition {
-    /// The single-thread seconds its sites would cost now (identifications and receptances).
-    pub fn uncached_seconds(&self, cache: &ModelCache) -> f64 {
+    /// What its sites would cost now (identifications and receptances).
+    pub fn uncached(&self, cache: &ModelCache) -> ModelCost {
         let target = match &self.target {
-            ParsedTarget::Described(site) => uncached_site_seconds(site, cache),
-            ParsedTarget::Nominal | ParsedTarget::Site(_) => 0.0,
+            ParsedTarget::Described(site) => uncached_site(site, cache),
+            ParsedTarget::Nominal | ParsedTarget::Site(_) => ModelCost::NONE,
         };
         target
             + self
                 .sites
                 .iter()
-                .map(|(_, site)| uncached_site_seconds(site, cache))
-                .sum::<f64>()
+                .map(|(_, site)| uncached_site(site, cache))
+                .sum::<ModelCost>()
     }
 }
 

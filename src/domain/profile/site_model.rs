@@ -67,6 +67,15 @@ impl SiteModel {
             .collect())
     }
 
+    /// The model frequencies of one computation over the profile bands (a profile's TM_L, a rail
+    /// receptance table): what its progress counts.
+    pub fn planned_frequencies(&self) -> usize {
+        profile_bands()
+            .into_iter()
+            .map(|band| self.averaging.frequencies_hz(band).len())
+            .sum()
+    }
+
     /// `Site::estimated_seconds` for a profile at one distance.
     pub fn estimated_seconds(&self, distance_m: f64) -> f64 {
         self.estimated_seconds_at(&[distance_m])

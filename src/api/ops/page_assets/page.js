@@ -187,8 +187,7 @@ function showJob(job) {
   $("job").hidden = false;
   const { frequencies_done: done, frequencies_planned: planned, fraction } = job.progress;
   const bar = $("job-progress");
-  if (fraction === null) bar.removeAttribute("value");
-  else bar.value = fraction;
+  bar.value = fraction;
   $("job-status").textContent = `${job.state}: ${done} of ${planned} model frequencies computed`;
 }
 

@@ -296,10 +296,31 @@ async fn a_levels_report_shows_each_situation_distance_and_vehicle() {
     assert_eq!(html.matches("<tr><td class=\"number\">16</td>").count(), 4);
 }
 
+/// The date a committed example shows in place of the time it was computed: the examples are
+/// the OpenAPI document's too, which must not change with the clock.
+const EXAMPLE_COMPUTED_AT: &str = "2026-12-24T12:00:00Z";
+
+/// `html` with the time of its computation (under the title and in the printed pages' header)
+/// set to [`EXAMPLE_COMPUTED_AT`].
+fn with_example_date(html: &str) -> String {
+    let computed_at = computed_at(html).expect("a report says when it was computed");
+    let shown = |stamp: &str| stamp.replace('T', " ").replace('Z', " UTC");
+    html.replace(&computed_at, EXAMPLE_COMPUTED_AT)
+        .replace(&shown(&computed_at), &shown(EXAMPLE_COMPUTED_AT))
+}
+
+/// The RFC 3339 time of `<time datetime="…">` in a report.
+fn computed_at(html: &str) -> Option<String> {
+    let start = html.find("<time datetime=\"")? + "<time datetime=\"".len();
+    let end = start + html[start..].find('"')?;
+    Some(html[start..end].to_string())
+}
+
 fn assert_committed(path: &str, answered: &str) {
+    let answered = with_example_date(answered);
     let full = format!("{}/{path}", env!("CARGO_MANIFEST_DIR"));
     if std::env::var_os("UPDATE_EXAMPLES").is_some() {
-        std::fs::write(&full, answered).unwrap();
+        std::fs::write(&full, &answered).unwrap();
     }
     let committed = std::fs::read_to_string(&full).unwrap_or_default();
     assert!(
@@ -309,13 +330,133 @@ fn assert_committed(path: &str, answered: &str) {
     );
 }
 
+/// The example request as a tender file sends it: with its project.
+fn tender_request() -> Value {
+    let mut request = example("tvi-request");
+    request["project"] = json!({
+        "name": "Regional rolling stock, lot 2",
+        "reference": "2027/S 014-038217",
+        "client": "Verkehrsverbund Beispiel",
+        "prepared_by": "tvi-service example"
+    });
+    request
+}
+
 #[tokio::test]
 async fn the_example_reports_are_the_services_answers() {
     let app = levels_app().await;
-    let tvi = report(&app, "/tvi", &example("tvi-request")).await;
+    let tvi = report(&app, "/tvi", &tender_request()).await;
     assert_committed("docs/report-example.html", &tvi);
     let levels = report(&app, "/levels", &example("levels-nominal-and-soft-soil")).await;
     assert_committed("docs/report-levels-example.html", &levels);
+}
+
+/// What a tender file rests on: when it was computed, the project it belongs to (under the title
+/// and in the printed pages' header), the request itself (whose SHA-256 is the one printed, and
+/// which posted again answers the same), each vehicle's L_F per band, and ΔTVI with the decimals
+/// that decide its class.
+#[tokio::test]
+async fn a_report_for_a_tender_file_carries_what_the_file_needs() {
+    let app = spawn_app().await;
+    let before = std::time::SystemTime::now();
+    let html = report(&app, "/tvi", &tender_request()).await;
+    let after = std::time::SystemTime::now();
+    let stamp = computed_at(&html).unwrap();
+    let computed = humantime::parse_rfc3339(&stamp).unwrap();
+    let to_second =
+        |t: std::time::SystemTime| t.duration_since(std::time::UNIX_EPOCH).unwrap().as_secs();
+    assert!(
+        to_second(before) <= to_second(computed) && to_second(computed) <= to_second(after),
+        "{stamp}"
+    );
+    for text in [
+        "<dt>Project</dt><dd>Regional rolling stock, lot 2</dd>",
+        "<dt>Reference</dt><dd>2027/S 014-038217</dd>",
+        "<dt>Client</dt><dd>Verkehrsverbund Beispiel</dd>",
+        "<dt>Prepared by</dt><dd>tvi-service example</dd>",
+        "counter(page) \" of \" counter(pages)",
+        "Regional rolling stock, lot 2\";",
+    ] {
+        assert!(html.contains(text), "{text} missing from the report");
+    }
+
+    // The request embedded: its text hashes to the printed SHA-256 and answers the same.
+    let start =
+        html.find("<pre id=\"request\"><code>").unwrap() + "<pre id=\"request\"><code>".len();
+    let end = start + html[start..].find("</code></pre>").unwrap();
+    let embedded = html[start..end]
+        .replace("&quot;", "\"")
+        .replace("&#39;", "'")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&");
+    let sha256 = {
+        use sha2::Digest;
+        sha2::Sha256::digest(embedded.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect::<String>()
+    };
+    assert!(html.contains(&format!("<dd>{sha256}</dd>")), "{sha256}");
+    let reposted: Value = app
+        .client
+        .post(app.url("/tvi"))
+        .header("content-type", "application/json")
+        .body(embedded)
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(reposted["ranking"]["vibration"], json!(RANKING));
+
+    // L_F per band of each vehicle, as the JSON answer has them, to 0.1 dB.
+    let answer: Value = app.post_tvi(&tender_request()).await.json().await.unwrap();
+    let section = &html[html.find("<section id=\"force-densities\">").unwrap()..];
+    let section = &section[..section.find("</section>").unwrap()];
+    let t3 = &answer["vehicles"][2];
+    assert_eq!(t3["id"], "T3");
+    let at_63_hz = t3["force_density"]["frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|f| f == 63.0)
+        .unwrap();
+    let level = t3["force_density"]["levels_db"][at_63_hz].as_f64().unwrap();
+    let row = &section[section.find("<tr><td class=\"number\">63</td>").unwrap()..];
+    let row = &row[..row.find("</tr>").unwrap()];
+    assert!(row.contains(&format!("{:.1}", level)), "{row}");
+    assert_eq!(
+        section.matches("<tr><td class=\"number\">").count(),
+        25,
+        "one row per band"
+    );
+
+    // ΔTVI −1.492 dB: lower against ±1 dB, shown −1.5; comparable against ±1.5 dB, shown −1.49.
+    let flat = |level: f64| {
+        json!({"frequencies_hz": [8, 10, 12.5, 16, 20, 25, 31.5, 40, 50, 63],
+                                   "levels_db": vec![level; 10]})
+    };
+    let near = json!({"band_policy": "common", "vehicles": [
+        {"id": "R", "force_density": flat(60.0)},
+        {"id": "N", "force_density": flat(60.0 - 1.492)}]});
+    let html = report(&app, "/tvi", &near).await;
+    assert!(
+        html.contains("<td class=\"number\">\u{2212}1.5</td><td>lower</td>"),
+        "vibration"
+    );
+    assert!(
+        html.contains("<td class=\"number\">\u{2212}1.49</td><td>comparable</td>"),
+        "noise"
+    );
+    assert!(html.contains("The class is decided on the unrounded ΔTVI"));
+
+    // A project text on more than one line is refused where it was given.
+    let mut bad = tender_request();
+    bad["project"]["reference"] = json!("line one\nline two");
+    let body = problem(app.post_tvi(&bad).await, 422).await;
+    assert_eq!(pointers(&body), ["/project/reference"]);
 }
 
 /// A script run in the page (WebDriver's execute/sync), its value.
@@ -379,11 +520,7 @@ async fn the_report_renders_in_a_browser_and_prints_to_pdf() {
     let dir = std::env::temp_dir().join(format!("tvi-report-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let example_file = dir.join("report.html");
-    std::fs::write(
-        &example_file,
-        report(&app, "/tvi", &example_request()).await,
-    )
-    .unwrap();
+    std::fs::write(&example_file, report(&app, "/tvi", &tender_request()).await).unwrap();
     let hostile_file = dir.join("hostile.html");
     let hostile = report(&app, "/tvi", &with_a_hostile_vehicle()).await;
     std::fs::write(&hostile_file, hostile).unwrap();
@@ -454,7 +591,38 @@ async fn the_report_renders_in_a_browser_and_prints_to_pdf() {
     let pdf = print_to_pdf(&example_file);
     assert!(pdf.starts_with(b"%PDF-"), "not a PDF");
     assert!(pdf.len() > 30_000, "a PDF of {} bytes only", pdf.len());
+    // What a printed page shows: its running header with the project, its number of the whole.
+    match pdf_text(&example_file.with_extension("pdf")) {
+        Some(text) => {
+            let pages = text.matches('\u{c}').count().max(1);
+            assert!(pages >= 2, "{pages} pages");
+            for page in 1..=pages {
+                assert!(
+                    text.contains(&format!("page {page} of {pages}")),
+                    "page {page}: {text}"
+                );
+            }
+            assert!(
+                text.matches("Regional rolling stock, lot 2").count() >= pages,
+                "the running header on every page: {text}"
+            );
+        }
+        None => assert!(
+            std::env::var_os("TVI_REQUIRE_BROWSER").is_none(),
+            "TVI_REQUIRE_BROWSER is set but pdftotext (poppler-utils) is missing"
+        ),
+    }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The text of a PDF as `pdftotext` (poppler-utils) reads it, pages separated by form feeds;
+/// none without it.
+fn pdf_text(pdf: &std::path::Path) -> Option<String> {
+    let output = Command::new("pdftotext").arg(pdf).arg("-").output().ok()?;
+    output
+        .status
+        .success()
+        .then(|| String::from_utf8_lossy(&output.stdout).into_owned())
 }
 
 /// `chromium --headless --print-to-pdf` of a file, the PDF's bytes.

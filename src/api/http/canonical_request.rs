@@ -25,6 +25,9 @@ pub struct CanonicalRequest {
     pub form: &'static str,
     /// SHA-256 of the canonical form's UTF-8 bytes, lower-case hex.
     pub sha256: String,
+    /// The canonical form itself: the bytes hashed, which re-posted (a CSV body's `csv` as the
+    /// body, its `query` as the query string) ask for the same answer.
+    pub text: String,
 }
 
 pub const JSON_FORM: &str = "the JSON body in the JSON Canonicalization Scheme (RFC 8785)";
@@ -35,10 +38,7 @@ impl CanonicalRequest {
     /// The canonical request of a JSON body.
     pub fn of_json(body: &[u8]) -> Result<Self, ApiError> {
         let value: Value = crate::api::http::body::parse_json(body)?;
-        Ok(Self {
-            form: JSON_FORM,
-            sha256: sha256_hex(canonical_json(&value).as_bytes()),
-        })
+        Ok(Self::of_value(JSON_FORM, &value))
     }
 
     /// The canonical request of a CSV body and the query string its options came from.
@@ -57,10 +57,16 @@ impl CanonicalRequest {
             .map(|(name, value)| (name, Value::String(value)))
             .collect();
         let value = serde_json::json!({"csv": text, "query": query});
-        Ok(Self {
-            form: CSV_FORM,
-            sha256: sha256_hex(canonical_json(&value).as_bytes()),
-        })
+        Ok(Self::of_value(CSV_FORM, &value))
+    }
+
+    fn of_value(form: &'static str, value: &Value) -> Self {
+        let text = canonical_json(value);
+        Self {
+            form,
+            sha256: sha256_hex(text.as_bytes()),
+            text,
+        }
     }
 }
 

@@ -198,6 +198,11 @@ pub struct ReportPage<'a> {
     /// HTML from [`section`].
     pub sections: Vec<String>,
     pub canonical: &'a CanonicalRequest,
+    /// When the answer was computed: under the title and in every printed page's header.
+    pub computed_at: std::time::SystemTime,
+    /// The caller's project fields (name in the report, text), shown under the title; the
+    /// first is also the running header of the printed pages.
+    pub project: Vec<(&'a str, &'a str)>,
 }
 
 /// No script, no frame, nothing fetched: styles inline only. Sent as a header with every HTML
@@ -210,17 +215,20 @@ const STYLE: &str = include_str!("html_report.css");
 /// The whole document.
 pub fn render_page(page: &ReportPage<'_>) -> String {
     let mut html = String::with_capacity(64 * 1024);
+    let computed_at = humantime::format_rfc3339_seconds(page.computed_at).to_string();
     let _ = write!(
         html,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
          <meta http-equiv=\"Content-Security-Policy\" content=\"{POLICY}\">\n\
          <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
          <meta name=\"generator\" content=\"tvi-service {version}\">\n\
-         <title>{title}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n\
-         <header>\n<h1>{title}</h1>\n<p class=\"summary\">{summary}</p>\n</header>\n<main>\n",
+         <title>{title}</title>\n<style>\n{STYLE}{margins}</style>\n</head>\n<body>\n\
+         <header>\n<h1>{title}</h1>\n<p class=\"summary\">{summary}</p>\n{document}</header>\n<main>\n",
         version = env!("CARGO_PKG_VERSION"),
         title = escape(page.title),
         summary = escape(page.summary),
+        margins = page_margins(page, &computed_at),
+        document = document_fields(page, &computed_at),
     );
     for section in &page.sections {
         html.push_str(section);
@@ -228,6 +236,59 @@ pub fn render_page(page: &ReportPage<'_>) -> String {
     html.push_str(&reproduction(page.canonical));
     html.push_str("</main>\n</body>\n</html>\n");
     html
+}
+
+/// Under the title: when it was computed (UTC) and the caller's project fields.
+fn document_fields(page: &ReportPage<'_>, computed_at: &str) -> String {
+    let mut html = String::from("<dl class=\"document\">\n");
+    let _ = writeln!(
+        html,
+        "<dt>Computed</dt><dd><time datetime=\"{computed_at}\">{}</time></dd>",
+        computed_at.replace('T', " ").replace('Z', " UTC")
+    );
+    for (name, text) in &page.project {
+        let _ = writeln!(html, "<dt>{}</dt><dd>{}</dd>", escape(name), escape(text));
+    }
+    html.push_str("</dl>\n");
+    html
+}
+
+/// The printed pages' margins: the project (or the title) and the date at the top, the page
+/// number of the whole and the request's hash at the bottom (CSS Paged Media margin boxes).
+fn page_margins(page: &ReportPage<'_>, computed_at: &str) -> String {
+    let top_left = match page.project.first() {
+        Some((_, text)) => format!("{} \u{2014} {}", page.title, text),
+        None => page.title.to_string(),
+    };
+    format!(
+        "@page {{\n  @top-left {{ content: {}; font-size: 8pt; color: #444; }}\n  \
+         @top-right {{ content: {}; font-size: 8pt; color: #444; }}\n  \
+         @bottom-left {{ content: {}; font-size: 8pt; color: #444; }}\n  \
+         @bottom-right {{ content: \"page \" counter(page) \" of \" counter(pages); \
+         font-size: 8pt; color: #444; }}\n}}\n",
+        css_string(&top_left),
+        css_string(&computed_at.replace('T', " ").replace('Z', " UTC")),
+        css_string(&format!(
+            "SHA-256 {}",
+            &page.canonical.sha256[..16.min(page.canonical.sha256.len())]
+        )),
+    )
+}
+
+/// `text` as a CSS string: every character but letters, digits, spaces and plain punctuation
+/// escaped by its code point, so that no text a caller gave can end the string or the style.
+pub fn css_string(text: &str) -> String {
+    let mut quoted = String::with_capacity(text.len() + 2);
+    quoted.push('"');
+    for c in text.chars() {
+        if c.is_alphanumeric() && !c.is_control() || " .,:;-_/()@+#%".contains(c) {
+            quoted.push(c);
+        } else {
+            let _ = write!(quoted, "\\{:x} ", u32::from(c));
+        }
+    }
+    quoted.push('"');
+    quoted
 }
 
 /// The last section: which service answered which request, and how to check the hash.
@@ -243,12 +304,19 @@ fn reproduction(canonical: &CanonicalRequest) -> String {
         "The canonical form sorts object members by name, removes all whitespace and writes \
          every number as ECMAScript does (RFC 8785), so the hash does not depend on how the \
          request was formatted. Sending the same request to the same version of the service \
-         reproduces this report. To check the hash of a JSON body (pip install rfc8785):",
-    ) + &code(
-        "python3 -c 'import hashlib, json, sys, rfc8785\n\
+         reproduces this report, but for its date. The request itself is below: its text is \
+         the canonical form, whose SHA-256 is the one above, and it can be posted as it is.",
+    ) + &format!(
+        "<details class=\"request\">\n<summary>The request ({} bytes)</summary>\n\
+         <pre id=\"request\"><code>{}</code></pre>\n</details>\n",
+        canonical.text.len(),
+        escape(&canonical.text)
+    ) + &paragraph("To check the hash of a JSON body (pip install rfc8785):")
+        + &code(
+            "python3 -c 'import hashlib, json, sys, rfc8785\n\
          print(hashlib.sha256(rfc8785.dumps(json.load(open(sys.argv[1], \"rb\")))).hexdigest())' \
          request.json",
-    );
+        );
     section("reproduction", "Reproduction", &content)
 }
 
@@ -298,13 +366,26 @@ mod tests {
         let canonical = CanonicalRequest {
             form: "test",
             sha256: "ab".repeat(32),
+            text: "{\"a\":\"</pre>\"}".into(),
         };
         let html = render_page(&ReportPage {
             title: "A & B",
             summary: "<none>",
             sections: vec![section("s", "S", &paragraph("text"))],
             canonical: &canonical,
+            computed_at: std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_798_000_000),
+            project: vec![("Reference", "\"</style><b>x")],
         });
+        assert!(html.contains("<time datetime=\"2026-12-23T"), "{html}");
+        assert!(html.contains("&quot;&lt;/style&gt;&lt;b&gt;x"));
+        // In the style, as a CSS string whose quotes and angle brackets are code points.
+        assert!(
+            html.contains(r#"content: "A \26  B \2014  \22 \3c /style\3e \3c b\3e x";"#),
+            "{html}"
+        );
+        assert_eq!(html.matches("</style>").count(), 1);
+        assert!(html.contains("counter(page)"));
+        assert!(html.contains("{&quot;a&quot;:&quot;&lt;/pre&gt;&quot;}"));
         assert!(html.starts_with("<!DOCTYPE html>"));
         assert!(html.contains("<title>A &amp; B</title>"));
         assert!(html.contains("default-src 'none'"));

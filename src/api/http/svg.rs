@@ -26,12 +26,33 @@ const HEIGHT: u32 = 420;
 
 /// The figure as an SVG document, panels side by side.
 pub fn render_svg(panels: &[Panel]) -> Result<String, String> {
+    render(panels, Layout::SideBySide)
+}
+
+/// The figure as an SVG document, panels one below the other: for print, where a panel is as
+/// wide as the page and its text stays at its own size (side by side on A4, 12 px labels print
+/// at about 5.5 pt; one panel to the width, at about 9 pt).
+pub fn render_svg_stacked(panels: &[Panel]) -> Result<String, String> {
+    render(panels, Layout::Stacked)
+}
+
+#[derive(Clone, Copy)]
+enum Layout {
+    SideBySide,
+    Stacked,
+}
+
+fn render(panels: &[Panel], layout: Layout) -> Result<String, String> {
     let mut svg = String::new();
     {
-        let width = PANEL_WIDTH * panels.len().max(1) as u32;
-        let root = SVGBackend::with_string(&mut svg, (width, HEIGHT)).into_drawing_area();
+        let count = panels.len().max(1);
+        let (size, grid) = match layout {
+            Layout::SideBySide => ((PANEL_WIDTH * count as u32, HEIGHT), (1, count)),
+            Layout::Stacked => ((PANEL_WIDTH, HEIGHT * count as u32), (count, 1)),
+        };
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let areas = root.split_evenly((1, panels.len().max(1)));
+        let areas = root.split_evenly(grid);
         for (area, panel) in areas.iter().zip(panels) {
             draw_panel(area, panel).map_err(|e| e.to_string())?;
         }

@@ -285,19 +285,26 @@ impl Parser {
         prefix: &str,
     ) {
         for (index, label) in labels.enumerate() {
-            let Some(label) = label else { continue };
-            let chars = label.chars().count();
-            if chars > MAX_LABEL_CHARS {
-                self.error(
-                    format!("{prefix}/{index}/label"),
-                    format!("must be at most {MAX_LABEL_CHARS} characters, got {chars}"),
-                );
-            } else if label.chars().any(char::is_control) {
-                self.error(
-                    format!("{prefix}/{index}/label"),
-                    "must not contain control characters (line breaks, tabs, escapes)",
-                );
+            if let Some(label) = label {
+                self.bounded_text(label, &format!("{prefix}/{index}/label"));
             }
+        }
+    }
+
+    /// An error at `pointer` for a text of more than [`MAX_LABEL_CHARS`] characters or with a
+    /// control character: what a report prints must fit a line.
+    pub fn bounded_text(&mut self, text: &str, pointer: &str) {
+        let chars = text.chars().count();
+        if chars > MAX_LABEL_CHARS {
+            self.error(
+                pointer,
+                format!("must be at most {MAX_LABEL_CHARS} characters, got {chars}"),
+            );
+        } else if text.chars().any(char::is_control) {
+            self.error(
+                pointer,
+                "must not contain control characters (line breaks, tabs, escapes)",
+            );
         }
     }
 

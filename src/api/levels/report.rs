@@ -41,6 +41,8 @@ pub fn levels_report(
         summary: &summary,
         sections,
         canonical,
+        computed_at: std::time::SystemTime::now(),
+        project: Vec::new(),
     }))
 }
 

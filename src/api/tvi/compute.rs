@@ -76,7 +76,7 @@ pub fn figure(
     limits: RequestLimits,
 ) -> Result<String, ApiError> {
     let (parsed, result) = assess(request, sources, limits)?;
-    draw_figure(request, &parsed, &result, None)
+    draw_figure(request, &parsed, &result, None, FigureLayout::Answer)
 }
 
 /// The report's figure draws at most this many vehicles: the reference and the quietest and
@@ -112,19 +112,32 @@ fn report_figure_vehicles(request: &TviRequest, result: &AssessmentResult) -> Op
     Some(chosen)
 }
 
+/// The answer's figure has its panels side by side; the report's stacks them to be read in
+/// print.
+#[derive(Clone, Copy)]
+enum FigureLayout {
+    Answer,
+    Report,
+}
+
 fn draw_figure(
     request: &TviRequest,
     parsed: &ParsedTviRequest<'_>,
     result: &AssessmentResult,
     only: Option<&[usize]>,
+    layout: FigureLayout,
 ) -> Result<String, ApiError> {
+    let render = match layout {
+        FigureLayout::Answer => svg::render_svg,
+        FigureLayout::Report => svg::render_svg_stacked,
+    };
     let drawn = |i: &usize| only.is_none_or(|only| only.binary_search(i).is_ok());
     let vehicles: Vec<_> = (request.vehicles.iter().zip(&result.vehicles))
         .enumerate()
         .filter(|(i, _)| drawn(i))
         .map(|(_, (given, assessed))| (given.id.clone(), assessed.force_density.clone()))
         .collect();
-    svg::render_svg(&svg::weighted_force_densities(
+    render(&svg::weighted_force_densities(
         &vehicles,
         parsed.weighting.weighting(),
     ))
@@ -142,7 +155,13 @@ pub fn report(
 ) -> Result<String, ApiError> {
     let (parsed, result) = assess(request, sources, limits)?;
     let figure_vehicles = report_figure_vehicles(request, &result);
-    let figure_svg = draw_figure(request, &parsed, &result, figure_vehicles.as_deref())?;
+    let figure_svg = draw_figure(
+        request,
+        &parsed,
+        &result,
+        figure_vehicles.as_deref(),
+        FigureLayout::Report,
+    )?;
     let figure_note = figure_vehicles.map(|drawn| {
         format!(
             "{} of the {} vehicles are drawn: the reference and the quietest and loudest by \
@@ -162,6 +181,7 @@ pub fn report(
         figure_svg: &figure_svg,
         figure_note: figure_note.as_deref(),
         canonical,
+        computed_at: std::time::SystemTime::now(),
     }))
 }
 

@@ -27,7 +27,7 @@ use crate::api::input::measurements::Measurement;
 use crate::api::input::parser::khz_detail;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicles::Vehicle;
-use crate::api::tvi::request::{OutsideBands, TviQuery, TviRequest};
+use crate::api::tvi::request::{OutsideBands, ProjectInput, TviQuery, TviRequest};
 use crate::domain::bands::{Band, BandError};
 
 /// The columns a CSV body must have.
@@ -556,6 +556,13 @@ fn tvi_request(vehicles: Vec<Vehicle>, query: &TviQuery) -> TviRequest {
         thresholds_db: None,
         detail: None,
         plausibility: query.plausibility.unwrap_or_default(),
+        project: (query.project_name.is_some() || query.project_reference.is_some()).then(|| {
+            ProjectInput {
+                name: query.project_name.clone(),
+                reference: query.project_reference.clone(),
+                ..ProjectInput::default()
+            }
+        }),
     }
 }
 
@@ -575,6 +582,9 @@ impl Origins {
         let Some(&first) = parts.first() else {
             return "/csv".into();
         };
+        if first == "project" {
+            return format!("/query/project_{}", parts.get(1).unwrap_or(&"name"));
+        }
         if first != "vehicles" {
             return format!("/query/{first}");
         }

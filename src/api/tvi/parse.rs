@@ -81,6 +81,9 @@ pub fn parse_tvi_request<'p>(
         request.vehicles.iter().map(|v| v.label.as_deref()),
         "/vehicles",
     );
+    for (_, pointer, text) in request.project.iter().flat_map(|p| p.texts()) {
+        parser.bounded_text(text, pointer);
+    }
     let vehicles: Vec<Option<ParsedVehicle>> = request
         .vehicles
         .iter()

@@ -14,6 +14,7 @@ use crate::api::tvi::models::WeightingChoice;
 use crate::api::tvi::report_transposition::transposition_section;
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::response::{Confidence, TviResponse, VehicleResult};
+use crate::domain::classification::{Threshold, classify};
 
 /// What the report says of the profile the vehicles were weighted with, taken from the profile
 /// itself (the answer only names it).
@@ -58,6 +59,7 @@ pub struct TviReport<'a> {
     /// Which vehicles the figure draws, when not every one.
     pub figure_note: Option<&'a str>,
     pub canonical: &'a CanonicalRequest,
+    pub computed_at: std::time::SystemTime,
 }
 
 /// The whole HTML document.
@@ -82,6 +84,7 @@ pub fn tvi_report(report: &TviReport<'_>) -> String {
         .chain(transposition)
         .chain([
             ranking(response),
+            force_densities(response),
             uncertainty(response),
             section(
                 "figures",
@@ -103,6 +106,11 @@ pub fn tvi_report(report: &TviReport<'_>) -> String {
         ])
         .collect(),
         canonical: report.canonical,
+        computed_at: report.computed_at,
+        project: (report.request.project.iter())
+            .flat_map(|project| project.texts())
+            .map(|(name, _, text)| (name, text))
+            .collect(),
     })
 }
 
@@ -217,6 +225,7 @@ fn ranking(response: &TviResponse) -> String {
         .map(|v| (v.id.as_str(), v))
         .collect();
     let by_id = |id: &String| index.get(id.as_str()).copied();
+    let thresholds = response.thresholds_db;
     let head = [
         "Rank TVI_1",
         "Vehicle",
@@ -235,10 +244,13 @@ fn ranking(response: &TviResponse) -> String {
             Cell::Text(v.id.clone()),
             Cell::Text(v.label.clone().unwrap_or_default()),
             Cell::Number(db(v.tvi.vibration_db)),
-            Cell::Number(signed_db(v.delta_tvi.vibration_db)),
+            Cell::Number(decisive_delta_db(
+                v.delta_tvi.vibration_db,
+                thresholds.vibration,
+            )),
             Cell::Text(class_name(v.class.vibration).into()),
             Cell::Number(db(v.tvi.noise_dba)),
-            Cell::Number(signed_db(v.delta_tvi.noise_db)),
+            Cell::Number(decisive_delta_db(v.delta_tvi.noise_db, thresholds.noise)),
             Cell::Text(class_name(v.class.noise).into()),
             Cell::Number(v.rank.noise.to_string()),
         ]
@@ -255,13 +267,99 @@ fn ranking(response: &TviResponse) -> String {
     };
     let explanation = paragraph(&format!(
         "Ordered by TVI_1, quietest first (rank 1; equal indicators share a rank). ΔTVI is a \
-         vehicle's TVI minus that of the reference vehicle {}; a vehicle is lower or higher \
-         when ΔTVI is beyond the threshold, comparable within it. By TVI_2 the order is: {}. \
-         Levels are rounded to 0.1 dB; the JSON answer has them unrounded.",
+         vehicle's TVI minus that of the reference vehicle {}. The class is decided on the \
+         unrounded ΔTVI: lower when ΔTVI ≤ −{v} dB (vibration) or ≤ −{n} dB (noise), higher \
+         when ΔTVI ≥ +{v} dB or ≥ +{n} dB, comparable between. By TVI_2 the order is: {}. \
+         Levels are rounded to 0.1 dB; a ΔTVI is shown with as many decimals as its class \
+         needs (−1.49 against ±1.5 dB is comparable); the JSON answer has them unrounded.",
         response.reference_vehicle,
-        response.ranking.noise.join(", ")
+        response.ranking.noise.join(", "),
+        v = thresholds.vibration,
+        n = thresholds.noise,
     ));
     section("ranking", "Ranking", &(table.to_html() + &explanation))
+}
+
+/// How many vehicles one force-density table shows side by side: a printed page's width.
+const VEHICLES_PER_TABLE: usize = 8;
+
+/// Every vehicle's force density L_F per band, dB re 1 N/√m: what the TVIs were weighted from,
+/// in tables of a few vehicles each.
+fn force_densities(response: &TviResponse) -> String {
+    let mut bands: Vec<f64> = (response.vehicles.iter())
+        .flat_map(|v| v.force_density.frequencies_hz.iter().copied())
+        .collect();
+    bands.sort_by(f64::total_cmp);
+    bands.dedup();
+    let tables: String = (response.vehicles.chunks(VEHICLES_PER_TABLE))
+        .map(|vehicles| {
+            let level = |v: &VehicleResult, band: f64| {
+                let spectrum = &v.force_density;
+                (spectrum.frequencies_hz.iter().position(|&f| f == band))
+                    .and_then(|i| spectrum.levels_db.get(i))
+                    .map_or("–".into(), |&level| db(level))
+            };
+            Table {
+                head: std::iter::once("Band Hz".to_string())
+                    .chain(vehicles.iter().map(|v| v.id.clone()))
+                    .collect(),
+                rows: (bands.iter())
+                    .map(|&band| {
+                        std::iter::once(Cell::Number(band.to_string()))
+                            .chain(vehicles.iter().map(|v| Cell::Number(level(v, band))))
+                            .collect()
+                    })
+                    .collect(),
+            }
+            .to_html()
+        })
+        .collect();
+    let explanation = paragraph(
+        "L_F in dB re 1 N/√m per one-third-octave band, as the TVIs were weighted from it \
+         (measured, the mean of a vehicle's measurements; or predicted by the vehicle model), \
+         rounded to 0.1 dB.",
+    );
+    section(
+        "force-densities",
+        "Force densities",
+        &(tables + &explanation),
+    )
+}
+
+/// A ΔTVI with the decimals that decide its class: 0.1 dB, or more where rounding to 0.1 dB
+/// would put it on or across the threshold (−1.492 against ±1.5 dB is "−1.49", not "−1.5").
+pub fn decisive_delta_db(delta_db: f64, threshold_db: f64) -> String {
+    let Some(threshold) = Threshold::new(threshold_db) else {
+        return signed_db(delta_db);
+    };
+    let class = |value: f64| classify(value, threshold);
+    let exact = class(delta_db);
+    (1..=6)
+        .map(|decimals| {
+            let scale = 10f64.powi(decimals);
+            ((delta_db * scale).round() / scale, decimals as usize)
+        })
+        .find(|&(rounded, _)| {
+            class(rounded) == exact && (rounded.abs() - threshold_db).abs() > 1e-9
+        })
+        // Only a ΔTVI on the threshold itself (within 1e-6 dB) has none: it is that class.
+        .map_or_else(
+            || signed_db(delta_db),
+            |(rounded, decimals)| signed_with(rounded, decimals),
+        )
+}
+
+/// `value` with its sign and `decimals` decimals ("+1.25", "−0.4", "0.0").
+fn signed_with(value: f64, decimals: usize) -> String {
+    let text = format!("{:.*}", decimals, value);
+    match text.strip_prefix('-') {
+        Some(magnitude) if magnitude.chars().any(|c| c.is_ascii_digit() && c != '0') => {
+            format!("\u{2212}{magnitude}")
+        }
+        Some(magnitude) => magnitude.to_string(),
+        None if text.chars().all(|c| c == '0' || c == '.') => text,
+        None => format!("+{text}"),
+    }
 }
 
 fn confidence_name(confidence: Confidence) -> String {
@@ -339,4 +437,24 @@ fn warnings(response: &TviResponse) -> String {
             + &subheading("Notes")
             + &list(&response.notes, "None.")),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::decisive_delta_db;
+
+    /// A ΔTVI shows the decimals its class is decided by (method §7: lower at ΔTVI ≤ −t,
+    /// higher at ≥ +t, comparable between): never a rounded value on or across the threshold.
+    #[test]
+    fn a_delta_near_its_threshold_keeps_the_decimals_that_decide_its_class() {
+        assert_eq!(decisive_delta_db(-1.492, 1.5), "\u{2212}1.49");
+        assert_eq!(decisive_delta_db(1.4996, 1.5), "+1.4996");
+        assert_eq!(decisive_delta_db(-1.55, 1.5), "\u{2212}1.6");
+        // On the threshold itself: lower, and shown as it is.
+        assert_eq!(decisive_delta_db(-1.5, 1.5), "\u{2212}1.5");
+        assert_eq!(decisive_delta_db(0.96, 1.0), "+0.96");
+        assert_eq!(decisive_delta_db(2.34, 1.0), "+2.3");
+        assert_eq!(decisive_delta_db(0.0, 1.0), "0.0");
+        assert_eq!(decisive_delta_db(-0.04, 1.0), "0.0");
+    }
 }

@@ -64,6 +64,45 @@ pub struct TviRequest {
     /// `warn`: computed, with an `implausible_input` warning.
     #[serde(default)]
     pub plausibility: Plausibility,
+    /// For the report (`Accept: text/html`) of a tender or project file: shown under its title
+    /// and in its running header; no part of any computation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub project: Option<ProjectInput>,
+}
+
+/// Which project or tender a report belongs to: each text at most 200 characters, on one line.
+#[derive(Clone, Debug, Default, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ProjectInput {
+    /// The project's or tender's name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "Rolling stock for the S-Bahn Rhein-Ruhr, lot 2")]
+    pub name: Option<String>,
+    /// The tender's or file's reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = "2027/S 014-038217")]
+    pub reference: Option<String>,
+    /// For whom the report is made.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub client: Option<String>,
+    /// Who made it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prepared_by: Option<String>,
+}
+
+impl ProjectInput {
+    /// Its texts given, in order: (name in the report, pointer, text).
+    pub fn texts(&self) -> Vec<(&'static str, &'static str, &str)> {
+        [
+            ("Project", "/project/name", &self.name),
+            ("Reference", "/project/reference", &self.reference),
+            ("Client", "/project/client", &self.client),
+            ("Prepared by", "/project/prepared_by", &self.prepared_by),
+        ]
+        .into_iter()
+        .filter_map(|(name, pointer, text)| Some((name, pointer, text.as_deref()?)))
+        .collect()
+    }
 }
 
 /// `full`: everything. `standard`: everything but the per-band statistics of each vehicle's
@@ -109,6 +148,10 @@ pub struct TviQuery {
     /// not separated by commas, as European spreadsheets write them).
     #[param(inline)]
     pub decimal: Option<Decimal>,
+    /// CSV bodies only: the report's `project.name` (a JSON body gives `project` in itself).
+    pub project_name: Option<String>,
+    /// CSV bodies only: the report's `project.reference`.
+    pub project_reference: Option<String>,
 }
 
 impl TviQuery {
@@ -137,6 +180,8 @@ impl TviQuery {
             ("plausibility", self.plausibility.is_some()),
             ("delimiter", self.delimiter.is_some()),
             ("decimal", self.decimal.is_some()),
+            ("project_name", self.project_name.is_some()),
+            ("project_reference", self.project_reference.is_some()),
         ]
         .into_iter()
         .find_map(|(name, given)| given.then_some(name))

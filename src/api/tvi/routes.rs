@@ -108,7 +108,9 @@ pub async fn compute_tvi(
         let canonical = match (format, csv_body) {
             (AnswerFormat::Html, false) => Some(CanonicalRequest::of_json(&bytes)?),
             (AnswerFormat::Html, true) => {
-                Some(CanonicalRequest::of_csv(&bytes, raw_query.as_deref())?)
+                // A UTF-16 table is canonicalised as the text it holds.
+                let text = crate::api::input::csv_text::utf8_text(&bytes)?;
+                Some(CanonicalRequest::of_csv(&text, raw_query.as_deref())?)
             }
             _ => None,
         };

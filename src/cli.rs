@@ -129,7 +129,7 @@ fn compute_as(
     answer(query.and_then(|query| {
         let tvi_input = TviInput::parse(&body, csv_body, &query)?;
         let mut bytes = Vec::new();
-        tvi_input.respond(format, sources, limits, query.detail, None, &mut bytes)?;
+        tvi_input.respond(format, sources, limits, &query, None, &mut bytes)?;
         Ok(bytes)
     }))
 }

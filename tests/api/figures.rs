@@ -66,6 +66,56 @@ async fn the_profile_figure_shows_both_weightings() {
     );
 }
 
+/// `?figure=weightings` draws the weightings a request's vehicles were weighted with: a named
+/// profile's are the figure of `GET /profiles/{id}`, and a site profile's or a custom
+/// weighting's, which no `GET` knows, are drawn from the request.
+#[tokio::test]
+async fn the_weightings_of_a_request_are_drawn_from_its_own_profile() {
+    let app = spawn_app().await;
+    let post = |body: serde_json::Value, query: &'static str, accept: &'static str| {
+        let app = &app;
+        async move {
+            app.client
+                .post(app.url(&format!("/tvi{query}")))
+                .header("accept", accept)
+                .json(&body)
+                .send()
+                .await
+                .unwrap()
+        }
+    };
+    let named = svg(post(example_request(), "?figure=weightings", "image/svg+xml").await).await;
+    let profile = svg(app
+        .client
+        .get(app.url("/profiles/nominal@4"))
+        .header("accept", "image/svg+xml")
+        .send()
+        .await
+        .unwrap())
+    .await;
+    assert_eq!(named, profile);
+
+    let mut site = example_request();
+    site.as_object_mut().unwrap().remove("profile");
+    site["site"] = serde_json::json!({"track": {"type": "slab"}, "band_averaging": "centre",
+        "ground": {"s_wave_m_s": 181, "p_wave_m_s": 362}, "distance_m": 16});
+    let drawn = svg(post(site.clone(), "?figure=weightings", "image/svg+xml").await).await;
+    for text in ["W_F,1 (vibration)", "W_F,2 (noise)", "site@"] {
+        assert!(drawn.contains(text), "{text} missing");
+    }
+    assert_ne!(drawn, profile, "the site's own weightings");
+    // The default figure stays the weighted force densities.
+    let default = svg(post(site.clone(), "", "image/svg+xml").await).await;
+    assert!(default.contains("L_F + W_F,1"));
+    // The choice of picture needs a picture.
+    let problem = crate::helpers::problem(
+        post(site, "?figure=weightings", "application/json").await,
+        400,
+    )
+    .await;
+    assert_eq!(problem["errors"][0]["pointer"], "/query/figure");
+}
+
 #[tokio::test]
 async fn a_figure_of_a_bad_request_is_the_usual_problem() {
     let app = spawn_app().await;

@@ -520,6 +520,33 @@ async fn run_a_model_request_as_a_job(api_key: Option<&str>) {
         .run("return document.getElementById('job').hidden", json!([]))
         .await;
     assert_eq!(hidden, true);
+    // The site profile's weightings, which GET /profiles/{id} does not know, are drawn from the
+    // same request (?figure=weightings): a picture the browser could decode, not a broken one.
+    let started = Instant::now();
+    let figure = loop {
+        let figure = page
+            .run(
+                "const img = document.getElementById('profile-figure');\
+                 return {src: img.getAttribute('src') || '', width: img.complete ? img.naturalWidth : 0}",
+                json!([]),
+            )
+            .await;
+        let shown = figure["src"]
+            .as_str()
+            .is_some_and(|s| s.starts_with("blob:"))
+            && figure["width"].as_u64() > Some(0);
+        if shown || started.elapsed() > Duration::from_secs(30) {
+            break figure;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    };
+    assert!(
+        figure["src"]
+            .as_str()
+            .is_some_and(|s| s.starts_with("blob:")),
+        "the weightings figure: {figure}"
+    );
+    assert!(figure["width"].as_u64() > Some(0), "{figure}");
     page.assert_no_console_error().await;
     page.close().await;
 }

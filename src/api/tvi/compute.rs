@@ -13,10 +13,10 @@ use crate::api::tvi::answer::assessment_error;
 use crate::api::tvi::answer::{tvi_response, tvi_summary};
 use crate::api::tvi::csv_answer::tvi_ranking_csv;
 use crate::api::tvi::csv_request::{CsvRequest, parse_csv_request};
-use crate::api::tvi::models::{ParsedTviRequest, run_models};
+use crate::api::tvi::models::{ParsedTviRequest, WeightingChoice, run_models};
 use crate::api::tvi::parse::parse_tvi_request;
 use crate::api::tvi::report::{ProfileDescription, TviReport, tvi_report};
-use crate::api::tvi::request::{Detail, TviQuery, TviRequest};
+use crate::api::tvi::request::{Detail, Figure, TviQuery, TviRequest};
 use crate::api::tvi::response::TviAnswer;
 
 /// Parses, validates and computes a request, answering as much as `detail` asks for (a summary
@@ -77,6 +77,26 @@ pub fn figure(
 ) -> Result<String, ApiError> {
     let (parsed, result) = assess(request, sources, limits)?;
     draw_figure(request, &parsed, &result, None, FigureLayout::Answer)
+}
+
+/// The paper's Figure 1 for a request: the W_F,1 and W_F,2 its vehicles were weighted with
+/// (a named profile's, a site profile's as computed, or a custom weighting), as SVG.
+pub fn weightings_figure(
+    request: &TviRequest,
+    sources: ProfileSources<'_>,
+    limits: RequestLimits,
+) -> Result<String, ApiError> {
+    let (parsed, _) = assess(request, sources, limits)?;
+    let name = match &parsed.weighting {
+        WeightingChoice::Profile(profile) => format!("{}@{}", profile.id, profile.version),
+        WeightingChoice::Site { profile, .. } => format!("site@{}", profile.version),
+        WeightingChoice::Custom(_) => "custom".to_string(),
+    };
+    svg::render_svg(&svg::profile_weightings(
+        &name,
+        parsed.weighting.weighting(),
+    ))
+    .map_err(|e| ApiError::Internal(format!("drawing the figure: {e}")))
 }
 
 /// The report's figure draws at most this many vehicles: the reference and the quietest and
@@ -299,10 +319,18 @@ impl TviInput {
         format: AnswerFormat,
         sources: ProfileSources<'_>,
         limits: RequestLimits,
-        query_detail: Option<Detail>,
+        query: &TviQuery,
         canonical: Option<&CanonicalRequest>,
         out: &mut impl std::io::Write,
     ) -> Result<(), ApiError> {
+        if query.figure.is_some() && format != AnswerFormat::Svg {
+            return Err(ApiError::WrongType {
+                detail: "query parameter figure chooses the picture of Accept: image/svg+xml"
+                    .into(),
+                pointer: "/query/figure".into(),
+            });
+        }
+        let query_detail = query.detail;
         let written = match format {
             AnswerFormat::Html => {
                 let canonical = canonical.ok_or_else(|| {
@@ -317,7 +345,11 @@ impl TviInput {
                 out.write_all(html.as_bytes())
             }
             AnswerFormat::Svg => {
-                let svg = figure(self.request(), sources, limits).map_err(|e| self.locate(e))?;
+                let svg = match query.figure.unwrap_or_default() {
+                    Figure::ForceDensities => figure(self.request(), sources, limits),
+                    Figure::Weightings => weightings_figure(self.request(), sources, limits),
+                }
+                .map_err(|e| self.locate(e))?;
                 out.write_all(svg.as_bytes())
             }
             AnswerFormat::Json => {

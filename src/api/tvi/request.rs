@@ -125,6 +125,12 @@ pub enum Detail {
 pub struct TviQuery {
     /// How much the answer holds: `summary`, `standard` or `full` (default).
     pub detail: Option<Detail>,
+    /// With `Accept: image/svg+xml`: `force_densities` (default, the paper's Figure 4) or
+    /// `weightings`, the W_F,1 and W_F,2 the vehicles were weighted with (its Figure 1) — the
+    /// only picture of a `site` profile or a custom `weighting`, which `GET /profiles/{id}`
+    /// does not know.
+    #[param(inline)]
+    pub figure: Option<Figure>,
     /// CSV bodies only: the weighting profile, e.g. `nominal@1` (default `nominal`).
     pub profile: Option<String>,
     /// CSV bodies only: the id of the reference vehicle (default the first).
@@ -186,6 +192,15 @@ impl TviQuery {
         .into_iter()
         .find_map(|(name, given)| given.then_some(name))
     }
+}
+
+/// Which figure an `Accept: image/svg+xml` answer draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Figure {
+    #[default]
+    ForceDensities,
+    Weightings,
 }
 
 /// What to do with CSV rows of bands outside the service's 1–315 Hz.

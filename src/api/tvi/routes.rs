@@ -96,7 +96,7 @@ pub async fn compute_tvi(
         // a dozen doublings and copies of a growing buffer.
         let mut bytes = Vec::with_capacity(ANSWER_BYTES_PER_REQUEST_BYTE * body.bytes.len() + 1024);
         // Never a report: it draws figures, which is not cheap.
-        input.respond(format, sources, limits, query.detail, None, &mut bytes)?;
+        input.respond(format, sources, limits, &query, None, &mut bytes)?;
         return Ok(typed_response(format.content_type(), bytes));
     }
     respond_streamed(&state, body, format.content_type(), move |bytes, out| {
@@ -119,14 +119,7 @@ pub async fn compute_tvi(
             model_cache: &model_cache,
             model_budget: &model_budget,
         };
-        input.respond(
-            format,
-            sources,
-            limits,
-            query.detail,
-            canonical.as_ref(),
-            out,
-        )
+        input.respond(format, sources, limits, &query, canonical.as_ref(), out)
     })
     .await
 }

@@ -243,10 +243,15 @@ async function compute() {
     offerDownload($("download-figure"), figure);
     offerDownload($("download-report"), await answerAs(url, headers, body, "text/html"));
     offerDownload($("download-csv"), await answerAs(url, headers, body, "text/csv"));
+    // A named profile's weightings are GET /profiles/{id}; a site profile's or a custom
+    // weighting's exist only in this answer: the same request draws them (?figure=weightings).
+    const named = !["site", "custom"].includes(answer.profile.id);
     const profile = $("profile").value || `${answer.profile.id}@${answer.profile.version}`;
-    await showFigure($("profile-figure"),
-      await fetch(`profiles/${encodeURIComponent(profile)}`,
-        { headers: { accept: "image/svg+xml", ...authorization() } }));
+    await showFigure($("profile-figure"), named
+      ? await fetch(`profiles/${encodeURIComponent(profile)}`,
+        { headers: { accept: "image/svg+xml", ...authorization() } })
+      : await fetch(`${url}${url.includes("?") ? "&" : "?"}figure=weightings`,
+        { method: "POST", headers: svg, body }));
   } catch (error) {
     $("status").textContent = String(error.message ?? error);
   }

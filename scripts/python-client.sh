@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A Python client generated from the committed OpenAPI document (openapi-python-client) calls
-# POST /tvi against the release service started with an API key. Needs the release binary
-# (cargo build --release) and PyPI.
+# POST /tvi against the service started with an API key: $TVI_SERVICE, by default the release
+# binary of this checkout's target directory (cargo build --release; CARGO_TARGET_DIR is
+# honoured). Needs PyPI.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check "openapi-python-client>=0.26,<1"
@@ -12,7 +13,8 @@ openapi-python-client generate --path openapi/openapi.json --meta none \
   --config scripts/openapi-python-client.yaml --output-path "$work/tvi_client" \
   > "$work/generate.log" 2>&1 || { cat "$work/generate.log"; exit 1; }
 port="${PYTHON_CLIENT_PORT:-$(python3 scripts/free_port.py)}"
-RUST_LOG=warn target/release/tvi-service --listen "127.0.0.1:$port" --api-keys ci-key \
+service="${TVI_SERVICE:-${CARGO_TARGET_DIR:-target}/release/tvi-service}"
+RUST_LOG=warn "$service" --listen "127.0.0.1:$port" --api-keys ci-key \
   --warm-vehicle-model false &
 server=$!
 for _ in $(seq 1 100); do

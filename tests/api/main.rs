@@ -4,6 +4,7 @@ mod access;
 mod bounded_input;
 mod cli;
 mod csv_bodies;
+mod doc_examples;
 mod docs;
 mod errors;
 mod figures;

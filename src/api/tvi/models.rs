@@ -107,6 +107,14 @@ fn uncached_cost(pending: &PendingTviRequest<'_>, cache: &ModelCache) -> ModelCo
             };
         }
     }
+    if let PendingWeighting::Profile(profile) = &pending.weighting
+        && let Some(site) = &profile.site
+        && pending.has_models()
+    {
+        // The named profile's site's receptance is admitted where it runs (its own request
+        // when it is the only model work); its frequencies belong to the plan all the same.
+        total.frequencies += uncached_receptance(site, cache).frequencies;
+    }
     if let Some(transposition) = &pending.transposition {
         total += transposition.uncached(cache);
     }

@@ -12,6 +12,13 @@ trap '[ -n "$server" ] && kill "$server" 2>/dev/null; rm -rf "$work"' EXIT
 openapi-python-client generate --path openapi/openapi.json --meta none \
   --config scripts/openapi-python-client.yaml --output-path "$work/tvi_client" \
   > "$work/generate.log" 2>&1 || { cat "$work/generate.log"; exit 1; }
+# A warning is a piece of the API the client lacks (a body it cannot send, an answer it drops):
+# the document must generate without one.
+if grep -qi "warning" "$work/generate.log"; then
+  echo "openapi-python-client warned: the client lacks what the document describes"
+  cat "$work/generate.log"
+  exit 1
+fi
 port="${PYTHON_CLIENT_PORT:-$(python3 scripts/free_port.py)}"
 service="${TVI_SERVICE:-${CARGO_TARGET_DIR:-target}/release/tvi-service}"
 RUST_LOG=warn "$service" --listen "127.0.0.1:$port" --api-keys ci-key \

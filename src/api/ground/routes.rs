@@ -31,7 +31,7 @@ pub fn router() -> OpenApiRouter<AppState> {
 #[utoipa::path(
     post,
     path = "/ground/identify",
-    tag = "transfer mobility",
+    tag = "ground",
     request_body(content = IdentifyRequest, content_type = "application/json",
         examples(
             ("soft_soil" = (summary = "TM_L of a soft soil under the Table 2 track at 8, 16 and 32 m", value = json!(crate::api::examples::ground_identify_request()))),

@@ -37,6 +37,9 @@ pub const ANSWER_ONLY_REFERENCES: [&str; 3] = ["1 N", "1 m/N", "1 um"];
 fn reference_schema() -> utoipa::openapi::Object {
     let mut labels = crate::domain::reference::all_reference_labels();
     labels.extend(ANSWER_ONLY_REFERENCES);
+    // Names for generated clients, whose own would be VALUE_0 … VALUE_14 (the labels are no
+    // identifiers), one per label in its order.
+    let names: Vec<String> = labels.iter().map(|label| enum_name(label)).collect();
     // null is accepted as "not given", as for any optional field.
     let values = labels
         .into_iter()
@@ -44,6 +47,12 @@ fn reference_schema() -> utoipa::openapi::Object {
         .chain([serde_json::Value::Null]);
     use utoipa::openapi::schema::{SchemaType, Type};
     utoipa::openapi::ObjectBuilder::new()
+        .title(Some("Reference"))
+        .extensions(Some(
+            utoipa::openapi::extensions::ExtensionsBuilder::new()
+                .add("x-enum-varnames", names)
+                .build(),
+        ))
         .schema_type(SchemaType::from_iter([Type::String, Type::Null]))
         .description(Some(
             "Reference of the levels. Optional on input, where it defaults to the paper's \
@@ -56,6 +65,21 @@ fn reference_schema() -> utoipa::openapi::Object {
         ))
         .enum_values(Some(values))
         .build()
+}
+
+/// A reference's name as an identifier: `5e-8 m/s` is `RE_5E_8_M_PER_S`, `1 (m/s)/(N/m^0.5)`
+/// is `RE_1_M_PER_S_PER_N_PER_M_SQRT`.
+fn enum_name(label: &str) -> String {
+    let words = label
+        .replace("^0.5", " SQRT")
+        .replace('/', " PER ")
+        .replace(['(', ')'], " ")
+        .replace(['-', '.'], " ")
+        .to_uppercase();
+    std::iter::once("RE")
+        .chain(words.split_whitespace())
+        .collect::<Vec<_>>()
+        .join("_")
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
@@ -112,4 +136,30 @@ pub fn spectra_csv(keys: &[&str], spectra: &[(Vec<String>, &Spectrum)]) -> Strin
         }
     }
     String::from_utf8(writer.into_inner().expect("writes to memory")).expect("CSV of UTF-8 fields")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::enum_name;
+
+    /// Every reference a spectrum may carry has a name of its own for generated clients.
+    #[test]
+    fn every_reference_has_a_distinct_identifier() {
+        assert_eq!(enum_name("5e-8 m/s"), "RE_5E_8_M_PER_S");
+        assert_eq!(
+            enum_name("1 (m/s)/(N/m^0.5)"),
+            "RE_1_M_PER_S_PER_N_PER_M_SQRT"
+        );
+        let mut labels = crate::domain::reference::all_reference_labels();
+        labels.extend(super::ANSWER_ONLY_REFERENCES);
+        let mut names: Vec<String> = labels.iter().map(|l| enum_name(l)).collect();
+        assert!(
+            names
+                .iter()
+                .all(|n| n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+        );
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), labels.len());
+    }
 }

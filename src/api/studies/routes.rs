@@ -31,7 +31,7 @@ pub fn router() -> OpenApiRouter<AppState> {
 #[utoipa::path(
     post,
     path = "/studies/robustness",
-    tag = "vehicles",
+    tag = "studies",
     request_body(content = RobustnessRequest, content_type = "application/json",
         examples(
             ("paper table 5" = (summary = "T1–T6 at the paper's sites S1–S6", value = json!(crate::api::examples::paper_table_5_request()))),

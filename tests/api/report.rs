@@ -212,6 +212,23 @@ async fn a_csv_body_has_its_report_too() {
     let sha256 = tvi_service::api::http::canonical_request::sha256_hex(canonical.as_bytes());
     assert!(html.contains(&sha256), "the CSV body's hash");
     assert!(html.contains("<td>T4</td><td>Articulated IC</td>"));
+    // Embedded: the canonical form itself, whose `csv` is the body sent.
+    let embedded: Value = serde_json::from_str(&embedded_request(&html)).unwrap();
+    assert_eq!(embedded["csv"], csv);
+    assert_eq!(embedded["query"]["reference_vehicle"], "T1");
+}
+
+/// The request a report embeds, as text.
+fn embedded_request(html: &str) -> String {
+    let open = "<pre id=\"request\"><code>";
+    let start = html.find(open).expect("an embedded request") + open.len();
+    let end = start + html[start..].find("</code></pre>").unwrap();
+    html[start..end]
+        .replace("&quot;", "\"")
+        .replace("&#39;", "'")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&")
 }
 
 #[tokio::test]
@@ -381,22 +398,8 @@ async fn a_report_for_a_tender_file_carries_what_the_file_needs() {
     }
 
     // The request embedded: its text hashes to the printed SHA-256 and answers the same.
-    let start =
-        html.find("<pre id=\"request\"><code>").unwrap() + "<pre id=\"request\"><code>".len();
-    let end = start + html[start..].find("</code></pre>").unwrap();
-    let embedded = html[start..end]
-        .replace("&quot;", "\"")
-        .replace("&#39;", "'")
-        .replace("&lt;", "<")
-        .replace("&gt;", ">")
-        .replace("&amp;", "&");
-    let sha256 = {
-        use sha2::Digest;
-        sha2::Sha256::digest(embedded.as_bytes())
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect::<String>()
-    };
+    let embedded = embedded_request(&html);
+    let sha256 = tvi_service::api::http::canonical_request::sha256_hex(embedded.as_bytes());
     assert!(html.contains(&format!("<dd>{sha256}</dd>")), "{sha256}");
     let reposted: Value = app
         .client

@@ -305,7 +305,8 @@ fn reproduction(canonical: &CanonicalRequest) -> String {
          every number as ECMAScript does (RFC 8785), so the hash does not depend on how the \
          request was formatted. Sending the same request to the same version of the service \
          reproduces this report, but for its date. The request itself is below: its text is \
-         the canonical form, whose SHA-256 is the one above, and it can be posted as it is.",
+         the canonical form, whose SHA-256 is the one above. A JSON body can be posted as it \
+         is; of a CSV body's, `csv` is the body and `query` its query string.",
     ) + &format!(
         "<details class=\"request\">\n<summary>The request ({} bytes)</summary>\n\
          <pre id=\"request\"><code>{}</code></pre>\n</details>\n",

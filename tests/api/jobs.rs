@@ -285,7 +285,12 @@ async fn a_job_keeps_the_media_type_its_accept_asked_for() {
             .text()
             .await
             .unwrap();
-        assert_eq!(result.text().await.unwrap(), synchronous, "{accept}");
+        // A report says when it was computed: the two differ in that only.
+        assert_eq!(
+            crate::report::with_example_date(&result.text().await.unwrap()),
+            crate::report::with_example_date(&synchronous),
+            "{accept}"
+        );
     }
 }
 

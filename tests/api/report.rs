@@ -318,9 +318,11 @@ async fn a_levels_report_shows_each_situation_distance_and_vehicle() {
 const EXAMPLE_COMPUTED_AT: &str = "2026-12-24T12:00:00Z";
 
 /// `html` with the time of its computation (under the title and in the printed pages' header)
-/// set to [`EXAMPLE_COMPUTED_AT`].
-fn with_example_date(html: &str) -> String {
-    let computed_at = computed_at(html).expect("a report says when it was computed");
+/// set to [`EXAMPLE_COMPUTED_AT`]; any other answer as it is.
+pub(crate) fn with_example_date(html: &str) -> String {
+    let Some(computed_at) = computed_at(html) else {
+        return html.to_string();
+    };
     let shown = |stamp: &str| stamp.replace('T', " ").replace('Z', " UTC");
     html.replace(&computed_at, EXAMPLE_COMPUTED_AT)
         .replace(&shown(&computed_at), &shown(EXAMPLE_COMPUTED_AT))

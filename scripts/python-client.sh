@@ -8,7 +8,9 @@ cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check "openapi-python-client>=0.26,<1"
 work="$(mktemp -d)"
 server=""
-trap '[ -n "$server" ] && kill "$server" 2>/dev/null; rm -rf "$work"' EXIT
+# The service is waited for: on SIGTERM it writes its model cache, which must be done before
+# the caller removes the cache directory.
+trap '[ -n "$server" ] && kill "$server" 2>/dev/null && wait "$server" 2>/dev/null; rm -rf "$work"' EXIT
 openapi-python-client generate --path openapi/openapi.json --meta none \
   --config scripts/openapi-python-client.yaml --output-path "$work/tvi_client" \
   > "$work/generate.log" 2>&1 || { cat "$work/generate.log"; exit 1; }

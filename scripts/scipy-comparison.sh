@@ -8,7 +8,9 @@ python3 -m pip install --quiet --disable-pip-version-check scipy numpy
 port="${SCIPY_COMPARISON_PORT:-$(python3 scripts/free_port.py)}"
 RUST_LOG=warn target/release/tvi-service --listen "127.0.0.1:$port" --warm-vehicle-model false &
 server=$!
-trap 'kill "$server" 2>/dev/null' EXIT
+# Waited for: on SIGTERM the service writes its model cache, which must be done before the
+# caller removes the cache directory.
+trap 'kill "$server" 2>/dev/null && wait "$server" 2>/dev/null; true' EXIT
 for _ in $(seq 1 100); do
   if python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/readyz')" 2>/dev/null; then
     break

@@ -125,7 +125,7 @@ fn compute_as(
         model_budget: &ModelBudget::unlimited(),
     };
     let query = parse_query::<TviQuery>(input.query.as_deref().unwrap_or(""))
-        .and_then(|query| query.check_body(csv_body).map(|()| query));
+        .and_then(|query| query.check(csv_body, format).map(|()| query));
     answer(query.and_then(|query| {
         let tvi_input = TviInput::parse(&body, csv_body, &query)?;
         let mut bytes = Vec::new();

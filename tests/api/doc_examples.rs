@@ -203,10 +203,11 @@ fn run_block(commands: &[String], port: u16, dir: &Path) -> Result<Vec<String>, 
     let binary = env!("CARGO_BIN_EXE_tvi-service");
     let mut script =
         String::from("set -eo pipefail\ncurl() { command curl --fail-with-body \"$@\"; }\n");
+    // Chromium refuses to run as root without it (CI runs as root); a user's does not.
+    let root = nix_is_root();
     for command in commands {
         let mut command = command.replace("cargo run --release --", &format!("\"{binary}\""));
-        // Chromium refuses to run as root without it (CI runs as root); a user's does not.
-        if nix_is_root() {
+        if root {
             command = command.replace("chromium --headless", "chromium --headless --no-sandbox");
         }
         script.push_str(&command);
@@ -239,8 +240,10 @@ fn run_block(commands: &[String], port: u16, dir: &Path) -> Result<Vec<String>, 
 /// What the runner prints after each command, to tell their outputs apart.
 const END_OF_COMMAND: &str = "@@end-of-doc-example@@";
 
-/// A block that has not ended by then is stopped (a loop waiting for a job, say).
-const BLOCK_TIMEOUT_S: u32 = 180;
+/// A block that has not ended by then is stopped: a guard against a hang (a loop waiting for a
+/// job that never ends), far above what the slowest block takes on a busy machine, not a
+/// bound on how long a computation may take.
+const BLOCK_TIMEOUT_S: u32 = 900;
 
 fn nix_is_root() -> bool {
     Command::new("id")

@@ -193,11 +193,6 @@ pub fn delimiter_hint(cell: &str) -> Option<&'static str> {
         .map(|(_, name)| name)
 }
 
-/// A short excerpt of a cell for a message.
-pub fn cell_excerpt(cell: &str) -> String {
-    excerpt(cell, MAX_EXCERPT_CHARS)
-}
-
 /// A `FieldError` for a cell that should be a finite number, in the words of its dialect.
 pub fn not_a_number(pointer: String, cell: &str, dialect: Dialect) -> FieldError {
     let hint = if !dialect.decimal_comma
@@ -210,7 +205,10 @@ pub fn not_a_number(pointer: String, cell: &str, dialect: Dialect) -> FieldError
     };
     FieldError::new(
         pointer,
-        format!("{:?} is not a finite number{hint}", cell_excerpt(cell)),
+        format!(
+            "{:?} is not a finite number{hint}",
+            excerpt(cell, MAX_EXCERPT_CHARS)
+        ),
     )
 }
 

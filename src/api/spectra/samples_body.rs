@@ -52,33 +52,29 @@ fn query_errors(query: &TimeHistoryQuery, wav: bool, errors: &mut FieldErrors) {
             )
         });
     }
+    // Each parameter of one body format is refused with the other, where it was given.
+    let refuse = |given: &[(bool, &str)], detail: &str, errors: &mut FieldErrors| {
+        for &(_, name) in given.iter().filter(|(given, _)| *given) {
+            errors.push_with(|| FieldError::new(format!("/query/{name}"), detail));
+        }
+    };
     if !wav {
-        for (given, name) in [
+        let wav_only = [
             (query.calibration.is_some(), "calibration"),
             (query.channel.is_some(), "channel"),
-        ] {
-            if given {
-                errors.push_with(|| {
-                    FieldError::new(format!("/query/{name}"), "only a WAV body takes it")
-                });
-            }
-        }
+        ];
+        refuse(&wav_only, "only a WAV body takes it", errors);
     } else {
-        if query.sampling_rate_hz.is_some() {
-            errors.push_with(|| {
-                FieldError::new("/query/sampling_rate_hz", "a WAV file carries its own rate")
-            });
-        }
-        for (given, name) in [
+        let csv_only = [
+            (query.sampling_rate_hz.is_some(), "sampling_rate_hz"),
             (query.delimiter.is_some(), "delimiter"),
             (query.decimal.is_some(), "decimal"),
-        ] {
-            if given {
-                errors.push_with(|| {
-                    FieldError::new(format!("/query/{name}"), "only a CSV body takes it")
-                });
-            }
-        }
+        ];
+        refuse(
+            &csv_only,
+            "only a CSV body takes it: a WAV file carries its own rate and format",
+            errors,
+        );
     }
 }
 

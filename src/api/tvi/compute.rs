@@ -323,13 +323,6 @@ impl TviInput {
         canonical: Option<&CanonicalRequest>,
         out: &mut impl std::io::Write,
     ) -> Result<(), ApiError> {
-        if query.figure.is_some() && format != AnswerFormat::Svg {
-            return Err(ApiError::WrongType {
-                detail: "query parameter figure chooses the picture of Accept: image/svg+xml"
-                    .into(),
-                pointer: "/query/figure".into(),
-            });
-        }
         let query_detail = query.detail;
         let written = match format {
             AnswerFormat::Html => {

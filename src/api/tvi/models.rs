@@ -65,11 +65,13 @@ pub fn run_models<'p>(
     sources: ProfileSources<'p>,
 ) -> Result<ParsedTviRequest<'p>, ApiError> {
     let budget = sources.model_budget;
-    let total = uncached_cost(&pending, sources.model_cache);
+    let (total, transposing) = uncached_cost(&pending, sources.model_cache);
     let claim = if total.seconds > 0.0 {
-        let transposing = (pending.transposition.as_ref())
-            .is_some_and(|t| t.uncached(sources.model_cache).seconds > 0.0);
-        let pointer = if transposing { "/sites" } else { "/site" };
+        let pointer = if transposing.seconds > 0.0 {
+            "/sites"
+        } else {
+            "/site"
+        };
         Some(
             budget
                 .admit(total.seconds)
@@ -93,8 +95,8 @@ pub fn run_models<'p>(
 /// What a parsed request's model stages would cost now: the site profile (a cached one, in
 /// memory or the persistent store, costs milliseconds: neither admitted nor taught to the
 /// ledger's pace as if it had been computed), its rail receptance for model vehicles, and the
-/// transposition's sites.
-fn uncached_cost(pending: &PendingTviRequest<'_>, cache: &ModelCache) -> ModelCost {
+/// transposition's sites; the whole, and the transposition's part.
+fn uncached_cost(pending: &PendingTviRequest<'_>, cache: &ModelCache) -> (ModelCost, ModelCost) {
     let mut total = ModelCost::NONE;
     if let PendingWeighting::Site(site) = &pending.weighting {
         if pending.has_models() {
@@ -115,10 +117,9 @@ fn uncached_cost(pending: &PendingTviRequest<'_>, cache: &ModelCache) -> ModelCo
         // when it is the only model work); its frequencies belong to the plan all the same.
         total.frequencies += uncached_receptance(site, cache).frequencies;
     }
-    if let Some(transposition) = &pending.transposition {
-        total += transposition.uncached(cache);
-    }
-    total
+    let transposing =
+        (pending.transposition.as_ref()).map_or(ModelCost::NONE, |t| t.uncached(cache));
+    (total + transposing, transposing)
 }
 
 /// The stages in their order: the site profile, the model vehicles, the transposition.

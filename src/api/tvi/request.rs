@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::ApiError;
 use crate::api::input::assessment::BandPolicy;
 use crate::api::input::assessment::Mean;
@@ -162,8 +163,16 @@ pub struct TviQuery {
 
 impl TviQuery {
     /// A 400 at `/query/{name}` for an option of CSV bodies given with a JSON body (which gives
-    /// it in itself).
-    pub fn check_body(&self, csv_body: bool) -> Result<(), ApiError> {
+    /// it in itself), or for `figure` with an answer that is no picture: refused before any
+    /// work (a job's included).
+    pub fn check(&self, csv_body: bool, format: AnswerFormat) -> Result<(), ApiError> {
+        if self.figure.is_some() && format != AnswerFormat::Svg {
+            return Err(ApiError::WrongType {
+                detail: "query parameter figure chooses the picture of Accept: image/svg+xml"
+                    .into(),
+                pointer: "/query/figure".into(),
+            });
+        }
         match self.csv_only_parameter() {
             Some(name) if !csv_body => Err(ApiError::WrongType {
                 detail: format!(

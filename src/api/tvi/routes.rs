@@ -65,13 +65,13 @@ pub async fn compute_tvi(
 ) -> Result<Response, ApiError> {
     let query: TviQuery = query(&request)?;
     let csv_body = has_csv_body(&request);
-    query.check_body(csv_body)?;
     let format = AnswerFormat::from_accept(
         request
             .headers()
             .get(header::ACCEPT)
             .and_then(|v| v.to_str().ok()),
     );
+    query.check(csv_body, format)?;
     // A CSV body's report names the query its options came from.
     let raw_query = request.uri().query().map(str::to_owned);
     let (catalog, limits) = (state.catalog()?, state.limits);

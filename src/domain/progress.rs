@@ -133,19 +133,23 @@ pub fn current() -> Option<Arc<WorkProgress>> {
 /// The environment variable of the test hold: a file's path.
 pub const TEST_HOLD_VARIABLE: &str = "TVI_TEST_HOLD_MODEL_WORK";
 
-/// Debug builds only, for tests of processes: while the file named by
-/// [`TEST_HOLD_VARIABLE`] exists, every model computation waits at its start (planned, begun,
-/// holding its worker), until the file is removed, its deadline passes or it is cancelled
-/// (`Err`). A test that kills, stops or times out a process mid-computation removes the file
-/// when it is ready instead of betting on how long the computation takes: the model keeps
-/// getting faster. Release builds have no hold and never read the variable. `false`: the
-/// computation is not to go on.
-#[cfg(debug_assertions)]
+/// For tests of processes: while the file named by [`TEST_HOLD_VARIABLE`] exists, every model
+/// computation waits at its start (planned, begun, holding its worker), until the file is
+/// removed, its deadline passes or it is cancelled (`Err`). A test that kills, stops or times out
+/// a process mid-computation removes the file when it is ready instead of betting on how long
+/// the computation takes: the model keeps getting faster. In every build, so that the test
+/// command runs on the run command's build (`cargo test --release`): the variable is read once,
+/// and a process started without it never looks at a file. `false`: the computation is not to go
+/// on.
 pub fn held_for_tests(
     deadline: Option<std::time::Instant>,
     progress: Option<&WorkProgress>,
 ) -> bool {
-    let Some(path) = std::env::var_os(TEST_HOLD_VARIABLE).map(std::path::PathBuf::from) else {
+    static HOLD_FILE: std::sync::OnceLock<Option<std::path::PathBuf>> =
+        std::sync::OnceLock::new();
+    let hold_file =
+        HOLD_FILE.get_or_init(|| std::env::var_os(TEST_HOLD_VARIABLE).map(std::path::PathBuf::from));
+    let Some(path) = hold_file else {
         return true;
     };
     while path.exists() {
@@ -156,16 +160,6 @@ pub fn held_for_tests(
         }
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
-    true
-}
-
-/// Release builds: no hold.
-#[cfg(not(debug_assertions))]
-#[inline(always)]
-pub fn held_for_tests(
-    _deadline: Option<std::time::Instant>,
-    _progress: Option<&WorkProgress>,
-) -> bool {
     true
 }
 

@@ -1,6 +1,6 @@
 //! Service processes whose model work the test holds (issue 37): a real `tvi-service` process
 //! started with `TVI_TEST_HOLD_MODEL_WORK`, a file that, while it exists, keeps every model
-//! computation waiting at its start (debug builds only, `domain::progress::held_for_tests`). A
+//! computation waiting at its start (`domain::progress::held_for_tests`, in every build). A
 //! test that needs a computation to be running when it stops, kills, times out or crowds a
 //! process creates the file, does what it tests, and removes it: nothing here depends on how
 //! long a computation takes.
@@ -13,15 +13,6 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
-
-/// Whether this build has the hold (debug builds): the tests that need it skip otherwise
-/// (`cargo test --release`), saying so.
-pub fn hold_available() -> bool {
-    if !cfg!(debug_assertions) {
-        eprintln!("skipped: the test hold of model work exists in debug builds only");
-    }
-    cfg!(debug_assertions)
-}
 
 /// The file whose existence holds model work, in a directory of the test's own.
 pub struct Hold {

@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-use crate::held::{Hold, Service, accepted_id, hold_available, small_site};
+use crate::held::{Hold, Service, accepted_id, small_site};
 
 const TWO_KEYS: [&str; 2] = ["--api-keys", "key-one,key-two"];
 
@@ -20,9 +20,6 @@ fn narrowband() -> Value {
 // job: 202 with its Location once the wait is over.
 #[tokio::test]
 async fn a_job_whose_wait_outlasts_the_request_timeout_answers_202() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let service = Service::start(&hold, &["--request-timeout-seconds", "1"]);
     let started = Instant::now();
@@ -59,9 +56,6 @@ async fn a_job_whose_wait_outlasts_the_request_timeout_answers_202() {
 // go to the keys in turn.
 #[tokio::test]
 async fn one_keys_jobs_do_not_starve_another_key() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let service = Service::start(
         &hold,
@@ -150,9 +144,6 @@ async fn one_keys_jobs_do_not_starve_another_key() {
 // is not ahead of a synchronous request.
 #[tokio::test]
 async fn a_cached_site_answers_while_a_job_runs() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     hold.release();
     let service = Service::start(&hold, &["--workers", "2", "--request-timeout-seconds", "2"]);
@@ -213,9 +204,6 @@ async fn a_cached_site_answers_while_a_job_runs() {
 // given up.
 #[tokio::test]
 async fn sigterm_finishes_the_running_job_and_names_those_given_up() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let mut service = Service::start(&hold, &["--workers", "2", "--shutdown-grace-seconds", "60"]);
     let running = accepted_id(
@@ -280,9 +268,6 @@ async fn sigterm_finishes_the_running_job_and_names_those_given_up() {
 // process exits 1 within the grace.
 #[tokio::test]
 async fn a_job_unfinished_at_the_end_of_the_grace_is_named() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let mut service = Service::start(&hold, &["--shutdown-grace-seconds", "1"]);
     let running = accepted_id(

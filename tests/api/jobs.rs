@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
 
-use crate::held::{Hold, Service, hold_available};
+use crate::held::{Hold, Service};
 use crate::helpers::{TestApp, problem, spawn_app_with};
 
 /// A ground-model prediction of many bands and frequencies at one distance, a site no other test
@@ -336,9 +336,6 @@ async fn a_levels_job_announces_its_situations_before_the_first() {
 /// `frequencies_planned` is the same at every look, the fraction never falls, and all planned
 /// (`stages` computations of the same frequencies) is done.
 async fn job_announces_its_whole_plan(path: &str, body: &Value, stages: u64) {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let service = Service::start(&hold, &["--workers", "1"]);
     let response = service.submit(path, body, None, "").await;
@@ -373,9 +370,6 @@ async fn job_announces_its_whole_plan(path: &str, body: &Value, stages: u64) {
 
 #[tokio::test]
 async fn a_job_is_accepted_at_once_reports_its_progress_and_answers_as_the_request_would() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let service = Service::start(&hold, &["--workers", "1"]);
     let body = slow_prediction(231.0);
@@ -438,9 +432,6 @@ async fn a_job_is_accepted_at_once_reports_its_progress_and_answers_as_the_reque
 
 #[tokio::test]
 async fn jobs_are_bounded_and_a_finished_one_makes_room() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let service = Service::start(&hold, &["--workers", "1", "--max-jobs", "1"]);
     let first = service
@@ -495,9 +486,6 @@ async fn jobs_are_bounded_and_a_finished_one_makes_room() {
 
 #[tokio::test]
 async fn an_unfinished_jobs_result_is_a_409_and_an_unknown_job_a_404() {
-    if !hold_available() {
-        return;
-    }
     let hold = Hold::new();
     let service = Service::start(&hold, &["--workers", "1"]);
     let response = service

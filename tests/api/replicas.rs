@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
 
-use crate::held::{Hold, hold_available};
+use crate::held::Hold;
 use crate::helpers::free_port;
 
 /// The server binary: `TVI_VALKEY_SERVER`, else `valkey-server` or `redis-server` on the PATH.
@@ -441,9 +441,6 @@ async fn the_job_of_a_replica_that_dies_is_taken_over() {
     let Some(binary) = require_server() else {
         return;
     };
-    if !hold_available() {
-        return;
-    }
     let cache_port = free_port();
     let _server = start_server(&binary, cache_port);
     // The job's computation waits until the test lets it go: A is killed while it runs, however
@@ -502,9 +499,6 @@ async fn a_job_whose_replicas_keep_dying_is_reported_lost() {
     let Some(binary) = require_server() else {
         return;
     };
-    if !hold_available() {
-        return;
-    }
     let cache_port = free_port();
     let _server = start_server(&binary, cache_port);
     // Held for the whole test: every replica that runs the job is killed while it does.
@@ -622,9 +616,6 @@ async fn a_live_job_is_never_404_while_the_server_cannot_say() {
     let Some(binary) = require_server() else {
         return;
     };
-    if !hold_available() {
-        return;
-    }
     let cache_port = free_port();
     let mut server = start_server(&binary, cache_port);
     let hold = Hold::new();

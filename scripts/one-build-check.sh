@@ -10,14 +10,20 @@ features() {
 }
 service="$(features normal,build)"
 with_tests="$(features normal,build,dev)"
-# Crates (name and version) of the service's tree whose feature line is not in the tests' tree.
-differing="$(comm -23 <(echo "$service") <(echo "$with_tests"))"
-if [ -n "$differing" ]; then
-  echo "features the tests' dependencies change (the test command would rebuild these and all above them):"
-  echo "$differing" | while read -r name version _; do
-    echo "$service" | grep -F "$name $version " | sed 's/^/  service: /'
-    echo "$with_tests" | grep -F "$name $version " | sed 's/^/  tests:   /'
-  done | sort -u
+# A crate may be built twice (for the target and, as a build dependency, for the host): compare
+# the set of feature lines of every crate (name and version) of the service's tree.
+differing=0
+while read -r crate; do
+  in_service="$(grep -F "$crate [" <<<"$service" || true)"
+  in_tests="$(grep -F "$crate [" <<<"$with_tests" || true)"
+  if [ "$in_service" != "$in_tests" ]; then
+    [ "$differing" != 0 ] || echo "features the tests' dependencies change (the test command would rebuild these and all above them):"
+    differing=$((differing + 1))
+    sed 's/^/  service: /' <<<"$in_service"
+    sed 's/^/  tests:   /' <<<"$in_tests"
+  fi
+done < <(sed 's/ \[.*//' <<<"$service" | sort -u)
+if [ "$differing" != 0 ]; then
   exit 1
 fi
-echo "the run and the test command share every dependency's build ($(echo "$service" | wc -l) crates)"
+echo "the run and the test command share every dependency's build ($(sed 's/ \[.*//' <<<"$service" | sort -u | wc -l) crates)"

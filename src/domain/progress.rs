@@ -145,10 +145,9 @@ pub fn held_for_tests(
     deadline: Option<std::time::Instant>,
     progress: Option<&WorkProgress>,
 ) -> bool {
-    static HOLD_FILE: std::sync::OnceLock<Option<std::path::PathBuf>> =
-        std::sync::OnceLock::new();
-    let hold_file =
-        HOLD_FILE.get_or_init(|| std::env::var_os(TEST_HOLD_VARIABLE).map(std::path::PathBuf::from));
+    static HOLD_FILE: std::sync::OnceLock<Option<std::path::PathBuf>> = std::sync::OnceLock::new();
+    let hold_file = HOLD_FILE
+        .get_or_init(|| std::env::var_os(TEST_HOLD_VARIABLE).map(std::path::PathBuf::from));
     let Some(path) = hold_file else {
         return true;
     };

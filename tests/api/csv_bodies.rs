@@ -342,7 +342,7 @@ async fn european_csv_is_read_as_the_same_table() {
     let expected = tvis_of(post_csv(&app, "", EXAMPLE_CSV).await).await;
     assert_eq!(expected.len(), 6);
     let semicolons = european(b';');
-    assert!(semicolons.contains(";-17,7;"), "{}", &semicolons[..200]);
+    assert!(semicolons.contains(";26,9;"), "{}", &semicolons[..200]);
     for (query, body) in [
         ("", semicolons.clone()),
         ("?delimiter=semicolon&decimal=comma", semicolons.clone()),
@@ -387,7 +387,7 @@ async fn european_csv_is_read_as_the_same_table() {
         problem["errors"][0]["pointer"], "/csv/line/2/level_db",
         "{problem}"
     );
-    assert!(detail(&problem).contains("-17,7"), "{problem}");
+    assert!(detail(&problem).contains("26,9"), "{problem}");
 }
 
 #[tokio::test]

@@ -26,6 +26,8 @@ struct Block {
     lines: Vec<String>,
     /// The HTML comment on the line before its fence (blank lines skipped), if any.
     comment: Option<String>,
+    /// The fence's indent (a block in a list item), taken off every line.
+    indent: usize,
 }
 
 fn blocks(file: &str, text: &str) -> Vec<Block> {
@@ -38,6 +40,12 @@ fn blocks(file: &str, text: &str) -> Vec<Block> {
             if trimmed.starts_with("```") {
                 blocks.push(open.take().unwrap());
             } else {
+                let indent = line.len() - trimmed.len();
+                let line = if indent >= block.indent {
+                    &line[block.indent..]
+                } else {
+                    trimmed
+                };
                 block.lines.push(line.to_string());
             }
             continue;
@@ -49,6 +57,7 @@ fn blocks(file: &str, text: &str) -> Vec<Block> {
                 language: language.trim().to_string(),
                 lines: Vec::new(),
                 comment: last_comment.take(),
+                indent: line.len() - trimmed.len(),
             });
         } else if trimmed.starts_with("<!--") {
             last_comment = Some(trimmed.to_string());
@@ -186,7 +195,7 @@ fn missing_program(command: &str) -> Option<&'static str> {
 /// The README's own two commands: this suite, and a server of its own.
 fn is_the_readmes_command(command: &str) -> bool {
     let code = command.split('#').next().unwrap_or_default().trim();
-    code == "cargo run --release" || code == "cargo test" || code.starts_with("PORT=")
+    code == "cargo run --release" || code.starts_with("cargo test") || code.starts_with("PORT=")
 }
 
 /// A scratch directory that sees the repository's `examples/`.
@@ -265,14 +274,14 @@ fn markdown_files() -> Vec<PathBuf> {
     files
 }
 
-/// Whether a shell block is one of the service's examples (not deployment's, which need a
-/// container engine or a cluster: docs/operations.md).
+/// Whether a shell block is one of the service's examples: it calls the service or reads the
+/// example files (not deployment's, which need a container engine or a cluster:
+/// docs/operations.md).
 fn runs_here(block: &Block) -> bool {
     block.language == "sh"
-        && block
-            .lines
-            .iter()
-            .any(|l| l.contains("$PORT") || l.contains("cargo run --release --"))
+        && block.lines.iter().any(|l| {
+            l.contains("$PORT") || l.contains("cargo run --release --") || l.contains(" examples/")
+        })
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

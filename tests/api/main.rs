@@ -7,6 +7,7 @@ mod csv_bodies;
 mod doc_examples;
 mod docs;
 mod errors;
+mod example_data;
 mod figures;
 mod ground;
 mod hardening;

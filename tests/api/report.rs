@@ -16,7 +16,7 @@ use crate::page::{CHROMIUM, Driver, ERROR_HOOK, installed};
 
 /// SHA-256 of `examples/tvi-request.json` in RFC 8785 form, computed outside the service with
 /// Python: `hashlib.sha256(rfc8785.dumps(json.load(open(path, "rb")))).hexdigest()`.
-const TVI_REQUEST_SHA256: &str = "6a7e7b331216d74c35c33d0a8ee5637f5f51ff5754894f040d16a952bf171670";
+const TVI_REQUEST_SHA256: &str = "a2369f67097a10be5f331236e4989d49b00988bfe12e594718609ebcc90ea5e7";
 
 /// The README's ranking by TVI_1: T4 quietest, then T1 (the reference), T2, T5, T3, T6.
 const RANKING: [&str; 6] = ["T4", "T1", "T2", "T5", "T3", "T6"];
@@ -126,11 +126,11 @@ async fn a_tvi_report_is_one_printable_self_contained_document() {
     assert!(html.contains("tr, dl, figure { break-inside: avoid"));
     for text in [
         // Inputs, profile, provenance, ranking, figure, warnings, reproduction.
-        "Conventional IC train, 100 km/h (reference)",
+        "Intercity coach, 100 km/h (reference)",
         "measured: 2 passage(s)",
         "<dt>Version</dt><dd>4</dd>",
         "E DIN 45672-3:2023-02 Table A.4",
-        "<td>T6</td><td>Freight train</td><td class=\"number\">38.0</td><td class=\"number\">+10.1</td><td>higher</td>",
+        "<td>T6</td><td>Freight wagon, 100 km/h</td><td class=\"number\">56.8</td><td class=\"number\">+10.0</td><td>higher</td>",
         "L_F + W_F,1",
         "L_F + W_F,2",
         "Warnings and notes",
@@ -211,7 +211,7 @@ async fn a_csv_body_has_its_report_too() {
     .unwrap();
     let sha256 = tvi_service::api::http::canonical_request::sha256_hex(canonical.as_bytes());
     assert!(html.contains(&sha256), "the CSV body's hash");
-    assert!(html.contains("<td>T4</td><td>Articulated IC</td>"));
+    assert!(html.contains("<td>T4</td><td>Articulated intercity coach</td>"));
     // Embedded: the canonical form itself, whose `csv` is the body sent.
     let embedded: Value = serde_json::from_str(&embedded_request(&html)).unwrap();
     assert_eq!(embedded["csv"], csv);

@@ -3,8 +3,9 @@
 
 pub mod answers;
 
-/// `examples/tvi-request.json`: six vehicles after the paper's test cases T1–T6, two of them
-/// with measured passages at one site, four with force densities.
+/// `examples/tvi-request.json`: the paper's test cases T1–T6 as the service's model gives them on
+/// the nominal site, T1 and T2 as measured passages, T3–T6 as force densities
+/// (`tests/api/example_data.rs` recomputes it).
 pub const TVI_REQUEST_JSON: &str = include_str!("../../../examples/tvi-request.json");
 
 /// `examples/tvi-request.csv`: the same six vehicles as CSV (`POST /tvi` with

@@ -118,8 +118,9 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     );
     // The document is serialised once: `/openapi.json` is public even with API keys, and
     // serialising its 0.5 MB per request cost about 2 ms of CPU on the I/O threads each time.
-    let document_json =
-        axum::body::Bytes::from(document.to_json().expect("the OpenAPI document serialises"));
+    let document_json = axum::body::Bytes::from(
+        serde_json::to_vec(&openapi::finished(&document)).expect("serialises"),
+    );
     let swagger_ui =
         SwaggerUi::new("/docs").config(utoipa_swagger_ui::Config::from("/openapi.json"));
     let routed = api

@@ -98,3 +98,127 @@ async fn the_problem_types_are_listed_and_unknown_ids_name_the_known_ones() {
             .contains("concrete-floors-fe-25")
     );
 }
+
+/// Every `$ref` under `value`, with where it is.
+fn references(value: &Value, at: &str, found: &mut Vec<(String, String)>) {
+    match value {
+        Value::Object(members) => {
+            for (name, member) in members {
+                if let ("$ref", Value::String(target)) = (name.as_str(), member) {
+                    found.push((at.to_string(), target.clone()));
+                }
+                references(member, &format!("{at}/{name}"), found);
+            }
+        }
+        Value::Array(items) => {
+            for (index, item) in items.iter().enumerate() {
+                references(item, &format!("{at}/{index}"), found);
+            }
+        }
+        _ => {}
+    }
+}
+
+#[test]
+fn every_reference_of_the_document_resolves() {
+    // Some schemas are named by string (a job's answer, the exclusive fields' variants): a
+    // renamed schema must not leave a dangling reference, which generators refuse.
+    let document = committed();
+    let mut found = Vec::new();
+    references(&document, "", &mut found);
+    assert!(found.len() > 400, "{} references", found.len());
+    for (at, target) in found {
+        let pointer = target.strip_prefix('#').expect("a local reference");
+        assert!(
+            document.pointer(pointer).is_some(),
+            "{at}: {target} does not resolve"
+        );
+    }
+}
+
+#[test]
+fn a_jobs_json_answer_is_typed_by_the_answers_of_the_operations_that_run_as_jobs() {
+    // `GET /jobs/{id}/result` answers what the job's operation answers: its schema is one of
+    // those operations' 200 JSON schemas, and every operation that takes `Prefer:
+    // respond-async` (a 202 answer) is among them.
+    let document = committed();
+    let answer = &document["components"]["schemas"]["JobAnswer"]["oneOf"];
+    let listed: Vec<&str> = answer
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|item| item["$ref"].as_str().unwrap())
+        .collect();
+    let mut job_operations = Vec::new();
+    for (path, operations) in document["paths"].as_object().unwrap() {
+        for (method, operation) in operations.as_object().unwrap() {
+            if operation["responses"].get("202").is_none() {
+                continue;
+            }
+            let schema = &operation["responses"]["200"]["content"]["application/json"]["schema"];
+            let target = schema["$ref"].as_str().unwrap();
+            // An answer of two shapes (`POST /tvi`: full or summary) is listed by its shapes.
+            let component = document.pointer(target.strip_prefix('#').unwrap()).unwrap();
+            let shapes: Vec<&str> = match component["oneOf"].as_array() {
+                Some(items) => items.iter().map(|i| i["$ref"].as_str().unwrap()).collect(),
+                None => vec![target],
+            };
+            for shape in shapes {
+                assert!(
+                    listed.contains(&shape),
+                    "{method} {path}: {shape} is not in JobAnswer"
+                );
+                job_operations.push(shape);
+            }
+        }
+    }
+    job_operations.sort();
+    let mut listed = listed;
+    listed.sort();
+    assert_eq!(
+        job_operations, listed,
+        "JobAnswer lists an operation that takes no jobs"
+    );
+    let result = &document["paths"]["/jobs/{id}/result"]["get"]["responses"];
+    assert_eq!(
+        result["200"]["content"]["application/json"]["schema"]["$ref"],
+        "#/components/schemas/JobAnswer"
+    );
+    assert_eq!(
+        result["422"]["content"]["application/problem+json"]["schema"]["$ref"],
+        "#/components/schemas/Problem"
+    );
+}
+
+#[test]
+fn each_input_spectrum_shows_an_example_in_its_own_quantity() {
+    // One example on the shared `Spectrum` schema showed a velocity level (re 5e-8 m/s) for
+    // transfer mobilities too: each property holding one has its own, in the reference of its
+    // quantity, and the shared schema none.
+    let document = committed();
+    let schemas = &document["components"]["schemas"];
+    assert!(schemas["Spectrum"].get("example").is_none());
+    for (schema, property, reference) in [
+        ("MeasurementWithLineMobility", "velocity_level", "5e-8 m/s"),
+        (
+            "MeasurementWithLineMobility",
+            "transfer_mobility",
+            "1 (m/s)/(N/m^0.5)",
+        ),
+        ("ForceDensityVehicle", "force_density", "1 N/m^0.5"),
+        ("Impact", "point_transfer_mobility", "1 (m/s)/N"),
+        ("Weighting", "vibration", "5e-8 (m/s)/(N/m^0.5)"),
+        ("Weighting", "noise", "2e-5 Pa/(N/m^0.5)"),
+    ] {
+        let example = &schemas[schema]["properties"][property]["example"];
+        assert_eq!(example["reference"], reference, "{schema}.{property}");
+        let levels = example["levels_db"].as_array().unwrap();
+        assert_eq!(
+            levels.len(),
+            example["frequencies_hz"].as_array().unwrap().len()
+        );
+    }
+    // Transfer mobilities are far below 0 dB re 1 (m/s)/(N/m^0.5); velocity levels above.
+    let mobility = &schemas["MeasurementWithLineMobility"]["properties"]["transfer_mobility"];
+    assert!(mobility["example"]["levels_db"][0].as_f64().unwrap() < -100.0);
+}

@@ -10,9 +10,10 @@ use utoipa::ToSchema;
 
 /// Levels per one-third-octave band. Bands are named by nominal label (e.g. 31.5) or exact centre
 /// (e.g. 31.6228) between 1 and 315 Hz, each at most once, in any order.
+// No example here: each property that holds one has its own, in its quantity's reference
+// (src/api/openapi/spectrum_examples.rs).
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
-#[schema(example = json!({"frequencies_hz": [10, 12.5, 16], "levels_db": [62.1, 64.0, 63.2], "reference": "5e-8 m/s"}))]
 pub struct Spectrum {
     /// Band centre frequencies in Hz.
     pub frequencies_hz: Vec<f64>,

@@ -110,3 +110,39 @@ impl JobStatus {
         }
     }
 }
+
+/// The JSON answer of a finished job: what its operation (the job's `operation`) answers
+/// synchronously. Named by the schemas of those operations' answers rather than imported, since
+/// an endpoint never imports another; `tests/api/openapi.rs` checks that every `$ref` of the
+/// document resolves.
+pub struct JobAnswer;
+
+/// The operations that run as jobs, with the schema of their JSON answer.
+pub const JOB_ANSWER_SCHEMAS: [(&str, &str); 6] = [
+    ("POST /tvi", "TviAnswer"),
+    ("POST /levels", "LevelsResponse"),
+    ("POST /studies/robustness", "RobustnessResponse"),
+    ("POST /ground/identify", "IdentifyResponse"),
+    ("POST /transfer-mobility/predict", "PredictResponse"),
+    ("POST /force-density/predict", "ForceDensityResponse"),
+];
+
+impl utoipa::PartialSchema for JobAnswer {
+    fn schema() -> utoipa::openapi::RefOr<utoipa::openapi::schema::Schema> {
+        let description = JOB_ANSWER_SCHEMAS
+            .iter()
+            .map(|(operation, schema)| format!("`{operation}`: {schema}"))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let mut one_of = utoipa::openapi::schema::OneOfBuilder::new().description(Some(format!(
+            "The JSON answer of a finished job, as its operation (the job's `operation`) \
+             answers it synchronously: {description}."
+        )));
+        for (_, schema) in JOB_ANSWER_SCHEMAS {
+            one_of = one_of.item(utoipa::openapi::Ref::from_schema_name(schema));
+        }
+        utoipa::openapi::RefOr::T(one_of.into())
+    }
+}
+
+impl ToSchema for JobAnswer {}

@@ -10,7 +10,7 @@ use utoipa_axum::routes;
 
 use crate::api::http::problem::{ApiError, Problem, path_rejection};
 use crate::api::jobs::answer;
-use crate::api::jobs::dto::JobStatus;
+use crate::api::jobs::dto::{JobAnswer, JobStatus};
 use crate::api::jobs::sharing;
 use crate::auth::CallerKey;
 use crate::jobs::JobView;
@@ -87,7 +87,7 @@ pub async fn job_status(
     responses(
         (status = 200, description = "The answer of the job's request, as it would have been answered synchronously (any of the operation's media types)",
             content(
-                (serde_json::Value = "application/json", example = json!(crate::api::examples::answers::tvi())),
+                (JobAnswer = "application/json", example = json!(crate::api::examples::answers::tvi())),
                 (String = "text/csv", example = json!(crate::api::examples::answers::TVI_CSV)),
                 (String = "image/svg+xml", example = json!(crate::api::examples::answers::TVI_SVG)),
                 (String = "text/html", example = json!(crate::api::examples::answers::TVI_REPORT)),
@@ -95,6 +95,7 @@ pub async fn job_status(
         (status = 404, description = "No such job of this API key", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not finished; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        (status = 422, description = "The job failed (`state` `failed`): the problem its request met, with the status it would have had synchronously (the job's `result_status`: 422 for a request the computation refused, 400 for a query, 503 for a computation past its time limit)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn job_result(
     State(state): State<AppState>,

@@ -10,8 +10,11 @@ use crate::api::{
 };
 
 mod api_keys;
+mod flat_one_of;
 mod job_operations;
 mod negotiation;
+pub mod ordered_json;
+mod spectrum_examples;
 use crate::state::AppState;
 
 #[derive(OpenApi)]
@@ -26,7 +29,7 @@ mobilities it computes force densities, TVI_1 (W_m-weighted vibration in a nomin
 reference vehicle. Force densities can also be predicted from vehicle parameters (the paper's \
 numerical route), so that designs can be compared before they run.\n\nEvery error is `application/problem+json` (RFC 9457) with `errors`, a list of \
 JSON pointers into the request and what is wrong at each.",
-        license(name = "MIT OR Apache-2.0"),
+        license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0"),
     ),
     tags(
         (name = "tvi", description = "Force densities, indicators, classes and rankings"),
@@ -76,6 +79,8 @@ fn problem_response(description: &str) -> utoipa::openapi::RefOr<utoipa::openapi
     )
 }
 
+use ordered_json::OrderedJson;
+
 pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     let (router, mut document) = api_router().split_for_parts();
     api_keys::declare(&mut document);
@@ -92,11 +97,19 @@ pub fn split() -> (Router<AppState>, utoipa::openapi::OpenApi) {
     (router, document)
 }
 
+/// `document` as served and committed: serialised, with what utoipa's types cannot carry.
+pub fn finished(document: &utoipa::openapi::OpenApi) -> OrderedJson {
+    let text = document.to_json().expect("the OpenAPI document serialises");
+    let mut json: OrderedJson = serde_json::from_str(&text).expect("utoipa writes JSON");
+    spectrum_examples::declare(&mut json);
+    flat_one_of::declare(&mut json);
+    json
+}
+
 /// The OpenAPI document as committed in `openapi/openapi.json` (pretty-printed, trailing newline).
 pub fn document_json() -> String {
     let (_, document) = split();
-    let mut json = document
-        .to_pretty_json()
+    let mut json = serde_json::to_string_pretty(&finished(&document))
         .expect("the OpenAPI document serialises");
     json.push('\n');
     json

@@ -87,7 +87,9 @@ pub struct PhaseVelocityFitted {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum GroundModelInput {
+    #[schema(title = "HomogeneousGroundModel")]
     Homogeneous,
+    #[schema(title = "LayeredGroundModel")]
     Layered {
         #[schema(minimum = 1, maximum = 3)]
         layers: usize,

@@ -324,11 +324,20 @@ fn document() -> Value {
     serde_json::from_str(include_str!("../../openapi/openapi.json")).unwrap()
 }
 
-/// The examples an OpenAPI media type or schema object carries.
-fn examples_of(object: &Value) -> Vec<&Value> {
+/// The examples an OpenAPI media type or schema object carries, those under
+/// `components/examples` followed (a long request example is kept there).
+fn examples_of<'d>(document: &'d Value, object: &'d Value) -> Vec<&'d Value> {
     let mut found: Vec<&Value> = object.get("example").into_iter().collect();
     if let Some(named) = object.get("examples").and_then(Value::as_object) {
-        found.extend(named.values().filter_map(|e| e.get("value")));
+        for example in named.values() {
+            let example = match example.get("$ref").and_then(Value::as_str) {
+                Some(target) => document
+                    .pointer(target.strip_prefix('#').unwrap())
+                    .unwrap_or_else(|| panic!("{target} does not resolve")),
+                None => example,
+            };
+            found.extend(example.get("value"));
+        }
     }
     found
 }
@@ -361,7 +370,7 @@ fn every_operation_shows_its_answers() {
                 .filter(|(status, _)| status.starts_with('2'));
             for (status, response) in success {
                 for (media, content) in response["content"].as_object().into_iter().flatten() {
-                    if examples_of(content).is_empty() {
+                    if examples_of(&document, content).is_empty() {
                         missing.push(format!("{method} {path} {status} {media}"));
                     }
                 }
@@ -371,7 +380,7 @@ fn every_operation_shows_its_answers() {
                 .into_iter()
                 .flatten()
             {
-                if examples_of(content).is_empty() {
+                if examples_of(&document, content).is_empty() {
                     missing.push(format!("{method} {path} request {media}"));
                 }
             }
@@ -400,7 +409,7 @@ fn every_json_example_is_valid_against_its_schema() {
                     if !media.contains("json") {
                         continue;
                     }
-                    for example in examples_of(content) {
+                    for example in examples_of(&document, content) {
                         checked += 1;
                         for error in schema_errors(&document, &content["schema"], example) {
                             invalid.push(format!("{method} {path} {what}: {error}"));
@@ -411,7 +420,7 @@ fn every_json_example_is_valid_against_its_schema() {
         }
     }
     for (name, schema) in document["components"]["schemas"].as_object().unwrap() {
-        for example in examples_of(schema) {
+        for example in examples_of(&document, schema) {
             checked += 1;
             for error in schema_errors(&document, schema, example) {
                 invalid.push(format!("schema {name}: {error}"));

@@ -117,6 +117,23 @@ async fn a_minute_at_4096_hz_in_every_body_format_gives_the_same_levels() {
     let european_answer: Value = response.json().await.unwrap();
     assert_eq!(status, 200, "{european_answer}");
     assert_eq!(european_answer["spectrum"], json_answer["spectrum"]);
+    // One column of decimal-comma values: its commas separate nothing, so they are decimal
+    // commas, not a second cell (which "has 2 fields; the table has 1" said on every line).
+    let mut one_column = String::from("value\r\n");
+    for x in &samples {
+        one_column.push_str(&format!("{x:e}\r\n").replace('.', ","));
+    }
+    let response = post_body(
+        &app,
+        &format!("/spectra/time-history?sampling_rate_hz={RATE}"),
+        "text/csv",
+        one_column.into_bytes(),
+    )
+    .await;
+    let status = response.status();
+    let one_column_answer: Value = response.json().await.unwrap();
+    assert_eq!(status, 200, "{one_column_answer}");
+    assert_eq!(one_column_answer["spectrum"], json_answer["spectrum"]);
 
     // Full scale 2 mm/s: `calibration` is 2 in mm/s; channel 1 of 2 is silent.
     let wav = wav_16_bit(&samples, 2e-3, 2);

@@ -51,6 +51,12 @@ pub struct Dialect {
 impl Dialect {
     /// The dialect of `text` (its first line), with what the query makes explicit.
     pub fn of(text: &[u8], delimiter: Option<Delimiter>, decimal: Option<Decimal>) -> Self {
+        if delimiter.is_none() && decimal.is_none() && is_one_column_of_decimal_commas(text) {
+            return Dialect {
+                delimiter: b';',
+                decimal_comma: true,
+            };
+        }
         let delimiter = delimiter.map_or_else(|| sniff_delimiter(text, decimal), Delimiter::byte);
         let decimal_comma = match decimal {
             Some(Decimal::Comma) => true,
@@ -102,6 +108,29 @@ fn sniff_delimiter(text: &[u8], decimal: Option<Decimal>) -> u8 {
             },
             |(_, byte)| byte,
         )
+}
+
+/// A table of one column (a header without any candidate delimiter, e.g. `value`) whose first
+/// rows are numbers, some with a decimal comma (`0,0014`; a `0` has none): in one column a comma
+/// separates nothing, so it is the decimal comma of a European export, not a second cell.
+fn is_one_column_of_decimal_commas(text: &[u8]) -> bool {
+    let mut lines = text.split(|&b| b == b'\n').map(|line| line.trim_ascii());
+    let header = lines.next().unwrap_or_default();
+    if header.is_empty() || unquoted(header).any(|b| b",;\t".contains(&b)) {
+        return false;
+    }
+    let rows: Vec<&[u8]> = lines.filter(|line| !line.is_empty()).take(20).collect();
+    let is_number = |row: &[u8]| {
+        std::str::from_utf8(row).is_ok_and(|row| {
+            row.replacen(',', ".", 1)
+                .parse::<f64>()
+                .is_ok_and(f64::is_finite)
+        })
+    };
+    rows.iter().any(|row| row.contains(&b','))
+        && rows
+            .iter()
+            .all(|row| row.iter().filter(|&&b| b == b',').count() <= 1 && is_number(row))
 }
 
 /// The bytes of a line outside double quotes.
@@ -237,6 +266,13 @@ mod tests {
         let comma = Dialect::of(b"a,b", None, None);
         assert!(!comma.decimal_comma);
         assert_eq!(comma.number("62,1"), None);
+        // A one-column table's commas are decimal commas; a two-column one's are not.
+        let one_column = Dialect::of(b"value\r\n0\r\n0,0014\r\n-2e-3\r\n", None, None);
+        assert!(one_column.decimal_comma && one_column.delimiter != b',');
+        assert_eq!(one_column.number("-0,002"), Some(-0.002));
+        assert!(!Dialect::of(b"value\n1,2,3\n", None, None).decimal_comma);
+        assert!(!Dialect::of(b"time_s,value\n0,1\n", None, None).decimal_comma);
+        assert!(!Dialect::of(b"value\n0.5\n", None, None).decimal_comma);
         // Explicit: one column of decimal-comma values.
         let explicit = Dialect::of(b"0,001\n0,002", None, Some(Decimal::Comma));
         assert_eq!(explicit.delimiter, b';');

@@ -2,7 +2,10 @@
 //! of `POST /tvi`, which is a full or a summary answer; an unevenness given as a preset's name or
 //! as one of two spectra) is written with the inner items in its place. The two mean the same,
 //! but openapi-generator's typescript-fetch writes code for the nested form that does not
-//! compile (`instanceOfTviAnswer` is called and never defined).
+//! compile (`instanceOfTviAnswer` is called and never defined). For the same generator, an item
+//! that refers to a string enum (`"identify"` beside a site's ground objects) is written inline,
+//! titled by the component's name: referred to, it casts an object to the string type and does
+//! not compile.
 
 use serde_json::Value;
 
@@ -24,6 +27,19 @@ fn pure_one_of(document: &mut OrderedJson, name: &str) -> Option<Vec<String>> {
         return None;
     };
     items.iter().map(reference).collect()
+}
+
+/// The component `name` if it is a string enum, with its name as its title.
+fn string_enum(document: &mut OrderedJson, name: &str) -> Option<OrderedJson> {
+    let schema = document.object_at(&format!("/components/schemas/{name}"))?;
+    let is_string =
+        matches!(schema.get("type"), Some(OrderedJson::Scalar(Value::String(t))) if t == "string");
+    if !is_string || !schema.contains_key("enum") {
+        return None;
+    }
+    let mut inline = schema.clone();
+    inline.insert("title".into(), OrderedJson::Scalar(name.into()));
+    Some(OrderedJson::Object(inline))
 }
 
 fn reference(item: &OrderedJson) -> Option<String> {
@@ -52,19 +68,24 @@ pub fn declare(document: &mut OrderedJson) {
         let mut flat = Vec::with_capacity(items.len());
         let mut changed = false;
         for item in items {
-            let inner = reference(&item)
-                .and_then(|target| target.strip_prefix(SCHEMAS).map(str::to_string))
-                .and_then(|inner| pure_one_of(document, &inner));
-            match inner {
-                Some(targets) => {
-                    changed = true;
-                    flat.extend(targets.into_iter().map(|target| {
-                        OrderedJson::Object(
-                            [("$ref".to_string(), OrderedJson::Scalar(target.into()))].into(),
-                        )
-                    }));
-                }
-                None => flat.push(item),
+            let component = reference(&item)
+                .and_then(|target| target.strip_prefix(SCHEMAS).map(str::to_string));
+            let Some(component) = component else {
+                flat.push(item);
+                continue;
+            };
+            if let Some(targets) = pure_one_of(document, &component) {
+                changed = true;
+                flat.extend(targets.into_iter().map(|target| {
+                    OrderedJson::Object(
+                        [("$ref".to_string(), OrderedJson::Scalar(target.into()))].into(),
+                    )
+                }));
+            } else if let Some(inline) = string_enum(document, &component) {
+                changed = true;
+                flat.push(inline);
+            } else {
+                flat.push(item);
             }
         }
         if changed {

@@ -14,6 +14,7 @@ mod flat_one_of;
 mod job_operations;
 mod negotiation;
 pub mod ordered_json;
+mod request_examples;
 mod spectrum_examples;
 use crate::state::AppState;
 
@@ -103,6 +104,7 @@ pub fn finished(document: &utoipa::openapi::OpenApi) -> OrderedJson {
     let mut json: OrderedJson = serde_json::from_str(&text).expect("utoipa writes JSON");
     spectrum_examples::declare(&mut json);
     flat_one_of::declare(&mut json);
+    request_examples::declare(&mut json);
     json
 }
 

@@ -54,10 +54,7 @@ mod tests {
     fn members_keep_their_order_and_numbers_their_value() {
         let text = r#"{"z":1,"a":{"y":[0.1,2,"x",null],"b":true},"m":-1.5e-8}"#;
         let mut json: OrderedJson = serde_json::from_str(text).unwrap();
-        assert_eq!(
-            serde_json::to_string(&json).unwrap(),
-            text.replace("-1.5e-8", "-1.5e-8")
-        );
+        assert_eq!(serde_json::to_string(&json).unwrap(), text);
         let inner = json.object_at("/a").unwrap();
         inner.insert("c".into(), serde_json::json!({"k": 2, "e": 1}).into());
         assert_eq!(

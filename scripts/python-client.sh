@@ -6,11 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check "openapi-python-client>=0.26,<1"
+source scripts/service.sh
 work="$(mktemp -d)"
-server=""
-# The service is waited for: on SIGTERM it writes its model cache, which must be done before
-# the caller removes the cache directory.
-trap '[ -n "$server" ] && kill "$server" 2>/dev/null && wait "$server" 2>/dev/null; rm -rf "$work"' EXIT
+trap 'stop_service; rm -rf "$work"' EXIT
 openapi-python-client generate --path openapi/openapi.json --meta none \
   --config scripts/openapi-python-client.yaml --output-path "$work/tvi_client" \
   > "$work/generate.log" 2>&1 || { cat "$work/generate.log"; exit 1; }
@@ -21,16 +19,5 @@ if grep -qi "warning" "$work/generate.log"; then
   cat "$work/generate.log"
   exit 1
 fi
-port="${PYTHON_CLIENT_PORT:-$(python3 scripts/free_port.py)}"
-service="${TVI_SERVICE:-${CARGO_TARGET_DIR:-target}/release/tvi-service}"
-RUST_LOG=warn "$service" --listen "127.0.0.1:$port" --api-keys ci-key \
-  --warm-vehicle-model false &
-server=$!
-for _ in $(seq 1 100); do
-  if python3 -c "import urllib.request,sys; urllib.request.urlopen('http://127.0.0.1:$port/readyz')" 2>/dev/null; then
-    break
-  fi
-  sleep 0.1
-done
-kill -0 "$server" 2>/dev/null || { echo "the service did not start on port $port"; exit 1; }
+start_service --api-keys ci-key
 PYTHONPATH="$work" python3 scripts/python_client_check.py "http://127.0.0.1:$port" ci-key

@@ -6,11 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check "openapi-generator-cli==7.*"
+source scripts/service.sh
 work="$(mktemp -d)"
-server=""
-# The service is waited for: on SIGTERM it writes its model cache, which must be done before
-# the caller removes the cache directory.
-trap '[ -n "$server" ] && kill "$server" 2>/dev/null && wait "$server" 2>/dev/null; rm -rf "$work"' EXIT
+trap 'stop_service; rm -rf "$work"' EXIT
 openapi-generator-cli generate -i openapi/openapi.json -g typescript-fetch -o "$work/client" \
   > "$work/generate.log" 2>&1 || { cat "$work/generate.log"; exit 1; }
 # A warning is a piece of the API the client may lack; two say nothing about the document: the
@@ -32,16 +30,5 @@ if [ -s "$work/tsc.log" ]; then
   echo "the generated TypeScript client (or the check) does not compile"
   exit 1
 fi
-port="${TYPESCRIPT_CLIENT_PORT:-$(python3 scripts/free_port.py)}"
-service="${TVI_SERVICE:-${CARGO_TARGET_DIR:-target}/release/tvi-service}"
-RUST_LOG=warn "$service" --listen "127.0.0.1:$port" --api-keys ci-key \
-  --warm-vehicle-model false &
-server=$!
-for _ in $(seq 1 100); do
-  if python3 -c "import urllib.request,sys; urllib.request.urlopen('http://127.0.0.1:$port/readyz')" 2>/dev/null; then
-    break
-  fi
-  sleep 0.1
-done
-kill -0 "$server" 2>/dev/null || { echo "the service did not start on port $port"; exit 1; }
+start_service --api-keys ci-key
 node "$work/out/check.js" "http://127.0.0.1:$port" ci-key

@@ -1,5 +1,5 @@
 //! The admission's cost estimate against the time the track–ground model takes, on six kinds of
-//! site (issue 37, item 9: the estimate was 3–40× pessimistic on heavy sites, so sites that would
+//! site (the estimate was 3–40× pessimistic on heavy sites, so sites that would
 //! finish within the timeout were refused with 422). Each site is computed once cold on one
 //! thread (the estimate is of single-thread seconds), in a fresh order of kinds, and the ratio
 //! estimate ÷ measured is printed; the goal is 0.5–2 on every kind. Release build, quiet

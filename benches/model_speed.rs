@@ -1,4 +1,4 @@
-//! The model at interactive speed (issue 26), measured against the release binary over loopback:
+//! The model at interactive speed, measured against the release binary over loopback:
 //! time from process start to `/readyz` 200, and the paper's Table 6 (`POST /levels`) and
 //! Table 5 (`POST /studies/robustness`) examples cold (a fresh process, nothing computed, the
 //! vehicle model's warm-up off so that the request computes every site itself), warm (the same

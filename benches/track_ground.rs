@@ -63,7 +63,7 @@ fn spectrum(c: &mut Criterion) {
     group.finish();
 }
 
-/// The cost of each coupling (issue 15: at most twice `average`'s), side by side in one run: TM_L
+/// The cost of each coupling (at most twice `average`'s), side by side in one run: TM_L
 /// of the nominal track and soil over 1–250 Hz (band centres) at three distances and at one, and
 /// the rail receptance at the 40 Hz band's five frequencies, which the vehicle model needs; one
 /// thread.
@@ -190,7 +190,7 @@ fn rail_receptance(c: &mut Criterion) {
     }
 }
 
-/// A new site as the service meets it (issue 26): the rail receptance table for the vehicle
+/// A new site as the service meets it: the rail receptance table for the vehicle
 /// model and TM_L at three distances, 1–250 Hz, five frequencies per band, the nominal site
 /// (track of Table 2, medium soil, rigid strip), on two threads; and the same for two sites one
 /// after the other (a study's new sites): the cost is per site.
@@ -224,7 +224,7 @@ fn new_site(c: &mut Criterion) {
     group.finish();
 }
 
-/// How the cost grows (issue 26), one thread, band centres: with the receiver distance (TM_L
+/// How the cost grows, one thread, band centres: with the receiver distance (TM_L
 /// over 1–250 Hz at one distance), with the frequency (TM_L at three distances and the rail
 /// receptance at one band's centre), and with the soil's softness (TM_L at three distances and
 /// the rail receptance over 1–250 Hz on soils of 100, 200 and 400 m/s).

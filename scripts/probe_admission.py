@@ -1,4 +1,4 @@
-"""Probes of issue 23, items 5 and 8–11: reservations, cost estimates and admission, bounded.
+"""Probes of reservations, cost estimates and admission, bounded.
 
 Starts `target/release/tvi-service` (or $TVI_BINARY) on a free loopback port per case, runs the
 case, and prints one table row per case: what was sent, what the hostile or costly request got,

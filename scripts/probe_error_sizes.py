@@ -1,4 +1,4 @@
-"""Probes of issue 23, items 1–3: error answers to hostile CSV bodies, bounded in time.
+"""Probes of error answers to hostile CSV bodies, bounded in time.
 
 Starts `target/release/tvi-service` on a free loopback port, posts each body once, and prints
 per case the status, the answer's size, the server's CPU seconds for it and its peak RSS so far

@@ -1,5 +1,5 @@
-"""Probes of issue 23, items 6 and 7: one-byte clients against the connection cap, and HTTP/2
-streams that never get flow-control window. Bounded in time (about two minutes in all).
+"""Probes of one-byte clients against the connection cap, and HTTP/2 streams that never get
+flow-control window. Bounded in time (about two minutes in all).
 
 Starts the release binary (`TVI_BINARY`, default `target/release/tvi-service`) on a free
 loopback port for each case and prints one table row per case: genuine `GET /healthz` answers

@@ -1,4 +1,4 @@
-"""Probes of issue 23, item 4: the cost of time-history analyses of bodies near the 32 MiB limit.
+"""Probes of the cost of time-history analyses of bodies near the 32 MiB limit.
 
 Starts a fresh `target/release/tvi-service` (or the binary given as the first argument) on a free
 loopback port for each case, so that the peak RSS (VmHWM, the process's peak so far) is the

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Replicas sharing one Valkey/Redis server (issue 27), on this machine, release build.
+"""Replicas sharing one Valkey/Redis server, on this machine, release build.
 
 1. Cold against shared hit: for each of SITES new sites, replica A computes it
    (`POST /transfer-mobility/predict`, TM_L at 8/16/32 m over the profile's bands, five

@@ -1,6 +1,6 @@
-//! Connections to the Valkey (or Redis) server that several replicas share (`--cache-url`,
-//! issue 27): the model store ([`crate::model_store::ValkeyStore`]) and the shared jobs
-//! ([`crate::jobs::shared`]) both run their commands through [`Valkey::run`].
+//! Connections to the Valkey (or Redis) server that several replicas share (`--cache-url`): the
+//! model store ([`crate::model_store::ValkeyStore`]) and the shared jobs ([`crate::jobs::shared`])
+//! both run their commands through [`Valkey::run`].
 //!
 //! The server going away never fails a request: a command that cannot reach it fails at once
 //! (after a connect timeout the first time), the server is then left alone for a back-off that

@@ -1,8 +1,8 @@
-"""Calibration of the parameters the paper does not print, against its Tables 4 and 6 (issue 22).
+"""Calibration of the parameters the paper does not print, against its Tables 4 and 6.
 
 The paper's Table 1 (its IC and freight vehicles) is not in its text, nor are T2's measured wheel
-roughness (its ref. [14]) or the building terms of W6. This study chooses each of them, in the
-issue's order, from what the paper does publish: the ΔTVI of Table 4 and the differences of
+roughness (its ref. [14]) or the building terms of W6. This study chooses each of them, one
+after another, from what the paper does publish: the ΔTVI of Table 4 and the differences of
 Table 6, with profile `nominal@4` and the service's own endpoints (`POST /tvi` with `model`
 vehicles, `POST /levels`). Each parameter is searched on a grid that stays inside the range
 published vehicles and buildings of its kind have (the ranges and their sources are printed with

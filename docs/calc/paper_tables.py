@@ -1,9 +1,9 @@
-"""The paper's Tables 4, 5 and 6 and how this service's answers compare with them (issue 22).
+"""The paper's Tables 4, 5 and 6 and how this service's answers compare with them.
 
 Shared by `calibrate_presets.py` (which chooses the parameters the paper does not print) and
 usable alone: `python3 docs/calc/paper_tables.py` posts `examples/paper-table-3.json`,
 `paper-table-5.json` and `paper-table-6.json` to a running service as they are and prints the
-counts the issue asks for. Run `cargo run --release` first (TVI_URL to point elsewhere).
+counts of agreement, band by band and difference by difference. Run `cargo run --release` first (TVI_URL to point elsewhere).
 """
 import json
 import os
@@ -53,7 +53,7 @@ TABLE6 = {
     ("W6", 16): ((58.8, 0.2, 3.9, -2.5, 2.1, 9.4), (53.9, 2.6, 1.9, -2.4, 2.3, 1.7)),
     ("W6", 32): ((54.2, 0.1, 3.6, -2.5, 2.0, 10.6), (42.9, 1.8, 2.9, -2.3, 2.3, 2.1)),
 }
-# The twelve situation differences the issue singles out: W1 at 8 and 32 m, W2–W5 at 16 m.
+# The twelve situation differences most telling of the site trends: W1 at 8 and 32 m, W2–W5 at 16 m.
 KEY_SITUATIONS = [("W1", 8), ("W1", 32), ("W2", 16), ("W3", 16), ("W4", 16), ("W5", 16)]
 
 

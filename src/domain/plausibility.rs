@@ -137,7 +137,7 @@ mod tests {
         )
     }
 
-    /// The three silent wrong answers are each refused: a TM_L with the opposite sign,
+    /// The three silent wrong answers that were ranked without a word are each refused: a TM_L with the opposite sign,
     /// velocities in m/s, a force density of 400 dB; the service's own nominal spectra pass.
     #[test]
     fn what_no_railway_gives_is_implausible_and_real_spectra_are_not() {

@@ -1,5 +1,5 @@
-//! Jobs in the Valkey (or Redis) server that replicas share (`--cache-url`, issue 27): any
-//! replica answers a job's state and result, and a job outlives the replica running it.
+//! Jobs in the Valkey (or Redis) server that replicas share (`--cache-url`): any replica answers a
+//! job's state and result, and a job outlives the replica running it.
 //!
 //! A job is a hash `tvi:jobs:<id>` (its operation, owner tag, times, progress, the request to
 //! run again, then its answer) that expires `retention` after it ends, and, while unfinished,

@@ -4,9 +4,10 @@
 //! Lookups go memory → store → compute; a computed result is written to both. The store holds
 //! opaque bytes by kind and canonical key ([`ModelStore`]): a directory on this machine
 //! ([`DirectoryStore`], the default) or a Valkey/Redis server shared by replicas
-//! ([`ValkeyStore`], `--cache-url`, issue 27), without the endpoints knowing. A shared store also
-//! claims computations, so that replicas asked for one new site at once compute it once. A store that fails never fails a request: it counts an error, warns now and then,
-//! and the result is computed ([`StoreTier`]).
+//! ([`ValkeyStore`], `--cache-url`), without the endpoints knowing. A shared store also claims
+//! computations, so that replicas asked for one new site at once compute it once. A store that
+//! fails never fails a request: it counts an error, warns now and then, and the result is computed
+//! ([`StoreTier`]).
 
 pub mod codec;
 mod directory;

@@ -253,7 +253,7 @@ fn an_unusable_directory_fails_to_open_and_a_vanished_one_is_made_again() {
     assert_eq!(store.get(Kind::Prediction, "a").unwrap().unwrap(), b"again");
 }
 
-// Issue 37, item 5: the directory is not trusted to hold only entries.
+// The directory is not trusted to hold only entries.
 
 /// `get` on another thread, which must answer within `limit` (a FIFO once blocked it for good).
 fn get_within(

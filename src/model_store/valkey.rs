@@ -1,4 +1,4 @@
-//! The store in a Valkey (or Redis) server shared by replicas (`--cache-url`, issue 27).
+//! The store in a Valkey (or Redis) server shared by replicas (`--cache-url`).
 //!
 //! Keys are `tvi:<namespace>:<entry name>` ([`super::model_namespace`], [`entry::file_name`]):
 //! a new model version never reads an old one's values, which expire by their time to live. The

@@ -1,6 +1,5 @@
-//! What the third hostile audit found in bodies, ids and answers (issue 37, items 4 and 9):
-//! look-alike ids, unbounded labels, jobs' memory outside every bound, and HTML answers whose
-//! policy was only in a meta tag.
+//! What the third hostile audit found in bodies, ids and answers: look-alike ids, unbounded labels,
+//! jobs' memory outside every bound, and HTML answers whose policy was only in a meta tag.
 
 use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;

@@ -1,5 +1,5 @@
 //! What a hostile or careless client can do to the service, and what it gets: each test is one
-//! finding of the hardening review (issue 11), failing before its fix.
+//! finding of the hardening review, failing before its fix.
 
 use std::time::Duration;
 use tvi_service::work_ledger::Lane;
@@ -69,8 +69,8 @@ async fn slow_uploads_do_not_keep_genuine_requests_out() {
 
 #[tokio::test]
 async fn heads_without_bodies_reserve_nothing_in_the_upload_buffer() {
-    // Issue 23, item 5: 32 connections sending only a chunked head (or a Content-Length of the
-    // body limit) reserved the whole upload buffer, and genuine requests got 503.
+    // 32 connections sending only a chunked head (or a Content-Length of the body limit) reserved
+    // the whole upload buffer, and genuine requests got 503.
     let app = spawn_app_with(ServeSettings {
         upload_buffer_mib: 1,
         body_read_timeout_seconds: 20.0,
@@ -204,8 +204,8 @@ fn fresh_client() -> reqwest::Client {
 
 #[tokio::test]
 async fn at_the_cap_silent_and_one_byte_clients_give_way_to_a_genuine_request() {
-    // Issue 23, item 7: with the cap held by clients that sent one byte (and reconnected when
-    // closed), /healthz answered 0 of 149 tries.
+    // With the cap held by clients that sent one byte (and reconnected when closed), /healthz
+    // answered 0 of 149 tries.
     let app = spawn_app_with(ServeSettings {
         header_read_timeout_seconds: 60.0,
         idle_timeout_seconds: 60.0,
@@ -409,8 +409,8 @@ async fn post_raw(app: &TestApp, path: &str, content_type: &str, body: Vec<u8>) 
     (status, response.bytes().await.unwrap().to_vec())
 }
 
-// Issue 23, items 1–3: an answer is a small multiple of the problem it reports, whatever the body
-// quotes. Each case once made an answer hundreds of megabytes long.
+// An answer is a small multiple of the problem it reports, whatever the body quotes. Each case once
+// made an answer hundreds of megabytes long.
 #[tokio::test]
 async fn errors_about_huge_csv_cells_quote_short_excerpts_and_are_capped() {
     let app = spawn_app().await;
@@ -465,9 +465,9 @@ async fn errors_about_huge_csv_cells_quote_short_excerpts_and_are_capped() {
 
 #[tokio::test]
 async fn a_force_density_with_a_receiver_is_estimated_whole_before_any_work() {
-    // Issue 23, item 8: the receptance and the TM_L to the receiver were estimated apart; this
-    // ran 28.6 s and then answered 422 for the second stage. A 1 s timeout: the site's estimate
-    // is over it, whatever the model's speed.
+    // The receptance and the TM_L to the receiver were estimated apart; this ran 28.6 s and then
+    // answered 422 for the second stage. A 1 s timeout: the site's estimate is over it, whatever
+    // the model's speed.
     let app = spawn_app_with(ServeSettings {
         request_timeout_seconds: 1.0,
         ..ServeSettings::default()
@@ -496,9 +496,9 @@ async fn a_force_density_with_a_receiver_is_estimated_whole_before_any_work() {
 
 #[tokio::test]
 async fn model_work_admitted_before_a_request_is_accounted_for() {
-    // Issue 23, item 9: a model request admitted behind other model work ran into the timeout
-    // after burning its CPU. Behind 1000 s of admitted work it is refused at once with 503 and
-    // the wait; once that work is done, the same request is computed.
+    // A model request admitted behind other model work ran into the timeout after burning its CPU.
+    // Behind 1000 s of admitted work it is refused at once with 503 and the wait; once that work is
+    // done, the same request is computed.
     let app = spawn_app_with(ServeSettings {
         model_cache_entries: 0,
         ..ServeSettings::default()

@@ -1,4 +1,4 @@
-//! Service processes whose model work the test holds (issue 37): a real `tvi-service` process
+//! Service processes whose model work the test holds: a real `tvi-service` process
 //! started with `TVI_TEST_HOLD_MODEL_WORK`, a file that, while it exists, keeps every model
 //! computation waiting at its start (`domain::progress::held_for_tests`, in every build). A
 //! test that needs a computation to be running when it stops, kills, times out or crowds a

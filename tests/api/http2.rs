@@ -1,5 +1,5 @@
-//! HTTP/2 (issue 23, item 6): off unless configured; with `--http2`, a connection has at most
-//! 16 streams and a stream whose client gives it no window is reset after the write timeout.
+//! HTTP/2: off unless configured; with `--http2`, a connection has at most 16 streams and a stream
+//! whose client gives it no window is reset after the write timeout.
 
 use std::time::{Duration, Instant};
 

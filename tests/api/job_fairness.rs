@@ -1,5 +1,5 @@
-//! Jobs beside synchronous requests, and jobs at shutdown (issue 37, items 1–3 and 6), on real
-//! processes whose model work is held ([`crate::held`]).
+//! Jobs beside synchronous requests, and jobs at shutdown, on real processes whose model work is
+//! held ([`crate::held`]).
 
 use std::time::{Duration, Instant};
 

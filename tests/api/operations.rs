@@ -112,7 +112,7 @@ async fn metrics_count_requests_by_route_and_status_and_expose_the_queue() {
 
 #[tokio::test]
 async fn every_answer_is_counted_by_route_and_status() {
-    // Issue 23, item 11: 401, 403 and 503 answers (given before the route's handler) had no line.
+    // 401, 403 and 503 answers (given before the route's handler) had no line.
     let app = crate::helpers::spawn_app_with(tvi_service::configuration::ServeSettings {
         api_keys: Some("k1".into()),
         request_timeout_seconds: 0.001,
@@ -170,8 +170,8 @@ async fn every_answer_is_counted_by_route_and_status() {
 
 #[tokio::test]
 async fn every_operation_refuses_undeclared_query_parameters_and_unacceptable_types() {
-    // Issue 23, item 11: GET routes ignored unknown query parameters and `Accept` while POST
-    // routes refused unknown parameters; one rule now, from the OpenAPI document.
+    // GET routes ignored unknown query parameters and `Accept` while POST routes refused unknown
+    // parameters; one rule now, from the OpenAPI document.
     let app = spawn_app().await;
     let get_with = |path: &str, accept: &str| {
         app.client
@@ -263,4 +263,51 @@ async fn two_instances_answer_alike_whichever_serves_a_request() {
             "instances disagree"
         );
     }
+}
+
+/// Each request's log lines carry its span: method, route template, path and request id; the
+/// line that ends it adds the status and the latency. A job's status is found by its route
+/// `/jobs/{id}`, as in the metrics, whatever the id.
+#[tokio::test]
+async fn a_requests_log_lines_name_its_route_and_request_id() {
+    let hold = crate::held::Hold::new();
+    hold.release();
+    let service = crate::held::Service::start(&hold, &[]);
+    let answered = service
+        .client
+        .post(service.url("/tvi"))
+        .header("x-request-id", "log-check-1")
+        .json(&example_request())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(answered.status(), 200);
+    let missing = service
+        .client
+        .get(service.url("/jobs/nothing-here"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(missing.status(), 404);
+    let finished = |route: &str| {
+        for _ in 0..200 {
+            let lines = service.logged("finished processing request");
+            if let Some(line) = lines.iter().find(|l| l["span"]["route"] == route) {
+                return line.clone();
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        panic!("no line of {route}: {:?}", service.log.lock().unwrap());
+    };
+    let tvi = finished("/tvi");
+    assert_eq!(tvi["span"]["method"], "POST");
+    assert_eq!(tvi["span"]["request_id"], "log-check-1");
+    assert_eq!(tvi["fields"]["status"], 200);
+    assert!(
+        tvi["fields"]["latency"].as_str().unwrap().ends_with("μs"),
+        "{tvi}"
+    );
+    let job = finished("/jobs/{id}");
+    assert_eq!(job["span"]["path"], "/jobs/nothing-here");
+    assert_eq!(job["fields"]["status"], 404);
 }

@@ -464,7 +464,7 @@ async fn run_a_model_request_as_a_job(api_key: Option<&str>) {
     )
     .unwrap();
     // Three soft layers: a site whose model takes seconds on one worker (the example's own half-space
-    // takes well under the page's one-second wait since issue 26).
+    // takes well under the page's one-second wait since the model's speed-ups).
     let layer = |s_wave_m_s: f64| {
         json!({"thickness_m": 2.0, "s_wave_m_s": s_wave_m_s, "p_wave_m_s": 2.0 * s_wave_m_s,
                "density_kg_m3": 1800, "damping_ratio": 0.03})

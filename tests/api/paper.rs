@@ -1,6 +1,6 @@
-//! The paper's own numbers (issue 22): this service's answers to `examples/paper-table-3.json`,
-//! `-5` and `-6` with the default profile and presets, counted against Tables 4, 5 and 6 as the
-//! issue counts them (docs/calc/paper_tables.py counts the same way). Each count is held at what
+//! The paper's own numbers: this service's answers to `examples/paper-table-3.json`,
+//! `-5` and `-6` with the default profile and presets, counted against Tables 4, 5 and 6 band by
+//! band and difference by difference (docs/calc/paper_tables.py counts the same way). Each count is held at what
 //! was measured when the presets were calibrated, so a change that loses agreement fails here.
 
 use serde_json::{Value, json};
@@ -164,7 +164,7 @@ const TABLE6: [(&str, u32, [f64; 6], [f64; 6]); 18] = [
     ),
 ];
 
-/// The twelve situation differences the issue singles out: W1 at 8 and 32 m, W2–W5 at 16 m.
+/// The twelve situation differences most telling of the site trends: W1 at 8 and 32 m, W2–W5 at 16 m.
 const KEY_SITUATIONS: [(&str, u32); 6] = [
     ("W1", 8),
     ("W1", 32),
@@ -311,7 +311,7 @@ async fn table_5_delta_tvi_and_t1_s_site_differences_agree_with_the_paper() {
         }
     }
     // As calibrated: 6 of 10 (every vibration difference; the noise differences are the force
-    // density's response to the site) and 52 of 60; before issue 22, 3 and 35.
+    // density's response to the site) and 52 of 60; before the calibration, 3 and 35.
     assert!(site_differences >= 6, "{site_differences} of 10");
     assert!(deltas >= 52, "{deltas} of 60");
 }

@@ -319,7 +319,7 @@ async fn extreme_accepted_tracks_give_finite_answers() {
     );
 }
 
-// The four couplings of issue 15 side by side at one band: each answers with its own TM_L and says
+// The four couplings side by side at one band: each answers with its own TM_L and says
 // which it used; `ballast_spread` whose widened rail-seat strips merge is the uniform strip of the
 // merged width (`average` with that foot), and below 10 Hz, where the strip is short against the
 // waves, the couplings agree within half a decibel.

@@ -230,8 +230,8 @@ async fn the_readme_s_change_from_v2_to_v3_is_the_profile_s() {
     assert_eq!(covered, bands.len());
 }
 
-// The built-in profiles' TM_L comes from tables the binary carries (issue 26: ready at once); the
-// profile says where the table is and which test recomputes it, and both exist.
+// The built-in profiles' TM_L comes from tables the binary carries (ready at once); the profile
+// says where the table is and which test recomputes it, and both exist.
 #[tokio::test]
 async fn every_built_in_profile_says_where_its_tabulated_tm_l_is_and_what_checks_it() {
     let app = spawn_app().await;

@@ -1,6 +1,6 @@
-//! Replicas sharing a real Valkey/Redis server (`--cache-url`, issue 27): service processes of
-//! the release binary and a server process of Debian's `valkey-server` or `redis-server`, each
-//! test with its own, so that either can be killed for real (SIGKILL) mid-run.
+//! Replicas sharing a real Valkey/Redis server (`--cache-url`): service processes of the release
+//! binary and a server process of Debian's `valkey-server` or `redis-server`, each test with its
+//! own, so that either can be killed for real (SIGKILL) mid-run.
 //!
 //! `.ci/run` installs the server and sets `TVI_REQUIRE_VALKEY=1`: then a missing server fails
 //! these tests instead of skipping them.
@@ -560,7 +560,7 @@ fn large_tvi(vehicles: usize) -> Value {
     json!({"vehicles": vehicles})
 }
 
-// Issue 37, item 7: with `maxmemory 20mb`, a job's answer of megabytes was re-sent every second
+// With `maxmemory 20mb`, a job's answer of megabytes was re-sent every second
 // and evicted other keys, other jobs' records included. Now a value over a sixteenth of the
 // server's maxmemory is refused once (counted), the replica that ran the job answers it in
 // full, the others say where it is, and a small job's record is left alone.
@@ -608,9 +608,9 @@ async fn an_answer_the_server_cannot_hold_is_refused_once() {
     assert_eq!(kept.status(), 200);
 }
 
-// Issue 37, item 7: while the server was down or just flushed, another replica answered 404
-// ("never submitted or expired") for a live job. Now it answers 503 with Retry-After while the
-// server cannot say, and the job again once its replica has published it anew.
+// While the server was down or just flushed, another replica answered 404 ("never submitted or
+// expired") for a live job. Now it answers 503 with Retry-After while the server cannot say, and
+// the job again once its replica has published it anew.
 #[tokio::test]
 async fn a_live_job_is_never_404_while_the_server_cannot_say() {
     let Some(binary) = require_server() else {

@@ -669,7 +669,7 @@ fn print_to_pdf(file: &std::path::Path) -> Vec<u8> {
 
 // A report of many vehicles draws a figure of 25 at most (the reference, the quietest and the
 // loudest by TVI_1) and says so; its ranking still lists every vehicle. A figure of 10,000
-// vehicles' spectra made most of a 115 MB report (issue 37, item 4).
+// vehicles' spectra made most of a 115 MB report.
 #[tokio::test]
 async fn a_report_of_many_vehicles_summarises_its_figure() {
     let app = spawn_app().await;

@@ -114,8 +114,7 @@ fn sigterm_closes_connections_without_a_request_at_once() {
 #[test]
 #[cfg(unix)]
 fn sigterm_resets_an_http2_stream_without_window_and_exits_zero() {
-    // Issue 23, item 6: one stream that never got window held SIGTERM for the whole grace and
-    // exit status 1.
+    // One stream that never got window held SIGTERM for the whole grace and exit status 1.
     let (mut server, address) = start_server(&["--http2", "--shutdown-grace-seconds", "20"]);
     let mut client = crate::helpers::StalledHttp2::open(address, "/openapi.json", 1).unwrap();
     let deadline = std::time::Instant::now() + Duration::from_secs(10);

@@ -289,7 +289,7 @@ async fn bad_records_are_answered_at_their_pointers() {
     .await;
     assert_eq!(pointers(&refused), ["/query/sampling_rate_hz"]);
     // A rate that comes from the times is wrong at the times, never at a query parameter the
-    // client did not send (issue 23, item 11).
+    // client did not send.
     for (csv, pointer) in [
         ("time_s,value\n", "/csv"),
         ("time_s,value\n0,0.1\n", "/csv"),

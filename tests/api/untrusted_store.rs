@@ -1,6 +1,6 @@
-//! The persistent model cache does not trust its directory (issue 37, item 5), on real service
-//! processes and a real directory: a FIFO under an entry's name once wedged both workers for
-//! good, a symbolic link was followed wherever it pointed.
+//! The persistent model cache does not trust its directory, on real service processes and a real
+//! directory: a FIFO under an entry's name once wedged both workers for good, a symbolic link was
+//! followed wherever it pointed.
 
 use std::path::{Path, PathBuf};
 

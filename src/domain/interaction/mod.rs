@@ -34,11 +34,10 @@ use crate::domain::unevenness::Unevenness;
 use crate::domain::vehicle::{VehicleParameters, vehicle_receptance};
 
 /// Version of the vehicle–track interaction model (vehicle models, Hertz contact, Bloch-summed
-/// track receptance, force density of incoherent axles). 2 since issue 26: the rail receptance
+/// track receptance, force density of incoherent axles). 2: the rail receptance
 /// table integrates the Kronrod interpolant against cos(k_x·x) (a product rule), which moves
 /// force densities by up to 0.004 dB against version 1 (stored results of 1 are not served).
-/// 3 since issue 26's second round: the strip's faster k_y integrals move the rail receptance
-/// by a few parts in 10⁹.
+/// 3: the strip's faster k_y integrals move the rail receptance by a few parts in 10⁹.
 pub const INTERACTION_MODEL_VERSION: u32 = 3;
 
 /// Train speeds the model accepts, m/s (5–400 km/h): below, 1 Hz needs unevenness wavelengths

@@ -17,9 +17,9 @@ const VIBRATION_TOP_HZ: f64 = 80.0;
 
 /// Version of site profiles (the track–ground model's defaults and the W_m convention's); part of
 /// their name (`site@4`).
-/// 2 since issue 15: a site's coupling defaults to `rigid_strip` (profile `nominal` v3), where it
-/// was `average`. 3 since issue 22: W_m defaults to the curve on velocity levels (`wm_curve`,
-/// profile `nominal` v4), where it was the velocity form. 4 since issue 26: faster integrals
+/// 2: a site's coupling defaults to `rigid_strip` (profile `nominal` v3), where it
+/// was `average`. 3: W_m defaults to the curve on velocity levels (`wm_curve`,
+/// profile `nominal` v4), where it was the velocity form. 4: faster integrals
 /// (one k_y panel per pole half-width, product rules beyond the poles) move TM_L by 1e-5 dB at
 /// the nominal site and up to 1e-4 dB at 8–32 m on other sites, by 0.02 dB where the field is
 /// 100 dB down (100 m/s soil, 250 Hz, 32 m), all within the model's convergence.

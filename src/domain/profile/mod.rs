@@ -100,8 +100,8 @@ pub struct WeightingProfile {
     pub tabulated: Option<Tabulation>,
 }
 
-/// A built-in profile's TM_L read from a table this build carries (issue 26: a start in
-/// milliseconds), with what keeps the table honest.
+/// A built-in profile's TM_L read from a table this build carries (a start in milliseconds), with
+/// what keeps the table honest.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tabulation {
     /// The source file holding the table.

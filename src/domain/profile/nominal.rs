@@ -1,8 +1,8 @@
 //! Profile `nominal` (method §6): version 1 with the soil-only line transfer mobility of the
 //! paper's medium soil at 16 m, version 2 with the ballasted track on it (a uniform stress over
-//! the ballast's foot), version 3 with the same track coupled as a rigid strip (issue 15),
-//! version 4 with v3's TM_L and W_m as paper Eq. 3 adds it (issue 22); all with the ground floor
-//! of a large building, W_m and A-weighting.
+//! the ballast's foot), version 3 with the same track coupled as a rigid strip, version 4 with v3's
+//! TM_L and W_m as paper Eq. 3 adds it; all with the ground floor of a large building, W_m and
+//! A-weighting.
 
 use std::time::Instant;
 
@@ -172,7 +172,7 @@ pub(super) fn nominal_v2_from(
 }
 
 /// Computes profile `nominal` v3: as v2 with the ballast's foot coupled to the ground as a rigid
-/// strip, its contact stress solved (issue 15). Takes a few seconds on two cores.
+/// strip, its contact stress solved. Takes a few seconds on two cores.
 pub fn nominal_v3() -> WeightingProfile {
     let started = Instant::now();
     nominal_v3_from(&track_line_transfer_mobility(&nominal_v3_site()), started)
@@ -206,9 +206,9 @@ pub(super) fn nominal_v3_from(
     )
 }
 
-/// Profile `nominal` v4 (the default since issue 22): v3's site, TM_L and building, with the W_m
-/// curve added to the velocity levels as paper Eq. 3 writes it (`WmConvention::Curve`), where
-/// v1–v3 add W_m converted to a velocity weighting. Assembled from `v3`, so it costs nothing.
+/// Profile `nominal` v4 (the default): v3's site, TM_L and building, with the W_m curve added to
+/// the velocity levels as paper Eq. 3 writes it (`WmConvention::Curve`), where v1–v3 add W_m
+/// converted to a velocity weighting. Assembled from `v3`, so it costs nothing.
 pub fn nominal_v4(v3: &WeightingProfile) -> WeightingProfile {
     let started = Instant::now();
     let tm_l = BandSpectrum::<LineTransferMobility>::from_canonical(
@@ -329,7 +329,7 @@ mod tests {
     }
 
     /// Every band of `profile` within 0.001 dB of the TM_L in `golden` (a fixture computed once
-    /// before the speed-ups of issue 12; any later change to the computation must keep to it).
+    /// before the model's first speed-ups; any later change to the computation must keep to it).
     /// The profiles checked are the ones served, tabulated; `nominal_tables` holds the tables to
     /// what the model computes now.
     fn assert_within_0_001_db_of(profile: &WeightingProfile, golden: &str) {

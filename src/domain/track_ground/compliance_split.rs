@@ -46,7 +46,7 @@ fn stencil_weights(t: f64) -> [f64; 4] {
 const STENCIL_CHUNK: usize = 32;
 
 // Inlined into the k_y sums, which call it once per node per along-track evaluation: nearly all
-// of the model's time (`perf` on `cargo bench --bench track_ground`, issue 26).
+// of the model's time (`perf` on `cargo bench --bench track_ground`).
 #[inline(always)]
 fn lagrange4(values: &[Complex64], position: f64) -> Complex64 {
     if values.len() < 4 {

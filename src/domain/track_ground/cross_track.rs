@@ -315,9 +315,9 @@ fn uniform_load(
 /// The receivers' cross-track integrals run on from `cross_max` to this multiple of it, under a
 /// taper that falls from 1 to 0 with every derivative continuous (a C^∞ smooth step). Cutting the
 /// remainder off sharply at `cross_max` left a step whose cosine transform decays only like 1/y:
-/// a floor near −210 dB that far, strongly damped receivers hit (issue 15: soft soil, 32 m,
-/// 250 Hz read −207.4 dB for −213.2). Under the taper what is left out decays faster than any
-/// power of y; near the load the tail adds the part of the remainder the cut used to drop.
+/// a floor near −210 dB that far, strongly damped receivers hit (soft soil, 32 m, 250 Hz read
+/// −207.4 dB for −213.2). Under the taper what is left out decays faster than any power of y; near
+/// the load the tail adds the part of the remainder the cut used to drop.
 const TAPER_END: f64 = 1.5;
 
 /// 1 below `start`, 0 beyond `end`, and between them 1 − S(t), S(t) = e^{−1/t}/(e^{−1/t} +

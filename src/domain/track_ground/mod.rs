@@ -134,12 +134,12 @@ pub struct FrequencyResponse {
 /// Seconds per k_y node per receiver (and per strip) per along-track evaluation, and per point of
 /// the compliance table per layer, on the machine of BENCHMARKS.md (one thread), with the number
 /// of along-track evaluations a frequency typically takes; calibrated on the half-space and
-/// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`). Issue 26 (the table
+/// three-layer benchmarks (`estimate_is_calibrated_on_the_benchmarks`). Speed-ups (the table
 /// lookup inlined, the coarse k_y rule beyond 2 ω/c_s,min) took the half-space benchmark's time
-/// ×0.76 and the 16 m one's ×0.64 side by side: 7.7e-9 before. Issue 37 refitted the three
-/// constants (and the growth's e-fold, 2 before) on six kinds of site, cold, one thread
+/// ×0.76 and the 16 m one's ×0.64 side by side: 7.7e-9 before. The three constants (and the
+/// growth's e-fold, 2 before) were refitted on six kinds of site, cold, one thread
 /// (`cargo bench --bench cost_estimate`, 2026-12-24: the estimate was 3.4–12.8× the time taken,
-/// now 0.78–1.45×): the third round of issue 26 had made the sums about five times faster, and
+/// now 0.78–1.45×): the third round of speed-ups had made the sums about five times faster, and
 /// a homogeneous ground's tables are shared by every frequency; 5.8e-9 and 6.9e-7 (one constant
 /// for both kinds of table) before.
 const SECONDS_PER_NODE_EVALUATION: f64 = 1.1e-9;
@@ -151,20 +151,21 @@ const SECONDS_PER_SHARED_TABLE_POINT: f64 = 2.0e-7;
 const TYPICAL_ALONG_TRACK_EVALUATIONS: f64 = 250.0;
 /// Attenuation exponent of the farthest receiver (ζ·ω·y/c_s) up to which the typical count holds.
 const ATTENUATION_BEFORE_GROWTH: f64 = 8.0;
-/// Growth of the evaluations beyond it: e-fold per this much attenuation (2 before issue 37's
-/// refit: 12.8× the time taken on a soft, damped soil at 32 m).
+/// Growth of the evaluations beyond it: e-fold per this much attenuation (2 before the refit on
+/// six kinds of site: 12.8× the time taken on a soft, damped soil at 32 m).
 const ATTENUATION_PER_E_FOLD: f64 = 4.0;
 /// A bisection evaluates two 15-node intervals.
 const EVALUATIONS_PER_INTERVAL: f64 = 30.0;
 /// The rigid strip's cost over a uniform stress's, per along-track evaluation: its Galerkin
 /// matrix and solve (`cargo bench --bench track_ground -- coupling`, 2026-12-17: 1.3–1.7× for
 /// TM_L at three distances, 1.7–1.8× at one, 1.1–1.3× for the rail receptance; 2026-12-21,
-/// issue 26, which sped the uniform stress's k_y sums more than the Galerkin matrix: 1.9× at
-/// 16 m, 475 against 248 ms; later that day the rigid strip's product rules beyond the poles
-/// made it as cheap as the uniform stress: 129 against 137 ms at three distances; its third
-/// round, the rigid strip's sums laid out for the vector unit: 218 against 324 ms, ×0.67, in one
-/// run on a loaded machine, but kept at 1.0: an estimate errs on the side of refusing, and the
-/// pace ledger scales it to the machine after the first computation).
+/// after a round of speed-ups that sped the uniform stress's k_y sums more than the Galerkin
+/// matrix: 1.9× at 16 m, 475 against 248 ms; later that day the rigid strip's product rules
+/// beyond the poles made it as cheap as the uniform stress: 129 against 137 ms at three
+/// distances; the third round of speed-ups, the rigid strip's sums laid out for the vector unit:
+/// 218 against 324 ms, ×0.67, in one run on a loaded machine, but kept at 1.0: an estimate errs
+/// on the side of refusing, and the pace ledger scales it to the machine after the first
+/// computation).
 const RIGID_STRIP_COST_FACTOR: f64 = 1.0;
 
 /// The parts of a cost estimate, single-thread seconds ([`Site::estimated_parts`]).

@@ -94,7 +94,7 @@ impl RailReceptanceTable {
 /// degree-14 polynomial through its 15 Kronrod samples (barycentric form) integrated against
 /// cos(k_x x_m) on sub-panels of at most [`PERIODS_PER_SUB_PANEL`] periods at the largest
 /// separation: a product rule in the manner of Filon's, so the oscillation costs no evaluations
-/// of w̃ (issue 26: a fifth of the evaluations of resolving cos(k_x x) through probe separations,
+/// of w̃ (a fifth of the evaluations of resolving cos(k_x x) through probe separations,
 /// as before; the two ways agree within 2.3e-4 of the point receptance at every separation,
 /// mostly within 3e-5, on the nominal site from 1 to 250 Hz). `reach` ends the
 /// integral (the rail is a free beam beyond it: its tail ∫_K^∞ dk/(EI k⁴) is added at x = 0,
@@ -236,9 +236,9 @@ impl KronrodInterpolation {
 /// frequency, about the responses' typical count), many of them beyond 2 ω/c_s,min where the
 /// k_y rule is coarse, and the grid sums cost no evaluations. Measured on five sites of the paper
 /// (nominal, soft pads, slab, soft and stiff soil), single thread, on the quiet machine of
-/// BENCHMARKS.md (`cargo bench --bench track_ground -- rail_receptance`, 2026-12-21, issue 26):
+/// BENCHMARKS.md (`cargo bench --bench track_ground -- rail_receptance`, 2026-12-21):
 /// 0.47–0.56 s, where 0.7 (first set on a loaded machine) estimated 0.65–0.90 of it; 1.0 reads
-/// 0.93–1.29 of it, the side a refusal threshold should err on. After issue 26's second round
+/// 0.93–1.29 of it, the side a refusal threshold should err on. After the second round of speed-ups
 /// (the same bench, later that day: 0.24–0.29 s) 1.0 read 1.15–2.07 of it and 0.8 reads
 /// 0.92–1.66.
 const RECEPTANCE_COST_FACTOR: f64 = 0.8;

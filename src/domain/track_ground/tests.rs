@@ -371,8 +371,8 @@ fn estimate_is_calibrated_on_the_benchmarks() {
         ..half_space.clone()
     };
     // `cargo bench --bench track_ground -- tm_l_1_to_250_hz_3_distances`, 1 thread, 2026-12-24
-    // after issue 26's third round (medians 77.6 and 503 ms), when issue 37 recalibrated the
-    // estimate on six kinds of site (`cargo bench --bench cost_estimate`).
+    // after the third round of speed-ups (medians 77.6 and 503 ms), when the estimate was
+    // recalibrated on six kinds of site (`cargo bench --bench cost_estimate`).
     for (site, measured_seconds) in [(half_space, 0.0776), (layered, 0.503)] {
         let estimate = site.estimated_seconds(&bands, &distances, BandAveraging::Centre, &disc);
         assert!(
@@ -467,12 +467,12 @@ fn the_cost_estimate_grows_where_far_receivers_need_more_evaluations() {
     assert!(far > 4.0 * near, "{far} vs {near}");
 }
 
-/// Issue 15: far from the load on a soft, damped soil the level is exponentially small, and
+/// Far from the load on a soft, damped soil the level is exponentially small, and
 /// the cross-track remainder cut off sharply at its largest wavenumber left a floor near −210 dB
 /// (−207.35 dB answered at 250 Hz). Bare soft soil (100/200 m/s, 1800 kg/m³, damping 0.025) at
 /// 32 m: an independent calculation in the wavenumber and the spatial domain (agreeing to
-/// 0.001 dB) gives −213.17 dB at 250 Hz and −191.30 dB at 200 Hz (the issue's figures;
-/// −191.30 is this model's own refined value, which the issue's 0.04 dB bounds).
+/// 0.001 dB) gives −213.17 dB at 250 Hz and −191.30 dB at 200 Hz (the reported figures;
+/// −191.30 is this model's own refined value, which the reported 0.04 dB bounds).
 #[test]
 fn exponentially_small_far_field_levels_are_computed_to_a_tenth_of_a_decibel() {
     let soft = HalfSpace::new(100.0, 200.0, 1800.0, 0.025).unwrap();

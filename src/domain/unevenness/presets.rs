@@ -24,7 +24,7 @@ pub const TRACK_PRESETS: &[&str] = &[
 /// leaves the wheel term out.
 pub const WHEEL_PRESETS: &[&str] = &["high", "high@1", "composite-block", "disc-braked"];
 
-/// What preset `high` (version 2, the default since issue 22) adds to the CNOSSOS-EU cast-iron
+/// What preset `high` (version 2, the default) adds to the CNOSSOS-EU cast-iron
 /// tread (EU3), calibrated on T2's ΔTVI of paper Table 4 (docs/calc/calibrate_presets.py): the
 /// paper's measured high roughness (its ref. [14]) is not public, and no published wheel
 /// roughness above EU3 was found, so this raise lies outside the published classes.

@@ -11,7 +11,7 @@
 //!   articulated trailer after Doménech et al. 2014, for the articulated geometry's axle load.
 //!
 //! Presets are versioned like profiles. Version 1 is those published values as chosen before any
-//! comparison. Version 2 (the default since issue 22) calibrates what the paper does not print
+//! comparison. Version 2 (the default) calibrates what the paper does not print
 //! against its Tables 4 and 6 (`docs/calc/calibrate_presets.py`, output committed beside it),
 //! each value within the range published vehicles of its kind have; every parameter says whether
 //! it is taken from a source or calibrated.
@@ -288,7 +288,7 @@ fn intercity_definition(version: u32) -> PresetDefinition {
             &mut sources,
             "wheelset_mass_kg",
             "Calibrated against the paper (docs/calc/calibrate_presets.py, output in \
-             docs/calc/calibrate_presets.out.md, issue 22): T3 differs from T1 only in its \
+             docs/calc/calibrate_presets.out.md): T3 differs from T1 only in its \
              1800 kg wheelsets and raises TVI_1 by 3.9 dB in all three of the paper's models \
              (Table 4); 1200 kg gives +4.0 dB here, the least costly value searched (the grid's \
              lowest: the cost still falls there). Published passenger wheelsets span 1184 kg \
@@ -341,7 +341,7 @@ fn articulated_definition(version: u32) -> PresetDefinition {
         calibrated(
             &mut sources,
             "wheelset_mass_kg",
-            "Calibrated against the paper (docs/calc/calibrate_presets.py, issue 22): T4's \
+            "Calibrated against the paper (docs/calc/calibrate_presets.py): T4's \
              ΔTVI of Table 4 (−3.2/−1.5 dB TRAFFIC, −2.4/−2.2 dB SILVARSTAR); the paper's T4 \
              has the IC's properties, and the calibrated IC wheelset (1200 kg) is also the \
              least costly value searched here (the grid's lowest; the cost still falls there). \
@@ -391,7 +391,7 @@ fn freight_definition(version: u32) -> PresetDefinition {
             &mut sources,
             "secondary_stiffness_n_m",
             "Calibrated against the paper (docs/calc/calibrate_presets.py, output in \
-             docs/calc/calibrate_presets.out.md, issue 22): T6's ΔTVI in Table 4 and its \
+             docs/calc/calibrate_presets.out.md): T6's ΔTVI in Table 4 and its \
              differences in every situation of Table 6. Published wagon secondaries span \
              1.2e7 N/m per bogie (STEM freight loaded) to 2.37e8 N/m (ROSE Falns, as coded); \
              2.4e7 is ROSE's Tapps.",
@@ -399,8 +399,8 @@ fn freight_definition(version: u32) -> PresetDefinition {
         calibrated(
             &mut sources,
             "body_mass_kg",
-            "Calibrated with the secondary suspension (docs/calc/calibrate_presets.py, \
-             issue 22) on T6's ΔTVI in Tables 4 and 6. Published loaded wagon bodies span \
+            "Calibrated with the secondary suspension (docs/calc/calibrate_presets.py) \
+             on T6's ΔTVI in Tables 4 and 6. Published loaded wagon bodies span \
              29.5 t (ROSE Sgns) to 81 t (STEM freight loaded, 22.5 t per axle); 65 t is ROSE's \
              Tapps (as coded, doubled).",
         );
@@ -489,7 +489,7 @@ mod tests {
                 }
             }
         }
-        // Version 1's values, as shipped before issue 22.
+        // Version 1's values, as shipped before the calibration.
         assert_eq!(
             preset_version(Preset::Intercity, 1)
                 .unwrap()

@@ -7,7 +7,7 @@
 //!   acceleration, 20·lg|W_m,acc|), added to the velocity levels as printed. This is Eq. 3 read
 //!   literally, and it reproduces the paper's structure: with the service's own model train T1
 //!   (version-1 presets) it gives TVI_1 ≈ 50 dB (paper 51.0–53.5), the weighted peak at 16–50 Hz
-//!   the paper describes, and Table 6's soil and distance trends (method §6.1, issue 22).
+//!   the paper describes, and Table 6's soil and distance trends (method §6.1).
 //!   Profile `nominal` v4 on.
 //! - [`WmConvention::VelocityForm`], |W_m,acc|·f/f3: the same filter re-expressed for velocity, so
 //!   that a velocity level weighted with it equals the W_m-weighted acceleration level of ISO

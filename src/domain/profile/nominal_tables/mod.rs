@@ -1,4 +1,4 @@
-//! TM_L of the built-in profiles `nominal` v1–v3 as tables this build carries (issue 26): the
+//! TM_L of the built-in profiles `nominal` v1–v3 as tables this build carries: the
 //! model is deterministic, so computing them at every start (1–2 s of both cores) bought
 //! nothing but a late `/readyz`. The test below recomputes each from first principles and
 //! requires every band to match; `UPDATE_NOMINAL_TABLES=1` rewrites `tm_l.rs` when the model

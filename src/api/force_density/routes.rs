@@ -8,6 +8,7 @@ use utoipa_axum::routes;
 use crate::api::force_density::compute::compute_json;
 use crate::api::force_density::dto::ForceDensityRequest;
 use crate::api::force_density::dto::ForceDensityResponse;
+use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::pooled::respond_json;
 use crate::api::http::problem::{ApiError, Problem};
 use crate::state::AppState;
@@ -41,12 +42,9 @@ pub fn router() -> OpenApiRouter<AppState> {
             ("intercity" = (summary = "Paper T1: intercity coach at 100 km/h on the nominal site", value = json!(crate::api::examples::answers::force_density_intercity()))),
             ("heavier wheelsets on soft pads" = (summary = "Paper T3 on site S2, with the passage level at 16 m", value = json!(crate::api::examples::answers::force_density_soft_pads()))))))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Unknown preset, a parameter that does not enter the model, unphysical values, a speed out of range, unevenness that does not cover the wavelengths the speed needs (each band named), a site without a track", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn predict_force_density(

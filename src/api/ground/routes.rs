@@ -5,6 +5,7 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
+use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::pooled::respond_json;
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::input::ground_identification::dto::{IdentifyRequest, IdentifyResponse};
@@ -41,12 +42,9 @@ pub fn router() -> OpenApiRouter<AppState> {
             content((IdentifyResponse = "application/json", examples(
                 ("soft_soil" = (summary = "TM_L of a soft soil under the Table 2 track at 8, 16 and 32 m", value = json!(crate::api::examples::answers::ground_identify()))))))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "TM_L no ground gives (at or above 0 dB, or rising with distance in every band), a layered model from one distance, too few bands for the parameters, bands above 250 Hz, bad distances, bounds or fixed values; an identification estimated to outlast the request timeout (send it as a job)", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn identify_ground(

@@ -3,6 +3,7 @@
 
 pub mod allowed_methods;
 pub mod body;
+pub mod body_problems;
 pub mod canonical_request;
 pub mod csv;
 pub mod exclusive_fields;

@@ -8,6 +8,7 @@ use utoipa_axum::routes;
 
 use crate::api::http::body::json_to_rendered;
 use crate::api::http::body::{JSON_CSV_OR_WAV_BODY, is_csv, is_wav};
+use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::pooled::{
     CSV, query, receive, respond_json, respond_received, respond_typed, wants_csv,
 };
@@ -46,12 +47,9 @@ pub fn router() -> OpenApiRouter<AppState> {
         (status = 200, description = "Band levels with their reference, and the bands dropped; with `Accept: text/csv`, the bands as a table (`frequency_hz,level_db,reference`)",
             content((ThirdOctaveResponse = "application/json", example = json!(crate::api::examples::answers::third_octave())), (String = "text/csv", example = json!(crate::api::examples::answers::THIRD_OCTAVE_CSV)))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Empty or mismatched arrays, non-increasing frequencies, negative values, no band resolved", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn third_octave(
@@ -83,6 +81,8 @@ pub async fn third_octave(
 /// Bodies: JSON; CSV (`text/csv`: a `time_s,value` table, or one column of values with
 /// `?sampling_rate_hz=`); WAV (`audio/wav`: PCM 8–32 bit or 32-bit float, `?calibration=` the
 /// value in `unit` of full scale, `?channel=`). CSV and WAV take their options from the query.
+/// The default body limit of 32 MiB holds a minute at 51.2 kHz as JSON; the analysis stops at
+/// the request timeout (a 503).
 #[utoipa::path(
     post,
     path = "/spectra/time-history",
@@ -103,12 +103,9 @@ pub async fn third_octave(
                 (String = "text/csv", example = json!(crate::api::examples::answers::TIME_HISTORY_CSV)),
             )),
         (status = 400, description = "Malformed JSON, CSV or WAV, a wrong type or an unknown field; an unknown query parameter; a query parameter with a JSON body", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit (default 32 MiB: a minute at 51.2 kHz as JSON)", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON, CSV or WAV", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "A sampling rate ≤ 0, a sample that is not finite, fewer than 2 samples, a window outside the record, a unit of the other quantity, a time weighting longer than the window, unevenly spaced CSV times, a WAV channel the file lacks; a record whose analysis is estimated to take longer than the request timeout (at `/samples`, `/csv` or `/wav`)", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout (the analysis stops at the request timeout); retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn time_history(

@@ -5,6 +5,7 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
+use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::pooled::respond_json;
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::studies::compute::compute_json;
@@ -39,12 +40,9 @@ pub fn router() -> OpenApiRouter<AppState> {
     responses(
         (status = 200, description = "TVIs, ΔTVI and classes per site; spreads and class changes per vehicle", body = RobustnessResponse, example = json!(crate::api::examples::answers::robustness_table_5())),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Fewer than 2 or more than 50 vehicles, no site or more than 10, duplicate ids, a vehicle with neither or both of model and force_densities, force densities missing a site or a band, bad vehicles or sites (as in POST /force-density/predict), an unknown profile or one without a track, an unknown transposition reference site, new sites estimated to outlast the request timeout together", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn robustness_study(

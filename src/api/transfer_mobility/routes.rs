@@ -6,6 +6,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body::json_to_rendered;
+use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::csv::json_number;
 use crate::api::http::pooled::{CSV, respond_json, respond_typed, wants_csv};
 use crate::api::http::problem::{ApiError, Problem};
@@ -46,12 +47,9 @@ pub fn router() -> OpenApiRouter<AppState> {
                     ("regression" = (summary = "Regression over distance", value = json!(crate::api::examples::answers::line_regression()))))),
                 (String = "text/csv", example = json!(crate::api::examples::answers::LINE_IMPACTS_CSV)))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Too few impacts or points, duplicate positions, bad distances, unknown references", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn line_transfer_mobility(
@@ -94,12 +92,9 @@ pub async fn line_transfer_mobility(
                     ("layered" = (summary = "Slab track on a soft layer over stiffer ground, 10–80 Hz", value = json!(crate::api::examples::answers::predict_layered()))))),
                 (String = "text/csv", example = json!(crate::api::examples::answers::PREDICT_LAYERED_CSV)))),
         (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Unphysical or out-of-range parameters, parameters of another track type, bad distances or bands", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or timeout; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn predict_transfer_mobility(

@@ -7,6 +7,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body::has_csv_body;
+use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::canonical_request::CanonicalRequest;
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::pooled::{query, receive_json_or_csv, respond_streamed, typed_response};
@@ -51,12 +52,9 @@ pub fn router() -> OpenApiRouter<AppState> {
                 (String = "text/html", example = json!(crate::api::examples::answers::TVI_REPORT)),
             )),
         (status = 400, description = "Malformed JSON or CSV, a wrong type or an unknown field; an unknown query parameter or `detail` value; a CSV-only query parameter with a JSON body", body = Problem, content_type = "application/problem+json"),
-        (status = 408, description = "The body did not arrive within the body-read timeout (default 10 s)", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "Body over the size limit (default 32 MiB)", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Content type is neither JSON nor `text/csv`", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Values that cannot be computed: every offending field is listed; `detail` different in the body and the query", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Workers busy and queue full, or the request timeout (default 30 s) passed; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait"))),
+        BodyProblems,
     )
 )]
 pub async fn compute_tvi(

@@ -1,0 +1,33 @@
+//! The problems every operation that takes a body and computes may answer besides its own, in
+//! one place for the OpenAPI document: each operation's `responses(…)` names [`BodyProblems`]
+//! after what is its own (the 400, 415 and 422 it words for its body).
+
+use utoipa::IntoResponses;
+
+use crate::api::http::problem::Problem;
+
+/// A body too slow (408) or too large (413), and the service too busy or the request past its
+/// time (503).
+#[derive(IntoResponses)]
+#[allow(dead_code)] // Never built: it describes answers `ApiError` gives.
+pub enum BodyProblems {
+    #[response(
+        status = 408,
+        description = "The body did not arrive within the body-read timeout (default 10 s)",
+        content_type = "application/problem+json"
+    )]
+    BodyTimeout(Problem),
+    #[response(
+        status = 413,
+        description = "Body over the size limit (default 32 MiB)",
+        content_type = "application/problem+json"
+    )]
+    BodyTooLarge(Problem),
+    #[response(
+        status = 503,
+        description = "Workers busy and queue full, or the request timeout (default 30 s) passed; retry after `Retry-After` seconds",
+        content_type = "application/problem+json",
+        headers(("Retry-After" = u64, description = "Seconds to wait"))
+    )]
+    Unavailable(Problem),
+}

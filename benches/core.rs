@@ -9,15 +9,19 @@ use tvi_service::api::examples::TVI_REQUEST_JSON;
 use tvi_service::api::http::limits::RequestLimits;
 use tvi_service::api::model_runs::ProfileSources;
 use tvi_service::api::tvi::compute as tvi;
-use tvi_service::domain::profile::{ProfileCatalog, nominal_v1, nominal_v2};
+use tvi_service::domain::profile::{ProfileCatalogue, nominal_v1, nominal_v2};
 use tvi_service::model_cache::ModelCache;
 use tvi_service::worker_pool::WorkerPool;
 
 /// `POST /tvi`'s body-to-body computation against the built-in profiles.
-fn compute_json(body: &[u8], catalog: &ProfileCatalog, limits: RequestLimits) -> Option<Vec<u8>> {
+fn compute_json(
+    body: &[u8],
+    catalogue: &ProfileCatalogue,
+    limits: RequestLimits,
+) -> Option<Vec<u8>> {
     let model_cache = ModelCache::new(0);
     let sources = ProfileSources {
-        catalog,
+        catalogue,
         model_cache: &model_cache,
         model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
     };
@@ -39,13 +43,13 @@ fn request_with_vehicles(count: usize) -> Vec<u8> {
 }
 
 fn per_vehicle(c: &mut Criterion) {
-    let catalog = ProfileCatalog::built_in();
+    let catalogue = ProfileCatalogue::built_in();
     let mut group = c.benchmark_group("post_tvi_body_to_body");
     for count in [1usize, 10, 100, 1000] {
         let body = request_with_vehicles(count);
         group.throughput(Throughput::Elements(count as u64));
         group.bench_with_input(BenchmarkId::from_parameter(count), &body, |b, body| {
-            b.iter(|| compute_json(black_box(body), &catalog, RequestLimits::default()).unwrap())
+            b.iter(|| compute_json(black_box(body), &catalogue, RequestLimits::default()).unwrap())
         });
     }
     group.finish();
@@ -61,7 +65,7 @@ fn nominal_profile(c: &mut Criterion) {
 
 /// The example request (6 vehicles) computed inline and through the pool, side by side.
 fn worker_pool_overhead(c: &mut Criterion) {
-    let catalog = Arc::new(ProfileCatalog::built_in());
+    let catalogue = Arc::new(ProfileCatalogue::built_in());
     let body = Arc::new(TVI_REQUEST_JSON.as_bytes().to_vec());
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -71,14 +75,14 @@ fn worker_pool_overhead(c: &mut Criterion) {
     let pool = WorkerPool::new(2, 64);
     let mut group = c.benchmark_group("small_request_6_vehicles");
     group.bench_function("inline", |b| {
-        b.iter(|| compute_json(black_box(&body), &catalog, RequestLimits::default()).unwrap())
+        b.iter(|| compute_json(black_box(&body), &catalogue, RequestLimits::default()).unwrap())
     });
     group.bench_function("worker_pool", |b| {
         b.to_async(&runtime).iter(|| {
-            let (catalog, body) = (catalog.clone(), body.clone());
+            let (catalogue, body) = (catalogue.clone(), body.clone());
             let pool = pool.clone();
             async move {
-                pool.run(move || compute_json(&body, &catalog, RequestLimits::default()).unwrap())
+                pool.run(move || compute_json(&body, &catalogue, RequestLimits::default()).unwrap())
                     .await
                     .unwrap()
             }
@@ -121,10 +125,10 @@ fn vehicle_model(c: &mut Criterion) {
     }
     group.finish();
 
-    let catalog = ProfileCatalog::built_in();
+    let catalogue = ProfileCatalogue::built_in();
     let model_cache = ModelCache::default();
     let sources = ProfileSources {
-        catalog: &catalog,
+        catalogue: &catalogue,
         model_cache: &model_cache,
         model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
     };

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use tvi_service::api::examples::TVI_REQUEST_JSON;
 use tvi_service::configuration::ServeSettings;
-use tvi_service::domain::profile::ProfileCatalog;
+use tvi_service::domain::profile::ProfileCatalogue;
 use tvi_service::startup::Application;
 
 const CONCURRENT: usize = 32;
@@ -19,9 +19,10 @@ fn post_tvi(c: &mut Criterion) {
         .unwrap();
     let url = runtime.block_on(async {
         let settings = ServeSettings::default();
-        let app = Application::build_with_catalog(&settings, Arc::new(ProfileCatalog::built_in()))
-            .await
-            .unwrap();
+        let app =
+            Application::build_with_catalogue(&settings, Arc::new(ProfileCatalogue::built_in()))
+                .await
+                .unwrap();
         let url = format!("http://{}/tvi", app.local_addr().unwrap());
         tokio::spawn(app.run_until(std::future::pending()));
         url

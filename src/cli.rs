@@ -17,7 +17,7 @@ use crate::api::transfer_mobility::predict;
 use crate::api::tvi::compute::TviInput;
 use crate::api::tvi::request::TviQuery;
 use crate::configuration::{ComputeInput, OutputArgs};
-use crate::domain::profile::ProfileCatalog;
+use crate::domain::profile::ProfileCatalogue;
 use crate::model_cache::ModelCache;
 use crate::progress_bar::with_progress_bar;
 
@@ -117,10 +117,10 @@ fn compute_as(
 ) -> Result<String, String> {
     let body = read_body(file)?;
     let csv_body = reads_csv(file, input);
-    let catalog = ProfileCatalog::built_in();
+    let catalogue = ProfileCatalogue::built_in();
     let model_cache = ModelCache::new(1);
     let sources = ProfileSources {
-        catalog: &catalog,
+        catalogue: &catalogue,
         model_cache: &model_cache,
         model_budget: &ModelBudget::unlimited(),
     };
@@ -191,10 +191,10 @@ pub fn run_force_density(file: Option<&Path>, output: OutputArgs) -> std::proces
 /// Computes one `POST /levels` body on all cores, without a time limit.
 pub fn levels(file: Option<&Path>, limits: RequestLimits) -> Result<String, String> {
     let body = read_body(file)?;
-    let catalog = ProfileCatalog::built_in();
+    let catalogue = ProfileCatalogue::built_in();
     answer(levels::compute_json(
         &body,
-        &catalog,
+        &catalogue,
         &ModelCache::default(),
         &ModelBudget::unlimited(),
         limits,

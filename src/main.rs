@@ -60,13 +60,12 @@ async fn run(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    // Before saying it serves: from then on a SIGTERM drains it.
+    let shutdown = shutdown_signal();
     tracing::info!(address = %application.local_addr().map_or_else(|e| e.to_string(), |a| a.to_string()),
         workers = settings.worker_count(), queue_capacity = settings.queue_capacity, "serving");
     let grace = std::time::Duration::from_secs_f64(settings.shutdown_grace_seconds);
-    match application
-        .run_until_with_grace(shutdown_signal(), grace)
-        .await
-    {
+    match application.run_until_with_grace(shutdown, grace).await {
         Ok(stopped) => report_stop(&stopped, settings.shutdown_grace_seconds),
         Err(error) => {
             tracing::error!(%error, "server failed");

@@ -20,7 +20,7 @@ use crate::api::http::problem::{ApiError, TimedOutWork};
 use crate::api::openapi;
 use crate::auth;
 use crate::configuration::ServeSettings;
-use crate::domain::profile::ProfileCatalog;
+use crate::domain::profile::ProfileCatalogue;
 use crate::domain::progress::WorkProgress;
 use crate::jobs::JobRegistry;
 use crate::metrics::{self, Metrics};
@@ -260,8 +260,8 @@ impl Application {
     /// Binds the listener with the built-in profiles (read from the tables this build carries:
     /// ready at once) and, if asked, warms the vehicle model's nominal site in the background.
     pub async fn build(settings: &ServeSettings) -> std::io::Result<Self> {
-        let catalog = ProfileCatalog::built_in();
-        for profile in catalog.all() {
+        let catalogue = ProfileCatalogue::built_in();
+        for profile in catalogue.all() {
             tracing::info!(
                 profile = profile.id,
                 version = profile.version,
@@ -270,8 +270,12 @@ impl Application {
                 "weighting profile"
             );
         }
-        let application =
-            Self::bind(settings, Arc::new(OnceLock::from(Arc::new(catalog))), None).await?;
+        let application = Self::bind(
+            settings,
+            Arc::new(OnceLock::from(Arc::new(catalogue))),
+            None,
+        )
+        .await?;
         tracing::info!("ready");
         if settings.warm_vehicle_model {
             let state = application.state.clone();
@@ -281,23 +285,23 @@ impl Application {
     }
 
     /// Binds the listener for an already computed catalogue (tests share one).
-    pub async fn build_with_catalog(
+    pub async fn build_with_catalogue(
         settings: &ServeSettings,
-        catalog: Arc<ProfileCatalog>,
+        catalogue: Arc<ProfileCatalogue>,
     ) -> std::io::Result<Self> {
-        Self::bind(settings, Arc::new(OnceLock::from(catalog)), None).await
+        Self::bind(settings, Arc::new(OnceLock::from(catalogue)), None).await
     }
 
-    /// As [`Application::build_with_catalog`], with a model cache shared with other instances
+    /// As [`Application::build_with_catalogue`], with a model cache shared with other instances
     /// (tests share the nominal site's rail receptance).
     pub async fn build_with_shared_cache(
         settings: &ServeSettings,
-        catalog: Arc<ProfileCatalog>,
+        catalogue: Arc<ProfileCatalogue>,
         model_cache: Arc<ModelCache>,
     ) -> std::io::Result<Self> {
         Self::bind(
             settings,
-            Arc::new(OnceLock::from(catalog)),
+            Arc::new(OnceLock::from(catalogue)),
             Some(model_cache),
         )
         .await
@@ -349,7 +353,7 @@ impl Application {
 
     async fn bind(
         settings: &ServeSettings,
-        catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
+        catalogue: Arc<OnceLock<Arc<ProfileCatalogue>>>,
         model_cache: Option<Arc<ModelCache>>,
     ) -> std::io::Result<Self> {
         let valkey = settings
@@ -363,7 +367,7 @@ impl Application {
             tracing::info!("model store entries sealed with the key of --cache-key-file");
         }
         let state = AppState {
-            catalog,
+            catalogue,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
             uploads: crate::upload_buffer::UploadBuffer::new(
                 settings.upload_buffer_mib.saturating_mul(1 << 20),
@@ -483,25 +487,29 @@ impl Drop for AbortOnDrop {
     }
 }
 
-/// Completes on SIGINT or SIGTERM.
-pub async fn shutdown_signal() {
-    let interrupt = async {
-        tokio::signal::ctrl_c()
-            .await
-            .expect("installing the SIGINT handler");
-    };
-    #[cfg(unix)]
-    let terminate = async {
-        tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
-            .expect("installing the SIGTERM handler")
-            .recv()
-            .await;
-    };
-    #[cfg(not(unix))]
-    let terminate = std::future::pending::<()>();
-    tokio::select! {
-        _ = interrupt => tracing::info!("SIGINT received, draining"),
-        _ = terminate => tracing::info!("SIGTERM received, draining"),
+/// Completes on SIGINT or SIGTERM. The handlers are installed when this is called, not when the
+/// future is first polled (the server polls it in a task of its own): a SIGTERM that comes as
+/// soon as the service says it is serving drains it rather than killing it. Call it within the
+/// runtime, before saying so.
+#[cfg(unix)]
+pub fn shutdown_signal() -> impl Future<Output = ()> + Send + 'static {
+    use tokio::signal::unix::{SignalKind, signal};
+    let mut interrupt = signal(SignalKind::interrupt()).expect("installing the SIGINT handler");
+    let mut terminate = signal(SignalKind::terminate()).expect("installing the SIGTERM handler");
+    async move {
+        tokio::select! {
+            _ = interrupt.recv() => tracing::info!("SIGINT received, draining"),
+            _ = terminate.recv() => tracing::info!("SIGTERM received, draining"),
+        }
+    }
+}
+
+/// Completes on Ctrl-C.
+#[cfg(not(unix))]
+pub fn shutdown_signal() -> impl Future<Output = ()> + Send + 'static {
+    async {
+        let _ = tokio::signal::ctrl_c().await;
+        tracing::info!("Ctrl-C received, draining");
     }
 }
 

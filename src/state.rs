@@ -5,7 +5,7 @@ use std::sync::{Arc, OnceLock};
 use crate::api::http::limits::{ModelBudget, RequestLimits};
 use crate::api::http::problem::ApiError;
 use crate::auth::ApiKeys;
-use crate::domain::profile::ProfileCatalog;
+use crate::domain::profile::ProfileCatalogue;
 use crate::jobs::{JobContext, JobRegistry};
 use crate::metrics::Metrics;
 use crate::model_cache::ModelCache;
@@ -15,7 +15,7 @@ use crate::worker_pool::WorkerPool;
 #[derive(Clone, Debug)]
 pub struct AppState {
     /// The built-in profiles, once computed (the service listens while it computes them).
-    pub catalog: Arc<OnceLock<Arc<ProfileCatalog>>>,
+    pub catalogue: Arc<OnceLock<Arc<ProfileCatalogue>>>,
     pub pool: WorkerPool,
     /// Room for the request bodies being received.
     pub uploads: UploadBuffer,
@@ -56,11 +56,11 @@ impl AppState {
     }
 
     /// The profiles, or 503 while they are still being computed at start-up.
-    pub fn catalog(&self) -> Result<Arc<ProfileCatalog>, ApiError> {
-        self.catalog.get().cloned().ok_or(ApiError::NotReady)
+    pub fn catalogue(&self) -> Result<Arc<ProfileCatalogue>, ApiError> {
+        self.catalogue.get().cloned().ok_or(ApiError::NotReady)
     }
 
     pub fn is_ready(&self) -> bool {
-        self.catalog.get().is_some()
+        self.catalogue.get().is_some()
     }
 }

@@ -16,12 +16,12 @@ use tvi_service::api::spectra::third_octave;
 use tvi_service::api::transfer_mobility::line as line_mobility;
 use tvi_service::api::tvi::compute as tvi;
 use tvi_service::api::model_runs::ProfileSources;
-use tvi_service::domain::profile::ProfileCatalog;
+use tvi_service::domain::profile::ProfileCatalogue;
 use tvi_service::model_cache::ModelCache;
 
-fn catalog() -> &'static ProfileCatalog {
-    static CATALOG: OnceLock<ProfileCatalog> = OnceLock::new();
-    CATALOG.get_or_init(ProfileCatalog::built_in)
+fn catalogue() -> &'static ProfileCatalogue {
+    static CATALOG: OnceLock<ProfileCatalogue> = OnceLock::new();
+    CATALOG.get_or_init(ProfileCatalogue::built_in)
 }
 
 fn check(result: Result<Vec<u8>, tvi_service::api::http::problem::ApiError>) {
@@ -35,7 +35,7 @@ fuzz_target!(|body: &[u8]| {
     static MODEL_CACHE: OnceLock<ModelCache> = OnceLock::new();
     let unlimited = tvi_service::api::http::limits::ModelBudget::unlimited();
     let sources = ProfileSources {
-        catalog: catalog(),
+        catalogue: catalogue(),
         model_cache: MODEL_CACHE.get_or_init(ModelCache::default),
         model_budget: &unlimited,
     };
@@ -68,7 +68,7 @@ fuzz_target!(|body: &[u8]| {
     // Building levels under the same short limit.
     check(levels::compute_json(
         body,
-        catalog(),
+        catalogue(),
         MODEL_CACHE.get_or_init(ModelCache::default),
         &budget,
         RequestLimits::default(),

@@ -3,16 +3,16 @@ use std::sync::{Arc, OnceLock};
 
 use serde_json::{Value, json};
 use tvi_service::configuration::ServeSettings;
-use tvi_service::domain::profile::ProfileCatalog;
+use tvi_service::domain::profile::ProfileCatalogue;
 use tvi_service::model_cache::ModelCache;
 use tvi_service::startup::Application;
 use tvi_service::state::AppState;
 
 /// The built-in profiles, computed once for the whole test binary.
-pub fn catalog() -> Arc<ProfileCatalog> {
-    static CATALOG: OnceLock<Arc<ProfileCatalog>> = OnceLock::new();
+pub fn catalogue() -> Arc<ProfileCatalogue> {
+    static CATALOG: OnceLock<Arc<ProfileCatalogue>> = OnceLock::new();
     CATALOG
-        .get_or_init(|| Arc::new(ProfileCatalog::built_in()))
+        .get_or_init(|| Arc::new(ProfileCatalogue::built_in()))
         .clone()
 }
 
@@ -75,7 +75,7 @@ pub async fn spawn_app_with(settings: ServeSettings) -> TestApp {
         listen: "127.0.0.1:0".parse().unwrap(),
         ..settings
     };
-    let application = Application::build_with_catalog(&settings, catalog())
+    let application = Application::build_with_catalogue(&settings, catalogue())
         .await
         .expect("binds port 0");
     serve(application)
@@ -110,7 +110,7 @@ pub async fn spawn_app_sharing_models_with(settings: ServeSettings) -> TestApp {
         listen: "127.0.0.1:0".parse().unwrap(),
         ..settings
     };
-    let application = Application::build_with_shared_cache(&settings, catalog(), models)
+    let application = Application::build_with_shared_cache(&settings, catalogue(), models)
         .await
         .expect("binds port 0");
     serve(application)

@@ -55,7 +55,7 @@ async fn not_ready_while_the_profiles_are_computed() {
     use tvi_service::state::AppState;
     use tvi_service::worker_pool::WorkerPool;
     let state = AppState {
-        catalog: Arc::new(OnceLock::new()),
+        catalogue: Arc::new(OnceLock::new()),
         pool: WorkerPool::new(1, 1),
         uploads: tvi_service::upload_buffer::UploadBuffer::new(1 << 20),
         limits: Default::default(),

@@ -143,3 +143,36 @@ fn sigterm_resets_an_http2_stream_without_window_and_exits_zero() {
     };
     assert!(status.success(), "{status}");
 }
+
+/// A SIGTERM that comes as soon as the service says it serves drains it (exit status 0): the
+/// handlers are installed before that line. They were installed when the server's shutdown task
+/// first ran, so a signal in between killed the process (signal 15), as a loaded machine showed
+/// in `sigterm_resets_an_http2_stream_without_window_and_exits_zero`.
+#[test]
+#[cfg(unix)]
+fn a_sigterm_right_after_serving_is_drained() {
+    for _ in 0..10 {
+        let mut server = Command::new(env!("CARGO_BIN_EXE_tvi-service"))
+            .args(["--listen", "127.0.0.1:0", "--no-persistent-cache"])
+            .env("RUST_LOG", "info")
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut log = BufReader::new(server.stderr.take().unwrap());
+        loop {
+            let mut line = String::new();
+            assert!(
+                log.read_line(&mut line).unwrap() > 0,
+                "exited before serving"
+            );
+            if line.contains("\"serving\"") {
+                break;
+            }
+        }
+        // The signal straight from this thread: no `kill` process to start in between.
+        // SAFETY: kill(2) with a child's pid and SIGTERM has no memory effects here.
+        assert_eq!(unsafe { libc::kill(server.id() as i32, libc::SIGTERM) }, 0);
+        let status = server.wait().unwrap();
+        assert!(status.success(), "{status}");
+    }
+}

@@ -432,12 +432,12 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
     // Streamed: no length known up front (chunked), unlike a shorter answer.
     assert!(response.headers().get("content-length").is_none());
     let streamed = response.bytes().await.unwrap();
-    let catalog = crate::helpers::catalog();
+    let catalogue = crate::helpers::catalogue();
     let cache = tvi_service::model_cache::ModelCache::default();
     let whole = tvi_service::api::tvi::compute::compute_json(
         &serde_json::to_vec(&request).unwrap(),
         tvi_service::api::model_runs::ProfileSources {
-            catalog: &catalog,
+            catalogue: &catalogue,
             model_cache: &cache,
             model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
         },

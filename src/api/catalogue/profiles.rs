@@ -21,7 +21,7 @@ use crate::api::input::site::echo::site_echo;
 use crate::api::input::site::echo::wm_convention_echo;
 use crate::domain::bands::Band;
 use crate::domain::ground::LineLength;
-use crate::domain::profile::{ProfileCatalog, WeightingProfile};
+use crate::domain::profile::{ProfileCatalogue, WeightingProfile};
 use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
@@ -41,16 +41,16 @@ fn selector(profile: &WeightingProfile) -> String {
         (status = 503, description = "Still computing the profiles at start-up", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn list_profiles(State(state): State<AppState>) -> Result<Json<ProfileList>, ApiError> {
-    let catalog = state.catalog()?;
+    let catalogue = state.catalogue()?;
     Ok(Json(ProfileList {
-        profiles: catalog
+        profiles: catalogue
             .all()
             .iter()
             .map(|p| ProfileSummary {
                 id: selector(p),
                 name: p.id.to_string(),
                 version: p.version,
-                latest: catalog.is_latest(p),
+                latest: catalogue.is_latest(p),
                 description: p.description.to_string(),
             })
             .collect(),
@@ -75,9 +75,9 @@ pub async fn get_profile(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<axum::response::Response, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
-    let catalog = state.catalog()?;
-    let profile = catalog.resolve(&id).ok_or_else(|| {
-        let mut known: Vec<String> = catalog
+    let catalogue = state.catalogue()?;
+    let profile = catalogue.resolve(&id).ok_or_else(|| {
+        let mut known: Vec<String> = catalogue
             .all()
             .iter()
             .map(|p| format!("{}@{}", p.id, p.version))
@@ -85,7 +85,7 @@ pub async fn get_profile(
         known.sort();
         known.dedup();
         let names: std::collections::BTreeSet<String> =
-            catalog.all().iter().map(|p| p.id.to_string()).collect();
+            catalogue.all().iter().map(|p| p.id.to_string()).collect();
         ApiError::UnknownId {
             path: format!("/profiles/{id}"),
             what: "profile",
@@ -101,7 +101,7 @@ pub async fn get_profile(
             .map_err(|e| ApiError::Internal(format!("drawing the figure: {e}")))?;
         return Ok(([(axum::http::header::CONTENT_TYPE, "image/svg+xml")], svg).into_response());
     }
-    Ok(Json(profile_detail(&catalog, profile)).into_response())
+    Ok(Json(profile_detail(&catalogue, profile)).into_response())
 }
 
 /// Which field of [`ProfileBand`] each provenance component fills.
@@ -128,12 +128,12 @@ fn band_values(values: &[(Band, f64)]) -> BandValues {
     }
 }
 
-pub fn profile_detail(catalog: &ProfileCatalog, profile: &WeightingProfile) -> ProfileDetail {
+pub fn profile_detail(catalogue: &ProfileCatalogue, profile: &WeightingProfile) -> ProfileDetail {
     ProfileDetail {
         id: selector(profile),
         name: profile.id.to_string(),
         version: profile.version,
-        latest: catalog.is_latest(profile),
+        latest: catalogue.is_latest(profile),
         description: profile.description.to_string(),
         limitations: profile.limitations.to_string(),
         distance_m: profile.distance_m,

@@ -14,7 +14,7 @@ use crate::domain::force_density::MeanKind;
 use crate::domain::ground::LineLength;
 use crate::domain::indicator::PerIndicator;
 use crate::domain::profile::{
-    ProfileCatalog, ProfileIdentity, SITE_MODEL_VERSION, SiteModel, WeightingProfile, assemble,
+    ProfileCatalogue, ProfileIdentity, SITE_MODEL_VERSION, SiteModel, WeightingProfile, assemble,
     building_levels,
 };
 use crate::domain::weighting::WmConvention;
@@ -110,7 +110,7 @@ impl ParsedLevels<'_> {
 
 fn parse<'p>(
     request: &LevelsRequest,
-    catalog: &'p ProfileCatalog,
+    catalogue: &'p ProfileCatalogue,
     limits: RequestLimits,
 ) -> Result<ParsedLevels<'p>, ApiError> {
     let mut parser = Parser::default();
@@ -178,7 +178,7 @@ fn parse<'p>(
             Some(situation)
         })
         .collect();
-    let nominal_site = catalog.resolve("nominal").and_then(|p| p.site.as_ref());
+    let nominal_site = catalogue.resolve("nominal").and_then(|p| p.site.as_ref());
     if nominal_site.is_none() {
         parser.error(
             "/model_force_density",
@@ -623,13 +623,13 @@ fn situation_levels(
 
 pub fn compute(
     request: &LevelsRequest,
-    catalog: &ProfileCatalog,
+    catalogue: &ProfileCatalogue,
     cache: &ModelCache,
     budget: &ModelBudget,
     limits: RequestLimits,
 ) -> Result<LevelsResponse, ApiError> {
     let started = Instant::now();
-    let parsed = parse(request, catalog, limits)?;
+    let parsed = parse(request, catalogue, limits)?;
     let (claim, frequencies) = admit_whole_request(&parsed, cache, budget)?;
     // The whole plan announced before the first situation starts: a job's progress never goes
     // back.
@@ -657,13 +657,13 @@ pub fn compute(
 
 pub fn compute_json(
     body: &[u8],
-    catalog: &ProfileCatalog,
+    catalogue: &ProfileCatalogue,
     cache: &ModelCache,
     budget: &ModelBudget,
     limits: RequestLimits,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &LevelsRequest| {
-        compute(request, catalog, cache, budget, limits)
+        compute(request, catalogue, cache, budget, limits)
     })
 }
 
@@ -671,13 +671,13 @@ pub fn compute_json(
 /// canonical form.
 pub fn compute_report(
     body: &[u8],
-    catalog: &ProfileCatalog,
+    catalogue: &ProfileCatalogue,
     cache: &ModelCache,
     budget: &ModelBudget,
     limits: RequestLimits,
 ) -> Result<Vec<u8>, ApiError> {
     let request: LevelsRequest = parse_json(body)?;
-    let response = compute(&request, catalog, cache, budget, limits)?;
+    let response = compute(&request, catalogue, cache, budget, limits)?;
     let canonical = CanonicalRequest::of_json(body)?;
     levels_report(&request, &response, &canonical).map(String::into_bytes)
 }

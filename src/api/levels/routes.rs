@@ -62,18 +62,18 @@ pub async fn building_levels(
         accept.and_then(|v| v.to_str().ok()),
         &[AnswerFormat::Json, AnswerFormat::Html],
     );
-    let catalog = state.catalog()?;
+    let catalogue = state.catalogue()?;
     let cache = state.model_cache.clone();
     let budget = state.model_budget(&request);
     let limits = state.limits;
     if format == AnswerFormat::Html {
         return respond_typed(&state, request, format.content_type(), move |body| {
-            compute_report(&body, &catalog, &cache, &budget, limits)
+            compute_report(&body, &catalogue, &cache, &budget, limits)
         })
         .await;
     }
     respond_json(&state, request, move |body| {
-        compute_json(&body, &catalog, &cache, &budget, limits)
+        compute_json(&body, &catalogue, &cache, &budget, limits)
     })
     .await
 }

@@ -2,7 +2,7 @@
 //! before it runs and run within the request's budget.
 
 use crate::api::http::limits::ModelBudget;
-use crate::domain::profile::ProfileCatalog;
+use crate::domain::profile::ProfileCatalogue;
 use crate::model_cache::ModelCache;
 
 pub mod ground_identification;
@@ -55,7 +55,7 @@ impl std::iter::Sum for ModelCost {
 /// model (through its cache) for site profiles.
 #[derive(Clone, Copy)]
 pub struct ProfileSources<'p> {
-    pub catalog: &'p ProfileCatalog,
+    pub catalogue: &'p ProfileCatalogue,
     pub model_cache: &'p ModelCache,
     /// What a site profile's computation may use.
     pub model_budget: &'p ModelBudget,

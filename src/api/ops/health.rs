@@ -46,7 +46,7 @@ pub async fn health() -> Json<Health> {
 pub async fn ready(
     axum::extract::State(state): axum::extract::State<AppState>,
 ) -> Result<Json<Health>, ApiError> {
-    state.catalog()?;
+    state.catalogue()?;
     if state.jobs.is_stopping() {
         return Err(ApiError::Stopping {
             retry_after_seconds: crate::jobs::STOPPING_RETRY_AFTER_SECONDS,

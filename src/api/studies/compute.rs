@@ -10,7 +10,7 @@ use crate::domain::assessment::{
 use crate::domain::classification::Threshold;
 use crate::domain::force_density::MeanKind;
 use crate::domain::indicator::PerIndicator;
-use crate::domain::profile::{ProfileCatalog, WeightingProfile};
+use crate::domain::profile::{ProfileCatalogue, WeightingProfile};
 use crate::domain::reference::ForceDensity;
 use crate::domain::spectrum::BandSpectrum;
 use crate::model_cache::ModelCache;
@@ -69,7 +69,7 @@ struct ParsedStudy<'p> {
 
 fn parse<'p>(
     request: &RobustnessRequest,
-    catalog: &'p ProfileCatalog,
+    catalogue: &'p ProfileCatalogue,
 ) -> Result<ParsedStudy<'p>, ApiError> {
     let mut parser = Parser::default();
     check_limits(&mut parser, request);
@@ -99,7 +99,7 @@ fn parse<'p>(
         .enumerate()
         .map(|(j, s)| study_site(&mut parser, s, &format!("/sites/{j}")))
         .collect();
-    let profile = study_profile(&mut parser, request.profile.as_deref(), catalog);
+    let profile = study_profile(&mut parser, request.profile.as_deref(), catalogue);
     let thresholds = parser.thresholds(request.thresholds_db);
     let transposition = request
         .transposition
@@ -212,16 +212,16 @@ fn study_site(parser: &mut Parser, given: &StudySite, pointer: &str) -> Option<S
 fn study_profile<'p>(
     parser: &mut Parser,
     selector: Option<&str>,
-    catalog: &'p ProfileCatalog,
+    catalogue: &'p ProfileCatalogue,
 ) -> Option<&'p WeightingProfile> {
     let selector = selector.unwrap_or("nominal");
-    let profile = catalog.resolve(selector);
+    let profile = catalogue.resolve(selector);
     match profile {
         None => parser.error(
             "/profile",
             format!(
                 "unknown profile \"{selector}\"; known: {}",
-                catalog.selectors().join(", ")
+                catalogue.selectors().join(", ")
             ),
         ),
         // As in POST /tvi: force densities predicted on a track are weighted with a track's TM_L.
@@ -506,12 +506,12 @@ fn spread(values: impl Iterator<Item = f64> + Clone) -> f64 {
 
 pub fn compute(
     request: &RobustnessRequest,
-    catalog: &ProfileCatalog,
+    catalogue: &ProfileCatalogue,
     cache: &ModelCache,
     budget: &ModelBudget,
 ) -> Result<RobustnessResponse, ApiError> {
     let started = Instant::now();
-    let mut study = parse(request, catalog)?;
+    let mut study = parse(request, catalogue)?;
     // Every new site's receptance together against the request timeout, before any work.
     let needs_model = study.transposition.is_some()
         || study
@@ -593,11 +593,11 @@ pub fn compute(
 
 pub fn compute_json(
     body: &[u8],
-    catalog: &ProfileCatalog,
+    catalogue: &ProfileCatalogue,
     cache: &ModelCache,
     budget: &ModelBudget,
 ) -> Result<Vec<u8>, ApiError> {
     json_to_json(body, |request: &RobustnessRequest| {
-        compute(request, catalog, cache, budget)
+        compute(request, catalogue, cache, budget)
     })
 }

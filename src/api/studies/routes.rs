@@ -49,11 +49,11 @@ pub async fn robustness_study(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {
-    let catalog = state.catalog()?;
+    let catalogue = state.catalogue()?;
     let cache = state.model_cache.clone();
     let budget = state.model_budget(&request);
     respond_json(&state, request, move |body| {
-        compute_json(&body, &catalog, &cache, &budget)
+        compute_json(&body, &catalogue, &cache, &budget)
     })
     .await
 }

@@ -44,10 +44,10 @@ pub async fn echo(
     let answer = match held_answer(&body, &detail_key) {
         Some(answer) => answer,
         None => {
-            let catalog = state.catalog()?;
+            let catalogue = state.catalogue()?;
             let model_budget = state.synchronous_model_budget();
             let sources = ProfileSources {
-                catalog: &catalog,
+                catalogue: &catalogue,
                 model_cache: &state.model_cache,
                 model_budget: &model_budget,
             };

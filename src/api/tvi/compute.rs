@@ -42,7 +42,7 @@ fn assess<'p>(
     sources: ProfileSources<'p>,
     limits: RequestLimits,
 ) -> Result<(ParsedTviRequest<'p>, AssessmentResult), ApiError> {
-    let pending = parse_tvi_request(request, sources.catalog, sources.model_budget, limits)?;
+    let pending = parse_tvi_request(request, sources.catalogue, sources.model_budget, limits)?;
     let mut parsed = run_models(pending, sources)?;
     let assess = |vehicles: &[crate::domain::assessment::Vehicle],
                   parsed: &ParsedTviRequest<'p>| {

@@ -152,7 +152,7 @@ fn run_stages<'p>(
         Some(transposition) => Some(transpose(
             transposition,
             &mut vehicles,
-            sources.catalog,
+            sources.catalogue,
             sources.model_cache,
             budget,
         )?),

@@ -5,7 +5,7 @@ use crate::domain::assessment::BandPolicy;
 use crate::domain::classification::Threshold;
 use crate::domain::force_density::MeanKind;
 use crate::domain::indicator::PerIndicator;
-use crate::domain::profile::{ProfileCatalog, WeightingProfile, WeightingSet};
+use crate::domain::profile::{ProfileCatalogue, WeightingProfile, WeightingSet};
 
 use crate::api::http::limits::{ModelBudget, RequestLimits};
 use crate::api::http::problem::ApiError;
@@ -57,11 +57,11 @@ impl PendingTviRequest<'_> {
     }
 }
 
-/// Parses a `POST /tvi` request against `catalog`, collecting every error at its pointer. No
+/// Parses a `POST /tvi` request against `catalogue`, collecting every error at its pointer. No
 /// model runs here; time-history records are analysed within `analysis_budget`.
 pub fn parse_tvi_request<'p>(
     request: &TviRequest,
-    catalog: &'p ProfileCatalog,
+    catalogue: &'p ProfileCatalogue,
     analysis_budget: &ModelBudget,
     limits: RequestLimits,
 ) -> Result<PendingTviRequest<'p>, ApiError> {
@@ -98,7 +98,7 @@ pub fn parse_tvi_request<'p>(
         request.reference_vehicle.as_deref(),
         request.vehicles.iter().map(|v| v.id.as_str()),
     );
-    let weighting = weighting(&mut parser, request, catalog);
+    let weighting = weighting(&mut parser, request, catalogue);
     let thresholds = parser.thresholds(request.thresholds_db);
     let transposition = parse_transposition(&mut parser, request, reference_vehicle);
 
@@ -173,12 +173,12 @@ fn check_limits(parser: &mut Parser, request: &TviRequest, limits: RequestLimits
     }
 }
 
-/// The weighting the request names: a profile of `catalog` (nominal when none is given), a
+/// The weighting the request names: a profile of `catalogue` (nominal when none is given), a
 /// custom weighting, or a site to compute.
 fn weighting<'p>(
     parser: &mut Parser,
     request: &TviRequest,
-    catalog: &'p ProfileCatalog,
+    catalogue: &'p ProfileCatalogue,
 ) -> Option<PendingWeighting<'p>> {
     let alternatives = [
         request.profile.is_some(),
@@ -215,13 +215,13 @@ fn weighting<'p>(
         }
         (selector, None) => {
             let selector = selector.as_deref().unwrap_or("nominal");
-            let profile = catalog.resolve(selector);
+            let profile = catalogue.resolve(selector);
             if profile.is_none() {
                 parser.error(
                     "/profile",
                     format!(
                         "unknown profile \"{selector}\"; known: {}",
-                        catalog.selectors().join(", ")
+                        catalogue.selectors().join(", ")
                     ),
                 );
             }

@@ -72,7 +72,7 @@ pub async fn compute_tvi(
     query.check(csv_body, format)?;
     // A CSV body's report names the query its options came from.
     let raw_query = request.uri().query().map(str::to_owned);
-    let (catalog, limits) = (state.catalog()?, state.limits);
+    let (catalogue, limits) = (state.catalogue()?, state.limits);
     let (model_cache, model_budget) = (state.model_cache.clone(), state.model_budget(&request));
     let body = receive_json_or_csv(&state, request).await?;
     // A small request that is cheap by construction (spectra only) is computed here, on the I/O
@@ -86,7 +86,7 @@ pub async fn compute_tvi(
         .filter(|i| is_cheap_by_construction(i.request(), format))
     {
         let sources = ProfileSources {
-            catalog: &catalog,
+            catalogue: &catalogue,
             model_cache: &model_cache,
             model_budget: &model_budget,
         };
@@ -113,7 +113,7 @@ pub async fn compute_tvi(
             _ => None,
         };
         let sources = ProfileSources {
-            catalog: &catalog,
+            catalogue: &catalogue,
             model_cache: &model_cache,
             model_budget: &model_budget,
         };

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use crate::domain::assessment::{AssessmentResult, ForceDensitySource, Vehicle};
 use crate::domain::bands::Band;
-use crate::domain::profile::ProfileCatalog;
+use crate::domain::profile::ProfileCatalogue;
 
 use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, escape_pointer_token};
@@ -263,7 +263,7 @@ pub struct VehicleRun {
 pub fn transpose(
     pending: PendingTransposition,
     vehicles: &mut [Vehicle],
-    catalog: &ProfileCatalog,
+    catalogue: &ProfileCatalogue,
     cache: &ModelCache,
     budget: &ModelBudget,
 ) -> Result<TranspositionRun, ApiError> {
@@ -274,7 +274,7 @@ pub fn transpose(
         .collect::<Result<_, ApiError>>()?;
     let (target_name, target) = match &pending.target {
         ParsedTarget::Nominal => {
-            let model = catalog
+            let model = catalogue
                 .resolve("nominal")
                 .and_then(|p| p.site.clone())
                 .ok_or_else(|| ApiError::Internal("the nominal profile has no site".into()))?;

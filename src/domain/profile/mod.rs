@@ -2,7 +2,7 @@
 //! into the two indicators (method §6).
 
 mod builder;
-mod catalog;
+mod catalogue;
 pub mod levels;
 mod nominal;
 mod nominal_tables;
@@ -12,7 +12,7 @@ mod site_model;
 pub use builder::{
     DEFAULT_WM_CONVENTION, MissingBuildingBand, ProfileIdentity, SITE_MODEL_VERSION, assemble,
 };
-pub use catalog::ProfileCatalog;
+pub use catalogue::ProfileCatalogue;
 pub use levels::{BuildingLevels, building_levels};
 pub use nominal::{
     NOMINAL_DISTANCE_M, nominal_site, nominal_v1, nominal_v2, nominal_v2_site, nominal_v3,

@@ -7,11 +7,11 @@ use super::{
 
 /// Profiles by name and version; `name` alone selects the latest version.
 #[derive(Debug)]
-pub struct ProfileCatalog {
+pub struct ProfileCatalogue {
     profiles: Vec<WeightingProfile>,
 }
 
-impl ProfileCatalog {
+impl ProfileCatalogue {
     /// The built-in profiles, their TM_L read from the tables this build carries
     /// (`nominal_tables`, which a test recomputes): microseconds, so a service is ready at once.
     pub fn built_in() -> Self {
@@ -25,7 +25,7 @@ impl ProfileCatalog {
     }
 
     /// The built-in profiles computed now from first principles (side by side; a second or two
-    /// of both cores): what the tables of [`ProfileCatalog::built_in`] are checked against.
+    /// of both cores): what the tables of [`ProfileCatalogue::built_in`] are checked against.
     pub fn computed() -> Self {
         let (v1, v2, v3) = std::thread::scope(|scope| {
             let v1 = scope.spawn(nominal_v1);
@@ -41,7 +41,7 @@ impl ProfileCatalog {
         Self::from_profiles(vec![v1, v2, v3, v4])
     }
 
-    /// A catalog of these profiles; each version's change from the previous one of its name is
+    /// A catalogue of these profiles; each version's change from the previous one of its name is
     /// filled in.
     pub fn from_profiles(mut profiles: Vec<WeightingProfile>) -> Self {
         let changes: Vec<Option<ProfileChange>> = profiles

@@ -9,7 +9,7 @@
 //! lines. The commands run in bash from a scratch directory that sees the repository's
 //! `examples/`, with `$PORT` the service's port, `cargo run --release --` the test build of the
 //! binary, `curl` failing on an HTTP error, and (as root) Chromium without its sandbox. `cargo run --release` (serving) and
-//! `cargo test` are the README's two commands, which this suite is; a command needing a program
+//! `cargo test --release` are the README's two commands, which this suite is; a command needing a program
 //! not installed here (chromium, rfc8785 for Python) is skipped, saying so.
 
 use std::path::{Path, PathBuf};

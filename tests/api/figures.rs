@@ -1,6 +1,6 @@
 //! SVG figures: `Accept: image/svg+xml` on `POST /tvi` and `GET /profiles/{id}`; the two
 //! docs/api.md shows are committed under `docs/figures/` and must stay what the service draws
-//! (`UPDATE_FIGURES=1 cargo test figures` rewrites them).
+//! (`UPDATE_FIGURES=1 cargo test --release figures` rewrites them).
 
 use crate::helpers::{example_request, spawn_app};
 

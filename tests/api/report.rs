@@ -2,7 +2,7 @@
 //! self-contained HTML document (nothing loaded from anywhere, user strings as text, print CSS,
 //! the service version and the SHA-256 of the canonical request), which renders in headless
 //! Chromium without a console error and prints to PDF. The two examples in `docs/` are the
-//! service's own answers (`UPDATE_EXAMPLES=1 cargo test report` rewrites them).
+//! service's own answers (`UPDATE_EXAMPLES=1 cargo test --release report` rewrites them).
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

@@ -1,6 +1,6 @@
 //! What the service answers to the example requests, shown as the response examples of the
 //! OpenAPI document. Each file in `openapi/examples/` is the service's own answer, written and
-//! kept current by `tests/api/openapi_examples.rs` (`UPDATE_EXAMPLES=1 cargo test
+//! kept current by `tests/api/openapi_examples.rs` (`UPDATE_EXAMPLES=1 cargo test --release
 //! openapi_examples` rewrites them), so no example can drift from what the service does.
 
 /// A JSON answer in `openapi/examples/`.

@@ -9,8 +9,8 @@
 //! lines. The commands run in bash from a scratch directory that sees the repository's
 //! `examples/`, with `$PORT` the service's port, `cargo run --release --` the test build of the
 //! binary, `curl` failing on an HTTP error, and (as root) Chromium without its sandbox. `cargo run --release` (serving) and
-//! `cargo test --release` are the README's two commands, which this suite is; a command needing a program
-//! not installed here (chromium, rfc8785 for Python) is skipped, saying so.
+//! `cargo test --release` are the README's two commands, which this suite is; a command
+//! needing a program not installed here (chromium, rfc8785 for Python) is skipped, saying so.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

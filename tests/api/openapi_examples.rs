@@ -1,7 +1,7 @@
 //! The examples of the OpenAPI document: every operation shows one, each response example is the
 //! service's own answer to the request example beside it (`openapi/examples/`, rewritten with
-//! `UPDATE_EXAMPLES=1 cargo test --release openapi_examples`), and every JSON example is accepted by the
-//! schema it illustrates.
+//! `UPDATE_EXAMPLES=1 cargo test --release openapi_examples`), and every JSON example is
+//! accepted by the schema it illustrates.
 
 use std::collections::BTreeSet;
 

@@ -400,3 +400,23 @@ async fn a_table_whose_line_breaks_were_stripped_is_told_to_use_data_binary() {
     assert!(detail.contains("--data-binary"), "{problem}");
     assert_eq!(problem["errors"][0]["pointer"], "/csv/line/1");
 }
+
+#[tokio::test]
+async fn an_error_points_at_its_own_line_after_blank_lines_and_with_crlf() {
+    // Excel ends lines with CRLF and exports may hold blank lines: the csv crate's own line of a
+    // record was the line before it in both cases, so an error pointed at a neighbour.
+    let app = spawn_app().await;
+    let mut lines: Vec<String> = EXAMPLE_CSV.lines().map(str::to_string).collect();
+    lines.insert(2, String::new());
+    // Line 6 now (header, two rows, the blank line, two rows): its level is not a number.
+    let mut cells: Vec<String> = lines[5].split(',').map(str::to_string).collect();
+    let level = cells.len() - 2;
+    cells[level] = "abc".into();
+    lines[5] = cells.join(",");
+    let body = lines.join("\r\n") + "\r\n";
+    let problem = crate::helpers::problem(post_csv(&app, "", &body).await, 422).await;
+    assert_eq!(
+        problem["errors"][0]["pointer"], "/csv/line/6/level_db",
+        "{problem}"
+    );
+}

@@ -133,6 +133,61 @@ fn is_one_column_of_decimal_commas(text: &[u8]) -> bool {
             .all(|row| row.iter().filter(|&&b| b == b',').count() <= 1 && is_number(row))
 }
 
+/// The line a record starts on. The csv crate's `Position` of a record is where its reading
+/// began: after the previous record's first terminator byte (the `\n` of a CRLF), before the
+/// blank and comment lines it skipped (rust-csv issues #208 and #395), so its `line` pointed an
+/// error at a line before the record's own. From there this skips line ends and comment lines
+/// to the record's first byte and counts the newlines before it, once over the whole body
+/// (offsets come in increasing order).
+pub struct LineCounter<'t> {
+    text: &'t [u8],
+    comment: Option<u8>,
+    counted_to: usize,
+    line: usize,
+}
+
+impl<'t> LineCounter<'t> {
+    /// For a reader of `text` that skips lines starting with `comment`.
+    pub fn new(text: &'t [u8], comment: Option<u8>) -> Self {
+        LineCounter {
+            text,
+            comment,
+            counted_to: 0,
+            line: 1,
+        }
+    }
+
+    /// The line (from 1) of the record whose reading began at byte `offset`.
+    pub fn line_at(&mut self, offset: u64) -> usize {
+        let mut offset = (offset as usize).min(self.text.len());
+        let at_line_start = |i: usize| i == 0 || self.text[i - 1] == b'\n';
+        while offset < self.text.len() {
+            match self.text[offset] {
+                b'\r' | b'\n' => offset += 1,
+                byte if Some(byte) == self.comment && at_line_start(offset) => {
+                    offset = self.text[offset..]
+                        .iter()
+                        .position(|&b| b == b'\n')
+                        .map_or(self.text.len(), |end| offset + end + 1);
+                }
+                _ => break,
+            }
+        }
+        if offset < self.counted_to {
+            // Not in order: counted afresh (never on the readers' path).
+            self.counted_to = 0;
+            self.line = 1;
+        }
+        let newlines = self.text[self.counted_to..offset]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.line += newlines;
+        self.counted_to = offset;
+        self.line
+    }
+}
+
 /// The bytes of a line outside double quotes.
 fn unquoted(line: &[u8]) -> impl Iterator<Item = u8> + '_ {
     let mut quoted = false;
@@ -254,6 +309,21 @@ mod tests {
         // A quoted header cell's commas do not count.
         assert_eq!(of(b"\"a,b,c\";d;e\n").delimiter, b';');
         assert_eq!(of(b"value\n1\n").delimiter, b',');
+    }
+
+    #[test]
+    fn a_records_line_counts_blank_and_comment_lines() {
+        let text = b"a,b\r\n1,2\r\n\r\n# note\n3,4\n";
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .comment(Some(b'#'))
+            .from_reader(&text[..]);
+        let mut lines = LineCounter::new(text, Some(b'#'));
+        let starts: Vec<usize> = reader
+            .records()
+            .map(|r| lines.line_at(r.unwrap().position().unwrap().byte()))
+            .collect();
+        assert_eq!(starts, [1, 2, 5]);
     }
 
     #[test]

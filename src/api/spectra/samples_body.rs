@@ -6,7 +6,7 @@
 use crate::domain::readable::Readable;
 
 use crate::api::http::problem::{ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, excerpt};
-use crate::api::input::csv_text::{Dialect, not_a_number, refuse_one_line, utf8_text};
+use crate::api::input::csv_text::{Dialect, LineCounter, not_a_number, refuse_one_line, utf8_text};
 use crate::api::input::time_history::dto::{
     IntervalInput, TimeHistoryRequest, WindowInput, WindowName,
 };
@@ -116,7 +116,8 @@ pub fn from_csv(
     // Row by row into one reused record: a body of millions of short rows is never held as
     // rows, only as the samples and their lines.
     let mut record = csv::StringRecord::new();
-    let first_line = next_row(&mut reader, &mut record)?;
+    let mut lines = LineCounter::new(&text, Some(b'#'));
+    let first_line = next_row(&mut reader, &mut record, &mut lines)?;
     let header: Vec<String> = match first_line {
         Some(_) => record.iter().map(str::to_ascii_lowercase).collect(),
         None => Vec::new(),
@@ -147,7 +148,7 @@ pub fn from_csv(
     {
         table.row(line, &record, &mut errors);
     }
-    while let Some(line) = next_row(&mut reader, &mut record)? {
+    while let Some(line) = next_row(&mut reader, &mut record, &mut lines)? {
         table.row(line, &record, &mut errors);
     }
     let Table {
@@ -190,21 +191,25 @@ pub fn from_csv(
 fn next_row(
     reader: &mut csv::Reader<&[u8]>,
     record: &mut csv::StringRecord,
+    lines: &mut LineCounter,
 ) -> Result<Option<usize>, ApiError> {
     loop {
         let more = reader
             .read_record(record)
             .map_err(|e| ApiError::MalformedBody {
                 detail: format!("not a CSV table: {e}"),
-                pointer: e
-                    .position()
-                    .map_or_else(|| "/csv".into(), |p| format!("/csv/line/{}", p.line())),
+                pointer: e.position().map_or_else(
+                    || "/csv".into(),
+                    |p| format!("/csv/line/{}", lines.line_at(p.byte())),
+                ),
             })?;
         if !more {
             return Ok(None);
         }
         if !record.iter().all(str::is_empty) {
-            return Ok(Some(record.position().map_or(0, |p| p.line() as usize)));
+            return Ok(Some(
+                record.position().map_or(0, |p| lines.line_at(p.byte())),
+            ));
         }
     }
 }
@@ -407,4 +412,58 @@ pub fn wav_pointer(pointer: &str) -> String {
         return "/wav".into();
     }
     query_pointer(pointer).unwrap_or_else(|| pointer.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pointers of a refused body's errors.
+    fn pointers(error: ApiError) -> Vec<String> {
+        let ApiError::Invalid(errors) = error else {
+            panic!("not a field error: {error:?}")
+        };
+        let mut found = Vec::new();
+        let _ = errors.map_pointers(|pointer| {
+            found.push(pointer.to_string());
+            pointer.to_string()
+        });
+        found
+    }
+
+    #[test]
+    fn a_time_table_gives_its_rate_and_each_sample_its_line() {
+        // Evenly spaced times 1 ms apart: 1000 Hz; a comment line does not count as a row.
+        let body = b"time_s,value\n0,1\n# a note\n0.001,2\n0.002,-3\n";
+        let (request, lines) = from_csv(body, &TimeHistoryQuery::default()).unwrap();
+        assert!((request.sampling_rate_hz - 1000.0).abs() < 1e-9);
+        assert_eq!(request.samples, [1.0, 2.0, -3.0]);
+        assert_eq!(lines, [2, 4, 5]);
+        // A sample's pointer is its CSV line's value cell.
+        assert_eq!(csv_pointer("/samples/2", &lines), "/csv/line/5/value");
+        assert_eq!(csv_pointer("/samples", &lines), "/csv");
+    }
+
+    #[test]
+    fn one_column_takes_its_rate_from_the_query() {
+        let query = TimeHistoryQuery {
+            sampling_rate_hz: Some(4096.0),
+            ..TimeHistoryQuery::default()
+        };
+        let (request, lines) = from_csv(b"value\n0.5\n-0.5\n0.25\n", &query).unwrap();
+        assert_eq!(request.sampling_rate_hz, 4096.0);
+        assert_eq!(request.samples, [0.5, -0.5, 0.25]);
+        assert_eq!(lines, [2, 3, 4]);
+    }
+
+    #[test]
+    fn uneven_or_falling_times_are_refused_at_their_line() {
+        // The third step is twice the others (beyond the 0.1 % tolerance): said at its line.
+        let uneven = b"time_s,value\n0,1\n0.001,2\n0.002,3\n0.004,4\n";
+        let error = from_csv(uneven, &TimeHistoryQuery::default()).unwrap_err();
+        assert!(pointers(error).contains(&"/csv/line/5/time_s".to_string()));
+        let falling = b"time_s,value\n0.002,1\n0.001,2\n0,3\n";
+        let error = from_csv(falling, &TimeHistoryQuery::default()).unwrap_err();
+        assert_eq!(pointers(error), ["/csv/line/4/time_s"]);
+    }
 }

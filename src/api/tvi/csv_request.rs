@@ -21,7 +21,7 @@ use crate::api::http::problem::{
     ApiError, FieldError, FieldErrors, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt,
 };
 use crate::api::input::csv_text::{
-    Dialect, delimiter_hint, not_a_number, refuse_one_line, utf8_text,
+    Dialect, LineCounter, delimiter_hint, not_a_number, refuse_one_line, utf8_text,
 };
 use crate::api::input::measurements::Measurement;
 use crate::api::input::parser::khz_detail;
@@ -123,19 +123,23 @@ pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, Ap
         .trim(csv::Trim::All)
         .flexible(false)
         .from_reader(&*text);
-    let header = reader.headers().map_err(|e| malformed(&e))?.clone();
+    let mut lines = LineCounter::new(&text, None);
+    let header = reader
+        .headers()
+        .map_err(|e| malformed(&e, &mut lines))?
+        .clone();
     let column = columns(&header)?;
     // Capped as it is collected: a body of empty rows must not hold an error per row.
     let mut errors = FieldErrors::default();
     let mut rows = Vec::new();
     let mut left_out: Vec<(usize, f64)> = Vec::new();
     for record in reader.records() {
-        let record = record.map_err(|e| malformed(&e))?;
+        let record = record.map_err(|e| malformed(&e, &mut lines))?;
         let cells = Cells {
             record: &record,
             column: &column,
             dialect,
-            line: record.position().map_or(0, |p| p.line() as usize),
+            line: record.position().map_or(0, |p| lines.line_at(p.byte())),
         };
         match parse_row(&cells, &mut errors) {
             ParsedRow::Row(row) => rows.push((cells.line, row)),
@@ -331,10 +335,11 @@ fn left_out_notes(left_out: &[(usize, f64)]) -> Vec<String> {
     )]
 }
 
-fn malformed(error: &csv::Error) -> ApiError {
-    let pointer = error
-        .position()
-        .map_or_else(|| "/csv".to_string(), |p| format!("/csv/line/{}", p.line()));
+fn malformed(error: &csv::Error, lines: &mut LineCounter) -> ApiError {
+    let pointer = error.position().map_or_else(
+        || "/csv".to_string(),
+        |p| format!("/csv/line/{}", lines.line_at(p.byte())),
+    );
     ApiError::MalformedBody {
         detail: format!("not a CSV table: {error}"),
         pointer,

@@ -508,3 +508,87 @@ pub fn wm_convention(given: Option<WmConventionInput>) -> WmConvention {
         Some(WmConventionInput::WmVelocity) => WmConvention::VelocityForm,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use serde_json::{Value, json};
+
+    use super::*;
+    use crate::api::http::problem::ApiError;
+
+    /// The site parsed at `/site`, or the pointer of each error found.
+    fn parsed(body: Value) -> Result<ParsedSite, Vec<String>> {
+        let given: SiteInput = serde_json::from_value(body).expect("a site's shape");
+        let mut parser = Parser::default();
+        let result = site(&mut parser, &given, "/site");
+        match parser.finish(result) {
+            Ok(site) => Ok(site),
+            Err(ApiError::Invalid(errors)) => {
+                let mut found = Vec::new();
+                let _ = errors.map_pointers(|pointer| {
+                    found.push(pointer.to_string());
+                    pointer.to_string()
+                });
+                Err(found)
+            }
+            Err(other) => panic!("not a field error: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn an_empty_site_is_the_papers_nominal_site() {
+        // Paper Table 2's ballasted track on its medium soil (C_s 200 m/s, C_p 400 m/s,
+        // 1800 kg/m³, damping 0.025), the receiver at 16 m, the nominal building: every default
+        // is said in the echo, which is what identical sites are recognised by.
+        let site = parsed(json!({})).expect("the defaults are valid");
+        assert_eq!(site.distance_m, 16.0);
+        assert_eq!(site.building, BuildingTerms::NominalGroundFloor);
+        assert_eq!(site.wm_convention, DEFAULT_WM_CONVENTION);
+        let echo = serde_json::to_value(&site.echo).unwrap();
+        assert_eq!(
+            echo["ground"],
+            json!({"s_wave_m_s": 200.0, "p_wave_m_s": 400.0, "density_kg_m3": 1800.0,
+                   "damping_ratio": 0.025})
+        );
+        assert_eq!(echo["track"]["type"], "ballasted");
+        assert_eq!(echo["track"]["railpad_stiffness_n_m"], 150e6);
+        assert_eq!(echo["track"]["sleeper_spacing_m"], 0.6);
+        assert_eq!(echo["coupling"], "rigid_strip");
+        assert_eq!(echo["band_averaging"], "energy");
+        assert_eq!(echo["frequencies_per_band"], 5);
+        assert_eq!(echo["distance_m"], 16.0);
+    }
+
+    #[test]
+    fn the_echo_of_a_site_is_parsed_to_the_same_site() {
+        // A fixed point: the echo names every parameter, so parsing it again changes nothing
+        // (slab track on soft soil, another distance and averaging).
+        let given = json!({"track": {"type": "slab"}, "ground": {"s_wave_m_s": 100, "p_wave_m_s": 200},
+                           "distance_m": 32, "band_averaging": "energy", "frequencies_per_band": 3});
+        let first = parsed(given).expect("valid");
+        let echo = serde_json::to_value(&first.echo).unwrap();
+        let second = parsed(echo.clone()).expect("its echo is valid");
+        assert_eq!(serde_json::to_value(&second.echo).unwrap(), echo);
+        assert_eq!(second.distance_m, 32.0);
+    }
+
+    #[test]
+    fn every_error_of_a_site_is_found_at_its_pointer() {
+        // One parse finds them all: a receiver closer than 1 m, an S-wave speed below 50 m/s, a
+        // damping ratio above 0.3, no frequency per band.
+        let errors = parsed(json!({"distance_m": 0.5,
+                                    "ground": {"s_wave_m_s": 20, "damping_ratio": 0.9},
+                                    "frequencies_per_band": 0}))
+        .err()
+        .expect("refused");
+        let pointers: Vec<&str> = errors.iter().map(String::as_str).collect();
+        for pointer in [
+            "/site/distance_m",
+            "/site/ground/s_wave_m_s",
+            "/site/ground/damping_ratio",
+            "/site/frequencies_per_band",
+        ] {
+            assert!(pointers.contains(&pointer), "{pointer} not in {pointers:?}");
+        }
+    }
+}

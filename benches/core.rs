@@ -10,8 +10,8 @@ use tvi_service::api::http::limits::RequestLimits;
 use tvi_service::api::model_runs::ProfileSources;
 use tvi_service::api::tvi::compute as tvi;
 use tvi_service::domain::profile::{ProfileCatalogue, nominal_v1, nominal_v2};
-use tvi_service::model_cache::ModelCache;
-use tvi_service::worker_pool::WorkerPool;
+use tvi_service::machinery::model_cache::ModelCache;
+use tvi_service::machinery::worker_pool::WorkerPool;
 
 /// `POST /tvi`'s body-to-body computation against the built-in profiles.
 fn compute_json(
@@ -23,7 +23,7 @@ fn compute_json(
     let sources = ProfileSources {
         catalogue,
         model_cache: &model_cache,
-        model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
+        model_budget: &tvi_service::machinery::model_budget::ModelBudget::unlimited(),
     };
     tvi::compute_json(body, sources, limits).ok()
 }
@@ -130,7 +130,7 @@ fn vehicle_model(c: &mut Criterion) {
     let sources = ProfileSources {
         catalogue: &catalogue,
         model_cache: &model_cache,
-        model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
+        model_budget: &tvi_service::machinery::model_budget::ModelBudget::unlimited(),
     };
     let body = std::fs::read(concat!(
         env!("CARGO_MANIFEST_DIR"),

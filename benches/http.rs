@@ -5,9 +5,9 @@ use std::sync::Arc;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use tvi_service::api::examples::TVI_REQUEST_JSON;
-use tvi_service::configuration::ServeSettings;
 use tvi_service::domain::profile::ProfileCatalogue;
 use tvi_service::startup::Application;
+use tvi_service::startup::configuration::ServeSettings;
 
 const CONCURRENT: usize = 32;
 

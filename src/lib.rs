@@ -1,23 +1,17 @@
 //! tvi-service: the track-independent vehicle indicator (TVI) of railway vehicles over HTTP.
 //!
-//! [`domain`] is the method itself, pure Rust without HTTP; [`api`] is the HTTP edge.
+//! Four rooms, whose imports point down only:
+//!
+//! - [`startup`]: the binary's entry: its command line and settings, logging, the model commands
+//!   run from a terminal, and the start of the service (its listener, layers and routes);
+//! - [`api`]: the HTTP edge: one folder per endpoint, the shapes they take and answer, the
+//!   requests' state and access control, and the OpenAPI document;
+//! - [`machinery`]: what runs requests and knows no endpoint: the worker pool and its ledger of
+//!   model work, the upload buffer, streamed answers, the model cache and its stores, jobs, the
+//!   Valkey connection, metrics, and the connection layer under axum;
+//! - [`domain`]: the method itself, pure Rust without HTTP.
 
 pub mod api;
-pub mod auth;
-pub mod cli;
-pub mod configuration;
 pub mod domain;
-pub mod jobs;
-pub mod metrics;
-pub mod model_cache;
-pub mod model_store;
-pub mod progress_bar;
-pub mod server;
+pub mod machinery;
 pub mod startup;
-pub mod state;
-pub mod streamed_answer;
-pub mod telemetry;
-pub mod upload_buffer;
-pub mod valkey;
-pub mod work_ledger;
-pub mod worker_pool;

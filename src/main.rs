@@ -1,9 +1,9 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use tvi_service::configuration::{Cli, Command};
+use tvi_service::startup::configuration::{Cli, Command};
 use tvi_service::startup::{Application, shutdown_signal};
-use tvi_service::{cli, telemetry};
+use tvi_service::startup::{cli, telemetry};
 
 fn main() -> ExitCode {
     let args = Cli::parse();
@@ -40,7 +40,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn serve(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
+fn serve(settings: tvi_service::startup::configuration::ServeSettings) -> ExitCode {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -51,7 +51,7 @@ fn serve(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
     code
 }
 
-async fn run(settings: tvi_service::configuration::ServeSettings) -> ExitCode {
+async fn run(settings: tvi_service::startup::configuration::ServeSettings) -> ExitCode {
     telemetry::init();
     let application = match Application::build(&settings).await {
         Ok(application) => application,

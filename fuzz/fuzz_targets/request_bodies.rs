@@ -17,7 +17,7 @@ use tvi_service::api::transfer_mobility::line as line_mobility;
 use tvi_service::api::tvi::compute as tvi;
 use tvi_service::api::model_runs::ProfileSources;
 use tvi_service::domain::profile::ProfileCatalogue;
-use tvi_service::model_cache::ModelCache;
+use tvi_service::machinery::model_cache::ModelCache;
 
 fn catalogue() -> &'static ProfileCatalogue {
     static CATALOG: OnceLock<ProfileCatalogue> = OnceLock::new();

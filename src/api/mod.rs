@@ -3,11 +3,14 @@
 //! - one folder per endpoint family (`tvi`, `levels`, `force_density`, `studies`, `ground`,
 //!   `transfer_mobility`, `spectra`, `catalogue`, `jobs`, `ops`): its routes, request, parse, compute
 //!   and answer; an endpoint never imports another;
+//! - `pooled_work`: a request's body received before it holds a worker's place, its work run on
+//!   the worker pool and its answer written from there;
 //! - `model_runs`: every use of the model cache;
 //! - `input`: the shapes two or more endpoints take, each with its parse into domain types and
 //!   its echo;
-//! - `http`: what knows no endpoint (problems, bodies, limits, negotiation, the pooled handler);
-//! - and below them all, `crate::domain`.
+//! - `state`: what the handlers share;
+//! - `http`: what knows no endpoint (problems, bodies, limits, access control, negotiation);
+//! - and below them all, `crate::machinery` and `crate::domain`.
 //!
 //! `openapi` assembles the routers and the document; `examples` holds the documented bodies.
 
@@ -22,7 +25,9 @@ pub mod levels;
 pub mod model_runs;
 pub mod openapi;
 pub mod ops;
+pub mod pooled_work;
 pub mod spectra;
+pub mod state;
 pub mod studies;
 pub mod transfer_mobility;
 pub mod tvi;

@@ -1,7 +1,7 @@
 //! API keys and CORS.
 
 use serde_json::json;
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{problem, spawn_app, spawn_app_with, vehicle};
 

@@ -2,7 +2,7 @@
 //! jobs' memory outside every bound, and HTML answers whose policy was only in a meta tag.
 
 use serde_json::{Value, json};
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{example_request, pointers, problem, spawn_app, spawn_app_with, vehicle};
 

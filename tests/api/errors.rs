@@ -1,7 +1,7 @@
 //! Every kind of bad input answers problem+json pointing at the offending field; none answers 500.
 
 use serde_json::{Value, json};
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{
     assert_no_stray_nulls, flat, pointers, problem, spawn_app, spawn_app_with, vehicle,
@@ -439,7 +439,7 @@ async fn undecodable_path_parameters_are_problems() {
 #[tokio::test]
 async fn requests_over_the_vehicle_or_measurement_limits_are_422() {
     let app = spawn_app_with(ServeSettings {
-        batch: tvi_service::configuration::BatchLimits {
+        batch: tvi_service::startup::configuration::BatchLimits {
             max_vehicles: 2,
             max_measurements: 3,
             ..Default::default()

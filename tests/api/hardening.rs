@@ -2,13 +2,13 @@
 //! finding of the hardening review, failing before its fix.
 
 use std::time::Duration;
-use tvi_service::work_ledger::Lane;
+use tvi_service::machinery::work_ledger::Lane;
 
 use serde_json::{Value, json};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::TcpStream;
 
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{LABELS_HZ, TestApp, pointers, problem, spawn_app, spawn_app_with, vehicle};
 

@@ -2,11 +2,11 @@ use std::net::SocketAddr;
 use std::sync::{Arc, OnceLock};
 
 use serde_json::{Value, json};
-use tvi_service::configuration::ServeSettings;
+use tvi_service::api::state::AppState;
 use tvi_service::domain::profile::ProfileCatalogue;
-use tvi_service::model_cache::ModelCache;
+use tvi_service::machinery::model_cache::ModelCache;
 use tvi_service::startup::Application;
-use tvi_service::state::AppState;
+use tvi_service::startup::configuration::ServeSettings;
 
 /// The built-in profiles, computed once for the whole test binary.
 pub fn catalogue() -> Arc<ProfileCatalogue> {

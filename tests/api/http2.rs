@@ -3,7 +3,7 @@
 
 use std::time::{Duration, Instant};
 
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{
     HTTP2_CANCEL, HTTP2_HEADERS, HTTP2_REFUSED_STREAM, HTTP2_RST_STREAM, Http2Next, StalledHttp2,

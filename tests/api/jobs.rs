@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::held::{Hold, Service};
 use crate::helpers::{TestApp, problem, spawn_app_with};
@@ -169,7 +169,7 @@ async fn cancelling_a_job_stops_its_computation_and_forgets_it() {
         app.state
             .pool
             .ledger()
-            .committed_seconds(tvi_service::work_ledger::Lane::Job),
+            .committed_seconds(tvi_service::machinery::work_ledger::Lane::Job),
         0.0
     );
 }

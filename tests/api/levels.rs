@@ -2,7 +2,7 @@
 
 use serde_json::{Value, json};
 
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{
     assert_bold_cells, doc_rows, example, example_request, pointers, problem, spawn_app,
@@ -305,7 +305,7 @@ async fn criteria_say_which_limit_a_level_exceeds() {
 #[tokio::test]
 async fn bad_situations_are_refused_with_pointers() {
     let app = spawn_app_with(ServeSettings {
-        batch: tvi_service::configuration::BatchLimits {
+        batch: tvi_service::startup::configuration::BatchLimits {
             max_level_situations: 2,
             max_level_distances: 3,
             ..Default::default()

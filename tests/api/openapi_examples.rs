@@ -6,7 +6,7 @@
 use std::collections::BTreeSet;
 
 use serde_json::{Value, json};
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::spawn_app_with;
 

@@ -51,18 +51,20 @@ async fn ready_once_the_profiles_are_computed() {
 #[tokio::test]
 async fn not_ready_while_the_profiles_are_computed() {
     use std::sync::{Arc, OnceLock};
-    use tvi_service::configuration::ServeSettings;
-    use tvi_service::state::AppState;
-    use tvi_service::worker_pool::WorkerPool;
+    use tvi_service::api::state::AppState;
+    use tvi_service::machinery::worker_pool::WorkerPool;
+    use tvi_service::startup::configuration::ServeSettings;
     let state = AppState {
         catalogue: Arc::new(OnceLock::new()),
         pool: WorkerPool::new(1, 1),
-        uploads: tvi_service::upload_buffer::UploadBuffer::new(1 << 20),
+        uploads: tvi_service::machinery::upload_buffer::UploadBuffer::new(1 << 20),
         limits: Default::default(),
         metrics: Default::default(),
         api_keys: Default::default(),
         model_cache: Default::default(),
-        jobs: Arc::new(tvi_service::jobs::JobRegistry::new(Default::default())),
+        jobs: Arc::new(tvi_service::machinery::jobs::JobRegistry::new(
+            Default::default(),
+        )),
     };
     let router = tvi_service::startup::app(state, &ServeSettings::default());
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
@@ -113,7 +115,7 @@ async fn metrics_count_requests_by_route_and_status_and_expose_the_queue() {
 #[tokio::test]
 async fn every_answer_is_counted_by_route_and_status() {
     // 401, 403 and 503 answers (given before the route's handler) had no line.
-    let app = crate::helpers::spawn_app_with(tvi_service::configuration::ServeSettings {
+    let app = crate::helpers::spawn_app_with(tvi_service::startup::configuration::ServeSettings {
         api_keys: Some("k1".into()),
         request_timeout_seconds: 0.001,
         ..Default::default()

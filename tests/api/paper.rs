@@ -4,7 +4,7 @@
 //! was measured when the presets were calibrated, so a change that loses agreement fails here.
 
 use serde_json::{Value, json};
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{example, spawn_app_sharing_models_with};
 

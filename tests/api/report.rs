@@ -8,7 +8,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::{Value, json};
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{TestApp, example, example_request, pointers, problem, spawn_app};
 use crate::helpers::{spawn_app_sharing_models_with, vehicle};

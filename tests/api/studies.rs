@@ -2,7 +2,7 @@
 
 use serde_json::{Value, json};
 
-use tvi_service::configuration::ServeSettings;
+use tvi_service::startup::configuration::ServeSettings;
 
 use crate::helpers::{
     assert_bold_cells, doc, doc_rows, example, pointers, problem, spawn_app,

@@ -433,19 +433,19 @@ async fn a_long_answer_is_streamed_and_is_the_same_bytes_as_computed_whole() {
     assert!(response.headers().get("content-length").is_none());
     let streamed = response.bytes().await.unwrap();
     let catalogue = crate::helpers::catalogue();
-    let cache = tvi_service::model_cache::ModelCache::default();
+    let cache = tvi_service::machinery::model_cache::ModelCache::default();
     let whole = tvi_service::api::tvi::compute::compute_json(
         &serde_json::to_vec(&request).unwrap(),
         tvi_service::api::model_runs::ProfileSources {
             catalogue: &catalogue,
             model_cache: &cache,
-            model_budget: &tvi_service::api::http::limits::ModelBudget::unlimited(),
+            model_budget: &tvi_service::machinery::model_budget::ModelBudget::unlimited(),
         },
         tvi_service::api::http::limits::RequestLimits::default(),
     )
     .unwrap();
     assert!(
-        whole.len() > tvi_service::streamed_answer::WHOLE_UP_TO_BYTES,
+        whole.len() > tvi_service::machinery::streamed_answer::WHOLE_UP_TO_BYTES,
         "{} bytes",
         whole.len()
     );

@@ -12,9 +12,9 @@ use crate::api::http::problem::{ApiError, Problem, path_rejection};
 use crate::api::input::building::FloorCouplingSource;
 use crate::api::input::building::floor_coupling_source;
 use crate::api::input::spectrum::Spectrum;
+use crate::api::state::AppState;
 use crate::domain::building::{CatalogueBuilding, building, buildings};
 use crate::domain::profile::profile_bands;
-use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()

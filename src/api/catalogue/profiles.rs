@@ -19,10 +19,10 @@ use crate::api::input::building::floor_coupling_source;
 use crate::api::input::site::dto::WmConventionUsed;
 use crate::api::input::site::echo::site_echo;
 use crate::api::input::site::echo::wm_convention_echo;
+use crate::api::state::AppState;
 use crate::domain::bands::Band;
 use crate::domain::ground::LineLength;
 use crate::domain::profile::{ProfileCatalogue, WeightingProfile};
-use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()

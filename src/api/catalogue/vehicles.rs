@@ -11,13 +11,13 @@ use utoipa_axum::routes;
 
 use crate::api::http::problem::{ApiError, Problem, path_rejection};
 use crate::api::input::vehicle_model::parse::vehicle_echo;
+use crate::api::state::AppState;
 use crate::domain::unevenness::{
     PresetInfo, track_preset, track_presets, wheel_preset, wheel_presets,
 };
 use crate::domain::vehicle::presets::{
     LATEST_PRESET_VERSION, Preset, PresetDefinition, ValueBasis, all_presets, resolve_preset,
 };
-use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()

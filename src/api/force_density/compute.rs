@@ -3,17 +3,17 @@
 
 use std::time::Instant;
 
+use crate::api::http::limits::RefusalAnswer;
 use crate::domain::force_density::reference_offset_db;
 use crate::domain::interaction::{BandForces, contact_receptance_db, predict_forces};
 use crate::domain::profile::profile_bands;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_cache::ModelCache;
 
 use crate::api::force_density::dto::AxleForce;
 use crate::api::force_density::dto::ForceDensityRequest;
 use crate::api::force_density::dto::ForceDensityResponse;
 use crate::api::force_density::dto::ForceDensityUsed;
 use crate::api::http::body::json_to_json;
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::parser::Parser;
 use crate::api::input::prediction::dto::PredictRequest;
@@ -25,6 +25,7 @@ use crate::api::model_runs::receptance::ensure_finite;
 use crate::api::model_runs::receptance::rail_receptance_table;
 use crate::api::model_runs::receptance::uncached_receptance;
 use crate::domain::interaction::INTERACTION_MODEL_VERSION;
+use crate::machinery::model_budget::ModelBudget;
 
 /// Band forces as the API gives them: the force density and the bands as a spectrum.
 pub fn force_density_spectrum(forces: &[BandForces]) -> Spectrum {

@@ -9,9 +9,9 @@ use crate::api::force_density::compute::compute_json;
 use crate::api::force_density::dto::ForceDensityRequest;
 use crate::api::force_density::dto::ForceDensityResponse;
 use crate::api::http::body_problems::BodyProblems;
-use crate::api::http::pooled::respond_json;
 use crate::api::http::problem::{ApiError, Problem};
-use crate::state::AppState;
+use crate::api::pooled_work::respond::respond_json;
+use crate::api::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(predict_force_density))

@@ -1,13 +1,13 @@
 //! The `POST /ground/identify` use case.
 
 use crate::api::http::body::json_to_json;
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::input::ground_identification::answer::identify_response;
 use crate::api::input::ground_identification::dto::{IdentifyRequest, IdentifyResponse};
 use crate::api::input::ground_identification::parse::parse;
 use crate::api::model_runs::ground_identification::identified;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 
 pub fn compute(
     request: &IdentifyRequest,

@@ -6,10 +6,10 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body_problems::BodyProblems;
-use crate::api::http::pooled::respond_json;
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::input::ground_identification::dto::{IdentifyRequest, IdentifyResponse};
-use crate::state::AppState;
+use crate::api::pooled_work::respond::respond_json;
+use crate::api::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(identify_ground))

@@ -12,7 +12,7 @@ use http_body::Body as _;
 
 use crate::api::http::problem::{ApiError, MAX_EXCERPT_CHARS, escape_pointer_token, excerpt};
 use crate::api::http::serde_wording::reworded;
-use crate::upload_buffer::Reservation;
+use crate::machinery::upload_buffer::Reservation;
 
 /// A JSON request body within the size limit, not yet parsed (parsing is CPU work for the
 /// worker pool), or a problem+json rejection.

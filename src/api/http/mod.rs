@@ -1,7 +1,8 @@
-//! HTTP plumbing that knows no endpoint: problems, bodies, limits, route rules, the pooled
-//! handler, the SVG writer, and the frame and canonical request of the HTML reports.
+//! HTTP plumbing that knows no endpoint: problems, bodies, limits, access control, route rules,
+//! negotiation, the SVG writer, and the frame and canonical request of the HTML reports.
 
 pub mod allowed_methods;
+pub mod auth;
 pub mod body;
 pub mod body_problems;
 pub mod canonical_request;
@@ -10,10 +11,10 @@ pub mod exclusive_fields;
 pub mod html_report;
 pub mod limits;
 pub mod negotiation;
-pub mod pooled;
 pub mod problem;
 pub mod query_string;
 pub mod route_rules;
 pub mod serde_wording;
 pub mod strict_json;
 pub mod svg;
+pub mod typed_answer;

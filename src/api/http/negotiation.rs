@@ -1,5 +1,8 @@
 //! Content negotiation: the answer format an `Accept` header asks for.
 
+use axum::extract::Request;
+use axum::http::header;
+
 use crate::api::http::route_rules::media_ranges;
 
 /// What a `POST /tvi` answer is written as.
@@ -58,6 +61,15 @@ impl AnswerFormat {
             AnswerFormat::Html => "text/html; charset=utf-8",
         }
     }
+}
+
+/// Whether the client asks for a CSV answer (`Accept: text/csv` before any JSON).
+pub fn wants_csv(request: &Request) -> bool {
+    let accept = request
+        .headers()
+        .get(header::ACCEPT)
+        .and_then(|v| v.to_str().ok());
+    AnswerFormat::from_accept(accept) == AnswerFormat::Csv
 }
 
 #[cfg(test)]

@@ -177,7 +177,7 @@ pub enum ApiError {
     /// `per_key`).
     #[error("{}", too_many_jobs(*full))]
     TooManyJobs {
-        full: crate::jobs::JobsFull,
+        full: crate::machinery::jobs::JobsFull,
         retry_after_seconds: u64,
     },
     /// The service is stopping (SIGTERM): it finishes the jobs it runs and takes no new one.
@@ -233,8 +233,8 @@ pub enum ApiError {
     Internal(String),
 }
 
-fn too_many_jobs(full: crate::jobs::JobsFull) -> String {
-    use crate::jobs::JobsFull;
+fn too_many_jobs(full: crate::machinery::jobs::JobsFull) -> String {
+    use crate::machinery::jobs::JobsFull;
     match full {
         JobsFull::Key { per_key } => format!(
             "your key holds {per_key} unfinished jobs, its share (--max-jobs-per-key); retry \
@@ -708,6 +708,20 @@ pub fn escape_pointer_token(token: &str) -> String {
 mod tests {
     use super::*;
 
+    /// The connection layer's 503s are the service's `overloaded` problem, not a look-alike.
+    #[test]
+    fn the_connection_layers_problem_is_the_services_overloaded_type() {
+        let problem: serde_json::Value =
+            serde_json::from_str(&crate::machinery::server::overloaded_problem("x")).unwrap();
+        let (_, title, _) = PROBLEM_TYPES
+            .iter()
+            .find(|(slug, _, _)| *slug == "overloaded")
+            .unwrap();
+        assert_eq!(problem["type"], "/problems/overloaded");
+        assert_eq!(problem["title"], *title);
+        assert_eq!(problem["status"], 503);
+    }
+
     #[test]
     fn every_error_has_a_documented_problem_type_and_matching_status() {
         let errors = [
@@ -748,15 +762,15 @@ mod tests {
                 allowed: Vec::new(),
             },
             ApiError::TooManyJobs {
-                full: crate::jobs::JobsFull::Service { max_jobs: 1 },
+                full: crate::machinery::jobs::JobsFull::Service { max_jobs: 1 },
                 retry_after_seconds: 1,
             },
             ApiError::TooManyJobs {
-                full: crate::jobs::JobsFull::Key { per_key: 1 },
+                full: crate::machinery::jobs::JobsFull::Key { per_key: 1 },
                 retry_after_seconds: 1,
             },
             ApiError::TooManyJobs {
-                full: crate::jobs::JobsFull::Memory {
+                full: crate::machinery::jobs::JobsFull::Memory {
                     limit_bytes: 1 << 20,
                 },
                 retry_after_seconds: 1,

@@ -3,7 +3,6 @@
 
 use crate::domain::readable::Readable;
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::FieldError;
 use crate::api::http::problem::FieldErrors;
@@ -15,6 +14,7 @@ use crate::domain::reference::Quantity;
 use crate::domain::reference::Reference;
 use crate::domain::spectrum::BandSpectrum;
 use crate::domain::spectrum::SpectrumError;
+use crate::machinery::model_budget::ModelBudget;
 use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};

@@ -6,7 +6,7 @@ use axum::response::{IntoResponse, Response};
 
 use crate::api::http::problem::ApiError;
 use crate::api::jobs::dto::job_path;
-use crate::jobs::{JobAnswer, MAX_JOB_ANSWER_BYTES};
+use crate::machinery::jobs::{JobAnswer, MAX_JOB_ANSWER_BYTES};
 
 /// The response of a job's request as it is kept: its status, its headers but those of the
 /// transfer (the kept body is whole), and its body (at most [`MAX_JOB_ANSWER_BYTES`]: a larger

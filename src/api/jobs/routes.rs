@@ -8,13 +8,13 @@ use axum::response::{IntoResponse, Response};
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
+use crate::api::http::auth::CallerKey;
 use crate::api::http::problem::{ApiError, Problem, path_rejection};
 use crate::api::jobs::answer;
 use crate::api::jobs::dto::{JobAnswer, JobStatus};
 use crate::api::jobs::sharing;
-use crate::auth::CallerKey;
-use crate::jobs::JobView;
-use crate::state::AppState;
+use crate::api::state::AppState;
+use crate::machinery::jobs::JobView;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()

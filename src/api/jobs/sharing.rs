@@ -1,4 +1,4 @@
-//! Jobs shared by replicas through the server of `--cache-url` ([`crate::jobs::shared`]): a
+//! Jobs shared by replicas through the server of `--cache-url` ([`crate::machinery::jobs::valkey_records`]): a
 //! job's record published, its answer recorded, read and cancelled by any replica. Every call to
 //! the server runs on the blocking pool, and a server that does not answer leaves each job on
 //! its replica: it is then answered there only, and published once the server is back
@@ -7,16 +7,18 @@
 use std::sync::Arc;
 
 use crate::api::http::problem::ApiError;
-use crate::jobs::shared::{Lookup, SharedJobs};
-use crate::jobs::{Job, JobView};
-use crate::state::AppState;
-use crate::valkey::ValkeyError;
+use crate::api::state::AppState;
+use crate::machinery::jobs::valkey_records::{Lookup, SharedJobs};
+use crate::machinery::jobs::{Job, JobView};
+use crate::machinery::valkey_connection::ValkeyError;
 
 /// Runs a call to the server on the blocking pool; `None` when it failed (already logged and
 /// counted by the connection).
 pub async fn blocking<T: Send + 'static>(
     shared: &Arc<SharedJobs>,
-    call: impl FnOnce(&SharedJobs) -> Result<T, crate::valkey::ValkeyError> + Send + 'static,
+    call: impl FnOnce(&SharedJobs) -> Result<T, crate::machinery::valkey_connection::ValkeyError>
+    + Send
+    + 'static,
 ) -> Option<T> {
     let shared = shared.clone();
     tokio::task::spawn_blocking(move || call(&shared).ok())
@@ -82,7 +84,7 @@ fn finish(
     shared: &SharedJobs,
     job: &Job,
     owner_tag: String,
-    answer: &crate::jobs::JobAnswer,
+    answer: &crate::machinery::jobs::JobAnswer,
 ) -> Result<(), ValkeyError> {
     let finish = |shared: &SharedJobs| {
         shared.finish(
@@ -109,7 +111,7 @@ fn substitute(
     shared: &SharedJobs,
     job: &Job,
     owner_tag: String,
-    answer: &crate::jobs::JobAnswer,
+    answer: &crate::machinery::jobs::JobAnswer,
     why: &ValkeyError,
 ) -> Result<(), ValkeyError> {
     tracing::warn!(job = %job.id, bytes = answer.body.len(), %why,
@@ -123,7 +125,7 @@ fn substitute(
         axum::http::HeaderValue::from_static(crate::api::http::problem::PROBLEM_JSON),
     );
     let body = serde_json::to_vec(&problem.problem()).expect("a problem serialises");
-    let small = crate::jobs::JobAnswer::ended_at(
+    let small = crate::machinery::jobs::JobAnswer::ended_at(
         problem.status(),
         headers,
         body.into(),
@@ -168,7 +170,7 @@ pub async fn find(
             retry_after_seconds: 2,
         }),
         Some((_, true)) => Err(ApiError::JobStoreUnavailable {
-            retry_after_seconds: crate::jobs::shared::REPUBLISH_WINDOW.as_secs(),
+            retry_after_seconds: crate::machinery::jobs::valkey_records::REPUBLISH_WINDOW.as_secs(),
         }),
         Some((record, false)) => Ok(record
             .filter(|record| record.owner_tag == owner_tag)

@@ -9,8 +9,8 @@ use std::time::{Duration, Instant};
 
 use crate::api::http::problem::ApiError;
 use crate::api::jobs::answer;
-use crate::jobs::{Job, STOPPING_RETRY_AFTER_SECONDS};
-use crate::state::AppState;
+use crate::api::state::AppState;
+use crate::machinery::jobs::{Job, STOPPING_RETRY_AFTER_SECONDS};
 
 /// How often the drain looks at its jobs.
 const LOOK_EVERY: Duration = Duration::from_millis(50);

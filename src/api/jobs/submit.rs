@@ -14,16 +14,16 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use tokio::task::JoinHandle;
 
-use crate::api::http::pooled::buffer_body;
+use crate::api::http::auth::CallerKey;
 use crate::api::http::problem::{ApiError, TimedOutWork};
 use crate::api::jobs::answer;
 use crate::api::jobs::dto::{JobStatus, job_path};
 use crate::api::jobs::preference::{AsyncPreference, PREFERENCE_APPLIED};
 use crate::api::jobs::sharing;
-use crate::auth::CallerKey;
-use crate::jobs::shared::StoredRequest;
-use crate::jobs::{AnswerRoom, Job, JobsFull, ResumedJob};
-use crate::state::AppState;
+use crate::api::pooled_work::receive::buffer_body;
+use crate::api::state::AppState;
+use crate::machinery::jobs::valkey_records::StoredRequest;
+use crate::machinery::jobs::{AnswerRoom, Job, JobsFull, ResumedJob};
 
 /// The operations that may run as jobs: those with model work (`POST /tvi` only has some with
 /// model vehicles or sites, but any of its requests may be sent as a job).
@@ -93,7 +93,7 @@ async fn submit(
         .0;
     if state.jobs.is_stopping() {
         return Err(ApiError::Stopping {
-            retry_after_seconds: crate::jobs::STOPPING_RETRY_AFTER_SECONDS,
+            retry_after_seconds: crate::machinery::jobs::STOPPING_RETRY_AFTER_SECONDS,
         });
     }
     let request = buffer_body(state, request).await?;
@@ -105,7 +105,7 @@ async fn submit(
         .submit(owner, operation, body_bytes)
         .map_err(|full| match full {
             JobsFull::Stopping => ApiError::Stopping {
-                retry_after_seconds: crate::jobs::STOPPING_RETRY_AFTER_SECONDS,
+                retry_after_seconds: crate::machinery::jobs::STOPPING_RETRY_AFTER_SECONDS,
             },
             full => ApiError::TooManyJobs {
                 full,

@@ -1,5 +1,5 @@
 //! The heartbeat of the jobs this replica runs, and the takeover of the jobs of replicas that
-//! died (`--cache-url`, [`crate::jobs::shared`]).
+//! died (`--cache-url`, [`crate::machinery::jobs::valkey_records`]).
 
 use std::time::{Duration, Instant, SystemTime};
 
@@ -12,9 +12,9 @@ use crate::api::http::problem::ApiError;
 use crate::api::jobs::answer;
 use crate::api::jobs::sharing::{blocking, publish_answer, record_answer};
 use crate::api::jobs::submit::keep_answer;
-use crate::jobs::ResumedJob;
-use crate::jobs::shared::{JobRecord, LEASE, Lease, MAX_ATTEMPTS};
-use crate::state::AppState;
+use crate::api::state::AppState;
+use crate::machinery::jobs::ResumedJob;
+use crate::machinery::jobs::valkey_records::{JobRecord, LEASE, Lease, MAX_ATTEMPTS};
 
 /// How often this replica renews its jobs' leases and looks for jobs of replicas that died.
 const HEARTBEAT_INTERVAL: Duration = Duration::from_secs(1);

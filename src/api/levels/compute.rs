@@ -5,6 +5,7 @@
 use std::collections::{BTreeMap, HashSet};
 use std::time::Instant;
 
+use crate::api::http::limits::RefusalAnswer;
 use crate::domain::assessment::{Assessment, AssessmentResult, BandPolicy, Vehicle};
 use crate::domain::building::{self, BuildingTerms};
 use crate::domain::classification::Threshold;
@@ -18,12 +19,12 @@ use crate::domain::profile::{
     building_levels,
 };
 use crate::domain::weighting::WmConvention;
-use crate::model_cache::{ModelCache, SiteLineTransferMobilities};
-use crate::work_ledger::WorkClaim;
+use crate::machinery::model_cache::ModelCache;
+use crate::machinery::work_ledger::WorkClaim;
 
 use crate::api::http::body::{json_to_json, parse_json};
 use crate::api::http::canonical_request::CanonicalRequest;
-use crate::api::http::limits::{ModelBudget, RequestLimits};
+use crate::api::http::limits::RequestLimits;
 use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::assessment::vehicles_assessment_error;
 use crate::api::input::assessment::warning;
@@ -45,10 +46,12 @@ use crate::api::levels::dto::{
 };
 use crate::api::levels::report::levels_report;
 use crate::api::model_runs::ModelCost;
+use crate::api::model_runs::line_transfer_mobilities::SiteAtDistances;
 use crate::api::model_runs::receptance::uncached_receptance;
 use crate::api::model_runs::vehicles::vehicles_on_site;
 use crate::domain::profile::WeightingSet;
 use crate::domain::progress::announced;
+use crate::machinery::model_budget::ModelBudget;
 
 /// Most vehicles in one request: every one is reported at every situation and distance.
 pub const MAX_VEHICLES: usize = 50;
@@ -73,10 +76,13 @@ impl ParsedSituation {
         sorted
     }
 
-    /// What identical TM_L computations are recognised by: the site and the distance set.
-    fn cache_key(&self) -> String {
-        serde_json::to_string(&(&self.echo, self.sorted_distances()))
-            .expect("site parameters serialise")
+    /// The site at its sorted distances, as the model runs take it.
+    fn at<'s>(&'s self, sorted_distances_m: &'s [f64]) -> SiteAtDistances<'s> {
+        SiteAtDistances {
+            model: &self.model,
+            echo: &self.echo,
+            sorted_distances_m,
+        }
     }
 }
 
@@ -323,14 +329,11 @@ fn admit_whole_request(
     let mut seen = HashSet::new();
     let mut total = ModelCost::NONE;
     for situation in &parsed.situations {
-        let key = situation.cache_key();
-        if seen.insert(key.clone()) && !cache.has_line_transfer_mobilities(&key) {
-            total += ModelCost {
-                seconds: situation
-                    .model
-                    .estimated_seconds_at(&situation.sorted_distances()),
-                frequencies: situation.model.planned_frequencies(),
-            };
+        let sorted = situation.sorted_distances();
+        let site = situation.at(&sorted);
+        // Identical situations are computed once.
+        if seen.insert(site.cache_key()) {
+            total += site.uncached_cost(cache);
         }
     }
     if parsed.has_models() {
@@ -357,33 +360,6 @@ fn admit_whole_request(
         })
     })?;
     Ok((claim, total.frequencies))
-}
-
-/// The situation's TM_L at its sorted distances, from the cache or computed within the budget;
-/// a level that is not finite is an error (and is not cached).
-fn line_transfer_mobilities(
-    situation: &ParsedSituation,
-    j: usize,
-    cache: &ModelCache,
-    budget: &ModelBudget,
-) -> Result<(std::sync::Arc<SiteLineTransferMobilities>, bool), ApiError> {
-    let deadline = budget.deadline();
-    cache.line_transfer_mobilities(situation.cache_key(), || {
-        let spectra = situation
-            .model
-            .line_transfer_mobilities(&situation.sorted_distances(), budget.threads, deadline)
-            .map_err(|_| budget.timeout())?;
-        if spectra
-            .iter()
-            .any(|s| s.iter().any(|(_, l)| !l.is_finite()))
-        {
-            return Err(ApiError::invalid(vec![FieldError::new(
-                format!("/situations/{j}/site"),
-                "the track–ground model gave a TM_L that is not finite for this site",
-            )]));
-        }
-        Ok(spectra)
-    })
 }
 
 fn profile_at(
@@ -591,8 +567,12 @@ fn situation_levels(
                 &mut model_parameters,
             )?,
         };
-        let (tm_ls, cached) = line_transfer_mobilities(situation, j, cache, budget)?;
         let sorted = situation.sorted_distances();
+        let (tm_ls, cached) = situation.at(&sorted).line_transfer_mobilities(
+            &format!("/situations/{j}/site"),
+            cache,
+            budget,
+        )?;
         let mut distances = Vec::with_capacity(sorted.len());
         let mut building = None;
         for &distance_m in &situation.distances_m {

@@ -8,11 +8,11 @@ use utoipa_axum::routes;
 
 use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::negotiation::AnswerFormat;
-use crate::api::http::pooled::{respond_json, respond_typed};
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::levels::compute::{compute_json, compute_report};
 use crate::api::levels::dto::{LevelsRequest, LevelsResponse};
-use crate::state::AppState;
+use crate::api::pooled_work::respond::{respond_json, respond_typed};
+use crate::api::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(building_levels))

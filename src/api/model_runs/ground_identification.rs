@@ -2,15 +2,16 @@
 
 use std::sync::Arc;
 
+use crate::api::http::limits::{ModelWorkAnswer, RefusalAnswer};
 use crate::domain::ground_identification::{
     Identification, IdentifyFailure, estimated_seconds, identify, plan,
 };
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::ground_identification::parse::ParsedIdentify;
 use crate::api::model_runs::ModelCost;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 
 /// What identifying `parsed` would cost now: nothing when it is cached.
 pub fn uncached_identification(parsed: &ParsedIdentify, cache: &ModelCache) -> ModelCost {

@@ -1,11 +1,12 @@
-//! Every use of the model cache: site profiles, rail receptances, predictions; each estimated
-//! before it runs and run within the request's budget.
+//! Every use of the model cache: site profiles, rail receptances, predictions, TM_L sets and
+//! ground identifications; each estimated before it runs and run within the request's budget.
 
-use crate::api::http::limits::ModelBudget;
 use crate::domain::profile::ProfileCatalogue;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 
 pub mod ground_identification;
+pub mod line_transfer_mobilities;
 pub mod prediction;
 pub mod receptance;
 pub mod site_profile;

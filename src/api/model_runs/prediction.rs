@@ -1,7 +1,7 @@
 //! Line transfer mobilities and receptances predicted by the track–ground model, through the
 //! cache, within the request's budget.
 
-use crate::api::http::limits::ModelBudget;
+use crate::api::http::limits::{ModelWorkAnswer, RefusalAnswer};
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::FieldError;
 use crate::api::input::prediction::dto::DistanceMobility;
@@ -12,8 +12,9 @@ use crate::api::input::prediction::parse::{ParsedPredict, parse};
 use crate::api::input::spectrum::Spectrum;
 use crate::domain::profile::SITE_MODEL_VERSION;
 use crate::domain::track_ground::DeadlinePassed;
-use crate::domain::track_ground::Discretisation;
-use crate::model_cache::ModelCache;
+use crate::domain::track_ground::{Discretisation, Prediction};
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 use num_complex::Complex64;
 
 fn receptance(frequency_hz: f64, value: Complex64) -> Receptance {
@@ -26,20 +27,21 @@ fn receptance(frequency_hz: f64, value: Complex64) -> Receptance {
     }
 }
 
-fn run(parsed: &ParsedPredict, budget: &ModelBudget) -> Result<PredictResponse, ApiError> {
-    let distances = &parsed.used.distances_m;
+/// The model's prediction for the site, or why there is none: a deadline passed, or a level the
+/// model could not make finite (an error, not cached).
+fn run(parsed: &ParsedPredict, budget: &ModelBudget) -> Result<Prediction, ApiError> {
     let prediction = parsed
         .site
         .predict(
             &parsed.bands,
-            distances,
+            &parsed.used.distances_m,
             parsed.averaging,
             &Discretisation::default(),
             budget.threads,
             budget.deadline(),
         )
         .map_err(|DeadlinePassed| budget.timeout())?;
-    // Never a null in a 200: a level the model could not make finite is an error, not cached.
+    // Never a null in a 200.
     let bad: Vec<String> = prediction
         .band_levels
         .iter()
@@ -52,6 +54,12 @@ fn run(parsed: &ParsedPredict, budget: &ModelBudget) -> Result<PredictResponse, 
             format!("the model gives no finite TM_L at {}", bad.join(", ")),
         )]));
     }
+    Ok(prediction)
+}
+
+/// The answer to `parsed` from the model's `prediction` of its site.
+fn answer(parsed: &ParsedPredict, prediction: &Prediction, cached: bool) -> PredictResponse {
+    let distances = &parsed.used.distances_m;
     let transfer_mobilities = distances
         .iter()
         .enumerate()
@@ -73,7 +81,7 @@ fn run(parsed: &ParsedPredict, budget: &ModelBudget) -> Result<PredictResponse, 
         .iter()
         .map(|r| Some(receptance(r.frequency_hz, r.rail_receptance_m_per_n?)))
         .collect();
-    Ok(PredictResponse {
+    PredictResponse {
         transfer_mobilities,
         track_receptance,
         parameters_used: parsed.used.clone(),
@@ -85,9 +93,9 @@ fn run(parsed: &ParsedPredict, budget: &ModelBudget) -> Result<PredictResponse, 
             .map(|r| r.frequency_hz)
             .collect(),
         computation_time_ms: prediction.computation_time.as_secs_f64() * 1e3,
-        cached: false,
+        cached,
         model_version: SITE_MODEL_VERSION,
-    })
+    }
 }
 
 fn estimated_seconds(parsed: &ParsedPredict) -> f64 {
@@ -131,11 +139,9 @@ pub fn compute(
     let claim = budget
         .admit(estimate)
         .map_err(|refusal| refusal.at("", |reason| reason))?;
-    let (answer, hit) = cache.prediction(key, || run(&parsed, budget))?;
+    let (prediction, hit) = cache.prediction(key, || run(&parsed, budget))?;
     if !hit {
         claim.completed();
     }
-    let mut answer = (*answer).clone();
-    answer.cached = hit;
-    Ok(answer)
+    Ok(answer(&parsed, &prediction, hit))
 }

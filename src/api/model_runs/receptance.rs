@@ -1,7 +1,7 @@
 //! A site's rail receptance for the vehicle model (through the cache) and the force densities
 //! predicted with it.
 
-use crate::api::http::limits::ModelBudget;
+use crate::api::http::limits::{ModelWorkAnswer, RefusalAnswer};
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::FieldError;
 use crate::api::input::site::echo::site_echo;
@@ -16,7 +16,8 @@ use crate::domain::spectrum::BandSpectrum;
 use crate::domain::track_ground::DeadlinePassed;
 use crate::domain::track_ground::Discretisation;
 use crate::domain::track_ground::RailReceptanceTable;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 use std::sync::Arc;
 
 /// What identical sites are recognised by in the receptance cache.

@@ -2,15 +2,16 @@
 
 use std::sync::Arc;
 
+use crate::api::http::limits::ModelWorkAnswer;
 use crate::domain::profile::{
     SiteProfileError, WeightingProfile, site_profile as compute_site_profile,
 };
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::site::dto::SiteInput;
 use crate::api::input::site::parse::ParsedSite;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 
 /// What identical site profiles are recognised by in the cache.
 fn profile_key(echo: &SiteInput) -> String {

@@ -9,9 +9,8 @@ use crate::domain::ground::LayeredGround;
 use crate::domain::ground_identification::Identification;
 use crate::domain::profile::SiteModel;
 use crate::domain::track_ground::{BandAveraging, RailReceptanceTable, Site};
-use crate::model_cache::ModelCache;
+use crate::machinery::model_cache::ModelCache;
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::input::transposition::parse::{GroundSource, ParsedMeasurementSite};
 use crate::api::input::vehicle_model::parse::ParsedVehicleModel;
@@ -20,6 +19,7 @@ use crate::api::model_runs::ground_identification::{identified, uncached_identif
 use crate::api::model_runs::receptance::{
     predicted_force_density, rail_receptance_table, uncached_receptance,
 };
+use crate::machinery::model_budget::ModelBudget;
 
 /// A site as the models saw it: its ground, how it was identified, its rail receptance.
 pub struct SiteRun {

@@ -1,7 +1,6 @@
 //! Vehicles made ready for an assessment: each `model` vehicle's force density predicted on its
 //! site.
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::http::problem::FieldError;
 use crate::api::input::vehicle_model::dto::VehicleModelUsed;
@@ -13,7 +12,8 @@ use crate::domain::assessment::ForceDensitySource;
 use crate::domain::assessment::Vehicle;
 use crate::domain::reference::ForceDensity;
 use crate::domain::spectrum::BandSpectrum;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 
 /// The vehicles ready for an assessment: every `model` vehicle's force density predicted on
 /// `site` (identical models once; `site_pointer` is where a site without a track is reported),

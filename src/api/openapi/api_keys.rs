@@ -1,6 +1,6 @@
 //! The API-key scheme in the OpenAPI document.
 
-/// The bearer API-key scheme of `--api-keys` (`src/auth.rs`), on every operation that needs a key
+/// The bearer API-key scheme of `--api-keys` (`src/api/http/auth.rs`), on every operation that needs a key
 /// when keys are configured, with its 401 and 403 answers: Swagger UI shows *Authorize* and
 /// generated clients send the key. A service started without keys asks for none, so the key is
 /// optional in the contract (`security: [{bearer: []}, {}]`).
@@ -26,7 +26,7 @@ pub fn declare(document: &mut utoipa::openapi::OpenApi) {
         );
     let problem = super::problem_response;
     for (path, item) in document.paths.paths.iter_mut() {
-        if crate::auth::is_public(path) {
+        if crate::api::http::auth::is_public(path) {
             continue;
         }
         let operations = [

@@ -16,7 +16,7 @@ mod negotiation;
 pub mod ordered_json;
 mod request_examples;
 mod spectrum_examples;
-use crate::state::AppState;
+use crate::api::state::AppState;
 
 #[derive(OpenApi)]
 #[openapi(

@@ -9,7 +9,7 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::problem::{ApiError, PROBLEM_TYPES, Problem, path_rejection};
-use crate::state::AppState;
+use crate::api::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -49,7 +49,7 @@ pub async fn ready(
     state.catalogue()?;
     if state.jobs.is_stopping() {
         return Err(ApiError::Stopping {
-            retry_after_seconds: crate::jobs::STOPPING_RETRY_AFTER_SECONDS,
+            retry_after_seconds: crate::machinery::jobs::STOPPING_RETRY_AFTER_SECONDS,
         });
     }
     Ok(Json(Health {

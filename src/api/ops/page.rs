@@ -7,7 +7,7 @@ use axum::http::header;
 use axum::response::IntoResponse;
 use axum::routing::get;
 
-use crate::state::AppState;
+use crate::api::state::AppState;
 
 const INDEX_HTML: &str = include_str!("page_assets/index.html");
 const PAGE_JS: &str = include_str!("page_assets/page.js");

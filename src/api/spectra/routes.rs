@@ -9,12 +9,14 @@ use utoipa_axum::routes;
 use crate::api::http::body::json_to_rendered;
 use crate::api::http::body::{JSON_CSV_OR_WAV_BODY, is_csv, is_wav};
 use crate::api::http::body_problems::BodyProblems;
-use crate::api::http::pooled::{
-    CSV, query, receive, respond_json, respond_received, respond_typed, wants_csv,
-};
+use crate::api::http::negotiation::wants_csv;
 use crate::api::http::problem::{ApiError, Problem};
+use crate::api::http::query_string::query;
+use crate::api::http::typed_answer::CSV;
 use crate::api::input::spectrum::spectra_csv;
 use crate::api::input::time_history::dto::TimeHistoryRequest;
+use crate::api::pooled_work::receive::receive;
+use crate::api::pooled_work::respond::{respond_json, respond_received, respond_typed};
 use crate::api::spectra::dto::TimeHistoryQuery;
 use crate::api::spectra::dto::TimeHistoryResponse;
 use crate::api::spectra::dto::{ThirdOctaveRequest, ThirdOctaveResponse};
@@ -22,7 +24,7 @@ use crate::api::spectra::third_octave;
 use crate::api::spectra::third_octave::compute_json;
 use crate::api::spectra::time_history::BodyFormat;
 use crate::api::spectra::time_history::compute_body;
-use crate::state::AppState;
+use crate::api::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()

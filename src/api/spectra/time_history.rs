@@ -2,7 +2,6 @@
 
 use crate::domain::readable::Readable;
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::ApiError;
 use crate::api::input::parser::Parser;
 use crate::api::input::time_history::analysis::dropped;
@@ -26,6 +25,7 @@ use crate::domain::time_history::Quantity;
 use crate::domain::time_history::TimeWeighting;
 use crate::domain::time_history::Window;
 use crate::domain::time_history::filter_bank;
+use crate::machinery::model_budget::ModelBudget;
 
 /// What a warning's entry says.
 pub fn warning(warning: &BandWarning) -> BandNote {
@@ -223,6 +223,7 @@ pub fn compute_body(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::api::http::limits::ModelWorkAnswer;
     use crate::api::input::time_history::dto::{
         SignalQuantity, TimeWeightingInput, WindowInput, WindowName,
     };

@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+use crate::api::http::limits::RefusalAnswer;
 use crate::domain::assessment::{
     Assessment, AssessmentError, BandPolicy, ForceDensitySource, Vehicle,
 };
@@ -13,10 +14,9 @@ use crate::domain::indicator::PerIndicator;
 use crate::domain::profile::{ProfileCatalogue, WeightingProfile};
 use crate::domain::reference::ForceDensity;
 use crate::domain::spectrum::BandSpectrum;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_cache::ModelCache;
 
 use crate::api::http::body::json_to_json;
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError, escape_pointer_token};
 use crate::api::input::assessment::Classes;
 use crate::api::input::assessment::class;
@@ -42,6 +42,7 @@ use crate::api::studies::dto::{
     TransposedStudy, TranspositionInput, VehicleSpread,
 };
 use crate::domain::progress::announced;
+use crate::machinery::model_budget::ModelBudget;
 
 /// Most sites in one study: each may need its own receptance table (seconds).
 pub const MAX_SITES: usize = 10;

@@ -6,11 +6,11 @@ use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 use crate::api::http::body_problems::BodyProblems;
-use crate::api::http::pooled::respond_json;
 use crate::api::http::problem::{ApiError, Problem};
+use crate::api::pooled_work::respond::respond_json;
+use crate::api::state::AppState;
 use crate::api::studies::compute::compute_json;
 use crate::api::studies::dto::{RobustnessRequest, RobustnessResponse};
-use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(robustness_study))

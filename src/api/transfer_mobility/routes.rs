@@ -8,14 +8,16 @@ use utoipa_axum::routes;
 use crate::api::http::body::json_to_rendered;
 use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::csv::json_number;
-use crate::api::http::pooled::{CSV, respond_json, respond_typed, wants_csv};
+use crate::api::http::negotiation::wants_csv;
 use crate::api::http::problem::{ApiError, Problem};
+use crate::api::http::typed_answer::CSV;
 use crate::api::input::prediction::dto::{PredictRequest, PredictResponse};
 use crate::api::input::spectrum::spectra_csv;
+use crate::api::pooled_work::respond::{respond_json, respond_typed};
+use crate::api::state::AppState;
 use crate::api::transfer_mobility::dto::{LineMobilityRequest, LineMobilityResponse};
 use crate::api::transfer_mobility::line;
 use crate::api::transfer_mobility::line::compute_json;
-use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()

@@ -14,9 +14,9 @@ use axum::response::{IntoResponse, Response};
 use crate::api::http::body::JsonBytes;
 use crate::api::http::problem::ApiError;
 use crate::api::model_runs::ProfileSources;
+use crate::api::state::AppState;
 use crate::api::tvi::compute::compute_json_with_detail;
 use crate::api::tvi::request::TviQuery;
-use crate::state::AppState;
 
 /// The answers held so far, by request body and `detail` (bodies are compared whole: a
 /// `memcmp`, far cheaper than the parse the floor measures).

@@ -2,10 +2,10 @@
 
 use std::sync::Arc;
 
+use crate::api::http::limits::RefusalAnswer;
 use crate::domain::assessment::Vehicle;
 use crate::domain::profile::{WeightingProfile, WeightingSet};
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, FieldError};
 use crate::api::input::site::dto::SiteInput;
 use crate::api::input::vehicle_model::dto::VehicleModelUsed;
@@ -19,7 +19,8 @@ use crate::api::model_runs::vehicles::vehicles_on_site;
 use crate::api::tvi::parse::{AssessmentChoices, PendingTviRequest, PendingWeighting};
 use crate::api::tvi::transposition::{TranspositionRun, transpose};
 use crate::domain::progress::announced;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 
 /// Where the weighting of an assessment comes from.
 // One per request: its size does not matter.

@@ -7,7 +7,7 @@ use crate::domain::force_density::MeanKind;
 use crate::domain::indicator::PerIndicator;
 use crate::domain::profile::{ProfileCatalogue, WeightingProfile, WeightingSet};
 
-use crate::api::http::limits::{ModelBudget, RequestLimits};
+use crate::api::http::limits::RequestLimits;
 use crate::api::http::problem::ApiError;
 use crate::api::input::parser::Parser;
 use crate::api::input::site::parse::{self as site, ParsedSite};
@@ -15,6 +15,7 @@ use crate::api::input::vehicles::ParsedVehicle;
 use crate::api::input::warning::Warning;
 use crate::api::tvi::request::TviRequest;
 use crate::api::tvi::transposition::{PendingTransposition, parse_transposition};
+use crate::machinery::model_budget::ModelBudget;
 
 /// Most `model` vehicles in one `POST /tvi`: each takes a few milliseconds once the site's
 /// receptance is known; identical ones are computed once.

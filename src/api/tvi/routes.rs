@@ -10,13 +10,16 @@ use crate::api::http::body::has_csv_body;
 use crate::api::http::body_problems::BodyProblems;
 use crate::api::http::canonical_request::CanonicalRequest;
 use crate::api::http::negotiation::AnswerFormat;
-use crate::api::http::pooled::{query, receive_json_or_csv, respond_streamed, typed_response};
 use crate::api::http::problem::{ApiError, Problem};
+use crate::api::http::query_string::query;
+use crate::api::http::typed_answer::typed_response;
 use crate::api::model_runs::ProfileSources;
+use crate::api::pooled_work::receive::receive_json_or_csv;
+use crate::api::pooled_work::respond::respond_streamed;
+use crate::api::state::AppState;
 use crate::api::tvi::compute::{TviInput, is_cheap_by_construction};
 use crate::api::tvi::request::{TviQuery, TviRequest};
 use crate::api::tvi::response::TviAnswer;
-use crate::state::AppState;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(compute_tvi))

@@ -8,7 +8,6 @@ use crate::domain::assessment::{AssessmentResult, ForceDensitySource, Vehicle};
 use crate::domain::bands::Band;
 use crate::domain::profile::ProfileCatalogue;
 
-use crate::api::http::limits::ModelBudget;
 use crate::api::http::problem::{ApiError, escape_pointer_token};
 use crate::api::input::parser::Parser;
 use crate::api::input::transposition::dto::MeasurementSite;
@@ -21,7 +20,8 @@ use crate::api::model_runs::ModelCost;
 use crate::api::model_runs::receptance::rail_receptance_table;
 use crate::api::model_runs::transposition::{SiteRun, correction, run_site, uncached_site};
 use crate::api::tvi::request::TviRequest;
-use crate::model_cache::ModelCache;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
 
 /// Most measurement sites in one request: each may need an identification and a receptance.
 pub const MAX_SITES: usize = 10;

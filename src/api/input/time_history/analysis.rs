@@ -1,6 +1,7 @@
 //! The analysis of a parsed record into band levels, within the request's budget; shared by
 //! `POST /spectra/time-history` and measurements given as records.
 
+use crate::api::http::limits::ModelWorkAnswer;
 use crate::api::input::parser::Parser;
 use crate::api::input::spectrum::DroppedBand;
 use crate::api::input::spectrum::Spectrum;

@@ -16,8 +16,8 @@ use prometheus_client::metrics::gauge::Gauge;
 use prometheus_client::metrics::histogram::{Histogram, exponential_buckets};
 use prometheus_client::registry::Registry;
 
-use crate::jobs::JobRegistry;
-use crate::worker_pool::WorkerPool;
+use crate::machinery::jobs::JobRegistry;
+use crate::machinery::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
 pub struct RequestLabels {
@@ -114,13 +114,13 @@ impl Metrics {
     }
 
     /// Shows the persistent model store's counters (`tvi_model_store_*`).
-    pub fn register_model_store(&self, counters: &crate::model_store::StoreCounters) {
+    pub fn register_model_store(&self, counters: &crate::machinery::model_store::StoreCounters) {
         let mut registry = self.registry.lock().expect("metrics registry lock");
         counters.register(&mut registry);
     }
 
     /// Shows the shared cache's connection counters (`tvi_valkey_*`).
-    pub fn register_valkey(&self, counters: &crate::valkey::ValkeyCounters) {
+    pub fn register_valkey(&self, counters: &crate::machinery::valkey_connection::ValkeyCounters) {
         let mut registry = self.registry.lock().expect("metrics registry lock");
         counters.register(&mut registry);
     }

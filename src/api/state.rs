@@ -2,15 +2,16 @@
 
 use std::sync::{Arc, OnceLock};
 
-use crate::api::http::limits::{ModelBudget, RequestLimits};
+use crate::api::http::auth::ApiKeys;
+use crate::api::http::limits::RequestLimits;
 use crate::api::http::problem::ApiError;
-use crate::auth::ApiKeys;
 use crate::domain::profile::ProfileCatalogue;
-use crate::jobs::{JobContext, JobRegistry};
-use crate::metrics::Metrics;
-use crate::model_cache::ModelCache;
-use crate::upload_buffer::UploadBuffer;
-use crate::worker_pool::WorkerPool;
+use crate::machinery::jobs::{JobContext, JobRegistry};
+use crate::machinery::metrics::Metrics;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
+use crate::machinery::upload_buffer::UploadBuffer;
+use crate::machinery::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug)]
 pub struct AppState {

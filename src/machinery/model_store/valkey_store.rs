@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use super::{Kind, ModelStore, StoreError, entry, model_namespace};
-use crate::valkey::{Valkey, millis};
+use crate::machinery::valkey_connection::{Valkey, millis};
 
 /// How long the server's memory figure is reused before it is asked again.
 const BYTES_REFRESH: Duration = Duration::from_secs(10);

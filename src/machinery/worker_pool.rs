@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 
 use tokio::sync::{OwnedSemaphorePermit, Semaphore, oneshot};
 
-use crate::work_ledger::WorkLedger;
+use crate::machinery::work_ledger::WorkLedger;
 
 #[derive(Clone, Debug)]
 pub struct WorkerPool {

@@ -59,8 +59,9 @@ pub struct ConnectionLimits {
 const PRESSURE_SHARE: f64 = 0.75;
 
 /// The body of the connection layer's 503s: the `overloaded` problem of `crate::api::http::problem`
-/// (same type and title), written here because the answer goes out before any router runs.
-fn overloaded_problem(detail: &str) -> String {
+/// (same type and title, as its test there checks), written here because the answer goes out
+/// before any router runs.
+pub(crate) fn overloaded_problem(detail: &str) -> String {
     serde_json::json!({
         "type": "/problems/overloaded",
         "title": "Service overloaded",
@@ -257,22 +258,5 @@ impl hyper::service::Service<hyper::Request<Incoming>> for RequestService {
             };
             Ok(response.map(|inner| CountedBody::new(inner, in_flight, stream, slot.flatten())))
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    /// The connection layer's 503s are the service's `overloaded` problem, not a look-alike.
-    #[test]
-    fn the_connection_layers_problem_is_the_services_overloaded_type() {
-        let problem: serde_json::Value =
-            serde_json::from_str(&super::overloaded_problem("x")).unwrap();
-        let (_, title, _) = crate::api::http::problem::PROBLEM_TYPES
-            .iter()
-            .find(|(slug, _, _)| *slug == "overloaded")
-            .unwrap();
-        assert_eq!(problem["type"], "/problems/overloaded");
-        assert_eq!(problem["title"], *title);
-        assert_eq!(problem["status"], 503);
     }
 }

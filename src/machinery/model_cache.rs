@@ -3,7 +3,7 @@
 //! arrives while an identical one is being computed waits for that result instead of computing
 //! it again.
 //!
-//! Behind the memory, an optional persistent store ([`crate::model_store`]): a memory miss looks
+//! Behind the memory, an optional persistent store ([`crate::machinery::model_store`]): a memory miss looks
 //! there before computing (inside the shared computation, so identical requests read it once),
 //! and a computed result is written there too. A store hit counts as cached.
 
@@ -14,14 +14,13 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
 use lru::LruCache;
 
-use crate::api::input::prediction::dto::PredictResponse;
 use crate::domain::ground_identification::Identification;
 use crate::domain::profile::{SiteModel, WeightingProfile};
-use crate::domain::track_ground::RailReceptanceTable;
-use crate::model_store::codec::Persist;
-use crate::model_store::{Kind, ModelStore, StoreTier, profile_codec};
+use crate::domain::track_ground::{Prediction, RailReceptanceTable};
+use crate::machinery::model_store::codec::Persist;
+use crate::machinery::model_store::{Kind, ModelStore, StoreTier, profile_codec};
 
-pub use crate::model_store::codec::SiteLineTransferMobilities;
+pub use crate::machinery::model_store::codec::SiteLineTransferMobilities;
 
 /// Default number of entries of each kind.
 pub const DEFAULT_MODEL_CACHE_ENTRIES: usize = 128;
@@ -122,7 +121,7 @@ pub struct ModelCache {
     enabled: bool,
     /// The persistent tier, when there is one.
     store: Option<StoreTier>,
-    predictions: Shelf<PredictResponse>,
+    predictions: Shelf<Prediction>,
     site_profiles: Shelf<WeightingProfile>,
     rail_receptances: Shelf<RailReceptanceTable>,
     line_transfer_mobilities: Shelf<SiteLineTransferMobilities>,
@@ -220,8 +219,8 @@ impl ModelCache {
     pub fn prediction<E>(
         &self,
         key: String,
-        compute: impl FnOnce() -> Result<PredictResponse, E>,
-    ) -> Result<(Arc<PredictResponse>, bool), E> {
+        compute: impl FnOnce() -> Result<Prediction, E>,
+    ) -> Result<(Arc<Prediction>, bool), E> {
         if !self.enabled {
             return Ok((Arc::new(compute()?), false));
         }
@@ -411,14 +410,15 @@ mod tests {
         );
     }
 
-    fn answer() -> PredictResponse {
-        serde_json::from_value(serde_json::json!({
-            "transfer_mobilities": [], "converged": true, "computation_time_ms": 1.0,
-            "cached": false, "model_version": 1,
-            "parameters_used": {"track": {"type": "none"}, "ground": {}, "distances_m": [16],
-                "bands_hz": [10], "band_averaging": "centre", "coupling": "average"}
-        }))
-        .unwrap()
+    fn answer() -> Prediction {
+        Prediction {
+            band_levels: vec![(
+                crate::domain::bands::Band::from_frequency(10.0).unwrap(),
+                vec![-140.0],
+            )],
+            responses: Vec::new(),
+            computation_time: Duration::from_millis(1),
+        }
     }
 
     /// A store whose every operation fails, as a full disk or a read-only directory would.
@@ -426,8 +426,12 @@ mod tests {
     struct BrokenStore;
 
     impl ModelStore for BrokenStore {
-        fn get(&self, _: Kind, _: &str) -> Result<Option<Vec<u8>>, crate::model_store::StoreError> {
-            Err(crate::model_store::StoreError::Corrupt {
+        fn get(
+            &self,
+            _: Kind,
+            _: &str,
+        ) -> Result<Option<Vec<u8>>, crate::machinery::model_store::StoreError> {
+            Err(crate::machinery::model_store::StoreError::Corrupt {
                 path: "/broken".into(),
                 reason: "broken".into(),
             })
@@ -435,8 +439,13 @@ mod tests {
         fn contains(&self, _: Kind, _: &str) -> bool {
             true
         }
-        fn put(&self, _: Kind, _: &str, _: &[u8]) -> Result<(), crate::model_store::StoreError> {
-            Err(crate::model_store::StoreError::Io {
+        fn put(
+            &self,
+            _: Kind,
+            _: &str,
+            _: &[u8],
+        ) -> Result<(), crate::machinery::model_store::StoreError> {
+            Err(crate::machinery::model_store::StoreError::Io {
                 operation: "write",
                 path: "/broken".into(),
                 source: std::io::Error::other("disk full"),
@@ -452,13 +461,13 @@ mod tests {
     #[test]
     fn a_failing_store_falls_back_to_computing() {
         let cache = ModelCache::with_store(4, Some(Arc::new(BrokenStore)));
-        let (answer, hit) = cache
+        let (computed, hit) = cache
             .prediction("a".into(), || Ok::<_, ()>(answer()))
             .unwrap();
         assert!(!hit);
-        assert!(answer.converged);
+        assert_eq!(*computed, answer());
         let counters = cache.store().unwrap().counters();
-        let kind = crate::model_store::tier::KindLabels { kind: "prediction" };
+        let kind = crate::machinery::model_store::tier::KindLabels { kind: "prediction" };
         assert_eq!(
             counters.errors.get_or_create(&kind).get(),
             2,
@@ -474,7 +483,7 @@ mod tests {
         let dir =
             std::env::temp_dir().join(format!("tvi-cache-unit-{}", uuid::Uuid::new_v4().simple()));
         let open = || {
-            let store = crate::model_store::DirectoryStore::open(&dir, 1 << 20).unwrap();
+            let store = crate::machinery::model_store::DirectoryStore::open(&dir, 1 << 20).unwrap();
             ModelCache::with_store(4, Some(Arc::new(store)))
         };
         let first = open();
@@ -486,7 +495,7 @@ mod tests {
         let restarted = open();
         assert!(restarted.has_prediction("a"));
         let (read, hit) = restarted
-            .prediction("a".into(), || Err::<PredictResponse, _>("computed again"))
+            .prediction("a".into(), || Err::<Prediction, _>("computed again"))
             .unwrap();
         assert!(hit);
         assert_eq!(*read, answer());

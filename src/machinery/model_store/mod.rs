@@ -1,5 +1,5 @@
 //! The persistent tier of the model cache: computed results kept across restarts (and shared by
-//! the processes that use one store), behind the in-memory LRU of [`crate::model_cache`].
+//! the processes that use one store), behind the in-memory LRU of [`crate::machinery::model_cache`].
 //!
 //! Lookups go memory → store → compute; a computed result is written to both. The store holds
 //! opaque bytes by kind and canonical key ([`ModelStore`]): a directory on this machine
@@ -16,7 +16,7 @@ mod eviction;
 mod identification_codec;
 pub mod profile_codec;
 pub mod tier;
-mod valkey;
+mod valkey_store;
 
 use std::fmt;
 use std::path::PathBuf;
@@ -24,7 +24,7 @@ use std::time::Duration;
 
 pub use directory::DirectoryStore;
 pub use tier::{StoreCounters, StoreTier};
-pub use valkey::ValkeyStore;
+pub use valkey_store::ValkeyStore;
 
 /// Default bound of a store directory, MiB: about 400 rail receptance tables (1.2 MB each) or
 /// tens of thousands of predictions.
@@ -88,7 +88,7 @@ pub enum StoreError {
     Corrupt { path: PathBuf, reason: String },
     /// The shared store did not answer (or refused a command).
     #[error(transparent)]
-    Shared(#[from] crate::valkey::ValkeyError),
+    Shared(#[from] crate::machinery::valkey_connection::ValkeyError),
 }
 
 /// A persistent store of computed results: bytes by kind and canonical key, within one model
@@ -125,7 +125,7 @@ pub trait ModelStore: Send + Sync + fmt::Debug {
 
 /// Version of the stored encodings ([`entry`] header and [`codec`] payloads): raise it when
 /// either changes.
-pub const STORE_FORMAT_VERSION: u16 = 1;
+pub const STORE_FORMAT_VERSION: u16 = 2;
 
 /// The model version every stored value belongs to: the site model's, the interaction model's,
 /// the store format's and the crate's, so that a change of any of them (a change of numbers)

@@ -19,7 +19,7 @@ use axum::body::Bytes;
 use axum::http::{HeaderMap, HeaderName, HeaderValue, StatusCode};
 
 use crate::domain::progress::ProgressSnapshot;
-use crate::valkey::{Valkey, ValkeyError, millis};
+use crate::machinery::valkey_connection::{Valkey, ValkeyError, millis};
 
 /// How long a job's lease lasts without renewal: how long a job of a replica that died waits
 /// before another takes it over.
@@ -161,7 +161,7 @@ impl StoredRequest {
 pub struct JobRecord {
     pub id: String,
     pub operation: String,
-    /// Who may see it ([`crate::auth::ApiKeys::owner_tag`]).
+    /// Who may see it ([`crate::api::http::auth::ApiKeys::owner_tag`]).
     pub owner_tag: String,
     pub submitted_at: SystemTime,
     pub time_limit: Duration,

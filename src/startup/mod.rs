@@ -1,4 +1,11 @@
-//! Builds the application and binds its listener, so that tests can bind port 0.
+//! The binary's entry: builds the application and binds its listener, so that tests can bind
+//! port 0. Its command line and settings ([`configuration`]), logging ([`telemetry`]) and the
+//! model commands run from a terminal ([`cli`], [`progress_bar`]) are the rest of the room.
+
+pub mod cli;
+pub mod configuration;
+pub mod progress_bar;
+pub mod telemetry;
 
 use std::future::Future;
 use std::net::SocketAddr;
@@ -15,19 +22,19 @@ use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetReques
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use utoipa_swagger_ui::SwaggerUi;
 
+use crate::api::http::auth;
 use crate::api::http::body::BodyLimit;
 use crate::api::http::problem::{ApiError, TimedOutWork};
 use crate::api::openapi;
-use crate::auth;
-use crate::configuration::ServeSettings;
+use crate::api::state::AppState;
 use crate::domain::profile::ProfileCatalogue;
 use crate::domain::progress::WorkProgress;
-use crate::jobs::JobRegistry;
-use crate::metrics::{self, Metrics};
-use crate::model_cache::ModelCache;
-use crate::state::AppState;
-use crate::valkey::Valkey;
-use crate::worker_pool::WorkerPool;
+use crate::machinery::jobs::JobRegistry;
+use crate::machinery::metrics::{self, Metrics};
+use crate::machinery::model_cache::ModelCache;
+use crate::machinery::valkey_connection::Valkey;
+use crate::machinery::worker_pool::WorkerPool;
+use crate::startup::configuration::ServeSettings;
 
 /// The request timeout, where to count its expiries, and the pool whose model work a timed-out
 /// request may have been waiting for.
@@ -53,7 +60,7 @@ async fn request_timeout(
     // time limit; timing it out would orphan a job nobody could poll or cancel.
     if request
         .extensions()
-        .get::<crate::jobs::JobContext>()
+        .get::<crate::machinery::jobs::JobContext>()
         .is_some()
         || crate::api::jobs::submit::job_submission(&request).is_some()
     {
@@ -71,7 +78,7 @@ async fn request_timeout(
                 .forecast(
                     0.0,
                     policy.pool.workers(),
-                    crate::work_ledger::Lane::Synchronous,
+                    crate::machinery::work_ledger::Lane::Synchronous,
                 )
                 .ahead_s;
             let retry_after = (shared_ends_s.ceil() as u64).clamp(1, 3600);
@@ -208,9 +215,9 @@ fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
 /// threads' share of the machine), logging how long it took or why it failed.
 fn warm_vehicle_model(state: &AppState) {
     let started = std::time::Instant::now();
-    let budget = crate::api::http::limits::ModelBudget {
+    let budget = crate::machinery::model_budget::ModelBudget {
         threads: state.pool.workers(),
-        ..crate::api::http::limits::ModelBudget::unlimited()
+        ..crate::machinery::model_budget::ModelBudget::unlimited()
     };
     match crate::api::model_runs::receptance::rail_receptance_table(
         &crate::domain::profile::nominal_site(),
@@ -253,7 +260,7 @@ pub struct Application {
     listener: TcpListener,
     router: Router,
     state: AppState,
-    connection_limits: crate::server::ConnectionLimits,
+    connection_limits: crate::machinery::server::ConnectionLimits,
 }
 
 impl Application {
@@ -313,7 +320,7 @@ impl Application {
     fn model_cache(
         settings: &ServeSettings,
         valkey: Option<&Arc<Valkey>>,
-        seal: crate::model_store::entry::Seal,
+        seal: crate::machinery::model_store::entry::Seal,
     ) -> ModelCache {
         if let Some(valkey) = valkey {
             let ttl = Duration::from_secs_f64(settings.cache_ttl_hours * 3600.0);
@@ -322,7 +329,8 @@ impl Application {
                 ttl_hours = settings.cache_ttl_hours,
                 "shared model cache"
             );
-            let store = crate::model_store::ValkeyStore::new(valkey.clone(), ttl).sealed_with(seal);
+            let store = crate::machinery::model_store::ValkeyStore::new(valkey.clone(), ttl)
+                .sealed_with(seal);
             return ModelCache::with_store(settings.model_cache_entries, Some(Arc::new(store)));
         }
         let dir = settings.persistent_cache_dir();
@@ -333,13 +341,13 @@ impl Application {
         }
         let store = dir.and_then(|dir| {
             let max_bytes = settings.cache_dir_max_mib.saturating_mul(1 << 20);
-            match crate::model_store::DirectoryStore::open(&dir, max_bytes) {
+            match crate::machinery::model_store::DirectoryStore::open(&dir, max_bytes) {
                 Ok(store) => {
                     let store = store.sealed_with(seal);
                     tracing::info!(directory = %store.dir().display(),
-                        bytes = crate::model_store::ModelStore::bytes(&store),
+                        bytes = crate::machinery::model_store::ModelStore::bytes(&store),
                         max_mib = settings.cache_dir_max_mib, "persistent model cache");
-                    Some(Arc::new(store) as Arc<dyn crate::model_store::ModelStore>)
+                    Some(Arc::new(store) as Arc<dyn crate::machinery::model_store::ModelStore>)
                 }
                 Err(error) => {
                     tracing::warn!(%error, directory = %dir.display(),
@@ -363,13 +371,13 @@ impl Application {
             .transpose()
             .map_err(std::io::Error::other)?;
         let seal = settings.cache_seal()?;
-        if matches!(seal, crate::model_store::entry::Seal::Keyed(_)) {
+        if matches!(seal, crate::machinery::model_store::entry::Seal::Keyed(_)) {
             tracing::info!("model store entries sealed with the key of --cache-key-file");
         }
         let state = AppState {
             catalogue,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
-            uploads: crate::upload_buffer::UploadBuffer::new(
+            uploads: crate::machinery::upload_buffer::UploadBuffer::new(
                 settings.upload_buffer_mib.saturating_mul(1 << 20),
             ),
             limits: settings.limits(),
@@ -380,7 +388,9 @@ impl Application {
             jobs: Arc::new(match &valkey {
                 Some(valkey) => JobRegistry::with_shared(
                     settings.job_settings(),
-                    Arc::new(crate::jobs::shared::SharedJobs::new(valkey.clone())),
+                    Arc::new(crate::machinery::jobs::valkey_records::SharedJobs::new(
+                        valkey.clone(),
+                    )),
                 ),
                 None => JobRegistry::new(settings.job_settings()),
             }),
@@ -417,7 +427,7 @@ impl Application {
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
         let _sharing = self.share_jobs();
-        crate::server::serve(self.listener, self.router, self.connection_limits, async {
+        crate::machinery::server::serve(self.listener, self.router, self.connection_limits, async {
             shutdown.await;
             None
         })
@@ -453,9 +463,13 @@ impl Application {
             let _ = report.send(crate::api::jobs::stopping::drain(&state, deadline).await);
             Some(deadline.saturating_duration_since(std::time::Instant::now()))
         };
-        let requests_finished =
-            crate::server::serve(self.listener, self.router, self.connection_limits, draining)
-                .await?;
+        let requests_finished = crate::machinery::server::serve(
+            self.listener,
+            self.router,
+            self.connection_limits,
+            draining,
+        )
+        .await?;
         Ok(Stopped {
             requests_finished,
             jobs: drained.await.unwrap_or_default(),

@@ -321,7 +321,7 @@ mod tests {
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     use super::*;
-    use crate::model_store::StoreError;
+    use crate::machinery::model_store::StoreError;
 
     /// A store shared by "replicas" in one process: values and claims in memory, a claim held
     /// by whoever set it until released or expired.

@@ -134,7 +134,10 @@ pub async fn require_key(
     }
     // A job taken over from another replica, run again here: its owner was checked when it was
     // submitted (an extension, never from the network).
-    if let Some(resumed) = request.extensions().get::<crate::jobs::ResumedJob>() {
+    if let Some(resumed) = request
+        .extensions()
+        .get::<crate::machinery::jobs::ResumedJob>()
+    {
         let owner = resumed.owner;
         request.extensions_mut().insert(CallerKey(owner));
         return next.run(request).await;

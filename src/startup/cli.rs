@@ -6,7 +6,7 @@ use std::path::Path;
 use std::time::Duration;
 
 use crate::api::force_density::compute as force_density;
-use crate::api::http::limits::{ModelBudget, RequestLimits};
+use crate::api::http::limits::RequestLimits;
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::ApiError;
 use crate::api::http::query_string::parse_query;
@@ -16,10 +16,11 @@ use crate::api::openapi;
 use crate::api::transfer_mobility::predict;
 use crate::api::tvi::compute::TviInput;
 use crate::api::tvi::request::TviQuery;
-use crate::configuration::{ComputeInput, OutputArgs};
 use crate::domain::profile::ProfileCatalogue;
-use crate::model_cache::ModelCache;
-use crate::progress_bar::with_progress_bar;
+use crate::machinery::model_budget::ModelBudget;
+use crate::machinery::model_cache::ModelCache;
+use crate::startup::configuration::{ComputeInput, OutputArgs};
+use crate::startup::progress_bar::with_progress_bar;
 
 fn read_body(file: Option<&Path>) -> Result<Vec<u8>, String> {
     Ok(match file {

@@ -1,6 +1,6 @@
 //! Command line and environment: one flag and one variable for each setting.
 
-use crate::model_cache::DEFAULT_MODEL_CACHE_ENTRIES;
+use crate::machinery::model_cache::DEFAULT_MODEL_CACHE_ENTRIES;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
@@ -8,8 +8,8 @@ use axum::http::{HeaderName, HeaderValue, Method, header};
 use clap::{Parser, Subcommand};
 use tower_http::cors::{AllowOrigin, CorsLayer};
 
-use crate::auth::{ApiKeys, load_keys};
-use crate::jobs::{
+use crate::api::http::auth::{ApiKeys, load_keys};
+use crate::machinery::jobs::{
     DEFAULT_JOB_RETENTION_SECONDS, DEFAULT_JOB_TIME_LIMIT_SECONDS, DEFAULT_MAX_JOBS,
     DEFAULT_MAX_JOBS_PER_KEY, JobSettings,
 };
@@ -312,7 +312,7 @@ pub struct ServeSettings {
     /// finished ones. A job whose body does not fit is refused (503 `too-many-jobs`), an
     /// answer that does not fit is kept as a 507 problem (ask for it synchronously, where it is
     /// streamed).
-    #[arg(long, env = "TVI_JOB_MEMORY_MIB", default_value_t = crate::jobs::DEFAULT_JOB_MEMORY_MIB,
+    #[arg(long, env = "TVI_JOB_MEMORY_MIB", default_value_t = crate::machinery::jobs::DEFAULT_JOB_MEMORY_MIB,
           value_parser = parse_upload_mib)]
     pub job_memory_mib: usize,
     /// Longest time a job may take from its submission (its wait for a worker included); it
@@ -343,7 +343,7 @@ pub struct ServeSettings {
     pub no_persistent_cache: bool,
     /// Bound of the persistent cache directory, in MiB (all model versions in it together):
     /// above it, the least recently used results are removed, down to nine tenths of it.
-    #[arg(long, env = "TVI_CACHE_DIR_MAX_MIB", default_value_t = crate::model_store::DEFAULT_STORE_MAX_MIB,
+    #[arg(long, env = "TVI_CACHE_DIR_MAX_MIB", default_value_t = crate::machinery::model_store::DEFAULT_STORE_MAX_MIB,
           value_parser = parse_store_mib)]
     pub cache_dir_max_mib: u64,
     /// A Valkey (or Redis) server shared by every replica, `redis://[user:password@]host[:port][/db]`:
@@ -382,9 +382,9 @@ fn parse_ttl_hours(text: &str) -> Result<f64, String> {
 impl ServeSettings {
     /// How the model store's entries are sealed: keyed by the contents of --cache-key-file,
     /// else unkeyed; an unreadable or too short key file is an error.
-    pub fn cache_seal(&self) -> std::io::Result<crate::model_store::entry::Seal> {
+    pub fn cache_seal(&self) -> std::io::Result<crate::machinery::model_store::entry::Seal> {
         let Some(path) = &self.cache_key_file else {
-            return Ok(crate::model_store::entry::Seal::Unkeyed);
+            return Ok(crate::machinery::model_store::entry::Seal::Unkeyed);
         };
         let bytes = std::fs::read(path)
             .map_err(|error| invalid(format!("--cache-key-file {}: {error}", path.display())))?;
@@ -392,7 +392,7 @@ impl ServeSettings {
             .strip_suffix(b"\n")
             .map(|key| key.strip_suffix(b"\r").unwrap_or(key))
             .unwrap_or(&bytes);
-        crate::model_store::entry::Seal::keyed(key)
+        crate::machinery::model_store::entry::Seal::keyed(key)
             .map_err(|reason| invalid(format!("--cache-key-file {}: {reason}", path.display())))
     }
 
@@ -473,8 +473,8 @@ impl ServeSettings {
     }
 
     /// The connection layer's limits, the connection cap from the file-descriptor limit unless set.
-    pub fn connection_limits(&self) -> crate::server::ConnectionLimits {
-        crate::server::ConnectionLimits {
+    pub fn connection_limits(&self) -> crate::machinery::server::ConnectionLimits {
+        crate::machinery::server::ConnectionLimits {
             max_connections: self.max_connections.unwrap_or_else(default_max_connections),
             header_read_timeout: std::time::Duration::from_secs_f64(
                 self.header_read_timeout_seconds,
@@ -493,7 +493,7 @@ impl ServeSettings {
         }
         self.cache_dir
             .clone()
-            .or_else(crate::model_store::default_store_dir)
+            .or_else(crate::machinery::model_store::default_store_dir)
     }
 
     pub fn worker_count(&self) -> usize {
@@ -526,7 +526,7 @@ impl Default for ServeSettings {
             model_cache_entries: DEFAULT_MODEL_CACHE_ENTRIES,
             max_jobs: DEFAULT_MAX_JOBS,
             max_jobs_per_key: DEFAULT_MAX_JOBS_PER_KEY,
-            job_memory_mib: crate::jobs::DEFAULT_JOB_MEMORY_MIB,
+            job_memory_mib: crate::machinery::jobs::DEFAULT_JOB_MEMORY_MIB,
             job_time_limit_seconds: DEFAULT_JOB_TIME_LIMIT_SECONDS,
             job_retention_seconds: DEFAULT_JOB_RETENTION_SECONDS,
             warm_vehicle_model: true,
@@ -534,7 +534,7 @@ impl Default for ServeSettings {
             // results on disk by default, so that tests never touch the user's cache.
             cache_dir: None,
             no_persistent_cache: true,
-            cache_dir_max_mib: crate::model_store::DEFAULT_STORE_MAX_MIB,
+            cache_dir_max_mib: crate::machinery::model_store::DEFAULT_STORE_MAX_MIB,
             cache_url: None,
             cache_ttl_hours: DEFAULT_CACHE_TTL_HOURS,
             cache_key_file: None,

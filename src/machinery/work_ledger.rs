@@ -8,7 +8,7 @@
 //! calibrated on an idle machine, and a busy or slower one delivers less.
 //!
 //! Jobs' work is accounted apart ([`Lane::Job`]): jobs run on their own share of the workers
-//! ([`crate::worker_pool`]), so a synchronous request waits in the queue only for the
+//! ([`crate::machinery::worker_pool`]), so a synchronous request waits in the queue only for the
 //! synchronous work admitted before it, whatever the jobs hold; but a model computation spreads
 //! over every core, so while jobs compute, a synchronous request's own work and the work ahead
 //! of it go at a share of the machine: one part in 1 + (jobs computing). A job waits for both

@@ -10,7 +10,7 @@
 //! With a shared server (`--cache-url`), every job is also published there ([`shared`]): any
 //! replica answers its state and result, and a job whose replica died is run again by another.
 
-pub mod shared;
+pub mod valkey_records;
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -22,7 +22,7 @@ use tokio::sync::watch;
 use tokio::task::AbortHandle;
 
 use crate::domain::progress::{ProgressSnapshot, WorkProgress};
-use crate::upload_buffer::{Reservation, UploadBuffer};
+use crate::machinery::upload_buffer::{Reservation, UploadBuffer};
 
 /// Default for [`JobSettings::max_jobs`].
 pub const DEFAULT_MAX_JOBS: usize = 16;
@@ -141,7 +141,7 @@ pub struct JobView {
 
 impl JobView {
     /// A job as the shared server holds it.
-    pub fn of_record(record: shared::JobRecord) -> Self {
+    pub fn of_record(record: valkey_records::JobRecord) -> Self {
         let answer = record.answer.map(|(status, headers, body, finished_at)| {
             Arc::new(JobAnswer::ended_at(status, headers, body, finished_at))
         });
@@ -200,7 +200,7 @@ pub struct Job {
     /// Whether the shared server holds its record (it may not have answered at submission).
     published: std::sync::atomic::AtomicBool,
     /// Its request, kept while it is unfinished to publish it (again) with its record.
-    request: Mutex<Option<shared::StoredRequest>>,
+    request: Mutex<Option<valkey_records::StoredRequest>>,
     /// Whether the shared server holds its answer: until it does, this replica keeps its lease
     /// (another would take it for an orphan and run it again) and tries again.
     answer_recorded: std::sync::atomic::AtomicBool,
@@ -244,15 +244,15 @@ impl Job {
     }
 
     /// Keeps its request for publishing (a job of a shared server).
-    pub fn keep_request(&self, request: shared::StoredRequest) {
+    pub fn keep_request(&self, request: valkey_records::StoredRequest) {
         if self.answer().is_none() {
             *lock(&self.request) = Some(request);
         }
     }
 
     /// Its record for the shared server, its owner given as a tag.
-    pub fn record(&self, owner_tag: String) -> shared::JobRecord {
-        shared::JobRecord {
+    pub fn record(&self, owner_tag: String) -> valkey_records::JobRecord {
+        valkey_records::JobRecord {
             id: self.id.clone(),
             operation: self.operation.clone(),
             owner_tag,
@@ -429,7 +429,7 @@ pub struct JobRegistry {
     settings: JobSettings,
     jobs: Mutex<HashMap<String, Arc<Job>>>,
     /// The server the replicas share jobs in, if any.
-    shared: Option<Arc<shared::SharedJobs>>,
+    shared: Option<Arc<valkey_records::SharedJobs>>,
     /// Jobs cancelled here while the shared server did not answer.
     pending_cancellations: Mutex<Vec<String>>,
     /// What the jobs hold together: bodies and answers.
@@ -451,14 +451,14 @@ impl JobRegistry {
     }
 
     /// Jobs held here and published in `shared`.
-    pub fn with_shared(settings: JobSettings, shared: Arc<shared::SharedJobs>) -> Self {
+    pub fn with_shared(settings: JobSettings, shared: Arc<valkey_records::SharedJobs>) -> Self {
         Self {
             shared: Some(shared),
             ..Self::new(settings)
         }
     }
 
-    pub fn shared(&self) -> Option<&Arc<shared::SharedJobs>> {
+    pub fn shared(&self) -> Option<&Arc<valkey_records::SharedJobs>> {
         self.shared.as_ref()
     }
 
@@ -541,7 +541,7 @@ impl JobRegistry {
     /// and submission time.
     pub fn adopt(
         &self,
-        record: &shared::JobRecord,
+        record: &valkey_records::JobRecord,
         owner: Option<usize>,
     ) -> Result<Arc<Job>, JobsFull> {
         self.hold(

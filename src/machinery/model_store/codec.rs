@@ -2,17 +2,14 @@
 //! answers exactly what it answered before.
 //!
 //! The rail receptance table (1.2 MB of complex numbers, the value worth storing most) and TM_L
-//! sets are written as little-endian IEEE 754 words, with no dependency and at memory speed. An
-//! answer of `POST /transfer-mobility/predict` is kept as its JSON, which it already is on the
-//! wire: serde_json writes the shortest representation that reads back to the same double and
-//! reads with `float_roundtrip` (Cargo.toml), so the numbers are exact; its internally tagged
-//! track enum and skipped fields rule out the compact non-self-describing serde formats.
+//! sets are written as little-endian IEEE 754 words, with no dependency and at memory speed, and
+//! so is a site's prediction (the model's TM_L per band and its single-frequency responses):
+//! domain types only, so that a change of the API's JSON never changes what the store holds.
 
-use crate::api::input::prediction::dto::PredictResponse;
 use crate::domain::bands::Band;
 use crate::domain::reference::LineTransferMobility;
 use crate::domain::spectrum::BandSpectrum;
-use crate::domain::track_ground::RailReceptanceTable;
+use crate::domain::track_ground::{FrequencyResponse, Prediction, RailReceptanceTable};
 use num_complex::Complex64;
 
 use super::Kind;
@@ -37,6 +34,9 @@ impl Writer {
         self.0.push(value);
     }
     pub fn u32(&mut self, value: u32) {
+        self.0.extend_from_slice(&value.to_le_bytes());
+    }
+    pub fn u64(&mut self, value: u64) {
         self.0.extend_from_slice(&value.to_le_bytes());
     }
     pub fn f64(&mut self, value: f64) {
@@ -65,6 +65,9 @@ impl Reader<'_> {
     pub fn u32(&mut self) -> Option<u32> {
         self.take().map(u32::from_le_bytes)
     }
+    pub fn u64(&mut self) -> Option<u64> {
+        self.take().map(u64::from_le_bytes)
+    }
     pub fn f64(&mut self) -> Option<f64> {
         self.take().map(|b| f64::from_bits(u64::from_le_bytes(b)))
     }
@@ -84,13 +87,90 @@ impl Reader<'_> {
     }
 }
 
-impl Persist for PredictResponse {
+impl Persist for Prediction {
     const KIND: Kind = Kind::Prediction;
     fn encode(&self) -> Vec<u8> {
-        serde_json::to_vec(self).expect("an answer serialises")
+        let mut out = Writer::default();
+        let distances = self
+            .band_levels
+            .first()
+            .map_or(0, |(_, levels)| levels.len());
+        out.len(distances);
+        out.len(self.band_levels.len());
+        for (band, levels) in &self.band_levels {
+            out.band(*band);
+            levels.iter().for_each(|&level| out.f64(level));
+        }
+        out.len(self.responses.len());
+        for response in &self.responses {
+            out.f64(response.frequency_hz);
+            response
+                .line_transfer_mobility
+                .iter()
+                .for_each(|&value| out.f64(value));
+            match response.rail_receptance_m_per_n {
+                Some(value) => {
+                    out.u8(1);
+                    out.f64(value.re);
+                    out.f64(value.im);
+                }
+                None => out.u8(0),
+            }
+            out.u8(u8::from(response.converged));
+            out.u64(response.integrand_evaluations as u64);
+        }
+        out.u64(self.computation_time.as_secs());
+        out.u32(self.computation_time.subsec_nanos());
+        out.0
     }
+
     fn decode(bytes: &[u8]) -> Option<Self> {
-        serde_json::from_slice(bytes).ok()
+        let mut input = Reader(bytes);
+        let distances = input.len(0)?;
+        let bands = input.len(1 + 8 * distances)?;
+        let mut band_levels = Vec::with_capacity(bands);
+        for _ in 0..bands {
+            let band = input.band()?;
+            let levels = (0..distances).map(|_| input.f64()).collect::<Option<_>>()?;
+            band_levels.push((band, levels));
+        }
+        let count = input.len(8 * (1 + distances) + 10)?;
+        let mut responses = Vec::with_capacity(count);
+        for _ in 0..count {
+            let frequency_hz = input.f64()?;
+            let line_transfer_mobility =
+                (0..distances).map(|_| input.f64()).collect::<Option<_>>()?;
+            let rail_receptance_m_per_n = match input.u8()? {
+                0 => None,
+                1 => Some(Complex64::new(input.f64()?, input.f64()?)),
+                _ => return None,
+            };
+            let converged = match input.u8()? {
+                0 => false,
+                1 => true,
+                _ => return None,
+            };
+            responses.push(FrequencyResponse {
+                frequency_hz,
+                line_transfer_mobility,
+                rail_receptance_m_per_n,
+                converged,
+                integrand_evaluations: usize::try_from(input.u64()?).ok()?,
+            });
+        }
+        let seconds = input.u64()?;
+        let nanos = input.u32()?;
+        if nanos >= 1_000_000_000 || !input.done() {
+            return None;
+        }
+        let prediction = Prediction {
+            band_levels,
+            responses,
+            computation_time: std::time::Duration::new(seconds, nanos),
+        };
+        // Only one encoding of a prediction (its distance count is its bands' own): the stored
+        // one, or nothing.
+        (prediction.encode() == bytes).then_some(prediction)
     }
 }
 
@@ -274,5 +354,60 @@ mod tests {
         let bytes = sets.encode();
         assert_eq!(SiteLineTransferMobilities::decode(&bytes), Some(sets));
         assert!(SiteLineTransferMobilities::decode(&bytes[..bytes.len() - 1]).is_none());
+    }
+
+    fn prediction() -> Prediction {
+        let response = |frequency_hz: f64, rail: Option<Complex64>, converged| FrequencyResponse {
+            frequency_hz,
+            line_transfer_mobility: vec![1e-7 / frequency_hz, 3e-8 / frequency_hz.sqrt()],
+            rail_receptance_m_per_n: rail,
+            converged,
+            integrand_evaluations: 417,
+        };
+        Prediction {
+            band_levels: vec![
+                (Band::from_frequency(10.0).unwrap(), vec![-141.3, -149.87]),
+                (
+                    Band::from_frequency(12.5).unwrap(),
+                    vec![-139.1, f64::MIN_POSITIVE],
+                ),
+            ],
+            responses: vec![
+                response(10.0, Some(Complex64::new(1.1e-9, -2.2e-10)), true),
+                response(12.5, None, false),
+            ],
+            computation_time: std::time::Duration::new(2, 123_456_789),
+        }
+    }
+
+    // What a restarted service reads is what it computed: every double, flag and nanosecond.
+    #[test]
+    fn a_prediction_round_trips_bit_for_bit() {
+        let prediction = prediction();
+        let bytes = prediction.encode();
+        let back = Prediction::decode(&bytes).unwrap();
+        assert_eq!(back, prediction);
+        assert_eq!(back.encode(), bytes);
+    }
+
+    #[test]
+    fn a_cut_or_altered_prediction_does_not_decode() {
+        let bytes = prediction().encode();
+        for len in [0, 3, 4, 8, 9, bytes.len() / 2, bytes.len() - 1] {
+            assert!(Prediction::decode(&bytes[..len]).is_none(), "{len}");
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(Prediction::decode(&longer).is_none());
+        // Another distance count than the bands', a band past the last, a flag not 0 or 1.
+        let (mut distances, mut band, mut flag) = (bytes.clone(), bytes.clone(), bytes.clone());
+        distances[0] = 1;
+        band[8] = 200;
+        let first_response = 8 + 2 * (1 + 16) + 4;
+        flag[first_response + 8 * 3] = 2;
+        for altered in [&distances, &band, &flag] {
+            assert!(Prediction::decode(altered).is_none());
+        }
+        assert!(Prediction::decode(&[0xff; 8]).is_none());
     }
 }

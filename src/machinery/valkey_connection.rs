@@ -1,5 +1,5 @@
 //! Connections to the Valkey (or Redis) server that several replicas share (`--cache-url`): the
-//! model store ([`crate::model_store::ValkeyStore`]) and the shared jobs ([`crate::jobs::shared`])
+//! model store ([`crate::machinery::model_store::ValkeyStore`]) and the shared jobs ([`crate::machinery::jobs::valkey_records`])
 //! both run their commands through [`Valkey::run`].
 //!
 //! The server going away never fails a request: a command that cannot reach it fails at once

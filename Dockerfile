@@ -8,8 +8,15 @@
 # with the digests of `docker buildx imagetools inspect rust:1.95-slim-bookworm` and
 # `… debian:bookworm-slim` (this repository's build machines cannot reach Docker Hub to fill
 # them in; the tags below are the fallback).
+#
+# A binary built elsewhere instead of the Rust stage (CI's `cargo build --release --locked`, checked
+# by scripts/image-check.sh): put it at target/release/tvi-service of a build context of its own
+# (this directory's .dockerignore leaves target/ out) and pass
+#   --build-arg BINARY_SOURCE=prebuilt
+# Only the stages the runtime stage needs are built, so the Rust stage is then skipped.
 ARG RUST_IMAGE=rust:1.95-slim-bookworm
 ARG RUNTIME_IMAGE=debian:bookworm-slim
+ARG BINARY_SOURCE=build
 
 FROM ${RUST_IMAGE} AS build
 WORKDIR /src
@@ -30,10 +37,23 @@ COPY benches ./benches
 # Make sure the placeholder build above is not taken for the real one.
 RUN touch src/main.rs src/lib.rs && cargo build --release --locked --bin tvi-service
 
+# The binary, from one of two stages chosen by BINARY_SOURCE: built above (`build`, the default),
+# or taken from the build context (`prebuilt`).
+FROM scratch AS binary-build
+COPY --from=build /src/target/release/tvi-service /tvi-service
+
+FROM scratch AS binary-prebuilt
+COPY target/release/tvi-service /tvi-service
+
+# The `:-build` repeats the default for buildah (podman build), whose choice of the stages to build
+# (1.28, Debian bookworm's) does not see an ARG's default and would skip `binary-build`.
+# hadolint ignore=DL3006
+FROM binary-${BINARY_SOURCE:-build} AS binary
+
 FROM ${RUNTIME_IMAGE} AS runtime
 RUN useradd --system --uid 10001 --no-create-home tvi \
     && mkdir -p /var/cache/tvi-service && chown tvi /var/cache/tvi-service
-COPY --from=build /src/target/release/tvi-service /usr/local/bin/tvi-service
+COPY --from=binary /tvi-service /usr/local/bin/tvi-service
 USER tvi
 ENV TVI_LISTEN=0.0.0.0:8080
 # The persistent model cache (computed sites, rail receptances): mount a volume here so that a

@@ -661,3 +661,232 @@ pub fn compute_report(
     let canonical = CanonicalRequest::of_json(body)?;
     levels_report(&request, &response, &canonical).map(String::into_bytes)
 }
+
+#[cfg(test)]
+mod tests {
+    use serde_json::{Value, json};
+
+    use super::*;
+    use crate::domain::reference::LineTransferMobility;
+    use crate::domain::spectrum::BandSpectrum;
+
+    /// The one-third-octave bands 1–250 Hz, as `POST /levels` takes a force density.
+    const BANDS_HZ: [f64; 25] = [
+        1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5,
+        40.0, 50.0, 63.0, 80.0, 100.0, 125.0, 160.0, 200.0, 250.0,
+    ];
+
+    /// A vehicle given by its force density, `level_db` in every band, `tilt_db` more per band.
+    fn vehicle(id: &str, level_db: f64, tilt_db: f64) -> Value {
+        let levels: Vec<f64> = (0..BANDS_HZ.len())
+            .map(|i| level_db + tilt_db * i as f64)
+            .collect();
+        json!({"id": id, "force_density": {"frequencies_hz": BANDS_HZ, "levels_db": levels}})
+    }
+
+    fn request(body: Value) -> LevelsRequest {
+        serde_json::from_value(body).expect("a levels request's shape")
+    }
+
+    /// The pointers of a refused request's errors.
+    fn pointers(error: ApiError) -> Vec<String> {
+        let ApiError::Invalid(errors) = error else {
+            panic!("not a field error: {error:?}")
+        };
+        let mut found = Vec::new();
+        let _ = errors.map_pointers(|pointer| {
+            found.push(pointer.to_string());
+            pointer.to_string()
+        });
+        found
+    }
+
+    /// The TM_L of the nominal profile (version 4, 16 m), lowered by `drop_db` in every band.
+    fn nominal_tm_l(
+        catalogue: &ProfileCatalogue,
+        drop_db: f64,
+    ) -> BandSpectrum<LineTransferMobility> {
+        let nominal = catalogue.resolve("nominal").expect("the nominal profile");
+        BandSpectrum::from_canonical(
+            nominal
+                .bands
+                .iter()
+                .map(|b| (b.band, b.line_transfer_mobility_db - drop_db)),
+        )
+    }
+
+    /// Every vehicle's levels at the first situation with `tm_l` at `distance_m`, with no model
+    /// run: the given force densities combined with the TM_L and the building.
+    fn levels_with(
+        parsed: &ParsedLevels<'_>,
+        distance_m: f64,
+        tm_l: &BandSpectrum<LineTransferMobility>,
+    ) -> Vec<VehicleLevels> {
+        let vehicles: Vec<Vehicle> = parsed
+            .vehicles
+            .iter()
+            .map(|v| match v {
+                ParsedVehicle::Ready(v) => v.clone(),
+                ParsedVehicle::Model(_) => panic!("a model vehicle needs a model run"),
+            })
+            .collect();
+        let situation = &parsed.situations[0];
+        let profile = profile_at(situation, parsed.wm_convention, 0, distance_m, tm_l)
+            .expect("the building covers the bands");
+        let result = assess_vehicles(parsed, &vehicles, &profile.weighting).expect("assessed");
+        vehicle_levels(parsed, &profile, &result)
+    }
+
+    fn three_vehicles_at_one_situation() -> LevelsRequest {
+        request(json!({
+            "vehicles": [vehicle("A", 60.0, 0.0), vehicle("B", 63.0, 0.0), vehicle("C", 55.0, 0.4)],
+            "reference_vehicle": "A",
+            "situations": [{"id": "X", "distances_m": [16, 32]}],
+        }))
+    }
+
+    #[test]
+    fn the_reference_vehicle_differs_from_itself_by_0_db_and_an_offset_one_by_its_offset() {
+        // ΔL = L_i − L_ref (paper §7): the reference's own difference is 0 dB exactly, and a
+        // force density 3 dB higher in every band is 3 dB louder in vibration and noise alike.
+        let catalogue = ProfileCatalogue::built_in();
+        let given = three_vehicles_at_one_situation();
+        let parsed = parse(&given, &catalogue, RequestLimits::default()).expect("valid");
+        assert_eq!(parsed.reference, 0);
+        let levels = levels_with(&parsed, 16.0, &nominal_tm_l(&catalogue, 0.0));
+        assert_eq!(levels[0].id, "A");
+        assert_eq!(levels[0].delta_vibration_db, 0.0);
+        assert_eq!(levels[0].delta_noise_db, 0.0);
+        assert!((levels[1].delta_vibration_db - 3.0).abs() < 1e-9);
+        assert!((levels[1].delta_noise_db - 3.0).abs() < 1e-9);
+        assert!((levels[1].vibration_db - levels[0].vibration_db - 3.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_tm_l_lower_by_6_db_farther_away_lowers_every_level_by_6_db_but_no_difference() {
+        // The building levels are L_F + TM_L + the building's terms, band by band: a TM_L that
+        // decays by 6 dB from 16 m to 32 m lowers the floor velocity and room noise of every
+        // band, and the overall levels, by 6 dB; the differences between vehicles stay.
+        let catalogue = ProfileCatalogue::built_in();
+        let given = three_vehicles_at_one_situation();
+        let parsed = parse(&given, &catalogue, RequestLimits::default()).expect("valid");
+        let near = levels_with(&parsed, 16.0, &nominal_tm_l(&catalogue, 0.0));
+        let far = levels_with(&parsed, 32.0, &nominal_tm_l(&catalogue, 6.0));
+        for (n, f) in near.iter().zip(&far) {
+            assert!(
+                (n.vibration_db - f.vibration_db - 6.0).abs() < 1e-9,
+                "{}",
+                n.id
+            );
+            assert!((n.noise_dba - f.noise_dba - 6.0).abs() < 1e-9, "{}", n.id);
+            assert!((n.delta_vibration_db - f.delta_vibration_db).abs() < 1e-9);
+            assert!((n.delta_noise_db - f.delta_noise_db).abs() < 1e-9);
+            for (a, b) in [
+                (&n.floor_velocity, &f.floor_velocity),
+                (&n.room_noise, &f.room_noise),
+            ] {
+                assert_eq!(a.frequencies_hz, b.frequencies_hz);
+                for (a, b) in a.levels_db.iter().zip(&b.levels_db) {
+                    assert!((a - b - 6.0).abs() < 1e-9, "{a} vs {b}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn at_the_nominal_tm_l_and_building_the_levels_are_the_nominal_profiles_tvis() {
+        // Paper Eqs. 2–4 are the nominal special case of §7: the nominal site's TM_L at 16 m in
+        // the nominal building gives each vehicle its TVIs under profile nominal (version 4).
+        let catalogue = ProfileCatalogue::built_in();
+        let given = three_vehicles_at_one_situation();
+        let parsed = parse(&given, &catalogue, RequestLimits::default()).expect("valid");
+        let levels = levels_with(&parsed, 16.0, &nominal_tm_l(&catalogue, 0.0));
+        let nominal = catalogue.resolve("nominal").expect("the nominal profile");
+        let vehicles: Vec<Vehicle> = parsed
+            .vehicles
+            .iter()
+            .map(|v| match v {
+                ParsedVehicle::Ready(v) => v.clone(),
+                ParsedVehicle::Model(_) => unreachable!(),
+            })
+            .collect();
+        let tvis = assess_vehicles(&parsed, &vehicles, &nominal.weighting).expect("assessed");
+        for (levels, tvi) in levels.iter().zip(&tvis.vehicles) {
+            assert!((levels.vibration_db - tvi.tvi_db.vibration).abs() < 1e-9);
+            assert!((levels.noise_dba - tvi.tvi_db.noise).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn every_error_of_a_levels_request_is_found_at_its_pointer() {
+        // One parse finds them all: a repeated distance, a receiver closer than 1 m, an unknown
+        // building, an S-wave speed below 50 m/s, a repeated situation id, more DIN 4150-2
+        // passages than the night has 30 s intervals (960), an unknown reference vehicle.
+        let given = request(json!({
+            "vehicles": [vehicle("A", 60.0, 0.0)],
+            "reference_vehicle": "Q",
+            "situations": [
+                {"id": "X", "distances_m": [8, 8], "building": "castle"},
+                {"id": "X", "distances_m": [0.5], "site": {"ground": {"s_wave_m_s": 10}}},
+            ],
+            "criteria": {"din_4150_2": {"area": "mixed", "period": "night", "passages": 961}},
+        }));
+        let catalogue = ProfileCatalogue::built_in();
+        let error = parse(&given, &catalogue, RequestLimits::default())
+            .err()
+            .expect("refused");
+        let found = pointers(error);
+        for pointer in [
+            "/situations/0/distances_m/1",
+            "/situations/0/building",
+            "/situations/1/id",
+            "/situations/1/distances_m/0",
+            "/situations/1/site/ground/s_wave_m_s",
+            "/criteria/din_4150_2/passages",
+            "/reference_vehicle",
+        ] {
+            assert!(
+                found.iter().any(|p| p == pointer),
+                "{pointer} not in {found:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn counts_past_the_limits_are_refused_at_their_pointer() {
+        // MAX_VEHICLES (50) vehicles at most, and the server's --max-level-situations and
+        // --max-level-distances: one more of each is refused where the list is.
+        let catalogue = ProfileCatalogue::built_in();
+        let limits = RequestLimits {
+            max_level_situations: 2,
+            max_level_distances: 3,
+            ..RequestLimits::default()
+        };
+        let situation = |id: &str, distances: &[f64]| json!({"id": id, "distances_m": distances});
+        let many: Vec<Value> = (0..=MAX_VEHICLES)
+            .map(|i| vehicle(&format!("V{i}"), 60.0, 0.0))
+            .collect();
+        let too_many = request(json!({
+            "vehicles": many,
+            "situations": [situation("X", &[16.0]), situation("Y", &[16.0]), situation("Z", &[16.0])],
+        }));
+        let found = pointers(parse(&too_many, &catalogue, limits).err().expect("refused"));
+        assert_eq!(found, ["/vehicles", "/situations"]);
+        // At the limits, the same request is valid.
+        let at_limits = request(json!({
+            "vehicles": many[..MAX_VEHICLES],
+            "situations": [situation("X", &[8.0, 16.0, 32.0]), situation("Y", &[16.0])],
+        }));
+        assert!(parse(&at_limits, &catalogue, limits).is_ok());
+        let far_too_many = request(json!({
+            "vehicles": [vehicle("A", 60.0, 0.0)],
+            "situations": [situation("X", &[8.0, 16.0, 32.0, 64.0])],
+        }));
+        let found = pointers(
+            parse(&far_too_many, &catalogue, limits)
+                .err()
+                .expect("refused"),
+        );
+        assert_eq!(found, ["/situations/0/distances_m"]);
+    }
+}

@@ -602,3 +602,173 @@ pub fn compute_json(
         compute(request, catalogue, cache, budget)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use serde_json::{Value, json};
+
+    use super::*;
+    use crate::domain::bands::Band;
+
+    /// The one-third-octave bands 1–250 Hz, over which a study weights force densities.
+    const BANDS_HZ: [f64; 25] = [
+        1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5,
+        40.0, 50.0, 63.0, 80.0, 100.0, 125.0, 160.0, 200.0, 250.0,
+    ];
+
+    /// A force density of `level_db` in every band, `tilt_db` more per band.
+    fn force_density(level_db: f64, tilt_db: f64) -> Value {
+        let levels: Vec<f64> = (0..BANDS_HZ.len())
+            .map(|i| level_db + tilt_db * i as f64)
+            .collect();
+        json!({"frequencies_hz": BANDS_HZ, "levels_db": levels})
+    }
+
+    fn request(body: Value) -> RobustnessRequest {
+        serde_json::from_value(body).expect("a study's shape")
+    }
+
+    /// The pointers of a refused study's errors.
+    fn pointers(error: ApiError) -> Vec<String> {
+        let ApiError::Invalid(errors) = error else {
+            panic!("not a field error: {error:?}")
+        };
+        let mut found = Vec::new();
+        let _ = errors.map_pointers(|pointer| {
+            found.push(pointer.to_string());
+            pointer.to_string()
+        });
+        found
+    }
+
+    /// A study of obtained force densities only: no vehicle model, so no model run.
+    fn computed(body: Value) -> RobustnessResponse {
+        compute(
+            &request(body),
+            &ProfileCatalogue::built_in(),
+            &ModelCache::new(0),
+            &ModelBudget::unlimited(),
+        )
+        .expect("a valid study")
+    }
+
+    #[test]
+    fn a_difference_the_same_at_every_site_has_no_spread_and_the_reference_none() {
+        // Paper §6, Table 5: the spread of a vehicle's ΔTVI is max − min over the sites. B is
+        // 3 dB above the reference A at both sites (0 dB spread), C 3 dB above at S1 and 5 dB
+        // at S2 (2 dB spread); A's own ΔTVI is 0 dB at every site.
+        let answer = computed(json!({
+            "vehicles": [
+                {"id": "A", "force_densities": {"S1": force_density(60.0, 0.0), "S2": force_density(58.0, 0.2)}},
+                {"id": "B", "force_densities": {"S1": force_density(63.0, 0.0), "S2": force_density(61.0, 0.2)}},
+                {"id": "C", "force_densities": {"S1": force_density(63.0, 0.0), "S2": force_density(63.0, 0.2)}},
+            ],
+            "sites": [{"id": "S1"}, {"id": "S2", "track": {"type": "slab"}}],
+        }));
+        assert_eq!(answer.reference_vehicle, "A");
+        assert_eq!(answer.profile, "nominal@4");
+        assert_eq!(answer.sites.len(), 2);
+        for site in &answer.sites {
+            assert_eq!(site.vehicles[0].delta_vibration_db, 0.0, "{}", site.id);
+            assert_eq!(site.vehicles[0].delta_noise_db, 0.0, "{}", site.id);
+            assert!((site.vehicles[1].delta_vibration_db - 3.0).abs() < 1e-9);
+            // Nothing was predicted, so no receptance table was asked for.
+            assert!(!site.track_receptance_cached);
+        }
+        let spread = |i: usize| {
+            let v = &answer.vehicles[i];
+            (v.delta_vibration_spread_db, v.delta_noise_spread_db)
+        };
+        assert_eq!(spread(0), (0.0, 0.0));
+        assert!(spread(1).0.abs() < 1e-9 && spread(1).1.abs() < 1e-9);
+        assert!(!answer.vehicles[1].vibration_class_changes);
+        assert!((spread(2).0 - 2.0).abs() < 1e-9 && (spread(2).1 - 2.0).abs() < 1e-9);
+        assert!(answer.model_parameters.is_empty());
+    }
+
+    #[test]
+    fn transposing_adds_the_models_difference_between_the_sites_band_by_band() {
+        // L_F,transposed = L_F + (L_F,model at the reference site − L_F,model at this site), in
+        // each band the three share; a band one of them lacks is left out.
+        let band = |hz: f64| Band::from_frequency(hz).expect("a band");
+        let spectrum = |levels: &[(f64, f64)]| -> BandSpectrum<ForceDensity> {
+            BandSpectrum::from_canonical(levels.iter().map(|&(hz, l)| (band(hz), l)))
+        };
+        let obtained = spectrum(&[(10.0, 60.0), (12.5, 61.0), (16.0, 62.0)]);
+        let reference = spectrum(&[(10.0, 50.0), (12.5, 52.0), (16.0, 54.0)]);
+        let at_site = spectrum(&[(10.0, 48.0), (12.5, 53.0)]);
+        let corrected = transposed(&obtained, &reference, &at_site);
+        let bands: Vec<(Band, f64)> = corrected.iter().collect();
+        assert_eq!(bands, [(band(10.0), 62.0), (band(12.5), 60.0)]);
+        // At the reference site itself, nothing moves.
+        assert_eq!(transposed(&obtained, &reference, &reference), obtained);
+    }
+
+    #[test]
+    fn every_error_of_a_study_is_found_at_its_pointer() {
+        // One parse finds them all: a force density for a site the study does not have, none
+        // for one it has, a vehicle with no source, a site without a track (vehicles run on
+        // one), a soil-only profile (nominal@1), an unknown reference vehicle and transposition
+        // site.
+        let given = request(json!({
+            "vehicles": [
+                {"id": "A", "force_densities": {"S1": force_density(60.0, 0.0), "S2": force_density(60.0, 0.0),
+                                                "S9": force_density(60.0, 0.0)}},
+                {"id": "B", "force_densities": {"S1": force_density(60.0, 0.0)}},
+                {"id": "C"},
+            ],
+            "sites": [{"id": "S1"}, {"id": "S2", "track": {"type": "none"}}],
+            "profile": "nominal@1",
+            "reference_vehicle": "Q",
+            "transposition": {"reference_site": "S7"},
+        }));
+        let catalogue = ProfileCatalogue::built_in();
+        let found = pointers(parse(&given, &catalogue).err().expect("refused"));
+        for pointer in [
+            "/vehicles/0/force_densities/S9",
+            "/vehicles/1/force_densities",
+            "/vehicles/2",
+            "/sites/1/track",
+            "/profile",
+            "/reference_vehicle",
+            "/transposition/reference_site",
+        ] {
+            assert!(
+                found.iter().any(|p| p == pointer),
+                "{pointer} not in {found:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_study_compares_2_to_50_vehicles_at_1_to_10_sites() {
+        // Past MAX_VEHICLES or MAX_SITES (each site may need seconds of model), or with nothing
+        // to compare, the study is refused at the list before anything else is read.
+        let catalogue = ProfileCatalogue::built_in();
+        let vehicle = |id: String| json!({"id": id, "force_densities": {}});
+        let sites: Vec<Value> = (0..=MAX_SITES)
+            .map(|j| json!({"id": format!("S{j}")}))
+            .collect();
+        let one = request(json!({"vehicles": [vehicle("A".into())], "sites": sites}));
+        assert_eq!(
+            pointers(parse(&one, &catalogue).err().expect("refused")),
+            ["/vehicles", "/sites"]
+        );
+        let many: Vec<Value> = (0..=MAX_VEHICLES)
+            .map(|i| vehicle(format!("V{i}")))
+            .collect();
+        let too_many = request(json!({"vehicles": many, "sites": []}));
+        assert_eq!(
+            pointers(parse(&too_many, &catalogue).err().expect("refused")),
+            ["/vehicles", "/sites"]
+        );
+        // At the limits the counts pass (what is wrong is then each vehicle's force densities).
+        let at_limits =
+            request(json!({"vehicles": many[..MAX_VEHICLES], "sites": sites[..MAX_SITES]}));
+        let found = pointers(parse(&at_limits, &catalogue).err().expect("refused"));
+        assert!(
+            !found.iter().any(|p| p == "/vehicles" || p == "/sites"),
+            "{found:?}"
+        );
+    }
+}

@@ -458,3 +458,238 @@ pub fn vehicle_model(
         unevenness_pointer,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::http::problem::ApiError;
+    use crate::api::input::vehicle_model::dto::WavelengthSpectrum;
+    use crate::domain::vehicle::presets::preset;
+
+    /// The model parsed at `/m`, or the pointer of each error found.
+    fn parsed(
+        vehicle: &VehicleInput,
+        speed_km_h: f64,
+        excitation: &ExcitationInput,
+    ) -> Result<ParsedVehicleModel, Vec<String>> {
+        let mut parser = Parser::default();
+        let result = vehicle_model(&mut parser, vehicle, speed_km_h, excitation, "/m");
+        match parser.finish(result) {
+            Ok(model) => Ok(model),
+            Err(ApiError::Invalid(errors)) => {
+                let mut found = Vec::new();
+                let _ = errors.map_pointers(|pointer| {
+                    found.push(pointer.to_string());
+                    pointer.to_string()
+                });
+                Err(found)
+            }
+            Err(other) => panic!("not a field error: {other:?}"),
+        }
+    }
+
+    /// The vehicle an echo describes, every parameter given.
+    fn input_of(echo: &VehicleParametersOut) -> VehicleInput {
+        VehicleInput {
+            preset: Some(echo.preset.clone()),
+            model: Some(echo.model.clone()),
+            body_mass_kg: Some(echo.body_mass_kg),
+            body_pitch_inertia_kg_m2: Some(echo.body_pitch_inertia_kg_m2),
+            bogie_mass_kg: Some(echo.bogie_mass_kg),
+            bogie_pitch_inertia_kg_m2: Some(echo.bogie_pitch_inertia_kg_m2),
+            wheelset_mass_kg: Some(echo.wheelset_mass_kg),
+            primary_stiffness_n_m: Some(echo.primary_stiffness_n_m),
+            primary_damping_n_s_m: Some(echo.primary_damping_n_s_m),
+            secondary_stiffness_n_m: Some(echo.secondary_stiffness_n_m),
+            secondary_damping_n_s_m: Some(echo.secondary_damping_n_s_m),
+            bogie_centre_distance_m: echo.bogie_centre_distance_m,
+            axle_spacing_m: Some(echo.axle_spacing_m),
+            vehicle_length_m: Some(echo.vehicle_length_m),
+            static_axle_load_n: Some(echo.static_axle_load_n),
+            hertz_constant_m_n_2_3: Some(echo.hertz_constant_m_n_2_3),
+        }
+    }
+
+    #[test]
+    fn an_empty_vehicle_is_the_latest_intercity_preset_on_normal_ballasted_track() {
+        // Paper T1 (preset `intercity`, version 2) with every parameter of the preset, over the
+        // `ballasted-normal` unevenness with no wheel roughness; the echo names the version.
+        let model = parsed(&VehicleInput::default(), 100.0, &ExcitationInput::default())
+            .expect("the defaults are valid");
+        let intercity = preset(Preset::Intercity);
+        assert_eq!(model.vehicle, intercity.parameters);
+        assert_eq!(model.used.vehicle.preset, "intercity@2");
+        assert_eq!(
+            model.used.vehicle,
+            vehicle_echo("intercity@2", &intercity.parameters)
+        );
+        assert_eq!(model.speed_m_s, 100.0 / 3.6);
+        assert_eq!(model.used.unevenness.track, "ballasted-normal");
+        assert_eq!(model.used.unevenness.wheel_roughness, "none");
+        assert_eq!(model.unevenness_pointer, "/m/unevenness");
+    }
+
+    #[test]
+    fn a_heavier_body_adds_g_times_each_axles_share_to_its_static_load() {
+        // A bogie vehicle carries its body on four axles: 4000 kg more body is 1000 kg more per
+        // axle, g · 1000 kg = 9806.65 N more static axle load, unless the load is given.
+        let intercity = preset(Preset::Intercity).parameters;
+        let heavier = VehicleInput {
+            body_mass_kg: Some(intercity.body_mass_kg + 4000.0),
+            ..VehicleInput::default()
+        };
+        let model = parsed(&heavier, 100.0, &ExcitationInput::default()).expect("valid");
+        let added = model.vehicle.static_axle_load_n - intercity.static_axle_load_n;
+        assert!(
+            (added - STANDARD_GRAVITY_M_S2 * 1000.0).abs() < 1e-6,
+            "{added}"
+        );
+        let given = VehicleInput {
+            static_axle_load_n: Some(120e3),
+            ..heavier
+        };
+        let model = parsed(&given, 100.0, &ExcitationInput::default()).expect("valid");
+        assert_eq!(model.vehicle.static_axle_load_n, 120e3);
+    }
+
+    #[test]
+    fn every_error_of_a_model_vehicle_is_found_at_its_pointer() {
+        // One parse finds them all: a wheelset lighter than 200 kg, a speed above 400 km/h, an
+        // unknown track unevenness, and a wheel spectrum with fewer values than wavelengths.
+        let vehicle = VehicleInput {
+            wheelset_mass_kg: Some(50.0),
+            ..VehicleInput::default()
+        };
+        let excitation = ExcitationInput {
+            track: Some(UnevennessInput::Preset("cobbles".into())),
+            wheel_roughness: Some(UnevennessInput::Spectrum(WavelengthSpectrum {
+                wavelengths_m: vec![0.5, 0.4, 0.315],
+                levels_db: Some(vec![10.0, 9.0]),
+                psd_m3: None,
+            })),
+        };
+        let found = parsed(&vehicle, 500.0, &excitation).expect_err("refused");
+        assert_eq!(
+            found,
+            [
+                "/m/vehicle/wheelset_mass_kg",
+                "/m/speed_km_h",
+                "/m/unevenness/track",
+                "/m/unevenness/wheel_roughness/levels_db",
+            ]
+        );
+        // Beyond 5–400 km/h, or no number, only the speed is wrong.
+        for speed_km_h in [4.9, 400.1, f64::NAN] {
+            let found = parsed(
+                &VehicleInput::default(),
+                speed_km_h,
+                &ExcitationInput::default(),
+            );
+            assert_eq!(
+                found.expect_err("refused"),
+                ["/m/speed_km_h"],
+                "{speed_km_h}"
+            );
+        }
+    }
+
+    #[test]
+    fn parameters_that_do_not_enter_the_model_are_refused_at_their_pointers() {
+        // A wheelset model has no suspension and no body (1 DOF per axle); an articulated
+        // vehicle has no bogie centre distance; an unknown preset or model is said where named.
+        let wheelset = VehicleInput {
+            model: Some("wheelset".into()),
+            secondary_stiffness_n_m: Some(1e6),
+            body_mass_kg: Some(40e3),
+            wheelset_mass_kg: Some(1500.0),
+            ..VehicleInput::default()
+        };
+        let found = parsed(&wheelset, 100.0, &ExcitationInput::default()).expect_err("refused");
+        assert_eq!(
+            found,
+            [
+                "/m/vehicle/body_mass_kg",
+                "/m/vehicle/secondary_stiffness_n_m"
+            ]
+        );
+        let articulated = VehicleInput {
+            preset: Some("intercity-articulated".into()),
+            bogie_centre_distance_m: Some(19.0),
+            ..VehicleInput::default()
+        };
+        let found = parsed(&articulated, 100.0, &ExcitationInput::default());
+        assert_eq!(
+            found.expect_err("refused"),
+            ["/m/vehicle/bogie_centre_distance_m"]
+        );
+        for (vehicle, pointer) in [
+            (
+                VehicleInput {
+                    preset: Some("tgv".into()),
+                    ..VehicleInput::default()
+                },
+                "/m/vehicle/preset",
+            ),
+            (
+                VehicleInput {
+                    model: Some("2-dof".into()),
+                    ..VehicleInput::default()
+                },
+                "/m/vehicle/model",
+            ),
+        ] {
+            let found = parsed(&vehicle, 100.0, &ExcitationInput::default());
+            assert_eq!(found.expect_err("refused"), [pointer]);
+        }
+    }
+
+    #[test]
+    fn the_echo_of_a_model_vehicle_is_parsed_to_the_same_model() {
+        // A fixed point: the echo names the preset's version and every parameter, so giving it
+        // back changes nothing (an overridden intercity with wheel roughness, and the freight
+        // wagon with disc-braked wheels).
+        let cases = [
+            (
+                VehicleInput {
+                    wheelset_mass_kg: Some(1800.0),
+                    primary_stiffness_n_m: Some(2e6),
+                    ..VehicleInput::default()
+                },
+                160.0,
+                ExcitationInput {
+                    track: None,
+                    wheel_roughness: Some(UnevennessInput::Preset("high".into())),
+                },
+            ),
+            (
+                VehicleInput {
+                    preset: Some("freight".into()),
+                    ..VehicleInput::default()
+                },
+                100.0,
+                ExcitationInput {
+                    track: None,
+                    wheel_roughness: Some(UnevennessInput::Preset("disc-braked".into())),
+                },
+            ),
+        ];
+        for (vehicle, speed_km_h, excitation) in cases {
+            let first = parsed(&vehicle, speed_km_h, &excitation).expect("valid");
+            let again = ExcitationInput {
+                track: Some(UnevennessInput::Preset(first.used.unevenness.track.clone())),
+                wheel_roughness: Some(UnevennessInput::Preset(
+                    first.used.unevenness.wheel_roughness.clone(),
+                )),
+            };
+            let second = parsed(
+                &input_of(&first.used.vehicle),
+                first.used.speed_km_h,
+                &again,
+            )
+            .expect("its echo is valid");
+            assert_eq!(second.used, first.used);
+            assert_eq!(second.vehicle, first.vehicle);
+            assert_eq!(second.unevenness, first.unevenness);
+        }
+    }
+}

@@ -1,218 +1,35 @@
-//! Command line and environment: one flag and one variable for each setting.
+//! The server's settings (`tvi-service serve`): one flag and one variable for each.
 
-use crate::machinery::model_cache::DEFAULT_MODEL_CACHE_ENTRIES;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
-use axum::http::{HeaderName, HeaderValue, Method, header};
-use clap::{Parser, Subcommand};
-use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::cors::CorsLayer;
 
+use super::limits::BatchLimits;
+use super::parsers::{
+    parse_connection_count, parse_job_count, parse_positive_seconds, parse_queue_capacity,
+    parse_store_mib, parse_ttl_hours, parse_upload_mib, parse_worker_count,
+};
+use super::{cors, invalid};
 use crate::api::http::auth::{ApiKeys, load_keys};
+use crate::api::http::limits::{DEFAULT_BODY_READ_TIMEOUT_SECONDS, RequestLimits};
 use crate::machinery::jobs::{
     DEFAULT_JOB_RETENTION_SECONDS, DEFAULT_JOB_TIME_LIMIT_SECONDS, DEFAULT_MAX_JOBS,
     DEFAULT_MAX_JOBS_PER_KEY, JobSettings,
 };
-
-use crate::api::http::limits::{
-    DEFAULT_BODY_READ_TIMEOUT_SECONDS, DEFAULT_MAX_LEVEL_DISTANCES, DEFAULT_MAX_LEVEL_SITUATIONS,
-    DEFAULT_MAX_MEASUREMENTS, DEFAULT_MAX_VEHICLES, RequestLimits,
-};
+use crate::machinery::model_cache::DEFAULT_MODEL_CACHE_ENTRIES;
 
 /// Default maximum body size: room for 10,000 vehicles with one measurement each over 26 bands.
 pub const DEFAULT_MAX_BODY_BYTES: usize = 32 * 1024 * 1024;
 
-#[derive(Debug, Parser)]
-#[command(
-    name = "tvi-service",
-    version,
-    about = "Track-independent vehicle indicator (TVI) service for railway ground-borne vibration and noise",
-    // The server's flags belong to serving (`tvi-service [FLAGS]` or `tvi-service serve [FLAGS]`);
-    // each other command takes only its own.
-    args_conflicts_with_subcommands = true
-)]
-pub struct Cli {
-    #[command(subcommand)]
-    pub command: Option<Command>,
-    #[command(flatten)]
-    pub serve: ServeSettings,
-}
+/// Default for [`ServeSettings::cache_ttl_hours`]: a week.
+pub const DEFAULT_CACHE_TTL_HOURS: f64 = 168.0;
 
-/// How a command prints its JSON answer.
-#[derive(Clone, Copy, Debug, Default, clap::Args)]
-pub struct OutputArgs {
-    /// Pretty-print the JSON (the default when standard output is a terminal).
-    #[arg(long)]
-    pub pretty: bool,
-}
+/// Default request-body buffer, MiB: 32 bodies at the default 32 MiB limit.
+pub const DEFAULT_UPLOAD_BUFFER_MIB: usize = 1024;
 
-// Parsed once per process: the serve settings' size beside the other commands does not matter.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Subcommand)]
-pub enum Command {
-    /// Serve the HTTP API (the default; the same flags are accepted without the command name).
-    Serve(ServeSettings),
-    /// Compute one POST /tvi request body from FILE (or standard input) and print the response.
-    Compute {
-        /// Request body file, JSON or CSV (`*.csv`); standard input when absent or `-`.
-        file: Option<PathBuf>,
-        #[command(flatten)]
-        limits: ComputeLimits,
-        #[command(flatten)]
-        input: ComputeInput,
-        #[command(flatten)]
-        output: OutputArgs,
-        /// Print the ranking as CSV (one row per vehicle), as `Accept: text/csv` answers.
-        #[arg(long, conflicts_with = "pretty")]
-        csv: bool,
-    },
-    /// Compute one POST /transfer-mobility/predict request body from FILE (or standard input)
-    /// with the track–ground model and print the response.
-    Predict {
-        /// Request body file; standard input when absent or `-`.
-        file: Option<PathBuf>,
-        #[command(flatten)]
-        output: OutputArgs,
-    },
-    /// Compute one POST /force-density/predict request body from FILE (or standard input) with
-    /// the vehicle–track interaction model and print the response.
-    ForceDensity {
-        /// Request body file; standard input when absent or `-`.
-        file: Option<PathBuf>,
-        #[command(flatten)]
-        output: OutputArgs,
-    },
-    /// Compute one POST /levels request body from FILE (or standard input): vibration and noise
-    /// in buildings at the given situations, and print the response.
-    Levels {
-        /// Request body file; standard input when absent or `-`.
-        file: Option<PathBuf>,
-        #[command(flatten)]
-        limits: LevelsLimits,
-        #[command(flatten)]
-        output: OutputArgs,
-    },
-    /// Print the OpenAPI document (as committed in openapi/openapi.json).
-    Openapi,
-    /// Ask a running service whether it is ready (`GET /readyz`): exit status 0 when it answers
-    /// 200 within the timeout, 1 otherwise. For container health checks (the image has no curl).
-    Healthcheck {
-        /// Address of the service; an unspecified address (0.0.0.0) is asked on loopback.
-        #[arg(long, env = "TVI_LISTEN", default_value = "127.0.0.1:8080")]
-        listen: SocketAddr,
-        /// Seconds to wait for the answer.
-        #[arg(long, default_value_t = 2.0, value_parser = parse_positive_seconds)]
-        timeout_seconds: f64,
-    },
-}
-
-/// What the `compute` command reads besides its file.
-#[derive(Clone, Debug, Default, clap::Args)]
-pub struct ComputeInput {
-    /// Read the body as CSV (`text/csv`), as a file named `*.csv` is read; for CSV on standard
-    /// input.
-    #[arg(long)]
-    pub csv_body: bool,
-    /// The options of POST /tvi's query string, e.g. `profile=nominal@1&outside_bands=ignore`
-    /// (those of a CSV body, and `detail`).
-    #[arg(long)]
-    pub query: Option<String>,
-}
-
-/// The limits that apply to the `compute` command's request.
-#[derive(Clone, Copy, Debug, clap::Args)]
-pub struct ComputeLimits {
-    /// Maximum number of vehicles in the request; more are refused as the server refuses them.
-    #[arg(long, env = "TVI_MAX_VEHICLES", default_value_t = DEFAULT_MAX_VEHICLES)]
-    pub max_vehicles: usize,
-    /// Maximum number of measurements over all vehicles of the request; more are refused as
-    /// the server refuses them.
-    #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS)]
-    pub max_measurements: usize,
-}
-
-impl ComputeLimits {
-    /// The limits of the request, without timeouts.
-    pub fn without_timeouts(self) -> RequestLimits {
-        RequestLimits {
-            max_vehicles: self.max_vehicles,
-            max_measurements: self.max_measurements,
-            request_timeout: None,
-            ..RequestLimits::default()
-        }
-    }
-}
-
-/// The limits that apply to the `levels` command's request.
-#[derive(Clone, Copy, Debug, clap::Args)]
-pub struct LevelsLimits {
-    /// Maximum number of situations in the request; more are refused as the server refuses them.
-    #[arg(long, env = "TVI_MAX_LEVEL_SITUATIONS", default_value_t = DEFAULT_MAX_LEVEL_SITUATIONS,
-          value_parser = parse_level_count)]
-    pub max_level_situations: usize,
-    /// Maximum number of receiver distances of one situation; more are refused as the server
-    /// refuses them.
-    #[arg(long, env = "TVI_MAX_LEVEL_DISTANCES", default_value_t = DEFAULT_MAX_LEVEL_DISTANCES,
-          value_parser = parse_level_count)]
-    pub max_level_distances: usize,
-}
-
-impl LevelsLimits {
-    /// The limits of the request, without timeouts.
-    pub fn without_timeouts(self) -> RequestLimits {
-        RequestLimits {
-            max_level_situations: self.max_level_situations,
-            max_level_distances: self.max_level_distances,
-            request_timeout: None,
-            ..RequestLimits::default()
-        }
-    }
-}
-
-/// The server's limits on the size of a request, of each endpoint that has them.
-#[derive(Clone, Copy, Debug, clap::Args)]
-pub struct BatchLimits {
-    /// Maximum number of vehicles in one POST /tvi; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_VEHICLES", default_value_t = DEFAULT_MAX_VEHICLES)]
-    pub max_vehicles: usize,
-    /// Maximum number of measurements over all vehicles of one POST /tvi; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_MEASUREMENTS", default_value_t = DEFAULT_MAX_MEASUREMENTS)]
-    pub max_measurements: usize,
-    /// Maximum number of situations in one POST /levels; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_LEVEL_SITUATIONS", default_value_t = DEFAULT_MAX_LEVEL_SITUATIONS,
-          value_parser = parse_level_count)]
-    pub max_level_situations: usize,
-    /// Maximum number of receiver distances of one situation of POST /levels; more are refused with 422.
-    #[arg(long, env = "TVI_MAX_LEVEL_DISTANCES", default_value_t = DEFAULT_MAX_LEVEL_DISTANCES,
-          value_parser = parse_level_count)]
-    pub max_level_distances: usize,
-}
-
-impl Default for BatchLimits {
-    fn default() -> Self {
-        Self {
-            max_vehicles: DEFAULT_MAX_VEHICLES,
-            max_measurements: DEFAULT_MAX_MEASUREMENTS,
-            max_level_situations: DEFAULT_MAX_LEVEL_SITUATIONS,
-            max_level_distances: DEFAULT_MAX_LEVEL_DISTANCES,
-        }
-    }
-}
-
-impl BatchLimits {
-    /// The limits of a request, before the server's timeouts are added.
-    pub fn without_timeouts(self) -> RequestLimits {
-        RequestLimits {
-            max_vehicles: self.max_vehicles,
-            max_measurements: self.max_measurements,
-            max_level_situations: self.max_level_situations,
-            max_level_distances: self.max_level_distances,
-            request_timeout: None,
-            ..RequestLimits::default()
-        }
-    }
-}
-
+/// The server's settings: its address and workers, its timeouts, limits and keys, its caches and
+/// jobs.
 #[derive(Clone, Debug, clap::Args)]
 pub struct ServeSettings {
     /// Address to listen on.
@@ -369,16 +186,6 @@ pub struct ServeSettings {
     pub cache_key_file: Option<PathBuf>,
 }
 
-/// Default for [`ServeSettings::cache_ttl_hours`]: a week.
-pub const DEFAULT_CACHE_TTL_HOURS: f64 = 168.0;
-
-fn parse_ttl_hours(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(hours) if hours.is_finite() && hours > 0.0 && hours <= 24.0 * 366.0 => Ok(hours),
-        _ => Err(format!("{text} is not a number of hours in (0, 8784]")),
-    }
-}
-
 impl ServeSettings {
     /// How the model store's entries are sealed: keyed by the contents of --cache-key-file,
     /// else unkeyed; an unreadable or too short key file is an error.
@@ -404,52 +211,7 @@ impl ServeSettings {
     /// CORS for the configured origins (`*` for any); `Ok(None)` (no CORS headers) without any,
     /// an error for an origin that is not a valid header value.
     pub fn cors_layer(&self) -> std::io::Result<Option<CorsLayer>> {
-        let Some(list) = self.cors_allow_origins.as_deref() else {
-            return Ok(None);
-        };
-        let origins: Vec<&str> = list
-            .split(',')
-            .map(str::trim)
-            .filter(|o| !o.is_empty())
-            .collect();
-        if origins.is_empty() {
-            return Ok(None);
-        }
-        let allow = if origins == ["*"] {
-            AllowOrigin::any()
-        } else {
-            let values = origins
-                .iter()
-                .map(|o| {
-                    if *o == "*" {
-                        return Err(invalid(format!(
-                            "CORS origin \"*\" cannot be combined with others: {list}"
-                        )));
-                    }
-                    HeaderValue::from_str(o)
-                        .map_err(|_| invalid(format!("{o} is not a valid CORS origin")))
-                })
-                .collect::<std::io::Result<Vec<_>>>()?;
-            AllowOrigin::list(values)
-        };
-        Ok(Some(
-            CorsLayer::new()
-                .allow_origin(allow)
-                .allow_methods([Method::GET, Method::POST, Method::DELETE])
-                .allow_headers([
-                    header::CONTENT_TYPE,
-                    header::AUTHORIZATION,
-                    HeaderName::from_static("x-request-id"),
-                    HeaderName::from_static("prefer"),
-                ])
-                .expose_headers([
-                    HeaderName::from_static("x-request-id"),
-                    header::RETRY_AFTER,
-                    header::LOCATION,
-                    header::CONTENT_LOCATION,
-                    HeaderName::from_static("preference-applied"),
-                ]),
-        ))
+        cors::cors_layer(self.cors_allow_origins.as_deref())
     }
 
     pub fn job_settings(&self) -> JobSettings {
@@ -542,51 +304,6 @@ impl Default for ServeSettings {
     }
 }
 
-fn parse_positive_seconds(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(seconds) if seconds.is_finite() && seconds > 0.0 && seconds <= 86_400.0 => Ok(seconds),
-        _ => Err(format!("{text} is not a number of seconds in (0, 86400]")),
-    }
-}
-
-fn parse_count(text: &str, range: std::ops::RangeInclusive<usize>) -> Result<usize, String> {
-    match text.parse::<usize>() {
-        Ok(n) if range.contains(&n) => Ok(n),
-        _ => Err(format!(
-            "{text} is not a whole number from {} to {}",
-            range.start(),
-            range.end()
-        )),
-    }
-}
-
-fn parse_worker_count(text: &str) -> Result<usize, String> {
-    parse_count(text, 1..=4096)
-}
-
-fn parse_job_count(text: &str) -> Result<usize, String> {
-    parse_count(text, 1..=10_000)
-}
-
-fn parse_level_count(text: &str) -> Result<usize, String> {
-    parse_count(text, 1..=1000)
-}
-
-/// Default request-body buffer, MiB: 32 bodies at the default 32 MiB limit.
-pub const DEFAULT_UPLOAD_BUFFER_MIB: usize = 1024;
-
-fn parse_upload_mib(text: &str) -> Result<usize, String> {
-    parse_count(text, 1..=1_048_576)
-}
-
-fn parse_store_mib(text: &str) -> Result<u64, String> {
-    parse_count(text, 1..=16 * 1_048_576).map(|mib| mib as u64)
-}
-
-fn parse_connection_count(text: &str) -> Result<usize, String> {
-    parse_count(text, 1..=1_000_000)
-}
-
 /// The file-descriptor limit less 64 (the listener, logs, worker threads' files), kept within
 /// 16–4096; 1024 where the limit cannot be read.
 fn default_max_connections() -> usize {
@@ -603,12 +320,4 @@ fn default_max_connections() -> usize {
         }
     }
     1024
-}
-
-fn parse_queue_capacity(text: &str) -> Result<usize, String> {
-    parse_count(text, 0..=1_000_000)
-}
-
-fn invalid(message: String) -> std::io::Error {
-    std::io::Error::new(std::io::ErrorKind::InvalidInput, message)
 }

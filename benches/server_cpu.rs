@@ -1,9 +1,17 @@
-//! Server CPU per request of `POST /tvi` against its fair floor `POST /_echo` (parse the body into
-//! a `serde_json::Value`, serialise the held `/tvi` answer for it: the same bytes in and out, no
-//! domain work), measured as the server process's own CPU time (`/proc/PID/stat`), rounds
-//! interleaved, so that the client's share of the two cores does not enter. Run through
-//! `scripts/server-cpu.sh`. `CPU_ROUNDS` (default 3) and `CPU_SECONDS` (server CPU per
-//! measurement, default 1.5) set the length.
+//! Server CPU per request of `POST /tvi` against two floors that move the same bytes with no
+//! domain work (parse the body into a `serde_json::Value`, serialise the held `/tvi` answer for
+//! it):
+//!
+//! - `POST /_echo` of the service itself (feature `bench-echo`), through all its layers: what
+//!   the domain work and the worker pool's hand-off cost;
+//! - a bare axum router in a process of its own (this bench's executable, run with
+//!   `--bare-floor`): one route, no layers: what the service's layers cost besides.
+//!
+//! Measured as each server process's own CPU time (`/proc/PID/stat`), rounds interleaved, so
+//! that the client's share of the two cores does not enter. Run through `scripts/server-cpu.sh`.
+//! `CPU_ROUNDS` (default 3) and `CPU_SECONDS` (server CPU per measurement, default 1.5) set the
+//! length; `CPU_BASELINE_BINARY` names another build (an earlier commit's, with `bench-echo`) to
+//! measure in the same rounds, before and after side by side.
 
 mod support;
 
@@ -11,6 +19,57 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use support::{Server, many_vehicles_request};
+
+mod bare_floor {
+    //! The bare floor: an axum 0.8 router with the one measured route and no layers.
+
+    use std::sync::{Arc, Mutex};
+
+    use axum::body::Bytes;
+    use axum::http::{StatusCode, header};
+    use axum::response::IntoResponse;
+    use axum::routing::{get, post, put};
+
+    /// The answer `POST /bare` serialises, as `/_echo` holds it: a `Value`.
+    static ANSWER: Mutex<Option<Arc<serde_json::Value>>> = Mutex::new(None);
+
+    /// `POST /bare`: the body parsed into a `Value`, the held answer serialised.
+    async fn bare(body: Bytes) -> impl IntoResponse {
+        let Ok(_request) = serde_json::from_slice::<serde_json::Value>(&body) else {
+            return (StatusCode::BAD_REQUEST, Vec::new()).into_response();
+        };
+        let answer = ANSWER.lock().unwrap().clone();
+        let Some(answer) = answer else {
+            return (StatusCode::CONFLICT, Vec::new()).into_response();
+        };
+        let json = serde_json::to_vec(answer.as_ref()).unwrap();
+        ([(header::CONTENT_TYPE, "application/json")], json).into_response()
+    }
+
+    /// `PUT /_answer`: the answer to hold (outside the measurement).
+    async fn hold(body: Bytes) -> StatusCode {
+        match serde_json::from_slice(&body) {
+            Ok(value) => {
+                *ANSWER.lock().unwrap() = Some(Arc::new(value));
+                StatusCode::NO_CONTENT
+            }
+            Err(_) => StatusCode::BAD_REQUEST,
+        }
+    }
+
+    /// Serves the bare floor on `listen` until killed.
+    pub async fn serve(listen: &str) {
+        let router = axum::Router::new()
+            .route("/bare", post(bare))
+            .route("/_answer", put(hold))
+            .route("/readyz", get(|| async { StatusCode::OK }))
+            // Not a layer on the way: axum's default 2 MB cap on a body, lifted for the large
+            // requests and answers.
+            .layer(axum::extract::DefaultBodyLimit::disable());
+        let listener = tokio::net::TcpListener::bind(listen).await.unwrap();
+        axum::serve(listener, router).await.unwrap();
+    }
+}
 
 /// Keep-alive connections sending at once: enough to keep both server cores busy.
 const CLIENTS: usize = 4;
@@ -64,6 +123,16 @@ async fn main() {
             .and_then(|s| s.parse().ok())
             .unwrap_or(default)
     };
+    let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--bare-floor") {
+        let listen = args
+            .iter()
+            .skip_while(|a| *a != "--listen")
+            .nth(1)
+            .expect("--listen ADDRESS");
+        bare_floor::serve(listen).await;
+        return;
+    }
     let rounds = env("CPU_ROUNDS", 3.0) as usize;
     let seconds_per_measurement = env("CPU_SECONDS", 1.5);
     let bodies = [
@@ -87,42 +156,96 @@ async fn main() {
     );
     // No vehicle-model warm-up in the background: it would be counted as request CPU.
     let quiet: &[&str] = &["--warm-vehicle-model", "false"];
-    let server = Server::start(18190, quiet).await;
+    // The build under test, and another one (an earlier commit's) measured in the same rounds.
+    let mut builds = vec![("now", Server::start(18190, quiet).await)];
+    if let Ok(baseline) = std::env::var("CPU_BASELINE_BINARY") {
+        let args = ["--no-persistent-cache", quiet[0], quiet[1]];
+        builds.insert(
+            0,
+            (
+                "before",
+                Server::start_binary(&baseline, 18193, &args).await,
+            ),
+        );
+    }
+    let this_bench = std::env::current_exe().unwrap();
+    let bare = Server::start_binary(this_bench.to_str().unwrap(), 18192, &["--bare-floor"]).await;
     let client = reqwest::Client::new();
-    println!("\n| request | round | `/tvi` ms | floor `/_echo` ms | floor ÷ `/tvi` |");
-    println!("|---|---:|---:|---:|---:|");
+    println!(
+        "\n| request | round | build | `/tvi` ms | `/_echo` ms | bare axum ms | `/_echo` ÷ `/tvi` | bare ÷ `/tvi` |"
+    );
+    println!("|---|---:|---|---:|---:|---:|---:|---:|");
     for (name, body) in &bodies {
-        // Warm-up, which also holds the floor's answer; the count is sized from /tvi's cost over
+        // Warm-up, which also holds the floors' answer; the count is sized from /tvi's cost over
         // enough requests for the CPU clock's ticks (10 ms) not to matter.
-        cpu_per_request(&server, &client, "/_echo", body, 2).await;
+        for (_, server) in &builds {
+            cpu_per_request(server, &client, "/_echo", body, 2).await;
+        }
+        let answer = client
+            .post(format!("{}/tvi", builds[0].1.url))
+            .header("content-type", "application/json")
+            .body(body.as_ref().clone())
+            .send()
+            .await
+            .unwrap()
+            .bytes()
+            .await
+            .unwrap();
+        let held = client
+            .put(format!("{}/_answer", bare.url))
+            .body(answer)
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(held.status(), 204);
+        cpu_per_request(&bare, &client, "/bare", body, 2).await;
         let mut warm_count = 2;
         let per_request = loop {
-            let per_request = cpu_per_request(&server, &client, "/tvi", body, warm_count).await;
+            let server = &builds[0].1;
+            let per_request = cpu_per_request(server, &client, "/tvi", body, warm_count).await;
             if per_request * warm_count as f64 >= 0.2 {
                 break per_request;
             }
             warm_count *= 2;
         };
         let count = ((seconds_per_measurement / per_request) as usize).clamp(4, 50_000);
-        let mut ratios = Vec::new();
+        let mut ratios = vec![(Vec::new(), Vec::new()); builds.len()];
         for round in 1..=rounds {
-            let tvi = cpu_per_request(&server, &client, "/tvi", body, count).await;
-            let floor = cpu_per_request(&server, &client, "/_echo", body, count).await;
-            ratios.push(floor / tvi);
+            let floor = cpu_per_request(&bare, &client, "/bare", body, count).await;
+            // The builds take turns going first: what runs first in a round runs on a machine
+            // that has just served another process.
+            let mut order: Vec<usize> = (0..builds.len()).collect();
+            order.rotate_left(round % builds.len());
+            for &b in &order {
+                let ((build, server), (echo_ratios, bare_ratios)) = (&builds[b], &mut ratios[b]);
+                let tvi = cpu_per_request(server, &client, "/tvi", body, count).await;
+                let echo = cpu_per_request(server, &client, "/_echo", body, count).await;
+                echo_ratios.push(echo / tvi);
+                bare_ratios.push(floor / tvi);
+                println!(
+                    "| {name} ({count} requests) | {round} | {build} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} |",
+                    tvi * 1e3,
+                    echo * 1e3,
+                    floor * 1e3,
+                    echo / tvi,
+                    floor / tvi
+                );
+            }
+        }
+        let median = |ratios: &mut Vec<f64>| {
+            ratios.sort_by(f64::total_cmp);
+            ratios[ratios.len() / 2]
+        };
+        for ((build, _), (echo_ratios, bare_ratios)) in builds.iter().zip(&mut ratios) {
             println!(
-                "| {name} ({count} requests) | {round} | {:.3} | {:.3} | {:.2} |",
-                tvi * 1e3,
-                floor * 1e3,
-                floor / tvi
+                "| {name} | median | {build} | | | | **{:.2}** | **{:.2}** |",
+                median(echo_ratios),
+                median(bare_ratios)
             );
         }
-        ratios.sort_by(f64::total_cmp);
-        println!(
-            "| {name} | median | | | **{:.2}** |",
-            ratios[ratios.len() / 2]
-        );
     }
-    drop(server);
+    drop(bare);
+    drop(builds);
     // Peak memory of one large answer, on a fresh server (the runs above hold several at once).
     let (name, body) = &bodies[2];
     for detail in ["full", "summary"] {

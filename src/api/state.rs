@@ -13,8 +13,27 @@ use crate::machinery::model_cache::ModelCache;
 use crate::machinery::upload_buffer::UploadBuffer;
 use crate::machinery::worker_pool::WorkerPool;
 
+/// What every handler and layer shares, behind one `Arc`: a request clones the state once per
+/// layer that takes it and once for its handler, which is then one reference count, not one per
+/// field.
 #[derive(Clone, Debug)]
-pub struct AppState {
+pub struct AppState(Arc<SharedState>);
+
+impl AppState {
+    pub fn new(shared: SharedState) -> Self {
+        Self(Arc::new(shared))
+    }
+}
+
+impl std::ops::Deref for AppState {
+    type Target = SharedState;
+    fn deref(&self) -> &SharedState {
+        &self.0
+    }
+}
+
+#[derive(Debug)]
+pub struct SharedState {
     /// The built-in profiles, once computed (the service listens while it computes them).
     pub catalogue: Arc<OnceLock<Arc<ProfileCatalogue>>>,
     pub pool: WorkerPool,
@@ -30,7 +49,7 @@ pub struct AppState {
     pub jobs: Arc<JobRegistry>,
 }
 
-impl AppState {
+impl SharedState {
     /// What one request's track–ground computation may use: every worker's thread (a model
     /// request holds one place in the pool), the request timeout and the pool's ledger of model
     /// work. Call it when the request arrives: its timeout counts from then.
@@ -47,7 +66,7 @@ impl AppState {
         }
     }
 
-    /// [`AppState::model_budget`] of a request that is not a job.
+    /// [`SharedState::model_budget`] of a request that is not a job.
     pub fn synchronous_model_budget(&self) -> ModelBudget {
         ModelBudget::new(
             self.pool.workers(),

@@ -2,10 +2,12 @@
 //! route and status, latency histograms by route, worker queue depth, shed and timed-out requests,
 //! jobs held by state.
 
+use std::borrow::Cow;
 use std::sync::Mutex;
 use std::time::Instant;
 
 use axum::extract::{MatchedPath, Request, State};
+use axum::http::Method;
 use axum::middleware::Next;
 use axum::response::Response;
 use prometheus_client::encoding::EncodeLabelSet;
@@ -22,7 +24,8 @@ use crate::machinery::worker_pool::WorkerPool;
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
 pub struct RequestLabels {
     pub route: String,
-    pub method: String,
+    /// The standard methods' own names, without an allocation per request.
+    pub method: Cow<'static, str>,
     pub status: u16,
 }
 
@@ -155,6 +158,25 @@ impl Metrics {
 }
 
 /// Route layer: counts each answered request and its latency under its route template.
+/// A method's label: a static name for the standard ones.
+fn method_label(method: &Method) -> Cow<'static, str> {
+    static STANDARD: [Method; 9] = [
+        Method::GET,
+        Method::POST,
+        Method::PUT,
+        Method::DELETE,
+        Method::HEAD,
+        Method::OPTIONS,
+        Method::CONNECT,
+        Method::PATCH,
+        Method::TRACE,
+    ];
+    match STANDARD.iter().find(|standard| *standard == method) {
+        Some(standard) => Cow::Borrowed(standard.as_str()),
+        None => Cow::Owned(method.to_string()),
+    }
+}
+
 pub async fn track(
     State(metrics): State<std::sync::Arc<Metrics>>,
     request: Request,
@@ -165,18 +187,17 @@ pub async fn track(
         .extensions()
         .get::<MatchedPath>()
         .map_or_else(|| "unmatched".to_string(), |p| p.as_str().to_string());
-    let method = request.method().to_string();
+    let method = method_label(request.method());
     let response = next.run(request).await;
+    let mut labels = RouteLabels { route };
     metrics
         .latency
-        .get_or_create(&RouteLabels {
-            route: route.clone(),
-        })
+        .get_or_create(&labels)
         .observe(started.elapsed().as_secs_f64());
     metrics
         .requests
         .get_or_create(&RequestLabels {
-            route,
+            route: std::mem::take(&mut labels.route),
             method,
             status: response.status().as_u16(),
         })

@@ -5,6 +5,8 @@
 pub mod cli;
 pub mod configuration;
 pub mod progress_bar;
+pub mod request_id;
+pub mod route_layers;
 pub mod telemetry;
 
 use std::future::Future;
@@ -18,78 +20,22 @@ use axum::http::{Request, Uri};
 use tokio::net::TcpListener;
 use tower_http::LatencyUnit;
 use tower_http::catch_panic::CatchPanicLayer;
-use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::request_id::{PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use utoipa_swagger_ui::SwaggerUi;
 
-use crate::api::http::auth;
 use crate::api::http::body::BodyLimit;
-use crate::api::http::problem::{ApiError, TimedOutWork};
+use crate::api::http::problem::ApiError;
 use crate::api::openapi;
-use crate::api::state::AppState;
+use crate::api::state::{AppState, SharedState};
 use crate::domain::profile::ProfileCatalogue;
-use crate::domain::progress::WorkProgress;
 use crate::machinery::jobs::JobRegistry;
 use crate::machinery::metrics::{self, Metrics};
 use crate::machinery::model_cache::ModelCache;
 use crate::machinery::valkey_connection::Valkey;
 use crate::machinery::worker_pool::WorkerPool;
 use crate::startup::configuration::ServeSettings;
-
-/// The request timeout, where to count its expiries, and the pool whose model work a timed-out
-/// request may have been waiting for.
-#[derive(Clone)]
-struct TimeoutPolicy {
-    limit: Duration,
-    metrics: Arc<Metrics>,
-    pool: WorkerPool,
-}
-
-/// Answers 503 problem+json when the inner service takes longer than the limit, saying what
-/// becomes of the request's work: the request's computations count into a progress of its own
-/// (a request extension), which tells whether it waited for a computation that goes on.
-async fn request_timeout(
-    axum::extract::State(policy): axum::extract::State<TimeoutPolicy>,
-    mut request: axum::extract::Request,
-    next: axum::middleware::Next,
-) -> axum::response::Response {
-    // A job taken over from another replica runs through the whole router: its time limit and
-    // its progress are the job's (set before it came in), not a request's.
-    // A job submission is not timed either: its 202 comes within its `wait` (at most
-    // `MAX_WAIT`), its body within the body-read timeout, and its work runs under the job's own
-    // time limit; timing it out would orphan a job nobody could poll or cancel.
-    if request
-        .extensions()
-        .get::<crate::machinery::jobs::JobContext>()
-        .is_some()
-        || crate::api::jobs::submit::job_submission(&request).is_some()
-    {
-        return next.run(request).await;
-    }
-    let progress = Arc::new(WorkProgress::default());
-    request.extensions_mut().insert(progress.clone());
-    match tokio::time::timeout(policy.limit, next.run(request)).await {
-        Ok(response) => response,
-        Err(_) => {
-            policy.metrics.record_timeout();
-            // The computation waited for ends with the work admitted before: about then.
-            let ledger = policy.pool.ledger();
-            let shared_ends_s = ledger
-                .forecast(
-                    0.0,
-                    policy.pool.workers(),
-                    crate::machinery::work_ledger::Lane::Synchronous,
-                )
-                .ahead_s;
-            let retry_after = (shared_ends_s.ceil() as u64).clamp(1, 3600);
-            axum::response::IntoResponse::into_response(ApiError::Timeout {
-                limit_seconds: policy.limit.as_secs_f64(),
-                work: TimedOutWork::from_progress(Some(progress.snapshot()), Some(retry_after)),
-                job: false,
-            })
-        }
-    }
-}
+use crate::startup::route_layers::RouteLayers;
 
 /// Turns a panic in request handling into a 500 problem+json for that request only.
 pub fn panic_to_problem()
@@ -110,14 +56,13 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let max_body_bytes = settings.max_body_bytes;
     // Application::bind has already refused invalid origins with an error.
     let cors = settings.cors_layer().unwrap_or(None);
-    let timeout = TimeoutPolicy {
-        limit: Duration::from_secs_f64(settings.request_timeout_seconds),
-        metrics: state.metrics.clone(),
-        pool: state.pool.clone(),
-    };
     let (api, document) = openapi::split();
-    let route_rules = crate::api::http::route_rules::RouteRules::from_document(&document);
-    let request_id = axum::http::HeaderName::from_static("x-request-id");
+    let route_layers = RouteLayers::new(
+        state.clone(),
+        crate::api::http::route_rules::RouteRules::from_document(&document),
+        Duration::from_secs_f64(settings.request_timeout_seconds),
+    );
+    let request_id = axum::http::HeaderName::from_static(request_id::REQUEST_ID);
     #[cfg(feature = "bench-echo")]
     let api = api.route(
         "/_echo",
@@ -145,10 +90,9 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .with_state(state.clone())
         // Router layers run once the route is matched: each sees its template (MatchedPath).
         // Jobs under the route rules: a job is made only of a request they let through.
-        .layer(axum::middleware::from_fn_with_state(state.clone(), crate::api::jobs::submit::respond_async))
-        .layer(axum::middleware::from_fn_with_state(route_rules, crate::api::http::route_rules::enforce))
-        .layer(axum::middleware::from_fn_with_state(timeout, request_timeout))
-        .layer(axum::middleware::from_fn_with_state(state.api_keys.clone(), auth::require_key))
+        // Access control, the request timeout, the route rules and jobs, in this order, as one
+        // layer.
+        .layer(axum::middleware::from_fn_with_state(route_layers, route_layers::every_route))
         .layer(DefaultBodyLimit::max(max_body_bytes))
         .layer(axum::Extension(BodyLimit(max_body_bytes)))
         .layer(tower::util::option_layer(cors))
@@ -172,43 +116,21 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
                 // A router layer: the route's template is known (`/jobs/{id}`, or `unmatched`),
                 // so that a request's lines are found by route as its metrics are.
                 .make_span_with(|request: &Request<_>| {
-                    let id = request.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("-");
+                    let id = request.headers().get(request_id::REQUEST_ID).and_then(|v| v.to_str().ok()).unwrap_or("-");
                     let route = request.extensions().get::<axum::extract::MatchedPath>().map_or("unmatched", |p| p.as_str());
                     tracing::info_span!("request", method = %request.method(), route, path = %request.uri().path(), request_id = %id)
                 })
                 .on_response(DefaultOnResponse::new().level(tracing::Level::INFO).latency_unit(LatencyUnit::Micros)),
         )
         .layer(PropagateRequestIdLayer::new(request_id.clone()))
-        .layer(SetRequestIdLayer::new(request_id, MakeRequestUuid))
-        .layer(tower::util::MapRequestLayer::new(drop_unusable_request_id));
+        .layer(SetRequestIdLayer::new(request_id, request_id::RandomRequestId))
+        .layer(tower::util::MapRequestLayer::new(request_id::drop_unusable_request_id));
     // Around the whole router: only its answer carries the Allow header a 405 names.
     Router::new()
         .fallback_service(routed)
         .layer(axum::middleware::from_fn(
             crate::api::http::allowed_methods::name_allowed_methods,
         ))
-}
-
-/// Longest request id taken from a client; longer ones (or ones with other characters than
-/// letters, digits and `-_.:`) are replaced by a generated one, so that ids cannot bloat logs.
-pub const MAX_REQUEST_ID_BYTES: usize = 128;
-
-/// Removes a client's `x-request-id` that is empty, too long or not of a plain character set.
-fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
-    let usable = |value: &axum::http::HeaderValue| {
-        let bytes = value.as_bytes();
-        !bytes.is_empty()
-            && bytes.len() <= MAX_REQUEST_ID_BYTES
-            && bytes
-                .iter()
-                .all(|b| b.is_ascii_alphanumeric() || b"-_.:".contains(b))
-    };
-    let headers = request.headers_mut();
-    let values: Vec<_> = headers.get_all("x-request-id").iter().collect();
-    if values.len() != 1 || !usable(values[0]) {
-        headers.remove("x-request-id");
-    }
-    request
 }
 
 /// Puts the nominal site's rail receptance into the model cache (seconds of CPU on the worker
@@ -374,7 +296,7 @@ impl Application {
         if matches!(seal, crate::machinery::model_store::entry::Seal::Keyed(_)) {
             tracing::info!("model store entries sealed with the key of --cache-key-file");
         }
-        let state = AppState {
+        let state = AppState::new(SharedState {
             catalogue,
             pool: WorkerPool::new(settings.worker_count(), settings.queue_capacity),
             uploads: crate::machinery::upload_buffer::UploadBuffer::new(
@@ -394,7 +316,7 @@ impl Application {
                 ),
                 None => JobRegistry::new(settings.job_settings()),
             }),
-        };
+        });
         if let Some(store) = state.model_cache.store() {
             state.metrics.register_model_store(store.counters());
         }
@@ -530,6 +452,8 @@ pub fn shutdown_signal() -> impl Future<Output = ()> + Send + 'static {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::domain::progress::WorkProgress;
+    use crate::startup::route_layers::TimeoutPolicy;
     use axum::body::Body;
     use axum::routing::get;
     use tower::ServiceExt;
@@ -557,9 +481,11 @@ mod tests {
         };
         Router::new()
             .route("/slow", get(handler))
-            .layer(axum::middleware::from_fn_with_state(
-                policy,
-                request_timeout,
+            .layer(axum::middleware::from_fn(
+                move |request, next: axum::middleware::Next| {
+                    let policy = policy.clone();
+                    async move { policy.run(request, |request| next.run(request)).await }
+                },
             ))
     }
 

@@ -51,10 +51,10 @@ async fn ready_once_the_profiles_are_computed() {
 #[tokio::test]
 async fn not_ready_while_the_profiles_are_computed() {
     use std::sync::{Arc, OnceLock};
-    use tvi_service::api::state::AppState;
+    use tvi_service::api::state::{AppState, SharedState};
     use tvi_service::machinery::worker_pool::WorkerPool;
     use tvi_service::startup::configuration::ServeSettings;
-    let state = AppState {
+    let state = AppState::new(SharedState {
         catalogue: Arc::new(OnceLock::new()),
         pool: WorkerPool::new(1, 1),
         uploads: tvi_service::machinery::upload_buffer::UploadBuffer::new(1 << 20),
@@ -65,7 +65,7 @@ async fn not_ready_while_the_profiles_are_computed() {
         jobs: Arc::new(tvi_service::machinery::jobs::JobRegistry::new(
             Default::default(),
         )),
-    };
+    });
     let router = tvi_service::startup::app(state, &ServeSettings::default());
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let address = listener.local_addr().unwrap();

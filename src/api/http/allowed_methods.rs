@@ -15,7 +15,8 @@ use crate::api::http::problem::ApiError;
 /// Middleware around the whole router: a 405 gets a problem naming the request's method and the
 /// allowed ones; its headers (`Allow`, the request id, CORS) stay as they were.
 pub async fn name_allowed_methods(request: Request, next: Next) -> Response {
-    let method = request.method().to_string();
+    // A `Method` clone copies a tag for the standard methods: no allocation on the way.
+    let method = request.method().clone();
     let response = next.run(request).await;
     if response.status() != StatusCode::METHOD_NOT_ALLOWED {
         return response;
@@ -32,7 +33,7 @@ pub async fn name_allowed_methods(request: Request, next: Next) -> Response {
         .collect();
     let (mut parts, _) = response.into_parts();
     let (_, body) = ApiError::MethodNotAllowed {
-        method: Some(method),
+        method: Some(method.to_string()),
         allowed,
     }
     .into_response()

@@ -3,9 +3,8 @@
 
 use std::sync::Arc;
 
-use axum::extract::{Request, State};
+use axum::extract::Request;
 use axum::http::header;
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use subtle::ConstantTimeEq;
 
@@ -123,14 +122,12 @@ fn bearer_credentials(value: &str) -> Option<&str> {
         .then(|| credentials.trim())
 }
 
-pub async fn require_key(
-    State(keys): State<ApiKeys>,
-    mut request: Request,
-    next: Next,
-) -> Response {
+/// The request with the caller's key noted (a [`CallerKey`] extension), or its refusal: 401
+/// without a key (with `WWW-Authenticate: Bearer`), 403 with one this service does not know.
+pub fn admit(keys: &ApiKeys, mut request: Request) -> Result<Request, Response> {
     if !keys.is_enabled() || is_public(request.uri().path()) {
         request.extensions_mut().insert(CallerKey(None));
-        return next.run(request).await;
+        return Ok(request);
     }
     // A job taken over from another replica, run again here: its owner was checked when it was
     // submitted (an extension, never from the network).
@@ -140,7 +137,7 @@ pub async fn require_key(
     {
         let owner = resumed.owner;
         request.extensions_mut().insert(CallerKey(owner));
-        return next.run(request).await;
+        return Ok(request);
     }
     let presented = request
         .headers()
@@ -154,14 +151,14 @@ pub async fn require_key(
                 header::WWW_AUTHENTICATE,
                 header::HeaderValue::from_static("Bearer"),
             );
-            response
+            Err(response)
         }
         Some(key) => match keys.matching(key.as_bytes()) {
             Some(index) => {
                 request.extensions_mut().insert(CallerKey(Some(index)));
-                next.run(request).await
+                Ok(request)
             }
-            None => ApiError::Forbidden.into_response(),
+            None => Err(ApiError::Forbidden.into_response()),
         },
     }
 }

@@ -6,9 +6,8 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use axum::extract::{MatchedPath, Request, State};
+use axum::extract::{MatchedPath, Request};
 use axum::http::{Method, header};
-use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use utoipa::openapi::OpenApi;
 use utoipa::openapi::path::{Operation, ParameterIn};
@@ -149,46 +148,51 @@ fn acceptable(accept: &str, offered: &[String]) -> bool {
 }
 
 /// Middleware (a `Router::layer`, so that the matched route is known): the rule of the module.
-pub async fn enforce(State(rules): State<RouteRules>, request: Request, next: Next) -> Response {
-    let operation = request
-        .extensions()
-        .get::<MatchedPath>()
-        .and_then(|path| rules.operation(request.method(), path.as_str()));
-    let Some(operation) = operation else {
-        return next.run(request).await;
-    };
-    if let Some(name) = unknown_query_parameter(operation, request.uri().query()) {
-        let known = if operation.query_parameters.is_empty() {
-            "this operation takes none".to_string()
-        } else {
-            format!(
-                "this operation takes {}",
-                operation.query_parameters.join(", ")
-            )
+impl RouteRules {
+    /// Nothing, or the refusal of a request its operation does not allow: an unknown query
+    /// parameter (400), an `Accept` that none of its answers' media types meets (406).
+    pub fn check(&self, request: &Request) -> Result<(), Response> {
+        let rules = self;
+        let operation = request
+            .extensions()
+            .get::<MatchedPath>()
+            .and_then(|path| rules.operation(request.method(), path.as_str()));
+        let Some(operation) = operation else {
+            return Ok(());
         };
-        return ApiError::WrongType {
-            detail: format!("unknown query parameter; {known}"),
-            pointer: format!(
-                "/query/{}",
-                crate::api::http::problem::escape_pointer_token(&name)
-            ),
+        if let Some(name) = unknown_query_parameter(operation, request.uri().query()) {
+            let known = if operation.query_parameters.is_empty() {
+                "this operation takes none".to_string()
+            } else {
+                format!(
+                    "this operation takes {}",
+                    operation.query_parameters.join(", ")
+                )
+            };
+            return Err(ApiError::WrongType {
+                detail: format!("unknown query parameter; {known}"),
+                pointer: format!(
+                    "/query/{}",
+                    crate::api::http::problem::escape_pointer_token(&name)
+                ),
+            }
+            .into_response());
         }
-        .into_response();
-    }
-    let accept = request
-        .headers()
-        .get(header::ACCEPT)
-        .and_then(|v| v.to_str().ok());
-    if let Some(accept) = accept
-        && !operation.media_types.is_empty()
-        && !acceptable(accept, &operation.media_types)
-    {
-        return ApiError::NotAcceptable {
-            offered: operation.media_types.clone(),
+        let accept = request
+            .headers()
+            .get(header::ACCEPT)
+            .and_then(|v| v.to_str().ok());
+        if let Some(accept) = accept
+            && !operation.media_types.is_empty()
+            && !acceptable(accept, &operation.media_types)
+        {
+            return Err(ApiError::NotAcceptable {
+                offered: operation.media_types.clone(),
+            }
+            .into_response());
         }
-        .into_response();
+        Ok(())
     }
-    next.run(request).await
 }
 
 #[cfg(test)]

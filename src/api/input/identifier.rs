@@ -44,8 +44,11 @@ pub fn refusal(id: &str) -> Option<String> {
     None
 }
 
-/// The form ids are compared in (NFC).
+/// The form ids are compared in (NFC). ASCII text is its own NFC: copied, not normalised.
 pub fn canonical(id: &str) -> String {
+    if id.is_ascii() {
+        return id.to_owned();
+    }
     id.nfc().collect()
 }
 

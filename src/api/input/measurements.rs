@@ -175,11 +175,11 @@ impl Parser {
         pointer: &str,
     ) -> Option<assessment::Measurement> {
         let velocity_distance_m =
-            self.distance(measurement.distance_m, &format!("{pointer}/distance_m"));
-        let mut transfer_mobility_distance_m = self.distance(
-            measurement.transfer_mobility_distance_m,
-            &format!("{pointer}/transfer_mobility_distance_m"),
-        );
+            self.distance_at(measurement.distance_m, || format!("{pointer}/distance_m"));
+        let mut transfer_mobility_distance_m = self
+            .distance_at(measurement.transfer_mobility_distance_m, || {
+                format!("{pointer}/transfer_mobility_distance_m")
+            });
         let velocity = match (
             &measurement.velocity_level,
             &measurement.velocity_time_history,

@@ -113,6 +113,16 @@ impl Parser {
         label: Option<&str>,
         pointer: &str,
     ) -> Option<Reference> {
+        self.reference_at::<Q>(label, || pointer.to_owned())
+    }
+
+    /// [`Parser::reference`] with its pointer written only for an error: most requests have
+    /// none, and a pointer is an allocation.
+    pub fn reference_at<Q: Quantity>(
+        &mut self,
+        label: Option<&str>,
+        pointer: impl FnOnce() -> String,
+    ) -> Option<Reference> {
         let Some(label) = label else {
             return Some(Q::canonical_reference());
         };
@@ -123,7 +133,7 @@ impl Parser {
                 .map(|r| format!("\"{}\"", r.label))
                 .collect();
             self.error(
-                pointer,
+                pointer(),
                 format!(
                     "unknown reference \"{label}\" for a {}; accepted: {}",
                     Q::NAME,
@@ -141,10 +151,9 @@ impl Parser {
         pointer: &str,
     ) -> Option<BandSpectrum<Q>> {
         let errors_before = self.errors.len();
-        let reference = self.reference::<Q>(
-            spectrum.reference.as_deref(),
-            &format!("{pointer}/reference"),
-        );
+        let reference = self.reference_at::<Q>(spectrum.reference.as_deref(), || {
+            format!("{pointer}/reference")
+        });
         if spectrum.frequencies_hz.is_empty() {
             self.error(
                 format!("{pointer}/frequencies_hz"),
@@ -220,12 +229,21 @@ impl Parser {
 
     /// A positive finite distance in metres, if given.
     pub fn distance(&mut self, value: Option<f64>, pointer: &str) -> Option<f64> {
+        self.distance_at(value, || pointer.to_owned())
+    }
+
+    /// [`Parser::distance`] with its pointer written only for an error.
+    pub fn distance_at(
+        &mut self,
+        value: Option<f64>,
+        pointer: impl FnOnce() -> String,
+    ) -> Option<f64> {
         let distance = value?;
         if distance.is_finite() && distance > 0.0 {
             Some(distance)
         } else {
             self.error(
-                pointer,
+                pointer(),
                 format!(
                     "must be a positive distance in metres, got {}",
                     Readable(distance)

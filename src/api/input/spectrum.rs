@@ -16,8 +16,10 @@ use utoipa::ToSchema;
 #[serde(deny_unknown_fields)]
 pub struct Spectrum {
     /// Band centre frequencies in Hz.
+    #[serde(deserialize_with = "band_values")]
     pub frequencies_hz: Vec<f64>,
     /// Levels in dB re `reference`, one per frequency.
+    #[serde(deserialize_with = "band_values")]
     pub levels_db: Vec<f64>,
     /// Reference of the levels. Optional on input, where it defaults to the paper's reference for
     /// the quantity; always present on output. Accepted: velocity level `5e-8 m/s` (default),
@@ -28,6 +30,39 @@ pub struct Spectrum {
     #[schema(schema_with = reference_schema)]
     pub reference: Option<String>,
 }
+
+/// Values that arrive with a spectrum, read with one allocation of their exact length: serde_json
+/// gives a sequence no length, and a `Vec` grown from empty is moved four times on its way to the
+/// 26 bands of a spectrum. Up to [`BANDS_ON_THE_STACK`] values wait on the stack; more (which a
+/// valid spectrum never has, but the parse reports) grow as a `Vec` does.
+fn band_values<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Vec<f64>, D::Error> {
+    struct Values;
+    impl<'de> serde::de::Visitor<'de> for Values {
+        type Value = Vec<f64>;
+        // serde's own word for a `Vec`, so that a wrong type reads as it did.
+        fn expecting(&self, formatter: &mut std::fmt::Formatter) -> std::fmt::Result {
+            formatter.write_str("a sequence")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<f64>, A::Error> {
+            let mut head = [0.0; BANDS_ON_THE_STACK];
+            for (len, slot) in head.iter_mut().enumerate() {
+                match seq.next_element()? {
+                    Some(value) => *slot = value,
+                    None => return Ok(head[..len].to_vec()),
+                }
+            }
+            let mut values = head.to_vec();
+            while let Some(value) = seq.next_element()? {
+                values.push(value);
+            }
+            Ok(values)
+        }
+    }
+    deserializer.deserialize_seq(Values)
+}
+
+/// More than the 27 bands from 1 to 315 Hz.
+const BANDS_ON_THE_STACK: usize = 32;
 
 /// References that only answers carry: the axle forces, receptances and unevenness of
 /// `POST /force-density/predict` (`api::force_density`).
@@ -162,5 +197,24 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), labels.len());
+    }
+
+    // A spectrum's values arrive in their order whatever their count (past the ones held on the
+    // stack too), with a capacity of their count, and a wrong type says what a list says.
+    #[test]
+    fn band_values_keep_their_order_and_length() {
+        for count in [0, 1, 26, 32, 33, 100] {
+            let values: Vec<f64> = (0..count).map(|i| i as f64 * 0.5 - 3.0).collect();
+            let json = serde_json::json!({"frequencies_hz": values, "levels_db": values});
+            let spectrum: super::Spectrum = serde_json::from_value(json).unwrap();
+            assert_eq!(spectrum.frequencies_hz, values, "{count}");
+            assert_eq!(spectrum.levels_db, values, "{count}");
+            if count <= super::BANDS_ON_THE_STACK {
+                assert_eq!(spectrum.levels_db.capacity(), count, "{count}");
+            }
+        }
+        let wrong = serde_json::json!({"frequencies_hz": 3, "levels_db": []});
+        let error = serde_json::from_value::<super::Spectrum>(wrong).unwrap_err();
+        assert!(error.to_string().contains("expected a sequence"), "{error}");
     }
 }

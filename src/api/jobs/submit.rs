@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use axum::extract::{MatchedPath, Request, State};
+use axum::extract::{MatchedPath, Request};
 use axum::http::{HeaderValue, Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
@@ -42,11 +42,9 @@ const FULL_RETRY_AFTER_SECONDS: u64 = 5;
 /// Seconds a client is asked to wait between looks at a job.
 const POLL_AFTER_SECONDS: u64 = 1;
 
-pub async fn respond_async(
-    State(state): State<AppState>,
-    request: Request,
-    next: Next,
-) -> Response {
+/// Runs a request that asks to (`Prefer: respond-async`) and may as a job; any other goes on to
+/// `next`.
+pub async fn respond_async(state: &AppState, request: Request, next: Next) -> Response {
     // A job taken over from another replica: already a job, its context set.
     if request.extensions().get::<ResumedJob>().is_some() {
         return next.run(request).await;
@@ -57,7 +55,7 @@ pub async fn respond_async(
     ) else {
         return next.run(request).await;
     };
-    submit(&state, request, next, operation, preference)
+    submit(state, request, next, operation, preference)
         .await
         .unwrap_or_else(IntoResponse::into_response)
 }

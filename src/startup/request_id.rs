@@ -1,0 +1,105 @@
+//! Request ids (`x-request-id`): a client's own, when it is usable, or a new UUID v4.
+
+use std::cell::Cell;
+
+use axum::http::{HeaderValue, Request};
+use tower_http::request_id::{MakeRequestId, RequestId};
+
+/// The header that carries a request's id, both ways.
+pub const REQUEST_ID: &str = "x-request-id";
+
+/// Longest request id taken from a client; longer ones (or ones with other characters than
+/// letters, digits and `-_.:`) are replaced by a generated one, so that ids cannot bloat logs.
+pub const MAX_REQUEST_ID_BYTES: usize = 128;
+
+/// Removes a client's `x-request-id` that is empty, too long or not of a plain character set.
+pub fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
+    let usable = |value: &axum::http::HeaderValue| {
+        let bytes = value.as_bytes();
+        !bytes.is_empty()
+            && bytes.len() <= MAX_REQUEST_ID_BYTES
+            && bytes
+                .iter()
+                .all(|b| b.is_ascii_alphanumeric() || b"-_.:".contains(b))
+    };
+    let headers = request.headers_mut();
+    let mut values = headers.get_all(REQUEST_ID).iter();
+    let keep = match (values.next(), values.next()) {
+        (Some(only), None) => usable(only),
+        (None, _) => true,
+        _ => false,
+    };
+    if !keep {
+        headers.remove(REQUEST_ID);
+    }
+    request
+}
+
+/// A UUID v4 per request from a generator of each thread's own, seeded from the operating
+/// system once: tower-http's `MakeRequestUuid` asks the operating system for every id (a
+/// `getrandom` system call per request). An id needs to be unique, not secret.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RandomRequestId;
+
+impl MakeRequestId for RandomRequestId {
+    fn make_request_id<B>(&mut self, _: &Request<B>) -> Option<RequestId> {
+        let bytes = [next_random(), next_random()];
+        let mut random = [0u8; 16];
+        random[..8].copy_from_slice(&bytes[0].to_le_bytes());
+        random[8..].copy_from_slice(&bytes[1].to_le_bytes());
+        let uuid = uuid::Builder::from_random_bytes(random).into_uuid();
+        let mut text = [0u8; uuid::fmt::Hyphenated::LENGTH];
+        let text = uuid.hyphenated().encode_lower(&mut text);
+        HeaderValue::from_str(text).ok().map(RequestId::new)
+    }
+}
+
+thread_local! {
+    /// SplitMix64's state: 0 until the thread's first id.
+    static STATE: Cell<u64> = const { Cell::new(0) };
+}
+
+/// The next output of this thread's SplitMix64 generator (Steele, Lea and Flood 2014), seeded
+/// from the operating system (or, should it fail, the clock and the thread) at its first use.
+fn next_random() -> u64 {
+    STATE.with(|state| {
+        let mut seed = state.get();
+        if seed == 0 {
+            seed = getrandom::u64().unwrap_or_else(|_| fallback_seed()) | 1;
+        }
+        seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        state.set(seed);
+        let mut z = seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    })
+}
+
+fn fallback_seed() -> u64 {
+    use std::hash::{BuildHasher, Hash, Hasher};
+    let mut hasher = std::collections::hash_map::RandomState::new().build_hasher();
+    std::time::SystemTime::now().hash(&mut hasher);
+    std::thread::current().id().hash(&mut hasher);
+    hasher.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // Every id is a UUID version 4 of the RFC 9562 variant, and none repeats.
+    #[test]
+    fn ids_are_distinct_uuids_of_version_4() {
+        let request = Request::new(());
+        let mut seen = std::collections::HashSet::new();
+        for _ in 0..10_000 {
+            let id = RandomRequestId.make_request_id(&request).unwrap();
+            let text = id.header_value().to_str().unwrap().to_string();
+            let uuid = uuid::Uuid::parse_str(&text).unwrap();
+            assert_eq!(uuid.get_version_num(), 4, "{text}");
+            assert_eq!(uuid.get_variant(), uuid::Variant::RFC4122, "{text}");
+            assert!(seen.insert(text));
+        }
+    }
+}

@@ -1,8 +1,11 @@
 //! The HTTP edge, in tiers whose imports point down only:
 //!
 //! - one folder per endpoint family (`tvi`, `levels`, `force_density`, `studies`, `ground`,
-//!   `transfer_mobility`, `spectra`, `catalogue`, `jobs`, `ops`): its routes, request, parse, compute
-//!   and answer; an endpoint never imports another;
+//!   `transfer_mobility`, `spectra`, `catalogue`, `jobs`, `ops`), each of one anatomy: `routes`
+//!   (the router, its handlers and their OpenAPI operations), `dto` (the shapes it takes and
+//!   answers), `parse` where it reads its own into domain types, `compute` (the use case; in a
+//!   folder of several operations, one file per operation, named after it), and files named by
+//!   what they make for the rest (reports, CSV, figures); an endpoint never imports another;
 //! - `pooled_work`: a request's body received before it holds a worker's place, its work run on
 //!   the worker pool and its answer written from there;
 //! - `model_runs`: every use of the model cache;

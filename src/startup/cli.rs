@@ -15,7 +15,7 @@ use crate::api::model_runs::ProfileSources;
 use crate::api::openapi;
 use crate::api::transfer_mobility::predict;
 use crate::api::tvi::compute::TviInput;
-use crate::api::tvi::request::TviQuery;
+use crate::api::tvi::dto::request::TviQuery;
 use crate::domain::profile::ProfileCatalogue;
 use crate::machinery::model_budget::ModelBudget;
 use crate::machinery::model_cache::ModelCache;

@@ -1,4 +1,4 @@
 //! `POST /ground/identify`: a site's ground from its measured line transfer mobilities.
 
-pub mod identify;
+pub mod compute;
 pub mod routes;

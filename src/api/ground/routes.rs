@@ -54,7 +54,7 @@ pub async fn identify_ground(
     let cache = state.model_cache.clone();
     let budget = state.model_budget(&request);
     respond_json(&state, request, move |body| {
-        crate::api::ground::identify::compute_json(&body, &cache, &budget)
+        crate::api::ground::compute::compute_json(&body, &cache, &budget)
     })
     .await
 }

@@ -16,7 +16,7 @@ use crate::api::http::problem::ApiError;
 use crate::api::model_runs::ProfileSources;
 use crate::api::state::AppState;
 use crate::api::tvi::compute::compute_json_with_detail;
-use crate::api::tvi::request::TviQuery;
+use crate::api::tvi::dto::request::TviQuery;
 
 /// The answers held so far, by request body and `detail` (bodies are compared whole: a
 /// `memcmp`, far cheaper than the parse the floor measures).

@@ -13,11 +13,11 @@ use crate::api::tvi::answer::assessment_error;
 use crate::api::tvi::answer::{tvi_response, tvi_summary};
 use crate::api::tvi::csv_answer::tvi_ranking_csv;
 use crate::api::tvi::csv_request::{CsvRequest, parse_csv_request};
+use crate::api::tvi::dto::request::{Detail, Figure, TviQuery, TviRequest};
+use crate::api::tvi::dto::response::TviAnswer;
 use crate::api::tvi::models::{ParsedTviRequest, WeightingChoice, run_models};
 use crate::api::tvi::parse::parse_tvi_request;
 use crate::api::tvi::report::{ProfileDescription, TviReport, tvi_report};
-use crate::api::tvi::request::{Detail, Figure, TviQuery, TviRequest};
-use crate::api::tvi::response::TviAnswer;
 
 /// Parses, validates and computes a request, answering as much as `detail` asks for (a summary
 /// is made from the assessment directly, not from a full answer).

@@ -4,7 +4,7 @@
 //! `/transfer-mobility/predict`.
 
 use crate::api::input::assessment::Class;
-use crate::api::tvi::response::{TviAnswer, VehicleSummary};
+use crate::api::tvi::dto::response::{TviAnswer, VehicleSummary};
 
 /// The columns of the ranking table, in order.
 pub const TVI_COLUMNS: [&str; 10] = [

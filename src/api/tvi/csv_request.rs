@@ -27,7 +27,7 @@ use crate::api::input::measurements::Measurement;
 use crate::api::input::parser::khz_detail;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::vehicles::Vehicle;
-use crate::api::tvi::request::{OutsideBands, ProjectInput, TviQuery, TviRequest};
+use crate::api::tvi::dto::request::{OutsideBands, ProjectInput, TviQuery, TviRequest};
 use crate::domain::bands::{Band, BandError};
 
 /// The columns a CSV body must have.

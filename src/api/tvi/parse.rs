@@ -13,7 +13,7 @@ use crate::api::input::parser::Parser;
 use crate::api::input::site::parse::{self as site, ParsedSite};
 use crate::api::input::vehicles::ParsedVehicle;
 use crate::api::input::warning::Warning;
-use crate::api::tvi::request::TviRequest;
+use crate::api::tvi::dto::request::TviRequest;
 use crate::api::tvi::transposition::{PendingTransposition, parse_transposition};
 use crate::machinery::model_budget::ModelBudget;
 

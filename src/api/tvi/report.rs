@@ -10,10 +10,10 @@ use crate::api::http::html_report::{
 };
 use crate::api::input::vehicle_source::source_in_words;
 use crate::api::tvi::csv_answer::class_name;
+use crate::api::tvi::dto::request::TviRequest;
+use crate::api::tvi::dto::response::{Confidence, TviResponse, VehicleResult};
 use crate::api::tvi::models::WeightingChoice;
 use crate::api::tvi::report_transposition::transposition_section;
-use crate::api::tvi::request::TviRequest;
-use crate::api::tvi::response::{Confidence, TviResponse, VehicleResult};
 use crate::domain::classification::{Threshold, classify};
 
 /// What the report says of the profile the vehicles were weighted with, taken from the profile

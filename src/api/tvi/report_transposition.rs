@@ -4,7 +4,7 @@
 use crate::api::http::html_report::{Cell, Table, db, section, signed_db};
 use crate::api::input::site::dto::GroundInput;
 use crate::api::tvi::csv_answer::class_name;
-use crate::api::tvi::response::{TranspositionSite, TviResponse};
+use crate::api::tvi::dto::response::{TranspositionSite, TviResponse};
 
 fn ground_in_words(ground: &GroundInput) -> String {
     let material = |s: Option<f64>, p: Option<f64>, zeta: Option<f64>| {

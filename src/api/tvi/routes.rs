@@ -18,8 +18,8 @@ use crate::api::pooled_work::receive::receive_json_or_csv;
 use crate::api::pooled_work::respond::respond_streamed;
 use crate::api::state::AppState;
 use crate::api::tvi::compute::{TviInput, is_cheap_by_construction};
-use crate::api::tvi::request::{TviQuery, TviRequest};
-use crate::api::tvi::response::TviAnswer;
+use crate::api::tvi::dto::request::{TviQuery, TviRequest};
+use crate::api::tvi::dto::response::TviAnswer;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(compute_tvi))

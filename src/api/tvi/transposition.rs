@@ -19,7 +19,7 @@ use crate::api::input::vehicle_model::parse::{ParsedVehicleModel, vehicle_model}
 use crate::api::model_runs::ModelCost;
 use crate::api::model_runs::receptance::rail_receptance_table;
 use crate::api::model_runs::transposition::{SiteRun, correction, run_site, uncached_site};
-use crate::api::tvi::request::TviRequest;
+use crate::api::tvi::dto::request::TviRequest;
 use crate::machinery::model_budget::ModelBudget;
 use crate::machinery::model_cache::ModelCache;
 

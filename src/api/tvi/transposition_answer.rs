@@ -8,8 +8,8 @@ use crate::api::input::ground_identification::answer::site_identification;
 use crate::api::input::site::echo::{coupling_echo, ground_echo, track_echo};
 use crate::api::input::spectrum::Spectrum;
 use crate::api::model_runs::transposition::SiteRun;
-use crate::api::tvi::request::TviRequest;
-use crate::api::tvi::response::{
+use crate::api::tvi::dto::request::TviRequest;
+use crate::api::tvi::dto::response::{
     AsMeasured, DeltaPair, MeasurementCorrection, TransposedVehicle, TranspositionAnswer,
     TranspositionSite, TviPair,
 };

@@ -119,76 +119,82 @@ pub enum TrackType {
     None,
 }
 
-/// A homogeneous visco-elastic material. Omitted fields take the paper's medium soil values.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"s_wave_m_s": 200, "p_wave_m_s": 400, "density_kg_m3": 1800, "damping_ratio": 0.025}))]
-pub struct Material {
-    /// S-wave speed, m/s (50–2000).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 50.0, maximum = 2000.0)]
-    pub s_wave_m_s: Option<f64>,
-    /// P-wave speed, m/s: above √(4/3) and at most 20 times the S-wave speed, at most 10,000;
-    /// default twice the S-wave speed (the medium soil's ratio).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, maximum = 10000.0)]
-    pub p_wave_m_s: Option<f64>,
-    /// Density, kg/m³ (1000–3000).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1000.0, maximum = 3000.0)]
-    pub density_kg_m3: Option<f64>,
-    /// Hysteretic damping ratio of P and S waves (0.01–0.3).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.01, maximum = 0.3)]
-    pub damping_ratio: Option<f64>,
+/// A struct with a homogeneous visco-elastic material's four fields, their words and their bounds
+/// written once: the fields `before`, the material, the fields `after`. A half-space, the ground
+/// (a half-space given by its own fields) and a layer share them; `#[serde(flatten)]` would too,
+/// but not with `deny_unknown_fields`.
+macro_rules! with_material {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $($(#[$before_meta:meta])* pub $before:ident: $before_type:ty,)*
+            ..material..
+            $($(#[$after_meta:meta])* pub $after:ident: $after_type:ty,)*
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $($(#[$before_meta])* pub $before: $before_type,)*
+            /// S-wave speed, m/s (50–2000).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(minimum = 50.0, maximum = 2000.0)]
+            pub s_wave_m_s: Option<f64>,
+            /// P-wave speed, m/s: above √(4/3) and at most 20 times the S-wave speed, at most 10,000;
+            /// default twice the S-wave speed (the medium soil's ratio).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(exclusive_minimum = 0.0, maximum = 10000.0)]
+            pub p_wave_m_s: Option<f64>,
+            /// Density, kg/m³ (1000–3000).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(minimum = 1000.0, maximum = 3000.0)]
+            pub density_kg_m3: Option<f64>,
+            /// Hysteretic damping ratio of P and S waves (0.01–0.3).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(minimum = 0.01, maximum = 0.3)]
+            pub damping_ratio: Option<f64>,
+            $($(#[$after_meta])* pub $after: $after_type,)*
+        }
+    };
 }
 
-/// The ground: a homogeneous half-space (the four material fields), or `layers` over a
-/// `halfspace`, with the fastest S wave at most 6 times the slowest. Default: the paper's medium
-/// soil.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-#[schema(example = json!({"layers": [{"thickness_m": 2.0, "s_wave_m_s": 150, "p_wave_m_s": 300}], "halfspace": {"s_wave_m_s": 300, "p_wave_m_s": 600}}))]
-pub struct GroundInput {
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 50.0, maximum = 2000.0)]
-    pub s_wave_m_s: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, maximum = 10000.0)]
-    pub p_wave_m_s: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1000.0, maximum = 3000.0)]
-    pub density_kg_m3: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.01, maximum = 0.3)]
-    pub damping_ratio: Option<f64>,
-    /// Layers from the surface down (at most 10).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(max_items = 10)]
-    pub layers: Option<Vec<LayerInput>>,
-    /// The half-space under the layers.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub halfspace: Option<Material>,
+with_material! {
+    /// A homogeneous visco-elastic material. Omitted fields take the paper's medium soil values.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
+    #[serde(deny_unknown_fields)]
+    #[schema(example = json!({"s_wave_m_s": 200, "p_wave_m_s": 400, "density_kg_m3": 1800, "damping_ratio": 0.025}))]
+    pub struct Material {
+        ..material..
+    }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct LayerInput {
-    /// Thickness, m (0.5–100).
-    #[schema(minimum = 0.5, maximum = 100.0)]
-    pub thickness_m: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 50.0, maximum = 2000.0)]
-    pub s_wave_m_s: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(exclusive_minimum = 0.0, maximum = 10000.0)]
-    pub p_wave_m_s: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 1000.0, maximum = 3000.0)]
-    pub density_kg_m3: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schema(minimum = 0.01, maximum = 0.3)]
-    pub damping_ratio: Option<f64>,
+with_material! {
+    /// The ground: a homogeneous half-space (the four material fields), or `layers` over a
+    /// `halfspace`, with the fastest S wave at most 6 times the slowest. Default: the paper's medium
+    /// soil.
+    #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize, ToSchema)]
+    #[serde(deny_unknown_fields)]
+    #[schema(example = json!({"layers": [{"thickness_m": 2.0, "s_wave_m_s": 150, "p_wave_m_s": 300}], "halfspace": {"s_wave_m_s": 300, "p_wave_m_s": 600}}))]
+    pub struct GroundInput {
+        ..material..
+        /// Layers from the surface down (at most 10).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(max_items = 10)]
+        pub layers: Option<Vec<LayerInput>>,
+        /// The half-space under the layers.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub halfspace: Option<Material>,
+    }
+}
+
+with_material! {
+    #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
+    #[serde(deny_unknown_fields)]
+    pub struct LayerInput {
+        /// Thickness, m (0.5–100).
+        #[schema(minimum = 0.5, maximum = 100.0)]
+        pub thickness_m: f64,
+        ..material..
+    }
 }
 
 /// `energy` (default): each band is the mean of |TM_L|² over `frequencies_per_band` frequencies

@@ -15,7 +15,7 @@ use crate::api::input::assessment::Classes;
 use crate::api::input::assessment::Mean;
 use crate::api::input::spectrum::Spectrum;
 use crate::api::input::warning::Warning;
-use crate::api::tvi::request::Detail;
+use crate::api::tvi::dto::request::Detail;
 
 /// The answer of `POST /tvi`: a TviResponse (`detail` full or standard) or a TviSummary (`detail` summary).
 #[derive(Clone, Debug, Serialize, ToSchema)]

@@ -67,7 +67,7 @@ impl SharedState {
     }
 
     /// [`SharedState::model_budget`] of a request that is not a job.
-    pub fn synchronous_model_budget(&self) -> ModelBudget {
+    pub(crate) fn synchronous_model_budget(&self) -> ModelBudget {
         ModelBudget::new(
             self.pool.workers(),
             self.limits.request_timeout,
@@ -78,9 +78,5 @@ impl SharedState {
     /// The profiles, or 503 while they are still being computed at start-up.
     pub fn catalogue(&self) -> Result<Arc<ProfileCatalogue>, ApiError> {
         self.catalogue.get().cloned().ok_or(ApiError::NotReady)
-    }
-
-    pub fn is_ready(&self) -> bool {
-        self.catalogue.get().is_some()
     }
 }

@@ -22,7 +22,7 @@ use crate::machinery::jobs::JobRegistry;
 use crate::machinery::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
-pub struct RequestLabels {
+pub(crate) struct RequestLabels {
     pub route: String,
     /// The standard methods' own names, without an allocation per request.
     pub method: Cow<'static, str>,
@@ -30,12 +30,12 @@ pub struct RequestLabels {
 }
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
-pub struct RouteLabels {
+pub(crate) struct RouteLabels {
     pub route: String,
 }
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
-pub struct JobLabels {
+pub(crate) struct JobLabels {
     /// `queued`, `running` or `finished`.
     pub state: &'static str,
 }
@@ -117,27 +117,33 @@ impl Metrics {
     }
 
     /// Shows the persistent model store's counters (`tvi_model_store_*`).
-    pub fn register_model_store(&self, counters: &crate::machinery::model_store::StoreCounters) {
+    pub(crate) fn register_model_store(
+        &self,
+        counters: &crate::machinery::model_store::StoreCounters,
+    ) {
         let mut registry = self.registry.lock().expect("metrics registry lock");
         counters.register(&mut registry);
     }
 
     /// Shows the shared cache's connection counters (`tvi_valkey_*`).
-    pub fn register_valkey(&self, counters: &crate::machinery::valkey_connection::ValkeyCounters) {
+    pub(crate) fn register_valkey(
+        &self,
+        counters: &crate::machinery::valkey_connection::ValkeyCounters,
+    ) {
         let mut registry = self.registry.lock().expect("metrics registry lock");
         counters.register(&mut registry);
     }
 
-    pub fn record_shed(&self) {
+    pub(crate) fn record_shed(&self) {
         self.shed.inc();
     }
 
-    pub fn record_timeout(&self) {
+    pub(crate) fn record_timeout(&self) {
         self.timeouts.inc();
     }
 
     /// The metrics as OpenMetrics text, with the pool's and the jobs' gauges read now.
-    pub fn render(&self, pool: &WorkerPool, jobs: &JobRegistry) -> String {
+    pub(crate) fn render(&self, pool: &WorkerPool, jobs: &JobRegistry) -> String {
         self.queue_depth.set(pool.queue_depth() as i64);
         self.running_jobs.set(pool.running_jobs() as i64);
         let (queued, running, finished) = jobs.counts();

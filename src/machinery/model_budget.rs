@@ -25,7 +25,7 @@ pub struct ModelBudget {
 
 /// Why a computation is not started.
 #[derive(Clone, Debug, PartialEq)]
-pub enum BudgetRefusal {
+pub(crate) enum BudgetRefusal {
     /// It would outlast the request timeout even on an idle machine (a 422: ask for less).
     TooLong(String),
     /// Behind the model work admitted before it, it would end after its deadline (a 503: retry).
@@ -77,7 +77,7 @@ impl ModelBudget {
     /// request), or ending after the deadline behind the work admitted before it at the pace the
     /// machine has shown (503: a property of the moment). The claim counts the work as admitted
     /// until it is dropped.
-    pub fn admit(&self, single_thread_seconds: f64) -> Result<WorkClaim, BudgetRefusal> {
+    pub(crate) fn admit(&self, single_thread_seconds: f64) -> Result<WorkClaim, BudgetRefusal> {
         let (Some(limit), Some(ledger)) = (self.time_limit, &self.ledger) else {
             return Ok(WorkClaim::unaccounted());
         };
@@ -131,7 +131,7 @@ impl ModelBudget {
     /// Why a time-history analysis estimated at `single_thread_seconds` does not fit, if it does
     /// not: an analysis runs on one thread, whatever the budget's threads, and must end within
     /// what is left of the request timeout.
-    pub fn analysis_refusal(&self, single_thread_seconds: f64) -> Option<String> {
+    pub(crate) fn analysis_refusal(&self, single_thread_seconds: f64) -> Option<String> {
         let left = self
             .time_limit?
             .saturating_sub(self.started.elapsed())

@@ -23,7 +23,7 @@ use crate::machinery::model_store::{Kind, ModelStore, StoreTier, profile_codec};
 pub use crate::machinery::model_store::codec::SiteLineTransferMobilities;
 
 /// Default number of entries of each kind.
-pub const DEFAULT_MODEL_CACHE_ENTRIES: usize = 128;
+pub(crate) const DEFAULT_MODEL_CACHE_ENTRIES: usize = 128;
 
 /// Most rail receptance tables kept, whatever the setting: one is 1.2 MB at five frequencies per
 /// band (3.8 MB at sixteen), and few sites are in use at once.
@@ -146,7 +146,7 @@ impl ModelCache {
 
     /// `entries` of each kind in memory, in front of `store` (unused when `entries` is 0:
     /// caching is off).
-    pub fn with_store(entries: usize, store: Option<Arc<dyn ModelStore>>) -> Self {
+    pub(crate) fn with_store(entries: usize, store: Option<Arc<dyn ModelStore>>) -> Self {
         let capacity = NonZeroUsize::new(entries).unwrap_or(NonZeroUsize::MIN);
         ModelCache {
             enabled: entries > 0,
@@ -211,7 +211,7 @@ impl ModelCache {
     }
 
     /// Whether the answer for `key` is cached.
-    pub fn has_prediction(&self, key: &str) -> bool {
+    pub(crate) fn has_prediction(&self, key: &str) -> bool {
         self.has(&self.predictions, key)
     }
 
@@ -228,7 +228,7 @@ impl ModelCache {
     }
 
     /// Whether a site profile is cached: in memory or (by a look, not a read) in the store.
-    pub fn has_site_profile(&self, key: &str) -> bool {
+    pub(crate) fn has_site_profile(&self, key: &str) -> bool {
         self.enabled
             && (self.site_profiles.get(key).is_some()
                 || self
@@ -263,7 +263,7 @@ impl ModelCache {
 impl ModelCache {
     /// A site's rail receptance table if one is cached (in memory, else read from the store),
     /// without computing it.
-    pub fn cached_rail_receptance(&self, key: &str) -> Option<Arc<RailReceptanceTable>> {
+    pub(crate) fn cached_rail_receptance(&self, key: &str) -> Option<Arc<RailReceptanceTable>> {
         if !self.enabled {
             return None;
         }
@@ -283,7 +283,7 @@ impl ModelCache {
 
     /// Whether a site's rail receptance table is cached: in memory or (by a look, not a read)
     /// in the store.
-    pub fn has_rail_receptance(&self, key: &str) -> bool {
+    pub(crate) fn has_rail_receptance(&self, key: &str) -> bool {
         self.has(&self.rail_receptances, key)
     }
 
@@ -303,7 +303,7 @@ impl ModelCache {
 
 impl ModelCache {
     /// Whether a site's TM_L at a set of distances is cached.
-    pub fn has_line_transfer_mobilities(&self, key: &str) -> bool {
+    pub(crate) fn has_line_transfer_mobilities(&self, key: &str) -> bool {
         self.has(&self.line_transfer_mobilities, key)
     }
 
@@ -323,7 +323,7 @@ impl ModelCache {
 
 impl ModelCache {
     /// Whether a site's ground identification is cached.
-    pub fn has_ground_identification(&self, key: &str) -> bool {
+    pub(crate) fn has_ground_identification(&self, key: &str) -> bool {
         self.has(&self.ground_identifications, key)
     }
 

@@ -21,9 +21,9 @@ use tokio::sync::{mpsc, oneshot};
 /// The largest answer sent whole, and so the first chunk of a streamed one.
 pub const WHOLE_UP_TO_BYTES: usize = 8 * 1024 * 1024;
 /// Size of the chunks after the first.
-pub const CHUNK_BYTES: usize = 1024 * 1024;
+pub(crate) const CHUNK_BYTES: usize = 1024 * 1024;
 /// Chunks a worker may be ahead of the client before it waits.
-pub const CHUNKS_IN_FLIGHT: usize = 4;
+pub(crate) const CHUNKS_IN_FLIGHT: usize = 4;
 
 /// What the I/O side learns first.
 #[derive(Debug)]
@@ -102,11 +102,6 @@ impl<E> ChunkWriter<E> {
                 let _ = send_within(&sender, last, self.stall_limit);
             }
         }
-    }
-
-    /// Whether the head has gone out (a failure now can no longer be answered as an error).
-    pub fn has_started(&self) -> bool {
-        self.head.is_none()
     }
 }
 

@@ -51,13 +51,13 @@ impl UploadBuffer {
     }
 
     /// Room for `bytes` at once, or `None` when it is taken.
-    pub fn try_reserve(&self, bytes: usize) -> Option<Reservation> {
+    pub(crate) fn try_reserve(&self, bytes: usize) -> Option<Reservation> {
         let mut reservation = self.empty();
         reservation.try_grow(bytes).then_some(reservation)
     }
 
     /// Bytes it holds at most.
-    pub fn capacity_bytes(&self) -> usize {
+    pub(crate) fn capacity_bytes(&self) -> usize {
         self.capacity_kib * KIB
     }
 
@@ -70,7 +70,7 @@ impl UploadBuffer {
 impl Reservation {
     /// Grows the room to hold `bytes` in all, or answers `false` at once when the buffer has no
     /// room for them. A body larger than the whole buffer may have all of it.
-    pub fn try_grow(&mut self, bytes: usize) -> bool {
+    pub(crate) fn try_grow(&mut self, bytes: usize) -> bool {
         let needed_kib = bytes.div_ceil(KIB).min(self.buffer.capacity_kib);
         if needed_kib <= self.kib {
             return true;

@@ -55,14 +55,14 @@ pub enum ValkeyError {
 /// The largest value sent is this fraction of the server's `maxmemory`: one value never evicts
 /// more than that share of everything else (other jobs' records included), and a value that
 /// cannot fit is refused once here, not re-sent at every heartbeat.
-pub const VALUE_SHARE_OF_MAXMEMORY: u64 = 16;
+pub(crate) const VALUE_SHARE_OF_MAXMEMORY: u64 = 16;
 
 /// How long the server's `maxmemory` is reused before it is asked again.
 const MAXMEMORY_REFRESH: Duration = Duration::from_secs(30);
 
 /// `tvi_valkey_*` in `/metrics`; clones share them.
 #[derive(Clone, Debug, Default)]
-pub struct ValkeyCounters {
+pub(crate) struct ValkeyCounters {
     pub up: Gauge,
     pub failures: Counter,
     pub reconnects: Counter,
@@ -70,7 +70,7 @@ pub struct ValkeyCounters {
 }
 
 impl ValkeyCounters {
-    pub fn register(&self, registry: &mut Registry) {
+    pub(crate) fn register(&self, registry: &mut Registry) {
         registry.register(
             "valkey_up",
             "Whether the shared cache (--cache-url) answered its last command: 1 or 0",
@@ -151,7 +151,7 @@ impl Valkey {
         &self.address
     }
 
-    pub fn counters(&self) -> &ValkeyCounters {
+    pub(crate) fn counters(&self) -> &ValkeyCounters {
         &self.counters
     }
 
@@ -211,7 +211,7 @@ impl Valkey {
     /// The largest value this server keeps ([`VALUE_SHARE_OF_MAXMEMORY`] of its `maxmemory`,
     /// from `INFO memory`, refreshed now and then); `None` without a `maxmemory` or when the
     /// server does not say.
-    pub fn max_value_bytes(&self) -> Option<u64> {
+    pub(crate) fn max_value_bytes(&self) -> Option<u64> {
         let mut held = lock(&self.maxmemory);
         let maxmemory = match *held {
             Some((read, value)) if read.elapsed() < MAXMEMORY_REFRESH => value,
@@ -237,7 +237,7 @@ impl Valkey {
     }
 
     /// `Ok` when a value of `bytes` may be sent; a refusal is counted.
-    pub fn check_value_size(&self, bytes: usize) -> Result<(), ValkeyError> {
+    pub(crate) fn check_value_size(&self, bytes: usize) -> Result<(), ValkeyError> {
         match self.max_value_bytes() {
             Some(limit) if bytes as u64 > limit => {
                 self.counters.refused_values.inc();
@@ -252,7 +252,7 @@ impl Valkey {
     }
 
     /// Counts a value the server refused for memory (`OOM command not allowed…`).
-    pub fn note_refused_for_memory(&self, error: &ValkeyError) -> bool {
+    pub(crate) fn note_refused_for_memory(&self, error: &ValkeyError) -> bool {
         let oom = matches!(error, ValkeyError::Command { source, .. }
             if source.code() == Some("OOM"));
         if oom {
@@ -305,7 +305,7 @@ impl Valkey {
 }
 
 /// A duration as the whole milliseconds of `PX` and `PEXPIRE` (at least 1: 0 is refused).
-pub fn millis(duration: Duration) -> u64 {
+pub(crate) fn millis(duration: Duration) -> u64 {
     u64::try_from(duration.as_millis())
         .unwrap_or(u64::MAX)
         .max(1)
@@ -313,7 +313,7 @@ pub fn millis(duration: Duration) -> u64 {
 
 impl ValkeyError {
     /// Whether the server could not be reached (rather than refusing one command or value).
-    pub fn is_unreachable(&self) -> bool {
+    pub(crate) fn is_unreachable(&self) -> bool {
         match self {
             ValkeyError::Unavailable { .. } => true,
             ValkeyError::Command { source, .. } => is_connection_failure(source),

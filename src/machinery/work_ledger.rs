@@ -136,7 +136,7 @@ impl WorkLedger {
 
     /// Folds one finished computation into the pace: it took `actual_s` where `predicted_s`
     /// was forecast at the pace then (the warm-up at start-up teaches it before any request).
-    pub fn observe(&self, predicted_s: f64, actual_s: f64) {
+    pub(crate) fn observe(&self, predicted_s: f64, actual_s: f64) {
         if predicted_s < PACE_MIN_PREDICTED_S {
             return;
         }
@@ -163,7 +163,7 @@ pub struct WorkClaim {
 
 impl WorkClaim {
     /// A claim on no ledger (no time limit: the `compute` command, benches).
-    pub fn unaccounted() -> Self {
+    pub(crate) fn unaccounted() -> Self {
         Self {
             ledger: None,
             lane: Lane::Synchronous,

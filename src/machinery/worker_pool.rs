@@ -32,12 +32,12 @@ pub struct WorkerPool {
 }
 
 /// Whose job waits: the index of its API key (none when keys are off).
-pub type JobOwner = Option<usize>;
+pub(crate) type JobOwner = Option<usize>;
 
 /// The places jobs run in, given to waiting jobs one owner at a time in turn (round robin over
 /// the owners, first come first served within one).
 #[derive(Debug)]
-pub struct JobLane {
+pub(crate) struct JobLane {
     places: usize,
     queue: Mutex<LaneQueue>,
 }
@@ -64,7 +64,7 @@ impl LaneQueue {
 
 /// A job's place in the lane, given back (to the next owner's job) when dropped.
 #[derive(Debug)]
-pub struct LanePlace {
+pub(crate) struct LanePlace {
     lane: Option<Arc<JobLane>>,
 }
 
@@ -90,14 +90,9 @@ impl JobLane {
         })
     }
 
-    /// How many jobs may run at once.
-    pub fn places(&self) -> usize {
-        self.places
-    }
-
     /// A place for a job of `owner`: at once when one is free and nobody waits, else in the
     /// owners' turn. A job that stops waiting (cancelled) gives its turn up.
-    pub async fn acquire(self: &Arc<Self>, owner: JobOwner) -> LanePlace {
+    pub(crate) async fn acquire(self: &Arc<Self>, owner: JobOwner) -> LanePlace {
         let waiting = {
             let mut queue = lock(&self.queue);
             if queue.taken < self.places && queue.waiting.is_empty() {
@@ -177,7 +172,7 @@ impl Admission {
 }
 
 /// The message a panic was raised with.
-pub fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     payload
         .downcast_ref::<&str>()
         .map(|s| s.to_string())
@@ -232,12 +227,12 @@ impl WorkerPool {
     /// Whether a job could be admitted now: a request checks it before reading its body, so that
     /// shedding stays cheap under overload, and takes its place only once the body has arrived,
     /// so that slow uploads cannot hold places.
-    pub fn has_room(&self) -> bool {
+    pub(crate) fn has_room(&self) -> bool {
         self.admission.available_permits() > 0
     }
 
     /// Takes a place among the running and waiting jobs, or refuses at once.
-    pub fn try_admit(&self) -> Result<Admission, PoolError> {
+    pub(crate) fn try_admit(&self) -> Result<Admission, PoolError> {
         match self.admission.clone().try_acquire_owned() {
             Ok(permit) => Ok(Admission {
                 permit,
@@ -255,7 +250,7 @@ impl WorkerPool {
     /// and waiting work, waited for when there is none (a job's request waits where a
     /// synchronous one is refused). The semaphore is fair: waiters are served in turn, and
     /// requests refused meanwhile do not jump the line.
-    pub async fn admit_job(&self, owner: JobOwner) -> Admission {
+    pub(crate) async fn admit_job(&self, owner: JobOwner) -> Admission {
         let lane = self.job_lane.acquire(owner).await;
         let permit = self
             .admission
@@ -268,11 +263,6 @@ impl WorkerPool {
             running: self.running.clone(),
             lane: Some(lane),
         }
-    }
-
-    /// The places of jobs.
-    pub fn job_lane(&self) -> &Arc<JobLane> {
-        &self.job_lane
     }
 
     pub fn ledger(&self) -> &Arc<WorkLedger> {
@@ -408,9 +398,9 @@ mod tests {
 
     #[test]
     fn jobs_leave_a_worker_for_synchronous_requests() {
-        assert_eq!(WorkerPool::new(1, 4).job_lane().places(), 1);
-        assert_eq!(WorkerPool::new(2, 4).job_lane().places(), 1);
-        assert_eq!(WorkerPool::new(8, 4).job_lane().places(), 7);
+        assert_eq!(WorkerPool::new(1, 4).job_lane.places, 1);
+        assert_eq!(WorkerPool::new(2, 4).job_lane.places, 1);
+        assert_eq!(WorkerPool::new(8, 4).job_lane.places, 7);
     }
 
     #[tokio::test]

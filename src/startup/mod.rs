@@ -38,7 +38,7 @@ use crate::startup::configuration::ServeSettings;
 use crate::startup::route_layers::RouteLayers;
 
 /// Turns a panic in request handling into a 500 problem+json for that request only.
-pub fn panic_to_problem()
+pub(crate) fn panic_to_problem()
 -> CatchPanicLayer<fn(Box<dyn std::any::Any + Send + 'static>) -> axum::response::Response> {
     fn respond(_panic: Box<dyn std::any::Any + Send + 'static>) -> axum::response::Response {
         axum::response::IntoResponse::into_response(ApiError::Internal(
@@ -49,7 +49,7 @@ pub fn panic_to_problem()
 }
 
 /// Answers at most this long are sent uncompressed.
-pub const COMPRESS_ABOVE_BYTES: u64 = 32 * 1024;
+pub(crate) const COMPRESS_ABOVE_BYTES: u64 = 32 * 1024;
 
 /// The whole HTTP application for a state.
 pub fn app(state: AppState, settings: &ServeSettings) -> Router {

@@ -15,7 +15,7 @@ const REDRAW_EVERY: Duration = Duration::from_millis(100);
 
 /// Runs `work` with its model computations counted, drawing their progress on standard error
 /// while it runs when that is a terminal; just runs it otherwise.
-pub fn with_progress_bar<T: Send>(work: impl FnOnce() -> T + Send) -> T {
+pub(crate) fn with_progress_bar<T: Send>(work: impl FnOnce() -> T + Send) -> T {
     if !std::io::stderr().is_terminal() {
         return work();
     }

@@ -6,14 +6,14 @@ use axum::http::{HeaderValue, Request};
 use tower_http::request_id::{MakeRequestId, RequestId};
 
 /// The header that carries a request's id, both ways.
-pub const REQUEST_ID: &str = "x-request-id";
+pub(crate) const REQUEST_ID: &str = "x-request-id";
 
 /// Longest request id taken from a client; longer ones (or ones with other characters than
 /// letters, digits and `-_.:`) are replaced by a generated one, so that ids cannot bloat logs.
-pub const MAX_REQUEST_ID_BYTES: usize = 128;
+pub(crate) const MAX_REQUEST_ID_BYTES: usize = 128;
 
 /// Removes a client's `x-request-id` that is empty, too long or not of a plain character set.
-pub fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
+pub(crate) fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
     let usable = |value: &axum::http::HeaderValue| {
         let bytes = value.as_bytes();
         !bytes.is_empty()
@@ -39,7 +39,7 @@ pub fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B> {
 /// system once: tower-http's `MakeRequestUuid` asks the operating system for every id (a
 /// `getrandom` system call per request). An id needs to be unique, not secret.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct RandomRequestId;
+pub(crate) struct RandomRequestId;
 
 impl MakeRequestId for RandomRequestId {
     fn make_request_id<B>(&mut self, _: &Request<B>) -> Option<RequestId> {

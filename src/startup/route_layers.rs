@@ -24,7 +24,7 @@ use crate::machinery::worker_pool::WorkerPool;
 
 /// The state of [`every_route`], shared by all requests.
 #[derive(Clone)]
-pub struct RouteLayers(Arc<Steps>);
+pub(crate) struct RouteLayers(Arc<Steps>);
 
 struct Steps {
     state: AppState,
@@ -49,7 +49,7 @@ impl RouteLayers {
 
 /// The layer: a request without the key it needs is refused before anything else; the rest runs
 /// within the request timeout.
-pub async fn every_route(
+pub(crate) async fn every_route(
     State(layers): State<RouteLayers>,
     request: Request,
     next: Next,
@@ -73,7 +73,7 @@ pub async fn every_route(
 /// The request timeout, where to count its expiries, and the pool whose model work a timed-out
 /// request may have been waiting for.
 #[derive(Clone)]
-pub struct TimeoutPolicy {
+pub(crate) struct TimeoutPolicy {
     pub limit: Duration,
     pub metrics: Arc<Metrics>,
     pub pool: WorkerPool,

@@ -64,7 +64,7 @@ fn detail(b: &CatalogueBuilding) -> BuildingDetail {
 /// concrete floors (E DIN 45672-3) and the FTA/FRA building types (Nelson 1987 coupling losses).
 #[utoipa::path(get, path = "/buildings", tag = "buildings",
     responses((status = 200, description = "The catalogue", body = BuildingList, example = json!(crate::api::examples::answers::buildings()))))]
-pub async fn list_buildings() -> Json<BuildingList> {
+pub(crate) async fn list_buildings() -> Json<BuildingList> {
     Json(BuildingList {
         buildings: buildings()
             .iter()
@@ -85,7 +85,7 @@ pub async fn list_buildings() -> Json<BuildingList> {
         (status = 200, description = "The building", body = BuildingDetail, example = json!(crate::api::examples::answers::building_nominal())),
         (status = 404, description = "No such building", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_building(
+pub(crate) async fn get_building(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Json<BuildingDetail>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
@@ -98,12 +98,12 @@ pub async fn get_building(
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingList {
+pub(crate) struct BuildingList {
     pub buildings: Vec<BuildingSummary>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingSummary {
+pub(crate) struct BuildingSummary {
     #[schema(example = "nominal")]
     pub id: String,
     pub name: String,
@@ -112,7 +112,7 @@ pub struct BuildingSummary {
 
 /// A building's terms: C_b^vib per band as the sum of its components, and C_b4.
 #[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingDetail {
+pub(crate) struct BuildingDetail {
     pub id: String,
     pub name: String,
     pub description: String,
@@ -127,14 +127,14 @@ pub struct BuildingDetail {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct BuildingComponent {
+pub(crate) struct BuildingComponent {
     pub name: String,
     pub source: String,
     pub bands: Vec<ComponentBand>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, ToSchema)]
-pub struct ComponentBand {
+pub(crate) struct ComponentBand {
     /// Nominal band centre, Hz.
     pub frequency_hz: f64,
     /// Level difference in dB (negative: attenuation).

@@ -8,12 +8,12 @@ use crate::api::input::site::dto::SiteInput;
 use crate::api::input::site::dto::WmConventionUsed;
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct ProfileList {
+pub(crate) struct ProfileList {
     pub profiles: Vec<ProfileSummary>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct ProfileSummary {
+pub(crate) struct ProfileSummary {
     /// Name to use in `POST /tvi` (`profile`), with its version: e.g. `nominal@1`.
     #[schema(example = "nominal@1")]
     pub id: String,
@@ -27,7 +27,7 @@ pub struct ProfileSummary {
 
 /// A profile with its per-band components, units, references and provenance.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct ProfileDetail {
+pub(crate) struct ProfileDetail {
     #[schema(example = "nominal@1")]
     pub id: String,
     pub name: String,
@@ -69,7 +69,7 @@ pub struct ProfileDetail {
 
 /// A component this build carries as a table, and what keeps the table honest.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct TabulatedComponent {
+pub(crate) struct TabulatedComponent {
     /// The symbol of the tabulated component.
     #[schema(example = "TM_L")]
     pub component: String,
@@ -86,7 +86,7 @@ pub struct TabulatedComponent {
 
 /// TM_L and W_m of this version minus those of `from_version`, per band.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct ProfileChange {
+pub(crate) struct ProfileChange {
     #[schema(example = 1)]
     pub from_version: u32,
     /// Level differences in dB (no reference).
@@ -97,13 +97,13 @@ pub struct ProfileChange {
 
 /// Values in dB per band.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct BandValues {
+pub(crate) struct BandValues {
     pub frequencies_hz: Vec<f64>,
     pub values_db: Vec<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct Component {
+pub(crate) struct Component {
     /// Field name in `bands`.
     #[schema(example = "line_transfer_mobility_db")]
     pub field: String,
@@ -117,7 +117,7 @@ pub struct Component {
 
 /// The components for one band, in dB (units in `components`).
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct ProfileBand {
+pub(crate) struct ProfileBand {
     /// Nominal centre.
     pub frequency_hz: f64,
     /// Exact centre 10^(n/10) Hz at which every component is evaluated.

@@ -40,7 +40,9 @@ fn selector(profile: &WeightingProfile) -> String {
         (status = 200, description = "Known profiles", body = ProfileList, example = json!(crate::api::examples::answers::profiles())),
         (status = 503, description = "Still computing the profiles at start-up", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn list_profiles(State(state): State<AppState>) -> Result<Json<ProfileList>, ApiError> {
+pub(crate) async fn list_profiles(
+    State(state): State<AppState>,
+) -> Result<Json<ProfileList>, ApiError> {
     let catalogue = state.catalogue()?;
     Ok(Json(ProfileList {
         profiles: catalogue
@@ -69,7 +71,7 @@ pub async fn list_profiles(State(state): State<AppState>) -> Result<Json<Profile
             )),
         (status = 404, description = "No such profile", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_profile(
+pub(crate) async fn get_profile(
     State(state): State<AppState>,
     headers: axum::http::HeaderMap,
     id: Result<Path<String>, PathRejection>,
@@ -128,7 +130,10 @@ fn band_values(values: &[(Band, f64)]) -> BandValues {
     }
 }
 
-pub fn profile_detail(catalogue: &ProfileCatalogue, profile: &WeightingProfile) -> ProfileDetail {
+pub(crate) fn profile_detail(
+    catalogue: &ProfileCatalogue,
+    profile: &WeightingProfile,
+) -> ProfileDetail {
     ProfileDetail {
         id: selector(profile),
         name: profile.id.to_string(),

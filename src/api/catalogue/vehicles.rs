@@ -84,7 +84,7 @@ fn unevenness_preset(info: &PresetInfo, range: (f64, f64)) -> UnevennessPreset {
 /// parameter with its unit and public source.
 #[utoipa::path(get, path = "/vehicles/presets", tag = "vehicles",
     responses((status = 200, description = "The presets", body = VehiclePresets, example = json!(crate::api::examples::answers::vehicle_presets()))))]
-pub async fn list_presets() -> Json<VehiclePresets> {
+pub(crate) async fn list_presets() -> Json<VehiclePresets> {
     let range = |u: Option<crate::domain::unevenness::Unevenness>| {
         u.map_or((0.0, 0.0), |u| u.wavelength_range_m())
     };
@@ -108,7 +108,7 @@ pub async fn list_presets() -> Json<VehiclePresets> {
         (status = 200, description = "The preset", body = VehiclePreset, example = json!(crate::api::examples::answers::vehicle_preset_intercity())),
         (status = 404, description = "No such preset", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn get_preset(
+pub(crate) async fn get_preset(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Json<VehiclePreset>, ApiError> {
     let Path(id) = id.map_err(path_rejection)?;
@@ -126,7 +126,7 @@ pub async fn get_preset(
 
 /// A parameter's value, unit and source.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct PresetParameter {
+pub(crate) struct PresetParameter {
     pub name: String,
     pub value: ParameterValue,
     pub unit: String,
@@ -139,7 +139,7 @@ pub struct PresetParameter {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum ValueBasisOut {
+pub(crate) enum ValueBasisOut {
     Sourced,
     Calibrated,
 }
@@ -147,13 +147,13 @@ pub enum ValueBasisOut {
 /// A number, or a name for `model` and `layout`.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(untagged)]
-pub enum ParameterValue {
+pub(crate) enum ParameterValue {
     Number(f64),
     Name(String),
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct VehiclePreset {
+pub(crate) struct VehiclePreset {
     /// The name alone (`intercity`) selects the latest version.
     #[schema(example = "intercity")]
     pub id: String,
@@ -171,7 +171,7 @@ pub struct VehiclePreset {
 
 /// An unevenness preset.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct UnevennessPreset {
+pub(crate) struct UnevennessPreset {
     pub id: String,
     pub description: String,
     pub source: String,
@@ -180,7 +180,7 @@ pub struct UnevennessPreset {
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize, ToSchema)]
-pub struct VehiclePresets {
+pub(crate) struct VehiclePresets {
     pub vehicles: Vec<VehiclePreset>,
     pub track_unevenness: Vec<UnevennessPreset>,
     pub wheel_roughness: Vec<UnevennessPreset>,

@@ -23,12 +23,12 @@ json_answer!(
     tvi_summary = "tvi-summary.json"
 );
 /// `POST /tvi` with `examples/tvi-request.json` and `Accept: text/csv`.
-pub const TVI_CSV: &str = include_str!("../../../openapi/examples/tvi.csv");
+pub(crate) const TVI_CSV: &str = include_str!("../../../openapi/examples/tvi.csv");
 /// `POST /tvi` with `examples/tvi-request.json` and `Accept: image/svg+xml` (the figure in docs/api.md).
-pub const TVI_SVG: &str = include_str!("../../../docs/figures/tvi-example.svg");
+pub(crate) const TVI_SVG: &str = include_str!("../../../docs/figures/tvi-example.svg");
 /// `POST /tvi` with `examples/tvi-request.json` and `Accept: text/html`: the printable report
 /// (kept current by `tests/api/report.rs`).
-pub const TVI_REPORT: &str = include_str!("../../../docs/report-example.html");
+pub(crate) const TVI_REPORT: &str = include_str!("../../../docs/report-example.html");
 
 json_answer!(
     /// `POST /transfer-mobility/line` with `examples/line-impacts.json`.
@@ -39,7 +39,8 @@ json_answer!(
     line_regression = "line-regression.json"
 );
 /// `POST /transfer-mobility/line` with `examples/line-impacts.json` and `Accept: text/csv`.
-pub const LINE_IMPACTS_CSV: &str = include_str!("../../../openapi/examples/line-impacts.csv");
+pub(crate) const LINE_IMPACTS_CSV: &str =
+    include_str!("../../../openapi/examples/line-impacts.csv");
 
 json_answer!(
     /// `POST /ground/identify` with `examples/ground-identify.json`.
@@ -54,21 +55,24 @@ json_answer!(
     predict_layered = "predict-layered.json"
 );
 /// `POST /transfer-mobility/predict` with `examples/predict-layered.json` and `Accept: text/csv`.
-pub const PREDICT_LAYERED_CSV: &str = include_str!("../../../openapi/examples/predict-layered.csv");
+pub(crate) const PREDICT_LAYERED_CSV: &str =
+    include_str!("../../../openapi/examples/predict-layered.csv");
 
 json_answer!(
     /// `POST /spectra/third-octave` with `examples/third-octave-psd.json`.
     third_octave = "third-octave.json"
 );
 /// `POST /spectra/third-octave` with `examples/third-octave-psd.json` and `Accept: text/csv`.
-pub const THIRD_OCTAVE_CSV: &str = include_str!("../../../openapi/examples/third-octave.csv");
+pub(crate) const THIRD_OCTAVE_CSV: &str =
+    include_str!("../../../openapi/examples/third-octave.csv");
 
 json_answer!(
     /// `POST /spectra/time-history` with `examples/time-history-passage.json`.
     time_history = "time-history.json"
 );
 /// `POST /spectra/time-history` with `examples/time-history.csv` and `Accept: text/csv`.
-pub const TIME_HISTORY_CSV: &str = include_str!("../../../openapi/examples/time-history.csv");
+pub(crate) const TIME_HISTORY_CSV: &str =
+    include_str!("../../../openapi/examples/time-history.csv");
 
 json_answer!(
     /// `POST /force-density/predict` with `examples/force-density-intercity.json`.
@@ -90,7 +94,7 @@ json_answer!(
 );
 /// `POST /levels` with `examples/levels-nominal-and-soft-soil.json` and `Accept: text/html`: the
 /// printable report (kept current by `tests/api/report.rs`).
-pub const LEVELS_REPORT: &str = include_str!("../../../docs/report-levels-example.html");
+pub(crate) const LEVELS_REPORT: &str = include_str!("../../../docs/report-levels-example.html");
 
 json_answer!(
     /// `GET /buildings`.
@@ -109,7 +113,7 @@ json_answer!(
     profile_nominal = "profile-nominal.json"
 );
 /// `GET /profiles/nominal@4` with `Accept: image/svg+xml` (the figure in docs/api.md).
-pub const PROFILE_SVG: &str = include_str!("../../../docs/figures/profile-nominal-4.svg");
+pub(crate) const PROFILE_SVG: &str = include_str!("../../../docs/figures/profile-nominal-4.svg");
 json_answer!(
     /// `GET /vehicles/presets`.
     vehicle_presets = "vehicle-presets.json"
@@ -136,7 +140,7 @@ json_answer!(
     readyz = "readyz.json"
 );
 /// `GET /metrics` of a fresh service after one `GET /healthz`.
-pub const METRICS: &str = include_str!("../../../openapi/examples/metrics.txt");
+pub(crate) const METRICS: &str = include_str!("../../../openapi/examples/metrics.txt");
 
 json_answer!(
     /// `POST /tvi` with a frequency that is no band and a duplicate id: a 422 problem (the

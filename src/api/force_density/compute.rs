@@ -28,7 +28,7 @@ use crate::domain::interaction::INTERACTION_MODEL_VERSION;
 use crate::machinery::model_budget::ModelBudget;
 
 /// Band forces as the API gives them: the force density and the bands as a spectrum.
-pub fn force_density_spectrum(forces: &[BandForces]) -> Spectrum {
+pub(crate) fn force_density_spectrum(forces: &[BandForces]) -> Spectrum {
     spectrum_of(forces, |b| b.force_density_db, "1 N/m^0.5")
 }
 

@@ -47,7 +47,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         BodyProblems,
     )
 )]
-pub async fn predict_force_density(
+pub(crate) async fn predict_force_density(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {

@@ -47,7 +47,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         BodyProblems,
     )
 )]
-pub async fn identify_ground(
+pub(crate) async fn identify_ground(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {

@@ -14,7 +14,7 @@ use crate::api::http::problem::ApiError;
 
 /// Middleware around the whole router: a 405 gets a problem naming the request's method and the
 /// allowed ones; its headers (`Allow`, the request id, CORS) stay as they were.
-pub async fn name_allowed_methods(request: Request, next: Next) -> Response {
+pub(crate) async fn name_allowed_methods(request: Request, next: Next) -> Response {
     // A `Method` clone copies a tag for the standard methods: no allocation on the way.
     let method = request.method().clone();
     let response = next.run(request).await;

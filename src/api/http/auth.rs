@@ -24,7 +24,7 @@ impl ApiKeys {
         ))
     }
 
-    pub fn is_enabled(&self) -> bool {
+    pub(crate) fn is_enabled(&self) -> bool {
         !self.0.is_empty()
     }
 
@@ -35,7 +35,7 @@ impl ApiKeys {
 
     /// A tag for the key `index` that replicas sharing jobs agree on whatever the order of their
     /// keys: the first 16 bytes of the key's SHA-256, in hex ("" with keys off). Never the key.
-    pub fn owner_tag(&self, index: Option<usize>) -> String {
+    pub(crate) fn owner_tag(&self, index: Option<usize>) -> String {
         use sha2::{Digest, Sha256};
         let Some(key) = index.and_then(|i| self.0.get(i)) else {
             return String::new();
@@ -46,7 +46,7 @@ impl ApiKeys {
 
     /// The index of the key whose [`ApiKeys::owner_tag`] is `tag`: `Some(None)` for the tag
     /// of no key with keys off, `None` when no key of this replica has it.
-    pub fn index_of_tag(&self, tag: &str) -> Option<Option<usize>> {
+    pub(crate) fn index_of_tag(&self, tag: &str) -> Option<Option<usize>> {
         if !self.is_enabled() {
             return tag.is_empty().then_some(None);
         }
@@ -68,11 +68,14 @@ impl ApiKeys {
 /// Which configured key a request came with (a request extension; `None` with keys off): the
 /// jobs a key submits are seen by that key only.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct CallerKey(pub Option<usize>);
+pub(crate) struct CallerKey(pub Option<usize>);
 
 /// Keys from a comma-separated list and from a file of one key per line (`#` comments). Fails
 /// closed: when a list or a file is given but holds no key, that is an error, never open access.
-pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io::Result<ApiKeys> {
+pub(crate) fn load_keys(
+    list: Option<&str>,
+    file: Option<&std::path::Path>,
+) -> std::io::Result<ApiKeys> {
     let mut keys: Vec<String> = list
         .into_iter()
         .flat_map(|l| l.split(','))
@@ -99,7 +102,7 @@ pub fn load_keys(list: Option<&str>, file: Option<&std::path::Path>) -> std::io:
 
 /// Paths open without a key. The page's script and style are among them: a browser sends no
 /// `Authorization` header when it loads them; the page's own API calls carry the key.
-pub fn is_public(path: &str) -> bool {
+pub(crate) fn is_public(path: &str) -> bool {
     matches!(
         path,
         "/" | "/assets/page.js"
@@ -124,7 +127,7 @@ fn bearer_credentials(value: &str) -> Option<&str> {
 
 /// The request with the caller's key noted (a [`CallerKey`] extension), or its refusal: 401
 /// without a key (with `WWW-Authenticate: Bearer`), 403 with one this service does not know.
-pub fn admit(keys: &ApiKeys, mut request: Request) -> Result<Request, Response> {
+pub(crate) fn admit(keys: &ApiKeys, mut request: Request) -> Result<Request, Response> {
     if !keys.is_enabled() || is_public(request.uri().path()) {
         request.extensions_mut().insert(CallerKey(None));
         return Ok(request);

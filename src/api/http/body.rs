@@ -20,41 +20,41 @@ pub struct JsonBytes(pub Bytes);
 
 /// The media types a route takes as its body, with their names for a 415.
 #[derive(Clone, Copy)]
-pub struct BodyTypes {
+pub(crate) struct BodyTypes {
     pub names: &'static str,
     pub accepts: fn(&str) -> bool,
 }
 
-pub const JSON_BODY: BodyTypes = BodyTypes {
+pub(crate) const JSON_BODY: BodyTypes = BodyTypes {
     names: "application/json",
     accepts: is_json,
 };
 
-pub const JSON_OR_CSV_BODY: BodyTypes = BodyTypes {
+pub(crate) const JSON_OR_CSV_BODY: BodyTypes = BodyTypes {
     names: "application/json or text/csv",
     accepts: |media| is_json(media) || is_csv(media),
 };
 
-pub const JSON_CSV_OR_WAV_BODY: BodyTypes = BodyTypes {
+pub(crate) const JSON_CSV_OR_WAV_BODY: BodyTypes = BodyTypes {
     names: "application/json, text/csv or audio/wav",
     accepts: is_json_csv_or_wav,
 };
 
 /// Whether a `Content-Type` value is JSON (`application/json` or `application/*+json`).
-pub fn is_json(content_type: &str) -> bool {
+pub(crate) fn is_json(content_type: &str) -> bool {
     let essence = media_type(content_type);
     essence == "application/json"
         || (essence.starts_with("application/") && essence.ends_with("+json"))
 }
 
 /// Whether a `Content-Type` value is CSV (`text/csv`).
-pub fn is_csv(content_type: &str) -> bool {
+pub(crate) fn is_csv(content_type: &str) -> bool {
     media_type(content_type) == "text/csv"
 }
 
 /// Whether a `Content-Type` value is WAV (`audio/wav`, or the older `audio/wave`,
 /// `audio/x-wav`).
-pub fn is_wav(content_type: &str) -> bool {
+pub(crate) fn is_wav(content_type: &str) -> bool {
     matches!(
         media_type(content_type).as_str(),
         "audio/wav" | "audio/wave" | "audio/x-wav" | "audio/vnd.wave"
@@ -62,7 +62,7 @@ pub fn is_wav(content_type: &str) -> bool {
 }
 
 /// Whether a `Content-Type` value is JSON, CSV or WAV.
-pub fn is_json_csv_or_wav(content_type: &str) -> bool {
+pub(crate) fn is_json_csv_or_wav(content_type: &str) -> bool {
     is_json(content_type) || is_csv(content_type) || is_wav(content_type)
 }
 
@@ -77,7 +77,7 @@ pub fn media_type(content_type: &str) -> String {
 }
 
 /// Whether the request's body is CSV.
-pub fn has_csv_body(request: &Request) -> bool {
+pub(crate) fn has_csv_body(request: &Request) -> bool {
     request
         .headers()
         .get(header::CONTENT_TYPE)
@@ -94,7 +94,7 @@ impl<S: Send + Sync> FromRequest<S> for JsonBytes {
 }
 
 /// 415 unless the request's content type is one of `accepted`.
-pub fn check_media_type(request: &Request, accepted: BodyTypes) -> Result<(), ApiError> {
+pub(crate) fn check_media_type(request: &Request, accepted: BodyTypes) -> Result<(), ApiError> {
     let content_type = request
         .headers()
         .get(header::CONTENT_TYPE)
@@ -117,7 +117,7 @@ fn body_limit(request: &Request) -> usize {
 }
 
 /// The body, when its content type is one of `accepted` (415 otherwise).
-pub async fn read_body<S: Send + Sync>(
+pub(crate) async fn read_body<S: Send + Sync>(
     request: Request,
     state: &S,
     accepted: BodyTypes,
@@ -141,7 +141,7 @@ pub async fn read_body<S: Send + Sync>(
 /// The body, read frame by frame: room in the upload buffer is taken for the bytes as they
 /// arrive (503 once it is full), more than the body limit is a 413 as soon as it arrives.
 /// Nothing is reserved for a declared length before its bytes come.
-pub async fn read_body_reserving(
+pub(crate) async fn read_body_reserving(
     request: Request,
     reservation: &mut Reservation,
     overloaded: impl Fn() -> ApiError,
@@ -176,11 +176,11 @@ pub async fn read_body_reserving(
 
 /// The configured body limit, made visible to the extractor for its message.
 #[derive(Clone, Copy, Debug)]
-pub struct BodyLimit(pub usize);
+pub(crate) struct BodyLimit(pub usize);
 
 /// Parses a request body as `Req`, runs `compute` on it and serialises its answer: the shape of
 /// every computing endpoint's CPU work.
-pub fn json_to_json<Req: DeserializeOwned, Resp: serde::Serialize>(
+pub(crate) fn json_to_json<Req: DeserializeOwned, Resp: serde::Serialize>(
     body: &[u8],
     compute: impl FnOnce(&Req) -> Result<Resp, ApiError>,
 ) -> Result<Vec<u8>, ApiError> {
@@ -191,7 +191,7 @@ pub fn json_to_json<Req: DeserializeOwned, Resp: serde::Serialize>(
 }
 
 /// [`json_to_json`] with the answer written by `render` (e.g. as a CSV table).
-pub fn json_to_rendered<Req: DeserializeOwned, Resp>(
+pub(crate) fn json_to_rendered<Req: DeserializeOwned, Resp>(
     body: &[u8],
     compute: impl FnOnce(&Req) -> Result<Resp, ApiError>,
     render: impl FnOnce(&Resp) -> String,
@@ -205,14 +205,14 @@ pub fn json_to_rendered<Req: DeserializeOwned, Resp>(
 ///
 /// Valid bodies are parsed once without tracking the path (tracking costs about a fifth of the
 /// parse); only a body that fails is parsed again, with tracking, to find the failure's pointer.
-pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+pub(crate) fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     parse_json_of(bytes, JSON_BODY)
 }
 
 /// [`parse_json`] for a route whose bodies may be of the media types `accepted`: a CSV table
 /// sent as JSON is told apart from broken JSON, and told to come as `text/csv` where the
 /// route takes that.
-pub fn parse_json_of<T: DeserializeOwned>(
+pub(crate) fn parse_json_of<T: DeserializeOwned>(
     bytes: &[u8],
     accepted: BodyTypes,
 ) -> Result<T, ApiError> {

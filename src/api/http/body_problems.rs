@@ -10,7 +10,7 @@ use crate::api::http::problem::Problem;
 /// time (503).
 #[derive(IntoResponses)]
 #[allow(dead_code)] // Never built: it describes answers `ApiError` gives.
-pub enum BodyProblems {
+pub(crate) enum BodyProblems {
     #[response(
         status = 408,
         description = "The body did not arrive within the body-read timeout (default 10 s)",

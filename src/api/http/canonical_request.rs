@@ -30,19 +30,19 @@ pub struct CanonicalRequest {
     pub text: String,
 }
 
-pub const JSON_FORM: &str = "the JSON body in the JSON Canonicalization Scheme (RFC 8785)";
-pub const CSV_FORM: &str = "{\"csv\": body as text, \"query\": {parameter: value}} in the JSON \
+pub(crate) const JSON_FORM: &str = "the JSON body in the JSON Canonicalization Scheme (RFC 8785)";
+pub(crate) const CSV_FORM: &str = "{\"csv\": body as text, \"query\": {parameter: value}} in the JSON \
                             Canonicalization Scheme (RFC 8785)";
 
 impl CanonicalRequest {
     /// The canonical request of a JSON body.
-    pub fn of_json(body: &[u8]) -> Result<Self, ApiError> {
+    pub(crate) fn of_json(body: &[u8]) -> Result<Self, ApiError> {
         let value: Value = crate::api::http::body::parse_json(body)?;
         Ok(Self::of_value(JSON_FORM, &value))
     }
 
     /// The canonical request of a CSV body and the query string its options came from.
-    pub fn of_csv(body: &[u8], query: Option<&str>) -> Result<Self, ApiError> {
+    pub(crate) fn of_csv(body: &[u8], query: Option<&str>) -> Result<Self, ApiError> {
         let text = std::str::from_utf8(body).map_err(|e| ApiError::WrongType {
             detail: format!("the CSV body is not UTF-8: {e}"),
             pointer: "/csv".into(),
@@ -79,7 +79,7 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 }
 
 /// `value` in the JSON Canonicalization Scheme (RFC 8785).
-pub fn canonical_json(value: &Value) -> String {
+pub(crate) fn canonical_json(value: &Value) -> String {
     let mut out = String::new();
     write_value(&mut out, value);
     out
@@ -129,7 +129,7 @@ fn write_string(out: &mut String, text: &str) {
 /// A double as ECMAScript's `Number.prototype.toString` writes it (RFC 8785 §3.2.2.3): the
 /// shortest digits that round-trip, in plain notation for decimal exponents from -6 to 20 and
 /// in exponent notation (`1e+21`, `1.5e-7`) beyond.
-pub fn ecmascript_number(x: f64) -> String {
+pub(crate) fn ecmascript_number(x: f64) -> String {
     if x == 0.0 {
         return "0".into(); // also -0
     }

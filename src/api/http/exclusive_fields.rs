@@ -12,7 +12,7 @@ use utoipa::openapi::schema::{OneOf, Schema, SchemaType, Type};
 use utoipa::openapi::{OpenApi, Ref, RefOr};
 
 /// Fields of the schema `schema` of which a body gives exactly one.
-pub struct ExclusiveFields {
+pub(crate) struct ExclusiveFields {
     pub schema: &'static str,
     /// What the `oneOf` says about the alternatives.
     pub description: &'static str,
@@ -22,7 +22,7 @@ pub struct ExclusiveFields {
 /// One alternative: the schema named `name` is `schema` with `fields` as its only sources, each
 /// required (one per group of alternatives when a schema has several, e.g. a measurement's
 /// velocity and its transfer mobility).
-pub struct Variant {
+pub(crate) struct Variant {
     pub name: &'static str,
     pub fields: &'static [&'static str],
     pub description: &'static str,
@@ -33,7 +33,7 @@ pub struct Variant {
 /// # Panics
 /// When a group names a schema or field the document does not have: a renamed field must rename
 /// its group too (the OpenAPI tests run this on every build of the document).
-pub fn declare(document: &mut OpenApi, groups: &[&ExclusiveFields]) {
+pub(crate) fn declare(document: &mut OpenApi, groups: &[&ExclusiveFields]) {
     let components = document.components.get_or_insert_with(Default::default);
     for group in groups {
         let Some(RefOr::T(Schema::Object(all_sources))) = components.schemas.get(group.schema)

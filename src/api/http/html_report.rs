@@ -9,7 +9,7 @@ use std::fmt::Write;
 use crate::api::http::canonical_request::{CanonicalRequest, ecmascript_number};
 
 /// `text` safe as HTML text and as a quoted attribute value.
-pub fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     let mut escaped = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -31,7 +31,7 @@ pub fn db(level: f64) -> String {
 }
 
 /// A difference rounded to 0.1 dB with its sign ("+1.2", "−0.4", "0.0").
-pub fn signed_db(difference: f64) -> String {
+pub(crate) fn signed_db(difference: f64) -> String {
     let text = db(difference);
     match text.strip_prefix('-') {
         Some(magnitude) => format!("\u{2212}{magnitude}"),
@@ -41,7 +41,7 @@ pub fn signed_db(difference: f64) -> String {
 }
 
 /// A serde enum's name as a request writes it (`strict`, `nominal_site`).
-pub fn serde_name(value: impl serde::Serialize) -> String {
+pub(crate) fn serde_name(value: impl serde::Serialize) -> String {
     serde_json::to_value(value)
         .ok()
         .and_then(|v| v.as_str().map(String::from))
@@ -61,7 +61,7 @@ pub struct Table {
 }
 
 impl Table {
-    pub fn to_html(&self) -> String {
+    pub(crate) fn to_html(&self) -> String {
         let mut html = String::from("<table>\n<thead><tr>");
         for name in &self.head {
             let _ = write!(html, "<th scope=\"col\">{}</th>", escape(name));
@@ -157,7 +157,7 @@ pub fn list(items: &[String], empty: &str) -> String {
 }
 
 /// A paragraph of text.
-pub fn paragraph(text: &str) -> String {
+pub(crate) fn paragraph(text: &str) -> String {
     format!("<p>{}</p>\n", escape(text))
 }
 
@@ -186,12 +186,12 @@ pub fn section(id: &str, title: &str, content: &str) -> String {
 }
 
 /// A heading within a section.
-pub fn subheading(title: &str) -> String {
+pub(crate) fn subheading(title: &str) -> String {
     format!("<h3>{}</h3>\n", escape(title))
 }
 
 /// What every report needs besides its sections.
-pub struct ReportPage<'a> {
+pub(crate) struct ReportPage<'a> {
     pub title: &'a str,
     /// One line under the title: what was computed.
     pub summary: &'a str,
@@ -207,13 +207,13 @@ pub struct ReportPage<'a> {
 
 /// No script, no frame, nothing fetched: styles inline only. Sent as a header with every HTML
 /// answer, and in the document for a saved copy.
-pub const POLICY: &str = "default-src 'none'; style-src 'unsafe-inline'; base-uri 'none'; \
+pub(crate) const POLICY: &str = "default-src 'none'; style-src 'unsafe-inline'; base-uri 'none'; \
                       form-action 'none'";
 
 const STYLE: &str = include_str!("html_report.css");
 
 /// The whole document.
-pub fn render_page(page: &ReportPage<'_>) -> String {
+pub(crate) fn render_page(page: &ReportPage<'_>) -> String {
     let mut html = String::with_capacity(64 * 1024);
     let computed_at = humantime::format_rfc3339_seconds(page.computed_at).to_string();
     let _ = write!(
@@ -277,7 +277,7 @@ fn page_margins(page: &ReportPage<'_>, computed_at: &str) -> String {
 
 /// `text` as a CSS string: every character but letters, digits, spaces and plain punctuation
 /// escaped by its code point, so that no text a caller gave can end the string or the style.
-pub fn css_string(text: &str) -> String {
+pub(crate) fn css_string(text: &str) -> String {
     let mut quoted = String::with_capacity(text.len() + 2);
     quoted.push('"');
     for c in text.chars() {

@@ -7,15 +7,15 @@ use crate::domain::progress;
 use crate::machinery::model_budget::{BudgetRefusal, ModelBudget};
 
 /// Default maximum number of vehicles in one `POST /tvi`.
-pub const DEFAULT_MAX_VEHICLES: usize = 10_000;
+pub(crate) const DEFAULT_MAX_VEHICLES: usize = 10_000;
 /// Default maximum number of measurements over all vehicles of one `POST /tvi`.
-pub const DEFAULT_MAX_MEASUREMENTS: usize = 100_000;
+pub(crate) const DEFAULT_MAX_MEASUREMENTS: usize = 100_000;
 /// Default maximum number of situations in one `POST /levels`.
-pub const DEFAULT_MAX_LEVEL_SITUATIONS: usize = 10;
+pub(crate) const DEFAULT_MAX_LEVEL_SITUATIONS: usize = 10;
 /// Default maximum number of distances of one situation of `POST /levels`.
-pub const DEFAULT_MAX_LEVEL_DISTANCES: usize = 10;
+pub(crate) const DEFAULT_MAX_LEVEL_DISTANCES: usize = 10;
 /// Default for [`RequestLimits::body_read_timeout`].
-pub const DEFAULT_BODY_READ_TIMEOUT_SECONDS: f64 = 10.0;
+pub(crate) const DEFAULT_BODY_READ_TIMEOUT_SECONDS: f64 = 10.0;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RequestLimits {
@@ -47,7 +47,7 @@ impl Default for RequestLimits {
 }
 
 /// The answers of model work that is refused or runs out of time.
-pub trait ModelWorkAnswer {
+pub(crate) trait ModelWorkAnswer {
     /// The answer when the request's deadline passes during a computation (on the thread that
     /// runs the request's work, whose progress says how far it got).
     fn timeout(&self) -> ApiError;
@@ -64,7 +64,7 @@ impl ModelWorkAnswer for ModelBudget {
 }
 
 /// The answer to a refused admission.
-pub trait RefusalAnswer {
+pub(crate) trait RefusalAnswer {
     /// A 422 at `pointer` with `context` around the reason, or a 503.
     fn at(self, pointer: &str, context: impl FnOnce(String) -> String) -> ApiError;
 }

@@ -7,7 +7,7 @@ use crate::api::http::route_rules::media_ranges;
 
 /// What a `POST /tvi` answer is written as.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AnswerFormat {
+pub(crate) enum AnswerFormat {
     Json,
     /// The ranking table ([`tvi_ranking_csv`]).
     Csv,
@@ -29,14 +29,14 @@ impl AnswerFormat {
     /// From an `Accept` header: CSV (`text/csv`), SVG (`image/svg+xml`) or HTML (`text/html`)
     /// when listed before any JSON or `*/*` (or without them); JSON otherwise. A range with
     /// `q=0` refuses its type.
-    pub fn from_accept(accept: Option<&str>) -> Self {
+    pub(crate) fn from_accept(accept: Option<&str>) -> Self {
         Self::from_accept_among(accept, &ALL)
     }
 
     /// [`AnswerFormat::from_accept`] for a route that answers only the formats `offered`
     /// (JSON among them): a range of another format is passed over, so that `image/svg+xml,
     /// text/html` asks a route without figures for HTML.
-    pub fn from_accept_among(accept: Option<&str>, offered: &[AnswerFormat]) -> Self {
+    pub(crate) fn from_accept_among(accept: Option<&str>, offered: &[AnswerFormat]) -> Self {
         let ranges = accept.map(media_ranges).unwrap_or_default();
         for (media, _) in ranges.iter().filter(|(_, q)| *q > 0.0) {
             let format = match media.as_str() {
@@ -64,7 +64,7 @@ impl AnswerFormat {
 }
 
 /// Whether the client asks for a CSV answer (`Accept: text/csv` before any JSON).
-pub fn wants_csv(request: &Request) -> bool {
+pub(crate) fn wants_csv(request: &Request) -> bool {
     let accept = request
         .headers()
         .get(header::ACCEPT)

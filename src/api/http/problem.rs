@@ -9,7 +9,7 @@ use utoipa::ToSchema;
 use crate::domain::progress::ProgressSnapshot;
 
 /// Media type of every error body (RFC 9457 §3).
-pub const PROBLEM_JSON: &str = "application/problem+json";
+pub(crate) const PROBLEM_JSON: &str = "application/problem+json";
 
 /// One offending field.
 #[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
@@ -37,14 +37,14 @@ impl FieldError {
 }
 
 /// Longest `detail` of a problem or of one of its fields, in characters.
-pub const MAX_DETAIL_CHARS: usize = 600;
+pub(crate) const MAX_DETAIL_CHARS: usize = 600;
 /// Longest `pointer`, in characters (a CSV column name is part of its pointer).
-pub const MAX_POINTER_CHARS: usize = 200;
+pub(crate) const MAX_POINTER_CHARS: usize = 200;
 /// Longest excerpt of the input an error message quotes, in characters.
-pub const MAX_EXCERPT_CHARS: usize = 60;
+pub(crate) const MAX_EXCERPT_CHARS: usize = 60;
 
 /// The first `max_chars` characters of `text`, and how many bytes were left out.
-pub fn excerpt(text: &str, max_chars: usize) -> String {
+pub(crate) fn excerpt(text: &str, max_chars: usize) -> String {
     match text.char_indices().nth(max_chars) {
         None => text.to_string(),
         Some((cut, _)) => format!("{}… ({} bytes more)", &text[..cut], text.len() - cut),
@@ -61,7 +61,7 @@ fn bounded(text: String, max_chars: usize) -> String {
 
 /// Most offending fields a problem lists: one answer must not grow with a hostile request (three
 /// million bad frequencies once made a 356 MB problem).
-pub const MAX_LISTED_ERRORS: usize = 100;
+pub(crate) const MAX_LISTED_ERRORS: usize = 100;
 
 /// The offending fields of a request: the first [`MAX_LISTED_ERRORS`], and how many more.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -73,7 +73,7 @@ pub struct FieldErrors {
 impl FieldErrors {
     /// The same errors with their pointers rewritten (e.g. from JSON pointers into a body made
     /// from CSV to the CSV's lines).
-    pub fn map_pointers(mut self, mut f: impl FnMut(&str) -> String) -> Self {
+    pub(crate) fn map_pointers(mut self, mut f: impl FnMut(&str) -> String) -> Self {
         for error in &mut self.listed {
             error.pointer = f(&error.pointer);
         }
@@ -86,7 +86,7 @@ impl FieldErrors {
 
     /// Makes the error only if it will be listed: past the cap an error is only counted, so a
     /// body of millions of bad rows costs no message per row.
-    pub fn push_with(&mut self, make: impl FnOnce() -> FieldError) {
+    pub(crate) fn push_with(&mut self, make: impl FnOnce() -> FieldError) {
         if self.listed.len() < MAX_LISTED_ERRORS {
             self.listed.push(make());
         } else {
@@ -271,7 +271,7 @@ pub enum TimedOutWork {
 
 impl TimedOutWork {
     /// What a request whose computations counted into `progress` leaves behind.
-    pub fn from_progress(
+    pub(crate) fn from_progress(
         progress: Option<ProgressSnapshot>,
         shared_retry_after: Option<u64>,
     ) -> Self {
@@ -363,7 +363,7 @@ pub struct ProblemField {
 }
 
 /// The problem types of the service, with their documentation.
-pub const PROBLEM_TYPES: [(&str, &str, &str); 22] = [
+pub(crate) const PROBLEM_TYPES: [(&str, &str, &str); 22] = [
     (
         "malformed-json",
         "Malformed JSON",
@@ -478,7 +478,7 @@ pub const PROBLEM_TYPES: [(&str, &str, &str); 22] = [
 
 impl ApiError {
     /// The same error with its pointers rewritten by `f`.
-    pub fn map_pointers(self, mut f: impl FnMut(&str) -> String) -> Self {
+    pub(crate) fn map_pointers(self, mut f: impl FnMut(&str) -> String) -> Self {
         match self {
             ApiError::Invalid(errors) => ApiError::Invalid(errors.map_pointers(f)),
             ApiError::WrongType { detail, pointer } => ApiError::WrongType {
@@ -693,14 +693,14 @@ fn method_not_allowed(method: Option<&str>, allowed: &[String]) -> String {
 }
 
 /// A path parameter axum could not decode (e.g. invalid UTF-8): no resource has that name.
-pub fn path_rejection(rejection: axum::extract::rejection::PathRejection) -> ApiError {
+pub(crate) fn path_rejection(rejection: axum::extract::rejection::PathRejection) -> ApiError {
     ApiError::NotFound {
         path: format!("(undecodable path: {})", rejection.body_text()),
     }
 }
 
 /// Escapes a JSON pointer reference token (RFC 6901 §3).
-pub fn escape_pointer_token(token: &str) -> String {
+pub(crate) fn escape_pointer_token(token: &str) -> String {
     token.replace('~', "~0").replace('/', "~1")
 }
 

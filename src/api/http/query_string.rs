@@ -15,7 +15,7 @@ pub fn query<T: DeserializeOwned>(request: &Request) -> Result<T, ApiError> {
 }
 
 /// A query string (without the `?`) as `T`.
-pub fn parse_query<T: DeserializeOwned>(query: &str) -> Result<T, ApiError> {
+pub(crate) fn parse_query<T: DeserializeOwned>(query: &str) -> Result<T, ApiError> {
     let deserializer =
         serde_urlencoded::Deserializer::new(form_urlencoded::parse(query.as_bytes()));
     serde_path_to_error::deserialize(deserializer).map_err(|error| {

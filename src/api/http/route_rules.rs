@@ -26,7 +26,7 @@ struct OperationRules {
 /// The rules of every documented operation, by path template and method (looked up by the
 /// matched path without allocating).
 #[derive(Clone, Debug, Default)]
-pub struct RouteRules {
+pub(crate) struct RouteRules {
     operations: Arc<HashMap<String, Vec<(Method, OperationRules)>>>,
 }
 
@@ -63,7 +63,7 @@ fn rules_of(operation: &Operation) -> OperationRules {
 }
 
 impl RouteRules {
-    pub fn from_document(document: &OpenApi) -> Self {
+    pub(crate) fn from_document(document: &OpenApi) -> Self {
         let mut operations: HashMap<String, Vec<(Method, OperationRules)>> = HashMap::new();
         for (path, item) in &document.paths.paths {
             let methods = [
@@ -120,7 +120,7 @@ fn admits(range: &str, media_type: &str) -> bool {
 
 /// The media ranges of an `Accept` value in their order, each with its weight (RFC 9110
 /// §12.5.1; 1 when not given); a range whose weight does not parse is left out.
-pub fn media_ranges(accept: &str) -> Vec<(String, f64)> {
+pub(crate) fn media_ranges(accept: &str) -> Vec<(String, f64)> {
     accept
         .split(',')
         .filter_map(|range| {

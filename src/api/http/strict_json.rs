@@ -11,7 +11,7 @@ use std::fmt;
 use serde::de::{self, DeserializeSeed, Deserializer, EnumAccess, MapAccess, SeqAccess, Visitor};
 
 /// A deserializer that reads structs as maps.
-pub struct Strict<D>(pub D);
+pub(crate) struct Strict<D>(pub D);
 
 /// A visitor whose nested deserializers are [`Strict`] too.
 struct Wrap<V>(V);
@@ -218,13 +218,13 @@ impl<'de, A: de::VariantAccess<'de>> de::VariantAccess<'de> for Access<A> {
 /// A name or an object of type `T` (what untagged enums of this API hold), deserialised so that
 /// the object is read strictly too: serde's untagged enums buffer their input and would otherwise
 /// read `T` from an array by position.
-pub enum NameOr<T> {
+pub(crate) enum NameOr<T> {
     Name(String),
     Object(T),
 }
 
 impl<'de, T: de::DeserializeOwned> NameOr<T> {
-    pub fn deserialize<D: Deserializer<'de>>(
+    pub(crate) fn deserialize<D: Deserializer<'de>>(
         deserializer: D,
         expecting: &'static str,
     ) -> Result<Self, D::Error> {
@@ -241,7 +241,7 @@ impl<'de, T: de::DeserializeOwned> NameOr<T> {
 
 /// `T` read strictly from `value`, an error naming the field inside `value` it concerns (the
 /// caller's pointer ends at `value`, whose fields serde no longer tracks).
-pub fn strict_from_value<T: de::DeserializeOwned, E: de::Error>(
+pub(crate) fn strict_from_value<T: de::DeserializeOwned, E: de::Error>(
     value: serde_json::Value,
 ) -> Result<T, E> {
     serde_path_to_error::deserialize(Strict(value)).map_err(|error| {

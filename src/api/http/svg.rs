@@ -9,13 +9,13 @@ use crate::domain::reference::ForceDensity;
 use crate::domain::spectrum::BandSpectrum;
 
 /// One line of a panel: (frequency in Hz, level in dB) per band.
-pub struct Series {
+pub(crate) struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
 }
 
 /// One chart of a figure.
-pub struct Panel {
+pub(crate) struct Panel {
     pub title: String,
     pub y_label: String,
     pub series: Vec<Series>,
@@ -25,14 +25,14 @@ const PANEL_WIDTH: u32 = 560;
 const HEIGHT: u32 = 420;
 
 /// The figure as an SVG document, panels side by side.
-pub fn render_svg(panels: &[Panel]) -> Result<String, String> {
+pub(crate) fn render_svg(panels: &[Panel]) -> Result<String, String> {
     render(panels, Layout::SideBySide)
 }
 
 /// The figure as an SVG document, panels one below the other: for print, where a panel is as
 /// wide as the page and its text stays at its own size (side by side on A4, 12 px labels print
 /// at about 5.5 pt; one panel to the width, at about 9 pt).
-pub fn render_svg_stacked(panels: &[Panel]) -> Result<String, String> {
+pub(crate) fn render_svg_stacked(panels: &[Panel]) -> Result<String, String> {
     render(panels, Layout::Stacked)
 }
 
@@ -141,7 +141,7 @@ fn weighted<W: crate::domain::reference::Quantity>(
 
 /// The paper's Figure 4: L_F + W_F,1 and L_F + W_F,2 of each vehicle, whose energetic sums are
 /// TVI_1 and TVI_2.
-pub fn weighted_force_densities(
+pub(crate) fn weighted_force_densities(
     vehicles: &[(String, BandSpectrum<ForceDensity>)],
     weighting: &WeightingSet,
 ) -> Vec<Panel> {
@@ -160,7 +160,7 @@ pub fn weighted_force_densities(
 }
 
 /// The paper's Figure 1: a profile's W_F,1 and W_F,2.
-pub fn profile_weightings(name: &str, weighting: &WeightingSet) -> Vec<Panel> {
+pub(crate) fn profile_weightings(name: &str, weighting: &WeightingSet) -> Vec<Panel> {
     let points = |levels: Vec<(crate::domain::bands::Band, f64)>| {
         levels
             .into_iter()

@@ -7,14 +7,14 @@ use axum::response::{IntoResponse, Response};
 pub const CSV: &str = "text/csv; charset=utf-8";
 
 /// A whole answer of this media type.
-pub fn typed_response(content_type: &'static str, body: Vec<u8>) -> Response {
+pub(crate) fn typed_response(content_type: &'static str, body: Vec<u8>) -> Response {
     (answer_headers(content_type), body).into_response()
 }
 
 /// The headers of an answer of this media type: the type, `nosniff`, and for an HTML report
 /// its Content-Security-Policy (no script, nothing fetched) as a header, which a browser
 /// enforces before it reads the document.
-pub fn answer_headers(content_type: &'static str) -> axum::http::HeaderMap {
+pub(crate) fn answer_headers(content_type: &'static str) -> axum::http::HeaderMap {
     let mut headers = axum::http::HeaderMap::new();
     headers.insert(header::CONTENT_TYPE, HeaderValue::from_static(content_type));
     headers.insert(

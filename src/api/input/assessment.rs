@@ -129,7 +129,7 @@ fn source_pointer(vehicles: &[Vehicle], vehicle: usize) -> String {
 
 /// An assessment error as field errors at the vehicles of the request (`/vehicles/{i}`, by id),
 /// weighted with `weighting`.
-pub fn vehicles_assessment_error(
+pub(crate) fn vehicles_assessment_error(
     error: AssessmentError,
     ids: &[&str],
     vehicles: &[Vehicle],

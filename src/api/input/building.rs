@@ -59,7 +59,7 @@ pub fn floor_coupling_source(source: CouplingSource) -> FloorCouplingSource {
     }
 }
 
-pub fn building_terms(
+pub(crate) fn building_terms(
     parser: &mut Parser,
     given: &BuildingInput,
     pointer: &str,

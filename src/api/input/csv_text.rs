@@ -42,7 +42,7 @@ pub enum Decimal {
 
 /// How a body's cells and numbers are written, as given or as guessed from its first line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Dialect {
+pub(crate) struct Dialect {
     pub delimiter: u8,
     /// Whether `62,1` reads as 62.1.
     pub decimal_comma: bool,
@@ -139,7 +139,7 @@ fn is_one_column_of_decimal_commas(text: &[u8]) -> bool {
 /// error at a line before the record's own. From there this skips line ends and comment lines
 /// to the record's first byte and counts the newlines before it, once over the whole body
 /// (offsets come in increasing order).
-pub struct LineCounter<'t> {
+pub(crate) struct LineCounter<'t> {
     text: &'t [u8],
     comment: Option<u8>,
     counted_to: usize,
@@ -158,7 +158,7 @@ impl<'t> LineCounter<'t> {
     }
 
     /// The line (from 1) of the record whose reading began at byte `offset`.
-    pub fn line_at(&mut self, offset: u64) -> usize {
+    pub(crate) fn line_at(&mut self, offset: u64) -> usize {
         let mut offset = (offset as usize).min(self.text.len());
         let at_line_start = |i: usize| i == 0 || self.text[i - 1] == b'\n';
         while offset < self.text.len() {
@@ -201,7 +201,7 @@ fn unquoted(line: &[u8]) -> impl Iterator<Item = u8> + '_ {
 
 /// The body as UTF-8 without a byte-order mark: UTF-16 with its mark is decoded, anything else
 /// that is not UTF-8 is refused with what to do.
-pub fn utf8_text(body: &[u8]) -> Result<Cow<'_, [u8]>, ApiError> {
+pub(crate) fn utf8_text(body: &[u8]) -> Result<Cow<'_, [u8]>, ApiError> {
     let utf16 = |bytes: &[u8], unit: fn([u8; 2]) -> u16| {
         let units = bytes.chunks(2).map(|pair| match *pair {
             [a, b] => unit([a, b]),
@@ -253,7 +253,11 @@ fn not_text(what: &str) -> ApiError {
 
 /// A body of one line that holds more cells than a header of `columns` can have: what
 /// `curl -d @file` sends, which strips the file's line breaks.
-pub fn refuse_one_line(text: &[u8], dialect: Dialect, columns: usize) -> Result<(), ApiError> {
+pub(crate) fn refuse_one_line(
+    text: &[u8],
+    dialect: Dialect,
+    columns: usize,
+) -> Result<(), ApiError> {
     let cells = 1 + unquoted(text).filter(|&b| b == dialect.delimiter).count();
     let line_breaks = text.iter().any(|&b| b == b'\n' || b == b'\r');
     if line_breaks || cells <= columns {
@@ -270,7 +274,7 @@ pub fn refuse_one_line(text: &[u8], dialect: Dialect, columns: usize) -> Result<
 
 /// A header cell that names no column but holds another delimiter: the hint that the file's
 /// cells are separated by something else.
-pub fn delimiter_hint(cell: &str) -> Option<&'static str> {
+pub(crate) fn delimiter_hint(cell: &str) -> Option<&'static str> {
     [(';', "semicolon"), ('\t', "tab"), (',', "comma")]
         .into_iter()
         .find(|&(c, _)| cell.contains(c))
@@ -278,7 +282,7 @@ pub fn delimiter_hint(cell: &str) -> Option<&'static str> {
 }
 
 /// A `FieldError` for a cell that should be a finite number, in the words of its dialect.
-pub fn not_a_number(pointer: String, cell: &str, dialect: Dialect) -> FieldError {
+pub(crate) fn not_a_number(pointer: String, cell: &str, dialect: Dialect) -> FieldError {
     let hint = if !dialect.decimal_comma
         && cell.contains(',')
         && cell.replace(',', ".").parse::<f64>().is_ok()

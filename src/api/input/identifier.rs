@@ -10,7 +10,7 @@ use unicode_normalization::UnicodeNormalization;
 use unicode_normalization::char::is_combining_mark;
 
 /// Why an id is refused, if it is.
-pub fn refusal(id: &str) -> Option<String> {
+pub(crate) fn refusal(id: &str) -> Option<String> {
     if id.starts_with(' ') || id.ends_with(' ') {
         return Some("must not begin or end with a space".into());
     }

@@ -64,7 +64,7 @@ use utoipa::ToSchema;
 
 /// A measurement's velocity (band levels or a time signal) and its line transfer mobility (given,
 /// or computed from hammer impacts along the line): one of each.
-pub const MEASUREMENT_SOURCES: ExclusiveFields = ExclusiveFields {
+pub(crate) const MEASUREMENT_SOURCES: ExclusiveFields = ExclusiveFields {
     schema: "Measurement",
     description: "One passage at one receiver: exactly one of `velocity_level` and \
                   `velocity_time_history`, and exactly one of `transfer_mobility` and \
@@ -121,7 +121,11 @@ pub struct Impact {
 
 impl Parser {
     /// TM_L from impacts along the line (`POST /transfer-mobility/line` and measurements).
-    pub fn impact_line(&mut self, line: &ImpactLine, pointer: &str) -> Option<LineFromImpacts> {
+    pub(crate) fn impact_line(
+        &mut self,
+        line: &ImpactLine,
+        pointer: &str,
+    ) -> Option<LineFromImpacts> {
         let impacts: Vec<Option<line_transfer_mobility::Impact>> = line
             .impacts
             .iter()

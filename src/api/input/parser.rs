@@ -21,11 +21,11 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 /// Longest id of a vehicle, site or situation: ids are echoed in every answer and in logs.
-pub const MAX_ID_CHARS: usize = 128;
+pub(crate) const MAX_ID_CHARS: usize = 128;
 
 /// Longest label of a vehicle, in characters: a label is printed in every answer, table and
 /// report row of its vehicle (3 KB labels on 10,000 vehicles once made a 115 MB report).
-pub const MAX_LABEL_CHARS: usize = 200;
+pub(crate) const MAX_LABEL_CHARS: usize = 200;
 
 /// `refuse` (default): a spectrum outside its quantity's plausible range is a 422 naming the
 /// likely cause (linear values, the opposite sign, another reference). `warn`: it is computed,
@@ -55,7 +55,7 @@ pub struct Parser {
 
 impl Parser {
     /// A parser whose time-history analyses share `budget`.
-    pub fn with_budget(budget: &ModelBudget) -> Self {
+    pub(crate) fn with_budget(budget: &ModelBudget) -> Self {
         Self {
             analysis_budget: Some(budget.clone()),
             ..Self::default()
@@ -63,14 +63,14 @@ impl Parser {
     }
 
     /// The analysis budget (its deadline and the time left follow from the request's arrival).
-    pub fn analysis_budget(&self) -> ModelBudget {
+    pub(crate) fn analysis_budget(&self) -> ModelBudget {
         self.analysis_budget
             .clone()
             .unwrap_or_else(ModelBudget::unlimited)
     }
 
     /// An analysis ran past the request timeout: `timeout` is the answer.
-    pub fn time_out(&mut self, timeout: ApiError) {
+    pub(crate) fn time_out(&mut self, timeout: ApiError) {
         self.timed_out = Some(timeout);
     }
 
@@ -84,13 +84,13 @@ impl Parser {
     }
 
     /// How many errors have been found so far.
-    pub fn error_count(&self) -> usize {
+    pub(crate) fn error_count(&self) -> usize {
         self.errors.len()
     }
 
     /// Every error found so far (or the timeout an analysis ran into), for a parse that stops
     /// here.
-    pub fn into_error(self) -> ApiError {
+    pub(crate) fn into_error(self) -> ApiError {
         self.finish::<()>(None)
             .expect_err("a parse stopped on its errors has some")
     }
@@ -118,7 +118,7 @@ impl Parser {
 
     /// [`Parser::reference`] with its pointer written only for an error: most requests have
     /// none, and a pointer is an allocation.
-    pub fn reference_at<Q: Quantity>(
+    pub(crate) fn reference_at<Q: Quantity>(
         &mut self,
         label: Option<&str>,
         pointer: impl FnOnce() -> String,
@@ -233,7 +233,7 @@ impl Parser {
     }
 
     /// [`Parser::distance`] with its pointer written only for an error.
-    pub fn distance_at(
+    pub(crate) fn distance_at(
         &mut self,
         value: Option<f64>,
         pointer: impl FnOnce() -> String,
@@ -266,7 +266,7 @@ impl Parser {
 
     /// An error at `{prefix}/{i}/id` for every empty, over-long or control-character id and
     /// every repeat of an earlier one.
-    pub fn unique_ids<'a>(&mut self, ids: impl Iterator<Item = &'a str>, prefix: &str) {
+    pub(crate) fn unique_ids<'a>(&mut self, ids: impl Iterator<Item = &'a str>, prefix: &str) {
         let mut first_by_id: HashMap<String, usize> = HashMap::new();
         for (index, id) in ids.enumerate() {
             if id.trim().is_empty() {
@@ -297,7 +297,7 @@ impl Parser {
 
     /// An error at `{prefix}/{i}/label` for every label over [`MAX_LABEL_CHARS`] or with
     /// control characters.
-    pub fn bounded_labels<'a>(
+    pub(crate) fn bounded_labels<'a>(
         &mut self,
         labels: impl Iterator<Item = Option<&'a str>>,
         prefix: &str,
@@ -311,7 +311,7 @@ impl Parser {
 
     /// An error at `pointer` for a text of more than [`MAX_LABEL_CHARS`] characters or with a
     /// control character: what a report prints must fit a line.
-    pub fn bounded_text(&mut self, text: &str, pointer: &str) {
+    pub(crate) fn bounded_text(&mut self, text: &str, pointer: &str) {
         let chars = text.chars().count();
         if chars > MAX_LABEL_CHARS {
             self.error(
@@ -343,7 +343,7 @@ impl Parser {
 }
 
 /// What to say of frequencies that are the service's bands in kHz.
-pub fn khz_detail(frequencies_hz: &[f64]) -> String {
+pub(crate) fn khz_detail(frequencies_hz: &[f64]) -> String {
     let (low, high) = frequencies_hz
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &f| {

@@ -10,7 +10,7 @@ use crate::api::input::spectrum::Spectrum;
 use crate::api::input::warning::Warning;
 
 /// The warning code of a spectrum computed despite its implausibility.
-pub const IMPLAUSIBLE_INPUT: &str = "implausible_input";
+pub(crate) const IMPLAUSIBLE_INPUT: &str = "implausible_input";
 
 impl Parser {
     /// Refuses (or notes, as `self.plausibility` says) the implausibilities of `spectrum`, given

@@ -66,7 +66,7 @@ const BANDS_ON_THE_STACK: usize = 32;
 
 /// References that only answers carry: the axle forces, receptances and unevenness of
 /// `POST /force-density/predict` (`api::force_density`).
-pub const ANSWER_ONLY_REFERENCES: [&str; 3] = ["1 N", "1 m/N", "1 um"];
+pub(crate) const ANSWER_ONLY_REFERENCES: [&str; 3] = ["1 N", "1 m/N", "1 um"];
 
 /// `reference` as the enum of every label the domain accepts (`domain::reference`), so that the
 /// document cannot drift from what is parsed, and of those only answers carry.
@@ -136,7 +136,10 @@ pub fn spectrum<Q: Quantity>(spectrum: &BandSpectrum<Q>) -> Spectrum {
 }
 
 /// A spectrum re `reference`, bands by nominal label.
-pub fn spectrum_re<Q: Quantity>(spectrum: &BandSpectrum<Q>, reference: Reference) -> Spectrum {
+pub(crate) fn spectrum_re<Q: Quantity>(
+    spectrum: &BandSpectrum<Q>,
+    reference: Reference,
+) -> Spectrum {
     let (frequencies_hz, levels_db) = spectrum
         .levels_re(reference)
         .map(|(b, l)| (b.nominal_hz(), l))
@@ -151,7 +154,7 @@ pub fn spectrum_re<Q: Quantity>(spectrum: &BandSpectrum<Q>, reference: Reference
 /// Spectra as a long table: the `keys` columns (e.g. `distance_m`), then
 /// `frequency_hz,level_db,reference`, one row per band of each spectrum, as `POST /tvi` takes
 /// them in.
-pub fn spectra_csv(keys: &[&str], spectra: &[(Vec<String>, &Spectrum)]) -> String {
+pub(crate) fn spectra_csv(keys: &[&str], spectra: &[(Vec<String>, &Spectrum)]) -> String {
     let mut writer = csv::Writer::from_writer(Vec::new());
     let header: Vec<&str> = keys
         .iter()

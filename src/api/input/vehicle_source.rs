@@ -4,7 +4,7 @@
 use crate::api::input::vehicles::Vehicle;
 
 /// "measured: 2 passage(s), … at 16 m", "force density given" or "predicted from …".
-pub fn source_in_words(vehicle: &Vehicle) -> String {
+pub(crate) fn source_in_words(vehicle: &Vehicle) -> String {
     if let Some(measurements) = &vehicle.measurements {
         let time_histories = measurements
             .iter()

@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 /// A vehicle's sources, of which it gives exactly one: the document shows `Vehicle` as a `oneOf`.
-pub const VEHICLE_SOURCES: ExclusiveFields = ExclusiveFields {
+pub(crate) const VEHICLE_SOURCES: ExclusiveFields = ExclusiveFields {
     schema: "Vehicle",
     description: "A vehicle with exactly one source of its force density: measured passages, \
                   the force density itself, or the vehicle's parameters.",
@@ -82,7 +82,12 @@ impl Parser {
     /// Errors at the fields only `POST /tvi`'s transposition uses, for an operation that has
     /// none (`operation`): a vehicle's `transposition_model` and a measurement's `site` would
     /// otherwise be taken and ignored.
-    pub fn no_transposition_fields(&mut self, vehicle: &Vehicle, pointer: &str, operation: &str) {
+    pub(crate) fn no_transposition_fields(
+        &mut self,
+        vehicle: &Vehicle,
+        pointer: &str,
+        operation: &str,
+    ) {
         if vehicle.transposition_model.is_some() {
             self.error(
                 format!("{pointer}/transposition_model"),

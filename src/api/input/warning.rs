@@ -18,7 +18,7 @@ pub struct Warning {
 
 impl Warning {
     /// One line for a report: "code at pointer: detail (bands … Hz)".
-    pub fn in_words(&self) -> String {
+    pub(crate) fn in_words(&self) -> String {
         let bands: Vec<String> = self.bands_hz.iter().map(|b| b.to_string()).collect();
         let bands = match bands.is_empty() {
             true => String::new(),

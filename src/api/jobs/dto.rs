@@ -8,7 +8,7 @@ use crate::machinery::jobs::{JobState, JobView};
 /// Where a job stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum JobStateName {
+pub(crate) enum JobStateName {
     /// Waiting for a worker.
     Queued,
     Running,
@@ -32,7 +32,7 @@ impl From<JobState> for JobStateName {
 /// How far a job's model computations have got, in frequencies of the track–ground and vehicle
 /// models (results already cached cost none).
 #[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
-pub struct JobProgress {
+pub(crate) struct JobProgress {
     /// Frequencies computed.
     #[schema(example = 120)]
     pub frequencies_done: u64,
@@ -49,7 +49,7 @@ pub struct JobProgress {
 
 /// A job: a request computed in the background.
 #[derive(Clone, Debug, PartialEq, Serialize, ToSchema)]
-pub struct JobStatus {
+pub(crate) struct JobStatus {
     /// Its id: the job is at `/jobs/{id}`.
     #[schema(example = "9f2c4d0e5b7a4c1d8e3f6a2b1c0d9e8f")]
     pub id: String,
@@ -78,7 +78,7 @@ pub struct JobStatus {
 }
 
 /// The path of job `id`.
-pub fn job_path(id: &str) -> String {
+pub(crate) fn job_path(id: &str) -> String {
     format!("/jobs/{id}")
 }
 
@@ -118,7 +118,7 @@ impl JobStatus {
 pub struct JobAnswer;
 
 /// The operations that run as jobs, with the schema of their JSON answer.
-pub const JOB_ANSWER_SCHEMAS: [(&str, &str); 6] = [
+pub(crate) const JOB_ANSWER_SCHEMAS: [(&str, &str); 6] = [
     ("POST /tvi", "TviAnswer"),
     ("POST /levels", "LevelsResponse"),
     ("POST /studies/robustness", "RobustnessResponse"),

@@ -6,16 +6,16 @@ use axum::http::HeaderMap;
 use axum::http::header::HeaderName;
 
 /// The `Prefer` header.
-pub const PREFER: HeaderName = HeaderName::from_static("prefer");
+pub(crate) const PREFER: HeaderName = HeaderName::from_static("prefer");
 /// The `Preference-Applied` header (RFC 7240 §3).
-pub const PREFERENCE_APPLIED: HeaderName = HeaderName::from_static("preference-applied");
+pub(crate) const PREFERENCE_APPLIED: HeaderName = HeaderName::from_static("preference-applied");
 
 /// Longest `wait` honoured: a client that would wait longer is better served polling.
-pub const MAX_WAIT: Duration = Duration::from_secs(60);
+pub(crate) const MAX_WAIT: Duration = Duration::from_secs(60);
 
 /// A request's preference for an asynchronous answer.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AsyncPreference {
+pub(crate) struct AsyncPreference {
     /// `wait=<seconds>` (§4.3): answer synchronously if the work ends within it.
     pub wait: Option<Duration>,
 }

@@ -62,7 +62,7 @@ fn unknown(state: &AppState, id: String) -> ApiError {
         (status = 404, description = "No such job of this API key (never submitted, cancelled, or expired)", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "With replicas sharing a server (`--cache-url`): the server does not answer, or lost its records so lately that the job may still be published again; retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn job_status(
+pub(crate) async fn job_status(
     State(state): State<AppState>,
     caller: Option<axum::Extension<CallerKey>>,
     id: Result<Path<String>, PathRejection>,
@@ -97,7 +97,7 @@ pub async fn job_status(
             headers(("Retry-After" = u64, description = "Seconds to wait"))),
         (status = 422, description = "The job failed (`state` `failed`): the problem its request met, with the status it would have had synchronously (the job's `result_status`: 422 for a request the computation refused, 400 for a query, 503 for a computation past its time limit)", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn job_result(
+pub(crate) async fn job_result(
     State(state): State<AppState>,
     caller: Option<axum::Extension<CallerKey>>,
     id: Result<Path<String>, PathRejection>,
@@ -121,7 +121,7 @@ pub async fn job_result(
         (status = 404, description = "No such job of this API key", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "The shared server cannot say (see `GET /jobs/{id}`)", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn cancel_job(
+pub(crate) async fn cancel_job(
     State(state): State<AppState>,
     caller: Option<axum::Extension<CallerKey>>,
     id: Result<Path<String>, PathRejection>,

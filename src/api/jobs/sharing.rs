@@ -28,7 +28,7 @@ pub async fn blocking<T: Send + 'static>(
 }
 
 /// Publishes a job this replica has just taken, with its request.
-pub async fn publish(state: &AppState, job: &Arc<Job>) {
+pub(crate) async fn publish(state: &AppState, job: &Arc<Job>) {
     let Some(shared) = state.jobs.shared() else {
         return;
     };
@@ -50,7 +50,11 @@ const MAX_RECORD_FAILURES: u32 = 10;
 /// server cannot hold is refused once: a small problem saying so is recorded in its place
 /// (the replica that ran the job answers it in full); other failures are retried at the
 /// heartbeats, [`MAX_RECORD_FAILURES`] times at most.
-pub fn record_answer(shared: &SharedJobs, job: &Job, owner_tag: String) -> Result<(), ValkeyError> {
+pub(crate) fn record_answer(
+    shared: &SharedJobs,
+    job: &Job,
+    owner_tag: String,
+) -> Result<(), ValkeyError> {
     let Some(answer) = job.answer() else {
         return Ok(());
     };
@@ -136,7 +140,7 @@ fn substitute(
 
 /// [`record_answer`] from a task; a server that does not answer now gets it at a later
 /// heartbeat ([`super::takeover`]).
-pub async fn publish_answer(state: &AppState, job: &Arc<Job>) {
+pub(crate) async fn publish_answer(state: &AppState, job: &Arc<Job>) {
     let Some(shared) = state.jobs.shared() else {
         return;
     };
@@ -180,7 +184,7 @@ pub async fn find(
 
 /// Whether a job held here was cancelled through another replica (then it is forgotten here
 /// too); `false` when the server does not answer.
-pub async fn cancelled_elsewhere(state: &AppState, job: &Arc<Job>) -> bool {
+pub(crate) async fn cancelled_elsewhere(state: &AppState, job: &Arc<Job>) -> bool {
     let Some(shared) = state.jobs.shared().filter(|_| job.is_published()) else {
         return false;
     };
@@ -196,7 +200,7 @@ pub async fn cancelled_elsewhere(state: &AppState, job: &Arc<Job>) -> bool {
 
 /// Passes on the cancellation of a published job held here; kept for a later heartbeat when the
 /// server does not answer (so that no other replica runs or answers it after its 204).
-pub async fn cancel_published(state: &AppState, job: &Job) {
+pub(crate) async fn cancel_published(state: &AppState, job: &Job) {
     let Some(shared) = state.jobs.shared().filter(|_| job.is_published()) else {
         return;
     };

@@ -27,7 +27,7 @@ use crate::machinery::jobs::{AnswerRoom, Job, JobsFull, ResumedJob};
 
 /// The operations that may run as jobs: those with model work (`POST /tvi` only has some with
 /// model vehicles or sites, but any of its requests may be sent as a job).
-pub const JOB_OPERATIONS: [&str; 6] = [
+pub(crate) const JOB_OPERATIONS: [&str; 6] = [
     "/tvi",
     "/ground/identify",
     "/levels",
@@ -44,7 +44,7 @@ const POLL_AFTER_SECONDS: u64 = 1;
 
 /// Runs a request that asks to (`Prefer: respond-async`) and may as a job; any other goes on to
 /// `next`.
-pub async fn respond_async(state: &AppState, request: Request, next: Next) -> Response {
+pub(crate) async fn respond_async(state: &AppState, request: Request, next: Next) -> Response {
     // A job taken over from another replica: already a job, its context set.
     if request.extensions().get::<ResumedJob>().is_some() {
         return next.run(request).await;
@@ -63,7 +63,7 @@ pub async fn respond_async(state: &AppState, request: Request, next: Next) -> Re
 /// The operation (`POST /levels`) of a request that asks to run as a job and may: the layers
 /// around job submission (the request timeout) let it through, since a job has its own time
 /// limit and the client its 202 within its `wait`.
-pub fn job_submission(request: &Request) -> Option<String> {
+pub(crate) fn job_submission(request: &Request) -> Option<String> {
     AsyncPreference::of(request.headers())?;
     job_operation(request)
 }
@@ -142,7 +142,7 @@ async fn submit(
 
 /// Waits for the job's request within what is left of the job's time limit and keeps its
 /// answer (and records it in the shared server, if there is one).
-pub async fn keep_answer(state: AppState, job: Arc<Job>, computing: JoinHandle<Response>) {
+pub(crate) async fn keep_answer(state: AppState, job: Arc<Job>, computing: JoinHandle<Response>) {
     let abort = computing.abort_handle();
     let time_limit = job.time_limit();
     let remaining = job.remaining_time();

@@ -22,7 +22,7 @@ const HEARTBEAT_INTERVAL: Duration = Duration::from_secs(1);
 /// Every second: renews the leases of this replica's unfinished jobs (publishing those the
 /// server does not hold), forgets those cancelled through another replica or taken over by
 /// one, and takes over, as far as it has room, jobs whose replica stopped renewing them.
-pub async fn share_jobs(state: AppState, router: Router) {
+pub(crate) async fn share_jobs(state: AppState, router: Router) {
     let Some(shared) = state.jobs.shared().cloned() else {
         return;
     };

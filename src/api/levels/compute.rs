@@ -54,7 +54,7 @@ use crate::domain::progress::announced;
 use crate::machinery::model_budget::ModelBudget;
 
 /// Most vehicles in one request: every one is reported at every situation and distance.
-pub const MAX_VEHICLES: usize = 50;
+pub(crate) const MAX_VEHICLES: usize = 50;
 
 struct ParsedSituation {
     id: String,
@@ -649,7 +649,7 @@ pub fn compute_json(
 
 /// The printable report (`Accept: text/html`) of a JSON body, naming the request by its
 /// canonical form.
-pub fn compute_report(
+pub(crate) fn compute_report(
     body: &[u8],
     catalogue: &ProfileCatalogue,
     cache: &ModelCache,

@@ -90,7 +90,7 @@ pub struct SituationSite {
 }
 
 impl SituationSite {
-    pub fn site_input(&self) -> SiteInput {
+    pub(crate) fn site_input(&self) -> SiteInput {
         SiteInput {
             track: self.track.clone(),
             ground: self.ground.clone(),

@@ -20,7 +20,7 @@ use crate::api::input::warning::Warning;
 use crate::api::levels::dto::{DinVerdict, LevelsRequest, LevelsResponse, SituationLevels};
 
 /// The whole HTML document.
-pub fn levels_report(
+pub(crate) fn levels_report(
     request: &LevelsRequest,
     response: &LevelsResponse,
     canonical: &CanonicalRequest,

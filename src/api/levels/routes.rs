@@ -53,7 +53,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         BodyProblems,
     )
 )]
-pub async fn building_levels(
+pub(crate) async fn building_levels(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {

@@ -14,7 +14,7 @@ use crate::machinery::model_budget::ModelBudget;
 use crate::machinery::model_cache::ModelCache;
 
 /// What identifying `parsed` would cost now: nothing when it is cached.
-pub fn uncached_identification(parsed: &ParsedIdentify, cache: &ModelCache) -> ModelCost {
+pub(crate) fn uncached_identification(parsed: &ParsedIdentify, cache: &ModelCache) -> ModelCost {
     if cache.has_ground_identification(&parsed.cache_key) {
         ModelCost::NONE
     } else {

@@ -12,7 +12,7 @@ use crate::machinery::model_budget::ModelBudget;
 use crate::machinery::model_cache::{ModelCache, SiteLineTransferMobilities};
 
 /// A site, as its model and its echo (which keys it), at distances sorted ascending.
-pub struct SiteAtDistances<'s> {
+pub(crate) struct SiteAtDistances<'s> {
     pub model: &'s SiteModel,
     pub echo: &'s SiteInput,
     pub sorted_distances_m: &'s [f64],
@@ -20,13 +20,13 @@ pub struct SiteAtDistances<'s> {
 
 impl SiteAtDistances<'_> {
     /// The cache's key: the site as used and its distances.
-    pub fn cache_key(&self) -> String {
+    pub(crate) fn cache_key(&self) -> String {
         serde_json::to_string(&(self.echo, self.sorted_distances_m))
             .expect("site parameters serialise")
     }
 
     /// What computing these TM_L would cost now: nothing once cached.
-    pub fn uncached_cost(&self, cache: &ModelCache) -> ModelCost {
+    pub(crate) fn uncached_cost(&self, cache: &ModelCache) -> ModelCost {
         if cache.has_line_transfer_mobilities(&self.cache_key()) {
             return ModelCost::NONE;
         }

@@ -24,7 +24,7 @@ pub struct ModelCost {
 
 impl ModelCost {
     /// Nothing to compute: all of it cached.
-    pub const NONE: ModelCost = ModelCost {
+    pub(crate) const NONE: ModelCost = ModelCost {
         seconds: 0.0,
         frequencies: 0,
     };

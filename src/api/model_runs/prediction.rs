@@ -113,7 +113,7 @@ fn cache_key(parsed: &ParsedPredict) -> String {
 
 /// The single-thread seconds `request` would cost now: none when its answer is cached (or it
 /// does not parse, which its computation reports).
-pub fn uncached_seconds(request: &PredictRequest, cache: &ModelCache) -> f64 {
+pub(crate) fn uncached_seconds(request: &PredictRequest, cache: &ModelCache) -> f64 {
     match parse(request) {
         Ok(parsed) if !cache.has_prediction(&cache_key(&parsed)) => estimated_seconds(&parsed),
         _ => 0.0,

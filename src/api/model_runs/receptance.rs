@@ -30,7 +30,7 @@ fn receptance_key(model: &SiteModel) -> String {
 }
 
 /// What a site's rail receptance table would cost, nothing when it is cached.
-pub fn uncached_receptance(model: &SiteModel, cache: &ModelCache) -> ModelCost {
+pub(crate) fn uncached_receptance(model: &SiteModel, cache: &ModelCache) -> ModelCost {
     if model.site.track.rail().is_none() || cache.has_rail_receptance(&receptance_key(model)) {
         return ModelCost::NONE;
     }
@@ -92,7 +92,7 @@ pub fn rail_receptance_table(
 
 /// A model's predicted force density on a site's receptance table; a band the model could not
 /// make finite is an error at `pointer`, never a NaN in a 200.
-pub fn predicted_force_density(
+pub(crate) fn predicted_force_density(
     model: &ParsedVehicleModel,
     table: &RailReceptanceTable,
     pointer: &str,
@@ -112,7 +112,7 @@ pub fn predicted_force_density(
 
 /// A finite level in every band, or an error naming the bands that are not (never a NaN in a
 /// 200).
-pub fn ensure_finite(forces: &[BandForces], pointer: &str) -> Result<(), ApiError> {
+pub(crate) fn ensure_finite(forces: &[BandForces], pointer: &str) -> Result<(), ApiError> {
     let bad: Vec<String> = forces
         .iter()
         .filter(|b| {

@@ -19,7 +19,7 @@ fn profile_key(echo: &SiteInput) -> String {
 }
 
 /// Whether the profile of `site` is cached, in memory or (by a look, not a read) in the store.
-pub fn site_profile_cached(site: &ParsedSite, cache: &ModelCache) -> bool {
+pub(crate) fn site_profile_cached(site: &ParsedSite, cache: &ModelCache) -> bool {
     cache.has_site_profile(&profile_key(&site.profile_echo()))
 }
 

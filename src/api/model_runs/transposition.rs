@@ -43,7 +43,7 @@ fn site_model(site: &ParsedMeasurementSite, ground: LayeredGround) -> SiteModel 
 
 /// What a site would cost now: its identification and its rail receptance (for a ground still
 /// to identify, estimated on the ground at the middle of the bounds), nothing for what is cached.
-pub fn uncached_site(site: &ParsedMeasurementSite, cache: &ModelCache) -> ModelCost {
+pub(crate) fn uncached_site(site: &ParsedMeasurementSite, cache: &ModelCache) -> ModelCost {
     match &site.ground {
         GroundSource::Given(ground) => {
             uncached_receptance(&site_model(site, ground.clone()), cache)
@@ -63,7 +63,7 @@ pub fn uncached_site(site: &ParsedMeasurementSite, cache: &ModelCache) -> ModelC
 }
 
 /// The site's ground and rail receptance, from the cache or computed within `budget`.
-pub fn run_site(
+pub(crate) fn run_site(
     site: &ParsedMeasurementSite,
     cache: &ModelCache,
     budget: &ModelBudget,
@@ -89,7 +89,7 @@ pub fn run_site(
 
 /// L_F,model(to) − L_F,model(at) per band, dB: what a force density measured at `at` is
 /// corrected by to stand for `to`.
-pub fn correction(
+pub(crate) fn correction(
     model: &ParsedVehicleModel,
     at: &RailReceptanceTable,
     to: &RailReceptanceTable,

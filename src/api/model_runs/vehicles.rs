@@ -18,7 +18,7 @@ use crate::machinery::model_cache::ModelCache;
 /// The vehicles ready for an assessment: every `model` vehicle's force density predicted on
 /// `site` (identical models once; `site_pointer` is where a site without a track is reported),
 /// its parameters put in `model_parameters`.
-pub fn vehicles_on_site(
+pub(crate) fn vehicles_on_site(
     vehicles: &[ParsedVehicle],
     site: Option<(&crate::domain::profile::SiteModel, &str)>,
     cache: &ModelCache,

@@ -4,7 +4,7 @@
 /// when keys are configured, with its 401 and 403 answers: Swagger UI shows *Authorize* and
 /// generated clients send the key. A service started without keys asks for none, so the key is
 /// optional in the contract (`security: [{bearer: []}, {}]`).
-pub fn declare(document: &mut utoipa::openapi::OpenApi) {
+pub(crate) fn declare(document: &mut utoipa::openapi::OpenApi) {
     use utoipa::openapi::security::{
         HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme,
     };

@@ -53,7 +53,7 @@ fn reference(item: &OrderedJson) -> Option<String> {
 }
 
 /// Flattens every component schema's `oneOf` one level (the document's nesting is one deep).
-pub fn declare(document: &mut OrderedJson) {
+pub(crate) fn declare(document: &mut OrderedJson) {
     let names: Vec<String> = match document.object_at("/components/schemas") {
         Some(schemas) => schemas.keys().cloned().collect(),
         None => return,

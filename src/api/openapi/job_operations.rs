@@ -9,7 +9,7 @@ use utoipa::openapi::{
 
 use crate::api::jobs::submit::JOB_OPERATIONS;
 
-pub fn declare(document: &mut OpenApi) {
+pub(crate) fn declare(document: &mut OpenApi) {
     for path in JOB_OPERATIONS {
         let Some(operation) = document
             .paths

@@ -48,7 +48,7 @@ JSON pointers into the request and what is wrong at each.",
 struct ApiDoc;
 
 /// Every route of the API, with the OpenAPI document describing them.
-pub fn api_router() -> OpenApiRouter<AppState> {
+pub(crate) fn api_router() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .merge(tvi::routes::router())
         .merge(transfer_mobility::routes::router())

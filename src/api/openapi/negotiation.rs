@@ -5,7 +5,7 @@ use utoipa::openapi::OpenApi;
 
 use super::problem_response as problem;
 
-pub fn declare(document: &mut OpenApi) {
+pub(crate) fn declare(document: &mut OpenApi) {
     for item in document.paths.paths.values_mut() {
         let operations = [
             &mut item.get,

@@ -17,7 +17,10 @@ pub enum OrderedJson {
 impl OrderedJson {
     /// The object at a JSON pointer (RFC 6901, without `~` escapes: the document's names have
     /// none), if there is one.
-    pub fn object_at(&mut self, pointer: &str) -> Option<&mut IndexMap<String, OrderedJson>> {
+    pub(crate) fn object_at(
+        &mut self,
+        pointer: &str,
+    ) -> Option<&mut IndexMap<String, OrderedJson>> {
         let mut node = self;
         for name in pointer.split('/').skip(1) {
             node = match node {

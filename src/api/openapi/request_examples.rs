@@ -26,7 +26,7 @@ fn media_name(media: &str) -> &str {
     }
 }
 
-pub fn declare(document: &mut OrderedJson) {
+pub(crate) fn declare(document: &mut OrderedJson) {
     let mut moved: Vec<(String, OrderedJson)> = Vec::new();
     let Some(paths) = document.object_at("/paths") else {
         return;

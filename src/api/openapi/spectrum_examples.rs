@@ -87,7 +87,7 @@ fn examples() -> [(&'static str, &'static str, Value); 13] {
 
 /// Sets each example on its property; a property that is not a `Spectrum` reference (renamed, or
 /// its schema changed) is a bug of this table, and panics (the OpenAPI tests build the document).
-pub fn declare(document: &mut OrderedJson) {
+pub(crate) fn declare(document: &mut OrderedJson) {
     for (schema, property, example) in examples() {
         let at = format!("/components/schemas/{schema}/properties/{property}");
         let entry = document

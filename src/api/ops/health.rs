@@ -59,7 +59,7 @@ pub async fn ready(
 }
 
 #[derive(Serialize, ToSchema)]
-pub struct ProblemTypeDoc {
+pub(crate) struct ProblemTypeDoc {
     #[serde(rename = "type")]
     pub problem_type: String,
     pub title: &'static str,
@@ -69,7 +69,7 @@ pub struct ProblemTypeDoc {
 /// Every problem type of this service: what the `type` of its problem+json documents means.
 #[utoipa::path(get, path = "/problems", tag = "operations",
     responses((status = 200, description = "The problem types", body = [ProblemTypeDoc], example = json!(crate::api::examples::answers::problems()))))]
-pub async fn problem_types() -> Json<Vec<ProblemTypeDoc>> {
+pub(crate) async fn problem_types() -> Json<Vec<ProblemTypeDoc>> {
     Json(
         PROBLEM_TYPES
             .iter()
@@ -89,7 +89,7 @@ pub async fn problem_types() -> Json<Vec<ProblemTypeDoc>> {
         (status = 200, description = "Description", body = ProblemTypeDoc, example = json!(crate::api::examples::answers::problem_type())),
         (status = 404, description = "Unknown problem type", body = Problem, content_type = "application/problem+json"),
     ))]
-pub async fn problem_type(
+pub(crate) async fn problem_type(
     slug: Result<Path<String>, PathRejection>,
 ) -> Result<Json<ProblemTypeDoc>, ApiError> {
     let Path(slug) = slug.map_err(path_rejection)?;

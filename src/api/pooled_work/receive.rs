@@ -19,7 +19,7 @@ use crate::machinery::upload_buffer::Reservation;
 use crate::machinery::worker_pool::Admission;
 
 /// Seconds a client is asked to wait when the worker queue is full.
-pub const RETRY_AFTER_SECONDS: u64 = 1;
+pub(crate) const RETRY_AFTER_SECONDS: u64 = 1;
 
 /// The declared body length, if the request declares one.
 fn content_length(request: &Request) -> Option<usize> {
@@ -34,7 +34,7 @@ fn content_length(request: &Request) -> Option<usize> {
 
 /// A request body that has arrived, with its room in the upload buffer and what its work is to
 /// report to.
-pub struct ReceivedBody {
+pub(crate) struct ReceivedBody {
     pub bytes: Bytes,
     pub(super) reservation: Reservation,
     /// Where the request's computations count their progress (set by the request timeout's
@@ -58,12 +58,15 @@ impl ReceivedBody {
 /// Refuses at once what cannot be served (a declared length over the limit: 413; a full worker
 /// queue: 503) and reads the JSON body under its own budget (room in the upload buffer for the
 /// bytes that have arrived, the body-read timeout). A slow upload never holds a worker's place.
-pub async fn receive_json(state: &AppState, request: Request) -> Result<ReceivedBody, ApiError> {
+pub(crate) async fn receive_json(
+    state: &AppState,
+    request: Request,
+) -> Result<ReceivedBody, ApiError> {
     receive(state, request, JSON_BODY).await
 }
 
 /// [`receive_json`] for a route that also takes `text/csv`.
-pub async fn receive_json_or_csv(
+pub(crate) async fn receive_json_or_csv(
     state: &AppState,
     request: Request,
 ) -> Result<ReceivedBody, ApiError> {
@@ -71,7 +74,7 @@ pub async fn receive_json_or_csv(
 }
 
 /// [`receive_json`] for a route whose bodies are of the media types `accepted`.
-pub async fn receive(
+pub(crate) async fn receive(
     state: &AppState,
     request: Request,
     accepted: BodyTypes,
@@ -100,7 +103,7 @@ pub async fn receive(
 /// The request with its whole body read into memory under the limits of every body (as
 /// [`receive`] reads it), for a job: the job's handler reads it again later, after the client has
 /// had its answer, and checks its media type then.
-pub async fn buffer_body(state: &AppState, request: Request) -> Result<Request, ApiError> {
+pub(crate) async fn buffer_body(state: &AppState, request: Request) -> Result<Request, ApiError> {
     refuse_declared_over_limit(&request)?;
     let (parts, body) = request.into_parts();
     let mut reading = Request::new(body);

@@ -17,7 +17,7 @@ use crate::machinery::worker_pool::{JobPanicked, panic_message};
 
 /// Reads the JSON body ([`receive_json`]), then admits the request to the worker pool (503 when
 /// its queue filled meanwhile) and runs `job` on the body on a worker.
-pub async fn respond_json<F>(
+pub(crate) async fn respond_json<F>(
     state: &AppState,
     request: Request,
     job: F,
@@ -29,7 +29,7 @@ where
 }
 
 /// [`respond_json`] for an answer of another media type (a CSV table).
-pub async fn respond_typed<F>(
+pub(crate) async fn respond_typed<F>(
     state: &AppState,
     request: Request,
     content_type: &'static str,
@@ -44,7 +44,7 @@ where
 
 /// Admits a body that has arrived to the worker pool (503 when its queue is full) and answers
 /// what `job` makes of it, as `content_type`.
-pub async fn respond_received<F>(
+pub(crate) async fn respond_received<F>(
     state: &AppState,
     body: ReceivedBody,
     content_type: &'static str,
@@ -79,7 +79,7 @@ const CLIENT_STALL_LIMIT: Duration = Duration::from_secs(10);
 /// writer it is given, and the answer goes to the client as it is written
 /// ([`crate::machinery::streamed_answer`]). An error before the first 8 MiB is answered as a problem; a
 /// panic is caught and answered as one too (or cuts a streamed body, never ends it cleanly).
-pub async fn respond_streamed<F>(
+pub(crate) async fn respond_streamed<F>(
     state: &AppState,
     body: ReceivedBody,
     content_type: &'static str,

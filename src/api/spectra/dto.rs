@@ -100,7 +100,7 @@ pub struct TimeHistoryQuery {
 
 impl TimeHistoryQuery {
     /// The first parameter given, all of which only a CSV or WAV body may take.
-    pub fn body_option(&self) -> Option<&'static str> {
+    pub(crate) fn body_option(&self) -> Option<&'static str> {
         [
             ("sampling_rate_hz", self.sampling_rate_hz.is_some()),
             ("quantity", self.quantity.is_some()),

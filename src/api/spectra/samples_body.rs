@@ -324,7 +324,7 @@ fn rate_from_times(times: &[(usize, f64)], errors: &mut FieldErrors) -> f64 {
 }
 
 /// The pointer of a field of a request read from CSV.
-pub fn csv_pointer(pointer: &str, lines: &[usize]) -> String {
+pub(crate) fn csv_pointer(pointer: &str, lines: &[usize]) -> String {
     if let Some(index) = pointer.strip_prefix("/samples/")
         && let Some(line) = index.parse::<usize>().ok().and_then(|i| lines.get(i))
     {
@@ -339,7 +339,10 @@ pub fn csv_pointer(pointer: &str, lines: &[usize]) -> String {
 /// A WAV body (PCM 8, 16, 24 or 32 bit, or 32-bit float): the samples of `?channel=` (default
 /// 0), integers scaled to ±1 at full scale, times `?calibration=` (the value in `unit` of full
 /// scale, default 1).
-pub fn from_wav(body: &[u8], query: &TimeHistoryQuery) -> Result<TimeHistoryRequest, ApiError> {
+pub(crate) fn from_wav(
+    body: &[u8],
+    query: &TimeHistoryQuery,
+) -> Result<TimeHistoryRequest, ApiError> {
     let mut errors = FieldErrors::default();
     query_errors(query, true, &mut errors);
     let malformed = |e: hound::Error| ApiError::MalformedBody {
@@ -404,7 +407,7 @@ pub fn from_wav(body: &[u8], query: &TimeHistoryQuery) -> Result<TimeHistoryRequ
 }
 
 /// The pointer of a field of a request read from WAV.
-pub fn wav_pointer(pointer: &str) -> String {
+pub(crate) fn wav_pointer(pointer: &str) -> String {
     if let Some(index) = pointer.strip_prefix("/samples/") {
         return format!("/wav/sample/{index}");
     }

@@ -45,9 +45,9 @@ use crate::domain::progress::announced;
 use crate::machinery::model_budget::ModelBudget;
 
 /// Most sites in one study: each may need its own receptance table (seconds).
-pub const MAX_SITES: usize = 10;
+pub(crate) const MAX_SITES: usize = 10;
 /// Most vehicles in one study.
-pub const MAX_VEHICLES: usize = 50;
+pub(crate) const MAX_VEHICLES: usize = 50;
 
 /// Where a vehicle's force density at each site comes from.
 enum StudySource {

@@ -109,7 +109,7 @@ impl StudySite {
     /// The site as a `site` of `POST /tvi`: a ground to identify is the medium soil here, and
     /// is replaced by the identified one before any model runs on it.
     /// The site as a measurement site, for the identification of its ground.
-    pub fn measurement_site(&self) -> MeasurementSite {
+    pub(crate) fn measurement_site(&self) -> MeasurementSite {
         MeasurementSite {
             track: self.track.clone(),
             coupling: self.coupling,
@@ -119,7 +119,7 @@ impl StudySite {
         }
     }
 
-    pub fn site_input(&self) -> SiteInput {
+    pub(crate) fn site_input(&self) -> SiteInput {
         let ground = match &self.ground {
             Some(SiteGround::Given(ground)) => Some(ground.clone()),
             _ => None,

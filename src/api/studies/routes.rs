@@ -45,7 +45,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         BodyProblems,
     )
 )]
-pub async fn robustness_study(
+pub(crate) async fn robustness_study(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {

@@ -99,7 +99,7 @@ pub async fn line_transfer_mobility(
         BodyProblems,
     )
 )]
-pub async fn predict_transfer_mobility(
+pub(crate) async fn predict_transfer_mobility(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {

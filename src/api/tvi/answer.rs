@@ -63,7 +63,7 @@ fn profile_ref(choice: &WeightingChoice<'_>) -> out::ProfileRef {
 }
 
 /// The summary (`detail: summary`) of a computed assessment.
-pub fn tvi_summary(
+pub(crate) fn tvi_summary(
     request: &TviRequest,
     parsed: &ParsedTviRequest<'_>,
     result: &AssessmentResult,
@@ -125,6 +125,12 @@ fn vehicle_result(
     v: VehicleResult,
     bands_used: &PerIndicator<Vec<Band>>,
 ) -> out::VehicleResult {
+    // Notes of the parse that point into this vehicle are its own (most requests have none).
+    let vehicle_pointer = if parsed.notes.is_empty() {
+        String::new()
+    } else {
+        format!("/vehicles/{index}/")
+    };
     out::VehicleResult {
         id: request.vehicles[index].id.clone(),
         label: request.vehicles[index].label.clone(),
@@ -190,7 +196,7 @@ fn vehicle_result(
         warnings: parsed
             .notes
             .iter()
-            .filter(|note| note.pointer.starts_with(&format!("/vehicles/{index}/")))
+            .filter(|note| note.pointer.starts_with(&vehicle_pointer))
             .cloned()
             .chain(v.warnings.iter().flat_map(|w| warning(index, w)))
             .collect(),
@@ -198,7 +204,7 @@ fn vehicle_result(
     }
 }
 
-pub fn tvi_response(
+pub(crate) fn tvi_response(
     request: &TviRequest,
     parsed: &ParsedTviRequest<'_>,
     result: AssessmentResult,
@@ -243,7 +249,7 @@ pub fn tvi_response(
 }
 
 /// An assessment error of `POST /tvi` as field errors.
-pub fn assessment_error(
+pub(crate) fn assessment_error(
     error: AssessmentError,
     request: &TviRequest,
     parsed: &ParsedTviRequest<'_>,

@@ -81,7 +81,7 @@ pub fn figure(
 
 /// The paper's Figure 1 for a request: the W_F,1 and W_F,2 its vehicles were weighted with
 /// (a named profile's, a site profile's as computed, or a custom weighting), as SVG.
-pub fn weightings_figure(
+pub(crate) fn weightings_figure(
     request: &TviRequest,
     sources: ProfileSources<'_>,
     limits: RequestLimits,
@@ -102,7 +102,7 @@ pub fn weightings_figure(
 /// The report's figure draws at most this many vehicles: the reference and the quietest and
 /// loudest by TVI_1 (10,000 vehicles' spectra made most of a 115 MB report, and no figure anyone
 /// can read); the whole figure is the `Accept: image/svg+xml` answer.
-pub const REPORT_FIGURE_VEHICLES: usize = 25;
+pub(crate) const REPORT_FIGURE_VEHICLES: usize = 25;
 
 /// The vehicles the report's figure draws, in the request's order, when not all of them.
 fn report_figure_vehicles(request: &TviRequest, result: &AssessmentResult) -> Option<Vec<usize>> {
@@ -215,7 +215,7 @@ pub fn compute_json(
 }
 
 /// [`compute_json`] with the `detail` of the query string, if one was given.
-pub fn compute_json_with_detail(
+pub(crate) fn compute_json_with_detail(
     body: &[u8],
     sources: ProfileSources<'_>,
     limits: RequestLimits,
@@ -251,7 +251,7 @@ pub fn answer(
 /// Whether a request may need the track–ground or vehicle model (seconds of work on a cache
 /// miss): a site of its own or a vehicle given by its parameters. Every other request costs
 /// time in proportion to its size.
-pub fn may_need_models(request: &TviRequest) -> bool {
+pub(crate) fn may_need_models(request: &TviRequest) -> bool {
     request.site.is_some() || request.vehicles.iter().any(|v| v.model.is_some())
 }
 
@@ -259,7 +259,7 @@ pub fn may_need_models(request: &TviRequest) -> bool {
 /// worker pool: levels and transfer mobilities given as spectra (no model, no time history to
 /// filter, no hammer impacts to regress) and no figure (or report with figures) to draw. Its cost is then proportional
 /// to its (small) body; anything else waits for a worker like every other computation.
-pub fn is_cheap_by_construction(request: &TviRequest, format: AnswerFormat) -> bool {
+pub(crate) fn is_cheap_by_construction(request: &TviRequest, format: AnswerFormat) -> bool {
     let measured_as_spectra = |m: &crate::api::input::measurements::Measurement| {
         m.velocity_time_history.is_none() && m.point_transfer_mobilities.is_none()
     };
@@ -273,7 +273,7 @@ pub fn is_cheap_by_construction(request: &TviRequest, format: AnswerFormat) -> b
 }
 
 /// A `POST /tvi` body as it came: JSON, or CSV (with where its parts came from, for errors).
-pub enum TviInput {
+pub(crate) enum TviInput {
     Json(Box<TviRequest>),
     Csv(Box<CsvRequest>),
 }

@@ -7,7 +7,7 @@ use crate::api::input::assessment::Class;
 use crate::api::tvi::dto::response::{TviAnswer, VehicleSummary};
 
 /// The columns of the ranking table, in order.
-pub const TVI_COLUMNS: [&str; 10] = [
+pub(crate) const TVI_COLUMNS: [&str; 10] = [
     "vehicle_id",
     "label",
     "tvi_1_db",
@@ -22,13 +22,13 @@ pub const TVI_COLUMNS: [&str; 10] = [
 
 /// The columns added with a transposition: where each vehicle was measured (site ids, space
 /// separated) and its ΔTVI before the transposition (empty for a vehicle not measured).
-pub const TRANSPOSITION_COLUMNS: [&str; 3] = [
+pub(crate) const TRANSPOSITION_COLUMNS: [&str; 3] = [
     "measured_at",
     "delta_tvi_1_as_measured_db",
     "delta_tvi_2_as_measured_db",
 ];
 
-pub fn class_name(class: Class) -> &'static str {
+pub(crate) fn class_name(class: Class) -> &'static str {
     match class {
         Class::Reference => "reference",
         Class::Lower => "lower",
@@ -39,7 +39,7 @@ pub fn class_name(class: Class) -> &'static str {
 
 /// The ranking table of an answer (full, standard or summary alike). Numbers are written as the
 /// JSON answer writes them (shortest round-trip decimals), so both hold the same text.
-pub fn tvi_ranking_csv(answer: &TviAnswer) -> String {
+pub(crate) fn tvi_ranking_csv(answer: &TviAnswer) -> String {
     let vehicles: Vec<VehicleSummary> = match answer {
         TviAnswer::Response(response) => {
             response.vehicles.iter().map(VehicleSummary::from).collect()

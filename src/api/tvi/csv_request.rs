@@ -31,7 +31,7 @@ use crate::api::tvi::dto::request::{OutsideBands, ProjectInput, TviQuery, TviReq
 use crate::domain::bands::{Band, BandError};
 
 /// The columns a CSV body must have.
-pub const REQUIRED_COLUMNS: [&str; 5] = [
+pub(crate) const REQUIRED_COLUMNS: [&str; 5] = [
     "vehicle_id",
     "source",
     "measurement",
@@ -39,10 +39,10 @@ pub const REQUIRED_COLUMNS: [&str; 5] = [
     "level_db",
 ];
 /// The columns it may have besides.
-pub const OPTIONAL_COLUMNS: [&str; 2] = ["reference", "label"];
+pub(crate) const OPTIONAL_COLUMNS: [&str; 2] = ["reference", "label"];
 
 /// The request a CSV body stands for, with where each part of it came from.
-pub struct CsvRequest {
+pub(crate) struct CsvRequest {
     pub request: TviRequest,
     origins: Origins,
     /// What was left out, for the answer's `notes`.
@@ -110,7 +110,7 @@ struct Row {
 }
 
 /// Parses a CSV body with the options of its query string.
-pub fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, ApiError> {
+pub(crate) fn parse_csv_request(body: &[u8], query: &TviQuery) -> Result<CsvRequest, ApiError> {
     let text = utf8_text(body)?;
     let dialect = Dialect::of(&text, query.delimiter, query.decimal);
     refuse_one_line(
@@ -573,7 +573,7 @@ fn tvi_request(vehicles: Vec<Vehicle>, query: &TviQuery) -> TviRequest {
 
 impl CsvRequest {
     /// Points an error of the request built from the CSV at the CSV's lines and the query.
-    pub fn locate(&self, error: ApiError) -> ApiError {
+    pub(crate) fn locate(&self, error: ApiError) -> ApiError {
         error.map_pointers(|pointer| self.origins.locate(pointer))
     }
 }

@@ -25,7 +25,7 @@ use crate::machinery::model_cache::ModelCache;
 /// Where the weighting of an assessment comes from.
 // One per request: its size does not matter.
 #[allow(clippy::large_enum_variant)]
-pub enum WeightingChoice<'p> {
+pub(crate) enum WeightingChoice<'p> {
     Profile(&'p WeightingProfile),
     Custom(WeightingSet),
     /// A site profile computed (or cached) for the request, with its parameters as used.
@@ -46,7 +46,7 @@ impl WeightingChoice<'_> {
 }
 
 /// A `POST /tvi` request in domain terms.
-pub struct ParsedTviRequest<'p> {
+pub(crate) struct ParsedTviRequest<'p> {
     pub vehicles: Vec<Vehicle>,
     /// Warnings found while parsing, each with a pointer under `/vehicles/{i}`.
     pub notes: Vec<Warning>,
@@ -61,7 +61,7 @@ pub struct ParsedTviRequest<'p> {
 /// Runs what a parsed `POST /tvi` still needs: the site profile (from the cache, or computed
 /// after the site's TM_L and, for model vehicles, its rail receptance are admitted together)
 /// and the force density of every `model` vehicle.
-pub fn run_models<'p>(
+pub(crate) fn run_models<'p>(
     pending: PendingTviRequest<'p>,
     sources: ProfileSources<'p>,
 ) -> Result<ParsedTviRequest<'p>, ApiError> {

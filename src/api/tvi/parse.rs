@@ -19,13 +19,13 @@ use crate::machinery::model_budget::ModelBudget;
 
 /// Most `model` vehicles in one `POST /tvi`: each takes a few milliseconds once the site's
 /// receptance is known; identical ones are computed once.
-pub const MAX_MODEL_VEHICLES: usize = 200;
+pub(crate) const MAX_MODEL_VEHICLES: usize = 200;
 
 /// Where the weighting of a parsed request will come from: a site is described here and
 /// computed (or taken from the cache) only when the request runs.
 // One per request: its size does not matter.
 #[allow(clippy::large_enum_variant)]
-pub enum PendingWeighting<'p> {
+pub(crate) enum PendingWeighting<'p> {
     Profile(&'p WeightingProfile),
     Custom(WeightingSet),
     Site(Box<ParsedSite>),
@@ -33,7 +33,7 @@ pub enum PendingWeighting<'p> {
 
 /// A `POST /tvi` request parsed into domain terms, before any model runs: a site profile and
 /// the force densities of `model` vehicles are still to be computed.
-pub struct PendingTviRequest<'p> {
+pub(crate) struct PendingTviRequest<'p> {
     pub vehicles: Vec<ParsedVehicle>,
     /// Warnings found while parsing, each with a pointer under `/vehicles/{i}`.
     pub notes: Vec<Warning>,
@@ -43,7 +43,7 @@ pub struct PendingTviRequest<'p> {
 }
 
 /// What a request asks of the assessment besides its vehicles and weighting.
-pub struct AssessmentChoices {
+pub(crate) struct AssessmentChoices {
     pub reference_vehicle: usize,
     pub band_policy: BandPolicy,
     pub mean: MeanKind,
@@ -51,7 +51,7 @@ pub struct AssessmentChoices {
 }
 
 impl PendingTviRequest<'_> {
-    pub fn has_models(&self) -> bool {
+    pub(crate) fn has_models(&self) -> bool {
         self.vehicles
             .iter()
             .any(|v| matches!(v, ParsedVehicle::Model(_)))
@@ -60,7 +60,7 @@ impl PendingTviRequest<'_> {
 
 /// Parses a `POST /tvi` request against `catalogue`, collecting every error at its pointer. No
 /// model runs here; time-history records are analysed within `analysis_budget`.
-pub fn parse_tvi_request<'p>(
+pub(crate) fn parse_tvi_request<'p>(
     request: &TviRequest,
     catalogue: &'p ProfileCatalogue,
     analysis_budget: &ModelBudget,

@@ -18,7 +18,7 @@ use crate::domain::classification::{Threshold, classify};
 
 /// What the report says of the profile the vehicles were weighted with, taken from the profile
 /// itself (the answer only names it).
-pub struct ProfileDescription {
+pub(crate) struct ProfileDescription {
     pub description: String,
     pub limitations: String,
     /// (component, unit, source) of each of its terms.
@@ -49,7 +49,7 @@ impl ProfileDescription {
 }
 
 /// Everything one report is made of.
-pub struct TviReport<'a> {
+pub(crate) struct TviReport<'a> {
     pub request: &'a TviRequest,
     /// The full answer (notes of a CSV body included).
     pub response: &'a TviResponse,
@@ -63,7 +63,7 @@ pub struct TviReport<'a> {
 }
 
 /// The whole HTML document.
-pub fn tvi_report(report: &TviReport<'_>) -> String {
+pub(crate) fn tvi_report(report: &TviReport<'_>) -> String {
     let response = report.response;
     let summary = format!(
         "{} vehicles weighted with profile {}, classified against {} and ranked by TVI_1 \
@@ -328,7 +328,7 @@ fn force_densities(response: &TviResponse) -> String {
 
 /// A ΔTVI with the decimals that decide its class: 0.1 dB, or more where rounding to 0.1 dB
 /// would put it on or across the threshold (−1.492 against ±1.5 dB is "−1.49", not "−1.5").
-pub fn decisive_delta_db(delta_db: f64, threshold_db: f64) -> String {
+pub(crate) fn decisive_delta_db(delta_db: f64, threshold_db: f64) -> String {
     let Some(threshold) = Threshold::new(threshold_db) else {
         return signed_db(delta_db);
     };

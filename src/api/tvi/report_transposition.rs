@@ -67,7 +67,7 @@ fn site_row(id: &str, site: &TranspositionSite) -> Vec<Cell> {
 }
 
 /// The section, when the answer has a transposition.
-pub fn transposition_section(response: &TviResponse) -> Option<String> {
+pub(crate) fn transposition_section(response: &TviResponse) -> Option<String> {
     let transposition = response.transposition.as_ref()?;
     let mut sites: Vec<Vec<Cell>> = transposition
         .sites

@@ -60,7 +60,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         BodyProblems,
     )
 )]
-pub async fn compute_tvi(
+pub(crate) async fn compute_tvi(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {

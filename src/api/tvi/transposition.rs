@@ -24,7 +24,7 @@ use crate::machinery::model_budget::ModelBudget;
 use crate::machinery::model_cache::ModelCache;
 
 /// Most measurement sites in one request: each may need an identification and a receptance.
-pub const MAX_SITES: usize = 10;
+pub(crate) const MAX_SITES: usize = 10;
 
 /// A vehicle's part in the transposition: its model and the site of each measurement.
 pub struct VehicleTransposition {
@@ -87,7 +87,7 @@ fn unused_fields(parser: &mut Parser, request: &TviRequest) {
 
 /// The request's sites and transposition parsed; `Some(None)` when it has neither, `None`
 /// when they have errors (collected in `parser`).
-pub fn parse_transposition(
+pub(crate) fn parse_transposition(
     parser: &mut Parser,
     request: &TviRequest,
     reference: Option<usize>,

@@ -29,7 +29,7 @@ fn site_answer(run: &SiteRun, pointer: &str) -> TranspositionSite {
 }
 
 /// The answer's `transposition`; `as_measured` is the assessment of the vehicles as measured.
-pub fn transposition_answer(
+pub(crate) fn transposition_answer(
     request: &TviRequest,
     run: &TranspositionRun,
     as_measured: &AssessmentResult,

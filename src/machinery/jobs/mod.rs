@@ -25,20 +25,20 @@ use crate::domain::progress::{ProgressSnapshot, WorkProgress};
 use crate::machinery::upload_buffer::{Reservation, UploadBuffer};
 
 /// Default for [`JobSettings::max_jobs`].
-pub const DEFAULT_MAX_JOBS: usize = 16;
+pub(crate) const DEFAULT_MAX_JOBS: usize = 16;
 /// Default for [`JobSettings::max_jobs_per_key`]: a quarter of the default places.
-pub const DEFAULT_MAX_JOBS_PER_KEY: usize = 4;
+pub(crate) const DEFAULT_MAX_JOBS_PER_KEY: usize = 4;
 /// Default for [`JobSettings::memory_bytes`], MiB.
-pub const DEFAULT_JOB_MEMORY_MIB: usize = 256;
+pub(crate) const DEFAULT_JOB_MEMORY_MIB: usize = 256;
 /// Default for [`JobSettings::time_limit`], s.
-pub const DEFAULT_JOB_TIME_LIMIT_SECONDS: f64 = 600.0;
+pub(crate) const DEFAULT_JOB_TIME_LIMIT_SECONDS: f64 = 600.0;
 /// Default for [`JobSettings::retention`], s.
-pub const DEFAULT_JOB_RETENTION_SECONDS: f64 = 600.0;
+pub(crate) const DEFAULT_JOB_RETENTION_SECONDS: f64 = 600.0;
 /// Seconds a client is asked to wait before submitting again to a stopping service.
-pub const STOPPING_RETRY_AFTER_SECONDS: u64 = 5;
+pub(crate) const STOPPING_RETRY_AFTER_SECONDS: u64 = 5;
 /// Largest answer a job keeps: held answers are bounded by this times `max_jobs`. A larger one
 /// is asked for synchronously, where it is streamed.
-pub const MAX_JOB_ANSWER_BYTES: usize = 64 << 20;
+pub(crate) const MAX_JOB_ANSWER_BYTES: usize = 64 << 20;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JobSettings {
@@ -70,8 +70,7 @@ impl Default for JobSettings {
 /// limit for the request timeout, wait for a worker rather than being refused, and count their
 /// work into the job's progress.
 #[derive(Clone, Debug)]
-pub struct JobContext {
-    pub progress: Arc<WorkProgress>,
+pub(crate) struct JobContext {
     pub time_limit: Duration,
     /// The index of the API key that submitted it: its work waits in that key's turn.
     pub owner: Option<usize>,
@@ -80,7 +79,7 @@ pub struct JobContext {
 /// A request run again for a job another replica started (a request extension, set by this
 /// process only): it belongs to the job's owner, and it is that job's run, not a new job.
 #[derive(Clone, Copy, Debug)]
-pub struct ResumedJob {
+pub(crate) struct ResumedJob {
     pub owner: Option<usize>,
 }
 
@@ -107,7 +106,7 @@ impl JobAnswer {
     }
 
     /// An answer that ended at `finished_at` (as another replica recorded it).
-    pub fn ended_at(
+    pub(crate) fn ended_at(
         status: StatusCode,
         headers: HeaderMap,
         body: Bytes,
@@ -141,7 +140,7 @@ pub struct JobView {
 
 impl JobView {
     /// A job as the shared server holds it.
-    pub fn of_record(record: valkey_records::JobRecord) -> Self {
+    pub(crate) fn of_record(record: valkey_records::JobRecord) -> Self {
         let answer = record.answer.map(|(status, headers, body, finished_at)| {
             Arc::new(JobAnswer::ended_at(status, headers, body, finished_at))
         });
@@ -230,7 +229,7 @@ impl Job {
         self.progress.snapshot()
     }
 
-    pub fn view(&self) -> JobView {
+    pub(crate) fn view(&self) -> JobView {
         JobView {
             id: self.id.clone(),
             operation: self.operation.clone(),
@@ -244,7 +243,7 @@ impl Job {
     }
 
     /// Keeps its request for publishing (a job of a shared server).
-    pub fn keep_request(&self, request: valkey_records::StoredRequest) {
+    pub(crate) fn keep_request(&self, request: valkey_records::StoredRequest) {
         if self.answer().is_none() {
             *lock(&self.request) = Some(request);
         }
@@ -269,29 +268,29 @@ impl Job {
     }
 
     /// Whether the shared server holds its record.
-    pub fn is_published(&self) -> bool {
+    pub(crate) fn is_published(&self) -> bool {
         self.published.load(std::sync::atomic::Ordering::Acquire)
     }
 
     /// Whether the shared server holds its answer.
-    pub fn is_answer_recorded(&self) -> bool {
+    pub(crate) fn is_answer_recorded(&self) -> bool {
         self.answer_recorded
             .load(std::sync::atomic::Ordering::Acquire)
     }
 
     /// Counts a failed attempt at recording its answer; the count so far.
-    pub fn record_failed(&self) -> u32 {
+    pub(crate) fn record_failed(&self) -> u32 {
         self.record_failures
             .fetch_add(1, std::sync::atomic::Ordering::AcqRel)
             + 1
     }
 
-    pub fn mark_answer_recorded(&self) {
+    pub(crate) fn mark_answer_recorded(&self) {
         self.answer_recorded
             .store(true, std::sync::atomic::Ordering::Release);
     }
 
-    pub fn mark_published(&self) {
+    pub(crate) fn mark_published(&self) {
         self.published
             .store(true, std::sync::atomic::Ordering::Release);
     }
@@ -300,18 +299,18 @@ impl Job {
         self.retention
     }
 
-    pub fn time_limit(&self) -> Duration {
+    pub(crate) fn time_limit(&self) -> Duration {
         self.time_limit
     }
 
     /// The index of the key that submitted it.
-    pub fn owner(&self) -> Option<usize> {
+    pub(crate) fn owner(&self) -> Option<usize> {
         self.owner
     }
 
     /// How long it may still take: its time limit less its age (a job taken over from another
     /// replica keeps its submission time).
-    pub fn remaining_time(&self) -> Duration {
+    pub(crate) fn remaining_time(&self) -> Duration {
         self.time_limit.saturating_sub(self.age())
     }
 
@@ -320,9 +319,8 @@ impl Job {
     }
 
     /// The context its request runs with.
-    pub fn context(&self) -> JobContext {
+    pub(crate) fn context(&self) -> JobContext {
         JobContext {
-            progress: self.progress.clone(),
             time_limit: self.remaining_time(),
             owner: self.owner,
         }
@@ -342,14 +340,14 @@ impl Job {
     }
 
     /// The task computing it, aborted when the job is cancelled.
-    pub fn attach(&self, task: AbortHandle) {
+    pub(crate) fn attach(&self, task: AbortHandle) {
         if self.answer().is_none() {
             *lock(&self.task) = Some(task);
         }
     }
 
     /// Its answer, once it has one, or `None` after `wait`.
-    pub async fn answer_within(&self, wait: Duration) -> Option<Arc<JobAnswer>> {
+    pub(crate) async fn answer_within(&self, wait: Duration) -> Option<Arc<JobAnswer>> {
         let mut receiver = self.answer.subscribe();
         let ended = tokio::time::timeout(wait, receiver.wait_for(Option::is_some)).await;
         match ended {
@@ -368,7 +366,7 @@ impl Job {
 
     /// When it will be forgotten: `retention` after it ends (an unfinished job ends by its time
     /// limit at the latest).
-    pub fn expires_at(&self) -> SystemTime {
+    pub(crate) fn expires_at(&self) -> SystemTime {
         match self.answer() {
             Some(answer) => answer.finished_at + self.retention,
             None => self.submitted_at + self.time_limit + self.retention,
@@ -381,7 +379,7 @@ impl Job {
     }
 
     /// How long since it was submitted.
-    pub fn age(&self) -> Duration {
+    pub(crate) fn age(&self) -> Duration {
         self.submitted.elapsed()
     }
 }
@@ -416,7 +414,7 @@ pub enum JobsFull {
 
 /// Why a job's answer is not kept.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AnswerRoom {
+pub(crate) enum AnswerRoom {
     /// Larger than the whole budget: never kept.
     TooLarge { limit_bytes: usize },
     /// The unfinished jobs' bodies and the answers held take the budget now.
@@ -451,7 +449,10 @@ impl JobRegistry {
     }
 
     /// Jobs held here and published in `shared`.
-    pub fn with_shared(settings: JobSettings, shared: Arc<valkey_records::SharedJobs>) -> Self {
+    pub(crate) fn with_shared(
+        settings: JobSettings,
+        shared: Arc<valkey_records::SharedJobs>,
+    ) -> Self {
         Self {
             shared: Some(shared),
             ..Self::new(settings)
@@ -524,7 +525,7 @@ impl JobRegistry {
 
     /// Takes room for `job`'s answer of `bytes` in place of its body's, forgetting the finished
     /// jobs that ended first while there is none.
-    pub fn hold_answer(&self, job: &Job, bytes: usize) -> Result<(), AnswerRoom> {
+    pub(crate) fn hold_answer(&self, job: &Job, bytes: usize) -> Result<(), AnswerRoom> {
         let mut jobs = self.held();
         lock(&job.memory).take();
         let room = self.reserve_evicting(&mut jobs, bytes)?;
@@ -539,7 +540,7 @@ impl JobRegistry {
 
     /// A job another replica started and stopped running (`record`), to run here under its id
     /// and submission time.
-    pub fn adopt(
+    pub(crate) fn adopt(
         &self,
         record: &valkey_records::JobRecord,
         owner: Option<usize>,
@@ -554,7 +555,7 @@ impl JobRegistry {
 
     /// Jobs held here whose state the shared server does not have in full: unfinished ones,
     /// and finished ones whose answer it has not recorded yet.
-    pub fn unsettled(&self) -> Vec<Arc<Job>> {
+    pub(crate) fn unsettled(&self) -> Vec<Arc<Job>> {
         self.held()
             .values()
             .filter(|job| job.answer().is_none() || !job.is_answer_recorded())
@@ -568,17 +569,17 @@ impl JobRegistry {
     }
 
     /// Keeps job `id`'s cancellation to pass on to the shared server, which did not answer.
-    pub fn cancel_later(&self, id: String) {
+    pub(crate) fn cancel_later(&self, id: String) {
         lock(&self.pending_cancellations).push(id);
     }
 
     /// The cancellations the shared server has not had yet, taken.
-    pub fn take_pending_cancellations(&self) -> Vec<String> {
+    pub(crate) fn take_pending_cancellations(&self) -> Vec<String> {
         std::mem::take(&mut *lock(&self.pending_cancellations))
     }
 
     /// How many more unfinished jobs this replica can take.
-    pub fn free_places(&self) -> usize {
+    pub(crate) fn free_places(&self) -> usize {
         let unfinished = self
             .held()
             .values()
@@ -655,7 +656,7 @@ impl JobRegistry {
 
     /// Cancels and forgets job `id` held here, whoever owns it (it was cancelled through another
     /// replica, or another replica runs it now).
-    pub fn forget(&self, id: &str) {
+    pub(crate) fn forget(&self, id: &str) {
         if let Some(job) = self.held().remove(id) {
             job.cancel();
         }
@@ -663,13 +664,13 @@ impl JobRegistry {
 
     /// From now on no new job is taken (the service is stopping): set under the jobs' lock, so
     /// that every job submitted before is among those the drain then looks at.
-    pub fn begin_stopping(&self) {
+    pub(crate) fn begin_stopping(&self) {
         let _jobs = lock(&self.jobs);
         self.stopping
             .store(true, std::sync::atomic::Ordering::Release);
     }
 
-    pub fn is_stopping(&self) -> bool {
+    pub(crate) fn is_stopping(&self) -> bool {
         self.stopping.load(std::sync::atomic::Ordering::Acquire)
     }
 
@@ -684,7 +685,7 @@ impl JobRegistry {
 
     /// Stops job `id`'s work and gives it `answer` (what a client polling it meanwhile sees);
     /// with a shared server, forgets it instead, so that another replica takes it over.
-    pub fn abandon(&self, job: &Job, answer: JobAnswer) {
+    pub(crate) fn abandon(&self, job: &Job, answer: JobAnswer) {
         if self.shared.is_some() {
             self.forget(&job.id);
         } else {

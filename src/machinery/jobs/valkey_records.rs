@@ -23,13 +23,13 @@ use crate::machinery::valkey_connection::{Valkey, ValkeyError, millis};
 
 /// How long a job's lease lasts without renewal: how long a job of a replica that died waits
 /// before another takes it over.
-pub const LEASE: Duration = Duration::from_secs(5);
+pub(crate) const LEASE: Duration = Duration::from_secs(5);
 /// Runs of one job at most (the first and one more after its replica died): a request that
 /// kills every replica that runs it is then reported failed instead of taking them all down.
-pub const MAX_ATTEMPTS: u32 = 2;
+pub(crate) const MAX_ATTEMPTS: u32 = 2;
 /// Largest request body kept for running a job again elsewhere; a larger job is still shared
 /// (its state and answer) but is reported failed if its replica dies.
-pub const MAX_STORED_REQUEST_BYTES: usize = 16 << 20;
+pub(crate) const MAX_STORED_REQUEST_BYTES: usize = 16 << 20;
 
 const LEASES: &str = "tvi:jobs:leases";
 
@@ -220,7 +220,7 @@ pub struct SharedJobs {
 
 /// What the server holds under a job's id.
 #[derive(Debug)]
-pub enum Lookup {
+pub(crate) enum Lookup {
     Found(Box<JobRecord>),
     /// A mark that it was cancelled (or an unreadable record): no job.
     Ended,
@@ -254,7 +254,7 @@ impl SharedJobs {
 
     /// Publishes a new job run by this replica, with its request when that is small enough to
     /// keep.
-    pub fn create(&self, record: &JobRecord) -> Result<(), ValkeyError> {
+    pub(crate) fn create(&self, record: &JobRecord) -> Result<(), ValkeyError> {
         let mut fields: Vec<(&str, Vec<u8>)> = vec![
             ("operation", record.operation.clone().into_bytes()),
             ("owner", record.owner_tag.clone().into_bytes()),
@@ -372,7 +372,7 @@ impl SharedJobs {
     }
 
     /// What the server holds under job `id`.
-    pub fn lookup(&self, id: &str) -> Result<Lookup, ValkeyError> {
+    pub(crate) fn lookup(&self, id: &str) -> Result<Lookup, ValkeyError> {
         let key = job_key(id);
         let fields: HashMap<String, Vec<u8>> = self
             .valkey
@@ -385,7 +385,7 @@ impl SharedJobs {
     }
 
     /// Whether job `id` was cancelled (through any replica).
-    pub fn is_cancelled(&self, id: &str) -> Result<bool, ValkeyError> {
+    pub(crate) fn is_cancelled(&self, id: &str) -> Result<bool, ValkeyError> {
         let key = job_key(id);
         self.valkey.run(|connection| {
             redis::cmd("HEXISTS")
@@ -413,7 +413,7 @@ impl SharedJobs {
 
     /// Claims up to `at_most` unfinished jobs whose replica stopped renewing them, for this one;
     /// the records that could be read (the others' leases end again).
-    pub fn claim_orphans(&self, at_most: usize) -> Result<Vec<JobRecord>, ValkeyError> {
+    pub(crate) fn claim_orphans(&self, at_most: usize) -> Result<Vec<JobRecord>, ValkeyError> {
         if at_most == 0 {
             return Ok(Vec::new());
         }
@@ -433,7 +433,7 @@ impl SharedJobs {
     }
 
     /// Counts a run of job `id` (one this replica adopted): the runs so far, this one included.
-    pub fn begin_run(&self, id: &str) -> Result<u32, ValkeyError> {
+    pub(crate) fn begin_run(&self, id: &str) -> Result<u32, ValkeyError> {
         let key = job_key(id);
         self.valkey.run(|connection| {
             redis::cmd("HINCRBY")
@@ -444,18 +444,11 @@ impl SharedJobs {
         })
     }
 
-    /// Whether the server answers (a heartbeat of a replica without jobs).
-    pub fn ping(&self) -> Result<(), ValkeyError> {
-        self.valkey
-            .run(|connection| redis::cmd("PING").query::<String>(connection))
-            .map(|_| ())
-    }
-
     /// Whether the server may have lost jobs lately (it restarted empty, was flushed, or
     /// evicted): its mark `tvi:jobs:since` is missing (then set, by the server's clock) or was
     /// set less than [`REPUBLISH_WINDOW`] ago. Within that window the replicas running jobs
     /// publish them again, so a job the server does not hold may still be alive.
-    pub fn recently_emptied(&self) -> Result<bool, ValkeyError> {
+    pub(crate) fn recently_emptied(&self) -> Result<bool, ValkeyError> {
         let fresh: u64 = self.valkey.run(|connection| {
             self.since
                 .key(SINCE)
@@ -471,7 +464,7 @@ const SINCE: &str = "tvi:jobs:since";
 
 /// How long after the server lost its records a job it does not hold may still be alive: a
 /// lease and two heartbeats, within which every replica publishes its jobs again.
-pub const REPUBLISH_WINDOW: Duration = Duration::from_secs(LEASE.as_secs() + 2);
+pub(crate) const REPUBLISH_WINDOW: Duration = Duration::from_secs(LEASE.as_secs() + 2);
 
 /// Sets the mark if it is missing; 1 when it is younger than ARGV[1] ms.
 const SINCE_SCRIPT: &str = r#"

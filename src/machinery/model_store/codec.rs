@@ -27,7 +27,7 @@ pub trait Persist: Sized {
 
 /// Little-endian words into a buffer.
 #[derive(Default)]
-pub struct Writer(pub Vec<u8>);
+pub(crate) struct Writer(pub Vec<u8>);
 
 impl Writer {
     pub fn u8(&mut self, value: u8) {

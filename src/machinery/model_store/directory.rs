@@ -83,7 +83,7 @@ impl DirectoryStore {
     }
 
     /// As [`DirectoryStore::open`] for another model version (tests of versioning).
-    pub fn open_namespace(root: &Path, namespace: &str, max_bytes: u64) -> io::Result<Self> {
+    pub(crate) fn open_namespace(root: &Path, namespace: &str, max_bytes: u64) -> io::Result<Self> {
         let dir = root.join(namespace);
         fs::create_dir_all(root)?;
         real_directory(&dir)?;
@@ -99,7 +99,7 @@ impl DirectoryStore {
     }
 
     /// This store with its entries sealed by `seal` (a keyed one: `--cache-key-file`).
-    pub fn sealed_with(mut self, seal: Seal) -> Self {
+    pub(crate) fn sealed_with(mut self, seal: Seal) -> Self {
         self.seal = seal;
         self
     }
@@ -110,7 +110,7 @@ impl DirectoryStore {
     }
 
     /// The file of the entry for `key`.
-    pub fn entry_path(&self, kind: Kind, key: &str) -> PathBuf {
+    pub(crate) fn entry_path(&self, kind: Kind, key: &str) -> PathBuf {
         self.dir.join(entry::file_name(kind, key))
     }
 

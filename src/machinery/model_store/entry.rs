@@ -32,15 +32,15 @@ use sha2::{Digest, Sha256};
 
 use super::{Kind, STORE_FORMAT_VERSION};
 
-pub const MAGIC: &[u8; 8] = b"TVIMODEL";
-pub const HEADER_BYTES: usize = 56;
+pub(crate) const MAGIC: &[u8; 8] = b"TVIMODEL";
+pub(crate) const HEADER_BYTES: usize = 56;
 
 /// Shortest key of a keyed seal, bytes (128 bits).
-pub const MIN_SEAL_KEY_BYTES: usize = 16;
+pub(crate) const MIN_SEAL_KEY_BYTES: usize = 16;
 
 /// How entries are sealed: with an unkeyed digest, or a MAC under a key the store's users share.
 #[derive(Clone, Default)]
-pub enum Seal {
+pub(crate) enum Seal {
     #[default]
     Unkeyed,
     Keyed(Arc<[u8]>),
@@ -58,7 +58,7 @@ impl std::fmt::Debug for Seal {
 
 impl Seal {
     /// A keyed seal, refused when the key is shorter than [`MIN_SEAL_KEY_BYTES`].
-    pub fn keyed(key: &[u8]) -> Result<Self, String> {
+    pub(crate) fn keyed(key: &[u8]) -> Result<Self, String> {
         if key.len() < MIN_SEAL_KEY_BYTES {
             return Err(format!(
                 "a cache key of {} bytes: at least {MIN_SEAL_KEY_BYTES} are needed",
@@ -105,7 +105,7 @@ impl Seal {
 
 /// Why bytes are not the entry asked for.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum EntryError {
+pub(crate) enum EntryError {
     #[error("shorter than a header ({0} bytes)")]
     Truncated(usize),
     #[error("not an entry (magic)")]
@@ -132,7 +132,7 @@ fn digest(key: &[u8], payload: &[u8]) -> [u8; 32] {
 }
 
 /// The entry for `payload` under `key`, sealed with `seal`.
-pub fn encode(kind: Kind, key: &str, payload: &[u8], seal: &Seal) -> Vec<u8> {
+pub(crate) fn encode(kind: Kind, key: &str, payload: &[u8], seal: &Seal) -> Vec<u8> {
     let key = key.as_bytes();
     let mut bytes = Vec::with_capacity(HEADER_BYTES + key.len() + payload.len());
     bytes.extend_from_slice(MAGIC);
@@ -151,7 +151,7 @@ pub fn encode(kind: Kind, key: &str, payload: &[u8], seal: &Seal) -> Vec<u8> {
 /// The length a header announces for its whole entry, after checking what the header alone can
 /// say: the magic, the format, the kind, the seal, and (when given) the key's length. A reader
 /// reads no more than this (and only when it is the file's length).
-pub fn announced_length(
+pub(crate) fn announced_length(
     header: &[u8],
     kind: Kind,
     key_len: Option<usize>,
@@ -193,7 +193,7 @@ pub fn announced_length(
 }
 
 /// Where the payload of the entry for `key` lies in `bytes`, checked in full against `seal`.
-pub fn payload_range(
+pub(crate) fn payload_range(
     bytes: &[u8],
     kind: Kind,
     key: &str,

@@ -14,13 +14,13 @@ use super::{NAMESPACE_PREFIX, TEMP_PREFIX};
 
 /// A temporary file older than this belongs to a writer that crashed (a write takes
 /// milliseconds): it is removed.
-pub const STALE_TEMP: Duration = Duration::from_secs(60);
+pub(crate) const STALE_TEMP: Duration = Duration::from_secs(60);
 
 /// Writes between two counts of the directory: other processes' writes are seen this late.
 const RECOUNT_EVERY: u32 = 64;
 
 #[derive(Debug)]
-pub struct Bound {
+pub(crate) struct Bound {
     max_bytes: u64,
     /// The bytes of entries, as last counted plus this process's writes since.
     bytes: AtomicU64,
@@ -51,7 +51,7 @@ impl Bound {
     }
 
     /// Counts a write of `bytes`, and calls `sweep` when over the bound or due for a recount.
-    pub fn added(&self, bytes: u64, sweep: impl FnOnce()) {
+    pub(crate) fn added(&self, bytes: u64, sweep: impl FnOnce()) {
         let total = self.bytes.fetch_add(bytes, Ordering::Relaxed) + bytes;
         let writes = self.writes_since_count.fetch_add(1, Ordering::Relaxed) + 1;
         if total > self.max_bytes || writes >= RECOUNT_EVERY {

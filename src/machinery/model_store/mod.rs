@@ -28,7 +28,7 @@ pub use valkey_store::ValkeyStore;
 
 /// Default bound of a store directory, MiB: about 400 rail receptance tables (1.2 MB each) or
 /// tens of thousands of predictions.
-pub const DEFAULT_STORE_MAX_MIB: u64 = 512;
+pub(crate) const DEFAULT_STORE_MAX_MIB: u64 = 512;
 
 /// What a stored value is: part of its file name and of its entry header, so that a key of one
 /// kind can never be read as another.
@@ -125,12 +125,12 @@ pub trait ModelStore: Send + Sync + fmt::Debug {
 
 /// Version of the stored encodings ([`entry`] header and [`codec`] payloads): raise it when
 /// either changes.
-pub const STORE_FORMAT_VERSION: u16 = 2;
+pub(crate) const STORE_FORMAT_VERSION: u16 = 2;
 
 /// The model version every stored value belongs to: the site model's, the interaction model's,
 /// the store format's and the crate's, so that a change of any of them (a change of numbers)
 /// starts from an empty namespace and never serves an old number.
-pub fn model_namespace() -> String {
+pub(crate) fn model_namespace() -> String {
     format!(
         "models-f{}-site{}-interaction{}-tvi{}",
         STORE_FORMAT_VERSION,
@@ -142,15 +142,15 @@ pub fn model_namespace() -> String {
 
 /// The prefix of every namespace directory: eviction and clean-up touch nothing else under a
 /// store's root (which may be a directory a user chose, with other files in it).
-pub const NAMESPACE_PREFIX: &str = "models-";
+pub(crate) const NAMESPACE_PREFIX: &str = "models-";
 
 /// Prefix of temporary files: never read as entries, removed once stale.
-pub const TEMP_PREFIX: &str = ".tmp-";
+pub(crate) const TEMP_PREFIX: &str = ".tmp-";
 
 /// The default store directory: `$XDG_CACHE_HOME/tvi-service`, else `$HOME/.cache/tvi-service`
 /// (the XDG base-directory rule: a relative or empty `XDG_CACHE_HOME` is ignored); `None`
 /// when neither variable is usable. Three lines of environment, no crate for it.
-pub fn default_store_dir() -> Option<PathBuf> {
+pub(crate) fn default_store_dir() -> Option<PathBuf> {
     let absolute = |name: &str| {
         std::env::var_os(name)
             .map(PathBuf::from)

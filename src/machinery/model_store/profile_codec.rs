@@ -150,7 +150,7 @@ fn read_band(input: &mut Reader) -> Option<ProfileBand> {
 }
 
 /// The bytes of `profile`, its site left out.
-pub fn encode_profile(profile: &WeightingProfile) -> Vec<u8> {
+pub(crate) fn encode_profile(profile: &WeightingProfile) -> Vec<u8> {
     let mut out = Writer::default();
     for text in [profile.id, profile.description, profile.limitations] {
         write_str(&mut out, text);
@@ -229,7 +229,7 @@ fn read_change(input: &mut Reader) -> Option<Option<ProfileChange>> {
 
 /// The profile of `bytes`, with `site` for its site when it had one; `None` for any bytes
 /// [`encode_profile`] did not write.
-pub fn decode_profile(bytes: &[u8], site: &SiteModel) -> Option<WeightingProfile> {
+pub(crate) fn decode_profile(bytes: &[u8], site: &SiteModel) -> Option<WeightingProfile> {
     let mut input = Reader(bytes);
     let (id, description, limitations) = (
         intern(read_string(&mut input)?)?,

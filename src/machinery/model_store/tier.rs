@@ -49,7 +49,7 @@ pub struct StoreCounters {
 
 impl StoreCounters {
     /// Registers the counters as `tvi_model_store_*`.
-    pub fn register(&self, registry: &mut Registry) {
+    pub(crate) fn register(&self, registry: &mut Registry) {
         registry.register(
             "model_store_hits",
             "Model results read from the persistent store, by kind",
@@ -117,7 +117,7 @@ impl StoreTier {
         }
     }
 
-    pub fn counters(&self) -> &StoreCounters {
+    pub(crate) fn counters(&self) -> &StoreCounters {
         &self.counters
     }
 
@@ -137,7 +137,7 @@ impl StoreTier {
     }
 
     /// As [`StoreTier::load`] with a decoding of its own (one that needs more than the bytes).
-    pub fn load_with<V>(
+    pub(crate) fn load_with<V>(
         &self,
         kind: Kind,
         key: &str,
@@ -168,7 +168,7 @@ impl StoreTier {
     }
 
     /// Keeps `bytes` for `key`; a failure is counted and warned about, nothing more.
-    pub fn save_bytes(&self, kind: Kind, key: &str, bytes: &[u8]) {
+    pub(crate) fn save_bytes(&self, kind: Kind, key: &str, bytes: &[u8]) {
         match self.store.put(kind, key, bytes) {
             Ok(()) => {
                 self.counters.writes.get_or_create(&labels(kind)).inc();
@@ -182,7 +182,7 @@ impl StoreTier {
     /// shared and another replica has claimed the computation — by that replica, whose stored
     /// value this one waits for (computing after all if the claim lapses, the store fails or
     /// the wait is cancelled). With whether the value came from the store.
-    pub fn load_or_compute<V, E>(
+    pub(crate) fn load_or_compute<V, E>(
         &self,
         kind: Kind,
         key: &str,

@@ -61,7 +61,11 @@ impl ValkeyStore {
     }
 
     /// As [`ValkeyStore::new`] for another model version (tests of versioning).
-    pub fn with_namespace(valkey: Arc<Valkey>, namespace: &str, time_to_live: Duration) -> Self {
+    pub(crate) fn with_namespace(
+        valkey: Arc<Valkey>,
+        namespace: &str,
+        time_to_live: Duration,
+    ) -> Self {
         Self {
             valkey,
             prefix: format!("tvi:{namespace}:"),
@@ -75,7 +79,7 @@ impl ValkeyStore {
     }
 
     /// This store with its values sealed by `seal`.
-    pub fn sealed_with(mut self, seal: entry::Seal) -> Self {
+    pub(crate) fn sealed_with(mut self, seal: entry::Seal) -> Self {
         self.seal = seal;
         self
     }

@@ -189,7 +189,7 @@ pub struct ServeSettings {
 impl ServeSettings {
     /// How the model store's entries are sealed: keyed by the contents of --cache-key-file,
     /// else unkeyed; an unreadable or too short key file is an error.
-    pub fn cache_seal(&self) -> std::io::Result<crate::machinery::model_store::entry::Seal> {
+    pub(crate) fn cache_seal(&self) -> std::io::Result<crate::machinery::model_store::entry::Seal> {
         let Some(path) = &self.cache_key_file else {
             return Ok(crate::machinery::model_store::entry::Seal::Unkeyed);
         };
@@ -210,11 +210,11 @@ impl ServeSettings {
 
     /// CORS for the configured origins (`*` for any); `Ok(None)` (no CORS headers) without any,
     /// an error for an origin that is not a valid header value.
-    pub fn cors_layer(&self) -> std::io::Result<Option<CorsLayer>> {
+    pub(crate) fn cors_layer(&self) -> std::io::Result<Option<CorsLayer>> {
         cors::cors_layer(self.cors_allow_origins.as_deref())
     }
 
-    pub fn job_settings(&self) -> JobSettings {
+    pub(crate) fn job_settings(&self) -> JobSettings {
         JobSettings {
             max_jobs: self.max_jobs,
             max_jobs_per_key: self.max_jobs_per_key.min(self.max_jobs),
@@ -235,7 +235,7 @@ impl ServeSettings {
     }
 
     /// The connection layer's limits, the connection cap from the file-descriptor limit unless set.
-    pub fn connection_limits(&self) -> crate::machinery::server::ConnectionLimits {
+    pub(crate) fn connection_limits(&self) -> crate::machinery::server::ConnectionLimits {
         crate::machinery::server::ConnectionLimits {
             max_connections: self.max_connections.unwrap_or_else(default_max_connections),
             header_read_timeout: std::time::Duration::from_secs_f64(
@@ -249,7 +249,7 @@ impl ServeSettings {
 
     /// Where the persistent model cache is kept: `None` when it is turned off, or when no
     /// directory is given and the environment names no cache directory.
-    pub fn persistent_cache_dir(&self) -> Option<PathBuf> {
+    pub(crate) fn persistent_cache_dir(&self) -> Option<PathBuf> {
         if self.no_persistent_cache {
             return None;
         }

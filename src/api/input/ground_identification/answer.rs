@@ -121,7 +121,7 @@ fn dispersion_fit(found: &Identification) -> Option<Vec<PhaseVelocityFitted>> {
     })
 }
 
-pub fn identify_response(
+pub(crate) fn identify_response(
     found: &Identification,
     used: IdentifyParametersUsed,
     cached: bool,
@@ -166,7 +166,11 @@ pub fn identify_response(
 
 /// A site's identification as requests with sites report it: the site given at `site`, its TM_L
 /// under `line_transfer_mobilities` and its fit's options under `ground/identify`.
-pub fn site_identification(found: &Identification, cached: bool, site: &str) -> SiteIdentification {
+pub(crate) fn site_identification(
+    found: &Identification,
+    cached: bool,
+    site: &str,
+) -> SiteIdentification {
     SiteIdentification {
         parameters: found.estimates.iter().map(parameter).collect(),
         rms_misfit_db: found.rms_misfit_db,

@@ -20,13 +20,13 @@ use crate::api::input::site::echo;
 use crate::api::input::site::parse as site;
 
 /// Most measured distances, and most asked ones.
-pub const MAX_DISTANCES: usize = 10;
+pub(crate) const MAX_DISTANCES: usize = 10;
 /// Most layers a layered model fits: each adds two parameters and a basin.
-pub const MAX_FITTED_LAYERS: usize = 3;
+pub(crate) const MAX_FITTED_LAYERS: usize = 3;
 /// The highest band a measurement may have: the track–ground model's range for TM_L.
 const HIGHEST_BAND_HZ: f64 = 250.0;
 /// Most points of a dispersion curve.
-pub const MAX_DISPERSION_POINTS: usize = 60;
+pub(crate) const MAX_DISPERSION_POINTS: usize = 60;
 /// A dispersion curve's frequencies, Hz: the range of the TM_L.
 const DISPERSION_HZ: [f64; 2] = [1.0, 250.0];
 /// Phase velocities a soil's Rayleigh waves take, m/s: from peat and soft clay (about 30) to
@@ -55,7 +55,7 @@ struct CacheKey<'a> {
 /// Where the parts of an identification were given: the body of `POST /ground/identify`, or a
 /// site of another request, whose TM_L and fit options sit under fields of their own.
 #[derive(Clone, Debug)]
-pub struct IdentifyPointers {
+pub(crate) struct IdentifyPointers {
     /// The site: its `track` and `coupling`.
     pub site: String,
     /// The measured TM_L list.
@@ -78,7 +78,7 @@ impl IdentifyPointers {
 }
 
 /// Parses the identification given at `at`.
-pub fn identify_request(
+pub(crate) fn identify_request(
     parser: &mut Parser,
     request: &IdentifyRequest,
     at: &IdentifyPointers,

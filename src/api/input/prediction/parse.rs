@@ -11,7 +11,7 @@ use crate::api::input::site::echo;
 use crate::api::input::site::parse as site;
 
 /// Most receiver distances in one request.
-pub const MAX_DISTANCES: usize = 10;
+pub(crate) const MAX_DISTANCES: usize = 10;
 
 pub struct ParsedPredict {
     pub site: Site,

@@ -126,14 +126,14 @@ pub enum TrackType {
 macro_rules! with_material {
     (
         $(#[$meta:meta])*
-        pub struct $name:ident {
+        $vis:vis struct $name:ident {
             $($(#[$before_meta:meta])* pub $before:ident: $before_type:ty,)*
             ..material..
             $($(#[$after_meta:meta])* pub $after:ident: $after_type:ty,)*
         }
     ) => {
         $(#[$meta])*
-        pub struct $name {
+        $vis struct $name {
             $($(#[$before_meta])* pub $before: $before_type,)*
             /// S-wave speed, m/s (50–2000).
             #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -281,7 +281,7 @@ pub enum WmConventionInput {
 
 /// A profile's W_m convention, with what it means.
 #[derive(Clone, Debug, Deserialize, Serialize, ToSchema)]
-pub struct WmConventionUsed {
+pub(crate) struct WmConventionUsed {
     pub id: WmConventionInput,
     pub description: String,
 }

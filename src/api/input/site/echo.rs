@@ -20,7 +20,7 @@ use crate::domain::track_ground::StripCoupling;
 use crate::domain::weighting::WmConvention;
 
 /// Every parameter of a track, as the API names them.
-pub fn track_echo(track: &Track) -> TrackInput {
+pub(crate) fn track_echo(track: &Track) -> TrackInput {
     let rail = |r: &Rail| TrackInput {
         rail_bending_stiffness_n_m2: Some(r.bending_stiffness_n_m2),
         rail_mass_kg_m: Some(r.mass_kg_m),
@@ -62,7 +62,7 @@ pub fn track_echo(track: &Track) -> TrackInput {
     }
 }
 
-pub fn wm_convention_echo(convention: WmConvention) -> WmConventionInput {
+pub(crate) fn wm_convention_echo(convention: WmConvention) -> WmConventionInput {
     match convention {
         WmConvention::Curve => WmConventionInput::WmCurve,
         WmConvention::VelocityForm => WmConventionInput::WmVelocity,
@@ -79,7 +79,7 @@ fn material_echo(soil: &HalfSpace) -> Material {
 }
 
 /// A ground as the API names it.
-pub fn ground_echo(ground: &LayeredGround) -> GroundInput {
+pub(crate) fn ground_echo(ground: &LayeredGround) -> GroundInput {
     if ground.layers().is_empty() {
         let m = material_echo(ground.halfspace());
         return GroundInput {
@@ -113,7 +113,7 @@ pub fn ground_echo(ground: &LayeredGround) -> GroundInput {
 }
 
 /// Band averaging as the API names it: the kind and, for `energy`, the frequencies per band.
-pub fn averaging_echo(averaging: BandAveraging) -> (BandAveragingInput, Option<usize>) {
+pub(crate) fn averaging_echo(averaging: BandAveraging) -> (BandAveragingInput, Option<usize>) {
     match averaging {
         BandAveraging::Centre => (BandAveragingInput::Centre, None),
         BandAveraging::Energy {
@@ -122,7 +122,7 @@ pub fn averaging_echo(averaging: BandAveraging) -> (BandAveragingInput, Option<u
     }
 }
 
-pub fn coupling_echo(coupling: StripCoupling) -> CouplingInput {
+pub(crate) fn coupling_echo(coupling: StripCoupling) -> CouplingInput {
     match coupling {
         StripCoupling::Average => CouplingInput::Average,
         StripCoupling::Centre => CouplingInput::Centre,
@@ -133,7 +133,7 @@ pub fn coupling_echo(coupling: StripCoupling) -> CouplingInput {
 
 /// A site model at a distance as the API names it (building terms not included): what the
 /// responses echo, and what identical requests are recognised by.
-pub fn site_echo(model: &SiteModel, distance_m: f64) -> SiteInput {
+pub(crate) fn site_echo(model: &SiteModel, distance_m: f64) -> SiteInput {
     let (band_averaging, frequencies_per_band) = averaging_echo(model.averaging);
     SiteInput {
         track: Some(track_echo(&model.site.track)),

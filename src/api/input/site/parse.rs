@@ -32,7 +32,7 @@ const DAMPING_RANGE: (f64, f64) = (0.01, 0.3);
 const THICKNESS_RANGE_M: (f64, f64) = (0.5, 100.0);
 /// Fastest over slowest S wave: the wavenumber grids span this ratio (soft soil over rock: ≈ 6).
 const MAX_S_WAVE_CONTRAST: f64 = 6.0;
-pub const DISTANCE_RANGE_M: (f64, f64) = (1.0, 100.0);
+pub(crate) const DISTANCE_RANGE_M: (f64, f64) = (1.0, 100.0);
 
 fn in_range(parser: &mut Parser, value: f64, (low, high): (f64, f64), pointer: &str, unit: &str) {
     if !(value.is_finite() && value >= low && value <= high) {
@@ -415,14 +415,14 @@ pub fn averaging(
 }
 
 /// A receiver distance from the track centre line at `pointer`.
-pub fn receiver_distance(parser: &mut Parser, value: f64, pointer: &str) -> Option<f64> {
+pub(crate) fn receiver_distance(parser: &mut Parser, value: f64, pointer: &str) -> Option<f64> {
     let before = parser.error_count();
     in_range(parser, value, DISTANCE_RANGE_M, pointer, " m");
     (parser.error_count() == before).then_some(value)
 }
 
 /// Receiver distances at `pointer`: each in range and none listed twice.
-pub fn receiver_distances(parser: &mut Parser, distances_m: &[f64], pointer: &str) {
+pub(crate) fn receiver_distances(parser: &mut Parser, distances_m: &[f64], pointer: &str) {
     for (i, &d) in distances_m.iter().enumerate() {
         let at = format!("{pointer}/{i}");
         if receiver_distance(parser, d, &at).is_some() && distances_m[..i].contains(&d) {
@@ -492,7 +492,7 @@ impl ParsedSite {
     /// The echo of the site as a profile of its own (`site` in `POST /tvi`): the site with its
     /// W_m convention, which is also what identical site profiles are recognised by. Elsewhere
     /// (levels, studies, force densities) the convention is not the site's and `echo` has none.
-    pub fn profile_echo(&self) -> SiteInput {
+    pub(crate) fn profile_echo(&self) -> SiteInput {
         SiteInput {
             vibration_weighting: Some(wm_convention_echo(self.wm_convention)),
             ..self.echo.clone()
@@ -501,7 +501,7 @@ impl ParsedSite {
 }
 
 /// The W_m convention a caller picked, else the default of site profiles and `POST /levels`.
-pub fn wm_convention(given: Option<WmConventionInput>) -> WmConvention {
+pub(crate) fn wm_convention(given: Option<WmConventionInput>) -> WmConvention {
     match given {
         None => DEFAULT_WM_CONVENTION,
         Some(WmConventionInput::WmCurve) => WmConvention::Curve,

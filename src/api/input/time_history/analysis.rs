@@ -73,7 +73,7 @@ pub fn run(parser: &mut Parser, parsed: &ParsedTimeHistory, pointer: &str) -> Op
 
 /// The velocity levels `POST /tvi` takes from a time history: the L_eq over the window, or with
 /// a time weighting its maximum running level (the Max-Hold spectrum of E DIN 45672-3).
-pub fn velocity_spectrum(
+pub(crate) fn velocity_spectrum(
     analysis: &Analysis,
     parsed: &ParsedTimeHistory,
 ) -> BandSpectrum<Velocity> {
@@ -86,7 +86,7 @@ pub fn velocity_spectrum(
     }))
 }
 
-pub fn spectrum_of(levels: impl Iterator<Item = (Band, f64)>) -> Spectrum {
+pub(crate) fn spectrum_of(levels: impl Iterator<Item = (Band, f64)>) -> Spectrum {
     let (frequencies_hz, levels_db) = levels.map(|(b, l)| (b.nominal_hz(), l)).unzip();
     Spectrum {
         frequencies_hz,

@@ -17,7 +17,7 @@ use crate::api::input::time_history::dto::{
 
 impl SignalUnit {
     /// The SI value of 1 of this unit, and the quantity it measures.
-    pub fn to_si(self) -> (f64, SignalQuantity) {
+    pub(crate) fn to_si(self) -> (f64, SignalQuantity) {
         match self {
             SignalUnit::MetresPerSecond => (1.0, SignalQuantity::Velocity),
             SignalUnit::MillimetresPerSecond => (1e-3, SignalQuantity::Velocity),
@@ -30,7 +30,7 @@ impl SignalUnit {
     }
 
     /// The SI unit of `quantity`.
-    pub fn si(quantity: SignalQuantity) -> SignalUnit {
+    pub(crate) fn si(quantity: SignalQuantity) -> SignalUnit {
         match quantity {
             SignalQuantity::Velocity => SignalUnit::MetresPerSecond,
             SignalQuantity::Acceleration => SignalUnit::MetresPerSecondSquared,
@@ -57,7 +57,7 @@ pub fn parse(
 
 /// As [`parse`] with the samples taken out of `input`: they become the record's, scaled to SI
 /// in place, without another copy of them.
-pub fn parse_with_samples(
+pub(crate) fn parse_with_samples(
     parser: &mut Parser,
     input: &TimeHistoryRequest,
     samples: Vec<f64>,

@@ -41,7 +41,7 @@ pub enum ParsedTarget {
 }
 
 /// The site given at `pointer`.
-pub fn measurement_site(
+pub(crate) fn measurement_site(
     parser: &mut Parser,
     given: &MeasurementSite,
     pointer: &str,
@@ -76,7 +76,7 @@ pub fn measurement_site(
 
 /// Whether a site's ground is to be identified from its TM_L (`"identify"`, the identify object,
 /// or TM_L given without a ground).
-pub fn identifies_ground(given: &MeasurementSite) -> bool {
+pub(crate) fn identifies_ground(given: &MeasurementSite) -> bool {
     matches!(
         (&given.ground, &given.line_transfer_mobilities),
         (
@@ -88,7 +88,7 @@ pub fn identifies_ground(given: &MeasurementSite) -> bool {
 
 /// What identifies a ground, given at a site whose ground is not identified: an error each
 /// (whether any was).
-pub fn refuse_identification_data(
+pub(crate) fn refuse_identification_data(
     parser: &mut Parser,
     given: &MeasurementSite,
     pointer: &str,
@@ -112,7 +112,7 @@ pub fn refuse_identification_data(
 
 /// Where the ground of the site at `pointer` comes from: given (parsed here), or to be
 /// identified from its TM_L (the identification parsed, not run).
-pub fn ground_source(
+pub(crate) fn ground_source(
     parser: &mut Parser,
     given: &MeasurementSite,
     pointer: &str,

@@ -101,7 +101,7 @@ impl<'de> Deserialize<'de> for UnevennessInput {
 }
 
 /// A wavelength spectrum gives band levels or a PSD, not both.
-pub const WAVELENGTH_SPECTRUM_VALUES: ExclusiveFields = ExclusiveFields {
+pub(crate) const WAVELENGTH_SPECTRUM_VALUES: ExclusiveFields = ExclusiveFields {
     schema: "WavelengthSpectrum",
     description: "An unevenness or roughness spectrum over wavelength: one-third-octave band \
                   levels or a PSD.",

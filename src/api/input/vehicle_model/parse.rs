@@ -345,7 +345,7 @@ struct Excitation {
 
 /// The full parameter echo of a vehicle.
 /// `preset` is the selector the parameters started from, with its version (`intercity@2`).
-pub fn vehicle_echo(preset: &str, p: &VehicleParameters) -> VehicleParametersOut {
+pub(crate) fn vehicle_echo(preset: &str, p: &VehicleParameters) -> VehicleParametersOut {
     VehicleParametersOut {
         preset: preset.to_string(),
         model: p.model.name().to_string(),

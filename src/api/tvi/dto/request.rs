@@ -93,7 +93,7 @@ pub struct ProjectInput {
 
 impl ProjectInput {
     /// Its texts given, in order: (name in the report, pointer, text).
-    pub fn texts(&self) -> Vec<(&'static str, &'static str, &str)> {
+    pub(crate) fn texts(&self) -> Vec<(&'static str, &'static str, &str)> {
         [
             ("Project", "/project/name", &self.name),
             ("Reference", "/project/reference", &self.reference),
@@ -123,7 +123,7 @@ pub enum Detail {
 #[derive(Clone, Debug, Default, Deserialize, utoipa::IntoParams)]
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
-pub struct TviQuery {
+pub(crate) struct TviQuery {
     /// How much the answer holds: `summary`, `standard` or `full` (default).
     pub detail: Option<Detail>,
     /// With `Accept: image/svg+xml`: `force_densities` (default, the paper's Figure 4) or
@@ -185,7 +185,7 @@ impl TviQuery {
     }
 
     /// The first parameter given that only a CSV body may take.
-    pub fn csv_only_parameter(&self) -> Option<&'static str> {
+    pub(crate) fn csv_only_parameter(&self) -> Option<&'static str> {
         [
             ("profile", self.profile.is_some()),
             ("reference_vehicle", self.reference_vehicle.is_some()),
@@ -206,7 +206,7 @@ impl TviQuery {
 /// Which figure an `Accept: image/svg+xml` answer draws.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum Figure {
+pub(crate) enum Figure {
     #[default]
     ForceDensities,
     Weightings,
@@ -215,7 +215,7 @@ pub enum Figure {
 /// What to do with CSV rows of bands outside the service's 1–315 Hz.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "lowercase")]
-pub enum OutsideBands {
+pub(crate) enum OutsideBands {
     #[default]
     Refuse,
     Ignore,

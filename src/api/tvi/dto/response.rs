@@ -27,7 +27,7 @@ pub enum TviAnswer {
 
 impl TviAnswer {
     /// Adds notes on the input.
-    pub fn with_notes(mut self, notes: Vec<String>) -> Self {
+    pub(crate) fn with_notes(mut self, notes: Vec<String>) -> Self {
         match &mut self {
             TviAnswer::Response(response) => response.notes.extend(notes),
             TviAnswer::Summary(summary) => summary.notes.extend(notes),
@@ -311,7 +311,7 @@ pub struct Ranking {
 impl TviResponse {
     /// The answer for `detail` `full` or `standard` (a summary is made elsewhere, from the
     /// assessment).
-    pub fn with_detail(mut self, detail: Detail) -> TviAnswer {
+    pub(crate) fn with_detail(mut self, detail: Detail) -> TviAnswer {
         if detail == Detail::Standard {
             self.detail = ResponseDetail::Standard;
             for vehicle in &mut self.vehicles {

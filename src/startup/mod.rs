@@ -135,6 +135,7 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
 
 /// Puts the nominal site's rail receptance into the model cache (seconds of CPU on the worker
 /// threads' share of the machine), logging how long it took or why it failed.
+#[tracing::instrument(name = "warm_vehicle_model", skip_all)]
 fn warm_vehicle_model(state: &AppState) {
     let started = std::time::Instant::now();
     let budget = crate::machinery::model_budget::ModelBudget {

@@ -13,6 +13,7 @@ use axum::http::{HeaderValue, Method, StatusCode, header};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use tokio::task::JoinHandle;
+use tracing::Instrument;
 
 use crate::api::http::auth::CallerKey;
 use crate::api::http::problem::{ApiError, TimedOutWork};
@@ -129,9 +130,12 @@ async fn submit(
     };
     request.extensions_mut().insert(job.context());
     request.extensions_mut().insert(job.progress.clone());
-    let computing = tokio::spawn(next.run(request));
+    // The job's own span: what its work logs, on whatever task and after the request's span
+    // ended with its 202, is found by the job's id (and the request id it was submitted with).
+    let span = tracing::info_span!("job", id = %job.id, operation = %job.operation);
+    let computing = tokio::spawn(next.run(request).instrument(span.clone()));
     job.attach(computing.abort_handle());
-    tokio::spawn(keep_answer(state.clone(), job.clone(), computing));
+    tokio::spawn(keep_answer(state.clone(), job.clone(), computing).instrument(span));
     if let Some(wait) = preference.wait
         && let Some(kept) = job.answer_within(wait).await
     {

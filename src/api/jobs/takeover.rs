@@ -7,6 +7,7 @@ use axum::Router;
 use axum::body::Body;
 use axum::http::Request;
 use tower::ServiceExt;
+use tracing::Instrument;
 
 use crate::api::http::problem::ApiError;
 use crate::api::jobs::answer;
@@ -173,12 +174,19 @@ async fn take_over(state: &AppState, router: &Router, record: JobRecord) {
     request.extensions_mut().insert(job.context());
     request.extensions_mut().insert(job.progress.clone());
     let router = router.clone();
-    let computing = tokio::spawn(async move {
-        match router.oneshot(request).await {
-            Ok(response) => response,
-            Err(never) => match never {},
+    // As a submitted job's: its work logs under the job's span, here on the replica that took
+    // it over.
+    let span =
+        tracing::info_span!("job", id = %job.id, operation = %job.operation, taken_over = true);
+    let computing = tokio::spawn(
+        async move {
+            match router.oneshot(request).await {
+                Ok(response) => response,
+                Err(never) => match never {},
+            }
         }
-    });
+        .instrument(span.clone()),
+    );
     job.attach(computing.abort_handle());
-    tokio::spawn(keep_answer(state.clone(), job, computing));
+    tokio::spawn(keep_answer(state.clone(), job, computing).instrument(span));
 }

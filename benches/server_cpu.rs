@@ -74,6 +74,9 @@ mod bare_floor {
 /// Keep-alive connections sending at once: enough to keep both server cores busy.
 const CLIENTS: usize = 4;
 
+/// Slices of each measurement, taken in turns by the servers.
+const CHUNKS: usize = 8;
+
 /// Sends `count` requests over `CLIENTS` connections; every answer must be 200.
 async fn send(client: &reqwest::Client, url: &str, body: &Arc<Vec<u8>>, count: usize) {
     let next = Arc::new(AtomicUsize::new(0));
@@ -208,22 +211,36 @@ async fn main() {
             }
             warm_count *= 2;
         };
-        let count = ((seconds_per_measurement / per_request) as usize).clamp(4, 50_000);
+        let count = ((seconds_per_measurement / per_request) as usize).clamp(CHUNKS, 50_000);
         let mut ratios = vec![(Vec::new(), Vec::new()); builds.len()];
+        let chunk = (count / CHUNKS).max(1);
         for round in 1..=rounds {
-            let floor = cpu_per_request(&bare, &client, "/bare", body, count).await;
-            // The builds take turns going first: what runs first in a round runs on a machine
-            // that has just served another process.
+            // Every server's requests in CHUNKS slices, taking turns slice by slice, so that the
+            // shared machine's changes of pace fall on all of them alike; the builds also take
+            // turns going first.
             let mut order: Vec<usize> = (0..builds.len()).collect();
             order.rotate_left(round % builds.len());
+            let mut floor = 0.0;
+            let mut per_build = vec![(0.0, 0.0); builds.len()];
+            for _ in 0..CHUNKS {
+                floor +=
+                    cpu_per_request(&bare, &client, "/bare", body, chunk).await / CHUNKS as f64;
+                for &b in &order {
+                    let server = &builds[b].1;
+                    let tvi = cpu_per_request(server, &client, "/tvi", body, chunk).await;
+                    let echo = cpu_per_request(server, &client, "/_echo", body, chunk).await;
+                    per_build[b].0 += tvi / CHUNKS as f64;
+                    per_build[b].1 += echo / CHUNKS as f64;
+                }
+            }
             for &b in &order {
-                let ((build, server), (echo_ratios, bare_ratios)) = (&builds[b], &mut ratios[b]);
-                let tvi = cpu_per_request(server, &client, "/tvi", body, count).await;
-                let echo = cpu_per_request(server, &client, "/_echo", body, count).await;
+                let (build, (tvi, echo)) = (builds[b].0, per_build[b]);
+                let (echo_ratios, bare_ratios) = &mut ratios[b];
                 echo_ratios.push(echo / tvi);
                 bare_ratios.push(floor / tvi);
                 println!(
-                    "| {name} ({count} requests) | {round} | {build} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} |",
+                    "| {name} ({} requests) | {round} | {build} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} |",
+                    chunk * CHUNKS,
                     tvi * 1e3,
                     echo * 1e3,
                     floor * 1e3,

@@ -33,7 +33,7 @@ fn check(result: Result<Vec<u8>, tvi_service::api::http::problem::ApiError>) {
 
 fuzz_target!(|body: &[u8]| {
     static MODEL_CACHE: OnceLock<ModelCache> = OnceLock::new();
-    let unlimited = tvi_service::api::http::limits::ModelBudget::unlimited();
+    let unlimited = tvi_service::machinery::model_budget::ModelBudget::unlimited();
     let sources = ProfileSources {
         catalogue: catalogue(),
         model_cache: MODEL_CACHE.get_or_init(ModelCache::default),
@@ -56,7 +56,7 @@ fuzz_target!(|body: &[u8]| {
     // computed without the cache, so every accepted site is exercised.
     static NO_CACHE: OnceLock<ModelCache> = OnceLock::new();
     // A ledger of its own per run: no work is ever ahead, so only the estimate refuses.
-    let budget = tvi_service::api::http::limits::ModelBudget::new(
+    let budget = tvi_service::machinery::model_budget::ModelBudget::new(
         1,
         Some(std::time::Duration::from_secs(2)),
         Default::default(),

@@ -88,6 +88,35 @@ fn fallback_seed() -> u64 {
 mod tests {
     use super::*;
 
+    fn kept(values: &[&str]) -> Vec<String> {
+        let mut request = Request::new(());
+        for value in values {
+            request
+                .headers_mut()
+                .append(REQUEST_ID, HeaderValue::from_str(value).unwrap());
+        }
+        let request = drop_unusable_request_id(request);
+        request
+            .headers()
+            .get_all(REQUEST_ID)
+            .iter()
+            .map(|v| v.to_str().unwrap().to_string())
+            .collect()
+    }
+
+    // A client's one plain id is kept; two ids, an empty one, one too long or of other
+    // characters are dropped (a new one is made).
+    #[test]
+    fn only_one_plain_id_of_a_client_is_kept() {
+        assert_eq!(kept(&["order-17.a:b_c"]), ["order-17.a:b_c"]);
+        assert!(kept(&[]).is_empty());
+        assert!(kept(&["a", "b"]).is_empty());
+        assert!(kept(&[""]).is_empty());
+        assert!(kept(&["with space"]).is_empty());
+        assert!(kept(&[&"x".repeat(MAX_REQUEST_ID_BYTES + 1)]).is_empty());
+        assert_eq!(kept(&[&"x".repeat(MAX_REQUEST_ID_BYTES)]).len(), 1);
+    }
+
     // Every id is a UUID version 4 of the RFC 9562 variant, and none repeats.
     #[test]
     fn ids_are_distinct_uuids_of_version_4() {

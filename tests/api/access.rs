@@ -67,6 +67,40 @@ async fn with_keys_configured_the_api_needs_a_bearer_key() {
     }
 }
 
+// The key is asked for before anything else is looked at: a caller without one learns nothing of
+// an operation's rules (an unknown query parameter, an `Accept` it cannot serve, a job) but 401.
+#[tokio::test]
+async fn without_a_key_a_request_is_refused_before_its_query_accept_or_job_is_read() {
+    let app = spawn_app_with(with_keys()).await;
+    problem(app.get("/profiles?bogus=1").await, 401).await;
+    let unservable = app
+        .client
+        .get(app.url("/profiles"))
+        .header("accept", "image/png")
+        .send()
+        .await
+        .unwrap();
+    problem(unservable, 401).await;
+    let job = app
+        .client
+        .post(app.url("/tvi"))
+        .header("prefer", "respond-async")
+        .json(&json!({"vehicles": [vehicle("A", 40.0)]}))
+        .send()
+        .await
+        .unwrap();
+    problem(job, 401).await;
+    // With the key, the same query is the route rules' 400.
+    let with_key = app
+        .client
+        .get(app.url("/profiles?bogus=1"))
+        .bearer_auth("portal-key-1")
+        .send()
+        .await
+        .unwrap();
+    problem(with_key, 400).await;
+}
+
 #[tokio::test]
 async fn without_keys_access_is_open_and_cors_is_off() {
     let app = spawn_app().await;

@@ -147,7 +147,6 @@ fn acceptable(accept: &str, offered: &[String]) -> bool {
         })
 }
 
-/// Middleware (a `Router::layer`, so that the matched route is known): the rule of the module.
 impl RouteRules {
     /// Nothing, or the refusal of a request its operation does not allow: an unknown query
     /// parameter (400), an `Accept` that none of its answers' media types meets (406).

@@ -1,4 +1,5 @@
-//! The layer that runs a model request as a job when it asks for `Prefer: respond-async`.
+//! The step of every route (`startup::route_layers`) that runs a model request as a job when it
+//! asks for `Prefer: respond-async`.
 //!
 //! It sits under the route rules (undeclared query parameters and unservable `Accept` are
 //! refused before a job is made) and over the handlers: the job's request is the same request,

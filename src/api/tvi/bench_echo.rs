@@ -30,7 +30,7 @@ fn held_answer(body: &[u8], detail: &Option<String>) -> Option<Arc<serde_json::V
         .map(|(_, _, value)| value.clone())
 }
 
-pub async fn echo(
+pub(crate) async fn echo(
     State(state): State<AppState>,
     Query(query): Query<TviQuery>,
     JsonBytes(body): JsonBytes,

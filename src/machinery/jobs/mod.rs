@@ -7,8 +7,9 @@
 //! finished job that ended first, and is refused when all held jobs are unfinished. A finished
 //! job's answer is kept for `retention`, then the job is forgotten.
 //!
-//! With a shared server (`--cache-url`), every job is also published there ([`shared`]): any
-//! replica answers its state and result, and a job whose replica died is run again by another.
+//! With a shared server (`--cache-url`), every job is also published there
+//! ([`valkey_records`]): any replica answers its state and result, and a job whose replica died
+//! is run again by another.
 
 pub mod valkey_records;
 

@@ -161,7 +161,7 @@ impl StoredRequest {
 pub struct JobRecord {
     pub id: String,
     pub operation: String,
-    /// Who may see it ([`crate::api::http::auth::ApiKeys::owner_tag`]).
+    /// Who may see it: the owner tag of the API key that submitted it (empty with keys off).
     pub owner_tag: String,
     pub submitted_at: SystemTime,
     pub time_limit: Duration,

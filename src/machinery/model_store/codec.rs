@@ -127,14 +127,17 @@ impl Persist for Prediction {
     fn decode(bytes: &[u8]) -> Option<Self> {
         let mut input = Reader(bytes);
         let distances = input.len(0)?;
-        let bands = input.len(1 + 8 * distances)?;
+        // Checked: "decode never panics" on every target, 32-bit ones too.
+        let band_bytes = distances.checked_mul(8)?.checked_add(1)?;
+        let response_bytes = distances.checked_add(1)?.checked_mul(8)?.checked_add(10)?;
+        let bands = input.len(band_bytes)?;
         let mut band_levels = Vec::with_capacity(bands);
         for _ in 0..bands {
             let band = input.band()?;
             let levels = (0..distances).map(|_| input.f64()).collect::<Option<_>>()?;
             band_levels.push((band, levels));
         }
-        let count = input.len(8 * (1 + distances) + 10)?;
+        let count = input.len(response_bytes)?;
         let mut responses = Vec::with_capacity(count);
         for _ in 0..count {
             let frequency_hz = input.f64()?;

@@ -477,6 +477,16 @@ pub(crate) const PROBLEM_TYPES: [(&str, &str, &str); 22] = [
 ];
 
 impl ApiError {
+    /// The pointers of a refusal's field errors, in their order; panics for any other error
+    /// (the unit tests of the parse layers read where a parse found what).
+    #[cfg(test)]
+    pub(crate) fn field_pointers(&self) -> Vec<String> {
+        let ApiError::Invalid(errors) = self else {
+            panic!("not a field error: {self:?}")
+        };
+        errors.listed.iter().map(|e| e.pointer.clone()).collect()
+    }
+
     /// The same error with its pointers rewritten by `f`.
     pub(crate) fn map_pointers(self, mut f: impl FnMut(&str) -> String) -> Self {
         match self {

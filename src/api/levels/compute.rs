@@ -688,19 +688,6 @@ mod tests {
         serde_json::from_value(body).expect("a levels request's shape")
     }
 
-    /// The pointers of a refused request's errors.
-    fn pointers(error: ApiError) -> Vec<String> {
-        let ApiError::Invalid(errors) = error else {
-            panic!("not a field error: {error:?}")
-        };
-        let mut found = Vec::new();
-        let _ = errors.map_pointers(|pointer| {
-            found.push(pointer.to_string());
-            pointer.to_string()
-        });
-        found
-    }
-
     /// The TM_L of the nominal profile (version 4, 16 m), lowered by `drop_db` in every band.
     fn nominal_tm_l(
         catalogue: &ProfileCatalogue,
@@ -835,7 +822,7 @@ mod tests {
         let error = parse(&given, &catalogue, RequestLimits::default())
             .err()
             .expect("refused");
-        let found = pointers(error);
+        let found = error.field_pointers();
         for pointer in [
             "/situations/0/distances_m/1",
             "/situations/0/building",
@@ -870,7 +857,10 @@ mod tests {
             "vehicles": many,
             "situations": [situation("X", &[16.0]), situation("Y", &[16.0]), situation("Z", &[16.0])],
         }));
-        let found = pointers(parse(&too_many, &catalogue, limits).err().expect("refused"));
+        let found = parse(&too_many, &catalogue, limits)
+            .err()
+            .expect("refused")
+            .field_pointers();
         assert_eq!(found, ["/vehicles", "/situations"]);
         // At the limits, the same request is valid.
         let at_limits = request(json!({
@@ -882,11 +872,10 @@ mod tests {
             "vehicles": [vehicle("A", 60.0, 0.0)],
             "situations": [situation("X", &[8.0, 16.0, 32.0, 64.0])],
         }));
-        let found = pointers(
-            parse(&far_too_many, &catalogue, limits)
-                .err()
-                .expect("refused"),
-        );
+        let found = parse(&far_too_many, &catalogue, limits)
+            .err()
+            .expect("refused")
+            .field_pointers();
         assert_eq!(found, ["/situations/0/distances_m"]);
     }
 }

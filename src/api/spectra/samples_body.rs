@@ -421,19 +421,6 @@ pub(crate) fn wav_pointer(pointer: &str) -> String {
 mod tests {
     use super::*;
 
-    /// The pointers of a refused body's errors.
-    fn pointers(error: ApiError) -> Vec<String> {
-        let ApiError::Invalid(errors) = error else {
-            panic!("not a field error: {error:?}")
-        };
-        let mut found = Vec::new();
-        let _ = errors.map_pointers(|pointer| {
-            found.push(pointer.to_string());
-            pointer.to_string()
-        });
-        found
-    }
-
     #[test]
     fn a_time_table_gives_its_rate_and_each_sample_its_line() {
         // Evenly spaced times 1 ms apart: 1000 Hz; a comment line does not count as a row.
@@ -464,9 +451,13 @@ mod tests {
         // The third step is twice the others (beyond the 0.1 % tolerance): said at its line.
         let uneven = b"time_s,value\n0,1\n0.001,2\n0.002,3\n0.004,4\n";
         let error = from_csv(uneven, &TimeHistoryQuery::default()).unwrap_err();
-        assert!(pointers(error).contains(&"/csv/line/5/time_s".to_string()));
+        assert!(
+            error
+                .field_pointers()
+                .contains(&"/csv/line/5/time_s".to_string())
+        );
         let falling = b"time_s,value\n0.002,1\n0.001,2\n0,3\n";
         let error = from_csv(falling, &TimeHistoryQuery::default()).unwrap_err();
-        assert_eq!(pointers(error), ["/csv/line/4/time_s"]);
+        assert_eq!(error.field_pointers(), ["/csv/line/4/time_s"]);
     }
 }

@@ -628,19 +628,6 @@ mod tests {
         serde_json::from_value(body).expect("a study's shape")
     }
 
-    /// The pointers of a refused study's errors.
-    fn pointers(error: ApiError) -> Vec<String> {
-        let ApiError::Invalid(errors) = error else {
-            panic!("not a field error: {error:?}")
-        };
-        let mut found = Vec::new();
-        let _ = errors.map_pointers(|pointer| {
-            found.push(pointer.to_string());
-            pointer.to_string()
-        });
-        found
-    }
-
     /// A study of obtained force densities only: no vehicle model, so no model run.
     fn computed(body: Value) -> RobustnessResponse {
         compute(
@@ -723,7 +710,10 @@ mod tests {
             "transposition": {"reference_site": "S7"},
         }));
         let catalogue = ProfileCatalogue::built_in();
-        let found = pointers(parse(&given, &catalogue).err().expect("refused"));
+        let found = parse(&given, &catalogue)
+            .err()
+            .expect("refused")
+            .field_pointers();
         for pointer in [
             "/vehicles/0/force_densities/S9",
             "/vehicles/1/force_densities",
@@ -751,7 +741,10 @@ mod tests {
             .collect();
         let one = request(json!({"vehicles": [vehicle("A".into())], "sites": sites}));
         assert_eq!(
-            pointers(parse(&one, &catalogue).err().expect("refused")),
+            parse(&one, &catalogue)
+                .err()
+                .expect("refused")
+                .field_pointers(),
             ["/vehicles", "/sites"]
         );
         let many: Vec<Value> = (0..=MAX_VEHICLES)
@@ -759,13 +752,19 @@ mod tests {
             .collect();
         let too_many = request(json!({"vehicles": many, "sites": []}));
         assert_eq!(
-            pointers(parse(&too_many, &catalogue).err().expect("refused")),
+            parse(&too_many, &catalogue)
+                .err()
+                .expect("refused")
+                .field_pointers(),
             ["/vehicles", "/sites"]
         );
         // At the limits the counts pass (what is wrong is then each vehicle's force densities).
         let at_limits =
             request(json!({"vehicles": many[..MAX_VEHICLES], "sites": sites[..MAX_SITES]}));
-        let found = pointers(parse(&at_limits, &catalogue).err().expect("refused"));
+        let found = parse(&at_limits, &catalogue)
+            .err()
+            .expect("refused")
+            .field_pointers();
         assert!(
             !found.iter().any(|p| p == "/vehicles" || p == "/sites"),
             "{found:?}"

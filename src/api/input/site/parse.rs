@@ -514,7 +514,6 @@ mod tests {
     use serde_json::{Value, json};
 
     use super::*;
-    use crate::api::http::problem::ApiError;
 
     /// The site parsed at `/site`, or the pointer of each error found.
     fn parsed(body: Value) -> Result<ParsedSite, Vec<String>> {
@@ -523,15 +522,7 @@ mod tests {
         let result = site(&mut parser, &given, "/site");
         match parser.finish(result) {
             Ok(site) => Ok(site),
-            Err(ApiError::Invalid(errors)) => {
-                let mut found = Vec::new();
-                let _ = errors.map_pointers(|pointer| {
-                    found.push(pointer.to_string());
-                    pointer.to_string()
-                });
-                Err(found)
-            }
-            Err(other) => panic!("not a field error: {other:?}"),
+            Err(error) => Err(error.field_pointers()),
         }
     }
 

@@ -462,7 +462,6 @@ pub fn vehicle_model(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::http::problem::ApiError;
     use crate::api::input::vehicle_model::dto::WavelengthSpectrum;
     use crate::domain::vehicle::presets::preset;
 
@@ -476,15 +475,7 @@ mod tests {
         let result = vehicle_model(&mut parser, vehicle, speed_km_h, excitation, "/m");
         match parser.finish(result) {
             Ok(model) => Ok(model),
-            Err(ApiError::Invalid(errors)) => {
-                let mut found = Vec::new();
-                let _ = errors.map_pointers(|pointer| {
-                    found.push(pointer.to_string());
-                    pointer.to_string()
-                });
-                Err(found)
-            }
-            Err(other) => panic!("not a field error: {other:?}"),
+            Err(error) => Err(error.field_pointers()),
         }
     }
 

@@ -93,12 +93,16 @@ pub enum Implausible {
 /// The implausibilities of `spectrum` (levels re its canonical reference), none when plausible.
 pub fn check<Q: Plausible>(spectrum: &BandSpectrum<Q>) -> Vec<Implausible> {
     let range = Q::RANGE;
-    let levels: Vec<(Band, f64)> = spectrum.iter().collect();
+    // Read in place: a plausible spectrum (nearly every one) costs no allocation.
+    let levels = spectrum.iter();
     let mut found = Vec::new();
-    let largest = levels.iter().map(|l| l.1).fold(f64::NEG_INFINITY, f64::max);
+    let largest = levels
+        .clone()
+        .map(|l| l.1)
+        .fold(f64::NEG_INFINITY, f64::max);
     if let Some(floor) = range.largest_at_least_db
         && largest < floor
-        && levels.iter().all(|l| l.1 >= 0.0)
+        && levels.clone().all(|l| l.1 >= 0.0)
     {
         // Linear amplitudes: every value small and positive; band checks would only repeat it.
         found.push(Implausible::LooksLinear {
@@ -106,21 +110,13 @@ pub fn check<Q: Plausible>(spectrum: &BandSpectrum<Q>) -> Vec<Implausible> {
         });
         return found;
     }
-    let above: Vec<_> = levels
-        .iter()
-        .copied()
-        .filter(|l| l.1 > range.highest_db)
-        .collect();
-    let below: Vec<_> = levels
-        .iter()
-        .copied()
-        .filter(|l| l.1 < range.lowest_db)
-        .collect();
-    if !above.is_empty() {
-        found.push(Implausible::Above { bands: above });
+    if levels.clone().any(|l| l.1 > range.highest_db) {
+        let bands = levels.clone().filter(|l| l.1 > range.highest_db).collect();
+        found.push(Implausible::Above { bands });
     }
-    if !below.is_empty() {
-        found.push(Implausible::Below { bands: below });
+    if levels.clone().any(|l| l.1 < range.lowest_db) {
+        let bands = levels.filter(|l| l.1 < range.lowest_db).collect();
+        found.push(Implausible::Below { bands });
     }
     found
 }

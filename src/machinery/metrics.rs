@@ -3,13 +3,15 @@
 //! jobs held by state.
 
 use std::borrow::Cow;
-use std::sync::Mutex;
+use std::collections::HashSet;
+use std::future::Future;
+use std::pin::Pin;
+use std::sync::{Arc, Mutex, RwLock};
+use std::task::{Context, Poll, ready};
 use std::time::Instant;
 
-use axum::extract::{MatchedPath, Request, State};
-use axum::http::Method;
-use axum::middleware::Next;
-use axum::response::Response;
+use axum::extract::MatchedPath;
+use axum::http::{Method, Request, Response};
 use prometheus_client::encoding::EncodeLabelSet;
 use prometheus_client::encoding::text::encode;
 use prometheus_client::metrics::counter::Counter;
@@ -17,13 +19,14 @@ use prometheus_client::metrics::family::Family;
 use prometheus_client::metrics::gauge::Gauge;
 use prometheus_client::metrics::histogram::{Histogram, exponential_buckets};
 use prometheus_client::registry::Registry;
+use tower::{Layer, Service};
 
 use crate::machinery::jobs::JobRegistry;
 use crate::machinery::worker_pool::WorkerPool;
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
 pub(crate) struct RequestLabels {
-    pub route: String,
+    pub route: &'static str,
     /// The standard methods' own names, without an allocation per request.
     pub method: Cow<'static, str>,
     pub status: u16,
@@ -31,7 +34,7 @@ pub(crate) struct RequestLabels {
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
 pub(crate) struct RouteLabels {
-    pub route: String,
+    pub route: &'static str,
 }
 
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
@@ -163,7 +166,6 @@ impl Metrics {
     }
 }
 
-/// Route layer: counts each answered request and its latency under its route template.
 /// A method's label: a static name for the standard ones.
 fn method_label(method: &Method) -> Cow<'static, str> {
     static STANDARD: [Method; 9] = [
@@ -183,30 +185,114 @@ fn method_label(method: &Method) -> Cow<'static, str> {
     }
 }
 
-pub async fn track(
-    State(metrics): State<std::sync::Arc<Metrics>>,
-    request: Request,
-    next: Next,
-) -> Response {
-    let started = Instant::now();
-    let route = request
-        .extensions()
-        .get::<MatchedPath>()
-        .map_or_else(|| "unmatched".to_string(), |p| p.as_str().to_string());
-    let method = method_label(request.method());
-    let response = next.run(request).await;
-    let mut labels = RouteLabels { route };
-    metrics
-        .latency
-        .get_or_create(&labels)
-        .observe(started.elapsed().as_secs_f64());
-    metrics
-        .requests
-        .get_or_create(&RequestLabels {
-            route: std::mem::take(&mut labels.route),
+/// Route layer: counts each answered request and its latency under its route template.
+#[derive(Clone, Debug)]
+pub(crate) struct TrackLayer(pub Arc<Metrics>);
+
+impl<S> Layer<S> for TrackLayer {
+    type Service = Tracked<S>;
+
+    fn layer(&self, inner: S) -> Self::Service {
+        Tracked {
+            inner,
+            metrics: self.0.clone(),
+        }
+    }
+}
+
+/// The service of [`TrackLayer`].
+#[derive(Clone, Debug)]
+pub(crate) struct Tracked<S> {
+    inner: S,
+    metrics: Arc<Metrics>,
+}
+
+impl<S, B, A> Service<Request<B>> for Tracked<S>
+where
+    S: Service<Request<B>, Response = Response<A>>,
+{
+    type Response = Response<A>;
+    type Error = S::Error;
+    type Future = TrackedAnswer<S::Future>;
+
+    fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Self::Error>> {
+        self.inner.poll_ready(cx)
+    }
+
+    fn call(&mut self, request: Request<B>) -> Self::Future {
+        let route = request
+            .extensions()
+            .get::<MatchedPath>()
+            .map_or("unmatched", |path| route_label(path.as_str()));
+        let method = method_label(request.method());
+        TrackedAnswer {
+            inner: self.inner.call(request),
+            metrics: Some(self.metrics.clone()),
+            started: Instant::now(),
+            route,
             method,
-            status: response.status().as_u16(),
-        })
-        .inc();
-    response
+        }
+    }
+}
+
+pin_project_lite::pin_project! {
+    /// The answer of [`Tracked`], counted when it is ready.
+    pub(crate) struct TrackedAnswer<F> {
+        #[pin]
+        inner: F,
+        metrics: Option<Arc<Metrics>>,
+        started: Instant,
+        route: &'static str,
+        method: Cow<'static, str>,
+    }
+}
+
+impl<F, A, E> Future for TrackedAnswer<F>
+where
+    F: Future<Output = Result<Response<A>, E>>,
+{
+    type Output = F::Output;
+
+    fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
+        let this = self.project();
+        let answer = ready!(this.inner.poll(cx));
+        if let (Ok(response), Some(metrics)) = (&answer, this.metrics.take()) {
+            let route = *this.route;
+            metrics
+                .latency
+                .get_or_create(&RouteLabels { route })
+                .observe(this.started.elapsed().as_secs_f64());
+            metrics
+                .requests
+                .get_or_create(&RequestLabels {
+                    route,
+                    method: std::mem::take(this.method),
+                    status: response.status().as_u16(),
+                })
+                .inc();
+        }
+        Poll::Ready(answer)
+    }
+}
+
+/// A route template as a label of `'static` life, kept once: the router's templates are a fixed
+/// set (a request that matches none is `unmatched`), so the labels need no allocation per
+/// request and the set stays as small as the route table.
+fn route_label(template: &str) -> &'static str {
+    static TEMPLATES: RwLock<Option<HashSet<&'static str>>> = RwLock::new(None);
+    let known = |templates: &Option<HashSet<&'static str>>| {
+        templates
+            .as_ref()
+            .and_then(|set| set.get(template).copied())
+    };
+    if let Some(label) = known(&TEMPLATES.read().unwrap_or_else(|p| p.into_inner())) {
+        return label;
+    }
+    let mut templates = TEMPLATES.write().unwrap_or_else(|p| p.into_inner());
+    if let Some(label) = known(&templates) {
+        return label;
+    }
+    let label: &'static str = Box::leak(template.into());
+    templates.get_or_insert_with(HashSet::new).insert(label);
+    label
 }

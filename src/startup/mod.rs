@@ -3,6 +3,7 @@
 //! model commands run from a terminal ([`cli`], [`progress_bar`]) are the rest of the room.
 
 pub mod cli;
+pub mod compression;
 pub mod configuration;
 pub mod progress_bar;
 pub mod request_id;
@@ -20,7 +21,6 @@ use axum::http::{Request, Uri};
 use tokio::net::TcpListener;
 use tower_http::LatencyUnit;
 use tower_http::catch_panic::CatchPanicLayer;
-use tower_http::request_id::{PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use utoipa_swagger_ui::SwaggerUi;
 
@@ -48,9 +48,6 @@ pub(crate) fn panic_to_problem()
     CatchPanicLayer::custom(respond)
 }
 
-/// Answers at most this long are sent uncompressed.
-pub(crate) const COMPRESS_ABOVE_BYTES: u64 = 32 * 1024;
-
 /// The whole HTTP application for a state.
 pub fn app(state: AppState, settings: &ServeSettings) -> Router {
     let max_body_bytes = settings.max_body_bytes;
@@ -62,7 +59,6 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         crate::api::http::route_rules::RouteRules::from_document(&document),
         Duration::from_secs_f64(settings.request_timeout_seconds),
     );
-    let request_id = axum::http::HeaderName::from_static(request_id::REQUEST_ID);
     #[cfg(feature = "bench-echo")]
     let api = api.route(
         "/_echo",
@@ -89,48 +85,43 @@ pub fn app(state: AppState, settings: &ServeSettings) -> Router {
         .method_not_allowed_fallback(|| async { ApiError::MethodNotAllowed { method: None, allowed: Vec::new() } })
         .with_state(state.clone())
         // Router layers run once the route is matched: each sees its template (MatchedPath).
-        // Jobs under the route rules: a job is made only of a request they let through.
-        // Access control, the request timeout, the route rules and jobs, in this order, as one
-        // layer.
-        .layer(axum::middleware::from_fn_with_state(route_layers, route_layers::every_route))
-        .layer(DefaultBodyLimit::max(max_body_bytes))
-        .layer(axum::Extension(BodyLimit(max_body_bytes)))
-        .layer(tower::util::option_layer(cors))
-        // gzip, br or zstd as the client accepts (`Accept-Encoding`), for answers above 32 KiB:
-        // below, compressing costs more server CPU than it saves (0.43 against 0.25 ms for the
-        // README's 13 KB answer, BENCHMARKS.md).
+        // One `layer` call for all of them: axum boxes a route again for each call, and clones
+        // every box per request.
         .layer(
-            tower_http::compression::CompressionLayer::new()
-                .gzip(true)
-                .br(true)
-                .zstd(true)
-                .compress_when(tower_http::compression::predicate::SizeAbove::new(
-                    COMPRESS_ABOVE_BYTES,
-                )),
-        )
-        .layer(panic_to_problem())
-        // Outside everything that answers (keys, timeout, a panic): every answer is counted.
-        .layer(axum::middleware::from_fn_with_state(state.metrics.clone(), metrics::track))
-        .layer(
-            TraceLayer::new_for_http()
-                // A router layer: the route's template is known (`/jobs/{id}`, or `unmatched`),
-                // so that a request's lines are found by route as its metrics are.
-                .make_span_with(|request: &Request<_>| {
-                    let id = request.headers().get(request_id::REQUEST_ID).and_then(|v| v.to_str().ok()).unwrap_or("-");
-                    let route = request.extensions().get::<axum::extract::MatchedPath>().map_or("unmatched", |p| p.as_str());
-                    tracing::info_span!("request", method = %request.method(), route, path = %request.uri().path(), request_id = %id)
-                })
-                .on_response(DefaultOnResponse::new().level(tracing::Level::INFO).latency_unit(LatencyUnit::Micros)),
-        )
-        .layer(PropagateRequestIdLayer::new(request_id.clone()))
-        .layer(SetRequestIdLayer::new(request_id, request_id::RandomRequestId))
-        .layer(tower::util::MapRequestLayer::new(request_id::drop_unusable_request_id));
+            tower::ServiceBuilder::new()
+                // Outermost first: the request's id, for everything after it to name.
+                .layer(request_id::RequestIdLayer)
+                .layer(
+                    TraceLayer::new_for_http()
+                        // A router layer: the route's template is known (`/jobs/{id}`, or
+                        // `unmatched`), so that a request's lines are found by route as its
+                        // metrics are.
+                        .make_span_with(|request: &Request<_>| {
+                            let id = request.headers().get(request_id::REQUEST_ID).and_then(|v| v.to_str().ok()).unwrap_or("-");
+                            let route = request.extensions().get::<axum::extract::MatchedPath>().map_or("unmatched", |p| p.as_str());
+                            tracing::info_span!("request", method = %request.method(), route, path = %request.uri().path(), request_id = %id)
+                        })
+                        .on_response(DefaultOnResponse::new().level(tracing::Level::INFO).latency_unit(LatencyUnit::Micros)),
+                )
+                // Outside everything that answers (keys, timeout, a panic): every answer is
+                // counted.
+                .layer(metrics::TrackLayer(state.metrics.clone()))
+                .layer(panic_to_problem())
+                // gzip, br or zstd as the client accepts (`Accept-Encoding`), for answers above
+                // 32 KiB.
+                .layer(compression::CompressLargeAnswers)
+                .option_layer(cors)
+                .layer(axum::Extension(BodyLimit(max_body_bytes)))
+                .layer(DefaultBodyLimit::max(max_body_bytes))
+                // Access control, the request timeout, the route rules and jobs, in this order,
+                // as one layer. Jobs under the route rules: a job is made only of a request
+                // they let through.
+                .layer(axum::middleware::from_fn_with_state(route_layers, route_layers::every_route)),
+        );
     // Around the whole router: only its answer carries the Allow header a 405 names.
     Router::new()
         .fallback_service(routed)
-        .layer(axum::middleware::from_fn(
-            crate::api::http::allowed_methods::name_allowed_methods,
-        ))
+        .layer(crate::api::http::allowed_methods::NameAllowedMethods)
 }
 
 /// Puts the nominal site's rail receptance into the model cache (seconds of CPU on the worker

@@ -1,9 +1,13 @@
-//! Request ids (`x-request-id`): a client's own, when it is usable, or a new UUID v4.
+//! Request ids (`x-request-id`): a client's own, when it is usable, or a new UUID v4, carried
+//! by the request to the handlers and the log lines, and by its answer back to the client.
 
 use std::cell::Cell;
+use std::future::Future;
+use std::pin::Pin;
+use std::task::{Context, Poll, ready};
 
-use axum::http::{HeaderValue, Request};
-use tower_http::request_id::{MakeRequestId, RequestId};
+use axum::http::{HeaderName, HeaderValue, Request, Response};
+use tower::{Layer, Service};
 
 /// The header that carries a request's id, both ways.
 pub(crate) const REQUEST_ID: &str = "x-request-id";
@@ -35,23 +39,97 @@ pub(crate) fn drop_unusable_request_id<B>(mut request: Request<B>) -> Request<B>
     request
 }
 
-/// A UUID v4 per request from a generator of each thread's own, seeded from the operating
-/// system once: tower-http's `MakeRequestUuid` asks the operating system for every id (a
-/// `getrandom` system call per request). An id needs to be unique, not secret.
+/// The request-id layer, what tower-http's `MapRequest`, `SetRequestId` and `PropagateRequestId`
+/// layers did in one step and without their request and answer extensions (nothing reads them):
+/// a client's unusable id is dropped ([`drop_unusable_request_id`]), a request without one is
+/// given a new UUID v4 ([`new_request_id`]), and an answer without one carries the request's.
 #[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct RandomRequestId;
+pub(crate) struct RequestIdLayer;
 
-impl MakeRequestId for RandomRequestId {
-    fn make_request_id<B>(&mut self, _: &Request<B>) -> Option<RequestId> {
-        let bytes = [next_random(), next_random()];
-        let mut random = [0u8; 16];
-        random[..8].copy_from_slice(&bytes[0].to_le_bytes());
-        random[8..].copy_from_slice(&bytes[1].to_le_bytes());
-        let uuid = uuid::Builder::from_random_bytes(random).into_uuid();
-        let mut text = [0u8; uuid::fmt::Hyphenated::LENGTH];
-        let text = uuid.hyphenated().encode_lower(&mut text);
-        HeaderValue::from_str(text).ok().map(RequestId::new)
+impl<S> Layer<S> for RequestIdLayer {
+    type Service = WithRequestId<S>;
+
+    fn layer(&self, inner: S) -> Self::Service {
+        WithRequestId { inner }
     }
+}
+
+/// The service of [`RequestIdLayer`].
+#[derive(Clone, Debug)]
+pub(crate) struct WithRequestId<S> {
+    inner: S,
+}
+
+static HEADER: HeaderName = HeaderName::from_static(REQUEST_ID);
+
+impl<S, B, A> Service<Request<B>> for WithRequestId<S>
+where
+    S: Service<Request<B>, Response = Response<A>>,
+{
+    type Response = Response<A>;
+    type Error = S::Error;
+    type Future = AnswerWithRequestId<S::Future>;
+
+    fn poll_ready(&mut self, cx: &mut Context<'_>) -> Poll<Result<(), Self::Error>> {
+        self.inner.poll_ready(cx)
+    }
+
+    fn call(&mut self, request: Request<B>) -> Self::Future {
+        let mut request = drop_unusable_request_id(request);
+        let id = match request.headers().get(&HEADER) {
+            Some(id) => id.clone(),
+            None => {
+                let id = new_request_id();
+                request.headers_mut().insert(HEADER.clone(), id.clone());
+                id
+            }
+        };
+        AnswerWithRequestId {
+            inner: self.inner.call(request),
+            id: Some(id),
+        }
+    }
+}
+
+pin_project_lite::pin_project! {
+    /// The answer of [`WithRequestId`]: the request's id is put in when the answer has none.
+    pub(crate) struct AnswerWithRequestId<F> {
+        #[pin]
+        inner: F,
+        id: Option<HeaderValue>,
+    }
+}
+
+impl<F, A, E> Future for AnswerWithRequestId<F>
+where
+    F: Future<Output = Result<Response<A>, E>>,
+{
+    type Output = F::Output;
+
+    fn poll(self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<Self::Output> {
+        let this = self.project();
+        let mut response = ready!(this.inner.poll(cx))?;
+        if let Some(id) = this.id.take()
+            && !response.headers().contains_key(&HEADER)
+        {
+            response.headers_mut().insert(HEADER.clone(), id);
+        }
+        Poll::Ready(Ok(response))
+    }
+}
+
+/// A UUID v4 from a generator of each thread's own, seeded from the operating system once:
+/// tower-http's `MakeRequestUuid` asks the operating system for every id (a `getrandom` system
+/// call per request). An id needs to be unique, not secret.
+pub(crate) fn new_request_id() -> HeaderValue {
+    let bytes = [next_random(), next_random()];
+    let mut random = [0u8; 16];
+    random[..8].copy_from_slice(&bytes[0].to_le_bytes());
+    random[8..].copy_from_slice(&bytes[1].to_le_bytes());
+    let uuid = uuid::Builder::from_random_bytes(random).into_uuid();
+    let mut text = [0u8; uuid::fmt::Hyphenated::LENGTH];
+    let text = uuid.hyphenated().encode_lower(&mut text);
+    HeaderValue::from_str(text).expect("a UUID is a valid header value")
 }
 
 thread_local! {
@@ -120,11 +198,10 @@ mod tests {
     // Every id is a UUID version 4 of the RFC 9562 variant, and none repeats.
     #[test]
     fn ids_are_distinct_uuids_of_version_4() {
-        let request = Request::new(());
         let mut seen = std::collections::HashSet::new();
         for _ in 0..10_000 {
-            let id = RandomRequestId.make_request_id(&request).unwrap();
-            let text = id.header_value().to_str().unwrap().to_string();
+            let id = new_request_id();
+            let text = id.to_str().unwrap().to_string();
             let uuid = uuid::Uuid::parse_str(&text).unwrap();
             assert_eq!(uuid.get_version_num(), 4, "{text}");
             assert_eq!(uuid.get_variant(), uuid::Variant::RFC4122, "{text}");

@@ -365,8 +365,11 @@ async fn answers_are_compressed_as_the_client_accepts_gzip_br_or_zstd() {
     use std::io::Read;
     let app = crate::helpers::spawn_app().await;
     let request = two_hundred_vehicles();
+    // A client that names no encoding gets the answer as it is, and is told that another
+    // client may get it compressed (RFC 9110 §12.5.5), as a compressed answer says too.
     let plain = app.post_tvi(&request).await;
     assert!(plain.headers().get("content-encoding").is_none());
+    assert_eq!(plain.headers()["vary"], "accept-encoding");
     let plain = plain.bytes().await.unwrap();
     for encoding in ["gzip", "br", "zstd"] {
         let compressed = app
@@ -378,6 +381,7 @@ async fn answers_are_compressed_as_the_client_accepts_gzip_br_or_zstd() {
             .await
             .unwrap();
         assert_eq!(compressed.headers()["content-encoding"], encoding);
+        assert_eq!(compressed.headers()["vary"], "accept-encoding");
         let bytes = compressed.bytes().await.unwrap();
         assert!(
             bytes.len() * 3 < plain.len(),
@@ -401,7 +405,7 @@ async fn answers_are_compressed_as_the_client_accepts_gzip_br_or_zstd() {
         }
         assert_eq!(decoded, plain, "{encoding}");
     }
-    // A small answer is sent as it is.
+    // A small answer is sent as it is, to every client alike: it does not vary.
     let small = app
         .client
         .post(app.url("/tvi"))
@@ -411,6 +415,9 @@ async fn answers_are_compressed_as_the_client_accepts_gzip_br_or_zstd() {
         .await
         .unwrap();
     assert!(small.headers().get("content-encoding").is_none());
+    assert!(small.headers().get("vary").is_none());
+    let small = app.post_tvi(&crate::helpers::example_request()).await;
+    assert!(small.headers().get("vary").is_none());
 }
 
 #[tokio::test]

@@ -16,6 +16,7 @@ use crate::domain::spectrum::BandSpectrum;
 use crate::domain::spectrum::SpectrumError;
 use crate::machinery::model_budget::ModelBudget;
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
@@ -281,16 +282,20 @@ impl Parser {
                 );
             } else if let Some(reason) = identifier::refusal(id) {
                 self.error(format!("{prefix}/{index}/id"), reason);
-            } else if let Some(first) = first_by_id.get(&identifier::canonical(id)) {
-                self.error(
-                    format!("{prefix}/{index}/id"),
-                    format!(
-                        "duplicate id \"{id}\" (first at {prefix}/{first}/id; ids are compared \
-                         in Unicode NFC)"
-                    ),
-                );
             } else {
-                first_by_id.insert(identifier::canonical(id), index);
+                match first_by_id.entry(identifier::canonical(id)) {
+                    Entry::Occupied(first) => self.error(
+                        format!("{prefix}/{index}/id"),
+                        format!(
+                            "duplicate id \"{id}\" (first at {prefix}/{}/id; ids are compared \
+                             in Unicode NFC)",
+                            first.get()
+                        ),
+                    ),
+                    Entry::Vacant(place) => {
+                        place.insert(index);
+                    }
+                }
             }
         }
     }
@@ -303,8 +308,8 @@ impl Parser {
         prefix: &str,
     ) {
         for (index, label) in labels.enumerate() {
-            if let Some(label) = label {
-                self.bounded_text(label, &format!("{prefix}/{index}/label"));
+            if let Some(problem) = label.and_then(unbounded_text) {
+                self.error(format!("{prefix}/{index}/label"), problem);
             }
         }
     }
@@ -312,17 +317,8 @@ impl Parser {
     /// An error at `pointer` for a text of more than [`MAX_LABEL_CHARS`] characters or with a
     /// control character: what a report prints must fit a line.
     pub(crate) fn bounded_text(&mut self, text: &str, pointer: &str) {
-        let chars = text.chars().count();
-        if chars > MAX_LABEL_CHARS {
-            self.error(
-                pointer,
-                format!("must be at most {MAX_LABEL_CHARS} characters, got {chars}"),
-            );
-        } else if text.chars().any(char::is_control) {
-            self.error(
-                pointer,
-                "must not contain control characters (line breaks, tabs, escapes)",
-            );
+        if let Some(problem) = unbounded_text(text) {
+            self.error(pointer, problem);
         }
     }
 
@@ -363,4 +359,19 @@ pub(crate) fn khz_detail(frequencies_hz: &[f64]) -> String {
 /// The nominal label of the band `frequency_hz` names (the frequency itself if none).
 fn nominal_hz(frequency_hz: f64) -> Readable {
     Readable(Band::from_frequency(frequency_hz).map_or(frequency_hz, Band::nominal_hz))
+}
+
+/// What is wrong with a text that a report prints on a line: more than [`MAX_LABEL_CHARS`]
+/// characters, or a control character.
+fn unbounded_text(text: &str) -> Option<String> {
+    let chars = text.chars().count();
+    if chars > MAX_LABEL_CHARS {
+        Some(format!(
+            "must be at most {MAX_LABEL_CHARS} characters, got {chars}"
+        ))
+    } else if text.chars().any(char::is_control) {
+        Some("must not contain control characters (line breaks, tabs, escapes)".into())
+    } else {
+        None
+    }
 }

@@ -75,6 +75,8 @@ pub fn vehicle_uncertainties(
     reference: usize,
     thresholds: &PerIndicator<Threshold>,
 ) -> Vec<VehicleUncertainty> {
+    // One band's levels over a vehicle's measurements, the buffer used for every band.
+    let mut levels: Vec<f64> = Vec::new();
     let partial: Vec<Observed> = force_densities
         .iter()
         .zip(per_measurement)
@@ -83,7 +85,8 @@ pub fn vehicle_uncertainties(
             let band_stats = mean
                 .bands()
                 .filter_map(|band| {
-                    let levels: Vec<f64> = measured.iter().filter_map(|s| s.get(band)).collect();
+                    levels.clear();
+                    levels.extend(measured.iter().filter_map(|s| s.get(band)));
                     summarise(&levels).map(|summary| (band, summary))
                 })
                 .collect();

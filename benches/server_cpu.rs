@@ -5,7 +5,9 @@
 //! - `POST /_echo` of the service itself (feature `bench-echo`), through all its layers: what
 //!   the domain work and the worker pool's hand-off cost;
 //! - a bare axum router in a process of its own (this bench's executable, run with
-//!   `--bare-floor`): one route, no layers: what the service's layers cost besides.
+//!   `--bare-floor`): one route, no layers: what the service's layers cost besides; and the same
+//!   router served by the service's connection layer (`--connection-layer`), which tells that
+//!   layer's share apart.
 //!
 //! Measured as each server process's own CPU time (`/proc/PID/stat`), rounds interleaved, so
 //! that the client's share of the two cores does not enter. Run through `scripts/server-cpu.sh`.
@@ -24,6 +26,7 @@ mod bare_floor {
     //! The bare floor: an axum 0.8 router with the one measured route and no layers.
 
     use std::sync::{Arc, Mutex};
+    use std::time::Duration;
 
     use axum::body::Bytes;
     use axum::http::{StatusCode, header};
@@ -57,8 +60,10 @@ mod bare_floor {
         }
     }
 
-    /// Serves the bare floor on `listen` until killed.
-    pub async fn serve(listen: &str) {
+    /// Serves the bare floor on `listen` until killed: with axum's own server, or with the
+    /// service's connection layer (`src/machinery/server/`, its default limits), which tells
+    /// what that layer costs apart from the router's layers.
+    pub async fn serve(listen: &str, service_connections: bool) {
         let router = axum::Router::new()
             .route("/bare", post(bare))
             .route("/_answer", put(hold))
@@ -67,7 +72,22 @@ mod bare_floor {
             // requests and answers.
             .layer(axum::extract::DefaultBodyLimit::disable());
         let listener = tokio::net::TcpListener::bind(listen).await.unwrap();
-        axum::serve(listener, router).await.unwrap();
+        if !service_connections {
+            axum::serve(listener, router).await.unwrap();
+            return;
+        }
+        let defaults = tvi_service::startup::configuration::ServeSettings::default();
+        let limits = tvi_service::machinery::server::ConnectionLimits {
+            max_connections: 1024,
+            header_read_timeout: Duration::from_secs_f64(defaults.header_read_timeout_seconds),
+            idle_timeout: Duration::from_secs_f64(defaults.idle_timeout_seconds),
+            write_timeout: Duration::from_secs_f64(defaults.write_timeout_seconds),
+            http2: false,
+        };
+        let never = std::future::pending::<Option<Duration>>();
+        tvi_service::machinery::server::serve(listener, router, limits, never)
+            .await
+            .unwrap();
     }
 }
 
@@ -133,7 +153,7 @@ async fn main() {
             .skip_while(|a| *a != "--listen")
             .nth(1)
             .expect("--listen ADDRESS");
-        bare_floor::serve(listen).await;
+        bare_floor::serve(listen, args.iter().any(|a| a == "--connection-layer")).await;
         return;
     }
     let rounds = env("CPU_ROUNDS", 3.0) as usize;
@@ -173,18 +193,24 @@ async fn main() {
     }
     let this_bench = std::env::current_exe().unwrap();
     let bare = Server::start_binary(this_bench.to_str().unwrap(), 18192, &["--bare-floor"]).await;
+    let bare_connections = Server::start_binary(
+        this_bench.to_str().unwrap(),
+        18194,
+        &["--bare-floor", "--connection-layer"],
+    )
+    .await;
     let client = reqwest::Client::new();
     println!(
-        "\n| request | round | build | `/tvi` ms | `/_echo` ms | bare axum ms | `/_echo` ÷ `/tvi` | bare ÷ `/tvi` |"
+        "\n| request | round | build | `/tvi` ms | `/_echo` ms | bare axum ms | bare, service's connections ms | `/_echo` ÷ `/tvi` | bare ÷ `/tvi` |"
     );
-    println!("|---|---:|---|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---|---:|---:|---:|---:|---:|---:|");
     for (name, body) in &bodies {
         // Warm-up, which also holds the floors' answer; the count is sized from /tvi's cost over
         // enough requests for the CPU clock's ticks (10 ms) not to matter.
         for (_, server) in &builds {
             cpu_per_request(server, &client, "/_echo", body, 2).await;
         }
-        let answer = client
+        let answer: axum::body::Bytes = client
             .post(format!("{}/tvi", builds[0].1.url))
             .header("content-type", "application/json")
             .body(body.as_ref().clone())
@@ -196,12 +222,20 @@ async fn main() {
             .unwrap();
         let held = client
             .put(format!("{}/_answer", bare.url))
+            .body(answer.clone())
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(held.status(), 204);
+        let held = client
+            .put(format!("{}/_answer", bare_connections.url))
             .body(answer)
             .send()
             .await
             .unwrap();
         assert_eq!(held.status(), 204);
         cpu_per_request(&bare, &client, "/bare", body, 2).await;
+        cpu_per_request(&bare_connections, &client, "/bare", body, 2).await;
         let mut warm_count = 2;
         let per_request = loop {
             let server = &builds[0].1;
@@ -220,11 +254,14 @@ async fn main() {
             // turns going first.
             let mut order: Vec<usize> = (0..builds.len()).collect();
             order.rotate_left(round % builds.len());
-            let mut floor = 0.0;
+            let (mut floor, mut floor_connections) = (0.0, 0.0);
             let mut per_build = vec![(0.0, 0.0); builds.len()];
             for _ in 0..CHUNKS {
                 floor +=
                     cpu_per_request(&bare, &client, "/bare", body, chunk).await / CHUNKS as f64;
+                floor_connections +=
+                    cpu_per_request(&bare_connections, &client, "/bare", body, chunk).await
+                        / CHUNKS as f64;
                 for &b in &order {
                     let server = &builds[b].1;
                     let tvi = cpu_per_request(server, &client, "/tvi", body, chunk).await;
@@ -239,11 +276,12 @@ async fn main() {
                 echo_ratios.push(echo / tvi);
                 bare_ratios.push(floor / tvi);
                 println!(
-                    "| {name} ({} requests) | {round} | {build} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} |",
+                    "| {name} ({} requests) | {round} | {build} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} |",
                     chunk * CHUNKS,
                     tvi * 1e3,
                     echo * 1e3,
                     floor * 1e3,
+                    floor_connections * 1e3,
                     echo / tvi,
                     floor / tvi
                 );
@@ -255,13 +293,13 @@ async fn main() {
         };
         for ((build, _), (echo_ratios, bare_ratios)) in builds.iter().zip(&mut ratios) {
             println!(
-                "| {name} | median | {build} | | | | **{:.2}** | **{:.2}** |",
+                "| {name} | median | {build} | | | | | **{:.2}** | **{:.2}** |",
                 median(echo_ratios),
                 median(bare_ratios)
             );
         }
     }
-    drop(bare);
+    drop((bare, bare_connections));
     drop(builds);
     // Peak memory of one large answer, on a fresh server (the runs above hold several at once).
     let (name, body) = &bodies[2];

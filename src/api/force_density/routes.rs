@@ -8,7 +8,7 @@ use utoipa_axum::routes;
 use crate::api::force_density::compute::compute_json;
 use crate::api::force_density::dto::ForceDensityRequest;
 use crate::api::force_density::dto::ForceDensityResponse;
-use crate::api::http::body_problems::BodyProblems;
+use crate::api::http::body_problems::{BodyProblems, JsonBodyProblems};
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::pooled_work::respond::respond_json;
 use crate::api::state::AppState;
@@ -41,8 +41,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         (status = 200, description = "Force density, axle forces, receptances, the parameters used", content((ForceDensityResponse = "application/json", examples(
             ("intercity" = (summary = "Paper T1: intercity coach at 100 km/h on the nominal site", value = json!(crate::api::examples::answers::force_density_intercity()))),
             ("heavier wheelsets on soft pads" = (summary = "Paper T3 on site S2, with the passage level at 16 m", value = json!(crate::api::examples::answers::force_density_soft_pads()))))))),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        JsonBodyProblems,
         (status = 422, description = "Unknown preset, a parameter that does not enter the model, unphysical values, a speed out of range, unevenness that does not cover the wavelengths the speed needs (each band named), a site without a track", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
     )

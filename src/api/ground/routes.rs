@@ -5,7 +5,7 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use crate::api::http::body_problems::BodyProblems;
+use crate::api::http::body_problems::{BodyProblems, JsonBodyProblems};
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::input::ground_identification::dto::{IdentifyRequest, IdentifyResponse};
 use crate::api::pooled_work::respond::respond_json;
@@ -41,8 +41,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         (status = 200, description = "The fitted ground (in the shape `POST /transfer-mobility/predict` takes), each parameter's interval, the misfit per distance and band, TM_L at the asked distances, warnings", 
             content((IdentifyResponse = "application/json", examples(
                 ("soft_soil" = (summary = "TM_L of a soft soil under the Table 2 track at 8, 16 and 32 m", value = json!(crate::api::examples::answers::ground_identify()))))))),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        JsonBodyProblems,
         (status = 422, description = "TM_L no ground gives (at or above 0 dB, or rising with distance in every band), a layered model from one distance, too few bands for the parameters, bands above 250 Hz, bad distances, bounds or fixed values; an identification estimated to outlast the request timeout (send it as a job)", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
     )

@@ -6,7 +6,7 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use crate::api::http::body_problems::BodyProblems;
+use crate::api::http::body_problems::{BodyProblems, JsonBodyProblems};
 use crate::api::http::negotiation::AnswerFormat;
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::levels::compute::{compute_json, compute_report};
@@ -47,8 +47,7 @@ pub fn router() -> OpenApiRouter<AppState> {
                 (LevelsResponse = "application/json", example = json!(crate::api::examples::answers::levels())),
                 (String = "text/html", example = json!(crate::api::examples::answers::LEVELS_REPORT)),
             )),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        JsonBodyProblems,
         (status = 422, description = "No vehicle or more than 50, no situation or more than the limit (default 10), duplicate ids, a situation without distances or with more than the limit (default 10) or a repeated one, an unknown building id, a vehicle with none or several of measurements, force_density and model, bad vehicles or sites (as in POST /tvi and POST /transfer-mobility/predict), new sites estimated to outlast the request timeout together", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
     )

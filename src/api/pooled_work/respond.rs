@@ -7,9 +7,14 @@ use axum::body::Bytes;
 use axum::extract::Request;
 use axum::response::{IntoResponse, Response};
 
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
 use super::receive::{ReceivedBody, receive_json};
+use crate::api::http::body::{json_to_json, json_to_rendered};
+use crate::api::http::negotiation::wants_csv;
 use crate::api::http::problem::ApiError;
-use crate::api::http::typed_answer::{answer_headers, typed_response};
+use crate::api::http::typed_answer::{CSV, answer_headers, typed_response};
 use crate::api::state::AppState;
 use crate::domain::progress;
 use crate::machinery::streamed_answer::{self, ChunkWriter, Head};
@@ -26,6 +31,31 @@ where
     F: FnOnce(Bytes) -> Result<Vec<u8>, ApiError> + Send + 'static,
 {
     respond_typed(state, request, "application/json", job).await
+}
+
+/// [`respond_json`] for an operation whose answer is also a table: `compute` runs on the body's
+/// `Req` on a worker, and its `Resp` is answered as JSON, or as the CSV table that `table` makes
+/// of it when the client asks for one (`Accept: text/csv`).
+pub(crate) async fn respond_json_or_csv<Req, Resp, C, T>(
+    state: &AppState,
+    request: Request,
+    compute: C,
+    table: T,
+) -> Result<Response, ApiError>
+where
+    Req: DeserializeOwned,
+    Resp: Serialize,
+    C: FnOnce(&Req) -> Result<Resp, ApiError> + Send + 'static,
+    T: FnOnce(&Resp) -> String + Send + 'static,
+{
+    if wants_csv(&request) {
+        respond_typed(state, request, CSV, move |body| {
+            json_to_rendered(&body, compute, table)
+        })
+        .await
+    } else {
+        respond_json(state, request, move |body| json_to_json(&body, compute)).await
+    }
 }
 
 /// [`respond_json`] for an answer of another media type (a CSV table).

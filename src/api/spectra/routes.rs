@@ -6,9 +6,8 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use crate::api::http::body::json_to_rendered;
 use crate::api::http::body::{JSON_CSV_OR_WAV_BODY, is_csv, is_wav};
-use crate::api::http::body_problems::BodyProblems;
+use crate::api::http::body_problems::{BodyProblems, JsonBodyProblems};
 use crate::api::http::negotiation::wants_csv;
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::http::query_string::query;
@@ -16,12 +15,11 @@ use crate::api::http::typed_answer::CSV;
 use crate::api::input::spectrum::spectra_csv;
 use crate::api::input::time_history::dto::TimeHistoryRequest;
 use crate::api::pooled_work::receive::receive;
-use crate::api::pooled_work::respond::{respond_json, respond_received, respond_typed};
+use crate::api::pooled_work::respond::{respond_json_or_csv, respond_received};
 use crate::api::spectra::dto::TimeHistoryQuery;
 use crate::api::spectra::dto::TimeHistoryResponse;
 use crate::api::spectra::dto::{ThirdOctaveRequest, ThirdOctaveResponse};
 use crate::api::spectra::third_octave;
-use crate::api::spectra::third_octave::compute_json;
 use crate::api::spectra::time_history::BodyFormat;
 use crate::api::spectra::time_history::compute_body;
 use crate::api::state::AppState;
@@ -48,8 +46,7 @@ pub fn router() -> OpenApiRouter<AppState> {
     responses(
         (status = 200, description = "Band levels with their reference, and the bands dropped; with `Accept: text/csv`, the bands as a table (`frequency_hz,level_db,reference`)",
             content((ThirdOctaveResponse = "application/json", example = json!(crate::api::examples::answers::third_octave())), (String = "text/csv", example = json!(crate::api::examples::answers::THIRD_OCTAVE_CSV)))),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        JsonBodyProblems,
         (status = 422, description = "Empty or mismatched arrays, non-increasing frequencies, negative values, no band resolved", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
     )
@@ -58,13 +55,8 @@ pub async fn third_octave(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {
-    if !wants_csv(&request) {
-        return respond_json(&state, request, move |body| compute_json(&body)).await;
-    }
-    respond_typed(&state, request, CSV, move |body| {
-        json_to_rendered(&body, third_octave::compute, |answer| {
-            spectra_csv(&[], &[(Vec::new(), &answer.spectrum)])
-        })
+    respond_json_or_csv(&state, request, third_octave::compute, |answer| {
+        spectra_csv(&[], &[(Vec::new(), &answer.spectrum)])
     })
     .await
 }

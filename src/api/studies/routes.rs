@@ -5,7 +5,7 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use crate::api::http::body_problems::BodyProblems;
+use crate::api::http::body_problems::{BodyProblems, JsonBodyProblems};
 use crate::api::http::problem::{ApiError, Problem};
 use crate::api::pooled_work::respond::respond_json;
 use crate::api::state::AppState;
@@ -39,8 +39,7 @@ pub fn router() -> OpenApiRouter<AppState> {
         )),
     responses(
         (status = 200, description = "TVIs, ΔTVI and classes per site; spreads and class changes per vehicle", body = RobustnessResponse, example = json!(crate::api::examples::answers::robustness_table_5())),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        JsonBodyProblems,
         (status = 422, description = "Fewer than 2 or more than 50 vehicles, no site or more than 10, duplicate ids, a vehicle with neither or both of model and force_densities, force densities missing a site or a band, bad vehicles or sites (as in POST /force-density/predict), an unknown profile or one without a track, an unknown transposition reference site, new sites estimated to outlast the request timeout together", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
     )

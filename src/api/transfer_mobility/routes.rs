@@ -5,19 +5,15 @@ use axum::response::Response;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
-use crate::api::http::body::json_to_rendered;
-use crate::api::http::body_problems::BodyProblems;
+use crate::api::http::body_problems::{BodyProblems, JsonBodyProblems};
 use crate::api::http::csv::json_number;
-use crate::api::http::negotiation::wants_csv;
 use crate::api::http::problem::{ApiError, Problem};
-use crate::api::http::typed_answer::CSV;
 use crate::api::input::prediction::dto::{PredictRequest, PredictResponse};
 use crate::api::input::spectrum::spectra_csv;
-use crate::api::pooled_work::respond::{respond_json, respond_typed};
+use crate::api::pooled_work::respond::respond_json_or_csv;
 use crate::api::state::AppState;
 use crate::api::transfer_mobility::dto::{LineMobilityRequest, LineMobilityResponse};
 use crate::api::transfer_mobility::line;
-use crate::api::transfer_mobility::line::compute_json;
 
 pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new()
@@ -48,8 +44,7 @@ pub fn router() -> OpenApiRouter<AppState> {
                     ("impacts" = (summary = "Impacts along the line", value = json!(crate::api::examples::answers::line_impacts()))),
                     ("regression" = (summary = "Regression over distance", value = json!(crate::api::examples::answers::line_regression()))))),
                 (String = "text/csv", example = json!(crate::api::examples::answers::LINE_IMPACTS_CSV)))),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        JsonBodyProblems,
         (status = 422, description = "Too few impacts or points, duplicate positions, bad distances, unknown references", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
     )
@@ -58,13 +53,8 @@ pub async fn line_transfer_mobility(
     State(state): State<AppState>,
     request: Request,
 ) -> Result<Response, ApiError> {
-    if !wants_csv(&request) {
-        return respond_json(&state, request, move |body| compute_json(&body)).await;
-    }
-    respond_typed(&state, request, CSV, move |body| {
-        json_to_rendered(&body, line::compute, |answer| {
-            spectra_csv(&[], &[(Vec::new(), &answer.line_transfer_mobility)])
-        })
+    respond_json_or_csv(&state, request, line::compute, |answer| {
+        spectra_csv(&[], &[(Vec::new(), &answer.line_transfer_mobility)])
     })
     .await
 }
@@ -93,8 +83,7 @@ pub async fn line_transfer_mobility(
                     ("ballasted" = (summary = "Ballasted track of Table 2 on the medium soil, three distances", value = json!(crate::api::examples::answers::predict_ballasted()))),
                     ("layered" = (summary = "Slab track on a soft layer over stiffer ground, 10–80 Hz", value = json!(crate::api::examples::answers::predict_layered()))))),
                 (String = "text/csv", example = json!(crate::api::examples::answers::PREDICT_LAYERED_CSV)))),
-        (status = 400, description = "Malformed JSON, a wrong type or an unknown field", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "Content type is not JSON", body = Problem, content_type = "application/problem+json"),
+        JsonBodyProblems,
         (status = 422, description = "Unphysical or out-of-range parameters, parameters of another track type, bad distances or bands", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
     )
@@ -105,25 +94,18 @@ pub(crate) async fn predict_transfer_mobility(
 ) -> Result<Response, ApiError> {
     let cache = state.model_cache.clone();
     let budget = state.model_budget(&request);
-    if !wants_csv(&request) {
-        return respond_json(&state, request, move |body| {
-            crate::api::transfer_mobility::predict::compute_json(&body, &cache, &budget)
-        })
-        .await;
-    }
-    respond_typed(&state, request, CSV, move |body| {
-        json_to_rendered(
-            &body,
-            |request: &PredictRequest| {
-                crate::api::model_runs::prediction::compute(request, &cache, &budget)
-            },
-            |answer| {
-                let spectra: Vec<_> = (answer.transfer_mobilities.iter())
-                    .map(|d| (vec![json_number(d.distance_m)], &d.line_transfer_mobility))
-                    .collect();
-                spectra_csv(&["distance_m"], &spectra)
-            },
-        )
-    })
+    respond_json_or_csv(
+        &state,
+        request,
+        move |request: &PredictRequest| {
+            crate::api::model_runs::prediction::compute(request, &cache, &budget)
+        },
+        |answer| {
+            let spectra: Vec<_> = (answer.transfer_mobilities.iter())
+                .map(|d| (vec![json_number(d.distance_m)], &d.line_transfer_mobility))
+                .collect();
+            spectra_csv(&["distance_m"], &spectra)
+        },
+    )
     .await
 }

@@ -89,6 +89,13 @@ fn main() {
         .enable_all()
         .build()
         .unwrap();
+    // The service's own logging, as it runs: with `RUST_LOG` (`warn` unless set), what a
+    // disabled span or event still costs is counted.
+    if std::env::var_os("RUST_LOG").is_none() {
+        // SAFETY: no other thread runs yet to read the environment.
+        unsafe { std::env::set_var("RUST_LOG", "warn") };
+    }
+    tvi_service::startup::telemetry::init();
     runtime.block_on(async {
         let settings = ServeSettings {
             warm_vehicle_model: false,

@@ -123,3 +123,39 @@ impl TimeoutPolicy {
         .into_response()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use axum::body::Body;
+    use axum::http::StatusCode;
+
+    use super::*;
+
+    // A request is cut off at the request timeout (503); the run of a job taken over from another
+    // replica carries the job's time limit instead, and the request timeout leaves it alone. The
+    // limit is zero: it has passed at the timer's first tick, long before the handler's 50 ms.
+    #[tokio::test]
+    async fn a_resumed_jobs_run_is_not_cut_off_at_the_request_timeout() {
+        let policy = TimeoutPolicy {
+            limit: Duration::ZERO,
+            metrics: Arc::new(Metrics::new()),
+            pool: WorkerPool::new(1, 1),
+        };
+        let never_answers = |_: Request| std::future::pending::<Response>();
+        let plain = policy.run(Request::new(Body::empty()), never_answers).await;
+        assert_eq!(plain.status(), StatusCode::SERVICE_UNAVAILABLE);
+        let mut resumed = Request::new(Body::empty());
+        resumed.extensions_mut().insert(JobContext {
+            time_limit: Duration::from_secs(60),
+            owner: None,
+        });
+        let answers_later = |_: Request| async {
+            tokio::time::sleep(Duration::from_millis(50)).await;
+            StatusCode::OK.into_response()
+        };
+        assert_eq!(
+            policy.run(resumed, answers_later).await.status(),
+            StatusCode::OK
+        );
+    }
+}

@@ -296,3 +296,23 @@ fn route_label(template: &str) -> &'static str {
     templates.get_or_insert_with(HashSet::new).insert(label);
     label
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // A route template is kept once, however many requests name it: the labels of a long-running
+    // service take no memory per request.
+    #[test]
+    fn a_route_template_is_one_label_for_every_request() {
+        let first = route_label(&String::from("/jobs/{id}"));
+        for _ in 0..1_000 {
+            assert!(std::ptr::eq(
+                first,
+                route_label(&String::from("/jobs/{id}"))
+            ));
+        }
+        assert_eq!(first, "/jobs/{id}");
+        assert!(!std::ptr::eq(first, route_label("/tvi")));
+    }
+}

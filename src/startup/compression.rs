@@ -1,9 +1,9 @@
 //! Compression of large answers (gzip, br or zstd, as the client's `Accept-Encoding` asks), and
 //! none of its cost for a client that asks for none: tower-http's layer wraps every answer's
-//! body and boxes it again even when it sends it as it is, about a fiftieth of a small
-//! request's CPU (`benches/request_path.rs`). A request without `Accept-Encoding` skips it, and
-//! its answer gets the one header the layer would have added, `Vary: Accept-Encoding` on an
-//! answer large enough to be compressed for another client.
+//! body and boxes it again even when it sends it as it is, about 2 µs, a thirtieth of a small
+//! `POST /tvi` through the router (`benches/request_path.rs`, BENCHMARKS.md). A request without
+//! `Accept-Encoding` skips it, and its answer gets the one header the layer would have added,
+//! `Vary: Accept-Encoding` on an answer large enough to be compressed for another client.
 
 use std::future::Future;
 use std::pin::Pin;

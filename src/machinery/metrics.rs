@@ -6,7 +6,7 @@ use std::borrow::Cow;
 use std::collections::HashSet;
 use std::future::Future;
 use std::pin::Pin;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::{Arc, LazyLock, Mutex, RwLock};
 use std::task::{Context, Poll, ready};
 use std::time::Instant;
 
@@ -279,21 +279,21 @@ where
 /// set (a request that matches none is `unmatched`), so the labels need no allocation per
 /// request and the set stays as small as the route table.
 fn route_label(template: &str) -> &'static str {
-    static TEMPLATES: RwLock<Option<HashSet<&'static str>>> = RwLock::new(None);
-    let known = |templates: &Option<HashSet<&'static str>>| {
-        templates
-            .as_ref()
-            .and_then(|set| set.get(template).copied())
-    };
-    if let Some(label) = known(&TEMPLATES.read().unwrap_or_else(|p| p.into_inner())) {
+    static TEMPLATES: LazyLock<RwLock<HashSet<&'static str>>> = LazyLock::new(Default::default);
+    let known = TEMPLATES
+        .read()
+        .unwrap_or_else(|p| p.into_inner())
+        .get(template)
+        .copied();
+    if let Some(label) = known {
         return label;
     }
     let mut templates = TEMPLATES.write().unwrap_or_else(|p| p.into_inner());
-    if let Some(label) = known(&templates) {
+    if let Some(label) = templates.get(template) {
         return label;
     }
     let label: &'static str = Box::leak(template.into());
-    templates.get_or_insert_with(HashSet::new).insert(label);
+    templates.insert(label);
     label
 }
 
